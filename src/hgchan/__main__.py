@@ -1,0 +1,3 @@
+from hgchan.cli import main
+
+main()

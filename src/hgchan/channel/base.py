@@ -1,0 +1,151 @@
+"""Channel base class, registry and the trace a channel returns.
+
+How to add a channel model (py-pde/scipy style: one subclass):
+
+1. Subclass :class:`Channel`, set ``name = "my-model"`` (registers it) and a docstring with
+   the equations in ``.. math::``.
+2. Implement :meth:`Channel.supports` (can this model represent a scene's effects?) and
+   :meth:`Channel.cost` (relative cost; :func:`channel_for` picks the cheapest that supports).
+3. Implement :meth:`Channel.transmit`: :class:`~hgchan.transmitter.StrainSchedule` in,
+   :class:`ChannelTrace` out. Locate threshold crossings as events, check every run for
+   NaN and negative concentrations and raise :class:`~hgchan.errors.NumericalError` naming
+   the scene, time and variable.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+
+from hgchan.errors import InputError
+
+if TYPE_CHECKING:
+    from hgchan.scenes import Scene
+    from hgchan.transmitter import StrainSchedule
+
+EVENT_KINDS = {0: "reswell", 1: "deswell", 2: "slide-in", 3: "slide-out", 4: "strain"}
+
+
+@dataclass(frozen=True)
+class EventLog:
+    """Discrete events of a run: threshold switches, sliding, strain steps.
+
+    Attributes:
+        t: event times.
+        gel: 0 for gel 1 (receiver), 1 for gel 2 (sender).
+        kind: one of ``EVENT_KINDS`` values.
+        merged: True where the switch was merged with the other gel's, within round-off.
+    """
+
+    t: np.ndarray
+    gel: np.ndarray
+    kind: np.ndarray
+    merged: np.ndarray
+
+    def select(self, kind: str, gel: int | None = None) -> np.ndarray:
+        """Times of the events of one kind (and gel)."""
+        mask = self.kind == kind
+        if gel is not None:
+            mask &= self.gel == gel
+        return self.t[mask]
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def to_records(self) -> list[dict[str, Any]]:
+        return [{"t": float(t), "gel": int(g) + 1, "kind": str(k), "merged": bool(m)}
+                for t, g, k, m in zip(self.t, self.gel, self.kind, self.merged)]
+
+
+@dataclass
+class ChannelTrace:
+    """Time series a channel returns: per-gel concentrations, polymer fraction, width.
+
+    Arrays of per-gel quantities have shape ``(n, 2)``: column 0 is gel 1 (receiver),
+    column 1 gel 2 (sender). At an event the trace holds two samples at the same time,
+    before and after the switch, so the width's jump is exact.
+    """
+
+    scene: str
+    model: str
+    t: np.ndarray
+    X: np.ndarray
+    Y: np.ndarray
+    Phi: np.ndarray
+    width: np.ndarray
+    strain: np.ndarray
+    events: EventLog
+    stats: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def receiver_width(self) -> np.ndarray:
+        return self.width[:, 0]
+
+
+class Channel(ABC):
+    """A model of the two-gel channel: strain schedule in, gel trajectories out."""
+
+    name: ClassVar[str] = ""
+    _registry: ClassVar[dict[str, type[Channel]]] = {}
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if cls.name:
+            Channel._registry[cls.name] = cls
+
+    def __init__(self, scene: Scene, **options: Any):
+        self.scene = scene
+        self.options = options
+
+    @classmethod
+    @abstractmethod
+    def supports(cls, scene: Scene) -> str | None:
+        """``None`` if the model represents all of the scene's effects, else the reason."""
+
+    @classmethod
+    def cost(cls) -> float:
+        """Relative cost; :func:`channel_for` takes the cheapest model that supports a scene."""
+        return 1.0
+
+    @abstractmethod
+    def transmit(self, schedule: StrainSchedule) -> ChannelTrace:
+        """Simulate the channel driven by a strain schedule."""
+
+
+def registered_channels() -> dict[str, type[Channel]]:
+    _load_builtin()
+    return dict(Channel._registry)
+
+
+def _load_builtin() -> None:
+    # import the built-in models so they register; the full model imports py-pde lazily
+    from hgchan.channel import reduced  # noqa: F401
+
+
+def channel_for(scene: Scene, model: str | None = None, **options: Any) -> Channel:
+    """The cheapest channel model that represents all of a scene's effects.
+
+    Args:
+        scene: the scene.
+        model: a model name to force (its ``supports`` must accept the scene).
+        options: passed to the model (tolerances, ...).
+    """
+    channels = registered_channels()
+    if model is not None:
+        if model not in channels:
+            raise InputError("model", model, f"unknown channel; known: {', '.join(channels)}")
+        reason = channels[model].supports(scene)
+        if reason:
+            raise InputError("model", model, reason)
+        return channels[model](scene, **options)
+    reasons = []
+    for cls in sorted(channels.values(), key=lambda c: c.cost()):
+        reason = cls.supports(scene)
+        if reason is None:
+            return cls(scene, **options)
+        reasons.append(f"{cls.name}: {reason}")
+    raise InputError("scene", scene.name, "no channel model represents this scene ("
+                     + "; ".join(reasons) + ")")

@@ -1,0 +1,135 @@
+r"""The reduced channel: two well-mixed gels coupled through quasi-static water.
+
+DESIGN.md §3. For species :math:`c \in \{X, Y\}` in gel :math:`i \ne j`,
+
+.. math::
+
+    \frac{dc_i}{d\tau} = \kappa_i\,\rho(\Phi_i)\,R_c(X_i, Y_i)
+                         + Q_g \frac{a_0}{a_i} (c_j - c_i),
+    \qquad a_1 = \frac{a_0}{\Phi_1},\quad a_2 = \frac{a_0}{(1-E)\,\Phi_2},
+
+with :math:`\rho(\Phi) = \Phi` (``rate_law = "linear"``) or 1 (``"constant"``),
+:math:`Q_g = Q` (``gap = "ell"``) or :math:`Q\,\ell/(\ell - a_1 - a_2)` (``gap = "exact"``),
+and the gels switching instantly at the threshold:
+:math:`\Phi_1 \in \{1, \Phi_\infty\}`, :math:`\Phi_2 \in \{\Phi_2^-, \Phi_2^+\}` from the
+compression law with the strain of the current slot. The right-hand side jumps at
+:math:`Y_i = Y^*`; each crossing is located as an event by the compiled RODAS4 integrator in
+:mod:`hgchan.channel._reduced_kernel`.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from hgchan.channel.base import EVENT_KINDS, Channel, ChannelTrace, EventLog
+from hgchan.errors import InputError, NumericalError
+from hgchan.physics.compression import compressed_polymer_fraction
+
+if TYPE_CHECKING:
+    from hgchan.scenes import Scene
+    from hgchan.transmitter import StrainSchedule
+
+_FAILURES = {
+    1: "step limit reached (max_steps)",
+    2: "step size underflow",
+    3: "non-finite value",
+    4: "negative concentration",
+    5: "chattering at the threshold (8 switches within 1e-6)",
+}
+_VARIABLES = ("X1", "Y1", "X2", "Y2")
+
+
+class ReducedChannel(Channel):
+    """Coupled-oscillator ODE model of the two-gel channel (module docstring).
+
+    Args:
+        scene: the scene; its effects must all be the reduced model's.
+        rtol, atol: local error tolerances of the RODAS4 integrator.
+        max_steps: bound on attempted steps; exceeding it is a numerical failure.
+        merge_tol: crossings of both gels within this time are switched together.
+        record: keep the full time series (False keeps only events: for sweeps).
+    """
+
+    name = "reduced"
+
+    def __init__(self, scene: Scene, *, rtol: float = 1e-7, atol: float = 1e-9,
+                 max_steps: int = 2_000_000, merge_tol: float = 1e-9, record: bool = True,
+                 **options: Any):
+        super().__init__(scene, **options)
+        if not 0 < rtol < 1:
+            raise InputError("rtol", rtol, "must lie in (0, 1)")
+        if not atol > 0:
+            raise InputError("atol", atol, "must be positive")
+        self.rtol, self.atol = float(rtol), float(atol)
+        self.max_steps = int(max_steps)
+        self.merge_tol = float(merge_tol)
+        self.record = bool(record)
+
+    @classmethod
+    def supports(cls, scene: Scene) -> str | None:
+        for key, ok in (("gel_interior", "well-mixed"), ("swelling", "instant"),
+                        ("water", "quasi-static")):
+            if getattr(scene, key) != ok:
+                return f"{key} = {getattr(scene, key)!r} needs a spatially resolved model"
+        if scene.catalyst_in_water:
+            return "catalyst_in_water = true needs a resolved water gap"
+        if scene.chemical_noise:
+            return "chemical_noise needs a stochastic integrator"
+        return None
+
+    @classmethod
+    def cost(cls) -> float:
+        return 1.0
+
+    def parameters(self, strain: float = 0.0) -> np.ndarray:
+        """The kernel's parameter vector for this scene at one strain."""
+        from hgchan.channel import _reduced_kernel as k
+
+        s = self.scene
+        p = np.zeros(k.N_PARAMS)
+        p[k.P_A], p[k.P_B], p[k.P_Q], p[k.P_YS] = s.A, s.B, s.coupling, s.Y_star
+        p[k.P_K1], p[k.P_K2], p[k.P_PHIINF] = s.kappa1, s.kappa2, s.Phi_inf
+        p[k.P_PHI2LO] = compressed_polymer_fraction(strain, 1.0, s.m)
+        p[k.P_PHI2HI] = compressed_polymer_fraction(strain, s.Phi_inf, s.m)
+        p[k.P_E] = strain
+        p[k.P_RATELAW] = 0.0 if s.rate_law == "linear" else 1.0
+        p[k.P_GAP] = 0.0 if s.gap == "ell" else 1.0
+        p[k.P_ELL] = s.ell
+        return p
+
+    def transmit(self, schedule: StrainSchedule) -> ChannelTrace:
+        from hgchan.channel import _reduced_kernel as k
+
+        s = self.scene
+        levels = np.asarray(schedule.levels, dtype=float)
+        unique = {float(e): (compressed_polymer_fraction(e, 1.0, s.m),
+                             compressed_polymer_fraction(e, s.Phi_inf, s.m))
+                  for e in np.unique(levels)}
+        lo = np.array([unique[float(e)][0] for e in levels])
+        hi = np.array([unique[float(e)][1] for e in levels])
+        y0 = np.array([s.X0, s.Y0, s.X0, s.Y0], dtype=float)
+        p = self.parameters(float(levels[0]))
+        h0 = min(1e-3, 1e-3 * float(np.min(np.diff(schedule.switch_times))))
+        start = time.perf_counter()
+        (status, t_fail, var, t, y, phi, strain, ev_t, ev_i, counters) = k.integrate(
+            y0, p, np.asarray(schedule.switch_times, dtype=float), levels, lo, hi,
+            self.rtol, self.atol, h0, self.max_steps, self.merge_tol, self.record)
+        wall = time.perf_counter() - start
+        if status != k.OK:
+            variable = _VARIABLES[var] if 0 <= var < 4 else "state"
+            raise NumericalError(s.name, float(t_fail), variable, _FAILURES[int(status)])
+        width = np.column_stack([1.0 / phi[:, 0], 1.0 / ((1.0 - strain) * phi[:, 1])])
+        events = EventLog(
+            t=ev_t.copy(), gel=ev_i[:, 0].copy(),
+            kind=np.array([EVENT_KINDS[int(c)] for c in ev_i[:, 1]], dtype=object),
+            merged=ev_i[:, 2].astype(bool))
+        steps, rejected, rhs_evals, jac_evals, root_steps = (int(c) for c in counters)
+        stats = {"steps": steps, "rejected": rejected, "rhs_evals": rhs_evals,
+                 "jac_evals": jac_evals, "root_steps": root_steps, "wall_time": wall,
+                 "rtol": self.rtol, "atol": self.atol}
+        return ChannelTrace(scene=s.name, model=self.name, t=t.copy(),
+                            X=y[:, 0::2].copy(), Y=y[:, 1::2].copy(), Phi=phi.copy(),
+                            width=width, strain=strain.copy(), events=events, stats=stats)

@@ -1,0 +1,26 @@
+"""Physics shared by the channel models and the decoder.
+
+- :mod:`~hgchan.physics.kinetics`: Brusselator rate laws, Jacobian, fixed point.
+- :mod:`~hgchan.physics.compression`: interface polymer fraction of the compressed gel.
+- :mod:`~hgchan.physics.periods`: period formulas (single oscillator, strong coupling).
+"""
+
+from hgchan.physics.compression import compressed_polymer_fraction
+from hgchan.physics.kinetics import brusselator_jacobian, brusselator_rates, fixed_point
+from hgchan.physics.periods import (
+    invert_period,
+    single_oscillator_period,
+    strong_coupling_period,
+    strong_coupling_rates,
+)
+
+__all__ = [
+    "brusselator_jacobian",
+    "brusselator_rates",
+    "compressed_polymer_fraction",
+    "fixed_point",
+    "invert_period",
+    "single_oscillator_period",
+    "strong_coupling_period",
+    "strong_coupling_rates",
+]

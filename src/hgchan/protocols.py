@@ -1,0 +1,268 @@
+"""Protocols: how text is sent through the channel, as a validated, frozen config.
+
+A :class:`Protocol` names the codec (text -> symbols), the radix M, the strain level
+:math:`E_d` that carries each symbol value, the symbol duration :math:`\\Delta\\tau`, the guard
+time and the calibration preamble. Protocols live in TOML files, one each; the builtin ones
+ship in the repository's ``protocols/`` directory (``hgchan/_protocols`` in a wheel)::
+
+    p = load_protocol("paper-ternary")
+    p.encode("PRR")                         # array([1, 2, 1, 2, 0, 0, 2, 0, 0])
+    load_protocol("binary", {"dtau": 400.0})
+    print(protocol_to_toml(p))              # a file a user can copy and edit
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import json
+import math
+import tomllib
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationInfo, field_validator
+from pydantic_core import PydanticCustomError
+
+from hgchan.encoding import Codec, get_codec, registered_codecs
+from hgchan.errors import InputError
+
+#: largest strain a protocol may use: E = 1 would compress gel 2 to zero width (DESIGN §5.3)
+MAX_STRAIN = 1.0
+
+
+def _invalid(kind: str, message: str) -> PydanticCustomError:
+    """A validation error whose text is exactly ``message`` (no "Value error, " prefix)."""
+    return PydanticCustomError(kind, message.replace("{", "(").replace("}", ")"))
+
+
+class Protocol(BaseModel):
+    """How text is sent: codec, radix, strain levels, symbol timing and preamble.
+
+    Frozen and strict about keys: an unknown key (a typo in a protocol file) is an error.
+    Symbol value ``d`` is sent by holding the sender gel at strain ``levels[d]`` for one slot
+    of ``dtau + guard``; the receiver measures in the last ``dtau`` of each slot.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, title="protocol")
+
+    name: str = Field(
+        "custom", min_length=1,
+        description="identifier of the protocol, as given to load_protocol [dimensionless]")
+    description: str = Field(
+        "", description="what the protocol is for, one line [dimensionless]")
+    codec: str = Field(
+        "letters",
+        description="codec that turns text into symbols: letters or bytes [dimensionless]")
+    radix: int = Field(
+        ..., ge=2, le=36,
+        description="M, the number of symbol values [dimensionless]")
+    levels: list[float] = Field(
+        ...,
+        description="strain E_d of the sender gel for each symbol value d, strictly increasing, "
+                    "each in [0, 1) [dimensionless]")
+    dtau: float = Field(
+        250.0, gt=0, allow_inf_nan=False,
+        description="symbol duration: the measured part of each slot [tau, units of t_react]")
+    guard: float = Field(
+        0.0, ge=0, allow_inf_nan=False,
+        description="extra settling time at the start of each slot, not measured "
+                    "[tau, units of t_react]")
+    preamble: list[int] | None = Field(
+        None,
+        description="known symbols sent before the message for the calibrated decoder; "
+                    "omitted means 0, 1, ..., M-1 [dimensionless]")
+
+    _codec: Codec = PrivateAttr()
+
+    @field_validator("codec")
+    @classmethod
+    def _known_codec(cls, codec: str) -> str:
+        known = registered_codecs()
+        if codec not in known:
+            raise _invalid("unknown_codec",
+                           f"unknown codec {codec!r}; known: {', '.join(sorted(known))}")
+        return codec
+
+    @field_validator("levels")
+    @classmethod
+    def _valid_levels(cls, levels: list[float], info: ValidationInfo) -> list[float]:
+        radix = info.data.get("radix")
+        if radix is not None and len(levels) != radix:
+            raise _invalid("levels_count",
+                           f"expected {radix} levels, one per symbol value (radix = {radix}), "
+                           f"got {len(levels)}")
+        for i, level in enumerate(levels):
+            if not 0.0 <= level < MAX_STRAIN:
+                raise _invalid("level_range",
+                               f"levels[{i}] = {level!r} must lie in [0, 1): "
+                               "E = 1 would compress the sender gel to zero width")
+        for i in range(1, len(levels)):
+            if not levels[i] > levels[i - 1]:
+                raise _invalid("levels_order",
+                               f"levels must be strictly increasing (levels[{i}] = "
+                               f"{levels[i]!r} <= levels[{i - 1}] = {levels[i - 1]!r})")
+        return levels
+
+    @field_validator("preamble")
+    @classmethod
+    def _valid_preamble(cls, preamble: list[int] | None,
+                        info: ValidationInfo) -> list[int] | None:
+        radix = info.data.get("radix")
+        if preamble is None or radix is None:
+            return preamble
+        for k, symbol in enumerate(preamble):
+            if not 0 <= symbol < radix:
+                raise _invalid("preamble_range",
+                               f"preamble[{k}] = {symbol!r} must lie in [0, {radix}) "
+                               f"for radix {radix}")
+        return preamble
+
+    def model_post_init(self, __context: Any) -> None:
+        self._codec = get_codec(self.codec, self.radix)
+
+    def __hash__(self) -> int:
+        # pydantic's frozen hash fails on the list fields; hash them as tuples
+        return hash(tuple(tuple(v) if isinstance(v, list) else v
+                          for v in (getattr(self, k) for k in type(self).model_fields)))
+
+    @property
+    def codec_instance(self) -> Codec:
+        """The codec named by :attr:`codec`, built once for :attr:`radix`."""
+        return self._codec
+
+    @property
+    def preamble_symbols(self) -> list[int]:
+        """The preamble actually sent: :attr:`preamble`, or ``0 .. radix-1`` when unset."""
+        return list(range(self.radix)) if self.preamble is None else list(self.preamble)
+
+    @property
+    def bits_per_symbol(self) -> float:
+        """Information per symbol at most, ``log2(radix)`` bits."""
+        return math.log2(self.radix)
+
+    def encode(self, text: str) -> np.ndarray:
+        """Text -> message symbols (int64, in ``[0, radix)``), without the preamble."""
+        return self._codec.encode(text)
+
+    def decode(self, symbols: Sequence[int] | np.ndarray) -> str:
+        """Message symbols (preamble removed) -> text."""
+        return self._codec.decode(symbols)
+
+
+# --- files -------------------------------------------------------------------------------
+
+def builtin_protocol_dir() -> Path:
+    """Directory of the builtin protocol files.
+
+    ``hgchan/_protocols`` inside an installed wheel, else the repository's top-level
+    ``protocols/`` (source checkout or editable install).
+    """
+    packaged = importlib.resources.files("hgchan") / "_protocols"
+    if packaged.is_dir():
+        return Path(str(packaged))
+    return Path(__file__).resolve().parents[2] / "protocols"
+
+
+def _builtin_files() -> dict[str, Path]:
+    folder = builtin_protocol_dir()
+    if not folder.is_dir():
+        return {}
+    return {path.stem: path for path in sorted(folder.glob("*.toml")) if path.is_file()}
+
+
+def list_protocols() -> list[Protocol]:
+    """Every builtin protocol, sorted by name."""
+    protocols = [_load_file(path) for path in _builtin_files().values()]
+    return sorted(protocols, key=lambda p: p.name)
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError("protocol", str(path), "no such file") from None
+    except UnicodeDecodeError as err:
+        raise InputError("protocol", str(path), f"is not UTF-8 text: {err}") from None
+    except OSError as err:
+        raise InputError("protocol", str(path), f"cannot be read: {err.strerror}") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise InputError("protocol", str(path), f"is not valid TOML: {err}") from None
+
+
+def _load_file(path: Path, overrides: dict[str, Any] | None = None) -> Protocol:
+    data = _read_toml(path)
+    if overrides:
+        data = {**data, **overrides}
+    return Protocol.model_validate(data)
+
+
+def load_protocol(name_or_path: str | Path,
+                  overrides: dict[str, Any] | None = None) -> Protocol:
+    """Load a protocol by builtin name (``"paper-ternary"``) or from a TOML file.
+
+    Args:
+        name_or_path: a path to an existing file, or anything ending in ``.toml`` (read as a
+            path), else the name of a builtin protocol.
+        overrides: field values merged on top of the file before validation (the CLI's
+            ``--set key=value``, values already parsed).
+
+    Raises:
+        InputError: unknown builtin name, missing or unreadable file, or invalid TOML.
+        pydantic.ValidationError: the file's values do not make a valid protocol; each error's
+            ``loc`` names the field.
+    """
+    if overrides is not None and not isinstance(overrides, dict):
+        raise InputError("overrides", overrides, "must be a dict of field values")
+    path = Path(name_or_path)
+    if path.is_file() or str(name_or_path).endswith(".toml"):
+        return _load_file(path, overrides)
+    builtin = _builtin_files()
+    name = str(name_or_path)
+    if name not in builtin:
+        known = ", ".join(builtin) or "none found in " + str(builtin_protocol_dir())
+        raise InputError("protocol", name, f"unknown protocol; known: {known}")
+    return _load_file(builtin[name], overrides)
+
+
+# --- writing -----------------------------------------------------------------------------
+
+def _toml_value(value: Any) -> str:
+    """One TOML value: the small subset a protocol needs (str, bool, int, float, lists)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        # JSON string escapes are valid TOML basic-string escapes; TOML also bans raw DEL
+        return json.dumps(value, ensure_ascii=False).replace("\x7f", "\\u007f")
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {type(value).__name__} as TOML: {value!r}")
+
+
+def protocol_to_toml(protocol: Protocol) -> str:
+    """The protocol as a TOML file a user can copy and edit; loads back to an equal protocol.
+
+    Each key has a ``# description [unit]`` comment above it. An unset preamble is written
+    as a comment (TOML has no null), which loads back as unset.
+    """
+    lines = [f"# hgchan protocol {protocol.name!r}",
+             "# load with load_protocol(<this file>); unknown keys are rejected", ""]
+    for key, field in Protocol.model_fields.items():
+        lines.append(f"# {field.description}")
+        value = getattr(protocol, key)
+        if key == "preamble" and value is None:
+            lines.append(f"# {key} = {_toml_value(protocol.preamble_symbols)}")
+        else:
+            lines.append(f"{key} = {_toml_value(value)}")
+        lines.append("")
+    return "\n".join(lines)

@@ -1,0 +1,523 @@
+r"""Receiver: width trace of gel 1 -> upward mean crossings -> one period per symbol window.
+
+The receiver gel's width :math:`w(t)` oscillates (relaxation oscillation: it drops when the
+gel deswells and recovers when it reswells). The receiver measures the period of that
+oscillation in each measurement window of the :class:`~hgchan.transmitter.StrainSchedule`.
+
+Input samples
+-------------
+``t`` is non-decreasing and may repeat a time: the reduced model's width is piecewise
+constant and a jump at an event time :math:`t_e` is stored as two samples
+:math:`(t_e, w^-)`, :math:`(t_e, w^+)`. Between samples the signal is taken as linear, so
+every integral below is the trapezoid rule, which is exact for such a piecewise-linear
+(or piecewise-constant with jump pairs) record.
+
+Running mean
+------------
+With the trapezoid primitive :math:`I(\tau) = \int_{t_0}^{\tau} w\,dt` (exact for the
+piecewise-linear interpolant, evaluated at any :math:`\tau`, not only at samples), the
+running mean at sample :math:`k` is the time-weighted average over a window of length
+:math:`W` centred on :math:`t_k`:
+
+.. math::
+
+    \bar w_k = \frac{I(b_k) - I(a_k)}{b_k - a_k},\qquad
+    a_k = \operatorname{clip}\!\left(t_k - \tfrac{W}{2},\; t_0,\; \max(t_N - W, t_0)\right),\quad
+    b_k = \min(a_k + W,\; t_N).
+
+Near the ends of the record the window keeps its length and is shifted inward instead of
+being cut (so it still spans a whole number of periods when :math:`W` does); a record
+shorter than :math:`W` uses its global mean.
+
+*Automatic window* (``mean_window=None``): a first pass detects upward crossings of the
+constant level :math:`m_0 = (P_{0.1} + P_{99.9})/2` (a robust mid-range) with hysteresis
+``max(hysteresis, 0.1)``; the typical period :math:`\hat T` is the median spacing of those
+crossings, and :math:`W = 2\hat T`. With fewer than two first-pass crossings there is no
+period to measure and the global mean is used (:math:`W = \infty`).
+
+Swing and hysteresis
+--------------------
+The amplitude scale is one number for the whole record, from time-weighted percentiles
+:math:`P_q` of the samples:
+
+.. math::
+
+    s = \max\left(P_{95} - P_{5},\; \tfrac12 (P_{99.9} - P_{0.1})\right).
+
+The first term ignores noise outliers; the second keeps pulse trains whose minority level
+occupies less than 5 % of the time measurable. A global (not running) swing means a stretch
+of the record where the gel stops oscillating is not amplified into noise crossings. With
+:math:`d_k = w_k - \bar w_k`, :math:`h` = ``hysteresis`` and the record's robust envelope
+:math:`L = P_{0.1}`, :math:`H = P_{99.9}`, the Schmitt trigger has bands
+
+.. math::
+
+    d_k < -h\,(\bar w_k - L) \;(\text{low}),\qquad d_k > h\,(H - \bar w_k) \;(\text{high}):
+
+each band is a fraction of the distance from the mean to the envelope on its side, so a
+pulse train whose mean sits close to one level (the receiver gel is swollen only ~5 % of a
+period at the paper's parameters) still arms, while confirming needs a real excursion
+(``h`` is floored at :math:`10^{-10}` so that round-off in :math:`\bar w` never counts as
+a crossing). A crossing is counted for each transition from "last seen low" to "last seen
+high": the trigger is armed by a sample below the low band, and a candidate is confirmed
+only by a later sample above the high band before any sample below the low band again.
+Among the upward zero crossings of :math:`d` between the arming sample and the confirming
+sample, the last one is taken: the segment :math:`d_j < 0 \le d_{j+1}` with
+
+.. math::
+
+    t_c = t_j + (t_{j+1} - t_j)\,\frac{-d_j}{d_{j+1} - d_j},
+
+which for a jump pair (:math:`t_{j+1} = t_j`) is exactly the jump time. Measurement noise
+with :math:`\sigma \ll h s` therefore cannot produce extra crossings. Everything is
+vectorised (sorting, ``searchsorted``, cumulative sums); :math:`10^5` samples take
+milliseconds.
+
+Periods per window
+------------------
+Crossings are found once over the whole record. For window :math:`[t_s, t_e)` the periods
+are the differences of consecutive crossings that both lie in the window. Period :math:`i`
+(0-based, in the window) starts at crossing :math:`c_i`; it is *settled* if
+:math:`i \ge` ``settle_periods`` and :math:`c_i \ge t_s +` ``settle_time`` (the oscillation
+re-synchronises after a strain switch). The estimate is the median (or mean) of the settled
+periods: status ``"ok"``. If every period lies in the settling part the estimate uses all of
+them and the status is ``"unsettled"``; with fewer than two crossings in the window the
+status is ``"no-oscillation"`` and the period is ``nan``. Neither case raises.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Iterator
+
+import numpy as np
+
+from hgchan.errors import InputError
+
+__all__ = [
+    "ESTIMATORS",
+    "STATUSES",
+    "WindowPeriod",
+    "WindowPeriods",
+    "find_upward_crossings",
+    "measure_periods",
+    "running_mean",
+    "swing",
+]
+
+ESTIMATORS = ("median", "mean")
+STATUSES = ("ok", "unsettled", "no-oscillation")
+
+_MIN_HYSTERESIS = 1e-10  # relative to the swing: keeps round-off of the mean from counting
+_FIRST_PASS_HYSTERESIS = 0.1
+_MAD_TO_SIGMA = 1.482602218505602  # 1 / Phi^-1(3/4)
+
+
+# --------------------------------------------------------------------------- validation
+
+
+def _as_trace(t: Any, w: Any) -> tuple[np.ndarray, np.ndarray]:
+    try:
+        t = np.asarray(t, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError("t", t, f"must be an array of numbers ({exc})") from None
+    try:
+        w = np.asarray(w, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError("w", w, f"must be an array of numbers ({exc})") from None
+    if t.ndim != 1:
+        raise InputError("t", t.shape, "must be one-dimensional")
+    if w.ndim != 1:
+        raise InputError("w", w.shape, "must be one-dimensional")
+    if t.size != w.size:
+        raise InputError("w", (t.size, w.size), "must have as many samples as t (t, w)")
+    if not np.all(np.isfinite(t)):
+        k = int(np.flatnonzero(~np.isfinite(t))[0])
+        raise InputError(f"t[{k}]", float(t[k]), "must be finite")
+    if not np.all(np.isfinite(w)):
+        k = int(np.flatnonzero(~np.isfinite(w))[0])
+        raise InputError(f"w[{k}]", float(w[k]), "must be finite")
+    if t.size > 1:
+        dec = np.flatnonzero(np.diff(t) < 0)
+        if dec.size:
+            k = int(dec[0]) + 1
+            raise InputError(f"t[{k}]", float(t[k]),
+                             f"must be non-decreasing (t[{k - 1}] = {float(t[k - 1])!r})")
+    return t, w
+
+
+def _check_hysteresis(hysteresis: Any) -> float:
+    try:
+        h = float(hysteresis)
+    except (TypeError, ValueError):
+        raise InputError("hysteresis", hysteresis, "must be a number in [0, 0.5)") from None
+    if not 0.0 <= h < 0.5:
+        raise InputError("hysteresis", hysteresis, "must lie in [0, 0.5)")
+    return h
+
+
+def _check_mean_window(mean_window: Any) -> float | None:
+    if mean_window is None:
+        return None
+    try:
+        mw = float(mean_window)
+    except (TypeError, ValueError):
+        raise InputError("mean_window", mean_window, "must be a positive number or None") from None
+    if not mw > 0:  # also rejects nan
+        raise InputError("mean_window", mean_window, "must be positive (or None for automatic)")
+    return mw
+
+
+# --------------------------------------------------------------------------- building blocks
+
+
+def _primitive(t: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Cumulative trapezoid integral at the samples (zero-length intervals add nothing)."""
+    c = np.empty_like(w)
+    c[0] = 0.0
+    np.cumsum(0.5 * (w[1:] + w[:-1]) * np.diff(t), out=c[1:])
+    return c
+
+
+def _primitive_at(t: np.ndarray, w: np.ndarray, c: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """Exact integral of the linear interpolant of (t, w) from t[0] to tau (clipped)."""
+    n = t.size
+    # last sample with t_i <= tau: for an interior tau, interval i has positive length
+    i = np.clip(np.searchsorted(t, tau, side="right") - 1, 0, n - 2)
+    dt_int = t[i + 1] - t[i]
+    safe = np.where(dt_int > 0, dt_int, 1.0)
+    slope = np.where(dt_int > 0, (w[i + 1] - w[i]) / safe, 0.0)
+    x = np.clip(tau - t[i], 0.0, dt_int)
+    out = c[i] + x * (w[i] + 0.5 * slope * x)
+    out = np.where(tau >= t[-1], c[-1], out)
+    return np.where(tau <= t[0], 0.0, out)
+
+
+def _running_mean(t: np.ndarray, w: np.ndarray, window: float) -> np.ndarray:
+    t0, tn = t[0], t[-1]
+    if not window < tn - t0:  # includes inf: the whole record
+        c = _primitive(t, w)
+        return np.full_like(w, c[-1] / (tn - t0))
+    c = _primitive(t, w)
+    a = np.clip(t - 0.5 * window, t0, tn - window)
+    b = np.minimum(a + window, tn)
+    return (_primitive_at(t, w, c, b) - _primitive_at(t, w, c, a)) / (b - a)
+
+
+def _weighted_percentiles(t: np.ndarray, w: np.ndarray, qs: np.ndarray) -> np.ndarray:
+    """Percentiles (in %) of the sample values, each sample weighted by its trapezoid time."""
+    dt = np.diff(t)
+    weight = np.zeros_like(w)
+    weight[:-1] += 0.5 * dt
+    weight[1:] += 0.5 * dt
+    if not weight.sum() > 0:
+        weight = np.ones_like(w)
+    order = np.argsort(w, kind="stable")
+    cum = np.cumsum(weight[order])
+    cum /= cum[-1]
+    idx = np.searchsorted(cum, np.asarray(qs, dtype=float) / 100.0, side="left")
+    return w[order][np.clip(idx, 0, w.size - 1)]
+
+
+def _swing(t: np.ndarray, w: np.ndarray) -> tuple[float, float]:
+    """(swing, robust mid-range) of a validated trace."""
+    p01, p5, p95, p999 = _weighted_percentiles(t, w, np.array([0.1, 5.0, 95.0, 99.9]))
+    s = max(float(p95 - p5), 0.5 * float(p999 - p01))
+    return s, 0.5 * float(p01 + p999)
+
+
+def _schmitt(t: np.ndarray, d: np.ndarray, band: float | np.ndarray,
+             band_high: float | np.ndarray | None = None) -> np.ndarray:
+    """Confirmed upward zero crossings of d with a Schmitt trigger.
+
+    The trigger arms below ``-band`` and confirms above ``band_high`` (default ``band``);
+    both may be arrays (one band per sample).
+    """
+    high = band if band_high is None else band_high
+    state = np.zeros(d.size, dtype=np.int8)
+    state[d < -band] = -1
+    state[d > high] = 1
+    nz = np.flatnonzero(state)
+    if nz.size < 2:
+        return np.empty(0)
+    sn = state[nz]
+    k = np.flatnonzero((sn[:-1] == -1) & (sn[1:] == 1))
+    if k.size == 0:
+        return np.empty(0)
+    arm, confirm = nz[k], nz[k + 1]
+    up = np.flatnonzero((d[:-1] < 0) & (d[1:] >= 0))  # segment j -> j+1
+    j = up[np.searchsorted(up, confirm, side="left") - 1]
+    assert np.all(j >= arm)  # d[arm] < 0 < d[confirm]: a zero crossing lies between
+    d0, d1 = d[j], d[j + 1]
+    return t[j] + (t[j + 1] - t[j]) * (-d0 / (d1 - d0))
+
+
+def _auto_window(t: np.ndarray, w: np.ndarray, s: float, mid: float, h: float) -> float:
+    first = _schmitt(t, w - mid, max(h, _FIRST_PASS_HYSTERESIS) * s)
+    if first.size < 2:
+        return float("inf")
+    return 2.0 * float(np.median(np.diff(first)))
+
+
+def _crossings(t: np.ndarray, w: np.ndarray, mean_window: float | None,
+               h: float) -> tuple[np.ndarray, float]:
+    """Crossings and the mean window used, for a validated trace."""
+    if t.size < 2 or not t[-1] > t[0]:
+        return np.empty(0), float("nan") if mean_window is None else mean_window
+    s, mid = _swing(t, w)
+    if not s > 0:  # constant signal (up to isolated glitches)
+        return np.empty(0), float("inf") if mean_window is None else mean_window
+    w0 = w - mid  # integrate around zero: less round-off in the primitive
+    window = _auto_window(t, w0, s, 0.0, h) if mean_window is None else mean_window
+    mean = _running_mean(t, w0, window)
+    d = w0 - mean
+    # Bands scale with the distance from the running mean to the low and high envelope
+    # (robust extremes of the record), so a pulse train whose mean sits close to one
+    # level (a gel swollen only 5 % of the time) still arms, while confirming a crossing
+    # still needs a real excursion to the other side.
+    p_lo, p_hi = _weighted_percentiles(t, w0, np.array([0.1, 99.9]))
+    floor = _MIN_HYSTERESIS * s
+    band_low = np.maximum(max(h, _MIN_HYSTERESIS) * (mean - p_lo), floor)
+    band_high = np.maximum(max(h, _MIN_HYSTERESIS) * (p_hi - mean), floor)
+    return _schmitt(t, d, band_low, band_high), window
+
+
+# --------------------------------------------------------------------------- public API
+
+
+def swing(t: Any, w: Any) -> float:
+    """Robust amplitude :math:`\\max(P_{95}-P_5, (P_{99.9}-P_{0.1})/2)` (time-weighted)."""
+    t, w = _as_trace(t, w)
+    if t.size == 0:
+        return float("nan")
+    return _swing(t, w)[0]
+
+
+def running_mean(t: Any, w: Any, mean_window: float) -> np.ndarray:
+    """Time-weighted centred moving average of ``w`` at the sample times (see module doc)."""
+    t, w = _as_trace(t, w)
+    mw = _check_mean_window(mean_window)
+    if mw is None:
+        raise InputError("mean_window", None, "must be a positive number")
+    if t.size < 2 or not t[-1] > t[0]:
+        return w.copy()
+    return _running_mean(t, w, mw)
+
+
+def find_upward_crossings(
+    t: Any,
+    w: Any,
+    *,
+    mean_window: float | None = None,
+    hysteresis: float = 0.1,
+) -> np.ndarray:
+    """Times at which ``w`` crosses its running mean upward (Schmitt-triggered).
+
+    Args:
+        t: sample times, non-decreasing; a repeated time is a jump (value before, after).
+        w: samples, same length as ``t``.
+        mean_window: length of the centred running-mean window; ``None`` picks two typical
+            periods from a first pass at the robust mid-range (see the module docstring).
+        hysteresis: half-width of the trigger bands as a fraction of the record's swing,
+            in [0, 0.5).
+
+    Returns:
+        Increasing array of crossing times, linearly interpolated between the bracketing
+        samples (exact at a jump pair). Empty for a constant or non-oscillating signal.
+    """
+    t, w = _as_trace(t, w)
+    h = _check_hysteresis(hysteresis)
+    mw = _check_mean_window(mean_window)
+    return _crossings(t, w, mw, h)[0]
+
+
+@dataclass(frozen=True)
+class WindowPeriod:
+    """The period measured in one window.
+
+    Attributes:
+        index: position of the window in the list of windows.
+        start, end: the window ``[start, end)``.
+        crossings: upward crossings inside the window.
+        periods: all periods between consecutive crossings inside the window.
+        used: the periods the estimate is based on: the settled ones (status ``"ok"``),
+            all of them (``"unsettled"``), none (``"no-oscillation"``).
+        period: median or mean of ``used``; ``nan`` if there is none.
+        spread: scatter of ``used``: 1.4826 * MAD for the median estimator, the sample
+            standard deviation for the mean; ``nan`` with fewer than two used periods.
+        status: ``"ok"``, ``"unsettled"`` or ``"no-oscillation"``.
+    """
+
+    index: int
+    start: float
+    end: float
+    crossings: np.ndarray
+    periods: np.ndarray
+    used: np.ndarray
+    period: float
+    spread: float
+    status: str
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def to_record(self) -> dict[str, Any]:
+        """Plain JSON-ready dict; ``nan`` becomes ``None``."""
+        def num(x: float) -> float | None:
+            return float(x) if np.isfinite(x) else None
+
+        return {
+            "index": int(self.index),
+            "start": float(self.start),
+            "end": float(self.end),
+            "crossings": [float(x) for x in self.crossings],
+            "periods": [float(x) for x in self.periods],
+            "used": [float(x) for x in self.used],
+            "period": num(self.period),
+            "spread": num(self.spread),
+            "status": str(self.status),
+        }
+
+
+@dataclass(frozen=True)
+class WindowPeriods:
+    """Per-window period estimates: what the receiver hands the decoder.
+
+    Attributes:
+        windows: the measured windows, one :class:`WindowPeriod` each, in order.
+        crossings: all upward crossings of the whole record.
+        mean_window: the running-mean window that was used (``inf``: global mean).
+    """
+
+    windows: list[WindowPeriod]
+    crossings: np.ndarray = field(default_factory=lambda: np.empty(0))
+    mean_window: float = float("nan")
+
+    def __len__(self) -> int:
+        return len(self.windows)
+
+    def __iter__(self) -> Iterator[WindowPeriod]:
+        return iter(self.windows)
+
+    def __getitem__(self, i: int) -> WindowPeriod:
+        return self.windows[i]
+
+    @property
+    def periods(self) -> np.ndarray:
+        """Period estimate per window (``nan`` where nothing was measured)."""
+        return np.array([wp.period for wp in self.windows], dtype=float)
+
+    @property
+    def spreads(self) -> np.ndarray:
+        return np.array([wp.spread for wp in self.windows], dtype=float)
+
+    @property
+    def status(self) -> list[str]:
+        return [wp.status for wp in self.windows]
+
+    @property
+    def ok(self) -> np.ndarray:
+        """Boolean mask of the windows with status ``"ok"``."""
+        return np.array([wp.status == "ok" for wp in self.windows], dtype=bool)
+
+    def to_records(self) -> list[dict[str, Any]]:
+        """One plain dict per window (floats and lists; ``nan`` as ``None``) for JSON."""
+        return [wp.to_record() for wp in self.windows]
+
+
+def _as_windows(windows: Any) -> np.ndarray:
+    if hasattr(windows, "windows") and callable(windows.windows):  # a StrainSchedule
+        windows = windows.windows()
+    try:
+        win = np.asarray(windows, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("windows", windows, "must be an array of (start, end) pairs") from None
+    if win.size == 0:
+        return np.empty((0, 2))
+    if win.ndim != 2 or win.shape[1] != 2:
+        raise InputError("windows", win.shape, "must have shape (n, 2): one (start, end) a row")
+    if not np.all(np.isfinite(win)):
+        k = int(np.flatnonzero(~np.all(np.isfinite(win), axis=1))[0])
+        raise InputError(f"windows[{k}]", win[k].tolist(), "must be finite")
+    bad = np.flatnonzero(win[:, 1] < win[:, 0])
+    if bad.size:
+        k = int(bad[0])
+        raise InputError(f"windows[{k}]", win[k].tolist(), "end must not precede start")
+    return win
+
+
+def _estimate(p: np.ndarray, estimator: str) -> tuple[float, float]:
+    if p.size == 0:
+        return float("nan"), float("nan")
+    if estimator == "median":
+        est = float(np.median(p))
+        spread = _MAD_TO_SIGMA * float(np.median(np.abs(p - est))) if p.size > 1 else np.nan
+    else:
+        est = float(np.mean(p))
+        spread = float(np.std(p, ddof=1)) if p.size > 1 else np.nan
+    return est, float(spread)
+
+
+def measure_periods(
+    t: Any,
+    w: Any,
+    windows: Any,
+    *,
+    settle_periods: int = 1,
+    settle_time: float = 0.0,
+    mean_window: float | None = None,
+    hysteresis: float = 0.1,
+    estimator: str = "median",
+) -> WindowPeriods:
+    """One period estimate per measurement window.
+
+    Args:
+        t, w: the receiver gel's width samples (see :func:`find_upward_crossings`).
+        windows: array of shape ``(n, 2)`` of ``[start, end)`` (or a ``StrainSchedule``,
+            whose ``windows()`` is used).
+        settle_periods: leading periods of each window to skip.
+        settle_time: also skip periods that start before ``start + settle_time``.
+        mean_window, hysteresis: passed to the crossing detector (run once on the record).
+        estimator: ``"median"`` or ``"mean"`` of the settled periods.
+
+    Returns:
+        :class:`WindowPeriods`; windows without a full period get status
+        ``"no-oscillation"`` and period ``nan`` (never an exception).
+    """
+    t, w = _as_trace(t, w)
+    win = _as_windows(windows)
+    h = _check_hysteresis(hysteresis)
+    mw = _check_mean_window(mean_window)
+    if isinstance(settle_periods, bool) or not isinstance(settle_periods, (int, np.integer)):
+        raise InputError("settle_periods", settle_periods, "must be a non-negative integer")
+    if settle_periods < 0:
+        raise InputError("settle_periods", settle_periods, "must be non-negative")
+    try:
+        st = float(settle_time)
+    except (TypeError, ValueError):
+        raise InputError("settle_time", settle_time, "must be a non-negative number") from None
+    if not (np.isfinite(st) and st >= 0):
+        raise InputError("settle_time", settle_time, "must be finite and non-negative")
+    if estimator not in ESTIMATORS:
+        raise InputError("estimator", estimator, f"must be one of {', '.join(ESTIMATORS)}")
+
+    crossings, used_window = _crossings(t, w, mw, h)
+    lo = np.searchsorted(crossings, win[:, 0], side="left")
+    hi = np.searchsorted(crossings, win[:, 1], side="left")
+    out: list[WindowPeriod] = []
+    for k in range(win.shape[0]):
+        start, end = float(win[k, 0]), float(win[k, 1])
+        c = crossings[lo[k]:hi[k]]
+        periods = np.diff(c)
+        if periods.size == 0:
+            status, used = "no-oscillation", np.empty(0)
+        else:
+            settled = (np.arange(periods.size) >= settle_periods) & (c[:-1] >= start + st)
+            if settled.any():
+                status, used = "ok", periods[settled]
+            else:
+                status, used = "unsettled", periods
+        est, spread = _estimate(used, estimator)
+        out.append(WindowPeriod(k, start, end, c.copy(), periods, used, est, spread, status))
+    return WindowPeriods(out, crossings, float(used_window))

@@ -1,0 +1,188 @@
+"""Scenes: the physical parameters of a two-gel channel and the effects it simulates.
+
+A :class:`Scene` is a validated, flat config (TOML) whose field names follow DESIGN.md's
+symbols (``A``, ``B``, ``Y_star``, ``Phi_inf``, ``m``, ``Q``, ``Da``, ``delta``, ``ell``,
+``kappa1``, ``kappa2``) plus the effect switches of DESIGN.md §6. The channel engine builds
+only the terms a scene switches on (:func:`hgchan.channel.channel_for`).
+
+Built-in presets live in ``hgchan/presets/*.toml``; a user file is any TOML path.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from hgchan._toml import read_toml, write_toml
+from hgchan.errors import InputError
+
+
+def _f(default: Any, description: str, unit: str = "dimensionless", **kw: Any) -> Any:
+    return Field(default, description=description, json_schema_extra={"unit": unit}, **kw)
+
+
+class Scene(BaseModel):
+    """Physical groups and effect switches of one simulated two-gel system.
+
+    Time is in units of the reaction time ``t_react = 1/r0`` (tau), lengths in units of the
+    swollen gel thickness ``a0``. ``Q`` left unset is derived as ``ell/(delta*Da)``.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+
+    name: str = _f("custom", "scene name", "text")
+    description: str = _f("", "what the scene reproduces or tests", "text")
+
+    # Brusselator and gel response
+    A: float = _f(1.0, "Brusselator feed A", gt=0, le=100)
+    B: float = _f(15.0, "Brusselator feed B (oscillates for B > 1 + A^2)", gt=0, le=500)
+    Y_star: float = _f(5.0, "threshold of Y above which a gel deswells", gt=0, le=1e4)
+    Phi_inf: float = _f(1.5, "deswollen equilibrium polymer fraction over the swollen one",
+                        ge=1, le=10)
+    m: float = _f(math.inf, "gel stiffness mu_s/Pi_0 of the compression law (inf = stiff)",
+                  gt=0)
+    E: float = _f(0.0, "constant strain of the sender gel for `simulate` and analysis",
+                  ge=0, lt=1)
+    kappa1: float = _f(1.0, "rate multiplier of gel 1 (receiver)", gt=0, le=1e3)
+    kappa2: float = _f(1.0, "rate multiplier of gel 2 (sender)", gt=0, le=1e3)
+
+    # transport
+    Q: float | None = _f(None, "coupling strength; unset = ell/(delta*Da)", ge=0, le=1e6)
+    Da: float = _f(1.0, "first Damkoehler number t_pore/t_react", gt=0, le=1e3)
+    delta: float = _f(0.125, "water-diffusion time over pore time t_diff/t_pore", gt=0,
+                      le=1e3)
+    ell: float = _f(25.0, "container length over gel thickness L/a0", gt=2, le=1e4)
+
+    # initial state
+    X0: float = _f(0.0, "initial concentration of X everywhere", ge=0, le=1e4)
+    Y0: float = _f(0.0, "initial concentration of Y everywhere", ge=0, le=1e4)
+
+    # effects (DESIGN.md §6)
+    gel_interior: Literal["well-mixed", "resolved"] = _f(
+        "well-mixed", "gel interior: well-mixed (ODE) or resolved (PDE)", "switch")
+    swelling: Literal["instant", "poroelastic", "lumped"] = _f(
+        "instant", "swelling: instant Phi = Phi_eq(Y), poroelastic PDE, lumped relaxation",
+        "switch")
+    water: Literal["quasi-static", "quasi-static-storage", "diffusive"] = _f(
+        "quasi-static", "water: linear profile (coupling Q), with lumped gap storage, "
+        "or resolved diffusion", "switch")
+    catalyst_in_water: bool = _f(False, "reaction also in the water", "switch")
+    advection: bool = _f(False, "advection by the interstitial flow in the gels", "switch")
+    gap: Literal["ell", "exact"] = _f(
+        "ell", "diffusion gap: ell (paper) or ell - a1 - a2 (exact)", "switch")
+    rate_law: Literal["linear", "constant"] = _f(
+        "linear", "reaction rate kappa_i*Phi_i (linear) or kappa_i (constant)", "switch")
+    measurement_noise: float = _f(
+        0.0, "measurement noise on the width, sigma as a fraction of the swing", ge=0, lt=1)
+    chemical_noise: float = _f(0.0, "chemical Langevin noise amplitude", ge=0, le=10)
+    seed: int = _f(0, "seed of all random noise", "integer", ge=0)
+
+    @model_validator(mode="after")
+    def _check_combinations(self) -> Scene:
+        if self.advection and self.swelling != "poroelastic":
+            raise ValueError(
+                f"advection = true needs swelling = 'poroelastic' (got swelling = "
+                f"{self.swelling!r}): there is no interstitial flow otherwise")
+        if self.gel_interior == "resolved" and self.water != "diffusive":
+            raise ValueError(
+                f"gel_interior = 'resolved' needs water = 'diffusive' (got water = "
+                f"{self.water!r})")
+        return self
+
+    @property
+    def coupling(self) -> float:
+        """The coupling Q used by the reduced model: the scene's ``Q`` or ell/(delta Da)."""
+        return self.Q if self.Q is not None else self.physical_coupling
+
+    @property
+    def physical_coupling(self) -> float:
+        """``Q = ell/(delta Da)`` from the physical groups (DESIGN.md §5.2)."""
+        return self.ell / (self.delta * self.Da)
+
+    @property
+    def is_reduced(self) -> bool:
+        """True when every effect is the reduced model's (well-mixed, instant, quasi-static)."""
+        return (self.gel_interior == "well-mixed" and self.swelling == "instant"
+                and self.water == "quasi-static" and not self.catalyst_in_water
+                and not self.advection and self.chemical_noise == 0)
+
+    def replace(self, **changes: Any) -> Scene:
+        """A validated copy with some fields changed."""
+        return Scene.model_validate({**self.model_dump(), **changes})
+
+
+def builtin_scene_dir() -> Path:
+    return Path(str(resources.files("hgchan") / "presets"))
+
+
+@lru_cache(maxsize=1)
+def _preset_paths() -> dict[str, Path]:
+    return {p.stem: p for p in sorted(builtin_scene_dir().glob("*.toml"))}
+
+
+def preset_names() -> list[str]:
+    return list(_preset_paths())
+
+
+DEFAULT_SCENE = "paper-send-signal"
+
+
+def load_scene(name_or_path: str | Path = DEFAULT_SCENE,
+               overrides: dict[str, Any] | None = None) -> Scene:
+    """A preset by name, or a user TOML file, with ``overrides`` applied, validated.
+
+    Raises :class:`InputError` for an unknown preset or unreadable/malformed file and
+    pydantic's ``ValidationError`` for bad values (the CLI prints each as one line).
+    """
+    text = str(name_or_path)
+    presets = _preset_paths()
+    if text in presets:
+        data = read_toml(presets[text], "scene")
+    elif text.endswith(".toml") or Path(text).is_file():
+        data = read_toml(Path(text), "scene")
+        data.setdefault("name", Path(text).stem)
+    else:
+        raise InputError("scene", text,
+                         f"unknown scene; presets: {', '.join(presets)}, or a TOML file")
+    return Scene.model_validate({**data, **(overrides or {})})
+
+
+def list_scenes() -> list[Scene]:
+    return [load_scene(name) for name in preset_names()]
+
+
+def field_comment(model: type[BaseModel], key: str) -> str:
+    """``description [unit]; range`` of a pydantic field, for TOML comments and help."""
+    info = model.model_fields[key]
+    extra = info.json_schema_extra or {}
+    unit = extra.get("unit", "") if isinstance(extra, dict) else ""
+    bounds = []
+    for meta in info.metadata:
+        for attr, sym in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
+            v = getattr(meta, attr, None)
+            if v is not None:
+                bounds.append(f"{sym} {v:g}")
+    ann = info.annotation
+    choices = getattr(ann, "__args__", None)
+    if choices and all(isinstance(c, str) for c in choices):
+        bounds.append("one of " + ", ".join(repr(c) for c in choices))
+    text = info.description or key
+    if unit:
+        text += f" [{unit}]"
+    if bounds:
+        text += "; " + ", ".join(bounds)
+    return text
+
+
+def scene_to_toml(scene: Scene) -> str:
+    """Valid TOML for a scene, every key commented with its meaning, unit and range."""
+    items = [(k, getattr(scene, k), field_comment(Scene, k)) for k in Scene.model_fields]
+    header = (f"hgchan scene {scene.name!r}: copy, edit, and pass with --scene FILE.toml\n"
+              f"derived: Q = ell/(delta*Da) = {scene.physical_coupling:g}; "
+              f"coupling used by the reduced model = {scene.coupling:g}")
+    return write_toml(items, header)
