@@ -146,7 +146,7 @@ def test_list_protocols_sorted_by_name():
 
 def test_paper_ternary_is_the_papers_protocol():
     p = load_protocol("paper-ternary")
-    assert (p.codec, p.radix, p.levels, p.dtau, p.guard) == ("letters", 3, [0.0, 0.15, 0.3],
+    assert (p.codec, p.radix, p.levels, p.dtau, p.guard) == ("letters", 3, [0.0, 0.2, 0.4],
                                                              250.0, 0.0)
     assert p.encode("PRR").tolist() == [1, 2, 1, 2, 0, 0, 2, 0, 0]
 
@@ -188,7 +188,7 @@ def test_round_trip_awkward_values(tmp_path):
 
 def test_overrides_merge_before_validation():
     p = load_protocol("paper-ternary", {"dtau": 400.0, "guard": 20.0})
-    assert (p.dtau, p.guard, p.levels) == (400.0, 20.0, [0.0, 0.15, 0.3])
+    assert (p.dtau, p.guard, p.levels) == (400.0, 20.0, [0.0, 0.2, 0.4])
     q = load_protocol("binary", {"radix": 3, "levels": [0.0, 0.1, 0.2]})
     assert q.radix == 3 and q.encode("P").tolist() == [1, 2, 1]
 

@@ -1,0 +1,166 @@
+"""The whole link: text -> encoder -> transmitter -> channel -> receiver -> decoder -> text.
+
+:func:`send` runs one message through the stages; each stage only sees its neighbours'
+data types (symbols, :class:`~hgchan.transmitter.StrainSchedule`,
+:class:`~hgchan.channel.ChannelTrace`, :class:`~hgchan.receiver.WindowPeriods`,
+:class:`~hgchan.decoder.DecodedSymbols`). The CLI, sweeps and benchmarks all call it.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from hgchan.decoder import ERASURE, DecodedSymbols, make_decoder
+from hgchan.receiver import WindowPeriods, measure_periods
+from hgchan.transmitter import StrainSchedule, transmit
+
+if TYPE_CHECKING:
+    from hgchan.channel import ChannelTrace
+    from hgchan.protocols import Protocol
+    from hgchan.scenes import Scene
+
+
+@dataclass
+class Transmission:
+    """Everything one message went through, stage by stage."""
+
+    text: str
+    decoded_text: str
+    scene: Scene
+    protocol: Protocol
+    decoder: str
+    schedule: StrainSchedule
+    trace: ChannelTrace
+    observed: tuple[np.ndarray, np.ndarray]
+    window_periods: WindowPeriods
+    decoded: DecodedSymbols
+    timings: dict[str, float] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def sent_symbols(self) -> np.ndarray:
+        return self.schedule.message_symbols
+
+    @property
+    def symbol_errors(self) -> int:
+        return int(np.sum(self.decoded.symbols != self.sent_symbols))
+
+    @property
+    def ok(self) -> bool:
+        return self.symbol_errors == 0
+
+    def to_dict(self) -> dict[str, Any]:
+        """Machine-readable summary (the CLI's ``--json``)."""
+        def num(x: float) -> float | None:
+            return float(x) if np.isfinite(x) else None
+
+        pre = self.schedule.preamble
+        windows = self.window_periods.to_records()
+        rows = []
+        for k, (sent, got) in enumerate(zip(self.sent_symbols, self.decoded.symbols)):
+            w = windows[pre + k]
+            rows.append({
+                "window": k, "start": w["start"], "end": w["end"],
+                "symbol": int(sent), "level": float(self.protocol.levels[int(sent)]),
+                "period": w["period"], "spread": w["spread"], "status": w["status"],
+                "periods": w["periods"],
+                "strain_estimate": num(self.decoded.strain[k]),
+                "decoded": int(got), "error": bool(sent != got),
+            })
+        return {
+            "text": self.text, "decoded_text": self.decoded_text, "ok": self.ok,
+            "scene": self.scene.name, "protocol": self.protocol.name,
+            "decoder": self.decoder, "model": self.trace.model,
+            "coupling_Q": self.scene.coupling, "levels": list(self.protocol.levels),
+            "dtau": self.protocol.dtau, "guard": self.protocol.guard,
+            "symbols": [int(s) for s in self.sent_symbols],
+            "decoded_symbols": [int(s) for s in self.decoded.symbols],
+            "symbol_errors": self.symbol_errors,
+            "reference_periods": [num(x) for x in self.decoded.reference_periods],
+            "windows": rows, "preamble_windows": windows[:pre],
+            "solver": {k: v for k, v in self.trace.stats.items()},
+            "wall_time": self.timings, "warnings": self.warnings,
+        }
+
+
+def observe_width(t: np.ndarray, w: np.ndarray, noise: float, seed: int,
+                  frame: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
+    """What the receiver sees of gel 1's width: the trace itself, or, with measurement
+    noise, frames every ``frame`` tau with Gaussian noise of ``noise`` times the swing."""
+    if noise <= 0:
+        return t, w
+    grid = np.arange(t[0], t[-1], frame)
+    # np.interp at a jump pair takes the value after the jump: the frame sees the new width
+    clean = np.interp(grid, t, w)
+    swing = float(np.max(w) - np.min(w)) or 1.0
+    rng = np.random.default_rng(seed)
+    return grid, clean + rng.normal(0.0, noise * swing, grid.size)
+
+
+def decode_text(protocol: Protocol, symbols: np.ndarray) -> str:
+    """Text of decoded symbols; a character with an erased symbol becomes ``?``."""
+    n = protocol.codec_instance.digits_per_char
+    chars = []
+    for k in range(0, len(symbols) - len(symbols) % n, n):
+        group = symbols[k:k + n]
+        chars.append("?" if np.any(group == ERASURE) else protocol.decode(group))
+    return "".join(chars)
+
+
+def _formula_period(scene: Scene, protocol: Protocol, strain: float) -> float:
+    """Strong-coupling period at one strain, nan where the formula does not apply."""
+    from hgchan.decoder import FormulaDecoder
+    from hgchan.errors import InputError
+
+    try:
+        return FormulaDecoder(scene, protocol).period_of_strain(strain)
+    except InputError:
+        return float("nan")
+
+
+def send(text: str, scene: Scene, protocol: Protocol, *, decoder: str = "formula",
+         model: str | None = None, settle_periods: int = 1, **channel_options: Any
+         ) -> Transmission:
+    """Send ``text`` through the channel of ``scene`` with ``protocol`` and decode it."""
+    from hgchan.channel import channel_for
+
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    symbols = protocol.encode(text)
+    preamble = protocol.preamble_symbols if decoder == "calibrated" else []
+    schedule = transmit(symbols, protocol.levels, protocol.dtau, guard=protocol.guard,
+                        preamble=preamble)
+    dec = make_decoder(decoder, scene, protocol)
+    channel = channel_for(scene, model, **channel_options)
+    timings["encode"] = time.perf_counter() - t0
+
+    t1 = time.perf_counter()
+    trace = channel.transmit(schedule)
+    timings["channel"] = time.perf_counter() - t1
+
+    t2 = time.perf_counter()
+    observed = observe_width(trace.t, trace.receiver_width, scene.measurement_noise,
+                             scene.seed)
+    periods = measure_periods(*observed, schedule.windows(), settle_periods=settle_periods)
+    timings["receive"] = time.perf_counter() - t2
+
+    t3 = time.perf_counter()
+    decoded = dec.decode(periods, schedule.preamble)
+    decoded_text = decode_text(protocol, decoded.symbols)
+    timings["decode"] = time.perf_counter() - t3
+    timings["total"] = time.perf_counter() - t0
+
+    warnings = []
+    longest = _formula_period(scene, protocol, protocol.levels[0])
+    if np.isfinite(longest) and protocol.dtau < 2 * longest:
+        warnings.append(
+            f"dtau = {protocol.dtau:g} is shorter than about two periods "
+            f"(T ~ {longest:.3g} at E = {protocol.levels[0]:g}): expect symbol errors")
+    return Transmission(text=text, decoded_text=decoded_text, scene=scene, protocol=protocol,
+                        decoder=decoder, schedule=schedule, trace=trace, observed=observed,
+                        window_periods=periods, decoded=decoded, timings=timings,
+                        warnings=warnings)
