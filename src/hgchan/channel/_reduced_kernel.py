@@ -63,7 +63,7 @@ _C61, _C62, _C63, _C64, _C65 = (8.083246795921522, -7.981132988064893, -31.52159
                                 16.31930543123136, -6.058818238834054)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def gel_phis(p, m1, m2):
     """Polymer fractions (Phi1, Phi2) of the two gels in the pure modes m1, m2 (0 or 1)."""
     phi1 = p[P_PHIINF] if m1 == 1 else 1.0
@@ -71,7 +71,7 @@ def gel_phis(p, m1, m2):
     return phi1, phi2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _coefficients(p, m1, m2):
     """Reaction multipliers and coupling weights of both gels in pure modes."""
     phi1, phi2 = gel_phis(p, m1, m2)
@@ -93,7 +93,7 @@ def _coefficients(p, m1, m2):
     return r1, r2, q / a1, q / a2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs_pure(y, p, m1, m2, out):
     """Right-hand side with both gels in pure (non-sliding) modes."""
     r1, r2, w1, w2 = _coefficients(p, m1, m2)
@@ -153,7 +153,7 @@ def rhs(y, p, modes, out, tmp):
         out[k] = (1.0 - alpha) * out[k] + alpha * tmp[k]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def jac_pure(y, p, m1, m2, J):
     """Analytic Jacobian of :func:`rhs_pure`."""
     r1, r2, w1, w2 = _coefficients(p, m1, m2)
@@ -193,7 +193,7 @@ def jac(y, p, modes, J, f0, tmp, ytmp, ftmp):
         ytmp[k] = y[k]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lu_factor(M, piv):
     """In-place LU with partial pivoting of a small dense matrix."""
     n = M.shape[0]
@@ -218,7 +218,7 @@ def _lu_factor(M, piv):
                 M[i, j] -= M[i, k] * M[k, j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lu_solve(M, piv, b):
     n = M.shape[0]
     for k in range(n):
@@ -309,7 +309,7 @@ def _event_value(y, p, modes, gel, which, tmp):
     return tmp[3]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _crossed(mode, which, g):
     """Has an event function reached the side that fires, for a gel in this mode?"""
     if mode == 0:
@@ -425,6 +425,9 @@ def integrate(y0, p, seg_times, seg_E, seg_phi2lo, seg_phi2hi, rtol, atol, h0, m
 
     t = seg_times[0]
     h = h0
+    h_acc = 0.0
+    err_acc = 1.0
+    reject_streak = False
     nseg = seg_E.shape[0]
     for seg in range(nseg):
         p[P_E] = seg_E[seg]
@@ -470,6 +473,7 @@ def integrate(y0, p, seg_times, seg_E, seg_phi2lo, seg_phi2hi, rtol, atol, h0, m
             if err > 1.0:
                 rejected += 1
                 h *= max(0.2, 0.9 * err ** -0.25)
+                reject_streak = True
                 continue
             # accepted step: look for events in [t, t + h]
             first_gel = -1
@@ -607,11 +611,19 @@ def integrate(y0, p, seg_times, seg_E, seg_phi2lo, seg_phi2hi, rtol, atol, h0, m
             if record:
                 tbuf, ybuf, phibuf, ebuf, nout = _store(t, y, p, modes, tbuf, ybuf, phibuf,
                                                         ebuf, nout, tmp)
-            fac = 6.0 if err == 0.0 else min(6.0, max(0.2, 0.9 * err ** -0.25))
-            if not last:
-                h *= fac
-            else:
-                h = max(h, h * fac)
+            # step-size control: Gustafsson's predictive controller (as in Hairer's RODAS)
+            err_c = max(err, 1e-10)
+            fac = min(6.0, max(0.2, 0.9 * err_c ** -0.25))
+            if h_acc > 0.0:
+                fac_g = (h / h_acc) * (err_acc / err_c) ** 0.25 * 0.9 / err_c ** 0.25
+                fac_g = min(6.0, max(0.2, fac_g))
+                fac = min(fac, fac_g)
+            if reject_streak:
+                fac = min(fac, 1.0)
+            reject_streak = False
+            h_acc = h
+            err_acc = max(1e-2, err_c)
+            h = h * fac
     if not record:
         tbuf, ybuf, phibuf, ebuf, nout = _store(t, y, p, modes, tbuf, ybuf, phibuf, ebuf,
                                                 nout, tmp)

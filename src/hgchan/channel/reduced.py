@@ -51,13 +51,14 @@ class ReducedChannel(Channel):
         max_steps: bound on attempted steps; exceeding it is a numerical failure.
         merge_tol: crossings of both gels within this time are switched together.
         record: keep the full time series (False keeps only events: for sweeps).
+        initial_state: ``(X1, Y1, X2, Y2)`` at tau = 0; default the scene's uniform X0, Y0.
     """
 
     name = "reduced"
 
-    def __init__(self, scene: Scene, *, rtol: float = 1e-7, atol: float = 1e-9,
+    def __init__(self, scene: Scene, *, rtol: float = 1e-5, atol: float = 1e-8,
                  max_steps: int = 2_000_000, merge_tol: float = 1e-9, record: bool = True,
-                 **options: Any):
+                 initial_state: Any = None, **options: Any):
         super().__init__(scene, **options)
         if not 0 < rtol < 1:
             raise InputError("rtol", rtol, "must lie in (0, 1)")
@@ -67,6 +68,13 @@ class ReducedChannel(Channel):
         self.max_steps = int(max_steps)
         self.merge_tol = float(merge_tol)
         self.record = bool(record)
+        if initial_state is None:
+            initial_state = (scene.X0, scene.Y0, scene.X0, scene.Y0)
+        self.initial_state = np.asarray(initial_state, dtype=float)
+        if self.initial_state.shape != (4,) or np.any(~np.isfinite(self.initial_state)) or \
+                np.any(self.initial_state < 0):
+            raise InputError("initial_state", list(np.ravel(initial_state)),
+                             "must be four finite non-negative values (X1, Y1, X2, Y2)")
 
     @classmethod
     def supports(cls, scene: Scene) -> str | None:
@@ -110,7 +118,7 @@ class ReducedChannel(Channel):
                   for e in np.unique(levels)}
         lo = np.array([unique[float(e)][0] for e in levels])
         hi = np.array([unique[float(e)][1] for e in levels])
-        y0 = np.array([s.X0, s.Y0, s.X0, s.Y0], dtype=float)
+        y0 = self.initial_state.copy()
         p = self.parameters(float(levels[0]))
         h0 = min(1e-3, 1e-3 * float(np.min(np.diff(schedule.switch_times))))
         start = time.perf_counter()
