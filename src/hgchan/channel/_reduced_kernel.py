@@ -39,7 +39,8 @@ from numba import njit
 # parameter vector layout
 P_A, P_B, P_Q, P_YS, P_K1, P_K2, P_PHIINF, P_PHI2LO, P_PHI2HI, P_E = range(10)
 P_RATELAW, P_GAP, P_ELL = 10, 11, 12
-N_PARAMS = 13
+P_TABLE = 13  # (r1, r2, w1, w2) for modes (0,0), (0,1), (1,0), (1,1): see fill_table
+N_PARAMS = P_TABLE + 16
 
 # event kinds in the event log
 EV_DESWELL, EV_RESWELL, EV_SLIDE_IN, EV_SLIDE_OUT, EV_STRAIN = 1, 0, 2, 3, 4
@@ -71,8 +72,8 @@ def gel_phis(p, m1, m2):
     return phi1, phi2
 
 
-@njit(cache=True, inline="always")
-def _coefficients(p, m1, m2):
+@njit(cache=True)
+def _mode_coefficients(p, m1, m2):
     """Reaction multipliers and coupling weights of both gels in pure modes."""
     phi1, phi2 = gel_phis(p, m1, m2)
     E = p[P_E]
@@ -91,6 +92,29 @@ def _coefficients(p, m1, m2):
             gap = 1e-3 * p[P_ELL]
         q = q * p[P_ELL] / gap
     return r1, r2, q / a1, q / a2
+
+
+@njit(cache=True)
+def fill_table(p):
+    """Tabulate the coefficients of the four pure modes in ``p`` (after E or Phi2 change).
+
+    They depend on the modes and the strain only, so the right-hand side reads them instead
+    of recomputing four divisions per call.
+    """
+    for m1 in range(2):
+        for m2 in range(2):
+            r1, r2, w1, w2 = _mode_coefficients(p, m1, m2)
+            base = P_TABLE + 4 * (2 * m1 + m2)
+            p[base] = r1
+            p[base + 1] = r2
+            p[base + 2] = w1
+            p[base + 3] = w2
+
+
+@njit(cache=True, inline="always")
+def _coefficients(p, m1, m2):
+    base = P_TABLE + 4 * (2 * m1 + m2)
+    return p[base], p[base + 1], p[base + 2], p[base + 3]
 
 
 @njit(cache=True, inline="always")
@@ -242,6 +266,9 @@ def _lu_solve(M, piv, b):
 def rodas4_step(y0, h, p, modes, J, y1, K, M, piv, ys, f, tmp):
     """One RODAS4 step of size h from y0 with Jacobian J; writes y1, returns K6 (error)."""
     n = y0.shape[0]
+    pure = modes[0] != 2 and modes[1] != 2
+    m1 = modes[0]
+    m2 = modes[1]
     fac = 1.0 / (h * _GAMMA)
     for i in range(n):
         for j in range(n):
@@ -250,35 +277,50 @@ def rodas4_step(y0, h, p, modes, J, y1, K, M, piv, ys, f, tmp):
     _lu_factor(M, piv)
     invh = 1.0 / h
     # stage 1
-    rhs(y0, p, modes, f, tmp)
+    if pure:
+        rhs_pure(y0, p, m1, m2, f)
+    else:
+        rhs(y0, p, modes, f, tmp)
     for i in range(n):
         K[0, i] = f[i]
     _lu_solve(M, piv, K[0])
     # stage 2
     for i in range(n):
         ys[i] = y0[i] + _A21 * K[0, i]
-    rhs(ys, p, modes, f, tmp)
+    if pure:
+        rhs_pure(ys, p, m1, m2, f)
+    else:
+        rhs(ys, p, modes, f, tmp)
     for i in range(n):
         K[1, i] = f[i] + invh * _C21 * K[0, i]
     _lu_solve(M, piv, K[1])
     # stage 3
     for i in range(n):
         ys[i] = y0[i] + _A31 * K[0, i] + _A32 * K[1, i]
-    rhs(ys, p, modes, f, tmp)
+    if pure:
+        rhs_pure(ys, p, m1, m2, f)
+    else:
+        rhs(ys, p, modes, f, tmp)
     for i in range(n):
         K[2, i] = f[i] + invh * (_C31 * K[0, i] + _C32 * K[1, i])
     _lu_solve(M, piv, K[2])
     # stage 4
     for i in range(n):
         ys[i] = y0[i] + _A41 * K[0, i] + _A42 * K[1, i] + _A43 * K[2, i]
-    rhs(ys, p, modes, f, tmp)
+    if pure:
+        rhs_pure(ys, p, m1, m2, f)
+    else:
+        rhs(ys, p, modes, f, tmp)
     for i in range(n):
         K[3, i] = f[i] + invh * (_C41 * K[0, i] + _C42 * K[1, i] + _C43 * K[2, i])
     _lu_solve(M, piv, K[3])
     # stage 5
     for i in range(n):
         ys[i] = y0[i] + _A51 * K[0, i] + _A52 * K[1, i] + _A53 * K[2, i] + _A54 * K[3, i]
-    rhs(ys, p, modes, f, tmp)
+    if pure:
+        rhs_pure(ys, p, m1, m2, f)
+    else:
+        rhs(ys, p, modes, f, tmp)
     for i in range(n):
         K[4, i] = f[i] + invh * (_C51 * K[0, i] + _C52 * K[1, i] + _C53 * K[2, i]
                                  + _C54 * K[3, i])
@@ -286,7 +328,10 @@ def rodas4_step(y0, h, p, modes, J, y1, K, M, piv, ys, f, tmp):
     # stage 6
     for i in range(n):
         ys[i] = ys[i] + K[4, i]
-    rhs(ys, p, modes, f, tmp)
+    if pure:
+        rhs_pure(ys, p, m1, m2, f)
+    else:
+        rhs(ys, p, modes, f, tmp)
     for i in range(n):
         K[5, i] = f[i] + invh * (_C61 * K[0, i] + _C62 * K[1, i] + _C63 * K[2, i]
                                  + _C64 * K[3, i] + _C65 * K[4, i])
@@ -433,6 +478,7 @@ def integrate(y0, p, seg_times, seg_E, seg_phi2lo, seg_phi2hi, rtol, atol, h0, m
         p[P_E] = seg_E[seg]
         p[P_PHI2LO] = seg_phi2lo[seg]
         p[P_PHI2HI] = seg_phi2hi[seg]
+        fill_table(p)
         if seg > 0:
             ev_t, ev_i, nev = _log_event(t, 1, EV_STRAIN, 0, ev_t, ev_i, nev)
         # a switch in strain may start or end sliding of gel 2; re-check its field
@@ -459,7 +505,10 @@ def integrate(y0, p, seg_times, seg_E, seg_phi2lo, seg_phi2hi, rtol, atol, h0, m
                 return (FAIL_HMIN, t, -1, tbuf[:nout], ybuf[:nout], phibuf[:nout],
                         ebuf[:nout], ev_t[:nev], ev_i[:nev],
                         np.array([steps, rejected, 0, jac_evals, root_steps]))
-            jac(y, p, modes, J, f0, tmp, ytmp, ftmp)
+            if modes[0] != 2 and modes[1] != 2:
+                jac_pure(y, p, modes[0], modes[1], J)
+            else:
+                jac(y, p, modes, J, f0, tmp, ytmp, ftmp)
             jac_evals += 1
             rodas4_step(y, h, p, modes, J, y1, K, M, piv, ys, f, tmp)
             err = 0.0
@@ -483,8 +532,12 @@ def integrate(y0, p, seg_times, seg_E, seg_phi2lo, seg_phi2hi, rtol, atol, h0, m
                 nwhich = 1 if modes[gel] != 2 else 2
                 for w in range(nwhich):
                     which = 0 if modes[gel] != 2 else w + 1
-                    ga = _event_value(y, p, modes, gel, which, tmp)
-                    gb = _event_value(y1, p, modes, gel, which, tmp)
+                    if which == 0:
+                        ga = y[1 + 2 * gel] - p[P_YS]
+                        gb = y1[1 + 2 * gel] - p[P_YS]
+                    else:
+                        ga = _event_value(y, p, modes, gel, which, tmp)
+                        gb = _event_value(y1, p, modes, gel, which, tmp)
                     if (not _crossed(modes[gel], which, ga)) and _crossed(modes[gel], which,
                                                                           gb):
                         frac = ga / (ga - gb) if ga != gb else 1.0

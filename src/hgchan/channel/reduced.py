@@ -106,6 +106,7 @@ class ReducedChannel(Channel):
         p[k.P_RATELAW] = 0.0 if s.rate_law == "linear" else 1.0
         p[k.P_GAP] = 0.0 if s.gap == "ell" else 1.0
         p[k.P_ELL] = s.ell
+        k.fill_table(p)
         return p
 
     def transmit(self, schedule: StrainSchedule) -> ChannelTrace:
