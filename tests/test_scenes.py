@@ -1,0 +1,104 @@
+"""Scenes: validation, derived Q, presets, TOML round trips."""
+
+import math
+import tomllib
+
+import pytest
+from pydantic import ValidationError
+
+from hgchan.errors import InputError
+from hgchan.scenes import Scene, field_comment, load_scene, preset_names, scene_to_toml
+
+
+def test_q_is_derived_from_the_physical_groups_when_unset():
+    s = Scene(Da=1.0, ell=25.0, delta=0.125)
+    assert s.Q is None
+    assert s.coupling == pytest.approx(200.0)
+    assert Scene(Q=40.0).coupling == 40.0
+    assert Scene(Q=40.0).physical_coupling == pytest.approx(200.0)
+
+
+def test_inf_is_accepted_where_meaningful():
+    assert math.isinf(Scene(m=math.inf).m)
+    assert math.isinf(Scene.model_validate(tomllib.loads("m = inf")).m)
+    with pytest.raises(ValidationError, match="Q"):
+        Scene(Q=math.inf)
+    with pytest.raises(ValidationError, match="B"):
+        Scene(B=math.nan)
+
+
+@pytest.mark.parametrize("changes,field", [
+    (dict(E=1.0), "E"), (dict(E=-0.1), "E"), (dict(Q=-1.0), "Q"), (dict(A=0.0), "A"),
+    (dict(Phi_inf=0.5), "Phi_inf"), (dict(ell=1.0), "ell"), (dict(m=0.0), "m"),
+    (dict(swelling="sometimes"), "swelling"), (dict(measurement_noise=1.0), "measurement_noise"),
+    (dict(bogus=1), "bogus"),
+])
+def test_bad_values_name_the_field(changes, field):
+    with pytest.raises(ValidationError) as info:
+        Scene(**changes)
+    assert field in str(info.value)
+
+
+def test_impossible_effect_combination_names_both_switches():
+    with pytest.raises(ValidationError, match=r"advection.*swelling"):
+        Scene(advection=True, swelling="instant")
+    with pytest.raises(ValidationError, match=r"gel_interior.*water"):
+        Scene(gel_interior="resolved", water="quasi-static")
+
+
+def test_presets_exist_and_are_valid():
+    names = preset_names()
+    assert {"paper-send-signal", "paper-vary-q", "uncoupled"} <= set(names)
+    s = load_scene("paper-send-signal")
+    assert (s.A, s.B, s.Y_star, s.Phi_inf, s.coupling) == (1.0, 15.0, 5.0, 1.5, 40.0)
+    v = load_scene("paper-vary-q")
+    assert 0 <= v.E < 1 and v.m == 100.0 and v.Phi_inf == 2.0 and v.B == 5.0
+    assert load_scene().name == "paper-send-signal"
+
+
+@pytest.mark.parametrize("name", preset_names())
+def test_toml_round_trip(name, tmp_path):
+    scene = load_scene(name)
+    text = scene_to_toml(scene)
+    path = tmp_path / "scene.toml"
+    path.write_text(text)
+    assert load_scene(path) == scene
+    # every key is documented by the comment line above it
+    lines = text.splitlines()
+    for key in Scene.model_fields:
+        idx = [i for i, line in enumerate(lines)
+               if line.startswith(f"{key} = ") or line.startswith(f"# {key} = ")]
+        assert len(idx) == 1, key
+        assert lines[idx[0] - 1] == f"# {field_comment(Scene, key)}"
+
+
+def test_every_field_has_description_and_unit():
+    for key, info in Scene.model_fields.items():
+        assert info.description, key
+        assert info.json_schema_extra and info.json_schema_extra.get("unit"), key
+
+
+def test_overrides_and_user_files(tmp_path):
+    s = load_scene("paper-send-signal", {"Q": 10.0, "m": math.inf})
+    assert s.coupling == 10.0
+    user = tmp_path / "mine.toml"
+    user.write_text("B = 20.0\nQ = 5.0\n")
+    mine = load_scene(str(user))
+    assert (mine.B, mine.Q, mine.name) == (20.0, 5.0, "mine")
+
+
+def test_unknown_preset_and_bad_files(tmp_path):
+    with pytest.raises(InputError, match="unknown scene"):
+        load_scene("no-such-scene")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("B = = 3")
+    with pytest.raises(InputError, match="not valid TOML"):
+        load_scene(bad)
+    with pytest.raises(InputError, match="cannot be read"):
+        load_scene(tmp_path / "missing.toml")
+
+
+def test_reduced_flag_follows_the_effects():
+    assert Scene().is_reduced
+    assert not Scene(swelling="lumped").is_reduced
+    assert not Scene(water="diffusive").is_reduced
