@@ -28,8 +28,6 @@ DEFAULT_PROTOCOL = "paper-ternary"
 
 app = typer.Typer(
     name="hgchan",
-    help="Simulate a chemical communication channel between two oscillating BZ hydrogels: "
-         "squeeze the sender gel, watch the receiver's period, decode the message.",
     rich_markup_mode="rich",
     context_settings={"help_option_names": ["-h", "--help"]},
     no_args_is_help=True,
@@ -159,11 +157,7 @@ def _split_sets(items: list[str] | None, *, protocol: bool = True
     from hgchan.scenes import Scene
 
     scene_keys = list(Scene.model_fields)
-    if protocol:
-        from hgchan.protocols import Protocol
-        protocol_keys = list(Protocol.model_fields)
-    else:
-        protocol_keys = []
+    protocol_keys = _protocol_keys() if protocol else []
     scene_over: dict[str, Any] = {}
     protocol_over: dict[str, Any] = {}
     for item in items or []:
@@ -181,12 +175,21 @@ def _split_sets(items: list[str] | None, *, protocol: bool = True
             scene_over[key] = value
         elif not target and key in protocol_keys:
             protocol_over[key] = value
+        elif not protocol and key.rpartition(".")[2] in _protocol_keys():
+            raise InputError("set", item, f"{key!r} is a protocol field; this command "
+                             f"takes scene fields only: {', '.join(scene_keys)}")
         else:
             known = f"scene fields: {', '.join(scene_keys)}"
             if protocol:
                 known += f"; protocol fields: {', '.join(protocol_keys)}"
             raise InputError("set", item, f"unknown key {key!r}; {known}")
     return scene_over, protocol_over
+
+
+def _protocol_keys() -> list[str]:
+    from hgchan.protocols import Protocol
+
+    return list(Protocol.model_fields)
 
 
 # --------------------------------------------------------------------------- options
@@ -234,9 +237,7 @@ def _root(
 ) -> None:
     """Simulate a chemical communication channel between two oscillating BZ hydrogels.
 
-    The sender gel (2) is squeezed to a strain E per symbol; the pair's shared oscillation
-    period changes; the receiver (gel 1) measures it and decodes the message.
-    Start with [bold]hgchan send PRR[/bold].
+    The sender gel (2) is squeezed to a strain E per symbol, which changes the period of the oscillation both gels share; the receiver (gel 1) measures the period and decodes the message. Start with [bold]hgchan send PRR[/bold].
     """
 
 
@@ -245,7 +246,7 @@ def _root(
 @app.command()
 @_reported
 def send(
-    text: Annotated[str, typer.Argument(help="Message to send, e.g. PRR (letters and space "
+    text: Annotated[str, typer.Argument(metavar="TEXT", help="Message to send, e.g. PRR (letters and space "
                                              "for the paper's protocol).")],
     scene: SceneOpt = DEFAULT_SCENE,
     protocol: Annotated[str, typer.Option(
@@ -267,10 +268,9 @@ def send(
 ) -> None:
     """Send TEXT through the channel and decode it from the receiver gel's period.
 
-    Prints one row per symbol window (sent digit, strain level, measured period, strain
-    estimate, decoded digit) and a verdict line. Symbol errors are a measurement, not a
-    failure: the exit code is 0 whenever the simulation ran (2 bad input, 3 numerical
-    failure).
+    Prints one row per symbol window (sent digit, strain level, measured period, strain estimate Ê, decoded digit) and a verdict line; warnings go to stderr.
+
+    [bold]Exit code 0 even when symbols are decoded wrong[/bold]: errors are the measurement, not a failure. Exit 2 on bad input, 3 on a numerical failure of the channel.
     """
     from hgchan.link import send as send_text
     from hgchan.protocols import load_protocol
@@ -280,6 +280,10 @@ def send(
     sc = load_scene(scene, scene_over)
     pr = load_protocol(protocol, protocol_over)
     pr.encode(text)  # bad text fails here, before any simulation
+    if plot is not None:
+        from hgchan.plotting import check_path
+
+        check_path(plot)
     tx = send_text(text, sc, pr, decoder=decoder.value, model=model,
                    **_channel_options(rtol))
     _warn(tx.warnings)
@@ -305,12 +309,13 @@ def send(
 
 
 def _transmission_table(tx: Any) -> Table:
-    table = Table(title=f"{tx.text!r} through {tx.scene.name} / {tx.protocol.name}",
+    table = Table(title=Text(f"{tx.text!r} through {tx.scene.name} / {tx.protocol.name}"),
                   title_justify="left")
-    for name, justify in (("window", "right"), ("sent", "right"), ("E", "right"),
-                          ("period", "right"), ("status", "left"), ("Ê", "right"),
+    # window, sent digit, its level E, measured period, status, E-hat, decoded digit, ok
+    for name, justify in (("win", "right"), ("sent", "right"), ("E", "right"),
+                          ("period ± spread", "right"), ("status", "left"), ("Ê", "right"),
                           ("got", "right"), ("", "center")):
-        table.add_column(name, justify=justify)
+        table.add_column(name, justify=justify, no_wrap=True)
     n_pre = tx.schedule.preamble
     windows = tx.window_periods.windows
     for k in range(n_pre):
@@ -360,14 +365,17 @@ def simulate(
 ) -> None:
     """Hold the sender gel at one strain and measure both gels' steady periods.
 
-    Reports each gel's period (from its Y time series; gel 1's width period too), whether
-    the gels are locked, and the strong-coupling and single-oscillator formulas beside them.
+    Reports each gel's period (from its Y time series; gel 1's width period too), whether the gels are locked (same count of oscillations, |T1/T2 - 1| < 1e-3), and the strong-coupling and single-oscillator formula periods beside them.
     """
     from hgchan.analysis.steady import steady_state
     from hgchan.scenes import load_scene
 
     scene_over, _ = _split_sets(set_, protocol=False)
     sc = load_scene(scene, scene_over)
+    if plot is not None:
+        from hgchan.plotting import check_path
+
+        check_path(plot)
     state = steady_state(sc, strain, duration, settle, model=model, **_channel_options(rtol))
     if plot is not None:
         from hgchan.plotting import plot_steady
@@ -379,8 +387,8 @@ def simulate(
             _err_console().print(f"plot: wrote {plot}")
         return
     console = _out()
-    table = Table(title=f"steady state: scene {sc.name}, Q = {sc.coupling:g}, "
-                        f"E = {state.strain:g}, tau {state.settle:g}..{state.duration:g}",
+    table = Table(title=Text(f"steady state: scene {sc.name}, Q = {sc.coupling:g}, "
+                             f"E = {state.strain:g}, tau {state.settle:g}..{state.duration:g}"),
                   title_justify="left")
     for name in ("signal", "period", "spread", "periods"):
         table.add_column(name, justify="left" if name == "signal" else "right")
@@ -416,9 +424,10 @@ def scenes_list() -> None:
 
     table = Table(title="scenes", title_justify="left")
     for name in ("name", "description", "Q used", "B", "Phi_inf", "m"):
-        table.add_column(name, justify="left" if name in ("name", "description") else "right")
+        table.add_column(name, justify="left" if name in ("name", "description") else "right",
+                         no_wrap=name != "description", overflow="fold")
     for s in list_scenes():
-        table.add_row(s.name, s.description, _fmt(s.coupling, "g"), _fmt(s.B, "g"),
+        table.add_row(Text(s.name), Text(s.description), _fmt(s.coupling, "g"), _fmt(s.B, "g"),
                       _fmt(s.Phi_inf, "g"), "inf" if math.isinf(s.m) else _fmt(s.m, "g"))
     _out().print(table)
 
@@ -441,12 +450,14 @@ def protocols_list() -> None:
     """Table of the built-in protocols."""
     from hgchan.protocols import list_protocols
 
+    protocols = list_protocols()
     table = Table(title="protocols", title_justify="left")
     for name in ("name", "description", "codec", "M", "levels", "dtau", "guard"):
         table.add_column(name, justify="left" if name in ("name", "description", "codec",
-                                                          "levels") else "right")
-    for p in list_protocols():
-        table.add_row(p.name, p.description, p.codec, str(p.radix),
+                                                          "levels") else "right",
+                         no_wrap=name not in ("description", "levels"), overflow="fold")
+    for p in protocols:
+        table.add_row(Text(p.name), Text(p.description), Text(p.codec), str(p.radix),
                       ", ".join(f"{e:g}" for e in p.levels), _fmt(p.dtau, "g"),
                       _fmt(p.guard, "g"))
     _out().print(table)

@@ -1,0 +1,174 @@
+"""Figures of hgchan runs (matplotlib, Agg backend, imported only when a figure is drawn).
+
+- :func:`plot_transmission`: the paper's send-signal figure for one
+  :class:`~hgchan.link.Transmission`: strain sent and recovered, gel widths, periods.
+- :func:`plot_steady`: a :class:`~hgchan.analysis.steady.SteadyState`: Y of both gels,
+  widths, and the Y-X phase plane.
+
+Both save a PNG (dpi 120) and raise :class:`~hgchan.errors.InputError` naming ``plot`` if
+the file cannot be written.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from hgchan.errors import InputError
+
+if TYPE_CHECKING:
+    from hgchan.analysis.steady import SteadyState
+    from hgchan.link import Transmission
+
+DPI = 120
+_GEL_COLORS = ("tab:blue", "tab:orange")  # gel 1 receiver, gel 2 sender
+# legends above the panel, right of its (left-aligned) title: they never hide the data
+_LEGEND = dict(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=3, fontsize=8, frameon=False,
+               borderaxespad=0.2)
+
+
+def _pyplot() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig: Any, path: str | Path) -> Path:
+    plt = _pyplot()
+    path = Path(path)
+    try:
+        fig.savefig(path, dpi=DPI, format=path.suffix.lstrip(".").lower() or "png")
+    except OSError as exc:
+        raise InputError("plot", str(path), f"cannot be written ({exc.strerror or exc})"
+                         ) from None
+    except ValueError as exc:  # unknown format from the suffix
+        raise InputError("plot", str(path), f"cannot be saved: {exc}") from None
+    finally:
+        plt.close(fig)
+    return path
+
+
+def check_path(path: str | Path) -> Path:
+    """Fail early (before a simulation) if a figure cannot be saved to ``path``."""
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise InputError("plot", str(path), "cannot be written (no such directory)")
+    if path.is_dir():
+        raise InputError("plot", str(path), "is a directory")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    formats = FigureCanvasAgg.get_supported_filetypes()
+    suffix = path.suffix.lstrip(".").lower()
+    if suffix not in formats:
+        raise InputError("plot", str(path), "needs a file name ending in one of "
+                         + ", ".join(f".{f}" for f in sorted(formats)) + " (e.g. .png)")
+    return path
+
+
+def plot_transmission(tx: Transmission, path: str | Path) -> Path:
+    """Three panels over tau: (a) strain sent and Ê recovered, (b) gel widths,
+    (c) measured periods with the window estimates and each level's reference period."""
+    import numpy as np
+
+    plt = _pyplot()
+    sched = tx.schedule
+    trace = tx.trace
+    levels = np.asarray(tx.protocol.levels, dtype=float)
+    windows = tx.window_periods.windows
+    n_pre = sched.preamble
+
+    fig, (ax_e, ax_w, ax_t) = plt.subplots(3, 1, sharex=True, figsize=(10, 8),
+                                            constrained_layout=True)
+    # (a) strain
+    for e in levels:
+        ax_e.axhline(e, color="0.85", lw=0.8, zorder=0)
+    steps = np.append(sched.levels, sched.levels[-1])
+    ax_e.step(sched.switch_times, steps, where="post", color="k", lw=1.5, label="E sent")
+    label = "Ê recovered"
+    for k, est in enumerate(tx.decoded.strain):
+        wp = windows[n_pre + k]
+        if np.isfinite(est):
+            ax_e.hlines(est, wp.start, wp.end, color="tab:red", lw=2.5, label=label)
+            label = None
+    if n_pre:
+        for ax in (ax_e, ax_w, ax_t):
+            ax.axvspan(sched.switch_times[0], sched.switch_times[n_pre], color="0.93",
+                       zorder=-1)
+        ax_e.text(0.5 * sched.switch_times[n_pre], 0.5 * (levels[0] + levels[-1]),
+                  "preamble", ha="center", va="center", fontsize=8, color="0.4")
+    ax_e.set_ylabel("strain E")
+    ax_e.legend(**_LEGEND)
+    ax_e.set_title("(a) strain of the sender gel", loc="left", fontsize=9)
+
+    # (b) widths
+    ax_w.plot(trace.t, trace.width[:, 0], color=_GEL_COLORS[0], lw=1, label="a1 (receiver)")
+    ax_w.plot(trace.t, trace.width[:, 1], color=_GEL_COLORS[1], lw=1, label="a2 (sender)")
+    ax_w.set_ylabel("width a / a0")
+    ax_w.legend(**_LEGEND)
+    ax_w.set_title("(b) gel widths", loc="left", fontsize=9)
+
+    # (c) periods
+    ref = np.asarray(tx.decoded.reference_periods, dtype=float)
+    ref_label = "learned" if tx.decoder == "calibrated" else "formula"
+    for d, T in enumerate(ref):
+        if np.isfinite(T):
+            ax_t.axhline(T, color="0.5", ls="--", lw=0.8)
+            ax_t.text(sched.switch_times[-1], T, f" T(E = {levels[d]:g})", va="center",
+                      fontsize=7, color="0.4")
+    dot_label, est_label = "periods", "window estimate"
+    for wp in windows:
+        if wp.periods.size:
+            ax_t.plot(wp.crossings[:-1], wp.periods, "o", ms=3, color=_GEL_COLORS[0],
+                      label=dot_label)
+            dot_label = None
+        if np.isfinite(wp.period):
+            ax_t.hlines(wp.period, wp.start, wp.end, color="tab:red", lw=2, label=est_label)
+            est_label = None
+    ax_t.set_ylabel("period (tau)")
+    ax_t.set_xlabel("tau (units of t_react)")
+    ax_t.legend(**_LEGEND)
+    ax_t.set_title(f"(c) periods of a1 ({tx.decoder} decoder, dashed: {ref_label} "
+                   "period of each level)", loc="left", fontsize=9)
+    ax_t.set_xlim(sched.switch_times[0], sched.switch_times[-1])
+
+    fig.suptitle(f"sent {tx.text!r} -> decoded {tx.decoded_text!r}: {tx.symbol_errors} of "
+                 f"{len(tx.sent_symbols)} symbol errors (scene {tx.scene.name}, "
+                 f"Q = {tx.scene.coupling:g})")
+    return _save(fig, path)
+
+
+def plot_steady(state: SteadyState, path: str | Path) -> Path:
+    """Y1, Y2 vs tau; widths vs tau; the Y-X phase plane of both gels."""
+    plt = _pyplot()
+    tr = state.trace
+    fig = plt.figure(figsize=(11, 6), constrained_layout=True)
+    grid = fig.add_gridspec(2, 2, width_ratios=(2, 1))
+    ax_y = fig.add_subplot(grid[0, 0])
+    ax_w = fig.add_subplot(grid[1, 0], sharex=ax_y)
+    ax_p = fig.add_subplot(grid[:, 1])
+    for i, (label, sp) in enumerate((("gel 1 (receiver)", state.gel1),
+                                     ("gel 2 (sender)", state.gel2))):
+        color = _GEL_COLORS[i]
+        ax_y.plot(tr.t, tr.Y[:, i], color=color, lw=1,
+                  label=f"Y{i + 1} {label}, T = {sp.mean:.4g}")
+        ax_w.plot(tr.t, tr.width[:, i], color=color, lw=1, label=f"a{i + 1}")
+        ax_p.plot(tr.X[:, i], tr.Y[:, i], color=color, lw=0.8, label=f"gel {i + 1}")
+    for ax in (ax_y, ax_w):
+        ax.axvspan(0.0, state.settle, color="0.93", zorder=-1)
+    ax_y.axhline(state.scene.Y_star, color="0.5", ls=":", lw=0.8, label="Y*")
+    ax_y.set_ylabel("Y")
+    ax_y.legend(**_LEGEND)
+    ax_w.set_ylabel("width a / a0")
+    ax_w.set_xlabel("tau (units of t_react); shaded: settling, not measured")
+    ax_w.legend(**_LEGEND)
+    ax_p.set_xlabel("X")
+    ax_p.set_ylabel("Y")
+    ax_p.set_title("phase plane", fontsize=9)
+    ax_p.legend(fontsize=8)
+    lock = "locked" if state.locked else "not locked"
+    fig.suptitle(f"scene {state.scene.name}, Q = {state.scene.coupling:g}, "
+                 f"E = {state.strain:g}: {lock}, T1/T2 = {state.ratio:.4g}")
+    return _save(fig, path)
