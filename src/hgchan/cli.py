@@ -480,3 +480,11 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+
+
+# --------------------------------------------------------------------------- more commands
+# Analyses register their commands here, each from its own module (``register(app)``).
+from hgchan import cli_analyze, cli_sweep  # noqa: E402
+
+cli_sweep.register(app)
+cli_analyze.register(app)

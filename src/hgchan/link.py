@@ -126,11 +126,31 @@ def send(text: str, scene: Scene, protocol: Protocol, *, decoder: str = "formula
          model: str | None = None, settle_periods: int = 1, **channel_options: Any
          ) -> Transmission:
     """Send ``text`` through the channel of ``scene`` with ``protocol`` and decode it."""
+    t0 = time.perf_counter()
+    symbols = protocol.encode(text)
+    tx = send_symbols(symbols, scene, protocol, decoder=decoder, model=model,
+                      settle_periods=settle_periods, **channel_options)
+    tx.text = text
+    tx.decoded_text = decode_text(protocol, tx.decoded.symbols)
+    tx.timings["total"] = time.perf_counter() - t0
+    return tx
+
+
+def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str = "formula",
+                 model: str | None = None, settle_periods: int = 1,
+                 noise_seed: int | None = None, **channel_options: Any) -> Transmission:
+    """Send a symbol stream (no text codec) and decode it: what sweeps call.
+
+    Args:
+        symbols: integers in ``[0, protocol.radix)``.
+        noise_seed: seed of the measurement noise (default: the scene's ``seed``).
+        channel_options: passed to the channel model (``rtol``, ``atol``, ...).
+    """
     from hgchan.channel import channel_for
 
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
-    symbols = protocol.encode(text)
+    symbols = np.asarray(symbols, dtype=int)
     preamble = protocol.preamble_symbols if decoder == "calibrated" else []
     schedule = transmit(symbols, protocol.levels, protocol.dtau, guard=protocol.guard,
                         preamble=preamble)
@@ -143,14 +163,13 @@ def send(text: str, scene: Scene, protocol: Protocol, *, decoder: str = "formula
     timings["channel"] = time.perf_counter() - t1
 
     t2 = time.perf_counter()
-    observed = observe_width(trace.t, trace.receiver_width, scene.measurement_noise,
-                             scene.seed)
+    seed = scene.seed if noise_seed is None else noise_seed
+    observed = observe_width(trace.t, trace.receiver_width, scene.measurement_noise, seed)
     periods = measure_periods(*observed, schedule.windows(), settle_periods=settle_periods)
     timings["receive"] = time.perf_counter() - t2
 
     t3 = time.perf_counter()
     decoded = dec.decode(periods, schedule.preamble)
-    decoded_text = decode_text(protocol, decoded.symbols)
     timings["decode"] = time.perf_counter() - t3
     timings["total"] = time.perf_counter() - t0
 
@@ -160,7 +179,7 @@ def send(text: str, scene: Scene, protocol: Protocol, *, decoder: str = "formula
         warnings.append(
             f"dtau = {protocol.dtau:g} is shorter than about two periods "
             f"(T ~ {longest:.3g} at E = {protocol.levels[0]:g}): expect symbol errors")
-    return Transmission(text=text, decoded_text=decoded_text, scene=scene, protocol=protocol,
+    return Transmission(text="", decoded_text="", scene=scene, protocol=protocol,
                         decoder=decoder, schedule=schedule, trace=trace, observed=observed,
                         window_periods=periods, decoded=decoded, timings=timings,
                         warnings=warnings)
