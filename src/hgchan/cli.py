@@ -197,6 +197,7 @@ def _protocol_keys() -> list[str]:
 class DecoderName(str, Enum):
     formula = "formula"
     formula_volume = "formula-volume"
+    formula_storage = "formula-storage"
     calibrated = "calibrated"
 
 
@@ -257,7 +258,8 @@ def send(
     decoder: Annotated[DecoderName, typer.Option(
         "--decoder", "-d",
         help="formula: invert the paper's strong-coupling period; formula-volume: the "
-             "volume-weighted formula; calibrated: learn each level's period from a "
+             "volume-weighted formula; formula-storage: the container-wide rate of a gap "
+             "that stores species (full model); calibrated: learn each level's period from a "
              "preamble sent first.")] = DecoderName.formula,
     model: Annotated[Optional[str], typer.Option(
         "--model", help="Channel model to force (default: the cheapest that represents "

@@ -4,8 +4,9 @@ Two decoders, one verb (``decode``):
 
 - :class:`FormulaDecoder` inverts the strong-coupling period :math:`T(E)` of
   :mod:`hgchan.physics.periods` (``weighting="paper"``: the paper's :math:`(\Phi_1+\Phi_2)/2`
-  rate; ``"volume"``: the volume-weighted rate) and snaps :math:`\hat E` to the nearest
-  protocol level.
+  rate; ``"volume"``: the volume-weighted rate; ``"storage"``: the container-wide rate of a
+  gap that stores species, for the full model and the reduced model with lumped storage)
+  and snaps :math:`\hat E` to the nearest protocol level.
 - :class:`CalibratedDecoder` learns each level's period from the preamble windows (known
   symbols) and picks the level whose learned period is nearest in :math:`\log T`;
   :math:`\hat E` is interpolated between the learned points. It removes the formula's bias
@@ -76,17 +77,18 @@ class FormulaDecoder(Decoder):
     name = "formula"
 
     def __init__(self, scene: Scene, protocol: Protocol,
-                 weighting: Literal["paper", "volume"] = "paper"):
+                 weighting: Literal["paper", "volume", "storage"] = "paper"):
         super().__init__(scene, protocol)
-        if weighting not in ("paper", "volume"):
-            raise InputError("weighting", weighting, "must be 'paper' or 'volume'")
+        if weighting not in ("paper", "volume", "storage"):
+            raise InputError("weighting", weighting, "must be 'paper', 'volume' or 'storage'")
         self.weighting = weighting
 
     def period_of_strain(self, E: float) -> float:
         s = self.scene
         return strong_coupling_period(
             E, A=s.A, B=s.B, Y_star=s.Y_star, Phi_inf=s.Phi_inf, m=s.m,
-            weighting=self.weighting, kappa1=s.kappa1, kappa2=s.kappa2, rate_law=s.rate_law)
+            weighting=self.weighting, kappa1=s.kappa1, kappa2=s.kappa2, rate_law=s.rate_law,
+            ell=s.ell)
 
     def decode(self, periods: WindowPeriods, n_preamble: int = 0) -> DecodedSymbols:
         measured = np.asarray(periods.periods, dtype=float)[n_preamble:]
@@ -114,10 +116,12 @@ class CalibratedDecoder(Decoder):
             if values.size:
                 learned[level] = float(np.median(values))
         known = np.flatnonzero(np.isfinite(learned))
-        if known.size < 2:
-            raise InputError("preamble", pre.tolist(),
-                             "calibration needs periods for at least two levels")
         message = measured[n_preamble:]
+        if known.size < 2:
+            # nothing to calibrate on (no oscillation in the preamble): all erasures
+            blank = np.full(message.shape, np.nan)
+            return DecodedSymbols(np.full(message.shape, ERASURE, dtype=int), blank,
+                                  message, learned)
         symbols = np.full(message.shape, ERASURE, dtype=int)
         ok = np.isfinite(message)
         dist = np.abs(np.log(message[ok, None]) - np.log(learned[None, known]))
@@ -130,7 +134,7 @@ class CalibratedDecoder(Decoder):
 
 
 DECODERS = {"formula": FormulaDecoder, "formula-volume": FormulaDecoder,
-            "calibrated": CalibratedDecoder}
+            "formula-storage": FormulaDecoder, "calibrated": CalibratedDecoder}
 
 
 def make_decoder(name: str, scene: Scene, protocol: Protocol) -> Decoder:
@@ -139,6 +143,8 @@ def make_decoder(name: str, scene: Scene, protocol: Protocol) -> Decoder:
         return FormulaDecoder(scene, protocol, "paper")
     if name == "formula-volume":
         return FormulaDecoder(scene, protocol, "volume")
+    if name == "formula-storage":
+        return FormulaDecoder(scene, protocol, "storage")
     if name == "calibrated":
         return CalibratedDecoder(scene, protocol)
     raise InputError("decoder", name, f"unknown decoder; known: {', '.join(DECODERS)}")

@@ -174,6 +174,9 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     timings["total"] = time.perf_counter() - t0
 
     warnings = []
+    if decoder == "calibrated" and np.sum(np.isfinite(decoded.reference_periods)) < 2:
+        warnings.append("calibration failed: the preamble windows hold no full period for "
+                        "at least two levels; every symbol is an erasure")
     longest = _formula_period(scene, protocol, protocol.levels[0])
     if np.isfinite(longest) and protocol.dtau < 2 * longest:
         warnings.append(

@@ -38,8 +38,8 @@ from numba import njit
 
 # parameter vector layout
 P_A, P_B, P_Q, P_YS, P_K1, P_K2, P_PHIINF, P_PHI2LO, P_PHI2HI, P_E = range(10)
-P_RATELAW, P_GAP, P_ELL = 10, 11, 12
-P_TABLE = 13  # (r1, r2, w1, w2) for modes (0,0), (0,1), (1,0), (1,1): see fill_table
+P_RATELAW, P_GAP, P_ELL, P_STORAGE = 10, 11, 12, 13
+P_TABLE = 14  # (r1, r2, w1, w2) for modes (0,0), (0,1), (1,0), (1,1): see fill_table
 N_PARAMS = P_TABLE + 16
 
 # event kinds in the event log
@@ -86,11 +86,16 @@ def _mode_coefficients(p, m1, m2):
         r1 = p[P_K1]
         r2 = p[P_K2]
     q = p[P_Q]
+    gap = p[P_ELL] - a1 - a2
+    if gap < 1e-3 * p[P_ELL]:
+        gap = 1e-3 * p[P_ELL]
     if p[P_GAP] != 0.0:
-        gap = p[P_ELL] - a1 - a2
-        if gap < 1e-3 * p[P_ELL]:
-            gap = 1e-3 * p[P_ELL]
         q = q * p[P_ELL] / gap
+    if p[P_STORAGE] != 0.0:
+        # the gap's linear profile stores gap*(c1 + c2)/2: half of it lumped onto each gel
+        v1 = a1 + 0.5 * gap
+        v2 = a2 + 0.5 * gap
+        return r1 * a1 / v1, r2 * a2 / v2, q / v1, q / v2
     return r1, r2, q / a1, q / a2
 
 

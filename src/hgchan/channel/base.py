@@ -79,6 +79,8 @@ class ChannelTrace:
     strain: np.ndarray
     events: EventLog
     stats: dict[str, float] = field(default_factory=dict)
+    extra: dict[str, Any] = field(default_factory=dict)
+    """Model-specific series (full model: Y at the walls and interfaces, snapshots)."""
 
     @property
     def receiver_width(self) -> np.ndarray:
@@ -122,7 +124,7 @@ def registered_channels() -> dict[str, type[Channel]]:
 
 def _load_builtin() -> None:
     # import the built-in models so they register; the full model imports py-pde lazily
-    from hgchan.channel import reduced  # noqa: F401
+    from hgchan.channel import full, reduced  # noqa: F401
 
 
 def channel_for(scene: Scene, model: str | None = None, **options: Any) -> Channel:

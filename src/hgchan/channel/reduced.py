@@ -9,6 +9,9 @@ DESIGN.md §3. For species :math:`c \in \{X, Y\}` in gel :math:`i \ne j`,
     \qquad a_1 = \frac{a_0}{\Phi_1},\quad a_2 = \frac{a_0}{(1-E)\,\Phi_2},
 
 with :math:`\rho(\Phi) = \Phi` (``rate_law = "linear"``) or 1 (``"constant"``),
+and, with ``water = "quasi-static-storage"``, the gap's inventory lumped onto the gels: the
+left side becomes :math:`(a_i + g/2)\,dc_i/d\tau` with the whole gel term multiplied by
+:math:`a_i` (:math:`g = \ell - a_1 - a_2`; the linear profile holds :math:`g(c_1+c_2)/2`),
 :math:`Q_g = Q` (``gap = "ell"``) or :math:`Q\,\ell/(\ell - a_1 - a_2)` (``gap = "exact"``),
 and the gels switching instantly at the threshold:
 :math:`\Phi_1 \in \{1, \Phi_\infty\}`, :math:`\Phi_2 \in \{\Phi_2^-, \Phi_2^+\}` from the
@@ -78,9 +81,9 @@ class ReducedChannel(Channel):
 
     @classmethod
     def supports(cls, scene: Scene) -> str | None:
-        for key, ok in (("gel_interior", "well-mixed"), ("swelling", "instant"),
-                        ("water", "quasi-static")):
-            if getattr(scene, key) != ok:
+        for key, ok in (("gel_interior", ("well-mixed",)), ("swelling", ("instant",)),
+                        ("water", ("quasi-static", "quasi-static-storage"))):
+            if getattr(scene, key) not in ok:
                 return f"{key} = {getattr(scene, key)!r} needs a spatially resolved model"
         if scene.catalyst_in_water:
             return "catalyst_in_water = true needs a resolved water gap"
@@ -106,6 +109,7 @@ class ReducedChannel(Channel):
         p[k.P_RATELAW] = 0.0 if s.rate_law == "linear" else 1.0
         p[k.P_GAP] = 0.0 if s.gap == "ell" else 1.0
         p[k.P_ELL] = s.ell
+        p[k.P_STORAGE] = 1.0 if s.water == "quasi-static-storage" else 0.0
         k.fill_table(p)
         return p
 

@@ -26,6 +26,13 @@ valid while :math:`Y_{max} > Y^*`. The paper takes the shared rate as the plain 
 Summing the species over both gels shows the exact strong-coupling rate is the
 volume-weighted mean :math:`r = (a_1\rho_1 + a_2\rho_2)/(a_1+a_2)` (``weighting="volume"``),
 with :math:`a_1 = 1/\Phi_1` and :math:`a_2 = 1/((1-E)\Phi_2)`.
+
+When the water gap stores species (a closed container of length :math:`\ell` whose water
+follows the gels, as in the full model), the shared concentration fills the whole container,
+so the rate is :math:`r = (a_1\rho_1 + a_2\rho_2)/\ell` (``weighting="storage"``). With the
+linear rate law :math:`a_i\Phi_i` is gel i's polymer content, :math:`1` and
+:math:`1/(1-E)`: the swelling state drops out and only the sender's polymer content
+modulates the period.
 """
 
 from __future__ import annotations
@@ -38,7 +45,7 @@ import numpy as np
 from hgchan.errors import InputError
 from hgchan.physics.compression import compressed_polymer_fraction
 
-Weighting = Literal["paper", "volume"]
+Weighting = Literal["paper", "volume", "storage"]
 
 
 def single_oscillator_period(A: float, B: float, rate: float = 1.0) -> float:
@@ -55,8 +62,12 @@ def strong_coupling_rates(
     kappa1: float = 1.0,
     kappa2: float = 1.0,
     rate_law: str = "linear",
+    ell: float | None = None,
 ) -> tuple[float, float]:
-    """Shared reaction rate ``(r_minus, r_plus)`` below and above the threshold."""
+    """Shared reaction rate ``(r_minus, r_plus)`` below and above the threshold.
+
+    ``ell`` (the container length) is needed by the ``"storage"`` weighting only.
+    """
     phi2 = (compressed_polymer_fraction(E, 1.0, m), compressed_polymer_fraction(E, Phi_inf, m))
     phi1 = (1.0, Phi_inf)
     rates = []
@@ -65,11 +76,17 @@ def strong_coupling_rates(
         rho2 = p2 if rate_law == "linear" else 1.0
         if weighting == "paper":
             r = 0.5 * (kappa1 * rho1 + kappa2 * rho2)
-        elif weighting == "volume":
+        elif weighting in ("volume", "storage"):
             a1, a2 = 1.0 / p1, 1.0 / ((1.0 - E) * p2)
-            r = (a1 * kappa1 * rho1 + a2 * kappa2 * rho2) / (a1 + a2)
+            if weighting == "volume":
+                total = a1 + a2
+            else:
+                if ell is None or not ell > a1 + a2:
+                    raise InputError("ell", ell, "storage weighting needs ell > a1 + a2")
+                total = ell
+            r = (a1 * kappa1 * rho1 + a2 * kappa2 * rho2) / total
         else:
-            raise InputError("weighting", weighting, "must be 'paper' or 'volume'")
+            raise InputError("weighting", weighting, "must be 'paper', 'volume' or 'storage'")
         rates.append(r)
     return rates[0], rates[1]
 
@@ -86,6 +103,7 @@ def strong_coupling_period(
     kappa1: float = 1.0,
     kappa2: float = 1.0,
     rate_law: str = "linear",
+    ell: float | None = None,
 ) -> float:
     """Strong-coupling period T(E) of the two-gel channel (module docstring)."""
     y_max = (1.0 + B) ** 2 / (4.0 * A)
@@ -96,7 +114,7 @@ def strong_coupling_period(
         )
     r_minus, r_plus = strong_coupling_rates(
         E, Phi_inf=Phi_inf, m=m, weighting=weighting, kappa1=kappa1, kappa2=kappa2,
-        rate_law=rate_law,
+        rate_law=rate_law, ell=ell,
     )
     return y_max / (A * r_plus) + (Y_star / A) * (1.0 / r_minus - 1.0 / r_plus)
 
@@ -118,8 +136,18 @@ def invert_period(
         return math.nan
     from scipy.optimize import brentq
 
+    def safe(e: float) -> float:
+        try:
+            return period_of_strain(e)
+        except InputError:  # outside the formula's validity (e.g. a2 > ell): skipped
+            return math.nan
+
     grid = np.linspace(0.0, E_max, n_grid)
-    values = np.array([period_of_strain(e) for e in grid])
+    values = np.array([safe(e) for e in grid])
+    valid = np.isfinite(values)
+    if not valid.any():
+        return math.nan
+    grid, values = grid[valid], values[valid]
     diff = values - period
     sign_change = np.flatnonzero(np.sign(diff[:-1]) * np.sign(diff[1:]) <= 0)
     if sign_change.size == 0:

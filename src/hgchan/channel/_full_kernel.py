@@ -1,0 +1,822 @@
+r"""Compiled core of the full channel: two poroelastic gels and the water gap, 1-D.
+
+Everything here is ``njit(cache=True)`` on plain arrays; :mod:`hgchan.channel.full` wraps it
+in py-pde objects. The domain :math:`0 \le x \le \ell` holds gel 1 on :math:`[0, a_1]`, water
+on :math:`[a_1, \ell - a_2]` and gel 2 on :math:`[\ell - a_2, \ell]`. Each subdomain is mapped
+onto a fixed reference interval of ``n`` cells (front fixing), so cell widths are
+:math:`a_1/n`, :math:`(\ell - a_1 - a_2)/n`, :math:`a_2/n` and every face moves with the
+grid velocity of its map (:math:`\xi\dot a_1` in gel 1,
+:math:`(1-\xi)\dot a_1 - \xi\dot a_2` in the water, :math:`-(1-\xi)\dot a_2` in gel 2).
+
+State (conserved, so the invariants are linear in it): per cell ``k`` the amounts
+:math:`M^X_k = X_k\,\Delta x_k`, :math:`M^Y_k = Y_k\,\Delta x_k` and the polymer
+:math:`U_k = \Phi_k\,\Delta x_k` (zero in the water), interleaved ``[MX, MY, U]`` per cell,
+then :math:`a_1, a_2`. For a moving control volume (Reynolds transport)
+
+.. math::
+
+    \frac{d M_k}{d\tau} = G_{k-1/2} - G_{k+1/2} + \Delta x_k\,\kappa_i\,\rho(\Phi_k)\,R(c_k),
+    \qquad G = -D\,\partial_x c - v\,c ,
+
+with :math:`D = 1/Da` in the gels and :math:`\ell^2/(\delta\,Da)` in the water, harmonic-mean
+face diffusivity at each gel-water interface (flux and concentration continuous), upwinded
+grid-motion flux, no flux at the walls. The polymer has the same form with :math:`D = 1/Da`
+and zero flux through the walls *and* the interfaces (polymer never leaves a gel), and the
+interfaces move so that the interface value is the equilibrium :math:`\Phi_{eq}`:
+
+.. math::
+
+    \dot a_1 = -\frac{1}{Da\,\Phi_{eq,1}} \partial_x\Phi\big|_{a_1},\qquad
+    \dot a_2 = +\frac{1}{Da\,\Phi_{eq,2}} \partial_x\Phi\big|_{\ell - a_2},
+
+with the one-sided second-order gradient through :math:`\Phi_{eq}` and the two nearest cell
+values. Polymer is conserved exactly (a linear invariant of the state).
+
+Linear algebra: the Jacobian is block tridiagonal (3x3 blocks, cells) plus a rank-4 border
+(the dependence on :math:`a_1, a_2` and on the interface velocities), so each RODAS4 stage
+solves with a block-Thomas factorisation and the Woodbury identity: :math:`O(n)` per step.
+The block part is built by coloured finite differences (9 right-hand sides).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from hgchan.channel._reduced_kernel import (
+    _A21, _A31, _A32, _A41, _A42, _A43, _A51, _A52, _A53, _A54,
+    _C21, _C31, _C32, _C41, _C42, _C43, _C51, _C52, _C53, _C54,
+    _C61, _C62, _C63, _C64, _C65, _GAMMA, _log_event, _lu_factor, _lu_solve,
+)
+
+# parameter layout
+(F_A, F_B, F_YS, F_K1, F_K2, F_PHIINF, F_PHI2LO, F_PHI2HI, F_E, F_RATELAW, F_DG, F_DW,
+ F_ELL, F_N, F_ADVECT, F_CATWATER, F_BAND, F_SLIDEW, F_SLIDEWIN) = range(19)
+N_FULL_PARAMS = 19
+
+OK, FAIL_STEPS, FAIL_HMIN, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER, FAIL_GEOMETRY = range(7)
+EV_DESWELL, EV_RESWELL, EV_SLIDE_IN, EV_SLIDE_OUT, EV_STRAIN = 1, 0, 2, 3, 4
+
+# summary columns recorded at every step
+S_T, S_A1, S_A2, S_X1, S_Y1, S_X2, S_Y2, S_PHI1, S_PHI2, S_Y0, S_YL, S_YI1, S_YI2, S_E = range(14)
+N_SUMMARY = 14
+
+
+@njit(cache=True)
+def _widths(y, p):
+    n = int(p[F_N])
+    a1 = y[9 * n]
+    a2 = y[9 * n + 1]
+    return a1 / n, (p[F_ELL] - a1 - a2) / n, a2 / n
+
+
+@njit(cache=True)
+def phi_eq(y, p, gel, mode):
+    """Interface equilibrium polymer fraction of a gel in a switching state.
+
+    Modes 0 and 1 are the swollen and deswollen values. Mode 2 is *sliding*: the gel's
+    interface hovers at the threshold (re-swelling draws in water richer in Y, which pushes
+    Y back over Y*); there the response is the continuous ramp between both values across
+    :math:`Y^*(1 \pm w)` (``p[F_SLIDEW]``), the equivalent control that keeps Y at the
+    interface near Y* instead of switching back and forth.
+    """
+    if gel == 0:
+        lo = 1.0
+        hi = p[F_PHIINF]
+    else:
+        lo = p[F_PHI2LO]
+        hi = p[F_PHI2HI]
+    if mode == 0:
+        return lo
+    if mode == 1:
+        return hi
+    w = p[F_SLIDEW] * p[F_YS]
+    s = (interface_Y(y, p, gel) - p[F_YS]) / w
+    s = min(1.0, max(-1.0, s))
+    return lo + (hi - lo) * 0.5 * (1.0 + s)
+
+
+@njit(cache=True)
+def velocities(y, p, modes):
+    """Interface velocities (da1/dtau, da2/dtau) from the polymer gradient at each interface."""
+    n = int(p[F_N])
+    dx1, dxw, dx2 = _widths(y, p)
+    dg = p[F_DG]
+    f0 = phi_eq(y, p, 0, modes[0])
+    f1 = y[3 * (n - 1) + 2] / dx1
+    f2 = y[3 * (n - 2) + 2] / dx1
+    grad1 = (8.0 * f0 - 9.0 * f1 + f2) / (3.0 * dx1)
+    v1 = -dg * grad1 / f0
+    g0 = phi_eq(y, p, 1, modes[1])
+    g1 = y[3 * (2 * n) + 2] / dx2
+    g2 = y[3 * (2 * n + 1) + 2] / dx2
+    grad2 = (9.0 * g1 - 8.0 * g0 - g2) / (3.0 * dx2)
+    v2 = dg * grad2 / g0
+    return v1, v2
+
+
+@njit(cache=True)
+def interface_Y(y, p, gel):
+    """Y on the gel-water interface of one gel (flux-continuous face value)."""
+    n = int(p[F_N])
+    dx1, dxw, dx2 = _widths(y, p)
+    dg = p[F_DG]
+    dw = p[F_DW]
+    if gel == 0:
+        yl = y[3 * (n - 1) + 1] / dx1
+        yr = y[3 * n + 1] / dxw
+        gl = dg / (0.5 * dx1)
+        gr = dw / (0.5 * dxw)
+    else:
+        yl = y[3 * (2 * n - 1) + 1] / dxw
+        yr = y[3 * (2 * n) + 1] / dx2
+        gl = dw / (0.5 * dxw)
+        gr = dg / (0.5 * dx2)
+    return (gl * yl + gr * yr) / (gl + gr)
+
+
+@njit(cache=True)
+def rhs_v(y, p, modes, v1, v2, out):
+    """Right-hand side with the interface velocities given (held fixed for the Jacobian)."""
+    n = int(p[F_N])
+    nc = 3 * n
+    dx1, dxw, dx2 = _widths(y, p)
+    A = p[F_A]
+    B = p[F_B]
+    dg = p[F_DG]
+    dw = p[F_DW]
+    for i in range(out.shape[0]):
+        out[i] = 0.0
+    # reaction, and advection by the interstitial flux
+    for k in range(nc):
+        if k < n:
+            dx = dx1
+            gel = 0
+        elif k < 2 * n:
+            dx = dxw
+            gel = -1
+        else:
+            dx = dx2
+            gel = 1
+        X = y[3 * k] / dx
+        Y = y[3 * k + 1] / dx
+        x2y = X * X * Y
+        rx = A + x2y - (1.0 + B) * X
+        ry = B * X - x2y
+        if gel >= 0:
+            phi = y[3 * k + 2] / dx
+            kap = p[F_K1] if gel == 0 else p[F_K2]
+            rate = kap * (phi if p[F_RATELAW] == 0.0 else 1.0)
+            out[3 * k] += dx * rate * rx
+            out[3 * k + 1] += dx * rate * ry
+            if p[F_ADVECT] != 0.0:
+                # q = (1/(Da Phi)) dPhi/dx, centred; mirror at the wall, Phi_eq at the interface
+                lo = k - 1
+                hi = k + 1
+                if gel == 0:
+                    phl = y[3 * lo + 2] / dx if k > 0 else phi
+                    phh = y[3 * hi + 2] / dx if k < n - 1 else 2.0 * phi_eq(y, p, 0, modes[0]) - phi
+                else:
+                    phl = y[3 * lo + 2] / dx if k > 2 * n else 2.0 * phi_eq(y, p, 1, modes[1]) - phi
+                    phh = y[3 * hi + 2] / dx if k < nc - 1 else phi
+                q = dg * (phh - phl) / (2.0 * dx) / phi
+                for s in range(2):
+                    cl = y[3 * lo + s] / (dx1 if lo < n else (dxw if lo < 2 * n else dx2)) \
+                        if lo >= 0 else y[3 * k + s] / dx
+                    ch = y[3 * hi + s] / (dx1 if hi < n else (dxw if hi < 2 * n else dx2)) \
+                        if hi < nc else y[3 * k + s] / dx
+                    # upwind on the sign of q
+                    c0 = y[3 * k + s] / dx
+                    grad = (c0 - cl) / dx if q > 0 else (ch - c0) / dx
+                    out[3 * k + s] -= dx * q * grad
+        elif p[F_CATWATER] != 0.0:
+            out[3 * k] += dx * rx
+            out[3 * k + 1] += dx * ry
+    # faces 1 .. nc-1 (0 and nc are walls)
+    for f in range(1, nc):
+        L = f - 1
+        R = f
+        if f < n:
+            xi = f / n
+            v = xi * v1
+        elif f <= 2 * n:
+            xi = (f - n) / n
+            v = (1.0 - xi) * v1 - xi * v2
+        else:
+            xi = (f - 2 * n) / n
+            v = -(1.0 - xi) * v2
+        dxl = dx1 if L < n else (dxw if L < 2 * n else dx2)
+        dxr = dx1 if R < n else (dxw if R < 2 * n else dx2)
+        dl = dg if (L < n or L >= 2 * n) else dw
+        dr = dg if (R < n or R >= 2 * n) else dw
+        res = 0.5 * dxl / dl + 0.5 * dxr / dr
+        for s in range(2):
+            cl = y[3 * L + s] / dxl
+            cr = y[3 * R + s] / dxr
+            G = -(cr - cl) / res - v * (cr if v > 0 else cl)
+            out[3 * L + s] -= G
+            out[3 * R + s] += G
+        # polymer: only faces inside a gel; the interfaces carry no polymer
+        if (f < n) or (f > 2 * n):
+            pl = y[3 * L + 2] / dxl
+            pr = y[3 * R + 2] / dxr
+            H = -dg * (pr - pl) / (0.5 * (dxl + dxr)) - v * (pr if v > 0 else pl)
+            out[3 * L + 2] -= H
+            out[3 * R + 2] += H
+    out[9 * n] = v1
+    out[9 * n + 1] = v2
+
+
+@njit(cache=True)
+def rhs(y, p, modes, out):
+    v1, v2 = velocities(y, p, modes)
+    rhs_v(y, p, modes, v1, v2, out)
+
+
+@njit(cache=True)
+def _fd_step(v):
+    return 1.5e-8 * max(abs(v), 1e-6)
+
+
+@njit(cache=True)
+def jacobian(y, p, modes, Dblk, Lblk, Ublk, Ucol, Wrow, f0, yp, fp):
+    """Block-tridiagonal part (coloured differences, velocities fixed) and the rank-4 border.
+
+    ``Dblk[k]``, ``Lblk[k]`` (row cell k, column cell k-1), ``Ublk[k]`` (row k, column k+1);
+    ``Ucol[:, r]`` and ``Wrow[r, :]`` with J = B + Ucol @ Wrow.
+    """
+    n = int(p[F_N])
+    nc = 3 * n
+    ntot = y.shape[0]
+    v1, v2 = velocities(y, p, modes)
+    rhs_v(y, p, modes, v1, v2, f0)
+    for color in range(3):
+        for j in range(3):
+            for i in range(ntot):
+                yp[i] = y[i]
+            for k in range(color, nc, 3):
+                yp[3 * k + j] = y[3 * k + j] + _fd_step(y[3 * k + j])
+            rhs_v(yp, p, modes, v1, v2, fp)
+            for k in range(color, nc, 3):
+                d = yp[3 * k + j] - y[3 * k + j]
+                for r in range(3):
+                    Dblk[k, r, j] = (fp[3 * k + r] - f0[3 * k + r]) / d
+                    if k + 1 < nc:
+                        Lblk[k + 1, r, j] = (fp[3 * (k + 1) + r] - f0[3 * (k + 1) + r]) / d
+                    if k - 1 >= 0:
+                        Ublk[k - 1, r, j] = (fp[3 * (k - 1) + r] - f0[3 * (k - 1) + r]) / d
+    # border: d/da1, d/da2 (velocities fixed), d/dv1, d/dv2
+    for r in range(4):
+        for i in range(ntot):
+            yp[i] = y[i]
+        dv1 = 0.0
+        dv2 = 0.0
+        if r < 2:
+            d = _fd_step(y[nc * 3 + r])
+            yp[nc * 3 + r] += d
+        elif r == 2:
+            d = _fd_step(v1)
+            dv1 = d
+        else:
+            d = _fd_step(v2)
+            dv2 = d
+        rhs_v(yp, p, modes, v1 + dv1, v2 + dv2, fp)
+        for i in range(ntot):
+            Ucol[i, r] = (fp[i] - f0[i]) / d
+    # W rows: e_a1, e_a2, grad v1, grad v2 (v1 depends on U of cells n-1, n-2 and a1, a2)
+    for r in range(4):
+        for i in range(ntot):
+            Wrow[r, i] = 0.0
+    Wrow[0, nc * 3] = 1.0
+    Wrow[1, nc * 3 + 1] = 1.0
+    idx = np.array([3 * (n - 1) + 2, 3 * (n - 2) + 2, 3 * (2 * n) + 2, 3 * (2 * n + 1) + 2,
+                    nc * 3, nc * 3 + 1, 3 * (n - 1) + 1, 3 * n + 1, 3 * (2 * n - 1) + 1,
+                    3 * (2 * n) + 1])
+    for i in range(ntot):
+        yp[i] = y[i]
+    for m in range(idx.shape[0]):
+        i = idx[m]
+        d = _fd_step(y[i])
+        yp[i] = y[i] + d
+        w1, w2 = velocities(yp, p, modes)
+        Wrow[2, i] = (w1 - v1) / d
+        Wrow[3, i] = (w2 - v2) / d
+        yp[i] = y[i]
+    return v1, v2
+
+
+@njit(cache=True)
+def factor(h, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, ntot, tmp3, tmpv):
+    """Factor M = I/(h gamma) - J: block Thomas of the cell part, Woodbury capacitance."""
+    nc = Dblk.shape[0]
+    fac = 1.0 / (h * _GAMMA)
+    for k in range(nc):
+        for r in range(3):
+            for c in range(3):
+                Fd[k, r, c] = -Dblk[k, r, c]
+            Fd[k, r, r] += fac
+        if k > 0:
+            # G_k = L_k Fd_{k-1}^{-1}: solve Fd_{k-1}^T G_k^T = L_k^T column by column
+            for r in range(3):
+                # row r of G_k: x^T Fd_{k-1} = -L_k[r, :]  =>  Fd_{k-1}^T x = -L_k[r, :]^T
+                for c in range(3):
+                    tmp3[c] = -Lblk[k, r, c]
+                _solve_transposed(Fd[k - 1], piv[k - 1], tmp3)
+                for c in range(3):
+                    Gl[k, r, c] = tmp3[c]
+            # Fd_k -= G_k * (-U_{k-1})
+            for r in range(3):
+                for c in range(3):
+                    s = 0.0
+                    for m in range(3):
+                        s += Gl[k, r, m] * (-Ublk[k - 1, m, c])
+                    Fd[k, r, c] -= s
+        _lu_factor(Fd[k], piv[k])
+    # Z = Mb^{-1} Ucol ; C = I - W Z
+    for r in range(4):
+        for i in range(ntot):
+            tmpv[i] = Ucol[i, r]
+        _block_solve(Fd, Gl, Ublk, piv, tmpv, fac, tmp3)
+        for i in range(ntot):
+            Z[i, r] = tmpv[i]
+    for r in range(4):
+        for c in range(4):
+            s = 0.0
+            for i in range(ntot):
+                s += Wrow[r, i] * Z[i, c]
+            C[r, c] = (1.0 if r == c else 0.0) - s
+    _lu_factor(C, cpiv)
+
+
+@njit(cache=True)
+def _solve_transposed(LU, piv, b):
+    """Solve A^T x = b given the in-place LU (with row pivots) of A."""
+    n = LU.shape[0]
+    # A = P^T L U  =>  A^T = U^T L^T P ; solve U^T z = b, L^T w = z, x = P^T w
+    for i in range(n):
+        s = b[i]
+        for j in range(i):
+            s -= LU[j, i] * b[j]
+        b[i] = s / LU[i, i]
+    for i in range(n - 1, -1, -1):
+        s = b[i]
+        for j in range(i + 1, n):
+            s -= LU[j, i] * b[j]
+        b[i] = s
+    for k in range(n - 1, -1, -1):
+        if piv[k] != k:
+            t = b[k]
+            b[k] = b[piv[k]]
+            b[piv[k]] = t
+
+
+@njit(cache=True)
+def _block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3):
+    """Solve Mb x = b in place (cells block-tridiagonal, the two a rows diagonal)."""
+    nc = Fd.shape[0]
+    for k in range(1, nc):
+        for r in range(3):
+            s = 0.0
+            for c in range(3):
+                s += Gl[k, r, c] * b[3 * (k - 1) + c]
+            b[3 * k + r] -= s
+    for k in range(nc - 1, -1, -1):
+        for r in range(3):
+            tmp3[r] = b[3 * k + r]
+        if k < nc - 1:
+            for r in range(3):
+                s = 0.0
+                for c in range(3):
+                    s += -Ublk[k, r, c] * b[3 * (k + 1) + c]
+                tmp3[r] -= s
+        _lu_solve(Fd[k], piv[k], tmp3)
+        for r in range(3):
+            b[3 * k + r] = tmp3[r]
+    b[3 * nc] /= fac
+    b[3 * nc + 1] /= fac
+
+
+@njit(cache=True)
+def solve(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, b, fac, tmp3, t4):
+    """x = M^{-1} b in place (Woodbury)."""
+    _block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3)
+    ntot = b.shape[0]
+    for r in range(4):
+        s = 0.0
+        for i in range(ntot):
+            s += Wrow[r, i] * b[i]
+        t4[r] = s
+    _lu_solve(C, cpiv, t4)
+    for i in range(ntot):
+        s = 0.0
+        for r in range(4):
+            s += Z[i, r] * t4[r]
+        b[i] += s
+
+
+@njit(cache=True)
+def rodas4_full(y0, h, p, modes, y1, K, ys, f, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv,
+                Z, C, cpiv, tmp3, tmpv, t4):
+    """One RODAS4 step (Jacobian blocks given); y1 is the new state, K[5] the error."""
+    ntot = y0.shape[0]
+    factor(h, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, ntot, tmp3, tmpv)
+    fac = 1.0 / (h * _GAMMA)
+    invh = 1.0 / h
+    rhs(y0, p, modes, f)
+    for i in range(ntot):
+        K[0, i] = f[i]
+    solve(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, K[0], fac, tmp3, t4)
+    for i in range(ntot):
+        ys[i] = y0[i] + _A21 * K[0, i]
+    rhs(ys, p, modes, f)
+    for i in range(ntot):
+        K[1, i] = f[i] + invh * _C21 * K[0, i]
+    solve(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, K[1], fac, tmp3, t4)
+    for i in range(ntot):
+        ys[i] = y0[i] + _A31 * K[0, i] + _A32 * K[1, i]
+    rhs(ys, p, modes, f)
+    for i in range(ntot):
+        K[2, i] = f[i] + invh * (_C31 * K[0, i] + _C32 * K[1, i])
+    solve(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, K[2], fac, tmp3, t4)
+    for i in range(ntot):
+        ys[i] = y0[i] + _A41 * K[0, i] + _A42 * K[1, i] + _A43 * K[2, i]
+    rhs(ys, p, modes, f)
+    for i in range(ntot):
+        K[3, i] = f[i] + invh * (_C41 * K[0, i] + _C42 * K[1, i] + _C43 * K[2, i])
+    solve(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, K[3], fac, tmp3, t4)
+    for i in range(ntot):
+        ys[i] = y0[i] + _A51 * K[0, i] + _A52 * K[1, i] + _A53 * K[2, i] + _A54 * K[3, i]
+    rhs(ys, p, modes, f)
+    for i in range(ntot):
+        K[4, i] = f[i] + invh * (_C51 * K[0, i] + _C52 * K[1, i] + _C53 * K[2, i]
+                                 + _C54 * K[3, i])
+    solve(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, K[4], fac, tmp3, t4)
+    for i in range(ntot):
+        ys[i] = ys[i] + K[4, i]
+    rhs(ys, p, modes, f)
+    for i in range(ntot):
+        K[5, i] = f[i] + invh * (_C61 * K[0, i] + _C62 * K[1, i] + _C63 * K[2, i]
+                                 + _C64 * K[3, i] + _C65 * K[4, i])
+    solve(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, K[5], fac, tmp3, t4)
+    for i in range(ntot):
+        y1[i] = ys[i] + K[5, i]
+
+
+@njit(cache=True)
+def event_value(y, p, modes, gel, which):
+    """Threshold function of one gel: it fires where it becomes non-negative.
+
+    A Schmitt band of relative width ``p[F_BAND]`` separates the two switching levels, so a
+    brief re-crossing of Y* right after a switch does not switch the gel back. A sliding gel
+    (mode 2) has two exits, ``which`` 0: Y rises above :math:`Y^*(1+w)` (to deswollen) and
+    1: Y falls below :math:`Y^*(1-w)` (to swollen).
+    """
+    yi = interface_Y(y, p, gel)
+    if modes[gel] == 2:
+        w = p[F_SLIDEW] * p[F_YS]
+        if which == 0:
+            return yi - (p[F_YS] + w)
+        return (p[F_YS] - w) - yi
+    if which != 0:
+        return -1.0
+    band = p[F_BAND] * p[F_YS]
+    if modes[gel] == 0:
+        return yi - (p[F_YS] + band)       # watch Y rise above Y*(1 + band)
+    return (p[F_YS] - band) - yi            # watch Y fall below Y*(1 - band)
+
+
+@njit(cache=True)
+def _summary(t, y, p, modes, row):
+    n = int(p[F_N])
+    dx1, dxw, dx2 = _widths(y, p)
+    a1 = y[9 * n]
+    a2 = y[9 * n + 1]
+    sx1 = 0.0
+    sy1 = 0.0
+    su1 = 0.0
+    sx2 = 0.0
+    sy2 = 0.0
+    su2 = 0.0
+    for k in range(n):
+        sx1 += y[3 * k]
+        sy1 += y[3 * k + 1]
+        su1 += y[3 * k + 2]
+        j = 2 * n + k
+        sx2 += y[3 * j]
+        sy2 += y[3 * j + 1]
+        su2 += y[3 * j + 2]
+    row[S_T] = t
+    row[S_A1] = a1
+    row[S_A2] = a2
+    row[S_X1] = sx1 / a1
+    row[S_Y1] = sy1 / a1
+    row[S_X2] = sx2 / a2
+    row[S_Y2] = sy2 / a2
+    row[S_PHI1] = su1 / a1
+    row[S_PHI2] = su2 / a2
+    row[S_Y0] = y[1] / dx1
+    row[S_YL] = y[3 * (3 * n - 1) + 1] / dx2
+    row[S_YI1] = interface_Y(y, p, 0)
+    row[S_YI2] = interface_Y(y, p, 1)
+    row[S_E] = p[F_E]
+
+
+@njit(cache=True)
+def _grow(a, cap):
+    b = np.empty((cap, a.shape[1]), dtype=a.dtype)
+    b[: a.shape[0]] = a
+    return b
+
+
+@njit(cache=True)
+def integrate_full(y0, modes0, E_prev, p, seg_times, seg_E, seg_lo, seg_hi, rtol, atol, h0,
+                   max_steps, merge_tol, snap_dt, next_snap):
+    """Integrate the full channel over the given strain segments (module docstring).
+
+    ``modes0`` are the gels' switching states at ``seg_times[0]`` and ``E_prev`` the strain
+    before it (a different first level applies a strain step at the start), so a run can
+    be continued chunk by chunk. Returns ``(status, t_fail, var, summary, snap_t, snaps,
+    ev_t, ev_i, counters, y, modes, h)``.
+    A strain step acts on gel 2 undrained: its width scales by (1-E_old)/(1-E_new) at fixed
+    Phi and concentrations (the polymer per unit length becomes a0/(1-E_new)), then drains.
+    """
+    ntot = y0.shape[0]
+    n = int(p[F_N])
+    nc = 3 * n
+    p = p.copy()
+    y = y0.copy()
+    y1 = np.empty(ntot)
+    ytry = np.empty(ntot)
+    yr = np.empty(ntot)
+    ys = np.empty(ntot)
+    f = np.empty(ntot)
+    f0 = np.empty(ntot)
+    yp = np.empty(ntot)
+    fp = np.empty(ntot)
+    K = np.empty((6, ntot))
+    Dblk = np.zeros((nc, 3, 3))
+    Lblk = np.zeros((nc, 3, 3))
+    Ublk = np.zeros((nc, 3, 3))
+    Fd = np.zeros((nc, 3, 3))
+    Gl = np.zeros((nc, 3, 3))
+    piv = np.zeros((nc, 3), dtype=np.int64)
+    Ucol = np.zeros((ntot, 4))
+    Wrow = np.zeros((4, ntot))
+    Z = np.zeros((ntot, 4))
+    C = np.zeros((4, 4))
+    cpiv = np.zeros(4, dtype=np.int64)
+    tmp3 = np.empty(3)
+    tmpv = np.empty(ntot)
+    t4 = np.empty(4)
+    sc = np.empty(ntot)
+    modes = np.zeros(2, dtype=np.int64)
+    last_switch = np.full((2, 8), -1e300)
+    n_switch = np.zeros(2, dtype=np.int64)
+
+    summary = np.empty((4096, N_SUMMARY))
+    nsum = 0
+    nsnap_cap = 64
+    snaps = np.empty((nsnap_cap, ntot))
+    snap_t = np.empty(nsnap_cap)
+    nsnap = 0
+    ev_t = np.empty(256)
+    ev_i = np.empty((256, 3), dtype=np.int64)
+    nev = 0
+    steps = 0
+    rejected = 0
+    root_steps = 0
+    rhs_evals = 0
+    h_acc = 0.0
+    err_acc = 1.0
+    reject_streak = False
+
+    modes[0] = modes0[0]
+    modes[1] = modes0[1]
+    p[F_E] = E_prev
+
+    t = seg_times[0]
+    h = h0
+    status = OK
+    t_fail = 0.0
+    var = -1
+    nseg = seg_E.shape[0]
+    for seg in range(nseg):
+        if seg_E[seg] != p[F_E]:
+            # undrained strain step on gel 2
+            scale = (1.0 - p[F_E]) / (1.0 - seg_E[seg])
+            a2_old = y[3 * nc + 1]
+            a2_new = a2_old * scale
+            dxw_old = (p[F_ELL] - y[3 * nc] - a2_old) / n
+            dxw_new = (p[F_ELL] - y[3 * nc] - a2_new) / n
+            if dxw_new <= 0.0:
+                status = FAIL_GEOMETRY
+                t_fail = t
+                var = 3 * nc + 1
+                break
+            for k in range(2 * n, 3 * n):
+                for s in range(3):
+                    y[3 * k + s] *= scale
+            for k in range(n, 2 * n):
+                for s in range(2):
+                    y[3 * k + s] *= dxw_new / dxw_old
+            y[3 * nc + 1] = a2_new
+            ev_t, ev_i, nev = _log_event(t, 1, EV_STRAIN, 0, ev_t, ev_i, nev)
+        p[F_E] = seg_E[seg]
+        p[F_PHI2LO] = seg_lo[seg]
+        p[F_PHI2HI] = seg_hi[seg]
+        t_end = seg_times[seg + 1]
+        while t < t_end:
+            # record
+            if nsum >= summary.shape[0]:
+                summary = _grow(summary, 2 * summary.shape[0])
+            _summary(t, y, p, modes, summary[nsum])
+            nsum += 1
+            if snap_dt > 0 and t >= next_snap:
+                if nsnap >= snaps.shape[0]:
+                    snaps = _grow(snaps, 2 * snaps.shape[0])
+                    st2 = np.empty(2 * snap_t.shape[0])
+                    st2[:nsnap] = snap_t[:nsnap]
+                    snap_t = st2
+                snaps[nsnap] = y
+                snap_t[nsnap] = t
+                nsnap += 1
+                next_snap += snap_dt
+            if steps + rejected >= max_steps:
+                status = FAIL_STEPS
+                t_fail = t
+                break
+            last = False
+            if t + h >= t_end:
+                h = t_end - t
+                last = True
+            if h < 1e-13 * max(1.0, abs(t)):
+                status = FAIL_HMIN
+                t_fail = t
+                break
+            jacobian(y, p, modes, Dblk, Lblk, Ublk, Ucol, Wrow, f0, yp, fp)
+            rhs_evals += 14
+            rodas4_full(y, h, p, modes, y1, K, ys, f, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl,
+                        piv, Z, C, cpiv, tmp3, tmpv, t4)
+            rhs_evals += 6
+            # error norm: concentrations scaled by the cell widths
+            dx1, dxw, dx2 = _widths(y, p)
+            err = 0.0
+            for i in range(ntot):
+                if i < 3 * nc:
+                    k = i // 3
+                    dx = dx1 if k < n else (dxw if k < 2 * n else dx2)
+                    s_i = atol * dx + rtol * max(abs(y[i]), abs(y1[i]))
+                else:
+                    s_i = atol + rtol * max(abs(y[i]), abs(y1[i]))
+                e = K[5, i] / s_i
+                err += e * e
+            err = np.sqrt(err / ntot)
+            if not np.isfinite(err):
+                err = 1e10
+            if err > 1.0:
+                rejected += 1
+                h *= max(0.2, 0.9 * err ** -0.25)
+                reject_streak = True
+                continue
+            # threshold events in this step
+            first = -1
+            first_which = 0
+            first_frac = 2.0
+            for gel in range(2):
+                for which in range(2):
+                    ga = event_value(y, p, modes, gel, which)
+                    gb = event_value(y1, p, modes, gel, which)
+                    if ga < 0.0 and gb >= 0.0:
+                        frac = ga / (ga - gb)
+                        if frac < first_frac:
+                            first_frac = frac
+                            first = gel
+                            first_which = which
+            if first >= 0:
+                gel = first
+                which = first_which
+                lo = 0.0
+                glo = event_value(y, p, modes, gel, which)
+                hi = h
+                ghi = event_value(y1, p, modes, gel, which)
+                for i in range(ntot):
+                    ytry[i] = y1[i]
+                side = 0
+                for it in range(60):
+                    hx = hi - ghi * (hi - lo) / (ghi - glo) if ghi != glo else 0.5 * (lo + hi)
+                    if not (lo < hx < hi):
+                        hx = 0.5 * (lo + hi)
+                    rodas4_full(y, hx, p, modes, yr, K, ys, f, Dblk, Lblk, Ublk, Ucol, Wrow,
+                                Fd, Gl, piv, Z, C, cpiv, tmp3, tmpv, t4)
+                    root_steps += 1
+                    rhs_evals += 6
+                    gx = event_value(yr, p, modes, gel, which)
+                    if gx >= 0.0:
+                        hi = hx
+                        ghi = gx
+                        for i in range(ntot):
+                            ytry[i] = yr[i]
+                        if side == 1:
+                            glo *= 0.5
+                        side = 1
+                    else:
+                        lo = hx
+                        glo = gx
+                        if side == -1:
+                            ghi *= 0.5
+                        side = -1
+                    if hi - lo <= 1e-11 * max(1.0, abs(t)) + 1e-14:
+                        break
+                for i in range(ntot):
+                    y[i] = ytry[i]
+                t = t + hi
+                steps += 1
+                switched0 = gel
+                other = 1 - gel
+                merge_other = False
+                if modes[other] != 2:
+                    go = event_value(y, p, modes, other, 0)
+                    merge_other = go >= 0.0
+                    if not merge_other:
+                        # does the other gel cross within merge_tol too?
+                        rhs(y, p, modes, f)
+                        for i in range(ntot):
+                            yp[i] = y[i] + 1e-6 * f[i]
+                        rate = (event_value(yp, p, modes, other, 0) - go) / 1e-6
+                        if rate > 0.0 and -go <= rate * merge_tol:
+                            merge_other = True
+                for g_ in range(2):
+                    if g_ != switched0 and not merge_other:
+                        continue
+                    old = modes[g_]
+                    merged = 1 if (g_ != switched0) else 0
+                    if old == 2:
+                        modes[g_] = 1 if (g_ == switched0 and which == 0) else 0
+                        ev_t, ev_i, nev = _log_event(t, g_, EV_SLIDE_OUT, merged, ev_t,
+                                                     ev_i, nev)
+                        last_switch[g_, n_switch[g_] % 8] = t
+                        n_switch[g_] += 1
+                        continue
+                    new_mode = 1 - old
+                    kind = EV_DESWELL if old == 0 else EV_RESWELL
+                    ev_t, ev_i, nev = _log_event(t, g_, kind, merged, ev_t, ev_i, nev)
+                    # a switch back within the sliding window of the previous one: the gel
+                    # is held at the threshold, so it slides (equivalent control)
+                    prev = last_switch[g_, (n_switch[g_] - 1) % 8] if n_switch[g_] > 0 \
+                        else -1e300
+                    if t - prev < p[F_SLIDEWIN]:
+                        new_mode = 2
+                        ev_t, ev_i, nev = _log_event(t, g_, EV_SLIDE_IN, merged, ev_t,
+                                                     ev_i, nev)
+                    modes[g_] = new_mode
+                    k8 = n_switch[g_] % 8
+                    if n_switch[g_] >= 8 and t - last_switch[g_, k8] < 1e-6:
+                        status = FAIL_CHATTER
+                        t_fail = t
+                        var = g_
+                    last_switch[g_, k8] = t
+                    n_switch[g_] += 1
+                if status != OK:
+                    break
+                continue
+            for i in range(ntot):
+                y[i] = y1[i]
+            t = t_end if last else t + h
+            steps += 1
+            # checks: finite, non-negative, geometry
+            for i in range(ntot):
+                if not np.isfinite(y[i]):
+                    status = FAIL_NAN
+                    var = i
+                    break
+                if i < 3 * nc and y[i] < -1e3 * atol:
+                    status = FAIL_NEGATIVE
+                    var = i
+                    break
+            if status == OK and (y[3 * nc] <= 0.0 or y[3 * nc + 1] <= 0.0
+                                 or y[3 * nc] + y[3 * nc + 1] >= p[F_ELL]):
+                status = FAIL_GEOMETRY
+                var = 3 * nc
+            if status != OK:
+                t_fail = t
+                break
+            err_c = max(err, 1e-10)
+            fac = min(6.0, max(0.2, 0.9 * err_c ** -0.25))
+            if h_acc > 0.0:
+                fac_g = (h / h_acc) * (err_acc / err_c) ** 0.25 * 0.9 / err_c ** 0.25
+                fac = min(fac, min(6.0, max(0.2, fac_g)))
+            if reject_streak:
+                fac = min(fac, 1.0)
+            reject_streak = False
+            h_acc = h
+            err_acc = max(1e-2, err_c)
+            h = h * fac
+        if status != OK:
+            break
+    if nsum >= summary.shape[0]:
+        summary = _grow(summary, summary.shape[0] + 1)
+    _summary(t, y, p, modes, summary[nsum])
+    nsum += 1
+    counters = np.array([steps, rejected, rhs_evals, steps + rejected + root_steps, root_steps])
+    return (status, t_fail, var, summary[:nsum], snap_t[:nsnap], snaps[:nsnap], ev_t[:nev],
+            ev_i[:nev], counters, y, modes, h)

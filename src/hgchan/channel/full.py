@@ -1,0 +1,253 @@
+r"""The full channel: two poroelastic gels with moving boundaries and the water gap.
+
+DESIGN.md §2 on py-pde's abstractions (:mod:`hgchan.channel._pde_model`) with hgchan's
+stiff event-locating solver (:mod:`hgchan.channel._full_kernel`). This module itself does
+not import py-pde: that happens when a full-model scene is transmitted.
+
+How a strain step acts on gel 2 (the paper leaves it open): the step is *undrained*. Water
+and polymer cannot move instantly, so at the switch gel 2 keeps its polymer fraction and
+concentrations and its width scales by :math:`(1-E_{old})/(1-E_{new})` (vertical compression
+at fixed lateral confinement): its polymer per unit length becomes :math:`a_0/(1-E_{new})`,
+the value the reduced model's :math:`a_2 = a_0/((1-E)\Phi_2)` implies. The gel then drains
+towards the new interface equilibrium :math:`\Phi_2^\pm(E_{new})` by poroelastic diffusion.
+The water gap loses the width gel 2 gains, at unchanged concentration.
+
+Switching: gel i switches when Y at its interface crosses :math:`Y^*`, with a Schmitt band
+of relative width ``switch_band`` (default :math:`10^{-3}`) between the up and the down
+level, so the brief re-crossing right after a gel starts to reswell does not switch it
+back; crossings are events located on the exact step map.
+
+Sliding: in some regimes (short gap, fast swelling) a reswelling gel draws in water richer
+in Y, which lifts Y at its interface straight back over the threshold: a relay that would
+switch thousands of times (measured on ``short-gap-full``: 5217 switches in 1000 tau with a
+band of 1e-3, and the band's width as the overshoot whatever the band). A switch back within
+``slide_window`` (0.05 tau) of the previous one therefore puts the gel in a *sliding* state:
+its interface value follows the continuous ramp from the swollen to the deswollen value
+across :math:`Y^*(1 \pm w)` (``slide_width`` w = 1e-2), the equivalent control that holds Y
+at the interface at the threshold, until Y leaves the ramp (an event), when the gel takes
+the state on that side.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING, Any, Callable
+
+import numpy as np
+
+from hgchan.channel.base import EVENT_KINDS, Channel, ChannelTrace, EventLog
+from hgchan.errors import HgchanError, InputError, NumericalError
+from hgchan.physics.compression import compressed_polymer_fraction
+
+if TYPE_CHECKING:
+    from hgchan.scenes import Scene
+    from hgchan.transmitter import StrainSchedule
+
+_FAILURES = {
+    1: "step limit reached (max_steps)",
+    2: "step size underflow",
+    3: "non-finite value",
+    4: "negative concentration",
+    5: "chattering at the threshold (8 switches within 1e-6)",
+    6: "gels touch or vanish (geometry)",
+}
+
+
+class Interrupted(HgchanError):
+    """A long run stopped by the user (Ctrl-C), with how far it got."""
+
+    exit_code = 130
+
+
+class FullChannel(Channel):
+    """Resolved gels and water, moving interfaces (module docstring).
+
+    Args:
+        scene: a scene with ``gel_interior = "resolved"``, ``swelling = "poroelastic"``,
+            ``water = "diffusive"``.
+        cells: cells per subdomain (gel 1, water, gel 2), at least 8.
+        rtol, atol: local error tolerances (atol on concentrations).
+        switch_band: relative Schmitt band of the threshold switch.
+        slide_width: relative half-width of the response ramp of a sliding gel.
+        slide_window: a switch back within this time of the previous one starts sliding.
+        snapshot_dt: keep the full profiles every this many tau (0: none).
+        chunk: tau integrated between progress reports (Ctrl-C is checked between chunks).
+        progress: ``callback(t, t_end)`` after each chunk.
+    """
+
+    name = "full"
+
+    def __init__(self, scene: Scene, *, cells: int = 24, rtol: float = 1e-5,
+                 atol: float = 1e-8, max_steps: int = 5_000_000, merge_tol: float = 1e-9,
+                 switch_band: float = 1e-3, slide_width: float = 1e-2,
+                 slide_window: float = 0.05, snapshot_dt: float = 0.0, chunk: float = 50.0,
+                 progress: Callable[[float, float], None] | None = None, **options: Any):
+        super().__init__(scene, **options)
+        if not 8 <= int(cells) <= 5000:
+            raise InputError("cells", cells, "must lie in [8, 5000] per subdomain")
+        if not 0 < rtol < 1:
+            raise InputError("rtol", rtol, "must lie in (0, 1)")
+        if not 0 <= switch_band < 0.5:
+            raise InputError("switch_band", switch_band, "must lie in [0, 0.5)")
+        self.cells = int(cells)
+        self.rtol, self.atol = float(rtol), float(atol)
+        self.max_steps = int(max_steps)
+        self.merge_tol = float(merge_tol)
+        self.switch_band = float(switch_band)
+        if not switch_band < slide_width < 0.5:
+            raise InputError("slide_width", slide_width,
+                             f"must lie in (switch_band = {switch_band:g}, 0.5)")
+        self.slide_width = float(slide_width)
+        self.slide_window = float(slide_window)
+        self.snapshot_dt = float(snapshot_dt)
+        self.chunk = float(chunk)
+        self.progress = progress
+
+    @classmethod
+    def supports(cls, scene: Scene) -> str | None:
+        if scene.gel_interior != "resolved":
+            return "gel_interior must be 'resolved'"
+        if scene.swelling != "poroelastic":
+            return "swelling must be 'poroelastic'"
+        if scene.water != "diffusive":
+            return "water must be 'diffusive'"
+        if scene.chemical_noise:
+            return "chemical_noise needs a stochastic integrator"
+        return None
+
+    @classmethod
+    def cost(cls) -> float:
+        return 100.0
+
+    def parameters(self, strain: float = 0.0) -> np.ndarray:
+        from hgchan.channel import _full_kernel as fk
+
+        s = self.scene
+        p = np.zeros(fk.N_FULL_PARAMS)
+        p[fk.F_A], p[fk.F_B], p[fk.F_YS] = s.A, s.B, s.Y_star
+        p[fk.F_K1], p[fk.F_K2], p[fk.F_PHIINF] = s.kappa1, s.kappa2, s.Phi_inf
+        p[fk.F_PHI2LO] = compressed_polymer_fraction(strain, 1.0, s.m)
+        p[fk.F_PHI2HI] = compressed_polymer_fraction(strain, s.Phi_inf, s.m)
+        p[fk.F_E] = strain
+        p[fk.F_RATELAW] = 0.0 if s.rate_law == "linear" else 1.0
+        p[fk.F_DG] = 1.0 / s.Da
+        p[fk.F_DW] = s.ell ** 2 / (s.delta * s.Da)
+        p[fk.F_ELL] = s.ell
+        p[fk.F_N] = self.cells
+        p[fk.F_ADVECT] = 1.0 if s.advection else 0.0
+        p[fk.F_CATWATER] = 1.0 if s.catalyst_in_water else 0.0
+        p[fk.F_BAND] = self.switch_band
+        p[fk.F_SLIDEW] = self.slide_width
+        p[fk.F_SLIDEWIN] = self.slide_window
+        return p
+
+    def initial_state(self, strain: float) -> np.ndarray:
+        """Both gels swollen at equilibrium (gel 2 at the first strain), X0 and Y0 everywhere."""
+        s = self.scene
+        n = self.cells
+        phi2 = compressed_polymer_fraction(strain, 1.0, s.m)
+        a1 = 1.0
+        a2 = 1.0 / ((1.0 - strain) * phi2)
+        if a1 + a2 >= s.ell:
+            raise InputError("ell", s.ell, f"is too short for gel widths {a1:g} + {a2:.3g}")
+        dx = np.concatenate([np.full(n, a1 / n), np.full(n, (s.ell - a1 - a2) / n),
+                             np.full(n, a2 / n)])
+        phi = np.concatenate([np.ones(n), np.zeros(n), np.full(n, phi2)])
+        y = np.empty(9 * n + 2)
+        y[0:9 * n:3] = s.X0 * dx
+        y[1:9 * n:3] = s.Y0 * dx
+        y[2:9 * n:3] = phi * dx
+        y[9 * n], y[9 * n + 1] = a1, a2
+        return y
+
+    def transmit(self, schedule: StrainSchedule) -> ChannelTrace:
+        from hgchan.channel import _full_kernel as fk
+        from hgchan.channel import _pde_model as pm
+
+        s = self.scene
+        levels = np.asarray(schedule.levels, dtype=float)
+        table = {float(e): (compressed_polymer_fraction(e, 1.0, s.m),
+                            compressed_polymer_fraction(e, s.Phi_inf, s.m))
+                 for e in np.unique(levels)}
+        segments = (np.asarray(schedule.switch_times, dtype=float), levels,
+                    np.array([table[float(e)][0] for e in levels]),
+                    np.array([table[float(e)][1] for e in levels]))
+        E0 = float(levels[0])
+        p = self.parameters(E0)
+        grid = pm.make_grid(self.cells)
+        state = pm.make_state(grid, self.initial_state(E0), np.zeros(2), p)
+        eq = pm.TwoGelPDE(segments)
+        solver = pm.RodasEventSolver(eq, rtol=self.rtol, atol=self.atol,
+                                     max_steps=self.max_steps, merge_tol=self.merge_tol,
+                                     snapshot_dt=self.snapshot_dt)
+        stepper = solver.make_stepper(state, dt=1e-4)
+        t_end = schedule.duration
+        t = 0.0
+        start = time.perf_counter()
+        interrupted = False
+        try:
+            while t < t_end:
+                t_next = min(t + self.chunk, t_end)
+                t = stepper(state, t, t_next)
+                if solver.status[0] != fk.OK:
+                    break
+                if self.progress is not None:
+                    self.progress(t, t_end)
+        except KeyboardInterrupt:
+            interrupted = True
+        wall = time.perf_counter() - start
+        status, t_fail, var = solver.status
+        if interrupted:
+            raise Interrupted(f"interrupted at tau = {t:.6g} of {t_end:.6g} "
+                              f"(scene {s.name!r}, {wall:.1f} s)")
+        if status != fk.OK:
+            raise NumericalError(s.name, t_fail, self._variable_name(var),
+                                 _FAILURES[status])
+        rec = solver.record
+        summary = np.concatenate(rec["summary"])
+        ev_t = np.concatenate(rec["ev_t"]) if rec["ev_t"] else np.empty(0)
+        ev_i = (np.concatenate(rec["ev_i"]) if rec["ev_i"]
+                else np.empty((0, 3), dtype=np.int64))
+        events = EventLog(t=ev_t, gel=ev_i[:, 0].copy(),
+                          kind=np.array([EVENT_KINDS[int(c)] for c in ev_i[:, 1]],
+                                        dtype=object),
+                          merged=ev_i[:, 2].astype(bool))
+        c = solver.counters
+        stats = {"steps": int(c[0]), "rejected": int(c[1]), "rhs_evals": int(c[2]),
+                 "jac_evals": int(c[0] + c[1]), "root_steps": int(c[4]), "wall_time": wall,
+                 "rtol": self.rtol, "atol": self.atol, "cells": self.cells}
+        snaps = np.concatenate(rec["snaps"]) if rec["snap_t"] else np.empty((0, 9 * self.cells + 2))
+        snap_t = np.concatenate(rec["snap_t"]) if rec["snap_t"] else np.empty(0)
+        return ChannelTrace(
+            scene=s.name, model=self.name, t=summary[:, fk.S_T].copy(),
+            X=summary[:, [fk.S_X1, fk.S_X2]].copy(), Y=summary[:, [fk.S_Y1, fk.S_Y2]].copy(),
+            Phi=summary[:, [fk.S_PHI1, fk.S_PHI2]].copy(),
+            width=summary[:, [fk.S_A1, fk.S_A2]].copy(), strain=summary[:, fk.S_E].copy(),
+            events=events, stats=stats,
+            extra={"Y_walls": summary[:, [fk.S_Y0, fk.S_YL]].copy(),
+                   "Y_interfaces": summary[:, [fk.S_YI1, fk.S_YI2]].copy(),
+                   "snapshot_t": snap_t, "snapshots": snaps, "cells": self.cells})
+
+    def _variable_name(self, var: int) -> str:
+        n = self.cells
+        if var < 0:
+            return "state"
+        if var >= 9 * n:
+            return ("a1", "a2")[min(var - 9 * n, 1)]
+        cell, comp = divmod(var, 3)
+        region = ("gel 1", "water", "gel 2")[min(cell // n, 2)]
+        return f"{('X', 'Y', 'Phi')[comp]} in {region} cell {cell % n}"
+
+    def profiles(self, trace: ChannelTrace, k: int) -> dict[str, np.ndarray]:
+        """Cell-centre profiles ``x, X, Y, Phi`` (Phi nan in the water) of snapshot ``k``."""
+        y = trace.extra["snapshots"][k]
+        n = self.cells
+        a1, a2 = y[9 * n], y[9 * n + 1]
+        ell = self.scene.ell
+        edges = np.concatenate([np.linspace(0, a1, n + 1), np.linspace(a1, ell - a2, n + 1)[1:],
+                                np.linspace(ell - a2, ell, n + 1)[1:]])
+        dx = np.diff(edges)
+        phi = y[2:9 * n:3] / dx
+        phi[n:2 * n] = np.nan
+        return {"x": 0.5 * (edges[1:] + edges[:-1]), "X": y[0:9 * n:3] / dx,
+                "Y": y[1:9 * n:3] / dx, "Phi": phi}
