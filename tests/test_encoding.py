@@ -194,7 +194,9 @@ def test_get_codec_unknown_lists_known_names():
     with pytest.raises(InputError) as info:
         get_codec("morse", 3)
     assert info.value.field == "codec"
-    assert str(info.value) == "codec: unknown codec; known: bytes, letters (got 'morse')"
+    known = ", ".join(sorted(registered_codecs()))
+    assert {"bytes", "letters"} <= set(registered_codecs())
+    assert str(info.value) == f"codec: unknown codec; known: {known} (got 'morse')"
 
 
 def test_subclass_with_name_registers_and_without_does_not():

@@ -18,7 +18,11 @@ from hgchan.protocols import (
     protocol_to_toml,
 )
 
-BUILTIN_NAMES = ["binary", "bytes-quaternary", "paper-ternary", "quaternary"]
+from pathlib import Path
+
+# the repository's protocol files, listed independently of the loader
+BUILTIN_NAMES = sorted(p.stem for p in (Path(__file__).parents[1] / "protocols").glob("*.toml"))
+assert {"binary", "bytes-quaternary", "paper-ternary", "quaternary"} <= set(BUILTIN_NAMES)
 TERNARY = dict(radix=3, levels=[0.0, 0.15, 0.3])
 
 
@@ -113,7 +117,10 @@ def test_unknown_codec_lists_known():
         Protocol(**TERNARY, codec="morse")
     error = only_error(info.value)
     assert error["loc"] == ("codec",)
-    assert error["msg"] == "unknown codec 'morse'; known: bytes, letters"
+    from hgchan.encoding import registered_codecs
+
+    known = ", ".join(sorted(registered_codecs()))
+    assert error["msg"] == f"unknown codec 'morse'; known: {known}"
 
 
 @pytest.mark.parametrize("preamble, fragment", [([0, 1, 3], "preamble[2] = 3"),

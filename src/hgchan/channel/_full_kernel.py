@@ -72,7 +72,7 @@ def _widths(y, p):
 
 @njit(cache=True)
 def phi_eq(y, p, gel, mode):
-    """Interface equilibrium polymer fraction of a gel in a switching state.
+    r"""Interface equilibrium polymer fraction of a gel in a switching state.
 
     Modes 0 and 1 are the swollen and deswollen values. Mode 2 is *sliding*: the gel's
     interface hovers at the threshold (re-swelling draws in water richer in Y, which pushes

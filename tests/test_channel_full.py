@@ -1,0 +1,255 @@
+"""Full channel (poroelastic gels, diffusive water, moving interfaces) against exact results.
+
+Conservation laws (polymer exactly, species up to reaction), the analytic decay of a
+diffusion mode and the uniform steady state, the small-amplitude deswelling of one gel
+against linear diffusion, grid convergence of the period, and the limit in which the
+reduced model with the gap's storage lumped onto the gels must agree.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from hgchan.channel import _full_kernel as fk
+from hgchan.channel import channel_for
+from hgchan.channel.full import FullChannel
+from hgchan.errors import InputError
+from hgchan.link import send
+from hgchan.protocols import load_protocol
+from hgchan.receiver import find_upward_crossings
+from hgchan.scenes import Scene, load_scene
+from hgchan.transmitter import StrainSchedule, transmit
+
+FULL = dict(gel_interior="resolved", swelling="poroelastic", water="diffusive")
+
+
+def run_kernel(ch, y0, p, duration, modes0=(0, 0), snap_dt=0.0, rtol=1e-7, atol=1e-10):
+    E = p[fk.F_E]
+    out = fk.integrate_full(
+        y0, np.array(modes0, dtype=np.int64), E, p, np.array([0.0, duration]), np.array([E]),
+        np.array([p[fk.F_PHI2LO]]), np.array([p[fk.F_PHI2HI]]), rtol, atol, 1e-5, 2_000_000,
+        1e-9, snap_dt, 0.0)
+    assert out[0] == fk.OK, out[:3]
+    return out
+
+
+def cell_edges(n, a1, a2, ell):
+    return np.concatenate([np.linspace(0, a1, n + 1), np.linspace(a1, ell - a2, n + 1)[1:],
+                           np.linspace(ell - a2, ell, n + 1)[1:]])
+
+
+# --- the discrete operator ---------------------------------------------------------------
+
+@pytest.mark.parametrize("modes", [(0, 0), (1, 0), (1, 1)])
+@pytest.mark.parametrize("rate_law", ["linear", "constant"])
+def test_fluxes_telescope_species_change_only_by_reaction(modes, rate_law, rng):
+    scene = Scene(B=15.0, Phi_inf=1.5, kappa2=3.0, rate_law=rate_law, **FULL)
+    ch = FullChannel(scene, cells=10)
+    p = ch.parameters(0.2)
+    n = ch.cells
+    y = ch.initial_state(0.2)
+    a1, a2 = 0.8, 0.9
+    dx = np.diff(cell_edges(n, a1, a2, scene.ell))
+    conc = rng.uniform(0.1, 6.0, (3 * n, 2))
+    phi = np.concatenate([rng.uniform(1.0, 1.5, n), np.zeros(n), rng.uniform(1.7, 2.6, n)])
+    y[0:9 * n:3], y[1:9 * n:3], y[2:9 * n:3] = conc[:, 0] * dx, conc[:, 1] * dx, phi * dx
+    y[9 * n], y[9 * n + 1] = a1, a2
+    f = np.empty_like(y)
+    fk.rhs(y, p, np.array(modes, dtype=np.int64), f)
+    X, Y = conc[:, 0], conc[:, 1]
+    kappa = np.concatenate([np.full(n, 1.0), np.zeros(n), np.full(n, 3.0)])
+    rho = phi if rate_law == "linear" else (phi > 0).astype(float)
+    rx = 1.0 + X * X * Y - 16.0 * X
+    ry = 15.0 * X - X * X * Y
+    assert f[0:9 * n:3].sum() == pytest.approx(np.sum(dx * kappa * rho * rx), rel=1e-11)
+    assert f[1:9 * n:3].sum() == pytest.approx(np.sum(dx * kappa * rho * ry), rel=1e-11)
+    # polymer: no flux through walls or interfaces
+    assert abs(f[2:3 * n:3].sum()) < 1e-10 * np.abs(f[2:3 * n:3]).max()
+    assert abs(f[6 * n + 2:9 * n:3].sum()) < 1e-10 * np.abs(f[6 * n + 2:9 * n:3]).max()
+    assert np.all(f[3 * n + 2:6 * n:3] == 0.0)
+
+
+# --- conservation over runs -----------------------------------------------------------------
+
+def test_polymer_is_conserved_over_a_run_with_many_switches():
+    scene = load_scene("short-gap-full")
+    sched = transmit([0, 2, 1, 0], [0.0, 0.1, 0.3], 150.0)
+    trace = FullChannel(scene, cells=12, snapshot_dt=7.0).transmit(sched)
+    kinds = list(trace.events.kind)
+    assert kinds.count("deswell") + kinds.count("reswell") >= 8
+    n = 12
+    snaps, t_snap = trace.extra["snapshots"], trace.extra["snapshot_t"]
+    assert len(t_snap) > 50
+    gel1 = snaps[:, 2:3 * n:3].sum(axis=1)
+    gel2 = snaps[:, 6 * n + 2:9 * n:3].sum(axis=1)
+    E = sched.strain_at(t_snap)
+    assert np.allclose(gel1, 1.0, rtol=1e-11, atol=0)
+    assert np.allclose(gel2 * (1 - E), 1.0, rtol=1e-11, atol=0)
+
+
+def test_strain_step_is_undrained_then_drains_to_the_compressed_equilibrium():
+    # no switching (Y* out of reach): a step 0 -> 0.3 at tau = 20 scales a2 by 1/0.7 at
+    # once, then a2 relaxes to a0/((1-E) Phi2) with Phi2 = (1.3)^3 (m = inf)
+    scene = Scene(Y_star=1e4, Da=0.5, **FULL)
+    sched = transmit([0, 1], [0.0, 0.3], 20.0)
+    trace = FullChannel(scene, cells=12).transmit(sched)
+    t, a2 = trace.t, trace.width[:, 1]
+    before = a2[t < 20.0][-1]
+    after = a2[t >= 20.0][0]
+    assert before == pytest.approx(1.0, rel=1e-9)
+    assert after == pytest.approx(before / 0.7, rel=1e-9)
+    assert a2[-1] == pytest.approx(1.0 / (0.7 * 1.3**3), rel=1e-4)
+    # the undrained step keeps the polymer fraction: mean Phi2 continuous at the step
+    phi2 = trace.Phi[:, 1]
+    assert phi2[t >= 20.0][0] == pytest.approx(phi2[t < 20.0][-1], rel=1e-9)
+
+
+def test_species_total_constant_without_reaction_and_uniform_steady_state():
+    # kappa = 0 (no reaction), Y only in gel 1: the 1 : 5000 diffusivity jump at both
+    # interfaces, then the uniform state Y = total / ell
+    scene = Scene(Y_star=1e4, **FULL)
+    ch = FullChannel(scene, cells=16)
+    p = ch.parameters(0.0)
+    p[fk.F_K1] = p[fk.F_K2] = 0.0
+    y0 = ch.initial_state(0.0)
+    n = ch.cells
+    y0[1:3 * n:3] = 2.0 / n  # Y = 2 in gel 1 (cell width 1/n)
+    out = run_kernel(ch, y0, p, 40.0)
+    y = out[9]
+    total0, total = y0[1:9 * n:3].sum(), y[1:9 * n:3].sum()
+    assert total == pytest.approx(total0, rel=1e-10)  # linear invariant, round-off only
+    dx = np.diff(cell_edges(n, y[9 * n], y[9 * n + 1], scene.ell))
+    assert np.allclose(y[1:9 * n:3] / dx, total0 / scene.ell, rtol=1e-5)
+
+
+def test_diffusion_mode_decays_at_the_analytic_rate():
+    # uniform diffusivity D = 1 over [0, ell] with no-flux walls: the cos(pi x/ell) mode
+    # decays as exp(-D pi^2 t / ell^2) (gels do not move: Phi = Phi_eq, no switching)
+    scene = Scene(Y_star=1e4, **FULL)
+    ch = FullChannel(scene, cells=24)
+    p = ch.parameters(0.0)
+    p[fk.F_K1] = p[fk.F_K2] = 0.0
+    p[fk.F_DW] = p[fk.F_DG]
+    n, ell = ch.cells, scene.ell
+    edges = cell_edges(n, 1.0, 1.0, ell)
+    y0 = ch.initial_state(0.0)
+    k = math.pi / ell
+    y0[1:9 * n:3] = np.diff(edges) + 0.5 * np.diff(np.sin(k * edges)) / k
+    t_end = 100.0
+    y = run_kernel(ch, y0, p, t_end)[9]
+    dx = np.diff(edges)
+    centre = 0.5 * (edges[1:] + edges[:-1])
+    amp = lambda v: np.sum((v / dx - 1.0) * np.cos(k * centre) * dx) / np.sum(
+        np.cos(k * centre) ** 2 * dx)
+    ratio = amp(y[1:9 * n:3]) / amp(y0[1:9 * n:3])
+    assert ratio == pytest.approx(math.exp(-(k**2) * t_end), rel=1e-2)
+
+
+def test_single_gel_deswelling_follows_linear_diffusion():
+    # a step of Phi_eq from 1 to 1 + eps at the interface of gel 1 (no reaction): to first
+    # order in eps, Phi - 1 = eps u with u the heat-equation solution, so the width is
+    # 1 - eps * mean(u) with mean(u) = 1 - sum 8/((2j+1)^2 pi^2) exp(-(2j+1)^2 pi^2 D t/4)
+    eps = 0.01
+    scene = Scene(Y_star=1e4, Phi_inf=1.0 + eps, Da=1.0, **FULL)
+    ch = FullChannel(scene, cells=32)
+    p = ch.parameters(0.0)
+    p[fk.F_K1] = p[fk.F_K2] = 0.0
+    n = ch.cells
+    y0 = ch.initial_state(0.0)
+    for t_end in (0.05, 0.2, 0.6, 1.5):
+        y = run_kernel(ch, y0, p, t_end, modes0=(1, 0))[9]
+        j = np.arange(200)
+        mean_u = 1 - np.sum(8 / ((2 * j + 1) ** 2 * math.pi**2)
+                            * np.exp(-((2 * j + 1) ** 2) * math.pi**2 * t_end / 4))
+        assert (1 - y[9 * n]) / eps == pytest.approx(mean_u, abs=0.02 * mean_u + 2e-3)
+
+
+# --- oscillation: grid convergence and the reduced limit ------------------------------
+
+def steady_width_period(trace, t0):
+    c = find_upward_crossings(trace.t, trace.width[:, 0])
+    return float(np.median(np.diff(c[c > t0])))
+
+
+def test_period_converges_under_grid_refinement():
+    scene = load_scene("short-gap-full").replace(advection=False)
+    periods = [steady_width_period(FullChannel(scene, cells=c).transmit(
+        StrainSchedule.constant(0.2, 600.0)), 200.0) for c in (8, 16, 32)]
+    d1, d2 = abs(periods[1] - periods[0]), abs(periods[2] - periods[1])
+    # observed order log2(d1/d2) ~ 1.5 (measured 1.56 from 8-16-32, 2.3 from 16-32-64)
+    assert d2 < d1 / 2
+    assert d2 < 1e-5 * periods[2]
+
+
+def test_full_model_approaches_reduced_with_lumped_storage():
+    # the reduction holds for small Da (instant, well-mixed gels) and fast water; the gap
+    # still stores species, which the reduced model captures with water =
+    # "quasi-static-storage" (measured: 1e-4 apart) and misses without it (11 % apart)
+    scene = Scene(B=15.0, Phi_inf=1.5, Da=0.01, delta=5.5, ell=2.2, **FULL)
+    full = steady_width_period(FullChannel(scene, cells=12).transmit(
+        StrainSchedule.constant(0.2, 600.0)), 200.0)
+    reduced = dict(gel_interior="well-mixed", swelling="instant", gap="exact")
+    stored = steady_width_period(channel_for(scene.replace(
+        water="quasi-static-storage", **reduced)).transmit(StrainSchedule.constant(0.2, 600.0)),
+        200.0)
+    plain = steady_width_period(channel_for(scene.replace(water="quasi-static", **reduced))
+                                .transmit(StrainSchedule.constant(0.2, 600.0)), 200.0)
+    assert full == pytest.approx(stored, rel=1e-3)
+    assert abs(plain / full - 1) > 0.05
+
+
+def test_paper_parameters_store_species_in_the_gap():
+    # DESIGN.md §5.7: at ell = 25 the gap is a reservoir, period ~ 800 instead of ~ 57
+    trace = channel_for(load_scene("paper-send-signal-full")).transmit(
+        StrainSchedule.constant(0.0, 2500.0))
+    deswell = trace.events.select("deswell", gel=0)
+    assert 700 < np.diff(deswell).min() < 1000
+
+
+def test_prr_decodes_through_the_full_model_with_a_short_gap():
+    tx = send("PRR", load_scene("short-gap-full"),
+              load_protocol("paper-ternary", {"dtau": 500.0}), decoder="calibrated")
+    assert tx.decoded_text == "PRR"
+    assert tx.trace.model == "full"
+
+
+# --- hard cases ------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("changes,E,cells", [
+    (dict(Phi_inf=3.0), 0.0, 12), (dict(), 0.9, 12), (dict(B=50.0), 0.2, 12),
+    (dict(delta=0.01), 0.2, 12), (dict(), 0.2, 8), (dict(), 0.2, 48),
+])
+def test_hard_cases_stay_finite_and_conserve_polymer(changes, E, cells):
+    scene = load_scene("short-gap-full").replace(**changes)
+    trace = FullChannel(scene, cells=cells, snapshot_dt=10.0).transmit(
+        StrainSchedule.constant(E, 150.0))
+    assert np.all(np.isfinite(trace.Y)) and trace.Y.min() > -1e-6
+    snaps = trace.extra["snapshots"]
+    assert np.allclose(snaps[:, 2:3 * cells:3].sum(axis=1), 1.0, rtol=1e-10)
+    assert np.allclose(snaps[:, 6 * cells + 2:9 * cells:3].sum(axis=1) * (1 - E), 1.0,
+                       rtol=1e-10)
+    assert trace.stats["steps"] < 100_000
+
+
+def test_engine_picks_the_cheapest_model():
+    assert channel_for(Scene()).name == "reduced"
+    assert channel_for(Scene(water="quasi-static-storage")).name == "reduced"
+    assert channel_for(Scene(**FULL)).name == "full"
+    with pytest.raises(InputError, match="no channel model"):
+        channel_for(Scene(swelling="lumped"))
+    with pytest.raises(InputError, match="model"):
+        channel_for(Scene(), model="full")
+
+
+def test_reduced_scenes_do_not_import_py_pde():
+    import subprocess
+    import sys
+
+    code = ("import sys\nfrom hgchan.link import send\nfrom hgchan.scenes import load_scene\n"
+            "from hgchan.protocols import load_protocol\n"
+            "send('P', load_scene(), load_protocol('paper-ternary'))\n"
+            "print('pde' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "False"
