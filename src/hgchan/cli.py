@@ -486,7 +486,8 @@ if __name__ == "__main__":
 
 # --------------------------------------------------------------------------- more commands
 # Analyses register their commands here, each from its own module (``register(app)``).
-from hgchan import cli_analyze, cli_sweep  # noqa: E402
+from hgchan import cli_accuracy, cli_analyze, cli_sweep  # noqa: E402
 
 cli_sweep.register(app)
 cli_analyze.register(app)
+cli_accuracy.register(app)
