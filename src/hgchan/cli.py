@@ -209,8 +209,12 @@ SetOpt = Annotated[Optional[list[str]], typer.Option(
     help="Override a field, repeatable; VALUE is a TOML literal "
          "(e.g. [bold]--set Q=100 --set levels=\\[0,0.15,0.3][/bold]). "
          "Prefix [bold]scene.[/bold] or [bold]protocol.[/bold] to disambiguate.")]
-RtolOpt = Annotated[float, typer.Option(
-    "--rtol", help="Relative tolerance of the channel integrator (atol = rtol * 1e-3).")]
+RtolOpt = Annotated[Optional[float], typer.Option(
+    "--rtol", help="Relative tolerance of the channel integrator (atol = rtol * 1e-3; "
+                   "default: the model's, 1e-5).")]
+CellsOpt = Annotated[Optional[int], typer.Option(
+    "--cells", help="Full model only: cells per subdomain (gel 1, water, gel 2; default "
+                    "24).")]
 JsonOpt = Annotated[bool, typer.Option(
     "--json", help="Print one JSON object on stdout and nothing else.")]
 PlotOpt = Annotated[Optional[Path], typer.Option(
@@ -218,8 +222,52 @@ PlotOpt = Annotated[Optional[Path], typer.Option(
     dir_okay=False)]
 
 
-def _channel_options(rtol: float) -> dict[str, float]:
-    return {"rtol": rtol, "atol": rtol * 1e-3}
+def _channel_options(rtol: float | None, scene: Any = None, model: str | None = None,
+                     cells: int | None = None, duration: float | None = None,
+                     plot: bool = False) -> dict[str, Any]:
+    """Options for the channel the engine will pick: tolerances for any model; grid,
+    snapshots for plots and a progress bar (simulated time, on stderr) for the full one."""
+    options: dict[str, Any] = {}
+    if rtol is not None:
+        options.update(rtol=rtol, atol=rtol * 1e-3)
+    if scene is None:
+        return options
+    from hgchan.channel.full import FullChannel
+
+    full = model == "full" or (model is None and FullChannel.supports(scene) is None)
+    if not full:
+        if cells is not None:
+            from hgchan.errors import InputError
+
+            raise InputError("cells", cells, "sets the grid of the full model only; this "
+                                             "scene runs on the reduced model")
+        return options
+    if cells is not None:
+        options["cells"] = cells
+    if plot and duration:
+        options["snapshot_dt"] = duration / 200.0
+    options["progress"] = _progress_callback()
+    return options
+
+
+def _progress_callback() -> Any:
+    """A rich progress bar over simulated time; returns the channel's callback."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    state: dict[str, Any] = {}
+
+    def callback(t: float, t_end: float) -> None:
+        if "bar" not in state:
+            bar = Progress(TextColumn("full model"), BarColumn(),
+                           TextColumn("tau {task.completed:.0f}/{task.total:.0f}"),
+                           TimeElapsedColumn(), console=_err_console(), transient=True)
+            bar.start()
+            state["bar"], state["task"] = bar, bar.add_task("sim", total=t_end)
+        state["bar"].update(state["task"], completed=t)
+        if t >= t_end:
+            state["bar"].stop()
+
+    return callback
 
 
 def _version_callback(value: bool) -> None:
@@ -264,7 +312,8 @@ def send(
     model: Annotated[Optional[str], typer.Option(
         "--model", help="Channel model to force (default: the cheapest that represents "
                         "the scene).")] = None,
-    rtol: RtolOpt = 1e-6,
+    rtol: RtolOpt = None,
+    cells: CellsOpt = None,
     plot: PlotOpt = None,
     json_: JsonOpt = False,
 ) -> None:
@@ -286,8 +335,11 @@ def send(
         from hgchan.plotting import check_path
 
         check_path(plot)
-    tx = send_text(text, sc, pr, decoder=decoder.value, model=model,
-                   **_channel_options(rtol))
+    n_slots = len(pr.encode(text)) + (len(pr.preamble_symbols)
+                                      if decoder.value == "calibrated" else 0)
+    options = _channel_options(rtol, sc, model, cells, n_slots * (pr.dtau + pr.guard),
+                               plot is not None)
+    tx = send_text(text, sc, pr, decoder=decoder.value, model=model, **options)
     _warn(tx.warnings)
     if plot is not None:
         from hgchan.plotting import plot_transmission
@@ -361,7 +413,8 @@ def simulate(
                          "(default: a third of the duration).")] = None,
     model: Annotated[Optional[str], typer.Option(
         "--model", help="Channel model to force.")] = None,
-    rtol: RtolOpt = 1e-6,
+    rtol: RtolOpt = None,
+    cells: CellsOpt = None,
     plot: PlotOpt = None,
     json_: JsonOpt = False,
 ) -> None:
@@ -378,7 +431,8 @@ def simulate(
         from hgchan.plotting import check_path
 
         check_path(plot)
-    state = steady_state(sc, strain, duration, settle, model=model, **_channel_options(rtol))
+    state = steady_state(sc, strain, duration, settle, model=model,
+                         **_channel_options(rtol, sc, model, cells, duration, plot is not None))
     if plot is not None:
         from hgchan.plotting import plot_steady
 
@@ -408,6 +462,75 @@ def simulate(
         rel = (f"  ({100 * (value / ref - 1):+.1f} % vs gel 1)"
                if math.isfinite(value) and math.isfinite(ref) else "")
         console.print(f"{label}: {_fmt(value, '.4f')}{rel}")
+    if plot is not None:
+        console.print(f"plot: wrote {plot}")
+
+
+# --------------------------------------------------------------------------- compare
+
+@app.command()
+@_reported
+def compare(
+    scene: SceneOpt = "paper-fig2",
+    set_: SetOpt = None,
+    strain: Annotated[Optional[float], typer.Option(
+        "--strain", "-E", help="Constant strain of the sender gel (default: the scene's E).")
+    ] = None,
+    duration: Annotated[float, typer.Option("--duration", help="Simulated time, tau.")
+                        ] = 600.0,
+    q: Annotated[Optional[float], typer.Option(
+        "--q", help="Q of the reduced model (default: the scene's coupling; the paper uses "
+                    "40 for its comparison figure).")] = None,
+    storage: Annotated[bool, typer.Option(
+        "--storage/--no-storage", help="Lump the gap's storage onto the gels in the "
+                                       "reduced model.")] = False,
+    fit: Annotated[bool, typer.Option(
+        "--fit", help="Also fit the reduced model's Q and rate to the full period.")] = False,
+    cells: CellsOpt = None,
+    plot: PlotOpt = None,
+    json_: JsonOpt = False,
+) -> None:
+    """Full model against the reduced one on a scene (the paper's compare_full_model figure).
+
+    Runs the scene's physical groups through the full model (resolved gels, poroelastic
+    swelling, diffusive water) and the reduced model, reports both periods, and with
+    [bold]--plot[/bold] overlays Y at x = ell (full) with Y2 (reduced).
+    """
+    from hgchan.analysis.compare import compare_models, fit_reduced
+    from hgchan.scenes import load_scene
+
+    scene_over, _ = _split_sets(set_, protocol=False)
+    sc = load_scene(scene, scene_over)
+    if plot is not None:
+        from hgchan.plotting import check_path
+
+        check_path(plot)
+    result = compare_models(sc, duration=duration, strain=strain, Q=q, storage=storage,
+                            cells=cells or 24, progress=_progress_callback())
+    data = result.to_dict()
+    if fit and math.isfinite(result.full_period):
+        f = fit_reduced(sc, result.full_period, strain=result.strain, storage=storage)
+        data["fit"] = {"Q": f.Q, "message": f.Q_message, "rate_scale": f.rate_scale,
+                       "reduced_period_at_scene_Q": f.period_at_Q}
+    if plot is not None:
+        from hgchan.plotting import plot_comparison
+
+        plot_comparison(result, plot)
+    if json_:
+        _print_json(data)
+        return
+    console = _out()
+    console.print(f"scene {sc.name}, E = {result.strain:g}: full period "
+                  f"{_fmt(result.full_period, '.4f')}, reduced period "
+                  f"{_fmt(result.reduced_period, '.4f')} (ratio "
+                  f"{_fmt(result.period_ratio, '.4f')}; Q = {result.Q_used:g}, storage "
+                  f"{'on' if storage else 'off'})")
+    for note in result.notes:
+        console.print(f"  {note}")
+    if "fit" in data:
+        fd = data["fit"]
+        console.print(f"  fit: {fd['message']}; rate multiplier {fd['rate_scale']:.4g} "
+                      "matches the period exactly at the scene's Q")
     if plot is not None:
         console.print(f"plot: wrote {plot}")
 

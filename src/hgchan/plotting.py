@@ -80,8 +80,12 @@ def plot_transmission(tx: Transmission, path: str | Path) -> Path:
     windows = tx.window_periods.windows
     n_pre = sched.preamble
 
-    fig, (ax_e, ax_w, ax_t) = plt.subplots(3, 1, sharex=True, figsize=(10, 8),
-                                            constrained_layout=True)
+    kymo = trace.model == "full" and len(trace.extra.get("snapshot_t", ())) > 1
+    fig, axes = plt.subplots(4 if kymo else 3, 1, sharex=True,
+                             figsize=(10, 10.5 if kymo else 8), constrained_layout=True)
+    ax_e, ax_w, ax_t = axes[:3]
+    if kymo:
+        _kymograph(axes[3], trace, tx.scene.ell)
     # (a) strain
     for e in levels:
         ax_e.axhline(e, color="0.85", lw=0.8, zorder=0)
@@ -128,7 +132,7 @@ def plot_transmission(tx: Transmission, path: str | Path) -> Path:
             ax_t.hlines(wp.period, wp.start, wp.end, color="tab:red", lw=2, label=est_label)
             est_label = None
     ax_t.set_ylabel("period (tau)")
-    ax_t.set_xlabel("tau (units of t_react)")
+    axes[-1].set_xlabel("tau (units of t_react)")
     ax_t.legend(**_LEGEND)
     ax_t.set_title(f"(c) periods of a1 ({tx.decoder} decoder, dashed: {ref_label} "
                    "period of each level)", loc="left", fontsize=9)
@@ -137,6 +141,53 @@ def plot_transmission(tx: Transmission, path: str | Path) -> Path:
     fig.suptitle(f"sent {tx.text!r} -> decoded {tx.decoded_text!r}: {tx.symbol_errors} of "
                  f"{len(tx.sent_symbols)} symbol errors (scene {tx.scene.name}, "
                  f"Q = {tx.scene.coupling:g})")
+    return _save(fig, path)
+
+
+def _kymograph(ax: Any, trace: Any, ell: float) -> None:
+    """Y(x, tau) of the full model from its snapshots, with the gel interfaces."""
+    import numpy as np
+
+    n = trace.extra["cells"]
+    t = trace.extra["snapshot_t"]
+    snaps = trace.extra["snapshots"]
+    xs = np.linspace(0.0, ell, 400)
+    img = np.empty((len(t), xs.size))
+    for k, y in enumerate(snaps):
+        a1, a2 = y[9 * n], y[9 * n + 1]
+        edges = np.concatenate([np.linspace(0, a1, n + 1), np.linspace(a1, ell - a2, n + 1)[1:],
+                                np.linspace(ell - a2, ell, n + 1)[1:]])
+        dx = np.diff(edges)
+        centre = 0.5 * (edges[1:] + edges[:-1])
+        img[k] = np.interp(xs, centre, y[1:9 * n:3] / dx)
+    mesh = ax.pcolormesh(t, xs, img.T, shading="auto", cmap="viridis")
+    ax.plot(trace.t, trace.width[:, 0], color="w", lw=0.8)
+    ax.plot(trace.t, ell - trace.width[:, 1], color="w", lw=0.8)
+    ax.set_ylabel("x / a0")
+    ax.set_title("(d) Y(x, tau), full model (white: gel interfaces)", loc="left", fontsize=9)
+    ax.figure.colorbar(mesh, ax=ax, label="Y", pad=0.01)
+
+
+def plot_comparison(result: Any, path: str | Path) -> Path:
+    """The paper's compare_full_model figure: Y at x = ell (full) and Y2 (reduced), and the
+    receiver widths of both models."""
+    plt = _pyplot()
+    full, red = result.full, result.reduced
+    fig, (ax_y, ax_w) = plt.subplots(2, 1, sharex=True, figsize=(10, 6),
+                                     constrained_layout=True)
+    ax_y.plot(full.t, full.extra["Y_walls"][:, 1], color="k", lw=1.2, label="full: Y at x = ell")
+    ax_y.plot(red.t, red.Y[:, 1], color="tab:red", ls="--", lw=1.2,
+              label=f"reduced: Y2 (Q = {result.Q_used:g}"
+                    f"{', storage' if result.storage else ''})")
+    ax_y.set_ylabel("Y")
+    ax_y.legend(**_LEGEND)
+    ax_w.plot(full.t, full.width[:, 0], color="k", lw=1, label="full: a1")
+    ax_w.plot(red.t, red.width[:, 0], color="tab:red", ls="--", lw=1, label="reduced: a1")
+    ax_w.set_ylabel("width a1 / a0")
+    ax_w.set_xlabel("tau (units of t_react)")
+    ax_w.legend(**_LEGEND)
+    fig.suptitle(f"scene {result.scene.name}, E = {result.strain:g}: periods full "
+                 f"{result.full_period:.4g}, reduced {result.reduced_period:.4g}")
     return _save(fig, path)
 
 

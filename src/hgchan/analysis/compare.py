@@ -1,0 +1,153 @@
+"""Full model against the reduced model on one scene, and the reduced model fitted to it.
+
+:func:`compare_models` runs the scene's physical groups through both models at a constant
+strain (the paper's "compare_full_model" figure overlays Y at x = ell of the full model
+with Y2 of the reduced one) and measures their periods. :func:`fit_reduced` calibrates the
+cheap model on the expensive one: the coupling Q that matches the period (where the
+period depends on Q at all) and the rate multiplier that matches it exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from hgchan.errors import InputError
+from hgchan.receiver import find_upward_crossings
+from hgchan.scenes import Scene
+from hgchan.transmitter import StrainSchedule
+
+FULL_EFFECTS = dict(gel_interior="resolved", swelling="poroelastic", water="diffusive")
+REDUCED_EFFECTS = dict(gel_interior="well-mixed", swelling="instant", advection=False,
+                       catalyst_in_water=False)
+
+
+def steady_period(t: np.ndarray, signal: np.ndarray, settle: float) -> tuple[float, int]:
+    """Median period of upward mean crossings after ``settle`` (nan if fewer than two)."""
+    c = find_upward_crossings(t, signal)
+    c = c[c > settle]
+    if c.size < 2:
+        return math.nan, int(c.size)
+    return float(np.median(np.diff(c))), int(c.size - 1)
+
+
+def as_full(scene: Scene) -> Scene:
+    return scene.replace(**FULL_EFFECTS, advection=scene.advection)
+
+
+def as_reduced(scene: Scene, *, storage: bool, Q: float | None = None) -> Scene:
+    water = "quasi-static-storage" if storage else "quasi-static"
+    return scene.replace(**REDUCED_EFFECTS, water=water,
+                         Q=scene.coupling if Q is None else Q)
+
+
+@dataclass
+class ModelComparison:
+    """Both models on one scene at one strain."""
+
+    scene: Scene
+    strain: float
+    full: Any
+    reduced: Any
+    full_period: float
+    reduced_period: float
+    Q_used: float
+    storage: bool
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def period_ratio(self) -> float:
+        return self.reduced_period / self.full_period
+
+    def to_dict(self) -> dict[str, Any]:
+        def num(x: float) -> float | None:
+            return float(x) if math.isfinite(x) else None
+
+        return {"scene": self.scene.name, "strain": self.strain, "Q_used": self.Q_used,
+                "Q_physical": self.scene.physical_coupling, "storage": self.storage,
+                "full_period": num(self.full_period),
+                "reduced_period": num(self.reduced_period),
+                "period_ratio": num(self.period_ratio), "notes": self.notes,
+                "full_wall_time": self.full.stats["wall_time"],
+                "reduced_wall_time": self.reduced.stats["wall_time"]}
+
+
+def compare_models(scene: Scene, *, duration: float = 600.0, strain: float | None = None,
+                   Q: float | None = None, storage: bool = False, cells: int = 24,
+                   settle: float | None = None, **full_options: Any) -> ModelComparison:
+    """Run the full and the reduced model of a scene and compare their periods."""
+    from hgchan.channel import channel_for
+
+    if not duration > 0:
+        raise InputError("duration", duration, "must be positive")
+    E = scene.E if strain is None else float(strain)
+    schedule = StrainSchedule.constant(E, duration)
+    settle = duration / 3 if settle is None else settle
+    full = channel_for(as_full(scene), "full", cells=cells, **full_options).transmit(schedule)
+    red_scene = as_reduced(scene, storage=storage, Q=Q)
+    reduced = channel_for(red_scene, "reduced").transmit(schedule)
+    t_full, n_full = steady_period(full.t, full.width[:, 0], settle)
+    t_red, n_red = steady_period(reduced.t, reduced.width[:, 0], settle)
+    notes = [f"Q = ell/(delta Da) = {scene.physical_coupling:g} from the physical groups; "
+             f"the reduced model used Q = {red_scene.coupling:g}"]
+    if n_full < 2:
+        notes.append(f"the full model completed fewer than 3 periods after tau = {settle:g}: "
+                     "run longer (--duration)")
+    return ModelComparison(scene, E, full, reduced, t_full, t_red, red_scene.coupling,
+                           storage, notes)
+
+
+@dataclass
+class ReducedFit:
+    """The reduced model calibrated on a full-model period."""
+
+    target_period: float
+    Q: float | None
+    Q_message: str
+    rate_scale: float
+    period_at_Q: float
+
+
+def fit_reduced(scene: Scene, target_period: float, *, strain: float = 0.0,
+                storage: bool = False, duration: float | None = None) -> ReducedFit:
+    """Fit the reduced model's Q (and a rate multiplier) to a measured period.
+
+    The period depends on Q only at weak coupling; above Q ~ 1 it is flat (DESIGN.md §4), so
+    a Q fit is reported as "not identifiable" when the target lies outside the range the
+    reduced model reaches over Q in [1e-3, 1e4]. The rate multiplier k (both kappas times k)
+    rescales time exactly: T(k) = T(1)/k at the scene's Q.
+    """
+    from scipy.optimize import brentq
+
+    from hgchan.channel import channel_for
+
+    if not (math.isfinite(target_period) and target_period > 0):
+        raise InputError("target_period", target_period, "must be a positive period")
+    dur = duration or max(12 * target_period, 600.0)
+
+    def period(Q: float, rate: float = 1.0) -> float:
+        sc = as_reduced(scene, storage=storage, Q=Q).replace(
+            kappa1=scene.kappa1 * rate, kappa2=scene.kappa2 * rate)
+        tr = channel_for(sc, "reduced").transmit(StrainSchedule.constant(strain, dur))
+        return steady_period(tr.t, tr.width[:, 0], dur / 3)[0]
+
+    base = period(scene.coupling)
+    grid = np.logspace(-3, 4, 15)
+    values = np.array([period(q) for q in grid])
+    diff = values - target_period
+    ok = np.isfinite(diff)
+    Q_fit, message = None, ""
+    idx = np.flatnonzero(ok[:-1] & ok[1:] & (np.sign(diff[:-1]) != np.sign(diff[1:])))
+    if idx.size:
+        k = int(idx[0])
+        Q_fit = float(10 ** brentq(lambda lq: period(10 ** lq) - target_period,
+                                   math.log10(grid[k]), math.log10(grid[k + 1]), xtol=1e-3))
+        message = f"Q = {Q_fit:.4g} reproduces the period"
+    else:
+        lo, hi = np.nanmin(values), np.nanmax(values)
+        message = (f"not identifiable: over Q in [1e-3, 1e4] the reduced period spans "
+                   f"{lo:.4g}..{hi:.4g}, the target is {target_period:.4g}")
+    return ReducedFit(target_period, Q_fit, message, base / target_period, base)
