@@ -236,8 +236,9 @@ def test_engine_picks_the_cheapest_model():
     assert channel_for(Scene()).name == "reduced"
     assert channel_for(Scene(water="quasi-static-storage")).name == "reduced"
     assert channel_for(Scene(**FULL)).name == "full"
+    assert channel_for(Scene(swelling="lumped")).name == "reduced"
     with pytest.raises(InputError, match="no channel model"):
-        channel_for(Scene(swelling="lumped"))
+        channel_for(Scene(catalyst_in_water=True))
     with pytest.raises(InputError, match="model"):
         channel_for(Scene(), model="full")
 

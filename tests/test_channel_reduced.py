@@ -246,3 +246,30 @@ def test_bad_options_are_input_errors():
         ReducedChannel(load_scene(), rtol=2.0)
     with pytest.raises(InputError, match="initial_state"):
         ReducedChannel(load_scene(), initial_state=(1.0, -1.0, 0.0, 0.0))
+
+
+def test_lumped_swelling_tends_to_instant_swelling_at_first_order_in_da():
+    # dPhi/dt = (Phi_eq - Phi)/Da: the gels lag the switch by ~Da, so the period differs
+    # from the instant model's by O(Da) (measured: 1.8e-3, 2.1e-4, 2.3e-5 at Da = 1, 0.1, 0.01)
+    scene = load_scene("paper-send-signal")
+    T0, _ = steady_period(scene, E=0.2)
+    errors = []
+    for Da in (1.0, 0.1, 0.01):
+        T, trace = steady_period(scene.replace(swelling="lumped", Da=Da), E=0.2)
+        errors.append(abs(T / T0 - 1))
+        assert trace.Phi[:, 0].min() >= 1.0 - 1e-9 and trace.Phi[:, 0].max() <= 1.5 + 1e-9
+    orders = np.log10(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all((orders > 0.7) & (orders < 1.3)), orders
+    assert errors[-1] < 1e-4
+
+
+def test_lumped_strain_step_is_undrained():
+    scene = load_scene("paper-send-signal").replace(swelling="lumped", Da=5.0, Y_star=1e4)
+    from hgchan.transmitter import transmit
+
+    trace = channel_for(scene).transmit(transmit([0, 1], [0.0, 0.3], 50.0))
+    t, a2 = trace.t, trace.width[:, 1]
+    at_step = np.flatnonzero(t == 50.0)  # the samples before and after the switch
+    assert at_step.size >= 2
+    assert a2[at_step[-1]] == pytest.approx(a2[at_step[0]] / 0.7, rel=1e-9)
+    assert a2[-1] == pytest.approx(1 / (0.7 * 1.3**3), rel=1e-3)

@@ -38,8 +38,8 @@ from numba import njit
 
 # parameter vector layout
 P_A, P_B, P_Q, P_YS, P_K1, P_K2, P_PHIINF, P_PHI2LO, P_PHI2HI, P_E = range(10)
-P_RATELAW, P_GAP, P_ELL, P_STORAGE = 10, 11, 12, 13
-P_TABLE = 14  # (r1, r2, w1, w2) for modes (0,0), (0,1), (1,0), (1,1): see fill_table
+P_RATELAW, P_GAP, P_ELL, P_STORAGE, P_INVDA = 10, 11, 12, 13, 14
+P_TABLE = 15  # (r1, r2, w1, w2) for modes (0,0), (0,1), (1,0), (1,1): see fill_table
 N_PARAMS = P_TABLE + 16
 
 # event kinds in the event log
@@ -76,6 +76,12 @@ def gel_phis(p, m1, m2):
 def _mode_coefficients(p, m1, m2):
     """Reaction multipliers and coupling weights of both gels in pure modes."""
     phi1, phi2 = gel_phis(p, m1, m2)
+    return coefficients_for(p, phi1, phi2)
+
+
+@njit(cache=True)
+def coefficients_for(p, phi1, phi2):
+    """Reaction multipliers and coupling weights at given polymer fractions."""
     E = p[P_E]
     a1 = 1.0 / phi1
     a2 = 1.0 / ((1.0 - E) * phi2)
@@ -124,8 +130,18 @@ def _coefficients(p, m1, m2):
 
 @njit(cache=True, inline="always")
 def rhs_pure(y, p, m1, m2, out):
-    """Right-hand side with both gels in pure (non-sliding) modes."""
-    r1, r2, w1, w2 = _coefficients(p, m1, m2)
+    """Right-hand side with both gels in pure (non-sliding) modes.
+
+    A state of length 6 carries the polymer fractions (lumped swelling): they relax to the
+    mode's equilibrium at rate 1/Da and set the coefficients.
+    """
+    if y.shape[0] == 6:
+        r1, r2, w1, w2 = coefficients_for(p, y[4], y[5])
+        eq1, eq2 = gel_phis(p, m1, m2)
+        out[4] = (eq1 - y[4]) * p[P_INVDA]
+        out[5] = (eq2 - y[5]) * p[P_INVDA]
+    else:
+        r1, r2, w1, w2 = _coefficients(p, m1, m2)
     A = p[P_A]
     B = p[P_B]
     X1, Y1, X2, Y2 = y[0], y[1], y[2], y[3]
@@ -205,8 +221,9 @@ def jac_pure(y, p, m1, m2, J):
 
 @njit(cache=True)
 def jac(y, p, modes, J, f0, tmp, ytmp, ftmp):
-    """Jacobian: analytic in pure modes, forward differences while a gel slides."""
-    if modes[0] != 2 and modes[1] != 2:
+    """Jacobian: analytic in pure modes, forward differences while a gel slides or when
+    the state carries the polymer fractions (lumped swelling)."""
+    if modes[0] != 2 and modes[1] != 2 and y.shape[0] == 4:
         jac_pure(y, p, modes[0], modes[1], J)
         return
     n = y.shape[0]
@@ -397,7 +414,9 @@ def _store(t, y, p, modes, tbuf, ybuf, phibuf, ebuf, nout, tmp):
     for k in range(y.shape[0]):
         ybuf[nout, k] = y[k]
     for gel in range(2):
-        if modes[gel] == 2:
+        if y.shape[0] == 6:
+            phibuf[nout, gel] = y[4 + gel]
+        elif modes[gel] == 2:
             a = sliding_fraction(y, p, modes, gel, tmp)
             lo1, lo2 = gel_phis(p, 0, 0)
             hi1, hi2 = gel_phis(p, 1, 1)
@@ -510,7 +529,7 @@ def integrate(y0, p, seg_times, seg_E, seg_phi2lo, seg_phi2hi, rtol, atol, h0, m
                 return (FAIL_HMIN, t, -1, tbuf[:nout], ybuf[:nout], phibuf[:nout],
                         ebuf[:nout], ev_t[:nev], ev_i[:nev],
                         np.array([steps, rejected, 0, jac_evals, root_steps]))
-            if modes[0] != 2 and modes[1] != 2:
+            if modes[0] != 2 and modes[1] != 2 and n == 4:
                 jac_pure(y, p, modes[0], modes[1], J)
             else:
                 jac(y, p, modes, J, f0, tmp, ytmp, ftmp)

@@ -13,7 +13,10 @@ and, with ``water = "quasi-static-storage"``, the gap's inventory lumped onto th
 left side becomes :math:`(a_i + g/2)\,dc_i/d\tau` with the whole gel term multiplied by
 :math:`a_i` (:math:`g = \ell - a_1 - a_2`; the linear profile holds :math:`g(c_1+c_2)/2`),
 :math:`Q_g = Q` (``gap = "ell"``) or :math:`Q\,\ell/(\ell - a_1 - a_2)` (``gap = "exact"``),
-and the gels switching instantly at the threshold:
+and the gels switching instantly at the threshold (``swelling = "instant"``) or relaxing to
+the switched equilibrium at rate :math:`1/Da` (``"lumped"``: :math:`\Phi_i` join the state,
+:math:`\dot\Phi_i = (\Phi_{eq,i} - \Phi_i)/Da`; a strain step then changes :math:`a_2` at
+fixed :math:`\Phi_2`, undrained, as in the full model):
 :math:`\Phi_1 \in \{1, \Phi_\infty\}`, :math:`\Phi_2 \in \{\Phi_2^-, \Phi_2^+\}` from the
 compression law with the strain of the current slot. The right-hand side jumps at
 :math:`Y_i = Y^*`; each crossing is located as an event by the compiled RODAS4 integrator in
@@ -42,7 +45,7 @@ _FAILURES = {
     4: "negative concentration",
     5: "chattering at the threshold (8 switches within 1e-6)",
 }
-_VARIABLES = ("X1", "Y1", "X2", "Y2")
+_VARIABLES = ("X1", "Y1", "X2", "Y2", "Phi1", "Phi2")
 
 
 class ReducedChannel(Channel):
@@ -81,7 +84,7 @@ class ReducedChannel(Channel):
 
     @classmethod
     def supports(cls, scene: Scene) -> str | None:
-        for key, ok in (("gel_interior", ("well-mixed",)), ("swelling", ("instant",)),
+        for key, ok in (("gel_interior", ("well-mixed",)), ("swelling", ("instant", "lumped")),
                         ("water", ("quasi-static", "quasi-static-storage"))):
             if getattr(scene, key) not in ok:
                 return f"{key} = {getattr(scene, key)!r} needs a spatially resolved model"
@@ -110,6 +113,7 @@ class ReducedChannel(Channel):
         p[k.P_GAP] = 0.0 if s.gap == "ell" else 1.0
         p[k.P_ELL] = s.ell
         p[k.P_STORAGE] = 1.0 if s.water == "quasi-static-storage" else 0.0
+        p[k.P_INVDA] = 1.0 / s.Da
         k.fill_table(p)
         return p
 
@@ -124,6 +128,11 @@ class ReducedChannel(Channel):
         lo = np.array([unique[float(e)][0] for e in levels])
         hi = np.array([unique[float(e)][1] for e in levels])
         y0 = self.initial_state.copy()
+        if s.swelling == "lumped":
+            # the polymer fractions join the state, at the initial modes' equilibrium
+            phi1 = s.Phi_inf if y0[1] > s.Y_star else 1.0
+            phi2 = hi[0] if y0[3] > s.Y_star else lo[0]
+            y0 = np.concatenate([y0, [phi1, phi2]])
         p = self.parameters(float(levels[0]))
         h0 = min(1e-3, 1e-3 * float(np.min(np.diff(schedule.switch_times))))
         start = time.perf_counter()
@@ -132,7 +141,7 @@ class ReducedChannel(Channel):
             self.rtol, self.atol, h0, self.max_steps, self.merge_tol, self.record)
         wall = time.perf_counter() - start
         if status != k.OK:
-            variable = _VARIABLES[var] if 0 <= var < 4 else "state"
+            variable = _VARIABLES[var] if 0 <= var < len(_VARIABLES) else "state"
             raise NumericalError(s.name, float(t_fail), variable, _FAILURES[int(status)])
         width = np.column_stack([1.0 / phi[:, 0], 1.0 / ((1.0 - strain) * phi[:, 1])])
         events = EventLog(
@@ -144,5 +153,5 @@ class ReducedChannel(Channel):
                  "jac_evals": jac_evals, "root_steps": root_steps, "wall_time": wall,
                  "rtol": self.rtol, "atol": self.atol}
         return ChannelTrace(scene=s.name, model=self.name, t=t.copy(),
-                            X=y[:, 0::2].copy(), Y=y[:, 1::2].copy(), Phi=phi.copy(),
+                            X=y[:, 0:4:2].copy(), Y=y[:, 1:4:2].copy(), Phi=phi.copy(),
                             width=width, strain=strain.copy(), events=events, stats=stats)
