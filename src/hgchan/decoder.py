@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from hgchan.errors import InputError
-from hgchan.physics.periods import invert_period, strong_coupling_period
+from hgchan.physics.periods import invert_period, strong_coupling_period, tabulate_period
 
 if TYPE_CHECKING:
     from hgchan.protocols import Protocol
@@ -92,7 +92,10 @@ class FormulaDecoder(Decoder):
 
     def decode(self, periods: WindowPeriods, n_preamble: int = 0) -> DecodedSymbols:
         measured = np.asarray(periods.periods, dtype=float)[n_preamble:]
-        strain = np.array([invert_period(T, self.period_of_strain) for T in measured])
+        if getattr(self, "_table", None) is None:
+            self._table = tabulate_period(self.period_of_strain)
+        strain = np.array([invert_period(T, self.period_of_strain, table=self._table)
+                           for T in measured])
         ref = np.array([self.period_of_strain(float(e)) for e in self.levels])
         return DecodedSymbols(self._snap(strain), strain, measured, ref)
 

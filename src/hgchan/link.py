@@ -102,13 +102,11 @@ def observe_width(t: np.ndarray, w: np.ndarray, noise: float, seed: int,
 
 
 def decode_text(protocol: Protocol, symbols: np.ndarray) -> str:
-    """Text of decoded symbols; a character with an erased symbol becomes ``?``."""
-    n = protocol.codec_instance.digits_per_char
-    chars = []
-    for k in range(0, len(symbols) - len(symbols) % n, n):
-        group = symbols[k:k + n]
-        chars.append("?" if np.any(group == ERASURE) else protocol.decode(group))
-    return "".join(chars)
+    """Text of decoded symbols; a character with an erased symbol becomes ``?`` unless its
+    codec can correct erasures (repetition, Hamming: :mod:`hgchan.encoding.mapping`)."""
+    from hgchan.encoding.mapping import decode_groups
+
+    return "".join(decode_groups(protocol.codec_instance, np.asarray(symbols)))
 
 
 def _formula_period(scene: Scene, protocol: Protocol, strain: float) -> float:

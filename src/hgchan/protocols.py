@@ -53,7 +53,7 @@ class Protocol(BaseModel):
         "", description="what the protocol is for, one line [dimensionless]")
     codec: str = Field(
         "letters",
-        description="codec that turns text into symbols: letters or bytes [dimensionless]")
+        description="codec that turns text into symbols (letters, bytes, or a mapped or coded variant such as letters-gray, letters-hamming74; see hgchan.encoding) [dimensionless]")
     radix: int = Field(
         ..., ge=2, le=36,
         description="M, the number of symbol values [dimensionless]")

@@ -2,9 +2,15 @@
 
 - :mod:`hgchan.analysis.steady`: steady oscillation at a constant strain, the measured
   period of each gel beside the period formulas (``hgchan simulate``).
-
-Planned here: sweeps over scene and protocol fields (symbol error rate over Q and dtau),
-bandwidth and capacity (DESIGN.md §8), and the accuracy-vs-time ladder.
+- :mod:`hgchan.analysis.compare`: full against reduced model, reduced model fitted to the
+  full one (``hgchan compare``).
+- :mod:`hgchan.analysis.sweep`, :mod:`~hgchan.analysis.store`,
+  :mod:`~hgchan.analysis.statistics`, :mod:`~hgchan.analysis.capacity`,
+  :mod:`~hgchan.analysis.report`: symbol error rate over any grid of scene and protocol
+  fields, resumable in SQLite, local or Dask; bandwidth and capacity (``hgchan sweep``,
+  ``report``, ``export``, ``compare-protocols``).
+- :mod:`hgchan.analysis.oscillators`: the supplement's stability, locking and spectra
+  (``hgchan analyze``).
 
 This package imports nothing heavy: import a submodule (``from hgchan.analysis.steady import
 steady_state``) to get numpy and the channel models.

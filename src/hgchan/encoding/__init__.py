@@ -11,4 +11,9 @@ from hgchan.encoding.base import Codec, get_codec, registered_codecs
 from hgchan.encoding.bytes_ import ByteCodec
 from hgchan.encoding.letters import LetterCodec
 
+# layered codecs: Gray / differential mapping, repetition and Hamming(7,4) coding
+# (registered as letters-gray, bytes-hamming74, ...; see encoding/mapping.py, block.py)
+from hgchan.encoding import block as _block  # noqa: E402,F401
+from hgchan.encoding import mapping as _mapping  # noqa: E402,F401
+
 __all__ = ["Codec", "LetterCodec", "ByteCodec", "get_codec", "registered_codecs"]

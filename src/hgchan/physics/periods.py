@@ -119,23 +119,9 @@ def strong_coupling_period(
     return y_max / (A * r_plus) + (Y_star / A) * (1.0 / r_minus - 1.0 / r_plus)
 
 
-def invert_period(
-    period: float,
-    period_of_strain: Callable[[float], float],
-    *,
-    E_max: float = 0.99,
-    n_grid: int = 400,
-) -> float:
-    """The strain whose formula period equals ``period`` (nan if ``period`` is nan).
-
-    ``period_of_strain`` is tabulated on ``[0, E_max]``; the root is polished with Brent's
-    method in the bracketing interval. A period outside the tabulated range returns the
-    nearer end of ``[0, E_max]``.
-    """
-    if not math.isfinite(period):
-        return math.nan
-    from scipy.optimize import brentq
-
+def tabulate_period(period_of_strain: Callable[[float], float], *, E_max: float = 0.99,
+                    n_grid: int = 400) -> tuple[np.ndarray, np.ndarray]:
+    """``(E, T(E))`` on a grid of ``[0, E_max]``, where the formula applies."""
     def safe(e: float) -> float:
         try:
             return period_of_strain(e)
@@ -145,9 +131,32 @@ def invert_period(
     grid = np.linspace(0.0, E_max, n_grid)
     values = np.array([safe(e) for e in grid])
     valid = np.isfinite(values)
-    if not valid.any():
+    return grid[valid], values[valid]
+
+
+def invert_period(
+    period: float,
+    period_of_strain: Callable[[float], float],
+    *,
+    E_max: float = 0.99,
+    n_grid: int = 400,
+    table: tuple[np.ndarray, np.ndarray] | None = None,
+) -> float:
+    """The strain whose formula period equals ``period`` (nan if ``period`` is nan).
+
+    ``period_of_strain`` is tabulated on ``[0, E_max]`` (or ``table`` from
+    :func:`tabulate_period` is reused); the root is polished with Brent's method in the
+    bracketing interval. A period outside the tabulated range returns the
+    nearer end of ``[0, E_max]``.
+    """
+    if not math.isfinite(period):
         return math.nan
-    grid, values = grid[valid], values[valid]
+    from scipy.optimize import brentq
+
+    grid, values = table if table is not None else tabulate_period(
+        period_of_strain, E_max=E_max, n_grid=n_grid)
+    if grid.size == 0:
+        return math.nan
     diff = values - period
     sign_change = np.flatnonzero(np.sign(diff[:-1]) * np.sign(diff[1:]) <= 0)
     if sign_change.size == 0:

@@ -1,0 +1,65 @@
+"""Blahut-Arimoto and mutual information against channels with known capacities."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from hgchan.analysis.capacity import blahut_arimoto, mutual_information, transition_matrix
+from hgchan.errors import InputError
+
+
+def h2(p: float) -> float:
+    return 0.0 if p in (0, 1) else -p * math.log2(p) - (1 - p) * math.log2(1 - p)
+
+
+@pytest.mark.parametrize("p", [0.0, 0.01, 0.11, 0.3, 0.5])
+def test_binary_symmetric_channel(p):
+    W = [[1 - p, p], [p, 1 - p]]
+    cap = blahut_arimoto(W)
+    assert cap.capacity == pytest.approx(1 - h2(p), abs=1e-8)
+    assert cap.input_distribution == pytest.approx([0.5, 0.5], abs=1e-6)
+    assert mutual_information(W) == pytest.approx(1 - h2(p), abs=1e-12)
+
+
+@pytest.mark.parametrize("M", [2, 3, 4, 8])
+def test_noiseless_m_ary(M):
+    assert blahut_arimoto(np.eye(M)).capacity == pytest.approx(math.log2(M), abs=1e-9)
+    assert mutual_information(np.eye(M)) == pytest.approx(math.log2(M), abs=1e-12)
+
+
+@pytest.mark.parametrize("p", [0.1, 0.5, 0.9])
+def test_z_channel(p):
+    """Z channel (1 always arrives as 0 with probability p): C = log2(1 + (1-p) p^(p/(1-p)));
+    at p = 1/2, log2(5/4) = 0.32193 bits with P(X=1) = 2/5."""
+    W = [[1.0, 0.0], [p, 1 - p]]
+    cap = blahut_arimoto(W)
+    assert cap.capacity == pytest.approx(math.log2(1 + (1 - p) * p ** (p / (1 - p))), abs=1e-8)
+    if p == 0.5:
+        assert cap.capacity == pytest.approx(math.log2(1.25), abs=1e-9)
+        assert cap.input_distribution[1] == pytest.approx(0.4, abs=1e-5)
+    # the uniform input is not optimal for the Z channel
+    assert mutual_information(W) < cap.capacity
+
+
+@pytest.mark.parametrize("eps", [0.0, 0.2, 0.7])
+def test_binary_erasure_channel(eps):
+    W = [[1 - eps, 0, eps], [0, 1 - eps, eps]]   # outputs 0, 1, erasure
+    assert blahut_arimoto(W).capacity == pytest.approx(1 - eps, abs=1e-9)
+
+
+def test_useless_channel_has_zero_capacity():
+    W = [[0.2, 0.8], [0.2, 0.8], [0.2, 0.8]]
+    assert blahut_arimoto(W).capacity == pytest.approx(0.0, abs=1e-12)
+
+
+def test_transition_matrix_from_counts():
+    counts = [[8, 2, 0], [0, 0, 0], [1, 1, 2]]
+    W = transition_matrix(counts)
+    assert W.tolist() == [[0.8, 0.2, 0.0], [0.25, 0.25, 0.5]]   # the empty row is dropped
+    with pytest.raises(InputError):
+        transition_matrix([[0, 0]])
+    with pytest.raises(InputError):
+        blahut_arimoto([[0.5, 0.4]])

@@ -1,0 +1,440 @@
+"""Sweeps: grid grammar, seeding, stopping, resume after crashes, concurrent writers, and
+the same table from every executor (serial, local processes, Dask LocalCluster).
+
+Grids are tiny (2 x 2 cells of 20 symbols at dtau 60/120): what is tested is bookkeeping,
+not the channel.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from hgchan.analysis import sweep as sweep_mod
+from hgchan.analysis.store import ResultStore
+from hgchan.analysis.sweep import (DEFAULT_GRID, SweepSettings, cell_rng, cell_tasks,
+                                   parse_grid, run_cell, run_key, run_sweep)
+from hgchan.cli import app
+from hgchan.errors import InputError
+from hgchan.protocols import load_protocol
+from hgchan.scenes import load_scene
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+ENV = {**os.environ, "PYTHONPATH": str(SRC)}
+SCENE = load_scene("paper-send-signal")
+PROTOCOL = load_protocol("paper-ternary")
+TINY = ["Q=0.01,40", "dtau=60,120"]
+SETTINGS = SweepSettings(max_symbols=20, batch=10)
+VOLATILE = ("wall_time", "worker", "finished")
+runner = CliRunner()
+
+
+def table(store: ResultStore, key: str) -> dict[str, dict]:
+    """The cells of a run without the fields that legitimately differ between runs."""
+    return {c["cell_key"]: {k: v for k, v in c.items() if k not in VOLATILE}
+            for c in store.cells(key)}
+
+
+# --------------------------------------------------------------------------- grid grammar
+
+def test_parse_grid_forms():
+    q, dtau, levels, codec = parse_grid(["Q=logspace(-3,3,13)", "dtau = 25, 50,100",
+                                         "levels=[0,0.2,0.4],[0,0.15,0.3]",
+                                         'protocol.name="a","b"'])
+    assert (q.target, q.key, len(q.values)) == ("scene", "Q", 13)
+    assert q.values == pytest.approx(10.0 ** np.linspace(-3, 3, 13))
+    assert (dtau.target, dtau.values) == ("protocol", (25, 50, 100))
+    assert levels.values == ([0, 0.2, 0.4], [0, 0.15, 0.3])
+    assert (codec.target, codec.key, codec.values) == ("protocol", "name", ("a", "b"))
+    (lin,) = parse_grid(["guard=linspace(0, 50, 3)"])
+    assert lin.values == (0.0, 25.0, 50.0)
+
+
+@pytest.mark.parametrize("item,needle", [
+    ("Qx=1,2", "unknown field 'Qx'"),
+    ("Q", "expected FIELD=VALUES"),
+    ("Q=", "no values"),
+    ("Q=logspace(1,2)", "three arguments"),
+    ("Q=logspace(a,2,3)", "needs numbers"),
+    ("Q=1,,2", "empty value"),
+    ("Q=1,1", "repeated values"),
+])
+def test_bad_grid_items_name_the_item(item, needle):
+    with pytest.raises(InputError) as info:
+        parse_grid([item])
+    assert info.value.field == "grid" and info.value.value == item
+    assert needle in info.value.message
+
+
+def test_invalid_values_name_the_grid_item():
+    with pytest.raises(InputError, match="dtau=-5"):
+        cell_tasks(SCENE, PROTOCOL, parse_grid(["Q=1", "dtau=10,-5"]), SETTINGS)
+    with pytest.raises(InputError, match="levels"):
+        cell_tasks(SCENE, PROTOCOL, parse_grid(["levels=[0,0.5]"]), SETTINGS)
+    with pytest.raises(InputError, match="appears twice"):
+        parse_grid(["Q=1", "scene.Q=2"])
+
+
+def test_default_grid_parses():
+    axes = parse_grid(DEFAULT_GRID)
+    assert [a.name for a in axes] == ["Q", "dtau"]
+    assert len(cell_tasks(SCENE, PROTOCOL, axes, SETTINGS)) == 13 * 5
+
+
+def test_default_grid_corners_show_the_transition(tmp_path):
+    """Errors concentrate at weak coupling and short dtau (corners of DEFAULT_GRID)."""
+    settings = SweepSettings(max_symbols=100, batch=50)
+    with ResultStore(tmp_path / "corners.sqlite") as store:
+        s = run_sweep(store, SCENE, PROTOCOL, parse_grid(["Q=0.001,40", "dtau=50,250"]),
+                      settings)
+        ser = {(c["params"]["Q"], c["params"]["dtau"]): c["errors"] / c["symbols"]
+               for c in store.cells(s.run_key)}
+    assert ser[(40.0, 250.0)] == 0
+    assert ser[(40.0, 50.0)] > 0.5            # under one period per window: erasures
+    assert ser[(0.001, 250.0)] > 0.2          # gels not locked
+    assert ser[(0.001, 50.0)] > 0.5
+
+
+@pytest.mark.slow
+def test_default_grid_full(tmp_path):
+    with ResultStore(tmp_path / "default.sqlite") as store:
+        s = run_sweep(store, SCENE, PROTOCOL, parse_grid(DEFAULT_GRID), SweepSettings(),
+                      workers=os.cpu_count() or 1)
+        cells = store.cells(s.run_key)
+    assert len(cells) == 65
+    ser = {(c["params"]["Q"], c["params"]["dtau"]): c["errors"] / c["symbols"] for c in cells}
+    strong = [q for q, _ in ser if q >= 0.03]
+    assert all(ser[(q, 250.0)] == 0 and ser[(q, 150.0)] == 0 for q in strong)
+    assert all(ser[(q, 50.0)] > 0.5 for q, _ in ser)
+    assert all(ser[(q, 250.0)] > 0.2 for q, _ in ser if q <= 0.01)
+
+
+# --------------------------------------------------------------------------- seeding, keys
+
+def test_run_key_ignores_the_grid_but_not_the_settings():
+    k = run_key(SCENE, PROTOCOL, SETTINGS)
+    assert k == run_key(SCENE, PROTOCOL, SweepSettings(max_symbols=20, batch=10))
+    assert k != run_key(SCENE, PROTOCOL, SweepSettings(max_symbols=20, batch=10, seed=1))
+    assert k != run_key(SCENE.replace(Q=1.0), PROTOCOL, SETTINGS)
+
+
+def test_cell_rng_depends_only_on_seed_and_key():
+    a = cell_rng(0, '{"Q":1.0}').integers(0, 1000, 8)
+    assert np.array_equal(a, cell_rng(0, '{"Q":1.0}').integers(0, 1000, 8))
+    assert not np.array_equal(a, cell_rng(1, '{"Q":1.0}').integers(0, 1000, 8))
+    assert not np.array_equal(a, cell_rng(0, '{"Q":2.0}').integers(0, 1000, 8))
+
+
+def test_cells_do_not_depend_on_execution_order():
+    tasks = cell_tasks(SCENE, PROTOCOL, parse_grid(TINY), SETTINGS)
+    forward = {t.cell_key: run_cell(t) for t in tasks}
+    backward = {t.cell_key: run_cell(t) for t in reversed(tasks)}
+    for key in forward:
+        for field in VOLATILE:
+            forward[key].pop(field, None)
+            backward[key].pop(field, None)
+    assert forward == backward
+
+
+# --------------------------------------------------------------------------- stopping rule
+
+def test_cell_stops_at_target_errors():
+    # dtau = 25 is under one period (56.6 tau): every window is erased
+    (task,) = cell_tasks(SCENE, PROTOCOL, parse_grid(["dtau=25"]),
+                         SweepSettings(max_symbols=500, batch=10, target_errors=15))
+    rec = run_cell(task)
+    assert (rec["symbols"], rec["errors"], rec["messages"]) == (20, 20, 2)
+
+
+def test_cell_stops_at_max_symbols_with_a_short_last_message():
+    (task,) = cell_tasks(SCENE, PROTOCOL, parse_grid(["dtau=250"]),
+                         SweepSettings(max_symbols=30, batch=20, target_errors=5))
+    rec = run_cell(task)
+    assert (rec["symbols"], rec["errors"], rec["messages"]) == (30, 0, 2)
+    assert np.sum(rec["confusion"]) == 30 and rec["noise_seeds"] == 0
+
+
+def test_calibration_failure_counts_as_erasures_not_a_failed_cell():
+    # dtau = 25: the preamble windows hold no period, the calibrated decoder cannot learn
+    (task,) = cell_tasks(SCENE, PROTOCOL, parse_grid(["dtau=25"]),
+                         SweepSettings(max_symbols=10, batch=10, decoder="calibrated"))
+    rec = run_cell(task)
+    assert (rec["symbols"], rec["errors"], rec["erasures"]) == (10, 10, 10)
+
+
+def test_noisy_cells_use_fresh_noise_seeds_reproducibly():
+    noisy = SCENE.replace(measurement_noise=0.02)
+    settings = SweepSettings(max_symbols=20, batch=10, noise_seeds=2)
+    (task,) = cell_tasks(noisy, PROTOCOL, parse_grid(["dtau=120"]), settings)
+    a, b = run_cell(task), run_cell(task)
+    assert a["noise_seeds"] == 2 == a["messages"]     # 10 symbols x 2 seeds = 20 symbols
+    assert a["symbols"] == 20
+    assert {k: v for k, v in a.items() if k not in VOLATILE} == \
+           {k: v for k, v in b.items() if k not in VOLATILE}
+
+
+# --------------------------------------------------------------------------- resume
+
+def test_failed_cell_is_recorded_and_retried(tmp_path, monkeypatch):
+    real = sweep_mod.run_cell
+    bad_key = '{"Q":40.0,"dtau":60.0}'
+
+    def flaky(task):
+        if task.cell_key == bad_key:
+            raise RuntimeError("boom")
+        return real(task)
+
+    monkeypatch.setattr(sweep_mod, "run_cell", flaky)
+    axes = parse_grid(TINY)
+    with ResultStore(tmp_path / "r.sqlite") as store:
+        first = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS)
+        assert first.computed == 3 and [k for k, _ in first.failed] == [bad_key]
+        assert "boom" in store.failures(first.run_key)[0]["error"]
+        kept = table(store, first.run_key)
+        monkeypatch.setattr(sweep_mod, "run_cell", real)
+        second = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS)
+        assert (second.skipped, second.computed, second.failed) == (3, 1, [])
+        assert second.computed_keys == [bad_key]
+        after = table(store, first.run_key)
+        assert {k: after[k] for k in kept} == kept       # nothing recomputed or changed
+        statuses = [i["status"] for i in store.invocations(first.run_key)]
+        assert statuses == ["failed", "finished"]
+
+
+def test_interrupt_keeps_finished_cells_and_resume_computes_the_rest(tmp_path):
+    axes = parse_grid(TINY)
+    seen = []
+
+    def stop_after_two(task, result):
+        seen.append(task.cell_key)
+        if len(seen) == 2:
+            raise KeyboardInterrupt
+
+    path = tmp_path / "r.sqlite"
+    with ResultStore(path) as store:
+        with pytest.raises(KeyboardInterrupt):
+            run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS, on_result=stop_after_two)
+    with ResultStore(path) as store:
+        key = run_key(SCENE, PROTOCOL, SETTINGS)
+        assert store.finished_cells(key) == set(seen)
+        assert store.invocations(key)[0]["status"] == "interrupted"
+        rerun = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS)
+        assert (rerun.skipped, rerun.computed) == (2, 2)
+        assert not set(rerun.computed_keys) & set(seen)
+        assert len(store.cells(key)) == 4
+
+
+def test_kill_9_mid_sweep_loses_only_cells_in_flight(tmp_path):
+    db = tmp_path / "k.sqlite"
+    cmd = [sys.executable, "-m", "hgchan", "sweep", "--grid", "Q=logspace(-1,2,10)",
+           "--grid", "dtau=120,150,180", "-n", "40", "--batch", "20", "-j", "1",
+           "--no-progress", "--results", str(db)]
+    proc = subprocess.Popen(cmd, env=ENV, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 120
+        count = 0
+        while time.monotonic() < deadline and proc.poll() is None:
+            if db.exists():
+                try:
+                    with sqlite3.connect(db, timeout=5) as conn:
+                        count = conn.execute("SELECT COUNT(*) FROM cells").fetchone()[0]
+                except sqlite3.OperationalError:
+                    count = 0
+                if count >= 2:
+                    break
+            time.sleep(0.02)
+        assert proc.poll() is None, "sweep finished before it could be killed"
+        os.kill(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait(10)
+    with sqlite3.connect(db) as conn:
+        assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+        done = conn.execute("SELECT COUNT(*) FROM cells").fetchone()[0]
+    assert 2 <= done < 30
+    result = runner.invoke(app, cmd[3:-5] + ["-j", "1", "--json", "--results", str(db)])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert (data["cells_skipped"], data["cells_computed"]) == (done, 30 - done)
+    assert len(data["cells"]) == 30
+
+
+# --------------------------------------------------------------------------- concurrency
+
+WRITER = textwrap.dedent("""
+    import sys
+    from hgchan.analysis.store import ResultStore
+    path, start = sys.argv[1], int(sys.argv[2])
+    info = dict(hgchan_version="t", scene_name="s", protocol_name="p", scene_toml="",
+                scene={}, protocol_toml="", protocol={}, settings={}, grid=[], command="")
+    record = dict(symbols=1, errors=0, erasures=0, bit_errors=0, bits=2, messages=1,
+                  noise_seeds=0, strain_n=0, strain_err_mean=None, strain_err_std=None,
+                  mean_period=None, confusion=[[1]], wall_time=0.0, worker="w")
+    with ResultStore(path) as store:
+        store.register_run("run", info)
+        for i in range(start, start + 150):
+            store.write_cell("run", f"cell-{i}", {"i": i}, record)
+""")
+
+
+def test_two_processes_writing_one_file(tmp_path):
+    db = tmp_path / "c.sqlite"
+    procs = [subprocess.Popen([sys.executable, "-c", WRITER, str(db), str(start)], env=ENV,
+                              stderr=subprocess.PIPE) for start in (0, 100)]
+    for p in procs:
+        _, err = p.communicate(timeout=120)
+        assert p.returncode == 0, err.decode()
+    with ResultStore(db) as store:
+        keys = [c["cell_key"] for c in store.cells("run")]
+        assert len(keys) == len(set(keys)) == 250         # 0..249, the overlap once
+    with sqlite3.connect(db) as conn:
+        assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+        assert conn.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+
+
+def test_two_sweeps_on_one_file_give_one_table(tmp_path):
+    db = tmp_path / "two.sqlite"
+    cmd = [sys.executable, "-m", "hgchan", "sweep", *sum((["--grid", g] for g in TINY), []),
+           "-n", "20", "--batch", "10", "-j", "1", "--no-progress", "--json",
+           "--results", str(db)]
+    procs = [subprocess.Popen(cmd, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+             for _ in range(2)]
+    outs = []
+    for p in procs:
+        out, err = p.communicate(timeout=120)
+        assert p.returncode == 0, err.decode()
+        outs.append(json.loads(out))
+    assert sum(o["cells_computed"] for o in outs) >= 4
+    with ResultStore(db) as store:
+        key = outs[0]["run_key"]
+        shared = table(store, key)
+        assert len(shared) == 4
+        ref_path = tmp_path / "ref.sqlite"
+    with ResultStore(ref_path) as ref:
+        run_sweep(ref, SCENE, PROTOCOL, parse_grid(TINY), SETTINGS)
+        assert table(ref, key) == shared
+
+
+# --------------------------------------------------------------------------- executors
+
+def test_processes_and_dask_give_the_serial_table(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    axes = parse_grid(TINY)
+    with ResultStore(tmp_path / "serial.sqlite") as store:
+        key = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS).run_key
+        serial = table(store, key)
+    with ResultStore(tmp_path / "pool.sqlite") as store:
+        summary = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS, workers=2)
+        assert summary.computed == 4
+        assert table(store, key) == serial
+        assert store.invocations(key)[0]["executor"] == "processes 2"
+    with distributed.LocalCluster(n_workers=1, processes=False, threads_per_worker=1,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        with ResultStore(tmp_path / "dask.sqlite") as store:
+            summary = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS, scheduler=client)
+            assert summary.computed == 4 and not summary.failed
+            assert table(store, key) == serial
+        with ResultStore(tmp_path / "dask-addr.sqlite") as store:
+            summary = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS,
+                                scheduler=cluster.scheduler_address)
+            assert table(store, key) == serial
+
+
+def test_unreachable_scheduler_is_an_input_error(tmp_path, monkeypatch):
+    pytest.importorskip("distributed")
+    monkeypatch.setattr(sweep_mod, "DASK_CONNECT_TIMEOUT", "1s")
+    with ResultStore(tmp_path / "x.sqlite") as store, pytest.raises(InputError,
+                                                                     match="scheduler"):
+        run_sweep(store, SCENE, PROTOCOL, parse_grid(["dtau=60"]), SETTINGS,
+                  scheduler="tcp://127.0.0.1:9")
+
+
+# --------------------------------------------------------------------------- CLI
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def test_cli_sweep_export_report(tmp_path):
+    db = tmp_path / "cli.sqlite"
+    args = ["sweep", "--grid", "Q=0.01,40", "--grid", "dtau=60,120", "-n", "20",
+            "--batch", "10", "-j", "1", "--results", str(db)]
+    first = runner.invoke(app, args)
+    assert first.exit_code == 0, first.output
+    assert "4 cells computed, 0 skipped" in first.stdout
+    again = runner.invoke(app, args)
+    assert "0 cells computed, 4 skipped" in again.stdout
+
+    csv_out = tmp_path / "cells.csv"
+    exp = runner.invoke(app, ["export", str(db), "--csv", "-o", str(csv_out)])
+    assert exp.exit_code == 0, exp.output
+    lines = csv_out.read_text().splitlines()
+    assert lines[0].startswith("Q,dtau,run_key,cell_key,symbols,errors")
+    assert len(lines) == 5
+    js = runner.invoke(app, ["export", str(db), "--json", "--ci", "clopper-pearson"])
+    data = json.loads(js.stdout)
+    assert len(data["cells"]) == 4 and data["runs"][0]["scene"]["Q"] == 40.0
+    assert "\nQ = 40.0\n" in data["runs"][0]["scene_toml"]
+    for c in data["cells"]:
+        assert c["ci"] == "clopper-pearson" and c["ser_low"] <= c["ser"] <= c["ser_high"]
+
+    plots = tmp_path / "plots"
+    rep = runner.invoke(app, ["report", str(db), "--target-ser", "0.2", "--criterion",
+                              "point", "--t-react", "2", "--plot-dir", str(plots), "--json"])
+    assert rep.exit_code == 0, rep.output
+    report = json.loads(rep.stdout)
+    assert report["time_axis"] == "dtau" and len(report["rows"]) == 2
+    strong = [r for r in report["rows"] if r["group"]["Q"] == 40.0][0]
+    assert strong["dtau"] in (60.0, 120.0)
+    assert strong["bit_rate"] == pytest.approx(math.log2(3) / strong["slot"])
+    assert strong["bit_rate_per_s"] == pytest.approx(strong["bit_rate"] / 2)
+    assert 0 <= strong["mutual_information"] <= strong["capacity"] + 1e-9 <= math.log2(4)
+    assert len(report["plots"]) == 3
+    for p in report["plots"]:
+        assert Path(p).read_bytes()[:8] == PNG_MAGIC
+    text = runner.invoke(app, ["report", str(db)])
+    assert text.exit_code == 0 and "shortest dtau" in text.stdout
+
+
+def test_cli_bad_grid_is_one_line(tmp_path):
+    result = runner.invoke(app, ["sweep", "--grid", "Q=logspace(1,2)", "--results",
+                                 str(tmp_path / "x.sqlite")])
+    assert result.exit_code == 2, result.output
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and "grid" in lines[0] and "Q=logspace(1,2)" in lines[0]
+    missing = runner.invoke(app, ["report", str(tmp_path / "none.sqlite")])
+    assert missing.exit_code == 2 and "no such file" in missing.stderr
+    both = runner.invoke(app, ["export", str(tmp_path / "none.sqlite")])
+    assert both.exit_code == 2
+    bad_value = runner.invoke(app, ["sweep", "--grid", "dtau=10,-5", "--results",
+                                    str(tmp_path / "y.sqlite")])
+    assert bad_value.exit_code == 2 and "dtau=-5" in bad_value.stderr
+    assert not (tmp_path / "y.sqlite").exists()         # nothing created for bad input
+
+
+def test_cli_compare_protocols():
+    result = runner.invoke(app, ["compare-protocols", "paper-ternary", "repeat3-ternary",
+                                 "paper-ternary@calibrated", "-n", "27", "--json"])
+    assert result.exit_code == 0, result.output
+    rows = json.loads(result.stdout)["rows"]
+    assert [(r["protocol"], r["decoder"]) for r in rows] == [
+        ("paper-ternary", "formula"), ("repeat3-ternary", "formula"),
+        ("paper-ternary", "calibrated")]
+    paper, rep3, cal = rows
+    assert paper["symbols_per_char"] == 3 and rep3["symbols_per_char"] == 9
+    assert paper["tau_per_char"] == 750 and rep3["tau_per_char"] == 900
+    assert cal["tau_per_char"] > 750                         # the preamble costs time
+    assert paper["info_rate"] == pytest.approx(math.log2(27) / 750)
+    assert rep3["cer"] == 0
