@@ -23,11 +23,11 @@ if TYPE_CHECKING:
 DPI = 120
 _GEL_COLORS = ("tab:blue", "tab:orange")  # gel 1 receiver, gel 2 sender
 # legends above the panel, right of its (left-aligned) title: they never hide the data
-_LEGEND = dict(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=3, fontsize=8, frameon=False,
+LEGEND_STYLE = dict(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=3, fontsize=8, frameon=False,
                borderaxespad=0.2)
 
 
-def _pyplot() -> Any:
+def pyplot() -> Any:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -36,8 +36,8 @@ def _pyplot() -> Any:
     return plt
 
 
-def _save(fig: Any, path: str | Path) -> Path:
-    plt = _pyplot()
+def save_figure(fig: Any, path: str | Path) -> Path:
+    plt = pyplot()
     path = Path(path)
     try:
         fig.savefig(path, dpi=DPI, format=path.suffix.lstrip(".").lower() or "png")
@@ -73,7 +73,7 @@ def plot_transmission(tx: Transmission, path: str | Path) -> Path:
     (c) measured periods with the window estimates and each level's reference period."""
     import numpy as np
 
-    plt = _pyplot()
+    plt = pyplot()
     sched = tx.schedule
     trace = tx.trace
     levels = np.asarray(tx.protocol.levels, dtype=float)
@@ -104,14 +104,14 @@ def plot_transmission(tx: Transmission, path: str | Path) -> Path:
         ax_e.text(0.5 * sched.switch_times[n_pre], 0.5 * (levels[0] + levels[-1]),
                   "preamble", ha="center", va="center", fontsize=8, color="0.4")
     ax_e.set_ylabel("strain E")
-    ax_e.legend(**_LEGEND)
+    ax_e.legend(**LEGEND_STYLE)
     ax_e.set_title("(a) strain of the sender gel", loc="left", fontsize=9)
 
     # (b) widths
     ax_w.plot(trace.t, trace.width[:, 0], color=_GEL_COLORS[0], lw=1, label="a1 (receiver)")
     ax_w.plot(trace.t, trace.width[:, 1], color=_GEL_COLORS[1], lw=1, label="a2 (sender)")
     ax_w.set_ylabel("width a / a0")
-    ax_w.legend(**_LEGEND)
+    ax_w.legend(**LEGEND_STYLE)
     ax_w.set_title("(b) gel widths", loc="left", fontsize=9)
 
     # (c) periods
@@ -133,7 +133,7 @@ def plot_transmission(tx: Transmission, path: str | Path) -> Path:
             est_label = None
     ax_t.set_ylabel("period (tau)")
     axes[-1].set_xlabel("tau (units of t_react)")
-    ax_t.legend(**_LEGEND)
+    ax_t.legend(**LEGEND_STYLE)
     ax_t.set_title(f"(c) periods of a1 ({tx.decoder} decoder, dashed: {ref_label} "
                    "period of each level)", loc="left", fontsize=9)
     ax_t.set_xlim(sched.switch_times[0], sched.switch_times[-1])
@@ -141,7 +141,7 @@ def plot_transmission(tx: Transmission, path: str | Path) -> Path:
     fig.suptitle(f"sent {tx.text!r} -> decoded {tx.decoded_text!r}: {tx.symbol_errors} of "
                  f"{len(tx.sent_symbols)} symbol errors (scene {tx.scene.name}, "
                  f"Q = {tx.scene.coupling:g})")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _kymograph(ax: Any, trace: Any, ell: float) -> None:
@@ -171,7 +171,7 @@ def _kymograph(ax: Any, trace: Any, ell: float) -> None:
 def plot_comparison(result: Any, path: str | Path) -> Path:
     """The paper's compare_full_model figure: Y at x = ell (full) and Y2 (reduced), and the
     receiver widths of both models."""
-    plt = _pyplot()
+    plt = pyplot()
     full, red = result.full, result.reduced
     fig, (ax_y, ax_w) = plt.subplots(2, 1, sharex=True, figsize=(10, 6),
                                      constrained_layout=True)
@@ -180,20 +180,20 @@ def plot_comparison(result: Any, path: str | Path) -> Path:
               label=f"reduced: Y2 (Q = {result.Q_used:g}"
                     f"{', storage' if result.storage else ''})")
     ax_y.set_ylabel("Y")
-    ax_y.legend(**_LEGEND)
+    ax_y.legend(**LEGEND_STYLE)
     ax_w.plot(full.t, full.width[:, 0], color="k", lw=1, label="full: a1")
     ax_w.plot(red.t, red.width[:, 0], color="tab:red", ls="--", lw=1, label="reduced: a1")
     ax_w.set_ylabel("width a1 / a0")
     ax_w.set_xlabel("tau (units of t_react)")
-    ax_w.legend(**_LEGEND)
+    ax_w.legend(**LEGEND_STYLE)
     fig.suptitle(f"scene {result.scene.name}, E = {result.strain:g}: periods full "
                  f"{result.full_period:.4g}, reduced {result.reduced_period:.4g}")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_steady(state: SteadyState, path: str | Path) -> Path:
     """Y1, Y2 vs tau; widths vs tau; the Y-X phase plane of both gels."""
-    plt = _pyplot()
+    plt = pyplot()
     tr = state.trace
     fig = plt.figure(figsize=(11, 6), constrained_layout=True)
     grid = fig.add_gridspec(2, 2, width_ratios=(2, 1))
@@ -211,10 +211,10 @@ def plot_steady(state: SteadyState, path: str | Path) -> Path:
         ax.axvspan(0.0, state.settle, color="0.93", zorder=-1)
     ax_y.axhline(state.scene.Y_star, color="0.5", ls=":", lw=0.8, label="Y*")
     ax_y.set_ylabel("Y")
-    ax_y.legend(**_LEGEND)
+    ax_y.legend(**LEGEND_STYLE)
     ax_w.set_ylabel("width a / a0")
     ax_w.set_xlabel("tau (units of t_react); shaded: settling, not measured")
-    ax_w.legend(**_LEGEND)
+    ax_w.legend(**LEGEND_STYLE)
     ax_p.set_xlabel("X")
     ax_p.set_ylabel("Y")
     ax_p.set_title("phase plane", fontsize=9)
@@ -222,4 +222,9 @@ def plot_steady(state: SteadyState, path: str | Path) -> Path:
     lock = "locked" if state.locked else "not locked"
     fig.suptitle(f"scene {state.scene.name}, Q = {state.scene.coupling:g}, "
                  f"E = {state.strain:g}: {lock}, T1/T2 = {state.ratio:.4g}")
-    return _save(fig, path)
+    return save_figure(fig, path)
+
+
+# older private names, kept while analyses move to the public ones
+_pyplot = pyplot
+_save = save_figure
