@@ -46,7 +46,8 @@ from numba import njit
 from hgchan.channel._reduced_kernel import (
     _A21, _A31, _A32, _A41, _A42, _A43, _A51, _A52, _A53, _A54,
     _C21, _C31, _C32, _C41, _C42, _C43, _C51, _C52, _C53, _C54,
-    _C61, _C62, _C63, _C64, _C65, _GAMMA, _log_event, _lu_factor, _lu_solve,
+    _C61, _C62, _C63, _C64, _C65, _GAMMA, _log_event, _lu_factor, _lu_solve, accept_factor,
+    reject_factor,
 )
 
 # parameter layout
@@ -675,7 +676,7 @@ def integrate_full(y0, modes0, E_prev, p, seg_times, seg_E, seg_lo, seg_hi, rtol
                 err = 1e10
             if err > 1.0:
                 rejected += 1
-                h *= max(0.2, 0.9 * err ** -0.25)
+                h *= reject_factor(err)
                 reject_streak = True
                 continue
             # threshold events in this step
@@ -800,16 +801,9 @@ def integrate_full(y0, modes0, E_prev, p, seg_times, seg_E, seg_lo, seg_hi, rtol
             if status != OK:
                 t_fail = t
                 break
-            err_c = max(err, 1e-10)
-            fac = min(6.0, max(0.2, 0.9 * err_c ** -0.25))
-            if h_acc > 0.0:
-                fac_g = (h / h_acc) * (err_acc / err_c) ** 0.25 * 0.9 / err_c ** 0.25
-                fac = min(fac, min(6.0, max(0.2, fac_g)))
-            if reject_streak:
-                fac = min(fac, 1.0)
+            fac, err_acc = accept_factor(err, h, h_acc, err_acc, reject_streak)
             reject_streak = False
             h_acc = h
-            err_acc = max(1e-2, err_c)
             h = h * fac
         if status != OK:
             break

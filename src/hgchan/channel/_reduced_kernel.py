@@ -389,6 +389,31 @@ def _crossed(mode, which, g):
 
 
 @njit(cache=True)
+def reject_factor(err):
+    """Step-size factor after a rejected step: 0.9 err^(-1/4), at least 0.2."""
+    return max(0.2, 0.9 / np.sqrt(np.sqrt(err)))
+
+
+@njit(cache=True)
+def accept_factor(err, h, h_acc, err_acc, after_reject):
+    """Step-size factor after an accepted step: Gustafsson's predictive controller (as in
+    Hairer's RODAS), in [0.2, 6], not growing right after a rejection.
+
+    Returns ``(factor, err_acc)`` where ``err_acc`` is the error to remember for the next
+    prediction (``h_acc`` is the caller's ``h``).
+    """
+    err_c = max(err, 1e-10)
+    root = np.sqrt(np.sqrt(err_c))
+    fac = min(6.0, max(0.2, 0.9 / root))
+    if h_acc > 0.0:
+        fac_g = (h / h_acc) * np.sqrt(np.sqrt(err_acc / err_c)) * 0.9 / root
+        fac = min(fac, min(6.0, max(0.2, fac_g)))
+    if after_reject:
+        fac = min(fac, 1.0)
+    return fac, max(1e-2, err_c)
+
+
+@njit(cache=True)
 def _grow2(a, cap):
     b = np.empty((cap, a.shape[1]), dtype=a.dtype)
     b[: a.shape[0]] = a
@@ -545,7 +570,7 @@ def integrate(y0, p, seg_times, seg_E, seg_phi2lo, seg_phi2hi, rtol, atol, h0, m
                 err = 1e10
             if err > 1.0:
                 rejected += 1
-                h *= max(0.2, 0.9 * err ** -0.25)
+                h *= reject_factor(err)
                 reject_streak = True
                 continue
             # accepted step: look for events in [t, t + h]
@@ -688,18 +713,9 @@ def integrate(y0, p, seg_times, seg_E, seg_phi2lo, seg_phi2hi, rtol, atol, h0, m
             if record:
                 tbuf, ybuf, phibuf, ebuf, nout = _store(t, y, p, modes, tbuf, ybuf, phibuf,
                                                         ebuf, nout, tmp)
-            # step-size control: Gustafsson's predictive controller (as in Hairer's RODAS)
-            err_c = max(err, 1e-10)
-            fac = min(6.0, max(0.2, 0.9 * err_c ** -0.25))
-            if h_acc > 0.0:
-                fac_g = (h / h_acc) * (err_acc / err_c) ** 0.25 * 0.9 / err_c ** 0.25
-                fac_g = min(6.0, max(0.2, fac_g))
-                fac = min(fac, fac_g)
-            if reject_streak:
-                fac = min(fac, 1.0)
+            fac, err_acc = accept_factor(err, h, h_acc, err_acc, reject_streak)
             reject_streak = False
             h_acc = h
-            err_acc = max(1e-2, err_c)
             h = h * fac
     if not record:
         tbuf, ybuf, phibuf, ebuf, nout = _store(t, y, p, modes, tbuf, ybuf, phibuf, ebuf,
