@@ -273,3 +273,50 @@ def test_lumped_strain_step_is_undrained():
     assert at_step.size >= 2
     assert a2[at_step[-1]] == pytest.approx(a2[at_step[0]] / 0.7, rel=1e-9)
     assert a2[-1] == pytest.approx(1 / (0.7 * 1.3**3), rel=1e-3)
+
+
+# --- chemical Langevin noise ------------------------------------------------------------
+
+def _noisy_scene(sigma, seed=0):
+    # A = 1, B = 1.5 < 1 + A^2: a stable focus at (1, 1.5); uncoupled, unresponsive gels
+    return Scene(A=1.0, B=1.5, Q=0.0, Phi_inf=1.0, Y_star=1e4, X0=1.0, Y0=1.5,
+                 chemical_noise=sigma, seed=seed)
+
+
+def test_langevin_noise_matches_the_linear_noise_approximation():
+    from scipy.linalg import solve_continuous_lyapunov
+
+    sigma = 0.05
+    trace = channel_for(_noisy_scene(sigma)).transmit(StrainSchedule.constant(0.0, 4000.0))
+    keep = trace.t > 50.0
+    grid = np.arange(50.0, 4000.0, 1.0)
+    samples = []
+    for gel in (0, 1):
+        x = np.interp(grid, trace.t[keep], trace.X[keep, gel])
+        y = np.interp(grid, trace.t[keep], trace.Y[keep, gel])
+        samples.append(np.column_stack([x, y]))
+    samples = np.concatenate(samples)
+    measured = np.cov(samples.T)
+    # stationary covariance of the linearised CLE: J S + S J^T + D = 0 with
+    # D = sigma^2 sum_j nu_j nu_j^T a_j at the fixed point (a = A, X^2 Y, B X, X = 1, 1.5, 1.5, 1)
+    J = np.array([[0.5, 1.0], [-1.5, -1.0]])
+    D = sigma**2 * np.array([[5.0, -3.0], [-3.0, 3.0]])
+    predicted = solve_continuous_lyapunov(J, -D)
+    assert np.allclose(np.diag(measured), np.diag(predicted), rtol=0.12)
+    assert measured[0, 1] == pytest.approx(predicted[0, 1], rel=0.2)
+    assert np.allclose(samples.mean(axis=0), [1.0, 1.5], atol=0.02)
+
+
+def test_langevin_noise_is_seeded():
+    run = lambda seed: channel_for(_noisy_scene(0.05, seed)).transmit(
+        StrainSchedule.constant(0.0, 50.0))
+    a, b, c = run(1), run(1), run(2)
+    assert np.array_equal(a.Y, b.Y)
+    assert not np.array_equal(a.Y, c.Y)
+
+
+def test_noise_still_decodes_prr_at_small_amplitude():
+    scene = load_scene("paper-send-signal").replace(chemical_noise=0.01, seed=3)
+    tx = send("PRR", scene, load_protocol("paper-ternary"))
+    assert tx.decoded_text == "PRR"
+    assert tx.trace.stats["steps"] >= 2250 / 0.01 - 1

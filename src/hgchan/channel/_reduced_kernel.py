@@ -38,8 +38,8 @@ from numba import njit
 
 # parameter vector layout
 P_A, P_B, P_Q, P_YS, P_K1, P_K2, P_PHIINF, P_PHI2LO, P_PHI2HI, P_E = range(10)
-P_RATELAW, P_GAP, P_ELL, P_STORAGE, P_INVDA = 10, 11, 12, 13, 14
-P_TABLE = 15  # (r1, r2, w1, w2) for modes (0,0), (0,1), (1,0), (1,1): see fill_table
+P_RATELAW, P_GAP, P_ELL, P_STORAGE, P_INVDA, P_NOISE, P_NOISEDT = 10, 11, 12, 13, 14, 15, 16
+P_TABLE = 17  # (r1, r2, w1, w2) for modes (0,0), (0,1), (1,0), (1,1): see fill_table
 N_PARAMS = P_TABLE + 16
 
 # event kinds in the event log
@@ -469,8 +469,44 @@ def _log_event(t, gel, kind, merged, ev_t, ev_i, nev):
 
 
 @njit(cache=True)
+def langevin_kick(y, p, modes, h):
+    r"""Chemical Langevin increment over a step h, added after the deterministic step.
+
+    Each Brusselator reaction j of gel i (propensity :math:`r_i a_j`: :math:`A`,
+    :math:`X^2Y`, :math:`BX`, :math:`X`, stoichiometry (1,0), (1,-1), (-1,1), (-1,0)) adds
+    :math:`\nu_j\,\sigma_i\sqrt{r_i a_j h}\,\xi_j` with :math:`\sigma_i = \sigma/\sqrt{a_i}`
+    (``chemical_noise`` over the square root of the gel's volume: fewer molecules in a
+    smaller gel). Concentrations are reflected at zero. Operator splitting with the
+    deterministic step: weak order 1/2, so the step is capped at ``P_NOISEDT``.
+    """
+    A = p[P_A]
+    B = p[P_B]
+    for gel in range(2):
+        m1 = modes[0] if modes[0] != 2 else 0
+        m2 = modes[1] if modes[1] != 2 else 0
+        if y.shape[0] == 6:
+            r1, r2, w1, w2 = coefficients_for(p, y[4], y[5])
+            phi = y[4 + gel]
+        else:
+            r1, r2, w1, w2 = _coefficients(p, m1, m2)
+            ph1, ph2 = gel_phis(p, m1, m2)
+            phi = ph1 if gel == 0 else ph2
+        r = r1 if gel == 0 else r2
+        width = 1.0 / phi if gel == 0 else 1.0 / ((1.0 - p[P_E]) * phi)
+        sig = p[P_NOISE] / np.sqrt(width) * np.sqrt(h)
+        X = y[2 * gel]
+        Y = y[2 * gel + 1]
+        s1 = np.sqrt(max(r * A, 0.0)) * np.random.normal()
+        s2 = np.sqrt(max(r * X * X * Y, 0.0)) * np.random.normal()
+        s3 = np.sqrt(max(r * B * X, 0.0)) * np.random.normal()
+        s4 = np.sqrt(max(r * X, 0.0)) * np.random.normal()
+        y[2 * gel] = abs(X + sig * (s1 + s2 - s3 - s4))
+        y[2 * gel + 1] = abs(Y + sig * (s3 - s2))
+
+
+@njit(cache=True)
 def integrate(y0, p, seg_times, seg_E, seg_phi2lo, seg_phi2hi, rtol, atol, h0, max_steps,
-              merge_tol, record):
+              merge_tol, record, seed):
     """Integrate the reduced channel over all strain segments.
 
     Returns ``(status, info_t, info_var, t, y, phi, E, ev_t, ev_i, counters)`` where
@@ -516,6 +552,9 @@ def integrate(y0, p, seg_times, seg_E, seg_phi2lo, seg_phi2hi, rtol, atol, h0, m
 
     for gel in range(2):
         modes[gel] = 1 if y[1 + 2 * gel] > p[P_YS] else 0
+    noisy = p[P_NOISE] > 0.0
+    if noisy:
+        np.random.seed(seed)
 
     t = seg_times[0]
     h = h0
@@ -547,6 +586,8 @@ def integrate(y0, p, seg_times, seg_E, seg_phi2lo, seg_phi2hi, rtol, atol, h0, m
                         ebuf[:nout], ev_t[:nev], ev_i[:nev],
                         np.array([steps, rejected, 0, jac_evals, root_steps]))
             last = False
+            if noisy and h > p[P_NOISEDT]:
+                h = p[P_NOISEDT]
             if t + h >= t_end:
                 h = t_end - t
                 last = True
@@ -701,6 +742,21 @@ def integrate(y0, p, seg_times, seg_E, seg_phi2lo, seg_phi2hi, rtol, atol, h0, m
                 y[i] = y1[i]
             t = t_end if last else t + h
             steps += 1
+            if noisy:
+                langevin_kick(y, p, modes, h)
+                # a kick across the threshold switches the gel at once (no bracketing:
+                # the noise path has no smooth crossing to locate)
+                for gel in range(2):
+                    if modes[gel] == 2:
+                        continue
+                    g = y[1 + 2 * gel] - p[P_YS]
+                    if _crossed(modes[gel], 0, g):
+                        if record:
+                            tbuf, ybuf, phibuf, ebuf, nout = _store(
+                                t, y, p, modes, tbuf, ybuf, phibuf, ebuf, nout, tmp)
+                        kind = EV_DESWELL if modes[gel] == 0 else EV_RESWELL
+                        modes[gel] = 1 - modes[gel]
+                        ev_t, ev_i, nev = _log_event(t, gel, kind, 0, ev_t, ev_i, nev)
             for i in range(n):
                 if not np.isfinite(y[i]):
                     return (FAIL_NAN, t, i, tbuf[:nout], ybuf[:nout], phibuf[:nout],

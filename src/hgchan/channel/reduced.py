@@ -58,13 +58,15 @@ class ReducedChannel(Channel):
         merge_tol: crossings of both gels within this time are switched together.
         record: keep the full time series (False keeps only events: for sweeps).
         initial_state: ``(X1, Y1, X2, Y2)`` at tau = 0; default the scene's uniform X0, Y0.
+        noise_dt: largest step with chemical noise on (the noise is split from the
+            deterministic step, weak order 1/2); the noise is seeded by the scene's seed.
     """
 
     name = "reduced"
 
     def __init__(self, scene: Scene, *, rtol: float = 1e-5, atol: float = 1e-8,
                  max_steps: int = 2_000_000, merge_tol: float = 1e-9, record: bool = True,
-                 initial_state: Any = None, **options: Any):
+                 initial_state: Any = None, noise_dt: float = 0.01, **options: Any):
         super().__init__(scene, **options)
         if not 0 < rtol < 1:
             raise InputError("rtol", rtol, "must lie in (0, 1)")
@@ -74,6 +76,9 @@ class ReducedChannel(Channel):
         self.max_steps = int(max_steps)
         self.merge_tol = float(merge_tol)
         self.record = bool(record)
+        if not noise_dt > 0:
+            raise InputError("noise_dt", noise_dt, "must be positive")
+        self.noise_dt = float(noise_dt)
         if initial_state is None:
             initial_state = (scene.X0, scene.Y0, scene.X0, scene.Y0)
         self.initial_state = np.asarray(initial_state, dtype=float)
@@ -90,8 +95,6 @@ class ReducedChannel(Channel):
                 return f"{key} = {getattr(scene, key)!r} needs a spatially resolved model"
         if scene.catalyst_in_water:
             return "catalyst_in_water = true needs a resolved water gap"
-        if scene.chemical_noise:
-            return "chemical_noise needs a stochastic integrator"
         return None
 
     @classmethod
@@ -114,6 +117,8 @@ class ReducedChannel(Channel):
         p[k.P_ELL] = s.ell
         p[k.P_STORAGE] = 1.0 if s.water == "quasi-static-storage" else 0.0
         p[k.P_INVDA] = 1.0 / s.Da
+        p[k.P_NOISE] = s.chemical_noise
+        p[k.P_NOISEDT] = self.noise_dt
         k.fill_table(p)
         return p
 
@@ -138,7 +143,7 @@ class ReducedChannel(Channel):
         start = time.perf_counter()
         (status, t_fail, var, t, y, phi, strain, ev_t, ev_i, counters) = k.integrate(
             y0, p, np.asarray(schedule.switch_times, dtype=float), levels, lo, hi,
-            self.rtol, self.atol, h0, self.max_steps, self.merge_tol, self.record)
+            self.rtol, self.atol, h0, self.max_steps, self.merge_tol, self.record, s.seed)
         wall = time.perf_counter() - start
         if status != k.OK:
             variable = _VARIABLES[var] if 0 <= var < len(_VARIABLES) else "state"
