@@ -42,9 +42,11 @@ def cell_edges(n, a1, a2, ell):
 # --- the discrete operator ---------------------------------------------------------------
 
 @pytest.mark.parametrize("modes", [(0, 0), (1, 0), (1, 1)])
-@pytest.mark.parametrize("rate_law", ["linear", "constant"])
-def test_fluxes_telescope_species_change_only_by_reaction(modes, rate_law, rng):
-    scene = Scene(B=15.0, Phi_inf=1.5, kappa2=3.0, rate_law=rate_law, **FULL)
+@pytest.mark.parametrize("rate_law,catalyst", [("linear", False), ("constant", False),
+                                               ("linear", True)])
+def test_fluxes_telescope_species_change_only_by_reaction(modes, rate_law, catalyst, rng):
+    scene = Scene(B=15.0, Phi_inf=1.5, kappa2=3.0, rate_law=rate_law,
+                  catalyst_in_water=catalyst, **FULL)
     ch = FullChannel(scene, cells=10)
     p = ch.parameters(0.2)
     n = ch.cells
@@ -58,8 +60,11 @@ def test_fluxes_telescope_species_change_only_by_reaction(modes, rate_law, rng):
     f = np.empty_like(y)
     fk.rhs(y, p, np.array(modes, dtype=np.int64), f)
     X, Y = conc[:, 0], conc[:, 1]
-    kappa = np.concatenate([np.full(n, 1.0), np.zeros(n), np.full(n, 3.0)])
+    kappa = np.concatenate([np.full(n, 1.0), np.full(n, 1.0 if catalyst else 0.0),
+                            np.full(n, 3.0)])
     rho = phi if rate_law == "linear" else (phi > 0).astype(float)
+    if catalyst:  # the water reacts at the base rate
+        rho = np.where(phi > 0, rho, 1.0)
     rx = 1.0 + X * X * Y - 16.0 * X
     ry = 15.0 * X - X * X * Y
     assert f[0:9 * n:3].sum() == pytest.approx(np.sum(dx * kappa * rho * rx), rel=1e-11)
@@ -230,6 +235,19 @@ def test_hard_cases_stay_finite_and_conserve_polymer(changes, E, cells):
     assert np.allclose(snaps[:, 6 * cells + 2:9 * cells:3].sum(axis=1) * (1 - E), 1.0,
                        rtol=1e-10)
     assert trace.stats["steps"] < 100_000
+
+
+def test_advection_changes_the_dynamics_but_keeps_polymer():
+    scene = load_scene("short-gap-full")
+    runs = {}
+    for adv in (False, True):
+        tr = FullChannel(scene.replace(advection=adv), cells=12, snapshot_dt=10.0).transmit(
+            StrainSchedule.constant(0.2, 400.0))
+        snaps = tr.extra["snapshots"]
+        assert np.allclose(snaps[:, 2:36:3].sum(axis=1), 1.0, rtol=1e-10)
+        runs[adv] = steady_width_period(tr, 150.0)
+    # the interstitial flux is small (q ~ grad Phi/(Da Phi)) but not nothing
+    assert 0 < abs(runs[True] / runs[False] - 1) < 0.05
 
 
 def test_engine_picks_the_cheapest_model():
