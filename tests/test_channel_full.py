@@ -272,3 +272,16 @@ def test_reduced_scenes_do_not_import_py_pde():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_ctrl_c_stops_a_long_run_and_says_how_far_it_got():
+    from hgchan.channel.full import Interrupted
+
+    def stop_after_100(t, t_end):
+        if t >= 100.0:
+            raise KeyboardInterrupt
+
+    ch = FullChannel(load_scene("short-gap-full"), cells=8, chunk=50.0,
+                     progress=stop_after_100)
+    with pytest.raises(Interrupted, match=r"interrupted at tau = 100 of 1000"):
+        ch.transmit(StrainSchedule.constant(0.0, 1000.0))
