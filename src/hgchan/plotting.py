@@ -223,8 +223,3 @@ def plot_steady(state: SteadyState, path: str | Path) -> Path:
     fig.suptitle(f"scene {state.scene.name}, Q = {state.scene.coupling:g}, "
                  f"E = {state.strain:g}: {lock}, T1/T2 = {state.ratio:.4g}")
     return save_figure(fig, path)
-
-
-# older private names, kept while analyses move to the public ones
-_pyplot = pyplot
-_save = save_figure

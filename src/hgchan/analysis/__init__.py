@@ -11,6 +11,9 @@
   ``report``, ``export``, ``compare-protocols``).
 - :mod:`hgchan.analysis.oscillators`: the supplement's stability, locking and spectra
   (``hgchan analyze``).
+- :mod:`hgchan.analysis.accuracy`, :mod:`~hgchan.analysis.stability_suite`: what accuracy
+  costs in time (fidelity ladder, error budget) and the hard-case suite
+  (``hgchan accuracy``, ``error-budget``, ``check-stability``).
 
 This package imports nothing heavy: import a submodule (``from hgchan.analysis.steady import
 steady_state``) to get numpy and the channel models.

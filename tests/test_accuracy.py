@@ -1,0 +1,213 @@
+"""Accuracy ladder and error budget (hgchan.analysis.accuracy) and their commands.
+
+The ladders here are cut down (few rungs) to stay fast; the full ladder is
+``benchmarks/accuracy_ladder.py``.
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from hgchan.analysis import accuracy as acc
+from hgchan.cli import app
+from hgchan.protocols import load_protocol
+from hgchan.scenes import load_scene
+
+runner = CliRunner()
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def strict_json(text):
+    def reject(name):
+        raise AssertionError(f"non-finite number {name} in JSON")
+    return json.loads(text, parse_constant=reject)
+
+
+# --- helpers ---------------------------------------------------------------------------
+
+def test_pareto_front_keeps_only_undominated_points():
+    times = [1.0, 2.0, 3.0, 0.5, 4.0, float("nan")]
+    errors = [1e-2, 1e-3, 5e-3, 1e-1, 1e-4, 1e-9]
+    assert acc.pareto_front(times, errors) == [3, 0, 1, 4]
+
+
+def test_window_and_crossing_errors():
+    ref = np.array([10.0, np.nan, 20.0])
+    err, n = acc.window_error(np.array([10.1, 5.0, 19.0]), ref)
+    assert n == 2 and err == pytest.approx(0.05)
+    assert math.isnan(acc.window_error(np.array([np.nan] * 3), ref)[0])
+    c_ref = np.array([0.0, 10.0, 20.0])
+    assert acc.crossing_error(c_ref + [0, 0.5, 1.0], c_ref) == pytest.approx(0.1)
+    assert math.isnan(acc.crossing_error(c_ref[:2], c_ref))  # counts differ
+
+
+def test_neighbours_of_the_finest_rung():
+    specs = [acc.RungSpec(f"{c} {r}", "full", "grid", None, "full", acc._opts(r, cells=c))
+             for c, r in ((8, 1e-5), (16, 1e-5), (32, 1e-5), (32, 1e-6), (16, 1e-6))]
+    finest, grid, tol = acc.neighbours(specs)
+    assert (finest.cells, finest.rtol) == (32, 1e-6)
+    assert (grid.cells, grid.rtol) == (16, 1e-6)
+    assert (tol.cells, tol.rtol) == (32, 1e-5)
+
+
+def test_ladder_lists_every_effect_and_says_why_one_is_not_available():
+    specs = acc.ladder_specs(load_scene("paper-send-signal"), quick=True)
+    effects = {s.effect: s for s in specs if s.kind == "effect" and not s.hidden}
+    for name in ("water=quasi-static-storage", "gap=exact", "m=100 (finite stiffness)",
+                 "catalyst_in_water", "advection", "water=diffusive"):
+        assert name in effects
+    assert "needs a resolved water gap" in effects["catalyst_in_water"].reason
+    assert "poroelastic" in effects["advection"].reason
+    assert effects["water=quasi-static-storage"].reason is None
+    full = [s for s in specs if s.model == "full"]
+    assert [s.cells for s in full] == [8, 16, 32]
+    assert full[0].scene.gel_interior == "resolved" and full[0].scene.Q is None
+    assert full[0].scene.ell == 25.0 and full[0].scene.Da == 1.0
+    assert [s.steady for s in full] == [False, True, True]
+
+
+# --- the ladder --------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def reduced_ladder():
+    return acc.accuracy_ladder(load_scene("paper-send-signal"), load_protocol("paper-ternary"),
+                               "PRR", quick=True, full=False)
+
+
+def test_reduced_ladder_converges_in_tolerance(reduced_ladder):
+    lad = reduced_ladder
+    ref = lad.rungs[lad.reference]
+    assert ref.spec.kind == "tolerance" and ref.spec.rtol == 1e-7 and ref.reference
+    tol = [r for r in lad.rungs if r.spec.kind == "tolerance"]
+    assert [r.spec.rtol for r in tol] == [1e-3, 1e-5, 1e-7]
+    assert tol[0].disc > tol[1].disc  # error falls with the tolerance
+    assert 1e-5 < tol[0].disc < 1e-3 and tol[1].disc < 2e-5  # measured 2e-4, 4e-6
+    assert tol[0].disc_metric == "w"
+    assert all(r.symbol_errors == 0 for r in tol)
+    assert tol[0].steps < tol[1].steps < ref.steps
+    assert all(r.peak_mib > 0 and r.wall > 0 and r.rhs_evals > r.steps for r in tol)
+    assert lad.convergence["tolerance"]["rung"] == "rtol 1e-05"
+    assert lad.target["met"] is None  # no full model: the target cannot be checked
+    assert any(r.pareto for r in lad.rungs)
+
+
+def test_reduced_ladder_effect_rungs(reduced_ladder):
+    by = {r.spec.effect: r for r in reduced_ladder.rungs if r.spec.kind == "effect"}
+    store = by["water=quasi-static-storage"]
+    # the gap's storage lengthens the period ~15x: no full period in 250-tau windows
+    assert store.steady is not None and np.all(store.steady > 600)
+    assert store.disc_metric == "c" and store.disc < 1e-4
+    assert store.erasures == 9
+    assert math.isfinite(by["gap=exact"].disc) and by["gap=exact"].symbol_errors == 0
+    na = [r for r in reduced_ladder.rungs if not r.available]
+    assert na and all(r.spec.reason for r in na)
+    text = "\n".join(__import__("hgchan.cli_accuracy", fromlist=["x"]).ladder_lines(
+        reduced_ladder))
+    assert "not available: catalyst_in_water" in text
+
+
+def test_full_ladder_reports_the_model_difference(monkeypatch):
+    # two cheap full rungs: the reference (16 cells) and its grid neighbour (8 cells)
+    monkeypatch.setattr(acc, "FULL_RUNGS_QUICK", ((8, 1e-5), (16, 1e-5)))
+    monkeypatch.setattr(acc, "REDUCED_RTOLS_QUICK", (1e-4, 1e-6))
+    lad = acc.accuracy_ladder(load_scene("paper-send-signal"), load_protocol("paper-ternary"),
+                              "PRR", quick=True)
+    ref = lad.rungs[lad.reference]
+    assert ref.spec.model == "full" and ref.spec.cells == 16
+    assert ref.steady is not None and 700 < ref.steady[0] < 900  # the gap stores species
+    assert lad.convergence["grid"]["rung"] == "cells 8 rtol 1e-05"
+    assert lad.convergence["error"] < 1e-2
+    base = next(r for r in lad.rungs if r.spec.kind == "tolerance" and r.spec.rtol == 1e-4)
+    assert base.vs_ref_metric == "s" and base.vs_ref > 0.9  # 57 against ~830
+    assert base.disc < 1e-4  # its own discretisation error is tiny: different physics
+    store = next(r for r in lad.rungs if r.spec.effect == "water=quasi-static-storage")
+    assert 0.01 < store.vs_ref < 0.03  # lumped storage: within ~2 %, not 1 %
+    assert lad.target["met"] is False
+    text = " ".join(lad.notes)
+    assert "different physics" in text and "NO reduced rung" in text
+    assert "lumping the gap's storage brings it to" in text
+    d = lad.to_dict()
+    json.dumps(__import__("hgchan.cli", fromlist=["x"])._json_ready(d), allow_nan=False)
+
+
+# --- error budget ------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def budget():
+    return acc.error_budget(load_scene("paper-send-signal"), load_protocol("paper-ternary"),
+                            "PRR", quick=True)
+
+
+def test_error_budget_splits_the_decode_error(budget):
+    row = budget.row
+    paper = row("formula (paper)").rel
+    assert np.all((paper > 0.03) & (paper < 0.09))  # DESIGN.md 5.5: 4-8 % at Q = 40
+    assert np.all(row("model: reduced vs full").rel > 0.9)
+    assert np.all(row("model: reduced + storage vs full").rel < 0.03)
+    assert np.all(row("discretisation / tolerance").rel < 1e-4)
+    for settle in (0, 1, 2):
+        assert np.all(row(f"transient, settle_periods={settle}").rel < 1e-5)
+    assert np.all(row("formula (storage)").rel < 0.06)  # against the full model
+    assert budget.half_spacing == pytest.approx(0.1)
+    assert all(np.all(np.isfinite(r.strain)) for r in budget.rows)
+
+
+def test_budget_plot_and_json(budget, tmp_path):
+    path = acc.plot_budget(budget, tmp_path / "budget.png")
+    assert path.read_bytes()[:8] == PNG_MAGIC
+    from hgchan.cli import _json_ready
+
+    json.dumps(_json_ready(budget.to_dict()), allow_nan=False)
+
+
+# --- commands ----------------------------------------------------------------------------
+
+@pytest.fixture
+def small_ladder(monkeypatch):
+    """The CLI's ladder cut to two tolerances and the deterministic effects."""
+    effects = acc._effect_changes
+    monkeypatch.setattr(acc, "REDUCED_RTOLS_QUICK", (1e-4, 1e-6))
+    monkeypatch.setattr(acc, "_effect_changes", lambda sc: [
+        e for e in effects(sc) if not e[1].startswith(("chemical", "measurement", "rate"))])
+
+
+def test_accuracy_command_json_and_plot(tmp_path, small_ladder):
+    plot = tmp_path / "ladder.png"
+    result = runner.invoke(app, ["accuracy", "--quick", "--no-full", "--json",
+                                 "--plot", str(plot)])
+    assert result.exit_code == 0, result.output
+    data = strict_json(result.stdout)
+    assert data["reference"]["label"] == "rtol 1e-06"
+    assert any(r["reference"] for r in data["rungs"])
+    assert {"effect", "reason"} <= set(data["not_available"][0])
+    assert plot.read_bytes()[:8] == PNG_MAGIC
+
+
+def test_accuracy_command_table(small_ladder):
+    result = runner.invoke(app, ["accuracy", "--quick", "--no-full", "--message", "P"])
+    assert result.exit_code == 0, result.output
+    out = result.stdout
+    assert "accuracy ladder" in out and "[ref]" in out and "not available" in out
+    assert "reference:" in out
+
+
+def test_accuracy_command_rejects_bad_input():
+    result = runner.invoke(app, ["accuracy", "--message", "hello!", "--no-full"])
+    assert result.exit_code == 2
+    assert "Traceback" not in result.output
+
+
+def test_check_stability_command_one_case():
+    result = runner.invoke(app, ["check-stability", "--case", "Q=0", "--json"])
+    assert result.exit_code == 0, result.output
+    data = strict_json(result.stdout)
+    assert data["passed"] == 1 and data["failed"] == 0
+    case = data["cases"][0]
+    assert case["case"]["why_hard"] and case["steps"] > 0
+    table = runner.invoke(app, ["check-stability", "--case", "Q=0"])
+    assert table.exit_code == 0 and "why hard" in table.stdout and "pass" in table.stdout
+    bad = runner.invoke(app, ["check-stability", "--case", "nope"])
+    assert bad.exit_code == 2 and "unknown case" in bad.stderr
