@@ -303,3 +303,18 @@ def test_window_argument_errors(windows, kwargs, field):
         measure_periods([0.0, 1.0, 2.0], [0.0, 1.0, 0.0], windows, **kwargs)
     assert err.value.field == field
     assert field in str(err.value)
+
+
+def test_pulses_shorter_than_a_thousandth_of_the_record_are_found():
+    # a gel that grazes Y*: deswollen for 0.02 tau of each 50-tau period (0.04 % duty)
+    period, width = 50.0, 0.02
+    starts = np.arange(10.0, 1000.0, period)
+    t = np.repeat(np.concatenate([starts, starts + width]), 2)
+    t.sort()
+    w = np.ones_like(t)
+    for k in range(0, len(t), 4):  # jump down at start, back up at start + width
+        w[k + 1:k + 3] = 2.0 / 3.0
+    t = np.concatenate([[0.0], t, [1000.0]])
+    w = np.concatenate([[1.0], w, [1.0]])
+    crossings = find_upward_crossings(t, w)
+    assert np.allclose(crossings, starts + width, atol=1e-12)

@@ -45,7 +45,8 @@ The amplitude scale is one number for the whole record, from time-weighted perce
     s = \max\left(P_{95} - P_{5},\; \tfrac12 (P_{99.9} - P_{0.1})\right).
 
 The first term ignores noise outliers; the second keeps pulse trains whose minority level
-occupies less than 5 % of the time measurable. A global (not running) swing means a stretch
+occupies less than 5 % of the time measurable; when both vanish (pulses shorter than 0.1 %
+of the record) the extremes :math:`\max w - \min w` are used. A global (not running) swing means a stretch
 of the record where the gel stops oscillating is not amplified into noise crossings. With
 :math:`d_k = w_k - \bar w_k`, :math:`h` = ``hysteresis`` and the record's robust envelope
 :math:`L = P_{0.1}`, :math:`H = P_{99.9}`, the Schmitt trigger has bands
@@ -223,6 +224,11 @@ def _swing(t: np.ndarray, w: np.ndarray) -> tuple[float, float]:
     """(swing, robust mid-range) of a validated trace."""
     p01, p5, p95, p999 = _weighted_percentiles(t, w, np.array([0.1, 5.0, 95.0, 99.9]))
     s = max(float(p95 - p5), 0.5 * float(p999 - p01))
+    if s == 0.0:
+        # pulses shorter than 0.1 % of the record (a gel that barely crosses Y*): the
+        # percentiles see one level only; a noise-free record's extremes are exact
+        lo, hi = float(np.min(w)), float(np.max(w))
+        return hi - lo, 0.5 * (lo + hi)
     return s, 0.5 * float(p01 + p999)
 
 
