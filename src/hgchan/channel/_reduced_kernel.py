@@ -265,7 +265,12 @@ def jac(y, p, modes, J, f0, tmp, ytmp, ftmp):
 @njit(cache=True, inline="always")
 def _lu_factor(M, piv):
     """In-place LU with partial pivoting of a small dense matrix."""
-    n = M.shape[0]
+    _lu_factor_n(M, piv, M.shape[0])
+
+
+@njit(cache=True, inline="always")
+def _lu_factor_n(M, piv, n):
+    """:func:`_lu_factor` of the leading n x n block (a literal n unrolls the loops)."""
     for k in range(n):
         imax = k
         vmax = abs(M[k, k])
@@ -310,7 +315,12 @@ def _lu_solve(M, piv, b):
 @njit(cache=True, inline="always")
 def _lu_solve_at(M, piv, b, o):
     """:func:`_lu_solve` on ``b[o:o+n]`` (no array views in the hot loop)."""
-    n = M.shape[0]
+    _lu_solve_n(M, piv, b, o, M.shape[0])
+
+
+@njit(cache=True, inline="always")
+def _lu_solve_n(M, piv, b, o, n):
+    """:func:`_lu_solve_at` with the size given (a literal n unrolls the loops)."""
     for k in range(n):
         if piv[k] != k:
             t = b[o + k]
@@ -389,21 +399,26 @@ def rodas4_step(y0, h, p, modes, J, y1, K, M, piv, ys, f, tmp):
     """
     n = y0.shape[0]
     fac = 1.0 / (h * _GAMMA)
-    for i in range(n):
-        for j in range(n):
-            M[i, j] = -J[i, j]
-        M[i, i] += fac
-    _lu_factor(M, piv)
     c = 1.0 / h
     if n == 4 and modes[0] != 2 and modes[1] != 2:
         m1 = modes[0]
         m2 = modes[1]
+        for i in range(4):
+            for j in range(4):
+                M[i, j] = -J[i, j]
+            M[i, i] += fac
+        _lu_factor_n(M, piv, 4)
         for s in literal_unroll(_STAGES):
             _stage_input(s, y0, K, ys, 4)
             rhs4_at(ys, p, m1, m2, K, s * 4)
             _stage_correction(s, K, c, 4)
-            _lu_solve_at(M, piv, K, s * 4)
+            _lu_solve_n(M, piv, K, s * 4, 4)
     else:
+        for i in range(n):
+            for j in range(n):
+                M[i, j] = -J[i, j]
+            M[i, i] += fac
+        _lu_factor(M, piv)
         for s in range(6):
             _stage_input(s, y0, K, ys, n)
             rhs(ys, p, modes, f, tmp)
