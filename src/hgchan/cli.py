@@ -509,9 +509,12 @@ def compare(
                             cells=cells or 24, progress=_progress_callback())
     data = result.to_dict()
     if fit and math.isfinite(result.full_period):
-        f = fit_reduced(sc, result.full_period, strain=result.strain, storage=storage)
+        f = fit_reduced(sc, result.full_period, strain=result.strain, storage=storage,
+                        full_trace=result.full)
         data["fit"] = {"Q": f.Q, "message": f.Q_message, "rate_scale": f.rate_scale,
-                       "reduced_period_at_scene_Q": f.period_at_Q}
+                       "reduced_period_at_scene_Q": f.period_at_Q,
+                       "phase_lag_periods": f.phase_lag if math.isfinite(f.phase_lag)
+                       else None}
     if plot is not None:
         from hgchan.plotting import plot_comparison
 
@@ -531,6 +534,9 @@ def compare(
         fd = data["fit"]
         console.print(f"  fit: {fd['message']}; rate multiplier {fd['rate_scale']:.4g} "
                       "matches the period exactly at the scene's Q")
+        if fd["phase_lag_periods"] is not None:
+            console.print(f"  with that rate, reduced Y2 lags the full Y(x = ell) by "
+                          f"{fd['phase_lag_periods']:+.3f} periods")
     if plot is not None:
         console.print(f"plot: wrote {plot}")
 

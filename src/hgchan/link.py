@@ -141,13 +141,16 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
 
     Args:
         symbols: integers in ``[0, protocol.radix)``.
-        noise_seed: seed of the measurement noise (default: the scene's ``seed``).
+        noise_seed: seed of the measurement and chemical noise (default: the scene's
+            ``seed``); sweeps give every message its own.
         channel_options: passed to the channel model (``rtol``, ``atol``, ...).
     """
     from hgchan.channel import channel_for
 
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
+    if noise_seed is not None and scene.chemical_noise and noise_seed != scene.seed:
+        scene = scene.replace(seed=int(noise_seed))  # the chemical noise follows it too
     symbols = np.asarray(symbols, dtype=int)
     preamble = protocol.preamble_symbols if decoder == "calibrated" else []
     schedule = transmit(symbols, protocol.levels, protocol.dtau, guard=protocol.guard,

@@ -4,7 +4,8 @@
 strain (the paper's "compare_full_model" figure overlays Y at x = ell of the full model
 with Y2 of the reduced one) and measures their periods. :func:`fit_reduced` calibrates the
 cheap model on the expensive one: the coupling Q that matches the period (where the
-period depends on Q at all) and the rate multiplier that matches it exactly.
+period depends on Q at all), the rate multiplier that matches it exactly, and the phase of
+Y that remains between the two once the periods agree.
 """
 
 from __future__ import annotations
@@ -109,10 +110,28 @@ class ReducedFit:
     Q_message: str
     rate_scale: float
     period_at_Q: float
+    phase_lag: float = math.nan
+    """Phase of the rate-fitted reduced Y2 behind the full model's Y at x = ell, in periods
+    (in [-0.5, 0.5); nan without a full trace)."""
+
+
+def phase_lag(t_a: np.ndarray, a: np.ndarray, t_b: np.ndarray, b: np.ndarray,
+              period: float, settle: float) -> float:
+    """Phase of b's upward mean crossings behind a's, in periods, in [-0.5, 0.5): the
+    circular mean of (crossing of b - last crossing of a) / period."""
+    ca = find_upward_crossings(t_a, a)
+    cb = find_upward_crossings(t_b, b)
+    ca, cb = ca[ca > settle], cb[cb > settle]
+    if ca.size == 0 or cb.size == 0 or not math.isfinite(period):
+        return math.nan
+    angle = 2 * np.pi * (cb - ca[-1]) / period
+    lag = float(np.angle(np.mean(np.exp(1j * angle)))) / (2 * np.pi)
+    return (lag + 0.5) % 1.0 - 0.5
 
 
 def fit_reduced(scene: Scene, target_period: float, *, strain: float = 0.0,
-                storage: bool = False, duration: float | None = None) -> ReducedFit:
+                storage: bool = False, duration: float | None = None,
+                full_trace: Any = None) -> ReducedFit:
     """Fit the reduced model's Q (and a rate multiplier) to a measured period.
 
     The period depends on Q only at weak coupling; above Q ~ 1 it is flat (DESIGN.md §4), so
@@ -150,4 +169,13 @@ def fit_reduced(scene: Scene, target_period: float, *, strain: float = 0.0,
         lo, hi = np.nanmin(values), np.nanmax(values)
         message = (f"not identifiable: over Q in [1e-3, 1e4] the reduced period spans "
                    f"{lo:.4g}..{hi:.4g}, the target is {target_period:.4g}")
-    return ReducedFit(target_period, Q_fit, message, base / target_period, base)
+    rate = base / target_period
+    lag = math.nan
+    if full_trace is not None:
+        sc = as_reduced(scene, storage=storage).replace(kappa1=scene.kappa1 * rate,
+                                                        kappa2=scene.kappa2 * rate)
+        horizon = float(full_trace.t[-1])
+        red = channel_for(sc, "reduced").transmit(StrainSchedule.constant(strain, horizon))
+        lag = phase_lag(full_trace.t, full_trace.extra["Y_walls"][:, 1], red.t, red.Y[:, 1],
+                        target_period, horizon / 3)
+    return ReducedFit(target_period, Q_fit, message, rate, base, lag)
