@@ -47,7 +47,7 @@ from hgchan.channel._reduced_kernel import (
     _A21, _A31, _A32, _A41, _A42, _A43, _A51, _A52, _A53, _A54,
     _C21, _C31, _C32, _C41, _C42, _C43, _C51, _C52, _C53, _C54,
     _C61, _C62, _C63, _C64, _C65, _GAMMA, _log_event, _lu_factor, _lu_solve, accept_factor,
-    reject_factor,
+    illinois_update, reject_factor,
 )
 
 # parameter layout
@@ -713,19 +713,10 @@ def integrate_full(y0, modes0, E_prev, p, seg_times, seg_E, seg_lo, seg_hi, rtol
                     rhs_evals += 6
                     gx = event_value(yr, p, modes, gel, which)
                     if gx >= 0.0:
-                        hi = hx
-                        ghi = gx
                         for i in range(ntot):
                             ytry[i] = yr[i]
-                        if side == 1:
-                            glo *= 0.5
-                        side = 1
-                    else:
-                        lo = hx
-                        glo = gx
-                        if side == -1:
-                            ghi *= 0.5
-                        side = -1
+                    lo, hi, glo, ghi, side = illinois_update(gx >= 0.0, hx, gx, lo, hi, glo,
+                                                             ghi, side)
                     if hi - lo <= 1e-11 * max(1.0, abs(t)) + 1e-14:
                         break
                 for i in range(ntot):

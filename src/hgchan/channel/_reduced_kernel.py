@@ -481,6 +481,22 @@ def accept_factor(err, h, h_acc, err_acc, after_reject):
     return fac, max(1e-2, err_c)
 
 
+@njit(cache=True, inline="always")
+def illinois_update(crossed, hx, gx, lo, hi, glo, ghi, side):
+    """One Illinois (modified regula falsi) bracket update for an event root in [lo, hi].
+
+    ``crossed``: the trial point ``hx`` lies on the far side of the event. Returns the new
+    ``(lo, hi, glo, ghi, side)``; the end kept twice in a row has its value halved.
+    """
+    if crossed:
+        if side == 1:
+            glo *= 0.5
+        return lo, hx, glo, gx, 1
+    if side == -1:
+        ghi *= 0.5
+    return hx, hi, gx, ghi, -1
+
+
 @njit(cache=True)
 def _grow2(a, cap):
     b = np.empty((cap, a.shape[1]), dtype=a.dtype)
@@ -729,20 +745,12 @@ def integrate(y0, p, seg_times, seg_E, seg_phi2lo, seg_phi2hi, rtol, atol, h0, m
                     rodas4_step(y, hx, p, modes, J, ys, K, M, piv, f0, f, tmp)
                     root_steps += 1
                     gx = _event_value(ys, p, modes, gel, which, tmp)
-                    if _crossed(modes[gel], which, gx):
-                        hi = hx
-                        ghi = gx
+                    crossed = _crossed(modes[gel], which, gx)
+                    if crossed:
                         for i in range(n):
                             ytry[i] = ys[i]
-                        if side == 1:
-                            glo *= 0.5
-                        side = 1
-                    else:
-                        lo = hx
-                        glo = gx
-                        if side == -1:
-                            ghi *= 0.5
-                        side = -1
+                    lo, hi, glo, ghi, side = illinois_update(crossed, hx, gx, lo, hi, glo,
+                                                             ghi, side)
                     if hi - lo <= 1e-12 * max(1.0, abs(t)) + 1e-15:
                         break
                 # ytry: state integrated exactly to the event (crossed side)

@@ -117,6 +117,21 @@ class Channel(ABC):
         """Simulate the channel driven by a strain schedule."""
 
 
+def strain_segments(scene: Scene, schedule: StrainSchedule
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(switch_times, E, Phi2_minus, Phi2_plus)`` per slot: the sender's interface
+    equilibria from the compression law, solved once per distinct strain level."""
+    from hgchan.physics.compression import compressed_polymer_fraction
+
+    levels = np.asarray(schedule.levels, dtype=float)
+    table = {float(e): (compressed_polymer_fraction(e, 1.0, scene.m),
+                        compressed_polymer_fraction(e, scene.Phi_inf, scene.m))
+             for e in np.unique(levels)}
+    return (np.asarray(schedule.switch_times, dtype=float), levels,
+            np.array([table[float(e)][0] for e in levels]),
+            np.array([table[float(e)][1] for e in levels]))
+
+
 def registered_channels() -> dict[str, type[Channel]]:
     _load_builtin()
     return dict(Channel._registry)

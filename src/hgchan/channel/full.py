@@ -35,7 +35,7 @@ from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
-from hgchan.channel.base import EVENT_KINDS, Channel, ChannelTrace, EventLog
+from hgchan.channel.base import EVENT_KINDS, Channel, ChannelTrace, EventLog, strain_segments
 from hgchan.errors import HgchanError, InputError, NumericalError
 from hgchan.physics.compression import compressed_polymer_fraction
 
@@ -165,13 +165,8 @@ class FullChannel(Channel):
         from hgchan.channel import _pde_model as pm
 
         s = self.scene
-        levels = np.asarray(schedule.levels, dtype=float)
-        table = {float(e): (compressed_polymer_fraction(e, 1.0, s.m),
-                            compressed_polymer_fraction(e, s.Phi_inf, s.m))
-                 for e in np.unique(levels)}
-        segments = (np.asarray(schedule.switch_times, dtype=float), levels,
-                    np.array([table[float(e)][0] for e in levels]),
-                    np.array([table[float(e)][1] for e in levels]))
+        segments = strain_segments(s, schedule)
+        levels = segments[1]
         E0 = float(levels[0])
         p = self.parameters(E0)
         grid = pm.make_grid(self.cells)

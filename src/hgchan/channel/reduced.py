@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from hgchan.channel.base import EVENT_KINDS, Channel, ChannelTrace, EventLog
+from hgchan.channel.base import EVENT_KINDS, Channel, ChannelTrace, EventLog, strain_segments
 from hgchan.errors import InputError, NumericalError
 from hgchan.physics.compression import compressed_polymer_fraction
 
@@ -126,12 +126,7 @@ class ReducedChannel(Channel):
         from hgchan.channel import _reduced_kernel as k
 
         s = self.scene
-        levels = np.asarray(schedule.levels, dtype=float)
-        unique = {float(e): (compressed_polymer_fraction(e, 1.0, s.m),
-                             compressed_polymer_fraction(e, s.Phi_inf, s.m))
-                  for e in np.unique(levels)}
-        lo = np.array([unique[float(e)][0] for e in levels])
-        hi = np.array([unique[float(e)][1] for e in levels])
+        times, levels, lo, hi = strain_segments(s, schedule)
         y0 = self.initial_state.copy()
         if s.swelling == "lumped":
             # the polymer fractions join the state, at the initial modes' equilibrium
@@ -142,7 +137,7 @@ class ReducedChannel(Channel):
         h0 = min(1e-3, 1e-3 * float(np.min(np.diff(schedule.switch_times))))
         start = time.perf_counter()
         (status, t_fail, var, t, y, phi, strain, ev_t, ev_i, counters) = k.integrate(
-            y0, p, np.asarray(schedule.switch_times, dtype=float), levels, lo, hi,
+            y0, p, times, levels, lo, hi,
             self.rtol, self.atol, h0, self.max_steps, self.merge_tol, self.record, s.seed)
         wall = time.perf_counter() - start
         if status != k.OK:
