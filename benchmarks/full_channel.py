@@ -217,6 +217,7 @@ class BaselineSetup:
     segments: list[tuple[float, float, float, float, float]]
     S: np.ndarray
     atol: np.ndarray
+    solver_params: np.ndarray  # F_BAND .. F_NOISEDT: kept by the solver, not in the state
 
 
 def baseline_setup(scene: Scene, schedule: StrainSchedule, cells: int) -> BaselineSetup:
@@ -248,7 +249,8 @@ def baseline_setup(scene: Scene, schedule: StrainSchedule, cells: int) -> Baseli
     segs = [(float(st[k]), float(st[k + 1]), float(levels[k]), float(lo[k]), float(hi[k]))
             for k in range(len(levels))]
     assert data[3, pm.AUX_PARAMS + fk.F_N] == n
-    return BaselineSetup(rhs, data, z0, n, segs, jac_sparsity(n), atol)
+    return BaselineSetup(rhs, data, z0, n, segs, jac_sparsity(n), atol,
+                         p[fk.N_RATE_PARAMS:].copy())
 
 
 def run_baseline(setup: BaselineSetup, *, slide: bool = True, cap: float = float("inf"),
@@ -294,7 +296,7 @@ def run_baseline(setup: BaselineSetup, *, slide: bool = True, cap: float = float
         return y9
 
     def params() -> np.ndarray:
-        return aux[P:P + fk.N_FULL_PARAMS].copy()
+        return np.concatenate([aux[P:P + fk.N_RATE_PARAMS], setup.solver_params])
 
     def make_event(gel: int, which: int):
         def ev(t: float, z: np.ndarray) -> float:

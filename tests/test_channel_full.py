@@ -29,7 +29,7 @@ def run_kernel(ch, y0, p, duration, modes0=(0, 0), snap_dt=0.0, rtol=1e-7, atol=
     out = fk.integrate_full(
         y0, np.array(modes0, dtype=np.int64), E, p, np.array([0.0, duration]), np.array([E]),
         np.array([p[fk.F_PHI2LO]]), np.array([p[fk.F_PHI2HI]]), rtol, atol, 1e-5, 2_000_000,
-        1e-9, snap_dt, 0.0)
+        1e-9, snap_dt, 0.0, 0)
     assert out[0] == fk.OK, out[:3]
     return out
 
@@ -285,3 +285,21 @@ def test_ctrl_c_stops_a_long_run_and_says_how_far_it_got():
                      progress=stop_after_100)
     with pytest.raises(Interrupted, match=r"interrupted at tau = 100 of 1000"):
         ch.transmit(StrainSchedule.constant(0.0, 1000.0))
+
+
+def test_chemical_noise_on_the_full_model_is_seeded_and_scales_with_sigma():
+    # a stable fixed point (B = 1.5 < 1 + A^2), no switching: the fluctuations of the
+    # gel-averaged Y grow as sigma^2 (linear noise: variance ratio 4 for sigma doubled)
+    base = Scene(B=1.5, Y_star=1e4, Phi_inf=1.0, X0=1.0, Y0=1.5, ell=4.0, Da=0.1,
+                 delta=2.5, **FULL)
+    variances = []
+    for sigma, seed in ((0.02, 1), (0.04, 1)):
+        tr = FullChannel(base.replace(chemical_noise=sigma, seed=seed), cells=8).transmit(
+            StrainSchedule.constant(0.0, 400.0))
+        grid = np.arange(100.0, 400.0, 0.5)
+        variances.append(np.var(np.interp(grid, tr.t, tr.Y[:, 0])))
+    assert 2.8 < variances[1] / variances[0] < 5.5
+    run = lambda seed: FullChannel(base.replace(chemical_noise=0.02, seed=seed),
+                                   cells=8).transmit(StrainSchedule.constant(0.0, 120.0))
+    a, b, c = run(3), run(3), run(4)
+    assert np.array_equal(a.Y, b.Y) and not np.array_equal(a.Y, c.Y)

@@ -52,8 +52,9 @@ from hgchan.channel._reduced_kernel import (
 
 # parameter layout
 (F_A, F_B, F_YS, F_K1, F_K2, F_PHIINF, F_PHI2LO, F_PHI2HI, F_E, F_RATELAW, F_DG, F_DW,
- F_ELL, F_N, F_ADVECT, F_CATWATER, F_BAND, F_SLIDEW, F_SLIDEWIN) = range(19)
-N_FULL_PARAMS = 19
+ F_ELL, F_N, F_ADVECT, F_CATWATER, F_SLIDEW, F_BAND, F_SLIDEWIN, F_NOISE, F_NOISEDT) = range(21)
+N_FULL_PARAMS = 21
+N_RATE_PARAMS = 17  # F_A .. F_SLIDEW: all the right-hand side reads; the rest steers the solver
 
 OK, FAIL_STEPS, FAIL_HMIN, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER, FAIL_GEOMETRY = range(7)
 EV_DESWELL, EV_RESWELL, EV_SLIDE_IN, EV_SLIDE_OUT, EV_STRAIN = 1, 0, 2, 3, 4
@@ -487,6 +488,43 @@ def event_value(y, p, modes, gel, which):
 
 
 @njit(cache=True)
+def langevin_kick_cells(y, p, h):
+    r"""Chemical Langevin increment of every reacting cell over a step h (operator split).
+
+    As in :func:`hgchan.channel._reduced_kernel.langevin_kick`, per cell of width
+    :math:`\Delta x`: :math:`\sigma/\sqrt{\Delta x}` times the square roots of the four
+    Brusselator propensities (scaled by the cell's rate); amounts reflected at zero.
+    """
+    n = int(p[F_N])
+    dx1, dxw, dx2 = _widths(y, p)
+    A = p[F_A]
+    B = p[F_B]
+    for k in range(3 * n):
+        if k < n:
+            dx, kap = dx1, p[F_K1]
+        elif k < 2 * n:
+            if p[F_CATWATER] == 0.0:
+                continue
+            dx, kap = dxw, 1.0
+        else:
+            dx, kap = dx2, p[F_K2]
+        X = y[3 * k] / dx
+        Y = y[3 * k + 1] / dx
+        if k < n or k >= 2 * n:
+            phi = y[3 * k + 2] / dx
+            r = kap * (phi if p[F_RATELAW] == 0.0 else 1.0)
+        else:
+            r = 1.0
+        sig = p[F_NOISE] * np.sqrt(h / dx)
+        s1 = np.sqrt(max(r * A, 0.0)) * np.random.normal()
+        s2 = np.sqrt(max(r * X * X * Y, 0.0)) * np.random.normal()
+        s3 = np.sqrt(max(r * B * X, 0.0)) * np.random.normal()
+        s4 = np.sqrt(max(r * X, 0.0)) * np.random.normal()
+        y[3 * k] = abs(X + sig * (s1 + s2 - s3 - s4)) * dx
+        y[3 * k + 1] = abs(Y + sig * (s3 - s2)) * dx
+
+
+@njit(cache=True)
 def _summary(t, y, p, modes, row):
     n = int(p[F_N])
     dx1, dxw, dx2 = _widths(y, p)
@@ -531,7 +569,7 @@ def _grow(a, cap):
 
 @njit(cache=True)
 def integrate_full(y0, modes0, E_prev, p, seg_times, seg_E, seg_lo, seg_hi, rtol, atol, h0,
-                   max_steps, merge_tol, snap_dt, next_snap):
+                   max_steps, merge_tol, snap_dt, next_snap, seed):
     """Integrate the full channel over the given strain segments (module docstring).
 
     ``modes0`` are the gels' switching states at ``seg_times[0]`` and ``E_prev`` the strain
@@ -594,6 +632,9 @@ def integrate_full(y0, modes0, E_prev, p, seg_times, seg_E, seg_lo, seg_hi, rtol
     modes[0] = modes0[0]
     modes[1] = modes0[1]
     p[F_E] = E_prev
+    noisy = p[F_NOISE] > 0.0
+    if noisy:
+        np.random.seed(seed)
 
     t = seg_times[0]
     h = h0
@@ -647,6 +688,8 @@ def integrate_full(y0, modes0, E_prev, p, seg_times, seg_E, seg_lo, seg_hi, rtol
                 t_fail = t
                 break
             last = False
+            if noisy and h > p[F_NOISEDT]:
+                h = p[F_NOISEDT]
             if t + h >= t_end:
                 h = t_end - t
                 last = True
@@ -775,6 +818,14 @@ def integrate_full(y0, modes0, E_prev, p, seg_times, seg_E, seg_lo, seg_hi, rtol
                 y[i] = y1[i]
             t = t_end if last else t + h
             steps += 1
+            if noisy:
+                langevin_kick_cells(y, p, h)
+                # a kick across a threshold switches the gel at once (no smooth crossing)
+                for gel in range(2):
+                    if modes[gel] != 2 and event_value(y, p, modes, gel, 0) >= 0.0:
+                        kind = EV_DESWELL if modes[gel] == 0 else EV_RESWELL
+                        modes[gel] = 1 - modes[gel]
+                        ev_t, ev_i, nev = _log_event(t, gel, kind, 0, ev_t, ev_i, nev)
             # checks: finite, non-negative, geometry
             for i in range(ntot):
                 if not np.isfinite(y[i]):

@@ -7,7 +7,8 @@ the reference coordinate :math:`\xi \in [0, 3]` (``3n`` cells: gel 1, water, gel
 front-fixed onto a unit interval). Fields ``MX``, ``MY``, ``U`` hold the amounts of X, Y
 and polymer per cell (conserved variables); the field ``aux`` holds the interface
 positions :math:`a_1, a_2`, the gels' switching states and the scene's parameters in its
-first cells (their rate is zero), so :func:`evolution_rate_kernel` is one module-level numba
+first cells (their rate is zero; the solver's own settings - switching band, noise - stay
+with the solver), so :func:`evolution_rate_kernel` is one module-level numba
 function of ``(data, t)`` only: py-pde compiles it once, whatever the scene.
 """
 
@@ -55,7 +56,8 @@ def unpack_rate(f, out):
 def evolution_rate_kernel(data, t):
     """The full channel's evolution rate on py-pde's state data (one compiled kernel)."""
     nc = data.shape[1]
-    p = data[3, AUX_PARAMS:AUX_PARAMS + fk.N_FULL_PARAMS].copy()
+    p = np.zeros(fk.N_FULL_PARAMS)
+    p[:fk.N_RATE_PARAMS] = data[3, AUX_PARAMS:AUX_PARAMS + fk.N_RATE_PARAMS]
     modes = np.empty(2, dtype=np.int64)
     modes[0] = int(data[3, AUX_MODE1])
     modes[1] = int(data[3, AUX_MODE2])
@@ -76,6 +78,7 @@ def make_grid(cells: int) -> pde.CartesianGrid:
 def make_state(grid: pde.CartesianGrid, y: np.ndarray, modes: np.ndarray,
                params: np.ndarray) -> pde.FieldCollection:
     nc = grid.shape[0]
+    params = np.asarray(params)[:fk.N_RATE_PARAMS]
     if nc < AUX_PARAMS + len(params):
         msg = f"`cells` too small to hold the parameters ({nc} cells)"
         raise ValueError(msg)
@@ -132,7 +135,8 @@ class RodasEventSolver(SolverBase):
 
     def __init__(self, pde_: TwoGelPDE, *, rtol: float = 1e-5, atol: float = 1e-8,
                  max_steps: int = 5_000_000, merge_tol: float = 1e-9,
-                 snapshot_dt: float = 0.0, **kwargs: Any):
+                 snapshot_dt: float = 0.0, seed: int = 0,
+                 solver_params: np.ndarray | None = None, **kwargs: Any):
         super().__init__(pde_, **kwargs)
         self.rtol, self.atol = rtol, atol
         self.max_steps = max_steps
@@ -144,6 +148,12 @@ class RodasEventSolver(SolverBase):
         self.status = (0, 0.0, -1)
         self._h = 1e-4
         self._next_snap = 0.0
+        self.seed = int(seed)
+        # parameters F_BAND .. F_NOISEDT (switching band, sliding window, noise)
+        n_extra = fk.N_FULL_PARAMS - fk.N_RATE_PARAMS
+        self.solver_params = (np.zeros(n_extra) if solver_params is None
+                              else np.asarray(solver_params, dtype=float)[-n_extra:])
+        self._calls = 0  # each call seeds the noise anew: seed + 7919 * call
 
     def make_stepper(self, state: pde.FieldCollection, dt: float | None = None):
         seg_times, seg_E, seg_lo, seg_hi = self.pde.segments
@@ -154,7 +164,8 @@ class RodasEventSolver(SolverBase):
         def stepper(state: pde.FieldCollection, t_start: float, t_end: float) -> float:
             data = state.data
             nc = data.shape[1]
-            p = data[3, AUX_PARAMS:AUX_PARAMS + fk.N_FULL_PARAMS].copy()
+            p = np.concatenate([data[3, AUX_PARAMS:AUX_PARAMS + fk.N_RATE_PARAMS],
+                                self.solver_params])
             modes = data[3, AUX_MODE1:AUX_MODE2 + 1].astype(np.int64)
             y = np.empty(3 * nc + 2)
             pack_state(data, y)
@@ -167,7 +178,9 @@ class RodasEventSolver(SolverBase):
              modes_end, h) = fk.integrate_full(
                 y, modes, float(p[fk.F_E]), p, times, seg_E[idx], seg_lo[idx], seg_hi[idx],
                 self.rtol, self.atol, self._h, self.max_steps - int(self.counters[3]),
-                self.merge_tol, self.snapshot_dt, self._next_snap)
+                self.merge_tol, self.snapshot_dt, self._next_snap,
+                self.seed + 7919 * self._calls)
+            self._calls += 1
             self._h = h
             if len(snap_t):
                 self._next_snap = float(snap_t[-1]) + self.snapshot_dt

@@ -70,6 +70,7 @@ class FullChannel(Channel):
         switch_band: relative Schmitt band of the threshold switch.
         slide_width: relative half-width of the response ramp of a sliding gel.
         slide_window: a switch back within this time of the previous one starts sliding.
+        noise_dt: largest step with chemical noise on (operator split, weak order 1/2).
         snapshot_dt: keep the full profiles every this many tau (0: none).
         chunk: tau integrated between progress reports (Ctrl-C is checked between chunks).
         progress: ``callback(t, t_end)`` after each chunk.
@@ -81,6 +82,7 @@ class FullChannel(Channel):
                  atol: float = 1e-8, max_steps: int = 5_000_000, merge_tol: float = 1e-9,
                  switch_band: float = 1e-3, slide_width: float = 1e-2,
                  slide_window: float = 0.05, snapshot_dt: float = 0.0, chunk: float = 50.0,
+                 noise_dt: float = 0.01,
                  progress: Callable[[float, float], None] | None = None, **options: Any):
         super().__init__(scene, **options)
         if not 8 <= int(cells) <= 5000:
@@ -99,6 +101,9 @@ class FullChannel(Channel):
                              f"must lie in (switch_band = {switch_band:g}, 0.5)")
         self.slide_width = float(slide_width)
         self.slide_window = float(slide_window)
+        if not noise_dt > 0:
+            raise InputError("noise_dt", noise_dt, "must be positive")
+        self.noise_dt = float(noise_dt)
         self.snapshot_dt = float(snapshot_dt)
         self.chunk = float(chunk)
         self.progress = progress
@@ -111,8 +116,6 @@ class FullChannel(Channel):
             return "swelling must be 'poroelastic'"
         if scene.water != "diffusive":
             return "water must be 'diffusive'"
-        if scene.chemical_noise:
-            return "chemical_noise needs a stochastic integrator"
         return None
 
     @classmethod
@@ -139,6 +142,8 @@ class FullChannel(Channel):
         p[fk.F_BAND] = self.switch_band
         p[fk.F_SLIDEW] = self.slide_width
         p[fk.F_SLIDEWIN] = self.slide_window
+        p[fk.F_NOISE] = s.chemical_noise
+        p[fk.F_NOISEDT] = self.noise_dt
         return p
 
     def initial_state(self, strain: float) -> np.ndarray:
@@ -174,7 +179,8 @@ class FullChannel(Channel):
         eq = pm.TwoGelPDE(segments)
         solver = pm.RodasEventSolver(eq, rtol=self.rtol, atol=self.atol,
                                      max_steps=self.max_steps, merge_tol=self.merge_tol,
-                                     snapshot_dt=self.snapshot_dt)
+                                     snapshot_dt=self.snapshot_dt, seed=s.seed,
+                                     solver_params=p[fk.N_RATE_PARAMS:])
         stepper = solver.make_stepper(state, dt=1e-4)
         t_end = schedule.duration
         t = 0.0
