@@ -156,7 +156,7 @@ def channel_for(scene: Scene, model: str | None = None, **options: Any) -> Chann
             raise InputError("model", model, f"unknown channel; known: {', '.join(channels)}")
         reason = channels[model].supports(scene)
         if reason:
-            raise InputError("model", model, reason)
+            raise InputError("model", model, f"cannot represent scene {scene.name!r}: {reason}")
         return channels[model](scene, **options)
     reasons = []
     for cls in sorted(channels.values(), key=lambda c: c.cost()):
