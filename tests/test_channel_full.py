@@ -303,3 +303,16 @@ def test_chemical_noise_on_the_full_model_is_seeded_and_scales_with_sigma():
                                    cells=8).transmit(StrainSchedule.constant(0.0, 120.0))
     a, b, c = run(3), run(3), run(4)
     assert np.array_equal(a.Y, b.Y) and not np.array_equal(a.Y, c.Y)
+
+
+def test_catalyst_in_the_water_restores_the_papers_period_scale():
+    # with the whole container reacting the gap no longer dilutes the gels' production:
+    # periods ~ 63-66 tau at the paper's groups (against ~830 without), but the sender
+    # modulates them by only ~2 % per level, so only the calibrated decoder reads PRR
+    scene = load_scene("paper-send-signal-full").replace(catalyst_in_water=True)
+    tx = send("PRR", scene, load_protocol("paper-ternary"), decoder="calibrated", cells=12)
+    assert tx.decoded_text == "PRR"
+    periods = tx.window_periods.periods
+    assert np.all((periods > 60) & (periods < 70))
+    learned = tx.decoded.reference_periods
+    assert 0.01 < learned[0] / learned[1] - 1 < 0.05
