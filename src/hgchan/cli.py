@@ -506,7 +506,7 @@ def compare(
 
         check_path(plot)
     result = compare_models(sc, duration=duration, strain=strain, Q=q, storage=storage,
-                            cells=cells or 24, progress=_progress_callback())
+                            cells=cells, progress=_progress_callback())
     data = result.to_dict()
     if fit and math.isfinite(result.full_period):
         f = fit_reduced(sc, result.full_period, strain=result.strain, storage=storage,

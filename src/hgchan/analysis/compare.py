@@ -36,7 +36,8 @@ def steady_period(t: np.ndarray, signal: np.ndarray, settle: float) -> tuple[flo
 
 
 def as_full(scene: Scene) -> Scene:
-    return scene.replace(**FULL_EFFECTS, advection=scene.advection)
+    """The scene's physical groups with the full model's effects (advection as it was)."""
+    return scene.replace(**FULL_EFFECTS)
 
 
 def as_reduced(scene: Scene, *, storage: bool, Q: float | None = None) -> Scene:
@@ -77,7 +78,7 @@ class ModelComparison:
 
 
 def compare_models(scene: Scene, *, duration: float = 600.0, strain: float | None = None,
-                   Q: float | None = None, storage: bool = False, cells: int = 24,
+                   Q: float | None = None, storage: bool = False, cells: int | None = None,
                    settle: float | None = None, **full_options: Any) -> ModelComparison:
     """Run the full and the reduced model of a scene and compare their periods."""
     from hgchan.channel import channel_for
@@ -87,7 +88,9 @@ def compare_models(scene: Scene, *, duration: float = 600.0, strain: float | Non
     E = scene.E if strain is None else float(strain)
     schedule = StrainSchedule.constant(E, duration)
     settle = duration / 3 if settle is None else settle
-    full = channel_for(as_full(scene), "full", cells=cells, **full_options).transmit(schedule)
+    if cells is not None:
+        full_options["cells"] = cells
+    full = channel_for(as_full(scene), "full", **full_options).transmit(schedule)
     red_scene = as_reduced(scene, storage=storage, Q=Q)
     reduced = channel_for(red_scene, "reduced").transmit(schedule)
     t_full, n_full = steady_period(full.t, full.width[:, 0], settle)
