@@ -34,12 +34,10 @@
 from __future__ import annotations
 
 import argparse
-import datetime
 import gc
 import importlib.util
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -54,8 +52,9 @@ if importlib.util.find_spec("hgchan") is None and SRC.is_dir():
     sys.path.insert(0, str(SRC))
 
 import numpy as np  # noqa: E402
-import scipy  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
+
+from _common import Table, count, get_console, machine_lines, numba_cache_present, say  # noqa: E402
 
 from hgchan.decoder import make_decoder  # noqa: E402
 from hgchan.link import decode_text, send  # noqa: E402
@@ -538,68 +537,8 @@ def median_of_children(kind: str, case: Case, cells: int, cap: float, repeat: in
 # --------------------------------------------------------------------------- output
 
 
-class Table:
-    """A rich table, or plain aligned text without rich."""
-
-    def __init__(self, title: str, columns: list[str], right: set[int] | None = None):
-        self.title, self.columns = title, columns
-        self.right = right if right is not None else set(range(1, len(columns)))
-        self.rows: list[list[str]] = []
-        self.sections: set[int] = set()
-
-    def add(self, *cells: Any) -> None:
-        self.rows.append(["" if c is None else str(c) for c in cells])
-
-    def section(self) -> None:
-        self.sections.add(len(self.rows))
-
-    def print(self, console: Any) -> None:
-        if console is not None:
-            from rich.table import Table as RichTable
-            from rich.text import Text
-
-            t = RichTable(title=Text(self.title), title_justify="left", header_style="bold")
-            for k, c in enumerate(self.columns):
-                t.add_column(Text(c), justify="right" if k in self.right else "left")
-            for k, row in enumerate(self.rows):
-                t.add_row(*(Text(c) for c in row), end_section=(k + 1) in self.sections)
-            console.print(t)
-            return
-        widths = [max(len(c), *(len(r[k]) for r in self.rows)) if self.rows else len(c)
-                  for k, c in enumerate(self.columns)]
-
-        def line(cells: list[str]) -> str:
-            return "  ".join(c.rjust(w) if k in self.right else c.ljust(w)
-                             for k, (c, w) in enumerate(zip(cells, widths)))
-        print(self.title)
-        print(line(self.columns))
-        print("  ".join("-" * w for w in widths))
-        for k, row in enumerate(self.rows):
-            if k in self.sections and k:
-                print()
-            print(line(row))
-        print()
 
 
-def get_console(plain: bool = False) -> Any:
-    if plain:
-        return None
-    try:
-        from rich.console import Console
-    except ImportError:
-        return None
-    return Console(width=None if sys.stdout.isatty() else 200, highlight=False)
-
-
-def say(console: Any, text: str) -> None:
-    if console is not None:
-        console.print(text, markup=False)
-    else:
-        print(text)
-
-
-def count(x: int | None) -> str:
-    return "n/a" if x is None else f"{x:,}"
 
 
 def secs(x: float) -> str:
@@ -610,39 +549,13 @@ def mib(x: float) -> str:
     return "-" if not np.isfinite(x) else f"{x:.0f}" if x >= 10 else f"{x:.1f}"
 
 
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.lower().startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
-def machine_lines() -> list[str]:
-    import numba
+
+def _pde_version() -> dict[str, str]:
     import pde
 
-    import hgchan
-
-    nproc = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    load = ", ".join(f"{x:.2f}" for x in os.getloadavg()) if hasattr(os, "getloadavg") else "?"
-    return [
-        f"date      {datetime.datetime.now().astimezone().isoformat(timespec='seconds')}",
-        f"machine   {platform.platform()}; CPU {cpu_model()}; nproc {nproc}; load avg {load}",
-        f"versions  python {platform.python_version()}, numpy {np.__version__}, "
-        f"scipy {scipy.__version__}, numba {numba.__version__}, py-pde {pde.__version__}, "
-        f"hgchan {hgchan.__version__}",
-    ]
-
-
-def numba_cache_present() -> bool:
-    spec = importlib.util.find_spec("hgchan.channel")
-    if spec is None or not spec.submodule_search_locations:
-        return False
-    cache = Path(list(spec.submodule_search_locations)[0]) / "__pycache__"
-    return any(cache.glob("_full_kernel.integrate_full-*.nbi"))
+    return {"py-pde": pde.__version__}
 
 
 def period_diff(a: np.ndarray | None, b: np.ndarray | None) -> str:
@@ -676,7 +589,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     quick = args.quick
     repeat = args.repeat if args.repeat is not None else (1 if quick else 3)
-    console = get_console(args.plain)
+    console = get_console(args.plain, width=200)
     wall0 = time.perf_counter()
 
     import pde  # noqa: F401  (import time excluded)
@@ -685,7 +598,7 @@ def main(argv: list[str] | None = None) -> int:
     cases = prr_cases()[:1] if quick else prr_cases()
 
     # cold first call: numba cache load (or compile) of the kernels
-    cache = numba_cache_present()
+    cache = numba_cache_present("_full_kernel.integrate_full-*.nbi")
     t0 = time.perf_counter()
     run_hgchan_channel(cases[0].scene, StrainSchedule.constant(0.0, 1.0), CELLS)
     cold = time.perf_counter() - t0
@@ -738,7 +651,7 @@ def main(argv: list[str] | None = None) -> int:
     # ---- output
     say(console, f"hgchan benchmark: full channel (py-pde model), message {MESSAGE!r} "
                  f"(3 preamble + 9 message symbols), protocol {PROTOCOL}, decoder {DECODER}")
-    for line in machine_lines():
+    for line in machine_lines(_pde_version()):
         say(console, line)
     say(console, f"settings  cells {CELLS}/subdomain (3 subdomains, {9 * CELLS + 2} unknowns), "
                  f"rtol {RTOL:g}, atol {ATOL:g}; PRR: median of {repeat} run(s), each in a "

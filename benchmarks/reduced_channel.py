@@ -27,11 +27,9 @@ tighter rung meets the target.
 from __future__ import annotations
 
 import argparse
-import datetime
 import gc
 import importlib.util
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -46,8 +44,9 @@ if importlib.util.find_spec("hgchan") is None and SRC.is_dir():
     sys.path.insert(0, str(SRC))
 
 import numpy as np  # noqa: E402
-import scipy  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
+
+from _common import Table, count, get_console, machine_lines, numba_cache_present, say  # noqa: E402
 
 from hgchan.physics.compression import compressed_polymer_fraction  # noqa: E402
 from hgchan.protocols import load_protocol  # noqa: E402
@@ -400,64 +399,7 @@ def time_cli(repeat: int = 5) -> tuple[str, float, list[float]]:
 # --------------------------------------------------------------------------- output
 
 
-class Table:
-    """A rich table, or plain aligned text without rich."""
 
-    def __init__(self, title: str, columns: list[str], right: set[int] | None = None):
-        self.title, self.columns = title, columns
-        self.right = right if right is not None else set(range(1, len(columns)))
-        self.rows: list[list[str]] = []
-        self.sections: set[int] = set()
-
-    def add(self, *cells: Any) -> None:
-        self.rows.append(["" if c is None else str(c) for c in cells])
-
-    def section(self) -> None:
-        self.sections.add(len(self.rows))
-
-    def print(self, console: Any) -> None:
-        if console is not None:
-            from rich.table import Table as RichTable
-            from rich.text import Text
-
-            t = RichTable(title=Text(self.title), title_justify="left", header_style="bold")
-            for k, c in enumerate(self.columns):
-                t.add_column(Text(c), justify="right" if k in self.right else "left")
-            for k, row in enumerate(self.rows):
-                t.add_row(*(Text(c) for c in row), end_section=(k + 1) in self.sections)
-            console.print(t)
-            return
-        widths = [max(len(c), *(len(r[k]) for r in self.rows)) if self.rows else len(c)
-                  for k, c in enumerate(self.columns)]
-
-        def line(cells: list[str]) -> str:
-            return "  ".join(c.rjust(w) if k in self.right else c.ljust(w)
-                             for k, (c, w) in enumerate(zip(cells, widths)))
-        print(self.title)
-        print(line(self.columns))
-        print("  ".join("-" * w for w in widths))
-        for k, row in enumerate(self.rows):
-            if k in self.sections and k:
-                print()
-            print(line(row))
-        print()
-
-
-def get_console(plain: bool = False) -> Any:
-    if plain:
-        return None
-    try:
-        from rich.console import Console
-    except ImportError:
-        return None
-    return Console(width=None if sys.stdout.isatty() else 160, highlight=False)
-
-
-def say(console: Any, text: str) -> None:
-    if console is not None:
-        console.print(text, markup=False)
-    else:
-        print(text)
 
 
 def ms(x: float) -> str:
@@ -472,50 +414,19 @@ def sci(x: float | None) -> str:
     return f"{x:.1e}"
 
 
-def count(x: int | None) -> str:
-    return "n/a" if x is None else f"{x:,}"
 
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.lower().startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
-
-
-def machine_lines() -> list[str]:
-    import numba
-
-    try:
-        import roadrunner
-        rr = roadrunner.__version__
-    except Exception:  # noqa: BLE001
-        rr = "not installed"
-    import hgchan
-
-    nproc = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    load = ", ".join(f"{x:.2f}" for x in os.getloadavg()) if hasattr(os, "getloadavg") else "?"
-    return [
-        f"date      {datetime.datetime.now().astimezone().isoformat(timespec='seconds')}",
-        f"machine   {platform.platform()}; CPU {cpu_model()}; nproc {nproc}; load avg {load}",
-        f"versions  python {platform.python_version()}, numpy {np.__version__}, "
-        f"scipy {scipy.__version__}, numba {numba.__version__}, libroadrunner {rr}, "
-        f"hgchan {hgchan.__version__}",
-    ]
 
 
 # --------------------------------------------------------------------------- main
 
 
-def numba_cache_present() -> bool:
-    spec = importlib.util.find_spec("hgchan.channel")
-    if spec is None or not spec.submodule_search_locations:
-        return False
-    cache = Path(list(spec.submodule_search_locations)[0]) / "__pycache__"
-    return any(cache.glob("_reduced_kernel.integrate-*.nbi"))
+
+def _roadrunner_version() -> dict[str, str]:
+    try:
+        import roadrunner
+        return {"libroadrunner": roadrunner.__version__}
+    except Exception:  # noqa: BLE001 - optional benchmark dependency
+        return {"libroadrunner": "not installed"}
 
 
 def headline_pick(rungs: list[Rung], target: float) -> Rung | None:
@@ -552,7 +463,7 @@ def main(argv: list[str] | None = None) -> int:
     cases = make_cases()
 
     # cold first call (numba cache load, or compilation if there is no cache)
-    cache = numba_cache_present()
+    cache = numba_cache_present("_reduced_kernel.integrate-*.nbi")
     t0 = time.perf_counter()
     hgchan_runner(cases[0], 1e-5, 1e-8)()
     cold = time.perf_counter() - t0
@@ -617,7 +528,7 @@ def main(argv: list[str] | None = None) -> int:
     # ---- output
     say(console, "hgchan benchmark: reduced channel, message 'PRR' (9 symbols), scene "
                  "paper-send-signal, protocol paper-ternary")
-    for line in machine_lines():
+    for line in machine_lines(_roadrunner_version()):
         say(console, line)
     say(console, f"repeat    {repeat} (hgchan, roadrunner), {repeat_scipy} (scipy); "
                  f"times are medians; atol = {ATOL_FACTOR:g} x rtol"

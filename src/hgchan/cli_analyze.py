@@ -90,7 +90,7 @@ def _paper_verdict(a: Any) -> list[str]:
 def register(app: typer.Typer) -> None:
     """Add the ``analyze`` sub-app to the main app."""
     from hgchan.cli import (JsonOpt, PlotOpt, SetOpt, _err_console, _fmt, _print_json,
-                            _reported, _split_sets, _warn)
+                            _reported, _split_sets)
 
     analyze_app = typer.Typer(
         help="Oscillator analyses: stability of fixed points over Q, period locking, "

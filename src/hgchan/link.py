@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from hgchan.decoder import ERASURE, DecodedSymbols, make_decoder
+from hgchan.decoder import DecodedSymbols, make_decoder
 from hgchan.receiver import WindowPeriods, measure_periods
 from hgchan.transmitter import StrainSchedule, transmit
 

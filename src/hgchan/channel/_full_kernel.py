@@ -607,7 +607,6 @@ def integrate_full(y0, modes0, E_prev, p, seg_times, seg_E, seg_lo, seg_hi, rtol
     tmp3 = np.empty(3)
     tmpv = np.empty(ntot)
     t4 = np.empty(4)
-    sc = np.empty(ntot)
     modes = np.zeros(2, dtype=np.int64)
     last_switch = np.full((2, 8), -1e300)
     n_switch = np.zeros(2, dtype=np.int64)
