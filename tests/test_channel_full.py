@@ -24,14 +24,18 @@ from hgchan.transmitter import StrainSchedule, transmit
 FULL = dict(gel_interior="resolved", swelling="poroelastic", water="diffusive")
 
 
-def run_kernel(ch, y0, p, duration, modes0=(0, 0), snap_dt=0.0, rtol=1e-7, atol=1e-10):
+def run_kernel(ch, y0, p, duration, modes0=(0, 0), rtol=1e-7, atol=1e-10):
+    """The final state after ``duration`` at constant strain, through the integrator core."""
+    from hgchan.channel.integrator import ChunkedRun
+
     E = p[fk.F_E]
-    out = fk.integrate_full(
-        y0, np.array(modes0, dtype=np.int64), E, p, np.array([0.0, duration]), np.array([E]),
-        np.array([p[fk.F_PHI2LO]]), np.array([p[fk.F_PHI2HI]]), rtol, atol, 1e-5, 2_000_000,
-        1e-9, snap_dt, 0.0, 0)
-    assert out[0] == fk.OK, out[:3]
-    return out
+    segments = (np.array([0.0, duration]), np.array([E]), np.array([p[fk.F_PHI2LO]]),
+                np.array([p[fk.F_PHI2HI]]))
+    run = ChunkedRun(fk.advance, y0, p, np.array(modes0), fk.workspace(y0.size, ch.cells),
+                     segments, rec_width=fk.N_SUMMARY, h0=1e-5, rtol=rtol, atol=atol,
+                     hmin=1e-13, root_rel=1e-11, root_abs=1e-14, jumps=False)
+    assert run.run(), (run.status, run.fail_time, run.fail_variable)
+    return run.y
 
 
 def cell_edges(n, a1, a2, ell):
@@ -58,7 +62,7 @@ def test_fluxes_telescope_species_change_only_by_reaction(modes, rate_law, catal
     y[0:9 * n:3], y[1:9 * n:3], y[2:9 * n:3] = conc[:, 0] * dx, conc[:, 1] * dx, phi * dx
     y[9 * n], y[9 * n + 1] = a1, a2
     f = np.empty_like(y)
-    fk.rhs(y, p, np.array(modes, dtype=np.int64), f)
+    fk.rate(y, p, np.array(modes, dtype=np.int64), f)
     X, Y = conc[:, 0], conc[:, 1]
     kappa = np.concatenate([np.full(n, 1.0), np.full(n, 1.0 if catalyst else 0.0),
                             np.full(n, 3.0)])
@@ -100,14 +104,15 @@ def test_strain_step_is_undrained_then_drains_to_the_compressed_equilibrium():
     sched = transmit([0, 1], [0.0, 0.3], 20.0)
     trace = FullChannel(scene, cells=12).transmit(sched)
     t, a2 = trace.t, trace.width[:, 1]
-    before = a2[t < 20.0][-1]
-    after = a2[t >= 20.0][0]
+    at = np.flatnonzero(t == 20.0)  # a jump is two rows at one time: before, after
+    assert at.size == 2
+    before, after = a2[at[0]], a2[at[-1]]
     assert before == pytest.approx(1.0, rel=1e-9)
     assert after == pytest.approx(before / 0.7, rel=1e-9)
     assert a2[-1] == pytest.approx(1.0 / (0.7 * 1.3**3), rel=1e-4)
     # the undrained step keeps the polymer fraction: mean Phi2 continuous at the step
     phi2 = trace.Phi[:, 1]
-    assert phi2[t >= 20.0][0] == pytest.approx(phi2[t < 20.0][-1], rel=1e-9)
+    assert phi2[at[-1]] == pytest.approx(phi2[at[0]], rel=1e-9)
 
 
 def test_species_total_constant_without_reaction_and_uniform_steady_state():
@@ -121,7 +126,7 @@ def test_species_total_constant_without_reaction_and_uniform_steady_state():
     n = ch.cells
     y0[1:3 * n:3] = 2.0 / n  # Y = 2 in gel 1 (cell width 1/n)
     out = run_kernel(ch, y0, p, 40.0)
-    y = out[9]
+    y = out
     total0, total = y0[1:9 * n:3].sum(), y[1:9 * n:3].sum()
     assert total == pytest.approx(total0, rel=1e-10)  # linear invariant, round-off only
     dx = np.diff(cell_edges(n, y[9 * n], y[9 * n + 1], scene.ell))
@@ -142,7 +147,7 @@ def test_diffusion_mode_decays_at_the_analytic_rate():
     k = math.pi / ell
     y0[1:9 * n:3] = np.diff(edges) + 0.5 * np.diff(np.sin(k * edges)) / k
     t_end = 100.0
-    y = run_kernel(ch, y0, p, t_end)[9]
+    y = run_kernel(ch, y0, p, t_end)
     dx = np.diff(edges)
     centre = 0.5 * (edges[1:] + edges[:-1])
     amp = lambda v: np.sum((v / dx - 1.0) * np.cos(k * centre) * dx) / np.sum(
@@ -163,7 +168,7 @@ def test_single_gel_deswelling_follows_linear_diffusion():
     n = ch.cells
     y0 = ch.initial_state(0.0)
     for t_end in (0.05, 0.2, 0.6, 1.5):
-        y = run_kernel(ch, y0, p, t_end, modes0=(1, 0))[9]
+        y = run_kernel(ch, y0, p, t_end, modes0=(1, 0))
         j = np.arange(200)
         mean_u = 1 - np.sum(8 / ((2 * j + 1) ** 2 * math.pi**2)
                             * np.exp(-((2 * j + 1) ** 2) * math.pi**2 * t_end / 4))

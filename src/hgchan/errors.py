@@ -48,3 +48,9 @@ class NumericalError(HgchanError, RuntimeError):
         super().__init__(
             f"scene {scene!r}: {message} in {variable} at tau = {time:.6g}"
         )
+
+
+class Interrupted(HgchanError):
+    """A run stopped by the user (Ctrl-C or SIGTERM), saying how far it got."""
+
+    exit_code = 130

@@ -43,12 +43,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from hgchan.channel._reduced_kernel import (
-    _A21, _A31, _A32, _A41, _A42, _A43, _A51, _A52, _A53, _A54,
-    _C21, _C31, _C32, _C41, _C42, _C43, _C51, _C52, _C53, _C54,
-    _C61, _C62, _C63, _C64, _C65, _GAMMA, _log_event, _lu_factor, _lu_solve, accept_factor,
-    illinois_update, reject_factor,
-)
+import sys
+
+from hgchan.channel import _rodas as core
+from hgchan.channel._linalg import lu_factor, lu_solve
+from hgchan.physics import kinetics
 
 # parameter layout
 (F_A, F_B, F_YS, F_K1, F_K2, F_PHIINF, F_PHI2LO, F_PHI2HI, F_E, F_RATELAW, F_DG, F_DW,
@@ -56,8 +55,13 @@ from hgchan.channel._reduced_kernel import (
 N_FULL_PARAMS = 21
 N_RATE_PARAMS = 17  # F_A .. F_SLIDEW: all the right-hand side reads; the rest steers the solver
 
-OK, FAIL_STEPS, FAIL_HMIN, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER, FAIL_GEOMETRY = range(7)
-EV_DESWELL, EV_RESWELL, EV_SLIDE_IN, EV_SLIDE_OUT, EV_STRAIN = 1, 0, 2, 3, 4
+OK, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER, FAIL_GEOMETRY = (
+    core.OK, core.FAIL_NAN, core.FAIL_NEGATIVE, core.FAIL_CHATTER, core.FAIL_GEOMETRY)
+EV_DESWELL, EV_RESWELL, EV_SLIDE_IN, EV_SLIDE_OUT, EV_STRAIN = (
+    core.EV_DESWELL, core.EV_RESWELL, core.EV_SLIDE_IN, core.EV_SLIDE_OUT, core.EV_STRAIN)
+N_WHICH = 2  # event 0: the threshold (or a sliding gel's upper exit); 1: the lower exit
+_rates = njit(cache=True)(kinetics.brusselator_rates)
+_propensities = njit(cache=True)(kinetics.propensities)
 
 # summary columns recorded at every step
 S_T, S_A1, S_A2, S_X1, S_Y1, S_X2, S_Y2, S_PHI1, S_PHI2, S_Y0, S_YL, S_YI1, S_YI2, S_E = range(14)
@@ -160,11 +164,7 @@ def rhs_v(y, p, modes, v1, v2, out):
         else:
             dx = dx2
             gel = 1
-        X = y[3 * k] / dx
-        Y = y[3 * k + 1] / dx
-        x2y = X * X * Y
-        rx = A + x2y - (1.0 + B) * X
-        ry = B * X - x2y
+        rx, ry = _rates(y[3 * k] / dx, y[3 * k + 1] / dx, A, B)
         if gel >= 0:
             phi = y[3 * k + 2] / dx
             kap = p[F_K1] if gel == 0 else p[F_K2]
@@ -230,7 +230,8 @@ def rhs_v(y, p, modes, v1, v2, out):
 
 
 @njit(cache=True)
-def rhs(y, p, modes, out):
+def rate(y, p, modes, out):
+    """The full right-hand side (interface velocities from the polymer gradients)."""
     v1, v2 = velocities(y, p, modes)
     rhs_v(y, p, modes, v1, v2, out)
 
@@ -241,7 +242,7 @@ def _fd_step(v):
 
 
 @njit(cache=True)
-def jacobian(y, p, modes, Dblk, Lblk, Ublk, Ucol, Wrow, f0, yp, fp):
+def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, Wrow, f0, yp, fp):
     """Block-tridiagonal part (coloured differences, velocities fixed) and the rank-4 border.
 
     ``Dblk[k]``, ``Lblk[k]`` (row cell k, column cell k-1), ``Ublk[k]`` (row k, column k+1);
@@ -308,10 +309,10 @@ def jacobian(y, p, modes, Dblk, Lblk, Ublk, Ucol, Wrow, f0, yp, fp):
 
 
 @njit(cache=True)
-def factor(h, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, ntot, tmp3, tmpv):
-    """Factor M = I/(h gamma) - J: block Thomas of the cell part, Woodbury capacitance."""
+def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, ntot, tmp3,
+                  tmpv):
+    """Factor M = fac I - J: block Thomas of the cell part, Woodbury capacitance."""
     nc = Dblk.shape[0]
-    fac = 1.0 / (h * _GAMMA)
     for k in range(nc):
         for r in range(3):
             for c in range(3):
@@ -333,7 +334,7 @@ def factor(h, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, ntot, tmp3,
                     for m in range(3):
                         s += Gl[k, r, m] * (-Ublk[k - 1, m, c])
                     Fd[k, r, c] -= s
-        _lu_factor(Fd[k], piv[k])
+        lu_factor(Fd[k], piv[k], 3)
     # Z = Mb^{-1} Ucol ; C = I - W Z
     for r in range(4):
         for i in range(ntot):
@@ -347,7 +348,7 @@ def factor(h, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, ntot, tmp3,
             for i in range(ntot):
                 s += Wrow[r, i] * Z[i, c]
             C[r, c] = (1.0 if r == c else 0.0) - s
-    _lu_factor(C, cpiv)
+    lu_factor(C, cpiv, 4)
 
 
 @njit(cache=True)
@@ -391,7 +392,7 @@ def _block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3):
                 for c in range(3):
                     s += -Ublk[k, r, c] * b[3 * (k + 1) + c]
                 tmp3[r] -= s
-        _lu_solve(Fd[k], piv[k], tmp3)
+        lu_solve(Fd[k], piv[k], tmp3, 0, 3)
         for r in range(3):
             b[3 * k + r] = tmp3[r]
     b[3 * nc] /= fac
@@ -399,7 +400,7 @@ def _block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3):
 
 
 @njit(cache=True)
-def solve(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, b, fac, tmp3, t4):
+def solve_blocks(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, b, fac, tmp3, t4):
     """x = M^{-1} b in place (Woodbury)."""
     _block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3)
     ntot = b.shape[0]
@@ -408,60 +409,12 @@ def solve(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, b, fac, tmp3, t4):
         for i in range(ntot):
             s += Wrow[r, i] * b[i]
         t4[r] = s
-    _lu_solve(C, cpiv, t4)
+    lu_solve(C, cpiv, t4, 0, 4)
     for i in range(ntot):
         s = 0.0
         for r in range(4):
             s += Z[i, r] * t4[r]
         b[i] += s
-
-
-@njit(cache=True)
-def rodas4_full(y0, h, p, modes, y1, K, ys, f, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv,
-                Z, C, cpiv, tmp3, tmpv, t4):
-    """One RODAS4 step (Jacobian blocks given); y1 is the new state, K[5] the error."""
-    ntot = y0.shape[0]
-    factor(h, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, ntot, tmp3, tmpv)
-    fac = 1.0 / (h * _GAMMA)
-    invh = 1.0 / h
-    rhs(y0, p, modes, f)
-    for i in range(ntot):
-        K[0, i] = f[i]
-    solve(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, K[0], fac, tmp3, t4)
-    for i in range(ntot):
-        ys[i] = y0[i] + _A21 * K[0, i]
-    rhs(ys, p, modes, f)
-    for i in range(ntot):
-        K[1, i] = f[i] + invh * _C21 * K[0, i]
-    solve(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, K[1], fac, tmp3, t4)
-    for i in range(ntot):
-        ys[i] = y0[i] + _A31 * K[0, i] + _A32 * K[1, i]
-    rhs(ys, p, modes, f)
-    for i in range(ntot):
-        K[2, i] = f[i] + invh * (_C31 * K[0, i] + _C32 * K[1, i])
-    solve(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, K[2], fac, tmp3, t4)
-    for i in range(ntot):
-        ys[i] = y0[i] + _A41 * K[0, i] + _A42 * K[1, i] + _A43 * K[2, i]
-    rhs(ys, p, modes, f)
-    for i in range(ntot):
-        K[3, i] = f[i] + invh * (_C41 * K[0, i] + _C42 * K[1, i] + _C43 * K[2, i])
-    solve(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, K[3], fac, tmp3, t4)
-    for i in range(ntot):
-        ys[i] = y0[i] + _A51 * K[0, i] + _A52 * K[1, i] + _A53 * K[2, i] + _A54 * K[3, i]
-    rhs(ys, p, modes, f)
-    for i in range(ntot):
-        K[4, i] = f[i] + invh * (_C51 * K[0, i] + _C52 * K[1, i] + _C53 * K[2, i]
-                                 + _C54 * K[3, i])
-    solve(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, K[4], fac, tmp3, t4)
-    for i in range(ntot):
-        ys[i] = ys[i] + K[4, i]
-    rhs(ys, p, modes, f)
-    for i in range(ntot):
-        K[5, i] = f[i] + invh * (_C61 * K[0, i] + _C62 * K[1, i] + _C63 * K[2, i]
-                                 + _C64 * K[3, i] + _C65 * K[4, i])
-    solve(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, K[5], fac, tmp3, t4)
-    for i in range(ntot):
-        y1[i] = ys[i] + K[5, i]
 
 
 @njit(cache=True)
@@ -491,7 +444,7 @@ def event_value(y, p, modes, gel, which):
 def langevin_kick_cells(y, p, h):
     r"""Chemical Langevin increment of every reacting cell over a step h (operator split).
 
-    As in :func:`hgchan.channel._reduced_kernel.langevin_kick`, per cell of width
+    As in :func:`hgchan.channel._reduced_kernel.kick`, per cell of width
     :math:`\Delta x`: :math:`\sigma/\sqrt{\Delta x}` times the square roots of the four
     Brusselator propensities (scaled by the cell's rate); amounts reflected at zero.
     """
@@ -516,10 +469,11 @@ def langevin_kick_cells(y, p, h):
         else:
             r = 1.0
         sig = p[F_NOISE] * np.sqrt(h / dx)
-        s1 = np.sqrt(max(r * A, 0.0)) * np.random.normal()
-        s2 = np.sqrt(max(r * X * X * Y, 0.0)) * np.random.normal()
-        s3 = np.sqrt(max(r * B * X, 0.0)) * np.random.normal()
-        s4 = np.sqrt(max(r * X, 0.0)) * np.random.normal()
+        a1, a2, a3, a4 = _propensities(X, Y, A, B)
+        s1 = np.sqrt(max(r * a1, 0.0)) * np.random.normal()
+        s2 = np.sqrt(max(r * a2, 0.0)) * np.random.normal()
+        s3 = np.sqrt(max(r * a3, 0.0)) * np.random.normal()
+        s4 = np.sqrt(max(r * a4, 0.0)) * np.random.normal()
         y[3 * k] = abs(X + sig * (s1 + s2 - s3 - s4)) * dx
         y[3 * k + 1] = abs(Y + sig * (s3 - s2)) * dx
 
@@ -560,298 +514,166 @@ def _summary(t, y, p, modes, row):
     row[S_E] = p[F_E]
 
 
-@njit(cache=True)
-def _grow(a, cap):
-    b = np.empty((cap, a.shape[1]), dtype=a.dtype)
-    b[: a.shape[0]] = a
-    return b
-
+# ------------------------------------------------------------------ the core's interface
+# workspace: (Dblk, Lblk, Ublk, Fd, Gl, piv, Ucol, Wrow, Z, C, cpiv, tmp3, tmpv, t4, f0, yp, fp)
 
 @njit(cache=True)
-def integrate_full(y0, modes0, E_prev, p, seg_times, seg_E, seg_lo, seg_hi, rtol, atol, h0,
-                   max_steps, merge_tol, snap_dt, next_snap, seed):
-    """Integrate the full channel over the given strain segments (module docstring).
+def rhs(y, p, modes, out, ws):
+    rate(y, p, modes, out)
 
-    ``modes0`` are the gels' switching states at ``seg_times[0]`` and ``E_prev`` the strain
-    before it (a different first level applies a strain step at the start), so a run can
-    be continued chunk by chunk. Returns ``(status, t_fail, var, summary, snap_t, snaps,
-    ev_t, ev_i, counters, y, modes, h)``.
-    A strain step acts on gel 2 undrained: its width scales by (1-E_old)/(1-E_new) at fixed
-    Phi and concentrations (the polymer per unit length becomes a0/(1-E_new)), then drains.
-    """
-    ntot = y0.shape[0]
+
+@njit(cache=True)
+def jacobian(y, p, modes, ws):
+    jacobian_blocks(y, p, modes, ws[0], ws[1], ws[2], ws[6], ws[7], ws[14], ws[15], ws[16])
+
+
+@njit(cache=True)
+def factor(ws, fac):
+    factor_blocks(fac, ws[0], ws[1], ws[2], ws[6], ws[7], ws[3], ws[4], ws[5], ws[8], ws[9],
+                  ws[10], ws[6].shape[0], ws[11], ws[12])
+
+
+@njit(cache=True)
+def solve(ws, b, o, fac):
+    n = ws[6].shape[0]
+    solve_blocks(ws[3], ws[4], ws[2], ws[5], ws[8], ws[9], ws[10], ws[7], b[o:o + n], fac,
+                 ws[11], ws[13])
+
+
+@njit(cache=True)
+def error_norm(y, y1, K, o, rtol, atol, p):
+    """RMS error with the concentrations' absolute tolerance scaled by the cell widths."""
     n = int(p[F_N])
     nc = 3 * n
-    p = p.copy()
-    y = y0.copy()
-    y1 = np.empty(ntot)
-    ytry = np.empty(ntot)
-    yr = np.empty(ntot)
-    ys = np.empty(ntot)
-    f = np.empty(ntot)
-    f0 = np.empty(ntot)
-    yp = np.empty(ntot)
-    fp = np.empty(ntot)
-    K = np.empty((6, ntot))
-    Dblk = np.zeros((nc, 3, 3))
-    Lblk = np.zeros((nc, 3, 3))
-    Ublk = np.zeros((nc, 3, 3))
-    Fd = np.zeros((nc, 3, 3))
-    Gl = np.zeros((nc, 3, 3))
-    piv = np.zeros((nc, 3), dtype=np.int64)
-    Ucol = np.zeros((ntot, 4))
-    Wrow = np.zeros((4, ntot))
-    Z = np.zeros((ntot, 4))
-    C = np.zeros((4, 4))
-    cpiv = np.zeros(4, dtype=np.int64)
-    tmp3 = np.empty(3)
-    tmpv = np.empty(ntot)
-    t4 = np.empty(4)
-    modes = np.zeros(2, dtype=np.int64)
-    last_switch = np.full((2, 8), -1e300)
-    n_switch = np.zeros(2, dtype=np.int64)
+    ntot = y.shape[0]
+    dx1, dxw, dx2 = _widths(y, p)
+    err = 0.0
+    for i in range(ntot):
+        if i < 3 * nc:
+            k = i // 3
+            dx = dx1 if k < n else (dxw if k < 2 * n else dx2)
+            s_i = atol * dx + rtol * max(abs(y[i]), abs(y1[i]))
+        else:
+            s_i = atol + rtol * max(abs(y[i]), abs(y1[i]))
+        e = K[o + i] / s_i
+        err += e * e
+    return np.sqrt(err / ntot)
 
-    summary = np.empty((4096, N_SUMMARY))
-    nsum = 0
-    nsnap_cap = 64
-    snaps = np.empty((nsnap_cap, ntot))
-    snap_t = np.empty(nsnap_cap)
-    nsnap = 0
-    ev_t = np.empty(256)
-    ev_i = np.empty((256, 3), dtype=np.int64)
-    nev = 0
-    steps = 0
-    rejected = 0
-    root_steps = 0
-    rhs_evals = 0
-    h_acc = 0.0
-    err_acc = 1.0
-    reject_streak = False
 
-    modes[0] = modes0[0]
-    modes[1] = modes0[1]
-    p[F_E] = E_prev
-    noisy = p[F_NOISE] > 0.0
-    if noisy:
-        np.random.seed(seed)
+@njit(cache=True)
+def event(y, p, modes, gel, which, ws):
+    return event_value(y, p, modes, gel, which)
 
-    t = seg_times[0]
-    h = h0
+
+@njit(cache=True)
+def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev):
+    """Switch ``gel`` (and the other gel if it crosses within ``merge_tol``); a switch back
+    within the sliding window of the previous one puts the gel in the sliding state."""
+    yp = ws[15]
+    ntot = y.shape[0]
+    other = 1 - gel
+    merge_other = False
+    if modes[other] != 2:
+        go = event_value(y, p, modes, other, 0)
+        merge_other = go >= 0.0
+        if not merge_other:
+            # does the other gel cross within merge_tol too?
+            rate(y, p, modes, f)
+            for i in range(ntot):
+                yp[i] = y[i] + 1e-6 * f[i]
+            speed = (event_value(yp, p, modes, other, 0) - go) / 1e-6
+            if speed > 0.0 and -go <= speed * merge_tol:
+                merge_other = True
     status = OK
-    t_fail = 0.0
     var = -1
-    nseg = seg_E.shape[0]
-    for seg in range(nseg):
-        if seg_E[seg] != p[F_E]:
-            # undrained strain step on gel 2
-            scale = (1.0 - p[F_E]) / (1.0 - seg_E[seg])
-            a2_old = y[3 * nc + 1]
-            a2_new = a2_old * scale
-            dxw_old = (p[F_ELL] - y[3 * nc] - a2_old) / n
-            dxw_new = (p[F_ELL] - y[3 * nc] - a2_new) / n
-            if dxw_new <= 0.0:
-                status = FAIL_GEOMETRY
-                t_fail = t
-                var = 3 * nc + 1
-                break
-            for k in range(2 * n, 3 * n):
-                for s in range(3):
-                    y[3 * k + s] *= scale
-            for k in range(n, 2 * n):
-                for s in range(2):
-                    y[3 * k + s] *= dxw_new / dxw_old
-            y[3 * nc + 1] = a2_new
-            ev_t, ev_i, nev = _log_event(t, 1, EV_STRAIN, 0, ev_t, ev_i, nev)
-        p[F_E] = seg_E[seg]
-        p[F_PHI2LO] = seg_lo[seg]
-        p[F_PHI2HI] = seg_hi[seg]
-        t_end = seg_times[seg + 1]
-        while t < t_end:
-            # record
-            if nsum >= summary.shape[0]:
-                summary = _grow(summary, 2 * summary.shape[0])
-            _summary(t, y, p, modes, summary[nsum])
-            nsum += 1
-            if snap_dt > 0 and t >= next_snap:
-                if nsnap >= snaps.shape[0]:
-                    snaps = _grow(snaps, 2 * snaps.shape[0])
-                    st2 = np.empty(2 * snap_t.shape[0])
-                    st2[:nsnap] = snap_t[:nsnap]
-                    snap_t = st2
-                snaps[nsnap] = y
-                snap_t[nsnap] = t
-                nsnap += 1
-                next_snap += snap_dt
-            if steps + rejected >= max_steps:
-                status = FAIL_STEPS
-                t_fail = t
-                break
-            last = False
-            if noisy and h > p[F_NOISEDT]:
-                h = p[F_NOISEDT]
-            if t + h >= t_end:
-                h = t_end - t
-                last = True
-            if h < 1e-13 * max(1.0, abs(t)):
-                status = FAIL_HMIN
-                t_fail = t
-                break
-            jacobian(y, p, modes, Dblk, Lblk, Ublk, Ucol, Wrow, f0, yp, fp)
-            rhs_evals += 14
-            rodas4_full(y, h, p, modes, y1, K, ys, f, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl,
-                        piv, Z, C, cpiv, tmp3, tmpv, t4)
-            rhs_evals += 6
-            # error norm: concentrations scaled by the cell widths
-            dx1, dxw, dx2 = _widths(y, p)
-            err = 0.0
-            for i in range(ntot):
-                if i < 3 * nc:
-                    k = i // 3
-                    dx = dx1 if k < n else (dxw if k < 2 * n else dx2)
-                    s_i = atol * dx + rtol * max(abs(y[i]), abs(y1[i]))
-                else:
-                    s_i = atol + rtol * max(abs(y[i]), abs(y1[i]))
-                e = K[5, i] / s_i
-                err += e * e
-            err = np.sqrt(err / ntot)
-            if not np.isfinite(err):
-                err = 1e10
-            if err > 1.0:
-                rejected += 1
-                h *= reject_factor(err)
-                reject_streak = True
-                continue
-            # threshold events in this step
-            first = -1
-            first_which = 0
-            first_frac = 2.0
-            for gel in range(2):
-                for which in range(2):
-                    ga = event_value(y, p, modes, gel, which)
-                    gb = event_value(y1, p, modes, gel, which)
-                    if ga < 0.0 and gb >= 0.0:
-                        frac = ga / (ga - gb)
-                        if frac < first_frac:
-                            first_frac = frac
-                            first = gel
-                            first_which = which
-            if first >= 0:
-                gel = first
-                which = first_which
-                lo = 0.0
-                glo = event_value(y, p, modes, gel, which)
-                hi = h
-                ghi = event_value(y1, p, modes, gel, which)
-                for i in range(ntot):
-                    ytry[i] = y1[i]
-                side = 0
-                for it in range(60):
-                    hx = hi - ghi * (hi - lo) / (ghi - glo) if ghi != glo else 0.5 * (lo + hi)
-                    if not (lo < hx < hi):
-                        hx = 0.5 * (lo + hi)
-                    rodas4_full(y, hx, p, modes, yr, K, ys, f, Dblk, Lblk, Ublk, Ucol, Wrow,
-                                Fd, Gl, piv, Z, C, cpiv, tmp3, tmpv, t4)
-                    root_steps += 1
-                    rhs_evals += 6
-                    gx = event_value(yr, p, modes, gel, which)
-                    if gx >= 0.0:
-                        for i in range(ntot):
-                            ytry[i] = yr[i]
-                    lo, hi, glo, ghi, side = illinois_update(gx >= 0.0, hx, gx, lo, hi, glo,
-                                                             ghi, side)
-                    if hi - lo <= 1e-11 * max(1.0, abs(t)) + 1e-14:
-                        break
-                for i in range(ntot):
-                    y[i] = ytry[i]
-                t = t + hi
-                steps += 1
-                switched0 = gel
-                other = 1 - gel
-                merge_other = False
-                if modes[other] != 2:
-                    go = event_value(y, p, modes, other, 0)
-                    merge_other = go >= 0.0
-                    if not merge_other:
-                        # does the other gel cross within merge_tol too?
-                        rhs(y, p, modes, f)
-                        for i in range(ntot):
-                            yp[i] = y[i] + 1e-6 * f[i]
-                        rate = (event_value(yp, p, modes, other, 0) - go) / 1e-6
-                        if rate > 0.0 and -go <= rate * merge_tol:
-                            merge_other = True
-                for g_ in range(2):
-                    if g_ != switched0 and not merge_other:
-                        continue
-                    old = modes[g_]
-                    merged = 1 if (g_ != switched0) else 0
-                    if old == 2:
-                        modes[g_] = 1 if (g_ == switched0 and which == 0) else 0
-                        ev_t, ev_i, nev = _log_event(t, g_, EV_SLIDE_OUT, merged, ev_t,
-                                                     ev_i, nev)
-                        last_switch[g_, n_switch[g_] % 8] = t
-                        n_switch[g_] += 1
-                        continue
-                    new_mode = 1 - old
-                    kind = EV_DESWELL if old == 0 else EV_RESWELL
-                    ev_t, ev_i, nev = _log_event(t, g_, kind, merged, ev_t, ev_i, nev)
-                    # a switch back within the sliding window of the previous one: the gel
-                    # is held at the threshold, so it slides (equivalent control)
-                    prev = last_switch[g_, (n_switch[g_] - 1) % 8] if n_switch[g_] > 0 \
-                        else -1e300
-                    if t - prev < p[F_SLIDEWIN]:
-                        new_mode = 2
-                        ev_t, ev_i, nev = _log_event(t, g_, EV_SLIDE_IN, merged, ev_t,
-                                                     ev_i, nev)
-                    modes[g_] = new_mode
-                    k8 = n_switch[g_] % 8
-                    if n_switch[g_] >= 8 and t - last_switch[g_, k8] < 1e-6:
-                        status = FAIL_CHATTER
-                        t_fail = t
-                        var = g_
-                    last_switch[g_, k8] = t
-                    n_switch[g_] += 1
-                if status != OK:
-                    break
-                continue
-            for i in range(ntot):
-                y[i] = y1[i]
-            t = t_end if last else t + h
-            steps += 1
-            if noisy:
-                langevin_kick_cells(y, p, h)
-                # a kick across a threshold switches the gel at once (no smooth crossing)
-                for gel in range(2):
-                    if modes[gel] != 2 and event_value(y, p, modes, gel, 0) >= 0.0:
-                        kind = EV_DESWELL if modes[gel] == 0 else EV_RESWELL
-                        modes[gel] = 1 - modes[gel]
-                        ev_t, ev_i, nev = _log_event(t, gel, kind, 0, ev_t, ev_i, nev)
-            # checks: finite, non-negative, geometry
-            for i in range(ntot):
-                if not np.isfinite(y[i]):
-                    status = FAIL_NAN
-                    var = i
-                    break
-                if i < 3 * nc and y[i] < -1e3 * atol:
-                    status = FAIL_NEGATIVE
-                    var = i
-                    break
-            if status == OK and (y[3 * nc] <= 0.0 or y[3 * nc + 1] <= 0.0
-                                 or y[3 * nc] + y[3 * nc + 1] >= p[F_ELL]):
-                status = FAIL_GEOMETRY
-                var = 3 * nc
-            if status != OK:
-                t_fail = t
-                break
-            fac, err_acc = accept_factor(err, h, h_acc, err_acc, reject_streak)
-            reject_streak = False
-            h_acc = h
-            h = h * fac
-        if status != OK:
-            break
-    if nsum >= summary.shape[0]:
-        summary = _grow(summary, summary.shape[0] + 1)
-    _summary(t, y, p, modes, summary[nsum])
-    nsum += 1
-    counters = np.array([steps, rejected, rhs_evals, steps + rejected + root_steps, root_steps])
-    return (status, t_fail, var, summary[:nsum], snap_t[:nsnap], snaps[:nsnap], ev_t[:nev],
-            ev_i[:nev], counters, y, modes, h)
+    for g_ in range(2):
+        if g_ != gel and not merge_other:
+            continue
+        old = modes[g_]
+        merged = 1 if g_ != gel else 0
+        if old == 2:
+            modes[g_] = 1 if (g_ == gel and which == 0) else 0
+            nev = core.log_event(evt, evi, nev, t, g_, EV_SLIDE_OUT, merged)
+            core.note_switch(swt, swn, g_, t)
+            continue
+        new_mode = 1 - old
+        kind = EV_DESWELL if old == 0 else EV_RESWELL
+        nev = core.log_event(evt, evi, nev, t, g_, kind, merged)
+        # a switch back within the sliding window of the previous one: the gel is held at
+        # the threshold, so it slides (equivalent control)
+        if t - core.last_switch(swt, swn, g_) < p[F_SLIDEWIN]:
+            new_mode = 2
+            nev = core.log_event(evt, evi, nev, t, g_, EV_SLIDE_IN, merged)
+        modes[g_] = new_mode
+        if core.note_switch(swt, swn, g_, t):
+            status = FAIL_CHATTER
+            var = g_
+    return nev, status, var
+
+
+@njit(cache=True)
+def begin_segment(y, p, modes, E, lo, hi, first, ws):
+    """A new strain level; a change of strain acts on gel 2 undrained: its width scales by
+    (1-E_old)/(1-E_new) at fixed Phi and concentrations, the water gap gives up the width."""
+    n = int(p[F_N])
+    nc = 3 * n
+    stepped = E != p[F_E]
+    if stepped:
+        scale = (1.0 - p[F_E]) / (1.0 - E)
+        a2_old = y[3 * nc + 1]
+        a2_new = a2_old * scale
+        dxw_old = (p[F_ELL] - y[3 * nc] - a2_old) / n
+        dxw_new = (p[F_ELL] - y[3 * nc] - a2_new) / n
+        if dxw_new <= 0.0:
+            return FAIL_GEOMETRY, 3 * nc + 1, False
+        for k in range(2 * n, 3 * n):
+            for s in range(3):
+                y[3 * k + s] *= scale
+        for k in range(n, 2 * n):
+            for s in range(2):
+                y[3 * k + s] *= dxw_new / dxw_old
+        y[3 * nc + 1] = a2_new
+    p[F_E] = E
+    p[F_PHI2LO] = lo
+    p[F_PHI2HI] = hi
+    return OK, -1, stepped
+
+
+@njit(cache=True)
+def kick(y, p, modes, h, ws):
+    langevin_kick_cells(y, p, h)
+
+
+@njit(cache=True)
+def check(y, p, atol):
+    """Finite, non-negative amounts (beyond 1e3 atol), gels of positive width that do not
+    touch."""
+    n = int(p[F_N])
+    nc = 3 * n
+    for i in range(y.shape[0]):
+        if not np.isfinite(y[i]):
+            return FAIL_NAN, i
+        if i < 3 * nc and y[i] < -1e3 * atol:
+            return FAIL_NEGATIVE, i
+    if y[3 * nc] <= 0.0 or y[3 * nc + 1] <= 0.0 or y[3 * nc] + y[3 * nc + 1] >= p[F_ELL]:
+        return FAIL_GEOMETRY, 3 * nc
+    return OK, -1
+
+
+@njit(cache=True)
+def record(t, y, p, modes, ws, rec, i):
+    _summary(t, y, p, modes, rec[i])
+
+
+def workspace(ntot: int, cells: int) -> tuple:
+    """Scratch arrays of :func:`advance` for ``ntot = 9 cells + 2`` states."""
+    nc = 3 * cells
+    return (np.zeros((nc, 3, 3)), np.zeros((nc, 3, 3)), np.zeros((nc, 3, 3)),
+            np.zeros((nc, 3, 3)), np.zeros((nc, 3, 3)), np.zeros((nc, 3), dtype=np.int64),
+            np.zeros((ntot, 4)), np.zeros((4, ntot)), np.zeros((ntot, 4)), np.zeros((4, 4)),
+            np.zeros(4, dtype=np.int64), np.empty(3), np.empty(ntot), np.empty(4),
+            np.empty(ntot), np.empty(ntot), np.empty(ntot))
+
+
+step, advance = core.specialise(sys.modules[__name__])
+"""The core (:mod:`hgchan.channel._rodas`) compiled with this model."""

@@ -125,43 +125,36 @@ class TwoGelPDE(pde.PDEBase):
 class RodasEventSolver(SolverBase):
     """RODAS4 with block-tridiagonal + Woodbury linear algebra and exact event location.
 
-    Registered with py-pde as ``"hgchan-rodas"``. Threshold switches of both gels are
-    located on the exact step map and restarted from the state integrated to them; strain
-    steps from the PDE's segments are applied at their times. The solver keeps the per-step
-    summary, snapshots and event log of everything it integrated (``self.record``).
+    Registered with py-pde as ``"hgchan-rodas"``: hgchan's integrator core
+    (:mod:`hgchan.channel._rodas`) with the full model's terms
+    (:mod:`hgchan.channel._full_kernel`). Threshold switches of both gels are located on
+    the exact step map and restarted from the state integrated to them; strain steps from
+    the PDE's segments are applied at their times. The run (:attr:`run`, a
+    :class:`~hgchan.channel.integrator.ChunkedRun`) keeps the per-step summary and the
+    event log of everything it integrated.
     """
 
     name = "hgchan-rodas"
 
     def __init__(self, pde_: TwoGelPDE, *, rtol: float = 1e-5, atol: float = 1e-8,
-                 max_steps: int = 5_000_000, merge_tol: float = 1e-9,
-                 snapshot_dt: float = 0.0, seed: int = 0,
+                 max_steps: int | None = None, merge_tol: float = 1e-9, seed: int = 0,
                  solver_params: np.ndarray | None = None, **kwargs: Any):
         super().__init__(pde_, **kwargs)
         self.rtol, self.atol = rtol, atol
         self.max_steps = max_steps
         self.merge_tol = merge_tol
-        self.snapshot_dt = snapshot_dt
-        self.record: dict[str, list] = {"summary": [], "snap_t": [], "snaps": [],
-                                        "ev_t": [], "ev_i": []}
-        self.counters = np.zeros(5, dtype=np.int64)
-        self.status = (0, 0.0, -1)
-        self._h = 1e-4
-        self._next_snap = 0.0
         self.seed = int(seed)
         # parameters F_BAND .. F_NOISEDT (switching band, sliding window, noise)
         n_extra = fk.N_FULL_PARAMS - fk.N_RATE_PARAMS
         self.solver_params = (np.zeros(n_extra) if solver_params is None
                               else np.asarray(solver_params, dtype=float)[-n_extra:])
-        self._calls = 0  # each call seeds the noise anew: seed + 7919 * call
+        self.run: Any = None
 
-    def make_stepper(self, state: pde.FieldCollection, dt: float | None = None):
-        seg_times, seg_E, seg_lo, seg_hi = self.pde.segments
-        if dt:
-            self._h = dt
-        self.info["steps"] = 0
+    def start(self, state: pde.FieldCollection, dt: float = 1e-4) -> Any:
+        """The :class:`~hgchan.channel.integrator.ChunkedRun` of this state (created once)."""
+        from hgchan.channel.integrator import ChunkedRun
 
-        def stepper(state: pde.FieldCollection, t_start: float, t_end: float) -> float:
+        if self.run is None:
             data = state.data
             nc = data.shape[1]
             p = np.concatenate([data[3, AUX_PARAMS:AUX_PARAMS + fk.N_RATE_PARAMS],
@@ -169,40 +162,41 @@ class RodasEventSolver(SolverBase):
             modes = data[3, AUX_MODE1:AUX_MODE2 + 1].astype(np.int64)
             y = np.empty(3 * nc + 2)
             pack_state(data, y)
-            # segments overlapping [t_start, t_end]
-            i0 = max(int(np.searchsorted(seg_times, t_start, side="right")) - 1, 0)
-            i1 = int(np.searchsorted(seg_times, t_end, side="left"))
-            times = np.concatenate([[t_start], seg_times[i0 + 1:i1], [t_end]])
-            idx = np.arange(i0, i0 + len(times) - 1).clip(0, len(seg_E) - 1)
-            (status, t_fail, var, summary, snap_t, snaps, ev_t, ev_i, counters, y_end,
-             modes_end, h) = fk.integrate_full(
-                y, modes, float(p[fk.F_E]), p, times, seg_E[idx], seg_lo[idx], seg_hi[idx],
-                self.rtol, self.atol, self._h, self.max_steps - int(self.counters[3]),
-                self.merge_tol, self.snapshot_dt, self._next_snap,
-                self.seed + 7919 * self._calls)
-            self._calls += 1
-            self._h = h
-            if len(snap_t):
-                self._next_snap = float(snap_t[-1]) + self.snapshot_dt
-            self.counters += counters
-            self.info["steps"] += int(counters[0])
-            rec = self.record
-            rec["summary"].append(summary)
-            rec["snap_t"].append(snap_t)
-            rec["snaps"].append(snaps)
-            rec["ev_t"].append(ev_t)
-            rec["ev_i"].append(ev_i)
-            # write back the state and the parameters the segments changed
-            data[0] = y_end[0:3 * nc:3]
-            data[1] = y_end[1:3 * nc:3]
-            data[2] = y_end[2:3 * nc:3]
-            data[3, AUX_A1], data[3, AUX_A2] = y_end[3 * nc], y_end[3 * nc + 1]
-            data[3, AUX_MODE1], data[3, AUX_MODE2] = modes_end
-            last = idx[-1]
-            data[3, AUX_PARAMS + fk.F_E] = seg_E[last]
-            data[3, AUX_PARAMS + fk.F_PHI2LO] = seg_lo[last]
-            data[3, AUX_PARAMS + fk.F_PHI2HI] = seg_hi[last]
-            self.status = (int(status), float(t_fail), int(var))
-            return float(summary[-1, fk.S_T]) if status == fk.OK else float(t_fail)
+            self.run = ChunkedRun(
+                fk.advance, y, p, modes, fk.workspace(y.size, nc // 3), self.pde.segments,
+                rec_width=fk.N_SUMMARY, h0=dt, rtol=self.rtol, atol=self.atol,
+                merge_tol=self.merge_tol, noise_dt=float(p[fk.F_NOISEDT]), hmin=1e-13,
+                root_rel=1e-11, root_abs=1e-14, record=True, jumps=False,
+                noisy=p[fk.F_NOISE] > 0, seed=self.seed, max_steps=self.max_steps,
+                kernel_name="the full-model kernel")
+        return self.run
+
+    def write_back(self, state: pde.FieldCollection) -> None:
+        """Copy the run's state (amounts, interfaces, modes, strain) into ``state``."""
+        run = self.run
+        data = state.data
+        nc = data.shape[1]
+        y = run.y
+        data[0] = y[0:3 * nc:3]
+        data[1] = y[1:3 * nc:3]
+        data[2] = y[2:3 * nc:3]
+        data[3, AUX_A1], data[3, AUX_A2] = y[3 * nc], y[3 * nc + 1]
+        data[3, AUX_MODE1], data[3, AUX_MODE2] = run.modes
+        data[3, AUX_PARAMS:AUX_PARAMS + fk.N_RATE_PARAMS] = run.p[:fk.N_RATE_PARAMS]
+
+    def make_stepper(self, state: pde.FieldCollection, dt: float | None = None):
+        run = self.start(state, dt or 1e-4)
+        self.info["steps"] = 0
+
+        def stepper(state: pde.FieldCollection, t_start: float, t_end: float) -> float:
+            from hgchan.channel import _rodas as core
+
+            while run.t < t_end:
+                result = run.step_chunk(t_end)
+                if result != core.MORE:
+                    break
+            self.write_back(state)
+            self.info["steps"] = run.counters["steps"]
+            return run.t
 
         return stepper

@@ -30,33 +30,19 @@ the state on that side.
 
 from __future__ import annotations
 
-import time
 from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
 from hgchan.channel.base import EVENT_KINDS, Channel, ChannelTrace, EventLog, strain_segments
-from hgchan.errors import HgchanError, InputError, NumericalError
+from hgchan.errors import InputError, Interrupted, NumericalError
 from hgchan.physics.compression import compressed_polymer_fraction
 
 if TYPE_CHECKING:
     from hgchan.scenes import Scene
     from hgchan.transmitter import StrainSchedule
 
-_FAILURES = {
-    1: "step limit reached (max_steps)",
-    2: "step size underflow",
-    3: "non-finite value",
-    4: "negative concentration",
-    5: "chattering at the threshold (8 switches within 1e-6)",
-    6: "gels touch or vanish (geometry)",
-}
-
-
-class Interrupted(HgchanError):
-    """A long run stopped by the user (Ctrl-C), with how far it got."""
-
-    exit_code = 130
+__all__ = ["FullChannel", "Interrupted"]
 
 
 class FullChannel(Channel):
@@ -79,7 +65,7 @@ class FullChannel(Channel):
     name = "full"
 
     def __init__(self, scene: Scene, *, cells: int = 24, rtol: float = 1e-5,
-                 atol: float = 1e-8, max_steps: int = 5_000_000, merge_tol: float = 1e-9,
+                 atol: float = 1e-8, max_steps: int | None = None, merge_tol: float = 1e-9,
                  switch_band: float = 1e-3, slide_width: float = 1e-2,
                  slide_window: float = 0.05, snapshot_dt: float = 0.0, chunk: float = 50.0,
                  noise_dt: float = 0.01,
@@ -93,7 +79,7 @@ class FullChannel(Channel):
             raise InputError("switch_band", switch_band, "must lie in [0, 0.5)")
         self.cells = int(cells)
         self.rtol, self.atol = float(rtol), float(atol)
-        self.max_steps = int(max_steps)
+        self.max_steps = None if max_steps is None else int(max_steps)
         self.merge_tol = float(merge_tol)
         self.switch_band = float(switch_band)
         if not switch_band < slide_width < 0.5:
@@ -177,48 +163,42 @@ class FullChannel(Channel):
         grid = pm.make_grid(self.cells)
         state = pm.make_state(grid, self.initial_state(E0), np.zeros(2), p)
         eq = pm.TwoGelPDE(segments)
+        from hgchan.channel.integrator import FAILURES
         solver = pm.RodasEventSolver(eq, rtol=self.rtol, atol=self.atol,
                                      max_steps=self.max_steps, merge_tol=self.merge_tol,
-                                     snapshot_dt=self.snapshot_dt, seed=s.seed,
-                                     solver_params=p[fk.N_RATE_PARAMS:])
-        stepper = solver.make_stepper(state, dt=1e-4)
+                                     seed=s.seed, solver_params=p[fk.N_RATE_PARAMS:])
+        run = solver.start(state, dt=1e-4)
         t_end = schedule.duration
-        t = 0.0
-        start = time.perf_counter()
-        interrupted = False
-        try:
-            while t < t_end:
-                t_next = min(t + self.chunk, t_end)
-                t = stepper(state, t, t_next)
-                if solver.status[0] != fk.OK:
-                    break
-                if self.progress is not None:
-                    self.progress(t, t_end)
-        except KeyboardInterrupt:
-            interrupted = True
-        wall = time.perf_counter() - start
-        status, t_fail, var = solver.status
-        if interrupted:
-            raise Interrupted(f"interrupted at tau = {t:.6g} of {t_end:.6g} "
-                              f"(scene {s.name!r}, {wall:.1f} s)")
-        if status != fk.OK:
-            raise NumericalError(s.name, t_fail, self._variable_name(var),
-                                 _FAILURES[status])
-        rec = solver.record
-        summary = np.concatenate(rec["summary"])
-        ev_t = np.concatenate(rec["ev_t"]) if rec["ev_t"] else np.empty(0)
-        ev_i = (np.concatenate(rec["ev_i"]) if rec["ev_i"]
-                else np.empty((0, 3), dtype=np.int64))
+        stops = np.arange(self.chunk, t_end, self.chunk) if self.chunk > 0 else np.empty(0)
+        snap_t: list[float] = []
+        snaps: list[np.ndarray] = []
+        if self.snapshot_dt > 0:
+            snap_times = np.arange(0.0, t_end, self.snapshot_dt)
+            stops = np.union1d(stops, snap_times[snap_times > 0])
+            snap_t.append(0.0)
+            snaps.append(run.y.copy())
+
+        def on_stop(t: float) -> None:
+            if self.snapshot_dt > 0 and np.isclose(t / self.snapshot_dt,
+                                                   round(t / self.snapshot_dt)):
+                snap_t.append(t)
+                snaps.append(run.y.copy())
+
+        ok = run.run(stops=stops, on_stop=on_stop, progress=self.progress,
+                     what=f"scene {s.name!r}, full model")
+        if not ok:
+            raise NumericalError(s.name, run.fail_time, self._variable_name(run.fail_variable),
+                                 FAILURES[run.status])
+        solver.write_back(state)
+        summary = run.trace_rows()
+        ev_t, ev_i = run.events()
         events = EventLog(t=ev_t, gel=ev_i[:, 0].copy(),
                           kind=np.array([EVENT_KINDS[int(c)] for c in ev_i[:, 1]],
                                         dtype=object),
                           merged=ev_i[:, 2].astype(bool))
-        c = solver.counters
-        stats = {"steps": int(c[0]), "rejected": int(c[1]), "rhs_evals": int(c[2]),
-                 "jac_evals": int(c[0] + c[1]), "root_steps": int(c[4]), "wall_time": wall,
-                 "rtol": self.rtol, "atol": self.atol, "cells": self.cells}
-        snaps = np.concatenate(rec["snaps"]) if rec["snap_t"] else np.empty((0, 9 * self.cells + 2))
-        snap_t = np.concatenate(rec["snap_t"]) if rec["snap_t"] else np.empty(0)
+        stats = {**run.counters, "wall_time": run.wall, "rtol": self.rtol, "atol": self.atol,
+                 "cells": self.cells}
+        ntot = 9 * self.cells + 2
         return ChannelTrace(
             scene=s.name, model=self.name, t=summary[:, fk.S_T].copy(),
             X=summary[:, [fk.S_X1, fk.S_X2]].copy(), Y=summary[:, [fk.S_Y1, fk.S_Y2]].copy(),
@@ -227,7 +207,9 @@ class FullChannel(Channel):
             events=events, stats=stats,
             extra={"Y_walls": summary[:, [fk.S_Y0, fk.S_YL]].copy(),
                    "Y_interfaces": summary[:, [fk.S_YI1, fk.S_YI2]].copy(),
-                   "snapshot_t": snap_t, "snapshots": snaps, "cells": self.cells})
+                   "snapshot_t": np.array(snap_t),
+                   "snapshots": np.array(snaps) if snaps else np.empty((0, ntot)),
+                   "cells": self.cells})
 
     def _variable_name(self, var: int) -> str:
         n = self.cells

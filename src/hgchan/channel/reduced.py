@@ -19,13 +19,13 @@ the switched equilibrium at rate :math:`1/Da` (``"lumped"``: :math:`\Phi_i` join
 fixed :math:`\Phi_2`, undrained, as in the full model):
 :math:`\Phi_1 \in \{1, \Phi_\infty\}`, :math:`\Phi_2 \in \{\Phi_2^-, \Phi_2^+\}` from the
 compression law with the strain of the current slot. The right-hand side jumps at
-:math:`Y_i = Y^*`; each crossing is located as an event by the compiled RODAS4 integrator in
-:mod:`hgchan.channel._reduced_kernel`.
+:math:`Y_i = Y^*`; each crossing is located as an event by the integrator core
+(:mod:`hgchan.channel._rodas`, RODAS4) with this model's terms
+(:mod:`hgchan.channel._reduced_kernel`).
 """
 
 from __future__ import annotations
 
-import time
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -38,13 +38,6 @@ if TYPE_CHECKING:
     from hgchan.scenes import Scene
     from hgchan.transmitter import StrainSchedule
 
-_FAILURES = {
-    1: "step limit reached (max_steps)",
-    2: "step size underflow",
-    3: "non-finite value",
-    4: "negative concentration",
-    5: "chattering at the threshold (8 switches within 1e-6)",
-}
 _VARIABLES = ("X1", "Y1", "X2", "Y2", "Phi1", "Phi2")
 
 
@@ -54,7 +47,8 @@ class ReducedChannel(Channel):
     Args:
         scene: the scene; its effects must all be the reduced model's.
         rtol, atol: local error tolerances of the RODAS4 integrator.
-        max_steps: bound on attempted steps; exceeding it is a numerical failure.
+        max_steps: an optional bound on attempted steps (None, the default: no bound; a
+            run of any length returns to Python in chunks, so Ctrl-C always works).
         merge_tol: crossings of both gels within this time are switched together.
         record: keep the full time series (False keeps only events: for sweeps).
         initial_state: ``(X1, Y1, X2, Y2)`` at tau = 0; default the scene's uniform X0, Y0.
@@ -65,20 +59,22 @@ class ReducedChannel(Channel):
     name = "reduced"
 
     def __init__(self, scene: Scene, *, rtol: float = 1e-5, atol: float = 1e-8,
-                 max_steps: int = 2_000_000, merge_tol: float = 1e-9, record: bool = True,
-                 initial_state: Any = None, noise_dt: float = 0.01, **options: Any):
+                 max_steps: int | None = None, merge_tol: float = 1e-9, record: bool = True,
+                 initial_state: Any = None, noise_dt: float = 0.01,
+                 progress: Any = None, **options: Any):
         super().__init__(scene, **options)
         if not 0 < rtol < 1:
             raise InputError("rtol", rtol, "must lie in (0, 1)")
         if not atol > 0:
             raise InputError("atol", atol, "must be positive")
         self.rtol, self.atol = float(rtol), float(atol)
-        self.max_steps = int(max_steps)
+        self.max_steps = None if max_steps is None else int(max_steps)
         self.merge_tol = float(merge_tol)
         self.record = bool(record)
         if not noise_dt > 0:
             raise InputError("noise_dt", noise_dt, "must be positive")
         self.noise_dt = float(noise_dt)
+        self.progress = progress
         if initial_state is None:
             initial_state = (scene.X0, scene.Y0, scene.X0, scene.Y0)
         self.initial_state = np.asarray(initial_state, dtype=float)
@@ -124,9 +120,11 @@ class ReducedChannel(Channel):
 
     def transmit(self, schedule: StrainSchedule) -> ChannelTrace:
         from hgchan.channel import _reduced_kernel as k
+        from hgchan.channel.integrator import FAILURES, ChunkedRun
 
         s = self.scene
-        times, levels, lo, hi = strain_segments(s, schedule)
+        segments = strain_segments(s, schedule)
+        times, levels, lo, hi = segments
         y0 = self.initial_state.copy()
         if s.swelling == "lumped":
             # the polymer fractions join the state, at the initial modes' equilibrium
@@ -134,24 +132,28 @@ class ReducedChannel(Channel):
             phi2 = hi[0] if y0[3] > s.Y_star else lo[0]
             y0 = np.concatenate([y0, [phi1, phi2]])
         p = self.parameters(float(levels[0]))
-        h0 = min(1e-3, 1e-3 * float(np.min(np.diff(schedule.switch_times))))
-        start = time.perf_counter()
-        (status, t_fail, var, t, y, phi, strain, ev_t, ev_i, counters) = k.integrate(
-            y0, p, times, levels, lo, hi,
-            self.rtol, self.atol, h0, self.max_steps, self.merge_tol, self.record, s.seed)
-        wall = time.perf_counter() - start
-        if status != k.OK:
+        modes = np.array([1 if y0[1 + 2 * g] > s.Y_star else 0 for g in range(2)])
+        run = ChunkedRun(
+            k.advance, y0, p, modes, k.workspace(y0.size), segments, rec_width=y0.size + 4,
+            h0=min(1e-3, 1e-3 * float(np.min(np.diff(schedule.switch_times)))),
+            rtol=self.rtol, atol=self.atol, merge_tol=self.merge_tol, noise_dt=self.noise_dt,
+            record=self.record, jumps=True, noisy=s.chemical_noise > 0, seed=s.seed,
+            max_steps=self.max_steps, kernel_name="the reduced-model kernel")
+        ok = run.run(progress=self.progress, what=f"scene {s.name!r}, reduced model")
+        if not ok:
+            var = run.fail_variable
             variable = _VARIABLES[var] if 0 <= var < len(_VARIABLES) else "state"
-            raise NumericalError(s.name, float(t_fail), variable, _FAILURES[int(status)])
+            raise NumericalError(s.name, run.fail_time, variable, FAILURES[run.status])
+        rows = run.trace_rows()
+        n = y0.size
+        t, y, phi, strain = rows[:, 0], rows[:, 1:1 + n], rows[:, 1 + n:3 + n], rows[:, 3 + n]
         width = np.column_stack([1.0 / phi[:, 0], 1.0 / ((1.0 - strain) * phi[:, 1])])
+        ev_t, ev_i = run.events()
         events = EventLog(
-            t=ev_t.copy(), gel=ev_i[:, 0].copy(),
+            t=ev_t, gel=ev_i[:, 0].copy(),
             kind=np.array([EVENT_KINDS[int(c)] for c in ev_i[:, 1]], dtype=object),
             merged=ev_i[:, 2].astype(bool))
-        steps, rejected, rhs_evals, jac_evals, root_steps = (int(c) for c in counters)
-        stats = {"steps": steps, "rejected": rejected, "rhs_evals": rhs_evals,
-                 "jac_evals": jac_evals, "root_steps": root_steps, "wall_time": wall,
-                 "rtol": self.rtol, "atol": self.atol}
+        stats = {**run.counters, "wall_time": run.wall, "rtol": self.rtol, "atol": self.atol}
         return ChannelTrace(scene=s.name, model=self.name, t=t.copy(),
                             X=y[:, 0:4:2].copy(), Y=y[:, 1:4:2].copy(), Phi=phi.copy(),
                             width=width, strain=strain.copy(), events=events, stats=stats)

@@ -1,0 +1,471 @@
+r"""The one integrator core of hgchan's channels: RODAS4 with step control and events.
+
+Both channel kernels (:mod:`hgchan.channel._reduced_kernel`, 4 or 6 states, dense algebra;
+:mod:`hgchan.channel._full_kernel`, ~10^2-10^3 states, block-tridiagonal + Woodbury) are this
+integrator with their own right-hand side, Jacobian, linear solve, event functions and mode
+switches. The method is :mod:`hgchan.channel._rodas4` (linearly implicit: one factorisation
+per step, no Newton iteration, so a restart after an event costs nothing).
+
+What the core does, for every model:
+
+- **Step control**: weighted RMS error of the embedded estimate, rejection with
+  :math:`h \leftarrow h \max(0.2, 0.9\,\mathrm{err}^{-1/4})`, Gustafsson's predictive
+  controller on acceptance (as in Hairer's RODAS), no growth right after a rejection, the
+  Jacobian reused across rejections (same state, same matrix).
+- **Events**: an event function :math:`g` fires where it becomes non-negative. The first
+  crossing in an accepted step is located on the *exact step map*
+  :math:`h' \mapsto g(\Phi_{h'}(y_0))` by the Illinois method, and the state on the crossed
+  side of the bracket is kept, so the solver restarts from a state integrated exactly to the
+  event (never interpolated) and cannot fire the same crossing again. The model then
+  switches its modes (and merges coincident crossings, enters sliding, ...).
+- **Chatter guard**: eight switches of one gel within :math:`10^{-6}` is a failure, not a hang.
+- **Noise**: with chemical noise on, the step is capped at ``noise_dt`` and the model's
+  Langevin increment is added after each accepted step (operator splitting, weak order 1/2);
+  a kick across a threshold switches the gel at once.
+- **Checks**: after every accepted step the model checks for NaN, negative concentrations
+  and broken geometry; a failure stops the run with the time and the variable.
+- **Chunks**: :func:`advance` integrates until the schedule ends, a stop time, a step budget
+  or a full record/event buffer, then returns to Python with its whole state in the
+  arrays it was given, so the next call continues exactly where it stopped (the step
+  sequence does not depend on the chunking). Python checks for Ctrl-C and reports progress
+  between chunks; there is no global step cap.
+
+How to write a model kernel for this core (the two kernels are worked examples): write these
+``njit`` functions and one ``njit`` entry point that passes them to :func:`advance`.
+
+=====================================================  ============================================
+``rhs(y, p, modes, out, ws)``                           :math:`f(y)` into ``out``
+``jacobian(y, p, modes, ws)``                           :math:`J` (any storage) into the workspace
+``factor(ws, fac)``                                     factor :math:`M = \mathrm{fac}\,I - J`
+``solve(ws, b, o, fac)``                                :math:`b_{o:o+n} \leftarrow M^{-1} b_{o:o+n}`
+``error_norm(y, y1, K, o, rtol, atol, p)``              weighted RMS of the estimate ``K[o:o+n]``
+``event(y, p, modes, gel, which, ws)``                  event ``which`` of one gel; a negative
+                                                        constant where it is not active
+``switch(y, p, modes, gel, which, t, merge_tol, ws,``   the model's mode change after an event;
+``f, swt, swn, evt, evi, nev) -> (nev, status, var)``   logs events with :func:`log_event`
+``begin_segment(y, p, modes, E, lo, hi, first, ws)``    apply a strain level (and its step)
+``-> (status, var, strain_event)``
+``kick(y, p, modes, h, ws)``                            Langevin increment over ``h``
+``check(y, p, atol) -> (status, var)``                  NaN / negative / geometry
+``record(t, y, p, modes, ws, rec, i)``                  row ``i`` of the trace
+=====================================================  ============================================
+
+``ws`` is the model's tuple of scratch arrays; ``N_WHICH`` (a module constant) the number of
+event functions per gel. The model module ends with
+``step, advance = _rodas.specialise(sys.modules[__name__])``: one source for the core, bound
+to the model's functions as globals, so numba calls them statically and caches each
+specialisation on disk.
+:class:`hgchan.channel.integrator.ChunkedRun` is the Python side: it allocates the state
+arrays, calls the entry point chunk by chunk and collects the records.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import types
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from hgchan.channel import _rodas4 as T
+
+# statuses
+OK, FAIL_STEPS, FAIL_HMIN, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER, FAIL_GEOMETRY = range(7)
+# what advance returned
+DONE, MORE, FAILED = 0, 1, 2
+# event kinds in the event log
+EV_RESWELL, EV_DESWELL, EV_SLIDE_IN, EV_SLIDE_OUT, EV_STRAIN = 0, 1, 2, 3, 4
+
+# float state (ctl)
+C_T, C_H, C_HACC, C_ERRACC, C_INFO_T = range(5)
+N_CTL = 5
+# integer state (ictl)
+(I_SEG, I_BEGUN, I_STATUS, I_VAR, I_STEPS, I_REJECTED, I_ROOT, I_JAC, I_STREAK, I_JACOK,
+ I_NREC, I_NEV, I_SEEDED) = range(13)
+N_ICTL = 13
+# options (opts)
+O_RTOL, O_ATOL, O_MERGE, O_NOISEDT, O_HMIN, O_ROOT_REL, O_ROOT_ABS = range(7)
+N_OPTS = 7
+# flags
+F_RECORD, F_JUMPS, F_NOISY = 1, 2, 4
+
+ROOT_ITERS = 80
+CHATTER_SWITCHES = 8
+CHATTER_WINDOW = 1e-6
+BUFFER_MARGIN = 8  # rows / events one step can add at most
+
+
+@njit(cache=True)
+def reject_factor(err):
+    """Step-size factor after a rejected step: 0.9 err^(-1/4), at least 0.2."""
+    return max(0.2, 0.9 / np.sqrt(np.sqrt(err)))
+
+
+@njit(cache=True)
+def accept_factor(err, h, h_acc, err_acc, after_reject):
+    """Step-size factor after an accepted step: Gustafsson's predictive controller (as in
+    Hairer's RODAS), in [0.2, 6], not growing right after a rejection.
+
+    Returns ``(factor, err_acc)``: ``err_acc`` is the error to remember for the next
+    prediction (``h_acc`` is the caller's previous accepted ``h``).
+    """
+    err_c = max(err, 1e-10)
+    root = np.sqrt(np.sqrt(err_c))
+    fac = min(6.0, max(0.2, 0.9 / root))
+    if h_acc > 0.0:
+        fac_g = (h / h_acc) * np.sqrt(np.sqrt(err_acc / err_c)) * 0.9 / root
+        fac = min(fac, min(6.0, max(0.2, fac_g)))
+    if after_reject:
+        fac = min(fac, 1.0)
+    return fac, max(1e-2, err_c)
+
+
+@njit(cache=True, inline="always")
+def illinois_update(crossed, hx, gx, lo, hi, glo, ghi, side):
+    """One Illinois (modified regula falsi) bracket update for an event root in [lo, hi].
+
+    ``crossed``: the trial point ``hx`` lies on the far side of the event. Returns the new
+    ``(lo, hi, glo, ghi, side)``; the end kept twice in a row has its value halved.
+    """
+    if crossed:
+        if side == 1:
+            glo *= 0.5
+        return lo, hx, glo, gx, 1
+    if side == -1:
+        ghi *= 0.5
+    return hx, hi, gx, ghi, -1
+
+
+@njit(cache=True)
+def log_event(evt, evi, nev, t, gel, kind, merged):
+    """Append one event (the caller's buffer always has room: see ``BUFFER_MARGIN``)."""
+    evt[nev] = t
+    evi[nev, 0] = gel
+    evi[nev, 1] = kind
+    evi[nev, 2] = merged
+    return nev + 1
+
+
+@njit(cache=True)
+def note_switch(swt, swn, gel, t):
+    """Remember a switch of ``gel`` at ``t``; True if it is the 8th within 1e-6 (chatter)."""
+    k = swn[gel] % CHATTER_SWITCHES
+    chatter = swn[gel] >= CHATTER_SWITCHES and t - swt[gel, k] < CHATTER_WINDOW
+    swt[gel, k] = t
+    swn[gel] += 1
+    return chatter
+
+
+@njit(cache=True)
+def last_switch(swt, swn, gel):
+    """Time of the gel's previous switch (-1e300 before the first)."""
+    if swn[gel] == 0:
+        return -1e300
+    return swt[gel, (swn[gel] - 1) % CHATTER_SWITCHES]
+
+
+@njit(cache=True)
+def _stage_input(s, y0, K, ys, n):
+    """Argument of stage s: y0 + sum_j a_sj K_j (stage 5 adds K_4 to stage 4's)."""
+    if s == 0:
+        for i in range(n):
+            ys[i] = y0[i]
+    elif s == 1:
+        for i in range(n):
+            ys[i] = y0[i] + T.A21 * K[i]
+    elif s == 2:
+        for i in range(n):
+            ys[i] = y0[i] + T.A31 * K[i] + T.A32 * K[n + i]
+    elif s == 3:
+        for i in range(n):
+            ys[i] = y0[i] + T.A41 * K[i] + T.A42 * K[n + i] + T.A43 * K[2 * n + i]
+    elif s == 4:
+        for i in range(n):
+            ys[i] = (y0[i] + T.A51 * K[i] + T.A52 * K[n + i] + T.A53 * K[2 * n + i]
+                     + T.A54 * K[3 * n + i])
+    else:
+        for i in range(n):
+            ys[i] = ys[i] + K[4 * n + i]
+
+
+@njit(cache=True)
+def _stage_rhs(s, f, K, c, n):
+    """Stage s's right-hand side: f + sum_j c_sj/h K_j into K[s n:(s+1) n] (c = 1/h)."""
+    o = s * n
+    if s == 0:
+        for i in range(n):
+            K[i] = f[i]
+    elif s == 1:
+        for i in range(n):
+            K[o + i] = f[i] + c * T.C21 * K[i]
+    elif s == 2:
+        for i in range(n):
+            K[o + i] = f[i] + c * (T.C31 * K[i] + T.C32 * K[n + i])
+    elif s == 3:
+        for i in range(n):
+            K[o + i] = f[i] + c * (T.C41 * K[i] + T.C42 * K[n + i] + T.C43 * K[2 * n + i])
+    elif s == 4:
+        for i in range(n):
+            K[o + i] = f[i] + c * (T.C51 * K[i] + T.C52 * K[n + i] + T.C53 * K[2 * n + i]
+                                   + T.C54 * K[3 * n + i])
+    else:
+        for i in range(n):
+            K[o + i] = f[i] + c * (T.C61 * K[i] + T.C62 * K[n + i] + T.C63 * K[2 * n + i]
+                                   + T.C64 * K[3 * n + i] + T.C65 * K[4 * n + i])
+
+
+def _templates(stamp):
+    """The core's two compiled functions as plain Python, closed over ``stamp`` (a digest
+    of the model's source: numba's cache key includes it, so editing a model recompiles).
+    :func:`specialise` binds the ``model_*`` names to one model's functions."""
+
+    def rodas_step(y0, h, p, modes, ws, K, ys, f, y1):
+        """One RODAS4 step of size h from y0 (the model's Jacobian already in ``ws``).
+
+        Writes y1; ``K`` is flat, stage s in ``K[s n:(s+1) n]``, the last stage the error.
+        """
+        stamp  # noqa: B018  (a closure variable, so part of numba's cache key)
+        n = y0.shape[0]
+        fac = 1.0 / (h * T.GAMMA)
+        model_factor(ws, fac)
+        c = 1.0 / h
+        for s in range(6):
+            _stage_input(s, y0, K, ys, n)
+            model_rhs(ys, p, modes, f, ws)
+            _stage_rhs(s, f, K, c, n)
+            model_solve(ws, K, s * n, fac)
+        for i in range(n):
+            y1[i] = ys[i] + K[5 * n + i]
+
+    def advance(y, p, modes, ws, ctl, ictl, opts, swt, swn, seg_times, seg_E, seg_lo, seg_hi,
+                t_stop, max_steps, rec, evt, evi, flags, seed):
+        """Integrate from the state in the arrays until done, ``t_stop``, ``max_steps`` steps in
+        this call, or a full buffer (module docstring). Returns ``DONE``, ``MORE`` or ``FAILED``
+        (the status and the failing time and variable are in ``ictl``/``ctl``).
+
+        ``rec`` rows and ``evt``/``evi`` events are filled from ``ictl[I_NREC]``,
+        ``ictl[I_NEV]``; the caller empties them (resets the counters) between calls.
+        """
+        stamp  # noqa: B018
+        n = y.shape[0]
+        K = np.empty(6 * n)
+        ys = np.empty(n)
+        y1 = np.empty(n)
+        ytry = np.empty(n)
+        yr = np.empty(n)
+        f = np.empty(n)
+        rtol = opts[O_RTOL]
+        atol = opts[O_ATOL]
+        merge_tol = opts[O_MERGE]
+        noise_dt = opts[O_NOISEDT]
+        record_all = (flags & F_RECORD) != 0
+        jumps = (flags & F_JUMPS) != 0 and record_all
+        noisy = (flags & F_NOISY) != 0
+        if noisy and ictl[I_SEEDED] == 0:
+            np.random.seed(seed)
+            ictl[I_SEEDED] = 1
+        t, h, h_acc, err_acc = ctl[C_T], ctl[C_H], ctl[C_HACC], ctl[C_ERRACC]
+        streak, jac_ok = ictl[I_STREAK] != 0, ictl[I_JACOK] != 0
+        nrec, nev = ictl[I_NREC], ictl[I_NEV]
+        steps, rejected = ictl[I_STEPS], ictl[I_REJECTED]
+        root_steps, jac_evals = ictl[I_ROOT], ictl[I_JAC]
+        rec_cap = rec.shape[0] - BUFFER_MARGIN
+        ev_cap = evt.shape[0] - BUFFER_MARGIN
+        nseg = seg_E.shape[0]
+        budget = max_steps
+        result = MORE
+        status = OK
+        var = -1
+        while True:
+            seg = ictl[I_SEG]
+            if seg >= nseg:
+                result = DONE
+                break
+            if ictl[I_BEGUN] == 0:
+                status, var, strain_event = model_begin_segment(y, p, modes, seg_E[seg], seg_lo[seg],
+                                                          seg_hi[seg], seg == 0, ws)
+                if status != OK:
+                    break
+                if strain_event:
+                    nev = log_event(evt, evi, nev, t, 1, EV_STRAIN, 0)
+                ictl[I_BEGUN] = 1
+                jac_ok = False
+                if record_all:
+                    model_record(t, y, p, modes, ws, rec, nrec)
+                    nrec += 1
+            t_end = seg_times[seg + 1]
+            t_lim = min(t_end, t_stop)
+            while t < t_lim and status == OK:
+                if budget <= 0 or nrec >= rec_cap or nev >= ev_cap:
+                    break
+                last = False
+                if noisy and h > noise_dt:
+                    h = noise_dt
+                if t + h >= t_lim:
+                    h = t_lim - t
+                    last = True
+                if h < opts[O_HMIN] * max(1.0, abs(t)):
+                    status = FAIL_HMIN
+                    break
+                if not jac_ok:
+                    model_jacobian(y, p, modes, ws)
+                    jac_evals += 1
+                jac_ok = False
+                model_step(y, h, p, modes, ws, K, ys, f, y1)
+                err = model_error_norm(y, y1, K, 5 * n, rtol, atol, p)
+                if not np.isfinite(err):
+                    err = 1e10
+                if err > 1.0:
+                    rejected += 1
+                    budget -= 1
+                    h *= reject_factor(err)
+                    streak = True
+                    jac_ok = True  # same state and modes: the same Jacobian
+                    continue
+                budget -= 1
+                # the first event in [t, t + h]
+                first_gel = -1
+                first_which = -1
+                first_frac = 2.0
+                for gel in range(2):
+                    for which in range(model_n_which):
+                        ga = model_event(y, p, modes, gel, which, ws)
+                        if ga >= 0.0:
+                            continue
+                        gb = model_event(y1, p, modes, gel, which, ws)
+                        if gb >= 0.0:
+                            frac = ga / (ga - gb)
+                            if frac < first_frac:
+                                first_frac = frac
+                                first_gel = gel
+                                first_which = which
+                if first_gel >= 0:
+                    gel = first_gel
+                    which = first_which
+                    lo = 0.0
+                    glo = model_event(y, p, modes, gel, which, ws)
+                    hi = h
+                    ghi = model_event(y1, p, modes, gel, which, ws)
+                    for i in range(n):
+                        ytry[i] = y1[i]
+                    side = 0
+                    for it in range(ROOT_ITERS):
+                        if glo != ghi:
+                            hx = hi - ghi * (hi - lo) / (ghi - glo)
+                        else:
+                            hx = 0.5 * (lo + hi)
+                        if not (lo < hx < hi):
+                            hx = 0.5 * (lo + hi)
+                        model_step(y, hx, p, modes, ws, K, ys, f, yr)
+                        root_steps += 1
+                        gx = model_event(yr, p, modes, gel, which, ws)
+                        crossed = gx >= 0.0
+                        if crossed:
+                            for i in range(n):
+                                ytry[i] = yr[i]
+                        lo, hi, glo, ghi, side = illinois_update(crossed, hx, gx, lo, hi, glo,
+                                                                 ghi, side)
+                        if hi - lo <= opts[O_ROOT_REL] * max(1.0, abs(t)) + opts[O_ROOT_ABS]:
+                            break
+                    # ytry: the state integrated exactly to the event, on the crossed side
+                    for i in range(n):
+                        y[i] = ytry[i]
+                    t = t + hi
+                    steps += 1
+                    if jumps:
+                        model_record(t, y, p, modes, ws, rec, nrec)
+                        nrec += 1
+                    nev, status, var = model_switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt,
+                                              swn, evt, evi, nev)
+                    if status != OK:
+                        break
+                    if record_all:
+                        model_record(t, y, p, modes, ws, rec, nrec)
+                        nrec += 1
+                    # keep the trial step size: the next step starts a new smooth piece
+                    continue
+                for i in range(n):
+                    y[i] = y1[i]
+                t = t_lim if last else t + h
+                steps += 1
+                if noisy:
+                    model_kick(y, p, modes, h, ws)
+                    # a kick across a threshold switches the gel at once (the noise path has
+                    # no smooth crossing to locate)
+                    for gel in range(2):
+                        if modes[gel] != 2 and model_event(y, p, modes, gel, 0, ws) >= 0.0:
+                            if jumps:
+                                model_record(t, y, p, modes, ws, rec, nrec)
+                                nrec += 1
+                            kind = EV_DESWELL if modes[gel] == 0 else EV_RESWELL
+                            modes[gel] = 1 - modes[gel]
+                            nev = log_event(evt, evi, nev, t, gel, kind, 0)
+                status, var = model_check(y, p, atol)
+                if status != OK:
+                    break
+                if record_all:
+                    model_record(t, y, p, modes, ws, rec, nrec)
+                    nrec += 1
+                fac, err_acc = accept_factor(err, h, h_acc, err_acc, streak)
+                streak = False
+                h_acc = h
+                h = h * fac
+            if status != OK:
+                result = FAILED
+                break
+            if t >= t_end:
+                ictl[I_SEG] = seg + 1
+                ictl[I_BEGUN] = 0
+                continue
+            break  # t_stop reached, step budget spent or a buffer full
+        if result == DONE and not record_all:
+            model_record(t, y, p, modes, ws, rec, nrec)
+            nrec += 1
+        if status != OK:
+            ctl[C_INFO_T] = t
+        # the whole state goes back into the arrays: the next call continues from it
+        ctl[C_T], ctl[C_H], ctl[C_HACC], ctl[C_ERRACC] = t, h, h_acc, err_acc
+        ictl[I_STATUS], ictl[I_VAR] = status, var
+        ictl[I_STREAK], ictl[I_JACOK] = (1 if streak else 0), (1 if jac_ok else 0)
+        ictl[I_NREC], ictl[I_NEV] = nrec, nev
+        ictl[I_STEPS], ictl[I_REJECTED] = steps, rejected
+        ictl[I_ROOT], ictl[I_JAC] = root_steps, jac_evals
+        return result
+
+    return rodas_step, advance
+
+
+MODEL_FUNCTIONS = ("rhs", "jacobian", "factor", "solve", "error_norm", "event", "switch",
+                   "begin_segment", "kick", "check", "record")
+"""What a model module defines for the core (module docstring), plus ``N_WHICH``."""
+
+
+def specialise(model: Any) -> Any:
+    """The core compiled for one model module: ``(step, advance)`` numba dispatchers.
+
+    The templates' code is rebound to globals where ``model_rhs`` ... are the model's
+    functions, so numba sees them as ordinary global functions (static calls, inlinable,
+    and cacheable on disk: functions passed as arguments are not cached across processes).
+    One source, one specialisation per model.
+    """
+    name = model.__name__.rsplit(".", 1)[-1].strip("_")
+    source = Path(model.__file__).read_bytes() + Path(T.__file__).read_bytes()
+    stamp = hashlib.sha256(source).hexdigest()[:16]
+    step_t, advance_t = _templates(stamp)
+    g = dict(globals())
+    for fn in MODEL_FUNCTIONS:
+        g["model_" + fn] = getattr(model, fn)
+    g["model_n_which"] = int(model.N_WHICH)
+    out = []
+    for tmpl in (step_t, advance_t):
+        f = types.FunctionType(tmpl.__code__, g, tmpl.__name__, tmpl.__defaults__,
+                               tmpl.__closure__)
+        f.__qualname__ = f"{tmpl.__name__}_{name}"
+        f.__doc__ = tmpl.__doc__
+        f.__module__ = __name__
+        disp = njit(cache=True)(f)
+        g["model_" + ("step" if tmpl is step_t else "advance")] = disp
+        out.append(disp)
+    return tuple(out)

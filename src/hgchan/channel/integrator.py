@@ -1,0 +1,289 @@
+"""Python side of the integrator core: run a compiled model chunk by chunk.
+
+:class:`ChunkedRun` holds the state arrays of :func:`hgchan.channel._rodas.advance`, calls a
+model's compiled entry point until the schedule is integrated, and between chunks collects
+the trace rows and events, reports progress, checks for Ctrl-C and SIGTERM, and prints the
+one-time "compiling" status line when the kernel is not in numba's cache yet. A chunk is a
+bounded amount of work (``chunk_steps`` steps, a full buffer, or a stop time), so a run of
+any length returns to Python regularly and no global step cap is needed.
+
+Both channels use it (:mod:`hgchan.channel.reduced`, :mod:`hgchan.channel.full`).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import signal
+import sys
+import threading
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterator
+
+import numpy as np
+
+from hgchan.errors import Interrupted
+
+FAILURES = {
+    1: "step limit reached (max_steps set by the caller)",
+    2: "step size underflow",
+    3: "non-finite value",
+    4: "negative concentration",
+    5: "chattering at the threshold (8 switches within 1e-6)",
+    6: "gels touch or vanish (geometry)",
+}
+
+_announced: set[str] = set()
+
+
+def announce_compile(entry: Any, args: tuple, what: str) -> None:
+    """One status line on stderr, once per process, when the compiled ``entry`` (a
+    dispatcher, or a ``functools.partial`` of one) has neither compiled nor cached code for
+    these arguments yet: the first run on a machine compiles the numba kernels."""
+    if what in _announced:
+        return
+    _announced.add(what)
+    if compiled_or_cached(entry, args):
+        return
+    sys.stderr.write(f"compiling {what} (first run only) ...\n")
+    sys.stderr.flush()
+
+
+def compiled_or_cached(entry: Any, args: tuple) -> bool:
+    """Whether calling ``entry(*args)`` finds machine code in memory or numba's disk cache
+    (it then loads it, so the call itself does not compile)."""
+    if isinstance(entry, functools.partial):
+        args = (*entry.args, *args)
+        entry = entry.func
+    try:
+        sig = tuple(entry.typeof_pyval(a) for a in args)
+        if sig in entry.overloads:
+            return True
+        cres = entry._cache.load_overload(sig, entry.targetctx)
+        if cres is None:
+            return False
+        entry.add_overload(cres)
+        return True
+    except Exception:  # numba internals differ: say nothing rather than fail
+        return True
+
+
+@contextmanager
+def interrupt_flag() -> Iterator[list[str]]:
+    """While active, SIGINT and SIGTERM set a flag (the list gets the signal's name) instead
+    of raising inside compiled code; a second Ctrl-C raises at once. Outside the main
+    thread it does nothing."""
+    flag: list[str] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield flag
+        return
+
+    def handler(signum: int, frame: Any) -> None:
+        if flag and signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        flag.append(signal.Signals(signum).name)
+
+    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        for s in old:
+            signal.signal(s, handler)
+    except (ValueError, OSError):  # not allowed here: keep the defaults
+        yield flag
+        return
+    try:
+        yield flag
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+@dataclass
+class ChunkedRun:
+    """The state of one integration by the core, advanced chunk by chunk.
+
+    Args:
+        advance: a model's compiled entry point (``_reduced_kernel.advance``, ...).
+        y0, p, modes: initial state, parameter vector and switching modes (copied).
+        ws: the model's workspace tuple.
+        segments: ``(switch_times, E, Phi2_minus, Phi2_plus)`` of the strain schedule.
+        rec_width: columns of a trace row.
+        h0: first trial step.
+        rtol, atol, merge_tol, noise_dt, hmin, root_rel, root_abs: the core's options.
+        record: keep every step (else only the final state); jumps: a row before each
+            switch too (a jump in a width shows as two rows at one time).
+        noisy, seed: chemical noise on, and its seed.
+        max_steps: an optional limit on attempted steps set by the caller (None: none).
+        chunk_steps: steps per call of the compiled code.
+        kernel_name: what to name in the one-time "compiling ..." line.
+    """
+
+    advance: Any
+    y0: np.ndarray
+    p: np.ndarray
+    modes: np.ndarray
+    ws: tuple
+    segments: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+    rec_width: int
+    h0: float
+    rtol: float
+    atol: float
+    merge_tol: float = 1e-9
+    noise_dt: float = 0.01
+    hmin: float = 1e-14
+    root_rel: float = 1e-12
+    root_abs: float = 1e-15
+    record: bool = True
+    jumps: bool = True
+    noisy: bool = False
+    seed: int = 0
+    max_steps: int | None = None
+    chunk_steps: int = 20_000
+    kernel_name: str = ""
+    rec_cap: int = 4096
+    ev_cap: int = 1024
+    rows: list[np.ndarray] = field(default_factory=list)
+    ev_t: list[np.ndarray] = field(default_factory=list)
+    ev_i: list[np.ndarray] = field(default_factory=list)
+    wall: float = 0.0
+
+    def __post_init__(self) -> None:
+        from hgchan.channel import _rodas as core
+
+        self._core = core
+        self.y = np.array(self.y0, dtype=float)
+        self.p = np.array(self.p, dtype=float)
+        self.modes = np.array(self.modes, dtype=np.int64)
+        self.ctl = np.zeros(core.N_CTL)
+        self.ctl[core.C_T] = float(self.segments[0][0])
+        self.ctl[core.C_H] = self.h0
+        self.ctl[core.C_ERRACC] = 1.0
+        self.ictl = np.zeros(core.N_ICTL, dtype=np.int64)
+        self.opts = np.zeros(core.N_OPTS)
+        o = self.opts
+        o[core.O_RTOL], o[core.O_ATOL], o[core.O_MERGE] = self.rtol, self.atol, self.merge_tol
+        o[core.O_NOISEDT], o[core.O_HMIN] = self.noise_dt, self.hmin
+        o[core.O_ROOT_REL], o[core.O_ROOT_ABS] = self.root_rel, self.root_abs
+        self.swt = np.full((2, core.CHATTER_SWITCHES), -1e300)
+        self.swn = np.zeros(2, dtype=np.int64)
+        self.segs = tuple(np.ascontiguousarray(a, dtype=float) for a in self.segments)
+        self._rec = np.empty((self.rec_cap, self.rec_width))
+        self._evt = np.empty(self.ev_cap)
+        self._evi = np.empty((self.ev_cap, 3), dtype=np.int64)
+        self.flags = ((core.F_RECORD if self.record else 0) | (core.F_JUMPS if self.jumps else 0)
+                      | (core.F_NOISY if self.noisy else 0))
+
+    # ------------------------------------------------------------------ state
+    @property
+    def t(self) -> float:
+        return float(self.ctl[self._core.C_T])
+
+    @property
+    def t_end(self) -> float:
+        return float(self.segs[0][-1])
+
+    @property
+    def status(self) -> int:
+        return int(self.ictl[self._core.I_STATUS])
+
+    @property
+    def fail_time(self) -> float:
+        return float(self.ctl[self._core.C_INFO_T])
+
+    @property
+    def fail_variable(self) -> int:
+        return int(self.ictl[self._core.I_VAR])
+
+    @property
+    def counters(self) -> dict[str, int]:
+        c, i = self._core, self.ictl
+        steps, rejected, root = int(i[c.I_STEPS]), int(i[c.I_REJECTED]), int(i[c.I_ROOT])
+        return {"steps": steps, "rejected": rejected, "jac_evals": int(i[c.I_JAC]),
+                "root_steps": root, "rhs_evals": 6 * (steps + rejected + root)}
+
+    # ------------------------------------------------------------------ running
+    def step_chunk(self, t_stop: float = math.inf) -> int:
+        """One call of the compiled code; returns the core's DONE, MORE or FAILED."""
+        c = self._core
+        budget = self.chunk_steps
+        if self.max_steps is not None:
+            used = int(self.ictl[c.I_STEPS] + self.ictl[c.I_REJECTED])
+            budget = min(budget, self.max_steps - used)
+            if budget <= 0:
+                self.ictl[c.I_STATUS] = c.FAIL_STEPS
+                self.ctl[c.C_INFO_T] = self.t
+                return c.FAILED
+        self.ictl[c.I_NREC] = 0
+        self.ictl[c.I_NEV] = 0
+        start = time.perf_counter()
+        args = (self.y, self.p, self.modes, self.ws, self.ctl, self.ictl, self.opts, self.swt,
+                self.swn, *self.segs, float(t_stop), int(budget), self._rec, self._evt,
+                self._evi, self.flags, int(self.seed))
+        if self.kernel_name:
+            announce_compile(self.advance, args, self.kernel_name)
+            self.kernel_name = ""
+        result = self.advance(*args)
+        self.wall += time.perf_counter() - start
+        nrec, nev = int(self.ictl[c.I_NREC]), int(self.ictl[c.I_NEV])
+        if nrec:
+            self.rows.append(self._rec[:nrec].copy())
+        if nev:
+            self.ev_t.append(self._evt[:nev].copy())
+            self.ev_i.append(self._evi[:nev].copy())
+        return int(result)
+
+    def run(self, *, stops: np.ndarray | None = None,
+            on_stop: Callable[[float], None] | None = None,
+            progress: Callable[[float, float], None] | None = None,
+            progress_every: float = 0.25, what: str = "run") -> bool:
+        """Integrate to the end of the schedule. Returns False on a numerical failure (see
+        :attr:`status`); raises :class:`~hgchan.errors.Interrupted` on Ctrl-C, SIGTERM or a
+        ``KeyboardInterrupt`` from a callback, saying how far it got.
+
+        Args:
+            stops: increasing times where the run stops exactly (a step ends there) and
+                calls ``on_stop(t)`` and ``progress`` (snapshots, progress chunks).
+            progress: ``progress(t, t_end)`` at every stop and at least every
+                ``progress_every`` seconds of wall time.
+        """
+        c = self._core
+        last_report = time.perf_counter()
+        stops = np.empty(0) if stops is None else np.asarray(stops, dtype=float)
+        k = int(np.searchsorted(stops, self.t, side="right"))
+        with interrupt_flag() as flag:
+            try:
+                while True:
+                    t_stop = float(stops[k]) if k < stops.size else math.inf
+                    result = self.step_chunk(t_stop)
+                    if result == c.FAILED:
+                        return False
+                    if flag:
+                        raise KeyboardInterrupt
+                    done = result == c.DONE
+                    at_stop = k < stops.size and self.t >= t_stop
+                    if at_stop:
+                        k += 1
+                        if on_stop is not None:
+                            on_stop(self.t)
+                    now = time.perf_counter()
+                    if progress is not None and (done or at_stop
+                                                 or now - last_report >= progress_every):
+                        last_report = now
+                        progress(self.t, self.t_end)
+                    if done:
+                        return True
+            except KeyboardInterrupt:
+                raise Interrupted(f"interrupted at tau = {self.t:.6g} of {self.t_end:.6g} "
+                                  f"({what}, {self.wall:.1f} s)") from None
+
+    # ------------------------------------------------------------------ results
+    def trace_rows(self) -> np.ndarray:
+        if not self.rows:
+            return np.empty((0, self.rec_width))
+        return np.concatenate(self.rows)
+
+    def events(self) -> tuple[np.ndarray, np.ndarray]:
+        if not self.ev_t:
+            return np.empty(0), np.empty((0, 3), dtype=np.int64)
+        return np.concatenate(self.ev_t), np.concatenate(self.ev_i)
