@@ -13,7 +13,6 @@ ship in the repository's ``protocols/`` directory (``hgchan/_protocols`` in a wh
 
 from __future__ import annotations
 
-import importlib.resources
 import json
 import math
 import tomllib
@@ -24,6 +23,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationInfo, field_validator
 from pydantic_core import PydanticCustomError
 
+from hgchan.builtin import builtin_dir, builtin_paths
 from hgchan.encoding import Codec, get_codec, registered_codecs
 from hgchan.errors import InputError
 
@@ -158,17 +158,11 @@ def builtin_protocol_dir() -> Path:
     ``hgchan/_protocols`` inside an installed wheel, else the repository's top-level
     ``protocols/`` (source checkout or editable install).
     """
-    packaged = importlib.resources.files("hgchan") / "_protocols"
-    if packaged.is_dir():
-        return Path(str(packaged))
-    return Path(__file__).resolve().parents[2] / "protocols"
+    return builtin_dir("protocols")
 
 
 def _builtin_files() -> dict[str, Path]:
-    folder = builtin_protocol_dir()
-    if not folder.is_dir():
-        return {}
-    return {path.stem: path for path in sorted(folder.glob("*.toml")) if path.is_file()}
+    return builtin_paths("protocols")
 
 
 def list_protocols() -> list[Protocol]:

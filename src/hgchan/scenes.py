@@ -5,20 +5,20 @@ symbols (``A``, ``B``, ``Y_star``, ``Phi_inf``, ``m``, ``Q``, ``Da``, ``delta``,
 ``kappa1``, ``kappa2``) plus the effect switches of DESIGN.md §6. The channel engine builds
 only the terms a scene switches on (:func:`hgchan.channel.channel_for`).
 
-Built-in presets live in ``hgchan/presets/*.toml``; a user file is any TOML path.
+Built-in scenes live in the repository's top-level ``scenes/*.toml`` (``hgchan/_scenes`` in a
+wheel, found by :mod:`hgchan.builtin`); a user file is any TOML path.
 """
 
 from __future__ import annotations
 
 import math
-from functools import lru_cache
-from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from hgchan._toml import read_toml, write_toml
+from hgchan.builtin import builtin_dir, builtin_paths
 from hgchan.errors import InputError
 
 
@@ -117,15 +117,16 @@ class Scene(BaseModel):
 
 
 def builtin_scene_dir() -> Path:
-    return Path(str(resources.files("hgchan") / "presets"))
+    """Directory of the built-in scene files (:func:`hgchan.builtin.builtin_dir`)."""
+    return builtin_dir("scenes")
 
 
-@lru_cache(maxsize=1)
 def _preset_paths() -> dict[str, Path]:
-    return {p.stem: p for p in sorted(builtin_scene_dir().glob("*.toml"))}
+    return builtin_paths("scenes")
 
 
 def preset_names() -> list[str]:
+    """Names of the built-in scenes, sorted."""
     return list(_preset_paths())
 
 
