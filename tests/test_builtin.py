@@ -3,6 +3,7 @@ tree and in an installed wheel's layout."""
 
 from __future__ import annotations
 
+import doctest
 import importlib.util
 import shutil
 import tomllib
@@ -109,3 +110,8 @@ def test_missing_folder_gives_no_files(tmp_path):
     module = module_at(tmp_path / "repo" / "src" / "hgchan" / "builtin.py")
     assert module.builtin_dir("messages") == tmp_path / "repo" / "messages"
     assert module.builtin_paths("messages") == {}
+
+
+def test_doctests():
+    result = doctest.testmod(hgchan.builtin)
+    assert result.attempted > 0 and result.failed == 0

@@ -45,10 +45,10 @@ def builtin_dir(kind: str) -> Path:
 
     >>> builtin_dir("protocols").name in ("protocols", "_protocols")
     True
-    >>> builtin_dir("presets")
+    >>> builtin_dir("presets")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    hgchan.errors.InputError: kind: unknown kind of built-in data; known: scenes, protocols, messages (got 'presets')
+    hgchan.errors.InputError: kind: unknown kind of built-in data; known: scenes, ... (got 'presets')
     """
     if kind not in KINDS:
         raise InputError("kind", kind,

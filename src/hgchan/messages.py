@@ -91,10 +91,10 @@ def load_message(name_or_path: str) -> str:
 
     >>> load_message("hello-world")
     'HELLO WORLD'
-    >>> load_message("no-such-message")
+    >>> load_message("no-such-message")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    hgchan.errors.InputError: message: unknown message; built-in: hello-world, long, pangram, prr, utf8, or a path to a UTF-8 text file (got 'no-such-message')
+    hgchan.errors.InputError: message: unknown message; built-in: hello-world, ... (got 'no-such-message')
     """
     value = str(name_or_path)
     builtin = builtin_paths("messages")

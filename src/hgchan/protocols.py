@@ -27,7 +27,8 @@ from hgchan.builtin import builtin_dir, builtin_paths
 from hgchan.encoding import Codec, get_codec, registered_codecs
 from hgchan.errors import InputError
 
-#: largest strain a protocol may use: E = 1 would compress gel 2 to zero width (DESIGN §5.3)
+#: largest strain a protocol may use: E = 1 would compress gel 2 to zero width
+#: (docs/design.md §5.3)
 MAX_STRAIN = 1.0
 
 

@@ -1,9 +1,9 @@
 """Scenes: the physical parameters of a two-gel channel and the effects it simulates.
 
-A :class:`Scene` is a validated, flat config (TOML) whose field names follow DESIGN.md's
-symbols (``A``, ``B``, ``Y_star``, ``Phi_inf``, ``m``, ``Q``, ``Da``, ``delta``, ``ell``,
-``kappa1``, ``kappa2``) plus the effect switches of DESIGN.md §6. The channel engine builds
-only the terms a scene switches on (:func:`hgchan.channel.channel_for`).
+A :class:`Scene` is a validated, flat config (TOML) whose field names follow the symbols of
+docs/design.md §2 (``A``, ``B``, ``Y_star``, ``Phi_inf``, ``m``, ``Q``, ``Da``, ``delta``,
+``ell``, ``kappa1``, ``kappa2``) plus the effect switches of docs/design.md §6. The channel
+engine builds only the terms a scene switches on (:func:`hgchan.channel.channel_for`).
 
 Built-in scenes live in the repository's top-level ``scenes/*.toml`` (``hgchan/_scenes`` in a
 wheel, found by :mod:`hgchan.builtin`); a user file is any TOML path.
@@ -101,7 +101,7 @@ class Scene(BaseModel):
 
     @property
     def physical_coupling(self) -> float:
-        """``Q = ell/(delta Da)`` from the physical groups (DESIGN.md §5.2)."""
+        """``Q = ell/(delta Da)`` from the physical groups (docs/design.md §5.2)."""
         return self.ell / (self.delta * self.Da)
 
     @property
