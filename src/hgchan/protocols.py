@@ -13,7 +13,6 @@ ship in the repository's ``protocols/`` directory (``hgchan/_protocols`` in a wh
 
 from __future__ import annotations
 
-import importlib.resources
 import json
 import math
 import tomllib
@@ -24,10 +23,12 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationInfo, field_validator
 from pydantic_core import PydanticCustomError
 
+from hgchan.builtin import builtin_dir, builtin_paths
 from hgchan.encoding import Codec, get_codec, registered_codecs
 from hgchan.errors import InputError
 
-#: largest strain a protocol may use: E = 1 would compress gel 2 to zero width (DESIGN §5.3)
+#: largest strain a protocol may use: E = 1 would compress gel 2 to zero width
+#: (docs/design.md §5.3)
 MAX_STRAIN = 1.0
 
 
@@ -158,17 +159,11 @@ def builtin_protocol_dir() -> Path:
     ``hgchan/_protocols`` inside an installed wheel, else the repository's top-level
     ``protocols/`` (source checkout or editable install).
     """
-    packaged = importlib.resources.files("hgchan") / "_protocols"
-    if packaged.is_dir():
-        return Path(str(packaged))
-    return Path(__file__).resolve().parents[2] / "protocols"
+    return builtin_dir("protocols")
 
 
 def _builtin_files() -> dict[str, Path]:
-    folder = builtin_protocol_dir()
-    if not folder.is_dir():
-        return {}
-    return {path.stem: path for path in sorted(folder.glob("*.toml")) if path.is_file()}
+    return builtin_paths("protocols")
 
 
 def list_protocols() -> list[Protocol]:

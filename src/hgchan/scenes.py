@@ -1,24 +1,24 @@
 """Scenes: the physical parameters of a two-gel channel and the effects it simulates.
 
-A :class:`Scene` is a validated, flat config (TOML) whose field names follow DESIGN.md's
-symbols (``A``, ``B``, ``Y_star``, ``Phi_inf``, ``m``, ``Q``, ``Da``, ``delta``, ``ell``,
-``kappa1``, ``kappa2``) plus the effect switches of DESIGN.md §6. The channel engine builds
-only the terms a scene switches on (:func:`hgchan.channel.channel_for`).
+A :class:`Scene` is a validated, flat config (TOML) whose field names follow the symbols of
+docs/design.md §2 (``A``, ``B``, ``Y_star``, ``Phi_inf``, ``m``, ``Q``, ``Da``, ``delta``,
+``ell``, ``kappa1``, ``kappa2``) plus the effect switches of docs/design.md §6. The channel
+engine builds only the terms a scene switches on (:func:`hgchan.channel.channel_for`).
 
-Built-in presets live in ``hgchan/presets/*.toml``; a user file is any TOML path.
+Built-in scenes live in the repository's top-level ``scenes/*.toml`` (``hgchan/_scenes`` in a
+wheel, found by :mod:`hgchan.builtin`); a user file is any TOML path.
 """
 
 from __future__ import annotations
 
 import math
-from functools import lru_cache
-from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from hgchan._toml import read_toml, write_toml
+from hgchan.builtin import builtin_dir, builtin_paths
 from hgchan.errors import InputError
 
 
@@ -101,7 +101,7 @@ class Scene(BaseModel):
 
     @property
     def physical_coupling(self) -> float:
-        """``Q = ell/(delta Da)`` from the physical groups (DESIGN.md §5.2)."""
+        """``Q = ell/(delta Da)`` from the physical groups (docs/design.md §5.2)."""
         return self.ell / (self.delta * self.Da)
 
     @property
@@ -117,15 +117,16 @@ class Scene(BaseModel):
 
 
 def builtin_scene_dir() -> Path:
-    return Path(str(resources.files("hgchan") / "presets"))
+    """Directory of the built-in scene files (:func:`hgchan.builtin.builtin_dir`)."""
+    return builtin_dir("scenes")
 
 
-@lru_cache(maxsize=1)
 def _preset_paths() -> dict[str, Path]:
-    return {p.stem: p for p in sorted(builtin_scene_dir().glob("*.toml"))}
+    return builtin_paths("scenes")
 
 
 def preset_names() -> list[str]:
+    """Names of the built-in scenes, sorted."""
     return list(_preset_paths())
 
 
