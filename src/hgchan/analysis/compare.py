@@ -16,7 +16,9 @@ from typing import Any
 
 import numpy as np
 
+from hgchan import numeric
 from hgchan.errors import InputError
+from hgchan.numeric import finite_or_none
 from hgchan.receiver import find_upward_crossings
 from hgchan.scenes import Scene
 from hgchan.transmitter import StrainSchedule
@@ -27,12 +29,9 @@ REDUCED_EFFECTS = dict(gel_interior="well-mixed", swelling="instant", advection=
 
 
 def steady_period(t: np.ndarray, signal: np.ndarray, settle: float) -> tuple[float, int]:
-    """Median period of upward mean crossings after ``settle`` (nan if fewer than two)."""
-    c = find_upward_crossings(t, signal)
-    c = c[c > settle]
-    if c.size < 2:
-        return math.nan, int(c.size)
-    return float(np.median(np.diff(c))), int(c.size - 1)
+    """:func:`hgchan.numeric.steady_period` of the signal's upward mean crossings after
+    ``settle``: ``(median period, periods counted)``, nan with fewer than two crossings."""
+    return numeric.steady_period(find_upward_crossings(t, signal), settle)
 
 
 def as_full(scene: Scene) -> Scene:
@@ -65,9 +64,7 @@ class ModelComparison:
         return self.reduced_period / self.full_period
 
     def to_dict(self) -> dict[str, Any]:
-        def num(x: float) -> float | None:
-            return float(x) if math.isfinite(x) else None
-
+        num = finite_or_none
         return {"scene": self.scene.name, "strain": self.strain, "Q_used": self.Q_used,
                 "Q_physical": self.scene.physical_coupling, "storage": self.storage,
                 "full_period": num(self.full_period),

@@ -35,6 +35,7 @@ from typing import Any, Literal
 import numpy as np
 
 from hgchan.errors import InputError
+from hgchan.numeric import finite_or_none
 
 __all__ = ["CI_METHODS", "Interval", "StoppingRule", "SymbolTally", "binomial_interval",
            "bit_labels", "clopper_pearson_interval", "wilson_interval"]
@@ -256,12 +257,9 @@ class SymbolTally:
         return {
             "symbols": self.symbols, "errors": self.errors, "erasures": self.erasures,
             "bit_errors": self.bit_errors, "bits": self.bits, "messages": self.messages,
-            "strain_n": self.strain_n, "strain_err_mean": _finite(self.strain_error_mean),
-            "strain_err_std": _finite(self.strain_error_std),
-            "mean_period": _finite(self.mean_period),
+            "strain_n": self.strain_n,
+            "strain_err_mean": finite_or_none(self.strain_error_mean),
+            "strain_err_std": finite_or_none(self.strain_error_std),
+            "mean_period": finite_or_none(self.mean_period),
             "confusion": self.confusion.tolist(),
         }
-
-
-def _finite(x: float) -> float | None:
-    return float(x) if math.isfinite(x) else None

@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from hgchan.errors import InputError
+from hgchan.numeric import finite_or_none
 
 if TYPE_CHECKING:
     from hgchan.channel import ChannelTrace
@@ -35,10 +36,6 @@ __all__ = ["LOCK_RTOL", "SignalPeriod", "SteadyState", "steady_state"]
 
 #: relative period mismatch below which two gels counting the same oscillations are locked
 LOCK_RTOL = 1e-3
-
-
-def _num(x: float) -> float | None:
-    return float(x) if math.isfinite(x) else None
 
 
 @dataclass(frozen=True)
@@ -67,7 +64,8 @@ class SignalPeriod:
         return int(self.periods.size)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"signal": self.signal, "mean": _num(self.mean), "spread": _num(self.spread),
+        return {"signal": self.signal, "mean": finite_or_none(self.mean),
+                "spread": finite_or_none(self.spread),
                 "count": self.count, "crossings_after_settle": int(self.settled.size),
                 "periods": [float(p) for p in self.periods]}
 
@@ -128,10 +126,10 @@ class SteadyState:
             "duration": self.duration, "settle": self.settle,
             "gel1": self.gel1.to_dict(), "gel2": self.gel2.to_dict(),
             "width1": self.width1.to_dict(),
-            "locked": self.locked, "ratio": _num(self.ratio),
-            "formula_paper": _num(self.formula_paper),
-            "formula_volume": _num(self.formula_volume),
-            "single_oscillator": _num(self.single_oscillator),
+            "locked": self.locked, "ratio": finite_or_none(self.ratio),
+            "formula_paper": finite_or_none(self.formula_paper),
+            "formula_volume": finite_or_none(self.formula_volume),
+            "single_oscillator": finite_or_none(self.single_oscillator),
             "solver": dict(self.trace.stats),
         }
 

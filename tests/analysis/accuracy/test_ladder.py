@@ -1,4 +1,4 @@
-"""Accuracy ladder and error budget (hgchan.analysis.accuracy) and their commands.
+"""Accuracy ladder (hgchan.analysis.accuracy: rungs, metrics, ladder) and its command.
 
 The ladders here are cut down (few rungs) to stay fast; the full ladder is
 ``benchmarks/accuracy_ladder.py``.
@@ -12,6 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from hgchan.analysis import accuracy as acc
+from hgchan.analysis.accuracy import rungs
 from hgchan.cli import app
 from hgchan.protocols import load_protocol
 from hgchan.scenes import load_scene
@@ -45,7 +46,7 @@ def test_window_and_crossing_errors():
 
 
 def test_neighbours_of_the_finest_rung():
-    specs = [acc.RungSpec(f"{c} {r}", "full", "grid", None, "full", acc._opts(r, cells=c))
+    specs = [acc.RungSpec(f"{c} {r}", "full", "grid", None, "full", acc.solver_options(r, cells=c))
              for c, r in ((8, 1e-5), (16, 1e-5), (32, 1e-5), (32, 1e-6), (16, 1e-6))]
     finest, grid, tol = acc.neighbours(specs)
     assert (finest.cells, finest.rtol) == (32, 1e-6)
@@ -111,8 +112,8 @@ def test_reduced_ladder_effect_rungs(reduced_ladder):
 
 def test_full_ladder_reports_the_model_difference(monkeypatch):
     # two cheap full rungs: the reference (16 cells) and its grid neighbour (8 cells)
-    monkeypatch.setattr(acc, "FULL_RUNGS_QUICK", ((8, 1e-5), (16, 1e-5)))
-    monkeypatch.setattr(acc, "REDUCED_RTOLS_QUICK", (1e-4, 1e-6))
+    monkeypatch.setattr(rungs, "FULL_RUNGS_QUICK", ((8, 1e-5), (16, 1e-5)))
+    monkeypatch.setattr(rungs, "REDUCED_RTOLS_QUICK", (1e-4, 1e-6))
     lad = acc.accuracy_ladder(load_scene("paper-send-signal"), load_protocol("paper-ternary"),
                               "PRR", quick=True)
     ref = lad.rungs[lad.reference]
@@ -135,42 +136,12 @@ def test_full_ladder_reports_the_model_difference(monkeypatch):
 
 # --- error budget ------------------------------------------------------------------------
 
-@pytest.fixture(scope="module")
-def budget():
-    return acc.error_budget(load_scene("paper-send-signal"), load_protocol("paper-ternary"),
-                            "PRR", quick=True)
-
-
-def test_error_budget_splits_the_decode_error(budget):
-    row = budget.row
-    paper = row("formula (paper)").rel
-    assert np.all((paper > 0.03) & (paper < 0.09))  # DESIGN.md 5.5: 4-8 % at Q = 40
-    assert np.all(row("model: reduced vs full").rel > 0.9)
-    assert np.all(row("model: reduced + storage vs full").rel < 0.03)
-    assert np.all(row("discretisation / tolerance").rel < 1e-4)
-    for settle in (0, 1, 2):
-        assert np.all(row(f"transient, settle_periods={settle}").rel < 1e-5)
-    assert np.all(row("formula (storage)").rel < 0.06)  # against the full model
-    assert budget.half_spacing == pytest.approx(0.1)
-    assert all(np.all(np.isfinite(r.strain)) for r in budget.rows)
-
-
-def test_budget_plot_and_json(budget, tmp_path):
-    path = acc.plot_budget(budget, tmp_path / "budget.png")
-    assert path.read_bytes()[:8] == PNG_MAGIC
-    from hgchan.cli import _json_ready
-
-    json.dumps(_json_ready(budget.to_dict()), allow_nan=False)
-
-
-# --- commands ----------------------------------------------------------------------------
-
 @pytest.fixture
 def small_ladder(monkeypatch):
     """The CLI's ladder cut to two tolerances and the deterministic effects."""
-    effects = acc._effect_changes
-    monkeypatch.setattr(acc, "REDUCED_RTOLS_QUICK", (1e-4, 1e-6))
-    monkeypatch.setattr(acc, "_effect_changes", lambda sc: [
+    effects = rungs.effect_changes
+    monkeypatch.setattr(rungs, "REDUCED_RTOLS_QUICK", (1e-4, 1e-6))
+    monkeypatch.setattr(rungs, "effect_changes", lambda sc: [
         e for e in effects(sc) if not e[1].startswith(("chemical", "measurement", "rate"))])
 
 
@@ -200,14 +171,3 @@ def test_accuracy_command_rejects_bad_input():
     assert "Traceback" not in result.output
 
 
-def test_check_stability_command_one_case():
-    result = runner.invoke(app, ["check-stability", "--case", "Q=0", "--json"])
-    assert result.exit_code == 0, result.output
-    data = strict_json(result.stdout)
-    assert data["passed"] == 1 and data["failed"] == 0
-    case = data["cases"][0]
-    assert case["case"]["why_hard"] and case["steps"] > 0
-    table = runner.invoke(app, ["check-stability", "--case", "Q=0"])
-    assert table.exit_code == 0 and "why hard" in table.stdout and "pass" in table.stdout
-    bad = runner.invoke(app, ["check-stability", "--case", "nope"])
-    assert bad.exit_code == 2 and "unknown case" in bad.stderr

@@ -1,0 +1,145 @@
+"""Figures of a sweep's bandwidth report (``hgchan report --plot-dir``): the SER heatmap
+over the first two grid axes, SER against dtau per group with interval bands, and rates
+against the first axis."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from hgchan.errors import InputError
+from hgchan.plotting.figure import pyplot, save_figure
+
+if TYPE_CHECKING:
+    from hgchan.analysis.report import Report
+
+__all__ = ["write_plots"]
+
+#: resolution of the report's PNG files
+SWEEP_DPI = 110
+
+
+def _ordered(values: list[Any]) -> list[Any]:
+    """Unique values (by repr: lists are allowed), sorted if all are numbers."""
+    unique = list({repr(v): v for v in values if v is not None}.values())
+    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in unique):
+        return sorted(unique)
+    return unique
+
+
+def _label(v: Any) -> str:
+    return f"{v:.3g}" if isinstance(v, float) else str(v)
+
+
+def _is_log(values: list[float]) -> bool:
+    v = np.asarray([x for x in values if isinstance(x, (int, float))], dtype=float)
+    return v.size > 2 and np.all(v > 0) and v.max() / v.min() > 50
+
+
+def write_plots(report: Report, folder: str | Path) -> list[Path]:
+    """Heatmap, SER-vs-dtau curves and rate-vs-first-axis plots as PNG files in
+    ``folder`` (created if missing); returns the paths written."""
+    plt = pyplot()
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise InputError("plot_dir", str(folder), f"cannot be created: {err.strerror}") from None
+    cells = report.cells
+    written: list[Path] = []
+    axes = report.axes
+    first = next((a for a in axes if a != report.time_axis), axes[0])
+    second = report.time_axis if report.time_axis else (axes[1] if len(axes) > 1 else None)
+    title = f"{report.run['scene_name']} / {report.run['protocol_name']}"
+
+    def floor_ser(c: dict[str, Any]) -> float:
+        # zero errors: plot at half an error, so it shows on a log scale
+        return max(c["ser"], 0.5 / max(c["symbols"], 1))
+
+    if second is not None:
+        xs = _ordered([c.get(second) for c in cells])
+        ys = _ordered([c.get(first) for c in cells])
+        xr, yr = [repr(x) for x in xs], [repr(y) for y in ys]
+        grid = np.full((len(ys), len(xs)), np.nan)
+        for c in cells:  # a third axis, if any, overwrites: the heatmap shows the first two
+            if repr(c.get(first)) in yr and repr(c.get(second)) in xr:
+                grid[yr.index(repr(c[first])), xr.index(repr(c[second]))] = floor_ser(c)
+        fig, ax = plt.subplots(figsize=(1.2 + 0.9 * len(xs), 1.2 + 0.45 * len(ys)))
+        im = ax.imshow(np.log10(grid), origin="lower", aspect="auto", cmap="viridis_r",
+                       vmin=-3, vmax=0)
+        ax.set_xticks(range(len(xs)), [_label(x) for x in xs])
+        ax.set_yticks(range(len(ys)), [_label(y) for y in ys])
+        ax.set_xlabel(second)
+        ax.set_ylabel(first)
+        for (i, j), v in np.ndenumerate(grid):
+            if np.isfinite(v):
+                ax.text(j, i, f"{v:.2g}", ha="center", va="center", fontsize=7,
+                        color="white" if v > 0.03 else "black")
+        fig.colorbar(im, ax=ax, label="log10 SER (0 errors: 0.5/n)")
+        ax.set_title(f"SER: {title}", fontsize=9)
+        fig.tight_layout()
+        path = folder / "ser_heatmap.png"
+        written.append(save_figure(fig, path, dpi=SWEEP_DPI))
+
+    if report.time_axis is not None:
+        fig, ax = plt.subplots(figsize=(6.5, 4.2))
+        groups: dict[Any, list[dict[str, Any]]] = {}
+        for c in cells:
+            groups.setdefault(repr([c.get(a) for a in axes if a != report.time_axis]),
+                              []).append(c)
+        cmap = plt.get_cmap("viridis")
+        ordered = list(groups.values())
+        if all(isinstance(m[0].get(first), (int, float)) for m in ordered):
+            ordered.sort(key=lambda m: m[0][first])
+        for k, members in enumerate(ordered):
+            members.sort(key=lambda c: c["dtau"])
+            x = [c["dtau"] for c in members]
+            y = [floor_ser(c) for c in members]
+            lo = [max(c["ser_low"], 1e-4) for c in members]
+            hi = [c["ser_high"] for c in members]
+            color = cmap(k / max(len(groups) - 1, 1))
+            label = ", ".join(_label(members[0].get(a)) for a in axes if a != report.time_axis)
+            ax.plot(x, y, "o-", color=color, ms=3, lw=1, label=label)
+            ax.fill_between(x, lo, hi, color=color, alpha=0.07, lw=0)
+        ax.axhline(report.target_ser, color="red", ls="--", lw=0.8,
+                   label=f"target {report.target_ser:g}")
+        ax.set_yscale("log")
+        ax.set_ylim(1e-4, 1.1)
+        ax.set_xlabel("dtau [tau]")
+        ax.set_ylabel(f"SER ({report.ci} 95 % band)")
+        ax.legend(fontsize=6, ncol=2, title=", ".join(a for a in axes
+                                                      if a != report.time_axis),
+                  title_fontsize=7)
+        ax.set_title(f"SER vs dtau: {title}", fontsize=9)
+        fig.tight_layout()
+        path = folder / "ser_vs_dtau.png"
+        written.append(save_figure(fig, path, dpi=SWEEP_DPI))
+
+    xs_rows = [r for r in report.rows if isinstance(r.group.get(first), (int, float))]
+    if xs_rows:
+        fig, ax = plt.subplots(figsize=(6.0, 4.0))
+        x = [r.group[first] for r in xs_rows]
+        ax.plot(x, [r.bit_rate or 0.0 for r in xs_rows], "o-",
+                label=f"log2 M / slot at the shortest dtau meeting SER <= "
+                      f"{report.target_ser:g}")
+        ax.plot(x, [r.info_rate or 0.0 for r in xs_rows], "s--", label="I(X;Y) / slot there")
+        best_cap: dict[Any, float] = {}
+        for c in cells:
+            if isinstance(c.get(first), (int, float)) and c.get("capacity_rate") is not None:
+                best_cap[c[first]] = max(best_cap.get(c[first], 0.0), c["capacity_rate"])
+        if best_cap:
+            keys = sorted(best_cap)
+            ax.plot(keys, [best_cap[k] for k in keys], "^:",
+                    label="max over dtau of capacity / slot")
+        if _is_log(x):
+            ax.set_xscale("log")
+        ax.set_xlabel(first)
+        ax.set_ylabel("bits per tau")
+        ax.legend(fontsize=7)
+        ax.set_title(f"rate vs {first}: {title}", fontsize=9)
+        fig.tight_layout()
+        path = folder / f"rate_vs_{first.replace('.', '_')}.png"
+        written.append(save_figure(fig, path, dpi=SWEEP_DPI))
+    return written

@@ -1,0 +1,114 @@
+"""The paper's send-signal figure for one :class:`~hgchan.link.Transmission`: strain sent
+and recovered, gel widths, periods (and the full model's Y(x, tau))."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from hgchan.plotting.figure import GEL_COLORS, LEGEND_STYLE, pyplot, save_figure
+
+if TYPE_CHECKING:
+    from hgchan.link import Transmission
+
+__all__ = ["plot_transmission"]
+
+
+def plot_transmission(tx: Transmission, path: str | Path) -> Path:
+    """Three panels over tau: (a) strain sent and Ê recovered, (b) gel widths,
+    (c) measured periods with the window estimates and each level's reference period."""
+    import numpy as np
+
+    plt = pyplot()
+    sched = tx.schedule
+    trace = tx.trace
+    levels = np.asarray(tx.protocol.levels, dtype=float)
+    windows = tx.window_periods.windows
+    n_pre = sched.preamble
+
+    kymo = trace.model == "full" and len(trace.extra.get("snapshot_t", ())) > 1
+    fig, axes = plt.subplots(4 if kymo else 3, 1, sharex=True,
+                             figsize=(10, 10.5 if kymo else 8), constrained_layout=True)
+    ax_e, ax_w, ax_t = axes[:3]
+    if kymo:
+        _kymograph(axes[3], trace, tx.scene.ell)
+    # (a) strain
+    for e in levels:
+        ax_e.axhline(e, color="0.85", lw=0.8, zorder=0)
+    steps = np.append(sched.levels, sched.levels[-1])
+    ax_e.step(sched.switch_times, steps, where="post", color="k", lw=1.5, label="E sent")
+    label = "Ê recovered"
+    for k, est in enumerate(tx.decoded.strain):
+        wp = windows[n_pre + k]
+        if np.isfinite(est):
+            ax_e.hlines(est, wp.start, wp.end, color="tab:red", lw=2.5, label=label)
+            label = None
+    if n_pre:
+        for ax in (ax_e, ax_w, ax_t):
+            ax.axvspan(sched.switch_times[0], sched.switch_times[n_pre], color="0.93",
+                       zorder=-1)
+        ax_e.text(0.5 * sched.switch_times[n_pre], 0.5 * (levels[0] + levels[-1]),
+                  "preamble", ha="center", va="center", fontsize=8, color="0.4")
+    ax_e.set_ylabel("strain E")
+    ax_e.legend(**LEGEND_STYLE)
+    ax_e.set_title("(a) strain of the sender gel", loc="left", fontsize=9)
+
+    # (b) widths
+    ax_w.plot(trace.t, trace.width[:, 0], color=GEL_COLORS[0], lw=1, label="a1 (receiver)")
+    ax_w.plot(trace.t, trace.width[:, 1], color=GEL_COLORS[1], lw=1, label="a2 (sender)")
+    ax_w.set_ylabel("width a / a0")
+    ax_w.legend(**LEGEND_STYLE)
+    ax_w.set_title("(b) gel widths", loc="left", fontsize=9)
+
+    # (c) periods
+    ref = np.asarray(tx.decoded.reference_periods, dtype=float)
+    ref_label = "learned" if tx.decoder == "calibrated" else "formula"
+    for d, T in enumerate(ref):
+        if np.isfinite(T):
+            ax_t.axhline(T, color="0.5", ls="--", lw=0.8)
+            ax_t.text(sched.switch_times[-1], T, f" T(E = {levels[d]:g})", va="center",
+                      fontsize=7, color="0.4")
+    dot_label, est_label = "periods", "window estimate"
+    for wp in windows:
+        if wp.periods.size:
+            ax_t.plot(wp.crossings[:-1], wp.periods, "o", ms=3, color=GEL_COLORS[0],
+                      label=dot_label)
+            dot_label = None
+        if np.isfinite(wp.period):
+            ax_t.hlines(wp.period, wp.start, wp.end, color="tab:red", lw=2, label=est_label)
+            est_label = None
+    ax_t.set_ylabel("period (tau)")
+    axes[-1].set_xlabel("tau (units of t_react)")
+    ax_t.legend(**LEGEND_STYLE)
+    ax_t.set_title(f"(c) periods of a1 ({tx.decoder} decoder, dashed: {ref_label} "
+                   "period of each level)", loc="left", fontsize=9)
+    ax_t.set_xlim(sched.switch_times[0], sched.switch_times[-1])
+
+    fig.suptitle(f"sent {tx.text!r} -> decoded {tx.decoded_text!r}: {tx.symbol_errors} of "
+                 f"{len(tx.sent_symbols)} symbol errors (scene {tx.scene.name}, "
+                 f"Q = {tx.scene.coupling:g})")
+    return save_figure(fig, path)
+
+
+def _kymograph(ax: Any, trace: Any, ell: float) -> None:
+    """Y(x, tau) of the full model from its snapshots, with the gel interfaces."""
+    import numpy as np
+
+    n = trace.extra["cells"]
+    t = trace.extra["snapshot_t"]
+    snaps = trace.extra["snapshots"]
+    xs = np.linspace(0.0, ell, 400)
+    img = np.empty((len(t), xs.size))
+    for k, y in enumerate(snaps):
+        a1, a2 = y[9 * n], y[9 * n + 1]
+        edges = np.concatenate([np.linspace(0, a1, n + 1), np.linspace(a1, ell - a2, n + 1)[1:],
+                                np.linspace(ell - a2, ell, n + 1)[1:]])
+        dx = np.diff(edges)
+        centre = 0.5 * (edges[1:] + edges[:-1])
+        img[k] = np.interp(xs, centre, y[1:9 * n:3] / dx)
+    mesh = ax.pcolormesh(t, xs, img.T, shading="auto", cmap="viridis")
+    ax.plot(trace.t, trace.width[:, 0], color="w", lw=0.8)
+    ax.plot(trace.t, ell - trace.width[:, 1], color="w", lw=0.8)
+    ax.set_ylabel("x / a0")
+    ax.set_title("(d) Y(x, tau), full model (white: gel interfaces)", loc="left", fontsize=9)
+    ax.figure.colorbar(mesh, ax=ax, label="Y", pad=0.01)
