@@ -1,31 +1,16 @@
-"""Error budget (hgchan.analysis.accuracy.budget) and its figure.
-
-The ladders here are cut down (few rungs) to stay fast; the full ladder is
-``benchmarks/accuracy_ladder.py``.
-"""
+"""Error budget (hgchan.analysis.accuracy.budget) and its figure."""
 
 import json
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 from hgchan.analysis import accuracy as acc
-from hgchan.analysis.accuracy import rungs
 from hgchan.protocols import load_protocol
 from hgchan.scenes import load_scene
 
-runner = CliRunner()
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
-
-def strict_json(text):
-    def reject(name):
-        raise AssertionError(f"non-finite number {name} in JSON")
-    return json.loads(text, parse_constant=reject)
-
-
-# --- helpers ---------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
 def budget():

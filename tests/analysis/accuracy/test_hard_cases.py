@@ -1,25 +1,10 @@
 """``hgchan check-stability`` over the hard-case table (hgchan.analysis.accuracy.hard_cases;
 the cases themselves are run by ``tests/hard/``)."""
 
-import json
-
-from typer.testing import CliRunner
-
 from hgchan.cli import app
 
-runner = CliRunner()
-PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
-
-def strict_json(text):
-    def reject(name):
-        raise AssertionError(f"non-finite number {name} in JSON")
-    return json.loads(text, parse_constant=reject)
-
-
-# --- helpers ---------------------------------------------------------------------------
-
-def test_check_stability_command_one_case():
+def test_check_stability_command_one_case(runner, strict_json):
     result = runner.invoke(app, ["check-stability", "--case", "Q=0", "--json"])
     assert result.exit_code == 0, result.output
     data = strict_json(result.stdout)

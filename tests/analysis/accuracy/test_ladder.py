@@ -9,7 +9,6 @@ import math
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 from hgchan.analysis import accuracy as acc
 from hgchan.analysis.accuracy import rungs
@@ -17,14 +16,7 @@ from hgchan.cli import app
 from hgchan.protocols import load_protocol
 from hgchan.scenes import load_scene
 
-runner = CliRunner()
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-
-
-def strict_json(text):
-    def reject(name):
-        raise AssertionError(f"non-finite number {name} in JSON")
-    return json.loads(text, parse_constant=reject)
 
 
 # --- helpers ---------------------------------------------------------------------------
@@ -145,7 +137,7 @@ def small_ladder(monkeypatch):
         e for e in effects(sc) if not e[1].startswith(("chemical", "measurement", "rate"))])
 
 
-def test_accuracy_command_json_and_plot(tmp_path, small_ladder):
+def test_accuracy_command_json_and_plot(tmp_path, small_ladder, runner, strict_json):
     plot = tmp_path / "ladder.png"
     result = runner.invoke(app, ["accuracy", "--quick", "--no-full", "--json",
                                  "--plot", str(plot)])
@@ -157,7 +149,7 @@ def test_accuracy_command_json_and_plot(tmp_path, small_ladder):
     assert plot.read_bytes()[:8] == PNG_MAGIC
 
 
-def test_accuracy_command_table(small_ladder):
+def test_accuracy_command_table(small_ladder, runner):
     result = runner.invoke(app, ["accuracy", "--quick", "--no-full", "--message", "P"])
     assert result.exit_code == 0, result.output
     out = result.stdout
@@ -165,7 +157,7 @@ def test_accuracy_command_table(small_ladder):
     assert "reference:" in out
 
 
-def test_accuracy_command_rejects_bad_input():
+def test_accuracy_command_rejects_bad_input(runner):
     result = runner.invoke(app, ["accuracy", "--message", "hello!", "--no-full"])
     assert result.exit_code == 2
     assert "Traceback" not in result.output
