@@ -9,11 +9,14 @@
   :mod:`~hgchan.analysis.report`: symbol error rate over any grid of scene and protocol
   fields, resumable in SQLite, local or Dask; bandwidth and capacity (``hgchan sweep``,
   ``report``, ``export``, ``compare-protocols``).
-- :mod:`hgchan.analysis.oscillators`: the supplement's stability, locking and spectra
-  (``hgchan analyze``).
-- :mod:`hgchan.analysis.accuracy`, :mod:`~hgchan.analysis.stability_suite`: what accuracy
-  costs in time (fidelity ladder, error budget) and the hard-case suite
-  (``hgchan accuracy``, ``error-budget``, ``check-stability``).
+- :mod:`hgchan.analysis.oscillators` (subpackage): the supplement's stability, locking and
+  spectra (``hgchan analyze``).
+- :mod:`hgchan.analysis.accuracy` (subpackage): what accuracy costs in time (fidelity
+  ladder, error budget) and the hard-case suite (``hgchan accuracy``, ``error-budget``,
+  ``check-stability``).
+
+Their figures are in :mod:`hgchan.plotting`. ``oscillators_locking``, ``oscillators_spectra``,
+``oscillators_plots`` and ``stability_suite`` are compatibility names for the CLI's imports.
 
 This package imports nothing heavy: import a submodule (``from hgchan.analysis.steady import
 steady_state``) to get numpy and the channel models.
