@@ -152,10 +152,10 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     if noise_seed is not None and scene.chemical_noise and noise_seed != scene.seed:
         scene = scene.replace(seed=int(noise_seed))  # the chemical noise follows it too
     symbols = np.asarray(symbols, dtype=int)
-    preamble = protocol.preamble_symbols if decoder == "calibrated" else []
+    dec = make_decoder(decoder, scene, protocol)
+    preamble = protocol.preamble_symbols if dec.needs_preamble else []
     schedule = transmit(symbols, protocol.levels, protocol.dtau, guard=protocol.guard,
                         preamble=preamble)
-    dec = make_decoder(decoder, scene, protocol)
     channel = channel_for(scene, model, **channel_options)
     timings["encode"] = time.perf_counter() - t0
 
@@ -174,10 +174,7 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     timings["decode"] = time.perf_counter() - t3
     timings["total"] = time.perf_counter() - t0
 
-    warnings = []
-    if decoder == "calibrated" and np.sum(np.isfinite(decoded.reference_periods)) < 2:
-        warnings.append("calibration failed: the preamble windows hold no full period for "
-                        "at least two levels; every symbol is an erasure")
+    warnings = dec.warnings(decoded)
     longest = _formula_period(scene, protocol, protocol.levels[0])
     if np.isfinite(longest) and protocol.dtau < 2 * longest:
         warnings.append(

@@ -234,9 +234,9 @@ class SweepSettings:
             raise InputError("noise_seeds", self.noise_seeds, "must be at least 1")
         if not 0 < self.rtol < 1:
             raise InputError("rtol", self.rtol, "must lie in (0, 1)")
-        if self.decoder not in ("formula", "formula-volume", "calibrated"):
-            raise InputError("decoder", self.decoder,
-                             "must be formula, formula-volume or calibrated")
+        from hgchan.decoder import check_decoder_name
+
+        check_decoder_name(self.decoder)
 
     def to_dict(self) -> dict[str, Any]:
         return {"seed": self.seed, "batch": self.batch, "noise_seeds": self.noise_seeds,

@@ -74,9 +74,11 @@ def parse_protocol_spec(spec: str, default_decoder: str) -> tuple[str, str]:
     """``NAME[@DECODER]`` -> (name, decoder)."""
     name, sep, decoder = spec.rpartition("@") if "@" in spec else (spec, "", "")
     decoder = decoder if sep else default_decoder
-    if decoder not in ("formula", "formula-volume", "calibrated"):
+    from hgchan.decoder import decoder_names
+
+    if decoder not in decoder_names():
         raise InputError("protocol", spec,
-                         "decoder after '@' must be formula, formula-volume or calibrated")
+                         f"decoder after '@' must be one of {', '.join(decoder_names())}")
     if not name:
         raise InputError("protocol", spec, "is empty")
     return name, decoder

@@ -1,0 +1,69 @@
+r"""The ``formula`` decoder: invert the strong-coupling period :math:`T(E)`.
+
+:mod:`hgchan.physics.periods` gives the period of the coupled pair at sender strain
+:math:`E` in the strong-coupling limit. The decoder inverts it for each measured period,
+
+.. math::
+
+    \hat E_k = T^{-1}(T_k),
+
+and snaps :math:`\hat E_k` to the nearest protocol level. The rate weighting of the formula
+is a class attribute: ``"paper"`` here (the paper's :math:`(\Phi_1+\Phi_2)/2` rate); the
+``formula-volume`` and ``formula-storage`` decoders are the same class with another
+weighting. The formula runs 4-8 % below the simulated periods at Q = 40 (docs: the
+calibrated decoder removes that bias).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, ClassVar
+
+import numpy as np
+
+from hgchan.decoder.base import DecodedSymbols, Decoder
+from hgchan.errors import InputError
+from hgchan.physics.periods import invert_period, strong_coupling_period, tabulate_period
+
+if TYPE_CHECKING:
+    from hgchan.protocols import Protocol
+    from hgchan.receiver import WindowPeriods
+    from hgchan.scenes import Scene
+
+WEIGHTINGS = ("paper", "volume", "storage")
+
+
+class FormulaDecoder(Decoder):
+    """Invert the strong-coupling formula (module docstring).
+
+    Args:
+        scene, protocol: see :class:`~hgchan.decoder.base.Decoder`.
+        weighting: ``"paper"``, ``"volume"`` or ``"storage"``; default: the class's.
+    """
+
+    name = "formula"
+    weighting: ClassVar[str] = "paper"
+
+    def __init__(self, scene: Scene, protocol: Protocol, weighting: str | None = None):
+        super().__init__(scene, protocol)
+        weighting = type(self).weighting if weighting is None else weighting
+        if weighting not in WEIGHTINGS:
+            raise InputError("weighting", weighting, "must be 'paper', 'volume' or 'storage'")
+        self.weighting = weighting  # type: ignore[misc]
+        self._table: np.ndarray | None = None
+
+    def period_of_strain(self, E: float) -> float:
+        """Strong-coupling period at sender strain ``E`` with this decoder's weighting."""
+        s = self.scene
+        return strong_coupling_period(
+            E, A=s.A, B=s.B, Y_star=s.Y_star, Phi_inf=s.Phi_inf, m=s.m,
+            weighting=self.weighting, kappa1=s.kappa1, kappa2=s.kappa2, rate_law=s.rate_law,
+            ell=s.ell)
+
+    def decode(self, periods: WindowPeriods, n_preamble: int = 0) -> DecodedSymbols:
+        measured = np.asarray(periods.periods, dtype=float)[n_preamble:]
+        if self._table is None:
+            self._table = tabulate_period(self.period_of_strain)
+        strain = np.array([invert_period(T, self.period_of_strain, table=self._table)
+                           for T in measured])
+        ref = np.array([self.period_of_strain(float(e)) for e in self.levels])
+        return DecodedSymbols(self.snap(strain), strain, measured, ref)
