@@ -4,6 +4,9 @@
 data types (symbols, :class:`~hgchan.transmitter.StrainSchedule`,
 :class:`~hgchan.channel.ChannelTrace`, :class:`~hgchan.receiver.WindowPeriods`,
 :class:`~hgchan.decoder.DecodedSymbols`). The CLI, sweeps and benchmarks all call it.
+The receiver and the decoder are chosen by registered name
+(:func:`~hgchan.receiver.receiver_names`, :func:`~hgchan.decoder.decoder_names`), so a new
+one needs no edit here.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from hgchan.decoder import DecodedSymbols, make_decoder
-from hgchan.receiver import WindowPeriods, measure_periods
+from hgchan.receiver import WindowPeriods, make_receiver
 from hgchan.transmitter import StrainSchedule, transmit
 
 if TYPE_CHECKING:
@@ -40,6 +43,7 @@ class Transmission:
     decoded: DecodedSymbols
     timings: dict[str, float] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
+    receiver: str = "zero-crossing"
 
     @property
     def sent_symbols(self) -> np.ndarray:
@@ -74,7 +78,7 @@ class Transmission:
         return {
             "text": self.text, "decoded_text": self.decoded_text, "ok": self.ok,
             "scene": self.scene.name, "protocol": self.protocol.name,
-            "decoder": self.decoder, "model": self.trace.model,
+            "receiver": self.receiver, "decoder": self.decoder, "model": self.trace.model,
             "coupling_Q": self.scene.coupling, "levels": list(self.protocol.levels),
             "dtau": self.protocol.dtau, "guard": self.protocol.guard,
             "symbols": [int(s) for s in self.sent_symbols],
@@ -121,12 +125,15 @@ def _formula_period(scene: Scene, protocol: Protocol, strain: float) -> float:
 
 
 def send(text: str, scene: Scene, protocol: Protocol, *, decoder: str = "formula",
+         receiver: str = "zero-crossing", receiver_options: dict[str, Any] | None = None,
          model: str | None = None, settle_periods: int = 1, **channel_options: Any
          ) -> Transmission:
-    """Send ``text`` through the channel of ``scene`` with ``protocol`` and decode it."""
+    """Send ``text`` through the channel of ``scene`` with ``protocol`` and decode it
+    (arguments as for :func:`send_symbols`)."""
     t0 = time.perf_counter()
     symbols = protocol.encode(text)
-    tx = send_symbols(symbols, scene, protocol, decoder=decoder, model=model,
+    tx = send_symbols(symbols, scene, protocol, decoder=decoder, receiver=receiver,
+                      receiver_options=receiver_options, model=model,
                       settle_periods=settle_periods, **channel_options)
     tx.text = text
     tx.decoded_text = decode_text(protocol, tx.decoded.symbols)
@@ -135,12 +142,19 @@ def send(text: str, scene: Scene, protocol: Protocol, *, decoder: str = "formula
 
 
 def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str = "formula",
+                 receiver: str = "zero-crossing",
+                 receiver_options: dict[str, Any] | None = None,
                  model: str | None = None, settle_periods: int = 1,
                  noise_seed: int | None = None, **channel_options: Any) -> Transmission:
     """Send a symbol stream (no text codec) and decode it: what sweeps call.
 
     Args:
         symbols: integers in ``[0, protocol.radix)``.
+        decoder: registered decoder name (:func:`hgchan.decoder.decoder_names`).
+        receiver: registered receiver name (:func:`hgchan.receiver.receiver_names`).
+        receiver_options: keyword options of that receiver (``settle_periods`` is given
+            by the argument of that name).
+        settle_periods: leading periods of each window the receiver leaves out.
         noise_seed: seed of the measurement and chemical noise (default: the scene's
             ``seed``); sweeps give every message its own.
         channel_options: passed to the channel model (``rtol``, ``atol``, ...).
@@ -153,6 +167,7 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
         scene = scene.replace(seed=int(noise_seed))  # the chemical noise follows it too
     symbols = np.asarray(symbols, dtype=int)
     dec = make_decoder(decoder, scene, protocol)
+    rx = make_receiver(receiver, settle_periods=settle_periods, **(receiver_options or {}))
     preamble = protocol.preamble_symbols if dec.needs_preamble else []
     schedule = transmit(symbols, protocol.levels, protocol.dtau, guard=protocol.guard,
                         preamble=preamble)
@@ -166,7 +181,7 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     t2 = time.perf_counter()
     seed = scene.seed if noise_seed is None else noise_seed
     observed = observe_width(trace.t, trace.receiver_width, scene.measurement_noise, seed)
-    periods = measure_periods(*observed, schedule.windows(), settle_periods=settle_periods)
+    periods = rx.receive(*observed, schedule.windows())
     timings["receive"] = time.perf_counter() - t2
 
     t3 = time.perf_counter()
@@ -183,4 +198,4 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     return Transmission(text="", decoded_text="", scene=scene, protocol=protocol,
                         decoder=decoder, schedule=schedule, trace=trace, observed=observed,
                         window_periods=periods, decoded=decoded, timings=timings,
-                        warnings=warnings)
+                        warnings=warnings, receiver=receiver)

@@ -1,4 +1,4 @@
-r"""Receiver: width trace of gel 1 -> upward mean crossings -> one period per symbol window.
+r"""The ``zero-crossing`` receiver: upward crossings of the running mean -> periods per window.
 
 The receiver gel's width :math:`w(t)` oscillates (relaxation oscillation: it drops when the
 gel deswells and recovers when it reswells). The receiver measures the period of that
@@ -88,26 +88,17 @@ status is ``"no-oscillation"`` and the period is ``nan``. Neither case raises.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 
 from hgchan.errors import InputError
+from hgchan.receiver.base import Receiver, WindowPeriod, WindowPeriods, as_trace, as_windows
 
-__all__ = [
-    "ESTIMATORS",
-    "STATUSES",
-    "WindowPeriod",
-    "WindowPeriods",
-    "find_upward_crossings",
-    "measure_periods",
-    "running_mean",
-    "swing",
-]
+__all__ = ["ESTIMATORS", "ZeroCrossingReceiver", "find_upward_crossings", "measure_periods",
+           "running_mean", "swing"]
 
 ESTIMATORS = ("median", "mean")
-STATUSES = ("ok", "unsettled", "no-oscillation")
 
 _MIN_HYSTERESIS = 1e-10  # relative to the swing: keeps round-off of the mean from counting
 _FIRST_PASS_HYSTERESIS = 0.1
@@ -115,36 +106,6 @@ _MAD_TO_SIGMA = 1.482602218505602  # 1 / Phi^-1(3/4)
 
 
 # --------------------------------------------------------------------------- validation
-
-
-def _as_trace(t: Any, w: Any) -> tuple[np.ndarray, np.ndarray]:
-    try:
-        t = np.asarray(t, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError("t", t, f"must be an array of numbers ({exc})") from None
-    try:
-        w = np.asarray(w, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError("w", w, f"must be an array of numbers ({exc})") from None
-    if t.ndim != 1:
-        raise InputError("t", t.shape, "must be one-dimensional")
-    if w.ndim != 1:
-        raise InputError("w", w.shape, "must be one-dimensional")
-    if t.size != w.size:
-        raise InputError("w", (t.size, w.size), "must have as many samples as t (t, w)")
-    if not np.all(np.isfinite(t)):
-        k = int(np.flatnonzero(~np.isfinite(t))[0])
-        raise InputError(f"t[{k}]", float(t[k]), "must be finite")
-    if not np.all(np.isfinite(w)):
-        k = int(np.flatnonzero(~np.isfinite(w))[0])
-        raise InputError(f"w[{k}]", float(w[k]), "must be finite")
-    if t.size > 1:
-        dec = np.flatnonzero(np.diff(t) < 0)
-        if dec.size:
-            k = int(dec[0]) + 1
-            raise InputError(f"t[{k}]", float(t[k]),
-                             f"must be non-decreasing (t[{k - 1}] = {float(t[k - 1])!r})")
-    return t, w
 
 
 def _check_hysteresis(hysteresis: Any) -> float:
@@ -293,7 +254,7 @@ def _crossings(t: np.ndarray, w: np.ndarray, mean_window: float | None,
 
 def swing(t: Any, w: Any) -> float:
     """Robust amplitude :math:`\\max(P_{95}-P_5, (P_{99.9}-P_{0.1})/2)` (time-weighted)."""
-    t, w = _as_trace(t, w)
+    t, w = as_trace(t, w)
     if t.size == 0:
         return float("nan")
     return _swing(t, w)[0]
@@ -301,7 +262,7 @@ def swing(t: Any, w: Any) -> float:
 
 def running_mean(t: Any, w: Any, mean_window: float) -> np.ndarray:
     """Time-weighted centred moving average of ``w`` at the sample times (see module doc)."""
-    t, w = _as_trace(t, w)
+    t, w = as_trace(t, w)
     mw = _check_mean_window(mean_window)
     if mw is None:
         raise InputError("mean_window", None, "must be a positive number")
@@ -331,126 +292,12 @@ def find_upward_crossings(
         Increasing array of crossing times, linearly interpolated between the bracketing
         samples (exact at a jump pair). Empty for a constant or non-oscillating signal.
     """
-    t, w = _as_trace(t, w)
+    t, w = as_trace(t, w)
     h = _check_hysteresis(hysteresis)
     mw = _check_mean_window(mean_window)
     return _crossings(t, w, mw, h)[0]
 
 
-@dataclass(frozen=True)
-class WindowPeriod:
-    """The period measured in one window.
-
-    Attributes:
-        index: position of the window in the list of windows.
-        start, end: the window ``[start, end)``.
-        crossings: upward crossings inside the window.
-        periods: all periods between consecutive crossings inside the window.
-        used: the periods the estimate is based on: the settled ones (status ``"ok"``),
-            all of them (``"unsettled"``), none (``"no-oscillation"``).
-        period: median or mean of ``used``; ``nan`` if there is none.
-        spread: scatter of ``used``: 1.4826 * MAD for the median estimator, the sample
-            standard deviation for the mean; ``nan`` with fewer than two used periods.
-        status: ``"ok"``, ``"unsettled"`` or ``"no-oscillation"``.
-    """
-
-    index: int
-    start: float
-    end: float
-    crossings: np.ndarray
-    periods: np.ndarray
-    used: np.ndarray
-    period: float
-    spread: float
-    status: str
-
-    @property
-    def ok(self) -> bool:
-        return self.status == "ok"
-
-    def to_record(self) -> dict[str, Any]:
-        """Plain JSON-ready dict; ``nan`` becomes ``None``."""
-        def num(x: float) -> float | None:
-            return float(x) if np.isfinite(x) else None
-
-        return {
-            "index": int(self.index),
-            "start": float(self.start),
-            "end": float(self.end),
-            "crossings": [float(x) for x in self.crossings],
-            "periods": [float(x) for x in self.periods],
-            "used": [float(x) for x in self.used],
-            "period": num(self.period),
-            "spread": num(self.spread),
-            "status": str(self.status),
-        }
-
-
-@dataclass(frozen=True)
-class WindowPeriods:
-    """Per-window period estimates: what the receiver hands the decoder.
-
-    Attributes:
-        windows: the measured windows, one :class:`WindowPeriod` each, in order.
-        crossings: all upward crossings of the whole record.
-        mean_window: the running-mean window that was used (``inf``: global mean).
-    """
-
-    windows: list[WindowPeriod]
-    crossings: np.ndarray = field(default_factory=lambda: np.empty(0))
-    mean_window: float = float("nan")
-
-    def __len__(self) -> int:
-        return len(self.windows)
-
-    def __iter__(self) -> Iterator[WindowPeriod]:
-        return iter(self.windows)
-
-    def __getitem__(self, i: int) -> WindowPeriod:
-        return self.windows[i]
-
-    @property
-    def periods(self) -> np.ndarray:
-        """Period estimate per window (``nan`` where nothing was measured)."""
-        return np.array([wp.period for wp in self.windows], dtype=float)
-
-    @property
-    def spreads(self) -> np.ndarray:
-        return np.array([wp.spread for wp in self.windows], dtype=float)
-
-    @property
-    def status(self) -> list[str]:
-        return [wp.status for wp in self.windows]
-
-    @property
-    def ok(self) -> np.ndarray:
-        """Boolean mask of the windows with status ``"ok"``."""
-        return np.array([wp.status == "ok" for wp in self.windows], dtype=bool)
-
-    def to_records(self) -> list[dict[str, Any]]:
-        """One plain dict per window (floats and lists; ``nan`` as ``None``) for JSON."""
-        return [wp.to_record() for wp in self.windows]
-
-
-def _as_windows(windows: Any) -> np.ndarray:
-    if hasattr(windows, "windows") and callable(windows.windows):  # a StrainSchedule
-        windows = windows.windows()
-    try:
-        win = np.asarray(windows, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError("windows", windows, "must be an array of (start, end) pairs") from None
-    if win.size == 0:
-        return np.empty((0, 2))
-    if win.ndim != 2 or win.shape[1] != 2:
-        raise InputError("windows", win.shape, "must have shape (n, 2): one (start, end) a row")
-    if not np.all(np.isfinite(win)):
-        k = int(np.flatnonzero(~np.all(np.isfinite(win), axis=1))[0])
-        raise InputError(f"windows[{k}]", win[k].tolist(), "must be finite")
-    bad = np.flatnonzero(win[:, 1] < win[:, 0])
-    if bad.size:
-        k = int(bad[0])
-        raise InputError(f"windows[{k}]", win[k].tolist(), "end must not precede start")
-    return win
 
 
 def _estimate(p: np.ndarray, estimator: str) -> tuple[float, float]:
@@ -476,7 +323,7 @@ def measure_periods(
     hysteresis: float = 0.1,
     estimator: str = "median",
 ) -> WindowPeriods:
-    """One period estimate per measurement window.
+    """One period estimate per measurement window (the ``zero-crossing`` receiver).
 
     Args:
         t, w: the receiver gel's width samples (see :func:`find_upward_crossings`).
@@ -491,39 +338,64 @@ def measure_periods(
         :class:`WindowPeriods`; windows without a full period get status
         ``"no-oscillation"`` and period ``nan`` (never an exception).
     """
-    t, w = _as_trace(t, w)
-    win = _as_windows(windows)
-    h = _check_hysteresis(hysteresis)
-    mw = _check_mean_window(mean_window)
-    if isinstance(settle_periods, bool) or not isinstance(settle_periods, (int, np.integer)):
-        raise InputError("settle_periods", settle_periods, "must be a non-negative integer")
-    if settle_periods < 0:
-        raise InputError("settle_periods", settle_periods, "must be non-negative")
-    try:
-        st = float(settle_time)
-    except (TypeError, ValueError):
-        raise InputError("settle_time", settle_time, "must be a non-negative number") from None
-    if not (np.isfinite(st) and st >= 0):
-        raise InputError("settle_time", settle_time, "must be finite and non-negative")
-    if estimator not in ESTIMATORS:
-        raise InputError("estimator", estimator, f"must be one of {', '.join(ESTIMATORS)}")
+    t, w = as_trace(t, w)
+    win = as_windows(windows)
+    receiver = ZeroCrossingReceiver(settle_periods=settle_periods, settle_time=settle_time,
+                                    mean_window=mean_window, hysteresis=hysteresis,
+                                    estimator=estimator)
+    return receiver.measure(t, w, win)
 
-    crossings, used_window = _crossings(t, w, mw, h)
-    lo = np.searchsorted(crossings, win[:, 0], side="left")
-    hi = np.searchsorted(crossings, win[:, 1], side="left")
-    out: list[WindowPeriod] = []
-    for k in range(win.shape[0]):
-        start, end = float(win[k, 0]), float(win[k, 1])
-        c = crossings[lo[k]:hi[k]]
-        periods = np.diff(c)
-        if periods.size == 0:
-            status, used = "no-oscillation", np.empty(0)
-        else:
-            settled = (np.arange(periods.size) >= settle_periods) & (c[:-1] >= start + st)
-            if settled.any():
-                status, used = "ok", periods[settled]
+
+class ZeroCrossingReceiver(Receiver):
+    """Periods between Schmitt-triggered upward crossings of the running mean (module doc).
+
+    Args:
+        settle_periods: leading periods of each window to skip.
+        settle_time: also skip periods that start before ``start + settle_time``.
+        mean_window: running-mean window; ``None`` picks two typical periods.
+        hysteresis: trigger band as a fraction of the distance to the envelope, [0, 0.5).
+        estimator: ``"median"`` or ``"mean"`` of the settled periods.
+    """
+
+    name = "zero-crossing"
+
+    def __init__(self, *, settle_periods: int = 1, settle_time: float = 0.0,
+                 mean_window: float | None = None, hysteresis: float = 0.1,
+                 estimator: str = "median"):
+        self.hysteresis = _check_hysteresis(hysteresis)
+        self.mean_window = _check_mean_window(mean_window)
+        super().__init__(settle_periods=settle_periods)
+        try:
+            st = float(settle_time)
+        except (TypeError, ValueError):
+            raise InputError("settle_time", settle_time,
+                             "must be a non-negative number") from None
+        if not (np.isfinite(st) and st >= 0):
+            raise InputError("settle_time", settle_time, "must be finite and non-negative")
+        if estimator not in ESTIMATORS:
+            raise InputError("estimator", estimator, f"must be one of {', '.join(ESTIMATORS)}")
+        self.settle_time = st
+        self.estimator = estimator
+
+    def measure(self, t: np.ndarray, w: np.ndarray, windows: np.ndarray) -> WindowPeriods:
+        crossings, used_window = _crossings(t, w, self.mean_window, self.hysteresis)
+        lo = np.searchsorted(crossings, windows[:, 0], side="left")
+        hi = np.searchsorted(crossings, windows[:, 1], side="left")
+        out: list[WindowPeriod] = []
+        for k in range(windows.shape[0]):
+            start, end = float(windows[k, 0]), float(windows[k, 1])
+            c = crossings[lo[k]:hi[k]]
+            periods = np.diff(c)
+            if periods.size == 0:
+                status, used = "no-oscillation", np.empty(0)
             else:
-                status, used = "unsettled", periods
-        est, spread = _estimate(used, estimator)
-        out.append(WindowPeriod(k, start, end, c.copy(), periods, used, est, spread, status))
-    return WindowPeriods(out, crossings, float(used_window))
+                settled = ((np.arange(periods.size) >= self.settle_periods)
+                           & (c[:-1] >= start + self.settle_time))
+                if settled.any():
+                    status, used = "ok", periods[settled]
+                else:
+                    status, used = "unsettled", periods
+            est, spread = _estimate(used, self.estimator)
+            out.append(WindowPeriod(k, start, end, c.copy(), periods, used, est, spread,
+                                    status))
+        return WindowPeriods(out, crossings, float(used_window))

@@ -1,0 +1,290 @@
+r"""The receiver seam: the observed width of gel 1 -> one period estimate per symbol window.
+
+The receiver sees the width :math:`w(t)` of the receiver gel (the trace itself or, with
+measurement noise, camera frames; :func:`hgchan.link.observe_width`) and the measurement
+windows :math:`[t_s, t_e)` of the :class:`~hgchan.transmitter.StrainSchedule`. It returns
+:class:`WindowPeriods`: per window the periods it measured and one estimate,
+
+.. math::
+
+    \hat T_k = \operatorname{est}\{T_{k,i}\}_{i\ \mathrm{settled}},
+    \qquad \text{status} \in \{\text{ok}, \text{unsettled}, \text{no-oscillation}\},
+
+with :math:`\hat T_k = \mathrm{nan}` and status ``"no-oscillation"`` where nothing was
+measured (an erasure for the decoder, never an exception). The decoder
+(:mod:`hgchan.decoder`) turns :math:`\hat T_k` into a symbol.
+
+Adding a receiver
+-----------------
+One new file in this package (or anywhere imported before use) holding one subclass with a
+``name``; defining the class registers it, and :func:`make_receiver` and
+``hgchan.link.send(..., receiver=NAME)`` then accept that name::
+
+    # src/hgchan/receiver/minima.py
+    import numpy as np
+    from hgchan.receiver.base import Receiver, WindowPeriod, WindowPeriods
+
+    class MinimaReceiver(Receiver):
+        "Periods between the width minima in each window."
+
+        name = "minima"
+
+        def measure(self, t, w, windows):
+            out = []
+            for k, (start, end) in enumerate(windows):
+                ...                                  # marks and periods in [start, end)
+                out.append(WindowPeriod(k, start, end, marks, periods, used,
+                                        period, spread, status))
+            return WindowPeriods(out)
+
+:meth:`Receiver.receive` validates ``t``, ``w`` and the windows (:func:`as_trace`,
+:func:`as_windows`) before it calls :meth:`Receiver.measure`, so a subclass gets clean
+float arrays. Options are keyword arguments of the constructor (``make_receiver(name,
+**options)``); ``settle_periods`` is common to all receivers. Every module of this package
+is imported by ``import hgchan.receiver``; keep heavy imports (scipy) inside methods.
+Subclasses without their own ``name`` are not registered.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, Iterator
+
+import numpy as np
+
+from hgchan.errors import InputError
+
+__all__ = ["STATUSES", "Receiver", "WindowPeriod", "WindowPeriods", "as_trace", "as_windows",
+           "make_receiver", "receiver_names", "registered_receivers"]
+
+#: what a receiver says about each window
+STATUSES = ("ok", "unsettled", "no-oscillation")
+
+_REGISTRY: dict[str, type[Receiver]] = {}
+
+
+# --------------------------------------------------------------------------- validation
+
+
+def as_trace(t: Any, w: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Validated float arrays ``(t, w)``: one-dimensional, same length, finite, ``t``
+    non-decreasing (a repeated time is a jump). Raises :class:`InputError` naming the field."""
+    try:
+        t = np.asarray(t, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError("t", t, f"must be an array of numbers ({exc})") from None
+    try:
+        w = np.asarray(w, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError("w", w, f"must be an array of numbers ({exc})") from None
+    if t.ndim != 1:
+        raise InputError("t", t.shape, "must be one-dimensional")
+    if w.ndim != 1:
+        raise InputError("w", w.shape, "must be one-dimensional")
+    if t.size != w.size:
+        raise InputError("w", (t.size, w.size), "must have as many samples as t (t, w)")
+    if not np.all(np.isfinite(t)):
+        k = int(np.flatnonzero(~np.isfinite(t))[0])
+        raise InputError(f"t[{k}]", float(t[k]), "must be finite")
+    if not np.all(np.isfinite(w)):
+        k = int(np.flatnonzero(~np.isfinite(w))[0])
+        raise InputError(f"w[{k}]", float(w[k]), "must be finite")
+    if t.size > 1:
+        dec = np.flatnonzero(np.diff(t) < 0)
+        if dec.size:
+            k = int(dec[0]) + 1
+            raise InputError(f"t[{k}]", float(t[k]),
+                             f"must be non-decreasing (t[{k - 1}] = {float(t[k - 1])!r})")
+    return t, w
+
+
+def as_windows(windows: Any) -> np.ndarray:
+    """Validated ``(n, 2)`` float array of ``[start, end)`` windows (or a schedule's
+    ``windows()``). Raises :class:`InputError` naming the field."""
+    if hasattr(windows, "windows") and callable(windows.windows):  # a StrainSchedule
+        windows = windows.windows()
+    try:
+        win = np.asarray(windows, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("windows", windows, "must be an array of (start, end) pairs") from None
+    if win.size == 0:
+        return np.empty((0, 2))
+    if win.ndim != 2 or win.shape[1] != 2:
+        raise InputError("windows", win.shape, "must have shape (n, 2): one (start, end) a row")
+    if not np.all(np.isfinite(win)):
+        k = int(np.flatnonzero(~np.all(np.isfinite(win), axis=1))[0])
+        raise InputError(f"windows[{k}]", win[k].tolist(), "must be finite")
+    bad = np.flatnonzero(win[:, 1] < win[:, 0])
+    if bad.size:
+        k = int(bad[0])
+        raise InputError(f"windows[{k}]", win[k].tolist(), "end must not precede start")
+    return win
+
+
+@dataclass(frozen=True)
+class WindowPeriod:
+    """The period measured in one window.
+
+    Attributes:
+        index: position of the window in the list of windows.
+        start, end: the window ``[start, end)``.
+        crossings: upward crossings inside the window.
+        periods: all periods between consecutive crossings inside the window.
+        used: the periods the estimate is based on: the settled ones (status ``"ok"``),
+            all of them (``"unsettled"``), none (``"no-oscillation"``).
+        period: median or mean of ``used``; ``nan`` if there is none.
+        spread: scatter of ``used``: 1.4826 * MAD for the median estimator, the sample
+            standard deviation for the mean; ``nan`` with fewer than two used periods.
+        status: ``"ok"``, ``"unsettled"`` or ``"no-oscillation"``.
+    """
+
+    index: int
+    start: float
+    end: float
+    crossings: np.ndarray
+    periods: np.ndarray
+    used: np.ndarray
+    period: float
+    spread: float
+    status: str
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def to_record(self) -> dict[str, Any]:
+        """Plain JSON-ready dict; ``nan`` becomes ``None``."""
+        def num(x: float) -> float | None:
+            return float(x) if np.isfinite(x) else None
+
+        return {
+            "index": int(self.index),
+            "start": float(self.start),
+            "end": float(self.end),
+            "crossings": [float(x) for x in self.crossings],
+            "periods": [float(x) for x in self.periods],
+            "used": [float(x) for x in self.used],
+            "period": num(self.period),
+            "spread": num(self.spread),
+            "status": str(self.status),
+        }
+
+
+@dataclass(frozen=True)
+class WindowPeriods:
+    """Per-window period estimates: what the receiver hands the decoder.
+
+    Attributes:
+        windows: the measured windows, one :class:`WindowPeriod` each, in order.
+        crossings: all upward crossings of the whole record.
+        mean_window: the running-mean window that was used (``inf``: global mean).
+    """
+
+    windows: list[WindowPeriod]
+    crossings: np.ndarray = field(default_factory=lambda: np.empty(0))
+    mean_window: float = float("nan")
+
+    def __len__(self) -> int:
+        return len(self.windows)
+
+    def __iter__(self) -> Iterator[WindowPeriod]:
+        return iter(self.windows)
+
+    def __getitem__(self, i: int) -> WindowPeriod:
+        return self.windows[i]
+
+    @property
+    def periods(self) -> np.ndarray:
+        """Period estimate per window (``nan`` where nothing was measured)."""
+        return np.array([wp.period for wp in self.windows], dtype=float)
+
+    @property
+    def spreads(self) -> np.ndarray:
+        return np.array([wp.spread for wp in self.windows], dtype=float)
+
+    @property
+    def status(self) -> list[str]:
+        return [wp.status for wp in self.windows]
+
+    @property
+    def ok(self) -> np.ndarray:
+        """Boolean mask of the windows with status ``"ok"``."""
+        return np.array([wp.status == "ok" for wp in self.windows], dtype=bool)
+
+    def to_records(self) -> list[dict[str, Any]]:
+        """One plain dict per window (floats and lists; ``nan`` as ``None``) for JSON."""
+        return [wp.to_record() for wp in self.windows]
+
+
+# --------------------------------------------------------------------------- the seam
+
+
+class Receiver:
+    """Base class: ``receive(t, w, windows)`` -> :class:`WindowPeriods`.
+
+    Attributes:
+        name: registry key (``hgchan.link.send(..., receiver=NAME)``).
+        settle_periods: leading periods of each window to leave out of the estimate (the
+            oscillation re-synchronises after a strain switch).
+
+    Args:
+        settle_periods: non-negative integer, default 1.
+    """
+
+    name: ClassVar[str] = ""
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        name = cls.__dict__.get("name")
+        if name is None:
+            return
+        if not isinstance(name, str) or not name:
+            raise TypeError(f"receiver {cls.__qualname__}: name must be a non-empty string")
+        known = _REGISTRY.get(name)
+        if known is not None and known.__qualname__ != cls.__qualname__:
+            raise TypeError(f"receiver name {name!r} is already taken by {known.__qualname__}")
+        _REGISTRY[name] = cls
+
+    def __init__(self, *, settle_periods: int = 1):
+        self.settle_periods = check_settle_periods(settle_periods)
+
+    def receive(self, t: Any, w: Any, windows: Any) -> WindowPeriods:
+        """Validate the trace and the windows, then :meth:`measure`."""
+        t, w = as_trace(t, w)
+        return self.measure(t, w, as_windows(windows))
+
+    def measure(self, t: np.ndarray, w: np.ndarray, windows: np.ndarray) -> WindowPeriods:
+        """One :class:`WindowPeriod` per row of ``windows`` (validated float arrays)."""
+        raise NotImplementedError
+
+
+def check_settle_periods(settle_periods: Any) -> int:
+    """``settle_periods`` as an int, or :class:`InputError` if not a non-negative integer."""
+    if isinstance(settle_periods, bool) or not isinstance(settle_periods, (int, np.integer)):
+        raise InputError("settle_periods", settle_periods, "must be a non-negative integer")
+    if settle_periods < 0:
+        raise InputError("settle_periods", settle_periods, "must be non-negative")
+    return int(settle_periods)
+
+
+def registered_receivers() -> dict[str, type[Receiver]]:
+    """All receivers by name (a copy of the registry)."""
+    return dict(_REGISTRY)
+
+
+def receiver_names() -> list[str]:
+    """The registered receiver names, sorted."""
+    return sorted(_REGISTRY)
+
+
+def make_receiver(name: str, **options: Any) -> Receiver:
+    """The receiver registered as ``name``, built with ``options``.
+
+    Raises:
+        InputError: no receiver has that name (the message lists the known ones).
+    """
+    cls = _REGISTRY.get(name) if isinstance(name, str) else None
+    if cls is None:
+        raise InputError("receiver", name,
+                         f"unknown receiver; known: {', '.join(receiver_names())}")
+    return cls(**options)
