@@ -112,7 +112,7 @@ def test_tally_counts_errors_erasures_bits_and_strain():
 
 
 def test_tally_gray_labels_make_adjacent_errors_one_bit():
-    from hgchan.encoding.mapping import gray_inverse
+    from hgchan.encoding.layers.gray import gray_inverse
 
     natural, gray = SymbolTally(4), SymbolTally(4, labels=bit_labels(4, gray_inverse(
         np.arange(4))))

@@ -107,8 +107,8 @@ def observe_width(t: np.ndarray, w: np.ndarray, noise: float, seed: int,
 
 def decode_text(protocol: Protocol, symbols: np.ndarray) -> str:
     """Text of decoded symbols; a character with an erased symbol becomes ``?`` unless its
-    codec can correct erasures (repetition, Hamming: :mod:`hgchan.encoding.mapping`)."""
-    from hgchan.encoding.mapping import decode_groups
+    codec can correct erasures (repetition, Hamming layers: :mod:`hgchan.encoding.layers`)."""
+    from hgchan.encoding import decode_groups
 
     return "".join(decode_groups(protocol.codec_instance, np.asarray(symbols)))
 

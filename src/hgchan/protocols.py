@@ -3,7 +3,16 @@
 A :class:`Protocol` names the codec (text -> symbols), the radix M, the strain level
 :math:`E_d` that carries each symbol value, the symbol duration :math:`\\Delta\\tau`, the guard
 time and the calibration preamble. Protocols live in TOML files, one each; the builtin ones
-ship in the repository's ``protocols/`` directory (``hgchan/_protocols`` in a wheel)::
+ship in the repository's ``protocols/`` directory (``hgchan/_protocols`` in a wheel).
+
+The ``codec`` field is a *codec spec*: a base codec (``letters``, ``bytes``) followed by
+the layers applied to each character's digits, in order, joined by ``+``: ``"letters"``,
+``"letters+gray"`` (radix a power of two), ``"letters+repeat3"``, ``"bytes+hamming74"``
+(radix 2), ``"letters+gray+repeat3"``. Names come from the registries
+(:func:`hgchan.encoding.registered_codecs`, :func:`hgchan.encoding.layer_names`); an unknown
+one is a one-line error on ``codec`` naming the value and the known names. The decoder is
+not part of the protocol: it is chosen by name when sending
+(:func:`hgchan.decoder.decoder_names`; ``NAME@DECODER`` in ``compare-protocols``)::
 
     p = load_protocol("paper-ternary")
     p.encode("PRR")                         # array([1, 2, 1, 2, 0, 0, 2, 0, 0])
@@ -24,7 +33,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationInfo, field_validator
 from pydantic_core import PydanticCustomError
 
-from hgchan.encoding import Codec, get_codec, registered_codecs
+from hgchan.encoding import Codec, check_codec_spec, get_codec
 from hgchan.errors import InputError
 
 #: largest strain a protocol may use: E = 1 would compress gel 2 to zero width (DESIGN §5.3)
@@ -53,7 +62,10 @@ class Protocol(BaseModel):
         "", description="what the protocol is for, one line [dimensionless]")
     codec: str = Field(
         "letters",
-        description="codec that turns text into symbols (letters, bytes, or a mapped or coded variant such as letters-gray, letters-hamming74; see hgchan.encoding) [dimensionless]")
+        description="codec that turns text into symbols: a base codec (letters, bytes) then "
+                    "'+'-joined layers applied in order (gray, differential, repeat<n>, "
+                    "hamming74), e.g. letters+gray+repeat3; see hgchan.encoding "
+                    "[dimensionless]")
     radix: int = Field(
         ..., ge=2, le=36,
         description="M, the number of symbol values [dimensionless]")
@@ -78,10 +90,11 @@ class Protocol(BaseModel):
     @field_validator("codec")
     @classmethod
     def _known_codec(cls, codec: str) -> str:
-        known = registered_codecs()
-        if codec not in known:
-            raise _invalid("unknown_codec",
-                           f"unknown codec {codec!r}; known: {', '.join(sorted(known))}")
+        try:
+            check_codec_spec(codec)
+        except InputError as err:
+            head, _, tail = err.message.partition("; ")
+            raise _invalid("unknown_codec", f"{head} {codec!r}; {tail}") from None
         return codec
 
     @field_validator("levels")

@@ -12,22 +12,29 @@ import itertools
 import numpy as np
 import pytest
 
-from hgchan.encoding import get_codec, registered_codecs
-from hgchan.encoding.block import HAMMING74_CODEBOOK, hamming74_decode, hamming74_encode
-from hgchan.encoding.mapping import decode_groups, gray, gray_inverse
+from hgchan.encoding import check_codec_spec, decode_groups, get_codec, layer_names
+from hgchan.encoding.layers.gray import gray, gray_inverse
+from hgchan.encoding.layers.hamming74 import (
+    HAMMING74_CODEBOOK,
+    hamming74_decode,
+    hamming74_encode,
+)
 from hgchan.errors import InputError
 from hgchan.protocols import load_protocol
 
 NEW_PROTOCOLS = ["gray-quaternary", "differential-ternary", "repeat3-ternary",
                  "hamming-binary", "guard-ternary", "calibrated-ternary"]
-LAYERED = [("letters-gray", 4), ("bytes-gray", 2), ("letters-differential", 3),
-           ("bytes-differential", 4), ("letters-repeat3", 3), ("bytes-repeat3", 2),
-           ("letters-hamming74", 2), ("bytes-hamming74", 2)]
+LAYERED = [("letters+gray", 4), ("bytes+gray", 2), ("letters+differential", 3),
+           ("bytes+differential", 4), ("letters+repeat3", 3), ("bytes+repeat3", 2),
+           ("letters+hamming74", 2), ("bytes+hamming74", 2)]
 LETTERS = " ABCDEFGHIJKLMNOPQRSTUVWXYZ"
 
 
 def test_layered_codecs_are_registered():
-    assert {name for name, _ in LAYERED} <= set(registered_codecs())
+    assert {"gray", "differential", "repeat<n>", "hamming74"} <= set(layer_names())
+    for name, _ in LAYERED:
+        base, layers = check_codec_spec(name)
+        assert base in ("letters", "bytes") and len(layers) == 1
 
 
 @pytest.mark.parametrize("name,radix", LAYERED)
@@ -43,9 +50,9 @@ def test_round_trip(name, radix):
 
 def test_radix_restrictions():
     with pytest.raises(InputError, match="power of two"):
-        get_codec("letters-gray", 3)
+        get_codec("letters+gray", 3)
     with pytest.raises(InputError, match="radix 2"):
-        get_codec("letters-hamming74", 3)
+        get_codec("letters+hamming74", 3)
 
 
 # --------------------------------------------------------------------------- Gray
@@ -58,7 +65,7 @@ def test_gray_code_adjacent_values_differ_in_one_bit():
 
 
 def test_gray_levels_carry_gray_labels():
-    codec = get_codec("letters-gray", 4)
+    codec = get_codec("letters+gray", 4)
     # level l carries the digit gray^-1(l): adjacent levels differ in one bit
     labels = codec.symbol_labels()
     assert labels.tolist() == [0, 1, 3, 2]
@@ -69,7 +76,7 @@ def test_gray_levels_carry_gray_labels():
 # --------------------------------------------------------------------------- differential
 
 def test_differential_one_symbol_error_hits_two_digits():
-    codec = get_codec("letters-differential", 3)
+    codec = get_codec("letters+differential", 3)
     plain = get_codec("letters", 3)
     s = codec.encode("M")                      # M = 13 = 1 1 1 -> cumulative 1 2 0
     assert s.tolist() == [1, 2, 0]
@@ -83,7 +90,7 @@ def test_differential_one_symbol_error_hits_two_digits():
 # --------------------------------------------------------------------------- repetition
 
 def test_repetition_corrects_one_error_per_digit(rng):
-    codec = get_codec("letters-repeat3", 3)
+    codec = get_codec("letters+repeat3", 3)
     text = "".join(rng.choice(list(LETTERS), 40))
     s = codec.encode(text)
     bad = s.reshape(-1, 3).copy()
@@ -94,7 +101,7 @@ def test_repetition_corrects_one_error_per_digit(rng):
 
 
 def test_repetition_corrects_two_erasures_per_digit(rng):
-    codec = get_codec("letters-repeat3", 3)
+    codec = get_codec("letters+repeat3", 3)
     text = "".join(rng.choice(list(LETTERS), 40))
     bad = codec.encode(text).reshape(-1, 3).copy()
     for row in bad:
@@ -105,7 +112,7 @@ def test_repetition_corrects_two_erasures_per_digit(rng):
 
 
 def test_repetition_fails_beyond_its_design():
-    codec = get_codec("letters-repeat3", 3)
+    codec = get_codec("letters+repeat3", 3)
     s = codec.encode("A").reshape(-1, 3).copy()    # A = 0 0 1
     s[2, :2] = 0                                     # two of three copies of the 1 wrong
     assert codec.decode(s.reshape(-1)) != "A"
@@ -137,7 +144,7 @@ def test_hamming_corrects_every_single_error_and_any_two_erasures():
 
 
 def test_hamming_protocol_corrects_one_error_per_codeword(rng):
-    codec = get_codec("letters-hamming74", 2)
+    codec = get_codec("letters+hamming74", 2)
     text = "".join(rng.choice(list(LETTERS), 30))
     words = codec.encode(text).reshape(-1, 7).copy()
     flips = rng.integers(0, 7, words.shape[0])
@@ -146,7 +153,7 @@ def test_hamming_protocol_corrects_one_error_per_codeword(rng):
 
 
 def test_hamming_two_errors_in_a_codeword_are_not_corrected():
-    codec = get_codec("letters-hamming74", 2)
+    codec = get_codec("letters+hamming74", 2)
     words = codec.encode("Q").reshape(-1, 7).copy()
     words[0, [0, 1]] ^= 1
     assert codec.decode(words.reshape(-1)) != "Q"

@@ -8,7 +8,7 @@ carries: space and A-Z for letter codecs, printable ASCII for byte codecs) throu
 - channel SER (symbol errors over the channel symbols, erasures count) with its interval;
 - character error rate (CER) after decoding, with its interval: a coded protocol's
   corrections show up here; decoding gives erasures to the codecs that use them
-  (:func:`hgchan.encoding.mapping.decode_groups`);
+  (:func:`hgchan.encoding.decode_groups`);
 - time per character: ``symbols per character x (dtau + guard)`` plus the calibration
   preamble (with the calibrated decoder) shared among the characters of a message;
 - information rate: ``log2(values per character)`` bits (4.75 for letters, 8 for bytes)
@@ -99,7 +99,7 @@ def compare_protocol(scene: Scene, protocol: Protocol, *, decoder: str = "formul
     docstring) and measure SER, CER and rates."""
     from hgchan.analysis.statistics import binomial_interval
     from hgchan.analysis.sweep import cell_rng
-    from hgchan.encoding.mapping import decode_groups
+    from hgchan.encoding import decode_groups
     from hgchan.link import send_symbols
 
     if symbols < 1:

@@ -1,19 +1,21 @@
-"""Text <-> symbols: codecs registered by name.
+"""Text <-> symbols: base codecs and codec layers, registered by name.
 
 ``get_codec("letters", 3)`` is the paper's code (space and A-Z as three ternary digits);
-``get_codec("bytes", M)`` carries any text as base-M digits of its UTF-8 bytes. A new codec
-is one :class:`Codec` subclass with a ``name``; see its docstring.
+``get_codec("bytes", M)`` carries any text as base-M digits of its UTF-8 bytes. Layers stack
+on a base codec with ``+``: ``get_codec("letters+gray", 4)``,
+``get_codec("bytes+hamming74", 2)``, ``get_codec("letters+gray+repeat3", 4)``. A new base
+codec is one :class:`Codec` subclass with a ``name`` (:mod:`hgchan.encoding.base`); a new
+layer is one file in :mod:`hgchan.encoding.layers`.
 """
 
 from __future__ import annotations
 
-from hgchan.encoding.base import Codec, get_codec, registered_codecs
+from hgchan.encoding.base import Codec, registered_codecs
 from hgchan.encoding.bytes_ import ByteCodec
+from hgchan.encoding.layered import LayeredCodec, check_codec_spec, decode_groups, get_codec
+from hgchan.encoding.layers import ERASURE, Layer, layer_names, registered_layers
 from hgchan.encoding.letters import LetterCodec
 
-# layered codecs: Gray / differential mapping, repetition and Hamming(7,4) coding
-# (registered as letters-gray, bytes-hamming74, ...; see encoding/mapping.py, block.py)
-from hgchan.encoding import block as _block  # noqa: E402,F401
-from hgchan.encoding import mapping as _mapping  # noqa: E402,F401
-
-__all__ = ["Codec", "LetterCodec", "ByteCodec", "get_codec", "registered_codecs"]
+__all__ = ["ERASURE", "ByteCodec", "Codec", "Layer", "LayeredCodec", "LetterCodec",
+           "check_codec_spec", "decode_groups", "get_codec", "layer_names",
+           "registered_codecs", "registered_layers"]

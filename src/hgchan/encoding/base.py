@@ -34,8 +34,9 @@ def digits_needed(radix: int, n_values: int) -> int:
 class Codec(ABC):
     """Text <-> symbols in ``[0, radix)``, one fixed-width group of digits per character.
 
-    Adding a codec is one subclass with a ``name``; defining the class registers it, and
-    :func:`get_codec` and protocol files then accept that name::
+    Adding a base codec is one subclass with a ``name``; defining the class registers it,
+    and :func:`~hgchan.encoding.get_codec` and protocol files then accept that name, alone
+    or under layers (``"vowels+repeat3"``, :mod:`hgchan.encoding.layers`)::
 
         class VowelCodec(Codec):
             name = "vowels"
@@ -156,16 +157,3 @@ class Codec(ABC):
 def registered_codecs() -> dict[str, type[Codec]]:
     """All codecs by name (a copy of the registry)."""
     return dict(_REGISTRY)
-
-
-def get_codec(name: str, radix: int) -> Codec:
-    """The codec registered as ``name``, built for ``radix``.
-
-    Raises:
-        InputError: no codec has that name, or the radix is out of range.
-    """
-    cls = _REGISTRY.get(name) if isinstance(name, str) else None
-    if cls is None:
-        known = ", ".join(sorted(_REGISTRY))
-        raise InputError("codec", name, f"unknown codec; known: {known}")
-    return cls(radix)
