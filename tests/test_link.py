@@ -1,0 +1,76 @@
+"""One-file extensions: a receiver and a decoder defined here, used by name in the link.
+
+The two subclasses below are all it takes: defining them registers them, and
+:func:`hgchan.link.send` runs the paper's "PRR" through the reduced channel with them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hgchan.decoder import DecodedSymbols, Decoder, FormulaDecoder, decoder_names
+from hgchan.errors import InputError
+from hgchan.link import send
+from hgchan.protocols import load_protocol
+from hgchan.receiver import Receiver, WindowPeriod, WindowPeriods, receiver_names
+from hgchan.scenes import load_scene
+
+
+class MidLevelReceiver(Receiver):
+    """Periods between upward crossings of the record's mid-level (max + min) / 2."""
+
+    name = "test-mid-level"
+
+    def measure(self, t, w, windows):
+        d = w - 0.5 * (w.max() + w.min())
+        j = np.flatnonzero((d[:-1] < 0) & (d[1:] >= 0))
+        up = t[j] + (t[j + 1] - t[j]) * (-d[j] / (d[j + 1] - d[j]))
+        out = []
+        for k, (a, b) in enumerate(windows):
+            c = up[(up >= a) & (up < b)]
+            p = np.diff(c)
+            used = p[self.settle_periods:] if p.size > self.settle_periods else p
+            period = float(np.median(used)) if used.size else float("nan")
+            status = "ok" if p.size > self.settle_periods else (
+                "unsettled" if p.size else "no-oscillation")
+            out.append(WindowPeriod(k, a, b, c, p, used, period, float("nan"), status))
+        return WindowPeriods(out)
+
+
+class NearestLogPeriodDecoder(Decoder):
+    """The level whose strong-coupling period is nearest in log T."""
+
+    name = "test-nearest-log-period"
+
+    def decode(self, periods, n_preamble=0):
+        T = np.asarray(periods.periods, dtype=float)[n_preamble:]
+        formula = FormulaDecoder(self.scene, self.protocol)
+        ref = np.array([formula.period_of_strain(E) for E in self.levels])
+        ok = np.isfinite(T)
+        symbols = np.full(T.shape, -1)
+        symbols[ok] = np.argmin(np.abs(np.log(T[ok, None] / ref[None, :])), axis=1)
+        strain = np.where(ok, self.levels[np.maximum(symbols, 0)], np.nan)
+        return DecodedSymbols(symbols, strain, T, ref)
+
+
+def test_toy_receiver_and_decoder_are_registered_by_defining_them():
+    assert "test-mid-level" in receiver_names()
+    assert "test-nearest-log-period" in decoder_names()
+
+
+def test_prr_through_the_channel_with_the_toy_receiver_and_decoder():
+    tx = send("PRR", load_scene("paper-send-signal"), load_protocol("paper-ternary"),
+              receiver="test-mid-level", decoder="test-nearest-log-period",
+              rtol=1e-5, atol=1e-8)
+    assert tx.decoded_text == "PRR"
+    # the paper's code for PRR: P = 16 = 121, R = 18 = 200 in ternary
+    assert tx.decoded.symbols.tolist() == [1, 2, 1, 2, 0, 0, 2, 0, 0]
+    assert tx.receiver == "test-mid-level" and tx.to_dict()["receiver"] == "test-mid-level"
+    assert tx.window_periods.status == ["ok"] * 9
+
+
+def test_unknown_receiver_fails_before_the_channel_runs():
+    with pytest.raises(InputError, match="unknown receiver"):
+        send("PRR", load_scene("paper-send-signal"), load_protocol("paper-ternary"),
+             receiver="psychic")
