@@ -187,7 +187,7 @@ def test_accuracy_command_json_and_plot(tmp_path, small_ladder):
 
 
 def test_accuracy_command_table(small_ladder):
-    result = runner.invoke(app, ["accuracy", "--quick", "--no-full", "--message", "P"])
+    result = runner.invoke(app, ["accuracy", "P", "--quick", "--no-full"])
     assert result.exit_code == 0, result.output
     out = result.stdout
     assert "accuracy ladder" in out and "[ref]" in out and "not available" in out
@@ -195,7 +195,7 @@ def test_accuracy_command_table(small_ladder):
 
 
 def test_accuracy_command_rejects_bad_input():
-    result = runner.invoke(app, ["accuracy", "--message", "hello!", "--no-full"])
+    result = runner.invoke(app, ["accuracy", "hello!", "--no-full"])
     assert result.exit_code == 2
     assert "Traceback" not in result.output
 

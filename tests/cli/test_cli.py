@@ -20,7 +20,7 @@ from hgchan.cli import app
 from hgchan.protocols import load_protocol
 from hgchan.scenes import load_scene, preset_names
 
-SRC = Path(__file__).resolve().parents[1] / "src"
+SRC = Path(__file__).resolve().parents[2] / "src"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 runner = CliRunner()
 

@@ -1,0 +1,73 @@
+"""The ``hgchan`` command line: a thin typer app that parses, calls the library, renders.
+
+One module per command group, each a set of plain module-level commands on a typer app:
+
+==========================  ===================================================
+module                      commands
+==========================  ===================================================
+:mod:`hgchan.cli.send`      ``send``, ``simulate``, ``compare``
+:mod:`hgchan.cli.sweep`     ``sweep``, ``export``, ``report``, ``compare-protocols``
+:mod:`hgchan.cli.accuracy`  ``accuracy``, ``error-budget``, ``check-stability``
+:mod:`hgchan.cli.catalog`   ``scenes``, ``protocols``, ``messages`` (``list``, ``show``)
+:mod:`hgchan.cli.analyze`   ``analyze stability|locking|spectrum``
+==========================  ===================================================
+
+What they share (consoles, error reporting, output, options) is in
+:mod:`hgchan.cli.common`. Imports go one way: ``common`` <- command modules <- this
+package, which builds :data:`app`. A new command group is one new module whose ``app`` is
+added below. ``python -m hgchan.cli`` and ``python -m hgchan`` run :func:`main`.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Optional
+
+import typer
+
+from hgchan.cli import accuracy, analyze, catalog, send, sweep
+from hgchan.cli.common import HgchanGroup, json_ready
+
+__all__ = ["app", "main"]
+
+app = typer.Typer(
+    name="hgchan",
+    cls=HgchanGroup,
+    rich_markup_mode="rich",
+    context_settings={"help_option_names": ["-h", "--help"]},
+    no_args_is_help=True,
+)
+for group in (send, sweep, accuracy):
+    app.add_typer(group.app)
+app.add_typer(catalog.scenes_app, name="scenes")
+app.add_typer(catalog.protocols_app, name="protocols")
+app.add_typer(catalog.messages_app, name="messages")
+app.add_typer(analyze.app, name="analyze")
+
+#: compatibility alias for tests/test_accuracy.py and benchmarks/accuracy_ladder.py
+#: (owned elsewhere); use :func:`hgchan.cli.common.json_ready`
+_json_ready = json_ready
+
+
+def _version_callback(value: bool) -> None:
+    if value:
+        from hgchan import __version__
+
+        typer.echo(f"hgchan {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[Optional[bool], typer.Option(
+        "--version", help="Show the version and exit.", callback=_version_callback,
+        is_eager=True)] = None,
+) -> None:
+    """Simulate a chemical communication channel between two oscillating BZ hydrogels.
+
+    The sender gel (2) is squeezed to a strain E per symbol, which changes the period of the oscillation both gels share; the receiver (gel 1) measures the period and decodes the message. Start with [bold]hgchan send PRR[/bold].
+    """
+
+
+def main() -> None:
+    """Entry point of the ``hgchan`` console script (and of ``python -m hgchan.cli``)."""
+    app(prog_name="hgchan")

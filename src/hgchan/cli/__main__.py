@@ -1,0 +1,5 @@
+"""``python -m hgchan.cli COMMAND ...``: the same as the ``hgchan`` console script."""
+
+from hgchan.cli import main
+
+main()
