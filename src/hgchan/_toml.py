@@ -17,15 +17,34 @@ from hgchan.errors import InputError
 
 
 def read_toml(path: Path, field: str) -> dict[str, Any]:
-    """Parse a TOML file; a missing or malformed file is an :class:`InputError`."""
+    """Parse a UTF-8 TOML file (a UTF-8 byte-order mark is allowed).
+
+    Raises:
+        InputError: naming ``field`` and the path, for a file that is missing, unreadable,
+            not UTF-8 text (binary, UTF-16) or not valid TOML.
+    """
     try:
-        text = Path(path).read_text()
+        data = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise InputError(field, str(path), "cannot be read (no such file)") from None
     except OSError as exc:
         raise InputError(field, str(path), f"cannot be read ({exc.strerror})") from None
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InputError(field, str(path), f"is not UTF-8 text{_encoding_hint(data)}: "
+                         f"byte {data[exc.start]:#04x} at offset {exc.start}") from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(field, str(path), f"is not valid TOML: {exc}") from None
+
+
+def _encoding_hint(data: bytes) -> str:
+    """`` (it looks like UTF-16 ...)`` for a UTF-16 byte-order mark, else ``""``."""
+    if data[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        return " (it looks like UTF-16; save it as UTF-8)"
+    return ""
 
 
 def parse_value(text: str) -> Any:

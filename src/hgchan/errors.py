@@ -34,6 +34,11 @@ class InputError(HgchanError, ValueError):
         self.message = message
         super().__init__(f"{field}: {message} (got {value!r})")
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # pickle (a worker process sends its error back) rebuilds from the fields, not
+        # from ``args`` (the formatted message), which ``__init__`` would not accept
+        return (type(self), (self.field, self.value, self.message))
+
 
 class NumericalError(HgchanError, RuntimeError):
     """A simulation failed numerically: which scene, at what time, in which variable."""
@@ -48,3 +53,6 @@ class NumericalError(HgchanError, RuntimeError):
         super().__init__(
             f"scene {scene!r}: {message} in {variable} at tau = {time:.6g}"
         )
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.scene, self.time, self.variable, self.message))

@@ -16,7 +16,6 @@ from __future__ import annotations
 import importlib.resources
 import json
 import math
-import tomllib
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -24,6 +23,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationInfo, field_validator
 from pydantic_core import PydanticCustomError
 
+from hgchan._toml import read_toml
 from hgchan.encoding import Codec, get_codec, registered_codecs
 from hgchan.errors import InputError
 
@@ -178,18 +178,7 @@ def list_protocols() -> list[Protocol]:
 
 
 def _read_toml(path: Path) -> dict[str, Any]:
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("protocol", str(path), "no such file") from None
-    except UnicodeDecodeError as err:
-        raise InputError("protocol", str(path), f"is not UTF-8 text: {err}") from None
-    except OSError as err:
-        raise InputError("protocol", str(path), f"cannot be read: {err.strerror}") from None
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise InputError("protocol", str(path), f"is not valid TOML: {err}") from None
+    return read_toml(path, "protocol")
 
 
 def _load_file(path: Path, overrides: dict[str, Any] | None = None) -> Protocol:

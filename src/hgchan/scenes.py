@@ -80,7 +80,7 @@ class Scene(BaseModel):
     measurement_noise: float = _f(
         0.0, "measurement noise on the width, sigma as a fraction of the swing", ge=0, lt=1)
     chemical_noise: float = _f(0.0, "chemical Langevin noise amplitude", ge=0, le=10)
-    seed: int = _f(0, "seed of all random noise", "integer", ge=0)
+    seed: int = _f(0, "seed of all random noise", "integer", ge=0, lt=2**63)
 
     @model_validator(mode="after")
     def _check_combinations(self) -> Scene:

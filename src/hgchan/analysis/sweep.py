@@ -226,8 +226,7 @@ class SweepSettings:
         from hgchan.analysis.statistics import StoppingRule
 
         StoppingRule(self.target_errors, self.max_symbols)  # validates both
-        if isinstance(self.seed, bool) or int(self.seed) != self.seed or self.seed < 0:
-            raise InputError("seed", self.seed, "must be a non-negative integer")
+        check_seed(self.seed)
         if self.batch < 1:
             raise InputError("batch", self.batch, "must be at least 1")
         if self.noise_seeds < 1:
@@ -256,8 +255,37 @@ def run_key(scene: Scene, protocol: Protocol, settings: SweepSettings) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 
+#: seeds lie in [0, SEED_LIMIT): they must fit a signed 64-bit integer (numba's int64)
+SEED_LIMIT = 2**63
+
+
+def check_seed(seed: Any, field: str = "seed") -> int:
+    """``seed`` as an int if it is an integer in [0, 2**63), else an :class:`InputError`.
+
+    >>> check_seed(7)
+    7
+    >>> check_seed(-1)
+    Traceback (most recent call last):
+    ...
+    hgchan.errors.InputError: seed: must be an integer in [0, 2**63) (got -1)
+    """
+    try:
+        ok = (not isinstance(seed, (bool, str)) and int(seed) == seed
+              and 0 <= int(seed) < SEED_LIMIT)
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok:
+        raise InputError(field, seed, "must be an integer in [0, 2**63)")
+    return int(seed)
+
+
 def cell_rng(seed: int, cell_key: str) -> np.random.Generator:
-    """The random generator of one cell: from the base seed and the cell key only."""
+    """The random generator of one cell: from the base seed and the cell key only.
+
+    Raises:
+        InputError: ``seed`` is not an integer in [0, 2**63).
+    """
+    seed = check_seed(seed)
     words = struct.unpack("<4I", hashlib.sha256(cell_key.encode()).digest()[:16])
     return np.random.default_rng(np.random.SeedSequence([int(seed), *words]))
 

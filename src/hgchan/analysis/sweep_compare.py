@@ -102,6 +102,8 @@ def compare_protocol(scene: Scene, protocol: Protocol, *, decoder: str = "formul
 
     if symbols < 1:
         raise InputError("symbols", symbols, "must be at least 1")
+    if batch < 1:
+        raise InputError("batch", batch, "must be at least 1")
     t0 = time.perf_counter()
     codec = protocol.codec_instance
     n = codec.digits_per_char

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from hgchan.encoding.base import Codec
+from hgchan.errors import InputError
 
 #: byte written for a digit group worth 256 or more
 UNKNOWN_BYTE = ord("?")
@@ -21,7 +22,15 @@ class ByteCodec(Codec):
     values_per_char = 256
 
     def text_to_values(self, text: str) -> list[int]:
-        return list(text.encode("utf-8"))
+        try:
+            return list(text.encode("utf-8"))
+        except UnicodeEncodeError as err:
+            # a lone surrogate: Python's escape of a byte of argv that is not UTF-8
+            code = ord(text[err.start])
+            what = (f"byte {code - 0xDC00:#04x}" if 0xDC80 <= code <= 0xDCFF
+                    else f"lone surrogate U+{code:04X}")
+            raise InputError("text", text, f"is not UTF-8 text: {what} at character "
+                             f"{err.start}") from None
 
     def values_to_text(self, values: np.ndarray) -> str:
         data = bytes(v if v < 256 else UNKNOWN_BYTE for v in values.tolist())
