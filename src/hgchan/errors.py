@@ -56,3 +56,20 @@ class NumericalError(HgchanError, RuntimeError):
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (type(self), (self.scene, self.time, self.variable, self.message))
+
+
+class Interrupted(KeyboardInterrupt):
+    """A run stopped by a signal (Ctrl-C = SIGINT, or SIGTERM), saying what was done.
+
+    A :class:`KeyboardInterrupt`, so whatever handles Ctrl-C handles it; ``str(error)`` is
+    the one line to print (``"interrupted after 3 cells (SIGTERM)"``) and ``exit_code`` is
+    the shell's convention, 128 + the signal number (130 for SIGINT, 143 for SIGTERM).
+    """
+
+    def __init__(self, message: str = "interrupted", exit_code: int = 130):
+        self.message = message
+        self.exit_code = exit_code
+        super().__init__(message)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.message, self.exit_code))

@@ -27,17 +27,32 @@ Tables:
     and skips them; a grid that grows reuses the cells it shares with an earlier one.
 ``failures``
     cells whose computation raised (the message); they are retried on the next run.
+``claims``
+    the cells an invocation is computing: a sweep claims a cell (in a transaction) before
+    computing it, so two sweeps on one file never compute a cell twice. A claim ends when
+    the cell is written or fails, or when its invocation ends; the claims of an invocation
+    whose process died (same host, pid gone or reused) are taken over.
+
+Reading (``create=False``: ``export``, ``report``) opens the file read-only, and as
+immutable when its directory cannot be written (no WAL index can be created there).
+
+A process that dies without ending its invocation (``kill -9``, a crash, power loss)
+leaves it ``running``: :meth:`ResultStore.reap_dead_invocations` (called by every sweep)
+marks such invocations ``died`` from their host, pid and process start time.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import re
 import socket
 import sqlite3
+import sys
 import time
 from pathlib import Path
 from typing import Any, Iterator
+from urllib.parse import quote
 
 from hgchan.errors import InputError
 
@@ -45,7 +60,7 @@ __all__ = ["BUSY_TIMEOUT_S", "SCHEMA_VERSION", "ResultStore"]
 
 #: how long a writer waits for another writer's lock before giving up [s]
 BUSY_TIMEOUT_S = 120.0
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS runs (
@@ -77,7 +92,8 @@ CREATE TABLE IF NOT EXISTS invocations (
     cells_skipped  INTEGER NOT NULL,
     cells_computed INTEGER,
     cells_failed   INTEGER,
-    status         TEXT NOT NULL
+    status         TEXT NOT NULL,
+    proc_start     TEXT
 );
 CREATE TABLE IF NOT EXISTS cells (
     run_key         TEXT NOT NULL REFERENCES runs(run_key),
@@ -108,7 +124,30 @@ CREATE TABLE IF NOT EXISTS failures (
     error       TEXT NOT NULL,
     at          TEXT NOT NULL
 );
+CREATE TABLE IF NOT EXISTS claims (
+    run_key     TEXT NOT NULL,
+    cell_key    TEXT NOT NULL,
+    invocation  INTEGER NOT NULL,
+    claimed     TEXT NOT NULL,
+    PRIMARY KEY (run_key, cell_key)
+);
 """
+
+#: columns added after schema 1, with their types (added to older files on opening)
+_ADDED_COLUMNS = {"invocations": {"proc_start": "TEXT"}}
+#: tables added after schema 1 (an older file lacks them until a sweep opens it)
+_ADDED_TABLES = {"claims"}
+
+
+def _schema_columns() -> dict[str, list[str]]:
+    """Table -> column names, read from ``_SCHEMA``."""
+    tables = {}
+    for name, body in re.findall(r"CREATE TABLE IF NOT EXISTS (\w+) \((.*?)\n\);", _SCHEMA,
+                                 re.S):
+        tables[name] = [line.split()[0] for line in body.strip().splitlines()
+                        if not line.split()[0].isupper()]
+    return tables
+
 
 _CELL_COLUMNS = ("symbols", "errors", "erasures", "bit_errors", "bits", "messages",
                  "noise_seeds", "strain_n", "strain_err_mean", "strain_err_std",
@@ -123,6 +162,47 @@ def worker_name() -> str:
     return f"{socket.gethostname()}:{os.getpid()}"
 
 
+def process_start(pid: int) -> str | None:
+    """A token of when process ``pid`` started (``None`` if unknown), so a reused pid is
+    told apart: the start time in clock ticks from ``/proc`` on Linux, else psutil's."""
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii", errors="replace") as fh:
+            return fh.read().rpartition(")")[2].split()[19]
+    except (OSError, IndexError):
+        pass
+    try:
+        import psutil
+
+        return repr(psutil.Process(pid).create_time())
+    except Exception:  # noqa: BLE001 - psutil missing or the process gone: unknown
+        return None
+
+
+def process_alive(pid: int, start: str | None = None) -> bool:
+    """Whether process ``pid`` (started at ``start``, see :func:`process_start`) still runs
+    on this host; ``True`` when it cannot be told (the safe answer: nothing is taken over)."""
+    if sys.platform == "win32":  # os.kill would terminate it
+        try:
+            import psutil
+        except ImportError:
+            return True
+        return bool(psutil.pid_exists(pid))
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        pass  # exists, another user's
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii", errors="replace") as fh:
+            if fh.read().rpartition(")")[2].split()[0] == "Z":
+                return False  # a zombie: dead, not yet reaped by its parent
+    except (OSError, IndexError):
+        pass
+    now = process_start(pid)
+    return not (start is not None and now is not None and now != start)
+
+
 class ResultStore:
     """A sweep results file (see the module docstring). Use as a context manager.
 
@@ -134,32 +214,80 @@ class ResultStore:
 
     def __init__(self, path: str | Path, *, create: bool = True):
         self.path = Path(path)
+        self.read_only = not create
         if not create and not self.path.is_file():
             raise InputError("results", str(path), "no such file")
         if create and self.path.parent and not self.path.parent.is_dir():
             raise InputError("results", str(path), "its directory does not exist")
+        if create and self.path.is_dir():
+            raise InputError("results", str(path), "is a directory")
         try:
-            self._conn = sqlite3.connect(str(self.path), timeout=BUSY_TIMEOUT_S,
-                                         isolation_level=None, check_same_thread=False)
-            self._conn.row_factory = sqlite3.Row
-            self._conn.execute(f"PRAGMA busy_timeout = {int(BUSY_TIMEOUT_S * 1000)}")
+            self._conn = self._connect()
+            self._check_tables()
             if create:
                 self._conn.execute("PRAGMA journal_mode = WAL")
-            self._conn.execute("PRAGMA synchronous = FULL")
-            if create:
                 with self.transaction():
                     for statement in _SCHEMA.split(";"):
                         if statement.strip():
                             self._conn.execute(statement)
+                    self._add_columns()
                     self._conn.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
-            else:
-                names = {r[0] for r in self._conn.execute(
-                    "SELECT name FROM sqlite_master WHERE type = 'table'")}
-                if not {"runs", "cells"} <= names:
-                    raise InputError("results", str(path),
-                                     "is not an hgchan results file (no runs/cells tables)")
         except sqlite3.DatabaseError as err:
             raise InputError("results", str(path), f"cannot be used as SQLite: {err}") from None
+        except InputError:
+            self._conn.close()
+            raise
+
+    def _connect(self) -> sqlite3.Connection:
+        if self.read_only:
+            # read-only; immutable when no WAL index (-shm) can be made beside the file
+            # and there is no WAL to read (a cleanly closed file has none)
+            folder = self.path.resolve().parent
+            wal = self.path.with_name(self.path.name + "-wal")
+            immutable = not os.access(folder, os.W_OK) and not (
+                wal.exists() and wal.stat().st_size > 0)
+            uri = (f"file:{quote(str(self.path.resolve()))}?mode=ro"
+                   + ("&immutable=1" if immutable else ""))
+            conn = sqlite3.connect(uri, uri=True, timeout=BUSY_TIMEOUT_S,
+                                   isolation_level=None, check_same_thread=False)
+        else:
+            conn = sqlite3.connect(str(self.path), timeout=BUSY_TIMEOUT_S,
+                                   isolation_level=None, check_same_thread=False)
+        conn.row_factory = sqlite3.Row
+        conn.execute(f"PRAGMA busy_timeout = {int(BUSY_TIMEOUT_S * 1000)}")
+        if not self.read_only:
+            conn.execute("PRAGMA synchronous = FULL")
+        return conn
+
+    def _columns(self) -> dict[str, set[str]]:
+        names = [r[0] for r in self._conn.execute(
+            "SELECT name FROM sqlite_master WHERE type = 'table'")]
+        return {n: {r[1] for r in self._conn.execute(f'PRAGMA table_info("{n}")')}
+                for n in names}
+
+    def _check_tables(self) -> None:
+        """A file whose tables are not hgchan's is an :class:`InputError` (before any
+        write: a foreign file is left as it was)."""
+        have = self._columns()
+        if self.read_only and not {"runs", "cells"} <= set(have):
+            raise InputError("results", str(self.path),
+                             "is not an hgchan results file (no runs/cells tables)")
+        for table, columns in _schema_columns().items():
+            if table not in have:
+                continue
+            missing = [c for c in columns
+                       if c not in have[table] and c not in _ADDED_COLUMNS.get(table, {})]
+            if missing:
+                raise InputError("results", str(self.path),
+                                 f"is not an hgchan results file (its table {table!r} "
+                                 f"lacks the columns {', '.join(missing)})")
+
+    def _add_columns(self) -> None:
+        have = self._columns()
+        for table, columns in _ADDED_COLUMNS.items():
+            for column, kind in columns.items():
+                if column not in have[table]:
+                    self._conn.execute(f"ALTER TABLE {table} ADD COLUMN {column} {kind}")
 
     # --- plumbing -----------------------------------------------------------------------
 
@@ -210,20 +338,63 @@ class ResultStore:
 
     def start_invocation(self, run_key: str, command: str, grid: Any, executor: str,
                          total: int, skipped: int) -> int:
+        """Record a sweep command as ``running`` with this host, pid and process start."""
         with self.transaction() as c:
             cur = c.execute(
                 "INSERT INTO invocations (run_key, started, command, grid_json, host, pid, "
-                "executor, cells_total, cells_skipped, status) "
-                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, 'running')",
+                "executor, cells_total, cells_skipped, status, proc_start) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, 'running', ?)",
                 (run_key, _now(), command, json.dumps(grid), socket.gethostname(),
-                 os.getpid(), executor, total, skipped))
+                 os.getpid(), executor, total, skipped, process_start(os.getpid())))
             return int(cur.lastrowid)
 
     def end_invocation(self, invocation: int, computed: int, failed: int, status: str) -> None:
+        """Record how an invocation ended; its remaining claims are released."""
         with self.transaction() as c:
             c.execute("UPDATE invocations SET ended = ?, cells_computed = ?, "
                       "cells_failed = ?, status = ? WHERE id = ?",
                       (_now(), computed, failed, status, invocation))
+            c.execute("DELETE FROM claims WHERE invocation = ?", (invocation,))
+
+    def _holder_dead(self, c: sqlite3.Connection, row: sqlite3.Row) -> bool:
+        """Whether a ``running`` invocation row's process is gone (marks it ``died``)."""
+        if row["host"] != socket.gethostname() or process_alive(row["pid"],
+                                                                row["proc_start"]):
+            return False
+        c.execute("UPDATE invocations SET status = 'died', ended = ? WHERE id = ?",
+                  (_now(), row["id"]))
+        c.execute("DELETE FROM claims WHERE invocation = ?", (row["id"],))
+        return True
+
+    def reap_dead_invocations(self) -> list[dict[str, Any]]:
+        """Mark ``died`` every ``running`` invocation of this host whose process is gone
+        (killed, crashed) and release its claims; the rows of those invocations."""
+        with self.transaction() as c:
+            rows = c.execute("SELECT * FROM invocations WHERE status = 'running' "
+                             "ORDER BY id").fetchall()
+            return [dict(r) for r in rows if self._holder_dead(c, r)]
+
+    def claim_cell(self, run_key: str, cell_key: str, invocation: int) -> str:
+        """Claim a cell for ``invocation`` before computing it, in one transaction.
+
+        Returns:
+            ``"claimed"`` (compute it), ``"finished"`` (it is in the store already) or
+            ``"busy"`` (another running invocation is computing it). A claim of an
+            invocation that ended, or whose process died, is taken over.
+        """
+        with self.transaction() as c:
+            if c.execute("SELECT 1 FROM cells WHERE run_key = ? AND cell_key = ?",
+                         (run_key, cell_key)).fetchone():
+                return "finished"
+            holder = c.execute(
+                "SELECT i.* FROM claims k LEFT JOIN invocations i ON i.id = k.invocation "
+                "WHERE k.run_key = ? AND k.cell_key = ?", (run_key, cell_key)).fetchone()
+            if (holder is not None and holder["id"] not in (None, invocation)
+                    and holder["status"] == "running" and not self._holder_dead(c, holder)):
+                return "busy"
+            c.execute("INSERT OR REPLACE INTO claims (run_key, cell_key, invocation, claimed) "
+                      "VALUES (?, ?, ?, ?)", (run_key, cell_key, invocation, _now()))
+            return "claimed"
 
     def write_cell(self, run_key: str, cell_key: str, params: dict[str, Any],
                    record: dict[str, Any]) -> bool:
@@ -239,6 +410,8 @@ class ResultStore:
                 (run_key, cell_key, json.dumps(params), *values,
                  json.dumps(record["confusion"]), float(record["wall_time"]), _now(),
                  str(record.get("worker", ""))))
+            c.execute("DELETE FROM claims WHERE run_key = ? AND cell_key = ?",
+                      (run_key, cell_key))
             return cur.rowcount == 1
 
     def write_failure(self, run_key: str, cell_key: str, params: dict[str, Any],
@@ -247,6 +420,8 @@ class ResultStore:
             c.execute("INSERT INTO failures (run_key, cell_key, params_json, error, at) "
                       "VALUES (?, ?, ?, ?, ?)",
                       (run_key, cell_key, json.dumps(params), error, _now()))
+            c.execute("DELETE FROM claims WHERE run_key = ? AND cell_key = ?",
+                      (run_key, cell_key))
 
     # --- reading ------------------------------------------------------------------------
 

@@ -33,13 +33,13 @@ measured, and is part of the run key.
 from __future__ import annotations
 
 import hashlib
-import itertools
 import json
 import math
 import re
 import struct
 import time
 from dataclasses import dataclass, field
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any, Callable, Iterable, Iterator
 
 import numpy as np
@@ -54,7 +54,7 @@ if TYPE_CHECKING:
     from hgchan.protocols import Protocol
     from hgchan.scenes import Scene
 
-__all__ = ["DEFAULT_GRID", "CellTask", "GridAxis", "SweepSettings", "SweepSummary",
+__all__ = ["DEFAULT_GRID", "MAX_GRID_CELLS", "CellGrid", "CellTask", "GridAxis", "SweepSettings", "SweepSummary",
            "cell_rng", "cell_tasks", "parse_grid", "run_cell", "run_key", "run_sweep",
            "summarize_cell"]
 
@@ -76,6 +76,14 @@ DEFAULT_GRID = ("Q=logspace(-3,3,13)", "dtau=50,75,100,150,250")
 
 #: how long to wait for a Dask scheduler to answer
 DASK_CONNECT_TIMEOUT = "20s"
+
+#: the most cells a grid may have: at >= 0.1 s a cell, 10^5 cells are hours of work;
+#: split a larger study into several sweeps (they can share one results file)
+MAX_GRID_CELLS = 100_000
+#: grids up to this many cells are validated and ordered (longest cells first) before the
+#: first cell runs; larger ones are validated cell by cell as they run, in grid order, so
+#: the first cells are committed at once
+EAGER_GRID_CELLS = 5_000
 
 _CALL = re.compile(r"^\s*(logspace|linspace)\s*\((.*)\)\s*$")
 
@@ -145,6 +153,9 @@ def _parse_values(item: str, raw: str) -> tuple[Any, ...]:
                              "integer n") from None
         if not (math.isfinite(a) and math.isfinite(b)) or n < 1:
             raise InputError("grid", item, f"{func}(a, b, n) needs finite a, b and n >= 1")
+        if n > MAX_GRID_CELLS:
+            raise InputError("grid", item, f"has {n} values, more than the limit of "
+                             f"{MAX_GRID_CELLS} cells of a grid")
         points = np.linspace(a, b, n)
         values = 10.0 ** points if func == "logspace" else points
         return tuple(float(v) for v in values)
@@ -183,9 +194,11 @@ def parse_grid(items: Iterable[str]) -> list[GridAxis]:
     TOML literals (``25,50,100``; ``[0,0.2],[0,0.3]``; ``"a","b"``).
 
     Raises:
-        InputError: naming the grid item, for a bad item, an unknown field or a repeated one.
+        InputError: naming the grid item, for a bad item, an unknown field or a repeated one,
+            or naming the grid, for more than :data:`MAX_GRID_CELLS` cells.
     """
     axes: list[GridAxis] = []
+    cells = 1
     for item in items:
         if not isinstance(item, str):
             raise InputError("grid", item, "must be a string FIELD=VALUES")
@@ -200,6 +213,12 @@ def parse_grid(items: Iterable[str]) -> list[GridAxis]:
         if len(set(map(_canon, values))) != len(values):
             raise InputError("grid", item, "has repeated values")
         axes.append(GridAxis(key, target, bare, values, item))
+        cells *= len(values)
+        if cells > MAX_GRID_CELLS:
+            raise InputError("grid", " ".join(a.item for a in axes),
+                             f"has {cells} cells, more than the limit of {MAX_GRID_CELLS}; "
+                             "split it into several sweeps (they may share one results "
+                             "file)")
     return axes
 
 
@@ -304,27 +323,42 @@ class CellTask:
     cost: float = 1.0
 
 
-def cell_tasks(scene: Scene, protocol: Protocol, axes: list[GridAxis],
-               settings: SweepSettings) -> list[CellTask]:
-    """One validated task per grid point, in grid order (last axis fastest).
+class CellGrid(Sequence[CellTask]):
+    """The cells of a grid, in grid order (last axis fastest), built on demand.
 
-    Raises:
-        InputError: a value (or combination of values) makes an invalid scene or protocol;
-            the message names the grid item(s) and the value(s).
+    Every axis value is validated alone when the grid is made (the error names one grid
+    item). A grid of up to :data:`EAGER_GRID_CELLS` cells also validates every
+    combination then, as :func:`cell_tasks` promises; a larger one validates a cell when
+    it is taken (indexing, iterating), so a sweep starts computing at once. Cell keys
+    (:meth:`keys`) need no validation of combinations.
     """
-    from pydantic import ValidationError
 
-    from hgchan.protocols import Protocol as ProtocolModel
-    from hgchan.scenes import Scene as SceneModel
+    def __init__(self, scene: Scene, protocol: Protocol, axes: list[GridAxis],
+                 settings: SweepSettings):
+        self.axes = list(axes)
+        self.settings = settings
+        self._base = (_dump(scene), _dump(protocol))
+        # each value alone, normalised by the model (1 -> 1.0): the cell keys' values
+        self._norm = [[self._params([(a, v)])[a.name] for v in a.values] for a in axes]
+        self._size = math.prod(len(a.values) for a in axes)
+        self._tasks: list[CellTask] | None = None
+        if self._size <= EAGER_GRID_CELLS:
+            self._tasks = [self._build(i) for i in range(self._size)]
+            if len({t.cell_key for t in self._tasks}) != len(self._tasks):
+                raise InputError("grid", " ".join(a.item for a in axes),
+                                 "gives two cells with the same values")
 
-    base_scene, base_protocol = _dump(scene), _dump(protocol)
+    def _models(self, over: list[tuple[GridAxis, Any]]) -> tuple[Any, Any]:
+        from pydantic import ValidationError
 
-    def build(over: list[tuple[GridAxis, Any]]) -> tuple[Any, Any]:
+        from hgchan.protocols import Protocol as ProtocolModel
+        from hgchan.scenes import Scene as SceneModel
+
         s_over = {a.key: v for a, v in over if a.target == "scene"}
         p_over = {a.key: v for a, v in over if a.target == "protocol"}
         try:
-            return (SceneModel.model_validate({**base_scene, **s_over}),
-                    ProtocolModel.model_validate({**base_protocol, **p_over}))
+            return (SceneModel.model_validate({**self._base[0], **s_over}),
+                    ProtocolModel.model_validate({**self._base[1], **p_over}))
         except ValidationError as err:
             first = err.errors()[0]
             msg = str(first.get("msg", "")).removeprefix("Value error, ")
@@ -334,22 +368,69 @@ def cell_tasks(scene: Scene, protocol: Protocol, axes: list[GridAxis],
             raise InputError("grid", names, f"{what} is invalid: "
                              f"{loc + ': ' if loc else ''}{msg}") from None
 
-    for axis in axes:  # each value alone first: the error names one item
-        for value in axis.values:
-            build([(axis, value)])
-    tasks = []
-    for combo in itertools.product(*(a.values for a in axes)):
-        pairs = list(zip(axes, combo))
-        sc, pr = build(pairs)
-        params = {a.name: getattr(sc if a.target == "scene" else pr, a.key) for a in axes}
-        key = json.dumps(params, sort_keys=True, separators=(",", ":"))
+    def _params(self, over: list[tuple[GridAxis, Any]]) -> dict[str, Any]:
+        sc, pr = self._models(over)
+        return {a.name: getattr(sc if a.target == "scene" else pr, a.key) for a, _ in over}
+
+    def _indices(self, i: int) -> list[int]:
+        out = []
+        for axis in reversed(self.axes):
+            i, j = divmod(i, len(axis.values))
+            out.append(j)
+        return out[::-1]
+
+    def _build(self, i: int) -> CellTask:
+        pairs = [(a, a.values[j]) for a, j in zip(self.axes, self._indices(i))]
+        sc, pr = self._models(pairs)
+        params = {a.name: getattr(sc if a.target == "scene" else pr, a.key) for a in self.axes}
         slot = pr.dtau + pr.guard
-        tasks.append(CellTask(key, params, _dump(sc), _dump(pr), settings,
-                              cost=slot * settings.max_symbols))
-    if len({t.cell_key for t in tasks}) != len(tasks):
-        raise InputError("grid", " ".join(a.item for a in axes),
-                         "gives two cells with the same values")
-    return tasks
+        return CellTask(_key(params), params, _dump(sc), _dump(pr), self.settings,
+                        cost=slot * self.settings.max_symbols)
+
+    def key(self, i: int) -> str:
+        """The cell key of cell ``i`` (no validation of the combination)."""
+        if self._tasks is not None:
+            return self._tasks[i].cell_key
+        return _key({a.name: norm[j]
+                     for a, norm, j in zip(self.axes, self._norm, self._indices(i))})
+
+    def keys(self) -> Iterator[str]:
+        return (self.key(i) for i in range(self._size))
+
+    @property
+    def eager(self) -> bool:
+        """Whether every cell was validated when the grid was made."""
+        return self._tasks is not None
+
+    def __len__(self) -> int:
+        return self._size
+
+    def __getitem__(self, i: Any) -> Any:
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(self._size))]
+        if i < 0:
+            i += self._size
+        if not 0 <= i < self._size:
+            raise IndexError(i)
+        return self._tasks[i] if self._tasks is not None else self._build(i)
+
+
+def _key(params: dict[str, Any]) -> str:
+    return json.dumps(params, sort_keys=True, separators=(",", ":"))
+
+
+def cell_tasks(scene: Scene, protocol: Protocol, axes: list[GridAxis],
+               settings: SweepSettings) -> CellGrid:
+    """One validated task per grid point, in grid order (last axis fastest).
+
+    A :class:`CellGrid`: a sequence that builds the tasks of a large grid on demand.
+
+    Raises:
+        InputError: a value (or, up to :data:`EAGER_GRID_CELLS` cells, a combination of
+            values) makes an invalid scene or protocol; the message names the grid item(s)
+            and the value(s).
+    """
+    return CellGrid(scene, protocol, axes, settings)
 
 
 def symbol_labels(protocol: Protocol) -> Any:
@@ -431,7 +512,14 @@ def summarize_cell(cell: dict[str, Any], ci: str = "wilson",
 
 @dataclass
 class SweepSummary:
-    """What one :func:`run_sweep` call did."""
+    """What one :func:`run_sweep` call did.
+
+    Once a sweep has run to its end, ``total = skipped + computed + duplicate +
+    len(failed)``: ``skipped`` counts the cells found in the store (at the start, or
+    finished by another sweep on the same file before their turn came), ``duplicate`` the
+    cells another sweep wrote first while this one computed them too (claims prevent
+    that, so it stays 0 unless a claim was taken over from a process thought dead).
+    """
 
     run_key: str
     total: int
@@ -441,44 +529,206 @@ class SweepSummary:
     failed: list[tuple[str, str]] = field(default_factory=list)
     wall_time: float = 0.0
     computed_keys: list[str] = field(default_factory=list)
+    #: the earlier invocations on this file found dead (``kill -9``, a crash): their pids
+    died: list[int] = field(default_factory=list)
 
 
 Callback = Callable[[CellTask, "dict[str, Any] | BaseException"], None]
 
+#: seconds between looks at the cells another sweep on the same file is computing
+CLAIM_POLL_S = 0.5
+#: :meth:`_Claims.next`: no cell can be claimed now (others are computing them)
+_WAIT: Any = object()
 
-def _serial(tasks: list[CellTask]) -> Iterator[tuple[CellTask, Any]]:
-    for task in tasks:
+
+class _Claims:
+    """Hands out the cells to compute, each claimed in the store first
+    (:meth:`~hgchan.analysis.store.ResultStore.claim_cell`), so two sweeps on one file never
+    compute a cell twice. Cells another sweep holds are looked at again later: taken over
+    if it drops them (it died, or they failed), counted as skipped once it stores them."""
+
+    def __init__(self, store: ResultStore, key: str, invocation: int,
+                 tasks: Iterable[CellTask], summary: SweepSummary):
+        self.store, self.key, self.invocation, self.summary = store, key, invocation, summary
+        self._fresh = iter(tasks)
+        self._held: list[CellTask] = []
+        self._next_look = 0.0
+
+    def _claim(self, task: CellTask) -> CellTask | None:
+        state = self.store.claim_cell(self.key, task.cell_key, self.invocation)
+        if state == "claimed":
+            return task
+        if state == "finished":
+            self.summary.skipped += 1
+        else:
+            self._held.append(task)
+        return None
+
+    def next(self) -> Any:
+        """The next claimed task; :data:`_WAIT` if only cells held by others remain and it
+        is too early to look again; ``None`` when no cell is left."""
+        for task in self._fresh:
+            if self._claim(task) is not None:
+                return task
+        if not self._held:
+            return None
+        if time.monotonic() < self._next_look:
+            return _WAIT
+        self._next_look = time.monotonic() + CLAIM_POLL_S
+        held, self._held = self._held, []
+        for i, task in enumerate(held):
+            if self._claim(task) is not None:
+                self._held.extend(held[i + 1:])
+                return task
+        return _WAIT if self._held else None
+
+
+class _Signals:
+    """While a sweep runs: SIGTERM (and SIGINT, unless something else handles it) raise
+    :class:`KeyboardInterrupt` in the main thread, and the signal is remembered."""
+
+    def __init__(self) -> None:
+        self.received: int | None = None
+        self._old: dict[int, Any] = {}
+
+    def __enter__(self) -> _Signals:
+        import signal
+        import threading
+
+        if threading.current_thread() is not threading.main_thread():
+            return self
+        for sig, default in ((signal.SIGINT, signal.default_int_handler),
+                             (signal.SIGTERM, signal.SIG_DFL)):
+            if signal.getsignal(sig) is default:
+                self._old[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        self.received = signum
+        raise KeyboardInterrupt
+
+    def __exit__(self, *exc: Any) -> None:
+        import signal
+
+        for sig, old in self._old.items():
+            signal.signal(sig, old)
+
+    def interrupted(self, done: str) -> Any:
+        """The :class:`~hgchan.errors.Interrupted` to raise, ``done`` saying what was done."""
+        import signal
+
+        from hgchan.errors import Interrupted
+
+        number = self.received or signal.SIGINT
+        return Interrupted(f"interrupted ({signal.Signals(number).name}) after {done}",
+                           128 + int(number))
+
+
+def _serial(source: _Claims, signals: _Signals) -> Iterator[tuple[CellTask, Any]]:
+    while (task := source.next()) is not None:
+        if task is _WAIT:
+            time.sleep(CLAIM_POLL_S)
+            continue
         try:
-            yield task, run_cell(task)
+            result = run_cell(task)
         except Exception as exc:  # noqa: BLE001 - a failed cell is recorded, not fatal
-            yield task, exc
+            if signals.received is not None:
+                # a signal arrived inside compiled code, which turned the interrupt
+                # into another error: the cell did not fail, the user stopped it
+                raise KeyboardInterrupt from exc
+            result = exc
+        yield task, result
 
 
-def _worker_init() -> None:
-    """Workers ignore Ctrl-C: the main process handles it and stops them."""
+def _fill(source: _Claims, submit: Callable[[CellTask], Any], inflight: dict[Any, CellTask],
+          limit: int) -> bool:
+    """Submit claimed cells until ``limit`` are in flight; whether cells held by other
+    sweeps remain to look at later."""
+    while len(inflight) < limit:
+        task = source.next()
+        if task is None:
+            return False
+        if task is _WAIT:
+            return True
+        inflight[submit(task)] = task
+    return False
+
+
+def _worker_init(parent: int) -> None:
+    """Workers ignore Ctrl-C (the main process handles it and stops them) and exit when
+    the main process dies, even by SIGKILL."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _exit_with_parent(parent)
 
 
-def _process_pool(tasks: list[CellTask], workers: int) -> Iterator[tuple[CellTask, Any]]:
+#: seconds between a worker's looks at whether its main process still lives
+PARENT_POLL_S = 1.0
+
+
+def _exit_with_parent(parent: int) -> None:
+    """Exit this process when process ``parent`` dies: the kernel sends SIGKILL on Linux
+    (``prctl(PR_SET_PDEATHSIG)``); elsewhere, and as a fallback, a daemon thread polls
+    ``os.getppid()`` (which changes when the parent dies) every :data:`PARENT_POLL_S`."""
+    import os
+    import signal
+    import sys
+    import threading
+
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            pr_set_pdeathsig = 1
+            ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, int(signal.SIGKILL),
+                                                    0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:  # it died before the line above
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(PARENT_POLL_S)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="hgchan-parent-watch", daemon=True).start()
+
+
+def _process_pool(source: _Claims, workers: int) -> Iterator[tuple[CellTask, Any]]:
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    import os
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
     # spawn, not fork: this process may run threads (rich's progress refresh)
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init,
+                               initargs=(os.getpid(),),
                                mp_context=multiprocessing.get_context("spawn"))
+    inflight: dict[Any, CellTask] = {}
     finished = False
     try:
-        futures = {pool.submit(run_cell, t): t for t in tasks}
-        for fut in as_completed(futures):
-            exc = fut.exception()
-            if isinstance(exc, BrokenProcessPool):
-                # a worker died (killed, out of memory, or a script without a
-                # ``__main__`` guard): no cell can finish; the stored ones stay
-                raise exc
-            yield futures[fut], exc if exc is not None else fut.result()
+        while True:
+            # a bounded window: cells are claimed as workers free up, not all at once
+            waiting = _fill(source, lambda t: pool.submit(run_cell, t), inflight,
+                            2 * workers)
+            if not inflight:
+                if not waiting:
+                    break
+                time.sleep(CLAIM_POLL_S)
+                continue
+            done, _ = wait(list(inflight), timeout=CLAIM_POLL_S if waiting else None,
+                           return_when=FIRST_COMPLETED)
+            for fut in done:
+                task = inflight.pop(fut)
+                exc = fut.exception()
+                if isinstance(exc, BrokenProcessPool):
+                    # a worker died (killed, out of memory, or a script without a
+                    # ``__main__`` guard): no cell can finish; the stored ones stay
+                    raise exc
+                yield task, exc if exc is not None else fut.result()
         finished = True
     finally:
         if not finished:  # interrupted or failed: stop the cells in flight too
@@ -487,7 +737,7 @@ def _process_pool(tasks: list[CellTask], workers: int) -> Iterator[tuple[CellTas
         pool.shutdown(wait=finished, cancel_futures=True)
 
 
-def _dask(tasks: list[CellTask], scheduler: Any) -> Iterator[tuple[CellTask, Any]]:
+def _dask(source: _Claims, scheduler: Any) -> Iterator[tuple[CellTask, Any]]:
     try:
         import distributed
     except ImportError:
@@ -501,31 +751,52 @@ def _dask(tasks: list[CellTask], scheduler: Any) -> Iterator[tuple[CellTask, Any
             raise InputError("scheduler", scheduler, f"cannot connect: {err}") from None
     else:
         client = scheduler
-    futures: dict[str, tuple[Any, CellTask]] = {}
+    inflight: dict[Any, CellTask] = {}
+    ready = distributed.as_completed()
+
+    def submit(t: CellTask) -> Any:
+        fut = client.submit(run_cell, t, pure=False,
+                            key=f"hgchan-cell-{hashlib.sha1(t.cell_key.encode()).hexdigest()}"
+                                f"-{time.monotonic_ns()}")
+        ready.add(fut)
+        return fut
+
     try:
-        for t in tasks:
-            fut = client.submit(run_cell, t, pure=False,
-                                key=f"hgchan-cell-{hashlib.sha1(t.cell_key.encode()).hexdigest()}"
-                                    f"-{time.monotonic_ns()}")
-            futures[fut.key] = (fut, t)
-        for fut in distributed.as_completed([f for f, _ in futures.values()]):
-            task = futures[fut.key][1]
-            if fut.status == "error":
-                yield task, fut.exception()
-            else:
-                yield task, fut.result()
+        while True:
+            threads = sum(client.nthreads().values())
+            waiting = _fill(source, submit, inflight, max(2, 2 * threads))
+            if not inflight:
+                if not waiting:
+                    break
+                time.sleep(CLAIM_POLL_S)
+                continue
+            fut = next(ready)
+            task = inflight.pop(fut)
+            yield task, fut.exception() if fut.status == "error" else fut.result()
     finally:
-        for fut, _ in futures.values():
+        for fut in inflight:
             fut.cancel()
         if own:
             client.close()
 
 
+def _stderr_note(message: str) -> None:
+    import sys
+
+    sys.stderr.write(f"warning: {message}\n")
+    sys.stderr.flush()
+
+
 def run_sweep(store: ResultStore, scene: Scene, protocol: Protocol, axes: list[GridAxis],
               settings: SweepSettings, *, workers: int = 1, scheduler: Any = None,
               command: str = "", on_start: Callable[[int, int], None] | None = None,
-              on_result: Callback | None = None) -> SweepSummary:
+              on_result: Callback | None = None,
+              on_note: Callable[[str], None] | None = None) -> SweepSummary:
     """Run (or resume) a sweep, writing each finished cell to ``store`` at once.
+
+    Each cell is claimed in the store before it is computed, so sweeps sharing a file
+    split the cells between them; at the end a sweep waits for the cells another one is
+    still computing (and takes over those it drops).
 
     Args:
         workers: local processes; 1 runs the cells in this process.
@@ -536,54 +807,85 @@ def run_sweep(store: ResultStore, scene: Scene, protocol: Protocol, axes: list[G
         on_result: called after each cell is stored, with its task and its record or the
             exception it raised. An exception raised by the callback (e.g.
             ``KeyboardInterrupt``) stops the sweep; the stored cells stay.
+        on_note: called with one line for the user (an earlier sweep on the file died);
+            default: ``warning: ...`` on stderr.
+
+    Raises:
+        hgchan.errors.Interrupted: on Ctrl-C (SIGINT) or SIGTERM, after the invocation is
+            recorded as ``interrupted``; the stored cells stay, and the same call resumes.
     """
     from hgchan import __version__
     from hgchan.protocols import protocol_to_toml
     from hgchan.scenes import scene_to_toml
 
     t0 = time.perf_counter()
-    tasks = cell_tasks(scene, protocol, axes, settings)
+    note = on_note or _stderr_note
+    grid = cell_tasks(scene, protocol, axes, settings)
     key = run_key(scene, protocol, settings)
-    grid = [a.to_dict() for a in axes]
+    grid_info = [a.to_dict() for a in axes]
     store.register_run(key, {
         "hgchan_version": __version__, "scene_name": scene.name,
         "protocol_name": protocol.name, "scene_toml": scene_to_toml(scene),
         "scene": _dump(scene), "protocol_toml": protocol_to_toml(protocol),
-        "protocol": _dump(protocol), "settings": settings.to_dict(), "grid": grid,
+        "protocol": _dump(protocol), "settings": settings.to_dict(), "grid": grid_info,
         "command": command})
+    died = store.reap_dead_invocations()
+    for row in died:
+        note(f"an earlier sweep on {store.path} (pid {row['pid']}, started "
+             f"{row['started']}) died before it finished; marked it as died")
     done = store.finished_cells(key)
-    todo = [t for t in tasks if t.cell_key not in done]
-    summary = SweepSummary(key, len(tasks), len(tasks) - len(todo))
-    # longest cells first: the last cells to finish are short ones (results do not depend
-    # on the order)
-    todo.sort(key=lambda t: -t.cost)
+    todo = [i for i, k in enumerate(grid.keys()) if k not in done]
+    summary = SweepSummary(key, len(grid), len(grid) - len(todo),
+                           died=[int(r["pid"]) for r in died])
+    tasks: Iterable[CellTask]
+    if grid.eager:
+        # longest cells first: the last cells to finish are short ones (results do not
+        # depend on the order)
+        tasks = sorted((grid[i] for i in todo), key=lambda t: -t.cost)
+    else:
+        tasks = (grid[i] for i in todo)  # validated one by one as they are claimed
     if scheduler is not None:
         executor = f"dask {scheduler if isinstance(scheduler, str) else 'client'}"
-        results = _dask(todo, scheduler)
     elif workers > 1 and len(todo) > 1:
         executor = f"processes {workers}"
-        results = _process_pool(todo, min(workers, len(todo)))
     else:
         executor = "serial"
-        results = _serial(todo)
-    invocation = store.start_invocation(key, command, grid, executor, len(tasks),
+    invocation = store.start_invocation(key, command, grid_info, executor, len(grid),
                                         summary.skipped)
+    source = _Claims(store, key, invocation, tasks, summary)
+    signals = _Signals()
+    if scheduler is not None:
+        results = _dask(source, scheduler)
+    elif executor != "serial":
+        results = _process_pool(source, min(workers, len(todo)))
+    else:
+        results = _serial(source, signals)
     if on_start is not None:
         on_start(len(todo), summary.skipped)
     status = "interrupted"
     try:
-        for task, result in results:
-            if isinstance(result, BaseException):
-                summary.failed.append((task.cell_key, f"{type(result).__name__}: {result}"))
-                store.write_failure(key, task.cell_key, task.params, summary.failed[-1][1])
-            elif store.write_cell(key, task.cell_key, task.params, result):
-                summary.computed += 1
-                summary.computed_keys.append(task.cell_key)
-            else:
-                summary.duplicate += 1
-            if on_result is not None:
-                on_result(task, result)
+        with signals:
+            for task, result in results:
+                if isinstance(result, BaseException):
+                    summary.failed.append((task.cell_key,
+                                           f"{type(result).__name__}: {result}"))
+                    store.write_failure(key, task.cell_key, task.params,
+                                        summary.failed[-1][1])
+                elif store.write_cell(key, task.cell_key, task.params, result):
+                    summary.computed += 1
+                    summary.computed_keys.append(task.cell_key)
+                else:
+                    summary.duplicate += 1
+                if on_result is not None:
+                    on_result(task, result)
         status = "failed" if summary.failed else "finished"
+    except KeyboardInterrupt:
+        raise signals.interrupted(
+            f"{summary.computed} cells ({summary.skipped + summary.computed} of "
+            f"{summary.total} in {store.path}; the same command resumes)") from None
+    except Exception:
+        status = "failed"
+        raise
     finally:
         close = getattr(results, "close", None)
         if close is not None:
