@@ -1,0 +1,120 @@
+"""Helpers of the fault suite: real ``hgchan`` subprocesses and looks into a results file.
+
+Every case runs ``python -m hgchan ...`` with this tree's ``src`` first on PYTHONPATH, so
+what is tested is what a user's shell runs: exit codes, stderr lines, signals, files.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[2] / "src"
+ENV = {**os.environ, "PYTHONPATH": str(SRC), "COLUMNS": "200", "NO_COLOR": "1",
+       "TERM": "dumb"}
+ENV.pop("HGCHAN_DEBUG", None)
+
+
+class Hgchan:
+    """Runs ``hgchan`` as a subprocess (see the module docstring)."""
+
+    env = ENV
+
+    @staticmethod
+    def command(*args: str) -> list[str]:
+        return [sys.executable, "-m", "hgchan", *map(str, args)]
+
+    def run(self, *args: str, timeout: float = 120, cwd: Path | None = None,
+            env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
+        return subprocess.run(self.command(*args), env=env or ENV, cwd=cwd, timeout=timeout,
+                              capture_output=True, text=True, errors="replace")
+
+    def start(self, *args: str, cwd: Path | None = None) -> subprocess.Popen:
+        """A background ``hgchan`` in its own session (a signal to its pid reaches it
+        alone, as ``kill PID`` does; the workers get none)."""
+        return subprocess.Popen(self.command(*args), env=ENV, cwd=cwd,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                errors="replace", start_new_session=True)
+
+
+@pytest.fixture
+def hgchan() -> Hgchan:
+    return Hgchan()
+
+
+def cell_count(db: Path) -> int:
+    """Committed cells in a results file (0 while it has none or is being created)."""
+    if not db.exists():
+        return 0
+    try:
+        with sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5) as conn:
+            return int(conn.execute("SELECT COUNT(*) FROM cells").fetchone()[0])
+    except sqlite3.OperationalError:
+        return 0
+
+
+def wait_for_cells(proc: subprocess.Popen, db: Path, n: int, timeout: float = 90) -> int:
+    """Wait until ``db`` holds ``n`` cells while ``proc`` runs; the count reached."""
+    deadline = time.monotonic() + timeout
+    count = 0
+    while time.monotonic() < deadline and proc.poll() is None:
+        count = cell_count(db)
+        if count >= n:
+            return count
+        time.sleep(0.05)
+    out, err = proc.communicate(timeout=30) if proc.poll() is not None else ("", "")
+    pytest.fail(f"{n} cells were not reached (got {count}; exit {proc.poll()}): {err}")
+
+
+def integrity(db: Path) -> str:
+    with sqlite3.connect(db) as conn:
+        return conn.execute("PRAGMA integrity_check").fetchone()[0]
+
+
+def children(pid: int) -> list[int]:
+    """Child pids of ``pid``: from /proc on Linux, else ``pgrep -P``."""
+    found: list[int] = []
+    for path in Path(f"/proc/{pid}/task").glob("*/children"):
+        try:
+            found += [int(p) for p in path.read_text().split()]
+        except OSError:
+            pass
+    if found or Path("/proc").is_dir():
+        return found
+    out = subprocess.run(["pgrep", "-P", str(pid)], capture_output=True, text=True)
+    return [int(p) for p in out.stdout.split()]
+
+
+def alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie counts as gone)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()[0]
+        return state != "Z"
+    except (OSError, IndexError):
+        return True
+
+
+def kill_all(pids: list[int]) -> None:
+    """Clean-up of a failed test: the given processes (started by the test) are killed."""
+    for pid in pids:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
+# the tests reach the helpers through the fixture (conftest is not importable by name
+# under --import-mode=importlib)
+for _helper in (cell_count, wait_for_cells, integrity, children, alive, kill_all):
+    setattr(Hgchan, _helper.__name__, staticmethod(_helper))

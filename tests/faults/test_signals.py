@@ -1,0 +1,115 @@
+"""Signals sent to real ``hgchan sweep`` processes: SIGINT (Ctrl-C), SIGTERM and SIGKILL.
+
+What must hold (issue 10, items 2, 3 and 6):
+
+- SIGINT and SIGTERM stop a sweep with exit 128 + the signal number (130 for SIGINT, 143
+  for SIGTERM; 130 is accepted for SIGTERM too, the code of Ctrl-C) and one
+  ``interrupted ...`` line; the cells committed before stay, the file passes
+  ``PRAGMA integrity_check``, the invocation is recorded ``interrupted`` (not ``running``),
+  and the same command resumes: it skips exactly the kept cells and computes the rest;
+- after SIGKILL of a ``-j 2`` sweep's main process its workers are gone within a few
+  seconds, and the next run on the file says in one line that the earlier one (its pid)
+  died, and records it as ``died``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sqlite3
+import time
+
+import pytest
+
+GRID = ["--grid", "Q=logspace(-1,2,8)", "--grid", "dtau=120,150"]
+CELLS = 16
+SMALL = ["-n", "40", "--batch", "20", "--no-progress"]
+
+
+def sweep_args(db, workers):
+    return ["sweep", *GRID, *SMALL, "-j", str(workers), "--results", str(db)]
+
+
+def invocations(db):
+    with sqlite3.connect(db) as conn:
+        conn.row_factory = sqlite3.Row
+        return [dict(r) for r in conn.execute("SELECT * FROM invocations ORDER BY id")]
+
+
+def resume_completes(hgchan, db, kept):
+    """The same command, run again, skips the kept cells and computes the others."""
+    rerun = hgchan.run(*sweep_args(db, 1), "--json")
+    assert rerun.returncode == 0, rerun.stderr
+    data = json.loads(rerun.stdout)
+    assert (data["cells_skipped"], data["cells_computed"]) == (kept, CELLS - kept)
+    assert len(data["cells"]) == CELLS == hgchan.cell_count(db)
+    assert hgchan.integrity(db) == "ok"
+
+
+# ~10 s each: two in the default run (each executor, each signal once), all four with -m slow
+CASES = [pytest.param(signal.SIGINT, 1, id="SIGINT-j1", marks=pytest.mark.slow),
+         pytest.param(signal.SIGTERM, 1, id="SIGTERM-j1"),
+         pytest.param(signal.SIGINT, 2, id="SIGINT-j2"),
+         pytest.param(signal.SIGTERM, 2, id="SIGTERM-j2", marks=pytest.mark.slow)]
+
+
+@pytest.mark.parametrize(("sig", "workers"), CASES)
+def test_interrupt_keeps_cells_and_resumes(hgchan, tmp_path, sig, workers):
+    db = tmp_path / "s.sqlite"
+    proc = hgchan.start(*sweep_args(db, workers))
+    try:
+        hgchan.wait_for_cells(proc, db, 2)
+        pool = hgchan.children(proc.pid)
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    codes = {130} if sig == signal.SIGINT else {130, 143}
+    assert proc.returncode in codes, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "interrupted" in lines[0], err
+    deadline = time.monotonic() + 5
+    while any(map(hgchan.alive, pool)) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not any(map(hgchan.alive, pool)), "workers outlived the sweep"
+    assert hgchan.integrity(db) == "ok"
+    kept = hgchan.cell_count(db)
+    assert 2 <= kept < CELLS, "the sweep finished before the signal"
+    (inv,) = invocations(db)
+    assert inv["status"] == "interrupted" and inv["cells_computed"] == kept
+    resume_completes(hgchan, db, kept)
+
+
+def test_sigkill_of_a_pool_sweep_takes_its_workers_and_is_reported(hgchan, tmp_path):
+    db = tmp_path / "k.sqlite"
+    proc = hgchan.start(*sweep_args(db, 2))
+    pool: list[int] = []
+    try:
+        hgchan.wait_for_cells(proc, db, 1)
+        pool = hgchan.children(proc.pid)
+        assert len(pool) >= 2, "no worker processes found"
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(10)
+        deadline = time.monotonic() + 5
+        while any(map(hgchan.alive, pool)) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        left = [p for p in pool if hgchan.alive(p)]
+        assert not left, f"workers {left} still run 5 s after the main process was killed"
+    finally:
+        hgchan.kill_all([proc.pid, *pool])
+    assert hgchan.integrity(db) == "ok"
+    (inv,) = invocations(db)
+    assert inv["status"] == "running" and inv["pid"] == proc.pid   # nobody could end it
+    kept = hgchan.cell_count(db)
+    rerun = hgchan.run(*sweep_args(db, 1), "--json")
+    assert rerun.returncode == 0, rerun.stderr
+    notes = [line for line in rerun.stderr.splitlines() if "died" in line]
+    assert len(notes) == 1 and f"pid {proc.pid}" in notes[0], rerun.stderr
+    first, second = invocations(db)
+    assert first["status"] == "died" and second["status"] == "finished"
+    data = json.loads(rerun.stdout)
+    assert (data["cells_skipped"], data["cells_computed"]) == (kept, CELLS - kept)
+    again = hgchan.run(*sweep_args(db, 1), "--json")       # said once, not every run
+    assert again.returncode == 0 and "died" not in again.stderr, again.stderr
