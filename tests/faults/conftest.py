@@ -22,6 +22,58 @@ ENV = {**os.environ, "PYTHONPATH": str(SRC), "COLUMNS": "200", "NO_COLOR": "1",
 ENV.pop("HGCHAN_DEBUG", None)
 
 
+#: runs many ``hgchan`` command lines, each in its own process forked from one that has
+#: imported the CLI already (a real process per case, without paying the imports each time):
+#: reads a JSON list of argument lists on stdin, writes a JSON list of
+#: ``[exit code, stdout, stderr]`` on stdout (exit -9: killed after the timeout)
+FORK_DRIVER = r"""
+import json, os, runpy, signal, sys, tempfile, time
+cases, timeout = json.load(sys.stdin)
+try:
+    import hgchan.cli  # noqa: F401 - shared by the forked cases
+except Exception:
+    pass
+results = []
+for args in cases:
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+        pid = os.fork()
+        if pid == 0:
+            os.dup2(out.fileno(), 1)
+            os.dup2(err.fileno(), 2)
+            sys.argv = ["hgchan", *args]
+            code = 0
+            try:
+                runpy.run_module("hgchan", run_name="__main__")
+            except SystemExit as exc:
+                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+            except BaseException:
+                import traceback
+                traceback.print_exc()
+                code = 1
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(code)
+        deadline = time.monotonic() + timeout
+        while True:
+            done, status = os.waitpid(pid, os.WNOHANG)
+            if done:
+                break
+            if time.monotonic() > deadline:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+                status = -9
+                break
+            time.sleep(0.01)
+        code = os.waitstatus_to_exitcode(status) if status != -9 else -9
+        texts = []
+        for f in (out, err):
+            f.seek(0)
+            texts.append(f.read().decode("utf-8", "replace"))
+        results.append([code, *texts])
+json.dump(results, sys.stdout)
+"""
+
+
 class Hgchan:
     """Runs ``hgchan`` as a subprocess (see the module docstring)."""
 
@@ -35,6 +87,20 @@ class Hgchan:
             env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
         return subprocess.run(self.command(*args), env=env or ENV, cwd=cwd, timeout=timeout,
                               capture_output=True, text=True, errors="replace")
+
+    def run_many(self, cases: list[list[str]], timeout: float = 60,
+                 cwd: Path | None = None) -> list[tuple[int, str, str]]:
+        """Each argument list as its own ``hgchan`` process (:data:`FORK_DRIVER`):
+        ``(exit code, stdout, stderr)`` per case."""
+        import json
+
+        proc = subprocess.run([sys.executable, "-c", FORK_DRIVER], env=ENV, cwd=cwd,
+                              input=json.dumps([[[str(a) for a in c] for c in cases],
+                                                timeout]),
+                              capture_output=True, text=True,
+                              timeout=timeout * len(cases) + 60)
+        assert proc.returncode == 0, proc.stderr
+        return [tuple(r) for r in json.loads(proc.stdout)]
 
     def start(self, *args: str, cwd: Path | None = None) -> subprocess.Popen:
         """A background ``hgchan`` in its own session (a signal to its pid reaches it

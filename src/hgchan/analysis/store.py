@@ -272,6 +272,10 @@ class ResultStore:
         if self.read_only and not {"runs", "cells"} <= set(have):
             raise InputError("results", str(self.path),
                              "is not an hgchan results file (no runs/cells tables)")
+        if have and "runs" not in have:
+            raise InputError("results", str(self.path),
+                             "is the database of another program (tables: "
+                             f"{', '.join(sorted(have))}); give a new file")
         for table, columns in _schema_columns().items():
             if table not in have:
                 continue
