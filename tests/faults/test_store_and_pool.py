@@ -1,0 +1,242 @@
+"""Faults inside the library: errors crossing process boundaries, a failing cell in a
+process pool, claims of concurrent sweeps, dead invocations, read-only files, huge grids,
+seeds out of range (issue 10, items 3, 6, 7, 8, 9, 11)."""
+
+from __future__ import annotations
+
+import os
+import pickle
+import socket
+import sqlite3
+import sys
+import textwrap
+import time
+
+import pytest
+
+from hgchan.analysis import sweep as sweep_mod
+from hgchan.analysis.store import ResultStore
+from hgchan.analysis.sweep import (MAX_GRID_CELLS, SweepSettings, cell_rng, cell_tasks,
+                                   parse_grid, run_sweep)
+from hgchan.errors import InputError, Interrupted, NumericalError
+from hgchan.protocols import load_protocol
+from hgchan.scenes import load_scene
+
+SCENE = load_scene("paper-send-signal")
+PROTOCOL = load_protocol("paper-ternary")
+SETTINGS = SweepSettings(max_symbols=10, batch=10)
+
+
+# --------------------------------------------------------------------------- errors
+
+@pytest.mark.parametrize("error", [
+    InputError("protocol.levels", [0.0, 0.5], "must be increasing"),
+    NumericalError("paper-send-signal", 1234.5, "Y1", "non-finite value"),
+    Interrupted("interrupted (SIGTERM) after 3 cells", 143),
+])
+def test_errors_survive_pickling_with_their_fields(error):
+    back = pickle.loads(pickle.dumps(error))
+    assert type(back) is type(error) and str(back) == str(error)
+    assert vars(back) == vars(error)
+
+
+FAULTY = textwrap.dedent('''
+    """run_cell that fails on Q = 20 with a real NumericalError (a spawned worker imports
+    this module by name, as it imports hgchan's own run_cell)."""
+    from hgchan.analysis import sweep
+    from hgchan.errors import NumericalError
+
+    real = sweep.run_cell
+
+    def run_cell(task):
+        if task.params["Q"] == 20.0:
+            raise NumericalError("paper-send-signal", 42.0, "Y1", "injected failure")
+        return real(task)
+''')
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_failing_cell_does_not_stop_a_pool_sweep(tmp_path, monkeypatch, workers):
+    (tmp_path / "faulty_cells.py").write_text(FAULTY)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import faulty_cells
+
+    monkeypatch.setattr(sweep_mod, "run_cell", faulty_cells.run_cell)
+    axes = parse_grid(["Q=10,20,40", "dtau=120"])
+    with ResultStore(tmp_path / "f.sqlite") as store:
+        summary = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS, workers=workers)
+        bad = '{"Q":20.0,"dtau":120.0}'
+        assert summary.computed == 2 and [k for k, _ in summary.failed] == [bad]
+        assert "NumericalError" in summary.failed[0][1]
+        assert "injected failure in Y1 at tau = 42" in summary.failed[0][1]
+        assert [f["cell_key"] for f in store.failures()] == [bad]
+        assert [i["status"] for i in store.invocations()] == ["failed"]
+        assert store._conn.execute("SELECT COUNT(*) FROM claims").fetchone()[0] == 0
+
+
+# --------------------------------------------------------------------------- claims
+
+def test_a_cell_claimed_by_a_live_sweep_is_not_computed_again(tmp_path):
+    """A sweep that finds a cell claimed by a running invocation (here: this very
+    process, under another invocation id) waits for it and counts it as skipped once
+    the other one stores it; the counts add up to the grid."""
+    axes = parse_grid(["Q=10,40", "dtau=120"])
+    db = tmp_path / "c.sqlite"
+    tasks = list(cell_tasks(SCENE, PROTOCOL, axes, SETTINGS))
+    key = sweep_mod.run_key(SCENE, PROTOCOL, SETTINGS)
+    with ResultStore(db) as other:
+        other.register_run(key, {"hgchan_version": "t", "scene_name": "s",
+                                 "protocol_name": "p", "scene_toml": "", "scene": {},
+                                 "protocol_toml": "", "protocol": {}, "settings": {},
+                                 "grid": [], "command": ""})
+        inv = other.start_invocation(key, "other", [], "serial", 2, 0)
+        assert other.claim_cell(key, tasks[0].cell_key, inv) == "claimed"
+        record = sweep_mod.run_cell(tasks[0])
+        seen = []
+
+        def finish_the_other_one(task, result):   # the other sweep stores its cell
+            seen.append(task.cell_key)
+            other.write_cell(key, tasks[0].cell_key, tasks[0].params, record)
+
+        with ResultStore(db) as store:
+            summary = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS,
+                                on_result=finish_the_other_one)
+        assert seen == [tasks[1].cell_key]                 # only the unclaimed cell
+        assert (summary.computed, summary.skipped, summary.duplicate) == (1, 1, 0)
+        assert summary.total == summary.computed + summary.skipped + len(summary.failed)
+
+
+def test_claims_of_a_dead_process_are_taken_over_and_it_is_marked_died(tmp_path):
+    proc = __import__("subprocess").Popen([sys.executable, "-c", "pass"])
+    proc.wait()
+    dead_pid = proc.pid                                    # a pid that no longer runs
+    db = tmp_path / "d.sqlite"
+    axes = parse_grid(["dtau=120"])
+    (task,) = cell_tasks(SCENE, PROTOCOL, axes, SETTINGS)
+    key = sweep_mod.run_key(SCENE, PROTOCOL, SETTINGS)
+    with ResultStore(db) as store:
+        store.register_run(key, {"hgchan_version": "t", "scene_name": "s",
+                                 "protocol_name": "p", "scene_toml": "", "scene": {},
+                                 "protocol_toml": "", "protocol": {}, "settings": {},
+                                 "grid": [], "command": ""})
+        inv = store.start_invocation(key, "dead", [], "serial", 1, 0)
+        store.claim_cell(key, task.cell_key, inv)
+        store._conn.execute("UPDATE invocations SET pid = ? WHERE id = ?", (dead_pid, inv))
+        notes = []
+        summary = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS, on_note=notes.append)
+        assert summary.computed == 1 and summary.died == [dead_pid]
+        assert len(notes) == 1 and f"pid {dead_pid}" in notes[0] and "died" in notes[0]
+        first, second = store.invocations()
+        assert (first["status"], second["status"]) == ("died", "finished")
+
+
+def test_an_invocation_of_a_live_process_is_left_running(tmp_path):
+    with ResultStore(tmp_path / "l.sqlite") as store:
+        store.register_run("k", {"hgchan_version": "t", "scene_name": "s",
+                                 "protocol_name": "p", "scene_toml": "", "scene": {},
+                                 "protocol_toml": "", "protocol": {}, "settings": {},
+                                 "grid": [], "command": ""})
+        store.start_invocation("k", "me", [], "serial", 1, 0)    # this process: alive
+        assert store.reap_dead_invocations() == []
+        # the same pid, but a different start time: the pid was reused, the owner died
+        store._conn.execute("UPDATE invocations SET proc_start = '1'")
+        assert [r["pid"] for r in store.reap_dead_invocations()] == [os.getpid()]
+        # another host: cannot be told, left alone
+        store.start_invocation("k", "there", [], "serial", 1, 0)
+        store._conn.execute("UPDATE invocations SET host = ? WHERE status = 'running'",
+                            (socket.gethostname() + "-elsewhere",))
+        assert store.reap_dead_invocations() == []
+
+
+# --------------------------------------------------------------------------- files
+
+def test_reading_in_a_directory_without_write_access_opens_immutable(tmp_path,
+                                                                       monkeypatch):
+    """As root, chmod cannot take write access away, so the directory's answer is
+    simulated: no -wal or -shm file may appear beside the results file."""
+    db = tmp_path / "r.sqlite"
+    with ResultStore(db) as store:
+        store.register_run("k", {"hgchan_version": "t", "scene_name": "s",
+                                 "protocol_name": "p", "scene_toml": "", "scene": {},
+                                 "protocol_toml": "", "protocol": {}, "settings": {},
+                                 "grid": [], "command": ""})
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.sqlite"]
+    real_access = os.access
+    monkeypatch.setattr(os, "access", lambda path, mode, **kw: False if mode == os.W_OK
+                        else real_access(path, mode, **kw))
+    with ResultStore(db, create=False) as store:
+        assert [r["run_key"] for r in store.runs()] == ["k"]
+        with pytest.raises(sqlite3.OperationalError, match="readonly"):
+            store._conn.execute("DELETE FROM runs")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.sqlite"]
+
+
+def test_an_old_results_file_gains_the_new_columns(tmp_path):
+    db = tmp_path / "old.sqlite"
+    with ResultStore(db):
+        pass
+    with sqlite3.connect(db) as conn:                       # back to schema 1
+        conn.execute("DROP TABLE claims")
+        conn.execute("ALTER TABLE invocations DROP COLUMN proc_start")
+    with ResultStore(db, create=False) as store:            # reading needs neither
+        assert store.runs() == []
+    with ResultStore(db) as store:
+        assert "proc_start" in store._columns()["invocations"]
+        assert "claims" in store._columns()
+
+
+# --------------------------------------------------------------------------- grids, seeds
+
+def test_a_grid_above_the_limit_is_refused_in_one_line_at_once():
+    t0 = time.perf_counter()
+    with pytest.raises(InputError, match=f"1000000 cells, more than the limit of "
+                                         f"{MAX_GRID_CELLS}") as info:
+        parse_grid(["Q=logspace(-3,3,1000)", "dtau=linspace(50,250,1000)"])
+    with pytest.raises(InputError, match="has 1000000000000 values"):
+        parse_grid(["Q=linspace(0,1,1000000000000)"])   # no array of 10^12 is made
+    assert time.perf_counter() - t0 < 1.0
+    assert "\n" not in str(info.value)
+
+
+def test_a_big_grid_starts_at_once_and_validates_cells_as_they_come(tmp_path):
+    """50 000 cells (over EAGER_GRID_CELLS): the grid is ready in about the time of
+    validating its 550 axis values, not its 50 000 combinations, and the first cell
+    is committed without computing the others."""
+    axes = parse_grid(["Q=linspace(1,100,500)", "dtau=linspace(100,200,100)"])
+    t0 = time.perf_counter()
+    grid = cell_tasks(SCENE, PROTOCOL, axes, SETTINGS)
+    assert len(grid) == 50_000 and not grid.eager
+    assert time.perf_counter() - t0 < 0.5 * 50_000 * 30e-6   # << one validation per cell
+    assert grid[-1].params == {"Q": 100.0, "dtau": 200.0}
+    assert grid.key(1) == grid[1].cell_key
+    stop = []
+
+    def one_cell(task, result):
+        stop.append(task.cell_key)
+        raise KeyboardInterrupt
+
+    with ResultStore(tmp_path / "big.sqlite") as store, pytest.raises(Interrupted):
+        run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS, on_result=one_cell)
+    with ResultStore(tmp_path / "big.sqlite") as store:
+        assert [c["cell_key"] for c in store.cells()] == stop == [grid.key(0)]
+        assert store.invocations()[0]["status"] == "interrupted"
+
+
+@pytest.mark.parametrize("seed", [-1, 2**63, 10**23, 1.5, float("nan"), "7", True])
+def test_seeds_outside_int64_are_input_errors(seed):
+    with pytest.raises(InputError, match="seed"):
+        cell_rng(seed, "cell")
+    with pytest.raises(InputError, match="seed"):
+        SweepSettings(seed=seed)
+    if not isinstance(seed, (str, bool)):
+        with pytest.raises(Exception, match="seed"):
+            SCENE.replace(seed=seed)
+
+
+def test_compare_protocol_refuses_batch_zero_and_a_negative_seed():
+    from hgchan.analysis.sweep_compare import compare_protocol
+
+    with pytest.raises(InputError, match="batch"):
+        compare_protocol(SCENE, PROTOCOL, batch=0)
+    with pytest.raises(InputError, match="seed"):
+        compare_protocol(SCENE, PROTOCOL, seed=-1)
