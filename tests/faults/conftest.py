@@ -28,11 +28,25 @@ ENV.pop("HGCHAN_DEBUG", None)
 #: ``[exit code, stdout, stderr]`` on stdout (exit -9: killed after the timeout)
 FORK_DRIVER = r"""
 import json, os, runpy, signal, sys, tempfile, time
-cases, timeout = json.load(sys.stdin)
+cases, timeout, warm = json.load(sys.stdin)
 try:
     import hgchan.cli  # noqa: F401 - shared by the forked cases
 except Exception:
     pass
+if warm:  # run once here (output dropped): imports and compiled kernels are then shared
+    saved = os.dup(1), os.dup(2)
+    null = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(null, 1)
+    os.dup2(null, 2)
+    sys.argv = ["hgchan", *warm]
+    try:
+        runpy.run_module("hgchan", run_name="__main__")
+    except BaseException:
+        pass
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os.dup2(saved[0], 1)
+    os.dup2(saved[1], 2)
 results = []
 for args in cases:
     with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
@@ -89,14 +103,16 @@ class Hgchan:
                               capture_output=True, text=True, errors="replace")
 
     def run_many(self, cases: list[list[str]], timeout: float = 60,
-                 cwd: Path | None = None) -> list[tuple[int, str, str]]:
+                 cwd: Path | None = None,
+                 warm: list[str] | None = None) -> list[tuple[int, str, str]]:
         """Each argument list as its own ``hgchan`` process (:data:`FORK_DRIVER`):
-        ``(exit code, stdout, stderr)`` per case."""
+        ``(exit code, stdout, stderr)`` per case. ``warm``: a command line run once
+        before (imports and compiled kernels loaded once, not per case)."""
         import json
 
         proc = subprocess.run([sys.executable, "-c", FORK_DRIVER], env=ENV, cwd=cwd,
                               input=json.dumps([[[str(a) for a in c] for c in cases],
-                                                timeout]),
+                                                timeout, warm or []]),
                               capture_output=True, text=True,
                               timeout=timeout * len(cases) + 60)
         assert proc.returncode == 0, proc.stderr
