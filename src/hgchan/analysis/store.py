@@ -225,7 +225,7 @@ class ResultStore:
             self._conn = self._connect()
             self._check_tables()
             if create:
-                self._conn.execute("PRAGMA journal_mode = WAL")
+                self._use_wal()
                 with self.transaction():
                     for statement in _SCHEMA.split(";"):
                         if statement.strip():
@@ -237,6 +237,19 @@ class ResultStore:
         except InputError:
             self._conn.close()
             raise
+
+    def _use_wal(self) -> None:
+        """Switch to WAL; the switch needs the file alone, and SQLite answers "locked"
+        at once instead of waiting when another process opens it at the same moment."""
+        deadline = time.monotonic() + BUSY_TIMEOUT_S
+        while True:
+            try:
+                self._conn.execute("PRAGMA journal_mode = WAL")
+                return
+            except sqlite3.OperationalError as err:
+                if "locked" not in str(err) or time.monotonic() > deadline:
+                    raise
+                time.sleep(0.01)
 
     def _connect(self) -> sqlite3.Connection:
         if self.read_only:
