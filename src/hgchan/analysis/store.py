@@ -135,8 +135,6 @@ CREATE TABLE IF NOT EXISTS claims (
 
 #: columns added after schema 1, with their types (added to older files on opening)
 _ADDED_COLUMNS = {"invocations": {"proc_start": "TEXT"}}
-#: tables added after schema 1 (an older file lacks them until a sweep opens it)
-_ADDED_TABLES = {"claims"}
 
 
 def _schema_columns() -> dict[str, list[str]]:
