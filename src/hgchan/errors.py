@@ -34,6 +34,11 @@ class InputError(HgchanError, ValueError):
         self.message = message
         super().__init__(f"{field}: {message} (got {value!r})")
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # pickle (a worker process sends its error back) rebuilds from the fields, not
+        # from ``args`` (the formatted message), which ``__init__`` would not accept
+        return (type(self), (self.field, self.value, self.message))
+
 
 class NumericalError(HgchanError, RuntimeError):
     """A simulation failed numerically: which scene, at what time, in which variable."""
@@ -49,8 +54,22 @@ class NumericalError(HgchanError, RuntimeError):
             f"scene {scene!r}: {message} in {variable} at tau = {time:.6g}"
         )
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.scene, self.time, self.variable, self.message))
 
-class Interrupted(HgchanError):
-    """A run stopped by the user (Ctrl-C or SIGTERM), saying how far it got."""
 
-    exit_code = 130
+class Interrupted(KeyboardInterrupt):
+    """A run stopped by a signal (Ctrl-C = SIGINT, or SIGTERM), saying what was done.
+
+    A :class:`KeyboardInterrupt`, so whatever handles Ctrl-C handles it; ``str(error)`` is
+    the one line to print (``"interrupted after 3 cells (SIGTERM)"``) and ``exit_code`` is
+    the shell's convention, 128 + the signal number (130 for SIGINT, 143 for SIGTERM).
+    """
+
+    def __init__(self, message: str = "interrupted", exit_code: int = 130):
+        self.message = message
+        self.exit_code = exit_code
+        super().__init__(message)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.message, self.exit_code))
