@@ -29,8 +29,8 @@ if importlib.util.find_spec("hgchan") is None and SRC.is_dir():
 from rich.text import Text  # noqa: E402
 
 from hgchan.analysis.accuracy import accuracy_ladder, machine_info, plot_ladder  # noqa: E402
-from hgchan.cli import _json_ready  # noqa: E402
-from hgchan.cli_accuracy import _console, ladder_lines, ladder_table  # noqa: E402
+from hgchan.cli.common import json_ready  # noqa: E402
+from hgchan.cli.accuracy import ladder_lines, ladder_table, table_console  # noqa: E402
 from hgchan.protocols import load_protocol  # noqa: E402
 from hgchan.scenes import load_scene  # noqa: E402
 
@@ -45,7 +45,7 @@ def main() -> None:
     ap.add_argument("--plot", type=Path, help="also draw error vs time (PNG)")
     args = ap.parse_args()
 
-    console = _console()
+    console = table_console()
     info = machine_info()
     console.print(Text("machine: " + ", ".join(f"{k} {v}" for k, v in info.items()
                                                 if k not in ("numpy", "scipy", "numba"))))
@@ -62,7 +62,7 @@ def main() -> None:
         plot_ladder(ladder, args.plot)
         console.print(f"plot: wrote {args.plot}")
     if args.json:
-        args.json.write_text(json.dumps(_json_ready(ladder.to_dict()), allow_nan=False))
+        args.json.write_text(json.dumps(json_ready(ladder.to_dict()), allow_nan=False))
         console.print(f"json: wrote {args.json}")
 
 

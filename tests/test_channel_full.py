@@ -288,7 +288,7 @@ def test_ctrl_c_stops_a_long_run_and_says_how_far_it_got():
 
     ch = FullChannel(load_scene("short-gap-full"), cells=8, chunk=50.0,
                      progress=stop_after_100)
-    with pytest.raises(Interrupted, match=r"interrupted at tau = 100 of 1000"):
+    with pytest.raises(Interrupted, match=r"interrupted \(SIGINT\) at tau = 100 of 1000"):
         ch.transmit(StrainSchedule.constant(0.0, 1000.0))
 
 

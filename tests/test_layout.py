@@ -23,18 +23,7 @@ PACKAGE = SRC / "hgchan"
 
 #: known violations outside the CLI, each with its owner (to be fixed there, not here):
 #: (importing module, "what it reaches") -> owner
-ALLOWED: dict[tuple[str, str], str] = {
-    # owner lead (channel/*): the full kernel borrows the reduced kernel's RODAS4 tableau,
-    # LU and event log; the shared integrator core of issue 9 removes these
-    **{("hgchan.channel._full_kernel",
-        f"from hgchan.channel._reduced_kernel import {name}"): "lead"
-       for name in ("_A21 _A31 _A32 _A41 _A42 _A43 _A51 _A52 _A53 _A54 _C21 _C31 _C32 "
-                    "_C41 _C42 _C43 _C51 _C52 _C53 _C54 _C61 _C62 _C63 _C64 _C65 _GAMMA "
-                    "_log_event _lu_factor _lu_solve").split()},
-    # owner analysis (analysis/oscillators*): uses the reduced kernel module directly
-    ("hgchan.analysis.oscillators",
-     "imports private module hgchan.channel._reduced_kernel"): "analysis",
-}
+ALLOWED: dict[tuple[str, str], str] = {}
 
 
 def _private(name: str) -> bool:

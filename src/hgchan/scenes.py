@@ -15,11 +15,14 @@ import math
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from hgchan._toml import read_toml, write_toml
 from hgchan.builtin import builtin_dir, builtin_paths
 from hgchan.errors import InputError
+
+#: largest chemical noise a scene accepts (the range of the chemical Langevin equation)
+MAX_CHEMICAL_NOISE = 0.1
 
 
 def _f(default: Any, description: str, unit: str = "dimensionless", **kw: Any) -> Any:
@@ -79,8 +82,20 @@ class Scene(BaseModel):
         "linear", "reaction rate kappa_i*Phi_i (linear) or kappa_i (constant)", "switch")
     measurement_noise: float = _f(
         0.0, "measurement noise on the width, sigma as a fraction of the swing", ge=0, lt=1)
-    chemical_noise: float = _f(0.0, "chemical Langevin noise amplitude", ge=0, le=10)
+    chemical_noise: float = _f(
+        0.0, "chemical Langevin noise amplitude sigma = 1/sqrt(molecules per unit volume), "
+        "at most 0.1", ge=0)
     seed: int = _f(0, "seed of all random noise", "integer", ge=0, lt=2**63)
+
+    @field_validator("chemical_noise")
+    @classmethod
+    def _langevin_range(cls, sigma: float) -> float:
+        if sigma > MAX_CHEMICAL_NOISE:
+            raise ValueError(
+                f"must be at most {MAX_CHEMICAL_NOISE:g}: the chemical Langevin approximation "
+                "holds for many molecules per gel (sigma = 1/sqrt(molecules per unit "
+                "volume)); fewer need a discrete stochastic simulation")
+        return sigma
 
     @model_validator(mode="after")
     def _check_combinations(self) -> Scene:

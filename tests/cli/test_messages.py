@@ -28,7 +28,7 @@ def one_line_error(result, *needles: str) -> str:
 
 
 def test_messages_list_shows_every_builtin():
-    result = run("messages", "list")
+    result = runner.invoke(app, ["messages", "list"], env={"COLUMNS": "200"})
     assert result.exit_code == 0, result.output
     builtins = list_messages()
     assert "prr" in [m.name for m in builtins]

@@ -32,9 +32,7 @@ def numeric_fields(model):
 SCENE_FIELDS = numeric_fields(Scene)
 PROTOCOL_FIELDS = numeric_fields(Protocol)
 #: accepted values the channel cannot finish yet (see the module docstring)
-EXIT_3_KNOWN = {("dtau", "1e300"), ("guard", "1e300"), ("dtau", "99999999999999999999999"),
-                ("guard", "99999999999999999999999"),
-                ("chemical_noise", "true")}  # true -> 1.0: noise stalls the step control
+EXIT_3_KNOWN: set[tuple[str, str]] = set()
 
 
 def cases(fields, target, values):

@@ -1,4 +1,4 @@
-"""The hard-case suite of the channel models (hgchan.analysis.stability_suite.CASES).
+"""The hard-case suite of the channel models (hgchan.analysis.accuracy.hard_cases.CASES).
 
 One test per case, from the same table ``hgchan check-stability`` prints: finite and
 non-negative concentrations, polymer conserved, no repeated switching at Y* (sliding only
@@ -11,7 +11,7 @@ import math
 
 import pytest
 
-from hgchan.analysis.stability_suite import CASES, HardCase, case_named, run_case
+from hgchan.analysis.accuracy.hard_cases import CASES, HardCase, case_named, run_case
 
 
 def _param(case: HardCase):
@@ -50,7 +50,7 @@ def test_a_chattering_trace_fails_the_switching_check():
     # switching; the same pair where the second starts a documented slide passes
     import numpy as np
 
-    from hgchan.analysis.stability_suite import CaseRun, _check_switching
+    from hgchan.analysis.accuracy.hard_cases import CaseRun, check_switching
     from hgchan.channel.base import ChannelTrace, EventLog
     from hgchan.scenes import Scene
 
@@ -65,9 +65,9 @@ def test_a_chattering_trace_fails_the_switching_check():
     strict = HardCase("x", "x", "x", "x", min_switch_interval=0.01)
     documented = HardCase("y", "y", "y", "y", min_switch_interval=0.01, sliding=True)
     chatter = run(["deswell", "reswell"], [1.0, 1.001], [0, 0])
-    assert not _check_switching(strict, chatter).ok
-    assert not _check_switching(documented, chatter).ok
+    assert not check_switching(strict, chatter).ok
+    assert not check_switching(documented, chatter).ok
     slide = run(["reswell", "deswell", "slide-in", "slide-out"], [1.0, 1.001, 1.001, 1.2],
                 [0, 0, 0, 0])
-    assert _check_switching(documented, slide).ok
-    assert not _check_switching(strict, slide).ok  # sliding not documented there
+    assert check_switching(documented, slide).ok
+    assert not check_switching(strict, slide).ok  # sliding not documented there

@@ -15,8 +15,7 @@
   ladder, error budget) and the hard-case suite (``hgchan accuracy``, ``error-budget``,
   ``check-stability``).
 
-Their figures are in :mod:`hgchan.plotting`. ``oscillators_locking``, ``oscillators_spectra``,
-``oscillators_plots`` and ``stability_suite`` are compatibility names for the CLI's imports.
+Their figures are in :mod:`hgchan.plotting`.
 
 This package imports nothing heavy: import a submodule (``from hgchan.analysis.steady import
 steady_state``) to get numpy and the channel models.

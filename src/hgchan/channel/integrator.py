@@ -71,11 +71,11 @@ def compiled_or_cached(entry: Any, args: tuple) -> bool:
 
 
 @contextmanager
-def interrupt_flag() -> Iterator[list[str]]:
-    """While active, SIGINT and SIGTERM set a flag (the list gets the signal's name) instead
-    of raising inside compiled code; a second Ctrl-C raises at once. Outside the main
-    thread it does nothing."""
-    flag: list[str] = []
+def interrupt_flag() -> Iterator[list[int]]:
+    """While active, SIGINT and SIGTERM set a flag (the list gets the signal's number)
+    instead of raising inside compiled code; a second Ctrl-C raises at once. Outside the
+    main thread it does nothing."""
+    flag: list[int] = []
     if threading.current_thread() is not threading.main_thread():
         yield flag
         return
@@ -83,7 +83,7 @@ def interrupt_flag() -> Iterator[list[str]]:
     def handler(signum: int, frame: Any) -> None:
         if flag and signum == signal.SIGINT:
             raise KeyboardInterrupt
-        flag.append(signal.Signals(signum).name)
+        flag.append(signum)
 
     old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
@@ -259,7 +259,7 @@ class ChunkedRun:
                     if result == c.FAILED:
                         return False
                     if flag:
-                        raise KeyboardInterrupt
+                        raise Interrupted(self._stopped_line(flag[0], what), 128 + flag[0])
                     done = result == c.DONE
                     at_stop = k < stops.size and self.t >= t_stop
                     if at_stop:
@@ -273,9 +273,16 @@ class ChunkedRun:
                         progress(self.t, self.t_end)
                     if done:
                         return True
+            except Interrupted:
+                raise
             except KeyboardInterrupt:
-                raise Interrupted(f"interrupted at tau = {self.t:.6g} of {self.t_end:.6g} "
-                                  f"({what}, {self.wall:.1f} s)") from None
+                raise Interrupted(self._stopped_line(signal.SIGINT, what), 130) from None
+
+    def _stopped_line(self, signum: int, what: str = "") -> str:
+        name = signal.Signals(signum).name
+        what = f"{what}, " if what else ""
+        return (f"interrupted ({name}) at tau = {self.t:.6g} of {self.t_end:.6g} "
+                f"({what}{self.wall:.1f} s)")
 
     # ------------------------------------------------------------------ results
     def trace_rows(self) -> np.ndarray:

@@ -157,3 +157,30 @@ class ReducedChannel(Channel):
         return ChannelTrace(scene=s.name, model=self.name, t=t.copy(),
                             X=y[:, 0:4:2].copy(), Y=y[:, 1:4:2].copy(), Phi=phi.copy(),
                             width=width, strain=strain.copy(), events=events, stats=stats)
+
+
+def mode_coefficients(params: np.ndarray, m1: int, m2: int) -> tuple[float, float, float, float]:
+    """``(r1, r2, w1, w2)``: reaction multipliers and coupling weights of mode ``(m1, m2)``
+    from a parameter vector of :meth:`ReducedChannel.parameters`."""
+    from hgchan.channel import _reduced_kernel as k
+
+    base = k.P_TABLE + 4 * (2 * int(m1) + int(m2))
+    return tuple(float(v) for v in params[base:base + 4])  # type: ignore[return-value]
+
+
+def kernel_rhs(y: np.ndarray, params: np.ndarray, m1: int, m2: int) -> np.ndarray:
+    """The compiled right-hand side in the pure mode ``(m1, m2)`` (for analyses and tests)."""
+    from hgchan.channel import _reduced_kernel as k
+
+    out = np.empty(4)
+    k.rhs_pure(np.ascontiguousarray(y, dtype=float), params, int(m1), int(m2), out)
+    return out
+
+
+def kernel_jacobian(y: np.ndarray, params: np.ndarray, m1: int, m2: int) -> np.ndarray:
+    """The compiled analytic Jacobian in the pure mode ``(m1, m2)``."""
+    from hgchan.channel import _reduced_kernel as k
+
+    J = np.empty((4, 4))
+    k.jac_pure(np.ascontiguousarray(y, dtype=float), params, int(m1), int(m2), J)
+    return J

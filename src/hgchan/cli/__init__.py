@@ -25,7 +25,7 @@ from typing import Annotated, Optional
 import typer
 
 from hgchan.cli import accuracy, analyze, catalog, send, sweep
-from hgchan.cli.common import HgchanGroup, json_ready
+from hgchan.cli.common import HgchanGroup
 
 __all__ = ["app", "main"]
 
@@ -42,10 +42,6 @@ app.add_typer(catalog.scenes_app, name="scenes")
 app.add_typer(catalog.protocols_app, name="protocols")
 app.add_typer(catalog.messages_app, name="messages")
 app.add_typer(analyze.app, name="analyze")
-
-#: compatibility alias for tests/test_accuracy.py and benchmarks/accuracy_ladder.py
-#: (owned elsewhere); use :func:`hgchan.cli.common.json_ready`
-_json_ready = json_ready
 
 
 def _version_callback(value: bool) -> None:

@@ -3,7 +3,7 @@
 ``hgchan accuracy`` (one transmission at a ladder of fidelities, with ``--budget`` the error
 budget instead), ``hgchan error-budget`` and ``hgchan check-stability`` (the hard-case
 suite). The library is :mod:`hgchan.analysis.accuracy` and
-:mod:`hgchan.analysis.stability_suite`.
+:mod:`hgchan.analysis.accuracy.hard_cases`.
 """
 
 from __future__ import annotations
@@ -258,7 +258,7 @@ def check_stability(
 
     One row per case (stiff relaxation B = 50, Q = 1000 and Q -> 0, E -> 0.99, m from 1 to inf, Phi_inf = 3, dtau shorter than a period, a threshold grazed by the oscillation, a 10^4-tau run, very fast water, coarse and fine grids): what it is, why it is hard, the expected behaviour, the result of its checks (finite non-negative concentrations, polymer conserved, no repeated switching at Y*, bounded steps, stable under halving the tolerance or the grid spacing), wall time and steps. Exit code 1 if a case fails.
     """
-    from hgchan.analysis.stability_suite import run_suite
+    from hgchan.analysis.accuracy.hard_cases import run_suite
 
     results = run_suite(slow=slow, names=case)
     failed = [r for r in results if not r.passed]

@@ -151,7 +151,7 @@ def stability(
                                   rtol=rtol) for name, sc in systems]
 
     def draw(path: Any) -> None:
-        from hgchan.analysis.oscillators_plots import plot_stability
+        from hgchan.plotting.oscillators import plot_stability
 
         plot_stability(results, path)
 
@@ -215,7 +215,7 @@ def locking(
 
     Simulated periods of Y1 (slow gel) and Y2 (fast gel, rate k) from upward crossings of their running means, T1/T2 and the rotation number; the asymptotic T2 from Y20(T2) = (1+eps)^2/(4 A eps^2) and the locking ratio n from the supplement's inequality and recursion (physics.locking). Integer plateaus of T1/T2 are listed.
     """
-    from hgchan.analysis.oscillators_locking import locking_analysis
+    from hgchan.analysis.oscillators.locking import locking_analysis
     from hgchan.physics.periods import single_oscillator_period
 
     qs = _grid(q_min, q_max, n)
@@ -226,7 +226,7 @@ def locking(
                            continuation=not from_rest, rtol=rtol, plateau_tol=tol)
 
     def draw(path: Any) -> None:
-        from hgchan.analysis.oscillators_plots import plot_locking
+        from hgchan.plotting.oscillators import plot_locking
 
         plot_locking(res, path)
 
@@ -284,7 +284,7 @@ def spectrum(
     The supplement's coupled_system (default A = 1, B = 3, k = 5) and the hgchan reduced model of SCENE, each simulated from rest at every Q; Y1 and Y2 after the settling time are resampled uniformly and passed to scipy.signal.welch; the strongest PSD maxima are listed as periods.
     """
     from hgchan.analysis.oscillators import coupled_system_scene
-    from hgchan.analysis.oscillators_spectra import spectrum_runs
+    from hgchan.analysis.oscillators.spectra import spectrum_runs
     from hgchan.physics.periods import single_oscillator_period
     from hgchan.scenes import load_scene
 
@@ -315,7 +315,7 @@ def spectrum(
                     "name": sc.name, "runs": [r.to_dict() for r in runs2]}}
 
     def draw(path: Any) -> None:
-        from hgchan.analysis.oscillators_plots import plot_spectrum
+        from hgchan.plotting.oscillators import plot_spectrum
 
         plot_spectrum(coupled, runs2, path)
 

@@ -117,9 +117,9 @@ def reported(func: F) -> F:
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
             return func(*args, **kwargs)
-        except KeyboardInterrupt:
-            error_line("interrupted")
-            raise typer.Exit(130) from None
+        except KeyboardInterrupt as exc:  # hgchan.errors.Interrupted says how far it got
+            error_line(str(exc) or "interrupted")
+            raise typer.Exit(getattr(exc, "exit_code", 130)) from None
         except Exception as exc:
             if type(exc).__module__.split(".")[0] in ("typer", "click"):
                 raise  # typer.Exit, usage errors: HgchanGroup reports those
@@ -282,6 +282,8 @@ def progress_callback(label: str = "full model") -> Callable[[float, float], Non
 
     def callback(t: float, t_end: float) -> None:
         if "bar" not in state:
+            if t >= t_end:
+                return  # done before the first report: a short run shows no bar
             bar = Progress(TextColumn(label), BarColumn(),
                            TextColumn("tau {task.completed:.0f}/{task.total:.0f}"),
                            TimeElapsedColumn(), console=console(stderr=True),

@@ -44,6 +44,7 @@ def _channel_options(rtol: float | None, scene: Any = None, model: str | None = 
 
             raise InputError("cells", cells, "sets the grid of the full model only; this "
                                              "scene runs on the reduced model")
+        options["progress"] = progress_callback("reduced model")  # long runs: a bar
         return options
     if cells is not None:
         options["cells"] = cells

@@ -35,9 +35,9 @@ def test_error_budget_splits_the_decode_error(budget):
 def test_budget_plot_and_json(budget, tmp_path):
     path = acc.plot_budget(budget, tmp_path / "budget.png")
     assert path.read_bytes()[:8] == PNG_MAGIC
-    from hgchan.cli import _json_ready
+    from hgchan.cli.common import json_ready
 
-    json.dumps(_json_ready(budget.to_dict()), allow_nan=False)
+    json.dumps(json_ready(budget.to_dict()), allow_nan=False)
 
 
 # --- commands ----------------------------------------------------------------------------

@@ -97,7 +97,7 @@ def test_reduced_ladder_effect_rungs(reduced_ladder):
     assert math.isfinite(by["gap=exact"].disc) and by["gap=exact"].symbol_errors == 0
     na = [r for r in reduced_ladder.rungs if not r.available]
     assert na and all(r.spec.reason for r in na)
-    text = "\n".join(__import__("hgchan.cli_accuracy", fromlist=["x"]).ladder_lines(
+    text = "\n".join(__import__("hgchan.cli.accuracy", fromlist=["x"]).ladder_lines(
         reduced_ladder))
     assert "not available: catalyst_in_water" in text
 
@@ -123,7 +123,7 @@ def test_full_ladder_reports_the_model_difference(monkeypatch):
     assert "different physics" in text and "NO reduced rung" in text
     assert "lumping the gap's storage brings it to" in text
     d = lad.to_dict()
-    json.dumps(__import__("hgchan.cli", fromlist=["x"])._json_ready(d), allow_nan=False)
+    json.dumps(__import__("hgchan.cli.common", fromlist=["x"]).json_ready(d), allow_nan=False)
 
 
 # --- error budget ------------------------------------------------------------------------

@@ -76,10 +76,9 @@ class ModeRates:
 def mode_rates(params: np.ndarray, m1: int, m2: int) -> ModeRates:
     """The rates of mode ``(m1, m2)`` from a kernel parameter vector
     (:meth:`hgchan.channel.reduced.ReducedChannel.parameters`)."""
-    from hgchan.channel import _reduced_kernel as kern
+    from hgchan.channel.reduced import mode_coefficients
 
-    base = kern.P_TABLE + 4 * (2 * int(m1) + int(m2))
-    return ModeRates(*(float(v) for v in params[base:base + 4]))
+    return ModeRates(*mode_coefficients(params, m1, m2))
 
 
 def model_rhs(y: np.ndarray, A: float, B: float, rates: ModeRates) -> np.ndarray:
@@ -120,17 +119,13 @@ def coupled_jacobian(y: Sequence[float], A: float, B: float, k: float,
 
 def kernel_jacobian(y: np.ndarray, params: np.ndarray, m1: int, m2: int) -> np.ndarray:
     """The compiled kernel's Jacobian ``jac_pure`` in mode ``(m1, m2)``."""
-    from hgchan.channel import _reduced_kernel as kern
+    from hgchan.channel.reduced import kernel_jacobian as compiled
 
-    J = np.empty((4, 4))
-    kern.jac_pure(np.ascontiguousarray(y, dtype=float), params, int(m1), int(m2), J)
-    return J
+    return compiled(y, params, m1, m2)
 
 
 def kernel_rhs(y: np.ndarray, params: np.ndarray, m1: int, m2: int) -> np.ndarray:
     """The compiled kernel's right-hand side ``rhs_pure`` in mode ``(m1, m2)``."""
-    from hgchan.channel import _reduced_kernel as kern
+    from hgchan.channel.reduced import kernel_rhs as compiled
 
-    out = np.empty(4)
-    kern.rhs_pure(np.ascontiguousarray(y, dtype=float), params, int(m1), int(m2), out)
-    return out
+    return compiled(y, params, m1, m2)
