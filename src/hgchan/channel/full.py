@@ -96,13 +96,9 @@ class FullChannel(Channel):
 
     @classmethod
     def supports(cls, scene: Scene) -> str | None:
-        if scene.gel_interior != "resolved":
-            return "gel_interior must be 'resolved'"
-        if scene.swelling != "poroelastic":
-            return "swelling must be 'poroelastic'"
-        if scene.water != "diffusive":
-            return "water must be 'diffusive'"
-        return None
+        from hgchan.effects import unsupported
+
+        return unsupported(scene, cls.name)
 
     @classmethod
     def cost(cls) -> float:

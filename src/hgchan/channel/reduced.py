@@ -85,13 +85,9 @@ class ReducedChannel(Channel):
 
     @classmethod
     def supports(cls, scene: Scene) -> str | None:
-        for key, ok in (("gel_interior", ("well-mixed",)), ("swelling", ("instant", "lumped")),
-                        ("water", ("quasi-static", "quasi-static-storage"))):
-            if getattr(scene, key) not in ok:
-                return f"{key} = {getattr(scene, key)!r} needs a spatially resolved model"
-        if scene.catalyst_in_water:
-            return "catalyst_in_water = true needs a resolved water gap"
-        return None
+        from hgchan.effects import unsupported
+
+        return unsupported(scene, cls.name)
 
     @classmethod
     def cost(cls) -> float:

@@ -56,20 +56,9 @@ def full_counterpart(scene: Scene) -> Scene:
 
 def effects_text(scene: Scene) -> str:
     """Effects that differ from the paper's reduced model, ``"none"`` for that model."""
-    from hgchan.scenes import Scene as _Scene
+    from hgchan.effects import active
 
-    base = _Scene()
-    keys = ("gel_interior", "swelling", "water", "catalyst_in_water", "advection", "gap",
-            "rate_law", "measurement_noise", "chemical_noise")
-    out = []
-    for key in keys:
-        value = getattr(scene, key)
-        if value != getattr(base, key):
-            if isinstance(value, bool):
-                out.append(key if value else f"no {key}")
-            else:
-                out.append(f"{key}={value}")
-    return ", ".join(out) or "none (paper's reduced model)"
+    return ", ".join(active(scene)) or "none (paper's reduced model)"
 
 
 def estimated_period(scene: Scene, strain: float) -> float:
