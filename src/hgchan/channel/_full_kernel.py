@@ -60,6 +60,9 @@ OK, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER, FAIL_GEOMETRY = (
 EV_DESWELL, EV_RESWELL, EV_SLIDE_IN, EV_SLIDE_OUT, EV_STRAIN = (
     core.EV_DESWELL, core.EV_RESWELL, core.EV_SLIDE_IN, core.EV_SLIDE_OUT, core.EV_STRAIN)
 N_WHICH = 2  # event 0: the threshold (or a sliding gel's upper exit); 1: the lower exit
+# integer arguments as int64 values, never literals: numba compiles a separate copy of a
+# function for each literal integer it is called with
+I0, I1 = np.int64(0), np.int64(1)
 _rates = njit(cache=True)(kinetics.brusselator_rates)
 _propensities = njit(cache=True)(kinetics.propensities)
 
@@ -68,7 +71,7 @@ S_T, S_A1, S_A2, S_X1, S_Y1, S_X2, S_Y2, S_PHI1, S_PHI2, S_Y0, S_YL, S_YI1, S_YI
 N_SUMMARY = 14
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _widths(y, p):
     n = int(p[F_N])
     a1 = y[9 * n]
@@ -108,12 +111,12 @@ def velocities(y, p, modes):
     n = int(p[F_N])
     dx1, dxw, dx2 = _widths(y, p)
     dg = p[F_DG]
-    f0 = phi_eq(y, p, 0, modes[0])
+    f0 = phi_eq(y, p, I0, modes[0])
     f1 = y[3 * (n - 1) + 2] / dx1
     f2 = y[3 * (n - 2) + 2] / dx1
     grad1 = (8.0 * f0 - 9.0 * f1 + f2) / (3.0 * dx1)
     v1 = -dg * grad1 / f0
-    g0 = phi_eq(y, p, 1, modes[1])
+    g0 = phi_eq(y, p, I1, modes[1])
     g1 = y[3 * (2 * n) + 2] / dx2
     g2 = y[3 * (2 * n + 1) + 2] / dx2
     grad2 = (9.0 * g1 - 8.0 * g0 - g2) / (3.0 * dx2)
@@ -177,9 +180,9 @@ def rhs_v(y, p, modes, v1, v2, out):
                 hi = k + 1
                 if gel == 0:
                     phl = y[3 * lo + 2] / dx if k > 0 else phi
-                    phh = y[3 * hi + 2] / dx if k < n - 1 else 2.0 * phi_eq(y, p, 0, modes[0]) - phi
+                    phh = y[3 * hi + 2] / dx if k < n - 1 else 2.0 * phi_eq(y, p, I0, modes[0]) - phi
                 else:
-                    phl = y[3 * lo + 2] / dx if k > 2 * n else 2.0 * phi_eq(y, p, 1, modes[1]) - phi
+                    phl = y[3 * lo + 2] / dx if k > 2 * n else 2.0 * phi_eq(y, p, I1, modes[1]) - phi
                     phh = y[3 * hi + 2] / dx if k < nc - 1 else phi
                 q = dg * (phh - phl) / (2.0 * dx) / phi
                 for s in range(2):
@@ -236,7 +239,7 @@ def rate(y, p, modes, out):
     rhs_v(y, p, modes, v1, v2, out)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _fd_step(v):
     return 1.5e-8 * max(abs(v), 1e-6)
 
@@ -509,38 +512,39 @@ def _summary(t, y, p, modes, row):
     row[S_PHI2] = su2 / a2
     row[S_Y0] = y[1] / dx1
     row[S_YL] = y[3 * (3 * n - 1) + 1] / dx2
-    row[S_YI1] = interface_Y(y, p, 0)
-    row[S_YI2] = interface_Y(y, p, 1)
+    row[S_YI1] = interface_Y(y, p, I0)
+    row[S_YI2] = interface_Y(y, p, I1)
     row[S_E] = p[F_E]
 
 
 # ------------------------------------------------------------------ the core's interface
-# workspace: (Dblk, Lblk, Ublk, Fd, Gl, piv, Ucol, Wrow, Z, C, cpiv, tmp3, tmpv, t4, f0, yp, fp)
+# workspace: (Dblk, Lblk, Ublk, Fd, Gl, piv, Ucol, Wrow, Z, C, cpiv, tmp3, tmpv, t4, f0, yp, fp).
+# Functions called from one place are inlined there (one compiled unit less each).
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs(y, p, modes, out, ws):
     rate(y, p, modes, out)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def jacobian(y, p, modes, ws):
     jacobian_blocks(y, p, modes, ws[0], ws[1], ws[2], ws[6], ws[7], ws[14], ws[15], ws[16])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def factor(ws, fac):
     factor_blocks(fac, ws[0], ws[1], ws[2], ws[6], ws[7], ws[3], ws[4], ws[5], ws[8], ws[9],
                   ws[10], ws[6].shape[0], ws[11], ws[12])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def solve(ws, b, o, fac):
     n = ws[6].shape[0]
     solve_blocks(ws[3], ws[4], ws[2], ws[5], ws[8], ws[9], ws[10], ws[7], b[o:o + n], fac,
                  ws[11], ws[13])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def error_norm(y, y1, K, o, rtol, atol, p):
     """RMS error with the concentrations' absolute tolerance scaled by the cell widths."""
     n = int(p[F_N])
@@ -574,14 +578,14 @@ def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev
     other = 1 - gel
     merge_other = False
     if modes[other] != 2:
-        go = event_value(y, p, modes, other, 0)
+        go = event_value(y, p, modes, other, I0)
         merge_other = go >= 0.0
         if not merge_other:
             # does the other gel cross within merge_tol too?
             rate(y, p, modes, f)
             for i in range(ntot):
                 yp[i] = y[i] + 1e-6 * f[i]
-            speed = (event_value(yp, p, modes, other, 0) - go) / 1e-6
+            speed = (event_value(yp, p, modes, other, I0) - go) / 1e-6
             if speed > 0.0 and -go <= speed * merge_tol:
                 merge_other = True
     status = OK
@@ -639,12 +643,12 @@ def begin_segment(y, p, modes, E, lo, hi, first, ws):
     return OK, -1, stepped
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def kick(y, p, modes, h, ws):
     langevin_kick_cells(y, p, h)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def check(y, p, atol):
     """Finite, non-negative amounts (beyond 1e3 atol), gels of positive width that do not
     touch."""

@@ -9,7 +9,7 @@ from __future__ import annotations
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def lu_factor(M, piv, n):
     """In-place LU with partial pivoting of the leading n x n block of M."""
     for k in range(n):
@@ -33,7 +33,7 @@ def lu_factor(M, piv, n):
                 M[i, j] -= M[i, k] * M[k, j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def lu_solve(M, piv, b, o, n):
     """Solve with :func:`lu_factor`'s factors on ``b[o:o+n]`` in place."""
     for k in range(n):

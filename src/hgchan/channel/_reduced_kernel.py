@@ -38,12 +38,17 @@ EV_DESWELL, EV_RESWELL, EV_SLIDE_IN, EV_SLIDE_OUT, EV_STRAIN = (
     core.EV_DESWELL, core.EV_RESWELL, core.EV_SLIDE_IN, core.EV_SLIDE_OUT, core.EV_STRAIN)
 
 N_WHICH = 3  # event 0: the threshold; 1, 2: the exits of a sliding gel
+I0, I1, I2 = np.int64(0), np.int64(1), np.int64(2)
+
+
+# integer arguments are passed as int64 values (I0, I1, I2), never as literals: numba
+# compiles a separate copy of a function for each literal integer it is called with
 _rates = njit(cache=True)(kinetics.brusselator_rates)
 _jac_entries = njit(cache=True)(kinetics.brusselator_jacobian_entries)
 _propensities = njit(cache=True)(kinetics.propensities)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def gel_phis(p, m1, m2):
     """Polymer fractions (Phi1, Phi2) of the two gels in the pure modes m1, m2 (0 or 1)."""
     phi1 = p[P_PHIINF] if m1 == 1 else 1.0
@@ -92,7 +97,7 @@ def fill_table(p):
             p[base + 3] = w2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _species(y, p, r1, r2, w1, w2, out):
     """Brusselator kinetics plus coupling of both gels into ``out[0:4]``."""
     A = p[P_A]
@@ -133,11 +138,11 @@ def sliding_fraction(y, p, modes, gel, tmp):
     m1 = modes[0] if modes[0] != 2 else 0
     m2 = modes[1] if modes[1] != 2 else 0
     if gel == 0:
-        f0 = _pure_dY(y, p, 0, m2, 0, tmp)
-        f1 = _pure_dY(y, p, 1, m2, 0, tmp)
+        f0 = _pure_dY(y, p, I0, m2, I0, tmp)
+        f1 = _pure_dY(y, p, I1, m2, I0, tmp)
     else:
-        f0 = _pure_dY(y, p, m1, 0, 1, tmp)
-        f1 = _pure_dY(y, p, m1, 1, 1, tmp)
+        f0 = _pure_dY(y, p, m1, I0, I1, tmp)
+        f1 = _pure_dY(y, p, m1, I1, I1, tmp)
     d = f0 - f1
     if d == 0.0:
         return 0.5
@@ -155,16 +160,16 @@ def rhs_modes(y, p, modes, out, tmp):
     alpha = sliding_fraction(y, p, modes, gel, tmp)
     other = modes[1 - gel] if modes[1 - gel] != 2 else 0
     if gel == 0:
-        rhs_pure(y, p, 0, other, out)
-        rhs_pure(y, p, 1, other, tmp)
+        rhs_pure(y, p, I0, other, out)
+        rhs_pure(y, p, I1, other, tmp)
     else:
-        rhs_pure(y, p, other, 0, out)
-        rhs_pure(y, p, other, 1, tmp)
+        rhs_pure(y, p, other, I0, out)
+        rhs_pure(y, p, other, I1, tmp)
     for k in range(out.shape[0]):
         out[k] = (1.0 - alpha) * out[k] + alpha * tmp[k]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def jac_pure(y, p, m1, m2, J):
     """Analytic Jacobian of :func:`rhs_pure` (4 states)."""
     base = P_TABLE + 4 * (2 * m1 + m2)
@@ -189,14 +194,16 @@ def jac_pure(y, p, m1, m2, J):
 
 
 # ------------------------------------------------------------------ the core's interface
-# workspace: (J, M, piv, tmp, f0, ytmp, ftmp)
+# workspace: (J, M, piv, tmp, f0, ytmp, ftmp). Functions the core calls from one place are
+# inlined into it (one compiled unit less each: cold compile time); ``event`` and ``record``,
+# called from several places, are compiled once and called.
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs(y, p, modes, out, ws):
     rhs_modes(y, p, modes, out, ws[3])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def jacobian(y, p, modes, ws):
     """Analytic in pure modes, forward differences while a gel slides or when the state
     carries the polymer fractions (lumped swelling)."""
@@ -217,7 +224,7 @@ def jacobian(y, p, modes, ws):
         ytmp[k] = y[k]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def factor(ws, fac):
     J, M, piv = ws[0], ws[1], ws[2]
     n = J.shape[0]
@@ -228,13 +235,13 @@ def factor(ws, fac):
     lu_factor(M, piv, n)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def solve(ws, b, o, fac):
     M = ws[1]
     lu_solve(M, ws[2], b, o, M.shape[0])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def error_norm(y, y1, K, o, rtol, atol, p):
     n = y.shape[0]
     err = 0.0
@@ -268,11 +275,11 @@ def _slide_field(y, p, modes, gel, which, tmp):
     m1 = modes[0] if modes[0] != 2 else 0
     m2 = modes[1] if modes[1] != 2 else 0
     if gel == 0:
-        return _pure_dY(y, p, m, m2, 0, tmp)
-    return _pure_dY(y, p, m1, m, 1, tmp)
+        return _pure_dY(y, p, m, m2, I0, tmp)
+    return _pure_dY(y, p, m1, m, I1, tmp)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev):
     """Switch ``gel`` and the other gel if its crossing lies within ``merge_tol``; enter
     sliding where the new field points back across the threshold."""
@@ -285,7 +292,7 @@ def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev
         rhs_modes(y, p, modes, f, tmp)
         rate = f[1 + 2 * other]
         heading = (modes[other] == 0 and rate > 0.0) or (modes[other] == 1 and rate < 0.0)
-        if event(y, p, modes, other, 0, ws) >= 0.0 or (
+        if event(y, p, modes, other, I0, ws) >= 0.0 or (
                 heading and abs(go) <= abs(rate) * merge_tol):
             switched[other] = 1
     else:
@@ -304,12 +311,12 @@ def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev
             modes[g_] = 0
             kind = EV_RESWELL
         else:
-            modes[g_] = 0 if _slide_field(y, p, modes, g_, 1, tmp) <= 0.0 else 1
+            modes[g_] = 0 if _slide_field(y, p, modes, g_, I1, tmp) <= 0.0 else 1
             kind = EV_SLIDE_OUT
         nev = core.log_event(evt, evi, nev, t, g_, kind, merged)
         if old != 2:
-            fsw = _slide_field(y, p, modes, g_, 1, tmp)
-            fde = _slide_field(y, p, modes, g_, 2, tmp)
+            fsw = _slide_field(y, p, modes, g_, I1, tmp)
+            fde = _slide_field(y, p, modes, g_, I2, tmp)
             if fsw > 0.0 and fde < 0.0:
                 modes[g_] = 2
                 nev = core.log_event(evt, evi, nev, t, g_, EV_SLIDE_IN, merged)
@@ -318,7 +325,7 @@ def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev
     return nev, OK, -1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def begin_segment(y, p, modes, E, lo, hi, first, ws):
     """A new strain level: the sender's equilibria change; a sliding gel 2 may stop."""
     p[P_E] = E
@@ -326,14 +333,14 @@ def begin_segment(y, p, modes, E, lo, hi, first, ws):
     p[P_PHI2HI] = hi
     fill_table(p)
     if modes[1] == 2:
-        if event(y, p, modes, 1, 1, ws) >= 0.0:
+        if event(y, p, modes, I1, I1, ws) >= 0.0:
             modes[1] = 0
-        elif event(y, p, modes, 1, 2, ws) >= 0.0:
+        elif event(y, p, modes, I1, I2, ws) >= 0.0:
             modes[1] = 1
     return OK, -1, not first
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def kick(y, p, modes, h, ws):
     r"""Chemical Langevin increment over a step h, added after the deterministic step.
 
@@ -370,7 +377,7 @@ def kick(y, p, modes, h, ws):
         y[2 * gel + 1] = abs(Y + sig * (s3 - s2))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def check(y, p, atol):
     neg_tol = max(1e-6, 100.0 * atol)
     for i in range(y.shape[0]):
@@ -393,8 +400,8 @@ def record(t, y, p, modes, ws, rec, i):
             phi = y[4 + gel]
         elif modes[gel] == 2:
             a = sliding_fraction(y, p, modes, gel, ws[3])
-            lo1, lo2 = gel_phis(p, 0, 0)
-            hi1, hi2 = gel_phis(p, 1, 1)
+            lo1, lo2 = gel_phis(p, I0, I0)
+            hi1, hi2 = gel_phis(p, I1, I1)
             lo = lo1 if gel == 0 else lo2
             hi = hi1 if gel == 0 else hi2
             phi = (1.0 - a) * lo + a * hi

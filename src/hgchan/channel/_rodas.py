@@ -97,13 +97,13 @@ CHATTER_WINDOW = 1e-6
 BUFFER_MARGIN = 8  # rows / events one step can add at most
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def reject_factor(err):
     """Step-size factor after a rejected step: 0.9 err^(-1/4), at least 0.2."""
     return max(0.2, 0.9 / np.sqrt(np.sqrt(err)))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def accept_factor(err, h, h_acc, err_acc, after_reject):
     """Step-size factor after an accepted step: Gustafsson's predictive controller (as in
     Hairer's RODAS), in [0.2, 6], not growing right after a rejection.
@@ -138,7 +138,7 @@ def illinois_update(crossed, hx, gx, lo, hi, glo, ghi, side):
     return hx, hi, gx, ghi, -1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def log_event(evt, evi, nev, t, gel, kind, merged):
     """Append one event (the caller's buffer always has room: see ``BUFFER_MARGIN``)."""
     evt[nev] = t
@@ -148,7 +148,7 @@ def log_event(evt, evi, nev, t, gel, kind, merged):
     return nev + 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def note_switch(swt, swn, gel, t):
     """Remember a switch of ``gel`` at ``t``; True if it is the 8th within 1e-6 (chatter)."""
     k = swn[gel] % CHATTER_SWITCHES
@@ -158,7 +158,7 @@ def note_switch(swt, swn, gel, t):
     return chatter
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def last_switch(swt, swn, gel):
     """Time of the gel's previous switch (-1e300 before the first)."""
     if swn[gel] == 0:
@@ -166,7 +166,7 @@ def last_switch(swt, swn, gel):
     return swt[gel, (swn[gel] - 1) % CHATTER_SWITCHES]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _stage_input(s, y0, K, ys, n):
     """Argument of stage s: y0 + sum_j a_sj K_j (stage 5 adds K_4 to stage 4's)."""
     if s == 0:
@@ -190,7 +190,7 @@ def _stage_input(s, y0, K, ys, n):
             ys[i] = ys[i] + K[4 * n + i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _stage_rhs(s, f, K, c, n):
     """Stage s's right-hand side: f + sum_j c_sj/h K_j into K[s n:(s+1) n] (c = 1/h)."""
     o = s * n
@@ -326,8 +326,8 @@ def _templates(stamp):
                     continue
                 budget -= 1
                 # the first event in [t, t + h]
-                first_gel = -1
-                first_which = -1
+                first_gel = np.int64(-1)  # int64, not a literal: one compiled switch
+                first_which = np.int64(-1)
                 first_frac = 2.0
                 for gel in range(2):
                     for which in range(model_n_which):
@@ -395,7 +395,7 @@ def _templates(stamp):
                     # a kick across a threshold switches the gel at once (the noise path has
                     # no smooth crossing to locate)
                     for gel in range(2):
-                        if modes[gel] != 2 and model_event(y, p, modes, gel, 0, ws) >= 0.0:
+                        if modes[gel] != 2 and model_event(y, p, modes, gel, np.int64(0), ws) >= 0.0:
                             if jumps:
                                 model_record(t, y, p, modes, ws, rec, nrec)
                                 nrec += 1
