@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Benchmark of the full channel (py-pde model, DESIGN.md section 2) against py-pde's scipy path.
+"""Benchmark of the full channel (py-pde model, docs/design.md §2) against py-pde's scipy path.
 
     python benchmarks/full_channel.py [--quick] [--repeat N] [--cap S] [--plain]
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Benchmark of the reduced channel (DESIGN.md section 3) against baseline integrators.
+"""Benchmark of the reduced channel (docs/design.md §3) against baseline integrators.
 
     python benchmarks/reduced_channel.py [--repeat N] [--quick] [--radau]
 

@@ -210,7 +210,7 @@ def test_full_model_approaches_reduced_with_lumped_storage():
 
 
 def test_paper_parameters_store_species_in_the_gap():
-    # DESIGN.md §5.7: at ell = 25 the gap is a reservoir, period ~ 800 instead of ~ 57
+    # docs/design.md §5.7: at ell = 25 the gap is a reservoir, period ~ 800 instead of ~ 57
     trace = channel_for(load_scene("paper-send-signal-full")).transmit(
         StrainSchedule.constant(0.0, 2500.0))
     deswell = trace.events.select("deswell", gel=0)

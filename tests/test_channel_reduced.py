@@ -100,7 +100,7 @@ def test_single_oscillator_period_approaches_leading_order(A):
 
 
 def test_strong_coupling_formulas_against_simulation():
-    # DESIGN.md §5.5: the paper's formula is 4-8 % below the simulated period at Q = 40;
+    # docs/design.md §5.5: the paper's formula is 4-8 % below the simulated period at Q = 40;
     # the volume-weighted one stays within 5 % up to E = 0.9, where the paper's fails
     scene = load_scene("paper-send-signal")
     kw = dict(A=1.0, B=15.0, Y_star=5.0, Phi_inf=1.5, m=math.inf)

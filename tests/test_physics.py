@@ -80,7 +80,7 @@ def test_compression_rejects_bad_arguments(E, Phi0, m):
 
 
 def test_paper_formula_written_out():
-    # the paper's closed form (DESIGN.md §4) against the general r-/r+ form
+    # the paper's closed form (docs/design.md §4) against the general r-/r+ form
     A, B, Ys, Pinf, E = 1.0, 15.0, 5.0, 1.5, 0.2
     p2 = (1 + E) ** 3
     paper = (1 + B) ** 2 / (2 * A * A * (Pinf + p2)) + (2 * Ys / A) * (

@@ -65,7 +65,7 @@ class Scene(BaseModel):
     X0: float = _f(0.0, "initial concentration of X everywhere", ge=0, le=1e4)
     Y0: float = _f(0.0, "initial concentration of Y everywhere", ge=0, le=1e4)
 
-    # effects (DESIGN.md §6)
+    # effects (docs/design.md §6)
     gel_interior: Literal["well-mixed", "resolved"] = _f(
         "well-mixed", "gel interior: well-mixed (ODE) or resolved (PDE)", "switch")
     swelling: Literal["instant", "poroelastic", "lumped"] = _f(

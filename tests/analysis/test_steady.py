@@ -22,7 +22,7 @@ def test_uncoupled_period_matches_single_oscillator_formula(uncoupled):
     # (1+B)^2/(4A^2) = 64 at B = 15 is the leading term of the relaxation-oscillation
     # asymptotics in 1/B: it leaves out the time spent near the folds of the slow manifold,
     # a correction of relative order B^(-2/3) (~0.16 at B = 15, times an O(1) coefficient).
-    # Measured: 67.34, the formula 5.0 % low (DESIGN.md §5.1 "about 5 % low at B = 15").
+    # Measured: 67.34, the formula 5.0 % low (docs/design.md §5.1 "about 5 % low at B = 15").
     # So: the formula must be low, and by less than 10 %.
     T0 = uncoupled.single_oscillator
     assert T0 == 64.0
@@ -52,7 +52,7 @@ def test_coupled_gels_lock_at_q40():
     assert state.gel1.mean == pytest.approx(42.0, abs=0.05)
     # the receiver sees the same period in its width as in its Y
     assert state.width1.mean == pytest.approx(state.gel1.mean, rel=1e-6)
-    # strong-coupling formula 4-8 % below the simulation at Q = 40 (DESIGN.md §5.5)
+    # strong-coupling formula 4-8 % below the simulation at Q = 40 (docs/design.md §5.5)
     for formula in (state.formula_paper, state.formula_volume):
         assert 0.92 < formula / state.gel1.mean < 0.96
     data = state.to_dict()

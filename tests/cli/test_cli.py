@@ -183,7 +183,7 @@ def test_simulate_json_locked_and_plot(tmp_path):
         assert data[gel]["mean"] == pytest.approx(42.0, abs=0.05)
         assert data[gel]["count"] >= 8
     assert data["ratio"] == pytest.approx(1.0, abs=1e-6)
-    # strong-coupling formula: 4-5 % below the measured period at Q = 40 (DESIGN.md §5.5)
+    # strong-coupling formula: 4-5 % below the measured period at Q = 40 (docs/design.md §5.5)
     assert data["formula_paper"] == pytest.approx(40.22, abs=0.01)
     assert data["formula_volume"] == pytest.approx(40.28, abs=0.01)
     assert data["single_oscillator"] == 64.0

@@ -134,7 +134,7 @@ def fit_reduced(scene: Scene, target_period: float, *, strain: float = 0.0,
                 full_trace: Any = None) -> ReducedFit:
     """Fit the reduced model's Q (and a rate multiplier) to a measured period.
 
-    The period depends on Q only at weak coupling; above Q ~ 1 it is flat (DESIGN.md §4), so
+    The period depends on Q only at weak coupling; above Q ~ 1 it is flat (docs/design.md §4), so
     a Q fit is reported as "not identifiable" when the target lies outside the range the
     reduced model reaches over Q in [1e-3, 1e4]. The rate multiplier k (both kappas times k)
     rescales time exactly: T(k) = T(1)/k at the scene's Q.

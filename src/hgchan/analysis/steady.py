@@ -5,7 +5,7 @@ time the period of each gel is measured from its own :math:`Y_i(\tau)`: the upwa
 of the running mean (:func:`hgchan.receiver.find_upward_crossings`), one period between
 consecutive crossings that both lie at or after ``settle``. :math:`Y_i` is used rather than
 the width because with :math:`m = \infty` the sender gel's width does not switch
-(:math:`\Phi_2^- = \Phi_2^+ = (1+E)^3`, DESIGN.md §5.8); gel 1's width period (what the
+(:math:`\Phi_2^- = \Phi_2^+ = (1+E)^3`, docs/design.md §5.8); gel 1's width period (what the
 receiver sees) is reported too.
 
 The gels are *locked* when they oscillate the same number of times after ``settle`` (within
@@ -14,7 +14,7 @@ one crossing) and :math:`|T_1/T_2 - 1| < 10^{-3}`.
 Beside the measurement: the strong-coupling formula at :math:`E` with the paper's and the
 volume weighting (``nan`` where the formula does not apply, :math:`(1+B)^2/(4A) \le Y^*`),
 and the single-oscillator period :math:`(1+B)^2/(4A^2)` (leading order in :math:`1/B`: a
-few per cent low at :math:`B = 15`, DESIGN.md §5.1).
+few per cent low at :math:`B = 15`, docs/design.md §5.1).
 """
 
 from __future__ import annotations

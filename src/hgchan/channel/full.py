@@ -1,6 +1,6 @@
 r"""The full channel: two poroelastic gels with moving boundaries and the water gap.
 
-DESIGN.md §2 on py-pde's abstractions (:mod:`hgchan.channel._pde_model`) with hgchan's
+docs/design.md §2 on py-pde's abstractions (:mod:`hgchan.channel._pde_model`) with hgchan's
 stiff event-locating solver (:mod:`hgchan.channel._full_kernel`). This module itself does
 not import py-pde: that happens when a full-model scene is transmitted.
 

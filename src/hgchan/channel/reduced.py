@@ -1,6 +1,6 @@
 r"""The reduced channel: two well-mixed gels coupled through quasi-static water.
 
-DESIGN.md §3. For species :math:`c \in \{X, Y\}` in gel :math:`i \ne j`,
+docs/design.md §3. For species :math:`c \in \{X, Y\}` in gel :math:`i \ne j`,
 
 .. math::
 

@@ -1,6 +1,6 @@
 r"""Period formulas of the Brusselator channel.
 
-Single oscillator at rate :math:`r` with :math:`B \gg 1` (leading order; DESIGN.md §4, §5.1):
+Single oscillator at rate :math:`r` with :math:`B \gg 1` (leading order; docs/design.md §4, §5.1):
 
 .. math::
 

@@ -21,7 +21,7 @@ def budget():
 def test_error_budget_splits_the_decode_error(budget):
     row = budget.row
     paper = row("formula (paper)").rel
-    assert np.all((paper > 0.03) & (paper < 0.09))  # DESIGN.md 5.5: 4-8 % at Q = 40
+    assert np.all((paper > 0.03) & (paper < 0.09))  # docs/design.md §5.5: 4-8 % at Q = 40
     assert np.all(row("model: reduced vs full").rel > 0.9)
     assert np.all(row("model: reduced + storage vs full").rel < 0.03)
     assert np.all(row("discretisation / tolerance").rel < 1e-4)

@@ -21,7 +21,7 @@ __all__ = ["ATOL_FACTOR", "DEFAULT_RTOL", "FULL_EFFECTS", "REDUCED_EFFECTS", "ef
 #: the CLI's default relative tolerance (atol = ATOL_FACTOR * rtol)
 DEFAULT_RTOL = 1e-5
 ATOL_FACTOR = 1e-3
-#: the reduced model's fields (DESIGN.md §3): the reduced counterpart of a full scene
+#: the reduced model's fields (docs/design.md §3): the reduced counterpart of a full scene
 REDUCED_EFFECTS = dict(gel_interior="well-mixed", swelling="instant", water="quasi-static",
                        advection=False, catalyst_in_water=False)
 FULL_EFFECTS = dict(gel_interior="resolved", swelling="poroelastic", water="diffusive",

@@ -7,7 +7,7 @@ The first is a special case of the second:
   :math:`Q`, unresponsive gels) is exactly the reduced channel of
   :func:`coupled_system_scene` (``rate_law = "constant"``, ``kappa2 = k``, ``Phi_inf = 1``,
   ``E = 0`` and a threshold :math:`Y^*` so high that the gels never switch);
-- the hgchan reduced model of any scene (DESIGN.md §3), whose right-hand side is smooth in
+- the hgchan reduced model of any scene (docs/design.md §3), whose right-hand side is smooth in
   each of the four switching modes :math:`(m_1, m_2)`.
 
 In one mode both are
