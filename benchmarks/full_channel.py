@@ -21,7 +21,7 @@
        packed state; at each one the gel modes in the ``aux`` field are switched with
        hgchan's rules (Schmitt band, merge of the other gel within 1e-9 tau, sliding when a
        gel switches back within 0.05 tau) and the integration restarts. Strain steps are
-       applied undrained at the slot boundaries, as ``_full_kernel.integrate_full`` does.
+       applied undrained at the slot boundaries, as ``_full_kernel.begin_segment`` does.
    (c) the same baseline without the sliding rule (band only): may chatter; run once
        with a wall-time cap and reported as far as it got.
 
@@ -320,7 +320,7 @@ def run_baseline(setup: BaselineSetup, *, slide: bool = True, cap: float = float
         for ta, tb, E, lo, hi in setup.segments:
             t = ta
             if E != E_prev:
-                # undrained strain step on gel 2 (as _full_kernel.integrate_full)
+                # undrained strain step on gel 2 (as _full_kernel.begin_segment)
                 scale = (1.0 - E_prev) / (1.0 - E)
                 a1, a2_old = z[3 * nc], z[3 * nc + 1]
                 a2_new = a2_old * scale
@@ -365,7 +365,7 @@ def run_baseline(setup: BaselineSetup, *, slide: bool = True, cap: float = float
                     merge = go >= 0.0
                     if not merge:
                         f = np.empty(N)
-                        fk.rhs(y, p, modes, f)
+                        fk.rate(y, p, modes, f)
                         rate = (fk.event_value(y + 1e-6 * f, p, modes, other, 0) - go) / 1e-6
                         merge = rate > 0.0 and -go <= rate * MERGE_TOL
                     if merge:
@@ -598,7 +598,7 @@ def main(argv: list[str] | None = None) -> int:
     cases = prr_cases()[:1] if quick else prr_cases()
 
     # cold first call: numba cache load (or compile) of the kernels
-    cache = numba_cache_present("_full_kernel.integrate_full-*.nbi")
+    cache = numba_cache_present("_rodas.advance_full_kernel-*.nbi")
     t0 = time.perf_counter()
     run_hgchan_channel(cases[0].scene, StrainSchedule.constant(0.0, 1.0), CELLS)
     cold = time.perf_counter() - t0
@@ -725,7 +725,7 @@ def main(argv: list[str] | None = None) -> int:
         "on _full_kernel.event_value of the packed state, restart after switching the modes "
         "in the aux field with hgchan's rules (Schmitt band 1e-3, merge within 1e-9 tau, "
         "sliding mode 2 when a gel switches back within 0.05 tau); undrained strain steps at "
-        "the slot boundaries as _full_kernel.integrate_full.",
+        "the slot boundaries as _full_kernel.begin_segment.",
         "- 'scipy BDF no-slide': the same without the sliding rule (band only), capped.",
         "- the ODE vector is the first 9n+2 entries of the (4, 3n) data flattened row-major "
         "(MX, MY, U, aux cells a1, a2); the rest of aux (modes, parameters) has zero rate and "

@@ -49,6 +49,8 @@ from scipy.integrate import solve_ivp  # noqa: E402
 from _common import Table, count, get_console, machine_lines, numba_cache_present, say  # noqa: E402
 
 from hgchan.physics.compression import compressed_polymer_fraction  # noqa: E402
+from hgchan.physics.kinetics import (brusselator_jacobian_entries,  # noqa: E402
+                                     brusselator_rates)
 from hgchan.protocols import load_protocol  # noqa: E402
 from hgchan.receiver import measure_periods  # noqa: E402
 from hgchan.scenes import Scene, load_scene  # noqa: E402
@@ -167,7 +169,6 @@ def scipy_runner(case: Case, rtol: float, atol: float, method: str = "LSODA"):
     if s.rate_law != "linear" or s.gap != "ell" or s.kappa1 != 1 or s.kappa2 != 1:
         raise ValueError("the scipy baseline implements rate_law=linear, gap=ell, kappa=1")
     A, B, Q, Ys, Pinf = s.A, s.B, s.coupling, s.Y_star, s.Phi_inf
-    B1 = 1.0 + B
     sched = case.schedule
     segs = [(float(sched.switch_times[k]), float(sched.switch_times[k + 1]), float(E),
              compressed_polymer_fraction(float(E), 1.0, s.m),
@@ -184,22 +185,23 @@ def scipy_runner(case: Case, rtol: float, atol: float, method: str = "LSODA"):
     ev1.terminal = ev2.terminal = True
 
     def model(r1: float, r2: float, w1: float, w2: float):
+        # the one Brusselator (hgchan.physics.kinetics), plus the coupling
         def fun(t, y):
             X1, Y1, X2, Y2 = y
-            q1 = X1 * X1 * Y1
-            q2 = X2 * X2 * Y2
-            return np.array([r1 * (A + q1 - B1 * X1) + w1 * (X2 - X1),
-                             r1 * (B * X1 - q1) + w1 * (Y2 - Y1),
-                             r2 * (A + q2 - B1 * X2) + w2 * (X1 - X2),
-                             r2 * (B * X2 - q2) + w2 * (Y1 - Y2)])
+            rx1, ry1 = brusselator_rates(X1, Y1, A, B)
+            rx2, ry2 = brusselator_rates(X2, Y2, A, B)
+            return np.array([r1 * rx1 + w1 * (X2 - X1), r1 * ry1 + w1 * (Y2 - Y1),
+                             r2 * rx2 + w2 * (X1 - X2), r2 * ry2 + w2 * (Y1 - Y2)])
 
         def jac(t, y):
             X1, Y1, X2, Y2 = y
+            a1, b1, c1, d1 = brusselator_jacobian_entries(X1, Y1, A, B)
+            a2, b2, c2, d2 = brusselator_jacobian_entries(X2, Y2, A, B)
             return np.array([
-                [r1 * (2.0 * X1 * Y1 - B1) - w1, r1 * X1 * X1, w1, 0.0],
-                [r1 * (B - 2.0 * X1 * Y1), -r1 * X1 * X1 - w1, 0.0, w1],
-                [w2, 0.0, r2 * (2.0 * X2 * Y2 - B1) - w2, r2 * X2 * X2],
-                [0.0, w2, r2 * (B - 2.0 * X2 * Y2), -r2 * X2 * X2 - w2]])
+                [r1 * a1 - w1, r1 * b1, w1, 0.0],
+                [r1 * c1, r1 * d1 - w1, 0.0, w1],
+                [w2, 0.0, r2 * a2 - w2, r2 * b2],
+                [0.0, w2, r2 * c2, r2 * d2 - w2]])
         return fun, jac
 
     def run() -> Run:
@@ -463,7 +465,7 @@ def main(argv: list[str] | None = None) -> int:
     cases = make_cases()
 
     # cold first call (numba cache load, or compilation if there is no cache)
-    cache = numba_cache_present("_reduced_kernel.integrate-*.nbi")
+    cache = numba_cache_present("_rodas.advance_reduced_kernel-*.nbi")
     t0 = time.perf_counter()
     hgchan_runner(cases[0], 1e-5, 1e-8)()
     cold = time.perf_counter() - t0

@@ -93,8 +93,9 @@ class ReducedChannel(Channel):
     def cost(cls) -> float:
         return 1.0
 
-    def parameters(self, strain: float = 0.0) -> np.ndarray:
-        """The kernel's parameter vector for this scene at one strain."""
+    def parameters(self, strain: float = 0.0, *, table: bool = True) -> np.ndarray:
+        """The kernel's parameter vector for this scene at one strain; ``table``: with the
+        pure modes' coefficients filled in (the kernel fills them itself at each segment)."""
         from hgchan.channel import _reduced_kernel as k
 
         s = self.scene
@@ -111,7 +112,8 @@ class ReducedChannel(Channel):
         p[k.P_INVDA] = 1.0 / s.Da
         p[k.P_NOISE] = s.chemical_noise
         p[k.P_NOISEDT] = self.noise_dt
-        k.fill_table(p)
+        if table:
+            k.fill_table(p)
         return p
 
     def transmit(self, schedule: StrainSchedule) -> ChannelTrace:
@@ -127,7 +129,7 @@ class ReducedChannel(Channel):
             phi1 = s.Phi_inf if y0[1] > s.Y_star else 1.0
             phi2 = hi[0] if y0[3] > s.Y_star else lo[0]
             y0 = np.concatenate([y0, [phi1, phi2]])
-        p = self.parameters(float(levels[0]))
+        p = self.parameters(float(levels[0]), table=False)  # begin_segment fills it
         modes = np.array([1 if y0[1 + 2 * g] > s.Y_star else 0 for g in range(2)])
         run = ChunkedRun(
             k.advance, y0, p, modes, k.workspace(y0.size), segments, rec_width=y0.size + 4,

@@ -145,14 +145,12 @@ def invert_period(
     """The strain whose formula period equals ``period`` (nan if ``period`` is nan).
 
     ``period_of_strain`` is tabulated on ``[0, E_max]`` (or ``table`` from
-    :func:`tabulate_period` is reused); the root is polished with Brent's method in the
-    bracketing interval. A period outside the tabulated range returns the
+    :func:`tabulate_period` is reused); the root is polished in the
+    bracketing interval (Illinois method). A period outside the tabulated range returns the
     nearer end of ``[0, E_max]``.
     """
     if not math.isfinite(period):
         return math.nan
-    from scipy.optimize import brentq
-
     grid, values = table if table is not None else tabulate_period(
         period_of_strain, E_max=E_max, n_grid=n_grid)
     if grid.size == 0:
@@ -164,5 +162,41 @@ def invert_period(
     k = int(sign_change[0])
     if diff[k] == 0:
         return float(grid[k])
-    return float(brentq(lambda e: period_of_strain(e) - period, grid[k], grid[k + 1],
-                        xtol=1e-12))
+    return bracketed_root(lambda e: period_of_strain(e) - period, float(grid[k]),
+                          float(grid[k + 1]), float(diff[k]), float(diff[k + 1]))
+
+
+def bracketed_root(f: Callable[[float], float], a: float, b: float, fa: float, fb: float,
+                   xtol: float = 1e-12, max_iter: int = 100) -> float:
+    """A root of ``f`` in ``[a, b]`` where ``fa, fb`` (the values at the ends) differ in
+    sign: the Illinois method (regula falsi, the end kept twice has its value halved),
+    superlinear and never leaving the bracket; stops when the bracket is below ``xtol``.
+
+    >>> round(bracketed_root(lambda x: x * x - 2.0, 1.0, 2.0, -1.0, 2.0), 12)
+    1.414213562373
+    """
+    if fa == 0.0:
+        return a
+    if fb == 0.0:
+        return b
+    side = 0
+    for _ in range(max_iter):
+        x = b - fb * (b - a) / (fb - fa)
+        if not a < x < b:
+            x = 0.5 * (a + b)
+        fx = f(x)
+        if fx == 0.0:
+            return x
+        if (fx > 0) == (fb > 0):
+            b, fb = x, fx
+            if side == 1:
+                fa *= 0.5
+            side = 1
+        else:
+            a, fa = x, fx
+            if side == -1:
+                fb *= 0.5
+            side = -1
+        if abs(b - a) <= xtol:
+            break
+    return a if abs(fa) < abs(fb) else b

@@ -1,0 +1,123 @@
+"""Start-up cost of ``hgchan send PRR``: cold compile, warm whole process, and its split.
+
+Run: ``python benchmarks/startup.py [--repeat 7] [--skip-full]``.
+
+1. **Cold**: the first ``hgchan send PRR`` with an empty ``NUMBA_CACHE_DIR`` (numba compiles
+   the reduced kernel), then the first full-model send (``short-gap-full``, Δτ = 500,
+   calibrated decoder) with only the reduced kernel cached. Each is one whole process; the
+   compile time is that process minus a warm run of the same command. Targets: ≤ 10 s each.
+   The "compiling ... (first run only)" status line must appear exactly once.
+2. **Warm**: ``hgchan send PRR`` as a whole process (median of ``--repeat``), against the
+   baseline measured in the same run: ``python -c "import numpy, scipy, numba, pydantic,
+   typer, rich"``. Target ≤ 1.0 s.
+3. **Split** of a warm run, in one process: imports, numba cache load (first transmission
+   minus a second identical one), channel, receiver + decoder.
+
+The machine is shared: medians, and ratios to the baseline of the same run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _common import Table, get_console, machine_lines, say  # noqa: E402
+
+SEND = ["-m", "hgchan", "send", "PRR"]
+FULL = ["-m", "hgchan", "send", "PRR", "--scene", "short-gap-full", "--set", "dtau=500",
+        "--decoder", "calibrated"]
+BASELINE = ["-c", "import numpy, scipy, numba, pydantic, typer, rich"]
+
+SPLIT = r"""
+import time, json
+t0 = time.perf_counter()
+from hgchan.link import send
+from hgchan.protocols import load_protocol
+from hgchan.scenes import load_scene
+import hgchan.channel.reduced, hgchan.channel._reduced_kernel
+t1 = time.perf_counter()
+scene, proto = load_scene(), load_protocol("paper-ternary")
+first = send("PRR", scene, proto)
+t2 = time.perf_counter()
+second = send("PRR", scene, proto)
+t3 = time.perf_counter()
+tm = second.timings
+print(json.dumps({"imports": t1 - t0, "first send": t2 - t1, "second send": t3 - t2,
+                  "channel": tm["channel"], "receive+decode": tm["receive"] + tm["decode"],
+                  "encode": tm["encode"]}))
+"""
+
+
+def run(args: list[str], env: dict[str, str]) -> tuple[float, subprocess.CompletedProcess]:
+    t0 = time.perf_counter()
+    out = subprocess.run([sys.executable, *args], env=env, capture_output=True, text=True)
+    return time.perf_counter() - t0, out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--skip-full", action="store_true", help="no cold full-model run")
+    ap.add_argument("--plain", action="store_true")
+    a = ap.parse_args()
+    console = get_console(a.plain)
+    for line in machine_lines():
+        say(console, line)
+
+    with tempfile.TemporaryDirectory(prefix="hgchan-numba-") as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        cold, out = run(SEND, env)
+        if out.returncode != 0:
+            raise SystemExit(f"cold send failed: {out.stderr.strip()}")
+        lines = [x for x in out.stderr.splitlines() if "compiling" in x]
+        warm_cold_cache = statistics.median(run(SEND, env)[0] for _ in range(3))
+        rows = [("hgchan send PRR, empty cache", cold, warm_cold_cache, len(lines))]
+        if not a.skip_full:
+            cold_f, out_f = run(FULL, env)
+            if out_f.returncode not in (0,):
+                say(console, f"full send exit {out_f.returncode}: {out_f.stderr.strip()[-300:]}")
+            lines_f = [x for x in out_f.stderr.splitlines() if "compiling" in x]
+            warm_f = statistics.median(run(FULL, env)[0] for _ in range(3))
+            rows.append(("first full-model send (reduced cached)", cold_f, warm_f, len(lines_f)))
+        table = Table("1. cold start (one process each; compile = cold - warm)",
+                      ["command", "cold [s]", "warm [s]", "compile [s]", "target",
+                       "'compiling' lines"])
+        for name, c, w, n in rows:
+            table.add(name, f"{c:.2f}", f"{w:.2f}", f"{c - w:.2f}", "≤ 10 s", n)
+        table.print(console)
+
+        base = [run(BASELINE, env)[0] for _ in range(a.repeat)]
+        warm = [run(SEND, env)[0] for _ in range(a.repeat)]
+        mb, mw = statistics.median(base), statistics.median(warm)
+        table = Table(f"2. warm whole process (median of {a.repeat})",
+                      ["command", "median [s]", "min [s]", "ratio to baseline", "target"])
+        table.add("python -c 'import numpy, scipy, numba, pydantic, typer, rich'",
+                  f"{mb:.3f}", f"{min(base):.3f}", "1.00", "")
+        table.add("hgchan send PRR", f"{mw:.3f}", f"{min(warm):.3f}", f"{mw / mb:.2f}",
+                  "≤ 1.0 s")
+        table.print(console)
+
+        import json
+        splits = [json.loads(run(["-c", SPLIT], env)[1].stdout) for _ in range(3)]
+        table = Table("3. split of a warm run (one process, median of 3)",
+                      ["part", "time [s]"])
+        med = {k: statistics.median(s[k] for s in splits) for k in splits[0]}
+        table.add("imports (hgchan stages, numpy, scipy, numba)", f"{med['imports']:.3f}")
+        table.add("numba cache load (first send - second send)",
+                  f"{med['first send'] - med['second send']:.3f}")
+        table.add("channel (second send)", f"{med['channel']:.4f}")
+        table.add("receiver + decoder (second send)", f"{med['receive+decode']:.4f}")
+        table.add("encode (second send)", f"{med['encode']:.4f}")
+        table.print(console)
+
+
+if __name__ == "__main__":
+    main()
