@@ -10,6 +10,7 @@ slot's strain by construction, so the formula decoder must read the levels back 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from hgchan.channel import Channel, ChannelTrace, EventLog, channel_for, registered_channels
 from hgchan.encoding.layers.base import ERASURE, Layer
@@ -43,38 +44,53 @@ def test_a_layer_is_one_class_and_a_codec_spec_names_it():
 
 # --- README example 2: a channel model ---------------------------------------------------
 
-class FormulaChannel(Channel):
-    """A square-wave receiver width with the strong-coupling period T(E) of each slot's
-    strain (:func:`hgchan.physics.periods.strong_coupling_period`): a stand-in for a real
-    model, with no chemistry at all."""
+def define_formula_channel():
+    """The README's channel model. Defined inside a function so that it joins the registry
+    only for the test below (a model that supports every scene would otherwise be offered
+    to every other test in the session)."""
 
-    name = "toy-formula"
+    class FormulaChannel(Channel):
+        """A square-wave receiver width with the strong-coupling period T(E) of each slot's
+        strain (:func:`hgchan.physics.periods.strong_coupling_period`): a stand-in for a
+        real model, with no chemistry at all."""
 
-    @classmethod
-    def supports(cls, scene):
-        return None
+        name = "toy-formula"
 
-    @classmethod
-    def cost(cls):
-        return 1e9  # never picked unless asked for by name
+        @classmethod
+        def supports(cls, scene):
+            return None
 
-    def transmit(self, schedule):
-        s = self.scene
-        t = np.arange(0.0, schedule.duration, 0.01)
-        slot = np.searchsorted(schedule.switch_times, t, side="right") - 1
-        E = schedule.levels[slot]
-        T = np.array([strong_coupling_period(e, A=s.A, B=s.B, Y_star=s.Y_star,
-                                             Phi_inf=s.Phi_inf, m=s.m) for e in E])
-        phase = np.concatenate([[0.0], np.cumsum(np.diff(t) / T[1:])])
-        width = np.where((phase % 1.0) < 0.5, 1.0, 1.0 / s.Phi_inf)
-        w = np.column_stack([width, width])
-        none = np.empty(0)
-        return ChannelTrace(scene=s.name, model=self.name, t=t, X=w, Y=w, Phi=1.0 / w,
-                            width=w, strain=E,
-                            events=EventLog(none, none.astype(int), none, none.astype(bool)))
+        @classmethod
+        def cost(cls):
+            return 1e9  # never picked unless asked for by name
+
+        def transmit(self, schedule):
+            s = self.scene
+            t = np.arange(0.0, schedule.duration, 0.01)
+            slot = np.searchsorted(schedule.switch_times, t, side="right") - 1
+            E = schedule.levels[slot]
+            T = np.array([strong_coupling_period(e, A=s.A, B=s.B, Y_star=s.Y_star,
+                                                 Phi_inf=s.Phi_inf, m=s.m) for e in E])
+            phase = np.concatenate([[0.0], np.cumsum(np.diff(t) / T[1:])])
+            width = np.where((phase % 1.0) < 0.5, 1.0, 1.0 / s.Phi_inf)
+            w = np.column_stack([width, width])
+            none = np.empty(0)
+            return ChannelTrace(scene=s.name, model=self.name, t=t, X=w, Y=w, Phi=1.0 / w,
+                                width=w, strain=E,
+                                events=EventLog(none, none.astype(int), none,
+                                                none.astype(bool)))
+
+    return FormulaChannel
 
 
-def test_a_channel_model_is_one_class_picked_by_name():
+@pytest.fixture
+def formula_channel():
+    cls = define_formula_channel()
+    yield cls
+    Channel._registry.pop(cls.name)  # the test's own registration, undone
+
+
+def test_a_channel_model_is_one_class_picked_by_name(formula_channel):
     assert "toy-formula" in registered_channels()
     assert type(channel_for(load_scene())).__name__ == "ReducedChannel"  # cost: never default
     tx = send("PRR", load_scene(), load_protocol("paper-ternary"), model="toy-formula")

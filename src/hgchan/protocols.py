@@ -75,9 +75,9 @@ class Protocol(BaseModel):
         description="strain E_d of the sender gel for each symbol value d, strictly increasing, "
                     "each in [0, 1) [dimensionless]")
     dtau: float = Field(
-        250.0, ge=1.0, le=1e6, allow_inf_nan=False,
-        description="symbol duration: the measured part of each slot, from 1 (about a "
-                    "fiftieth of a period) to 1e6 [tau, units of t_react]")
+        250.0, ge=1e-3, le=1e6, allow_inf_nan=False,
+        description="symbol duration: the measured part of each slot, from 1e-3 to 1e6 "
+                    "[tau, units of t_react]")
     guard: float = Field(
         0.0, ge=0, le=1e6, allow_inf_nan=False,
         description="extra settling time at the start of each slot, not measured "

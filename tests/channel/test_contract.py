@@ -1,0 +1,122 @@
+"""Every built-in channel model through the same checks, and the integrator core's contract.
+
+- A trace is well formed: times non-decreasing from 0 to the schedule's end, finite
+  non-negative concentrations, positive widths, the strain of the schedule at every sample,
+  events sorted in time and of known kinds.
+- A run is deterministic, and the chunking of the core does not change it: the core keeps
+  its whole state in arrays between calls, so integrating in chunks of 7 steps must give the
+  same numbers, bit for bit, as chunks of 20 000.
+- Ctrl-C (a KeyboardInterrupt from the progress callback) ends in ``Interrupted`` saying
+  how far the run got.
+- A model refuses a scene it cannot represent, naming the effect.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hgchan.channel import EventLog, channel_for, registered_channels
+from hgchan.channel.base import EVENT_KINDS, strain_segments
+from hgchan.channel.integrator import ChunkedRun
+from hgchan.errors import InputError, Interrupted
+from hgchan.scenes import load_scene
+from hgchan.transmitter import transmit
+
+BUILTIN = sorted(name for name, cls in registered_channels().items()
+                 if cls.__module__.startswith("hgchan."))
+SCENES = {"reduced": ("paper-send-signal", {}), "full": ("short-gap-full", {"cells": 8})}
+SCHEDULE = transmit([1, 0], [0.0, 0.3], 150.0)
+
+
+def test_every_builtin_model_has_a_contract_scene():
+    assert set(BUILTIN) == set(SCENES)
+
+
+@pytest.fixture(scope="module", params=BUILTIN)
+def model_run(request):
+    name = request.param
+    scene, options = SCENES[name]
+    ch = channel_for(load_scene(scene), model=name, **options)
+    return name, ch, ch.transmit(SCHEDULE)
+
+
+def test_trace_is_well_formed(model_run):
+    name, _, tr = model_run
+    assert tr.model == name
+    n = tr.t.size
+    assert n > 10 and tr.t[0] == 0.0 and tr.t[-1] == pytest.approx(SCHEDULE.duration)
+    assert np.all(np.diff(tr.t) >= 0)
+    for a in (tr.X, tr.Y, tr.Phi, tr.width):
+        assert a.shape == (n, 2) and np.all(np.isfinite(a))
+    assert np.all(tr.X >= -1e-6) and np.all(tr.Y >= -1e-6)
+    assert np.all(tr.width > 0) and np.all(tr.Phi > 0)
+    # the strain of the schedule at every sample (a jump sample may carry either side)
+    inside = np.abs(tr.t - 150.0) > 1e-9
+    assert np.allclose(tr.strain[inside], SCHEDULE.strain_at(tr.t[inside]))
+    ev: EventLog = tr.events
+    assert np.all(np.diff(ev.t) >= 0)
+    assert set(ev.kind) <= set(EVENT_KINDS.values())
+    assert len(ev.select("strain")) == 1 and ev.select("strain")[0] == pytest.approx(150.0)
+    assert len(ev.select("deswell", gel=0)) >= 1  # the receiver gel oscillates
+
+
+def test_run_is_deterministic(model_run):
+    _, ch, tr = model_run
+    again = ch.transmit(SCHEDULE)
+    assert np.array_equal(again.t, tr.t) and np.array_equal(again.Y, tr.Y)
+
+
+@pytest.mark.parametrize("name", BUILTIN)
+def test_ctrl_c_says_how_far_the_run_got(name):
+    scene, options = SCENES[name]
+
+    def stop(t, t_end):
+        if t >= 50.0:
+            raise KeyboardInterrupt
+
+    ch = channel_for(load_scene(scene), model=name, progress=stop, **options)
+    if name == "full":
+        ch.chunk = 25.0
+    with pytest.raises(Interrupted, match=r"interrupted \(SIGINT\) at tau = [0-9.]+ of 300"):
+        ch.transmit(SCHEDULE)
+
+
+@pytest.mark.parametrize("name", BUILTIN)
+def test_a_model_refuses_what_it_cannot_represent(name):
+    other = "full" if name == "reduced" else "reduced"
+    scene = load_scene(SCENES[other][0])
+    with pytest.raises(InputError, match=r"model: cannot represent .*gel_interior"):
+        channel_for(scene, model=name)
+
+
+def _reduced_run(chunk_steps: int, rec_cap: int) -> ChunkedRun:
+    from hgchan.channel import _reduced_kernel as k
+    from hgchan.channel.reduced import ReducedChannel
+
+    scene = load_scene("paper-send-signal")
+    ch = ReducedChannel(scene)
+    p = ch.parameters(0.0)
+    y0 = ch.initial_state.copy()
+    run = ChunkedRun(k.advance, y0, p, np.zeros(2, dtype=np.int64), k.workspace(4),
+                     strain_segments(scene, SCHEDULE), rec_width=8, h0=1e-3, rtol=1e-6,
+                     atol=1e-9, chunk_steps=chunk_steps, rec_cap=rec_cap)
+    assert run.run()
+    return run
+
+
+def test_chunking_does_not_change_the_integration():
+    # chunks end on the step budget (7 steps) or a full record buffer (64 rows)
+    small, big = _reduced_run(7, 64), _reduced_run(20_000, 4096)
+    assert len(big.rows) == 1 and len(small.rows) > 100  # returned to Python many times
+    assert np.array_equal(small.trace_rows(), big.trace_rows())
+    assert np.array_equal(small.events()[0], big.events()[0])
+    assert small.counters == big.counters
+
+
+def test_max_steps_set_by_the_caller_is_a_numerical_failure_not_a_hang():
+    from hgchan.channel.reduced import ReducedChannel
+    from hgchan.errors import NumericalError
+
+    with pytest.raises(NumericalError, match="step limit"):
+        ReducedChannel(load_scene(), max_steps=100).transmit(SCHEDULE)
