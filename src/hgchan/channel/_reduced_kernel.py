@@ -43,9 +43,9 @@ I0, I1, I2 = np.int64(0), np.int64(1), np.int64(2)
 
 # integer arguments are passed as int64 values (I0, I1, I2), never as literals: numba
 # compiles a separate copy of a function for each literal integer it is called with
-_rates = njit(cache=True)(kinetics.brusselator_rates)
-_jac_entries = njit(cache=True)(kinetics.brusselator_jacobian_entries)
-_propensities = njit(cache=True)(kinetics.propensities)
+_rates = njit(cache=True, inline="always")(kinetics.brusselator_rates)
+_jac_entries = njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
+_propensities = njit(cache=True, inline="always")(kinetics.propensities)
 
 
 @njit(cache=True, inline="always")
@@ -198,12 +198,33 @@ def jac_pure(y, p, m1, m2, J):
 # inlined into it (one compiled unit less each: cold compile time); ``event`` and ``record``,
 # called from several places, are compiled once and called.
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def rhs(y, p, modes, out, ws):
     rhs_modes(y, p, modes, out, ws[3])
 
 
 @njit(cache=True, inline="always")
+def fast(y, modes):
+    """Four states and both gels in pure modes: the hot case."""
+    return y.shape[0] == 4 and modes[0] != 2 and modes[1] != 2
+
+
+@njit(cache=True, inline="always")
+def rhs_fast(y, p, modes, out):
+    base = P_TABLE + 4 * (2 * modes[0] + modes[1])
+    _species(y, p, p[base], p[base + 1], p[base + 2], p[base + 3], out)
+
+
+@njit(cache=True, inline="always")
+def event_fast(y, p, modes, gel, which):
+    """:func:`event` in pure modes: the threshold only."""
+    if which != 0:
+        return -1.0
+    g = y[1 + 2 * gel] - p[P_YS]
+    return g if modes[gel] == 0 else -g
+
+
+@njit(cache=True)
 def jacobian(y, p, modes, ws):
     """Analytic in pure modes, forward differences while a gel slides or when the state
     carries the polymer fractions (lumped swelling)."""
@@ -232,13 +253,19 @@ def factor(ws, fac):
         for j in range(n):
             M[i, j] = -J[i, j]
         M[i, i] += fac
-    lu_factor(M, piv, n)
+    if n == 4:
+        lu_factor(M, piv, 4)  # a constant size: the loops unroll (the hot 4-state case)
+    else:
+        lu_factor(M, piv, n)
 
 
 @njit(cache=True, inline="always")
 def solve(ws, b, o, fac):
     M = ws[1]
-    lu_solve(M, ws[2], b, o, M.shape[0])
+    if M.shape[0] == 4:
+        lu_solve(M, ws[2], b, o, 4)
+    else:
+        lu_solve(M, ws[2], b, o, M.shape[0])
 
 
 @njit(cache=True, inline="always")
@@ -264,7 +291,14 @@ def event(y, p, modes, gel, which, ws):
         return g if mode == 0 else -g
     if mode != 2:
         return -1.0
-    dY = _slide_field(y, p, modes, gel, which, ws[3])
+    return slide_exit(y, p, modes, gel, which, ws[3])
+
+
+@njit(cache=True)
+def slide_exit(y, p, modes, gel, which, tmp):
+    """Exit ``which`` (1 or 2) of a sliding gel: -dY/dtau under the swollen field (1),
+    dY/dtau under the deswollen one (2)."""
+    dY = _slide_field(y, p, modes, gel, which, tmp)
     return -dY if which == 1 else dY
 
 

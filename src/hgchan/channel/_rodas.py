@@ -48,7 +48,15 @@ How to write a model kernel for this core (the two kernels are worked examples):
 ``kick(y, p, modes, h, ws)``                            Langevin increment over ``h``
 ``check(y, p, atol) -> (status, var)``                  NaN / negative / geometry
 ``record(t, y, p, modes, ws, rec, i)``                  row ``i`` of the trace
+``fast(y, modes)``                                      True where the fast path below applies
+``rhs_fast(y, p, modes, out)``,                         the same as ``rhs`` and ``event`` there,
+``event_fast(y, p, modes, gel, which)``                 straight-line code with no calls
 =====================================================  ============================================
+
+The fast path exists because numba counts references to every array an inlined function
+receives when that function contains a call, even one not taken: for the 4-state model
+that cost 40x the right-hand side itself (120 ns against 3 ns, measured). A model without
+a fast path returns False from ``fast``.
 
 ``ws`` is the model's tuple of scratch arrays; ``N_WHICH`` (a module constant) the number of
 event functions per gel. The model module ends with
@@ -231,11 +239,19 @@ def _templates(stamp):
         fac = 1.0 / (h * T.GAMMA)
         model_factor(ws, fac)
         c = 1.0 / h
-        for s in range(6):
-            _stage_input(s, y0, K, ys, n)
-            model_rhs(ys, p, modes, f, ws)
-            _stage_rhs(s, f, K, c, n)
-            model_solve(ws, K, s * n, fac)
+        if model_fast(y0, modes):
+            # the model's straight-line right-hand side: no calls, so no reference counting
+            for s in range(6):
+                _stage_input(s, y0, K, ys, n)
+                model_rhs_fast(ys, p, modes, f)
+                _stage_rhs(s, f, K, c, n)
+                model_solve(ws, K, s * n, fac)
+        else:
+            for s in range(6):
+                _stage_input(s, y0, K, ys, n)
+                model_rhs(ys, p, modes, f, ws)
+                _stage_rhs(s, f, K, c, n)
+                model_solve(ws, K, s * n, fac)
         for i in range(n):
             y1[i] = ys[i] + K[5 * n + i]
 
@@ -275,13 +291,13 @@ def _templates(stamp):
         ev_cap = evt.shape[0] - BUFFER_MARGIN
         nseg = seg_E.shape[0]
         budget = max_steps
-        result = MORE
-        status = OK
-        var = -1
+        result = np.int64(MORE)  # int64 values, not literals (literal_unroll types them)
+        status = np.int64(OK)
+        var = np.int64(-1)
         while True:
             seg = ictl[I_SEG]
             if seg >= nseg:
-                result = DONE
+                result = np.int64(DONE)
                 break
             if ictl[I_BEGUN] == 0:
                 status, var, strain_event = model_begin_segment(y, p, modes, seg_E[seg], seg_lo[seg],
@@ -307,7 +323,7 @@ def _templates(stamp):
                     h = t_lim - t
                     last = True
                 if h < opts[O_HMIN] * max(1.0, abs(t)):
-                    status = FAIL_HMIN
+                    status = np.int64(FAIL_HMIN)
                     break
                 if not jac_ok:
                     model_jacobian(y, p, modes, ws)
@@ -329,12 +345,19 @@ def _templates(stamp):
                 first_gel = np.int64(-1)  # int64, not a literal: one compiled switch
                 first_which = np.int64(-1)
                 first_frac = 2.0
+                fast = model_fast(y, modes)
                 for gel in range(2):
                     for which in range(model_n_which):
-                        ga = model_event(y, p, modes, gel, which, ws)
+                        if fast:
+                            ga = model_event_fast(y, p, modes, gel, which)
+                        else:
+                            ga = model_event(y, p, modes, gel, which, ws)
                         if ga >= 0.0:
                             continue
-                        gb = model_event(y1, p, modes, gel, which, ws)
+                        if fast:
+                            gb = model_event_fast(y1, p, modes, gel, which)
+                        else:
+                            gb = model_event(y1, p, modes, gel, which, ws)
                         if gb >= 0.0:
                             frac = ga / (ga - gb)
                             if frac < first_frac:
@@ -350,7 +373,7 @@ def _templates(stamp):
                     ghi = model_event(y1, p, modes, gel, which, ws)
                     for i in range(n):
                         ytry[i] = y1[i]
-                    side = 0
+                    side = np.int64(0)
                     for it in range(ROOT_ITERS):
                         if glo != ghi:
                             hx = hi - ghi * (hi - lo) / (ghi - glo)
@@ -413,7 +436,7 @@ def _templates(stamp):
                 h_acc = h
                 h = h * fac
             if status != OK:
-                result = FAILED
+                result = np.int64(FAILED)
                 break
             if t >= t_end:
                 ictl[I_SEG] = seg + 1
@@ -438,7 +461,8 @@ def _templates(stamp):
 
 
 MODEL_FUNCTIONS = ("rhs", "jacobian", "factor", "solve", "error_norm", "event", "switch",
-                   "begin_segment", "kick", "check", "record")
+                   "begin_segment", "kick", "check", "record", "fast", "rhs_fast",
+                   "event_fast")
 """What a model module defines for the core (module docstring), plus ``N_WHICH``."""
 
 
@@ -465,6 +489,8 @@ def specialise(model: Any) -> Any:
         f.__qualname__ = f"{tmpl.__name__}_{name}"
         f.__doc__ = tmpl.__doc__
         f.__module__ = __name__
+        # the step is inlined into advance: a call passing a dozen arrays costs a reference
+        # count increment and decrement per array, measured 4x the whole 4-state step
         disp = njit(cache=True)(f)
         g["model_" + ("step" if tmpl is step_t else "advance")] = disp
         out.append(disp)
