@@ -256,7 +256,7 @@ def check_stability(
 ) -> None:
     """Run the hard-case suite of the channel models and print it as a table.
 
-    One row per case (stiff relaxation B = 50, Q = 1000 and Q -> 0, E -> 0.99, m from 1 to inf, Phi_inf = 3, dtau shorter than a period, a threshold grazed by the oscillation, a 10^4-tau run, very fast water, coarse and fine grids): what it is, why it is hard, the expected behaviour, the result of its checks (finite non-negative concentrations, polymer conserved, no repeated switching at Y*, bounded steps, stable under halving the tolerance or the grid spacing), wall time and steps. Exit code 1 if a case fails.
+    One row per case (stiff relaxation B = 50, Q = 1000 and Q -> 0, E -> 0.99, m from 1 to inf, Phi_inf = 3, dtau shorter than a period, a threshold grazed by the oscillation, a 10^4-tau run, very fast water, coarse and fine grids): what it is, why it is hard, the expected behaviour, the result of its checks (finite non-negative concentrations, polymer conserved, no repeated switching at Y*, bounded steps, stable under halving the tolerance or the grid spacing), wall time and steps. Exit code 3 (a numerical failure) if any case fails, 0 if all pass.
     """
     from hgchan.analysis.accuracy.hard_cases import run_suite
 
@@ -275,4 +275,4 @@ def check_stability(
 
     emit(json_=json_, data=data, render=render)
     if failed:
-        raise typer.Exit(1)
+        raise typer.Exit(3)  # a failed hard case is a numerical failure (never exit 1)

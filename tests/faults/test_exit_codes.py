@@ -1,0 +1,133 @@
+"""Exit codes through real ``hgchan`` subprocesses (not a mocked function in-process).
+
+- SIGINT (Ctrl-C) inside an integration: exit 130 and one line "interrupted (SIGINT) at
+  tau = ... of ...", for ``simulate`` (reduced model), ``send`` of a long message and
+  ``send`` on the full model; SIGTERM: exit 143 (128 + 15);
+- ``sweep`` with a failing cell: exit 3 (a numerical failure), the cell recorded;
+- ``check-stability`` with a failing case: exit 3, never 1.
+
+The failing cell and the failing case are injected in the subprocess itself (the
+command line runs from ``python -c``, which patches one function and then calls the CLI's
+``main``): no input that the scenes accept makes the integrator fail any more.
+"""
+
+from __future__ import annotations
+
+import re
+import signal
+import sqlite3
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+#: long enough that none of these runs ends before the signal (simulate 3e5 tau takes
+#: ~9 s on an idle machine, the full model's 4500 tau minutes)
+LONG_TEXT = "HELLO WORLD " * 50
+RUNS = [
+    pytest.param(["simulate", "--duration", "300000"], 300000, id="simulate"),
+    pytest.param(["send", LONG_TEXT], None, id="send-long"),
+    pytest.param(["send", "PRR", "--scene", "short-gap-full", "--set", "dtau=500"], 4500,
+                 id="send-full"),
+]
+#: the CLI imports and loads its compiled kernels in about a second: a signal after
+#: WAIT seconds arrives inside the integration (or, on a first run, during numba's
+#: compilation, which the interrupt handler also covers: the run stops at its first chunk)
+WAIT = 3.0
+
+
+def _interrupt(hgchan, args, sig):
+    proc = hgchan.start(*args)
+    try:
+        time.sleep(WAIT)
+        assert proc.poll() is None, f"ended before the signal: {proc.communicate()}"
+        proc.send_signal(sig)
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    return proc.returncode, out, err
+
+
+@pytest.mark.parametrize(("args", "duration"), RUNS)
+def test_ctrl_c_inside_an_integration_exits_130(hgchan, args, duration):
+    code, out, err = _interrupt(hgchan, args, signal.SIGINT)
+    assert code == 130, err
+    assert "Traceback" not in err and "SystemError" not in err
+    last = err.strip().splitlines()[-1]
+    m = re.match(r"interrupted \(SIGINT\) at tau = ([0-9.e+]+) of ([0-9.e+]+)", last)
+    assert m, err
+    tau, total = float(m.group(1)), float(m.group(2))
+    assert 0 <= tau < total
+    if duration is not None:
+        assert total == pytest.approx(duration)
+
+
+def test_sigterm_inside_an_integration_exits_143(hgchan):
+    code, _, err = _interrupt(hgchan, ["simulate", "--duration", "300000"], signal.SIGTERM)
+    assert code == 143, err
+    assert re.match(r"interrupted \(SIGTERM\) at tau = ", err.strip().splitlines()[-1]), err
+
+
+def _patched_cli(setup: str, *args: str) -> list[str]:
+    """A real ``hgchan`` process whose ``setup`` code runs before the CLI's ``main``."""
+    code = textwrap.dedent(setup) + "\nimport sys\nfrom hgchan.cli import main\n" \
+        f"sys.argv = ['hgchan', *{list(args)!r}]\nmain()\n"
+    return [sys.executable, "-c", code]
+
+
+FAULTY_CELLS = '''
+    """run_cell that fails on Q = 20 with a real NumericalError (a spawned worker imports
+    this module by name, as it imports hgchan's own run_cell)."""
+    from hgchan.analysis import sweep
+    from hgchan.errors import NumericalError
+
+    real = sweep.run_cell
+
+    def run_cell(task):
+        if task.params["Q"] == 20.0:
+            raise NumericalError("paper-send-signal", 42.0, "Y1", "injected failure")
+        return real(task)
+
+    sweep.run_cell = run_cell
+'''
+
+
+@pytest.mark.parametrize("workers", ["1", "2"])
+def test_sweep_with_a_failed_cell_exits_3(hgchan, tmp_path, workers):
+    (tmp_path / "faulty_cells.py").write_text(textwrap.dedent(FAULTY_CELLS))
+    db = tmp_path / "f.sqlite"
+    setup = f"import sys\nsys.path.insert(0, {str(tmp_path)!r})\nimport faulty_cells\n"
+    proc = subprocess.run(
+        _patched_cli(setup, "sweep", "--grid", "Q=10,20", "--grid", "dtau=120",
+                     "--symbols", "3", "--batch", "3", "-j", workers, "-o", str(db)),
+        env=hgchan.env, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 3, proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert "injected failure" in proc.stderr
+    with sqlite3.connect(db) as conn:
+        assert conn.execute("SELECT COUNT(*) FROM cells").fetchone()[0] == 1
+        (status,) = conn.execute("SELECT status FROM invocations").fetchone()
+    assert status == "failed"
+
+
+def test_check_stability_exits_3_on_a_failed_case_and_0_otherwise(hgchan, tmp_path):
+    # Q = 0 with a step budget of 1: its 'steps' check must fail
+    setup = """
+        import dataclasses
+        from hgchan.analysis.accuracy import hard_cases as h
+        h.CASES = tuple(dataclasses.replace(c, max_steps=1) if c.name == "Q=0" else c
+                        for c in h.CASES)
+    """
+    bad = subprocess.run(_patched_cli(setup, "check-stability", "--case", "Q=0"),
+                         env=hgchan.env, cwd=tmp_path, capture_output=True, text=True,
+                         timeout=300)
+    assert bad.returncode == 3, bad.stdout + bad.stderr
+    assert "FAIL" in bad.stdout and "Traceback" not in bad.stderr
+    good = hgchan.run("check-stability", "--case", "Q=0", timeout=300, cwd=tmp_path)
+    assert good.returncode == 0, good.stdout + good.stderr
+    help_ = hgchan.run("check-stability", "--help", cwd=tmp_path)
+    assert "Exit code 3" in " ".join(help_.stdout.split())
