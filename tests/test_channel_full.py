@@ -242,17 +242,63 @@ def test_hard_cases_stay_finite_and_conserve_polymer(changes, E, cells):
     assert trace.stats["steps"] < 100_000
 
 
-def test_advection_changes_the_dynamics_but_keeps_polymer():
+def test_advection_term_is_the_papers_q_dc_dx():
+    # paper eq. (solute): dc/dt + q dc/dx = ..., q = (D/Phi) dPhi/dx with D = 1/Da in the
+    # gels. On linear profiles of Phi and c in gel 1 the kernel's centred q and upwinded
+    # gradient are exact, so advection on minus off is -dx q dc/dx in each inner cell,
+    # with q and dc/dx computed here from the profiles (velocities held at 0).
+    n = 12
+    scene = load_scene("short-gap-full").replace(Da=0.5)
+    ch = FullChannel(scene.replace(advection=True), cells=n)
+    y = ch.initial_state(0.2)
+    a1 = y[9 * n]
+    dx = a1 / n
+    x = (np.arange(n) + 0.5) * dx
+    phi = 1.0 + 0.3 * x / a1             # dPhi/dx = 0.3 / a1
+    X, Y = 2.0 - 0.7 * x, 1.0 + 1.1 * x  # dX/dx = -0.7, dY/dx = 1.1
+    y[0:3 * n:3], y[1:3 * n:3], y[2:3 * n:3] = X * dx, Y * dx, phi * dx
+    modes = np.zeros(2, np.int64)
+    out = {}
+    for adv in (0.0, 1.0):
+        p = ch.parameters(0.2)
+        p[fk.F_ADVECT] = adv
+        out[adv] = np.zeros_like(y)
+        fk.rhs_v(y, p, modes, 0.0, 0.0, out[adv])
+    q = (1.0 / scene.Da) * (0.3 / a1) / phi
+    inner = slice(1, n - 1)  # the wall and the interface cells use mirrored / Phi_eq values
+    dX = (out[1.0] - out[0.0])[0:3 * n:3][inner]
+    dY = (out[1.0] - out[0.0])[1:3 * n:3][inner]
+    assert np.allclose(dX, -dx * q[inner] * -0.7, rtol=1e-10, atol=0)
+    assert np.allclose(dY, -dx * q[inner] * 1.1, rtol=1e-10, atol=0)
+    # advection moves species, never polymer, and nothing outside the gels
+    assert np.array_equal(out[1.0][2::3], out[0.0][2::3])
+    assert np.array_equal(out[1.0][3 * n:6 * n], out[0.0][3 * n:6 * n])
+
+
+def test_advection_changes_the_period_by_a_resolved_amount_and_keeps_polymer():
+    # the interstitial flux changes the period by only ~3e-6 (the paper calls the term
+    # "less important than others"): resolve it. The effect at rtol 1e-5 agrees with the
+    # one at rtol 1e-8 to 10 % (tolerance noise well below the effect) and keeps its sign
+    # and size (within 35 %) on the 24-cell grid, so a sign error in the term
+    # (test_advection_term_is_the_papers_q_dc_dx) is not lost in noise here either.
     scene = load_scene("short-gap-full")
-    runs = {}
-    for adv in (False, True):
-        tr = FullChannel(scene.replace(advection=adv), cells=12, snapshot_dt=10.0).transmit(
-            StrainSchedule.constant(0.2, 400.0))
-        snaps = tr.extra["snapshots"]
-        assert np.allclose(snaps[:, 2:36:3].sum(axis=1), 1.0, rtol=1e-10)
-        runs[adv] = steady_width_period(tr, 150.0)
-    # the interstitial flux is small (q ~ grad Phi/(Da Phi)) but not nothing
-    assert 0 < abs(runs[True] / runs[False] - 1) < 0.05
+
+    def effect(cells, rtol):
+        T = {}
+        for adv in (False, True):
+            tr = FullChannel(scene.replace(advection=adv), cells=cells, rtol=rtol,
+                             atol=rtol * 1e-3, snapshot_dt=10.0).transmit(
+                StrainSchedule.constant(0.2, 400.0))
+            snaps = tr.extra["snapshots"]
+            assert np.allclose(snaps[:, 2:3 * cells:3].sum(axis=1), 1.0, rtol=1e-10)
+            c = find_upward_crossings(tr.t, tr.receiver_width)
+            T[adv] = float(np.mean(np.diff(c[c > 150.0])))
+        return T[True] / T[False] - 1
+
+    loose, tight, fine = effect(12, 1e-5), effect(12, 1e-8), effect(24, 1e-8)
+    assert 1e-7 < abs(tight) < 1e-3
+    assert abs(loose - tight) < 0.1 * abs(tight)
+    assert np.sign(fine) == np.sign(tight) and abs(fine / tight - 1) < 0.35
 
 
 def test_engine_picks_the_cheapest_model():
