@@ -7,17 +7,23 @@ Every case runs one channel (reduced or full) and checks, besides its own expect
    snapshot, not only the summary);
 2. *polymer*: polymer conserved — full model: :math:`\int\Phi\,dx = 1` in gel 1 and
    :math:`1/(1-E)` in gel 2 at every snapshot (sums of the cell inventories, as
-   ``tests/test_channel_full.py``); reduced model: :math:`a_1\Phi_1 = 1`,
-   :math:`a_2\Phi_2(1-E) = 1` at every sample;
+   ``tests/test_channel_full.py``); reduced model: at every sample each gel's
+   :math:`\Phi_i` is the compression law's value of its state (:func:`polymer_fraction`,
+   solved here independently of the model: :math:`1` or :math:`\Phi_\infty` for gel 1,
+   :math:`\Phi_2^\pm(E)` for gel 2), deswollen exactly where :math:`Y_i > Y^*`, and
+   :math:`a_1\Phi_1 = 1`, :math:`a_2\Phi_2(1-E) = 1`;
 3. *switching*: no repeated switching at :math:`Y^*`: two switches of one gel closer than
    the case's ``min_switch_interval`` are allowed only where the second is the documented
    entry into sliding (full model, :class:`~hgchan.channel.full.FullChannel`: a switch
    back within ``slide_window`` starts sliding); sliding events at all only where
    ``sliding`` is documented for the case;
 4. *steps*: the integrator's steps below ``max_steps``, rejected steps below half;
-5. *refinement*: the result stable under halving the tolerance (reduced) or the grid
-   spacing (full): the receiver's period (constant strain) or per-window periods (a
-   message) within ``period_rtol``;
+5. *refinement*: agreement with a converged reference. Reduced model at constant strain:
+   an independent integration (:func:`reference_switches`: the paper's equations written
+   out here, scipy's LSODA with event location at rtol 1e-10), every switch of both gels
+   within 1e-4 periods and gel 1's period within ``period_rtol``; a reduced message: the
+   same kernel at rtol 1e-9; full model: the grid spacing halved (the receiver's period
+   or the per-window periods within ``period_rtol``);
 6. the case's own expectation (``expect``).
 """
 
@@ -39,7 +45,7 @@ if TYPE_CHECKING:
     from hgchan.scenes import Scene
 
 __all__ = ["CASES", "SLIDES", "SWITCHES", "CaseResult", "CaseRun", "Check", "HardCase",
-           "case_named", "check_switching", "receiver_period", "run_case", "run_suite"]
+           "case_named", "check_reference", "check_switching", "polymer_fraction", "receiver_period", "reference_switches", "run_case", "run_suite"]
 
 SWITCHES = ("deswell", "reswell")
 SLIDES = ("slide-in", "slide-out")
@@ -123,15 +129,16 @@ class HardCase:
 
     @property
     def refine_what(self) -> str:
-        return "grid spacing" if self.model == "full" else "tolerance"
+        if self.model == "full":
+            return "grid spacing halved"
+        return "message at rtol 1e-9" if self.message else "independent reference"
 
     def refined_options(self) -> dict[str, Any]:
         opts = dict(self.options)
         if self.model == "full":
             opts["cells"] = 2 * int(opts.get("cells", 24))
         else:
-            rtol = float(opts.get("rtol", 1e-5))
-            opts["rtol"], opts["atol"] = rtol / 2, float(opts.get("atol", 1e-8)) / 2
+            opts["rtol"], opts["atol"] = 1e-9, 1e-12  # converged (reduced messages)
         return opts
 
     def to_dict(self) -> dict[str, Any]:
@@ -143,6 +150,93 @@ class HardCase:
                 "min_switch_interval": self.min_switch_interval, "sliding": self.sliding,
                 "max_steps": self.max_steps, "slow": self.slow,
                 "refined": self.refine_what}
+
+
+# --------------------------------------------------------------------------- reference
+
+def polymer_fraction(E: float, Phi0: float, m: float) -> float:
+    r"""Equilibrium polymer fraction of the sender gel under strain ``E``, solved here
+    without :mod:`hgchan.physics.compression`: the compression law
+    :math:`(\Phi - \Phi_0)/\Phi_0 = m\,(1 + E - \Phi^{1/3})` is, in
+    :math:`s = \Phi^{1/3}`, the cubic :math:`s^3 + m\Phi_0 s - \Phi_0(1 + m(1+E)) = 0`
+    (one real root: increasing in s). The stiff limit m -> inf holds the gel at
+    :math:`(1+E)^3` whatever :math:`\Phi_0`.
+
+    >>> round(polymer_fraction(0.5, 1.0, 1.0), 6), polymer_fraction(0.5, 1.5, math.inf)
+    (1.385253, 3.375)
+    """
+    if math.isinf(m):
+        return (1.0 + E) ** 3
+    roots = np.roots([1.0, 0.0, m * Phi0, -Phi0 * (1.0 + m * (1.0 + E))])
+    return float(max(r.real for r in roots if abs(r.imag) < 1e-9)) ** 3
+
+
+def reference_switches(scene: Scene, E: float, duration: float,
+                       rtol: float = 1e-10) -> list[tuple[float, int, int]]:
+    r"""Switches ``(tau, gel, mode before)`` of the reduced model at constant strain,
+    integrated independently of hgchan's kernel: the paper's equations
+    :math:`\dot c_i = \kappa_i\Phi_i R_c(c_i) + (Q/a_i)(c_j - c_i)`,
+    :math:`a_1 = 1/\Phi_1`, :math:`a_2 = 1/((1-E)\Phi_2)`, Brusselator
+    :math:`R_X = A + X^2Y - (1+B)X`, :math:`R_Y = BX - X^2Y`, written out here, solved by
+    scipy's LSODA with terminal events at :math:`Y_i = Y^*` (rtol ``rtol``). Instant
+    swelling, gap ``ell``, no storage and no noise only."""
+    from scipy.integrate import solve_ivp
+
+    s = scene
+    if (s.swelling != "instant" or s.gap != "ell" or s.water != "quasi-static"
+            or s.chemical_noise):
+        raise ValueError(f"no reference for scene {s.name!r}")
+    phi = ((1.0, s.Phi_inf), (polymer_fraction(E, 1.0, s.m),
+                              polymer_fraction(E, s.Phi_inf, s.m)))
+    A, B, Ys, Q = s.A, s.B, s.Y_star, s.coupling
+    kappa = (s.kappa1, s.kappa2)
+    linear = s.rate_law == "linear"
+
+    def field(modes: list[int]) -> tuple[Callable, Callable]:
+        p1, p2 = phi[0][modes[0]], phi[1][modes[1]]
+        r1, r2 = (kappa[0] * p1, kappa[1] * p2) if linear else kappa
+        w1, w2 = Q * p1, Q * (1.0 - E) * p2  # Q / a_i
+
+        def f(t: float, y: np.ndarray) -> list[float]:
+            X1, Y1, X2, Y2 = y
+            return [r1 * (A + X1 * X1 * Y1 - (1 + B) * X1) + w1 * (X2 - X1),
+                    r1 * (B * X1 - X1 * X1 * Y1) + w1 * (Y2 - Y1),
+                    r2 * (A + X2 * X2 * Y2 - (1 + B) * X2) + w2 * (X1 - X2),
+                    r2 * (B * X2 - X2 * X2 * Y2) + w2 * (Y1 - Y2)]
+
+        def jac(t: float, y: np.ndarray) -> list[list[float]]:
+            X1, Y1, X2, Y2 = y
+            return [[r1 * (2 * X1 * Y1 - 1 - B) - w1, r1 * X1 * X1, w1, 0.0],
+                    [r1 * (B - 2 * X1 * Y1), -r1 * X1 * X1 - w1, 0.0, w1],
+                    [w2, 0.0, r2 * (2 * X2 * Y2 - 1 - B) - w2, r2 * X2 * X2],
+                    [0.0, w2, r2 * (B - 2 * X2 * Y2), -r2 * X2 * X2 - w2]]
+        return f, jac
+
+    def event(gel: int, mode: int) -> Callable:
+        def ev(t: float, y: np.ndarray) -> float:
+            return y[1 + 2 * gel] - Ys
+        ev.terminal, ev.direction = True, (1.0 if mode == 0 else -1.0)  # type: ignore
+        return ev
+
+    y = np.array([s.X0, s.Y0, s.X0, s.Y0], float)
+    modes = [1 if y[1 + 2 * g] > Ys else 0 for g in range(2)]
+    t, out = 0.0, []
+    while t < duration:
+        f, jac = field(modes)
+        sol = solve_ivp(f, (t, duration), y, method="LSODA", jac=jac, rtol=rtol,
+                        atol=rtol * 1e-2, events=[event(g, modes[g]) for g in range(2)])
+        if sol.status == -1:
+            raise RuntimeError(f"reference integration failed: {sol.message}")
+        hits = [(float(te[0]), g) for g, te in enumerate(sol.t_events) if te.size]
+        if not hits:
+            break
+        t, g = min(hits)
+        y = np.array(sol.y_events[g][0], float)
+        for gel in (g, 1 - g):  # the other gel within round-off: switched together
+            if gel == g or abs(y[1 + 2 * gel] - Ys) < 1e-9 * Ys:
+                out.append((t, gel, modes[gel]))
+                modes[gel] = 1 - modes[gel]
+    return out
 
 
 # --------------------------------------------------------------------------- expectations
@@ -169,6 +263,53 @@ def _expect_independent(run: CaseRun) -> list[Check]:
     return [_ok("expect", t2 < 0.9 * t1,
                 f"gel 2 (compressed, faster rate) period {t2:.4g} < gel 1's {t1:.4g}: "
                 "the gels do not lock")]
+
+
+def _rerun(run: CaseRun, **changes: Any) -> CaseRun:
+    """The same channel and duration at another strain (``strain=``) or scene fields."""
+    from hgchan.channel import channel_for
+    from hgchan.transmitter import StrainSchedule
+
+    E = changes.pop("strain", run.strain)
+    scene = run.scene.replace(**changes) if changes else run.scene
+    trace = channel_for(scene, run.trace.model, **run.options).transmit(
+        StrainSchedule.constant(E, float(run.trace.t[-1])))
+    return CaseRun(scene, trace, None, 0.0, E, run.options)
+
+
+def _expect_uncoupled_ratio(tol: float) -> Callable[[CaseRun], list[Check]]:
+    r"""Q = 0: the gels are two Brusselators, each with its rate multiplying the whole
+    vector field, :math:`\dot c = r\,R(c)`, so the period scales as 1/r along the same
+    orbit. Gel 2 (m = inf) is held at :math:`\Phi_2 = (1+E)^3` in both modes: a constant
+    rate :math:`\kappa_2(1+E)^3`, hence :math:`T_2(E)/T_2(0) = (1+E)^3` exactly; gel 1
+    does not feel gel 2: :math:`T_1(E) = T_1(0)`. ``tol``: Q = 0 exactly, or a small Q."""
+    def check(run: CaseRun) -> list[Check]:
+        base = _rerun(run, strain=0.0)
+        T1, T2 = (float(np.median(run.periods(g, "Y"))) for g in (0, 1))
+        B1, B2 = (float(np.median(base.periods(g, "Y"))) for g in (0, 1))
+        want = (1 + run.strain) ** 3
+        d2, d1 = abs(B2 / T2 / want - 1), abs(T1 / B1 - 1)
+        return [_ok("expect", run.scene.m == math.inf and d2 < tol and d1 < tol,
+                    f"T2(0)/T2(E) = {B2 / T2:.6g} vs (1+E)^3 = {want:.6g} ({d2:.2g}); "
+                    f"T1 = {T1:.6g} vs {B1:.6g} at E = 0 ({d1:.2g}; <= {tol:g})")]
+    return check
+
+
+def _expect_compression_law(run: CaseRun) -> list[Check]:
+    """Finite m: gel 2 switches between the compression law's Phi2- < Phi2+ (both seen;
+    their values checked sample by sample in *polymer*), and a stiffer gel compresses
+    further (Phi2 grows with m towards (1+E)^3), so its rate is higher and the locked
+    period shorter: T(m) > T(10 m) > T(m = inf)."""
+    s, E = run.scene, run.strain
+    lo, hi = polymer_fraction(E, 1.0, s.m), polymer_fraction(E, s.Phi_inf, s.m)
+    seen = np.unique(np.round(run.trace.Phi[:, 1], 9))
+    both = seen.size == 2 and np.allclose(seen, [lo, hi], rtol=1e-9)
+    T = [receiver_period(r.trace) for r in (run, _rerun(run, m=10 * s.m),
+                                            _rerun(run, m=math.inf))]
+    return [_ok("expect", both and lo < hi and T[0] > T[1] > T[2],
+                f"Phi2 in {{{lo:.5g}, {hi:.5g}}} (law at m = {s.m:g}, E = {E:g}): "
+                f"{'both seen' if both else f'seen {seen}'}; periods {T[0]:.5g} > "
+                f"{T[1]:.5g} (10 m) > {T[2]:.5g} (m = inf)")]
 
 
 def _expect_formula_band(lo: float, hi: float) -> Callable[[CaseRun], list[Check]]:
@@ -205,6 +346,10 @@ def _expect_soft_gel(run: CaseRun) -> list[Check]:
     return [_ok("expect", n2 >= 4 and phi2.size >= 2,
                 f"gel 2 switches ({n2} events) between Phi2 = {phi2.min():.4g} and "
                 f"{phi2.max():.4g}: finite m keeps the sender's response")]
+
+
+def _expect_soft_sender(run: CaseRun) -> list[Check]:
+    return _expect_soft_gel(run) + _expect_compression_law(run)
 
 
 def _expect_stiff_limit(run: CaseRun) -> list[Check]:
@@ -311,16 +456,18 @@ CASES: tuple[HardCase, ...] = (
         "Q=0", "no coupling, Q = 0 (reduced)",
         "two independent oscillators at different rates: switches of the two gels never "
         "coincide, gel 2 oscillates ~2x faster (E = 0.3)",
-        "each gel at its own period, no locking, no merged switches",
+        "each gel at its own period: T2(0)/T2(E) = (1+E)^3 exactly (gel 2's rate, m = inf), "
+        "T1 independent of E",
         changes={"Q": 0.0}, strain=0.3, period_rtol=1e-5, max_steps=20_000,
-        expect=_expect_independent),
+        expect=_expect_uncoupled_ratio(1e-5)),
     HardCase(
         "Q=1e-3", "vanishing coupling Q -> 0, Q = 1e-3 (reduced)",
         "the coupling is a tiny perturbation: near-coincident crossings drift slowly past "
         "each other, testing event location at distinct but close times",
-        "behaves as Q = 0: the gels do not lock",
+        "behaves as Q = 0: the gels do not lock, and the Q = 0 ratios hold to Q T ~ 0.05 "
+        "(the coupling's rate times a period bounds its effect on one period)",
         changes={"Q": 1e-3}, strain=0.3, period_rtol=1e-5, max_steps=20_000,
-        expect=_expect_independent),
+        expect=lambda run: _expect_independent(run) + _expect_uncoupled_ratio(0.05)(run)),
     HardCase(
         "E=0.99", "extreme compression E = 0.99 (reduced)",
         "a2 = a0/((1-E) Phi2) ~ 12.7 a0: the coupling into gel 2 is 13x weaker, gel 2's "
@@ -332,16 +479,18 @@ CASES: tuple[HardCase, ...] = (
         "m=1", "soft sender gel, m = 1, E = 0.5 (reduced)",
         "the compression law's root moves far from (1+E)^3 and Phi2- != Phi2+: the sender "
         "switches too, with a larger jump of its rate",
-        "gel 2 switches between two polymer fractions; no chattering",
+        "gel 2 switches between the law's Phi2- = 1.385 and Phi2+ = 1.894; the period "
+        "longer than at m = 10 and m = inf (less compression, slower sender); no chattering",
         changes={"m": 1.0}, strain=0.5, period_rtol=1e-5, max_steps=15_000,
-        expect=_expect_soft_gel),
+        expect=_expect_soft_sender),
     HardCase(
         "m=10", "moderately soft sender gel, m = 10, E = 0.5 (reduced)",
         "between the soft and the stiff limit: Phi2+ - Phi2- ~ 0.1, the sender's small "
         "switches shift its crossings slightly off the receiver's",
-        "gel 2 switches between two polymer fractions; no chattering",
+        "gel 2 switches between the compression law's two fractions; the period longer "
+        "than at m = 100 and m = inf; no chattering",
         changes={"m": 10.0}, strain=0.5, period_rtol=1e-5, max_steps=20_000,
-        expect=_expect_soft_gel),
+        expect=_expect_soft_sender),
     HardCase(
         "m=1e4", "nearly stiff sender gel, m = 1e4 -> inf, E = 0.5 (reduced)",
         "Phi2+ - Phi2- ~ 1/m: a tiny jump of gel 2 at each switch, the stiff limit "
@@ -527,10 +676,29 @@ def _check_polymer(run: CaseRun) -> Check:
         dev = float(max(np.max(np.abs(g1 - 1)), np.max(np.abs(g2 - 1))))
         return _ok("polymer", dev < 1e-9, f"polymer per gel conserved to {dev:.2g} "
                                           f"({len(ts)} snapshots)")
+    E = tr.strain
     g1 = tr.width[:, 0] * tr.Phi[:, 0]
-    g2 = tr.width[:, 1] * tr.Phi[:, 1] * (1 - tr.strain)
+    g2 = tr.width[:, 1] * tr.Phi[:, 1] * (1 - E)
     dev = float(max(np.max(np.abs(g1 - 1)), np.max(np.abs(g2 - 1))))
-    return _ok("polymer", dev < 1e-12, f"a_i Phi_i conserved to {dev:.2g}")
+    s = run.scene
+    if s.swelling != "instant":
+        return _ok("polymer", dev < 1e-12, f"a_i Phi_i conserved to {dev:.2g}")
+    # each gel's Phi is the compression law's value of its state, deswollen where Y > Y*
+    # (samples at an event are left out: recorded before and after the switch, with Y
+    # within the event location's tolerance of Y*)
+    at_event = np.isin(tr.t, tr.events.t)
+    law = {e: ((1.0, s.Phi_inf), (polymer_fraction(e, 1.0, s.m),
+                                  polymer_fraction(e, s.Phi_inf, s.m))) for e in np.unique(E)}
+    worst = 0.0
+    for gel in (0, 1):
+        Y = tr.Y[:, gel]
+        clear = ~at_event & (np.abs(Y - s.Y_star) > 1e-9 * s.Y_star)
+        want = np.array([law[e][gel][int(y > s.Y_star)] for e, y in zip(E, Y)])
+        worst = max(worst, float(np.max(np.abs(tr.Phi[clear, gel] / want[clear] - 1),
+                                        initial=0.0)))
+    return _ok("polymer", dev < 1e-12 and worst < 1e-9,
+               f"a_i Phi_i conserved to {dev:.2g}; Phi_i the compression law's value of "
+               f"each gel's state to {worst:.2g}")
 
 
 def check_switching(case: HardCase, run: CaseRun) -> Check:
@@ -575,20 +743,54 @@ def _check_refinement(case: HardCase, a: CaseRun, b: CaseRun) -> Check:
     pa, pb = a.observable, b.observable
     fa, fb = np.isfinite(pa), np.isfinite(pb)
     if not np.array_equal(fa, fb):
-        return _ok("refinement", False, f"periods measured in different windows after "
-                                        f"halving the {case.refine_what}")
+        return _ok("refinement", False, f"periods measured in different windows "
+                                        f"({case.refine_what})")
     if not fa.any():
         from hgchan.receiver import find_upward_crossings
 
         ca = find_upward_crossings(a.trace.t, a.trace.receiver_width)
         cb = find_upward_crossings(b.trace.t, b.trace.receiver_width)
         ok = ca.size == cb.size and (ca.size == 0 or np.max(np.abs(ca - cb)) < 1e-3)
-        return _ok("refinement", ok, f"no period; {ca.size} crossings, same after halving")
+        return _ok("refinement", ok, f"no period; {ca.size} crossings, the same in the "
+                                     f"{case.refine_what}")
     dev = float(np.max(np.abs(pb[fa] / pa[fa] - 1)))
     what = "period" if a.tx is None else f"{int(fa.sum())} window periods"
     return _ok("refinement", dev <= case.period_rtol,
-               f"{what} {np.nanmedian(pa):.6g}: changes {dev:.2g} on halving the "
+               f"{what} {np.nanmedian(pa):.6g}: changes {dev:.2g} against the "
                f"{case.refine_what} (<= {case.period_rtol:g})")
+
+
+def _gel_period(times: np.ndarray, duration: float) -> float:
+    late = times[times > duration / 3]
+    return float(np.median(np.diff(late))) if late.size > 1 else math.nan
+
+
+def check_reference(case: HardCase, run: CaseRun) -> tuple[Check, float]:
+    """Check 5 for a reduced run at constant strain: every switch of both gels against
+    :func:`reference_switches` (same count, each within 1e-4 of gel 1's period) and gel
+    1's period within ``period_rtol``; returns the check and the reference period."""
+    ev = run.trace.events
+    duration = float(run.trace.t[-1])
+    ref = reference_switches(run.scene, run.strain, duration)
+    worst, counts, T_ref, T = 0.0, [], math.nan, math.nan
+    for gel in (0, 1):
+        for mode, kind in enumerate(SWITCHES):
+            mine = ev.t[(ev.gel == gel) & (ev.kind == kind)]
+            theirs = np.array([t for t, g, m in ref if g == gel and m == mode])
+            counts.append((mine.size, theirs.size))
+            if mine.size == theirs.size and mine.size:
+                worst = max(worst, float(np.max(np.abs(mine - theirs))))
+            if gel == 0 and mode == 0:
+                T, T_ref = _gel_period(mine, duration), _gel_period(theirs, duration)
+    same = all(a == b for a, b in counts)
+    dev = abs(T / T_ref - 1) if math.isfinite(T) and math.isfinite(T_ref) else math.inf
+    ok = same and worst < 1e-4 * T_ref and dev <= case.period_rtol
+    n = sum(b for _, b in counts)
+    return _ok("refinement", ok,
+               f"{n} switches vs the independent reference (scipy LSODA, rtol 1e-10): "
+               + (f"each within {worst:.2g} tau, gel 1 period {T:.7g} vs {T_ref:.7g} "
+                  f"({dev:.2g} <= {case.period_rtol:g})" if same else
+                  f"counts differ {counts}")), T_ref
 
 
 def run_case(case: HardCase, *, refine: bool = True) -> CaseResult:
@@ -599,7 +801,10 @@ def run_case(case: HardCase, *, refine: bool = True) -> CaseResult:
         checks = [_check_finite(run), _check_polymer(run), check_switching(case, run),
                   _check_steps(case, run)]
         refined_period = math.nan
-        if refine:
+        if refine and case.model == "reduced" and case.message is None:
+            check, refined_period = check_reference(case, run)
+            checks.append(check)
+        elif refine:
             run2 = _run(case, scene, case.refined_options())
             checks.append(_check_refinement(case, run, run2))
             refined_period = float(np.nanmedian(run2.observable)) if np.any(
