@@ -210,11 +210,22 @@ def test_full_model_approaches_reduced_with_lumped_storage():
 
 
 def test_paper_parameters_store_species_in_the_gap():
-    # DESIGN.md §5.7: at ell = 25 the gap is a reservoir, period ~ 800 instead of ~ 57
-    trace = channel_for(load_scene("paper-send-signal-full")).transmit(
-        StrainSchedule.constant(0.0, 2500.0))
+    # DESIGN.md §5.7: at ell = 25 the gap is a reservoir, period ~ 800 instead of ~ 57.
+    # Source of the band: the strong-coupling formula with the container-wide rate of a
+    # storing gap (weighting "storage") gives 800 at E = 0; the band 700..1000 is -12.5 %
+    # .. +25 % around it (the formula runs a few % off the reduced model at Q = 40, and
+    # the full model's interfaces add their own delay)
+    from hgchan.physics.periods import strong_coupling_period
+
+    scene = load_scene("paper-send-signal-full")
+    trace = channel_for(scene).transmit(StrainSchedule.constant(0.0, 2500.0))
     deswell = trace.events.select("deswell", gel=0)
-    assert 700 < np.diff(deswell).min() < 1000
+    formula = strong_coupling_period(0.0, A=scene.A, B=scene.B, Y_star=scene.Y_star,
+                                     Phi_inf=scene.Phi_inf, m=scene.m, weighting="storage",
+                                     kappa1=scene.kappa1, kappa2=scene.kappa2,
+                                     rate_law=scene.rate_law, ell=scene.ell)
+    assert formula == pytest.approx(800.0)
+    assert 0.875 < np.diff(deswell).min() / formula < 1.25
 
 
 def test_prr_decodes_through_the_full_model_with_a_short_gap():
@@ -356,7 +367,7 @@ def test_chemical_noise_on_the_full_model_is_seeded_and_scales_with_sigma():
     assert np.array_equal(a.Y, b.Y) and not np.array_equal(a.Y, c.Y)
 
 
-def test_catalyst_in_the_water_restores_the_papers_period_scale():
+def test_catalyst_in_the_water_restores_the_papers_period_scale(reference_period):
     # with the whole container reacting the gap no longer dilutes the gels' production:
     # periods ~ 63-66 tau at the paper's groups (against ~830 without), but the sender
     # modulates them by only ~2 % per level, so only the calibrated decoder reads PRR
@@ -364,6 +375,11 @@ def test_catalyst_in_the_water_restores_the_papers_period_scale():
     tx = send("PRR", scene, load_protocol("paper-ternary"), decoder="calibrated", cells=12)
     assert tx.decoded_text == "PRR"
     periods = tx.window_periods.periods
-    assert np.all((periods > 60) & (periods < 70))
+    # source of the band: the whole container reacting at (about) unit rate is a plain
+    # Brusselator; its period at rate 1 (reference integration, Q = 0, Phi_inf = 1: no
+    # response) is 67.34; the band 60..70 is -11 % .. +4 % around it
+    T_plain = reference_period(0.0, Q=0.0, Phi_inf=1.0)
+    assert T_plain == pytest.approx(67.34, abs=0.01)
+    assert np.all((periods > 0.891 * T_plain) & (periods < 1.0395 * T_plain))
     learned = tx.decoded.reference_periods
     assert 0.01 < learned[0] / learned[1] - 1 < 0.05

@@ -16,10 +16,11 @@ def test_phase_lag_of_shifted_sines(shift):
     assert phase_lag(t, a, t, b, period, 100.0) == pytest.approx(shift, abs=2e-3)
 
 
-def test_rate_fit_reproduces_a_target_period():
+def test_rate_fit_reproduces_a_target_period(reference_period):
     scene = load_scene("paper-send-signal")
-    fit = fit_reduced(scene, 84.03, strain=0.2, duration=1200.0)
-    # the reduced period at E = 0.2 is 42.015: half the rate doubles it
+    # twice the independent reference period at E = 0.2 (2 x 42.015): every rate halved
+    # (reactions and coupling alike) doubles the period along the same orbit
+    fit = fit_reduced(scene, 2 * reference_period(0.2), strain=0.2, duration=1200.0)
     assert fit.rate_scale == pytest.approx(0.5, rel=1e-3)
     # the period is flat in Q above ~1 but grows at weak coupling, so 84 is reachable
     assert fit.Q is None or fit.Q < 1.0

@@ -44,12 +44,13 @@ def test_uncoupled_strained_sender_runs_faster_and_free():
     assert state.gel2.count > state.gel1.count + 1
 
 
-def test_coupled_gels_lock_at_q40():
+def test_coupled_gels_lock_at_q40(reference_period):
     state = steady_state(load_scene("paper-send-signal"), 0.2, 600.0, **OPTIONS)
     assert state.locked
     assert state.ratio == pytest.approx(1.0, abs=1e-6)
     assert abs(state.gel1.settled.size - state.gel2.settled.size) <= 1
-    assert state.gel1.mean == pytest.approx(42.0, abs=0.05)
+    # the independent reference integration's steady period at E = 0.2 (42.015)
+    assert state.gel1.mean == pytest.approx(reference_period(0.2), abs=0.05)
     # the receiver sees the same period in its width as in its Y
     assert state.width1.mean == pytest.approx(state.gel1.mean, rel=1e-6)
     # strong-coupling formula 4-8 % below the simulation at Q = 40 (DESIGN.md §5.5)

@@ -65,7 +65,7 @@ def test_send_prints_table_and_verdict():
     assert "✓" in result.stdout and "✗" not in result.stdout
 
 
-def test_send_json(prr_json):
+def test_send_json(prr_json, reference_period):
     assert prr_json["decoded_text"] == "PRR"
     assert prr_json["symbol_errors"] == 0
     assert prr_json["coupling_Q"] == 40
@@ -73,10 +73,11 @@ def test_send_json(prr_json):
     for window in prr_json["windows"]:
         assert window["status"] == "ok"
         assert window["period"] > 0 and len(window["periods"]) >= 2
-    # the sent digits of P, R, R and their periods: E = 0.2 -> ~42, E = 0.4 -> ~32.5
+    # the sent digits of P, R, R and their periods: the steady periods at E = 0.2 and 0.4
+    # of the independent reference integration (42.015, 32.51)
     assert prr_json["symbols"] == [1, 2, 1, 2, 0, 0, 2, 0, 0]
-    assert prr_json["windows"][0]["period"] == pytest.approx(42.0, abs=0.1)
-    assert prr_json["windows"][1]["period"] == pytest.approx(32.5, abs=0.1)
+    assert prr_json["windows"][0]["period"] == pytest.approx(reference_period(0.2), abs=0.1)
+    assert prr_json["windows"][1]["period"] == pytest.approx(reference_period(0.4), abs=0.1)
 
 
 @pytest.mark.parametrize("decoder", ["calibrated", "formula-volume"])
@@ -171,7 +172,7 @@ def test_errors_exit_codes_numerical_and_interrupt(monkeypatch):
 
 # --------------------------------------------------------------------------- simulate
 
-def test_simulate_json_locked_and_plot(tmp_path):
+def test_simulate_json_locked_and_plot(tmp_path, reference_period):
     path = tmp_path / "steady.png"
     result = run("simulate", "--strain", "0.2", "--duration", "600", "--json",
                  "--plot", str(path))
@@ -180,7 +181,8 @@ def test_simulate_json_locked_and_plot(tmp_path):
     assert data["locked"] is True
     assert data["strain"] == 0.2 and data["settle"] == 200
     for gel in ("gel1", "gel2", "width1"):
-        assert data[gel]["mean"] == pytest.approx(42.0, abs=0.05)
+        # the independent reference integration's steady period at E = 0.2 (42.015)
+        assert data[gel]["mean"] == pytest.approx(reference_period(0.2), abs=0.05)
         assert data[gel]["count"] >= 8
     assert data["ratio"] == pytest.approx(1.0, abs=1e-6)
     # strong-coupling formula: 4-5 % below the measured period at Q = 40 (DESIGN.md §5.5)
