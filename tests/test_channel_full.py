@@ -349,20 +349,43 @@ def test_ctrl_c_stops_a_long_run_and_says_how_far_it_got():
         ch.transmit(StrainSchedule.constant(0.0, 1000.0))
 
 
-def test_chemical_noise_on_the_full_model_is_seeded_and_scales_with_sigma():
-    # a stable fixed point (B = 1.5 < 1 + A^2), no switching: the fluctuations of the
-    # gel-averaged Y grow as sigma^2 (linear noise: variance ratio 4 for sigma doubled)
-    base = Scene(B=1.5, Y_star=1e4, Phi_inf=1.0, X0=1.0, Y0=1.5, ell=4.0, Da=0.1,
-                 delta=2.5, **FULL)
+_NOISY_FIXED_POINT = dict(B=1.5, Y_star=1e4, Phi_inf=1.0, X0=1.0, Y0=1.5, ell=4.0, Da=0.1,
+                          delta=2.5, **FULL)
+
+
+def _noise_variance_ratio(duration):
+    """Variance of the gel-averaged Y at sigma = 0.04 over that at 0.02 (seed 1), after
+    the first quarter of the run. A stable fixed point (B = 1.5 < 1 + A^2), no switching:
+    linear noise predicts the ratio (0.04/0.02)^2 = 4."""
+    base = Scene(**_NOISY_FIXED_POINT)
     variances = []
-    for sigma, seed in ((0.02, 1), (0.04, 1)):
-        tr = FullChannel(base.replace(chemical_noise=sigma, seed=seed), cells=8).transmit(
-            StrainSchedule.constant(0.0, 400.0))
-        grid = np.arange(100.0, 400.0, 0.5)
+    for sigma in (0.02, 0.04):
+        tr = FullChannel(base.replace(chemical_noise=sigma, seed=1), cells=8).transmit(
+            StrainSchedule.constant(0.0, duration))
+        grid = np.arange(duration / 4, duration, 0.5)
         variances.append(np.var(np.interp(grid, tr.t, tr.Y[:, 0])))
-    assert 2.8 < variances[1] / variances[0] < 5.5
+    return variances[1] / variances[0]
+
+
+@pytest.mark.slow
+def test_chemical_noise_on_the_full_model_scales_with_sigma_squared():
+    # 300 tau of samples: ~75 correlation times (the fixed point's decay rate is
+    # (1 + A^2 - B)/2 = 0.25, so ~4 tau): each variance to ~16 %, the ratio to ~25 %
+    assert 2.8 < _noise_variance_ratio(400.0) < 5.5
+
+
+def test_chemical_noise_on_the_full_model_grows_with_sigma():
+    # the default-run variant (~20 s instead of ~90 s): 75 tau of samples, ~19
+    # correlation times, so each variance is known to sqrt(2/19) ~ 32 % and the log of
+    # the ratio to ~0.45; the band is 4 e^(+-0.98), about 2.2 standard deviations (the
+    # run is seeded: the outcome is fixed, the band says the check is not vacuous)
+    assert 1.5 < _noise_variance_ratio(100.0) < 10.7
+
+
+def test_chemical_noise_on_the_full_model_is_seeded():
+    base = Scene(**_NOISY_FIXED_POINT)
     run = lambda seed: FullChannel(base.replace(chemical_noise=0.02, seed=seed),
-                                   cells=8).transmit(StrainSchedule.constant(0.0, 120.0))
+                                   cells=8).transmit(StrainSchedule.constant(0.0, 30.0))
     a, b, c = run(3), run(3), run(4)
     assert np.array_equal(a.Y, b.Y) and not np.array_equal(a.Y, c.Y)
 
