@@ -406,3 +406,42 @@ def test_catalyst_in_the_water_restores_the_papers_period_scale(reference_period
     assert np.all((periods > 0.891 * T_plain) & (periods < 1.0395 * T_plain))
     learned = tx.decoded.reference_periods
     assert 0.01 < learned[0] / learned[1] - 1 < 0.05
+
+
+def test_species_balance_over_a_reacting_run_with_switches_and_strain_steps():
+    # d/dtau (sum of the cell amounts of X, Y) = sum_k dx_k kappa_i Phi_k R_c(c_k): transport
+    # (diffusion, grid motion, interfaces) only moves species between cells and the walls
+    # pass none. The reaction source is rebuilt here from each snapshot's cells and
+    # integrated over time (Simpson, 0.05 tau); B = 3 (a smooth oscillation, no spikes
+    # narrower than the snapshots) with Y* = 4 inside its Y range, so both gels switch,
+    # and two strain steps. Advection is off: the paper's term q dc/dx is in advective,
+    # not conservative, form and changes the totals by ~1e-3 of the turnover.
+    from scipy.integrate import simpson
+
+    n = 12
+    scene = load_scene("short-gap-full").replace(B=3.0, Y_star=4.0, advection=False)
+    schedule = StrainSchedule(np.array([0.0, 50.0, 100.0, 150.0]), np.array([0.0, 0.4, 0.2]),
+                              np.array([0, 2, 1]))
+    tr = FullChannel(scene, cells=n, snapshot_dt=0.05).transmit(schedule)
+    ev = tr.events
+    assert np.sum(ev.kind == "strain") == 2
+    for gel in (0, 1):
+        assert np.sum((ev.gel == gel) & (ev.kind == "deswell")) >= 5
+    S, ts = tr.extra["snapshots"], tr.extra["snapshot_t"]
+    a1, a2 = S[:, 9 * n], S[:, 9 * n + 1]
+    dx = np.repeat(np.column_stack([a1, scene.ell - a1 - a2, a2]) / n, n, axis=1)
+    MX, MY, U = S[:, 0:9 * n:3], S[:, 1:9 * n:3], S[:, 2:9 * n:3]
+    X, Y, phi = MX / dx, MY / dx, U / dx
+    kappa = np.repeat([scene.kappa1, 0.0, scene.kappa2], n)  # no reaction in the water
+    rate = kappa * phi  # the linear rate law
+    RX = scene.A + X * X * Y - (1 + scene.B) * X
+    RY = scene.B * X - X * X * Y
+    for M, R in ((MX, RX), (MY, RY)):
+        source = (dx * rate * R).sum(axis=1)
+        turnover = simpson(np.abs(source), x=ts)
+        change = M[-1].sum() - M[0].sum()
+        assert abs(simpson(source, x=ts) - change) < 1e-4 * turnover
+    # polymer exact: 1 in gel 1, 1/(1-E) in gel 2, at every snapshot
+    E = schedule.strain_at(ts)
+    assert np.max(np.abs(U[:, :n].sum(axis=1) - 1)) < 1e-12
+    assert np.max(np.abs(U[:, 2 * n:].sum(axis=1) * (1 - E) - 1)) < 1e-12
