@@ -185,7 +185,7 @@ def test_toml_comments_each_key():
 def test_round_trip_awkward_values(tmp_path):
     p = Protocol(name="odd \"name\"\\", description="tabs\tnewline\nunicode é ☃ \x7f \x01",
                  codec="bytes", radix=5, levels=[0.0, 1e-5, 0.1 + 0.2, 0.5, 0.999999],
-                 dtau=1e-3, guard=12.5, preamble=[4, 0, 4])
+                 dtau=1.000001, guard=12.5, preamble=[4, 0, 4])
     path = tmp_path / "odd.toml"
     path.write_text(protocol_to_toml(p), encoding="utf-8")
     assert load_protocol(path) == p
