@@ -210,11 +210,22 @@ def test_full_model_approaches_reduced_with_lumped_storage():
 
 
 def test_paper_parameters_store_species_in_the_gap():
-    # docs/design.md §5.7: at ell = 25 the gap is a reservoir, period ~ 800 instead of ~ 57
-    trace = channel_for(load_scene("paper-send-signal-full")).transmit(
-        StrainSchedule.constant(0.0, 2500.0))
+    # docs/design.md §5.7: at ell = 25 the gap is a reservoir, period ~ 800 instead of ~ 57.
+    # Source of the band: the strong-coupling formula with the container-wide rate of a
+    # storing gap (weighting "storage") gives 800 at E = 0; the band 700..1000 is -12.5 %
+    # .. +25 % around it (the formula runs a few % off the reduced model at Q = 40, and
+    # the full model's interfaces add their own delay)
+    from hgchan.physics.periods import strong_coupling_period
+
+    scene = load_scene("paper-send-signal-full")
+    trace = channel_for(scene).transmit(StrainSchedule.constant(0.0, 2500.0))
     deswell = trace.events.select("deswell", gel=0)
-    assert 700 < np.diff(deswell).min() < 1000
+    formula = strong_coupling_period(0.0, A=scene.A, B=scene.B, Y_star=scene.Y_star,
+                                     Phi_inf=scene.Phi_inf, m=scene.m, weighting="storage",
+                                     kappa1=scene.kappa1, kappa2=scene.kappa2,
+                                     rate_law=scene.rate_law, ell=scene.ell)
+    assert formula == pytest.approx(800.0)
+    assert 0.875 < np.diff(deswell).min() / formula < 1.25
 
 
 def test_prr_decodes_through_the_full_model_with_a_short_gap():
@@ -242,17 +253,63 @@ def test_hard_cases_stay_finite_and_conserve_polymer(changes, E, cells):
     assert trace.stats["steps"] < 100_000
 
 
-def test_advection_changes_the_dynamics_but_keeps_polymer():
+def test_advection_term_is_the_papers_q_dc_dx():
+    # paper eq. (solute): dc/dt + q dc/dx = ..., q = (D/Phi) dPhi/dx with D = 1/Da in the
+    # gels. On linear profiles of Phi and c in gel 1 the kernel's centred q and upwinded
+    # gradient are exact, so advection on minus off is -dx q dc/dx in each inner cell,
+    # with q and dc/dx computed here from the profiles (velocities held at 0).
+    n = 12
+    scene = load_scene("short-gap-full").replace(Da=0.5)
+    ch = FullChannel(scene.replace(advection=True), cells=n)
+    y = ch.initial_state(0.2)
+    a1 = y[9 * n]
+    dx = a1 / n
+    x = (np.arange(n) + 0.5) * dx
+    phi = 1.0 + 0.3 * x / a1             # dPhi/dx = 0.3 / a1
+    X, Y = 2.0 - 0.7 * x, 1.0 + 1.1 * x  # dX/dx = -0.7, dY/dx = 1.1
+    y[0:3 * n:3], y[1:3 * n:3], y[2:3 * n:3] = X * dx, Y * dx, phi * dx
+    modes = np.zeros(2, np.int64)
+    out = {}
+    for adv in (0.0, 1.0):
+        p = ch.parameters(0.2)
+        p[fk.F_ADVECT] = adv
+        out[adv] = np.zeros_like(y)
+        fk.rhs_v(y, p, modes, 0.0, 0.0, out[adv])
+    q = (1.0 / scene.Da) * (0.3 / a1) / phi
+    inner = slice(1, n - 1)  # the wall and the interface cells use mirrored / Phi_eq values
+    dX = (out[1.0] - out[0.0])[0:3 * n:3][inner]
+    dY = (out[1.0] - out[0.0])[1:3 * n:3][inner]
+    assert np.allclose(dX, -dx * q[inner] * -0.7, rtol=1e-10, atol=0)
+    assert np.allclose(dY, -dx * q[inner] * 1.1, rtol=1e-10, atol=0)
+    # advection moves species, never polymer, and nothing outside the gels
+    assert np.array_equal(out[1.0][2::3], out[0.0][2::3])
+    assert np.array_equal(out[1.0][3 * n:6 * n], out[0.0][3 * n:6 * n])
+
+
+def test_advection_changes_the_period_by_a_resolved_amount_and_keeps_polymer():
+    # the interstitial flux changes the period by only ~3e-6 (the paper calls the term
+    # "less important than others"): resolve it. The effect at rtol 1e-5 agrees with the
+    # one at rtol 1e-8 to 10 % (tolerance noise well below the effect) and keeps its sign
+    # and size (within 35 %) on the 24-cell grid, so a sign error in the term
+    # (test_advection_term_is_the_papers_q_dc_dx) is not lost in noise here either.
     scene = load_scene("short-gap-full")
-    runs = {}
-    for adv in (False, True):
-        tr = FullChannel(scene.replace(advection=adv), cells=12, snapshot_dt=10.0).transmit(
-            StrainSchedule.constant(0.2, 400.0))
-        snaps = tr.extra["snapshots"]
-        assert np.allclose(snaps[:, 2:36:3].sum(axis=1), 1.0, rtol=1e-10)
-        runs[adv] = steady_width_period(tr, 150.0)
-    # the interstitial flux is small (q ~ grad Phi/(Da Phi)) but not nothing
-    assert 0 < abs(runs[True] / runs[False] - 1) < 0.05
+
+    def effect(cells, rtol):
+        T = {}
+        for adv in (False, True):
+            tr = FullChannel(scene.replace(advection=adv), cells=cells, rtol=rtol,
+                             atol=rtol * 1e-3, snapshot_dt=10.0).transmit(
+                StrainSchedule.constant(0.2, 400.0))
+            snaps = tr.extra["snapshots"]
+            assert np.allclose(snaps[:, 2:3 * cells:3].sum(axis=1), 1.0, rtol=1e-10)
+            c = find_upward_crossings(tr.t, tr.receiver_width)
+            T[adv] = float(np.mean(np.diff(c[c > 150.0])))
+        return T[True] / T[False] - 1
+
+    loose, tight, fine = effect(12, 1e-5), effect(12, 1e-8), effect(24, 1e-8)
+    assert 1e-7 < abs(tight) < 1e-3
+    assert abs(loose - tight) < 0.1 * abs(tight)
+    assert np.sign(fine) == np.sign(tight) and abs(fine / tight - 1) < 0.35
 
 
 def test_engine_picks_the_cheapest_model():
@@ -292,25 +349,48 @@ def test_ctrl_c_stops_a_long_run_and_says_how_far_it_got():
         ch.transmit(StrainSchedule.constant(0.0, 1000.0))
 
 
-def test_chemical_noise_on_the_full_model_is_seeded_and_scales_with_sigma():
-    # a stable fixed point (B = 1.5 < 1 + A^2), no switching: the fluctuations of the
-    # gel-averaged Y grow as sigma^2 (linear noise: variance ratio 4 for sigma doubled)
-    base = Scene(B=1.5, Y_star=1e4, Phi_inf=1.0, X0=1.0, Y0=1.5, ell=4.0, Da=0.1,
-                 delta=2.5, **FULL)
+_NOISY_FIXED_POINT = dict(B=1.5, Y_star=1e4, Phi_inf=1.0, X0=1.0, Y0=1.5, ell=4.0, Da=0.1,
+                          delta=2.5, **FULL)
+
+
+def _noise_variance_ratio(duration):
+    """Variance of the gel-averaged Y at sigma = 0.04 over that at 0.02 (seed 1), after
+    the first quarter of the run. A stable fixed point (B = 1.5 < 1 + A^2), no switching:
+    linear noise predicts the ratio (0.04/0.02)^2 = 4."""
+    base = Scene(**_NOISY_FIXED_POINT)
     variances = []
-    for sigma, seed in ((0.02, 1), (0.04, 1)):
-        tr = FullChannel(base.replace(chemical_noise=sigma, seed=seed), cells=8).transmit(
-            StrainSchedule.constant(0.0, 400.0))
-        grid = np.arange(100.0, 400.0, 0.5)
+    for sigma in (0.02, 0.04):
+        tr = FullChannel(base.replace(chemical_noise=sigma, seed=1), cells=8).transmit(
+            StrainSchedule.constant(0.0, duration))
+        grid = np.arange(duration / 4, duration, 0.5)
         variances.append(np.var(np.interp(grid, tr.t, tr.Y[:, 0])))
-    assert 2.8 < variances[1] / variances[0] < 5.5
+    return variances[1] / variances[0]
+
+
+@pytest.mark.slow
+def test_chemical_noise_on_the_full_model_scales_with_sigma_squared():
+    # 300 tau of samples: ~75 correlation times (the fixed point's decay rate is
+    # (1 + A^2 - B)/2 = 0.25, so ~4 tau): each variance to ~16 %, the ratio to ~25 %
+    assert 2.8 < _noise_variance_ratio(400.0) < 5.5
+
+
+def test_chemical_noise_on_the_full_model_grows_with_sigma():
+    # the default-run variant (~20 s instead of ~90 s): 75 tau of samples, ~19
+    # correlation times, so each variance is known to sqrt(2/19) ~ 32 % and the log of
+    # the ratio to ~0.45; the band is 4 e^(+-0.98), about 2.2 standard deviations (the
+    # run is seeded: the outcome is fixed, the band says the check is not vacuous)
+    assert 1.5 < _noise_variance_ratio(100.0) < 10.7
+
+
+def test_chemical_noise_on_the_full_model_is_seeded():
+    base = Scene(**_NOISY_FIXED_POINT)
     run = lambda seed: FullChannel(base.replace(chemical_noise=0.02, seed=seed),
-                                   cells=8).transmit(StrainSchedule.constant(0.0, 120.0))
+                                   cells=8).transmit(StrainSchedule.constant(0.0, 30.0))
     a, b, c = run(3), run(3), run(4)
     assert np.array_equal(a.Y, b.Y) and not np.array_equal(a.Y, c.Y)
 
 
-def test_catalyst_in_the_water_restores_the_papers_period_scale():
+def test_catalyst_in_the_water_restores_the_papers_period_scale(reference_period):
     # with the whole container reacting the gap no longer dilutes the gels' production:
     # periods ~ 63-66 tau at the paper's groups (against ~830 without), but the sender
     # modulates them by only ~2 % per level, so only the calibrated decoder reads PRR
@@ -318,6 +398,50 @@ def test_catalyst_in_the_water_restores_the_papers_period_scale():
     tx = send("PRR", scene, load_protocol("paper-ternary"), decoder="calibrated", cells=12)
     assert tx.decoded_text == "PRR"
     periods = tx.window_periods.periods
-    assert np.all((periods > 60) & (periods < 70))
+    # source of the band: the whole container reacting at (about) unit rate is a plain
+    # Brusselator; its period at rate 1 (reference integration, Q = 0, Phi_inf = 1: no
+    # response) is 67.34; the band 60..70 is -11 % .. +4 % around it
+    T_plain = reference_period(0.0, Q=0.0, Phi_inf=1.0)
+    assert T_plain == pytest.approx(67.34, abs=0.01)
+    assert np.all((periods > 0.891 * T_plain) & (periods < 1.0395 * T_plain))
     learned = tx.decoded.reference_periods
     assert 0.01 < learned[0] / learned[1] - 1 < 0.05
+
+
+def test_species_balance_over_a_reacting_run_with_switches_and_strain_steps():
+    # d/dtau (sum of the cell amounts of X, Y) = sum_k dx_k kappa_i Phi_k R_c(c_k): transport
+    # (diffusion, grid motion, interfaces) only moves species between cells and the walls
+    # pass none. The reaction source is rebuilt here from each snapshot's cells and
+    # integrated over time (Simpson, 0.05 tau); B = 3 (a smooth oscillation, no spikes
+    # narrower than the snapshots) with Y* = 4 inside its Y range, so both gels switch,
+    # and two strain steps. Advection is off: the paper's term q dc/dx is in advective,
+    # not conservative, form and changes the totals by ~1e-3 of the turnover.
+    from scipy.integrate import simpson
+
+    n = 12
+    scene = load_scene("short-gap-full").replace(B=3.0, Y_star=4.0, advection=False)
+    schedule = StrainSchedule(np.array([0.0, 50.0, 100.0, 150.0]), np.array([0.0, 0.4, 0.2]),
+                              np.array([0, 2, 1]))
+    tr = FullChannel(scene, cells=n, snapshot_dt=0.05).transmit(schedule)
+    ev = tr.events
+    assert np.sum(ev.kind == "strain") == 2
+    for gel in (0, 1):
+        assert np.sum((ev.gel == gel) & (ev.kind == "deswell")) >= 5
+    S, ts = tr.extra["snapshots"], tr.extra["snapshot_t"]
+    a1, a2 = S[:, 9 * n], S[:, 9 * n + 1]
+    dx = np.repeat(np.column_stack([a1, scene.ell - a1 - a2, a2]) / n, n, axis=1)
+    MX, MY, U = S[:, 0:9 * n:3], S[:, 1:9 * n:3], S[:, 2:9 * n:3]
+    X, Y, phi = MX / dx, MY / dx, U / dx
+    kappa = np.repeat([scene.kappa1, 0.0, scene.kappa2], n)  # no reaction in the water
+    rate = kappa * phi  # the linear rate law
+    RX = scene.A + X * X * Y - (1 + scene.B) * X
+    RY = scene.B * X - X * X * Y
+    for M, R in ((MX, RX), (MY, RY)):
+        source = (dx * rate * R).sum(axis=1)
+        turnover = simpson(np.abs(source), x=ts)
+        change = M[-1].sum() - M[0].sum()
+        assert abs(simpson(source, x=ts) - change) < 1e-4 * turnover
+    # polymer exact: 1 in gel 1, 1/(1-E) in gel 2, at every snapshot
+    E = schedule.strain_at(ts)
+    assert np.max(np.abs(U[:, :n].sum(axis=1) - 1)) < 1e-12
+    assert np.max(np.abs(U[:, 2 * n:].sum(axis=1) * (1 - E) - 1)) < 1e-12
