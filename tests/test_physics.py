@@ -73,10 +73,23 @@ def test_compression_root_tends_to_stiff_limit(E, Phi0):
 
 
 @pytest.mark.parametrize("E,Phi0,m", [(1.0, 1.0, 10.0), (-0.1, 1.0, 10.0), (0.2, 0.0, 1.0),
-                                      (0.2, 1.0, 0.0)])
+                                      (0.2, 1.0, -1.0), (0.2, 1.0, math.nan)])
 def test_compression_rejects_bad_arguments(E, Phi0, m):
     with pytest.raises(InputError):
         compressed_polymer_fraction(E, Phi0, m)
+
+
+@pytest.mark.parametrize("E", [0.0, 0.3, 0.9])
+@pytest.mark.parametrize("Phi0", [1.0, 2.0, 3.0])
+def test_free_gel_is_the_small_m_limit(E, Phi0):
+    # m = 0: no constraint, the interface sits at Phi0 exactly (the paper's free gel 1)
+    assert compressed_polymer_fraction(E, Phi0, 0.0) == Phi0
+    # first order in m, derived by hand from (Phi - Phi0)/Phi0 = m (1 + E - Phi^(1/3)):
+    # Phi = Phi0 [1 + m (1 + E - Phi0^(1/3))] + O(m^2)
+    slope = Phi0 * (1 + E - Phi0 ** (1 / 3))
+    for m in (1e-3, 1e-5, 1e-7):
+        phi = compressed_polymer_fraction(E, Phi0, m)
+        assert abs(phi - (Phi0 + m * slope)) < 10 * m * m * max(1.0, abs(slope)) ** 2
 
 
 def test_paper_formula_written_out():
@@ -122,3 +135,14 @@ def test_invert_period_round_trips(weighting):
         assert invert_period(T(E), T) == pytest.approx(E, abs=1e-9)
     assert invert_period(T(0.0) * 1.2, T) == 0.0  # longer than any: clipped to E = 0
     assert math.isnan(invert_period(math.nan, T))
+
+
+@pytest.mark.parametrize("Phi0,expected", [(1.0, 3.227), (2.0, 3.330)])
+def test_paper_vary_q_compression_values(Phi0, expected):
+    # paper-vary-q (E = 0.5, m = 100): the law in s = Phi^(1/3) is the cubic
+    # s^3 + m Phi0 s - Phi0 (1 + m (1 + E)) = 0, solved here by numpy's companion matrix
+    E, m = 0.5, 100.0
+    roots = np.roots([1.0, 0.0, m * Phi0, -Phi0 * (1 + m * (1 + E))])
+    s = max(r.real for r in roots if abs(r.imag) < 1e-9)
+    assert compressed_polymer_fraction(E, Phi0, m) == pytest.approx(s ** 3, rel=1e-12)
+    assert s ** 3 == pytest.approx(expected, abs=5e-4)  # the numbers in the scene's comment

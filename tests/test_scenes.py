@@ -27,9 +27,14 @@ def test_inf_is_accepted_where_meaningful():
         Scene(B=math.nan)
 
 
+def test_m_zero_is_the_free_gel():
+    assert Scene(m=0.0).m == 0.0
+    assert Scene.model_validate(tomllib.loads("m = 0")).m == 0.0
+
+
 @pytest.mark.parametrize("changes,field", [
     (dict(E=1.0), "E"), (dict(E=-0.1), "E"), (dict(Q=-1.0), "Q"), (dict(A=0.0), "A"),
-    (dict(Phi_inf=0.5), "Phi_inf"), (dict(ell=1.0), "ell"), (dict(m=0.0), "m"),
+    (dict(Phi_inf=0.5), "Phi_inf"), (dict(ell=1.0), "ell"), (dict(m=-1.0), "m"),
     (dict(swelling="sometimes"), "swelling"), (dict(measurement_noise=1.0), "measurement_noise"),
     (dict(bogus=1), "bogus"),
 ])
@@ -102,3 +107,23 @@ def test_reduced_flag_follows_the_effects():
     assert Scene().is_reduced
     assert not Scene(swelling="lumped").is_reduced
     assert not Scene(water="diffusive").is_reduced
+
+
+def test_paper_fig2_both_gels_shrink_and_reswell():
+    # The paper's figure 2: no strain, both gels free (m = 0). Independent expectation: a
+    # free gel at equilibrium has width a0/Phi0 with Phi0 in {1, Phi_inf}, so each width
+    # must visit both 1 and 1/Phi_inf = 0.5 (within 2 %) and alternate between them
+    # repeatedly. With m = inf (the old preset) gel 2 stayed at width 1 and failed this.
+    import numpy as np
+
+    from hgchan.channel import channel_for
+    from hgchan.transmitter import StrainSchedule
+
+    sc = load_scene("paper-fig2")
+    assert sc.m == 0.0 and sc.E == 0.0
+    trace = channel_for(sc, "full", cells=12).transmit(StrainSchedule.constant(0.0, 400.0))
+    for gel in (0, 1):
+        w = trace.width[:, gel]
+        band = np.where(w > 0.98, 1, np.where(w < 1.02 / sc.Phi_inf, -1, 0))
+        visits = band[band != 0]
+        assert np.count_nonzero(np.diff(visits)) >= 6, f"gel {gel + 1} width does not switch"

@@ -47,8 +47,9 @@ class Scene(BaseModel):
     Y_star: float = _f(5.0, "threshold of Y above which a gel deswells", gt=0, le=1e4)
     Phi_inf: float = _f(1.5, "deswollen equilibrium polymer fraction over the swollen one",
                         ge=1, le=10)
-    m: float = _f(math.inf, "gel stiffness mu_s/Pi_0 of the compression law (inf = stiff)",
-                  gt=0)
+    m: float = _f(math.inf, "gel stiffness mu_s/Pi_0 of the compression law of gel 2 "
+                            "(inf = stiff, Phi2 = (1+E)^3; 0 = free gel, Phi2 = Phi0)",
+                  ge=0)
     E: float = _f(0.0, "constant strain of the sender gel for `simulate` and analysis",
                   ge=0, lt=1)
     kappa1: float = _f(1.0, "rate multiplier of gel 1 (receiver)", gt=0, le=1e3)

@@ -11,6 +11,17 @@ with :math:`\Phi_0 = 1` below the threshold :math:`Y^*` and :math:`\Phi_\infty` 
 :math:`m = \mu_s/\Pi_0`. The left side minus the right side increases strictly with
 :math:`\Phi`, so there is exactly one positive root; for :math:`m \to \infty` it tends to
 :math:`(1+E)^3`.
+
+**Free gel, m = 0.** For :math:`m \to 0` the right side vanishes and :math:`\Phi \to \Phi_0`
+(no constraint: the gel swells and deswells freely between 1 and :math:`\Phi_\infty`, as
+the paper's unconstrained gel 1). Writing :math:`s_0 = \Phi_0^{1/3}`, the first order is
+
+.. math::
+
+    \Phi = \Phi_0 \left[1 + m \left(1 + E - s_0\right)\right] + O(m^2),
+
+so ``m = 0`` is returned exactly as :math:`\Phi_0`, whatever the strain (a gel with no
+stiffness transmits no compression to its interface).
 """
 
 from __future__ import annotations
@@ -26,14 +37,20 @@ def compressed_polymer_fraction(E: float, Phi0: float, m: float) -> float:
     Args:
         E: compressive strain, 0 <= E < 1.
         Phi0: unconstrained equilibrium polymer fraction (1 or Phi_inf), > 0.
-        m: stiffness mu_s/Pi_0, > 0; ``math.inf`` gives the stiff limit (1+E)^3.
+        m: stiffness mu_s/Pi_0, >= 0; ``math.inf`` gives the stiff limit (1+E)^3,
+            ``0`` the free gel (Phi = Phi0 exactly).
+
+    >>> compressed_polymer_fraction(0.3, 2.0, 0.0), compressed_polymer_fraction(0.0, 1.0, 0.0)
+    (2.0, 1.0)
     """
     if not 0.0 <= E < 1.0:
         raise InputError("E", E, "strain must lie in [0, 1)")
     if not Phi0 > 0:
         raise InputError("Phi0", Phi0, "must be positive")
-    if not m > 0:
-        raise InputError("m", m, "must be positive")
+    if not m >= 0:
+        raise InputError("m", m, "must be >= 0 (0 = free gel, inf = stiff)")
+    if m == 0.0:
+        return float(Phi0)
     stiff = (1.0 + E) ** 3
     if math.isinf(m):
         return stiff
