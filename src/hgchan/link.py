@@ -79,7 +79,8 @@ class Transmission:
             "text": self.text, "decoded_text": self.decoded_text, "ok": self.ok,
             "scene": self.scene.name, "protocol": self.protocol.name,
             "receiver": self.receiver, "decoder": self.decoder, "model": self.trace.model,
-            "coupling_Q": self.scene.coupling, "levels": list(self.protocol.levels),
+            **coupling_record(self.scene, self.trace.model),
+            "levels": list(self.protocol.levels),
             "dtau": self.protocol.dtau, "guard": self.protocol.guard,
             "symbols": [int(s) for s in self.sent_symbols],
             "decoded_symbols": [int(s) for s in self.decoded.symbols],
@@ -113,12 +114,51 @@ def decode_text(protocol: Protocol, symbols: np.ndarray) -> str:
     return "".join(decode_groups(protocol.codec_instance, np.asarray(symbols)))
 
 
-def _formula_period(scene: Scene, protocol: Protocol, strain: float) -> float:
-    """Strong-coupling period at one strain, nan where the formula does not apply."""
+def coupling_used(scene: Scene, model: str) -> tuple[str, float, str]:
+    """The coupling the channel ``model`` actually uses: ``(kind, value, text)``.
+
+    The reduced model couples the gels through the scene's ``Q`` (kind ``"Q"``). The full
+    model ignores ``Q``: it couples through diffusion in the resolved water, D_w =
+    ell^2/(delta Da), whose reduced-model equivalent is the physical coupling
+    ``ell/(delta Da)`` (kind ``"physical"``).
+
+    >>> from hgchan.scenes import Scene
+    >>> coupling_used(Scene(Q=40.0), "full")[:2]
+    ('physical', 200.0)
+    >>> coupling_used(Scene(Q=40.0), "reduced")[2]
+    'Q = 40'
+    """
+    if model == "full":
+        q = scene.physical_coupling
+        text = f"water diffusion, physical Q = ell/(delta Da) = {q:g}"
+        if scene.Q is not None and scene.Q != q:
+            text += f"; the scene's Q = {scene.Q:g} is not used"
+        return "physical", q, text
+    return "Q", scene.coupling, f"Q = {scene.coupling:g}"
+
+
+def coupling_record(scene: Scene, model: str) -> dict[str, Any]:
+    """The ``--json`` fields of :func:`coupling_used`: ``coupling_Q`` (null on the full
+    model, which does not use Q) and ``coupling`` (kind, value, description)."""
+    kind, value, text = coupling_used(scene, model)
+    return {"coupling_Q": value if kind == "Q" else None,
+            "coupling": {"kind": kind, "value": value, "description": text}}
+
+
+def _formula_period(scene: Scene, protocol: Protocol, strain: float, model: str) -> float:
+    """Strong-coupling period at one strain, nan where the formula does not apply: the
+    paper's formula for the reduced model; for the full model, whose water gap stores the
+    species, the storage weighting (docs/design.md §5.7)."""
     from hgchan.decoder import FormulaDecoder
     from hgchan.errors import InputError
+    from hgchan.physics.periods import strong_coupling_period
 
     try:
+        if model == "full":
+            return strong_coupling_period(
+                strain, A=scene.A, B=scene.B, Y_star=scene.Y_star, Phi_inf=scene.Phi_inf,
+                m=scene.m, weighting="storage", kappa1=scene.kappa1, kappa2=scene.kappa2,
+                rate_law=scene.rate_law, ell=scene.ell)
         return FormulaDecoder(scene, protocol).period_of_strain(strain)
     except InputError:
         return float("nan")
@@ -190,11 +230,13 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     timings["total"] = time.perf_counter() - t0
 
     warnings = dec.warnings(decoded)
-    longest = _formula_period(scene, protocol, protocol.levels[0])
+    longest = _formula_period(scene, protocol, protocol.levels[0], channel.name)
     if np.isfinite(longest) and protocol.dtau < 2 * longest:
         warnings.append(
             f"dtau = {protocol.dtau:g} is shorter than about two periods "
-            f"(T ~ {longest:.3g} at E = {protocol.levels[0]:g}): expect symbol errors")
+            f"(T ~ {longest:.3g} at E = {protocol.levels[0]:g}"
+            f"{', full model, storage weighting' if channel.name == 'full' else ''}): "
+            "expect symbol errors")
     return Transmission(text="", decoded_text="", scene=scene, protocol=protocol,
                         decoder=decoder, schedule=schedule, trace=trace, observed=observed,
                         window_periods=periods, decoded=decoded, timings=timings,

@@ -120,9 +120,11 @@ class SteadyState:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-ready dict (``nan`` as ``None``), without the time series."""
+        from hgchan.link import coupling_record
+
         return {
             "scene": self.scene.name, "model": self.trace.model,
-            "coupling_Q": self.scene.coupling, "strain": self.strain,
+            **coupling_record(self.scene, self.trace.model), "strain": self.strain,
             "duration": self.duration, "settle": self.settle,
             "gel1": self.gel1.to_dict(), "gel2": self.gel2.to_dict(),
             "width1": self.width1.to_dict(),

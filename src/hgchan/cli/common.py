@@ -372,6 +372,31 @@ def check_decoder(name: str, field: str = "decoder") -> str:
     return name
 
 
+def scene_for_model(scene: Any, model: str | None) -> Any:
+    """``scene`` mapped onto ``--model`` (:func:`hgchan.effects.counterpart`).
+
+    Without a model the scene is returned as it is. Otherwise the effects the model does
+    not implement take its counterpart values, the physical groups (and Q) stay, and one
+    line on stderr says what was switched (``model full: gel_interior 'well-mixed' ->
+    'resolved', ...``); nothing is said when nothing was. An unknown model name is an
+    InputError on ``model``.
+    """
+    if model is None:
+        return scene
+    from hgchan.channel.base import registered_channels
+    from hgchan.effects import counterpart
+
+    known = registered_channels()
+    if model not in known:
+        from hgchan.errors import InputError
+
+        raise InputError("model", model, f"unknown channel model; known: {', '.join(known)}")
+    mapped, switched = counterpart(scene, model)
+    if switched:
+        error_line(f"model {model}: " + ", ".join(s.replace(": ", " ", 1) for s in switched))
+    return mapped
+
+
 def message_text(text: str | None, message: str | None, *,
                  default: str | None = None) -> str:
     """The text to send: TEXT, or the text of ``--message NAME|FILE`` (exactly one).
@@ -415,8 +440,11 @@ DecoderOpt = Annotated[str, typer.Option(
          "that stores species (full model); calibrated: learn each level's period from a "
          "preamble sent first. An unknown name lists the registered decoders.")]
 ModelOpt = Annotated[Optional[str], typer.Option(
-    "--model", help="Channel model to force (default: the cheapest that represents "
-                    "the scene).")]
+    "--model", metavar="full|reduced",
+    help="Run the scene's counterpart on this channel model: the effects the model lacks "
+         "take its values (full: resolved gels, poroelastic swelling, diffusive water), "
+         "the physical groups stay; one line on stderr says what was switched "
+         "(default: the cheapest model that represents the scene as it is).")]
 RtolOpt = Annotated[Optional[float], typer.Option(
     "--rtol", help="Relative tolerance of the channel integrator (atol = rtol * 1e-3; "
                    "default: the model's, 1e-5).")]

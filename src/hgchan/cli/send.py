@@ -16,7 +16,7 @@ from hgchan.cli.common import (DEFAULT_PROTOCOL, DEFAULT_SCENE, CellsOpt, Decode
                                JsonOpt, MessageOpt, ModelOpt, PlotOpt, ProtocolOpt, RtolOpt,
                                SceneOpt, SetOpt, TextArg, check_decoder, check_plot, console,
                                emit, fmt, message_text, progress_callback, reported,
-                               split_sets, warn)
+                               scene_for_model, split_sets, warn)
 
 app = typer.Typer()
 
@@ -84,7 +84,7 @@ def send(
     text = message_text(text, message)
     check_decoder(decoder)
     scene_over, protocol_over = split_sets(set_)
-    sc = load_scene(scene, scene_over)
+    sc = scene_for_model(load_scene(scene, scene_over), model)
     pr = load_protocol(protocol, protocol_over)
     pr.encode(text)  # bad text fails here, before any simulation
     check_plot(plot)
@@ -96,11 +96,14 @@ def send(
     warn(tx.warnings)
 
     def render() -> None:
+        from hgchan.link import coupling_used
+
         out = console()
         out.print(_transmission_table(tx))
         verdict = (f"{tx.text} -> {tx.decoded_text}  {tx.symbol_errors} of "
                    f"{len(tx.sent_symbols)} symbol errors  (scene {sc.name}, "
-                   f"Q = {sc.coupling:g}, {tx.decoder} decoder, "
+                   f"{coupling_used(sc, tx.trace.model)[2]}, {tx.decoder} decoder, "
+                   f"{tx.trace.model} model, "
                    f"channel {tx.timings.get('channel', float('nan')):.2g} s)")
         out.print(Text(verdict, style="bold green" if tx.ok else "bold red"))
 
@@ -173,14 +176,18 @@ def simulate(
     from hgchan.scenes import load_scene
 
     scene_over, _ = split_sets(set_, protocol=False)
-    sc = load_scene(scene, scene_over)
+    sc = scene_for_model(load_scene(scene, scene_over), model)
     check_plot(plot)
     state = steady_state(sc, strain, duration, settle, model=model,
                          **_channel_options(rtol, sc, model, cells, duration, plot is not None))
 
     def render() -> None:
+        from hgchan.link import coupling_used
+
         out = console()
-        table = Table(title=Text(f"steady state: scene {sc.name}, Q = {sc.coupling:g}, "
+        coupling = coupling_used(sc, state.trace.model)[2]
+        table = Table(title=Text(f"steady state: scene {sc.name}, {state.trace.model} model, "
+                                 f"{coupling}, "
                                  f"E = {state.strain:g}, tau {state.settle:g}.."
                                  f"{state.duration:g}"), title_justify="left")
         for name in ("signal", "period", "spread", "periods"):

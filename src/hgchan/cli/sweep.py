@@ -23,9 +23,9 @@ from rich.table import Table
 from rich.text import Text
 
 from hgchan.cli.common import (DEFAULT_PROTOCOL, DEFAULT_SCENE, DecoderOpt, JsonOpt,
-                               ProtocolOpt, RtolOpt, SceneOpt, SetOpt,
+                               ModelOpt, ProtocolOpt, RtolOpt, SceneOpt, SetOpt,
                                check_decoder, console, emit, fmt, json_ready, print_json,
-                               reported, split_sets, warn)
+                               reported, scene_for_model, split_sets, warn)
 
 app = typer.Typer()
 
@@ -92,6 +92,7 @@ def sweep(
         "--seed", help="Base seed; a cell's random streams come from (seed, its grid "
                        "values) only.")] = 0,
     decoder: DecoderOpt = "formula",
+    model: ModelOpt = None,
     rtol: RtolOpt = 1e-5,
     ci: CIOpt = CIName.wilson,
     results: Annotated[Path, typer.Option(
@@ -121,7 +122,7 @@ def sweep(
 
     check_decoder(decoder)
     scene_over, protocol_over = split_sets(set_)
-    sc = load_scene(scene, scene_over)
+    sc = scene_for_model(load_scene(scene, scene_over), model)
     pr = load_protocol(protocol, protocol_over)
     axes = parse_grid(grid or DEFAULT_GRID)
     n_workers = workers if workers is not None else (os.cpu_count() or 1)
@@ -130,7 +131,7 @@ def sweep(
     settings = SweepSettings(seed=seed, batch=batch, noise_seeds=noise_seeds,
                              target_errors=target_errors,
                              max_symbols=max_symbols if max_symbols is not None
-                             else symbols, decoder=decoder, rtol=rtol)
+                             else symbols, decoder=decoder, rtol=rtol, model=model)
     from hgchan.analysis.sweep import cell_tasks
 
     tasks = cell_tasks(sc, pr, axes, settings)  # bad grid values fail before the file
