@@ -127,3 +127,10 @@ def test_paper_fig2_both_gels_shrink_and_reswell():
         band = np.where(w > 0.98, 1, np.where(w < 1.02 / sc.Phi_inf, -1, 0))
         visits = band[band != 0]
         assert np.count_nonzero(np.diff(visits)) >= 6, f"gel {gel + 1} width does not switch"
+
+
+def test_scene_toml_says_catalyst_in_water_is_not_the_papers_model():
+    text = scene_to_toml(load_scene("paper-fig2"))
+    lines = text.splitlines()
+    k = next(i for i, ln in enumerate(lines) if ln.startswith("catalyst_in_water"))
+    assert "contradicts the paper's stated model" in lines[k - 1]

@@ -75,7 +75,9 @@ class Scene(BaseModel):
     water: Literal["quasi-static", "quasi-static-storage", "diffusive"] = _f(
         "quasi-static", "water: linear profile (coupling Q), with lumped gap storage, "
         "or resolved diffusion", "switch")
-    catalyst_in_water: bool = _f(False, "reaction also in the water", "switch")
+    catalyst_in_water: bool = _f(
+        False, "reaction also in the water; true contradicts the paper's stated model (the "
+        "catalyst is bonded to the gels only): a hypothesis, not a reproduction", "switch")
     advection: bool = _f(False, "advection by the interstitial flow in the gels", "switch")
     gap: Literal["ell", "exact"] = _f(
         "ell", "diffusion gap: ell (paper) or ell - a1 - a2 (exact)", "switch")
