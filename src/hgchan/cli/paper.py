@@ -1,0 +1,70 @@
+"""``hgchan paper``: the paper's and the supplement's figures and claims, in one command.
+
+The library behind it: :mod:`hgchan.analysis.paper` (claims and runners) and
+:mod:`hgchan.plotting.paper` (the figures).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+from rich.text import Text
+
+from hgchan.cli.common import JsonOpt, console, print_json, reported
+
+app = typer.Typer()
+
+_STYLE = {"reproduced": "green", "differs": "yellow", "cannot follow": "red",
+          "not reproduced yet": "dim"}
+
+
+@app.command()
+@reported
+def paper(
+    out: Annotated[Path, typer.Option(
+        "--out", "-o", metavar="DIR", help="Directory for the PNGs, report.md and "
+                                           "report.json (created).")] = Path("paper"),
+    quick: Annotated[bool, typer.Option(
+        "--quick", help="Coarse grids and short runs (under a minute on 2 cores).")] = False,
+    json_: JsonOpt = False,
+) -> None:
+    """Regenerate the paper's and its supplement's figures from the presets, each with a table: the paper's claim, hgchan's number, and a verdict (reproduced / differs / cannot follow from the stated equations / not reproduced yet).
+
+    Writes one PNG per figure, report.md and report.json into --out.
+    """
+    from hgchan.analysis.paper import run_paper, write_report
+    from hgchan.errors import InputError
+
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError("out", str(out), f"cannot be created ({exc.strerror or exc})"
+                         ) from None
+    report = run_paper(quick=quick)
+    from hgchan.plotting.paper import draw
+
+    for figure in report.figures:
+        path = draw(figure, out)
+        figure.image = path.name if path is not None else None
+    md, js = write_report(report, out)
+    if json_:
+        data = report.to_dict()
+        data["report_md"], data["report_json"] = str(md), str(js)
+        print_json(data)
+        return
+    table = Table(title=Text(f"hgchan paper ({'quick' if quick else 'full'} run, "
+                             f"{report.wall_time:.0f} s)"), title_justify="left")
+    for name in ("figure", "label", "hgchan measures", "verdict"):
+        table.add_column(name, overflow="fold")
+    for f in report.figures:
+        for c in f.claims:
+            table.add_row(f.name, c.label, c.measured,
+                          Text(c.verdict, style=_STYLE.get(c.verdict, "")))
+    outc = console(min_width=160)
+    outc.print(table)
+    counts = ", ".join(f"{n} {v}" for v, n in report.counts().items())
+    outc.print(f"{counts}; wrote {md}, {js} and {sum(1 for f in report.figures if f.image)} "
+               f"figures in {out}")
