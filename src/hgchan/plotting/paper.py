@@ -83,8 +83,8 @@ def _send(data: dict[str, Any], path: Path) -> Path:
     plt = pyplot()
     fig, axes = plt.subplots(len(data), 1, figsize=(10, 2.8 * len(data)),
                              constrained_layout=True)
-    titles = {"reduced": "reduced model, dtau = 250", "full_250": "full model, dtau = 250",
-              "full_long": "full model, the dtau it needs"}
+    titles = {"reduced": "reduced model, the paper's dtau", "full_250": "full model, the "
+              "paper's dtau", "full_long": "full model, the dtau it needs"}
     for ax, (key, d) in zip(np.atleast_1d(axes), data.items()):
         ax.plot(d["t"], d["width"], color="0.4", lw=0.6, label="a1")
         ax.set_ylabel("a1 / a0")
