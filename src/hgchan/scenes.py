@@ -47,8 +47,9 @@ class Scene(BaseModel):
     Y_star: float = _f(5.0, "threshold of Y above which a gel deswells", gt=0, le=1e4)
     Phi_inf: float = _f(1.5, "deswollen equilibrium polymer fraction over the swollen one",
                         ge=1, le=10)
-    m: float = _f(math.inf, "gel stiffness mu_s/Pi_0 of the compression law (inf = stiff)",
-                  gt=0)
+    m: float = _f(math.inf, "gel stiffness mu_s/Pi_0 of the compression law of gel 2 "
+                            "(inf = stiff, Phi2 = (1+E)^3; 0 = free gel, Phi2 = Phi0)",
+                  ge=0)
     E: float = _f(0.0, "constant strain of the sender gel for `simulate` and analysis",
                   ge=0, lt=1)
     kappa1: float = _f(1.0, "rate multiplier of gel 1 (receiver)", gt=0, le=1e3)
@@ -74,7 +75,9 @@ class Scene(BaseModel):
     water: Literal["quasi-static", "quasi-static-storage", "diffusive"] = _f(
         "quasi-static", "water: linear profile (coupling Q), with lumped gap storage, "
         "or resolved diffusion", "switch")
-    catalyst_in_water: bool = _f(False, "reaction also in the water", "switch")
+    catalyst_in_water: bool = _f(
+        False, "reaction also in the water; true contradicts the paper's stated model (the "
+        "catalyst is bonded to the gels only): a hypothesis, not a reproduction", "switch")
     advection: bool = _f(False, "advection by the interstitial flow in the gels", "switch")
     gap: Literal["ell", "exact"] = _f(
         "ell", "diffusion gap: ell (paper) or ell - a1 - a2 (exact)", "switch")
