@@ -256,7 +256,7 @@ def test_records_are_json():
     assert back[0]["period"] == 50.0 and back[1]["status"] == "ok"
     assert back[2]["period"] is None and back[2]["status"] == "no-oscillation"
     assert set(back[0]) == {"index", "start", "end", "crossings", "periods", "used",
-                            "period", "spread", "status"}
+                            "period", "spread", "status", "rejected", "quality"}
 
 
 # --------------------------------------------------------------------------- bad input
@@ -318,3 +318,65 @@ def test_pulses_shorter_than_a_thousandth_of_the_record_are_found():
     w = np.concatenate([[1.0], w, [1.0]])
     crossings = find_upward_crossings(t, w)
     assert np.allclose(crossings, starts + width, atol=1e-12)
+
+
+# --------------------------------------------------------------------------- pulse trains, noise
+
+
+def pulse_train(period, duty, t_end, dt, t0=7.3, lo=2 / 3, hi=1.0):
+    t = np.arange(0.0, t_end, dt)
+    ups = t0 + period * np.arange(int((t_end - t0) // period) + 1)
+    ups = ups[ups < t_end]
+    high = ((t[:, None] >= ups) & (t[:, None] < ups + duty * period)).any(axis=1)
+    return t, np.where(high, hi, lo), ups
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_five_percent_pulse_train_with_five_percent_noise(seed):
+    # the receiver gel's width at the paper's parameters: swollen ~5 % of each period.
+    # Noise sigma = 0.05 S; a false crossing needs (h + D) S / sigma = 6 sigma above the
+    # low level, about 1e-9 per frame: none in 4e4 frames (the old bands allowed ~2 sigma)
+    period, dt = 42.0, 0.05
+    t, clean, ups = pulse_train(period, 0.05, 2000.0, dt)
+    rng = np.random.default_rng(seed)
+    w = clean + rng.normal(0.0, 0.05 * (1 / 3), t.size)
+    c = find_upward_crossings(t, w)
+    assert c.size == ups.size
+    # the crossing is the last noise crossing of the mean before the rise: a frame at the
+    # low level lies above the mean (1 sigma up) with p ~ 0.16, so k frames early has
+    # p ~ 0.16**k; 5 frames: ~1e-4 per crossing
+    assert np.all(np.abs(c - ups) <= 5 * dt)
+    res = measure_periods(t, w, [[0.0, 1000.0], [1000.0, 2000.0]])
+    assert res.status == ["ok", "ok"]
+    assert np.all(res.rejected > 0)  # the noise chatters around the mean: seen, rejected
+    assert np.allclose(res.periods, period, atol=2 * dt)  # medians of ~23 periods
+
+
+def test_clean_signal_rejects_nothing():
+    t, w, ups = pulse_train(42.0, 0.05, 1000.0, 0.05)
+    res = measure_periods(t, w, [[0.0, 500.0], [500.0, 1000.0]])
+    assert res.rejected.tolist() == [0, 0] and res.quality.tolist() == [1.0, 1.0]
+
+
+def test_period_jump_inside_a_window_is_inconsistent():
+    # periods 40 then 60 in one window: median 50, both 20 % off > tolerance 0.15
+    ups = np.concatenate([10.0 + 40.0 * np.arange(4), 130.0 + 60.0 * np.arange(1, 4)])
+    t, w = square_wave(ups, 10.0, 400.0)
+    res = measure_periods(t, w, [[0.0, 400.0]], settle_periods=0)
+    assert res.status == ["inconsistent"]
+    loose = measure_periods(t, w, [[0.0, 400.0]], settle_periods=0, tolerance=0.25)
+    assert loose.status == ["ok"]
+
+
+def test_prr_through_the_real_channel_with_five_percent_noise_decodes_on_eight_seeds():
+    # issue 12: with the old bands 4-6 of 9 symbols were wrong on every seed, all "ok"
+    from hgchan.link import send
+    from hgchan.protocols import load_protocol
+    from hgchan.scenes import load_scene
+
+    scene = load_scene("paper-send-signal").replace(measurement_noise=0.05)
+    protocol = load_protocol("paper-ternary")
+    for seed in range(8):
+        tx = send("PRR", scene.replace(seed=seed), protocol)
+        assert tx.decoded_text == "PRR", seed
+        assert tx.window_periods.status == ["ok"] * 9

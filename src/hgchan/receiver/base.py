@@ -8,11 +8,34 @@ windows :math:`[t_s, t_e)` of the :class:`~hgchan.transmitter.StrainSchedule`. I
 .. math::
 
     \hat T_k = \operatorname{est}\{T_{k,i}\}_{i\ \mathrm{settled}},
-    \qquad \text{status} \in \{\text{ok}, \text{unsettled}, \text{no-oscillation}\},
+    \qquad \text{status} \in \{\text{ok}, \text{unsettled}, \text{inconsistent},
+    \text{no-oscillation}\},
 
 with :math:`\hat T_k = \mathrm{nan}` and status ``"no-oscillation"`` where nothing was
 measured (an erasure for the decoder, never an exception). The decoder
 (:mod:`hgchan.decoder`) turns :math:`\hat T_k` into a symbol.
+
+How much the receiver trusts a window
+-------------------------------------
+Every receiver states a relative ``tolerance`` :math:`\epsilon` (default 0.15). A window
+whose used periods disagree beyond it,
+
+.. math::
+
+    \max_i \frac{|T_{k,i} - \hat T_k|}{\hat T_k} > \epsilon,
+
+gets status ``"inconsistent"`` (the estimate is still given, flagged; it is never reported
+``"ok"``). Each window also carries ``rejected``, the candidate events the receiver threw
+away there (for ``zero-crossing``: upward zero crossings of :math:`w - \bar w` the Schmitt
+trigger did not confirm, i.e. noise), and a ``quality`` in :math:`[0, 1]`,
+
+.. math::
+
+    q_k = \frac{\#\{i : |T_{k,i} - \hat T_k| \le \epsilon \hat T_k\}}
+               {n_{\mathrm{used}}} \cdot \frac{1}{1 + r_k / (n_{\mathrm{used}} + 1)},
+
+the fraction of used periods within the tolerance, discounted by the rejected events
+:math:`r_k` per measured period; :math:`q = 0` for ``"no-oscillation"``.
 
 Adding a receiver
 -----------------
@@ -54,11 +77,16 @@ import numpy as np
 
 from hgchan.errors import InputError
 
-__all__ = ["STATUSES", "Receiver", "WindowPeriod", "WindowPeriods", "as_trace", "as_windows",
+__all__ = ["DEFAULT_TOLERANCE", "STATUSES", "Receiver", "check_positive", "estimate",
+           "judge_window", "WindowPeriod", "WindowPeriods", "as_trace", "as_windows",
            "make_receiver", "receiver_names", "registered_receivers"]
 
 #: what a receiver says about each window
-STATUSES = ("ok", "unsettled", "no-oscillation")
+STATUSES = ("ok", "unsettled", "inconsistent", "no-oscillation")
+
+#: default relative tolerance of the periods inside one window (``"inconsistent"`` beyond)
+DEFAULT_TOLERANCE = 0.15
+_MAD_TO_SIGMA = 1.482602218505602  # 1 / Phi^-1(3/4)
 
 _REGISTRY: dict[str, type[Receiver]] = {}
 
@@ -135,7 +163,9 @@ class WindowPeriod:
         period: median or mean of ``used``; ``nan`` if there is none.
         spread: scatter of ``used``: 1.4826 * MAD for the median estimator, the sample
             standard deviation for the mean; ``nan`` with fewer than two used periods.
-        status: ``"ok"``, ``"unsettled"`` or ``"no-oscillation"``.
+        status: ``"ok"``, ``"unsettled"``, ``"inconsistent"`` or ``"no-oscillation"``.
+        rejected: candidate events the receiver discarded in the window (noise).
+        quality: trust in the estimate, in [0, 1] (module docstring); 0 for an erasure.
     """
 
     index: int
@@ -147,6 +177,8 @@ class WindowPeriod:
     period: float
     spread: float
     status: str
+    rejected: int = 0
+    quality: float = float("nan")
 
     @property
     def ok(self) -> bool:
@@ -167,6 +199,8 @@ class WindowPeriod:
             "period": num(self.period),
             "spread": num(self.spread),
             "status": str(self.status),
+            "rejected": int(self.rejected),
+            "quality": num(self.quality),
         }
 
 
@@ -207,6 +241,16 @@ class WindowPeriods:
         return [wp.status for wp in self.windows]
 
     @property
+    def quality(self) -> np.ndarray:
+        """Quality score per window, in [0, 1]."""
+        return np.array([wp.quality for wp in self.windows], dtype=float)
+
+    @property
+    def rejected(self) -> np.ndarray:
+        """Rejected candidate events per window."""
+        return np.array([wp.rejected for wp in self.windows], dtype=int)
+
+    @property
     def ok(self) -> np.ndarray:
         """Boolean mask of the windows with status ``"ok"``."""
         return np.array([wp.status == "ok" for wp in self.windows], dtype=bool)
@@ -226,9 +270,12 @@ class Receiver:
         name: registry key (``hgchan.link.send(..., receiver=NAME)``).
         settle_periods: leading periods of each window to leave out of the estimate (the
             oscillation re-synchronises after a strain switch).
+        tolerance: relative disagreement of the periods in one window beyond which the
+            window is ``"inconsistent"``.
 
     Args:
         settle_periods: non-negative integer, default 1.
+        tolerance: positive number, default :data:`DEFAULT_TOLERANCE`.
     """
 
     name: ClassVar[str] = ""
@@ -245,8 +292,9 @@ class Receiver:
             raise TypeError(f"receiver name {name!r} is already taken by {known.__qualname__}")
         _REGISTRY[name] = cls
 
-    def __init__(self, *, settle_periods: int = 1):
+    def __init__(self, *, settle_periods: int = 1, tolerance: float = DEFAULT_TOLERANCE):
         self.settle_periods = check_settle_periods(settle_periods)
+        self.tolerance = check_positive("tolerance", tolerance)
 
     def receive(self, t: Any, w: Any, windows: Any) -> WindowPeriods:
         """Validate the trace and the windows, then :meth:`measure`."""
@@ -265,6 +313,61 @@ def check_settle_periods(settle_periods: Any) -> int:
     if settle_periods < 0:
         raise InputError("settle_periods", settle_periods, "must be non-negative")
     return int(settle_periods)
+
+
+def check_positive(field: str, value: Any) -> float:
+    """``value`` as a finite positive float, or :class:`InputError` on ``field``."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise InputError(field, value, "must be a positive number") from None
+    if not (np.isfinite(x) and x > 0):
+        raise InputError(field, value, "must be finite and positive")
+    return x
+
+
+def estimate(p: np.ndarray, estimator: str = "median") -> tuple[float, float]:
+    """(estimate, spread) of periods ``p``: median and 1.4826 MAD, or mean and sample std;
+    ``nan`` where undefined."""
+    if p.size == 0:
+        return float("nan"), float("nan")
+    if estimator == "median":
+        est = float(np.median(p))
+        spread = _MAD_TO_SIGMA * float(np.median(np.abs(p - est))) if p.size > 1 else np.nan
+    else:
+        est = float(np.mean(p))
+        spread = float(np.std(p, ddof=1)) if p.size > 1 else np.nan
+    return est, float(spread)
+
+
+def judge_window(index: int, start: float, end: float, crossings: np.ndarray,
+                 periods: np.ndarray, settled: np.ndarray, *, tolerance: float,
+                 estimator: str = "median", rejected: int = 0,
+                 unsettled_ok: bool = False) -> WindowPeriod:
+    """The :class:`WindowPeriod` of one window from its periods and which are settled.
+
+    Status: ``"no-oscillation"`` without periods; ``"unsettled"`` if none is settled (the
+    estimate then uses all, unless ``unsettled_ok``: a receiver that needs only one period
+    per symbol says ``"ok"`` then); ``"inconsistent"`` if a used period deviates from the
+    estimate by more than ``tolerance`` (relative); else ``"ok"``. Quality: module
+    docstring.
+    """
+    periods = np.asarray(periods, dtype=float)
+    if periods.size == 0:
+        return WindowPeriod(index, start, end, crossings, periods, np.empty(0), float("nan"),
+                            float("nan"), "no-oscillation", int(rejected), 0.0)
+    settled = np.asarray(settled, dtype=bool)
+    if settled.any():
+        status, used = "ok", periods[settled]
+    else:
+        status, used = ("ok" if unsettled_ok else "unsettled"), periods
+    est, spread = estimate(used, estimator)
+    within = np.abs(used - est) <= tolerance * est
+    if not within.all():
+        status = "inconsistent"
+    quality = float(within.mean()) / (1.0 + rejected / (used.size + 1.0))
+    return WindowPeriod(index, start, end, crossings, periods, used, est, spread, status,
+                        int(rejected), quality)
 
 
 def registered_receivers() -> dict[str, type[Receiver]]:

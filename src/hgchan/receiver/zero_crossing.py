@@ -46,20 +46,30 @@ The amplitude scale is one number for the whole record, from time-weighted perce
 
 The first term ignores noise outliers; the second keeps pulse trains whose minority level
 occupies less than 5 % of the time measurable; when both vanish (pulses shorter than 0.1 %
-of the record) the extremes :math:`\max w - \min w` are used. A global (not running) swing means a stretch
-of the record where the gel stops oscillating is not amplified into noise crossings. With
-:math:`d_k = w_k - \bar w_k`, :math:`h` = ``hysteresis`` and the record's robust envelope
-:math:`L = P_{0.1}`, :math:`H = P_{99.9}`, the Schmitt trigger has bands
+of the record) the extremes :math:`\max w - \min w` are used. A global (not running) swing
+means a stretch of the record where the gel stops oscillating is not amplified into noise
+crossings.
+
+The trigger bands come from the record's *actual* swing: the robust envelope
+:math:`L = P_1`, :math:`H = P_{99}` (the extremes :math:`\min w`, :math:`\max w` when
+these coincide: pulses shorter than 1 % of the record), :math:`S = H - L`. With
+:math:`d_k = w_k - \bar w_k` and :math:`h` = ``hysteresis`` (default 0.25),
 
 .. math::
 
-    d_k < -h\,(\bar w_k - L) \;(\text{low}),\qquad d_k > h\,(H - \bar w_k) \;(\text{high}):
+    d_k < -\min\bigl(hS,\; \tfrac12(\bar w_k - L)\bigr) \;(\text{low}),\qquad
+    d_k > \min\bigl(hS,\; \tfrac12(H - \bar w_k)\bigr) \;(\text{high}).
 
-each band is a fraction of the distance from the mean to the envelope on its side, so a
-pulse train whose mean sits close to one level (the receiver gel is swollen only ~5 % of a
-period at the paper's parameters) still arms, while confirming needs a real excursion
-(``h`` is floored at :math:`10^{-10}` so that round-off in :math:`\bar w` never counts as
-a crossing). A crossing is counted for each transition from "last seen low" to "last seen
+For a sinusoid (mean in the middle) both bands are :math:`hS`. For a pulse train of duty
+:math:`D` (the receiver gel is swollen only ~5 % of a period at the paper's parameters) the
+mean sits :math:`DS` above the low level: arming needs only half of that, while confirming
+still needs :math:`hS`, a quarter of the swing, above the mean. Measurement noise of
+standard deviation :math:`\sigma` gives a false crossing only by an excursion of about
+:math:`(h + D) S / \sigma` standard deviations (6 at :math:`\sigma = 0.05 S`); the
+earlier bands, :math:`h` times the distance from the mean to :math:`P_{0.1}`, were about
+20x smaller for such pulse trains and let 5 % noise through. The bands are floored at
+:math:`10^{-10} S` so that round-off in :math:`\bar w` never counts as a crossing.
+A crossing is counted for each transition from "last seen low" to "last seen
 high": the trigger is armed by a sample below the low band, and a candidate is confirmed
 only by a later sample above the high band before any sample below the low band again.
 Among the upward zero crossings of :math:`d` between the arming sample and the confirming
@@ -81,9 +91,12 @@ are the differences of consecutive crossings that both lie in the window. Period
 (0-based, in the window) starts at crossing :math:`c_i`; it is *settled* if
 :math:`i \ge` ``settle_periods`` and :math:`c_i \ge t_s +` ``settle_time`` (the oscillation
 re-synchronises after a strain switch). The estimate is the median (or mean) of the settled
-periods: status ``"ok"``. If every period lies in the settling part the estimate uses all of
-them and the status is ``"unsettled"``; with fewer than two crossings in the window the
-status is ``"no-oscillation"`` and the period is ``nan``. Neither case raises.
+periods: status ``"ok"``, or ``"inconsistent"`` if one of them deviates from the estimate by
+more than ``tolerance`` (:func:`hgchan.receiver.base.judge_window`). If every period lies in
+the settling part the estimate uses all of them and the status is ``"unsettled"``; with fewer
+than two crossings in the window the status is ``"no-oscillation"`` and the period is
+``nan``. Neither case raises. ``rejected`` counts the upward zero crossings of :math:`d` in
+the window that the trigger did not confirm.
 """
 
 from __future__ import annotations
@@ -93,7 +106,15 @@ from typing import Any
 import numpy as np
 
 from hgchan.errors import InputError
-from hgchan.receiver.base import Receiver, WindowPeriod, WindowPeriods, as_trace, as_windows
+from hgchan.receiver.base import (
+    DEFAULT_TOLERANCE,
+    Receiver,
+    WindowPeriod,
+    WindowPeriods,
+    as_trace,
+    as_windows,
+    judge_window,
+)
 
 __all__ = ["ESTIMATORS", "ZeroCrossingReceiver", "find_upward_crossings", "measure_periods",
            "running_mean", "swing"]
@@ -102,7 +123,7 @@ ESTIMATORS = ("median", "mean")
 
 _MIN_HYSTERESIS = 1e-10  # relative to the swing: keeps round-off of the mean from counting
 _FIRST_PASS_HYSTERESIS = 0.1
-_MAD_TO_SIGMA = 1.482602218505602  # 1 / Phi^-1(3/4)
+DEFAULT_HYSTERESIS = 0.25
 
 
 # --------------------------------------------------------------------------- validation
@@ -200,23 +221,38 @@ def _schmitt(t: np.ndarray, d: np.ndarray, band: float | np.ndarray,
     The trigger arms below ``-band`` and confirms above ``band_high`` (default ``band``);
     both may be arrays (one band per sample).
     """
+    return _schmitt_candidates(t, d, band, band_high)[0]
+
+
+def _upward_zeros(t: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Times of every upward zero crossing of d (the trigger's candidates)."""
+    up = np.flatnonzero((d[:-1] < 0) & (d[1:] >= 0))
+    d0, d1 = d[up], d[up + 1]
+    return t[up] + (t[up + 1] - t[up]) * (-d0 / (d1 - d0))
+
+
+def _schmitt_candidates(t: np.ndarray, d: np.ndarray, band: float | np.ndarray,
+                        band_high: float | np.ndarray | None = None
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """(confirmed crossings, all candidate upward zero crossings) of d."""
     high = band if band_high is None else band_high
     state = np.zeros(d.size, dtype=np.int8)
     state[d < -band] = -1
     state[d > high] = 1
     nz = np.flatnonzero(state)
+    candidates = _upward_zeros(t, d) if d.size > 1 else np.empty(0)
     if nz.size < 2:
-        return np.empty(0)
+        return np.empty(0), candidates
     sn = state[nz]
     k = np.flatnonzero((sn[:-1] == -1) & (sn[1:] == 1))
     if k.size == 0:
-        return np.empty(0)
+        return np.empty(0), candidates
     arm, confirm = nz[k], nz[k + 1]
     up = np.flatnonzero((d[:-1] < 0) & (d[1:] >= 0))  # segment j -> j+1
     j = up[np.searchsorted(up, confirm, side="left") - 1]
     assert np.all(j >= arm)  # d[arm] < 0 < d[confirm]: a zero crossing lies between
     d0, d1 = d[j], d[j + 1]
-    return t[j] + (t[j + 1] - t[j]) * (-d0 / (d1 - d0))
+    return t[j] + (t[j + 1] - t[j]) * (-d0 / (d1 - d0)), candidates
 
 
 def _auto_window(t: np.ndarray, w: np.ndarray, s: float, mid: float, h: float) -> float:
@@ -226,27 +262,39 @@ def _auto_window(t: np.ndarray, w: np.ndarray, s: float, mid: float, h: float) -
     return 2.0 * float(np.median(np.diff(first)))
 
 
+def _envelope(t: np.ndarray, w: np.ndarray) -> tuple[float, float]:
+    """Robust (low, high) levels: time-weighted P1 and P99, the extremes if they coincide."""
+    lo, hi = (float(x) for x in _weighted_percentiles(t, w, np.array([1.0, 99.0])))
+    if not hi > lo:
+        lo, hi = float(np.min(w)), float(np.max(w))
+    return lo, hi
+
+
 def _crossings(t: np.ndarray, w: np.ndarray, mean_window: float | None,
-               h: float) -> tuple[np.ndarray, float]:
-    """Crossings and the mean window used, for a validated trace."""
+               h: float) -> tuple[np.ndarray, float, np.ndarray]:
+    """Crossings, the mean window used and the trigger's candidates, for a validated trace."""
+    none = np.empty(0)
     if t.size < 2 or not t[-1] > t[0]:
-        return np.empty(0), float("nan") if mean_window is None else mean_window
+        return none, float("nan") if mean_window is None else mean_window, none
     s, mid = _swing(t, w)
     if not s > 0:  # constant signal (up to isolated glitches)
-        return np.empty(0), float("inf") if mean_window is None else mean_window
+        return none, float("inf") if mean_window is None else mean_window, none
     w0 = w - mid  # integrate around zero: less round-off in the primitive
     window = _auto_window(t, w0, s, 0.0, h) if mean_window is None else mean_window
     mean = _running_mean(t, w0, window)
     d = w0 - mean
-    # Bands scale with the distance from the running mean to the low and high envelope
-    # (robust extremes of the record), so a pulse train whose mean sits close to one
-    # level (a gel swollen only 5 % of the time) still arms, while confirming a crossing
-    # still needs a real excursion to the other side.
-    p_lo, p_hi = _weighted_percentiles(t, w0, np.array([0.1, 99.9]))
+    # Bands from the record's actual swing (module docstring): h S, but never more than
+    # half the way from the running mean to the envelope on that side, so a pulse train
+    # whose mean sits close to one level still arms.
+    p_lo, p_hi = _envelope(t, w0)
+    big = p_hi - p_lo
     floor = _MIN_HYSTERESIS * s
-    band_low = np.maximum(max(h, _MIN_HYSTERESIS) * (mean - p_lo), floor)
-    band_high = np.maximum(max(h, _MIN_HYSTERESIS) * (p_hi - mean), floor)
-    return _schmitt(t, d, band_low, band_high), window
+    band_low = np.maximum(np.minimum(h * big, 0.5 * (mean - p_lo)), floor)
+    band_high = np.maximum(np.minimum(h * big, 0.5 * (p_hi - mean)), floor)
+    if h == 0:
+        band_low = band_high = floor
+    crossings, candidates = _schmitt_candidates(t, d, band_low, band_high)
+    return crossings, window, candidates
 
 
 # --------------------------------------------------------------------------- public API
@@ -276,7 +324,7 @@ def find_upward_crossings(
     w: Any,
     *,
     mean_window: float | None = None,
-    hysteresis: float = 0.1,
+    hysteresis: float = DEFAULT_HYSTERESIS,
 ) -> np.ndarray:
     """Times at which ``w`` crosses its running mean upward (Schmitt-triggered).
 
@@ -285,8 +333,8 @@ def find_upward_crossings(
         w: samples, same length as ``t``.
         mean_window: length of the centred running-mean window; ``None`` picks two typical
             periods from a first pass at the robust mid-range (see the module docstring).
-        hysteresis: half-width of the trigger bands as a fraction of the record's swing,
-            in [0, 0.5).
+        hysteresis: the trigger bands as a fraction of the record's robust swing
+            :math:`P_{99} - P_1`, in [0, 0.5) (module docstring).
 
     Returns:
         Increasing array of crossing times, linearly interpolated between the bracketing
@@ -300,18 +348,6 @@ def find_upward_crossings(
 
 
 
-def _estimate(p: np.ndarray, estimator: str) -> tuple[float, float]:
-    if p.size == 0:
-        return float("nan"), float("nan")
-    if estimator == "median":
-        est = float(np.median(p))
-        spread = _MAD_TO_SIGMA * float(np.median(np.abs(p - est))) if p.size > 1 else np.nan
-    else:
-        est = float(np.mean(p))
-        spread = float(np.std(p, ddof=1)) if p.size > 1 else np.nan
-    return est, float(spread)
-
-
 def measure_periods(
     t: Any,
     w: Any,
@@ -320,8 +356,9 @@ def measure_periods(
     settle_periods: int = 1,
     settle_time: float = 0.0,
     mean_window: float | None = None,
-    hysteresis: float = 0.1,
+    hysteresis: float = DEFAULT_HYSTERESIS,
     estimator: str = "median",
+    tolerance: float = DEFAULT_TOLERANCE,
 ) -> WindowPeriods:
     """One period estimate per measurement window (the ``zero-crossing`` receiver).
 
@@ -333,6 +370,8 @@ def measure_periods(
         settle_time: also skip periods that start before ``start + settle_time``.
         mean_window, hysteresis: passed to the crossing detector (run once on the record).
         estimator: ``"median"`` or ``"mean"`` of the settled periods.
+        tolerance: relative disagreement of the used periods beyond which a window is
+            ``"inconsistent"``.
 
     Returns:
         :class:`WindowPeriods`; windows without a full period get status
@@ -342,7 +381,7 @@ def measure_periods(
     win = as_windows(windows)
     receiver = ZeroCrossingReceiver(settle_periods=settle_periods, settle_time=settle_time,
                                     mean_window=mean_window, hysteresis=hysteresis,
-                                    estimator=estimator)
+                                    estimator=estimator, tolerance=tolerance)
     return receiver.measure(t, w, win)
 
 
@@ -353,18 +392,19 @@ class ZeroCrossingReceiver(Receiver):
         settle_periods: leading periods of each window to skip.
         settle_time: also skip periods that start before ``start + settle_time``.
         mean_window: running-mean window; ``None`` picks two typical periods.
-        hysteresis: trigger band as a fraction of the distance to the envelope, [0, 0.5).
+        hysteresis: trigger band as a fraction of the robust swing, [0, 0.5).
         estimator: ``"median"`` or ``"mean"`` of the settled periods.
+        tolerance: relative disagreement beyond which a window is ``"inconsistent"``.
     """
 
     name = "zero-crossing"
 
     def __init__(self, *, settle_periods: int = 1, settle_time: float = 0.0,
-                 mean_window: float | None = None, hysteresis: float = 0.1,
-                 estimator: str = "median"):
+                 mean_window: float | None = None, hysteresis: float = DEFAULT_HYSTERESIS,
+                 estimator: str = "median", tolerance: float = DEFAULT_TOLERANCE):
         self.hysteresis = _check_hysteresis(hysteresis)
         self.mean_window = _check_mean_window(mean_window)
-        super().__init__(settle_periods=settle_periods)
+        super().__init__(settle_periods=settle_periods, tolerance=tolerance)
         try:
             st = float(settle_time)
         except (TypeError, ValueError):
@@ -378,24 +418,28 @@ class ZeroCrossingReceiver(Receiver):
         self.estimator = estimator
 
     def measure(self, t: np.ndarray, w: np.ndarray, windows: np.ndarray) -> WindowPeriods:
-        crossings, used_window = _crossings(t, w, self.mean_window, self.hysteresis)
+        crossings, used_window, candidates = _crossings(t, w, self.mean_window,
+                                                        self.hysteresis)
+        return self.periods_from_crossings(crossings, windows, used_window, candidates)
+
+    def periods_from_crossings(self, crossings: np.ndarray, windows: np.ndarray,
+                               used_window: float = float("nan"),
+                               candidates: np.ndarray | None = None) -> WindowPeriods:
+        """Per-window periods between consecutive ``crossings`` inside each window."""
         lo = np.searchsorted(crossings, windows[:, 0], side="left")
         hi = np.searchsorted(crossings, windows[:, 1], side="left")
+        cand = np.empty(0) if candidates is None else candidates
+        n_cand = (np.searchsorted(cand, windows[:, 1], side="left")
+                  - np.searchsorted(cand, windows[:, 0], side="left"))
         out: list[WindowPeriod] = []
         for k in range(windows.shape[0]):
             start, end = float(windows[k, 0]), float(windows[k, 1])
             c = crossings[lo[k]:hi[k]]
             periods = np.diff(c)
-            if periods.size == 0:
-                status, used = "no-oscillation", np.empty(0)
-            else:
-                settled = ((np.arange(periods.size) >= self.settle_periods)
-                           & (c[:-1] >= start + self.settle_time))
-                if settled.any():
-                    status, used = "ok", periods[settled]
-                else:
-                    status, used = "unsettled", periods
-            est, spread = _estimate(used, self.estimator)
-            out.append(WindowPeriod(k, start, end, c.copy(), periods, used, est, spread,
-                                    status))
+            settled = ((np.arange(periods.size) >= self.settle_periods)
+                       & (c[:-1] >= start + self.settle_time))
+            rejected = max(int(n_cand[k]) - c.size, 0)
+            out.append(judge_window(k, start, end, c.copy(), periods, settled,
+                                    tolerance=self.tolerance, estimator=self.estimator,
+                                    rejected=rejected))
         return WindowPeriods(out, crossings, float(used_window))
