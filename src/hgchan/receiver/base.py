@@ -78,7 +78,7 @@ import numpy as np
 from hgchan.errors import InputError
 
 __all__ = ["DEFAULT_TOLERANCE", "STATUSES", "Receiver", "check_positive", "estimate",
-           "judge_window", "WindowPeriod", "WindowPeriods", "as_trace", "as_windows",
+           "judge_window", "periods_from_events", "WindowPeriod", "WindowPeriods", "as_trace", "as_windows",
            "make_receiver", "receiver_names", "registered_receivers"]
 
 #: what a receiver says about each window
@@ -212,11 +212,14 @@ class WindowPeriods:
         windows: the measured windows, one :class:`WindowPeriod` each, in order.
         crossings: all upward crossings of the whole record.
         mean_window: the running-mean window that was used (``inf``: global mean).
+        track: ``(t, f)``, the instantaneous frequency :math:`f(t)` [1/tau] where the
+            receiver has one (``hilbert``, ``pll``), else ``None``.
     """
 
     windows: list[WindowPeriod]
     crossings: np.ndarray = field(default_factory=lambda: np.empty(0))
     mean_window: float = float("nan")
+    track: tuple[np.ndarray, np.ndarray] | None = None
 
     def __len__(self) -> int:
         return len(self.windows)
@@ -343,14 +346,14 @@ def estimate(p: np.ndarray, estimator: str = "median") -> tuple[float, float]:
 def judge_window(index: int, start: float, end: float, crossings: np.ndarray,
                  periods: np.ndarray, settled: np.ndarray, *, tolerance: float,
                  estimator: str = "median", rejected: int = 0,
-                 unsettled_ok: bool = False) -> WindowPeriod:
+                 unsettled_ok: bool = False, consistent: bool = True) -> WindowPeriod:
     """The :class:`WindowPeriod` of one window from its periods and which are settled.
 
     Status: ``"no-oscillation"`` without periods; ``"unsettled"`` if none is settled (the
     estimate then uses all, unless ``unsettled_ok``: a receiver that needs only one period
     per symbol says ``"ok"`` then); ``"inconsistent"`` if a used period deviates from the
-    estimate by more than ``tolerance`` (relative); else ``"ok"``. Quality: module
-    docstring.
+    estimate by more than ``tolerance`` (relative), or if the receiver's own consistency
+    test failed (``consistent=False``); else ``"ok"``. Quality: module docstring.
     """
     periods = np.asarray(periods, dtype=float)
     if periods.size == 0:
@@ -363,11 +366,41 @@ def judge_window(index: int, start: float, end: float, crossings: np.ndarray,
         status, used = ("ok" if unsettled_ok else "unsettled"), periods
     est, spread = estimate(used, estimator)
     within = np.abs(used - est) <= tolerance * est
-    if not within.all():
+    if not (within.all() and consistent):
         status = "inconsistent"
     quality = float(within.mean()) / (1.0 + rejected / (used.size + 1.0))
     return WindowPeriod(index, start, end, crossings, periods, used, est, spread, status,
                         int(rejected), quality)
+
+
+def periods_from_events(events: np.ndarray, windows: np.ndarray, *, settle_periods: int,
+                        tolerance: float, settle_time: float = 0.0,
+                        estimator: str = "median", candidates: np.ndarray | None = None,
+                        mean_window: float = float("nan"),
+                        track: tuple[np.ndarray, np.ndarray] | None = None) -> WindowPeriods:
+    """Per-window periods between consecutive ``events`` (one per cycle: crossings, or
+    the times the phase passes a whole cycle) that both lie in the window.
+
+    Period ``i`` of a window (0-based) is settled if ``i >= settle_periods`` and it starts
+    at or after ``start + settle_time``; :func:`judge_window` gives the status.
+    ``candidates`` (sorted) are the events considered before rejection: their excess
+    over ``events`` in a window is its ``rejected`` count.
+    """
+    lo = np.searchsorted(events, windows[:, 0], side="left")
+    hi = np.searchsorted(events, windows[:, 1], side="left")
+    cand = np.empty(0) if candidates is None else candidates
+    n_cand = (np.searchsorted(cand, windows[:, 1], side="left")
+              - np.searchsorted(cand, windows[:, 0], side="left"))
+    out: list[WindowPeriod] = []
+    for k in range(windows.shape[0]):
+        start, end = float(windows[k, 0]), float(windows[k, 1])
+        c = events[lo[k]:hi[k]]
+        periods = np.diff(c)
+        settled = (np.arange(periods.size) >= settle_periods) & (c[:-1] >= start + settle_time)
+        rejected = max(int(n_cand[k]) - c.size, 0) if candidates is not None else 0
+        out.append(judge_window(k, start, end, c.copy(), periods, settled,
+                                tolerance=tolerance, estimator=estimator, rejected=rejected))
+    return WindowPeriods(out, events, float(mean_window), track)
 
 
 def registered_receivers() -> dict[str, type[Receiver]]:

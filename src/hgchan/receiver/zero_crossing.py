@@ -113,7 +113,7 @@ from hgchan.receiver.base import (
     WindowPeriods,
     as_trace,
     as_windows,
-    judge_window,
+    periods_from_events,
 )
 
 __all__ = ["ESTIMATORS", "ZeroCrossingReceiver", "find_upward_crossings", "measure_periods",
@@ -420,26 +420,7 @@ class ZeroCrossingReceiver(Receiver):
     def measure(self, t: np.ndarray, w: np.ndarray, windows: np.ndarray) -> WindowPeriods:
         crossings, used_window, candidates = _crossings(t, w, self.mean_window,
                                                         self.hysteresis)
-        return self.periods_from_crossings(crossings, windows, used_window, candidates)
-
-    def periods_from_crossings(self, crossings: np.ndarray, windows: np.ndarray,
-                               used_window: float = float("nan"),
-                               candidates: np.ndarray | None = None) -> WindowPeriods:
-        """Per-window periods between consecutive ``crossings`` inside each window."""
-        lo = np.searchsorted(crossings, windows[:, 0], side="left")
-        hi = np.searchsorted(crossings, windows[:, 1], side="left")
-        cand = np.empty(0) if candidates is None else candidates
-        n_cand = (np.searchsorted(cand, windows[:, 1], side="left")
-                  - np.searchsorted(cand, windows[:, 0], side="left"))
-        out: list[WindowPeriod] = []
-        for k in range(windows.shape[0]):
-            start, end = float(windows[k, 0]), float(windows[k, 1])
-            c = crossings[lo[k]:hi[k]]
-            periods = np.diff(c)
-            settled = ((np.arange(periods.size) >= self.settle_periods)
-                       & (c[:-1] >= start + self.settle_time))
-            rejected = max(int(n_cand[k]) - c.size, 0)
-            out.append(judge_window(k, start, end, c.copy(), periods, settled,
-                                    tolerance=self.tolerance, estimator=self.estimator,
-                                    rejected=rejected))
-        return WindowPeriods(out, crossings, float(used_window))
+        return periods_from_events(crossings, windows, settle_periods=self.settle_periods,
+                                   tolerance=self.tolerance, settle_time=self.settle_time,
+                                   estimator=self.estimator, candidates=candidates,
+                                   mean_window=used_window)

@@ -1,0 +1,110 @@
+r"""The ``autocorrelation`` receiver: the lag of the autocorrelation peak in each window.
+
+Per window, on a uniform grid of step :math:`h \approx T_{lo}/256` (cell averages,
+:func:`hgchan.receiver._signal.uniform`), the normalised autocorrelation of the segment
+:math:`x` (its own mean removed) at lag :math:`\ell` is the correlation coefficient of the
+overlapping parts,
+
+.. math::
+
+    r(\ell) = \frac{\sum_i (x_i - \bar a)(x_{i+\ell} - \bar b)}
+                   {\sqrt{\sum_i (x_i - \bar a)^2 \sum_i (x_{i+\ell} - \bar b)^2}},
+
+for lags :math:`0.5\,T_{lo} \le \ell h \le \min(1.6\,T_{hi}, 0.95 L)` (:math:`L` the
+segment length; :math:`T_{lo}, T_{hi}` the record's period range from the zero-crossing
+trigger). The period is the smallest lag that is a local maximum with
+:math:`r \ge 0.8\,\max r`, refined by a parabola through the three samples around it.
+
+It uses the whole waveform, not only its crossings, so a window that holds the tail of one
+pulse and the same tail of the next is measured although it holds fewer than two upward
+crossings; a window holding a single whole pulse has nothing that repeats and stays an
+erasure. The window is ``"inconsistent"`` if the peak correlation is below 0.5 (the
+segment does not repeat) or, when each half of the segment spans 1.2 periods, if the two
+halves' periods disagree by more than ``tolerance``. With ``settle_periods >= 1`` the
+segment starts at the window's first trigger crossing when the rest still spans 1.3
+typical periods (the transient after a strain switch is left out).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hgchan.receiver._signal import typical_period, uniform
+from hgchan.receiver.base import Receiver, WindowPeriod, WindowPeriods, judge_window
+
+_PEAK_FRACTION = 0.8
+_MIN_CORRELATION = 0.5
+
+
+def _acf_period(x: np.ndarray, h: float, lag_lo: float, lag_hi: float
+                ) -> tuple[float, float]:
+    """(period, peak correlation) of segment ``x``; nan where no peak is found."""
+    n = x.size
+    l0 = max(1, int(np.floor(lag_lo / h)))
+    l1 = min(n - 3, int(np.ceil(min(lag_hi, 0.95 * n * h) / h)))
+    if l1 - l0 < 2:
+        return float("nan"), float("nan")
+    lags = np.arange(l0 - 1, l1 + 2)
+    r = np.full(lags.size, -np.inf)
+    for j, ell in enumerate(lags):
+        a, b = x[:n - ell], x[ell:]
+        a = a - a.mean()
+        b = b - b.mean()
+        den = np.sqrt(np.dot(a, a) * np.dot(b, b))
+        if den > 0:
+            r[j] = np.dot(a, b) / den
+    inner = np.arange(1, lags.size - 1)
+    peaks = inner[(r[inner] >= r[inner - 1]) & (r[inner] > r[inner + 1])]
+    if peaks.size == 0 or not np.isfinite(r[peaks]).any():
+        return float("nan"), float("nan")
+    top = float(np.max(r[peaks]))
+    j = int(peaks[r[peaks] >= _PEAK_FRACTION * top][0]) if top > 0 else int(peaks[0])
+    y0, y1, y2 = r[j - 1], r[j], r[j + 1]
+    den = y0 - 2 * y1 + y2
+    shift = 0.5 * (y0 - y2) / den if np.isfinite(den) and den < 0 else 0.0
+    return float((lags[j] + np.clip(shift, -0.5, 0.5)) * h), float(y1)
+
+
+class AutocorrelationReceiver(Receiver):
+    """Lag of the normalised autocorrelation peak per window (module docstring)."""
+
+    name = "autocorrelation"
+
+    def measure(self, t: np.ndarray, w: np.ndarray, windows: np.ndarray) -> WindowPeriods:
+        t_hat, t_lo, t_hi, crossings = typical_period(t, w)
+        out: list[WindowPeriod] = []
+        none = np.empty(0)
+        if not np.isfinite(t_hat):
+            for k, (start, end) in enumerate(windows):
+                out.append(judge_window(k, float(start), float(end), none, none, none,
+                                        tolerance=self.tolerance))
+            return WindowPeriods(out, crossings)
+        grid, x = uniform(t, w)
+        step = max(1, int(t_lo / 256.0 / (grid[1] - grid[0])))
+        grid, x = grid[::step], x[::step]
+        h = float(grid[1] - grid[0])
+        lag_lo, lag_hi = 0.5 * t_lo, 1.6 * t_hi
+        for k, (start, end) in enumerate(windows):
+            start, end = float(start), float(end)
+            inside = crossings[(crossings >= start) & (crossings < end)]
+            a = start
+            if self.settle_periods >= 1 and inside.size and end - inside[0] >= 1.3 * t_hat:
+                a = float(inside[0])
+            seg = x[(grid >= a) & (grid < end)]
+            period, peak = _acf_period(seg, h, lag_lo, lag_hi)
+            if not np.isfinite(period):
+                out.append(judge_window(k, start, end, inside, none, none,
+                                        tolerance=self.tolerance))
+                continue
+            consistent = peak >= _MIN_CORRELATION
+            half = seg.size // 2
+            if half * h >= 1.2 * period:
+                p1, _ = _acf_period(seg[:half], h, lag_lo, lag_hi)
+                p2, _ = _acf_period(seg[half:], h, lag_lo, lag_hi)
+                if not (np.isfinite(p1) and np.isfinite(p2)
+                        and abs(p1 - p2) <= self.tolerance * period):
+                    consistent = False
+            out.append(judge_window(k, start, end, inside, np.array([period]),
+                                    np.array([True]), tolerance=self.tolerance,
+                                    consistent=consistent))
+        return WindowPeriods(out, crossings)
