@@ -63,23 +63,25 @@ def periodic_pad(x: np.ndarray, m: int, shift: int) -> np.ndarray:
     return np.concatenate([x[shift - m:shift], x, x[x.size - shift:x.size - shift + m]])
 
 
-def analytic(grid: np.ndarray, x: np.ndarray, t_hi: float, t_hat: float) -> np.ndarray:
+def analytic(grid: np.ndarray, x: np.ndarray, t_lo: float, t_hi: float,
+             t_hat: float) -> np.ndarray:
     r"""Analytic signal :math:`z = \tilde x + i\,\mathcal H[\tilde x]` of ``x`` smoothed into a
-    near-sinusoid, for periods up to ``t_hi``.
+    near-sinusoid, for periods in ``[t_lo, t_hi]``.
 
     A relaxation oscillation is a pulse train whose harmonics are about as strong as its
     fundamental (:math:`c_n \propto \sin(\pi n D)/n` at duty :math:`D`: :math:`c_2 \approx
-    c_1` at :math:`D = 0.05`), and with symbol periods spanning more than 2x a slow
-    symbol's second harmonic lies between the fast symbols' fundamentals, so no band-pass
-    around all fundamentals separates them. :math:`\tilde x` is therefore ``x`` band-passed
-    to :math:`[f_c/2, f_c]` with :math:`f_c = 1/T_{hi}`, the slowest fundamental (2nd-order
-    Butterworth, forward and backward: zero phase, 4th-order slopes), so that harmonic
-    :math:`n` of a period :math:`T` is weighted by about :math:`(T/(n T_{hi}))^4` relative to
-    the band: the second harmonic is 16x weaker than the fundamental, the filtered signal
-    nearly sinusoidal and its phase monotone. The price is memory: the narrow band rings
-    for about two periods, so a period change is smeared over that long. The phase is still
-    not uniform inside a cycle, so the receivers use only the times at which it passes whole
-    cycles (:func:`cycle_times`), exact for any periodic waveform away from a change.
+    c_1` at :math:`D = 0.05`); its analytic phase then winds twice in some periods.
+    :math:`\tilde x` is ``x`` band-passed to :math:`[f_1/2, f_2]` with :math:`f_1 = 1/T_{hi}`,
+    :math:`f_2 = 1/T_{lo}`, the slowest and fastest fundamentals (2nd-order Butterworth,
+    forward and backward: zero phase, 4th-order slopes). Every fundamental is in the pass
+    band; harmonic :math:`n \ge 2` of a period :math:`T` is weighted by about
+    :math:`(T_{lo} n / T)^{-4}`, at most :math:`(2 T_{lo}/T_{hi})^{-4}\cdot` (0.57 for the
+    paper's periods 32.5-56.6), so the harmonics together stay weaker than the fundamental
+    and the phase winds exactly once per period (by Rouche's theorem), although not
+    uniformly and not always forwards. The receivers therefore use only the times at which
+    the running maximum of the phase passes whole cycles (:func:`cycle_times`): exact for
+    any periodic waveform away from a change. The filter rings for about two periods, so a
+    period change is smeared over that long.
 
     Both the filter and the FFT of the Hilbert transform see the record's ends; the record
     is therefore extended at each end by a copy of itself shifted by whole typical periods
@@ -90,13 +92,14 @@ def analytic(grid: np.ndarray, x: np.ndarray, t_hi: float, t_hat: float) -> np.n
 
     h = float(grid[1] - grid[0])
     nyq = 0.5 / h
-    f_c = min(1.0 / t_hi / nyq, 0.9)
+    f_1 = min(0.5 / t_hi / nyq, 0.45)
+    f_2 = min(1.0 / t_lo / nyq, 0.9)
     x = x - float(np.mean(x))
     m = min(x.size - 1, int(6.0 * t_hi / h))
     per = t_hat / h
     shift = int(round(np.ceil(m / per) * per))
     y = periodic_pad(x, m, shift)
-    sos = butter(2, [0.5 * f_c, f_c], btype="bandpass", output="sos")
+    sos = butter(2, [f_1, f_2], btype="bandpass", output="sos")
     z = hilbert(sosfiltfilt(sos, y, padlen=0))
     return z[m:m + x.size]
 

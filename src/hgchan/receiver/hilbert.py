@@ -46,11 +46,11 @@ ENVELOPE_GATE = 0.2
 def analytic_phase(t: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(grid, unwrapped phase, envelope)`` of a validated trace; empty if it does not
     oscillate (fewer than two zero-crossing trigger crossings)."""
-    t_hat, _, t_hi, _ = typical_period(t, w)
+    t_hat, t_lo, t_hi, _ = typical_period(t, w)
     grid, x = uniform(t, w)
     if not np.isfinite(t_hi) or grid.size < 4:
         return np.empty(0), np.empty(0), np.empty(0)
-    z = analytic(grid, x, 1.1 * t_hi, t_hat)
+    z = analytic(grid, x, 0.9 * t_lo, 1.1 * t_hi, t_hat)
     return grid, np.unwrap(np.angle(z)), np.abs(z)
 
 

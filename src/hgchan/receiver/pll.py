@@ -88,7 +88,7 @@ class PLLReceiver(Receiver):
         if not np.isfinite(t_hat) or grid.size < 4:
             return periods_from_events(np.empty(0), windows, settle_periods=self.settle_periods,
                                        tolerance=self.tolerance)
-        z = analytic(grid, x, 1.1 * t_hi, t_hat)
+        z = analytic(grid, x, 0.9 * t_lo, 1.1 * t_hi, t_hat)
         env = np.abs(z)
         z = np.where(env >= ENVELOPE_GATE * float(np.median(env)), z, 0.0)
         step = max(1, int(t_lo / 64.0 / (grid[1] - grid[0])))
