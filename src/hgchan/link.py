@@ -168,7 +168,7 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     symbols = np.asarray(symbols, dtype=int)
     dec = make_decoder(decoder, scene, protocol)
     rx = make_receiver(receiver, settle_periods=settle_periods, **(receiver_options or {}))
-    preamble = protocol.preamble_symbols if dec.needs_preamble else []
+    preamble = dec.preamble_symbols() if dec.needs_preamble else []
     schedule = transmit(symbols, protocol.levels, protocol.dtau, guard=protocol.guard,
                         preamble=preamble)
     channel = channel_for(scene, model, **channel_options)

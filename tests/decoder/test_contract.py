@@ -40,7 +40,7 @@ def windows(decoder, scene, protocol, message_periods):
     """Window periods as the link hands them over: preamble (if needed), then message."""
     weighting = getattr(decoder, "weighting", "paper")
     ref = [exact_period(scene, E, weighting) for E in protocol.levels]
-    pre = [ref[s] for s in protocol.preamble_symbols] if decoder.needs_preamble else []
+    pre = [ref[s] for s in decoder.preamble_symbols()] if decoder.needs_preamble else []
     return Periods(pre + list(message_periods)), len(pre), ref
 
 

@@ -118,6 +118,11 @@ class Decoder:
         """Decide one symbol per message window (the first ``n_preamble`` are the preamble)."""
         raise NotImplementedError
 
+    def preamble_symbols(self) -> list[int]:
+        """The known symbols the link sends first when :attr:`needs_preamble` (default: the
+        protocol's preamble)."""
+        return list(self.protocol.preamble_symbols)
+
     def warnings(self, decoded: DecodedSymbols) -> list[str]:
         """Plain-language warnings about a decoding (default: none)."""
         return []

@@ -1,0 +1,294 @@
+r"""The ``template`` decoder: maximum likelihood against templates for the (previous,
+current) symbol pair, learned from a known preamble.
+
+A relaxation oscillator carries its phase across a symbol switch, so what a window shows
+depends on the symbol sent in it *and* on the one before (inter-symbol interference: the
+first interval straddles the switch, the first crossing comes early or late). The decoder
+describes window :math:`k` by a feature vector :math:`x_k` (entries ``nan`` where the
+receiver measured nothing):
+
+- :math:`\log \hat T_k`, the receiver's period estimate;
+- :math:`\log T_{k,\mathrm{first}}`, :math:`\log T_{k,\mathrm{last}}`, the first and the
+  last period the receiver measured in the window (the transient and the settled one);
+- :math:`(c_{k,0} - t_s)/(t_e - t_s)`, where in the window its first crossing lies;
+
+and learns, for every pair :math:`(a, b)` of previous and current symbol, the template
+:math:`\mu_{ab}` (mean feature vector over the preamble windows with that pair) and one
+pooled standard deviation :math:`\sigma_j` per feature (floored at 0.01). The preamble is
+a de Bruijn sequence of order 2 over the radix (every pair once), sent ``repeats`` times
+(:meth:`preamble_symbols`). A pair not in the preamble, or a feature missing in its
+template, falls back to the current symbol's mean over all pairs.
+
+*Phase model* (``model="phase"``, the default). A relaxation oscillator's phase advances
+at the rate :math:`r_d = 1/T_d` of the level acting on it, and passes one cycle between
+consecutive crossings :math:`c_{i-1} < c_i`; with :math:`o_i` the part of the interval in
+the slot where it ends (symbol :math:`b`) and :math:`L_i - o_i` the part before it
+(attributed to the previous symbol :math:`a`; exact when :math:`\Delta\tau` exceeds every
+period, so that no interval spans three slots),
+
+.. math::
+
+    \varepsilon_i(a, b) = o_i\, r_b + (L_i - o_i)\, r_a - 1,\qquad
+    \ell_k(a, b) = \sum_{i\ \mathrm{ends\ in}\ k} \frac{\varepsilon_i^2}{2\sigma_\varphi^2}.
+
+The rates :math:`r_d` are learned from the preamble by least squares on the same
+equations with the known symbols (:math:`\sum_j o_{ij} r_{s_j} = 1`), and
+:math:`\sigma_\varphi` is their rms residual (floored at 0.01). The receiver must report
+its crossings (``zero-crossing``, ``crossing-times``; the phase receivers report their cycle
+passages); without them, and with ``model="features"``, the feature templates below decide
+instead (``model="both"`` adds the two costs).
+
+*Feature templates*: the decision minimises the Gaussian negative log-likelihood over the
+features present,
+
+.. math::
+
+    \ell_k(a, b) = \sum_{j:\ x_{kj}\ \mathrm{finite}}
+        \frac{(x_{kj} - \mu_{ab,j})^2}{2\sigma_j^2},
+    \qquad \hat b_k = \operatorname*{arg\,min}_b \ell_k(\hat b_{k-1}, b),
+
+symbol by symbol, with :math:`\hat b_{-1}` the last preamble symbol (decision feedback).
+The ``viterbi`` decoder (:mod:`hgchan.decoder.viterbi`) minimises :math:`\sum_k \ell_k`
+over whole sequences instead. A window without any feature is an erasure.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from hgchan.decoder.base import ERASURE, DecodedSymbols, Decoder
+from hgchan.errors import InputError
+
+if TYPE_CHECKING:
+    from hgchan.protocols import Protocol
+    from hgchan.receiver import WindowPeriods
+    from hgchan.scenes import Scene
+
+_SIGMA_FLOOR = 0.01
+MODELS = ("phase", "features", "both")
+
+
+def de_bruijn(k: int, n: int = 2) -> list[int]:
+    """Shortest sequence over ``0..k-1`` holding every length-``n`` word once (linear:
+    the cyclic de Bruijn sequence plus its first ``n - 1`` symbols).
+
+    >>> de_bruijn(2)
+    [0, 0, 1, 1, 0]
+    >>> len(de_bruijn(3))
+    10
+    """
+    a = [0] * k * n
+    seq: list[int] = []
+
+    def db(t: int, p: int) -> None:
+        if t > n:
+            if n % p == 0:
+                seq.extend(a[1:p + 1])
+        else:
+            a[t] = a[t - p]
+            db(t + 1, p)
+            for j in range(a[t - p] + 1, k):
+                a[t] = j
+                db(t + 1, t)
+
+    db(1, 1)
+    return seq + seq[:n - 1]
+
+
+def interval_overlaps(periods: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(end_slot, overlap_end, length)`` of every interval between consecutive events of
+    the receiver (``periods.crossings``): the slot it ends in (slot ``j`` runs from window
+    ``j``'s start to window ``j + 1``'s), its overlap with that slot, and its length.
+    Intervals longer than 2.5 typical ones (gaps in the oscillation) and those ending
+    outside every slot are left out. Empty without crossings or windows."""
+    windows = getattr(periods, "windows", None)
+    c = np.asarray(getattr(periods, "crossings", np.empty(0)), dtype=float)
+    if windows is None or len(windows) == 0 or c.size < 2:
+        return np.empty(0, dtype=int), np.empty(0), np.empty(0)
+    starts = np.array([wp.start for wp in windows], dtype=float)
+    last_end = float(windows[-1].end)
+    a, b = c[:-1], c[1:]
+    length = b - a
+    keep = (length <= 2.5 * np.median(length)) & (b >= starts[0]) & (b < last_end)
+    a, b, length = a[keep], b[keep], length[keep]
+    slot = np.searchsorted(starts, b, side="right") - 1
+    overlap = b - np.maximum(a, starts[slot])
+    return slot, overlap, length
+
+
+def window_features(periods: Any) -> np.ndarray:
+    """``(n_windows, 4)`` features (module docstring) of a receiver's output; a bare
+    object with only ``.periods`` gives the first feature and copies it to the next two."""
+    est = np.asarray(periods.periods, dtype=float)
+    feats = np.full((est.size, 4), np.nan)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        feats[:, 0] = np.log(est)
+    windows = getattr(periods, "windows", None)
+    if windows is None:
+        feats[:, 1] = feats[:, 2] = feats[:, 0]
+        return feats
+    for k, wp in enumerate(windows):
+        p = np.asarray(wp.periods, dtype=float)
+        p = p[np.isfinite(p) & (p > 0)]
+        if p.size:
+            feats[k, 1], feats[k, 2] = np.log(p[0]), np.log(p[-1])
+        if len(wp.crossings) and wp.end > wp.start:
+            feats[k, 3] = (float(wp.crossings[0]) - wp.start) / (wp.end - wp.start)
+    return feats
+
+
+class TemplateDecoder(Decoder):
+    """Templates for (previous, current) symbol pairs, decision feedback (module doc).
+
+    Args:
+        scene, protocol: see :class:`~hgchan.decoder.base.Decoder`.
+        repeats: how many times the de Bruijn preamble is sent (positive integer).
+    """
+
+    name = "template"
+    needs_preamble = True
+
+    def __init__(self, scene: Scene, protocol: Protocol, repeats: int = 2,
+                 model: str = "phase"):
+        super().__init__(scene, protocol)
+        if model not in MODELS:
+            raise InputError("model", model, f"must be one of {', '.join(MODELS)}")
+        self.model = model
+        if isinstance(repeats, bool) or not isinstance(repeats, (int, np.integer)) \
+                or repeats < 1:
+            raise InputError("repeats", repeats, "must be a positive integer")
+        self.repeats = int(repeats)
+
+    def preamble_symbols(self) -> list[int]:
+        return de_bruijn(len(self.levels)) * self.repeats
+
+    # ------------------------------------------------------------------ learning
+
+    def learn(self, feats: np.ndarray, known: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(mu, sigma)``: templates ``mu[a, b, j]`` and pooled ``sigma[j]`` from the
+        preamble's features and symbols."""
+        radix, nf = len(self.levels), feats.shape[1]
+        mu = np.full((radix, radix, nf), np.nan)
+        sums = np.zeros((radix, radix, nf))
+        counts = np.zeros((radix, radix, nf))
+        for k in range(1, len(known)):
+            a, b = known[k - 1], known[k]
+            ok = np.isfinite(feats[k])
+            sums[a, b, ok] += feats[k, ok]
+            counts[a, b, ok] += 1
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mu = np.where(counts > 0, sums / counts, np.nan)
+            current = sums.sum(axis=0) / counts.sum(axis=0)  # (b, j)
+        mu = np.where(np.isfinite(mu), mu, current[None, :, :])
+        resid = []
+        for k in range(1, len(known)):
+            resid.append(feats[k] - mu[known[k - 1], known[k]])
+        resid = np.array(resid) if resid else np.full((0, nf), np.nan)
+        sigma = np.full(nf, _SIGMA_FLOOR)
+        for j in range(nf):
+            r = resid[:, j][np.isfinite(resid[:, j])] if resid.size else np.empty(0)
+            if r.size > 1:
+                sigma[j] = max(_SIGMA_FLOOR, float(np.sqrt(np.mean(r ** 2))))
+        return mu, sigma
+
+    @staticmethod
+    def costs(feats: np.ndarray, mu: np.ndarray, sigma: np.ndarray) -> np.ndarray:
+        """``cost[k, a, b]``: negative log-likelihood of window ``k`` for the pair (a, b);
+        features missing in the window (or in every template) add nothing."""
+        diff = (feats[:, None, None, :] - mu[None, :, :, :]) / sigma
+        return np.nansum(0.5 * diff ** 2, axis=-1)
+
+    def learn_rates(self, slot: np.ndarray, overlap: np.ndarray, length: np.ndarray,
+                    known: np.ndarray, starts: np.ndarray) -> tuple[np.ndarray, float]:
+        """``(rates, sigma_phi)`` by least squares on the preamble's intervals; nan rates
+        where the preamble does not determine them."""
+        radix = len(self.levels)
+        pre = np.flatnonzero((slot >= 1) & (slot < known.size))
+        rows = []
+        for i in pre:
+            row = np.zeros(radix)
+            row[known[slot[i]]] += overlap[i]
+            row[known[slot[i] - 1]] += length[i] - overlap[i]
+            rows.append(row)
+        if len(rows) < radix:
+            return np.full(radix, np.nan), float("nan")
+        A = np.array(rows)
+        rates, *_ = np.linalg.lstsq(A, np.ones(len(rows)), rcond=None)
+        if np.linalg.matrix_rank(A) < radix or not np.all(rates > 0):
+            return np.full(radix, np.nan), float("nan")
+        resid = A @ rates - 1.0
+        return rates, max(_SIGMA_FLOOR, float(np.sqrt(np.mean(resid ** 2))))
+
+    def phase_costs(self, periods: Any, known: np.ndarray, n_message: int
+                    ) -> tuple[np.ndarray, np.ndarray] | None:
+        """``(cost[k, a, b], rates)`` of the phase model for the message slots, or ``None``
+        where the receiver reports no crossings or the preamble teaches no rates."""
+        slot, overlap, length = interval_overlaps(periods)
+        if slot.size == 0:
+            return None
+        starts = np.array([wp.start for wp in periods.windows], dtype=float)
+        rates, sigma = self.learn_rates(slot, overlap, length, known, starts)
+        if not np.all(np.isfinite(rates)):
+            return None
+        radix = len(self.levels)
+        cost = np.zeros((n_message, radix, radix))
+        msg = np.flatnonzero(slot >= known.size)
+        for i in msg:
+            k = slot[i] - known.size
+            eps = (overlap[i] * rates[None, :] + (length[i] - overlap[i]) * rates[:, None]
+                   - 1.0)
+            cost[k] += 0.5 * (eps / sigma) ** 2
+        return cost, rates
+
+    # ------------------------------------------------------------------ decoding
+
+    def _split(self, periods: WindowPeriods, n_preamble: int
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        known = np.asarray(self.preamble_symbols(), dtype=int)
+        if n_preamble != known.size:
+            raise InputError("decoder", self.name,
+                             f"needs its preamble of {known.size} symbols in front of the "
+                             f"message (got {n_preamble} preamble windows)")
+        feats = window_features(periods)
+        mu, sigma = self.learn(feats[:n_preamble], known)
+        return feats[n_preamble:], known, mu, sigma
+
+    def total_costs(self, periods: Any, n_preamble: int
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(cost[k, a, b], features, reference periods, known preamble)`` for the
+        message windows, by :attr:`model`."""
+        feats, known, mu, sigma = self._split(periods, n_preamble)
+        counts = np.isfinite(mu[:, :, 0]).sum(axis=0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ref = np.exp(np.nansum(mu[:, :, 0], axis=0) / counts)
+        phase = None if self.model == "features" else self.phase_costs(
+            periods, known, feats.shape[0])
+        if phase is None:
+            return self.costs(feats, mu, sigma), feats, ref, known
+        cost, rates = phase
+        if self.model == "both":
+            cost = cost + self.costs(feats, mu, sigma)
+        return cost, feats, 1.0 / rates, known
+
+    @staticmethod
+    def informative(cost: np.ndarray) -> np.ndarray:
+        """Windows whose own cost depends on their symbol (the others are erasures)."""
+        return np.ptp(cost, axis=2).max(axis=1) > 0 if cost.size else np.zeros(0, bool)
+
+    def decide(self, cost: np.ndarray, last: int) -> np.ndarray:
+        """Decision feedback: each window against the pairs from the previous decision."""
+        out = np.empty(cost.shape[0], dtype=int)
+        prev = last
+        for k in range(cost.shape[0]):
+            row = cost[k, prev] if prev >= 0 else cost[k].min(axis=0)
+            out[k] = prev = int(np.argmin(row))
+        return out
+
+    def decode(self, periods: WindowPeriods, n_preamble: int = 0) -> DecodedSymbols:
+        cost, feats, ref, known = self.total_costs(periods, n_preamble)
+        symbols = self.decide(cost, int(known[-1]))
+        symbols[~(self.informative(cost) | np.isfinite(feats).any(axis=1))] = ERASURE
+        strain = np.where(symbols >= 0, self.levels[np.maximum(symbols, 0)], np.nan)
+        return DecodedSymbols(symbols, strain, np.exp(feats[:, 0]), ref)
