@@ -10,6 +10,7 @@ module                      commands
 :mod:`hgchan.cli.accuracy`  ``accuracy``, ``error-budget``, ``check-stability``
 :mod:`hgchan.cli.catalog`   ``scenes``, ``protocols``, ``messages`` (``list``, ``show``)
 :mod:`hgchan.cli.analyze`   ``analyze stability|locking|spectrum``
+:mod:`hgchan.cli.receivers` ``compare-receivers``
 ==========================  ===================================================
 
 What they share (consoles, error reporting, output, options) is in
@@ -24,7 +25,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from hgchan.cli import accuracy, analyze, catalog, send, sweep
+from hgchan.cli import accuracy, analyze, catalog, receivers, send, sweep
 from hgchan.cli.common import HgchanGroup
 
 __all__ = ["app", "main"]
@@ -36,7 +37,7 @@ app = typer.Typer(
     context_settings={"help_option_names": ["-h", "--help"]},
     no_args_is_help=True,
 )
-for group in (send, sweep, accuracy):
+for group in (send, sweep, accuracy, receivers):
     app.add_typer(group.app)
 app.add_typer(catalog.scenes_app, name="scenes")
 app.add_typer(catalog.protocols_app, name="protocols")

@@ -414,6 +414,11 @@ DecoderOpt = Annotated[str, typer.Option(
          "volume-weighted formula; formula-storage: the container-wide rate of a gap "
          "that stores species (full model); calibrated: learn each level's period from a "
          "preamble sent first. An unknown name lists the registered decoders.")]
+ReceiverOpt = Annotated[str, typer.Option(
+    "--receiver", "-r", metavar="NAME",
+    help="How the receiver gel's width becomes periods: zero-crossing (default), "
+         "crossing-times (one period per symbol), hilbert, pll, autocorrelation. An "
+         "unknown name lists the registered receivers.")]
 ModelOpt = Annotated[Optional[str], typer.Option(
     "--model", help="Channel model to force (default: the cheapest that represents "
                     "the scene).")]

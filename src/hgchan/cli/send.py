@@ -13,7 +13,8 @@ from rich.table import Table
 from rich.text import Text
 
 from hgchan.cli.common import (DEFAULT_PROTOCOL, DEFAULT_SCENE, CellsOpt, DecoderOpt,
-                               JsonOpt, MessageOpt, ModelOpt, PlotOpt, ProtocolOpt, RtolOpt,
+                               JsonOpt, MessageOpt, ModelOpt, PlotOpt, ProtocolOpt,
+                               ReceiverOpt, RtolOpt,
                                SceneOpt, SetOpt, TextArg, check_decoder, check_plot, console,
                                emit, fmt, message_text, progress_callback, reported,
                                split_sets, warn)
@@ -65,6 +66,7 @@ def send(
     protocol: ProtocolOpt = DEFAULT_PROTOCOL,
     set_: SetOpt = None,
     decoder: DecoderOpt = "formula",
+    receiver: ReceiverOpt = "zero-crossing",
     model: ModelOpt = None,
     rtol: RtolOpt = None,
     cells: CellsOpt = None,
@@ -81,18 +83,23 @@ def send(
     from hgchan.protocols import load_protocol
     from hgchan.scenes import load_scene
 
+    from hgchan.decoder import make_decoder
+    from hgchan.receiver import make_receiver
+
     text = message_text(text, message)
     check_decoder(decoder)
+    make_receiver(receiver)  # an unknown name fails here, before any simulation
     scene_over, protocol_over = split_sets(set_)
     sc = load_scene(scene, scene_over)
     pr = load_protocol(protocol, protocol_over)
     pr.encode(text)  # bad text fails here, before any simulation
     check_plot(plot)
-    n_slots = len(pr.encode(text)) + (len(pr.preamble_symbols)
-                                      if decoder == "calibrated" else 0)
+    dec = make_decoder(decoder, sc, pr)
+    n_slots = len(pr.encode(text)) + (len(dec.preamble_symbols())
+                                      if dec.needs_preamble else 0)
     options = _channel_options(rtol, sc, model, cells, n_slots * (pr.dtau + pr.guard),
                                plot is not None)
-    tx = send_text(text, sc, pr, decoder=decoder, model=model, **options)
+    tx = send_text(text, sc, pr, decoder=decoder, receiver=receiver, model=model, **options)
     warn(tx.warnings)
 
     def render() -> None:
@@ -100,7 +107,7 @@ def send(
         out.print(_transmission_table(tx))
         verdict = (f"{tx.text} -> {tx.decoded_text}  {tx.symbol_errors} of "
                    f"{len(tx.sent_symbols)} symbol errors  (scene {sc.name}, "
-                   f"Q = {sc.coupling:g}, {tx.decoder} decoder, "
+                   f"Q = {sc.coupling:g}, {tx.receiver} receiver, {tx.decoder} decoder, "
                    f"channel {tx.timings.get('channel', float('nan')):.2g} s)")
         out.print(Text(verdict, style="bold green" if tx.ok else "bold red"))
 
