@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from hgchan.decoder import DecodedSymbols, make_decoder
+from hgchan.errors import InputError
 from hgchan.receiver import WindowPeriods, make_receiver
 from hgchan.transmitter import StrainSchedule, transmit
 
@@ -105,6 +106,22 @@ def observe_width(t: np.ndarray, w: np.ndarray, noise: float, seed: int,
     return grid, clean + rng.normal(0.0, noise * swing, grid.size)
 
 
+def _synchronised_windows(observed: tuple[np.ndarray, np.ndarray],
+                          schedule: StrainSchedule, preamble: list[int],
+                          protocol: Protocol) -> np.ndarray:
+    """The receiver's windows from the frame start and clock found in the preamble."""
+    from hgchan.receiver import find_upward_crossings
+    from hgchan.receiver.sync import find_frame
+
+    crossings = find_upward_crossings(*observed, hysteresis=0.25)
+    slot = protocol.dtau + protocol.guard
+    t0, s = find_frame(crossings, preamble, protocol.radix, slot,
+                       search=float(observed[0][-1]) - (schedule.n_slots - 0.5) * slot)
+    k = np.arange(schedule.n_slots)
+    guard = protocol.guard * s / slot
+    return np.column_stack([t0 + k * s + guard, t0 + (k + 1) * s])
+
+
 def decode_text(protocol: Protocol, symbols: np.ndarray) -> str:
     """Text of decoded symbols; a character with an erased symbol becomes ``?`` unless its
     codec can correct erasures (repetition, Hamming layers: :mod:`hgchan.encoding.layers`)."""
@@ -116,12 +133,36 @@ def decode_text(protocol: Protocol, symbols: np.ndarray) -> str:
 def _formula_period(scene: Scene, protocol: Protocol, strain: float) -> float:
     """Strong-coupling period at one strain, nan where the formula does not apply."""
     from hgchan.decoder import FormulaDecoder
-    from hgchan.errors import InputError
 
     try:
         return FormulaDecoder(scene, protocol).period_of_strain(strain)
     except InputError:
         return float("nan")
+
+
+SYNCS = ("known", "preamble")
+
+
+def sender_schedule(schedule: StrainSchedule, *, start_offset: float = 0.0,
+                    clock_error: float = 0.0, silence: float = 0.0) -> StrainSchedule:
+    """The schedule the sender actually plays: its clock runs ``1 + clock_error`` times
+    slow (each slot lasts ``(1 + clock_error) dtau``), and it starts after
+    ``start_offset + silence`` tau held at the first level (silence). Unchanged when all
+    are zero."""
+    lead = float(start_offset) + float(silence)
+    if lead < 0:
+        raise InputError("start_offset", start_offset, "must be non-negative")
+    if not -0.1 < clock_error < 0.1:
+        raise InputError("clock_error", clock_error, "must lie in (-0.1, 0.1)")
+    if lead == 0 and clock_error == 0:
+        return schedule
+    times = lead + (1.0 + clock_error) * schedule.switch_times
+    if lead == 0:
+        return StrainSchedule(times, schedule.levels, schedule.symbols, schedule.preamble,
+                              schedule.guard * (1 + clock_error))
+    return StrainSchedule(np.r_[0.0, times], np.r_[schedule.levels[0], schedule.levels],
+                          np.r_[schedule.symbols[0], schedule.symbols],
+                          schedule.preamble + 1, schedule.guard * (1 + clock_error))
 
 
 def send(text: str, scene: Scene, protocol: Protocol, *, decoder: str = "formula",
@@ -145,7 +186,9 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
                  receiver: str = "zero-crossing",
                  receiver_options: dict[str, Any] | None = None,
                  model: str | None = None, settle_periods: int = 1,
-                 noise_seed: int | None = None, **channel_options: Any) -> Transmission:
+                 noise_seed: int | None = None, sync: str = "known",
+                 sender: dict[str, float] | None = None,
+                 **channel_options: Any) -> Transmission:
     """Send a symbol stream (no text codec) and decode it: what sweeps call.
 
     Args:
@@ -157,6 +200,11 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
         settle_periods: leading periods of each window the receiver leaves out.
         noise_seed: seed of the measurement and chemical noise (default: the scene's
             ``seed``); sweeps give every message its own.
+        sync: ``"known"`` (the receiver knows the frame start and clock) or
+            ``"preamble"`` (it finds them from the preamble: :mod:`hgchan.receiver.sync`;
+            the preamble is sent then even if the decoder does not need it).
+        sender: imperfections of the sender's timing, keywords of
+            :func:`sender_schedule` (``start_offset``, ``clock_error``, ``silence``).
         channel_options: passed to the channel model (``rtol``, ``atol``, ...).
     """
     from hgchan.channel import channel_for
@@ -168,20 +216,30 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     symbols = np.asarray(symbols, dtype=int)
     dec = make_decoder(decoder, scene, protocol)
     rx = make_receiver(receiver, settle_periods=settle_periods, **(receiver_options or {}))
-    preamble = dec.preamble_symbols() if dec.needs_preamble else []
+    if sync not in SYNCS:
+        raise InputError("sync", sync, f"must be one of {', '.join(SYNCS)}")
+    preamble = dec.preamble_symbols() if (dec.needs_preamble or sync == "preamble") else []
+    if sync == "preamble":
+        from hgchan.receiver.sync import check_sync_preamble
+
+        check_sync_preamble(preamble, protocol.radix)
     schedule = transmit(symbols, protocol.levels, protocol.dtau, guard=protocol.guard,
                         preamble=preamble)
+    played = sender_schedule(schedule, **(sender or {}))
     channel = channel_for(scene, model, **channel_options)
     timings["encode"] = time.perf_counter() - t0
 
     t1 = time.perf_counter()
-    trace = channel.transmit(schedule)
+    trace = channel.transmit(played)
     timings["channel"] = time.perf_counter() - t1
 
     t2 = time.perf_counter()
     seed = scene.seed if noise_seed is None else noise_seed
     observed = observe_width(trace.t, trace.receiver_width, scene.measurement_noise, seed)
-    periods = rx.receive(*observed, schedule.windows())
+    windows = schedule.windows()
+    if sync == "preamble":
+        windows = _synchronised_windows(observed, schedule, preamble, protocol)
+    periods = rx.receive(*observed, windows)
     timings["receive"] = time.perf_counter() - t2
 
     t3 = time.perf_counter()

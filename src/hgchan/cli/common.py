@@ -419,6 +419,11 @@ ReceiverOpt = Annotated[str, typer.Option(
     help="How the receiver gel's width becomes periods: zero-crossing (default), "
          "crossing-times (one period per symbol), hilbert, pll, autocorrelation. An "
          "unknown name lists the registered receivers.")]
+SyncOpt = Annotated[str, typer.Option(
+    "--sync", metavar="known|preamble",
+    help="known: the receiver knows the frame start and symbol clock; preamble: it finds "
+         "them from the preamble's period pattern (needs a preamble of 8+ symbols: "
+         "--decoder template or viterbi).")]
 ModelOpt = Annotated[Optional[str], typer.Option(
     "--model", help="Channel model to force (default: the cheapest that represents "
                     "the scene).")]

@@ -14,7 +14,7 @@ from rich.text import Text
 
 from hgchan.cli.common import (DEFAULT_PROTOCOL, DEFAULT_SCENE, CellsOpt, DecoderOpt,
                                JsonOpt, MessageOpt, ModelOpt, PlotOpt, ProtocolOpt,
-                               ReceiverOpt, RtolOpt,
+                               ReceiverOpt, RtolOpt, SyncOpt,
                                SceneOpt, SetOpt, TextArg, check_decoder, check_plot, console,
                                emit, fmt, message_text, progress_callback, reported,
                                split_sets, warn)
@@ -67,6 +67,7 @@ def send(
     set_: SetOpt = None,
     decoder: DecoderOpt = "formula",
     receiver: ReceiverOpt = "zero-crossing",
+    sync: SyncOpt = "known",
     model: ModelOpt = None,
     rtol: RtolOpt = None,
     cells: CellsOpt = None,
@@ -95,11 +96,16 @@ def send(
     pr.encode(text)  # bad text fails here, before any simulation
     check_plot(plot)
     dec = make_decoder(decoder, sc, pr)
+    if sync not in ("known", "preamble"):
+        from hgchan.errors import InputError
+
+        raise InputError("sync", sync, "must be one of known, preamble")
     n_slots = len(pr.encode(text)) + (len(dec.preamble_symbols())
-                                      if dec.needs_preamble else 0)
+                                      if dec.needs_preamble or sync == "preamble" else 0)
     options = _channel_options(rtol, sc, model, cells, n_slots * (pr.dtau + pr.guard),
                                plot is not None)
-    tx = send_text(text, sc, pr, decoder=decoder, receiver=receiver, model=model, **options)
+    tx = send_text(text, sc, pr, decoder=decoder, receiver=receiver, model=model, sync=sync,
+                   **options)
     warn(tx.warnings)
 
     def render() -> None:

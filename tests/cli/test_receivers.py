@@ -1,0 +1,40 @@
+"""``hgchan compare-receivers`` and ``send --receiver/--sync`` from the command line."""
+
+from __future__ import annotations
+
+import json
+
+from typer.testing import CliRunner
+
+from hgchan.cli import app
+
+runner = CliRunner()
+
+
+def test_compare_receivers_json():
+    res = runner.invoke(app, ["compare-receivers", "--set", "dtau=120", "-n", "30",
+                              "--receivers", "zero-crossing,crossing-times",
+                              "--decoders", "formula,viterbi", "--json"])
+    assert res.exit_code == 0, res.output
+    rows = json.loads(res.stdout)["rows"]
+    assert [(r["receiver"], r["decoder"]) for r in rows] == [
+        ("zero-crossing", "formula"), ("crossing-times", "formula"),
+        ("zero-crossing", "viterbi"), ("crossing-times", "viterbi")]
+    for r in rows:  # dtau = 120 is decoded without error by all (issue 12's table)
+        assert r["errors"] == 0 and r["ser_low"] == 0.0 and 0 < r["ser_high"] < 0.15
+        assert r["bits_per_tau"] == __import__("math").log2(3) / 120
+
+
+def test_unknown_receiver_is_one_line_exit_2():
+    for args in (["send", "PRR", "--receiver", "psychic"],
+                 ["compare-receivers", "--receivers", "psychic"],
+                 ["send", "PRR", "--sync", "telepathy"],
+                 ["send", "PRR", "--sync", "preamble"]):
+        res = runner.invoke(app, args)
+        assert res.exit_code == 2, (args, res.output)
+        lines = [ln for ln in res.output.splitlines() if ln.strip()]
+        assert len(lines) == 1, (args, res.output)
+        field = {"send": "receiver", "compare-receivers": "receivers"}[args[0]]
+        expected = ("sync" if args[2:3] == ["--sync"] and args[3] == "telepathy" else
+                    "preamble" if args[2:3] == ["--sync"] else field)
+        assert expected in lines[0], (args, lines)
