@@ -67,7 +67,11 @@ def windows():
 def test_builtin_receivers_are_registered():
     assert {"zero-crossing", "crossing-times", "hilbert", "pll", "autocorrelation"} <= set(
         receiver_names())
-    assert set(receiver_names()) <= set(RTOL)  # a new receiver states its accuracy here
+    from hgchan.receiver import registered_receivers
+
+    builtin = {n for n, cls in registered_receivers().items()
+               if cls.__module__.startswith("hgchan.receiver.")}
+    assert builtin <= set(RTOL)  # a new built-in receiver states its accuracy here
 
 
 @pytest.mark.parametrize("name", receiver_names())
@@ -77,7 +81,7 @@ def test_pure_sinusoid(name):
     assert out.status == ["ok"] * N_WINDOWS
     # zero-crossing, crossing-times: linear interpolation of a sine root on a grid of
     # T/250 errs by ~(h omega)^2/8 ~ 1e-4 relative; the others as in RTOL
-    assert np.allclose(out.periods, T, rtol=max(RTOL[name], 1e-4))
+    assert np.allclose(out.periods, T, rtol=max(RTOL.get(name, 1e-9), 1e-4))
 
 
 def chirp(t, T0=60.0, T1=40.0, t_end=N_WINDOWS * DTAU):
@@ -116,7 +120,7 @@ def test_noisy_pulse_train(name):
     w = np.where(phase < 0.05 * T, 1.0, 2 / 3) + rng.normal(0.0, 0.05 / 3, t.size)
     out = make_receiver(name).receive(t, w, windows())
     assert out.status == ["ok"] * N_WINDOWS
-    assert np.allclose(out.periods, T, rtol=max(RTOL[name], 0.01))
+    assert np.allclose(out.periods, T, rtol=max(RTOL.get(name, 1e-9), 0.01))
 
 
 @pytest.mark.parametrize("name", receiver_names())
@@ -144,7 +148,7 @@ def test_square_wave_gives_its_period_in_every_window(name, duty):
     out = make_receiver(name).receive(t, w, windows())
     assert isinstance(out, WindowPeriods) and len(out) == N_WINDOWS
     assert out.status == ["ok"] * N_WINDOWS
-    assert np.allclose(out.periods, T, rtol=RTOL[name])
+    assert np.allclose(out.periods, T, rtol=RTOL.get(name, 1e-9))
     for k, wp in enumerate(out):
         assert (wp.index, wp.start, wp.end) == (k, k * DTAU, (k + 1) * DTAU)
 

@@ -15,7 +15,6 @@ import math
 import time
 from typing import Annotated, Any, Optional
 
-import numpy as np
 import typer
 from rich.table import Table
 
@@ -44,6 +43,8 @@ def _names(value: str | None, known: list[str], field: str) -> list[str]:
 def compare_receivers(scene: Any, protocol: Any, receivers: list[str], decoders: list[str],
                       n_symbols: int, seed: int = 0) -> list[dict[str, Any]]:
     """One row per (receiver, decoder): errors, SER and its interval, bit rate, time."""
+    import numpy as np
+
     from hgchan.analysis.statistics import wilson_interval
     from hgchan.decoder import make_decoder
     from hgchan.link import send_symbols

@@ -113,7 +113,7 @@ def send(
         out.print(_transmission_table(tx))
         verdict = (f"{tx.text} -> {tx.decoded_text}  {tx.symbol_errors} of "
                    f"{len(tx.sent_symbols)} symbol errors  (scene {sc.name}, "
-                   f"Q = {sc.coupling:g}, {tx.receiver} receiver, {tx.decoder} decoder, "
+                   f"Q = {sc.coupling:g}, {tx.decoder} decoder, {tx.receiver} receiver, "
                    f"channel {tx.timings.get('channel', float('nan')):.2g} s)")
         out.print(Text(verdict, style="bold green" if tx.ok else "bold red"))
 

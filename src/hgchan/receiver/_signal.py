@@ -30,22 +30,22 @@ def uniform(t: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     filter), so a jump between grid points keeps its exact position in the sampled signal
     instead of being moved to the next grid point.
     """
-    from hgchan.receiver.zero_crossing import _primitive, _primitive_at
+    from hgchan.receiver.zero_crossing import integral_at
 
     if t.size < 2 or not t[-1] > t[0]:
         return np.empty(0), np.empty(0)
     n = int(min(_MAX_GRID, max(_MIN_GRID, 4 * t.size)))
     edges = np.linspace(t[0], t[-1], n + 1)
-    integral = _primitive_at(t, w, _primitive(t, w), edges)
+    integral = integral_at(t, w, edges)
     return 0.5 * (edges[1:] + edges[:-1]), np.diff(integral) / np.diff(edges)
 
 
 def typical_period(t: np.ndarray, w: np.ndarray) -> tuple[float, float, float, np.ndarray]:
     """``(T_hat, T_lo, T_hi, crossings)`` from the zero-crossing trigger; nan without two
     crossings."""
-    from hgchan.receiver.zero_crossing import DEFAULT_HYSTERESIS, _crossings
+    from hgchan.receiver.zero_crossing import trigger_crossings
 
-    crossings = _crossings(t, w, None, DEFAULT_HYSTERESIS)[0]
+    crossings = trigger_crossings(t, w)[0]
     if crossings.size < 2:
         nan = float("nan")
         return nan, nan, nan, crossings

@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from hgchan.receiver.base import Receiver, WindowPeriod, WindowPeriods, judge_window
-from hgchan.receiver.zero_crossing import DEFAULT_HYSTERESIS, _crossings
+from hgchan.receiver.zero_crossing import trigger_crossings
 
 _MAX_GAP = 2.5
 
@@ -37,7 +37,7 @@ class CrossingTimesReceiver(Receiver):
     name = "crossing-times"
 
     def measure(self, t: np.ndarray, w: np.ndarray, windows: np.ndarray) -> WindowPeriods:
-        crossings, used_window, candidates = _crossings(t, w, None, DEFAULT_HYSTERESIS)
+        crossings, used_window, candidates = trigger_crossings(t, w)
         gaps = np.diff(crossings)
         typical = float(np.median(gaps)) if gaps.size else float("nan")
         lo = np.searchsorted(crossings, windows[:, 0], side="left")

@@ -116,8 +116,8 @@ from hgchan.receiver.base import (
     periods_from_events,
 )
 
-__all__ = ["ESTIMATORS", "ZeroCrossingReceiver", "find_upward_crossings", "measure_periods",
-           "running_mean", "swing"]
+__all__ = ["DEFAULT_HYSTERESIS", "ESTIMATORS", "ZeroCrossingReceiver", "find_upward_crossings",
+           "integral_at", "measure_periods", "running_mean", "swing", "trigger_crossings"]
 
 ESTIMATORS = ("median", "mean")
 
@@ -298,6 +298,21 @@ def _crossings(t: np.ndarray, w: np.ndarray, mean_window: float | None,
 
 
 # --------------------------------------------------------------------------- public API
+
+
+def trigger_crossings(t: np.ndarray, w: np.ndarray, hysteresis: float = DEFAULT_HYSTERESIS,
+                      mean_window: float | None = None
+                      ) -> tuple[np.ndarray, float, np.ndarray]:
+    """``(crossings, mean window used, candidates)`` of a validated trace: the confirmed
+    crossings and every upward zero crossing of :math:`w - \bar w` the trigger considered
+    (for other receivers; :func:`find_upward_crossings` is the checked public form)."""
+    return _crossings(t, w, mean_window, hysteresis)
+
+
+def integral_at(t: np.ndarray, w: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """Exact integral of the piecewise-linear record from ``t[0]`` to each ``tau``
+    (clipped to the record), for a validated trace of at least two samples."""
+    return _primitive_at(t, w, _primitive(t, w), np.asarray(tau, dtype=float))
 
 
 def swing(t: Any, w: Any) -> float:
