@@ -11,6 +11,7 @@ module                      commands
 :mod:`hgchan.cli.catalog`   ``scenes``, ``protocols``, ``messages`` (``list``, ``show``)
 :mod:`hgchan.cli.analyze`   ``analyze stability|locking|spectrum``
 :mod:`hgchan.cli.paper`     ``paper`` (the paper's figures and claims)
+:mod:`hgchan.cli.receivers` ``compare-receivers``
 ==========================  ===================================================
 
 What they share (consoles, error reporting, output, options) is in
@@ -25,7 +26,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from hgchan.cli import accuracy, analyze, catalog, paper, send, sweep
+from hgchan.cli import accuracy, analyze, catalog, paper, receivers, send, sweep
 from hgchan.cli.common import HgchanGroup
 
 __all__ = ["app", "main"]
@@ -37,7 +38,7 @@ app = typer.Typer(
     context_settings={"help_option_names": ["-h", "--help"]},
     no_args_is_help=True,
 )
-for group in (send, sweep, accuracy, paper):
+for group in (send, sweep, accuracy, paper, receivers):
     app.add_typer(group.app)
 app.add_typer(catalog.scenes_app, name="scenes")
 app.add_typer(catalog.protocols_app, name="protocols")

@@ -439,6 +439,16 @@ DecoderOpt = Annotated[str, typer.Option(
          "volume-weighted formula; formula-storage: the container-wide rate of a gap "
          "that stores species (full model); calibrated: learn each level's period from a "
          "preamble sent first. An unknown name lists the registered decoders.")]
+ReceiverOpt = Annotated[str, typer.Option(
+    "--receiver", "-r", metavar="NAME",
+    help="How the receiver gel's width becomes periods: zero-crossing (default), "
+         "crossing-times (one period per symbol), hilbert, pll, autocorrelation. An "
+         "unknown name lists the registered receivers.")]
+SyncOpt = Annotated[str, typer.Option(
+    "--sync", metavar="known|preamble",
+    help="known: the receiver knows the frame start and symbol clock; preamble: it finds "
+         "them from the preamble's period pattern (needs a preamble of 8+ symbols: "
+         "--decoder template or viterbi).")]
 ModelOpt = Annotated[Optional[str], typer.Option(
     "--model", metavar="full|reduced",
     help="Run the scene's counterpart on this channel model: the effects the model lacks "
