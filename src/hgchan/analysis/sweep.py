@@ -240,6 +240,10 @@ class SweepSettings:
     decoder: str = "formula"
     rtol: float = 1e-5
     model: str | None = None
+    #: cells the batch path can send take it (:mod:`hgchan.channel.batch`: same
+    #: decisions, the strain statistics within ~1e-6); False: every message through
+    #: :func:`hgchan.link.send_symbols`
+    batched: bool = True
 
     def __post_init__(self) -> None:
         from hgchan.analysis.statistics import StoppingRule
@@ -257,10 +261,13 @@ class SweepSettings:
         check_decoder_name(self.decoder)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"seed": self.seed, "batch": self.batch, "noise_seeds": self.noise_seeds,
-                "target_errors": self.target_errors, "max_symbols": self.max_symbols,
-                "decoder": self.decoder, "rtol": self.rtol, "atol": self.rtol * 1e-3,
-                "model": self.model, "settle_periods": 1}
+        out = {"seed": self.seed, "batch": self.batch, "noise_seeds": self.noise_seeds,
+               "target_errors": self.target_errors, "max_symbols": self.max_symbols,
+               "decoder": self.decoder, "rtol": self.rtol, "atol": self.rtol * 1e-3,
+               "model": self.model, "settle_periods": 1}
+        if not self.batched:  # only then: the run keys of earlier stores stay valid
+            out["batched"] = False
+        return out
 
 
 def _dump(model: Any) -> dict[str, Any]:
@@ -463,6 +470,9 @@ def run_cell(task: CellTask) -> dict[str, Any]:
     repeats = st.noise_seeds if scene.measurement_noise > 0 else 1
     rng = cell_rng(st.seed, task.cell_key)
     noise_used = 0
+    plan = _batch_plan(task, scene, protocol, tally.labels)
+    if not isinstance(plan, str):
+        _run_batched(plan, task, rule, tally, rng)
     while not rule.done(tally.symbols, tally.errors):
         n = rule.next_batch(tally.symbols, st.batch)
         symbols = rng.integers(0, radix, n)
@@ -488,6 +498,91 @@ def run_cell(task: CellTask) -> dict[str, Any]:
     record.update(noise_seeds=noise_used, wall_time=time.perf_counter() - t0,
                   worker=worker_name())
     return record
+
+
+#: symbols per compiled call of the batch path: memory and the time between looks at
+#: Ctrl-C stay bounded whatever the cell's budget
+CHUNK_SYMBOLS = 5_000
+
+_PLANS: dict[str, Any] = {}
+
+
+def _batch_plan(task: CellTask, scene: Scene, protocol: Protocol, labels: Any) -> Any:
+    """The batch path's plan of a cell (:func:`hgchan.channel.batch.batch_plan`), or the
+    reason the cell takes the per-message path (cached per process and cell setting)."""
+    from hgchan.channel.batch import batch_plan
+
+    st = task.settings
+    if not st.batched:
+        return "batched = False"
+    receiver = getattr(st, "receiver", "zero-crossing")
+    key = json.dumps([task.scene, task.protocol, st.to_dict(), receiver], sort_keys=True,
+                     default=str)
+    if key not in _PLANS:
+        if len(_PLANS) > 64:
+            _PLANS.clear()
+        _PLANS[key] = batch_plan(scene, protocol, st.decoder, rtol=st.rtol,
+                                 atol=st.rtol * 1e-3, model=st.model, receiver=receiver,
+                                 labels=labels)
+    return _PLANS[key]
+
+
+def _run_batched(plan: Any, task: CellTask, rule: Any, tally: Any,
+                 rng: np.random.Generator) -> None:
+    """The cell's messages through the batch path, chunk by chunk, drawing the same random
+    numbers in the same order as the per-message loop of :func:`run_cell` (so the cell
+    sends the same messages); the stopping rule is checked after every message, as there.
+    A message the batch path hands back (its receiver gel slides) goes through
+    :func:`hgchan.link.send_symbols`."""
+    from hgchan.channel.batch import send_batch
+    from hgchan.link import send_symbols
+
+    st = task.settings
+    scene = plan.scene
+    radix = plan.args["lv_E"].shape[0]
+    levels = plan.args["lv_E"]
+    planned = tally.symbols
+    while not rule.done(tally.symbols, tally.errors):
+        msgs: list[np.ndarray] = []
+        seeds: list[int] = []
+        size = 0
+        while size < CHUNK_SYMBOLS:
+            n = rule.next_batch(planned, st.batch)
+            if n == 0:
+                break
+            msgs.append(rng.integers(0, radix, n))
+            noise = rng.integers(0, 2**32, st.noise_seeds)
+            seeds.append(int(noise[0]) if scene.chemical_noise else int(scene.seed))
+            planned += n
+            size += n
+        first = 0
+        while first < len(msgs) and not rule.done(tally.symbols, tally.errors):
+            res = send_batch(plan, msgs[first:], seeds[first:],
+                             stop_errors=rule.target_errors - tally.errors)
+            _merge(tally, res)
+            first += res.next_message
+            if res.fallback:
+                tx = send_symbols(msgs[first], scene, plan.protocol, decoder=st.decoder,
+                                  model=st.model, noise_seed=seeds[first], rtol=st.rtol,
+                                  atol=st.rtol * 1e-3)
+                sent = tx.sent_symbols
+                tally.add(sent, tx.decoded.symbols, levels[sent], tx.decoded.strain,
+                          tx.decoded.periods)
+                first += 1
+        if not msgs:
+            break
+
+
+def _merge(tally: Any, res: Any) -> None:
+    """Add a :class:`~hgchan.channel.batch.BatchResult` to a tally."""
+    tally.confusion += res.confusion
+    tally.bit_errors += res.bit_errors
+    tally.strain_n += res.strain_n
+    tally.strain_sum += res.strain_sum
+    tally.strain_sumsq += res.strain_sumsq
+    tally.period_n += res.period_n
+    tally.period_sum += res.period_sum
+    tally.messages += res.messages
 
 
 def summarize_cell(cell: dict[str, Any], ci: str = "wilson",

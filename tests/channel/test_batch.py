@@ -1,0 +1,105 @@
+"""The batch path of the reduced channel against the per-message path.
+
+The reference for every number here is :func:`hgchan.link.send_symbols` (integrator with the
+full trace, zero-crossing receiver on the recorded width, formula decoder with Brent's
+method) on the same symbols: the batch path must reproduce its window periods bit for bit
+(the crossings are the same event times) and therefore its decisions.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hgchan.analysis.sweep import SweepSettings, cell_tasks, parse_grid, run_cell
+from hgchan.channel.batch import batch_plan, batch_unsupported, send_batch
+from hgchan.link import send_symbols
+from hgchan.protocols import load_protocol
+from hgchan.scenes import load_scene
+
+SCENE = load_scene("paper-send-signal")
+TERNARY = load_protocol("paper-ternary")
+
+
+def _both(scene, protocol, messages, rtol=1e-5, seeds=()):
+    plan = batch_plan(scene, protocol, rtol=rtol, atol=rtol * 1e-3)
+    assert not isinstance(plan, str), plan
+    res = send_batch(plan, messages, seeds, keep=True)
+    decided, periods = [], []
+    for k, m in enumerate(messages):
+        kw = {"noise_seed": int(seeds[k])} if len(seeds) else {}
+        tx = send_symbols(m, scene, protocol, rtol=rtol, atol=rtol * 1e-3, **kw)
+        decided.append(tx.decoded.symbols)
+        periods.append(tx.decoded.periods)
+    return res, np.concatenate(decided), np.concatenate(periods)
+
+
+@pytest.mark.parametrize("Q, dtau, rtol", [
+    (40.0, 250.0, 1e-5),   # the paper's point: no errors
+    (40.0, 75.0, 1e-4),    # short windows: erasures and wrong symbols
+    (0.01, 250.0, 1e-3),   # weak coupling: the gels do not lock, wrong symbols
+])
+def test_same_periods_and_decisions_as_the_per_message_path(Q, dtau, rtol):
+    rng = np.random.default_rng(11)
+    messages = [rng.integers(0, 3, n) for n in (12, 7, 12)]
+    res, decided, periods = _both(SCENE.replace(Q=Q), TERNARY.model_copy(update={"dtau": dtau}),
+                                  messages, rtol)
+    assert np.array_equal(res.periods, periods, equal_nan=True)
+    assert np.array_equal(res.decided, decided)
+    sent = np.concatenate(messages)
+    assert res.symbols == sent.size and res.messages == 3
+    assert res.errors == int(np.sum(decided != sent))
+    assert res.confusion[:, -1].sum() == int(np.sum(decided < 0))
+
+
+def test_guard_time_and_four_levels():
+    protocol = load_protocol("quaternary").model_copy(update={"guard": 40.0})
+    rng = np.random.default_rng(5)
+    res, decided, periods = _both(SCENE, protocol, [rng.integers(0, 4, 10)])
+    assert np.array_equal(res.periods, periods, equal_nan=True)
+    assert np.array_equal(res.decided, decided)
+
+
+def test_chemical_noise_follows_each_message_seed():
+    scene = SCENE.replace(chemical_noise=0.01)
+    rng = np.random.default_rng(2)
+    messages = [rng.integers(0, 3, 6) for _ in range(2)]
+    res, decided, periods = _both(scene, TERNARY, messages, 1e-4, seeds=[17, 23])
+    assert np.array_equal(res.periods, periods, equal_nan=True)
+    assert np.array_equal(res.decided, decided)
+
+
+def test_stops_after_the_message_that_reaches_the_error_target():
+    # dtau = 50 is under one period per window: every symbol is an erasure (test_sweep)
+    plan = batch_plan(SCENE, TERNARY.model_copy(update={"dtau": 50.0}), rtol=1e-3,
+                      atol=1e-6)
+    res = send_batch(plan, [np.zeros(5, dtype=int)] * 4, stop_errors=7)
+    assert (res.messages, res.next_message, res.errors) == (2, 2, 10)
+
+
+def test_cells_give_the_same_counts_on_both_paths():
+    base = SweepSettings(max_symbols=60, batch=20, target_errors=10, rtol=1e-4)
+    axes = parse_grid(["dtau=75,250"])
+    for batched, per_message in zip(
+            cell_tasks(SCENE, TERNARY, axes, base),
+            cell_tasks(SCENE, TERNARY, axes, SweepSettings(**{**base.__dict__,
+                                                             "batched": False}))):
+        a, b = run_cell(batched), run_cell(per_message)
+        for k in ("symbols", "errors", "erasures", "bit_errors", "messages", "confusion",
+                  "strain_n"):
+            assert a[k] == b[k], k
+        assert a["mean_period"] == pytest.approx(b["mean_period"], rel=1e-12)
+        # strain statistics: table interpolation instead of Brent's method
+        if b["strain_err_mean"] is not None:
+            assert a["strain_err_mean"] == pytest.approx(b["strain_err_mean"], abs=1e-5)
+
+
+@pytest.mark.parametrize("change, decoder, needle", [
+    ({"measurement_noise": 0.02}, "formula", "measurement noise"),
+    ({"swelling": "lumped"}, "formula", "swelling"),
+    ({}, "calibrated", "decoder 'calibrated'"),
+])
+def test_cells_the_batch_path_refuses_say_why(change, decoder, needle):
+    reason = batch_unsupported(SCENE.replace(**change), TERNARY, decoder)
+    assert reason is not None and needle in reason
+    assert batch_unsupported(SCENE, TERNARY, "formula") is None
