@@ -32,7 +32,8 @@ if TYPE_CHECKING:
     from hgchan.protocols import Protocol
     from hgchan.scenes import Scene
 
-__all__ = ["BatchPlan", "BatchResult", "batch_plan", "batch_unsupported", "send_batch"]
+__all__ = ["MARGIN_LADDER", "BatchPlan", "BatchResult", "MarginTolerance", "batch_plan",
+           "batch_unsupported", "margin_tolerance", "send_batch"]
 
 #: points of the formula table the strain statistics interpolate in
 STRAIN_TABLE_POINTS = 4001
@@ -250,3 +251,60 @@ def send_batch(plan: BatchPlan, messages: Sequence[np.ndarray], seeds: Sequence[
         period_n=int(counts[K.K_PERIOD_N]), period_sum=float(sums[K.S_PERIOD]),
         next_message=nxt, fallback=bool(counts[K.K_FALLBACK]), decided=decided,
         periods=periods)
+
+
+#: tolerances :func:`margin_tolerance` tries, loosest first
+MARGIN_LADDER = (3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5)
+
+
+@dataclass(frozen=True)
+class MarginTolerance:
+    """What :func:`margin_tolerance` chose and why (periods in tau)."""
+
+    rtol: float
+    margin: float
+    period_error: float
+    safety: float
+    tight: float
+
+    def text(self) -> str:
+        return (f"rtol {self.rtol:g} from the decision margin: the smallest distance of a "
+                f"window period to a decision boundary is {self.margin:.3g} tau, the "
+                f"period error at that rtol {self.period_error:.2g} tau (vs rtol "
+                f"{self.tight:g}; at most 1/{self.safety:g} of the margin)")
+
+
+def margin_tolerance(scene: Scene, protocol: Protocol, decoder: str = "formula", *,
+                     symbols: int = 24, tight: float = 1e-8, safety: float = 10.0,
+                     seed: int = 0) -> MarginTolerance | str:
+    r"""The loosest tolerance of :data:`MARGIN_LADDER` whose window periods stay within
+    ``margin / safety`` of those at ``tight``, for SER work; or why the batch path cannot
+    measure it.
+
+    The *margin* is the smallest distance :math:`\min_k \min_j |T_k - T^{thr}_j|` of the
+    window periods :math:`T_k` of a random message of ``symbols`` symbols (at ``tight``)
+    to the decision boundaries :math:`T^{thr}_j` (the formula period at the midpoints
+    between levels); the *period error* at a tolerance is :math:`\max_k |T_k(r) - T_k|`
+    (a window that gains or loses its period counts as infinite). A decision can only
+    change where the error reaches the margin, so at ``safety`` >= 10 the decisions at the
+    chosen tolerance are those at the tight one on this message, and (the period error
+    being a smooth function of the strain history) on messages like it.
+    """
+    plan = batch_plan(scene, protocol, decoder, rtol=tight, atol=tight * 1e-3)
+    if isinstance(plan, str):
+        return plan
+    msg = np.random.default_rng(seed).integers(0, len(protocol.levels), symbols)
+    ref = send_batch(plan, [msg], keep=True).periods
+    finite = np.isfinite(ref)
+    if not finite.any() or plan.thresholds.size == 0:
+        return "no window of the test message has a period"
+    margin = float(np.min(np.abs(ref[finite, None] - plan.thresholds[None, :])))
+    for rtol in MARGIN_LADDER:
+        trial = batch_plan(scene, protocol, decoder, rtol=rtol, atol=rtol * 1e-3)
+        got = send_batch(trial, [msg], keep=True).periods  # type: ignore[arg-type]
+        if not np.array_equal(np.isfinite(got), finite):
+            continue
+        err = float(np.max(np.abs(got[finite] - ref[finite])))
+        if err * safety <= margin:
+            return MarginTolerance(rtol, margin, err, safety, tight)
+    return MarginTolerance(MARGIN_LADDER[-1], margin, float("nan"), safety, tight)
