@@ -18,7 +18,8 @@ protocol ``paper-ternary``, formula decoder, Q = 40, dtau = 250, messages of 50 
    :func:`~hgchan.analysis.sweep.run_sweep`, serially in a child process (wall time, peak
    RSS) and on a Dask ``LocalCluster`` of 2 workers (same counts required).
 
-Rates are channel symbols per wall-clock second of one process (= per core).
+Rates of rows 2 are channel symbols per CPU second of this process (= per core: the
+machine may be shared); the naive loop and the SER point are timed by the wall clock.
 """
 
 from __future__ import annotations
@@ -70,13 +71,14 @@ GRID = ["Q=40", "dtau=250"]
 
 
 def cell(symbols: int, rtol: float, batched: bool) -> float:
-    """Symbols per second of one cell (the numba cache loaded beforehand)."""
+    """Symbols per CPU second of one cell (the numba cache loaded beforehand): per core,
+    whatever else the machine runs."""
     scene, protocol = load_scene("paper-send-signal"), load_protocol("paper-ternary")
     settings = SweepSettings(max_symbols=symbols, batch=50, rtol=rtol, batched=batched)
     (task,) = cell_tasks(scene, protocol, parse_grid(GRID), settings)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     rec = run_cell(task)
-    return rec["symbols"] / (time.perf_counter() - t0)
+    return rec["symbols"] / (time.process_time() - t0)
 
 
 def median_rate(fn, repeat: int) -> float:

@@ -103,3 +103,25 @@ def test_cells_the_batch_path_refuses_say_why(change, decoder, needle):
     reason = batch_unsupported(SCENE.replace(**change), TERNARY, decoder)
     assert reason is not None and needle in reason
     assert batch_unsupported(SCENE, TERNARY, "formula") is None
+
+
+def test_margin_tolerance_gives_the_tight_tolerance_ser_over_a_grid():
+    from hgchan.channel.batch import margin_tolerance
+
+    chosen = margin_tolerance(SCENE, TERNARY)
+    assert not isinstance(chosen, str)
+    # far below the margin, as claimed, and looser than the default 1e-5
+    assert chosen.period_error * chosen.safety <= chosen.margin and chosen.rtol > 1e-5
+    assert "rtol" in chosen.text()
+    # around the point the margin is measured at: erasures at dtau 100, none at 250.
+    # (Not at weak coupling near the erasure edge: at Q = 0.03, dtau = 100 one window in
+    # 40 changes between an erasure and a decision from rtol 1e-2 to 1e-7, because a
+    # crossing near a window edge moves; the period-to-boundary margin does not bound that.)
+    axes = parse_grid(["Q=40,1000", "dtau=100,250"])
+    tables = []
+    for rtol in (chosen.rtol, 1e-7):
+        settings = SweepSettings(max_symbols=40, batch=20, target_errors=1000, rtol=rtol)
+        tables.append([(run_cell(t)["confusion"]) for t in cell_tasks(SCENE, TERNARY, axes,
+                                                                      settings)])
+    assert tables[0] == tables[1]
+    assert sum(np.trace(np.array(c)[:, :3]) < 40 for c in tables[1]) >= 1  # some errors

@@ -289,6 +289,12 @@ def margin_tolerance(scene: Scene, protocol: Protocol, decoder: str = "formula",
     change where the error reaches the margin, so at ``safety`` >= 10 the decisions at the
     chosen tolerance are those at the tight one on this message, and (the period error
     being a smooth function of the strain history) on messages like it.
+
+    Limitation: the margin bounds decisions between levels, not whether a window keeps
+    its crossings. Near the erasure edge (two or three crossings per window) a crossing
+    close to a window edge can move across it: at Q = 0.03, dtau = 100 one window in 40
+    changed between an erasure and a decision from rtol 1e-2 to 1e-7. Measure the margin
+    at the cells it is used for.
     """
     plan = batch_plan(scene, protocol, decoder, rtol=tight, atol=tight * 1e-3)
     if isinstance(plan, str):

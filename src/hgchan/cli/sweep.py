@@ -93,6 +93,11 @@ def sweep(
                        "values) only.")] = 0,
     decoder: DecoderOpt = "formula",
     rtol: RtolOpt = 1e-5,
+    margin_rtol: Annotated[bool, typer.Option(
+        "--margin-rtol", help="Choose rtol from the decision margin (the loosest whose "
+                              "window periods stay within a tenth of the smallest "
+                              "period-to-boundary distance, at the base scene); overrides "
+                              "--rtol.")] = False,
     ci: CIOpt = CIName.wilson,
     results: Annotated[Path, typer.Option(
         "--results", "-o", metavar="FILE.sqlite",
@@ -127,6 +132,14 @@ def sweep(
     n_workers = workers if workers is not None else (os.cpu_count() or 1)
     if n_workers < 1:
         raise InputError("workers", n_workers, "must be at least 1")
+    chosen = None
+    if margin_rtol:
+        from hgchan.channel.batch import margin_tolerance
+
+        chosen = margin_tolerance(sc, pr, decoder)
+        if isinstance(chosen, str):
+            raise InputError("margin_rtol", True, f"cannot measure the margin: {chosen}")
+        rtol = chosen.rtol
     settings = SweepSettings(seed=seed, batch=batch, noise_seeds=noise_seeds,
                              target_errors=target_errors,
                              max_symbols=max_symbols if max_symbols is not None
@@ -161,7 +174,8 @@ def sweep(
     order = [t.cell_key for t in tasks]
     rows = [summarize_cell(cells[k], ci.value) for k in order if k in cells]
     def data() -> dict[str, Any]:
-        return {"run_key": summary.run_key, "results": str(results),
+        return {"run_key": summary.run_key, "results": str(results), "rtol": settings.rtol,
+                "rtol_choice": None if chosen is None else chosen.text(),
                 "cells_total": summary.total, "cells_skipped": summary.skipped,
                 "cells_computed": summary.computed, "cells_failed": len(summary.failed),
                 "failures": [{"cell": k, "error": e} for k, e in summary.failed],
@@ -184,6 +198,8 @@ def sweep(
                           f"{fmt(r['strain_err_std'], '.3f')}")
         out = _wide()
         out.print(table)
+        if chosen is not None:
+            out.print(chosen.text())
         out.print(f"run {summary.run_key} in {results}: {summary.computed} cells "
                   f"computed, {summary.skipped} skipped (already there), "
                   f"{len(summary.failed)} failed, {summary.wall_time:.1f} s")
