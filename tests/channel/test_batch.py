@@ -79,7 +79,8 @@ def test_stops_after_the_message_that_reaches_the_error_target():
 
 def test_cells_give_the_same_counts_on_both_paths():
     base = SweepSettings(max_symbols=60, batch=20, target_errors=10, rtol=1e-4)
-    axes = parse_grid(["dtau=75,250"])
+    # unlocked gels (Q = 0.01: wrong symbols), short windows (erasures), the paper's point
+    axes = parse_grid(["Q=0.01,40", "dtau=60,75,250"])
     for batched, per_message in zip(
             cell_tasks(SCENE, TERNARY, axes, base),
             cell_tasks(SCENE, TERNARY, axes, SweepSettings(**{**base.__dict__,
