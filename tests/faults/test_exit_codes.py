@@ -27,9 +27,9 @@ import pytest
 #: ~9 s on an idle machine, the full model's 4500 tau minutes)
 LONG_TEXT = "HELLO WORLD " * 50
 RUNS = [
-    pytest.param(["simulate", "--duration", "300000"], 300000, id="simulate"),
+    pytest.param(["simulate", "--duration", "1000000"], 1000000, id="simulate"),
     pytest.param(["send", LONG_TEXT], None, id="send-long"),
-    pytest.param(["send", "PRR", "--scene", "short-gap-full", "--set", "dtau=500"], 4500,
+    pytest.param(["send", "PRR", "--scene", "short-gap-full", "--set", "dtau=5000"], 45000,
                  id="send-full"),
 ]
 #: the CLI imports and loads its compiled kernels in about a second: a signal after
@@ -67,7 +67,7 @@ def test_ctrl_c_inside_an_integration_exits_130(hgchan, args, duration):
 
 
 def test_sigterm_inside_an_integration_exits_143(hgchan):
-    code, _, err = _interrupt(hgchan, ["simulate", "--duration", "300000"], signal.SIGTERM)
+    code, _, err = _interrupt(hgchan, ["simulate", "--duration", "1000000"], signal.SIGTERM)
     assert code == 143, err
     assert re.match(r"interrupted \(SIGTERM\) at tau = ", err.strip().splitlines()[-1]), err
 

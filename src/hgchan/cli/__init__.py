@@ -66,6 +66,20 @@ def _root(
     """
 
 
+def _terminated(signum: int, frame: object) -> None:
+    """SIGTERM outside an integration: stop like Ctrl-C, exit 143 (inside one, the
+    integrator's own handler says how far it got)."""
+    from hgchan.errors import Interrupted
+
+    raise Interrupted("interrupted (SIGTERM)", 143)
+
+
 def main() -> None:
     """Entry point of the ``hgchan`` console script (and of ``python -m hgchan.cli``)."""
+    import signal
+
+    try:
+        signal.signal(signal.SIGTERM, _terminated)
+    except (ValueError, OSError):  # not the main thread: keep the default
+        pass
     app(prog_name="hgchan")
