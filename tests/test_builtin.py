@@ -35,11 +35,16 @@ def test_kinds_are_the_top_level_folders():
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_source_checkout_finds_the_top_level_folder(kind):
-    assert builtin_dir(kind) == REPO / kind
+def test_the_builtin_folder_holds_the_repository_files(kind):
+    # an editable install reads the top-level folder; a wheel (as in CI) its packaged copy
+    # hgchan/_<kind>, which must hold the same files, byte for byte
+    folder = builtin_dir(kind)
+    assert folder in (REPO / kind, Path(hgchan.__file__).parent / f"_{kind}")
     paths = builtin_paths(kind)
     assert sorted(paths) == repo_names(kind)
-    assert all(path == REPO / kind / f"{name}.toml" for name, path in paths.items())
+    for name, path in paths.items():
+        assert path == folder / f"{name}.toml"
+        assert path.read_bytes() == (REPO / kind / f"{name}.toml").read_bytes()
 
 
 def test_scenes_no_longer_live_in_the_package():

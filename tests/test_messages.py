@@ -30,7 +30,8 @@ def test_list_messages_matches_the_folder():
     for m in messages:
         assert isinstance(m, Message)
         assert m.description and m.text, m.name
-        assert m.path == REPO / "messages" / f"{m.name}.toml"
+        assert m.path.name == f"{m.name}.toml"  # the repository's file or its wheel copy
+        assert m.path.read_bytes() == (REPO / "messages" / f"{m.name}.toml").read_bytes()
         assert load_message(m.name) == m.text
 
 
