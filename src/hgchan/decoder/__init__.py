@@ -9,9 +9,8 @@ see :mod:`hgchan.decoder.base`.
 
 from __future__ import annotations
 
-import importlib
-import pkgutil
 
+from hgchan.registry import import_submodules
 from hgchan.decoder.base import (
     ERASURE,
     DecodedSymbols,
@@ -26,8 +25,7 @@ from hgchan.decoder.formula import FormulaDecoder
 from hgchan.decoder.formula_storage import FormulaStorageDecoder
 from hgchan.decoder.formula_volume import FormulaVolumeDecoder
 
-for _module in pkgutil.iter_modules(__path__):
-    importlib.import_module(f"{__name__}.{_module.name}")
+import_submodules(__name__, __path__)  # the built-ins register
 
 __all__ = ["ERASURE", "CalibratedDecoder", "DecodedSymbols", "Decoder", "FormulaDecoder",
            "FormulaStorageDecoder", "FormulaVolumeDecoder", "check_decoder_name",

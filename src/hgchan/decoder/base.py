@@ -48,6 +48,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from hgchan.errors import InputError
+from hgchan.registry import register
 
 if TYPE_CHECKING:
     from hgchan.protocols import Protocol
@@ -99,15 +100,7 @@ class Decoder:
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
-        name = cls.__dict__.get("name")
-        if name is None:
-            return
-        if not isinstance(name, str) or not name:
-            raise TypeError(f"decoder {cls.__qualname__}: name must be a non-empty string")
-        known = _REGISTRY.get(name)
-        if known is not None and known.__qualname__ != cls.__qualname__:
-            raise TypeError(f"decoder name {name!r} is already taken by {known.__qualname__}")
-        _REGISTRY[name] = cls
+        register(_REGISTRY, "decoder", cls)
 
     def __init__(self, scene: Scene, protocol: Protocol):
         self.scene = scene

@@ -15,6 +15,7 @@ from typing import ClassVar, Sequence
 import numpy as np
 
 from hgchan.errors import InputError
+from hgchan.registry import register
 
 MIN_RADIX = 2
 MAX_RADIX = 36
@@ -64,15 +65,7 @@ class Codec(ABC):
 
     def __init_subclass__(cls, **kwargs) -> None:
         super().__init_subclass__(**kwargs)
-        name = cls.__dict__.get("name")
-        if name is None:
-            return
-        if not isinstance(name, str) or not name:
-            raise TypeError(f"codec {cls.__qualname__}: name must be a non-empty string")
-        known = _REGISTRY.get(name)
-        if known is not None and known.__qualname__ != cls.__qualname__:
-            raise TypeError(f"codec name {name!r} is already taken by {known.__qualname__}")
-        _REGISTRY[name] = cls
+        register(_REGISTRY, "codec", cls)
 
     def __init__(self, radix: int):
         if isinstance(radix, bool) or not isinstance(radix, (int, np.integer)):

@@ -8,9 +8,8 @@ it, which registers its receivers; a new receiver is one new file, see
 
 from __future__ import annotations
 
-import importlib
-import pkgutil
 
+from hgchan.registry import import_submodules
 from hgchan.receiver.base import (
     STATUSES,
     Receiver,
@@ -31,8 +30,7 @@ from hgchan.receiver.zero_crossing import (
     swing,
 )
 
-for _module in pkgutil.iter_modules(__path__):
-    importlib.import_module(f"{__name__}.{_module.name}")
+import_submodules(__name__, __path__)  # the built-ins register
 
 __all__ = ["ESTIMATORS", "STATUSES", "Receiver", "WindowPeriod", "WindowPeriods",
            "ZeroCrossingReceiver", "as_trace", "as_windows", "find_upward_crossings",

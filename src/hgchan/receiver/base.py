@@ -76,6 +76,7 @@ from typing import Any, ClassVar, Iterator
 import numpy as np
 
 from hgchan.errors import InputError
+from hgchan.registry import register
 
 __all__ = ["DEFAULT_TOLERANCE", "STATUSES", "Receiver", "check_positive", "estimate",
            "judge_window", "periods_from_events", "WindowPeriod", "WindowPeriods", "as_trace", "as_windows",
@@ -285,15 +286,7 @@ class Receiver:
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
-        name = cls.__dict__.get("name")
-        if name is None:
-            return
-        if not isinstance(name, str) or not name:
-            raise TypeError(f"receiver {cls.__qualname__}: name must be a non-empty string")
-        known = _REGISTRY.get(name)
-        if known is not None and known.__qualname__ != cls.__qualname__:
-            raise TypeError(f"receiver name {name!r} is already taken by {known.__qualname__}")
-        _REGISTRY[name] = cls
+        register(_REGISTRY, "receiver", cls)
 
     def __init__(self, *, settle_periods: int = 1, tolerance: float = DEFAULT_TOLERANCE):
         self.settle_periods = check_settle_periods(settle_periods)

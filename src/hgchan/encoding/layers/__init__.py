@@ -6,9 +6,8 @@ is one new file, see :mod:`hgchan.encoding.layers.base`.
 
 from __future__ import annotations
 
-import importlib
-import pkgutil
 
+from hgchan.registry import import_submodules
 from hgchan.encoding.layers.base import (
     ERASURE,
     Layer,
@@ -18,8 +17,7 @@ from hgchan.encoding.layers.base import (
     registered_layers,
 )
 
-for _module in pkgutil.iter_modules(__path__):
-    importlib.import_module(f"{__name__}.{_module.name}")
+import_submodules(__name__, __path__)  # the built-ins register
 
 __all__ = ["ERASURE", "Layer", "layer_class", "layer_names", "make_layer",
            "registered_layers"]

@@ -57,6 +57,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from hgchan.errors import InputError
+from hgchan.registry import LOWER_NAME, register
 
 __all__ = ["ERASURE", "Layer", "layer_class", "layer_names", "make_layer",
            "registered_layers"]
@@ -89,16 +90,8 @@ class Layer:
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
-        name = cls.__dict__.get("name")
-        if name is None:
-            return
-        if not isinstance(name, str) or not re.fullmatch(r"[a-z][a-z0-9-]*", name):
-            raise TypeError(f"layer {cls.__qualname__}: name must be lower-case letters, "
-                            "digits and '-', starting with a letter")
-        known = _REGISTRY.get(name)
-        if known is not None and known.__qualname__ != cls.__qualname__:
-            raise TypeError(f"layer name {name!r} is already taken by {known.__qualname__}")
-        _REGISTRY[name] = cls
+        register(_REGISTRY, "layer", cls, pattern=LOWER_NAME,
+                 rule="lower-case letters, digits and '-', starting with a letter")
 
     def __init__(self, radix: int, count: int | None = None):
         self.radix = int(radix)
