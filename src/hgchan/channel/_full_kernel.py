@@ -46,7 +46,7 @@ from numba import njit
 import sys
 
 from hgchan.channel import _rodas as core
-from hgchan.channel._linalg import lu_factor, lu_solve
+from hgchan.channel._linalg import lu_factor, lu_solve, lu_solve_transposed
 from hgchan.physics import kinetics
 
 # parameter layout
@@ -327,7 +327,7 @@ def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, nt
                 # row r of G_k: x^T Fd_{k-1} = -L_k[r, :]  =>  Fd_{k-1}^T x = -L_k[r, :]^T
                 for c in range(3):
                     tmp3[c] = -Lblk[k, r, c]
-                _solve_transposed(Fd[k - 1], piv[k - 1], tmp3)
+                lu_solve_transposed(Fd[k - 1], piv[k - 1], tmp3)
                 for c in range(3):
                     Gl[k, r, c] = tmp3[c]
             # Fd_k -= G_k * (-U_{k-1})
@@ -352,28 +352,6 @@ def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, nt
                 s += Wrow[r, i] * Z[i, c]
             C[r, c] = (1.0 if r == c else 0.0) - s
     lu_factor(C, cpiv, 4)
-
-
-@njit(cache=True)
-def _solve_transposed(LU, piv, b):
-    """Solve A^T x = b given the in-place LU (with row pivots) of A."""
-    n = LU.shape[0]
-    # A = P^T L U  =>  A^T = U^T L^T P ; solve U^T z = b, L^T w = z, x = P^T w
-    for i in range(n):
-        s = b[i]
-        for j in range(i):
-            s -= LU[j, i] * b[j]
-        b[i] = s / LU[i, i]
-    for i in range(n - 1, -1, -1):
-        s = b[i]
-        for j in range(i + 1, n):
-            s -= LU[j, i] * b[j]
-        b[i] = s
-    for k in range(n - 1, -1, -1):
-        if piv[k] != k:
-            t = b[k]
-            b[k] = b[piv[k]]
-            b[piv[k]] = t
 
 
 @njit(cache=True)
@@ -583,6 +561,11 @@ def rhs_fast(y, p, modes, out):
 @njit(cache=True, inline="always")
 def event_fast(y, p, modes, gel, which):
     return -1.0
+
+
+@njit(cache=True, inline="always")
+def jacobian_fast(y, p, modes, ws):
+    pass
 
 
 @njit(cache=True)

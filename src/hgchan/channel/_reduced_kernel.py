@@ -224,6 +224,12 @@ def event_fast(y, p, modes, gel, which):
     return g if modes[gel] == 0 else -g
 
 
+@njit(cache=True, inline="always")
+def jacobian_fast(y, p, modes, ws):
+    """:func:`jacobian` in the hot case (:func:`fast`): the analytic one."""
+    jac_pure(y, p, modes[0], modes[1], ws[0])
+
+
 @njit(cache=True)
 def jacobian(y, p, modes, ws):
     """Analytic in pure modes, forward differences while a gel slides or when the state
@@ -263,7 +269,7 @@ def factor(ws, fac):
 def solve(ws, b, o, fac):
     M = ws[1]
     if M.shape[0] == 4:
-        lu_solve(M, ws[2], b, o, 4)
+        lu_solve(M, ws[2], b, o, 4)  # a constant size: the loops unroll (the hot case)
     else:
         lu_solve(M, ws[2], b, o, M.shape[0])
 

@@ -49,14 +49,18 @@ How to write a model kernel for this core (the two kernels are worked examples):
 ``check(y, p, atol) -> (status, var)``                  NaN / negative / geometry
 ``record(t, y, p, modes, ws, rec, i)``                  row ``i`` of the trace
 ``fast(y, modes)``                                      True where the fast path below applies
-``rhs_fast(y, p, modes, out)``,                         the same as ``rhs`` and ``event`` there,
-``event_fast(y, p, modes, gel, which)``                 straight-line code with no calls
+``rhs_fast(y, p, modes, out)``,                         the same as ``rhs``, ``event`` and
+``event_fast(y, p, modes, gel, which)``,                ``jacobian`` there, straight-line code
+``jacobian_fast(y, p, modes, ws)``                      with no calls
 =====================================================  ============================================
 
-The fast path exists because numba counts references to every array an inlined function
-receives when that function contains a call, even one not taken: for the 4-state model
-that cost 40x the right-hand side itself (120 ns against 3 ns, measured). A model without
-a fast path returns False from ``fast``.
+The fast path exists because a call the compiler cannot see through (the general ``rhs``,
+``event``, ``jacobian``, with their mode branches and sliding combinations) costs far more than
+the 4-state model's arithmetic. A model without a fast path returns False from ``fast``.
+
+:func:`advance` works on *borrowed* views of its arrays (:mod:`hgchan.channel._borrow`):
+numba's reference counting, an atomic increment and decrement per array at every call and
+inlined helper, cost about as much as the arithmetic of a 4-state step before.
 
 ``ws`` is the model's tuple of scratch arrays; ``N_WHICH`` (a module constant) the number of
 event functions per gel. The model module ends with
@@ -78,6 +82,7 @@ import numpy as np
 from numba import njit
 
 from hgchan.channel import _rodas4 as T
+from hgchan.channel._borrow import borrowed
 
 # statuses
 OK, FAIL_STEPS, FAIL_HMIN, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER, FAIL_GEOMETRY = range(7)
@@ -174,54 +179,14 @@ def last_switch(swt, swn, gel):
     return swt[gel, (swn[gel] - 1) % CHATTER_SWITCHES]
 
 
-@njit(cache=True, inline="always")
-def _stage_input(s, y0, K, ys, n):
-    """Argument of stage s: y0 + sum_j a_sj K_j (stage 5 adds K_4 to stage 4's)."""
-    if s == 0:
-        for i in range(n):
-            ys[i] = y0[i]
-    elif s == 1:
-        for i in range(n):
-            ys[i] = y0[i] + T.A21 * K[i]
-    elif s == 2:
-        for i in range(n):
-            ys[i] = y0[i] + T.A31 * K[i] + T.A32 * K[n + i]
-    elif s == 3:
-        for i in range(n):
-            ys[i] = y0[i] + T.A41 * K[i] + T.A42 * K[n + i] + T.A43 * K[2 * n + i]
-    elif s == 4:
-        for i in range(n):
-            ys[i] = (y0[i] + T.A51 * K[i] + T.A52 * K[n + i] + T.A53 * K[2 * n + i]
-                     + T.A54 * K[3 * n + i])
-    else:
-        for i in range(n):
-            ys[i] = ys[i] + K[4 * n + i]
-
-
-@njit(cache=True, inline="always")
-def _stage_rhs(s, f, K, c, n):
-    """Stage s's right-hand side: f + sum_j c_sj/h K_j into K[s n:(s+1) n] (c = 1/h)."""
-    o = s * n
-    if s == 0:
-        for i in range(n):
-            K[i] = f[i]
-    elif s == 1:
-        for i in range(n):
-            K[o + i] = f[i] + c * T.C21 * K[i]
-    elif s == 2:
-        for i in range(n):
-            K[o + i] = f[i] + c * (T.C31 * K[i] + T.C32 * K[n + i])
-    elif s == 3:
-        for i in range(n):
-            K[o + i] = f[i] + c * (T.C41 * K[i] + T.C42 * K[n + i] + T.C43 * K[2 * n + i])
-    elif s == 4:
-        for i in range(n):
-            K[o + i] = f[i] + c * (T.C51 * K[i] + T.C52 * K[n + i] + T.C53 * K[2 * n + i]
-                                   + T.C54 * K[3 * n + i])
-    else:
-        for i in range(n):
-            K[o + i] = f[i] + c * (T.C61 * K[i] + T.C62 * K[n + i] + T.C63 * K[2 * n + i]
-                                   + T.C64 * K[3 * n + i] + T.C65 * K[4 * n + i])
+# the tableau as constant arrays (numba freezes global arrays into the code): row s holds
+# stage s's a_sj / c_sj, j < s; row 5 of A is unused (stage 6's input is stage 5's plus K_5)
+A_TAB = np.array([[0.0] * 5, [T.A21] + [0.0] * 4, [T.A31, T.A32] + [0.0] * 3,
+                  [T.A41, T.A42, T.A43, 0.0, 0.0], [T.A51, T.A52, T.A53, T.A54, 0.0],
+                  [T.A51, T.A52, T.A53, T.A54, 1.0]])
+C_TAB = np.array([[0.0] * 5, [T.C21] + [0.0] * 4, [T.C31, T.C32] + [0.0] * 3,
+                  [T.C41, T.C42, T.C43, 0.0, 0.0], [T.C51, T.C52, T.C53, T.C54, 0.0],
+                  [T.C61, T.C62, T.C63, T.C64, T.C65]])
 
 
 def _templates(stamp):
@@ -239,19 +204,28 @@ def _templates(stamp):
         fac = 1.0 / (h * T.GAMMA)
         model_factor(ws, fac)
         c = 1.0 / h
-        if model_fast(y0, modes):
-            # the model's straight-line right-hand side: no calls, so no reference counting
-            for s in range(6):
-                _stage_input(s, y0, K, ys, n)
+        fast = model_fast(y0, modes)
+        # stage s: ys = y0 + sum_j a_sj K_j, then K_s = M^-1 (f(ys) + sum_j c_sj/h K_j). The
+        # loops are written out here rather than in helpers: numba counts references to the
+        # arrays an inlined helper receives, an atomic operation each, which cost more
+        # than the 4-state step's arithmetic
+        for s in range(6):
+            for i in range(n):
+                acc = y0[i]
+                for j in range(s):
+                    acc += A_TAB[s, j] * K[j * n + i]
+                ys[i] = acc
+            if fast:
                 model_rhs_fast(ys, p, modes, f)
-                _stage_rhs(s, f, K, c, n)
-                model_solve(ws, K, s * n, fac)
-        else:
-            for s in range(6):
-                _stage_input(s, y0, K, ys, n)
+            else:
                 model_rhs(ys, p, modes, f, ws)
-                _stage_rhs(s, f, K, c, n)
-                model_solve(ws, K, s * n, fac)
+            o = s * n
+            for i in range(n):
+                acc = 0.0
+                for j in range(s):
+                    acc += C_TAB[s, j] * K[j * n + i]
+                K[o + i] = f[i] + c * acc
+            model_solve(ws, K, o, fac)
         for i in range(n):
             y1[i] = ys[i] + K[5 * n + i]
 
@@ -266,12 +240,19 @@ def _templates(stamp):
         """
         stamp  # noqa: B018
         n = y.shape[0]
-        K = np.empty(6 * n)
-        ys = np.empty(n)
-        y1 = np.empty(n)
-        ytry = np.empty(n)
-        yr = np.empty(n)
-        f = np.empty(n)
+        scratch = np.empty(11 * n)  # K (6 stages), ys, y1, ytry, yr, f; referenced to the end
+        # the hot loop works on borrowed arrays: no reference counting (see _borrow)
+        y, p, modes, ws = borrowed(y), borrowed(p), borrowed(modes), borrowed(ws)
+        swt, swn, rec, evt, evi = borrowed(swt), borrowed(swn), borrowed(rec), borrowed(evt), borrowed(evi)
+        seg_times, seg_E = borrowed(seg_times), borrowed(seg_E)
+        seg_lo, seg_hi = borrowed(seg_lo), borrowed(seg_hi)
+        work = borrowed(scratch)
+        K = work[:6 * n]
+        ys = work[6 * n:7 * n]
+        y1 = work[7 * n:8 * n]
+        ytry = work[8 * n:9 * n]
+        yr = work[9 * n:10 * n]
+        f = work[10 * n:]
         rtol = opts[O_RTOL]
         atol = opts[O_ATOL]
         merge_tol = opts[O_MERGE]
@@ -326,7 +307,10 @@ def _templates(stamp):
                     status = np.int64(FAIL_HMIN)
                     break
                 if not jac_ok:
-                    model_jacobian(y, p, modes, ws)
+                    if model_fast(y, modes):
+                        model_jacobian_fast(y, p, modes, ws)
+                    else:
+                        model_jacobian(y, p, modes, ws)
                     jac_evals += 1
                 jac_ok = False
                 model_step(y, h, p, modes, ws, K, ys, f, y1)
@@ -368,9 +352,13 @@ def _templates(stamp):
                     gel = first_gel
                     which = first_which
                     lo = 0.0
-                    glo = model_event(y, p, modes, gel, which, ws)
+                    if fast:
+                        glo = model_event_fast(y, p, modes, gel, which)
+                        ghi = model_event_fast(y1, p, modes, gel, which)
+                    else:
+                        glo = model_event(y, p, modes, gel, which, ws)
+                        ghi = model_event(y1, p, modes, gel, which, ws)
                     hi = h
-                    ghi = model_event(y1, p, modes, gel, which, ws)
                     for i in range(n):
                         ytry[i] = y1[i]
                     side = np.int64(0)
@@ -383,7 +371,10 @@ def _templates(stamp):
                             hx = 0.5 * (lo + hi)
                         model_step(y, hx, p, modes, ws, K, ys, f, yr)
                         root_steps += 1
-                        gx = model_event(yr, p, modes, gel, which, ws)
+                        if fast:
+                            gx = model_event_fast(yr, p, modes, gel, which)
+                        else:
+                            gx = model_event(yr, p, modes, gel, which, ws)
                         crossed = gx >= 0.0
                         if crossed:
                             for i in range(n):
@@ -455,6 +446,7 @@ def _templates(stamp):
         ictl[I_NREC], ictl[I_NEV] = nrec, nev
         ictl[I_STEPS], ictl[I_REJECTED] = steps, rejected
         ictl[I_ROOT], ictl[I_JAC] = root_steps, jac_evals
+        scratch[0] = scratch[0]  # the borrowed views' memory lives until here
         return result
 
     return rodas_step, advance
@@ -462,7 +454,7 @@ def _templates(stamp):
 
 MODEL_FUNCTIONS = ("rhs", "jacobian", "factor", "solve", "error_norm", "event", "switch",
                    "begin_segment", "kick", "check", "record", "fast", "rhs_fast",
-                   "event_fast")
+                   "event_fast", "jacobian_fast")
 """What a model module defines for the core (module docstring), plus ``N_WHICH``."""
 
 
