@@ -161,6 +161,18 @@ declare("rate_law", off="linear",
 declare("measurement_noise", off=0.0,
         implemented={"reduced": ANY, "full": ANY},
         description="Gaussian noise on the observed width (the receiver's sensor)")
+declare("frame_interval", off=0.0,
+        implemented={"reduced": ANY, "full": ANY},
+        description="camera frames: the width sampled every frame_interval tau (the "
+                    "receiver's sensor)")
+declare("width_quantum", off=0.0,
+        implemented={"reduced": ANY, "full": ANY},
+        description="pixel quantisation: the observed width rounded to multiples of "
+                    "width_quantum a0 (the receiver's sensor)")
+declare("baseline_drift", off=0.0,
+        implemented={"reduced": ANY, "full": ANY},
+        description="linear drift of the observed width, baseline_drift a0 per tau (the "
+                    "receiver's sensor; linear, not a random walk: no seed)")
 declare("chemical_noise", off=0.0,
         implemented={"reduced": ANY, "full": ANY},
         description="chemical Langevin noise of the reactions")

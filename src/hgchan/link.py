@@ -94,17 +94,19 @@ class Transmission:
 
 
 def observe_width(t: np.ndarray, w: np.ndarray, noise: float, seed: int,
-                  frame: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
-    """What the receiver sees of gel 1's width: the trace itself, or, with measurement
-    noise, frames every ``frame`` tau with Gaussian noise of ``noise`` times the swing."""
-    if noise <= 0:
-        return t, w
-    grid = np.arange(t[0], t[-1], frame)
-    # np.interp at a jump pair takes the value after the jump: the frame sees the new width
-    clean = np.interp(grid, t, w)
-    swing = float(np.max(w) - np.min(w)) or 1.0
-    rng = np.random.default_rng(seed)
-    return grid, clean + rng.normal(0.0, noise * swing, grid.size)
+                  frame: float = 0.05, *, frame_interval: float = 0.0,
+                  quantum: float = 0.0, drift: float = 0.0
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """What the receiver sees of gel 1's width (:mod:`hgchan.receiver.sensor`): the trace
+    itself, or camera frames (every ``frame_interval`` tau; with measurement noise and no
+    frame interval, every ``frame`` tau) with linear baseline ``drift``, Gaussian noise of
+    ``noise`` times the swing, and pixel quantisation ``quantum``."""
+    from hgchan.receiver.sensor import Sensor
+
+    if frame_interval <= 0 and noise > 0:
+        frame_interval = frame
+    return Sensor(frame_interval=frame_interval, baseline_drift=drift,
+                  measurement_noise=noise, width_quantum=quantum, seed=seed).observe(t, w)
 
 
 def _synchronised_windows(observed: tuple[np.ndarray, np.ndarray],
@@ -248,7 +250,9 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
         channel_options: passed to the channel model (``rtol``, ``atol``, ...).
     """
     from hgchan.channel import channel_for
+    from hgchan.receiver.sensor import Sensor, aliasing_warning, check_frame_interval
 
+    check_frame_interval(scene.frame_interval, protocol.dtau)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     if noise_seed is not None and scene.chemical_noise and noise_seed != scene.seed:
@@ -275,7 +279,7 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
 
     t2 = time.perf_counter()
     seed = scene.seed if noise_seed is None else noise_seed
-    observed = observe_width(trace.t, trace.receiver_width, scene.measurement_noise, seed)
+    observed = Sensor.of_scene(scene, seed).observe(trace.t, trace.receiver_width)
     windows = schedule.windows()
     if sync == "preamble":
         windows = _synchronised_windows(observed, schedule, preamble, protocol)
@@ -295,6 +299,11 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
             f"(T ~ {longest:.3g} at E = {protocol.levels[0]:g}"
             f"{', full model, storage weighting' if channel.name == 'full' else ''}): "
             "expect symbol errors")
+    if scene.frame_interval > 0:
+        level_periods = [_formula_period(scene, protocol, float(e), channel.name)
+                         for e in protocol.levels]
+        warnings += aliasing_warning(scene, min(
+            (T for T in level_periods if np.isfinite(T)), default=float("nan")))
     return Transmission(text="", decoded_text="", scene=scene, protocol=protocol,
                         decoder=decoder, schedule=schedule, trace=trace, observed=observed,
                         window_periods=periods, decoded=decoded, timings=timings,

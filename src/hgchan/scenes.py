@@ -85,6 +85,16 @@ class Scene(BaseModel):
         "linear", "reaction rate kappa_i*Phi_i (linear) or kappa_i (constant)", "switch")
     measurement_noise: float = _f(
         0.0, "measurement noise on the width, sigma as a fraction of the swing", ge=0, lt=1)
+    frame_interval: float = _f(
+        0.0, "camera frame interval: the width is sampled every frame_interval tau "
+        "(0 = the trace itself; must be shorter than the protocol's dtau)", "tau", ge=0,
+        allow_inf_nan=False)
+    width_quantum: float = _f(
+        0.0, "pixel size: the observed width is rounded to multiples of it (0 = exact)",
+        "a0", ge=0, le=1, allow_inf_nan=False)
+    baseline_drift: float = _f(
+        0.0, "linear drift of the observed width's baseline (the sensor's zero)",
+        "a0 per tau", ge=-1, le=1, allow_inf_nan=False)
     chemical_noise: float = _f(
         0.0, "chemical Langevin noise amplitude sigma = 1/sqrt(molecules per unit volume), "
         "at most 0.1", ge=0)

@@ -7,8 +7,9 @@ compressed equilibria, the formula decoder's decision thresholds, the integrator
 
 The batch path gives the same window periods and decisions as
 :func:`hgchan.link.send_symbols` on the same symbols (tested); it covers the reduced model
-with instant swelling, no measurement noise (with it the receiver sees noisy frames, not
-the events: the caller falls back to the per-message path), the ``zero-crossing`` receiver
+with instant swelling, no measurement noise nor any other observation model of
+:mod:`hgchan.receiver.sensor` (with them the receiver sees camera frames, not the events:
+the caller falls back to the per-message path), the ``zero-crossing`` receiver
 with the median estimator, and the formula decoders (``formula``, ``formula-volume``,
 ``formula-storage``; the ``calibrated`` one learns per message: per-message path). Chemical
 noise is supported (each message its seed). A message in which the receiver gel slides
@@ -101,6 +102,12 @@ def batch_unsupported(scene: Scene, protocol: Protocol, decoder: str = "formula"
         return f"swelling = {scene.swelling!r} (the receiver width is not two-level)"
     if scene.measurement_noise > 0:
         return "measurement noise (the receiver sees noisy frames, not the events)"
+    from hgchan.receiver.sensor import active_observation
+
+    observed = active_observation(scene)
+    if observed:
+        return (f"{', '.join(observed)} (the receiver sees the camera's frames, not the "
+                "events)")
     reason = _receiver_reason(receiver, dict(receiver_options or {}))
     if reason:
         return reason

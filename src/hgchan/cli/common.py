@@ -255,23 +255,26 @@ def check_plot(plot: Path | None) -> None:
 
 
 def emit(*, json_: bool, data: Callable[[], dict[str, Any]], render: Callable[[], None],
-         plot: Path | None = None, draw: Callable[[Path], Any] | None = None) -> None:
+         plot: Path | None = None, draw: Callable[[Path], Any] | None = None,
+         more: Sequence[tuple[Path | None, Callable[[Path], Any]]] = ()) -> None:
     """The ``--plot``/``--json`` ending of a command.
 
-    Draws the figure to ``plot`` (with ``draw``), then prints either ``data()`` as JSON
-    (the only thing on stdout; "plot: wrote" goes to stderr) or the human-readable view
-    (``render()``, then "plot: wrote" on stdout).
+    Draws the figure to ``plot`` (with ``draw``) and each further ``(path, draw)`` of
+    ``more`` whose path is given, then prints either ``data()`` as JSON (the only thing on
+    stdout; "plot: wrote" goes to stderr) or the human-readable view (``render()``, then
+    "plot: wrote" on stdout).
     """
-    if plot is not None and draw is not None:
-        draw(plot)
+    figures = [(p, d) for p, d in ((plot, draw), *more) if p is not None and d is not None]
+    for path, drawer in figures:
+        drawer(path)
     if json_:
         print_json(data())
-        if plot is not None:
-            console(stderr=True).print(f"plot: wrote {plot}")
+        for path, _ in figures:
+            console(stderr=True).print(f"plot: wrote {path}")
         return
     render()
-    if plot is not None:
-        console().print(f"plot: wrote {plot}")
+    for path, _ in figures:
+        console().print(f"plot: wrote {path}")
 
 
 def progress_callback(label: str = "full model") -> Callable[[float, float], None]:

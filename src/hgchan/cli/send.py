@@ -6,6 +6,7 @@ model comparison. The library behind them: :mod:`hgchan.link`,
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Annotated, Any, Optional
 
 import typer
@@ -20,6 +21,16 @@ from hgchan.cli.common import (DEFAULT_PROTOCOL, DEFAULT_SCENE, CellsOpt, Decode
                                scene_for_model, split_sets, warn)
 
 app = typer.Typer()
+
+EyeOpt = Annotated[Optional[Path], typer.Option(
+    "--eye", metavar="FILE.png", dir_okay=False,
+    help="Also save the period eye diagram: the period between successive crossings "
+         "against the time within the symbol, over all symbols, coloured by the symbol "
+         "sent, with the decision thresholds.")]
+DecisionsOpt = Annotated[Optional[Path], typer.Option(
+    "--decisions", metavar="FILE.png", dir_okay=False,
+    help="Also save the decision regions: histograms of the strain estimate per sent "
+         "symbol, with the thresholds.")]
 
 StrainOpt = Annotated[Optional[float], typer.Option(
     "--strain", "-E", help="Constant strain of the sender gel, in \\[0, 1) "
@@ -72,11 +83,13 @@ def send(
     rtol: RtolOpt = None,
     cells: CellsOpt = None,
     plot: PlotOpt = None,
+    eye: EyeOpt = None,
+    decisions: DecisionsOpt = None,
     json_: JsonOpt = False,
 ) -> None:
     """Send TEXT through the channel and decode it from the receiver gel's period.
 
-    Prints one row per symbol window (sent digit, strain level, measured period, strain estimate Ê, decoded digit) and a verdict line; warnings go to stderr. Give the text as TEXT or as [bold]--message NAME|FILE[/bold] (a built-in message or a text file), not both.
+    Prints one row per symbol window (sent digit, strain level, measured period, strain estimate Ê, decoded digit) and a verdict line; warnings go to stderr. [bold]--plot[/bold] draws strain, widths, the receiver gel's instantaneous frequency and periods; [bold]--eye[/bold] and [bold]--decisions[/bold] the period eye diagram and the decision regions. Give the text as TEXT or as [bold]--message NAME|FILE[/bold] (a built-in message or a text file), not both.
 
     [bold]Exit code 0 even when symbols are decoded wrong[/bold]: errors are the measurement, not a failure. Exit 2 on bad input, 3 on a numerical failure of the channel.
     """
@@ -94,7 +107,8 @@ def send(
     sc = scene_for_model(load_scene(scene, scene_over), model)
     pr = load_protocol(protocol, protocol_over)
     pr.encode(text)  # bad text fails here, before any simulation
-    check_plot(plot)
+    for path in (plot, eye, decisions):
+        check_plot(path)
     dec = make_decoder(decoder, sc, pr)
     if sync not in ("known", "preamble"):
         from hgchan.errors import InputError
@@ -125,7 +139,18 @@ def send(
 
         plot_transmission(tx, path)
 
-    emit(json_=json_, data=tx.to_dict, render=render, plot=plot, draw=draw)
+    def draw_eye(path: Any) -> None:
+        from hgchan.plotting import plot_eye
+
+        plot_eye(tx, path)
+
+    def draw_decisions(path: Any) -> None:
+        from hgchan.plotting import plot_decisions
+
+        plot_decisions(tx, path)
+
+    emit(json_=json_, data=tx.to_dict, render=render, plot=plot, draw=draw,
+         more=[(eye, draw_eye), (decisions, draw_decisions)])
 
 
 def _transmission_table(tx: Any) -> Table:

@@ -148,6 +148,11 @@ def sweep(
     from hgchan.analysis.sweep import cell_tasks
 
     tasks = cell_tasks(sc, pr, axes, settings)  # bad grid values fail before the file
+    from hgchan.receiver.sensor import check_frame_interval
+
+    # where scene and protocol meet (a lazily built grid: its cells refuse when they run)
+    for task in (tasks if tasks.eager else []):
+        check_frame_interval(task.scene["frame_interval"], task.protocol["dtau"])
     err = console(stderr=True)
     show = progress and not json_ and err.is_terminal
     with ResultStore(results) as store:

@@ -1,7 +1,10 @@
 """Figures of hgchan: one module per figure family, one shared save.
 
 - :mod:`~hgchan.plotting.figure`: the Agg backend, :func:`check_path`, :func:`save_figure`;
-- :mod:`~hgchan.plotting.transmission`: the paper's send-signal figure (``hgchan send``);
+- :mod:`~hgchan.plotting.transmission`: the paper's send-signal figure, with the receiver
+  gel's instantaneous frequency (``hgchan send --plot``);
+- :mod:`~hgchan.plotting.demodulator`: the period eye diagram and the decision regions
+  (``hgchan send --eye``, ``--decisions``);
 - :mod:`~hgchan.plotting.steady`: steady oscillation at one strain (``hgchan simulate``);
 - :mod:`~hgchan.plotting.compare`: full against reduced model (``hgchan compare``);
 - :mod:`~hgchan.plotting.oscillators`: stability, locking, spectra (``hgchan analyze``);
@@ -18,6 +21,7 @@ from __future__ import annotations
 
 from hgchan.plotting.accuracy import plot_budget, plot_ladder
 from hgchan.plotting.compare import plot_comparison
+from hgchan.plotting.demodulator import plot_decisions, plot_eye
 from hgchan.plotting.figure import DPI, GEL_COLORS, LEGEND_STYLE, check_path, pyplot, save_figure
 from hgchan.plotting.oscillators import plot_locking, plot_spectrum, plot_stability
 from hgchan.plotting.steady import plot_steady
@@ -25,5 +29,5 @@ from hgchan.plotting.sweep import write_plots
 from hgchan.plotting.transmission import plot_transmission
 
 __all__ = ["DPI", "GEL_COLORS", "LEGEND_STYLE", "check_path", "plot_budget", "plot_comparison",
-           "plot_ladder", "plot_locking", "plot_spectrum", "plot_stability", "plot_steady",
+           "plot_decisions", "plot_eye", "plot_ladder", "plot_locking", "plot_spectrum", "plot_stability", "plot_steady",
            "plot_transmission", "pyplot", "save_figure", "write_plots"]

@@ -1,6 +1,8 @@
 """Figures of a sweep's bandwidth report (``hgchan report --plot-dir``): the SER heatmap
 over the first two grid axes, SER against dtau per group with interval bands, and rates
-against the first axis."""
+against the first axis. A cell without errors is drawn at the upper end of its 95 %
+interval, marked as an upper bound (``≤`` in the heatmap, an open downward triangle in the
+curves): it was not measured at any particular value below that."""
 
 from __future__ import annotations
 
@@ -15,7 +17,7 @@ from hgchan.plotting.figure import pyplot, save_figure
 if TYPE_CHECKING:
     from hgchan.analysis.report import Report
 
-__all__ = ["write_plots"]
+__all__ = ["is_bound", "plotted_ser", "write_plots"]
 
 #: resolution of the report's PNG files
 SWEEP_DPI = 110
@@ -38,6 +40,26 @@ def _is_log(values: list[float]) -> bool:
     return v.size > 2 and np.all(v > 0) and v.max() / v.min() > 50
 
 
+def is_bound(cell: dict[str, Any]) -> bool:
+    """Whether a cell is drawn as an upper bound: symbols sent, no symbol error."""
+    errors = cell["errors"] if "errors" in cell else cell["ser"]
+    return bool(cell.get("symbols", 1)) and errors == 0
+
+
+def plotted_ser(cell: dict[str, Any]) -> float:
+    """The SER a cell is drawn at: its estimate, or, with zero errors, the upper end of its
+    95 % interval (``ser_high``), drawn as an upper bound (not as a point at a floor).
+
+    >>> plotted_ser({"ser": 0.0, "errors": 0, "ser_high": 0.0183, "symbols": 200})
+    0.0183
+    >>> plotted_ser({"ser": 0.05, "errors": 10, "ser_high": 0.09, "symbols": 200})
+    0.05
+    """
+    if not cell.get("symbols", 1):
+        return float("nan")  # nothing sent: nothing to draw
+    return float(cell["ser_high"]) if is_bound(cell) else float(cell["ser"])
+
+
 def write_plots(report: Report, folder: str | Path) -> list[Path]:
     """Heatmap, SER-vs-dtau curves and rate-vs-first-axis plots as PNG files in
     ``folder`` (created if missing); returns the paths written."""
@@ -54,9 +76,7 @@ def write_plots(report: Report, folder: str | Path) -> list[Path]:
     second = report.time_axis if report.time_axis else (axes[1] if len(axes) > 1 else None)
     title = f"{report.run['scene_name']} / {report.run['protocol_name']}"
 
-    def floor_ser(c: dict[str, Any]) -> float:
-        # zero errors: plot at half an error, so it shows on a log scale
-        return max(c["ser"], 0.5 / max(c["symbols"], 1))
+    floor_ser = plotted_ser
 
     if second is not None:
         xs = _ordered([c.get(second) for c in cells])
@@ -73,11 +93,16 @@ def write_plots(report: Report, folder: str | Path) -> list[Path]:
         ax.set_yticks(range(len(ys)), [_label(y) for y in ys])
         ax.set_xlabel(second)
         ax.set_ylabel(first)
+        bounds = np.zeros(grid.shape, dtype=bool)
+        for c in cells:
+            if repr(c.get(first)) in yr and repr(c.get(second)) in xr:
+                bounds[yr.index(repr(c[first])), xr.index(repr(c[second]))] = is_bound(c)
         for (i, j), v in np.ndenumerate(grid):
             if np.isfinite(v):
-                ax.text(j, i, f"{v:.2g}", ha="center", va="center", fontsize=7,
-                        color="white" if v > 0.03 else "black")
-        fig.colorbar(im, ax=ax, label="log10 SER (0 errors: 0.5/n)")
+                ax.text(j, i, ("≤" if bounds[i, j] else "") + f"{v:.2g}", ha="center",
+                        va="center", fontsize=7, color="white" if v > 0.03 else "black")
+        fig.colorbar(im, ax=ax, label=f"log10 SER (≤: 0 errors, upper end of the "
+                                      f"{report.ci} 95 % interval)")
         ax.set_title(f"SER: {title}", fontsize=9)
         fig.tight_layout()
         path = folder / "ser_heatmap.png"
@@ -95,19 +120,26 @@ def write_plots(report: Report, folder: str | Path) -> list[Path]:
             ordered.sort(key=lambda m: m[0][first])
         for k, members in enumerate(ordered):
             members.sort(key=lambda c: c["dtau"])
-            x = [c["dtau"] for c in members]
-            y = [floor_ser(c) for c in members]
+            x = np.array([c["dtau"] for c in members], dtype=float)
+            y = np.array([floor_ser(c) for c in members], dtype=float)
+            bound = np.array([is_bound(c) for c in members], dtype=bool)
             lo = [max(c["ser_low"], 1e-4) for c in members]
             hi = [c["ser_high"] for c in members]
             color = cmap(k / max(len(groups) - 1, 1))
             label = ", ".join(_label(members[0].get(a)) for a in axes if a != report.time_axis)
-            ax.plot(x, y, "o-", color=color, ms=3, lw=1, label=label)
+            ax.plot(x, y, "-", color=color, lw=1, label=label)
+            ax.plot(x[~bound], y[~bound], "o", color=color, ms=3, gid="measured")
+            # zero errors: the upper end of the interval, an arrow pointing down
+            ax.plot(x[bound], y[bound], "v", color=color, ms=6, mfc="none",
+                    gid="upper bound")
             ax.fill_between(x, lo, hi, color=color, alpha=0.07, lw=0)
         ax.axhline(report.target_ser, color="red", ls="--", lw=0.8,
                    label=f"target {report.target_ser:g}")
         ax.set_yscale("log")
         ax.set_ylim(1e-4, 1.1)
         ax.set_xlabel("dtau [tau]")
+        ax.plot([], [], "v", color="0.3", mfc="none", ms=6,
+                label="0 errors: upper end of the interval")
         ax.set_ylabel(f"SER ({report.ci} 95 % band)")
         ax.legend(fontsize=6, ncol=2, title=", ".join(a for a in axes
                                                       if a != report.time_axis),

@@ -1,0 +1,235 @@
+r"""Pictures of the demodulator for one :class:`~hgchan.link.Transmission`
+(``hgchan send --eye FILE --decisions FILE``; the frequency track is panel (c) of
+``--plot``, :mod:`hgchan.plotting.transmission`).
+
+- **Period eye diagram** (:func:`plot_eye`): every period between successive receiver
+  events (upward crossings for ``zero-crossing``, whole-cycle passages of the phase for
+  ``hilbert`` and ``pll``), :math:`T_i = c_{i+1} - c_i`, plotted at the time its end
+  :math:`c_{i+1}` has within the symbol slot it falls in, :math:`c_{i+1} - t_k`, coloured
+  by the symbol sent in that slot and overlaid over all slots. The horizontal lines are the
+  decision thresholds in period (:func:`decision_thresholds`): an open eye is a band
+  between them that every settled period of a symbol stays in.
+- **Decision regions** (:func:`plot_decisions`): histograms of the strain estimate
+  :math:`\hat E` per sent symbol, with the strain thresholds between the regions.
+
+A sweep's stored cells hold counts (confusion matrix, mean and spread of
+:math:`|\hat E - E|`), not per-window periods or estimates, so these two pictures are
+drawn from a transmission only.
+
+Decision thresholds
+-------------------
+The formula decoders snap :math:`\hat E = T^{-1}(T)` to the nearest level: the strain
+thresholds are the midpoints :math:`(E_d + E_{d+1})/2` of adjacent sorted levels and the
+period thresholds the formula there, :math:`T((E_d + E_{d+1})/2)`. The ``calibrated``
+decoder decides by the nearest learned period in :math:`\log T`: its period thresholds are
+the geometric means :math:`\sqrt{T_d T_{d+1}}` of adjacent learned periods, its strain
+thresholds those interpolated as it interpolates :math:`\hat E`. Decoders that decide from
+templates or sequences (``template``, ``viterbi``) have no single threshold per window;
+the same geometric means of their reference periods are drawn, dashed, as a guide.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from hgchan.plotting.figure import pyplot, save_figure
+
+if TYPE_CHECKING:
+    from hgchan.link import Transmission
+
+__all__ = ["EyePoints", "Thresholds", "decision_thresholds", "decisions_figure",
+           "eye_figure", "eye_points", "plot_decisions", "plot_eye", "symbol_colors"]
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """Decision thresholds between adjacent levels (sorted by strain).
+
+    Attributes:
+        strain: :math:`K - 1` strain thresholds.
+        period: the period at each of them.
+        exact: whether the decoder decides by them (False: a guide, drawn dashed).
+        rule: one line saying where they come from.
+    """
+
+    strain: np.ndarray
+    period: np.ndarray
+    exact: bool
+    rule: str
+
+
+@dataclass(frozen=True)
+class EyePoints:
+    """The points of a period eye diagram: time within the slot, period, sent symbol."""
+
+    phase: np.ndarray
+    period: np.ndarray
+    symbol: np.ndarray
+
+
+def eye_points(events: Any, slot_edges: Any, symbols: Any) -> EyePoints:
+    """Periods between successive ``events`` at the time their end has within its slot.
+
+    Args:
+        events: sorted event times (crossings) of the whole record.
+        slot_edges: slot boundaries :math:`t_0 < t_1 < \\dots < t_n`.
+        symbols: the symbol of each of the ``n`` slots.
+
+    >>> p = eye_points([10.0, 60.0, 110.0, 160.0], [0.0, 100.0, 200.0], [2, 0])
+    >>> p.phase.tolist(), p.period.tolist(), p.symbol.tolist()
+    ([60.0, 10.0, 60.0], [50.0, 50.0, 50.0], [2, 0, 0])
+    """
+    c = np.asarray(events, dtype=float)
+    edges = np.asarray(slot_edges, dtype=float)
+    sym = np.asarray(symbols, dtype=int)
+    if c.size < 2:
+        return EyePoints(np.empty(0), np.empty(0), np.empty(0, dtype=int))
+    end = c[1:]
+    k = np.searchsorted(edges, end, side="right") - 1
+    keep = (k >= 0) & (k < sym.size)
+    k = k[keep]
+    return EyePoints(end[keep] - edges[k], np.diff(c)[keep], sym[k])
+
+
+def decision_thresholds(tx: Transmission) -> Thresholds:
+    """The thresholds of ``tx``'s decoder (module docstring)."""
+    from hgchan.decoder import make_decoder
+
+    levels = np.asarray(tx.protocol.levels, dtype=float)
+    order = np.argsort(levels, kind="stable")
+    srt = levels[order]
+    mids = 0.5 * (srt[1:] + srt[:-1])
+    dec = make_decoder(tx.decoder, tx.scene, tx.protocol)
+    formula = getattr(dec, "period_of_strain", None)
+    if formula is not None:
+        period = np.array([_safe(formula, float(m)) for m in mids])
+        return Thresholds(mids, period, True,
+                          "formula period at the midpoints between adjacent levels")
+    ref = np.asarray(tx.decoded.reference_periods, dtype=float)[order]
+    period = np.sqrt(ref[1:] * ref[:-1])
+    ok = np.isfinite(ref)
+    strain = np.full(mids.shape, np.nan)
+    if ok.sum() >= 2:
+        by_t = np.argsort(ref[ok])
+        strain = np.interp(period, ref[ok][by_t], srt[ok][by_t])
+    exact = tx.decoder == "calibrated"
+    return Thresholds(strain, period, exact,
+                      "geometric mean of adjacent " + ("learned" if exact else "reference")
+                      + " periods" + ("" if exact else " (a guide: this decoder decides "
+                                      "from templates)"))
+
+
+def _safe(f: Any, x: float) -> float:
+    from hgchan.errors import InputError
+
+    try:
+        return float(f(x))
+    except InputError:
+        return float("nan")
+
+
+def symbol_colors(radix: int) -> list[Any]:
+    """One colour per symbol (viridis, as the sweep figures)."""
+    cmap = pyplot().get_cmap("viridis")
+    return [cmap(d / max(radix - 1, 1) * 0.9) for d in range(radix)]
+
+
+def _threshold_lines(ax: Any, values: np.ndarray, exact: bool, *, vertical: bool) -> None:
+    label = "decision threshold" if exact else "threshold (guide)"
+    for v in values:
+        if np.isfinite(v):
+            line = ax.axvline if vertical else ax.axhline
+            line(v, color="tab:red", ls="-" if exact else "--", lw=1, label=label)
+            label = None
+
+
+def _legend_and_title(fig: Any, ax: Any, title: str) -> None:
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+    fig.suptitle(title, fontsize=9, x=0.01, ha="left")
+
+
+def eye_figure(points: EyePoints, thresholds: Thresholds, *, slot: float, radix: int,
+               levels: Any = None, title: str = "") -> Any:
+    """The eye diagram's figure (not saved): one line of markers per symbol, in order."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(9.0, 4.8), constrained_layout=True)
+    colors = symbol_colors(radix)
+    for d in range(radix):
+        sel = points.symbol == d
+        name = f"{d}" if levels is None else f"{d} (E = {levels[d]:g})"
+        ax.plot(points.phase[sel], points.period[sel], "o", ms=3, alpha=0.6,
+                color=colors[d], label=f"sent {name}: {int(sel.sum())} periods")
+    _threshold_lines(ax, thresholds.period, thresholds.exact, vertical=False)
+    ax.set_xlim(0.0, slot)
+    ax.set_xlabel("time within the symbol slot (tau)")
+    ax.set_ylabel("period between successive crossings (tau)")
+    _legend_and_title(fig, ax, title or "period eye diagram")
+    return fig
+
+
+def decisions_figure(strain: Any, sent: Any, thresholds: Thresholds, *, radix: int,
+                     levels: Any, bins: int = 40, title: str = "") -> Any:
+    """The decision-region figure (not saved): one histogram of :math:`\\hat E` per sent
+    symbol over common bins (erasures, ``nan``, counted in the legend)."""
+    plt = pyplot()
+    strain = np.asarray(strain, dtype=float)
+    sent = np.asarray(sent, dtype=int)
+    levels = np.asarray(levels, dtype=float)
+    fig, ax = plt.subplots(figsize=(9.0, 4.5), constrained_layout=True)
+    finite = strain[np.isfinite(strain)]
+    span = np.concatenate([finite, levels])
+    pad = 0.05 * (span.max() - span.min() or 1.0)
+    edges = np.linspace(span.min() - pad, span.max() + pad, bins + 1)
+    colors = symbol_colors(radix)
+    for d in range(radix):
+        mine = strain[sent == d]
+        ok = mine[np.isfinite(mine)]
+        erased = mine.size - ok.size
+        ax.hist(ok, bins=edges, color=colors[d], alpha=0.55,
+                label=f"sent {d} (E = {levels[d]:g}): {ok.size}"
+                      + (f", {erased} erased" if erased else ""))
+        ax.axvline(levels[d], color=colors[d], ls=":", lw=1)
+    _threshold_lines(ax, thresholds.strain, thresholds.exact, vertical=True)
+    ax.set_xlabel("strain estimate Ê (dotted: the levels)")
+    ax.set_ylabel("windows")
+    _legend_and_title(fig, ax, title or "decision regions")
+    return fig
+
+
+def _events(tx: Transmission) -> np.ndarray:
+    events = np.asarray(tx.window_periods.crossings, dtype=float)
+    if events.size < 2:  # a receiver that keeps no record-wide events
+        from hgchan.receiver import find_upward_crossings
+
+        events = find_upward_crossings(*tx.observed)
+    return events
+
+
+def _title(tx: Transmission, what: str) -> str:
+    return (f"{what}: {tx.receiver} receiver, {tx.decoder} decoder, scene {tx.scene.name}, "
+            f"dtau = {tx.protocol.dtau:g}\n{tx.symbol_errors} of {len(tx.sent_symbols)} "
+            "symbol errors")
+
+
+def plot_eye(tx: Transmission, path: str | Path) -> Path:
+    """The period eye diagram of ``tx`` (module docstring) as a PNG."""
+    sched = tx.schedule
+    points = eye_points(_events(tx), sched.switch_times, sched.symbols)
+    th = decision_thresholds(tx)
+    fig = eye_figure(points, th, slot=tx.protocol.dtau + tx.protocol.guard,
+                     radix=tx.protocol.radix, levels=tx.protocol.levels,
+                     title=_title(tx, "period eye") + f"\nlines: {th.rule}")
+    return save_figure(fig, path)
+
+
+def plot_decisions(tx: Transmission, path: str | Path) -> Path:
+    """The decision-region histograms of ``tx`` (module docstring) as a PNG."""
+    th = decision_thresholds(tx)
+    fig = decisions_figure(tx.decoded.strain, tx.sent_symbols, th, radix=tx.protocol.radix,
+                           levels=tx.protocol.levels,
+                           title=_title(tx, "decision regions") + f"\nlines: {th.rule}")
+    return save_figure(fig, path)
