@@ -24,7 +24,7 @@ import pytest
 
 GRID = ["--grid", "Q=logspace(-1,2,8)", "--grid", "dtau=120,150"]
 CELLS = 16
-SMALL = ["-n", "40", "--batch", "20", "--no-progress"]
+SMALL = ["-n", "160", "--batch", "20", "--no-progress"]  # long enough to interrupt
 
 
 def sweep_args(db, workers):
