@@ -118,12 +118,26 @@ class Hgchan:
         assert proc.returncode == 0, proc.stderr
         return [tuple(r) for r in json.loads(proc.stdout)]
 
-    def start(self, *args: str, cwd: Path | None = None) -> subprocess.Popen:
+    def start(self, *args: str, cwd: Path | None = None,
+              ignore_sigint: bool = False) -> subprocess.Popen:
         """A background ``hgchan`` in its own session (a signal to its pid reaches it
-        alone, as ``kill PID`` does; the workers get none)."""
+        alone, as ``kill PID`` does; the workers get none), Ctrl-C at its default or
+        ignored (as a job started with ``nohup`` has it)."""
         return subprocess.Popen(self.command(*args), env=ENV, cwd=cwd,
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                errors="replace", start_new_session=True)
+                                errors="replace", start_new_session=True,
+                                preexec_fn=_ignore_sigint if ignore_sigint else _default_sigint)
+
+
+def _default_sigint() -> None:
+    """In the child: Ctrl-C back to its default, even where the test run itself ignores
+    it (pytest started in the background: a process there inherits SIGINT ignored, and
+    hgchan rightly keeps ignoring it)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 @pytest.fixture
@@ -158,6 +172,30 @@ def wait_for_cells(proc: subprocess.Popen, db: Path, n: int, timeout: float = 90
 def integrity(db: Path) -> str:
     with sqlite3.connect(db) as conn:
         return conn.execute("PRAGMA integrity_check").fetchone()[0]
+
+
+def cpu_seconds(pid: int) -> float | None:
+    """CPU time (user + system) ``pid`` has used, from /proc (None where there is none)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()
+    except OSError:
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def wait_cpu(proc: subprocess.Popen, seconds: float, timeout: float = 120) -> None:
+    """Wait until ``proc`` has used ``seconds`` of CPU (a load-independent point in its
+    run: on a busy machine wall time says little), or ``seconds`` of wall time without
+    /proc."""
+    deadline = time.monotonic() + timeout
+    start = time.monotonic()
+    while proc.poll() is None and time.monotonic() < deadline:
+        used = cpu_seconds(proc.pid)
+        if used is None and time.monotonic() - start >= seconds:
+            return
+        if used is not None and used >= seconds:
+            return
+        time.sleep(0.02)
 
 
 def children(pid: int) -> list[int]:
@@ -198,5 +236,5 @@ def kill_all(pids: list[int]) -> None:
 
 # the tests reach the helpers through the fixture (conftest is not importable by name
 # under --import-mode=importlib)
-for _helper in (cell_count, wait_for_cells, integrity, children, alive, kill_all):
+for _helper in (cell_count, wait_for_cells, wait_cpu, integrity, children, alive, kill_all):
     setattr(Hgchan, _helper.__name__, staticmethod(_helper))

@@ -23,8 +23,9 @@ import time
 
 import pytest
 
-#: long enough that none of these runs ends before the signal (simulate 3e5 tau takes
-#: ~9 s on an idle machine, the full model's 4500 tau minutes)
+#: long enough that none of these runs ends its integration before the signal: measured
+#: with the kernel of 2026-12, simulate 1e6 tau integrates for ~2.7 s of CPU, the long
+#: message for ~2 s, the full model's 45000 tau for minutes
 LONG_TEXT = "HELLO WORLD " * 50
 RUNS = [
     pytest.param(["simulate", "--duration", "1000000"], 1000000, id="simulate"),
@@ -32,16 +33,17 @@ RUNS = [
     pytest.param(["send", "PRR", "--scene", "short-gap-full", "--set", "dtau=5000"], 45000,
                  id="send-full"),
 ]
-#: the CLI imports and loads its compiled kernels in about a second: a signal after
-#: WAIT seconds arrives inside the integration (or, on a first run, during numba's
-#: compilation, which the interrupt handler also covers: the run stops at its first chunk)
-WAIT = 3.0
+#: the CLI imports and loads its compiled kernels in about a second of CPU: a signal after
+#: WAIT seconds of the child's CPU time (not wall time: the machine may be busy) arrives
+#: inside the integration (or, on a first run, during numba's compilation, which the
+#: interrupt handler also covers: the run stops at its first chunk)
+WAIT = 1.6
 
 
 def _interrupt(hgchan, args, sig):
     proc = hgchan.start(*args)
     try:
-        time.sleep(WAIT)
+        hgchan.wait_cpu(proc, WAIT)
         assert proc.poll() is None, f"ended before the signal: {proc.communicate()}"
         proc.send_signal(sig)
         out, err = proc.communicate(timeout=120)
@@ -64,6 +66,22 @@ def test_ctrl_c_inside_an_integration_exits_130(hgchan, args, duration):
     assert 0 <= tau < total
     if duration is not None:
         assert total == pytest.approx(duration)
+
+
+def test_an_ignored_sigint_stays_ignored(hgchan):
+    """A job started with SIGINT ignored (``nohup``, ``&`` in a script) runs to the end when
+    it gets one, inside the integration or after it: the integrator takes over only the
+    signals the process handles."""
+    proc = hgchan.start("simulate", "--duration", "200000", ignore_sigint=True)
+    try:
+        hgchan.wait_cpu(proc, WAIT)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, err
+    assert "steady state" in out and "interrupted" not in err
 
 
 def test_sigterm_inside_an_integration_exits_143(hgchan):

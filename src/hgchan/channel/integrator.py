@@ -74,7 +74,7 @@ def compiled_or_cached(entry: Any, args: tuple) -> bool:
 def interrupt_flag() -> Iterator[list[int]]:
     """While active, SIGINT and SIGTERM set a flag (the list gets the signal's number)
     instead of raising inside compiled code; a second Ctrl-C raises at once. Outside the
-    main thread it does nothing."""
+    main thread it does nothing, and a signal the process ignores stays ignored."""
     flag: list[int] = []
     if threading.current_thread() is not threading.main_thread():
         yield flag
@@ -85,7 +85,10 @@ def interrupt_flag() -> Iterator[list[int]]:
             raise KeyboardInterrupt
         flag.append(signum)
 
-    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    # a signal the process ignores stays ignored (a job started with ``nohup`` or ``&`` in
+    # a script ignores SIGINT, and must not stop at Ctrl-C inside an integration only)
+    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)
+           if signal.getsignal(s) is not signal.SIG_IGN}
     try:
         for s in old:
             signal.signal(s, handler)
