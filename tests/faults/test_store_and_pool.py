@@ -240,3 +240,78 @@ def test_compare_protocol_refuses_batch_zero_and_a_negative_seed():
         compare_protocol(SCENE, PROTOCOL, batch=0)
     with pytest.raises(InputError, match="seed"):
         compare_protocol(SCENE, PROTOCOL, seed=-1)
+
+
+# --------------------------------------------------------------------------- chunk claims
+
+#: one cell of four 20-symbol chunks at dtau = 250 (no errors: all four are needed)
+CHUNKED = SweepSettings(max_symbols=80, batch=10, chunk_symbols=20)
+
+
+def test_a_chunk_claimed_by_a_live_sweep_is_not_computed_again(tmp_path):
+    """Another invocation (of this very process) holds chunk 1 of the only cell; the sweep
+    computes chunks 0, 2 and 3 only, the other one stores chunk 1 meanwhile, and the cell
+    is the one a sweep alone computes, counted once."""
+    from dataclasses import replace
+
+    axes = parse_grid(["Q=40", "dtau=250"])
+    (task,) = cell_tasks(SCENE, PROTOCOL, axes, CHUNKED)
+    key = sweep_mod.run_key(SCENE, PROTOCOL, CHUNKED)
+    with ResultStore(tmp_path / "alone.sqlite") as store:
+        run_sweep(store, SCENE, PROTOCOL, axes, CHUNKED)
+        (alone,) = store.cells(key)
+    with ResultStore(tmp_path / "c.sqlite") as other:
+        other.register_run(key, {"hgchan_version": "t", "scene_name": "s",
+                                 "protocol_name": "p", "scene_toml": "", "scene": {},
+                                 "protocol_toml": "", "protocol": {}, "settings": {},
+                                 "grid": [], "command": ""})
+        inv = other.start_invocation(key, "other", [], "serial", 1, 0)
+        assert other.claim_cell(key, task.cell_key, inv, chunk=1) == "claimed"
+        held = sweep_mod.run_cell(replace(task, chunk=1))
+        computed = []
+
+        def other_stores_its_chunk(t, result):
+            computed.append(t.chunk)
+            if t.chunk == 0:
+                state, _ = other.write_chunk(
+                    key, task.cell_key, 1, task.params, held,
+                    lambda rows: sweep_mod.chunk_decision(rows, 4, CHUNKED.target_errors),
+                    lambda rows: sweep_mod.merge_chunks(task, rows))
+                assert state == "open"                     # chunks 2 and 3 missing
+
+        with ResultStore(tmp_path / "c.sqlite") as store:
+            summary = run_sweep(store, SCENE, PROTOCOL, axes, CHUNKED,
+                                on_chunk=other_stores_its_chunk)
+            (cell,) = store.cells(key)
+        assert computed == [0, 2, 3]
+        assert (summary.computed, summary.skipped, summary.duplicate) == (1, 0, 0)
+        assert summary.total == summary.computed + summary.skipped + len(summary.failed)
+        for field in ("symbols", "errors", "confusion", "strain_err_mean", "messages"):
+            assert cell[field] == alone[field]
+
+
+def test_two_chunked_sweeps_on_one_file_add_up(tmp_path, hgchan):
+    """Two processes sweep the same two chunked cells at once: each finishes, each one's
+    counts add up to the grid, and the table is the one a single sweep writes."""
+    import json
+
+    db = tmp_path / "two.sqlite"
+    procs = [hgchan.start("sweep", "--grid", "Q=10,40", "--grid", "dtau=250", "-n", "80",
+                          "--batch", "10", "--chunk-symbols", "20", "-j", "1",
+                          "--no-progress", "--json", "--results", db) for _ in range(2)]
+    outs = [p.communicate(timeout=180) for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], [err for _, err in outs]
+    outs = [json.loads(out) for out, _ in outs]
+    for o in outs:
+        assert o["cells_computed"] + o["cells_skipped"] + o["cells_failed"] == 2
+    assert sum(o["cells_computed"] for o in outs) == 2     # each cell merged once
+    with ResultStore(tmp_path / "ref.sqlite") as ref:
+        summary = run_sweep(ref, SCENE, PROTOCOL, parse_grid(["Q=10,40", "dtau=250"]),
+                            CHUNKED)
+        expect = {c["cell_key"]: (c["symbols"], c["errors"], c["confusion"])
+                  for c in ref.cells(summary.run_key)}
+    with ResultStore(db) as store:
+        got = {c["cell_key"]: (c["symbols"], c["errors"], c["confusion"])
+               for c in store.cells(outs[0]["run_key"])}
+        assert store._conn.execute("SELECT COUNT(*) FROM claims").fetchone()[0] == 0
+    assert got == expect

@@ -210,6 +210,33 @@ class SymbolTally:
             self.period_sum += float(p.sum())
         self.messages += 1
 
+    #: the additive fields of a tally besides the confusion matrix (:meth:`partial`)
+    SUMS = ("bit_errors", "strain_n", "strain_sum", "strain_sumsq", "period_n",
+            "period_sum", "messages")
+
+    def partial(self) -> dict[str, Any]:
+        """The raw sums of this tally as plain numbers: adding the partials of several
+        tallies (:meth:`add_partial`, in a fixed order) gives the tally of all of them,
+        where :meth:`to_record`'s means could not be combined exactly."""
+        return {"confusion": self.confusion.tolist(),
+                **{k: getattr(self, k) for k in self.SUMS}}
+
+    def add_partial(self, partial: dict[str, Any]) -> None:
+        """Add a :meth:`partial` of another tally with the same radix and labels.
+
+        >>> a, b = SymbolTally(2), SymbolTally(2)
+        >>> a.add([0, 1], [0, -1]); b.add([1], [0])
+        >>> a.add_partial(b.partial()); (a.symbols, a.errors, a.bit_errors, a.messages)
+        (3, 2, 2, 2)
+        """
+        confusion = np.asarray(partial["confusion"], dtype=np.int64)
+        if confusion.shape != self.confusion.shape:
+            raise InputError("confusion", list(confusion.shape),
+                             f"must have the shape {list(self.confusion.shape)}")
+        self.confusion += confusion
+        for k in self.SUMS:
+            setattr(self, k, getattr(self, k) + partial[k])
+
     # --- derived numbers ----------------------------------------------------------------
 
     @property

@@ -5,9 +5,9 @@ Durability rules:
 - WAL journal (readers never block the writer), ``synchronous = FULL`` and a busy timeout,
   so two sweeps (two processes) can write the same file: SQLite serialises their
   transactions; each waits for the other's lock instead of failing.
-- One transaction per finished cell (``BEGIN IMMEDIATE ... COMMIT``): Ctrl-C or ``kill -9``
-  loses at most the cells still being computed, never a committed one, and never leaves a
-  half-written row.
+- One transaction per finished cell, or per finished chunk of a chunked cell
+  (``BEGIN IMMEDIATE ... COMMIT``): Ctrl-C or ``kill -9`` loses at most the cells (chunks)
+  still being computed, never a committed one, and never leaves a half-written row.
 - Only the main process of a sweep writes; workers return results.
 
 Tables:
@@ -25,13 +25,24 @@ Tables:
     the cell. Counts (symbols, errors, erasures, bit errors), the confusion matrix as JSON,
     strain-error moments, wall time. Rerunning the same command finds the finished cells
     and skips them; a grid that grows reuses the cells it shares with an earlier one.
+``chunks``
+    the chunks of a cell with a large symbol budget (:mod:`hgchan.analysis.sweep`: a cell
+    split into seeded chunks that any worker may compute), keyed by ``(run_key, cell_key,
+    chunk)``: symbols, errors and the chunk's raw sums (:meth:`SymbolTally.partial
+    <hgchan.analysis.statistics.SymbolTally.partial>`) as JSON. Each chunk is committed in
+    its own transaction (:meth:`ResultStore.write_chunk`); the same transaction writes the
+    cell's row once the chunks stored decide it (a prefix ``0..k`` without gaps at which
+    the stopping rule is met), merged in chunk order, so the row does not depend on the
+    order the chunks finished in. A resumed sweep computes only the chunks not stored.
 ``failures``
     cells whose computation raised (the message); they are retried on the next run.
 ``claims``
-    the cells an invocation is computing: a sweep claims a cell (in a transaction) before
-    computing it, so two sweeps on one file never compute a cell twice. A claim ends when
-    the cell is written or fails, or when its invocation ends; the claims of an invocation
-    whose process died (same host, pid gone or reused) are taken over.
+    the cells (and chunks) an invocation is computing: a sweep claims a cell or a chunk (in
+    a transaction) before computing it, so two sweeps on one file never compute one twice.
+    The claim of a chunk is keyed ``cell_key#chunk`` (a cell key is a JSON object, so it
+    never ends that way). A claim ends when the cell or chunk is written or fails, or when
+    its invocation ends; the claims of an invocation whose process died (same host, pid
+    gone or reused) are taken over.
 
 Reading (``create=False``: ``export``, ``report``) opens the file read-only, and as
 immutable when its directory cannot be written (no WAL index can be created there).
@@ -51,7 +62,7 @@ import sqlite3
 import sys
 import time
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Callable, Iterator
 from urllib.parse import quote
 
 from hgchan.errors import InputError
@@ -60,7 +71,7 @@ __all__ = ["BUSY_TIMEOUT_S", "SCHEMA_VERSION", "ResultStore"]
 
 #: how long a writer waits for another writer's lock before giving up [s]
 BUSY_TIMEOUT_S = 120.0
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS runs (
@@ -124,6 +135,18 @@ CREATE TABLE IF NOT EXISTS failures (
     error       TEXT NOT NULL,
     at          TEXT NOT NULL
 );
+CREATE TABLE IF NOT EXISTS chunks (
+    run_key      TEXT NOT NULL,
+    cell_key     TEXT NOT NULL,
+    chunk        INTEGER NOT NULL,
+    symbols      INTEGER NOT NULL,
+    errors       INTEGER NOT NULL,
+    partial_json TEXT NOT NULL,
+    wall_time    REAL NOT NULL,
+    finished     TEXT NOT NULL,
+    worker       TEXT NOT NULL,
+    PRIMARY KEY (run_key, cell_key, chunk)
+);
 CREATE TABLE IF NOT EXISTS claims (
     run_key     TEXT NOT NULL,
     cell_key    TEXT NOT NULL,
@@ -150,6 +173,15 @@ def _schema_columns() -> dict[str, list[str]]:
 _CELL_COLUMNS = ("symbols", "errors", "erasures", "bit_errors", "bits", "messages",
                  "noise_seeds", "strain_n", "strain_err_mean", "strain_err_std",
                  "mean_period")
+
+
+def claim_key(cell_key: str, chunk: int | None = None) -> str:
+    """The key of a claim: the cell key, or ``cell_key#chunk`` for one chunk of it.
+
+    >>> claim_key('{"Q":40.0}', 3)
+    '{"Q":40.0}#3'
+    """
+    return cell_key if chunk is None else f"{cell_key}#{int(chunk)}"
 
 
 def _now() -> str:
@@ -389,60 +421,154 @@ class ResultStore:
                              "ORDER BY id").fetchall()
             return [dict(r) for r in rows if self._holder_dead(c, r)]
 
-    def claim_cell(self, run_key: str, cell_key: str, invocation: int) -> str:
-        """Claim a cell for ``invocation`` before computing it, in one transaction.
+    def claim_cell(self, run_key: str, cell_key: str, invocation: int,
+                   chunk: int | None = None) -> str:
+        """Claim a cell (or one ``chunk`` of it) for ``invocation`` before computing it,
+        in one transaction.
 
         Returns:
-            ``"claimed"`` (compute it), ``"finished"`` (it is in the store already) or
-            ``"busy"`` (another running invocation is computing it). A claim of an
-            invocation that ended, or whose process died, is taken over.
+            ``"claimed"`` (compute it), ``"finished"`` (the cell is in the store already),
+            ``"stored"`` (this chunk is, the cell not yet) or ``"busy"`` (another running
+            invocation is computing it). A claim of an invocation that ended, or whose
+            process died, is taken over.
         """
+        claim = claim_key(cell_key, chunk)
         with self.transaction() as c:
             if c.execute("SELECT 1 FROM cells WHERE run_key = ? AND cell_key = ?",
                          (run_key, cell_key)).fetchone():
                 return "finished"
+            if chunk is not None and c.execute(
+                    "SELECT 1 FROM chunks WHERE run_key = ? AND cell_key = ? AND chunk = ?",
+                    (run_key, cell_key, chunk)).fetchone():
+                return "stored"
             holder = c.execute(
                 "SELECT i.* FROM claims k LEFT JOIN invocations i ON i.id = k.invocation "
-                "WHERE k.run_key = ? AND k.cell_key = ?", (run_key, cell_key)).fetchone()
+                "WHERE k.run_key = ? AND k.cell_key = ?", (run_key, claim)).fetchone()
             if (holder is not None and holder["id"] not in (None, invocation)
                     and holder["status"] == "running" and not self._holder_dead(c, holder)):
                 return "busy"
             c.execute("INSERT OR REPLACE INTO claims (run_key, cell_key, invocation, claimed) "
-                      "VALUES (?, ?, ?, ?)", (run_key, cell_key, invocation, _now()))
+                      "VALUES (?, ?, ?, ?)", (run_key, claim, invocation, _now()))
             return "claimed"
+
+    def release_claim(self, run_key: str, cell_key: str, chunk: int | None = None) -> None:
+        """End a claim without writing anything (the cell was decided meanwhile)."""
+        with self.transaction() as c:
+            c.execute("DELETE FROM claims WHERE run_key = ? AND cell_key = ?",
+                      (run_key, claim_key(cell_key, chunk)))
 
     def write_cell(self, run_key: str, cell_key: str, params: dict[str, Any],
                    record: dict[str, Any]) -> bool:
         """Commit one finished cell; ``False`` if the cell was already there (another
         sweep on the same file finished it first: the results are identical)."""
-        values = [record[k] for k in _CELL_COLUMNS]
         with self.transaction() as c:
-            cur = c.execute(
-                "INSERT OR IGNORE INTO cells (run_key, cell_key, params_json, "
-                + ", ".join(_CELL_COLUMNS)
-                + ", confusion_json, wall_time, finished, worker) VALUES ("
-                + ", ".join("?" * (len(_CELL_COLUMNS) + 7)) + ")",
-                (run_key, cell_key, json.dumps(params), *values,
-                 json.dumps(record["confusion"]), float(record["wall_time"]), _now(),
+            return self._insert_cell(c, run_key, cell_key, params, record)
+
+    @staticmethod
+    def _insert_cell(c: sqlite3.Connection, run_key: str, cell_key: str,
+                     params: dict[str, Any], record: dict[str, Any]) -> bool:
+        values = [record[k] for k in _CELL_COLUMNS]
+        cur = c.execute(
+            "INSERT OR IGNORE INTO cells (run_key, cell_key, params_json, "
+            + ", ".join(_CELL_COLUMNS)
+            + ", confusion_json, wall_time, finished, worker) VALUES ("
+            + ", ".join("?" * (len(_CELL_COLUMNS) + 7)) + ")",
+            (run_key, cell_key, json.dumps(params), *values,
+             json.dumps(record["confusion"]), float(record["wall_time"]), _now(),
+             str(record.get("worker", ""))))
+        c.execute("DELETE FROM claims WHERE run_key = ? AND cell_key = ?",
+                  (run_key, cell_key))
+        return cur.rowcount == 1
+
+    def write_chunk(self, run_key: str, cell_key: str, chunk: int, params: dict[str, Any],
+                    record: dict[str, Any],
+                    decide: Callable[[list[tuple[int, int]]], int | None],
+                    merge: Callable[[list[dict[str, Any]]], dict[str, Any]],
+                    ) -> tuple[str, dict[str, Any] | None]:
+        """Commit one finished chunk of a cell, and the cell if the stored chunks decide it.
+
+        In one transaction: the chunk's row (``record``: ``symbols``, ``errors``,
+        ``partial``, ``wall_time``, ``worker``); then, unless the cell is stored already,
+        ``decide`` gets the ``(chunk, errors)`` of every stored chunk of the cell in chunk
+        order and returns the last chunk of the decided prefix (or ``None``: not decided
+        yet); ``merge`` gets the records of chunks ``0..k`` in order and returns the cell's
+        record, which is inserted as :meth:`write_cell` does.
+
+        Returns:
+            ``("merged", record)``: this call wrote the cell; ``("exists", None)``: the cell
+            was there already; ``("open", None)``: not decided yet.
+        """
+        with self.transaction() as c:
+            c.execute(
+                "INSERT OR IGNORE INTO chunks (run_key, cell_key, chunk, symbols, errors, "
+                "partial_json, wall_time, finished, worker) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                (run_key, cell_key, int(chunk), int(record["symbols"]), int(record["errors"]),
+                 json.dumps(record["partial"]), float(record["wall_time"]), _now(),
                  str(record.get("worker", ""))))
             c.execute("DELETE FROM claims WHERE run_key = ? AND cell_key = ?",
-                      (run_key, cell_key))
-            return cur.rowcount == 1
+                      (run_key, claim_key(cell_key, chunk)))
+            return self._merge_chunks(c, run_key, cell_key, params, decide, merge)
+
+    def merge_chunks(self, run_key: str, cell_key: str, params: dict[str, Any],
+                     decide: Callable[[list[tuple[int, int]]], int | None],
+                     merge: Callable[[list[dict[str, Any]]], dict[str, Any]],
+                     ) -> tuple[str, dict[str, Any] | None]:
+        """The second half of :meth:`write_chunk` alone: write the cell if its stored
+        chunks decide it."""
+        with self.transaction() as c:
+            return self._merge_chunks(c, run_key, cell_key, params, decide, merge)
+
+    def _merge_chunks(self, c: sqlite3.Connection, run_key: str, cell_key: str,
+                      params: dict[str, Any], decide: Any, merge: Any,
+                      ) -> tuple[str, dict[str, Any] | None]:
+        if c.execute("SELECT 1 FROM cells WHERE run_key = ? AND cell_key = ?",
+                     (run_key, cell_key)).fetchone():
+            return "exists", None
+        rows = c.execute("SELECT chunk, errors FROM chunks WHERE run_key = ? AND "
+                         "cell_key = ? ORDER BY chunk", (run_key, cell_key)).fetchall()
+        last = decide([(int(r[0]), int(r[1])) for r in rows])
+        if last is None:
+            return "open", None
+        cell = merge(self._chunk_rows(c, run_key, cell_key, last))
+        self._insert_cell(c, run_key, cell_key, params, cell)
+        return "merged", cell
+
+    @staticmethod
+    def _chunk_rows(c: sqlite3.Connection, run_key: str, cell_key: str,
+                    last: int | None = None) -> list[dict[str, Any]]:
+        sql = "SELECT * FROM chunks WHERE run_key = ? AND cell_key = ?"
+        args: tuple[Any, ...] = (run_key, cell_key)
+        if last is not None:
+            sql, args = sql + " AND chunk <= ?", (*args, int(last))
+        out = []
+        for r in c.execute(sql + " ORDER BY chunk", args):
+            d = dict(r)
+            d["partial"] = json.loads(d.pop("partial_json"))
+            out.append(d)
+        return out
 
     def write_failure(self, run_key: str, cell_key: str, params: dict[str, Any],
-                      error: str) -> None:
+                      error: str, chunk: int | None = None) -> None:
+        """Record that a cell (or one ``chunk`` of it) raised ``error``; its claim ends."""
         with self.transaction() as c:
             c.execute("INSERT INTO failures (run_key, cell_key, params_json, error, at) "
                       "VALUES (?, ?, ?, ?, ?)",
                       (run_key, cell_key, json.dumps(params), error, _now()))
             c.execute("DELETE FROM claims WHERE run_key = ? AND cell_key = ?",
-                      (run_key, cell_key))
+                      (run_key, claim_key(cell_key, chunk)))
 
     # --- reading ------------------------------------------------------------------------
 
     def finished_cells(self, run_key: str) -> set[str]:
         rows = self._conn.execute("SELECT cell_key FROM cells WHERE run_key = ?", (run_key,))
         return {r[0] for r in rows}
+
+    def chunks(self, run_key: str, cell_key: str) -> list[dict[str, Any]]:
+        """The stored chunks of a cell, in chunk order (``partial`` decoded from JSON);
+        none for a file written before chunks existed."""
+        if "chunks" not in self._columns():
+            return []
+        return self._chunk_rows(self._conn, run_key, cell_key)
 
     def runs(self) -> list[dict[str, Any]]:
         """All runs, oldest first, with their cell counts."""

@@ -12,6 +12,21 @@ result depends only on the base seed, the run settings and its own grid values â
 order cells run in, on the number of workers or on the executor (local processes or Dask).
 From that generator each message draws its symbols, then its measurement-noise seeds.
 
+Chunks: a cell whose ``max_symbols`` exceeds :attr:`SweepSettings.chunk_symbols` (default
+10^4, rounded down to whole messages) is split into chunks ``0..n-1`` of that many symbols.
+Chunk ``i`` draws from the ``i``-th child of the cell's seed sequence (:func:`chunk_rng`,
+``SeedSequence.spawn``), stops at its budget or at ``target_errors`` errors of its own, and
+runs on any worker; the main process stores each chunk in its own transaction and, in the
+same transaction, the cell once the stored chunks decide it: the first chunk ``k`` at which
+the errors of chunks ``0..k`` reach the target, or the last chunk (:func:`chunk_decision`),
+the counts of chunks ``0..k`` added in chunk order (:func:`merge_chunks`). So the table is
+the same bit for bit whatever ran the chunks and in which order they finished; chunks
+computed past ``k`` by idle workers are kept in the store but left out of the cell; an
+interrupted sweep resumes without recomputing a stored chunk. Memory stays bounded: a
+chunk keeps counts only (the batch path sends at most :data:`CALL_SYMBOLS` symbols per
+compiled call), whatever the cell's budget. A cell of one chunk is computed as before
+(same generator, same run key).
+
 Noise: where a cell's scene has ``measurement_noise > 0``, every message gets fresh noise
 seeds, so a cell averages over as many noise realisations as it sends messages; with
 ``noise_seeds = K > 1`` each message is also decoded under K independent noise seeds (the
@@ -38,7 +53,7 @@ import math
 import re
 import struct
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any, Callable, Iterable, Iterator
 
@@ -55,8 +70,8 @@ if TYPE_CHECKING:
     from hgchan.scenes import Scene
 
 __all__ = ["DEFAULT_GRID", "MAX_GRID_CELLS", "CellGrid", "CellTask", "GridAxis", "SweepSettings", "SweepSummary",
-           "cell_rng", "cell_tasks", "parse_grid", "run_cell", "run_key", "run_sweep",
-           "summarize_cell"]
+           "cell_rng", "cell_tasks", "chunk_decision", "chunk_rng", "merge_chunks",
+           "parse_grid", "run_cell", "run_key", "run_sweep", "summarize_cell"]
 
 #: the grid of ``hgchan sweep`` without ``--grid``: coupling from far too weak to strong
 #: against symbol durations from under one period (T = 56.6 tau at E = 0) to the paper's 250.
@@ -244,6 +259,14 @@ class SweepSettings:
     #: decisions, the strain statistics within ~1e-6); False: every message through
     #: :func:`hgchan.link.send_symbols`
     batched: bool = True
+    #: symbols per chunk of a cell whose ``max_symbols`` exceeds it (rounded down to whole
+    #: messages of ``batch``, at least one); see :func:`chunk_rng`, :func:`chunk_decision`
+    chunk_symbols: int = 10_000
+    #: cells per subdomain of the full model (``None``: the model's default, 24); the
+    #: accuracy ladder on ``short-gap-full`` (``hgchan accuracy --scene short-gap-full
+    #: --set dtau=500 --decoder calibrated --quick``) gives a window-period error of
+    #: 2.2e-5 at 8 cells against 32, some 3000x below the ~6 % between its levels' periods
+    cells: int | None = None
 
     def __post_init__(self) -> None:
         from hgchan.analysis.statistics import StoppingRule
@@ -254,6 +277,13 @@ class SweepSettings:
             raise InputError("batch", self.batch, "must be at least 1")
         if self.noise_seeds < 1:
             raise InputError("noise_seeds", self.noise_seeds, "must be at least 1")
+        for name, low in (("chunk_symbols", 1), ("cells", 8)):
+            value = getattr(self, name)
+            if value is None and name == "cells":
+                continue
+            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) \
+                    or value < low:
+                raise InputError(name, value, f"must be an integer of at least {low}")
         if not 0 < self.rtol < 1:
             raise InputError("rtol", self.rtol, "must lie in (0, 1)")
         from hgchan.decoder import check_decoder_name
@@ -267,7 +297,43 @@ class SweepSettings:
                "model": self.model, "settle_periods": 1}
         if not self.batched:  # only then: the run keys of earlier stores stay valid
             out["batched"] = False
+        if self.chunks > 1:  # only then: a cell of one chunk is computed as before
+            out["chunk_symbols"] = self.chunk_size
+        if self.cells is not None:
+            out["cells"] = self.cells
         return out
+
+    def channel_options(self, scene: Scene) -> dict[str, Any]:
+        """The options of the channel a cell of ``scene`` runs on: tolerances, and the
+        full model's grid if set (an :class:`InputError` on a scene of the reduced model)."""
+        options: dict[str, Any] = {"rtol": self.rtol, "atol": self.rtol * 1e-3}
+        if self.cells is not None:
+            from hgchan.channel.full import FullChannel
+
+            if self.model != "full" and (self.model is not None
+                                         or FullChannel.supports(scene) is not None):
+                raise InputError("cells", self.cells, "sets the grid of the full model "
+                                 "only; this scene runs on the reduced model")
+            options["cells"] = self.cells
+        return options
+
+    @property
+    def chunk_size(self) -> int:
+        """Symbols per chunk: ``chunk_symbols`` rounded down to whole messages.
+
+        >>> SweepSettings(batch=50, chunk_symbols=1234, max_symbols=10**4).chunk_size
+        1200
+        """
+        return self.batch * max(1, int(self.chunk_symbols) // self.batch)
+
+    @property
+    def chunks(self) -> int:
+        """Chunks a cell is split into: ``ceil(max_symbols / chunk_size)``; 1 = not split.
+
+        >>> SweepSettings(batch=50, max_symbols=25_001).chunks
+        3
+        """
+        return -(-self.max_symbols // self.chunk_size)
 
 
 def _dump(model: Any) -> dict[str, Any]:
@@ -311,9 +377,27 @@ def cell_rng(seed: int, cell_key: str) -> np.random.Generator:
     Raises:
         InputError: ``seed`` is not an integer in [0, 2**63).
     """
+    return np.random.default_rng(_cell_seed(seed, cell_key))
+
+
+def _cell_seed(seed: int, cell_key: str, spawn_key: tuple[int, ...] = ()) -> Any:
     seed = check_seed(seed)
     words = struct.unpack("<4I", hashlib.sha256(cell_key.encode()).digest()[:16])
-    return np.random.default_rng(np.random.SeedSequence([int(seed), *words]))
+    return np.random.SeedSequence([int(seed), *words], spawn_key=spawn_key)
+
+
+def chunk_rng(seed: int, cell_key: str, chunk: int) -> np.random.Generator:
+    """The random generator of chunk ``chunk`` of a cell split into chunks: the
+    ``chunk``-th child of the cell's seed sequence (``SeedSequence.spawn``), so a chunk's
+    messages depend only on the base seed, the cell key and the chunk index, not on the
+    worker that computes it or on the other chunks.
+
+    >>> cell = np.random.SeedSequence([0, 1, 2, 3, 4])
+    >>> child = cell.spawn(3)[2]
+    >>> child.spawn_key
+    (2,)
+    """
+    return np.random.default_rng(_cell_seed(seed, cell_key, (int(chunk),)))
 
 
 # --------------------------------------------------------------------------- cells
@@ -328,6 +412,9 @@ class CellTask:
     protocol: dict[str, Any]
     settings: SweepSettings
     cost: float = 1.0
+    #: the chunk of the cell this task computes (``None``: the whole cell, which then
+    #: has a single chunk; see :attr:`SweepSettings.chunks`)
+    chunk: int | None = None
 
 
 class CellGrid(Sequence[CellTask]):
@@ -448,28 +535,61 @@ def symbol_labels(protocol: Protocol) -> Any:
 
 
 def run_cell(task: CellTask) -> dict[str, Any]:
-    """Compute one cell: send random messages until the stopping rule says stop.
+    """Compute one cell, or one chunk of it: send random messages until the stopping rule
+    says stop.
 
-    Returns the cell's record (:meth:`SymbolTally.to_record` plus ``noise_seeds``,
-    ``wall_time`` and ``worker``). Runs in a worker; writes nothing.
+    A whole cell (``task.chunk is None``) stops at ``target_errors`` errors or
+    ``max_symbols`` symbols. Chunk ``i`` of a cell split into ``n`` chunks of ``C =``
+    :attr:`SweepSettings.chunk_size` symbols draws from :func:`chunk_rng` and stops at
+    ``target_errors`` errors of its own or at its budget of ``C`` symbols (the last chunk:
+    what is left of ``max_symbols``); the cell is then decided from its chunks in index
+    order (:func:`chunk_decision`).
+
+    Returns:
+        the cell's record (:meth:`SymbolTally.to_record` plus ``noise_seeds``,
+        ``wall_time`` and ``worker``), or for a chunk ``symbols``, ``errors``, ``partial``
+        (:meth:`SymbolTally.partial` plus ``noise_seeds``), ``wall_time`` and ``worker``.
+        Runs in a worker; writes nothing.
     """
-    from hgchan.analysis.statistics import StoppingRule, SymbolTally, bit_labels
     from hgchan.analysis.store import worker_name
+
+    t0 = time.perf_counter()
+    tally, noise_used = _tally(task)
+    if task.chunk is not None:
+        return {"symbols": tally.symbols, "errors": tally.errors,
+                "partial": {**tally.partial(), "noise_seeds": noise_used},
+                "wall_time": time.perf_counter() - t0, "worker": worker_name()}
+    record = tally.to_record()
+    record.update(noise_seeds=noise_used, wall_time=time.perf_counter() - t0,
+                  worker=worker_name())
+    return record
+
+
+def _tally(task: CellTask) -> tuple[Any, int]:
+    """The tally of a cell or chunk (:func:`run_cell`) and the noise seeds it used."""
+    from hgchan.analysis.statistics import StoppingRule, SymbolTally, bit_labels
     from hgchan.link import send_symbols
     from hgchan.protocols import Protocol as ProtocolModel
     from hgchan.scenes import Scene as SceneModel
 
-    t0 = time.perf_counter()
     st = task.settings
     scene = SceneModel.model_validate(task.scene)
     protocol = ProtocolModel.model_validate(task.protocol)
     radix = protocol.radix
     levels = np.asarray(protocol.levels, dtype=float)
-    rule = StoppingRule(st.target_errors, st.max_symbols)
+    if task.chunk is None:
+        rule = StoppingRule(st.target_errors, st.max_symbols)
+        rng = cell_rng(st.seed, task.cell_key)
+    else:
+        if not 0 <= task.chunk < st.chunks:
+            raise InputError("chunk", task.chunk, f"must lie in [0, {st.chunks})")
+        budget = min(st.chunk_size, st.max_symbols - task.chunk * st.chunk_size)
+        rule = StoppingRule(st.target_errors, budget)
+        rng = chunk_rng(st.seed, task.cell_key, task.chunk)
     tally = SymbolTally(radix, labels=bit_labels(radix, symbol_labels(protocol)))
     repeats = st.noise_seeds if scene.measurement_noise > 0 else 1
-    rng = cell_rng(st.seed, task.cell_key)
     noise_used = 0
+    options = st.channel_options(scene)
     plan = _batch_plan(task, scene, protocol, tally.labels)
     if not isinstance(plan, str):
         _run_batched(plan, task, rule, tally, rng)
@@ -480,8 +600,7 @@ def run_cell(task: CellTask) -> dict[str, Any]:
         for k in range(repeats):
             try:
                 tx = send_symbols(symbols, scene, protocol, decoder=st.decoder,
-                                  model=st.model, noise_seed=int(noise[k]), rtol=st.rtol,
-                                  atol=st.rtol * 1e-3)
+                                  model=st.model, noise_seed=int(noise[k]), **options)
             except InputError as err:
                 if st.decoder != "calibrated" or err.field != "preamble":
                     raise
@@ -494,15 +613,61 @@ def run_cell(task: CellTask) -> dict[str, Any]:
             noise_used += 1 if scene.measurement_noise > 0 else 0
             if rule.done(tally.symbols, tally.errors):
                 break
+    return tally, noise_used
+
+
+def chunk_decision(errors: Sequence[tuple[int, int]], chunks: int,
+                   target_errors: int) -> int | None:
+    """The last chunk of a cell's result, from its stored ``(chunk, errors)`` pairs in
+    chunk order; ``None`` while undecided.
+
+    The cell stops at the first chunk ``k`` at which the errors of chunks ``0..k`` reach
+    ``target_errors``, or at the last chunk. Only a prefix without gaps counts, so the
+    answer does not depend on which chunks finished first; chunks after ``k`` (computed
+    ahead by idle workers) are left out.
+
+    >>> chunk_decision([(0, 3), (1, 4), (3, 9)], chunks=5, target_errors=7)
+    1
+    >>> chunk_decision([(0, 3), (2, 9)], chunks=5, target_errors=7) is None
+    True
+    >>> chunk_decision([(0, 0), (1, 0)], chunks=2, target_errors=7)
+    1
+    """
+    total = 0
+    for expect, (index, count) in enumerate(errors):
+        if index != expect:
+            return None
+        total += count
+        if total >= target_errors or index == chunks - 1:
+            return index
+    return None
+
+
+def merge_chunks(task: CellTask, chunks: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """The record of a cell from the records of its chunks ``0..k`` (in chunk order, as
+    :meth:`~hgchan.analysis.store.ResultStore.write_chunk` passes them): the raw sums
+    added in that order (:meth:`SymbolTally.add_partial`), so the record is the same
+    bit for bit whoever computed the chunks."""
+    from hgchan.analysis.statistics import SymbolTally, bit_labels
+    from hgchan.protocols import Protocol as ProtocolModel
+
+    protocol = ProtocolModel.model_validate(task.protocol)
+    radix = protocol.radix
+    tally = SymbolTally(radix, labels=bit_labels(radix, symbol_labels(protocol)))
+    noise = 0
+    for row in chunks:
+        partial = dict(row["partial"])
+        noise += int(partial.pop("noise_seeds"))
+        tally.add_partial(partial)
     record = tally.to_record()
-    record.update(noise_seeds=noise_used, wall_time=time.perf_counter() - t0,
-                  worker=worker_name())
+    record.update(noise_seeds=noise, wall_time=float(sum(r["wall_time"] for r in chunks)),
+                  worker=",".join(sorted({str(r["worker"]) for r in chunks})))
     return record
 
 
 #: symbols per compiled call of the batch path: memory and the time between looks at
 #: Ctrl-C stay bounded whatever the cell's budget
-CHUNK_SYMBOLS = 5_000
+CALL_SYMBOLS = 5_000
 
 _PLANS: dict[str, Any] = {}
 
@@ -529,7 +694,7 @@ def _batch_plan(task: CellTask, scene: Scene, protocol: Protocol, labels: Any) -
 
 def _run_batched(plan: Any, task: CellTask, rule: Any, tally: Any,
                  rng: np.random.Generator) -> None:
-    """The cell's messages through the batch path, chunk by chunk, drawing the same random
+    """The cell's messages through the batch path, call by call, drawing the same random
     numbers in the same order as the per-message loop of :func:`run_cell` (so the cell
     sends the same messages); the stopping rule is checked after every message, as there.
     A message the batch path hands back (its receiver gel slides) goes through
@@ -546,7 +711,7 @@ def _run_batched(plan: Any, task: CellTask, rule: Any, tally: Any,
         msgs: list[np.ndarray] = []
         seeds: list[int] = []
         size = 0
-        while size < CHUNK_SYMBOLS:
+        while size < CALL_SYMBOLS:
             n = rule.next_batch(planned, st.batch)
             if n == 0:
                 break
@@ -613,7 +778,9 @@ class SweepSummary:
     len(failed)``: ``skipped`` counts the cells found in the store (at the start, or
     finished by another sweep on the same file before their turn came), ``duplicate`` the
     cells another sweep wrote first while this one computed them too (claims prevent
-    that, so it stays 0 unless a claim was taken over from a process thought dead).
+    that, so it stays 0 unless a claim was taken over from a process thought dead). A
+    chunked cell counts once: ``computed`` if this sweep's chunk completed it, ``skipped``
+    if another sweep's did, failed if a chunk it needs raised.
     """
 
     run_key: str
@@ -636,21 +803,89 @@ CLAIM_POLL_S = 0.5
 _WAIT: Any = object()
 
 
+@dataclass
+class _Split:
+    """Where one chunked cell of this sweep stands."""
+
+    task: CellTask
+    #: chunks of it this sweep is computing
+    inflight: set[int] = field(default_factory=set)
+    #: no chunk after this one can be part of the cell (a chunk reached the target alone)
+    limit: int = 2**62
+    #: the first chunk that failed, and its message
+    failure: tuple[int, str] | None = None
+    #: how the cell ended for this sweep: "computed", "skipped", "failed"
+    outcome: str | None = None
+
+
+class _Splits:
+    """The chunked cells of a sweep: which chunks to hand out (:meth:`units`), and each
+    cell's outcome exactly once (:meth:`conclude`), so the summary's counts add up."""
+
+    def __init__(self, summary: SweepSummary):
+        self.summary = summary
+        self.cells: dict[str, _Split] = {}
+
+    def units(self, tasks: Iterable[CellTask]) -> Iterator[CellTask]:
+        """The tasks, a chunked cell as its chunks in index order; a cell's chunks stop
+        once it is decided (looked at lazily, as each unit is claimed)."""
+        for task in tasks:
+            n = task.settings.chunks
+            if n == 1:
+                yield task
+                continue
+            split = self.cells.setdefault(task.cell_key, _Split(task))
+            for i in range(n):
+                if split.outcome is not None or split.failure is not None or i > split.limit:
+                    break
+                yield replace(task, chunk=i)
+
+    def conclude(self, key: str, outcome: str) -> bool:
+        """Record a cell's outcome unless it has one; whether this call recorded it."""
+        split = self.cells[key]
+        if split.outcome is not None:
+            return False
+        split.outcome = outcome
+        if outcome == "skipped":
+            self.summary.skipped += 1
+        return True
+
+    def open(self) -> list[_Split]:
+        return [c for c in self.cells.values() if c.outcome is None]
+
+
 class _Claims:
-    """Hands out the cells to compute, each claimed in the store first
+    """Hands out the cells (and chunks) to compute, each claimed in the store first
     (:meth:`~hgchan.analysis.store.ResultStore.claim_cell`), so two sweeps on one file never
-    compute a cell twice. Cells another sweep holds are looked at again later: taken over
-    if it drops them (it died, or they failed), counted as skipped once it stores them."""
+    compute one twice. Those another sweep holds are looked at again later: taken over if
+    it drops them (it died, or they failed), counted as skipped once it stores the cell."""
 
     def __init__(self, store: ResultStore, key: str, invocation: int,
-                 tasks: Iterable[CellTask], summary: SweepSummary):
+                 tasks: Iterable[CellTask], summary: SweepSummary,
+                 splits: _Splits | None = None):
         self.store, self.key, self.invocation, self.summary = store, key, invocation, summary
-        self._fresh = iter(tasks)
+        self.splits = splits or _Splits(summary)
+        self._fresh = iter(self.splits.units(tasks))
         self._held: list[CellTask] = []
         self._next_look = 0.0
 
     def _claim(self, task: CellTask) -> CellTask | None:
-        state = self.store.claim_cell(self.key, task.cell_key, self.invocation)
+        state = self.store.claim_cell(self.key, task.cell_key, self.invocation, task.chunk)
+        if task.chunk is not None:
+            split = self.splits.cells[task.cell_key]
+            if split.outcome is not None or split.failure is not None or \
+                    task.chunk > split.limit:  # not needed any more
+                if state == "claimed":
+                    self.store.release_claim(self.key, task.cell_key, task.chunk)
+                return None
+            if state == "claimed":
+                split.inflight.add(task.chunk)
+                return task
+            if state == "finished":
+                self.splits.conclude(task.cell_key, "skipped")
+            elif state == "busy":
+                self._held.append(task)
+            return None  # "stored": computed before, resumed without it
         if state == "claimed":
             return task
         if state == "finished":
@@ -717,6 +952,84 @@ class _Signals:
         number = self.received or signal.SIGINT
         return Interrupted(f"interrupted ({signal.Signals(number).name}) after {done}",
                            128 + int(number))
+
+
+class _ChunkResults:
+    """What :func:`run_sweep` does with the result of a chunk: store it (and the cell,
+    once its stored chunks decide it: :func:`chunk_decision`, :func:`merge_chunks`, in the
+    store's transaction), and conclude the cell once: computed, skipped (another sweep
+    wrote it) or failed (a chunk it needs raised)."""
+
+    def __init__(self, store: ResultStore, key: str, splits: _Splits,
+                 summary: SweepSummary, on_result: Callback | None):
+        self.store, self.key, self.splits = store, key, splits
+        self.summary, self.on_result = summary, on_result
+
+    def _rules(self, task: CellTask) -> tuple[Any, Any]:
+        st = task.settings
+        cell = replace(task, chunk=None)
+        return ((lambda rows: chunk_decision(rows, st.chunks, st.target_errors)),
+                (lambda rows: merge_chunks(cell, rows)))
+
+    def add(self, task: CellTask, result: Any) -> None:
+        split = self.splits.cells[task.cell_key]
+        split.inflight.discard(task.chunk)
+        if isinstance(result, BaseException):
+            message = f"chunk {task.chunk}: {type(result).__name__}: {result}"
+            self.store.write_failure(self.key, task.cell_key, task.params, message,
+                                     chunk=task.chunk)
+            if split.failure is None or task.chunk < split.failure[0]:
+                split.failure = (int(task.chunk), message)
+        else:
+            if result["errors"] >= task.settings.target_errors:
+                split.limit = min(split.limit, int(task.chunk))
+            decide, merge = self._rules(task)
+            state, record = self.store.write_chunk(self.key, task.cell_key, task.chunk,
+                                                   task.params, result, decide, merge)
+            self._ended(split, state, record)
+        self._check_failed(split)
+
+    def _ended(self, split: _Split, state: str, record: Any) -> None:
+        key = split.task.cell_key
+        if state == "merged" and self.splits.conclude(key, "computed"):
+            self.summary.computed += 1
+            self.summary.computed_keys.append(key)
+            if self.on_result is not None:
+                self.on_result(split.task, record)
+        elif state == "exists":
+            self.splits.conclude(key, "skipped")
+
+    def _check_failed(self, split: _Split) -> None:
+        """A failed chunk fails the cell once no chunk before it is still in flight here
+        (one of those may still decide the cell before the failed chunk)."""
+        if split.outcome is not None or split.failure is None:
+            return
+        index, message = split.failure
+        if any(i < index for i in split.inflight):
+            return
+        decide, merge = self._rules(split.task)
+        state, record = self.store.merge_chunks(self.key, split.task.cell_key,
+                                                split.task.params, decide, merge)
+        if state != "open":
+            self._ended(split, state, record)
+        elif self.splits.conclude(split.task.cell_key, "failed"):
+            self.summary.failed.append((split.task.cell_key, message))
+            if self.on_result is not None:
+                self.on_result(split.task, RuntimeError(message))
+
+    def finish(self) -> None:
+        """At the end of the sweep: every chunked cell gets its outcome (one whose last
+        chunks another sweep stored is found stored, or merged here)."""
+        for split in self.splits.open():
+            decide, merge = self._rules(split.task)
+            state, record = self.store.merge_chunks(self.key, split.task.cell_key,
+                                                    split.task.params, decide, merge)
+            if state != "open":
+                self._ended(split, state, record)
+                continue
+            if split.failure is None:
+                split.failure = (-1, "undecided: chunks missing after the sweep ended")
+            self._check_failed(split)
 
 
 def _serial(source: _Claims, signals: _Signals) -> Iterator[tuple[CellTask, Any]]:
@@ -886,7 +1199,8 @@ def run_sweep(store: ResultStore, scene: Scene, protocol: Protocol, axes: list[G
               settings: SweepSettings, *, workers: int = 1, scheduler: Any = None,
               command: str = "", on_start: Callable[[int, int], None] | None = None,
               on_result: Callback | None = None,
-              on_note: Callable[[str], None] | None = None) -> SweepSummary:
+              on_note: Callable[[str], None] | None = None,
+              on_chunk: Callback | None = None) -> SweepSummary:
     """Run (or resume) a sweep, writing each finished cell to ``store`` at once.
 
     Each cell is claimed in the store before it is computed, so sweeps sharing a file
@@ -902,6 +1216,9 @@ def run_sweep(store: ResultStore, scene: Scene, protocol: Protocol, axes: list[G
         on_result: called after each cell is stored, with its task and its record or the
             exception it raised. An exception raised by the callback (e.g.
             ``KeyboardInterrupt``) stops the sweep; the stored cells stay.
+        on_chunk: called after each chunk of a chunked cell is stored (or failed), with
+            its task (``task.chunk`` its index) and its record or exception; as
+            ``on_result`` besides (which is called once per cell, chunked or not).
         on_note: called with one line for the user (an earlier sweep on the file died);
             default: ``warning: ...`` on stderr.
 
@@ -948,6 +1265,7 @@ def run_sweep(store: ResultStore, scene: Scene, protocol: Protocol, axes: list[G
     invocation = store.start_invocation(key, command, grid_info, executor, len(grid),
                                         summary.skipped)
     source = _Claims(store, key, invocation, tasks, summary)
+    chunked = _ChunkResults(store, key, source.splits, summary, on_result)
     signals = _Signals()
     if scheduler is not None:
         results = _dask(source, scheduler)
@@ -961,6 +1279,11 @@ def run_sweep(store: ResultStore, scene: Scene, protocol: Protocol, axes: list[G
     try:
         with signals:
             for task, result in results:
+                if task.chunk is not None:
+                    chunked.add(task, result)
+                    if on_chunk is not None:
+                        on_chunk(task, result)
+                    continue
                 if isinstance(result, BaseException):
                     summary.failed.append((task.cell_key,
                                            f"{type(result).__name__}: {result}"))
@@ -973,6 +1296,7 @@ def run_sweep(store: ResultStore, scene: Scene, protocol: Protocol, axes: list[G
                     summary.duplicate += 1
                 if on_result is not None:
                     on_result(task, result)
+            chunked.finish()
         status = "failed" if summary.failed else "finished"
     except KeyboardInterrupt:
         raise signals.interrupted(

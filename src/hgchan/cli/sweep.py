@@ -22,7 +22,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from hgchan.cli.common import (DEFAULT_PROTOCOL, DEFAULT_SCENE, DecoderOpt, JsonOpt,
+from hgchan.cli.common import (DEFAULT_PROTOCOL, DEFAULT_SCENE, CellsOpt, DecoderOpt, JsonOpt,
                                ModelOpt, ProtocolOpt, RtolOpt, SceneOpt, SetOpt,
                                check_decoder, console, emit, fmt, json_ready, print_json,
                                reported, scene_for_model, split_sets, warn)
@@ -84,6 +84,12 @@ def sweep(
     batch: Annotated[int, typer.Option(
         "--batch", help="Symbols per message (each message starts from the scene's "
                         "initial state).")] = 50,
+    chunk_symbols: Annotated[int, typer.Option(
+        "--chunk-symbols", help="Split a cell of more symbols into chunks of this many "
+                                "(whole messages), each seeded from the cell and its "
+                                "index, computed by any worker and committed on its own; "
+                                "the table is the same for any -j or scheduler.")
+    ] = 10_000,
     noise_seeds: Annotated[int, typer.Option(
         "--noise-seeds", help="With measurement noise: decode each message under this "
                               "many noise seeds (every message has fresh seeds "
@@ -93,6 +99,7 @@ def sweep(
                        "values) only.")] = 0,
     decoder: DecoderOpt = "formula",
     model: ModelOpt = None,
+    cells: CellsOpt = None,
     rtol: RtolOpt = 1e-5,
     margin_rtol: Annotated[bool, typer.Option(
         "--margin-rtol", help="Choose rtol from the decision margin (the loosest whose "
@@ -116,7 +123,7 @@ def sweep(
 ) -> None:
     """Symbol error rate over a grid of scene and protocol fields, stored in SQLite.
 
-    Each cell sends random symbols in messages of --batch until --target-errors errors or --max-symbols symbols, and records SER (with a 95 % interval), bit error rate, |Ê - E| and the confusion matrix. Finished cells are committed one by one: an interrupted sweep loses only the cells in flight, and the same command resumes it. See [bold]hgchan report[/bold] and [bold]hgchan export[/bold].
+    Each cell sends random symbols in messages of --batch until --target-errors errors or --max-symbols symbols, and records SER (with a 95 % interval), bit error rate, |Ê - E| and the confusion matrix. Finished cells are committed one by one (a cell of more than --chunk-symbols symbols chunk by chunk): an interrupted sweep loses only the cells or chunks in flight, and the same command resumes it. See [bold]hgchan report[/bold] and [bold]hgchan export[/bold].
     """
     from hgchan.analysis.store import ResultStore
     from hgchan.analysis.sweep import (DEFAULT_GRID, SweepSettings, parse_grid,
@@ -144,7 +151,12 @@ def sweep(
     settings = SweepSettings(seed=seed, batch=batch, noise_seeds=noise_seeds,
                              target_errors=target_errors,
                              max_symbols=max_symbols if max_symbols is not None
-                             else symbols, decoder=decoder, rtol=rtol, model=model)
+                             else symbols, decoder=decoder, rtol=rtol, model=model,
+                             chunk_symbols=chunk_symbols, cells=cells)
+    if cells is not None:
+        from hgchan.channel.full import FullChannel
+
+        FullChannel(sc, **settings.channel_options(sc))  # validates the grid at once
     from hgchan.analysis.sweep import cell_tasks
 
     tasks = cell_tasks(sc, pr, axes, settings)  # bad grid values fail before the file
@@ -170,12 +182,21 @@ def sweep(
             state["task"] = bar.add_task("cells", total=todo)
 
         def on_result(task: Any, result: Any) -> None:
-            bar.advance(state["task"])
+            # a chunked cell advanced by its chunks already: the rest of its step
+            done = state.pop(task.cell_key, 0.0)
+            bar.advance(state["task"], 1.0 - done)
+
+        def on_chunk(task: Any, result: Any) -> None:
+            step = 1.0 / task.settings.chunks
+            if state.get(task.cell_key, 0.0) + step < 1.0:
+                state[task.cell_key] = state.get(task.cell_key, 0.0) + step
+                bar.advance(state["task"], step)
 
         with bar:
             summary = run_sweep(store, sc, pr, axes, settings, workers=n_workers,
                                 scheduler=scheduler, command=_command_line(),
-                                on_start=on_start, on_result=on_result)
+                                on_start=on_start, on_result=on_result,
+                                on_chunk=on_chunk)
         cells = {c["cell_key"]: c for c in store.cells(summary.run_key)}
     order = [t.cell_key for t in tasks]
     rows = [summarize_cell(cells[k], ci.value) for k in order if k in cells]
