@@ -38,3 +38,24 @@ def test_unknown_receiver_is_one_line_exit_2():
         expected = ("sync" if args[2:3] == ["--sync"] and args[3] == "telepathy" else
                     "preamble" if args[2:3] == ["--sync"] else field)
         assert expected in lines[0], (args, lines)
+
+
+def test_bits_per_hour_at_the_stated_reaction_time():
+    """log2(3) bits per 120 tau without errors; at t_react = 30 s a tau is 30 s, so
+    3600 / (120 * 30) symbols an hour carry log2(3) bits each."""
+    import math
+
+    res = runner.invoke(app, ["compare-receivers", "--set", "dtau=120", "-n", "20",
+                              "--receivers", "zero-crossing", "--decoders", "formula",
+                              "--t-react", "30", "--json"])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    row = data["rows"][0]
+    assert data["t_react_s"] == row["t_react_s"] == 30.0
+    assert row["bits_per_hour"] == __import__("pytest").approx(
+        math.log2(3) * 3600 / (120 * 30), rel=1e-12)
+    for bad in ("0", "-5", "nan"):
+        res = runner.invoke(app, ["compare-receivers", "--t-react", bad, "-n", "3"])
+        assert res.exit_code == 2, (bad, res.output)
+        lines = [ln for ln in res.output.splitlines() if ln.strip()]
+        assert len(lines) == 1 and "t_react" in lines[0], (bad, res.output)

@@ -6,7 +6,13 @@ the symbol error rate with its 95 % Wilson interval
 (:func:`hgchan.analysis.statistics.wilson_interval`), the bit rate
 :math:`\\log_2(\\mathrm{radix})\\,(1 - \\mathrm{SER}) / (\\Delta\\tau + \\mathrm{guard})`
 in bits per tau (an upper bound: errors still carry some information, a code costs some),
-and the receiver's and decoder's compute time per symbol.
+the same in bits per hour at a stated reaction time :math:`t_\\mathrm{react} = 1/r_0`
+(``--t-react``, seconds; default 60 s: the paper puts the reaction timescale of
+millimetre-scale gels at minutes, and its Da = t_pore/t_react = 1 with t_pore of the order
+of minutes; docs/design.md, notation and §8), bits/h = bits/tau * 3600 / t_react, and the
+receiver's and decoder's compute time per symbol. ``--theory`` prints the Gaussian
+decision model's SER for the zero-crossing/formula pair
+(:mod:`hgchan.analysis.theory`) beside the measured one.
 """
 
 from __future__ import annotations
@@ -40,9 +46,15 @@ def _names(value: str | None, known: list[str], field: str) -> list[str]:
     return names
 
 
+#: the default reaction time t_react = 1/r0 in seconds (module docstring)
+T_REACT_SECONDS = 60.0
+
+
 def compare_receivers(scene: Any, protocol: Any, receivers: list[str], decoders: list[str],
-                      n_symbols: int, seed: int = 0) -> list[dict[str, Any]]:
-    """One row per (receiver, decoder): errors, SER and its interval, bit rate, time."""
+                      n_symbols: int, seed: int = 0, t_react: float = T_REACT_SECONDS
+                      ) -> list[dict[str, Any]]:
+    """One row per (receiver, decoder): errors, SER and its interval, bit rate (per tau
+    and per hour at ``t_react`` seconds), time."""
     import numpy as np
 
     from hgchan.analysis.statistics import wilson_interval
@@ -70,7 +82,8 @@ def compare_receivers(scene: Any, protocol: Any, receivers: list[str], decoders:
                 "errors": errors,
                 "erasures": int(np.sum(decoded.symbols < 0)),
                 "ser": ci.estimate, "ser_low": ci.low, "ser_high": ci.high,
-                "bits_per_tau": rate,
+                "bits_per_tau": rate, "bits_per_hour": rate * 3600.0 / t_react,
+                "t_react_s": t_react,
                 "receive_s_per_symbol": (t1 - t0) / n_symbols,
                 "decode_s_per_symbol": (t2 - t1) / n_symbols,
                 "dtau": protocol.dtau, "measurement_noise": scene.measurement_noise,
@@ -92,6 +105,13 @@ def compare_receivers_command(
     symbols: Annotated[int, typer.Option(
         "--symbols", "-n", min=1, help="Random symbols per pair (the same for all).")] = 600,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the random symbols.")] = 0,
+    t_react: Annotated[float, typer.Option(
+        "--t-react", metavar="SECONDS",
+        help="Reaction time t_react = 1/r0 for bits per hour (default 60 s: the paper's "
+             "minutes for millimetre gels).")] = T_REACT_SECONDS,
+    theory: Annotated[bool, typer.Option(
+        "--theory", help="Also predict the zero-crossing/formula SER from the steady-state "
+                         "period jitter and a Gaussian decision model.")] = False,
     json_: JsonOpt = False,
 ) -> None:
     """Compare every receiver/decoder pair on the same channel output: SER with its 95 % interval, bit rate in bits per tau, compute time per symbol.
@@ -110,22 +130,63 @@ def compare_receivers_command(
     scene_over, protocol_over = split_sets(set_)
     sc = load_scene(scene, scene_over)
     pr = load_protocol(protocol, protocol_over)
-    rows = compare_receivers(sc, pr, rx, dec, symbols, seed)
+    if not (math.isfinite(t_react) and t_react > 0):
+        from hgchan.errors import InputError
+
+        raise InputError("t_react", t_react, "must be a positive number of seconds")
+    rows = compare_receivers(sc, pr, rx, dec, symbols, seed, t_react)
+    prediction = None
+    if theory:
+        from hgchan.analysis.theory import predict_ser, verdict
+
+        prediction = predict_ser(sc, pr, seed=seed)
+        for r in rows:
+            if (r["receiver"], r["decoder"]) == ("zero-crossing", "formula"):
+                prediction["measured"] = {k: r[k] for k in ("ser", "ser_low", "ser_high")}
+                prediction["verdict"] = verdict(prediction["ser"], r["ser_low"],
+                                                r["ser_high"])
+                prediction["verdict_std"] = verdict(prediction["ser_std"], r["ser_low"],
+                                                    r["ser_high"])
 
     def render() -> None:
         table = Table(title=f"{sc.name}, {pr.name}, dtau = {pr.dtau:g}, Q = {sc.coupling:g}, "
                             f"measurement noise {sc.measurement_noise:g}, {symbols} symbols")
         for col in ("receiver", "decoder", "errors", "SER", "95 % interval", "bits/tau",
-                    "ms/symbol"):
+                    f"bits/h (t_react {t_react:g} s)", "ms/symbol"):
             table.add_column(col, justify="left" if col in ("receiver", "decoder")
                              else "right")
         for r in rows:
             table.add_row(r["receiver"], r["decoder"], str(r["errors"]), fmt(r["ser"], ".3g"),
                           f"[{fmt(r['ser_low'], '.2g')}, {fmt(r['ser_high'], '.2g')}]",
-                          fmt(r["bits_per_tau"], ".4f"),
+                          fmt(r["bits_per_tau"], ".4f"), fmt(r["bits_per_hour"], ".3g"),
                           fmt(1e3 * (r["receive_s_per_symbol"] + r["decode_s_per_symbol"]),
                               ".3g"))
         console(min_width=120).print(table)
+        if prediction is not None:
+            _render_theory(prediction)
 
-    emit(json_=json_, data=lambda: {"scene": sc.name, "protocol": pr.name, "rows": rows},
+    emit(json_=json_, data=lambda: {"scene": sc.name, "protocol": pr.name, "rows": rows,
+                                    "t_react_s": t_react, "theory": prediction},
          render=render)
+
+
+def _render_theory(prediction: dict[str, Any]) -> None:
+    table = Table(title="theory (zero-crossing/formula): steady-state jitter, Gaussian "
+                        f"decision model, {prediction['windows_per_level']} windows a level")
+    for col in ("level", "median T", "sigma (MAD)", "sigma (std)", "erasures",
+                "periods used", "decision interval", "P(error) core", "P(error) std"):
+        table.add_column(col, justify="right")
+    for r in prediction["levels"]:
+        table.add_row(fmt(r["level"], ".3g"), fmt(r["mean_period"], ".4g"),
+                      fmt(r["sigma"], ".3g"), fmt(r["sigma_std"], ".3g"),
+                      fmt(r["erasures"], ".3g"), fmt(r["used_periods"], ".3g"),
+                      f"({fmt(r['threshold_low'], '.4g')}, {fmt(r['threshold_high'], '.4g')})",
+                      fmt(r["p_error"], ".3g"), fmt(r["p_error_std"], ".3g"))
+    out = console(min_width=120)
+    out.print(table)
+    measured = prediction.get("measured")
+    if measured:
+        out.print(f"SER theory {prediction['ser']:.3g} (core width; {prediction['verdict']}) "
+                  f"and {prediction['ser_std']:.3g} (full spread; "
+                  f"{prediction['verdict_std']}) against measured {measured['ser']:.3g} "
+                  f"[{measured['ser_low']:.2g}, {measured['ser_high']:.2g}]")

@@ -3,7 +3,9 @@
 ``get_codec("letters", 3)`` is the paper's code (space and A-Z as three ternary digits);
 ``get_codec("bytes", M)`` carries any text as base-M digits of its UTF-8 bytes. Layers stack
 on a base codec with ``+``: ``get_codec("letters+gray", 4)``,
-``get_codec("bytes+hamming74", 2)``, ``get_codec("letters+gray+repeat3", 4)``. A new base
+``get_codec("bytes+hamming74", 2)``, ``get_codec("letters+gray+repeat3", 4)``; binary
+channel codes from komm over any radix: ``letters+bch15_7``, ``letters+golay``,
+``letters+conv5``, ``letters+hamming15_11`` (:mod:`hgchan.encoding.layers.binary_code`). A new base
 codec is one :class:`Codec` subclass with a ``name`` (:mod:`hgchan.encoding.base`); a new
 layer is one file in :mod:`hgchan.encoding.layers`.
 """

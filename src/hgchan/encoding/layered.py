@@ -39,9 +39,12 @@ def check_codec_spec(spec: Any) -> tuple[str, list[str]]:
         raise InputError("codec", spec, "unknown codec; known: "
                          f"{', '.join(sorted(registered_codecs()))}{hint}")
     for layer in layers:
-        if layer_class(layer) is None:
+        found = layer_class(layer)
+        if found is None:
             raise InputError("codec", spec, f"unknown layer {layer!r} in codec; known layers: "
                              f"{', '.join(layer_names())}")
+        if found[0].parameters is not None:
+            found[0].parse_arguments(str(found[1]))
     return base, layers
 
 

@@ -1,4 +1,5 @@
-"""Codec layers (Gray, differential, repetition, Hamming(7,4)), registered by name.
+"""Codec layers (Gray, differential, repetition, Hamming(7,4); komm's Hamming, BCH, Golay
+and convolutional codes), registered by name.
 
 Importing this package imports every module in it, which registers its layers; a new layer
 is one new file, see :mod:`hgchan.encoding.layers.base`.

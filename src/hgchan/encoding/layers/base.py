@@ -45,7 +45,11 @@ registers it, and codec specs (``codec = "letters+NAME"`` in protocol files) acc
             return np.where(symbols < 0, ERASURE, self.radix - 1 - symbols)
 
 A layer that takes a count (``repeat3``, ``repeat5``) sets ``counted = True``; its spec is
-the name followed by the count. Every module of this package is imported by
+the name followed by the count. A layer with other parameters (``bch15_7``, ``conv5``) sets
+``parameters`` to a regular expression of what follows the name (it may match the empty
+string: ``bch`` alone is the default code) and :meth:`Layer.parse_arguments` to check them
+(an :class:`InputError` on ``codec`` naming the bad value); the parsed arguments reach
+``__init__`` as ``arguments``. Every module of this package is imported by
 ``import hgchan.encoding``.
 """
 
@@ -75,7 +79,12 @@ class Layer:
     Attributes:
         name: registry key, as written in a codec spec.
         counted: the spec is ``name`` followed by a positive integer count (``repeat3``).
+        parameters: regular expression of the parameters written after ``name``
+            (``bch15_7``: ``15_7``), or ``None``; ``parameters_form`` says how
+            :func:`layer_names` shows them (``"[<n>_<k>]"``).
         corrects_erasures: :meth:`decode` fills erased symbols in from the rest of the group.
+        erasure_spread: the most digits one erased symbol erases in :meth:`decode`'s output
+            (2 for ``differential``; 1 for the others).
         radix: M, the number of symbol values.
         count: the count of a counted layer, else ``None``.
 
@@ -86,22 +95,35 @@ class Layer:
 
     name: ClassVar[str] = ""
     counted: ClassVar[bool] = False
+    parameters: ClassVar[str | None] = None
+    parameters_form: ClassVar[str] = ""
     corrects_erasures: ClassVar[bool] = False
+    erasure_spread: ClassVar[int] = 1
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
         register(_REGISTRY, "layer", cls, pattern=LOWER_NAME,
                  rule="lower-case letters, digits and '-', starting with a letter")
 
-    def __init__(self, radix: int, count: int | None = None):
+    def __init__(self, radix: int, count: int | None = None, arguments: str = ""):
         self.radix = int(radix)
         self.count = count
+        self.arguments = arguments
         self.check_radix()
 
     @property
     def spec(self) -> str:
-        """How this layer is written in a codec spec (``gray``, ``repeat3``)."""
-        return f"{self.name}{self.count}" if self.counted else self.name
+        """How this layer is written in a codec spec (``gray``, ``repeat3``, ``bch15_7``)."""
+        if self.counted:
+            return f"{self.name}{self.count}"
+        return self.name + self.arguments
+
+    @classmethod
+    def parse_arguments(cls, arguments: str) -> Any:
+        """Check the parameters of a layer with ``parameters`` (what follows the name,
+        already matching that pattern); raise :class:`InputError` on ``codec`` naming the
+        value if they name no valid layer. Default: any match is valid."""
+        return arguments
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.spec!r}, radix={self.radix})"
@@ -111,6 +133,11 @@ class Layer:
     def check_radix(self) -> None:
         """Raise :class:`InputError` (field ``radix``) if the layer cannot work in
         :attr:`radix` (default: any radix)."""
+
+    def erasures_corrected(self) -> int:
+        """The longest run of consecutive erased symbols in one character that
+        :meth:`decode` always fills in (default 0)."""
+        return 0
 
     def length(self, n: int) -> int:
         """Symbols out per character for ``n`` digits in (default: ``n``, rate 1)."""
@@ -138,17 +165,23 @@ def registered_layers() -> dict[str, type[Layer]]:
 
 def layer_names() -> list[str]:
     """Layer names as written in a spec, sorted (a counted layer as ``name<n>``)."""
-    return sorted(f"{n}<n>" if cls.counted else n for n, cls in _REGISTRY.items())
+    return sorted(f"{n}<n>" if cls.counted else n + cls.parameters_form
+                  for n, cls in _REGISTRY.items())
 
 
-def layer_class(spec: Any) -> tuple[type[Layer], int | None] | None:
-    """The layer class and count a spec names (``"repeat3"`` -> (RepeatLayer, 3)), or
-    ``None`` if no layer has that spec."""
+def layer_class(spec: Any) -> tuple[type[Layer], int | str | None] | None:
+    """The layer class and count (or parameter text) a spec names (``"repeat3"`` ->
+    (RepeatLayer, 3), ``"bch15_7"`` -> (BCHLayer, "15_7")), or ``None`` if no layer has
+    that spec. Parameters are matched here, not checked (:meth:`Layer.parse_arguments`)."""
     if not isinstance(spec, str):
         return None
     cls = _REGISTRY.get(spec)
-    if cls is not None and not cls.counted:
+    if cls is not None and not cls.counted and cls.parameters is None:
         return cls, None
+    for name, cls in _REGISTRY.items():
+        if (cls.parameters is not None and spec.startswith(name)
+                and re.fullmatch(cls.parameters, spec[len(name):])):
+            return cls, spec[len(name):]
     match = _COUNTED.fullmatch(spec)
     if match is None:
         return None
@@ -169,4 +202,6 @@ def make_layer(spec: str, radix: int) -> Layer:
     if found is None:
         raise InputError("layer", spec, f"unknown codec layer; known: {', '.join(layer_names())}")
     cls, count = found
+    if cls.parameters is not None:
+        return cls(radix, arguments=str(count))
     return cls(radix, count) if cls.counted else cls(radix)

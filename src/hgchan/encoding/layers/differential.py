@@ -20,6 +20,7 @@ class DifferentialLayer(Layer):
     """Differential mapping within each character (module docstring). Any radix."""
 
     name = "differential"
+    erasure_spread = 2        # an erased s_k erases d_k and d_{k+1}
 
     def encode(self, digits: np.ndarray) -> np.ndarray:
         return np.cumsum(digits, axis=1) % self.radix

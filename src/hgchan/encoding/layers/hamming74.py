@@ -68,6 +68,9 @@ class HammingLayer(Layer):
             raise InputError("radix", self.radix,
                              "the 'hamming74' layer needs radix 2 (a binary protocol)")
 
+    def erasures_corrected(self) -> int:
+        return 2                   # d_min = 3: any two erasures in a codeword
+
     @staticmethod
     def _blocks(n: int) -> int:
         return -(-n // 4)

@@ -22,6 +22,9 @@ class RepeatLayer(Layer):
     counted = True
     corrects_erasures = True
 
+    def erasures_corrected(self) -> int:
+        return self.count - 1      # a run that long leaves a copy of every digit
+
     def length(self, n: int) -> int:
         return self.count * n
 

@@ -1,0 +1,66 @@
+"""The Gaussian decision model of :mod:`hgchan.analysis.theory` and its SER prediction.
+
+Q-function values are computed here independently (math.erfc, and the tabulated
+Q(1) = 0.158655, Q(2) = 0.0227501, Q(3) = 0.0013499 of the standard normal)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from hgchan.analysis.theory import decision_error, gaussian_q, thresholds, verdict
+
+
+@pytest.mark.parametrize("x,table", [(1.0, 0.158655), (2.0, 0.0227501), (3.0, 0.0013499)])
+def test_q_function_matches_the_normal_table(x, table):
+    assert gaussian_q(x) == pytest.approx(table, abs=5e-7)
+
+
+def test_decision_error_of_a_known_sigma_and_threshold_distance():
+    # mean 50, sigma 2: thresholds 46 (2 sigma below) and 56 (3 sigma above)
+    expected = 0.5 * math.erfc(2 / math.sqrt(2)) + 0.5 * math.erfc(3 / math.sqrt(2))
+    assert decision_error(50.0, 2.0, 46.0, 56.0) == pytest.approx(expected, rel=1e-12)
+    # an outer level: one side open
+    assert decision_error(50.0, 2.0, 46.0, None) == pytest.approx(
+        0.5 * math.erfc(math.sqrt(2)), rel=1e-12)
+    # no noise: 0 inside, 1 outside; no period: an erasure, always an error
+    assert decision_error(50.0, 0.0, 46.0, 56.0) == 0.0
+    assert decision_error(60.0, 0.0, 46.0, 56.0) == 1.0
+    assert decision_error(float("nan"), 1.0, 46.0, 56.0) == 1.0
+
+
+def test_thresholds_are_the_formula_periods_of_the_strain_midpoints():
+    from hgchan.decoder import FormulaDecoder
+    from hgchan.protocols import load_protocol
+    from hgchan.scenes import load_scene
+
+    scene, protocol = load_scene("paper-send-signal"), load_protocol("paper-ternary")
+    f = FormulaDecoder(scene, protocol)
+    t01, t12 = f.period_of_strain(0.1), f.period_of_strain(0.3)
+    assert t01 > t12            # more strain, shorter period (docs/design.md §4.2)
+    assert thresholds(scene, protocol) == [(t01, None), (t12, t01), (None, t12)]
+
+
+def test_verdict():
+    assert verdict(0.05, 0.02, 0.08) == "inside"
+    assert verdict(0.2, 0.02, 0.08).startswith("above")
+    assert verdict(0.001, 0.02, 0.08).startswith("below")
+
+
+@pytest.mark.slow
+def test_prediction_lands_in_the_monte_carlo_interval_at_a_noisy_cell():
+    """paper-ternary at dtau = 100 with measurement noise 6 % of the swing: measured SER
+    0.073 [0.049, 0.11] over 300 symbols (seed 0); the steady-state prediction (60 windows
+    a level, an independent run) must fall inside the interval widened by a factor 1.5."""
+    from hgchan.analysis.theory import predict_ser
+    from hgchan.cli.receivers import compare_receivers
+    from hgchan.protocols import load_protocol
+    from hgchan.scenes import load_scene
+
+    scene = load_scene("paper-send-signal").replace(measurement_noise=0.06)
+    protocol = load_protocol("paper-ternary", {"dtau": 100.0})
+    row = compare_receivers(scene, protocol, ["zero-crossing"], ["formula"], 300)[0]
+    assert row["errors"] > 0
+    predicted = predict_ser(scene, protocol)["ser"]
+    assert row["ser_low"] / 1.5 <= predicted <= 1.5 * row["ser_high"]
