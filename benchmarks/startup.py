@@ -20,12 +20,14 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
@@ -57,9 +59,22 @@ print(json.dumps({"imports": t1 - t0, "first send": t2 - t1, "second send": t3 -
 
 
 def run(args: list[str], env: dict[str, str]) -> tuple[float, subprocess.CompletedProcess]:
+    """Wall time and result of one process."""
+    wall, _, out = run_cpu(args, env)
+    return wall, out
+
+
+def run_cpu(args: list[str], env: dict[str, str]) -> tuple[float, float, Any]:
+    """Wall time, CPU time (user + system) and result of one process. On a shared machine
+    the CPU time is the figure to compare with the target: the wall time includes waiting
+    for a core."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     out = subprocess.run([sys.executable, *args], env=env, capture_output=True, text=True)
-    return time.perf_counter() - t0, out
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu, out
 
 
 def main() -> None:
@@ -74,24 +89,29 @@ def main() -> None:
 
     with tempfile.TemporaryDirectory(prefix="hgchan-numba-") as cache:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache}
-        cold, out = run(SEND, env)
+        cold, cold_cpu, out = run_cpu(SEND, env)
         if out.returncode != 0:
             raise SystemExit(f"cold send failed: {out.stderr.strip()}")
         lines = [x for x in out.stderr.splitlines() if "compiling" in x]
-        warm_cold_cache = statistics.median(run(SEND, env)[0] for _ in range(3))
-        rows = [("hgchan send PRR, empty cache", cold, warm_cold_cache, len(lines))]
+        warm_runs = [run_cpu(SEND, env) for _ in range(3)]
+        rows = [("hgchan send PRR, empty cache", cold, cold_cpu,
+                 statistics.median(r[0] for r in warm_runs),
+                 statistics.median(r[1] for r in warm_runs), len(lines))]
         if not a.skip_full:
-            cold_f, out_f = run(FULL, env)
+            cold_f, cold_f_cpu, out_f = run_cpu(FULL, env)
             if out_f.returncode not in (0,):
                 say(console, f"full send exit {out_f.returncode}: {out_f.stderr.strip()[-300:]}")
             lines_f = [x for x in out_f.stderr.splitlines() if "compiling" in x]
-            warm_f = statistics.median(run(FULL, env)[0] for _ in range(3))
-            rows.append(("first full-model send (reduced cached)", cold_f, warm_f, len(lines_f)))
+            warm_f = [run_cpu(FULL, env) for _ in range(3)]
+            rows.append(("first full-model send (reduced cached)", cold_f, cold_f_cpu,
+                         statistics.median(r[0] for r in warm_f),
+                         statistics.median(r[1] for r in warm_f), len(lines_f)))
         table = Table("1. cold start (one process each; compile = cold - warm)",
-                      ["command", "cold [s]", "warm [s]", "compile [s]", "target",
-                       "'compiling' lines"])
-        for name, c, w, n in rows:
-            table.add(name, f"{c:.2f}", f"{w:.2f}", f"{c - w:.2f}", "≤ 10 s", n)
+                      ["command", "cold wall [s]", "warm wall [s]", "compile wall [s]",
+                       "compile CPU [s]", "target", "'compiling' lines"])
+        for name, c, c_cpu, w, w_cpu, n in rows:
+            table.add(name, f"{c:.2f}", f"{w:.2f}", f"{c - w:.2f}", f"{c_cpu - w_cpu:.2f}",
+                      "≤ 10 s", n)
         table.print(console)
 
         base = [run(BASELINE, env)[0] for _ in range(a.repeat)]
