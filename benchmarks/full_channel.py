@@ -29,6 +29,14 @@
 
 3. Target: the full PRR run (short-gap-full, dtau 500) decodes in <= 15 s and >= 3x faster
    than the baseline.
+
+4. Chemical noise (issue 10, item 5): hgchan's full model with ``chemical_noise`` = sigma
+   (seed 1) against the deterministic run of the same scene, cells and rtol in the same
+   process, as wall time per tau and steps per tau, and their ratio. ``short-gap-full`` and
+   ``paper-send-signal-full`` at E = 0.2, cells 8/12/24 (8/12 with --quick); noisy runs
+   over ``NOISE_T`` tau, deterministic ones over ``SCALING_T``. The last column is the
+   finest diffusive rate D/dx^2 of the gels (D = 1/Da, dx = a0/cells): the noisy step
+   tracks it (docs/design.md §3.2).
 """
 
 from __future__ import annotations
@@ -75,6 +83,9 @@ TARGET_WALL = 15.0     # s, the issue's target for the full PRR run
 TARGET_RATIO = 3.0
 SCALING_CELLS = (8, 16, 32, 64)
 SCALING_E, SCALING_T = 0.2, 600.0
+NOISE_SIGMAS = (0.001, 0.05)
+NOISE_T = 2.0          # tau per noisy run (a noisy tau costs seconds)
+NOISE_CELLS = (8, 12, 24)
 
 # --------------------------------------------------------------------------- cases
 
@@ -422,6 +433,35 @@ def check_sparsity(setup: BaselineSetup, states: list[tuple[np.ndarray, np.ndarr
     return worst
 
 
+# --------------------------------------------------------------------------- (4) noise
+
+
+def noise_rows(quick: bool) -> list[tuple[str, int, float, float, float, float, float]]:
+    """``(scene, cells, sigma, s/tau, steps/tau, ratio to deterministic s/tau, D/dx^2)``;
+    sigma 0 is the deterministic baseline of the same scene and cells."""
+    from hgchan.channel.full import FullChannel
+
+    out = []
+    names = ("short-gap-full",) if quick else ("short-gap-full", "paper-send-signal-full")
+    for name in names:
+        scene = load_scene(name)
+        for cells in (NOISE_CELLS[:2] if quick else NOISE_CELLS):
+            rate = (1.0 / scene.Da) * cells ** 2  # D/dx^2 with a0 = 1
+            base = None
+            for sigma in (0.0, *NOISE_SIGMAS):
+                ch = FullChannel(scene.replace(chemical_noise=sigma, seed=1), cells=cells,
+                                 rtol=RTOL, atol=ATOL)
+                T = SCALING_T if sigma == 0 else NOISE_T
+                ch.transmit(StrainSchedule.constant(SCALING_E, 0.2))  # warm-up
+                t0 = time.perf_counter()
+                tr = ch.transmit(StrainSchedule.constant(SCALING_E, T))
+                per_tau = (time.perf_counter() - t0) / T
+                base = per_tau if sigma == 0 else base
+                out.append((name, cells, sigma, per_tau, tr.stats["steps"] / T,
+                            per_tau / base, rate))
+    return out
+
+
 # --------------------------------------------------------------------------- timing
 
 
@@ -648,6 +688,9 @@ def main(argv: list[str] | None = None) -> int:
             b.wall = med
         scale_rows.append((cells, r, b))
 
+    # ---- 4. chemical noise against the deterministic run (in this process)
+    noisy = noise_rows(quick)
+
     # ---- output
     say(console, f"hgchan benchmark: full channel (py-pde model), message {MESSAGE!r} "
                  f"(3 preamble + 9 message symbols), protocol {PROTOCOL}, decoder {DECODER}")
@@ -717,6 +760,20 @@ def main(argv: list[str] | None = None) -> int:
     t3.add("(baseline decodes PRR too)", repr(base.decoded), "yes" if base.ok else "no")
     t3.print(console)
 
+    t4 = Table(f"4. Chemical noise: full model at E = {SCALING_E:g}, seed 1, rtol {RTOL:g} "
+               f"(noisy runs {NOISE_T:g} tau, deterministic {SCALING_T:g} tau, same process)",
+               ["scene", "cells/subdomain", "sigma", "wall per tau", "steps per tau",
+                "noisy / deterministic", "D/dx^2 [1/tau]"], right={1, 2, 3, 4, 5, 6})
+    prev = None
+    for name, cells, sigma, per_tau, steps, ratio, rate in noisy:
+        if prev is not None and (name, cells) != prev:
+            t4.section()
+        prev = (name, cells)
+        t4.add(name, cells, f"{sigma:g}" if sigma else "0 (baseline)",
+               f"{1e3 * per_tau:.3g} ms", f"{steps:,.0f}",
+               "1" if sigma == 0 else f"{ratio:,.0f}x", f"{rate:,.0f}")
+    t4.print(console)
+
     notes = [
         "notes:",
         "- baseline 'scipy BDF': solve_ivp(method='BDF', jac_sparsity=S) on py-pde's compiled "
@@ -741,6 +798,11 @@ def main(argv: list[str] | None = None) -> int:
         "- memory: peak RSS = VmHWM of the timed run in its child process (reset through "
         "/proc/self/clear_refs after the warm-up; includes the interpreter, numba, py-pde, "
         "scipy); run +RSS = its rise over the RSS before the run (max over the runs).",
+        "- noise: the Langevin increment after each accepted step kicks every cell "
+        "independently (sigma/sqrt(cell volume)); the next steps resolve the decay of those "
+        "kicks on the finest grid scale, so steps per tau follow D/dx^2, not noise_dt "
+        "(0.01 tau, 100 steps per tau): the noisy full model is usable only on coarse grids "
+        "or for short runs.",
         f"- total benchmark wall time {time.perf_counter() - wall0:.0f} s",
     ]
     for n in notes:

@@ -235,6 +235,28 @@ def test_prr_decodes_through_the_full_model_with_a_short_gap():
     assert tx.trace.model == "full"
 
 
+def test_py_pde_evolution_rate_is_the_kernels_rate(rng):
+    # TwoGelPDE (py-pde's PDEBase, what benchmarks/full_channel.py's scipy baseline
+    # integrates) must give the kernel's rate on py-pde's (4, 3n) data layout: the same
+    # numbers, moved between layouts (it once called a kernel signature that had changed)
+    from hgchan.channel import _pde_model as pm
+
+    n = 10
+    scene = load_scene("short-gap-full").replace(advection=True)
+    ch = FullChannel(scene, cells=n)
+    p = ch.parameters(0.2)
+    y = ch.initial_state(0.2)
+    y[:9 * n] *= rng.uniform(0.8, 1.2, 9 * n)
+    for modes in ((0, 0), (1, 0), (2, 1)):
+        state = pm.make_state(pm.make_grid(n), y, np.array(modes), p)
+        rate = pm.TwoGelPDE(()).evolution_rate(state).data
+        want = np.empty_like(y)
+        fk.rate(y, p, np.array(modes, dtype=np.int64), want)
+        got = np.concatenate([rate[:3].T.ravel(), rate[3, [pm.AUX_A1, pm.AUX_A2]]])
+        assert np.array_equal(got, want)
+        assert not np.any(rate[3, 2:])  # modes and parameters do not evolve
+
+
 # --- hard cases ------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("changes,E,cells", [

@@ -97,7 +97,7 @@ class Scene(BaseModel):
         "a0 per tau", ge=-1, le=1, allow_inf_nan=False)
     chemical_noise: float = _f(
         0.0, "chemical Langevin noise amplitude sigma = 1/sqrt(molecules per unit volume), "
-        "at most 0.1", ge=0)
+        "at most 0.1; costly on the full model (seconds per tau: docs/design.md §3.2)", ge=0)
     seed: int = _f(0, "seed of all random noise", "integer", ge=0, lt=2**63)
 
     @field_validator("chemical_noise")

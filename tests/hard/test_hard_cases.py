@@ -2,8 +2,10 @@
 
 One test per case, from the same table ``hgchan check-stability`` prints: finite and
 non-negative concentrations, polymer conserved, no repeated switching at Y* (sliding only
-where documented), bounded steps, stable under halving the tolerance or the grid spacing,
-and the case's own expectation. Slow cases (fine grids, long full-model runs) are marked
+where documented), bounded steps, agreement with a converged reference (reduced: an
+independent scipy LSODA integration at rtol 1e-10; full: convergence to a limit over three
+grids and at rtol 1e-8), for the full model the gel widths within the compression law's
+equilibrium widths, and the case's own expectation. Slow cases (fine grids, long full-model runs) are marked
 ``slow``.
 """
 
@@ -25,6 +27,8 @@ def test_hard_case(case):
     names = [c.name for c in result.checks]
     for required in ("finite", "polymer", "switching", "steps", "refinement"):
         assert required in names
+    if case.model == "full":
+        assert "widths" in names and "limit of the" in case.refine_what
     assert result.steps > 0 and math.isfinite(result.wall)
 
 

@@ -64,7 +64,7 @@ def evolution_rate_kernel(data, t):
     y = np.empty(3 * nc + 2)
     pack_state(data, y)
     f = np.empty_like(y)
-    fk.rhs(y, p, modes, f)
+    fk.rate(y, p, modes, f)
     out = np.empty_like(data)
     unpack_rate(f, out)
     return out

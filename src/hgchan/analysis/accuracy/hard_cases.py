@@ -22,9 +22,22 @@ Every case runs one channel (reduced or full) and checks, besides its own expect
    an independent integration (:func:`reference_switches`: the paper's equations written
    out here, scipy's LSODA with event location at rtol 1e-10), every switch of both gels
    within 1e-4 periods and gel 1's period within ``period_rtol``; a reduced message: the
-   same kernel at rtol 1e-9; full model: the grid spacing halved (the receiver's period
-   or the per-window periods within ``period_rtol``);
-6. the case's own expectation (``expect``).
+   same kernel at rtol 1e-9; full model: convergence to a limit in space and in time
+   (:func:`check_convergence`): the receiver's period on three grids ``n, 2n, 4n`` (or the
+   case's ``grids``) must converge (each halving of the spacing at least halves the change,
+   i.e. observed order >= 1; the scheme is second order, measured 1.6-2.6), the case's
+   grid within ``period_rtol`` of the Aitken-extrapolated limit, and the same grid at
+   rtol 1e-8 (steps ~8x smaller) within ``period_rtol`` of the case's rtol;
+6. *widths* (full model): the gel widths against the compression law, solved here
+   (:func:`polymer_fraction`): gel 1 (polymer 1, no strain) stays within its equilibrium
+   widths :math:`[1/\Phi_\infty, 1]` and reaches both (to 1e-6: the gel fully swells and
+   deswells on short-gap-full, where poroelastic relaxation, ~Da, is fast against the
+   period); gel 2 (polymer :math:`1/(1-E)`) within
+   :math:`[1/((1-E)\Phi_2^+), 1/((1-E)\Phi_2^-)]`, a single value at m = inf
+   (:math:`1/((1-E)(1+E)^3)`, the undrained and the drained width agree). Nonlinear
+   diffusion of :math:`\Phi` with interface values between :math:`\Phi^\pm` keeps
+   :math:`\Phi` between them (maximum principle), hence the width bounds;
+7. the case's own expectation (``expect``).
 """
 
 from __future__ import annotations
@@ -45,7 +58,7 @@ if TYPE_CHECKING:
     from hgchan.scenes import Scene
 
 __all__ = ["CASES", "SLIDES", "SWITCHES", "CaseResult", "CaseRun", "Check", "HardCase",
-           "case_named", "check_reference", "check_switching", "polymer_fraction", "receiver_period", "reference_switches", "run_case", "run_suite"]
+           "case_named", "check_convergence", "check_reference", "check_widths", "check_switching", "polymer_fraction", "receiver_period", "reference_switches", "run_case", "run_suite"]
 
 SWITCHES = ("deswell", "reswell")
 SLIDES = ("slide-in", "slide-out")
@@ -126,17 +139,36 @@ class HardCase:
     expect: Callable[[CaseRun], list[Check]] | None = None
     prepare: Callable[[Scene, HardCase], Scene] | None = None
     slow: bool = False
+    grids: tuple[int, int, int] | None = None
+
+    @property
+    def cells(self) -> int:
+        return int(self.options.get("cells", 24))
+
+    @property
+    def convergence_grids(self) -> tuple[int, int, int]:
+        """The three grids of the full model's convergence check (default n, 2n, 4n)."""
+        n = self.cells
+        grids = self.grids or (n, 2 * n, 4 * n)
+        assert n in grids, (self.name, grids)
+        return grids
 
     @property
     def refine_what(self) -> str:
         if self.model == "full":
-            return "grid spacing halved"
+            g = self.convergence_grids
+            return f"limit of the {g[0]}/{g[1]}/{g[2]}-cell grids and rtol 1e-8"
         return "message at rtol 1e-9" if self.message else "independent reference"
 
-    def refined_options(self) -> dict[str, Any]:
+    def refined_options(self, cells: int | None = None, rtol: float | None = None
+                        ) -> dict[str, Any]:
+        """Options of a refined run: reduced message at rtol 1e-9; full model on
+        ``cells`` (default 2n) and/or at ``rtol``."""
         opts = dict(self.options)
         if self.model == "full":
-            opts["cells"] = 2 * int(opts.get("cells", 24))
+            opts["cells"] = 2 * self.cells if cells is None else int(cells)
+            if rtol is not None:
+                opts["rtol"], opts["atol"] = rtol, rtol * 1e-3
         else:
             opts["rtol"], opts["atol"] = 1e-9, 1e-12  # converged (reduced messages)
         return opts
@@ -149,6 +181,7 @@ class HardCase:
                 "options": dict(self.options), "period_rtol": self.period_rtol,
                 "min_switch_interval": self.min_switch_interval, "sliding": self.sliding,
                 "max_steps": self.max_steps, "slow": self.slow,
+                "grids": list(self.convergence_grids) if self.model == "full" else None,
                 "refined": self.refine_what}
 
 
@@ -527,40 +560,43 @@ CASES: tuple[HardCase, ...] = (
         "full fast water", "very fast water delta = 0.01 (full)",
         "water diffusivity ell^2/(delta Da) = 16000 against 10 in the gels: a stiffness ratio "
         "of 1600 across each interface" + _FULL_WHY,
-        "finite, polymer conserved, period stable under grid refinement", model="full",
+        "finite, polymer conserved, widths within the compression law's equilibrium widths; period within 1e-4 of its limit in grid and time", model="full",
         scene=_FULL, changes={"delta": 0.01}, options={"cells": 12, "snapshot_dt": 10.0},
         period_rtol=1e-4, sliding=True, max_steps=6_000),
     HardCase(
         "full coarse grid", "coarsest grid, 8 cells per subdomain (full)",
         "interfaces resolved by few cells: flux continuity and the moving-boundary map at "
         "their roughest" + _FULL_WHY,
-        "period within 1e-4 of the 16-cell grid", model="full", scene=_FULL,
+        "period within 1e-4 of its limit over the 8/16/32-cell grids (second-order "
+        "convergence), and of rtol 1e-8", model="full", scene=_FULL,
         options={"cells": 8, "snapshot_dt": 10.0}, period_rtol=1e-4, sliding=True,
         min_switch_interval=1e-2, max_steps=6_000),
     HardCase(
         "full fine grid", "fine grid, 96 cells per subdomain (full)",
         "the stiffness grows with cells^2 (Jacobian up to 3*3*96 rows): step control and "
         "the sliding detection at fine resolution" + _FULL_WHY,
-        "period within 1e-5 of the 192-cell grid", model="full", scene=_FULL,
-        options={"cells": 96, "snapshot_dt": 10.0}, period_rtol=1e-5, sliding=True,
-        max_steps=6_000, slow=True),
+        "period within 1e-5 of its limit over the 24/48/96-cell grids, and of rtol 1e-8",
+        model="full", scene=_FULL, options={"cells": 96, "snapshot_dt": 10.0},
+        period_rtol=1e-5, sliding=True, max_steps=6_000, slow=True, grids=(24, 48, 96)),
     HardCase(
         "full Phi_inf=3", "large deswelling Phi_inf = 3 (full)",
         "large interface jumps of Phi and fast shrinking fronts" + _FULL_WHY,
-        "finite, polymer conserved, period stable", model="full", scene=_FULL,
-        changes={"Phi_inf": 3.0}, options={"cells": 12, "snapshot_dt": 10.0},
+        "finite, polymer conserved; gel 1 between its equilibrium widths 1/3 and 1 and "
+        "reaching both; period within 1e-4 of its limit in grid and time", model="full",
+        scene=_FULL, changes={"Phi_inf": 3.0}, options={"cells": 12, "snapshot_dt": 10.0},
         period_rtol=1e-4, sliding=True, max_steps=6_000),
     HardCase(
         "full B=50", "relaxation oscillation eps = 1/50 (full)",
         "steep fronts in time on top of the spatial stiffness" + _FULL_WHY,
-        "finite, polymer conserved, period stable", model="full", scene=_FULL,
-        changes={"B": 50.0}, duration=3000.0, options={"cells": 12, "snapshot_dt": 50.0},
+        "finite, polymer conserved, widths within the compression law's equilibrium widths; period within 1e-4 of its limit in grid and "
+        "time", model="full", scene=_FULL, changes={"B": 50.0}, duration=3000.0, options={"cells": 12, "snapshot_dt": 50.0},
         period_rtol=1e-4, sliding=True, max_steps=8_000),
     HardCase(
         "full E=0.9", "strong compression E = 0.9 (full)",
         "gel 2 holds 10x the polymer (a0/(1-E)) and reacts 6.9x faster (Phi2 = 1.9^3): "
         "~150 switches and ~50 sliding episodes in 600 tau" + _FULL_WHY,
-        "finite, polymer conserved, sliding only as documented", model="full", scene=_FULL,
+        "finite, polymer conserved, sliding only as documented, widths within the compression law's equilibrium widths; period within "
+        "1e-4 of its limit in grid and time", model="full", scene=_FULL,
         strain=0.9, options={"cells": 12, "snapshot_dt": 10.0}, period_rtol=1e-4,
         sliding=True, max_steps=45_000, slow=True),
     HardCase(
@@ -568,7 +604,8 @@ CASES: tuple[HardCase, ...] = (
         "the deswell level Y*(1 + 1e-3) of the Schmitt band sits 0.05 % below the maximum: "
         "a tangential crossing of the interface value"
         + _FULL_WHY,
-        "gel 1 still switches each period, no chattering", model="full", scene=_FULL,
+        "gel 1 still switches each period, no chattering; period within 1e-4 of its "
+        "limit in grid and time", model="full", scene=_FULL,
         options={"cells": 12, "snapshot_dt": 10.0}, prepare=_grazing_threshold(1.5e-3),
         period_rtol=1e-4, sliding=True, max_steps=6_000, expect=_expect_grazing),
 )
@@ -760,6 +797,51 @@ def _check_refinement(case: HardCase, a: CaseRun, b: CaseRun) -> Check:
                f"{case.refine_what} (<= {case.period_rtol:g})")
 
 
+def check_convergence(case: HardCase, runs: Mapping[int, CaseRun], tight: CaseRun
+                      ) -> Check:
+    """Check 5 for the full model (module docstring): ``runs`` the case's grids at its
+    rtol by cell count, ``tight`` its own grid at rtol 1e-8."""
+    g = case.convergence_grids
+    T = [float(np.nanmedian(runs[c].observable)) for c in g]
+    T_case = float(np.nanmedian(runs[case.cells].observable))
+    T_tight = float(np.nanmedian(tight.observable))
+    if not all(math.isfinite(x) for x in (*T, T_tight)):
+        return _ok("refinement", False, f"no period on every grid: {T}, {T_tight}")
+    d1, d2 = abs(T[1] - T[0]), abs(T[2] - T[1])
+    order = math.log2(d1 / d2) if d1 > 0 and d2 > 0 else math.inf
+    # Aitken: with T_k = T_inf + C h_k^p the differences shrink by a constant factor
+    denom = (T[2] - T[1]) - (T[1] - T[0])
+    limit = T[2] - (T[2] - T[1]) ** 2 / denom if denom != 0 else T[2]
+    space = abs(T_case / limit - 1)
+    time_dev = abs(T_tight / T_case - 1)
+    ok = d2 <= 0.5 * d1 and space <= case.period_rtol and time_dev <= case.period_rtol
+    return _ok("refinement", ok,
+               f"period {T_case:.7g} on {case.cells} cells; grids {g[0]}/{g[1]}/{g[2]}: "
+               f"{T[0]:.8g}, {T[1]:.8g}, {T[2]:.8g} (order {order:.2g}, needs >= 1), "
+               f"limit {limit:.8g}: {space:.2g} off; rtol 1e-8: {time_dev:.2g} off "
+               f"(<= {case.period_rtol:g})")
+
+
+def check_widths(run: CaseRun) -> Check:
+    """Check 6 for the full model (module docstring): gel widths within the compression
+    law's equilibrium widths, gel 1 reaching both."""
+    s, E = run.scene, run.strain
+    w = run.trace.width
+    lo1, hi1 = 1.0 / s.Phi_inf, 1.0
+    lo2 = 1.0 / ((1.0 - E) * polymer_fraction(E, s.Phi_inf, s.m))
+    hi2 = 1.0 / ((1.0 - E) * polymer_fraction(E, 1.0, s.m))
+    tol = 1e-9
+    inside = (np.all((w[:, 0] >= lo1 * (1 - tol)) & (w[:, 0] <= hi1 * (1 + tol)))
+              and np.all((w[:, 1] >= lo2 * (1 - tol)) & (w[:, 1] <= hi2 * (1 + tol))))
+    late = run.trace.t > run.trace.t[-1] / 3
+    reach = max(abs(w[late, 0].min() / lo1 - 1), abs(w[late, 0].max() / hi1 - 1))
+    return _ok("widths", bool(inside) and reach < 1e-6,
+               f"gel 1 width {w[:, 0].min():.7g}..{w[:, 0].max():.7g} in [1/Phi_inf, 1] = "
+               f"[{lo1:.7g}, {hi1:g}] (both reached to {reach:.2g}); gel 2 "
+               f"{w[:, 1].min():.7g}..{w[:, 1].max():.7g} in the law's [{lo2:.7g}, "
+               f"{hi2:.7g}] at E = {E:g}")
+
+
 def _gel_period(times: np.ndarray, duration: float) -> float:
     late = times[times > duration / 3]
     return float(np.median(np.diff(late))) if late.size > 1 else math.nan
@@ -801,9 +883,19 @@ def run_case(case: HardCase, *, refine: bool = True) -> CaseResult:
         checks = [_check_finite(run), _check_polymer(run), check_switching(case, run),
                   _check_steps(case, run)]
         refined_period = math.nan
+        if case.model == "full":
+            checks.append(check_widths(run))
         if refine and case.model == "reduced" and case.message is None:
             check, refined_period = check_reference(case, run)
             checks.append(check)
+        elif refine and case.model == "full":
+            runs = {case.cells: run}
+            for cells in case.convergence_grids:
+                if cells != case.cells:
+                    runs[cells] = _run(case, scene, case.refined_options(cells))
+            tight = _run(case, scene, case.refined_options(case.cells, 1e-8))
+            checks.append(check_convergence(case, runs, tight))
+            refined_period = float(np.nanmedian(tight.observable))
         elif refine:
             run2 = _run(case, scene, case.refined_options())
             checks.append(_check_refinement(case, run, run2))
