@@ -7,7 +7,7 @@ Every case runs one channel (reduced or full) and checks, besides its own expect
    snapshot, not only the summary);
 2. *polymer*: polymer conserved — full model: :math:`\int\Phi\,dx = 1` in gel 1 and
    :math:`1/(1-E)` in gel 2 at every snapshot (sums of the cell inventories, as
-   ``tests/test_channel_full.py``); reduced model: at every sample each gel's
+   ``tests/channel/test_full.py``); reduced model: at every sample each gel's
    :math:`\Phi_i` is the compression law's value of its state (:func:`polymer_fraction`,
    solved here independently of the model: :math:`1` or :math:`\Phi_\infty` for gel 1,
    :math:`\Phi_2^\pm(E)` for gel 2), deswollen exactly where :math:`Y_i > Y^*`, and
