@@ -9,8 +9,8 @@ Cells of one run are grouped by the values of every grid axis except the *time a
   interval (``criterion = "upper"``: the rate is then supported at 95 % confidence; with
   200 symbols and no errors the Wilson upper end is 1.9e-2, so a target of 1e-2 needs
   about 400 error-free symbols); ``"point"`` uses the estimate;
-- at that dtau: slot ``dtau + guard`` (with the calibrated decoder, plus each message's
-  preamble spread over its symbols), symbol rate ``1/slot``, raw bit rate
+- at that dtau: slot ``dtau + guard`` (with a decoder that needs a preamble, or with
+  ``sync = "preamble"``, plus each message's preamble spread over its symbols), symbol rate ``1/slot``, raw bit rate
   ``log2(M)/slot`` (per tau, and per second given ``t_react``), bits per oscillation period
   ``log2(M) * T/slot`` with ``T`` the mean measured window period of the cell;
 - for every cell: the mutual information :math:`I(X;Y)` of the measured confusion matrix
@@ -19,6 +19,12 @@ Cells of one run are grouped by the values of every grid axis except the *time a
   information rates ``I/slot`` and ``C/slot``.
 
 Without a ``dtau`` axis each cell is its own group, judged at the protocol's dtau.
+
+Per receiver: the setting axes of a sweep (``receiver``, ``sync``, ``decoder``:
+:data:`hgchan.analysis.sweep.SETTING_AXES`) are grid axes like the others, so with
+``--grid receiver=... --grid dtau=...`` each receiver (and decoder, sync mode) is a group
+of its own: one row per receiver, its shortest reliable dtau and the bit rate there.
+:attr:`Report.settings` gives the receiver, decoder and sync of the run that are not axes.
 
 Plots: :func:`hgchan.plotting.sweep.write_plots` (re-exported here).
 """
@@ -74,23 +80,57 @@ class Report:
     rows: list[BandwidthRow]
     cells: list[dict[str, Any]] = field(default_factory=list)
 
+    @property
+    def settings(self) -> dict[str, str]:
+        """The run's receiver, decoder and sync, those that are not grid axes."""
+        stored = self.run["settings"]
+        defaults = {"decoder": "formula", "receiver": "zero-crossing", "sync": "known"}
+        return {k: stored.get(k, v) for k, v in defaults.items() if k not in self.axes}
+
     def to_dict(self) -> dict[str, Any]:
         from dataclasses import asdict
 
         return {"run_key": self.run["run_key"], "scene": self.run["scene_name"],
                 "protocol": self.run["protocol_name"], "axes": self.axes,
-                "time_axis": self.time_axis, "target_ser": self.target_ser,
+                "time_axis": self.time_axis, "settings": self.settings,
+                "target_ser": self.target_ser,
                 "criterion": self.criterion, "ci": self.ci, "t_react": self.t_react,
                 "rows": [asdict(r) for r in self.rows], "cells": self.cells}
 
 
-def _cell_numbers(cell: dict[str, Any], protocol: dict[str, Any], ci: str,
-                  decoder: str = "formula") -> dict[str, Any]:
+_PREAMBLES: dict[str, int] = {}
+
+
+def _preamble_length(run: dict[str, Any], params: dict[str, Any], decoder: str,
+                     sync: str) -> int:
+    """Symbols of the preamble each message of a cell sends: the decoder's when it needs
+    one or when ``sync = "preamble"`` (as :func:`hgchan.link.send_symbols` sends it), else
+    0."""
+    from hgchan.decoder import make_decoder
+    from hgchan.protocols import Protocol
+    from hgchan.scenes import Scene
+
+    over = {a["key"]: params[a["name"]] for a in run["grid"]
+            if a["target"] == "protocol" and a["name"] in params}
+    key = repr((run["run_key"], sorted(over.items()), decoder, sync))
+    if key not in _PREAMBLES:
+        protocol = Protocol.model_validate({**run["protocol"], **over})
+        dec = make_decoder(decoder, Scene.model_validate(run["scene"]), protocol)
+        sent = dec.needs_preamble or sync == "preamble"
+        _PREAMBLES[key] = len(dec.preamble_symbols()) if sent else 0
+    return _PREAMBLES[key]
+
+
+def _cell_numbers(cell: dict[str, Any], run: dict[str, Any], ci: str) -> dict[str, Any]:
     from hgchan.analysis.capacity import blahut_arimoto, mutual_information, transition_matrix
     from hgchan.analysis.sweep import summarize_cell
 
     s = summarize_cell(cell, ci)
     params = cell["params"]
+    protocol = run["protocol"]
+    settings = run["settings"]
+    decoder = params.get("decoder", settings.get("decoder", "formula"))
+    sync = params.get("sync", settings.get("sync", "known"))
     dtau = float(params.get(TIME_AXIS, protocol["dtau"]))
     guard = float(params.get("guard", protocol["guard"]))
     radix = int(params.get("radix", protocol["radix"]))
@@ -101,14 +141,19 @@ def _cell_numbers(cell: dict[str, Any], protocol: dict[str, Any], ci: str,
         mi = mutual_information(W)
         cap = blahut_arimoto(W).capacity
     slot = dtau + guard
-    if decoder == "calibrated" and cell["symbols"]:
+    n_pre = _preamble_length(run, params, decoder, sync) if cell["symbols"] else 0
+    if n_pre:
         # every message starts with the preamble: spread its slots over the symbols
-        preamble = params.get("preamble", protocol.get("preamble"))
-        n_pre = radix if preamble is None else len(preamble)
         slot *= 1 + n_pre * cell["messages"] / cell["symbols"]
     s.update(dtau=dtau, slot=slot, radix=radix, mutual_information=mi, capacity=cap,
              info_rate=mi / slot, capacity_rate=cap / slot)
     return s
+
+
+def _canon(value: Any) -> str:
+    import json
+
+    return json.dumps(value, sort_keys=True, default=str)
 
 
 def build_report(store: Any, run_key: str | None = None, *, target_ser: float = 1e-2,
@@ -127,8 +172,7 @@ def build_report(store: Any, run_key: str | None = None, *, target_ser: float = 
         raise InputError("run", run["run_key"], "has no finished cells yet")
     grid_names = [a["name"] for a in run["grid"]]
     names = list(dict.fromkeys(grid_names + [k for c in raw for k in c["params"]]))
-    decoder = run["settings"].get("decoder", "formula")
-    cells = [_cell_numbers(c, run["protocol"], ci, decoder) for c in raw]
+    cells = [_cell_numbers(c, run, ci) for c in raw]
     time_axis = TIME_AXIS if TIME_AXIS in names else None
     group_axes = [n for n in names if n != time_axis]
 
@@ -137,10 +181,21 @@ def build_report(store: Any, run_key: str | None = None, *, target_ser: float = 
         key = repr([c.get(n) for n in group_axes])
         groups.setdefault(key, []).append(c)
 
+    given = {a["name"]: [_canon(v) for v in a["values"]] for a in run["grid"]}
+
     def order(values: list[dict[str, Any]]) -> tuple:
+        # numbers by value; other values (receiver names, ...) in the order of the grid
         first = values[0]
-        return tuple((0, first.get(n)) if isinstance(first.get(n), (int, float))
-                     else (1, str(first.get(n))) for n in group_axes)
+        out = []
+        for n in group_axes:
+            v = first.get(n)
+            if isinstance(v, (int, float)) and not isinstance(v, bool):
+                out.append((0, v, ""))
+            elif _canon(v) in given.get(n, []):
+                out.append((1, given[n].index(_canon(v)), ""))
+            else:
+                out.append((2, 0, str(v)))
+        return tuple(out)
 
     rows = []
     for members in sorted(groups.values(), key=order):

@@ -12,6 +12,15 @@ result depends only on the base seed, the run settings and its own grid values â
 order cells run in, on the number of workers or on the executor (local processes or Dask).
 From that generator each message draws its symbols, then its measurement-noise seeds.
 
+Setting axes: ``receiver``, ``sync`` and ``decoder`` may be grid axes too
+(:data:`SETTING_AXES`; ``--grid receiver=zero-crossing,crossing-times``). They are part of
+the cell key but not of its seed (``cell_key`` above is then the key of the scene and
+protocol values alone, :attr:`CellTask.rng_key`): every receiver decodes the same messages,
+and a ``zero-crossing`` cell has the counts of the grid without the axis. A cell the batch
+path cannot send (another receiver, ``sync = "preamble"``:
+:func:`hgchan.channel.batch.batch_unsupported`) goes through
+:func:`hgchan.link.send_symbols` with that receiver and sync.
+
 Chunks: a cell whose ``max_symbols`` exceeds :attr:`SweepSettings.chunk_symbols` (default
 10^4, rounded down to whole messages) is split into chunks ``0..n-1`` of that many symbols.
 Chunk ``i`` draws from the ``i``-th child of the cell's seed sequence (:func:`chunk_rng`,
@@ -69,8 +78,8 @@ if TYPE_CHECKING:
     from hgchan.protocols import Protocol
     from hgchan.scenes import Scene
 
-__all__ = ["DEFAULT_GRID", "MAX_GRID_CELLS", "CellGrid", "CellTask", "GridAxis", "SweepSettings", "SweepSummary",
-           "cell_rng", "cell_tasks", "chunk_decision", "chunk_rng", "merge_chunks",
+__all__ = ["DEFAULT_GRID", "MAX_GRID_CELLS", "SETTING_AXES", "CellGrid", "CellTask", "GridAxis",
+           "SweepSettings", "SweepSummary", "cell_rng", "cell_tasks", "check_setting", "chunk_decision", "chunk_rng", "merge_chunks",
            "parse_grid", "run_cell", "run_key", "run_sweep", "summarize_cell"]
 
 #: the grid of ``hgchan sweep`` without ``--grid``: coupling from far too weak to strong
@@ -101,6 +110,13 @@ MAX_GRID_CELLS = 100_000
 EAGER_GRID_CELLS = 5_000
 
 _CALL = re.compile(r"^\s*(logspace|linspace)\s*\((.*)\)\s*$")
+
+#: grid axes that are run settings (:class:`SweepSettings` fields), not scene or protocol
+#: fields: each cell of such an axis runs with that setting replaced. They are part of the
+#: cell key (stored, shown in tables) but not of the cell's seed: cells that differ only in
+#: them send the same messages (common random numbers), so ``receiver=zero-crossing`` on
+#: a receiver axis gives the counts of the same grid without the axis
+SETTING_AXES = ("receiver", "sync", "decoder")
 
 
 # --------------------------------------------------------------------------- grid
@@ -188,6 +204,8 @@ def _resolve_field(item: str, key: str) -> tuple[str, str]:
 
     scene_keys, protocol_keys = list(Scene.model_fields), list(Protocol.model_fields)
     target, _, bare = key.rpartition(".")
+    if (target in ("", "settings")) and bare in SETTING_AXES:
+        return "settings", bare
     if target == "scene" and bare in scene_keys:
         return "scene", bare
     if target == "protocol" and bare in protocol_keys:
@@ -197,7 +215,8 @@ def _resolve_field(item: str, key: str) -> tuple[str, str]:
     if not target and key in protocol_keys:
         return "protocol", key
     raise InputError("grid", item, f"unknown field {key!r}; scene fields: "
-                     f"{', '.join(scene_keys)}; protocol fields: {', '.join(protocol_keys)}")
+                     f"{', '.join(scene_keys)}; protocol fields: {', '.join(protocol_keys)}; "
+                     f"settings: {', '.join(SETTING_AXES)}")
 
 
 def parse_grid(items: Iterable[str]) -> list[GridAxis]:
@@ -225,6 +244,9 @@ def parse_grid(items: Iterable[str]) -> list[GridAxis]:
         if any(a.target == target and a.key == bare for a in axes):
             raise InputError("grid", item, f"field {key!r} appears twice in the grid")
         values = _parse_values(item, raw)
+        if target == "settings":
+            for value in values:
+                _check_setting(item, bare, value)
         if len(set(map(_canon, values))) != len(values):
             raise InputError("grid", item, "has repeated values")
         axes.append(GridAxis(key, target, bare, values, item))
@@ -235,6 +257,43 @@ def parse_grid(items: Iterable[str]) -> list[GridAxis]:
                              "split it into several sweeps (they may share one results "
                              "file)")
     return axes
+
+
+def _check_setting(item: str, key: str, value: Any) -> None:
+    """An :class:`InputError` naming the grid item and the value unless ``value`` is a
+    valid setting ``key`` (a registered receiver or decoder name, a sync mode)."""
+    try:
+        check_setting(key, value)
+    except InputError as err:
+        raise InputError("grid", item, f"{key} {value!r}: {err.message}") from None
+
+
+def check_setting(key: str, value: Any) -> None:
+    """Raise :class:`InputError` on ``key`` unless ``value`` is a valid run setting
+    ``key`` of :data:`SETTING_AXES`.
+
+    >>> check_setting("sync", "later")
+    Traceback (most recent call last):
+    ...
+    hgchan.errors.InputError: sync: must be one of known, preamble (got 'later')
+    """
+    if key == "receiver":
+        from hgchan.receiver import receiver_names
+
+        if not isinstance(value, str) or value not in receiver_names():
+            raise InputError("receiver", value,
+                             f"unknown receiver; known: {', '.join(receiver_names())}")
+    elif key == "sync":
+        from hgchan.link import SYNCS
+
+        if value not in SYNCS:
+            raise InputError("sync", value, f"must be one of {', '.join(SYNCS)}")
+    elif key == "decoder":
+        from hgchan.decoder import check_decoder_name
+
+        check_decoder_name(value)
+    else:
+        raise InputError("setting", key, f"is not one of {', '.join(SETTING_AXES)}")
 
 
 def _canon(value: Any) -> str:
@@ -253,6 +312,10 @@ class SweepSettings:
     target_errors: int = 100
     max_symbols: int = 200
     decoder: str = "formula"
+    #: registered receiver (:func:`hgchan.receiver.receiver_names`)
+    receiver: str = "zero-crossing"
+    #: ``"known"`` (frame start and clock known) or ``"preamble"`` (found from it)
+    sync: str = "known"
     rtol: float = 1e-5
     model: str | None = None
     #: cells the batch path can send take it (:mod:`hgchan.channel.batch`: same
@@ -286,9 +349,8 @@ class SweepSettings:
                 raise InputError(name, value, f"must be an integer of at least {low}")
         if not 0 < self.rtol < 1:
             raise InputError("rtol", self.rtol, "must lie in (0, 1)")
-        from hgchan.decoder import check_decoder_name
-
-        check_decoder_name(self.decoder)
+        for key in SETTING_AXES:
+            check_setting(key, getattr(self, key))
 
     def to_dict(self) -> dict[str, Any]:
         out = {"seed": self.seed, "batch": self.batch, "noise_seeds": self.noise_seeds,
@@ -297,6 +359,9 @@ class SweepSettings:
                "model": self.model, "settle_periods": 1}
         if not self.batched:  # only then: the run keys of earlier stores stay valid
             out["batched"] = False
+        for key, default in (("receiver", "zero-crossing"), ("sync", "known")):
+            if getattr(self, key) != default:  # only then, as above
+                out[key] = getattr(self, key)
         if self.chunks > 1:  # only then: a cell of one chunk is computed as before
             out["chunk_symbols"] = self.chunk_size
         if self.cells is not None:
@@ -415,6 +480,14 @@ class CellTask:
     #: the chunk of the cell this task computes (``None``: the whole cell, which then
     #: has a single chunk; see :attr:`SweepSettings.chunks`)
     chunk: int | None = None
+    #: what the cell's random numbers come from (``None``: ``cell_key``): the cell key of
+    #: its scene and protocol values only, without the :data:`SETTING_AXES`
+    seed_key: str | None = None
+
+    @property
+    def rng_key(self) -> str:
+        """The key of :func:`cell_rng` and :func:`chunk_rng` for this cell."""
+        return self.cell_key if self.seed_key is None else self.seed_key
 
 
 class CellGrid(Sequence[CellTask]):
@@ -464,7 +537,7 @@ class CellGrid(Sequence[CellTask]):
 
     def _params(self, over: list[tuple[GridAxis, Any]]) -> dict[str, Any]:
         sc, pr = self._models(over)
-        return {a.name: getattr(sc if a.target == "scene" else pr, a.key) for a, _ in over}
+        return {a.name: _axis_value(a, v, sc, pr) for a, v in over}
 
     def _indices(self, i: int) -> list[int]:
         out = []
@@ -476,10 +549,19 @@ class CellGrid(Sequence[CellTask]):
     def _build(self, i: int) -> CellTask:
         pairs = [(a, a.values[j]) for a, j in zip(self.axes, self._indices(i))]
         sc, pr = self._models(pairs)
-        params = {a.name: getattr(sc if a.target == "scene" else pr, a.key) for a in self.axes}
+        params = {a.name: _axis_value(a, v, sc, pr) for a, v in pairs}
+        chosen = {a.key: v for a, v in pairs if a.target == "settings"}
+        settings = replace(self.settings, **chosen) if chosen else self.settings
+        if settings.sync == "preamble":
+            _check_sync_preamble(settings, sc, pr,
+                                 [a for a, _ in pairs if a.target == "settings"])
+        seed_key = None
+        if chosen:
+            seed_key = _key({a.name: params[a.name] for a in self.axes
+                             if a.target != "settings"})
         slot = pr.dtau + pr.guard
-        return CellTask(_key(params), params, _dump(sc), _dump(pr), self.settings,
-                        cost=slot * self.settings.max_symbols)
+        return CellTask(_key(params), params, _dump(sc), _dump(pr), settings,
+                        cost=slot * self.settings.max_symbols, seed_key=seed_key)
 
     def key(self, i: int) -> str:
         """The cell key of cell ``i`` (no validation of the combination)."""
@@ -507,6 +589,32 @@ class CellGrid(Sequence[CellTask]):
         if not 0 <= i < self._size:
             raise IndexError(i)
         return self._tasks[i] if self._tasks is not None else self._build(i)
+
+
+def _axis_value(axis: GridAxis, value: Any, scene: Any, protocol: Any) -> Any:
+    """The value of ``axis`` in a cell key: a setting as given, a field as the model
+    normalised it (``1`` -> ``1.0``)."""
+    if axis.target == "settings":
+        return value
+    return getattr(scene if axis.target == "scene" else protocol, axis.key)
+
+
+def _check_sync_preamble(settings: SweepSettings, scene: Any, protocol: Any,
+                         axes: list[GridAxis]) -> None:
+    """``sync = "preamble"`` needs a preamble that can synchronise (as ``send`` checks);
+    the error names the grid items of the cell, if any."""
+    from hgchan.decoder import make_decoder
+    from hgchan.receiver.sync import check_sync_preamble
+
+    try:
+        check_sync_preamble(make_decoder(settings.decoder, scene, protocol)
+                            .preamble_symbols(), protocol.radix)
+    except InputError as err:
+        if not axes:
+            raise
+        raise InputError("grid", " ".join(a.item for a in axes),
+                         f"sync 'preamble' with the {settings.decoder} decoder: "
+                         f"{err.field} {err.value!r}: {err.message}") from None
 
 
 def _key(params: dict[str, Any]) -> str:
@@ -579,13 +687,13 @@ def _tally(task: CellTask) -> tuple[Any, int]:
     levels = np.asarray(protocol.levels, dtype=float)
     if task.chunk is None:
         rule = StoppingRule(st.target_errors, st.max_symbols)
-        rng = cell_rng(st.seed, task.cell_key)
+        rng = cell_rng(st.seed, task.rng_key)
     else:
         if not 0 <= task.chunk < st.chunks:
             raise InputError("chunk", task.chunk, f"must lie in [0, {st.chunks})")
         budget = min(st.chunk_size, st.max_symbols - task.chunk * st.chunk_size)
         rule = StoppingRule(st.target_errors, budget)
-        rng = chunk_rng(st.seed, task.cell_key, task.chunk)
+        rng = chunk_rng(st.seed, task.rng_key, task.chunk)
     tally = SymbolTally(radix, labels=bit_labels(radix, symbol_labels(protocol)))
     repeats = st.noise_seeds if scene.measurement_noise > 0 else 1
     noise_used = 0
@@ -600,7 +708,8 @@ def _tally(task: CellTask) -> tuple[Any, int]:
         for k in range(repeats):
             try:
                 tx = send_symbols(symbols, scene, protocol, decoder=st.decoder,
-                                  model=st.model, noise_seed=int(noise[k]), **options)
+                                  receiver=st.receiver, sync=st.sync, model=st.model,
+                                  noise_seed=int(noise[k]), **options)
             except InputError as err:
                 if st.decoder != "calibrated" or err.field != "preamble":
                     raise
@@ -680,15 +789,13 @@ def _batch_plan(task: CellTask, scene: Scene, protocol: Protocol, labels: Any) -
     st = task.settings
     if not st.batched:
         return "batched = False"
-    receiver = getattr(st, "receiver", "zero-crossing")
-    key = json.dumps([task.scene, task.protocol, st.to_dict(), receiver], sort_keys=True,
-                     default=str)
+    key = json.dumps([task.scene, task.protocol, st.to_dict()], sort_keys=True, default=str)
     if key not in _PLANS:
         if len(_PLANS) > 64:
             _PLANS.clear()
         _PLANS[key] = batch_plan(scene, protocol, st.decoder, rtol=st.rtol,
-                                 atol=st.rtol * 1e-3, model=st.model, receiver=receiver,
-                                 labels=labels)
+                                 atol=st.rtol * 1e-3, model=st.model,
+                                 receiver=st.receiver, sync=st.sync, labels=labels)
     return _PLANS[key]
 
 
@@ -728,7 +835,8 @@ def _run_batched(plan: Any, task: CellTask, rule: Any, tally: Any,
             first += res.next_message
             if res.fallback:
                 tx = send_symbols(msgs[first], scene, plan.protocol, decoder=st.decoder,
-                                  model=st.model, noise_seed=seeds[first], rtol=st.rtol,
+                                  receiver=st.receiver, sync=st.sync, model=st.model,
+                                  noise_seed=seeds[first], rtol=st.rtol,
                                   atol=st.rtol * 1e-3)
                 sent = tx.sent_symbols
                 tally.add(sent, tx.decoded.symbols, levels[sent], tx.decoded.strain,

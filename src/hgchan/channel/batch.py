@@ -10,7 +10,7 @@ The batch path gives the same window periods and decisions as
 with instant swelling, no measurement noise nor any other observation model of
 :mod:`hgchan.receiver.sensor` (with them the receiver sees camera frames, not the events:
 the caller falls back to the per-message path), the ``zero-crossing`` receiver
-with the median estimator, and the formula decoders (``formula``, ``formula-volume``,
+with the median estimator and a known frame (``sync = "known"``), and the formula decoders (``formula``, ``formula-volume``,
 ``formula-storage``; the ``calibrated`` one learns per message: per-message path). Chemical
 noise is supported (each message its seed). A message in which the receiver gel slides
 (Filippov mode) is returned to the caller, which sends it through the per-message path.
@@ -86,7 +86,8 @@ def _receiver_reason(receiver: str, options: dict[str, Any]) -> str | None:
 
 def batch_unsupported(scene: Scene, protocol: Protocol, decoder: str = "formula", *,
                       model: str | None = None, receiver: str = "zero-crossing",
-                      receiver_options: dict[str, Any] | None = None) -> str | None:
+                      receiver_options: dict[str, Any] | None = None,
+                      sync: str = "known") -> str | None:
     """Why the batch path cannot send this cell (``None``: it can)."""
     from hgchan.channel import channel_for
     from hgchan.decoder import make_decoder
@@ -111,6 +112,8 @@ def batch_unsupported(scene: Scene, protocol: Protocol, decoder: str = "formula"
     reason = _receiver_reason(receiver, dict(receiver_options or {}))
     if reason:
         return reason
+    if sync != "known":
+        return f"sync {sync!r} (the batch path knows the frame start and clock)"
     dec = make_decoder(decoder, scene, protocol)
     if not isinstance(dec, FormulaDecoder) or type(dec).decode is not FormulaDecoder.decode \
             or dec.needs_preamble:
@@ -154,7 +157,7 @@ def batch_plan(scene: Scene, protocol: Protocol, decoder: str = "formula", *,
                rtol: float = 1e-5, atol: float = 1e-8, model: str | None = None,
                settle_periods: int = 1, receiver: str = "zero-crossing",
                receiver_options: dict[str, Any] | None = None,
-               labels: np.ndarray | None = None) -> BatchPlan | str:
+               labels: np.ndarray | None = None, sync: str = "known") -> BatchPlan | str:
     """The plan of the batch path for one cell, or the reason it cannot take it."""
     from hgchan.analysis.statistics import bit_labels
     from hgchan.channel import _reduced_kernel as k
@@ -164,7 +167,7 @@ def batch_plan(scene: Scene, protocol: Protocol, decoder: str = "formula", *,
     from hgchan.receiver.base import check_settle_periods
 
     reason = batch_unsupported(scene, protocol, decoder, model=model, receiver=receiver,
-                               receiver_options=receiver_options)
+                               receiver_options=receiver_options, sync=sync)
     if reason:
         return reason
     tables = _decision_tables(scene, protocol, decoder)

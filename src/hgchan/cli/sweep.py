@@ -23,7 +23,8 @@ from rich.table import Table
 from rich.text import Text
 
 from hgchan.cli.common import (DEFAULT_PROTOCOL, DEFAULT_SCENE, CellsOpt, DecoderOpt, JsonOpt,
-                               ModelOpt, ProtocolOpt, RtolOpt, SceneOpt, SetOpt,
+                               ModelOpt, ProtocolOpt, ReceiverOpt, RtolOpt, SceneOpt, SetOpt,
+                               SyncOpt,
                                check_decoder, console, emit, fmt, json_ready, print_json,
                                reported, scene_for_model, split_sets, warn)
 
@@ -65,8 +66,9 @@ def _command_line() -> str:
 def sweep(
     grid: Annotated[Optional[list[str]], typer.Option(
         "--grid", "-g", metavar="FIELD=VALUES",
-        help="Grid axis, repeatable: a scene or protocol field (as in --set) and its "
-             "values: a comma list ([bold]dtau=50,100,250[/bold]), "
+        help="Grid axis, repeatable: a scene or protocol field (as in --set), or receiver, "
+             "sync or decoder, and its values: a comma list ([bold]dtau=50,100,250[/bold], "
+             "[bold]receiver=zero-crossing,crossing-times[/bold]), "
              "[bold]logspace(a,b,n)[/bold] = 10**linspace(a,b,n) or "
              "[bold]linspace(a,b,n)[/bold]. Default: "
              "[bold]Q=logspace(-3,3,13) dtau=50,75,100,150,250[/bold].")] = None,
@@ -98,6 +100,8 @@ def sweep(
         "--seed", help="Base seed; a cell's random streams come from (seed, its grid "
                        "values) only.")] = 0,
     decoder: DecoderOpt = "formula",
+    receiver: ReceiverOpt = "zero-crossing",
+    sync: SyncOpt = "known",
     model: ModelOpt = None,
     cells: CellsOpt = None,
     rtol: RtolOpt = 1e-5,
@@ -151,7 +155,8 @@ def sweep(
     settings = SweepSettings(seed=seed, batch=batch, noise_seeds=noise_seeds,
                              target_errors=target_errors,
                              max_symbols=max_symbols if max_symbols is not None
-                             else symbols, decoder=decoder, rtol=rtol, model=model,
+                             else symbols, decoder=decoder, receiver=receiver, sync=sync,
+                             rtol=rtol, model=model,
                              chunk_symbols=chunk_symbols, cells=cells)
     if cells is not None:
         from hgchan.channel.full import FullChannel
@@ -210,8 +215,11 @@ def sweep(
 
     def render() -> None:
         names = [a.name for a in axes]
+        fixed = [text for key, text in (("decoder", f"{decoder} decoder"),
+                                        ("receiver", f"{receiver} receiver"),
+                                        ("sync", f"sync {sync}")) if key not in names]
         table = Table(title=Text(f"SER: scene {sc.name} / protocol {pr.name}, "
-                                 f"{decoder} decoder, {ci.value} 95 %"),
+                                 f"{', '.join(fixed + [ci.value])} 95 %"),
                       title_justify="left")
         for name in [*names, "n", "err", "eras", "SER", "95 % CI", "BER",
                      "|Ê-E| mean ± std"]:
@@ -329,7 +337,7 @@ def report(
         file_okay=False)] = None,
     json_: JsonOpt = False,
 ) -> None:
-    """Bandwidth of a sweep: per value of the first axis, the shortest dtau meeting the target SER, its symbol and bit rates, bits per oscillation period, mutual information and capacity (Blahut-Arimoto) of the measured confusion matrix."""
+    """Bandwidth of a sweep: per value of the other axes (e.g. per Q, per receiver with [bold]--grid receiver=...[/bold]), the shortest dtau meeting the target SER, its symbol and bit rates, bits per oscillation period, mutual information and capacity (Blahut-Arimoto) of the measured confusion matrix."""
     from hgchan.analysis.report import build_report, write_plots
     from hgchan.analysis.store import ResultStore
 
@@ -353,7 +361,8 @@ def _print_report(rep: Any, ci: str, criterion: str, target_ser: float,
     table = Table(title=Text(
         f"shortest dtau with SER <= {target_ser:g} ({crit}): scene "
         f"{rep.run['scene_name']} / protocol {rep.run['protocol_name']}, "
-        f"run {rep.run['run_key'][:12]}"), title_justify="left")
+        + "".join(f"{k} {v}, " for k, v in rep.settings.items())
+        + f"run {rep.run['run_key'][:12]}"), title_justify="left")
     columns = [*group_axes, "dtau", "n", "SER [95 % CI]", "sym/tau", "bit/tau"]
     if t_react:
         columns.append("bit/s")
