@@ -260,3 +260,17 @@ def test_file_without_name_is_custom(tmp_path):
     path.write_text("radix = 2\nlevels = [0.0, 0.2]\n", encoding="utf-8")
     p = load_protocol(path)
     assert (p.name, p.codec, p.dtau) == ("custom", "letters", 250.0)
+
+
+def test_a_level_out_of_range_gets_the_reason_of_its_side():
+    """Issue 10, item 11: a negative level was told "E = 1 would compress the sender
+    gel"; each side of [0, 1) now has its own reason."""
+    from pydantic import ValidationError
+
+    from hgchan.protocols import load_protocol
+
+    with pytest.raises(ValidationError, match="E >= 0") as below:
+        load_protocol("paper-ternary", {"levels": [-0.1, 0.2, 0.4]})
+    assert "would compress" not in str(below.value)
+    with pytest.raises(ValidationError, match="E = 1 would compress"):
+        load_protocol("paper-ternary", {"levels": [0.0, 0.2, 1.0]})

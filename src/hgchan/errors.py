@@ -8,6 +8,7 @@ traceback.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 
@@ -73,3 +74,42 @@ class Interrupted(KeyboardInterrupt):
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (type(self), (self.message, self.exit_code))
+
+
+def checked(field: str, value: Any, *, low: float = -math.inf, high: float = math.inf,
+            low_open: bool = False, high_open: bool = False, integer: bool = False,
+            why: str = "") -> Any:
+    """``value`` if it is a finite number (an integer with ``integer``) in the interval
+    from ``low`` to ``high`` (each end closed unless ``*_open``), else an
+    :class:`InputError` naming ``field``, the value and the interval (then ``why``).
+
+    >>> checked("--tol", 0.01, low=0, high=0.5, low_open=True)
+    0.01
+    >>> checked("--peaks", 0, low=1, integer=True)
+    Traceback (most recent call last):
+    ...
+    hgchan.errors.InputError: --peaks: must be an integer >= 1 (got 0)
+    >>> checked("--tol", float("nan"), low=0, high=0.5, low_open=True)
+    Traceback (most recent call last):
+    ...
+    hgchan.errors.InputError: --tol: must be a finite number in (0, 0.5] (got nan)
+    """
+    if math.isfinite(low) and math.isfinite(high):
+        where = f"in {'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
+    elif math.isfinite(low):
+        where = f"{'>' if low_open else '>='} {low:g}"
+    elif math.isfinite(high):
+        where = f"{'<' if high_open else '<='} {high:g}"
+    else:
+        where = ""
+    what = (("an integer " if integer else "a finite number ") + where).rstrip()
+    message = f"must be {what}" + (f": {why}" if why else "")
+    number = isinstance(value, int) if integer else isinstance(value, (int, float))
+    if isinstance(value, bool) or not number:
+        raise InputError(field, value, message)
+    x = value if integer else float(value)  # an int of any size compares exactly
+    inside = ((integer or math.isfinite(x)) and (low < x if low_open else low <= x)
+              and (x < high if high_open else x <= high))
+    if not inside:
+        raise InputError(field, value, message)
+    return value

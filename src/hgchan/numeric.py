@@ -10,6 +10,14 @@ from typing import Any
 
 import numpy as np
 
+#: the longest simulated time (tau) a command accepts: the reduced model integrates about
+#: 10**6 tau in 3 s of CPU (benchmarks), so 10**9 tau is close to an hour; a longer run is
+#: almost surely a typo (``--duration 1e300``), refused at once rather than left to run
+MAX_DURATION = 1e9
+#: the most symbols a command sends in one go (``compare-protocols``, ``compare-receivers``:
+#: a fixed count, drawn and held at once): 10**7 symbols of 250 tau are 2.5e9 tau
+MAX_SYMBOLS = 10**7
+
 
 def finite_or_none(x: Any) -> float | None:
     """``float(x)``, or ``None`` where ``x`` is NaN, infinite or missing (JSON-ready).

@@ -109,9 +109,11 @@ class Protocol(BaseModel):
                            f"got {len(levels)}")
         for i, level in enumerate(levels):
             if not 0.0 <= level < MAX_STRAIN:
+                why = ("E = 1 would compress the sender gel to zero width" if level >= 0
+                       else "a strain is a compression of the sender gel, E >= 0"
+                       if level < 0 else "a strain is a number")
                 raise _invalid("level_range",
-                               f"levels[{i}] = {level!r} must lie in [0, 1): "
-                               "E = 1 would compress the sender gel to zero width")
+                               f"levels[{i}] = {level!r} must lie in [0, 1): {why}")
         for i in range(1, len(levels)):
             if not levels[i] > levels[i - 1]:
                 raise _invalid("levels_order",

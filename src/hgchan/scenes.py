@@ -12,6 +12,7 @@ wheel, found by :mod:`hgchan.builtin`); a user file is any TOML path.
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 from typing import Any, Literal
 
@@ -174,6 +175,8 @@ def load_scene(name_or_path: str | Path = DEFAULT_SCENE,
         data = read_toml(presets[text], "scene")
     elif text.endswith(".toml") or Path(text).is_file():
         data = read_toml(Path(text), "scene")
+        if not data:  # issue 10: an empty file is no mistake, but say what it means
+            sys.stderr.write(f"scene file {text} is empty: all defaults\n")
         data.setdefault("name", Path(text).stem)
     else:
         raise InputError("scene", text,

@@ -243,3 +243,16 @@ def test_help_is_light():
                          text=True, timeout=60, check=True)
     assert "Usage" in out.stdout
     assert out.stdout.strip().splitlines()[-1] == "[]"
+
+
+@pytest.mark.parametrize("sigma", ["0.05", "0.1"])
+def test_send_runs_to_the_end_at_the_accepted_chemical_noise(sigma):
+    """Issue 10, item 4: "HELLO WORLD" at chemical_noise = 0.05 used to stop at the step
+    limit (exit 3). Every value the scene accepts (up to 0.1, its bound) runs to the end
+    on the default scene: exit 0 and one decoded character per sent one (symbol errors
+    are allowed: the noise is strong)."""
+    result = run("send", "HELLO WORLD", "--set", f"chemical_noise={sigma}", "--json")
+    assert result.exit_code == 0, result.output
+    data = strict_json(result.stdout)
+    assert len(data["decoded_text"]) == len("HELLO WORLD")
+    assert len(data["windows"]) == 3 * len("HELLO WORLD")  # paper-ternary: 3 symbols each

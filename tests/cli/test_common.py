@@ -95,3 +95,30 @@ def test_unknown_decoder_is_refused_with_the_known_names():
 def test_doctests_of_common():
     failures, tried = doctest.testmod(common)
     assert tried >= 3 and failures == 0
+
+
+def _drive(callback, t_end=100.0):
+    """A run's reports as the integrator gives them: partway, then at the end."""
+    for t in (10.0, 50.0, t_end):
+        callback(t, t_end)
+
+
+def test_progress_bar_writes_nothing_where_stderr_is_not_a_terminal(capsys):
+    """Issue 10: a transient rich bar ends with a lone "\\n" on a non-terminal stderr (a
+    pipe, a file), so every run long enough to start the bar left a blank line there."""
+    _drive(common.progress_callback("reduced model"))
+    captured = capsys.readouterr()
+    assert (captured.out, captured.err) == ("", "")
+
+
+def test_progress_bar_is_drawn_on_a_terminal(monkeypatch):
+    """The other side: on a terminal the bar is live (its label and tau reach stderr)."""
+    import io
+
+    from rich.console import Console
+
+    screen = io.StringIO()
+    monkeypatch.setattr(common, "console", lambda **_: Console(
+        file=screen, force_terminal=True, width=80, color_system=None))
+    _drive(common.progress_callback("reduced model"))
+    assert "reduced model" in screen.getvalue()

@@ -84,8 +84,10 @@ def test_an_ignored_sigint_stays_ignored(hgchan):
     assert "steady state" in out and "interrupted" not in err
 
 
-def test_sigterm_inside_an_integration_exits_143(hgchan):
-    code, _, err = _interrupt(hgchan, ["simulate", "--duration", "1000000"], signal.SIGTERM)
+@pytest.mark.parametrize("args", [["simulate", "--duration", "1000000"],
+                                  ["send", LONG_TEXT]], ids=["simulate", "send-long"])
+def test_sigterm_inside_an_integration_exits_143(hgchan, args):
+    code, _, err = _interrupt(hgchan, args, signal.SIGTERM)
     assert code == 143, err
     assert re.match(r"interrupted \(SIGTERM\) at tau = ", err.strip().splitlines()[-1]), err
 

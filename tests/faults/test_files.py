@@ -8,6 +8,8 @@ traceback; with exit 2 the first stderr line names what was read (``scene``, ``p
 
 from __future__ import annotations
 
+import json
+
 import sqlite3
 import stat
 
@@ -178,3 +180,16 @@ def test_results_in_a_read_only_directory_can_be_exported_and_reported(hgchan, t
     finally:
         folder.chmod(stat.S_IRWXU)
         db.chmod(stat.S_IRUSR | stat.S_IWUSR)
+
+
+def test_an_empty_scene_file_is_a_one_line_notice(hgchan, tmp_path):
+    """Issue 10, item 11: an empty scene file ran silently on all defaults. It still runs
+    (an empty TOML table is a valid scene: every field at its default, exit 0) and says
+    so in one line; the decoded result is that of the default-valued scene."""
+    empty = tmp_path / "empty.toml"
+    empty.write_text("# nothing but a comment\n")
+    code, out, err = hgchan.run_many([["send", "A", "--scene", str(empty), "--json"]],
+                                     warm=["send", "A"])[0]
+    assert code == 0, err
+    assert err.strip().splitlines() == [f"scene file {empty} is empty: all defaults"]
+    assert json.loads(out)["decoded_text"] == "A"

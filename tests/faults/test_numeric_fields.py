@@ -68,3 +68,91 @@ def test_every_scene_field_at_hostile_values(hgchan):
 
 def test_every_protocol_field_at_hostile_values(hgchan):
     run_and_check(hgchan, cases(PROTOCOL_FIELDS, "protocol", VALUES))
+
+
+# --------------------------------------------------------------------------- CLI options
+
+#: a cheap run of each command; an option under test replaces the one given here
+COMMANDS = {
+    "locking": ["analyze", "locking", "--n", "2", "--q-min", "0.01", "--q-max", "0.02",
+                "--duration", "300"],
+    "spectrum": ["analyze", "spectrum", "--q", "0", "--no-scene", "--duration", "300"],
+    "stability": ["analyze", "stability", "--n", "2", "--q-min", "0.01", "--q-max", "0.02",
+                  "--no-simulate", "--no-scene"],
+    "simulate": ["simulate", "--duration", "300"],
+    "compare": ["compare", "--duration", "50"],
+    "send": ["send", "A"],
+    "sweep": ["sweep", "--grid", "dtau=60", "-n", "2", "--batch", "2", "-j", "1",
+              "--no-progress", "-o", "s.sqlite"],
+    "compare-protocols": ["compare-protocols", "paper-ternary", "-n", "3", "--batch", "3"],
+    "compare-receivers": ["compare-receivers", "-n", "3"],
+}
+HUGE_INT = "99999999999999999999999"  # above 2**63
+OPTION_VALUES = ["nan", "inf", "-inf", "0", "-1", "1e300", HUGE_INT, "abc"]
+#: (command, option) -> the values of OPTION_VALUES that are legitimate (exit 0), and why;
+#: every other value must be refused: exit 2, one line naming the option
+OPTIONS = {
+    ("locking", "--tol"): set(),         # (0, 0.5]: above 0.5 every ratio is "on a plateau"
+    ("locking", "--duration"): set(),    # (0, MAX_DURATION = 1e9]
+    ("locking", "--settle"): {"0"},      # [0, duration): 0 leaves nothing out
+    ("locking", "--rtol"): set(),        # (0, 1), as the channels
+    ("spectrum", "--peaks"): {HUGE_INT},  # >= 1; more than the spectrum has lists them all
+    ("spectrum", "--duration"): set(),
+    ("spectrum", "--settle"): {"0"},
+    ("spectrum", "--rtol"): set(),
+    ("stability", "--rtol"): set(),
+    ("simulate", "--duration"): set(),
+    ("simulate", "--settle"): {"0"},
+    ("simulate", "--strain"): {"0"},     # [0, 1): E = 0 is the uncompressed gel
+    ("simulate", "--rtol"): set(),
+    ("compare", "--duration"): set(),
+    ("send", "--rtol"): set(),
+    # a cell stops at --target-errors (100), which dtau = 60 reaches in a few messages
+    ("sweep", "--symbols"): {HUGE_INT},
+    ("sweep", "--batch"): {HUGE_INT},    # a message is at most the cell's symbols
+    ("sweep", "--seed"): {"0"},          # [0, 2**63): numba's int64
+    ("sweep", "--rtol"): set(),
+    ("compare-protocols", "--symbols"): set(),  # [1, MAX_SYMBOLS = 10**7]
+    ("compare-protocols", "--batch"): {HUGE_INT},
+    ("compare-protocols", "--seed"): {"0"},
+    ("compare-protocols", "--rtol"): set(),
+    ("compare-receivers", "--symbols"): set(),
+    ("compare-receivers", "--seed"): {"0"},
+}
+
+
+def with_option(args, option, value):
+    """``args`` with ``option`` set to ``value`` (replacing it, or its short alias)."""
+    out, skip = [], False
+    aliases = {"--symbols": "-n"}
+    for k, token in enumerate(args):
+        if skip:
+            skip = False
+            continue
+        if token in (option, aliases.get(option)):
+            skip = True
+            continue
+        out.append(token)
+    return [*out, f"{option}={value}"]
+
+
+def test_command_options_at_hostile_values(hgchan, tmp_path):
+    """Issue 10, item 11 ("--tol -1 and --peaks -3 are accepted"; "locking --duration 0
+    blames settle"): every numeric option at each value of OPTION_VALUES."""
+    all_cases = [(cmd, opt, v, with_option(COMMANDS[cmd], opt, v))
+                 for (cmd, opt) in OPTIONS for v in OPTION_VALUES]
+    results = hgchan.run_many([c for *_, c in all_cases], timeout=60, cwd=tmp_path,
+                              warm=["send", "A"])
+    bad = []
+    for (cmd, opt, value, args), (code, _, err) in zip(all_cases, results):
+        lines = err.strip().splitlines()
+        if value in OPTIONS[cmd, opt]:
+            ok = code == 0 and "Traceback" not in err
+        else:  # one line naming the option (not another one: "settle") and the value
+            line = lines[0] if len(lines) == 1 else ""
+            quoted = value in line or (value != "abc" and repr(float(value)) in line)
+            ok = code == 2 and opt.lstrip("-") in line and quoted and (
+                opt == "--settle" or "settle" not in line)
+        if not ok:
+            bad.append(f"{' '.join(args)}: exit {code}: {err.strip()[:200]}")
+    assert not bad, "\n".join(bad)

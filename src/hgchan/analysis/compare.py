@@ -80,8 +80,10 @@ def compare_models(scene: Scene, *, duration: float = 600.0, strain: float | Non
     """Run the full and the reduced model of a scene and compare their periods."""
     from hgchan.channel import channel_for
 
-    if not duration > 0:
-        raise InputError("duration", duration, "must be positive")
+    from hgchan.errors import checked
+    from hgchan.numeric import MAX_DURATION
+
+    duration = checked("duration", duration, low=0, high=MAX_DURATION, low_open=True)
     E = scene.E if strain is None else float(strain)
     schedule = StrainSchedule.constant(E, duration)
     settle = duration / 3 if settle is None else settle

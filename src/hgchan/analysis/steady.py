@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from hgchan.errors import InputError
-from hgchan.numeric import finite_or_none
+from hgchan.numeric import MAX_DURATION, finite_or_none
 
 if TYPE_CHECKING:
     from hgchan.channel import ChannelTrace
@@ -181,7 +181,8 @@ def steady_state(scene: Scene, strain: float | None = None, duration: float = 10
 
     strain = scene.E if strain is None else strain
     E = _check("strain", strain, 0.0, 1.0, "in [0, 1)")
-    T = _check("duration", duration, math.ulp(0.0), math.inf, "positive and finite")
+    T = _check("duration", duration, math.ulp(0.0), MAX_DURATION * (1 + 1e-15),
+               f"positive, at most {MAX_DURATION:g} tau")
     if settle is None:
         S = T / 3.0
     else:

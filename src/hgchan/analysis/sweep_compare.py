@@ -102,8 +102,10 @@ def compare_protocol(scene: Scene, protocol: Protocol, *, decoder: str = "formul
     from hgchan.encoding import decode_groups
     from hgchan.link import send_symbols
 
-    if symbols < 1:
-        raise InputError("symbols", symbols, "must be at least 1")
+    from hgchan.errors import checked
+    from hgchan.numeric import MAX_SYMBOLS
+
+    checked("symbols", symbols, low=1, high=MAX_SYMBOLS, integer=True)
     if batch < 1:
         raise InputError("batch", batch, "must be at least 1")
     t0 = time.perf_counter()

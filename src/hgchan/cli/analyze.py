@@ -63,6 +63,13 @@ def _grid(q_min: float, q_max: float, n: int) -> Any:
     return np.geomspace(q_min, q_max, n)
 
 
+def check_rtol(rtol: float) -> float:
+    """``--rtol`` if it lies in (0, 1), as the channels ask, else InputError on it."""
+    from hgchan.errors import checked
+
+    return checked("--rtol", rtol, low=0, high=1, low_open=True, high_open=True)
+
+
 def _wide() -> Any:
     """stdout; not a terminal (a pipe, a file): wide enough for the tables."""
     return console(min_width=160)
@@ -140,6 +147,7 @@ def stability(
     from hgchan.scenes import load_scene
 
     qs = _grid(q_min, q_max, n)
+    check_rtol(rtol)
     scene_over, _ = split_sets(set_, protocol=False)
     systems = [("coupled_system", coupled_system_scene(A, B, k))]
     if not no_scene:
@@ -218,7 +226,12 @@ def locking(
     from hgchan.analysis.oscillators.locking import locking_analysis
     from hgchan.physics.periods import single_oscillator_period
 
+    from hgchan.errors import checked
+
     qs = _grid(q_min, q_max, n)
+    check_rtol(rtol)
+    # above 0.5 every ratio would be "on a plateau": |T1/T2 - n| <= 0.5 for some n
+    checked("--tol", tol, low=0, high=0.5, low_open=True)
     check_plot(plot)
     if duration is None:
         duration = 20.0 * single_oscillator_period(A, B)
@@ -288,6 +301,10 @@ def spectrum(
     from hgchan.physics.periods import single_oscillator_period
     from hgchan.scenes import load_scene
 
+    from hgchan.errors import checked
+
+    checked("--peaks", peaks, low=1, integer=True)
+    check_rtol(rtol)
     qs = _parse_list("q", q)
     sqs = qs if scene_q is None else _parse_list("scene-q", scene_q)
     scene_over, _ = split_sets(set_, protocol=False)

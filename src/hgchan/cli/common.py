@@ -144,7 +144,7 @@ def _raw_value(args: Sequence[str], param: Any) -> str | None:
     if getattr(param, "param_type_name", "") != "option":
         return None
     names = [*param.opts, *param.secondary_opts]
-    for k, token in enumerate(args):
+    for k, token in reversed(list(enumerate(args))):  # click keeps the last one given
         for name in names:
             if token.startswith(name + "="):
                 return token[len(name) + 1:]
@@ -278,7 +278,12 @@ def emit(*, json_: bool, data: Callable[[], dict[str, Any]], render: Callable[[]
 
 
 def progress_callback(label: str = "full model") -> Callable[[float, float], None]:
-    """A rich progress bar over simulated time on stderr; returns the channel's callback."""
+    """A rich progress bar over simulated time on stderr; returns the channel's callback.
+
+    The bar is live only where stderr is a terminal: elsewhere (a pipe, a file, a test's
+    capture) nothing is drawn, and nothing is written either, so that a clean run leaves
+    stderr empty (rich's transient bar ends with a lone newline on a non-terminal).
+    """
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     state: dict[str, Any] = {}
@@ -287,10 +292,12 @@ def progress_callback(label: str = "full model") -> Callable[[float, float], Non
         if "bar" not in state:
             if t >= t_end:
                 return  # done before the first report: a short run shows no bar
+            err = state.setdefault("console", console(stderr=True))
+            if not err.is_terminal:
+                return  # no live display there: see the docstring
             bar = Progress(TextColumn(label), BarColumn(),
                            TextColumn("tau {task.completed:.0f}/{task.total:.0f}"),
-                           TimeElapsedColumn(), console=console(stderr=True),
-                           transient=True)
+                           TimeElapsedColumn(), console=err, transient=True)
             bar.start()
             state["bar"], state["task"] = bar, bar.add_task("sim", total=t_end)
         state["bar"].update(state["task"], completed=t)

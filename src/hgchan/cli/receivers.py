@@ -134,6 +134,12 @@ def compare_receivers_command(
         from hgchan.errors import InputError
 
         raise InputError("t_react", t_react, "must be a positive number of seconds")
+    from hgchan.analysis.sweep import check_seed
+    from hgchan.errors import checked
+    from hgchan.numeric import MAX_SYMBOLS
+
+    checked("--symbols", symbols, low=1, high=MAX_SYMBOLS, integer=True)
+    seed = check_seed(seed, "--seed")
     rows = compare_receivers(sc, pr, rx, dec, symbols, seed, t_react)
     prediction = None
     if theory:

@@ -30,7 +30,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from hgchan.errors import InputError
+from hgchan.errors import InputError, checked
+from hgchan.numeric import MAX_DURATION
 from hgchan.numeric import finite_or_none
 
 __all__ = ["LockingAnalysis", "LockingPoint", "Plateau", "locking_analysis", "measure_periods"]
@@ -211,6 +212,7 @@ def locking_analysis(qs: Sequence[float], *, A: float = 1.0, B: float = 50.0, k:
         raise InputError("Q", list(qs), "need finite non-negative values")
     T0 = single_oscillator_period(A, B)
     duration = 30.0 * T0 if duration is None else float(duration)
+    duration = checked("duration", duration, low=0, high=MAX_DURATION, low_open=True)
     settle = duration / 3.0 if settle is None else float(settle)
     if not 0 <= settle < duration:
         raise InputError("settle", settle, f"must lie in [0, duration = {duration:g})")

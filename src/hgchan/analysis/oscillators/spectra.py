@@ -21,7 +21,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from hgchan.errors import InputError
+from hgchan.errors import InputError, checked
+from hgchan.numeric import MAX_DURATION
 from hgchan.numeric import finite_or_none
 
 __all__ = ["Spectrum", "SpectrumRun", "resample_uniform", "spectrum_runs", "welch_psd"]
@@ -217,6 +218,7 @@ def spectrum_runs(scene, qs: Sequence[float], *, system: str, duration: float,
     """Simulate ``scene`` at each Q from rest; spectra of the settled Y1, Y2."""
     from hgchan.analysis.oscillators.hysteresis import simulate_state
 
+    duration = checked("duration", duration, low=0, high=MAX_DURATION, low_open=True)
     if not 0 <= settle < duration:
         raise InputError("settle", settle, f"must lie in [0, duration = {duration:g})")
     out = []
