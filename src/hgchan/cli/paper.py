@@ -7,7 +7,7 @@ The library behind it: :mod:`hgchan.analysis.paper` (claims and runners) and
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Optional
 
 import typer
 from rich.table import Table
@@ -29,21 +29,27 @@ def paper(
                                            "report.json (created).")] = Path("paper"),
     quick: Annotated[bool, typer.Option(
         "--quick", help="Coarse grids and short runs (under a minute on 2 cores).")] = False,
+    only: Annotated[Optional[str], typer.Option(
+        "--only", metavar="NAME[,NAME]",
+        help="Run only these runners: equations, full_plots (figure 2, compare_full_model "
+             "and the supplement's full_plot), vary_q, send_signal, chaos_plot, "
+             "t1_t2_plot.")] = None,
     json_: JsonOpt = False,
 ) -> None:
     """Regenerate the paper's and its supplement's figures from the presets, each with a table: the paper's claim, hgchan's number, and a verdict (reproduced / differs / cannot follow from the stated equations / not reproduced yet).
 
-    Writes one PNG per figure, report.md and report.json into --out.
+    Writes one PNG per figure, report.md and report.json into --out; --only runs a subset.
     """
-    from hgchan.analysis.paper import run_paper, write_report
+    from hgchan.analysis.paper import run_paper, runner_names, write_report
     from hgchan.errors import InputError
 
+    names = runner_names(only) if only is not None else None
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError("out", str(out), f"cannot be created ({exc.strerror or exc})"
                          ) from None
-    report = run_paper(quick=quick)
+    report = run_paper(quick=quick, only=names)
     from hgchan.plotting.paper import draw
 
     for figure in report.figures:

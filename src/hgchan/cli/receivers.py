@@ -12,13 +12,15 @@ millimetre-scale gels at minutes, and its Da = t_pore/t_react = 1 with t_pore of
 of minutes; docs/design.md, notation and §8), bits/h = bits/tau * 3600 / t_react, and the
 receiver's and decoder's compute time per symbol. ``--theory`` prints the Gaussian
 decision model's SER for the zero-crossing/formula pair
-(:mod:`hgchan.analysis.theory`) beside the measured one.
+(:mod:`hgchan.analysis.theory`) beside the measured one; ``--theory-plot FILE.png`` draws
+it against the measured SERs (:mod:`hgchan.plotting.theory`).
 """
 
 from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 from typing import Annotated, Any, Optional
 
 import typer
@@ -112,6 +114,9 @@ def compare_receivers_command(
     theory: Annotated[bool, typer.Option(
         "--theory", help="Also predict the zero-crossing/formula SER from the steady-state "
                          "period jitter and a Gaussian decision model.")] = False,
+    theory_plot: Annotated[Optional[Path], typer.Option(
+        "--theory-plot", metavar="FILE.png",
+        help="Draw the theory against the measured SERs (implies --theory).")] = None,
     json_: JsonOpt = False,
 ) -> None:
     """Compare every receiver/decoder pair on the same channel output: SER with its 95 % interval, bit rate in bits per tau, compute time per symbol.
@@ -140,6 +145,15 @@ def compare_receivers_command(
 
     checked("--symbols", symbols, low=1, high=MAX_SYMBOLS, integer=True)
     seed = check_seed(seed, "--seed")
+    if theory_plot is not None:
+        from hgchan.errors import InputError
+        from hgchan.plotting.figure import check_path
+
+        try:
+            check_path(theory_plot)
+        except InputError as exc:
+            raise InputError("theory_plot", exc.value, exc.message) from None
+        theory = True
     rows = compare_receivers(sc, pr, rx, dec, symbols, seed, t_react)
     prediction = None
     if theory:
@@ -153,6 +167,13 @@ def compare_receivers_command(
                                                 r["ser_high"])
                 prediction["verdict_std"] = verdict(prediction["ser_std"], r["ser_low"],
                                                     r["ser_high"])
+
+    if theory_plot is not None and prediction is not None:
+        from hgchan.plotting.theory import plot_theory
+
+        plot_theory(prediction, rows, theory_plot, title=f"{sc.name}, {pr.name}, dtau = "
+                    f"{pr.dtau:g}, measurement noise {sc.measurement_noise:g}, {symbols} "
+                    "symbols")
 
     def render() -> None:
         table = Table(title=f"{sc.name}, {pr.name}, dtau = {pr.dtau:g}, Q = {sc.coupling:g}, "
@@ -170,9 +191,13 @@ def compare_receivers_command(
         console(min_width=120).print(table)
         if prediction is not None:
             _render_theory(prediction)
+        if theory_plot is not None:
+            console().print(f"wrote {theory_plot}")
 
     emit(json_=json_, data=lambda: {"scene": sc.name, "protocol": pr.name, "rows": rows,
-                                    "t_react_s": t_react, "theory": prediction},
+                                    "t_react_s": t_react, "theory": prediction,
+                                    "theory_plot": None if theory_plot is None
+                                    else str(theory_plot)},
          render=render)
 
 

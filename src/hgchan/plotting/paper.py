@@ -14,33 +14,65 @@ import numpy as np
 from hgchan.plotting.figure import pyplot, save_figure
 
 
-def _fig2(data: dict[str, Any], path: Path) -> Path:
+def profile_picks(snapshot_t: np.ndarray, period: float, count: int = 4) -> np.ndarray:
+    """Indices of ``count`` snapshots spread over the last ``period`` of the run (the
+    profiles of figure 2); the last ``count`` snapshots when the period is unknown.
+
+    >>> profile_picks(np.arange(0.0, 101.0), 20.0).tolist()
+    [80, 87, 94, 100]
+    """
+    snapshot_t = np.asarray(snapshot_t, dtype=float)
+    n = snapshot_t.size
+    if n == 0:
+        return np.empty(0, dtype=int)
+    if not np.isfinite(period) or period <= 0:
+        return np.arange(max(0, n - count), n)
+    start = max(float(snapshot_t[0]), float(snapshot_t[-1]) - period)
+    want = np.linspace(start, float(snapshot_t[-1]), count)
+    return np.unique(np.searchsorted(snapshot_t, want).clip(0, n - 1))
+
+
+def fig2_figure(data: dict[str, Any]) -> Any:
+    """Figure 2: the widths, the profiles of X and Y across the container (gels shaded) at
+    a few times over the last period, and Y at both walls."""
     plt = pyplot()
-    fig, axes = plt.subplots(3, 1, figsize=(9, 9), constrained_layout=True)
+    fig, axes = plt.subplots(4, 1, figsize=(9, 11), constrained_layout=True)
     t, w = data["t"], data["width"]
     axes[0].plot(t, w[:, 0], color="k", lw=1, label="a1 (left gel)")
     axes[0].plot(t, w[:, 1], color="tab:red", lw=1, ls="--", label="a2 (right gel)")
     axes[0].set_ylabel("width / a0")
     axes[0].legend(fontsize=8)
-    profiles = data["profiles"]
-    if profiles:
-        picks = np.linspace(len(profiles) // 2, len(profiles) - 1, 5).astype(int)
-        cmap = plt.get_cmap("viridis")
+    profiles, snaps = data["profiles"], np.asarray(data["snapshot_t"], dtype=float)
+    picks = profile_picks(snaps, float(data.get("period", np.nan)))
+    cmap = plt.get_cmap("viridis")
+    for ax, species in ((axes[1], "Y"), (axes[2], "X")):
         for j, k in enumerate(picks):
             p = profiles[k]
-            axes[1].plot(p["x"], p["Phi"], color=cmap(j / 4), lw=1,
-                         label=f"tau = {data['snapshot_t'][k]:.0f}")
-        axes[1].set_xlim(0, data["ell"])
-        axes[1].legend(fontsize=7, ncol=5)
-    axes[1].set_ylabel("Phi (gels)")
-    axes[1].set_xlabel("x / a0")
-    axes[2].plot(t, data["Y_walls"][:, 0], color="k", lw=1, label="Y at x = 0")
-    axes[2].plot(t, data["Y_walls"][:, 1], color="tab:red", lw=1, ls="--", label="Y at x = L")
-    axes[2].set_ylabel("Y")
-    axes[2].set_xlabel("tau")
-    axes[2].legend(fontsize=8)
+            colour = cmap(j / max(1, len(picks) - 1))
+            ax.plot(p["x"], p[species], color=colour, lw=1.2, label=f"tau = {snaps[k]:.0f}")
+            gel = np.isfinite(p["Phi"])  # the gels' cells (Phi is nan in the water)
+            if gel.any():
+                left = p["x"][gel & (p["x"] < 0.5 * data["ell"])]
+                right = p["x"][gel & (p["x"] > 0.5 * data["ell"])]
+                for xs in (left, right):
+                    if xs.size:
+                        ax.axvspan(xs.min(), xs.max(), color=colour, alpha=0.06, lw=0)
+        ax.set_xlim(0, data["ell"])
+        ax.set_ylabel(f"{species}(x)")
+        ax.set_xlabel("x / a0 (gels shaded)")
+    if len(picks):
+        axes[1].legend(fontsize=7, ncol=len(picks))
+    axes[3].plot(t, data["Y_walls"][:, 0], color="k", lw=1, label="Y at x = 0")
+    axes[3].plot(t, data["Y_walls"][:, 1], color="tab:red", lw=1, ls="--", label="Y at x = L")
+    axes[3].set_ylabel("Y")
+    axes[3].set_xlabel("tau")
+    axes[3].legend(fontsize=8)
     fig.suptitle("figure 2 (full_plots): paper-fig2, full model, both gels free")
-    return save_figure(fig, path)
+    return fig
+
+
+def _fig2(data: dict[str, Any], path: Path) -> Path:
+    return save_figure(fig2_figure(data), path)
 
 
 def _compare(data: dict[str, Any], path: Path) -> Path:

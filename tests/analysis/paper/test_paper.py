@@ -65,6 +65,18 @@ def test_compare_full_model_agrees_with_the_storage_reduced_model(quick):
 
 
 @slow
+def test_supplement_stabilisation_follows_the_t1_t2_death(quick):
+    # the supplement's "increasing Q stabilises the fixed point": the t1_t2 system's
+    # oscillation dies at Q_d = 0.1124 (independent LSODA/Radau bisection,
+    # test_t1_t2_threshold.py); the quick grid brackets it between 0.1 and 0.15
+    row = next(c for c in _claims(quick[1], "supp_t1_t2_plot") if c["label"] == "supp. §III")
+    assert row["verdict"] == "reproduced" and "resting from Q = 0.15" in row["measured"]
+    assert row["value"] == pytest.approx((0.1 * 0.15) ** 0.5)
+    assert not any(c["verdict"] == "not reproduced yet" for c in _claims(quick[1],
+                                                                         "supp_chaos_plot"))
+
+
+@slow
 def test_chaos_plot_uncoupled_ratio_is_k(quick):
     # Q = 0, constant rate law: gel 2 is gel 1 with time sped up by k = 5, so T1/T2 = 5
     # exactly (time rescaling); tolerance for the crossing interpolation
@@ -72,14 +84,49 @@ def test_chaos_plot_uncoupled_ratio_is_k(quick):
 
 
 @slow
-def test_send_signal_headlines(quick):
+def test_send_signal_headlines(quick, pair_period, pair_rate):
     rows = _claims(quick[1], "send_signal")
     # reduced model: every estimate within the decision half-spacing of the levels (0.1)
     assert rows[0]["verdict"] == "reproduced" and rows[0]["value"] < 0.1
-    # full model at dtau = 250: the full period (~800, storage weighting) exceeds the symbol
-    assert rows[1]["value"] > 0
+    got = rows[0]["values"]
+    assert got["decoded"] == "PRR"
+    # PRR in the paper's code: P = 121, R = 200 (base 3) -> levels 0.2 0.4 0.2, 0.4 0 0, ...
+    assert got["sent_levels"] == [0.2, 0.4, 0.2, 0.4, 0.0, 0.0, 0.4, 0.0, 0.0]
+    A, B, Y_star, Phi_inf = 1.0, 15.0, 5.0, 1.5  # scenes/paper-send-signal.toml, m = inf
+    for E, T in zip(got["sent_levels"], got["periods"]):
+        phi2 = (1 + E) ** 3  # m = inf: Phi2- = Phi2+ = (1+E)^3 (docs/design.md §5.8)
+        # the paper's formula (docs/design.md §4.2, paper weighting): leading order, 4-8 %
+        # below the simulated period at Q = 40 (§5.5), so 10 %
+        r_lo, r_hi = (1 + phi2) / 2, (Phi_inf + phi2) / 2
+        formula = (1 + B) ** 2 / (4 * A) / (A * r_hi) + (Y_star / A) * (1 / r_lo - 1 / r_hi)
+        assert T == pytest.approx(formula, rel=0.10)
+        # the synchronised pair (conftest.py), exact for Q -> inf: within 1 % at Q = 40
+        # (measured 3e-4 when written)
+        exact = pair_period(A, B, Y_star, pair_rate(1.0, phi2, E), pair_rate(Phi_inf, phi2, E))
+        assert T == pytest.approx(exact, rel=0.01)
+    # full model at dtau = 250: the full period (~800, storage weighting) exceeds the
+    # symbol, so at least one of the 9 symbols is lost (not the 0 of the reduced model)
+    assert 1 <= rows[1]["value"] <= 9 and rows[1]["verdict"] == "cannot follow"
     # at three storage-weighted periods per symbol the full model carries PRR
     assert rows[2]["value"] == 0
+
+
+@slow
+def test_supp_full_plot_one_period_everywhere(quick, pair_period):
+    # every point (three per gel, the water's midpoint) oscillates with one shared period
+    # (the gels lock: spread between points within 1 %), and that period is the
+    # synchronised pair's in a closed container (conftest.py with the storage rate
+    # (a1 kappa1 + a2 kappa2)/ell of docs/design.md §4.2, constant rate law, kappa2 = 5,
+    # a_i = 1/Phi_i: 6/25 below Y*, 3/25 above; 80.8 tau). That estimate switches the gels
+    # instantly; at Da = 1 they lag (docs/design.md §5.6), which put the full model 8 %
+    # below it when written, hence 15 %.
+    row = _claims(quick[1], "supp_full_plot")[0]
+    periods = row["values"]["periods"]
+    assert len(periods) == 7 and "water midpoint" in row["values"]["points"]
+    assert max(periods) / min(periods) - 1 < 0.01
+    estimate = pair_period(1.0, 5.0, 5.0, 6 / 25, 3 / 25)
+    assert estimate == pytest.approx(80.81, abs=0.01)
+    assert sum(periods) / 7 == pytest.approx(estimate, rel=0.15)
 
 
 @slow

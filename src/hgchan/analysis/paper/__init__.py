@@ -13,7 +13,7 @@ A runner returns a :class:`FigureResult`: the arrays its figure is drawn from
   (the detail says why);
 - ``not reproduced yet``: hgchan does not compute it (no number is invented).
 
-:func:`run_paper` runs them all (``quick``: coarse grids and short runs) and
+:func:`run_paper` runs them all or some (``only``; ``quick``: coarse grids and short runs) and
 :func:`write_report` writes ``report.md`` and ``report.json``.
 """
 
@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from hgchan.analysis.paper.claims import (VERDICTS, Claim, FigureResult, PaperReport,
                                           Settings, relative_verdict, write_report)
-from hgchan.analysis.paper.runners import RUNNERS, run_paper
+from hgchan.analysis.paper.runners import RUNNERS, run_paper, runner_names
 
 __all__ = ["RUNNERS", "VERDICTS", "Claim", "FigureResult", "PaperReport", "Settings",
-           "relative_verdict", "run_paper", "write_report"]
+           "relative_verdict", "run_paper", "runner_names", "write_report"]

@@ -41,6 +41,8 @@ class Claim:
         verdict: one of :data:`VERDICTS`.
         detail: by how much it differs, or why it cannot follow.
         value: the headline number (for report.json and tests), or None.
+        values: further measured numbers behind the row (JSON-ready: text, numbers and
+            lists of them), e.g. the decoded message and the period of each window.
     """
 
     label: str
@@ -49,6 +51,7 @@ class Claim:
     verdict: str
     detail: str = ""
     value: float | None = None
+    values: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.verdict not in VERDICTS:
@@ -58,7 +61,8 @@ class Claim:
         v = self.value
         return {"label": self.label, "claim": self.claim, "measured": self.measured,
                 "verdict": self.verdict, "detail": self.detail,
-                "value": v if v is not None and math.isfinite(v) else None}
+                "value": v if v is not None and math.isfinite(v) else None,
+                "values": dict(self.values)}
 
 
 @dataclass

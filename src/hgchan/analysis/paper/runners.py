@@ -143,7 +143,8 @@ def full_plots(settings: Settings) -> list[FigureResult]:
     fig2 = FigureResult("fig2_full_plots", "Figure 2 (full_plots): widths, composition, Y "
                         "at both walls", claims,
                         {"t": full.t, "width": full.width, "Y_walls": full.extra["Y_walls"],
-                         "snapshot_t": snaps, "profiles": profiles, "ell": sc.ell},
+                         "snapshot_t": snaps, "profiles": profiles, "ell": sc.ell,
+                         "period": T},
                         t_full)
 
     # --- compare_full_model
@@ -198,7 +199,8 @@ def full_plots(settings: Settings) -> list[FigureResult]:
                     f"{100 * worst:.2g} %", "reproduced" if finite and worst < 0.1
                     else "differs", "near-periodic at every point (tolerance: spread < 10 %"
                     "; the paper cannot tell quasi-periodicity from limit cycles either)",
-                    worst)]
+                    worst, {"points": list(spreads),
+                            "periods": [T for T, _ in spreads.values()]})]
     full_plot = FigureResult("supp_full_plot", "Supplement full_plot: phase planes of the "
                              "full model", claims, {"series": series, "t": full.t,
                                                     "width": full.width})
@@ -210,6 +212,7 @@ def full_plots(settings: Settings) -> list[FigureResult]:
 def vary_q(settings: Settings) -> FigureResult:
     """The reduced model of ``paper-vary-q`` over Q: independent, locked, shared periods."""
     from hgchan.analysis.oscillators import measure_periods, simulate_state
+    from hgchan.physics.compression import compressed_polymer_fraction
     from hgchan.physics.periods import strong_coupling_period
     from hgchan.scenes import load_scene
 
@@ -245,9 +248,11 @@ def vary_q(settings: Settings) -> FigureResult:
                         T1b))
     T = strong_coupling_period(sc.E, A=sc.A, B=sc.B, Y_star=sc.Y_star, Phi_inf=sc.Phi_inf,
                                m=sc.m)
+    phi_lo, phi_hi = (compressed_polymer_fraction(sc.E, p0, sc.m) for p0 in (1.0, sc.Phi_inf))
     verdict, detail = relative_verdict(T, T1b, 0.15)
     claims.append(Claim("eq. (coupled_period)", f"shared period at large Q (E = {sc.E:g}, "
-                        f"m = {sc.m:g})", f"formula {T:.4g}, simulated {T1b:.4g}", verdict,
+                        f"m = {sc.m:g})", f"formula {T:.4g} (Phi2- = {phi_lo:.4g}, Phi2+ = "
+                        f"{phi_hi:.4g}), simulated {T1b:.4g}", verdict,
                         "formula " + detail + " (B = 5 is not >> 1; tolerance 15 %)",
                         T / T1b))
     claims.append(Claim("fig. vary_q caption", "the second gel is compressed with E = 1",
@@ -278,7 +283,10 @@ def send_signal(settings: Settings) -> FigureResult:
                         "reproduced near-perfectly by the coupled oscillator model",
                         f"{red.text} -> {red.decoded_text}, {red.symbol_errors}/9 symbol "
                         f"errors, max |E-hat - E| = {err:.3f}",
-                        "reproduced" if red.symbol_errors == 0 else "differs", "", err))
+                        "reproduced" if red.symbol_errors == 0 else "differs", "", err,
+                        {"decoded": red.decoded_text,
+                         "sent_levels": [float(pr.levels[k]) for k in red.sent_symbols],
+                         "periods": [float(p) for p in red.decoded.periods]}))
     full_sc, _ = counterpart(sc, "full")
     opts = {"cells": settings.cells}
     at250 = send("PRR", full_sc, pr, model="full", **opts)
@@ -332,7 +340,6 @@ def chaos_plot(settings: Settings) -> FigureResult:
                     "traversed at different rates", f"T1/T2 = {r0:.3f}",
                     "reproduced" if abs(r0 - 1) > 0.05 else "differs", "", r0)]
     q, T1, T2 = rows[-1]
-    rest = [q for q, a, _ in rows if not math.isfinite(a)]
     if math.isfinite(T1 / T2):
         claims.append(Claim("supp. fig. chaos_plot", "large Q: a single oscillator with one "
                             "shared period", f"Q = {q:g}: T1 = {T1:.4g}, T2 = {T2:.4g}",
@@ -342,11 +349,6 @@ def chaos_plot(settings: Settings) -> FigureResult:
         claims.append(Claim("supp. fig. chaos_plot", "large Q: a single oscillator with one "
                             "shared period", f"Q = {q:g}: no oscillation", "differs",
                             "the coupling stabilises the fixed point (as the text allows)"))
-    claims.append(Claim("supp. §III", "in some cases increasing Q stabilises the fixed point",
-                        "resting at Q = " + ", ".join(f"{x:g}" for x in rest) if rest
-                        else "oscillating at every Q of the grid", "not reproduced yet"
-                        if not rest else "reproduced", "see hgchan analyze stability for "
-                        "the thresholds"))
     return FigureResult("supp_chaos_plot", "Supplement chaos_plot: coupled_system, A = 1, "
                         "B = 3, k = 5", claims, {"rows": rows, "traces": traces})
 
@@ -385,6 +387,17 @@ def t1_t2_plot(settings: Settings) -> FigureResult:
                         "become stable (coupling damps the oscillation)", measured, verdict,
                         "grid bracket; tolerance a factor 1.3 around 0.12",
                         math.sqrt(lo * hi) if math.isfinite(lo) else None))
+    # the supplement's general remark, shown by this system (chaos_plot's B = 3, k = 5
+    # oscillates at every Q of its grid): the death is the measurement above
+    stabilised = math.isfinite(lo)
+    claims.append(Claim("supp. §III", "in some cases increasing Q stabilises the fixed point",
+                        f"A = 1, B = 50, k = 10: {measured}" if stabilised else
+                        "no stabilisation on the t1_t2 grid", "reproduced" if stabilised
+                        else "differs", "the oscillation dies between the bracket's ends "
+                        "(bisected independently with LSODA and Radau: Q_d = 0.1124, "
+                        "tests/analysis/paper/test_t1_t2_threshold.py); beyond it the "
+                        "trajectory rests on an asymmetric stable fixed point",
+                        math.sqrt(lo * hi) if stabilised else None))
     rows = [(p.Q, p.T1, p.T2, p.prediction.T2, p.prediction.n * p.prediction.T2)
             for p in la.points]
     return FigureResult("supp_t1_t2_plot", "Supplement t1_t2_plot: A = 1, eps = 1/50, k = 10",
@@ -397,8 +410,28 @@ RUNNERS: dict[str, Callable[[Settings], Any]] = {
 """Every runner, by name (``full_plots`` returns three figures)."""
 
 
+def runner_names(only: str) -> list[str]:
+    """The runner names of a comma-separated list, checked against :data:`RUNNERS`.
+
+    >>> runner_names("vary_q, equations")
+    ['vary_q', 'equations']
+    """
+    from hgchan.errors import InputError
+
+    names = [n.strip() for n in only.split(",") if n.strip()]
+    if not names:
+        raise InputError("only", only, "must name at least one runner")
+    for name in names:
+        if name not in RUNNERS:
+            raise InputError("only", name, f"unknown runner; known: {', '.join(RUNNERS)}")
+    return names
+
+
 def run_paper(quick: bool = False, only: list[str] | None = None) -> PaperReport:
-    """Run the runners (all, or ``only``) and collect their figures."""
+    """Run the runners (all, or ``only``, names of :data:`RUNNERS`) and collect their
+    figures."""
+    if only is not None:
+        runner_names(",".join(only))
     settings = Settings(quick=quick)
     t0 = time.perf_counter()
     figures: list[FigureResult] = []
