@@ -362,7 +362,6 @@ def _templates(stamp):
                     for i in range(n):
                         ytry[i] = y1[i]
                     side = np.int64(0)
-                    root_tol = opts[O_ROOT_REL] * max(1.0, abs(t)) + opts[O_ROOT_ABS]
                     for it in range(ROOT_ITERS):
                         if glo != ghi:
                             hx = hi - ghi * (hi - lo) / (ghi - glo)
@@ -370,10 +369,6 @@ def _templates(stamp):
                             hx = 0.5 * (lo + hi)
                         if not (lo < hx < hi):
                             hx = 0.5 * (lo + hi)
-                        # at least half the tolerance from either end (as SUNDIALS' root
-                        # finder): a converged estimate then closes the bracket at once
-                        if hi - lo > root_tol:
-                            hx = min(max(hx, lo + 0.5 * root_tol), hi - 0.5 * root_tol)
                         model_step(y, hx, p, modes, ws, K, ys, f, yr)
                         root_steps += 1
                         if fast:
@@ -386,7 +381,7 @@ def _templates(stamp):
                                 ytry[i] = yr[i]
                         lo, hi, glo, ghi, side = illinois_update(crossed, hx, gx, lo, hi, glo,
                                                                  ghi, side)
-                        if hi - lo <= root_tol:
+                        if hi - lo <= opts[O_ROOT_REL] * max(1.0, abs(t)) + opts[O_ROOT_ABS]:
                             break
                     # ytry: the state integrated exactly to the event, on the crossed side
                     for i in range(n):
