@@ -95,3 +95,21 @@ def test_sweep_model_full_runs_cells_on_the_full_model(tmp_path):
     assert result.stderr.count("model full:") == 1
     data = json.loads(result.stdout)
     assert data["cells_computed"] == 1 and data["cells_failed"] == 0
+
+
+def test_simulate_full_shows_the_storage_weighted_formula():
+    # issue 10, item 10: the full model's water gap stores species, so of the strong-coupling
+    # formulas only the storage weighting applies to it (docs/design.md §5.7). The formula
+    # (instant swelling, linear water profile) against the PDE at short-gap-full (Da = 0.1:
+    # the gels lag) differed by 4.8 % when measured; 9 % allows about twice that, while the
+    # paper weighting is off by 60 %. The text shows the storage line for the full model only
+    res = runner.invoke(app, ["simulate", "--scene", "short-gap-full", "--duration", "3000",
+                              "--json"])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    assert abs(data["formula_storage"] / data["gel1"]["mean"] - 1) < 0.09
+    assert abs(data["formula_paper"] / data["gel1"]["mean"] - 1) > 0.3  # far off: why it matters
+    text = runner.invoke(app, ["simulate", "--scene", "short-gap-full", "--duration", "3000"])
+    assert "storage weighting (the full model's)" in text.stdout
+    reduced = runner.invoke(app, ["simulate", "--duration", "300"])
+    assert "storage weighting" not in reduced.stdout

@@ -94,8 +94,10 @@ class SteadyState:
         width1: period of gel 1's width, what the receiver measures.
         locked: same number of oscillations (within one) and :math:`|T_1/T_2-1| <` 1e-3.
         ratio: :math:`T_1/T_2` (nan if either is unmeasured).
-        formula_paper, formula_volume: strong-coupling period at ``strain``, paper and volume
-            weighting; nan where the formula does not apply.
+        formula_paper, formula_volume, formula_storage: strong-coupling period at
+            ``strain``, paper, volume and storage weighting (the last the full model's: its
+            water gap stores species, docs/design.md §5.7); nan where the formula does not
+            apply.
         single_oscillator: :math:`(1+B)^2/(4A^2)`, one Brusselator at rate 1.
         trace: the channel's time series.
     """
@@ -111,6 +113,7 @@ class SteadyState:
     ratio: float
     formula_paper: float
     formula_volume: float
+    formula_storage: float
     single_oscillator: float
     trace: ChannelTrace
 
@@ -131,6 +134,7 @@ class SteadyState:
             "locked": self.locked, "ratio": finite_or_none(self.ratio),
             "formula_paper": finite_or_none(self.formula_paper),
             "formula_volume": finite_or_none(self.formula_volume),
+            "formula_storage": finite_or_none(self.formula_storage),
             "single_oscillator": finite_or_none(self.single_oscillator),
             "solver": dict(self.trace.stats),
         }
@@ -143,7 +147,7 @@ def _formula(scene: Scene, strain: float, weighting: str) -> float:
         return strong_coupling_period(
             strain, A=scene.A, B=scene.B, Y_star=scene.Y_star, Phi_inf=scene.Phi_inf,
             m=scene.m, weighting=weighting, kappa1=scene.kappa1, kappa2=scene.kappa2,
-            rate_law=scene.rate_law)
+            rate_law=scene.rate_law, **({"ell": scene.ell} if weighting == "storage" else {}))
     except InputError:
         return math.nan
 
@@ -202,4 +206,5 @@ def steady_state(scene: Scene, strain: float | None = None, duration: float = 10
         scene=scene, strain=E, duration=T, settle=S, gel1=gel1, gel2=gel2, width1=width1,
         locked=locked, ratio=ratio,
         formula_paper=_formula(scene, E, "paper"), formula_volume=_formula(scene, E, "volume"),
+        formula_storage=_formula(scene, E, "storage"),
         single_oscillator=single_oscillator_period(scene.A, scene.B), trace=trace)

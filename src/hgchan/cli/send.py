@@ -238,9 +238,13 @@ def simulate(
         out.print(Text(f"{lock}: T1/T2 = {fmt(state.ratio, '.6f')}",
                        style="green" if state.locked else "yellow"))
         ref = state.gel1.mean
-        for label, value in (("strong coupling, paper weighting", state.formula_paper),
-                             ("strong coupling, volume weighting", state.formula_volume),
-                             ("single oscillator (1+B)^2/(4A^2)", state.single_oscillator)):
+        formulas = [("strong coupling, paper weighting", state.formula_paper),
+                    ("strong coupling, volume weighting", state.formula_volume)]
+        if state.trace.model == "full":  # its water gap stores species (docs/design.md §5.7)
+            formulas.append(("strong coupling, storage weighting (the full model's)",
+                             state.formula_storage))
+        formulas.append(("single oscillator (1+B)^2/(4A^2)", state.single_oscillator))
+        for label, value in formulas:
             rel = (f"  ({100 * (value / ref - 1):+.1f} % vs gel 1)"
                    if math.isfinite(value) and math.isfinite(ref) else "")
             out.print(f"{label}: {fmt(value, '.4f')}{rel}")
