@@ -125,12 +125,17 @@ def _synchronised_windows(observed: tuple[np.ndarray, np.ndarray],
     return np.column_stack([t0 + k * s + guard, t0 + (k + 1) * s])
 
 
-def decode_text(protocol: Protocol, symbols: np.ndarray) -> str:
+def decode_text(protocol: Protocol, symbols: np.ndarray,
+                strain: np.ndarray | None = None) -> str:
     """Text of decoded symbols; a character with an erased symbol becomes ``?`` unless its
-    codec can correct erasures (repetition, Hamming layers: :mod:`hgchan.encoding.layers`)."""
+    codec can correct erasures (repetition, Hamming layers: :mod:`hgchan.encoding.layers`).
+    A codec whose last layer decodes soft (``letters+conv:soft``) decodes from the
+    decoder's strain estimates ``strain`` (one per symbol, ``nan`` erased) instead."""
     from hgchan.encoding import decode_groups
+    from hgchan.encoding.layers import fractional_levels
 
-    return "".join(decode_groups(protocol.codec_instance, np.asarray(symbols)))
+    levels = None if strain is None else fractional_levels(strain, protocol.levels)
+    return "".join(decode_groups(protocol.codec_instance, np.asarray(symbols), levels=levels))
 
 
 def coupling_used(scene: Scene, model: str) -> tuple[str, float, str]:
@@ -219,7 +224,7 @@ def send(text: str, scene: Scene, protocol: Protocol, *, decoder: str = "formula
                       receiver_options=receiver_options, model=model,
                       settle_periods=settle_periods, **channel_options)
     tx.text = text
-    tx.decoded_text = decode_text(protocol, tx.decoded.symbols)
+    tx.decoded_text = decode_text(protocol, tx.decoded.symbols, tx.decoded.strain)
     tx.timings["total"] = time.perf_counter() - t0
     return tx
 

@@ -100,6 +100,7 @@ def compare_protocol(scene: Scene, protocol: Protocol, *, decoder: str = "formul
     from hgchan.analysis.statistics import binomial_interval
     from hgchan.analysis.sweep import cell_rng
     from hgchan.encoding import decode_groups
+    from hgchan.encoding.layers import fractional_levels
     from hgchan.link import send_symbols
 
     from hgchan.errors import checked
@@ -126,7 +127,8 @@ def compare_protocol(scene: Scene, protocol: Protocol, *, decoder: str = "formul
         got = tx.decoded.symbols
         sym_sent += sent.size
         sym_err += int(np.sum(got != sent))
-        decoded = decode_groups(codec, got)
+        decoded = decode_groups(codec, got, levels=fractional_levels(
+            tx.decoded.strain, protocol.levels))
         expected = [codec.decode(sent[j * n:(j + 1) * n]) for j in range(k)]
         ch_sent += k
         ch_err += sum(a != b for a, b in zip(decoded, expected))

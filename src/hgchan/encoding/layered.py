@@ -14,6 +14,7 @@ import numpy as np
 
 from hgchan.encoding.base import Codec, registered_codecs
 from hgchan.encoding.layers import ERASURE, Layer, layer_class, layer_names, make_layer
+from hgchan.encoding.layers.base import check_soft
 from hgchan.errors import InputError
 
 __all__ = ["LayeredCodec", "check_codec_spec", "decode_groups", "get_codec"]
@@ -38,13 +39,16 @@ def check_codec_spec(spec: Any) -> tuple[str, list[str]]:
             hint = f" (layers are joined with {SEPARATOR!r}: {old!r})"
         raise InputError("codec", spec, "unknown codec; known: "
                          f"{', '.join(sorted(registered_codecs()))}{hint}")
-    for layer in layers:
+    for i, layer in enumerate(layers):
         found = layer_class(layer)
         if found is None:
             raise InputError("codec", spec, f"unknown layer {layer!r} in codec; known layers: "
                              f"{', '.join(layer_names())}")
         if found[0].parameters is not None:
             found[0].parse_arguments(str(found[1]))
+        if check_soft(layer, found[0]) and i < len(layers) - 1:
+            raise InputError("codec", spec, f"only the last layer sees the strain estimates; "
+                             f"{layer!r} is followed by {layers[i + 1]!r}")
     return base, layers
 
 
@@ -73,6 +77,7 @@ class LayeredCodec(Codec):
         inner: the base codec's class (what the text alphabet is).
         layers: the layers, in encoding order.
         handles_erasures: some layer fills erased symbols in (repetition, Hamming).
+        soft: the last layer decodes from fractional levels (spec suffix ``:soft``).
 
     Args:
         base: the base codec, already built for its radix.
@@ -86,6 +91,7 @@ class LayeredCodec(Codec):
         self.layers: list[Layer] = [make_layer(spec, self.radix) for spec in layers]
         self.name = SEPARATOR.join([base.name, *(layer.spec for layer in self.layers)])
         self.handles_erasures = any(layer.corrects_erasures for layer in self.layers)
+        self.soft = bool(self.layers) and self.layers[-1].soft
         lengths = [base.digits_per_char]
         for layer in self.layers:
             lengths.append(layer.length(lengths[-1]))
@@ -138,9 +144,13 @@ class LayeredCodec(Codec):
             digits = np.asarray(layer.encode(digits), dtype=np.int64)
         return digits.reshape(-1)
 
-    def decode(self, symbols: Sequence[int] | np.ndarray) -> str:
+    def decode(self, symbols: Sequence[int] | np.ndarray,
+               levels: Sequence[float] | np.ndarray | None = None) -> str:
         """Symbols -> text. Accepts ``-1`` (erasure); a character whose digits cannot be
-        recovered decodes as the base codec's unknown character (``?``)."""
+        recovered decodes as the base codec's unknown character (``?``). With
+        :attr:`soft`, ``levels`` (the fractional level of each symbol,
+        :func:`~hgchan.encoding.layers.fractional_levels`) go to the last layer's
+        soft-decision decoder instead of ``symbols``; otherwise they are ignored."""
         arr = np.asarray(symbols).reshape(-1)
         if arr.size and arr.dtype.kind not in "iu":
             raise InputError("symbols", arr.tolist(), "must be integers")
@@ -157,7 +167,12 @@ class LayeredCodec(Codec):
                              f"count must be a multiple of {n}, the symbols per character "
                              f"of the {self.name!r} codec in radix {self.radix}")
         digits = arr.reshape(-1, n)
-        for layer, n_in in zip(reversed(self.layers), reversed(self._lengths[:-1])):
+        steps = list(zip(reversed(self.layers), reversed(self._lengths[:-1])))
+        if self.soft and levels is not None:
+            soft = np.asarray(levels, dtype=float).reshape(digits.shape)
+            digits = np.asarray(steps[0][0].decode_soft(soft, steps[0][1]), dtype=np.int64)
+            steps = steps[1:]
+        for layer, n_in in steps:
             digits = np.asarray(layer.decode(digits, n_in), dtype=np.int64)
         weights = self.radix ** np.arange(self.inner_digits - 1, -1, -1, dtype=np.int64)
         values = np.maximum(digits, 0) @ weights
@@ -166,20 +181,25 @@ class LayeredCodec(Codec):
         return self._inner.values_to_text(values)
 
 
-def decode_groups(codec: Codec, symbols: np.ndarray, unknown: str = "?") -> list[str]:
+def decode_groups(codec: Codec, symbols: np.ndarray, unknown: str = "?",
+                  levels: np.ndarray | None = None) -> list[str]:
     """One decoded character (string) per group of ``codec.digits_per_char`` symbols.
 
     A group holding an erasure (``-1``) is given to codecs that can use it
     (:attr:`LayeredCodec.handles_erasures`); for others it becomes ``unknown``. A trailing
-    partial group is dropped.
+    partial group is dropped. ``levels``, one fractional level per symbol, reach a codec
+    that decodes soft (:attr:`LayeredCodec.soft`) and are ignored by others.
     """
     n = codec.digits_per_char
     symbols = np.asarray(symbols, dtype=np.int64).reshape(-1)
+    soft = getattr(codec, "soft", False) and levels is not None
     out = []
     for k in range(0, symbols.size - symbols.size % n, n):
         group = symbols[k:k + n]
         if np.any(group < 0) and not getattr(codec, "handles_erasures", False):
             out.append(unknown)
+        elif soft:
+            out.append(codec.decode(group, np.asarray(levels, dtype=float)[k:k + n]))
         else:
             out.append(codec.decode(group))
     return out

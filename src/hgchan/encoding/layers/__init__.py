@@ -12,6 +12,7 @@ from hgchan.registry import import_submodules
 from hgchan.encoding.layers.base import (
     ERASURE,
     Layer,
+    fractional_levels,
     layer_class,
     layer_names,
     make_layer,
@@ -20,5 +21,5 @@ from hgchan.encoding.layers.base import (
 
 import_submodules(__name__, __path__)  # the built-ins register
 
-__all__ = ["ERASURE", "Layer", "layer_class", "layer_names", "make_layer",
-           "registered_layers"]
+__all__ = ["ERASURE", "Layer", "fractional_levels", "layer_class", "layer_names",
+           "make_layer", "registered_layers"]

@@ -46,8 +46,42 @@ or one outside that region, is a *detected* failure: its character decodes as
 decoder on L-values :math:`+1` (bit 0), :math:`-1` (bit 1) and :math:`0` (erased), i.e.
 minimum Hamming distance over the non-erased positions.
 
-Decisions are hard: the layers see decided symbols and erasures, not the receiver's
-per-window reliability (see the report of issue 12 for what soft decisions would need).
+Soft decisions (spec suffix ``:soft``, :mod:`hgchan.encoding.layers.base`). The layer then
+gets each window's fractional level :math:`x` (the strain estimate :math:`\hat E` placed
+between the protocol's levels, clamped to :math:`[0, M-1]`; ``nan`` if erased) instead of
+a decided symbol, and gives each coded bit :math:`i` of the symbol an L-value (positive:
+bit 0, komm's convention). The model: :math:`x` is Gaussian around the sent level with
+width :math:`\sigma` (in level units), and the bit's L-value is the max-log likelihood
+ratio,
+
+.. math::
+
+    L_i(x) = \frac{d_{i,1}^2 - d_{i,0}^2}{2\sigma^2},\qquad
+    d_{i,b} = \min_{j:\ g(j)_i = b} |x - \ell_j|,
+
+the distances to the nearest used level whose Gray label has bit :math:`i` equal to
+:math:`b`. Between two neighbouring levels that differ in the bit this is
+:math:`L = \Delta\,(\theta - x)/\sigma^2` (sign reversed when the upper level carries
+bit 0), linear in the distance of :math:`x` to the decision threshold
+:math:`\theta = (\ell_j + \ell_{j+1})/2`, with :math:`\Delta = \ell_{j+1} - \ell_j`. An
+erased window gives :math:`L = 0`. The width is a stated constant,
+:math:`\sigma = \Delta_0/\sqrt 2` with :math:`\Delta_0 = (M-1)/(2^m-1)` the nominal level
+spacing, not an estimate: both soft decoders below pick the codeword :math:`c` maximising
+:math:`\sum_i L_i (-1)^{c_i}`, which a common factor on every :math:`L_i` does not change,
+so under this model :math:`\sigma` changes no decision. It only sets the scale: a window
+exactly on a level gives :math:`|L| = 1` in radix 2 and 3, as a hard decision does, and
+the clamp of :math:`x` keeps a wild estimate (a false crossing, a period far off) from
+counting more than a window on the wrong level would. In radix 2 and 3 (one bit per symbol)
+the L-value is simply :math:`L = 1 - 2x/(M-1)`.
+
+The convolutional layer gives the L-values to komm's Viterbi decoder (``input_type =
+"soft"``): the maximum-likelihood codeword under that Gaussian model. The block codes use
+komm's ``ExhaustiveCodewordDecoder`` (``input_type = "soft"``), which scores all
+:math:`2^k` codewords: maximum-likelihood soft decoding, allowed for :math:`k \le 16`
+(``hamming``, ``hamming15_11``, ``bch15_*``, ``bch31_16`` and smaller, ``golay``,
+``golay24``; a larger code with ``:soft`` is an input error). It always returns a codeword,
+so a soft-decoded block never reports a detected failure (``?``): bounded-distance
+decoding is a property of the hard decoder only.
 """
 
 from __future__ import annotations
@@ -58,8 +92,13 @@ from typing import Any, ClassVar
 import numpy as np
 
 from hgchan.encoding.layers.base import ERASURE, Layer
+from hgchan.errors import InputError
 
-__all__ = ["BinaryCodeLayer", "bits_per_symbol", "demap_table", "symbol_levels"]
+__all__ = ["SOFT_MAX_DIMENSION", "BinaryCodeLayer", "bit_llrs", "bits_per_symbol",
+           "demap_table", "symbol_levels"]
+
+#: the largest code dimension k decoded soft (2^k codewords scored per block)
+SOFT_MAX_DIMENSION = 16
 
 
 def bits_per_symbol(radix: int) -> int:
@@ -106,12 +145,37 @@ def demap_table(radix: int) -> np.ndarray:
     return table
 
 
+def bit_llrs(levels: np.ndarray, radix: int) -> np.ndarray:
+    r"""``(...,)`` fractional levels -> ``(..., m)`` bit L-values, max-log with
+    :math:`\sigma = \Delta_0/\sqrt 2` (module docstring, *Soft decisions*); ``nan`` -> 0.
+
+    >>> bit_llrs(np.array([0.0, 0.25, 1.0, np.nan]), 2)[:, 0].tolist()
+    [1.0, 0.5, -1.0, 0.0]
+    >>> bit_llrs(np.array([0.0, 1.0, 2.0]), 3)[:, 0].tolist()
+    [1.0, 0.0, -1.0]
+    """
+    m = bits_per_symbol(radix)
+    used = symbol_levels(radix).astype(float)
+    bits = _gray_bits(np.arange(used.size), m)
+    spacing = (radix - 1) / (2 ** m - 1)
+    x = np.asarray(levels, dtype=float)
+    d2 = (np.nan_to_num(x, nan=0.0)[..., None] - used) ** 2          # (..., 2^m)
+    out = np.empty(x.shape + (m,))
+    for i in range(m):
+        d0 = np.min(d2[..., bits[:, i] == 0], axis=-1)
+        d1 = np.min(d2[..., bits[:, i] == 1], axis=-1)
+        out[..., i] = (d1 - d0) / spacing ** 2
+    out[~np.isfinite(x)] = 0.0
+    return out
+
+
 class BinaryCodeLayer(Layer):
     """A binary code of komm over any radix (module docstring). A subclass sets
     :attr:`code_length`, :attr:`code_dimension` and :attr:`min_distance` from its parsed
     parameters and provides :meth:`make_code` (and :meth:`make_decoder`)."""
 
     corrects_erasures: ClassVar[bool] = True
+    soft_input: ClassVar[bool] = True
     #: the default parameters (what the bare name means)
     default_arguments: ClassVar[str] = ""
 
@@ -165,6 +229,26 @@ class BinaryCodeLayer(Layer):
         if ok.any():
             info[ok] = np.asarray(code.project_word(best[ok]), dtype=np.int64)
         return info
+
+    def decode_blocks_soft(self, llr: np.ndarray, code: Any) -> np.ndarray:
+        """``(blocks, N)`` L-values -> ``(blocks, k)`` information bits (default:
+        maximum-likelihood over all codewords, komm's ``ExhaustiveCodewordDecoder``)."""
+        import komm
+
+        if self._soft_decoder is None:
+            self._soft_decoder = komm.ExhaustiveCodewordDecoder(code, input_type="soft")
+        return np.asarray(self._soft_decoder.decode(llr), dtype=np.int64).reshape(
+            llr.shape[0], -1)
+
+    _soft_decoder: Any = None
+
+    def check_soft(self) -> None:
+        """Raise :class:`InputError` (field ``codec``) if this code is too large to decode
+        soft (:data:`SOFT_MAX_DIMENSION`)."""
+        if self.code_dimension > SOFT_MAX_DIMENSION:
+            raise InputError("codec", self.spec + ":soft",
+                             f"soft decoding scores all 2^k codewords; k = "
+                             f"{self.code_dimension} exceeds {SOFT_MAX_DIMENSION}")
 
     def make_decoder(self, code: Any) -> Any:
         """The komm hard-decision decoder of ``code`` (default: syndrome table)."""
@@ -260,12 +344,20 @@ class BinaryCodeLayer(Layer):
         return symbol_levels(self.radix)[j]
 
     def decode(self, symbols: np.ndarray, n: int) -> np.ndarray:
-        chars = symbols.shape[0]
-        b = self.info_bits(n)
-        code = self._code(b)
         table = demap_table(self.radix)
         bits = np.where(symbols[..., None] < 0, ERASURE, table[np.maximum(symbols, 0)])
-        bits = bits.reshape(chars, -1)[:, :self.coded_bits(b)]
+        return self._decode_coded(bits, n, self.decode_blocks)
+
+    def decode_soft(self, levels: np.ndarray, n: int) -> np.ndarray:
+        return self._decode_coded(bit_llrs(levels, self.radix), n, self.decode_blocks_soft)
+
+    def _decode_coded(self, per_symbol: np.ndarray, n: int, blocks: Any) -> np.ndarray:
+        """``(chars, L, m)`` per-bit values (bits or L-values) -> ``(chars, n)`` digits,
+        the blocks decoded by ``blocks(values, code)``."""
+        chars = per_symbol.shape[0]
+        b = self.info_bits(n)
+        code = self._code(b)
+        values = per_symbol.reshape(chars, -1)[:, :self.coded_bits(b)]
         N = self.coded_bits(b) // self.blocks(b)
-        info = self.decode_blocks(bits.reshape(-1, N), code).reshape(chars, -1)
+        info = blocks(values.reshape(-1, N), code).reshape(chars, -1)
         return self._from_bits(info[:, :b], n)   # a failed block erases its character

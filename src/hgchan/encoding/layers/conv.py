@@ -23,7 +23,8 @@ nearest the received bits, with erased bits as zero L-values (they count for nei
 path). Errors farther apart than a few constraint lengths are corrected one by one as long
 as each error event is decodable: any :math:`\lfloor (d_\mathrm{free} - 1)/2 \rfloor`
 errors within one decoding span are. The digits-to-bits-to-symbols mapping is in
-:mod:`hgchan.encoding.layers.binary_code`.
+:mod:`hgchan.encoding.layers.binary_code`, and so are the L-values of ``conv:soft``
+(the same Viterbi decoder on the receiver's strain estimates instead of :math:`\pm 1`).
 """
 
 from __future__ import annotations
@@ -98,5 +99,12 @@ class ConvolutionalLayer(BinaryCodeLayer):
 
     def decode_blocks(self, received: np.ndarray, code: Any) -> np.ndarray:
         llr = np.where(received < 0, 0.0, 1.0 - 2.0 * received)
+        return self.decode_blocks_soft(llr, code)
+
+    def decode_blocks_soft(self, llr: np.ndarray, code: Any) -> np.ndarray:
+        r"""Viterbi on L-values (hard bits arrive as :math:`\pm 1`, erasures as 0)."""
         return np.asarray(self._decoder(code).decode(llr), dtype=np.int64).reshape(
-            received.shape[0], -1)
+            llr.shape[0], -1)
+
+    def check_soft(self) -> None:
+        r"""Any constraint length decodes soft (the trellis has :math:`2^{K-1}` states)."""
