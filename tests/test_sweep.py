@@ -401,7 +401,13 @@ def test_cli_sweep_export_report(tmp_path):
     assert strong["bit_rate"] == pytest.approx(math.log2(3) / strong["slot"])
     assert strong["bit_rate_per_s"] == pytest.approx(strong["bit_rate"] / 2)
     assert 0 <= strong["mutual_information"] <= strong["capacity"] + 1e-9 <= math.log2(4)
-    assert len(report["plots"]) == 3
+    # heatmap, SER vs dtau, rate vs Q; then an eye diagram and decision regions for each
+    # of the 4 cells from its stored sample (tests/analysis/test_sweep_samples.py)
+    names = [Path(p).name for p in report["plots"]]
+    assert len([n for n in names if not n.startswith(("eye_", "decisions_"))]) == 3
+    assert sorted(n for n in names if n.startswith("eye_")) == sorted(
+        f"eye_Q{q}_dtau{d}.png" for q in ("0.01", "40") for d in (60, 120))
+    assert len([n for n in names if n.startswith("decisions_")]) == 4
     for p in report["plots"]:
         assert Path(p).read_bytes()[:8] == PNG_MAGIC
     text = runner.invoke(app, ["report", str(db)])

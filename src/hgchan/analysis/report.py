@@ -26,7 +26,8 @@ Per receiver: the setting axes of a sweep (``receiver``, ``sync``, ``decoder``:
 of its own: one row per receiver, its shortest reliable dtau and the bit rate there.
 :attr:`Report.settings` gives the receiver, decoder and sync of the run that are not axes.
 
-Plots: :func:`hgchan.plotting.sweep.write_plots` (re-exported here).
+Plots: :func:`hgchan.plotting.sweep.write_plots` (re-exported here), with the period eye
+diagram and the decision regions of the cells' stored samples (:attr:`Report.samples`).
 """
 
 from __future__ import annotations
@@ -79,6 +80,27 @@ class Report:
     t_react: float | None
     rows: list[BandwidthRow]
     cells: list[dict[str, Any]] = field(default_factory=list)
+    #: cell key -> the cell's stored per-window sample
+    #: (:class:`hgchan.analysis.sweep.CellSample`; none in a file of schema < 4)
+    samples: dict[str, dict[str, Any]] = field(default_factory=dict, repr=False)
+
+    def cell_setup(self, cell: dict[str, Any]) -> tuple[Any, Any, dict[str, str]]:
+        """The scene, the protocol and the ``receiver``, ``decoder``, ``sync`` of a
+        cell of :attr:`cells`: the run's, with the cell's grid values."""
+        from hgchan.protocols import Protocol
+        from hgchan.scenes import Scene
+
+        over: dict[str, dict[str, Any]] = {"scene": {}, "protocol": {}, "settings": {}}
+        for a in self.run["grid"]:
+            if a["name"] in cell:
+                over.setdefault(a["target"], {})[a["key"]] = cell[a["name"]]
+        stored = self.run["settings"]
+        settings = {k: str(over["settings"].get(k, stored.get(k, v))) for k, v in
+                    (("decoder", "formula"), ("receiver", "zero-crossing"),
+                     ("sync", "known"))}
+        return (Scene.model_validate({**self.run["scene"], **over["scene"]}),
+                Protocol.model_validate({**self.run["protocol"], **over["protocol"]}),
+                settings)
 
     @property
     def settings(self) -> dict[str, str]:
@@ -228,4 +250,5 @@ def build_report(store: Any, run_key: str | None = None, *, target_ser: float = 
             capacity_rate=finite_or_none(best["capacity_rate"])))
     cell_out = [{k: (finite_or_none(v) if isinstance(v, float) else v) for k, v in c.items()}
                 for c in cells]
-    return Report(run, names, time_axis, target_ser, criterion, ci, t_react, rows, cell_out)
+    return Report(run, names, time_axis, target_ser, criterion, ci, t_react, rows, cell_out,
+                  store.samples(run["run_key"]))

@@ -34,6 +34,14 @@ Tables:
     cell's row once the chunks stored decide it (a prefix ``0..k`` without gaps at which
     the stopping rule is met), merged in chunk order, so the row does not depend on the
     order the chunks finished in. A resumed sweep computes only the chunks not stored.
+``samples`` (schema 4)
+    a bounded sample of per-window records of a cell (:func:`hgchan.analysis.sweep.run_cell`,
+    :attr:`~hgchan.analysis.sweep.SweepSettings.sample_windows`): the first messages of the
+    cell (of chunk 0 of a chunked cell), whole, with sent and decided symbol, strain
+    estimate and window period per window, and the periods between successive receiver
+    events for the period eye diagram; one row per cell, written in the transaction of the
+    cell (of chunk 0). ``report --plot-dir`` draws it. Opening a file of schema 3 for
+    writing adds the table; reading one without it gives no samples.
 ``failures``
     cells whose computation raised (the message); they are retried on the next run.
 ``claims``
@@ -71,7 +79,7 @@ __all__ = ["BUSY_TIMEOUT_S", "SCHEMA_VERSION", "ResultStore"]
 
 #: how long a writer waits for another writer's lock before giving up [s]
 BUSY_TIMEOUT_S = 120.0
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS runs (
@@ -146,6 +154,13 @@ CREATE TABLE IF NOT EXISTS chunks (
     finished     TEXT NOT NULL,
     worker       TEXT NOT NULL,
     PRIMARY KEY (run_key, cell_key, chunk)
+);
+CREATE TABLE IF NOT EXISTS samples (
+    run_key      TEXT NOT NULL,
+    cell_key     TEXT NOT NULL,
+    windows      INTEGER NOT NULL,
+    sample_json  TEXT NOT NULL,
+    PRIMARY KEY (run_key, cell_key)
 );
 CREATE TABLE IF NOT EXISTS claims (
     run_key     TEXT NOT NULL,
@@ -465,8 +480,18 @@ class ResultStore:
             return self._insert_cell(c, run_key, cell_key, params, record)
 
     @staticmethod
+    def _insert_sample(c: sqlite3.Connection, run_key: str, cell_key: str,
+                       record: dict[str, Any]) -> None:
+        sample = record.get("sample")
+        if sample:
+            c.execute("INSERT OR IGNORE INTO samples (run_key, cell_key, windows, "
+                      "sample_json) VALUES (?, ?, ?, ?)",
+                      (run_key, cell_key, int(sample["windows"]), json.dumps(sample)))
+
+    @staticmethod
     def _insert_cell(c: sqlite3.Connection, run_key: str, cell_key: str,
                      params: dict[str, Any], record: dict[str, Any]) -> bool:
+        ResultStore._insert_sample(c, run_key, cell_key, record)
         values = [record[k] for k in _CELL_COLUMNS]
         cur = c.execute(
             "INSERT OR IGNORE INTO cells (run_key, cell_key, params_json, "
@@ -488,7 +513,8 @@ class ResultStore:
         """Commit one finished chunk of a cell, and the cell if the stored chunks decide it.
 
         In one transaction: the chunk's row (``record``: ``symbols``, ``errors``,
-        ``partial``, ``wall_time``, ``worker``); then, unless the cell is stored already,
+        ``partial``, ``wall_time``, ``worker``, optionally ``sample``: the cell's sample,
+        from chunk 0); then, unless the cell is stored already,
         ``decide`` gets the ``(chunk, errors)`` of every stored chunk of the cell in chunk
         order and returns the last chunk of the decided prefix (or ``None``: not decided
         yet); ``merge`` gets the records of chunks ``0..k`` in order and returns the cell's
@@ -505,6 +531,7 @@ class ResultStore:
                 (run_key, cell_key, int(chunk), int(record["symbols"]), int(record["errors"]),
                  json.dumps(record["partial"]), float(record["wall_time"]), _now(),
                  str(record.get("worker", ""))))
+            self._insert_sample(c, run_key, cell_key, record)
             c.execute("DELETE FROM claims WHERE run_key = ? AND cell_key = ?",
                       (run_key, claim_key(cell_key, chunk)))
             return self._merge_chunks(c, run_key, cell_key, params, decide, merge)
@@ -569,6 +596,16 @@ class ResultStore:
         if "chunks" not in self._columns():
             return []
         return self._chunk_rows(self._conn, run_key, cell_key)
+
+    def samples(self, run_key: str) -> dict[str, dict[str, Any]]:
+        """Cell key -> the stored sample of that cell (module docstring: ``samples``);
+        empty for a file written before samples existed, or a sweep with
+        ``sample_windows = 0``."""
+        if "samples" not in self._columns():
+            return {}
+        rows = self._conn.execute("SELECT cell_key, sample_json FROM samples "
+                                  "WHERE run_key = ? ORDER BY rowid", (run_key,))
+        return {r[0]: json.loads(r[1]) for r in rows}
 
     def runs(self) -> list[dict[str, Any]]:
         """All runs, oldest first, with their cell counts."""

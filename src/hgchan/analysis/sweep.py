@@ -33,7 +33,9 @@ the same bit for bit whatever ran the chunks and in which order they finished; c
 computed past ``k`` by idle workers are kept in the store but left out of the cell; an
 interrupted sweep resumes without recomputing a stored chunk. Memory stays bounded: a
 chunk keeps counts only (the batch path sends at most :data:`CALL_SYMBOLS` symbols per
-compiled call), whatever the cell's budget. A cell of one chunk is computed as before
+compiled call), whatever the cell's budget, plus, for a whole cell or chunk 0, a sample of
+its first windows (:class:`CellSample`, :attr:`SweepSettings.sample_windows`; stored with
+the cell or chunk 0, for ``report``'s eye diagram and decision regions). A cell of one chunk is computed as before
 (same generator, same run key).
 
 Noise: where a cell's scene has ``measurement_noise > 0``, every message gets fresh noise
@@ -79,7 +81,7 @@ if TYPE_CHECKING:
     from hgchan.scenes import Scene
 
 __all__ = ["DEFAULT_GRID", "MAX_GRID_CELLS", "SETTING_AXES", "CellGrid", "CellTask", "GridAxis",
-           "SweepSettings", "SweepSummary", "cell_rng", "cell_tasks", "check_setting", "chunk_decision", "chunk_rng", "merge_chunks",
+           "CellSample", "SweepSettings", "SweepSummary", "cell_rng", "cell_tasks", "check_setting", "chunk_decision", "chunk_rng", "merge_chunks",
            "parse_grid", "run_cell", "run_key", "run_sweep", "summarize_cell"]
 
 #: the grid of ``hgchan sweep`` without ``--grid``: coupling from far too weak to strong
@@ -330,6 +332,10 @@ class SweepSettings:
     #: --set dtau=500 --decoder calibrated --quick``) gives a window-period error of
     #: 2.2e-5 at 8 cells against 32, some 3000x below the ~6 % between its levels' periods
     cells: int | None = None
+    #: windows of the per-window sample kept of each cell (0: none): the first messages
+    #: of the cell (of chunk 0), whole, until at least this many windows (:class:`CellSample`).
+    #: Not part of the run key: it changes no count
+    sample_windows: int = 100
 
     def __post_init__(self) -> None:
         from hgchan.analysis.statistics import StoppingRule
@@ -340,7 +346,7 @@ class SweepSettings:
             raise InputError("batch", self.batch, "must be at least 1")
         if self.noise_seeds < 1:
             raise InputError("noise_seeds", self.noise_seeds, "must be at least 1")
-        for name, low in (("chunk_symbols", 1), ("cells", 8)):
+        for name, low in (("chunk_symbols", 1), ("cells", 8), ("sample_windows", 0)):
             value = getattr(self, name)
             if value is None and name == "cells":
                 continue
@@ -662,19 +668,106 @@ def run_cell(task: CellTask) -> dict[str, Any]:
     from hgchan.analysis.store import worker_name
 
     t0 = time.perf_counter()
-    tally, noise_used = _tally(task)
+    sample = _sampler(task)
+    tally, noise_used = _tally(task, sample)
     if task.chunk is not None:
-        return {"symbols": tally.symbols, "errors": tally.errors,
-                "partial": {**tally.partial(), "noise_seeds": noise_used},
-                "wall_time": time.perf_counter() - t0, "worker": worker_name()}
-    record = tally.to_record()
-    record.update(noise_seeds=noise_used, wall_time=time.perf_counter() - t0,
-                  worker=worker_name())
-    return record
+        out = {"symbols": tally.symbols, "errors": tally.errors,
+               "partial": {**tally.partial(), "noise_seeds": noise_used},
+               "wall_time": time.perf_counter() - t0, "worker": worker_name()}
+    else:
+        out = tally.to_record()
+        out.update(noise_seeds=noise_used, wall_time=time.perf_counter() - t0,
+                   worker=worker_name())
+    if sample is not None and sample.windows:
+        out["sample"] = sample.to_record()
+    return out
 
 
-def _tally(task: CellTask) -> tuple[Any, int]:
-    """The tally of a cell or chunk (:func:`run_cell`) and the noise seeds it used."""
+class CellSample:
+    r"""The bounded per-window sample of a cell (:attr:`SweepSettings.sample_windows`).
+
+    Whole messages, the cell's first ones in the order it sends them (of chunk 0 for a
+    chunked cell), are added until at least ``limit`` windows are kept, so the sample is
+    at most ``limit + batch - 1`` windows and the same whoever computes the cell. Every
+    message of the sample goes through :func:`hgchan.link.send_symbols` (with the first
+    noise seed of the message): the batch path keeps no receiver events, and the eye
+    diagram needs them; a cell on the per-message path reuses its transmissions.
+
+    Per window: ``message`` (index in the cell), ``sent``, ``decided`` (-1: erased),
+    ``strain`` (:math:`\hat E`), ``period`` (the window period; both ``None`` where there
+    is none: JSON has no ``nan``, and ``None == None`` keeps samples comparable). Per
+    period between successive receiver events (the eye diagram,
+    :func:`hgchan.plotting.demodulator.eye_points`): ``eye_message``, ``eye_phase`` (time
+    of its end within its slot), ``eye_period``, ``eye_symbol`` (the symbol of that slot,
+    preamble included). ``reference_periods``: the decoder's, of the first message.
+    """
+
+    def __init__(self, limit: int):
+        self.limit = int(limit)
+        self.messages = 0
+        self.data: dict[str, list[Any]] = {k: [] for k in (
+            "message", "sent", "decided", "strain", "period", "eye_message", "eye_phase",
+            "eye_period", "eye_symbol")}
+        self.reference_periods: list[float] | None = None
+
+    @property
+    def windows(self) -> int:
+        return len(self.data["sent"])
+
+    @property
+    def wanted(self) -> bool:
+        """Whether another message goes into the sample."""
+        return self.windows < self.limit
+
+    def add(self, tx: Any) -> None:
+        """Add one transmission (:class:`hgchan.link.Transmission`): its windows and
+        its eye points."""
+        from hgchan.plotting.demodulator import transmission_eye_points
+
+        d, m = self.data, self.messages
+        sent = np.asarray(tx.sent_symbols, dtype=int)
+        d["message"] += [m] * sent.size
+        d["sent"] += sent.tolist()
+        d["decided"] += np.asarray(tx.decoded.symbols, dtype=int).tolist()
+        d["strain"] += _json_floats(tx.decoded.strain)
+        d["period"] += _json_floats(tx.decoded.periods)
+        eye = transmission_eye_points(tx)
+        d["eye_message"] += [m] * eye.phase.size
+        d["eye_phase"] += eye.phase.tolist()
+        d["eye_period"] += _json_floats(eye.period)
+        d["eye_symbol"] += eye.symbol.tolist()
+        if self.reference_periods is None:
+            self.reference_periods = _json_floats(tx.decoded.reference_periods)
+        self.messages += 1
+
+    def to_record(self) -> dict[str, Any] | None:
+        """The sample as stored (``None``: empty)."""
+        if not self.windows:
+            return None
+        return {"windows": self.windows, "messages": self.messages,
+                "source": "hgchan.link.send_symbols", **self.data,
+                "reference_periods": self.reference_periods}
+
+
+def _json_floats(values: Any) -> list[float | None]:
+    """Floats as a list, ``None`` for the non-finite ones.
+
+    >>> _json_floats([1.5, float("nan")])
+    [1.5, None]
+    """
+    return [v if math.isfinite(v) else None for v in np.asarray(values, dtype=float).tolist()]
+
+
+def _sampler(task: CellTask) -> CellSample | None:
+    """The sample collector of a cell, or ``None`` (off, or a chunk other than 0)."""
+    if task.settings.sample_windows <= 0 or task.chunk not in (None, 0):
+        return None
+    return CellSample(task.settings.sample_windows)
+
+
+def _tally(task: CellTask, sample: CellSample | None = None) -> tuple[Any, int]:
+    """The tally of a cell or chunk (:func:`run_cell`) and the noise seeds it used;
+    ``sample`` (if given) gets the cell's first messages."""
     from hgchan.analysis.statistics import StoppingRule, SymbolTally, bit_labels
     from hgchan.link import send_symbols
     from hgchan.protocols import Protocol as ProtocolModel
@@ -700,7 +793,7 @@ def _tally(task: CellTask) -> tuple[Any, int]:
     options = st.channel_options(scene)
     plan = _batch_plan(task, scene, protocol, tally.labels)
     if not isinstance(plan, str):
-        _run_batched(plan, task, rule, tally, rng)
+        _run_batched(plan, task, rule, tally, rng, sample)
     while not rule.done(tally.symbols, tally.errors):
         n = rule.next_batch(tally.symbols, st.batch)
         symbols = rng.integers(0, radix, n)
@@ -719,6 +812,8 @@ def _tally(task: CellTask) -> tuple[Any, int]:
                 sent = tx.sent_symbols
                 tally.add(sent, tx.decoded.symbols, levels[sent], tx.decoded.strain,
                           tx.decoded.periods)
+                if k == 0 and sample is not None and sample.wanted:
+                    sample.add(tx)
             noise_used += 1 if scene.measurement_noise > 0 else 0
             if rule.done(tally.symbols, tally.errors):
                 break
@@ -800,12 +895,13 @@ def _batch_plan(task: CellTask, scene: Scene, protocol: Protocol, labels: Any) -
 
 
 def _run_batched(plan: Any, task: CellTask, rule: Any, tally: Any,
-                 rng: np.random.Generator) -> None:
+                 rng: np.random.Generator, sample: CellSample | None = None) -> None:
     """The cell's messages through the batch path, call by call, drawing the same random
     numbers in the same order as the per-message loop of :func:`run_cell` (so the cell
     sends the same messages); the stopping rule is checked after every message, as there.
     A message the batch path hands back (its receiver gel slides) goes through
-    :func:`hgchan.link.send_symbols`."""
+    :func:`hgchan.link.send_symbols`. The first tallied messages also go through
+    :func:`~hgchan.link.send_symbols` into ``sample`` (:class:`CellSample`)."""
     from hgchan.channel.batch import send_batch
     from hgchan.link import send_symbols
 
@@ -814,6 +910,12 @@ def _run_batched(plan: Any, task: CellTask, rule: Any, tally: Any,
     radix = plan.args["lv_E"].shape[0]
     levels = plan.args["lv_E"]
     planned = tally.symbols
+
+    def send(msg: np.ndarray, seed: int) -> Any:
+        return send_symbols(msg, scene, plan.protocol, decoder=st.decoder,
+                            receiver=st.receiver, sync=st.sync, model=st.model,
+                            noise_seed=seed, rtol=st.rtol, atol=st.rtol * 1e-3)
+
     while not rule.done(tally.symbols, tally.errors):
         msgs: list[np.ndarray] = []
         seeds: list[int] = []
@@ -834,14 +936,15 @@ def _run_batched(plan: Any, task: CellTask, rule: Any, tally: Any,
             _merge(tally, res)
             first += res.next_message
             if res.fallback:
-                tx = send_symbols(msgs[first], scene, plan.protocol, decoder=st.decoder,
-                                  receiver=st.receiver, sync=st.sync, model=st.model,
-                                  noise_seed=seeds[first], rtol=st.rtol,
-                                  atol=st.rtol * 1e-3)
+                tx = send(msgs[first], seeds[first])
                 sent = tx.sent_symbols
                 tally.add(sent, tx.decoded.symbols, levels[sent], tx.decoded.strain,
                           tx.decoded.periods)
                 first += 1
+        for i in range(first):  # the tallied messages of this call, in order
+            if sample is None or not sample.wanted:
+                break
+            sample.add(send(msgs[i], seeds[i]))
         if not msgs:
             break
 

@@ -92,6 +92,12 @@ def sweep(
                                 "index, computed by any worker and committed on its own; "
                                 "the table is the same for any -j or scheduler.")
     ] = 10_000,
+    sample_windows: Annotated[int, typer.Option(
+        "--sample-windows", help="Keep a sample of per-window records of each cell (its "
+                                 "first messages, whole, until this many windows: sent "
+                                 "and decided symbol, strain estimate, period, and the "
+                                 "periods for the eye diagram) for [bold]report "
+                                 "--plot-dir[/bold]; 0: none. Changes no count.")] = 100,
     noise_seeds: Annotated[int, typer.Option(
         "--noise-seeds", help="With measurement noise: decode each message under this "
                               "many noise seeds (every message has fresh seeds "
@@ -157,7 +163,8 @@ def sweep(
                              max_symbols=max_symbols if max_symbols is not None
                              else symbols, decoder=decoder, receiver=receiver, sync=sync,
                              rtol=rtol, model=model,
-                             chunk_symbols=chunk_symbols, cells=cells)
+                             chunk_symbols=chunk_symbols, cells=cells,
+                             sample_windows=sample_windows)
     if cells is not None:
         from hgchan.channel.full import FullChannel
 
@@ -333,8 +340,15 @@ def report(
         help="Reaction time t_react in seconds: adds rates per second.")] = None,
     plot_dir: Annotated[Optional[Path], typer.Option(
         "--plot-dir", metavar="DIR", help="Write PNG plots here (SER heatmap, SER vs "
-                                           "dtau, rate vs the first axis).",
+                                           "dtau, rate vs the first axis, and per "
+                                           "sampled cell its period eye diagram and "
+                                           "decision regions).",
         file_okay=False)] = None,
+    eye_cells: Annotated[str, typer.Option(
+        "--eye-cells", metavar="auto|all|none|FIELD=VALUE,...",
+        help="With --plot-dir: the cells whose eye diagram and decision regions are "
+             "drawn from their stored sample (auto: all if at most 16 cells have one, "
+             "else none).")] = "auto",
     json_: JsonOpt = False,
 ) -> None:
     """Bandwidth of a sweep: per value of the other axes (e.g. per Q, per receiver with [bold]--grid receiver=...[/bold]), the shortest dtau meeting the target SER, its symbol and bit rates, bits per oscillation period, mutual information and capacity (Blahut-Arimoto) of the measured confusion matrix."""
@@ -344,7 +358,7 @@ def report(
     with ResultStore(results, create=False) as store:
         rep = build_report(store, run, target_ser=target_ser,
                            criterion=criterion.value, ci=ci.value, t_react=t_react)
-    plots = write_plots(rep, plot_dir) if plot_dir is not None else []
+    plots = write_plots(rep, plot_dir, eye_cells) if plot_dir is not None else []
 
     def data() -> dict[str, Any]:
         return {**rep.to_dict(), "plots": [str(p) for p in plots]}

@@ -13,8 +13,10 @@ r"""Pictures of the demodulator for one :class:`~hgchan.link.Transmission`
   :math:`\hat E` per sent symbol, with the strain thresholds between the regions.
 
 A sweep's stored cells hold counts (confusion matrix, mean and spread of
-:math:`|\hat E - E|`), not per-window periods or estimates, so these two pictures are
-drawn from a transmission only.
+:math:`|\hat E - E|`); the same two pictures of a sweep's cell (``hgchan report
+--plot-dir``: :func:`plot_sample_eye`, :func:`plot_sample_decisions`) are drawn from the
+bounded per-window sample the sweep stores of it
+(:class:`hgchan.analysis.sweep.CellSample`: its first messages).
 
 Decision thresholds
 -------------------
@@ -40,9 +42,12 @@ from hgchan.plotting.figure import pyplot, save_figure
 
 if TYPE_CHECKING:
     from hgchan.link import Transmission
+    from hgchan.protocols import Protocol
+    from hgchan.scenes import Scene
 
 __all__ = ["EyePoints", "Thresholds", "decision_thresholds", "decisions_figure",
-           "eye_figure", "eye_points", "plot_decisions", "plot_eye", "symbol_colors"]
+           "eye_figure", "eye_points", "plot_decisions", "plot_eye", "plot_sample_decisions",
+           "plot_sample_eye", "symbol_colors", "thresholds_of", "transmission_eye_points"]
 
 
 @dataclass(frozen=True)
@@ -97,30 +102,45 @@ def eye_points(events: Any, slot_edges: Any, symbols: Any) -> EyePoints:
 
 def decision_thresholds(tx: Transmission) -> Thresholds:
     """The thresholds of ``tx``'s decoder (module docstring)."""
+    return thresholds_of(tx.scene, tx.protocol, tx.decoder, tx.decoded.reference_periods)
+
+
+def thresholds_of(scene: Scene, protocol: Protocol, decoder: str,
+                  reference_periods: Any = None) -> Thresholds:
+    """The thresholds of ``decoder`` on ``scene`` and ``protocol`` (module docstring);
+    ``reference_periods`` (per level, the decoder's) serve a decoder without a formula
+    (none given: all ``nan``, no lines)."""
     from hgchan.decoder import make_decoder
 
-    levels = np.asarray(tx.protocol.levels, dtype=float)
+    levels = np.asarray(protocol.levels, dtype=float)
     order = np.argsort(levels, kind="stable")
     srt = levels[order]
     mids = 0.5 * (srt[1:] + srt[:-1])
-    dec = make_decoder(tx.decoder, tx.scene, tx.protocol)
+    dec = make_decoder(decoder, scene, protocol)
     formula = getattr(dec, "period_of_strain", None)
     if formula is not None:
         period = np.array([_safe(formula, float(m)) for m in mids])
         return Thresholds(mids, period, True,
                           "formula period at the midpoints between adjacent levels")
-    ref = np.asarray(tx.decoded.reference_periods, dtype=float)[order]
+    if reference_periods is None:
+        reference_periods = np.full(levels.size, np.nan)
+    ref = _floats(reference_periods)[order]
     period = np.sqrt(ref[1:] * ref[:-1])
     ok = np.isfinite(ref)
     strain = np.full(mids.shape, np.nan)
     if ok.sum() >= 2:
         by_t = np.argsort(ref[ok])
         strain = np.interp(period, ref[ok][by_t], srt[ok][by_t])
-    exact = tx.decoder == "calibrated"
+    exact = decoder == "calibrated"
     return Thresholds(strain, period, exact,
                       "geometric mean of adjacent " + ("learned" if exact else "reference")
                       + " periods" + ("" if exact else " (a guide: this decoder decides "
                                       "from templates)"))
+
+
+def _floats(values: Any) -> np.ndarray:
+    """Floats from a list of numbers that may hold ``None`` (stored JSON): ``nan`` there."""
+    return np.array([np.nan if v is None else v for v in values], dtype=float)
 
 
 def _safe(f: Any, x: float) -> float:
@@ -200,13 +220,17 @@ def decisions_figure(strain: Any, sent: Any, thresholds: Thresholds, *, radix: i
     return fig
 
 
-def _events(tx: Transmission) -> np.ndarray:
+def transmission_eye_points(tx: Transmission) -> EyePoints:
+    """The eye diagram's points of ``tx``: its receiver's record-wide events (or, for a
+    receiver that keeps none, the upward crossings of the observed width) against its
+    schedule's slots (:func:`eye_points`)."""
     events = np.asarray(tx.window_periods.crossings, dtype=float)
     if events.size < 2:  # a receiver that keeps no record-wide events
         from hgchan.receiver import find_upward_crossings
 
         events = find_upward_crossings(*tx.observed)
-    return events
+    sched = tx.schedule
+    return eye_points(events, sched.switch_times, sched.symbols)
 
 
 def _title(tx: Transmission, what: str) -> str:
@@ -217,8 +241,7 @@ def _title(tx: Transmission, what: str) -> str:
 
 def plot_eye(tx: Transmission, path: str | Path) -> Path:
     """The period eye diagram of ``tx`` (module docstring) as a PNG."""
-    sched = tx.schedule
-    points = eye_points(_events(tx), sched.switch_times, sched.symbols)
+    points = transmission_eye_points(tx)
     th = decision_thresholds(tx)
     fig = eye_figure(points, th, slot=tx.protocol.dtau + tx.protocol.guard,
                      radix=tx.protocol.radix, levels=tx.protocol.levels,
@@ -232,4 +255,40 @@ def plot_decisions(tx: Transmission, path: str | Path) -> Path:
     fig = decisions_figure(tx.decoded.strain, tx.sent_symbols, th, radix=tx.protocol.radix,
                            levels=tx.protocol.levels,
                            title=_title(tx, "decision regions") + f"\nlines: {th.rule}")
+    return save_figure(fig, path)
+
+
+def _sample_title(what: str, sample: dict[str, Any], decoder: str, receiver: str,
+                  heading: str) -> str:
+    sent = np.asarray(sample["sent"], dtype=int)
+    errors = int(np.sum(np.asarray(sample["decided"], dtype=int) != sent))
+    return (f"{what}: {receiver} receiver, {decoder} decoder, {heading}\n"
+            f"sample: the first {sample['messages']} messages of the cell, "
+            f"{sent.size} windows, {errors} symbol errors")
+
+
+def plot_sample_eye(sample: dict[str, Any], scene: Scene, protocol: Protocol, decoder: str,
+                    path: str | Path, *, receiver: str = "zero-crossing",
+                    heading: str = "") -> Path:
+    """The period eye diagram of a sweep cell's stored sample
+    (:class:`hgchan.analysis.sweep.CellSample`) as a PNG."""
+    th = thresholds_of(scene, protocol, decoder, sample.get("reference_periods"))
+    points = EyePoints(_floats(sample["eye_phase"]), _floats(sample["eye_period"]),
+                       np.asarray(sample["eye_symbol"], dtype=int))
+    fig = eye_figure(points, th, slot=protocol.dtau + protocol.guard, radix=protocol.radix,
+                     levels=protocol.levels,
+                     title=_sample_title("period eye", sample, decoder, receiver, heading)
+                     + f"\nlines: {th.rule}")
+    return save_figure(fig, path)
+
+
+def plot_sample_decisions(sample: dict[str, Any], scene: Scene, protocol: Protocol,
+                          decoder: str, path: str | Path, *, receiver: str = "zero-crossing",
+                          heading: str = "") -> Path:
+    """The decision-region histograms of a sweep cell's stored sample as a PNG."""
+    th = thresholds_of(scene, protocol, decoder, sample.get("reference_periods"))
+    fig = decisions_figure(_floats(sample["strain"]), sample["sent"], th, radix=protocol.radix,
+                           levels=protocol.levels,
+                           title=_sample_title("decision regions", sample, decoder, receiver,
+                                               heading) + f"\nlines: {th.rule}")
     return save_figure(fig, path)

@@ -2,10 +2,18 @@
 over the first two grid axes, SER against dtau per group with interval bands, and rates
 against the first axis. A cell without errors is drawn at the upper end of its 95 %
 interval, marked as an upper bound (``≤`` in the heatmap, an open downward triangle in the
-curves): it was not measured at any particular value below that."""
+curves): it was not measured at any particular value below that.
+
+Per cell, from the per-window sample a sweep stores of it (its first messages:
+:class:`hgchan.analysis.sweep.CellSample`), the period eye diagram and the decision regions
+of :mod:`hgchan.plotting.demodulator` (``eye_<cell>.png``, ``decisions_<cell>.png``): for
+every sampled cell when there are at most :data:`AUTO_SAMPLE_CELLS`, else for the cells
+``eye_cells`` selects (:func:`select_sample_cells`)."""
 
 from __future__ import annotations
 
+import math
+import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -17,10 +25,13 @@ from hgchan.plotting.figure import pyplot, save_figure
 if TYPE_CHECKING:
     from hgchan.analysis.report import Report
 
-__all__ = ["is_bound", "plotted_ser", "write_plots"]
+__all__ = ["AUTO_SAMPLE_CELLS", "is_bound", "plotted_ser", "sample_file_stem",
+           "select_sample_cells", "write_plots", "write_sample_plots"]
 
 #: resolution of the report's PNG files
 SWEEP_DPI = 110
+#: sampled cells up to which ``eye_cells = "auto"`` draws every one (two PNGs a cell)
+AUTO_SAMPLE_CELLS = 16
 
 
 def _ordered(values: list[Any]) -> list[Any]:
@@ -60,9 +71,10 @@ def plotted_ser(cell: dict[str, Any]) -> float:
     return float(cell["ser_high"]) if is_bound(cell) else float(cell["ser"])
 
 
-def write_plots(report: Report, folder: str | Path) -> list[Path]:
+def write_plots(report: Report, folder: str | Path, eye_cells: str = "auto") -> list[Path]:
     """Heatmap, SER-vs-dtau curves and rate-vs-first-axis plots as PNG files in
-    ``folder`` (created if missing); returns the paths written."""
+    ``folder`` (created if missing), and the sampled cells' eye diagrams and decision
+    regions (``eye_cells``: :func:`select_sample_cells`); returns the paths written."""
     plt = pyplot()
     folder = Path(folder)
     try:
@@ -174,4 +186,80 @@ def write_plots(report: Report, folder: str | Path) -> list[Path]:
         fig.tight_layout()
         path = folder / f"rate_vs_{first.replace('.', '_')}.png"
         written.append(save_figure(fig, path, dpi=SWEEP_DPI))
+    written += write_sample_plots(report, folder, eye_cells)
+    return written
+
+
+def select_sample_cells(report: Report, eye_cells: str = "auto") -> list[dict[str, Any]]:
+    """The cells of ``report`` (with a stored sample) whose eye diagram and decision
+    regions are drawn.
+
+    Args:
+        eye_cells: ``"auto"`` (every sampled cell if at most :data:`AUTO_SAMPLE_CELLS`,
+            else none), ``"all"``, ``"none"``, or ``FIELD=VALUE[,FIELD=VALUE...]``: the
+            cells whose grid values are those (numbers compared as numbers).
+
+    Raises:
+        InputError: a selector naming no grid axis, or selecting no sampled cell.
+    """
+    from hgchan._toml import parse_value
+
+    sampled = [c for c in report.cells if c.get("cell_key") in report.samples]
+    spec = eye_cells.strip()
+    if spec in ("auto", "all", "none"):
+        if spec == "none" or (spec == "auto" and len(sampled) > AUTO_SAMPLE_CELLS):
+            return []
+        return sampled
+    want = {}
+    for part in spec.split(","):
+        name, eq, raw = part.partition("=")
+        name = name.strip()
+        if not eq or name not in report.axes:
+            raise InputError("eye_cells", eye_cells, "must be auto, all, none or "
+                             "FIELD=VALUE[,FIELD=VALUE...] with FIELD a grid axis ("
+                             + ", ".join(report.axes) + ")")
+        want[name] = parse_value(raw.strip())
+
+    def same(a: Any, b: Any) -> bool:
+        if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+            return math.isclose(float(a), float(b), rel_tol=1e-9)
+        return a == b
+
+    hits = [c for c in sampled if all(same(c.get(k), v) for k, v in want.items())]
+    if not hits:
+        raise InputError("eye_cells", eye_cells, f"selects none of the {len(sampled)} "
+                         "cells with a stored sample")
+    return hits
+
+
+def sample_file_stem(cell: dict[str, Any], axes: list[str]) -> str:
+    """The part of a cell's PNG names after ``eye_`` / ``decisions_``: its grid values.
+
+    >>> sample_file_stem({"Q": 40.0, "dtau": 100.0, "receiver": "pll"}, ["Q", "dtau", "receiver"])
+    'Q40_dtau100_receiver-pll'
+    """
+    parts = []
+    for a in axes:
+        v = cell.get(a)
+        text = f"{v:g}" if isinstance(v, float) else str(v)
+        sep = "" if isinstance(v, (int, float)) and not isinstance(v, bool) else "-"
+        parts.append(re.sub(r"[^A-Za-z0-9.+-]+", "_", f"{a}{sep}{text}"))
+    return "_".join(parts) or "cell"
+
+
+def write_sample_plots(report: Report, folder: Path, eye_cells: str = "auto") -> list[Path]:
+    """The eye diagram and decision regions of each cell :func:`select_sample_cells`
+    selects, from its stored sample (module docstring)."""
+    from hgchan.plotting.demodulator import plot_sample_decisions, plot_sample_eye
+
+    written: list[Path] = []
+    for cell in select_sample_cells(report, eye_cells):
+        sample = report.samples[cell["cell_key"]]
+        scene, protocol, setup = report.cell_setup(cell)
+        stem = sample_file_stem(cell, report.axes)
+        heading = ", ".join(f"{a} = {_label(cell.get(a))}" for a in report.axes)
+        for what, draw in (("eye", plot_sample_eye), ("decisions", plot_sample_decisions)):
+            written.append(draw(sample, scene, protocol, setup["decoder"],
+                                folder / f"{what}_{stem}.png", receiver=setup["receiver"],
+                                heading=heading))
     return written
