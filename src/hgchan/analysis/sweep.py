@@ -697,7 +697,7 @@ class CellSample:
     ``strain`` (:math:`\hat E`), ``period`` (the window period; both ``None`` where there
     is none: JSON has no ``nan``, and ``None == None`` keeps samples comparable). Per
     period between successive receiver events (the eye diagram,
-    :func:`hgchan.plotting.demodulator.eye_points`): ``eye_message``, ``eye_phase`` (time
+    :func:`hgchan.receiver.eye.eye_points`): ``eye_message``, ``eye_phase`` (time
     of its end within its slot), ``eye_period``, ``eye_symbol`` (the symbol of that slot,
     preamble included). ``reference_periods``: the decoder's, of the first message.
     """
@@ -722,7 +722,7 @@ class CellSample:
     def add(self, tx: Any) -> None:
         """Add one transmission (:class:`hgchan.link.Transmission`): its windows and
         its eye points."""
-        from hgchan.plotting.demodulator import transmission_eye_points
+        from hgchan.receiver.eye import transmission_eye_points
 
         d, m = self.data, self.messages
         sent = np.asarray(tx.sent_symbols, dtype=int)

@@ -39,6 +39,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from hgchan.plotting.figure import pyplot, save_figure
+from hgchan.receiver.eye import EyePoints, eye_points, transmission_eye_points  # noqa: F401
 
 if TYPE_CHECKING:
     from hgchan.link import Transmission
@@ -65,39 +66,6 @@ class Thresholds:
     period: np.ndarray
     exact: bool
     rule: str
-
-
-@dataclass(frozen=True)
-class EyePoints:
-    """The points of a period eye diagram: time within the slot, period, sent symbol."""
-
-    phase: np.ndarray
-    period: np.ndarray
-    symbol: np.ndarray
-
-
-def eye_points(events: Any, slot_edges: Any, symbols: Any) -> EyePoints:
-    """Periods between successive ``events`` at the time their end has within its slot.
-
-    Args:
-        events: sorted event times (crossings) of the whole record.
-        slot_edges: slot boundaries :math:`t_0 < t_1 < \\dots < t_n`.
-        symbols: the symbol of each of the ``n`` slots.
-
-    >>> p = eye_points([10.0, 60.0, 110.0, 160.0], [0.0, 100.0, 200.0], [2, 0])
-    >>> p.phase.tolist(), p.period.tolist(), p.symbol.tolist()
-    ([60.0, 10.0, 60.0], [50.0, 50.0, 50.0], [2, 0, 0])
-    """
-    c = np.asarray(events, dtype=float)
-    edges = np.asarray(slot_edges, dtype=float)
-    sym = np.asarray(symbols, dtype=int)
-    if c.size < 2:
-        return EyePoints(np.empty(0), np.empty(0), np.empty(0, dtype=int))
-    end = c[1:]
-    k = np.searchsorted(edges, end, side="right") - 1
-    keep = (k >= 0) & (k < sym.size)
-    k = k[keep]
-    return EyePoints(end[keep] - edges[k], np.diff(c)[keep], sym[k])
 
 
 def decision_thresholds(tx: Transmission) -> Thresholds:
@@ -218,19 +186,6 @@ def decisions_figure(strain: Any, sent: Any, thresholds: Thresholds, *, radix: i
     ax.set_ylabel("windows")
     _legend_and_title(fig, ax, title or "decision regions")
     return fig
-
-
-def transmission_eye_points(tx: Transmission) -> EyePoints:
-    """The eye diagram's points of ``tx``: its receiver's record-wide events (or, for a
-    receiver that keeps none, the upward crossings of the observed width) against its
-    schedule's slots (:func:`eye_points`)."""
-    events = np.asarray(tx.window_periods.crossings, dtype=float)
-    if events.size < 2:  # a receiver that keeps no record-wide events
-        from hgchan.receiver import find_upward_crossings
-
-        events = find_upward_crossings(*tx.observed)
-    sched = tx.schedule
-    return eye_points(events, sched.switch_times, sched.symbols)
 
 
 def _title(tx: Transmission, what: str) -> str:
