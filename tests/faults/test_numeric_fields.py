@@ -80,6 +80,7 @@ COMMANDS = {
     "stability": ["analyze", "stability", "--n", "2", "--q-min", "0.01", "--q-max", "0.02",
                   "--no-simulate", "--no-scene"],
     "simulate": ["simulate", "--duration", "300"],
+    "simulate-full": ["simulate", "--model", "full", "--duration", "20"],
     "compare": ["compare", "--duration", "50"],
     "send": ["send", "A"],
     "sweep": ["sweep", "--grid", "dtau=60", "-n", "2", "--batch", "2", "-j", "1",
@@ -101,6 +102,10 @@ OPTIONS = {
     ("spectrum", "--settle"): {"0"},
     ("spectrum", "--rtol"): set(),
     ("stability", "--rtol"): set(),
+    ("stability", "--sim-tol"): set(),   # (0, 0.5]: a relative bisection tolerance
+    ("stability", "--duration"): set(),  # (0, MAX_DURATION = 1e9]
+    ("stability", "--q-max"): set(),     # (q-min, MAX_Q = 1e6]
+    ("simulate-full", "--cells"): set(),  # [8, 5000], checked before anything is said
     ("simulate", "--duration"): set(),
     ("simulate", "--settle"): {"0"},
     ("simulate", "--strain"): {"0"},     # [0, 1): E = 0 is the uncompressed gel

@@ -45,6 +45,18 @@ if TYPE_CHECKING:
 __all__ = ["FullChannel", "Interrupted"]
 
 
+MIN_CELLS, MAX_CELLS = 8, 5000
+
+
+def check_cells(cells: Any) -> int:
+    """``cells`` per subdomain if it is an integer in [8, 5000], else InputError on it."""
+    if isinstance(cells, bool) or not isinstance(cells, (int, np.integer)) \
+            or not MIN_CELLS <= int(cells) <= MAX_CELLS:
+        raise InputError("cells", cells,
+                         f"must lie in [{MIN_CELLS}, {MAX_CELLS}] per subdomain")
+    return int(cells)
+
+
 class FullChannel(Channel):
     """Resolved gels and water, moving interfaces (module docstring).
 
@@ -71,8 +83,7 @@ class FullChannel(Channel):
                  noise_dt: float = 0.01,
                  progress: Callable[[float, float], None] | None = None, **options: Any):
         super().__init__(scene, **options)
-        if not 8 <= int(cells) <= 5000:
-            raise InputError("cells", cells, "must lie in [8, 5000] per subdomain")
+        check_cells(cells)
         if not 0 < rtol < 1:
             raise InputError("rtol", rtol, "must lie in (0, 1)")
         if not 0 <= switch_band < 0.5:

@@ -51,6 +51,11 @@ def _parse_list(name: str, text: str) -> list[float]:
     return values
 
 
+#: the largest coupling a Q grid may reach (the hard cases go to 1000; the strong-coupling
+#: limit is reached long before)
+MAX_Q = 1e6
+
+
 def _grid(q_min: float, q_max: float, n: int) -> Any:
     import numpy as np
 
@@ -58,6 +63,9 @@ def _grid(q_min: float, q_max: float, n: int) -> Any:
 
     if not (q_min > 0 and q_max > q_min and math.isfinite(q_max)):
         raise InputError("q-min", (q_min, q_max), "need 0 < q-min < q-max (log grid)")
+    if q_max > MAX_Q:
+        raise InputError("q-max", q_max, f"must be at most {MAX_Q:g}: beyond that the "
+                                         "gels are one oscillator")
     if n < 2:
         raise InputError("n", n, "need at least 2 grid points")
     return np.geomspace(q_min, q_max, n)
@@ -146,8 +154,14 @@ def stability(
     from hgchan.analysis.oscillators import coupled_system_scene, stability_analysis
     from hgchan.scenes import load_scene
 
+    from hgchan.errors import checked
+    from hgchan.numeric import MAX_DURATION
+
     qs = _grid(q_min, q_max, n)
     check_rtol(rtol)
+    checked("--sim-tol", sim_tol, low=0, high=0.5, low_open=True)
+    if duration is not None:
+        checked("--duration", duration, low=0, high=MAX_DURATION, low_open=True)
     scene_over, _ = split_sets(set_, protocol=False)
     systems = [("coupled_system", coupled_system_scene(A, B, k))]
     if not no_scene:

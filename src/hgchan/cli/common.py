@@ -382,15 +382,20 @@ def check_decoder(name: str, field: str = "decoder") -> str:
     return name
 
 
-def scene_for_model(scene: Any, model: str | None) -> Any:
+def scene_for_model(scene: Any, model: str | None, cells: int | None = None) -> Any:
     """``scene`` mapped onto ``--model`` (:func:`hgchan.effects.counterpart`).
 
     Without a model the scene is returned as it is. Otherwise the effects the model does
     not implement take its counterpart values, the physical groups (and Q) stay, and one
     line on stderr says what was switched (``model full: gel_interior 'well-mixed' ->
     'resolved', ...``); nothing is said when nothing was. An unknown model name is an
-    InputError on ``model``.
+    InputError on ``model``; ``cells`` (the full model's grid) is checked first, so a bad
+    value is the only line.
     """
+    if cells is not None:
+        from hgchan.channel.full import check_cells
+
+        check_cells(cells)
     if model is None:
         return scene
     from hgchan.channel.base import registered_channels

@@ -104,7 +104,7 @@ def send(
     check_decoder(decoder)
     make_receiver(receiver)  # an unknown name fails here, before any simulation
     scene_over, protocol_over = split_sets(set_)
-    sc = scene_for_model(load_scene(scene, scene_over), model)
+    sc = scene_for_model(load_scene(scene, scene_over), model, cells)
     pr = load_protocol(protocol, protocol_over)
     pr.encode(text)  # bad text fails here, before any simulation
     for path in (plot, eye, decisions):
@@ -214,7 +214,7 @@ def simulate(
     from hgchan.scenes import load_scene
 
     scene_over, _ = split_sets(set_, protocol=False)
-    sc = scene_for_model(load_scene(scene, scene_over), model)
+    sc = scene_for_model(load_scene(scene, scene_over), model, cells)
     check_plot(plot)
     state = steady_state(sc, strain, duration, settle, model=model,
                          **_channel_options(rtol, sc, model, cells, duration, plot is not None))

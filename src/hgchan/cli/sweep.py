@@ -144,7 +144,7 @@ def sweep(
 
     check_decoder(decoder)
     scene_over, protocol_over = split_sets(set_)
-    sc = scene_for_model(load_scene(scene, scene_over), model)
+    sc = scene_for_model(load_scene(scene, scene_over), model, cells)
     pr = load_protocol(protocol, protocol_over)
     axes = parse_grid(grid or DEFAULT_GRID)
     n_workers = workers if workers is not None else (os.cpu_count() or 1)
