@@ -243,7 +243,8 @@ def _templates(stamp):
         scratch = np.empty(11 * n)  # K (6 stages), ys, y1, ytry, yr, f; referenced to the end
         # the hot loop works on borrowed arrays: no reference counting (see _borrow)
         y, p, modes, ws = borrowed(y), borrowed(p), borrowed(modes), borrowed(ws)
-        swt, swn, rec, evt, evi = borrowed(swt), borrowed(swn), borrowed(rec), borrowed(evt), borrowed(evi)
+        swt, swn, rec = borrowed(swt), borrowed(swn), borrowed(rec)
+        evt, evi = borrowed(evt), borrowed(evi)
         seg_times, seg_E = borrowed(seg_times), borrowed(seg_E)
         seg_lo, seg_hi = borrowed(seg_lo), borrowed(seg_hi)
         work = borrowed(scratch)
