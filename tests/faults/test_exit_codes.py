@@ -22,6 +22,7 @@ import textwrap
 import time
 
 import pytest
+from _faults import FAULTY_CELLS  # tests/helpers/_faults.py
 
 #: long enough that none of these runs ends its integration before the signal: measured
 #: with the kernel of 2026-12, simulate 1e6 tau integrates for ~2.7 s of CPU, the long
@@ -99,26 +100,9 @@ def _patched_cli(setup: str, *args: str) -> list[str]:
     return [sys.executable, "-c", code]
 
 
-FAULTY_CELLS = '''
-    """run_cell that fails on Q = 20 with a real NumericalError (a spawned worker imports
-    this module by name, as it imports hgchan's own run_cell)."""
-    from hgchan.analysis import sweep
-    from hgchan.errors import NumericalError
-
-    real = sweep.run_cell
-
-    def run_cell(task):
-        if task.params["Q"] == 20.0:
-            raise NumericalError("paper-send-signal", 42.0, "Y1", "injected failure")
-        return real(task)
-
-    sweep.run_cell = run_cell
-'''
-
-
 @pytest.mark.parametrize("workers", ["1", "2"])
 def test_sweep_with_a_failed_cell_exits_3(hgchan, tmp_path, workers):
-    (tmp_path / "faulty_cells.py").write_text(textwrap.dedent(FAULTY_CELLS))
+    (tmp_path / "faulty_cells.py").write_text(FAULTY_CELLS + "\nsweep.run_cell = run_cell\n")
     db = tmp_path / "f.sqlite"
     setup = f"import sys\nsys.path.insert(0, {str(tmp_path)!r})\nimport faulty_cells\n"
     proc = subprocess.run(

@@ -9,10 +9,10 @@ import pickle
 import socket
 import sqlite3
 import sys
-import textwrap
 import time
 
 import pytest
+from _faults import FAULTY_CELLS  # tests/helpers/_faults.py
 
 from hgchan.analysis import sweep as sweep_mod
 from hgchan.analysis.store import ResultStore
@@ -40,24 +40,9 @@ def test_errors_survive_pickling_with_their_fields(error):
     assert vars(back) == vars(error)
 
 
-FAULTY = textwrap.dedent('''
-    """run_cell that fails on Q = 20 with a real NumericalError (a spawned worker imports
-    this module by name, as it imports hgchan's own run_cell)."""
-    from hgchan.analysis import sweep
-    from hgchan.errors import NumericalError
-
-    real = sweep.run_cell
-
-    def run_cell(task):
-        if task.params["Q"] == 20.0:
-            raise NumericalError("paper-send-signal", 42.0, "Y1", "injected failure")
-        return real(task)
-''')
-
-
 @pytest.mark.parametrize("workers", [1, 2])
 def test_a_failing_cell_does_not_stop_a_pool_sweep(tmp_path, monkeypatch, workers):
-    (tmp_path / "faulty_cells.py").write_text(FAULTY)
+    (tmp_path / "faulty_cells.py").write_text(FAULTY_CELLS)
     monkeypatch.syspath_prepend(str(tmp_path))
     import faulty_cells
 

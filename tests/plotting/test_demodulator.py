@@ -11,6 +11,7 @@ import doctest
 
 import numpy as np
 import pytest
+from _signals import square_width  # tests/helpers/_signals.py (PHASE = its phase, 3.1)
 from typer.testing import CliRunner
 
 import hgchan.plotting.demodulator as demod
@@ -29,19 +30,6 @@ T, SLOT, PHASE = 50.0, 250.0, 3.1
 def assert_png(path):
     data = path.read_bytes()
     assert len(data) > 1000 and data[:8] == PNG_MAGIC
-
-
-def square_width(period, duty, t_end, lo=2 / 3, hi=1.0, phase=PHASE):
-    t, w = [0.0], [lo]
-    k = 0
-    while phase + (k + 1) * period < t_end:
-        up = phase + k * period
-        t += [up, up, up + duty * period, up + duty * period]
-        w += [lo, hi, hi, lo]
-        k += 1
-    t.append(t_end)
-    w.append(lo)
-    return np.array(t), np.array(w)
 
 
 def test_doctests():

@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 import pytest
+from _signals import square_width  # tests/helpers/_signals.py (PHASE = its phase, 3.1)
 from typer.testing import CliRunner
 
 import hgchan.receiver.sensor as sensor_module
@@ -32,22 +33,6 @@ T_END = N_WINDOWS * DTAU
 
 def windows():
     return np.array([[k * DTAU, (k + 1) * DTAU] for k in range(N_WINDOWS)])
-
-
-def square_width(period, duty, t_end, lo=2 / 3, hi=1.0, phase=3.1):
-    """Jump pairs: up at phase + k*period, down duty*period later (the reduced model's
-    record of an instantly swelling gel)."""
-    t, w = [0.0], [lo]
-    k = 0
-    while phase + (k + 1) * period < t_end:
-        up = phase + k * period
-        down = up + duty * period
-        t += [up, up, down, down]
-        w += [lo, hi, hi, lo]
-        k += 1
-    t.append(t_end)
-    w.append(lo)
-    return np.array(t), np.array(w)
 
 
 def test_doctests():

@@ -950,15 +950,9 @@ def _run_batched(plan: Any, task: CellTask, rule: Any, tally: Any,
 
 
 def _merge(tally: Any, res: Any) -> None:
-    """Add a :class:`~hgchan.channel.batch.BatchResult` to a tally."""
-    tally.confusion += res.confusion
-    tally.bit_errors += res.bit_errors
-    tally.strain_n += res.strain_n
-    tally.strain_sum += res.strain_sum
-    tally.strain_sumsq += res.strain_sumsq
-    tally.period_n += res.period_n
-    tally.period_sum += res.period_sum
-    tally.messages += res.messages
+    """Add a :class:`~hgchan.channel.batch.BatchResult` (the same sums) to a tally."""
+    tally.add_partial({"confusion": res.confusion,
+                       **{k: getattr(res, k) for k in type(tally).SUMS}})
 
 
 def summarize_cell(cell: dict[str, Any], ci: str = "wilson",
