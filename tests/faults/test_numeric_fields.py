@@ -113,10 +113,14 @@ OPTIONS = {
     ("compare", "--duration"): set(),
     ("send", "--rtol"): set(),
     # a cell stops at --target-errors (100), which dtau = 60 reaches in a few messages
-    ("sweep", "--symbols"): {HUGE_INT},
+    ("sweep", "--symbols"): set(),       # [1, 2**62]: int64 counts in the batch path
     ("sweep", "--batch"): {HUGE_INT},    # a message is at most the cell's symbols
     ("sweep", "--seed"): {"0"},          # [0, 2**63): numba's int64
     ("sweep", "--rtol"): set(),
+    ("sweep", "--target-errors"): set(),  # [1, 2**62]: int64 counts in the batch path
+    ("sweep", "--noise-seeds"): set(),    # [1, MAX_NOISE_SEEDS = 10**4]
+    ("sweep", "--chunk-symbols"): {HUGE_INT},  # >= 1; a chunk larger than the cell: one
+    ("sweep", "--sample-windows"): {"0", HUGE_INT},  # >= 0; 0: no sample, more: all
     ("compare-protocols", "--symbols"): set(),  # [1, MAX_SYMBOLS = 10**7]
     ("compare-protocols", "--batch"): {HUGE_INT},
     ("compare-protocols", "--seed"): {"0"},
@@ -156,7 +160,8 @@ def test_command_options_at_hostile_values(hgchan, tmp_path):
         else:  # one line naming the option (not another one: "settle") and the value
             line = lines[0] if len(lines) == 1 else ""
             quoted = value in line or (value != "abc" and repr(float(value)) in line)
-            ok = code == 2 and opt.lstrip("-") in line and quoted and (
+            named = opt.lstrip("-") in line or opt.lstrip("-").replace("-", "_") in line
+            ok = code == 2 and named and quoted and (
                 opt == "--settle" or "settle" not in line)
         if not ok:
             bad.append(f"{' '.join(args)}: exit {code}: {err.strip()[:200]}")

@@ -34,7 +34,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from hgchan.errors import InputError
+from hgchan.errors import InputError, checked
 from hgchan.numeric import finite_or_none
 
 __all__ = ["CI_METHODS", "Interval", "StoppingRule", "SymbolTally", "binomial_interval",
@@ -136,10 +136,9 @@ class StoppingRule:
     max_symbols: int = 200
 
     def __post_init__(self) -> None:
-        if self.target_errors < 1:
-            raise InputError("target_errors", self.target_errors, "must be at least 1")
-        if self.max_symbols < 1:
-            raise InputError("max_symbols", self.max_symbols, "must be at least 1")
+        # counts are int64 in the compiled batch path: 2**62 leaves room to add to them
+        checked("target_errors", self.target_errors, low=1, high=2**62, integer=True)
+        checked("max_symbols", self.max_symbols, low=1, high=2**62, integer=True)
 
     def done(self, symbols: int, errors: int) -> bool:
         return errors >= self.target_errors or symbols >= self.max_symbols

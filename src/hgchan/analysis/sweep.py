@@ -70,7 +70,7 @@ from typing import TYPE_CHECKING, Any, Callable, Iterable, Iterator
 
 import numpy as np
 
-from hgchan.errors import InputError
+from hgchan.errors import InputError, checked
 
 #: decoded value of a window without a period (= hgchan.decoder.ERASURE)
 ERASURE = -1
@@ -106,6 +106,8 @@ DASK_CONNECT_TIMEOUT = "20s"
 #: the most cells a grid may have: at >= 0.1 s a cell, 10^5 cells are hours of work;
 #: split a larger study into several sweeps (they can share one results file)
 MAX_GRID_CELLS = 100_000
+#: noise seeds a message may be decoded under (each decodes it once more)
+MAX_NOISE_SEEDS = 10_000
 #: grids up to this many cells are validated and ordered (longest cells first) before the
 #: first cell runs; larger ones are validated cell by cell as they run, in grid order, so
 #: the first cells are committed at once
@@ -344,8 +346,8 @@ class SweepSettings:
         check_seed(self.seed)
         if self.batch < 1:
             raise InputError("batch", self.batch, "must be at least 1")
-        if self.noise_seeds < 1:
-            raise InputError("noise_seeds", self.noise_seeds, "must be at least 1")
+        # every noise seed decodes each message once more
+        checked("noise_seeds", self.noise_seeds, low=1, high=MAX_NOISE_SEEDS, integer=True)
         for name, low in (("chunk_symbols", 1), ("cells", 8), ("sample_windows", 0)):
             value = getattr(self, name)
             if value is None and name == "cells":
