@@ -83,6 +83,24 @@ def test_ctrl_c_says_how_far_the_run_got(name):
 
 
 @pytest.mark.parametrize("name", BUILTIN)
+def test_ctrl_c_while_a_run_is_set_up_says_it_stopped_at_the_start(name, monkeypatch):
+    """A Ctrl-C before the integration (importing py-pde, loading the compiled kernels) is
+    reported in the same words, at tau = 0."""
+    import sys
+
+    scene, options = SCENES[name]
+    ch = channel_for(load_scene(scene), model=name, **options)
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sys.modules[type(ch).__module__], "strain_segments", interrupted)
+    with pytest.raises(Interrupted, match=r"interrupted \(SIGINT\) at tau = 0 of 300 "
+                                          r"\(scene .*, preparing, [0-9.]+ s\)"):
+        ch.transmit(SCHEDULE)
+
+
+@pytest.mark.parametrize("name", BUILTIN)
 def test_a_model_refuses_what_it_cannot_represent(name):
     other = "full" if name == "reduced" else "reduced"
     scene = load_scene(SCENES[other][0])

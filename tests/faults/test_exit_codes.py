@@ -28,23 +28,25 @@ from _faults import FAULTY_CELLS  # tests/helpers/_faults.py
 #: with the kernel of 2026-12, simulate 1e6 tau integrates for ~2.7 s of CPU, the long
 #: message for ~2 s, the full model's 45000 tau for minutes
 LONG_TEXT = "HELLO WORLD " * 50
-RUNS = [
-    pytest.param(["simulate", "--duration", "1000000"], 1000000, id="simulate"),
-    pytest.param(["send", LONG_TEXT], None, id="send-long"),
-    pytest.param(["send", "PRR", "--scene", "short-gap-full", "--set", "dtau=5000"], 45000,
-                 id="send-full"),
-]
 #: the CLI imports and loads its compiled kernels in about a second of CPU: a signal after
 #: WAIT seconds of the child's CPU time (not wall time: the machine may be busy) arrives
 #: inside the integration (or, on a first run, during numba's compilation, which the
-#: interrupt handler also covers: the run stops at its first chunk)
+#: interrupt handler also covers: the run stops at its first chunk). The full model first
+#: imports py-pde and loads 32 compiled units (about 2 s of CPU on a slow machine; a signal
+#: there says "at tau = 0", see test_integrator's preparing tests), so it waits longer.
 WAIT = 1.6
+RUNS = [
+    pytest.param(["simulate", "--duration", "1000000"], 1000000, WAIT, id="simulate"),
+    pytest.param(["send", LONG_TEXT], None, WAIT, id="send-long"),
+    pytest.param(["send", "PRR", "--scene", "short-gap-full", "--set", "dtau=5000"], 45000,
+                 4.0, id="send-full"),
+]
 
 
-def _interrupt(hgchan, args, sig):
+def _interrupt(hgchan, args, sig, wait=WAIT):
     proc = hgchan.start(*args)
     try:
-        hgchan.wait_cpu(proc, WAIT)
+        hgchan.wait_cpu(proc, wait)
         assert proc.poll() is None, f"ended before the signal: {proc.communicate()}"
         proc.send_signal(sig)
         out, err = proc.communicate(timeout=120)
@@ -55,9 +57,9 @@ def _interrupt(hgchan, args, sig):
     return proc.returncode, out, err
 
 
-@pytest.mark.parametrize(("args", "duration"), RUNS)
-def test_ctrl_c_inside_an_integration_exits_130(hgchan, args, duration):
-    code, out, err = _interrupt(hgchan, args, signal.SIGINT)
+@pytest.mark.parametrize(("args", "duration", "wait"), RUNS)
+def test_ctrl_c_inside_an_integration_exits_130(hgchan, args, duration, wait):
+    code, out, err = _interrupt(hgchan, args, signal.SIGINT, wait)
     assert code == 130, err
     assert "Traceback" not in err and "SystemError" not in err
     last = err.strip().splitlines()[-1]

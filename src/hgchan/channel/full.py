@@ -159,31 +159,34 @@ class FullChannel(Channel):
         return y
 
     def transmit(self, schedule: StrainSchedule) -> ChannelTrace:
-        from hgchan.channel import _full_kernel as fk
-        from hgchan.channel import _pde_model as pm
+        from hgchan.channel.integrator import FAILURES, preparing
 
         s = self.scene
-        segments = strain_segments(s, schedule)
-        levels = segments[1]
-        E0 = float(levels[0])
-        p = self.parameters(E0)
-        grid = pm.make_grid(self.cells)
-        state = pm.make_state(grid, self.initial_state(E0), np.zeros(2), p)
-        eq = pm.TwoGelPDE(segments)
-        from hgchan.channel.integrator import FAILURES
-        solver = pm.RodasEventSolver(eq, rtol=self.rtol, atol=self.atol,
-                                     max_steps=self.max_steps, merge_tol=self.merge_tol,
-                                     seed=s.seed, solver_params=p[fk.N_RATE_PARAMS:])
-        run = solver.start(state, dt=1e-4)
-        t_end = schedule.duration
-        stops = np.arange(self.chunk, t_end, self.chunk) if self.chunk > 0 else np.empty(0)
-        snap_t: list[float] = []
-        snaps: list[np.ndarray] = []
-        if self.snapshot_dt > 0:
-            snap_times = np.arange(0.0, t_end, self.snapshot_dt)
-            stops = np.union1d(stops, snap_times[snap_times > 0])
-            snap_t.append(0.0)
-            snaps.append(run.y.copy())
+        what = f"scene {s.name!r}, full model"
+        with preparing(schedule.duration, what):  # importing py-pde, loading the kernels
+            from hgchan.channel import _full_kernel as fk
+            from hgchan.channel import _pde_model as pm
+
+            segments = strain_segments(s, schedule)
+            levels = segments[1]
+            E0 = float(levels[0])
+            p = self.parameters(E0)
+            grid = pm.make_grid(self.cells)
+            state = pm.make_state(grid, self.initial_state(E0), np.zeros(2), p)
+            eq = pm.TwoGelPDE(segments)
+            solver = pm.RodasEventSolver(eq, rtol=self.rtol, atol=self.atol,
+                                         max_steps=self.max_steps, merge_tol=self.merge_tol,
+                                         seed=s.seed, solver_params=p[fk.N_RATE_PARAMS:])
+            run = solver.start(state, dt=1e-4)
+            t_end = schedule.duration
+            stops = np.arange(self.chunk, t_end, self.chunk) if self.chunk > 0 else np.empty(0)
+            snap_t: list[float] = []
+            snaps: list[np.ndarray] = []
+            if self.snapshot_dt > 0:
+                snap_times = np.arange(0.0, t_end, self.snapshot_dt)
+                stops = np.union1d(stops, snap_times[snap_times > 0])
+                snap_t.append(0.0)
+                snaps.append(run.y.copy())
 
         def on_stop(t: float) -> None:
             if self.snapshot_dt > 0 and np.isclose(t / self.snapshot_dt,
@@ -191,8 +194,7 @@ class FullChannel(Channel):
                 snap_t.append(t)
                 snaps.append(run.y.copy())
 
-        ok = run.run(stops=stops, on_stop=on_stop, progress=self.progress,
-                     what=f"scene {s.name!r}, full model")
+        ok = run.run(stops=stops, on_stop=on_stop, progress=self.progress, what=what)
         if not ok:
             raise NumericalError(s.name, run.fail_time, self._variable_name(run.fail_variable),
                                  FAILURES[run.status])

@@ -102,6 +102,31 @@ def interrupt_flag() -> Iterator[list[int]]:
             signal.signal(s, h)
 
 
+def stopped_line(signum: int, t: float, t_end: float, what: str, wall: float) -> str:
+    """The one line that says where a run stopped on a signal."""
+    name = signal.Signals(signum).name
+    what = f"{what}, " if what else ""
+    return f"interrupted ({name}) at tau = {t:.6g} of {t_end:.6g} ({what}{wall:.1f} s)"
+
+
+@contextmanager
+def preparing(t_end: float, what: str) -> Iterator[None]:
+    """Around the set-up of a run (imports, grids, loading compiled code): a Ctrl-C or
+    SIGTERM there says the run stopped at its start, in the same words as
+    :meth:`ChunkedRun.run` uses inside the integration."""
+    start = time.perf_counter()
+    try:
+        yield
+    except KeyboardInterrupt as exc:
+        if " at tau = " in str(exc):
+            raise
+        code = int(getattr(exc, "exit_code", 130))
+        signum = code - 128 if code - 128 in (signal.SIGINT, signal.SIGTERM) else signal.SIGINT
+        line = stopped_line(signum, 0.0, t_end, f"{what}, preparing",
+                            time.perf_counter() - start)
+        raise Interrupted(line, code) from None
+
+
 @dataclass
 class ChunkedRun:
     """The state of one integration by the core, advanced chunk by chunk.
@@ -282,10 +307,7 @@ class ChunkedRun:
                 raise Interrupted(self._stopped_line(signal.SIGINT, what), 130) from None
 
     def _stopped_line(self, signum: int, what: str = "") -> str:
-        name = signal.Signals(signum).name
-        what = f"{what}, " if what else ""
-        return (f"interrupted ({name}) at tau = {self.t:.6g} of {self.t_end:.6g} "
-                f"({what}{self.wall:.1f} s)")
+        return stopped_line(signum, self.t, self.t_end, what, self.wall)
 
     # ------------------------------------------------------------------ results
     def trace_rows(self) -> np.ndarray:

@@ -35,6 +35,7 @@ from hgchan.errors import InputError, NumericalError
 from hgchan.physics.compression import compressed_polymer_fraction
 
 if TYPE_CHECKING:
+    from hgchan.channel.integrator import ChunkedRun
     from hgchan.scenes import Scene
     from hgchan.transmitter import StrainSchedule
 
@@ -117,8 +118,21 @@ class ReducedChannel(Channel):
         return p
 
     def transmit(self, schedule: StrainSchedule) -> ChannelTrace:
+        from hgchan.channel.integrator import FAILURES, preparing
+
+        s = self.scene
+        what = f"scene {s.name!r}, reduced model"
+        with preparing(schedule.duration, what):  # loading the compiled kernel
+            run = self._start(schedule)
+        if not run.run(progress=self.progress, what=what):
+            var = run.fail_variable
+            variable = _VARIABLES[var] if 0 <= var < len(_VARIABLES) else "state"
+            raise NumericalError(s.name, run.fail_time, variable, FAILURES[run.status])
+        return self._trace(run)
+
+    def _start(self, schedule: StrainSchedule) -> ChunkedRun:
         from hgchan.channel import _reduced_kernel as k
-        from hgchan.channel.integrator import FAILURES, ChunkedRun
+        from hgchan.channel.integrator import ChunkedRun
 
         s = self.scene
         segments = strain_segments(s, schedule)
@@ -137,13 +151,12 @@ class ReducedChannel(Channel):
             rtol=self.rtol, atol=self.atol, merge_tol=self.merge_tol, noise_dt=self.noise_dt,
             record=self.record, jumps=True, noisy=s.chemical_noise > 0, seed=s.seed,
             max_steps=self.max_steps, kernel_name="the reduced-model kernel")
-        ok = run.run(progress=self.progress, what=f"scene {s.name!r}, reduced model")
-        if not ok:
-            var = run.fail_variable
-            variable = _VARIABLES[var] if 0 <= var < len(_VARIABLES) else "state"
-            raise NumericalError(s.name, run.fail_time, variable, FAILURES[run.status])
+        return run
+
+    def _trace(self, run: ChunkedRun) -> ChannelTrace:
+        s = self.scene
         rows = run.trace_rows()
-        n = y0.size
+        n = run.y.size
         t, y, phi, strain = rows[:, 0], rows[:, 1:1 + n], rows[:, 1 + n:3 + n], rows[:, 3 + n]
         width = np.column_stack([1.0 / phi[:, 0], 1.0 / ((1.0 - strain) * phi[:, 1])])
         ev_t, ev_i = run.events()
