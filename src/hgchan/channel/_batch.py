@@ -37,6 +37,7 @@ import numpy as np
 from numba import njit
 
 from hgchan.channel import _rodas as core
+from hgchan.channel._cache import stamp_cached
 from hgchan.channel._reduced_kernel import advance
 
 # counts[] layout
@@ -251,3 +252,6 @@ def _tally(T, sent, thresholds, direction, order, n_thr, radix, bits, labels, ta
         decided[idx] = dec
         periods_out[idx] = T
     return m_err, m_bits, m_sn, m_ss, m_sq, m_pn, m_ps
+
+
+stamp_cached(globals())  # recompiled when any kernel source changes (see _cache)

@@ -40,12 +40,13 @@ The block part is built by coloured finite differences (9 right-hand sides).
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 from numba import njit
 
-import sys
-
 from hgchan.channel import _rodas as core
+from hgchan.channel._cache import stamp_cached
 from hgchan.channel._linalg import lu_factor, lu_solve, lu_solve_transposed
 from hgchan.physics import kinetics
 
@@ -680,3 +681,6 @@ def workspace(ntot: int, cells: int) -> tuple:
 
 step, advance = core.specialise(sys.modules[__name__])
 """The core (:mod:`hgchan.channel._rodas`) compiled with this model."""
+
+
+stamp_cached(globals())  # recompiled when any kernel source changes (see _cache)

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from numba import njit
 
+from hgchan.channel._cache import stamp_cached
+
 
 @njit(cache=True, inline="always")
 def lu_factor(M, piv, n):
@@ -90,3 +92,6 @@ def lu_solve_transposed(LU, piv, b):
         t = b[k]
         b[k] = b[q]
         b[q] = t
+
+
+stamp_cached(globals())  # recompiled when any kernel source changes (see _cache)

@@ -22,6 +22,7 @@ from numba import njit
 from pde.solvers.base import SolverBase
 
 from hgchan.channel import _full_kernel as fk
+from hgchan.channel._cache import stamp_cached
 
 AUX_A1, AUX_A2, AUX_MODE1, AUX_MODE2, AUX_PARAMS = 0, 1, 2, 3, 4
 FIELDS = ("MX", "MY", "U", "aux")
@@ -200,3 +201,6 @@ class RodasEventSolver(SolverBase):
             return run.t
 
         return stepper
+
+
+stamp_cached(globals())  # recompiled when any kernel source changes (see _cache)

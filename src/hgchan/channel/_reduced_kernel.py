@@ -22,6 +22,7 @@ import numpy as np
 from numba import njit
 
 from hgchan.channel import _rodas as core
+from hgchan.channel._cache import stamp_cached
 from hgchan.channel._linalg import lu_factor, lu_solve
 from hgchan.physics import kinetics
 
@@ -460,3 +461,6 @@ def workspace(n: int) -> tuple:
 
 step, advance = core.specialise(sys.modules[__name__])
 """The core (:mod:`hgchan.channel._rodas`) compiled with this model."""
+
+
+stamp_cached(globals())  # recompiled when any kernel source changes (see _cache)

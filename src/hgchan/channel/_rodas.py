@@ -73,9 +73,7 @@ arrays, calls the entry point chunk by chunk and collects the records.
 
 from __future__ import annotations
 
-import hashlib
 import types
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -83,6 +81,7 @@ from numba import njit
 
 from hgchan.channel import _rodas4 as T
 from hgchan.channel._borrow import borrowed
+from hgchan.channel._cache import stamp, stamp_cached
 
 # statuses
 OK, FAIL_STEPS, FAIL_HMIN, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER, FAIL_GEOMETRY = range(7)
@@ -189,17 +188,15 @@ C_TAB = np.array([[0.0] * 5, [T.C21] + [0.0] * 4, [T.C31, T.C32] + [0.0] * 3,
                   [T.C61, T.C62, T.C63, T.C64, T.C65]])
 
 
-def _templates(stamp):
-    """The core's two compiled functions as plain Python, closed over ``stamp`` (a digest
-    of the model's source: numba's cache key includes it, so editing a model recompiles).
-    :func:`specialise` binds the ``model_*`` names to one model's functions."""
+def _templates():
+    """The core's two compiled functions as plain Python; :func:`specialise` binds the
+    ``model_*`` names to one model's functions."""
 
     def rodas_step(y0, h, p, modes, ws, K, ys, f, y1):
         """One RODAS4 step of size h from y0 (the model's Jacobian already in ``ws``).
 
         Writes y1; ``K`` is flat, stage s in ``K[s n:(s+1) n]``, the last stage the error.
         """
-        stamp  # noqa: B018  (a closure variable, so part of numba's cache key)
         n = y0.shape[0]
         fac = 1.0 / (h * T.GAMMA)
         model_factor(ws, fac)
@@ -238,7 +235,6 @@ def _templates(stamp):
         ``rec`` rows and ``evt``/``evi`` events are filled from ``ictl[I_NREC]``,
         ``ictl[I_NEV]``; the caller empties them (resets the counters) between calls.
         """
-        stamp  # noqa: B018
         n = y.shape[0]
         scratch = np.empty(11 * n)  # K (6 stages), ys, y1, ytry, yr, f; referenced to the end
         # the hot loop works on borrowed arrays: no reference counting (see _borrow)
@@ -468,9 +464,7 @@ def specialise(model: Any) -> Any:
     One source, one specialisation per model.
     """
     name = model.__name__.rsplit(".", 1)[-1].strip("_")
-    source = Path(model.__file__).read_bytes() + Path(T.__file__).read_bytes()
-    stamp = hashlib.sha256(source).hexdigest()[:16]
-    step_t, advance_t = _templates(stamp)
+    step_t, advance_t = _templates()
     g = dict(globals())
     for fn in MODEL_FUNCTIONS:
         g["model_" + fn] = getattr(model, fn)
@@ -485,6 +479,10 @@ def specialise(model: Any) -> Any:
         # the step is inlined into advance: a call passing a dozen arrays costs a reference
         # count increment and decrement per array, measured 4x the whole 4-state step
         disp = njit(cache=True)(f)
+        stamp(disp)  # recompiled when any kernel source changes (the model's too: _cache)
         g["model_" + ("step" if tmpl is step_t else "advance")] = disp
         out.append(disp)
     return tuple(out)
+
+
+stamp_cached(globals())
