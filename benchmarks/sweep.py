@@ -13,6 +13,8 @@ protocol ``paper-ternary``, formula decoder, Q = 40, dtau = 250, messages of 50 
    *per-message path* (``batched=False``: :func:`hgchan.link.send_symbols` per message),
    and the *naive loop* (``scipy.integrate.solve_ivp`` LSODA per smooth piece, one
    message after another, channel only: no receiver or decoder, which favours it).
+   The batch cell has 10^4 symbols, so that its fixed costs (the plan, and the first 100
+   windows sent through the per-message path for the cell's eye sample) stay near 1 %.
    Medians of ``--repeat`` runs; ratios against the per-message path and the naive loop.
 3. *Full model*: the per-message path (the batch path has the reduced model only) through
    ``short-gap-full`` at dtau = 500 with the calibrated decoder (the scene's own setting:
@@ -170,7 +172,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--full-symbols", type=int, default=None,
                         help="symbols of the full-model cells (default 24; --quick 12)")
     args = parser.parse_args(argv)
-    n_cell, n_naive = (200, 10) if args.quick else (2000, 20)
+    # the batch cell is long enough that the per-cell fixed costs (the plan, and the first
+    # sample_windows = 100 windows sent through the per-message path for the cell's eye
+    # sample) stay below ~2 % of it, as in an SER cell of 10^5 symbols and more
+    n_cell, n_msg, n_naive = (200, 50, 10) if args.quick else (10000, 500, 20)
     n_ser = args.ser_symbols or (2000 if args.quick else 10**6)
     n_full = args.full_symbols or (12 if args.quick else 24)
     print(f"# hgchan sweep benchmark: {platform.processor() or platform.machine()}, "
@@ -186,10 +191,10 @@ def main(argv: list[str] | None = None) -> int:
           f"{'x naive':>8}")
     for rtol, target in ((margin, 1e4), (RTOL, 1500)):
         naive = median_rate(lambda: naive_loop(n_naive, rtol)[0], min(args.repeat, 2))
-        per_msg = median_rate(lambda: cell(n_cell // 4, rtol, False), args.repeat)
+        per_msg = median_rate(lambda: cell(n_msg, rtol, False), args.repeat)
         batch = median_rate(lambda: cell(n_cell, rtol, True), args.repeat)
         for name, n, rate in (("naive loop (solve_ivp LSODA, channel only)", n_naive, naive),
-                              ("per-message path (send_symbols per message)", n_cell // 4,
+                              ("per-message path (send_symbols per message)", n_msg,
                                per_msg),
                               (f"batch path (target >= {target:g})", n_cell, batch)):
             print(f"{name:<44} {rtol:>7g} {n:>8} {rate:>11.1f} {rate / per_msg:>10.2f} "

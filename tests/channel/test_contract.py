@@ -18,7 +18,7 @@ import pytest
 
 from hgchan.channel import EventLog, channel_for, registered_channels
 from hgchan.channel.base import EVENT_KINDS, strain_segments
-from hgchan.channel.integrator import ChunkedRun
+from hgchan.channel.integrator import FAILURES, ChunkedRun
 from hgchan.errors import InputError, Interrupted
 from hgchan.scenes import load_scene
 from hgchan.transmitter import transmit
@@ -108,7 +108,7 @@ def test_a_model_refuses_what_it_cannot_represent(name):
         channel_for(scene, model=name)
 
 
-def _reduced_run(chunk_steps: int, rec_cap: int) -> ChunkedRun:
+def _reduced_run(chunk_steps: int, rec_cap: int, noisy: bool = False) -> ChunkedRun:
     from hgchan.channel import _reduced_kernel as k
     from hgchan.channel.reduced import ReducedChannel
 
@@ -118,9 +118,32 @@ def _reduced_run(chunk_steps: int, rec_cap: int) -> ChunkedRun:
     y0 = ch.initial_state.copy()
     run = ChunkedRun(k.advance, y0, p, np.zeros(2, dtype=np.int64), k.workspace(4),
                      strain_segments(scene, SCHEDULE), rec_width=8, h0=1e-3, rtol=1e-6,
-                     atol=1e-9, chunk_steps=chunk_steps, rec_cap=rec_cap)
-    assert run.run()
+                     atol=1e-9, chunk_steps=chunk_steps, rec_cap=rec_cap, noisy=noisy)
+    assert run.run() or noisy
     return run
+
+
+KERNELS = {"reduced": "hgchan.channel._reduced_kernel", "full": "hgchan.channel._full_kernel"}
+
+
+@pytest.mark.parametrize("name", BUILTIN)
+def test_the_kernel_without_noise_code_computes_what_the_noisy_one_does(name, monkeypatch):
+    """``advance`` is ``advance_noisy`` with the noise branches removed at compile time:
+    without noise, the same steps to the last bit."""
+    import importlib
+
+    kernel = importlib.import_module(KERNELS[name])
+    scene, options = SCENES[name]
+    quiet = channel_for(load_scene(scene), model=name, **options).transmit(SCHEDULE)
+    monkeypatch.setattr(kernel, "advance", kernel.advance_noisy)
+    noisy = channel_for(load_scene(scene), model=name, **options).transmit(SCHEDULE)
+    assert np.array_equal(quiet.t, noisy.t) and np.array_equal(quiet.Y, noisy.Y)
+    assert quiet.stats["steps"] == noisy.stats["steps"]
+
+
+def test_the_kernel_without_noise_code_refuses_noise_instead_of_dropping_it():
+    run = _reduced_run(20_000, 4096, noisy=True)
+    assert run.status == 7 and "without it" in FAILURES[run.status]
 
 
 def test_chunking_does_not_change_the_integration():

@@ -679,7 +679,7 @@ def workspace(ntot: int, cells: int) -> tuple:
             np.empty(ntot), np.empty(ntot), np.empty(ntot))
 
 
-step, advance = core.specialise(sys.modules[__name__])
+step, advance, advance_noisy = core.specialise(sys.modules[__name__])
 """The core (:mod:`hgchan.channel._rodas`) compiled with this model."""
 
 

@@ -459,7 +459,7 @@ def workspace(n: int) -> tuple:
             np.empty(n), np.empty(n), np.empty(n))
 
 
-step, advance = core.specialise(sys.modules[__name__])
+step, advance, advance_noisy = core.specialise(sys.modules[__name__])
 """The core (:mod:`hgchan.channel._rodas`) compiled with this model."""
 
 

@@ -64,9 +64,10 @@ inlined helper, cost about as much as the arithmetic of a 4-state step before.
 
 ``ws`` is the model's tuple of scratch arrays; ``N_WHICH`` (a module constant) the number of
 event functions per gel. The model module ends with
-``step, advance = _rodas.specialise(sys.modules[__name__])``: one source for the core, bound
-to the model's functions as globals, so numba calls them statically and caches each
-specialisation on disk.
+``step, advance, advance_noisy = _rodas.specialise(sys.modules[__name__])``: one source for
+the core, bound to the model's functions as globals, so numba calls them statically and
+caches each specialisation on disk. ``advance`` is compiled without the noise code (a scene
+without chemical noise compiles no Langevin kick), ``advance_noisy`` with it.
 :class:`hgchan.channel.integrator.ChunkedRun` is the Python side: it allocates the state
 arrays, calls the entry point chunk by chunk and collects the records.
 """
@@ -84,7 +85,8 @@ from hgchan.channel._borrow import borrowed
 from hgchan.channel._cache import stamp, stamp_cached
 
 # statuses
-OK, FAIL_STEPS, FAIL_HMIN, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER, FAIL_GEOMETRY = range(7)
+(OK, FAIL_STEPS, FAIL_HMIN, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER, FAIL_GEOMETRY,
+ FAIL_NOISE) = range(8)
 # what advance returned
 DONE, MORE, FAILED = 0, 1, 2
 # event kinds in the event log
@@ -257,9 +259,14 @@ def _templates():
         record_all = (flags & F_RECORD) != 0
         jumps = (flags & F_JUMPS) != 0 and record_all
         noisy = (flags & F_NOISY) != 0
-        if noisy and ictl[I_SEEDED] == 0:
-            np.random.seed(seed)
-            ictl[I_SEEDED] = 1
+        if model_noisy:
+            if noisy and ictl[I_SEEDED] == 0:
+                np.random.seed(seed)
+                ictl[I_SEEDED] = 1
+        elif noisy:  # this variant has no noise code (a caller's mistake): never silent
+            ictl[I_STATUS] = FAIL_NOISE
+            ctl[C_INFO_T] = ctl[C_T]
+            return np.int64(FAILED)
         t, h, h_acc, err_acc = ctl[C_T], ctl[C_H], ctl[C_HACC], ctl[C_ERRACC]
         streak, jac_ok = ictl[I_STREAK] != 0, ictl[I_JACOK] != 0
         nrec, nev = ictl[I_NREC], ictl[I_NEV]
@@ -401,18 +408,19 @@ def _templates():
                     y[i] = y1[i]
                 t = t_lim if last else t + h
                 steps += 1
-                if noisy:
-                    model_kick(y, p, modes, h, ws)
-                    # a kick across a threshold switches the gel at once (the noise path has
-                    # no smooth crossing to locate)
-                    for gel in range(2):
-                        if modes[gel] != 2 and model_event(y, p, modes, gel, np.int64(0), ws) >= 0.0:
-                            if jumps:
-                                model_record(t, y, p, modes, ws, rec, nrec)
-                                nrec += 1
-                            kind = EV_DESWELL if modes[gel] == 0 else EV_RESWELL
-                            modes[gel] = 1 - modes[gel]
-                            nev = log_event(evt, evi, nev, t, gel, kind, 0)
+                if model_noisy:  # a compile-time constant: the quiet variant has no noise code
+                    if noisy:
+                        model_kick(y, p, modes, h, ws)
+                        # a kick across a threshold switches the gel at once (the noise path has
+                        # no smooth crossing to locate)
+                        for gel in range(2):
+                            if modes[gel] != 2 and model_event(y, p, modes, gel, np.int64(0), ws) >= 0.0:
+                                if jumps:
+                                    model_record(t, y, p, modes, ws, rec, nrec)
+                                    nrec += 1
+                                kind = EV_DESWELL if modes[gel] == 0 else EV_RESWELL
+                                modes[gel] = 1 - modes[gel]
+                                nev = log_event(evt, evi, nev, t, gel, kind, 0)
                 status, var = model_check(y, p, atol)
                 if status != OK:
                     break
@@ -456,12 +464,16 @@ MODEL_FUNCTIONS = ("rhs", "jacobian", "factor", "solve", "error_norm", "event", 
 
 
 def specialise(model: Any) -> Any:
-    """The core compiled for one model module: ``(step, advance)`` numba dispatchers.
+    """The core compiled for one model module: ``(step, advance, advance_noisy)``, numba
+    dispatchers.
 
     The templates' code is rebound to globals where ``model_rhs`` ... are the model's
     functions, so numba sees them as ordinary global functions (static calls, inlinable,
     and cacheable on disk: functions passed as arguments are not cached across processes).
-    One source, one specialisation per model.
+    One source, one specialisation per model. ``advance`` has no chemical-noise code (the
+    branches are removed at compile time: a scene without noise does not compile the
+    Langevin kick) and fails with ``FAIL_NOISE`` if asked for noise; ``advance_noisy`` has
+    it. Without noise the two compute the same numbers.
     """
     name = model.__name__.rsplit(".", 1)[-1].strip("_")
     step_t, advance_t = _templates()
@@ -469,20 +481,23 @@ def specialise(model: Any) -> Any:
     for fn in MODEL_FUNCTIONS:
         g["model_" + fn] = getattr(model, fn)
     g["model_n_which"] = int(model.N_WHICH)
-    out = []
-    for tmpl in (step_t, advance_t):
-        f = types.FunctionType(tmpl.__code__, g, tmpl.__name__, tmpl.__defaults__,
+
+    def compiled(tmpl: Any, qualname: str, noisy: bool) -> Any:
+        glb = dict(g, model_noisy=noisy)
+        f = types.FunctionType(tmpl.__code__, glb, tmpl.__name__, tmpl.__defaults__,
                                tmpl.__closure__)
-        f.__qualname__ = f"{tmpl.__name__}_{name}"
+        f.__qualname__ = f"{qualname}_{name}"
         f.__doc__ = tmpl.__doc__
         f.__module__ = __name__
-        # the step is inlined into advance: a call passing a dozen arrays costs a reference
-        # count increment and decrement per array, measured 4x the whole 4-state step
         disp = njit(cache=True)(f)
         stamp(disp)  # recompiled when any kernel source changes (the model's too: _cache)
-        g["model_" + ("step" if tmpl is step_t else "advance")] = disp
-        out.append(disp)
-    return tuple(out)
+        return disp
 
+    # the step is not inlined into advance: that was measured to add 3 s of compilation
+    # for no speed (the arrays it takes are borrowed, so the call counts no references)
+    step = compiled(step_t, "rodas_step", False)
+    g["model_step"] = step
+    return (step, compiled(advance_t, "advance", False),
+            compiled(advance_t, "advance_noisy", True))
 
 stamp_cached(globals())

@@ -33,6 +33,7 @@ FAILURES = {
     4: "negative concentration",
     5: "chattering at the threshold (8 switches within 1e-6)",
     6: "gels touch or vanish (geometry)",
+    7: "chemical noise asked of the kernel compiled without it (a bug in hgchan)",
 }
 
 _announced: set[str] = set()
