@@ -33,7 +33,7 @@ def run_kernel(ch, y0, p, duration, modes0=(0, 0), rtol=1e-7, atol=1e-10):
                 np.array([p[fk.F_PHI2HI]]))
     run = ChunkedRun(fk.advance, y0, p, np.array(modes0), fk.workspace(y0.size, ch.cells),
                      segments, rec_width=fk.N_SUMMARY, h0=1e-5, rtol=rtol, atol=atol,
-                     hmin=1e-13, root_rel=1e-11, root_abs=1e-14, jumps=False)
+                     hmin=1e-13, jumps=False)
     assert run.run(), (run.status, run.fail_time, run.fail_variable)
     return run.y
 

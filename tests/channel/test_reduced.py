@@ -147,6 +147,24 @@ def test_each_switch_lies_on_the_threshold(prr_trace):
         assert np.allclose(trace.Y[rows, gel], 5.0, rtol=1e-9, atol=0)
 
 
+def test_switches_late_in_a_long_run_lie_on_the_threshold_too():
+    """2e5 tau (800 symbols): the event location has a tolerance on g, not on the time, so a
+    switch at tau = 1e5 lies as close to Y* as one at tau = 100 -- far inside the
+    integration's own error rtol Y* = 5e-5. (With a bracket tolerance of 1e-12 t they were
+    up to 1e-3 off there.)"""
+    from hgchan.transmitter import transmit
+
+    scene, proto = load_scene("paper-send-signal"), load_protocol("paper-ternary")
+    symbols = np.random.default_rng(3).integers(0, 3, 800)
+    trace = channel_for(scene).transmit(transmit(symbols, proto.levels, proto.dtau))
+    late = np.isin(trace.events.kind, ["deswell", "reswell"]) & (trace.events.t > 1e5)
+    assert late.sum() > 3000
+    rtol = trace.stats["rtol"]
+    for t_ev, gel in zip(trace.events.t[late], trace.events.gel[late]):
+        rows = np.flatnonzero(trace.t == t_ev)
+        assert np.all(np.abs(trace.Y[rows, gel] - 5.0) <= 1e-2 * rtol * 5.0), t_ev
+
+
 def test_switches_alternate_and_never_chatter(prr_trace):
     trace, sched = prr_trace
     for gel in (0, 1):

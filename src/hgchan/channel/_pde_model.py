@@ -168,7 +168,7 @@ class RodasEventSolver(SolverBase):
                 fk.workspace(y.size, nc // 3), self.pde.segments,
                 rec_width=fk.N_SUMMARY, h0=dt, rtol=self.rtol, atol=self.atol,
                 merge_tol=self.merge_tol, noise_dt=float(p[fk.F_NOISEDT]), hmin=1e-13,
-                root_rel=1e-11, root_abs=1e-14, record=True, jumps=False,
+                record=True, jumps=False,
                 noisy=p[fk.F_NOISE] > 0, seed=self.seed, max_steps=self.max_steps,
                 kernel_name="the full-model kernel" + (" with chemical noise"
                                                        if p[fk.F_NOISE] > 0 else ""))

@@ -16,8 +16,10 @@ What the core does, for every model:
   crossing in an accepted step is located on the *exact step map*
   :math:`h' \mapsto g(\Phi_{h'}(y_0))` by the Illinois method, and the state on the crossed
   side of the bracket is kept, so the solver restarts from a state integrated exactly to the
-  event (never interpolated) and cannot fire the same crossing again. The model then
-  switches its modes (and merges coincident crossings, enters sliding, ...).
+  event (never interpolated) and cannot fire the same crossing again. The location ends
+  when that state has :math:`0 \le g \le` ``root_g`` :math:`(g(y_1) - g(y_0))` (default
+  ``1e-4 rtol``: far inside the integration's own error), or at the step's resolution. The
+  model then switches its modes (and merges coincident crossings, enters sliding, ...).
 - **Chatter guard**: eight switches of one gel within :math:`10^{-6}` is a failure, not a hang.
 - **Noise**: with chemical noise on, the step is capped at ``noise_dt`` and the model's
   Langevin increment is added after each accepted step (operator splitting, weak order 1/2);
@@ -100,7 +102,7 @@ N_CTL = 5
  I_NREC, I_NEV, I_SEEDED) = range(13)
 N_ICTL = 13
 # options (opts)
-O_RTOL, O_ATOL, O_MERGE, O_NOISEDT, O_HMIN, O_ROOT_REL, O_ROOT_ABS = range(7)
+O_RTOL, O_ATOL, O_MERGE, O_NOISEDT, O_HMIN, O_ROOT_G, O_ROOT_ABS = range(7)
 N_OPTS = 7
 # flags
 F_RECORD, F_JUMPS, F_NOISY = 1, 2, 4
@@ -363,6 +365,12 @@ def _templates():
                         glo = model_event(y, p, modes, gel, which, ws)
                         ghi = model_event(y1, p, modes, gel, which, ws)
                     hi = h
+                    # done when the state on the crossed side lies within root_g of the
+                    # change of g over the step (the switch state is then that close to
+                    # the threshold, whatever the time: a tolerance on the time, scaled
+                    # with t, left switch states 1e-3 off late in long runs), or when the
+                    # bracket is down to the resolution of the step
+                    g_tol = opts[O_ROOT_G] * (ghi - glo)
                     for i in range(n):
                         ytry[i] = y1[i]
                     side = np.int64(0)
@@ -385,7 +393,9 @@ def _templates():
                                 ytry[i] = yr[i]
                         lo, hi, glo, ghi, side = illinois_update(crossed, hx, gx, lo, hi, glo,
                                                                  ghi, side)
-                        if hi - lo <= opts[O_ROOT_REL] * max(1.0, abs(t)) + opts[O_ROOT_ABS]:
+                        if crossed and gx <= g_tol:
+                            break
+                        if hi - lo <= 4e-16 * hi + opts[O_ROOT_ABS]:
                             break
                     # ytry: the state integrated exactly to the event, on the crossed side
                     for i in range(n):

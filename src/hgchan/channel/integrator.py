@@ -139,7 +139,10 @@ class ChunkedRun:
         segments: ``(switch_times, E, Phi2_minus, Phi2_plus)`` of the strain schedule.
         rec_width: columns of a trace row.
         h0: first trial step.
-        rtol, atol, merge_tol, noise_dt, hmin, root_rel, root_abs: the core's options.
+        rtol, atol, merge_tol, noise_dt, hmin, root_abs: the core's options.
+        root_g: event location ends on the crossed side once g is within ``root_g`` times
+            its change over the step (default ``1e-4 rtol``: a switch state lies far
+            closer to the threshold than the integration's own error).
         record: keep every step (else only the final state); jumps: a row before each
             switch too (a jump in a width shows as two rows at one time).
         noisy, seed: chemical noise on, and its seed.
@@ -161,8 +164,8 @@ class ChunkedRun:
     merge_tol: float = 1e-9
     noise_dt: float = 0.01
     hmin: float = 1e-14
-    root_rel: float = 1e-12
-    root_abs: float = 1e-15
+    root_g: float | None = None
+    root_abs: float = 0.0
     record: bool = True
     jumps: bool = True
     noisy: bool = False
@@ -193,7 +196,8 @@ class ChunkedRun:
         o = self.opts
         o[core.O_RTOL], o[core.O_ATOL], o[core.O_MERGE] = self.rtol, self.atol, self.merge_tol
         o[core.O_NOISEDT], o[core.O_HMIN] = self.noise_dt, self.hmin
-        o[core.O_ROOT_REL], o[core.O_ROOT_ABS] = self.root_rel, self.root_abs
+        o[core.O_ROOT_G] = 1e-4 * self.rtol if self.root_g is None else self.root_g
+        o[core.O_ROOT_ABS] = self.root_abs
         self.swt = np.full((2, core.CHATTER_SWITCHES), -1e300)
         self.swn = np.zeros(2, dtype=np.int64)
         self.segs = tuple(np.ascontiguousarray(a, dtype=float) for a in self.segments)
