@@ -548,27 +548,6 @@ def event(y, p, modes, gel, which, ws):
     return event_value(y, p, modes, gel, which)
 
 
-@njit(cache=True, inline="always")
-def fast(y, modes):
-    """No straight-line fast path: every step does O(cells) work anyway."""
-    return False
-
-
-@njit(cache=True, inline="always")
-def rhs_fast(y, p, modes, out):
-    pass
-
-
-@njit(cache=True, inline="always")
-def event_fast(y, p, modes, gel, which):
-    return -1.0
-
-
-@njit(cache=True, inline="always")
-def jacobian_fast(y, p, modes, ws):
-    pass
-
-
 @njit(cache=True)
 def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev):
     """Switch ``gel`` (and the other gel if it crosses within ``merge_tol``); a switch back

@@ -58,7 +58,8 @@ How to write a model kernel for this core (the two kernels are worked examples):
 
 The fast path exists because a call the compiler cannot see through (the general ``rhs``,
 ``event``, ``jacobian``, with their mode branches and sliding combinations) costs far more than
-the 4-state model's arithmetic. A model without a fast path returns False from ``fast``.
+the 4-state model's arithmetic. A model without a fast path defines none of the four: its
+branches test a compile-time constant and are not compiled.
 
 :func:`advance` works on *borrowed* views of its arrays (:mod:`hgchan.channel._borrow`):
 numba's reference counting, an atomic increment and decrement per array at every call and
@@ -205,7 +206,7 @@ def _templates():
         fac = 1.0 / (h * T.GAMMA)
         model_factor(ws, fac)
         c = 1.0 / h
-        fast = model_fast(y0, modes)
+        fast = model_has_fast and model_fast(y0, modes)
         # stage s: ys = y0 + sum_j a_sj K_j, then K_s = M^-1 (f(ys) + sum_j c_sj/h K_j). The
         # loops are written out here rather than in helpers: numba counts references to the
         # arrays an inlined helper receives, an atomic operation each, which cost more
@@ -216,7 +217,7 @@ def _templates():
                 for j in range(s):
                     acc += A_TAB[s, j] * K[j * n + i]
                 ys[i] = acc
-            if fast:
+            if model_has_fast and fast:
                 model_rhs_fast(ys, p, modes, f)
             else:
                 model_rhs(ys, p, modes, f, ws)
@@ -313,7 +314,7 @@ def _templates():
                     status = np.int64(FAIL_HMIN)
                     break
                 if not jac_ok:
-                    if model_fast(y, modes):
+                    if model_has_fast and model_fast(y, modes):
                         model_jacobian_fast(y, p, modes, ws)
                     else:
                         model_jacobian(y, p, modes, ws)
@@ -335,16 +336,16 @@ def _templates():
                 first_gel = np.int64(-1)  # int64, not a literal: one compiled switch
                 first_which = np.int64(-1)
                 first_frac = 2.0
-                fast = model_fast(y, modes)
+                fast = model_has_fast and model_fast(y, modes)
                 for gel in range(2):
                     for which in range(model_n_which):
-                        if fast:
+                        if model_has_fast and fast:
                             ga = model_event_fast(y, p, modes, gel, which)
                         else:
                             ga = model_event(y, p, modes, gel, which, ws)
                         if ga >= 0.0:
                             continue
-                        if fast:
+                        if model_has_fast and fast:
                             gb = model_event_fast(y1, p, modes, gel, which)
                         else:
                             gb = model_event(y1, p, modes, gel, which, ws)
@@ -358,7 +359,7 @@ def _templates():
                     gel = first_gel
                     which = first_which
                     lo = 0.0
-                    if fast:
+                    if model_has_fast and fast:
                         glo = model_event_fast(y, p, modes, gel, which)
                         ghi = model_event_fast(y1, p, modes, gel, which)
                     else:
@@ -383,7 +384,7 @@ def _templates():
                             hx = 0.5 * (lo + hi)
                         model_step(y, hx, p, modes, ws, K, ys, f, yr)
                         root_steps += 1
-                        if fast:
+                        if model_has_fast and fast:
                             gx = model_event_fast(yr, p, modes, gel, which)
                         else:
                             gx = model_event(yr, p, modes, gel, which, ws)
@@ -468,9 +469,10 @@ def _templates():
 
 
 MODEL_FUNCTIONS = ("rhs", "jacobian", "factor", "solve", "error_norm", "event", "switch",
-                   "begin_segment", "kick", "check", "record", "fast", "rhs_fast",
-                   "event_fast", "jacobian_fast")
+                   "begin_segment", "kick", "check", "record")
 """What a model module defines for the core (module docstring), plus ``N_WHICH``."""
+FAST_FUNCTIONS = ("fast", "rhs_fast", "event_fast", "jacobian_fast")
+"""The optional fast path: all four or none (its branches are then not compiled)."""
 
 
 def specialise(model: Any) -> Any:
@@ -491,6 +493,9 @@ def specialise(model: Any) -> Any:
     for fn in MODEL_FUNCTIONS:
         g["model_" + fn] = getattr(model, fn)
     g["model_n_which"] = int(model.N_WHICH)
+    g["model_has_fast"] = hasattr(model, "fast")
+    for fn in FAST_FUNCTIONS:  # a model without them: the pruned branches never name them
+        g["model_" + fn] = getattr(model, fn, None)
 
     def compiled(tmpl: Any, qualname: str, noisy: bool) -> Any:
         glb = dict(g, model_noisy=noisy)
