@@ -789,9 +789,11 @@ def main(argv: list[str] | None = None) -> int:
         "stays in the buffer, so finite differences never perturb a parameter and constants "
         "do not dilute the error norm. atol = 1e-8 x initial cell width on the amounts "
         "(hgchan: 1e-8 x current width).",
-        "- steps: accepted steps; rhs evals: hgchan 20 per step (14 Jacobian + 6 stages) + "
-        "6 per event-location step, scipy nfev (event calls not counted); jac evals: hgchan "
-        "one per attempted step, scipy njev (one rhs per column group each); LUs: scipy nlu. switches: "
+        "- steps: accepted steps; rhs evals: hgchan 12 per Jacobian (f(y0), 9 colour groups, "
+        "the interface columns; the velocity columns are exact) + 5 per attempted or "
+        "event-location step (stage 1 reuses f(y0)), scipy nfev (event calls not counted); "
+        "jac evals: hgchan one per step from a new state (kept across retries and event "
+        "location), scipy njev (one rhs per column group each); LUs: scipy nlu. switches: "
         "deswell + reswell + slide-out of both gels; slides: entries into mode 2.",
         "- dT vs hgchan: max relative difference of the 12 window periods "
         "(measure_periods on a1).",

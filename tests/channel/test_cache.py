@@ -85,3 +85,12 @@ def test_every_kernel_entry_point_carries_the_digest_of_all_kernel_sources():
     names = {p.name for p in _cache.KERNEL_SOURCES}
     assert {"_rodas.py", "_linalg.py", "_borrow.py", "_reduced_kernel.py", "_batch.py",
             "kinetics.py"} <= names
+
+
+def test_every_module_with_compiled_code_is_in_the_digest():
+    """A new kernel module must join ``KERNEL_SOURCES`` (``_pde_model`` is Python around
+    the full kernel: its one compiled helper calls nothing of another file)."""
+    for path in Path(_cache.__file__).parent.glob("_*.py"):
+        text = path.read_text()
+        if ("@njit" in text or "@intrinsic" in text) and path.name != "_pde_model.py":
+            assert path in _cache.KERNEL_SOURCES, path.name

@@ -45,6 +45,35 @@ def cell_edges(n, a1, a2, ell):
 
 # --- the discrete operator ---------------------------------------------------------------
 
+@pytest.mark.parametrize("v1,v2", [(0.3, -0.2), (-0.3, 0.25), (0.05, 0.1)])
+def test_velocity_columns_of_the_jacobian_are_the_derivatives_of_the_rhs(v1, v2, rng):
+    """The border columns d f / d v1, d f / d v2 are computed in closed form; against
+    central differences of ``rhs_v`` (affine in v away from a face velocity's sign change,
+    so the differences are exact to round-off)."""
+    scene = Scene(B=15.0, Phi_inf=1.5, kappa2=3.0, advection=True, **FULL)
+    ch = FullChannel(scene, cells=10)
+    p = ch.parameters(0.2)
+    n = ch.cells
+    y = ch.initial_state(0.2)
+    a1, a2 = 0.8, 0.9
+    dx = np.diff(cell_edges(n, a1, a2, scene.ell))
+    conc = rng.uniform(0.1, 6.0, (3 * n, 2))
+    phi = np.concatenate([rng.uniform(1.0, 1.5, n), np.zeros(n), rng.uniform(1.7, 2.6, n)])
+    y[0:9 * n:3], y[1:9 * n:3], y[2:9 * n:3] = conc[:, 0] * dx, conc[:, 1] * dx, phi * dx
+    y[9 * n], y[9 * n + 1] = a1, a2
+    modes = np.zeros(2, dtype=np.int64)
+    U = np.zeros((y.size, 4))
+    fk.velocity_columns(y, p, v1, v2, U)
+    d = 1e-6
+    fp, fm = np.empty_like(y), np.empty_like(y)
+    for col, (e1, e2) in ((2, (d, 0.0)), (3, (0.0, d))):
+        fk.rhs_v(y, p, modes, v1 + e1, v2 + e2, fp)
+        fk.rhs_v(y, p, modes, v1 - e1, v2 - e2, fm)
+        fd = (fp - fm) / (2 * d)
+        assert np.abs(U[:, col]).max() > 0.1
+        np.testing.assert_allclose(U[:, col], fd, rtol=1e-6, atol=1e-6 * np.abs(fd).max())
+
+
 @pytest.mark.parametrize("modes", [(0, 0), (1, 0), (1, 1)])
 @pytest.mark.parametrize("rate_law,catalyst", [("linear", False), ("constant", False),
                                                ("linear", True)])
@@ -310,8 +339,9 @@ def test_advection_term_is_the_papers_q_dc_dx():
 
 def test_advection_changes_the_period_by_a_resolved_amount_and_keeps_polymer():
     # the interstitial flux changes the period by only ~3e-6 (the paper calls the term
-    # "less important than others"): resolve it. The effect at rtol 1e-5 agrees with the
-    # one at rtol 1e-8 to 10 % (tolerance noise well below the effect) and keeps its sign
+    # "less important than others"): resolve it. The effect at rtol 1e-6 agrees with the
+    # one at rtol 1e-8 to 10 % (tolerance noise well below the effect; at rtol 1e-5 the
+    # period's own error, 7e-7 of it, is a fifth of the effect) and keeps its sign
     # and size (within 35 %) on the 24-cell grid, so a sign error in the term
     # (test_advection_term_is_the_papers_q_dc_dx) is not lost in noise here either.
     scene = load_scene("short-gap-full")
@@ -328,7 +358,7 @@ def test_advection_changes_the_period_by_a_resolved_amount_and_keeps_polymer():
             T[adv] = float(np.mean(np.diff(c[c > 150.0])))
         return T[True] / T[False] - 1
 
-    loose, tight, fine = effect(12, 1e-5), effect(12, 1e-8), effect(24, 1e-8)
+    loose, tight, fine = effect(12, 1e-6), effect(12, 1e-8), effect(24, 1e-8)
     assert 1e-7 < abs(tight) < 1e-3
     assert abs(loose - tight) < 0.1 * abs(tight)
     assert np.sign(fine) == np.sign(tight) and abs(fine / tight - 1) < 0.35

@@ -33,7 +33,8 @@ LONG_TEXT = "HELLO WORLD " * 50
 #: inside the integration (or, on a first run, during numba's compilation, which the
 #: interrupt handler also covers: the run stops at its first chunk). The full model first
 #: imports py-pde and loads 32 compiled units (about 2 s of CPU on a slow machine; a signal
-#: there says "at tau = 0", see test_integrator's preparing tests), so it waits longer.
+#: there says "at tau = 0", see the preparing test in tests/channel/test_contract.py), so
+#: it waits longer.
 WAIT = 1.6
 RUNS = [
     pytest.param(["simulate", "--duration", "1000000"], 1000000, WAIT, id="simulate"),
@@ -59,14 +60,19 @@ def _interrupt(hgchan, args, sig, wait=WAIT):
 
 @pytest.mark.parametrize(("args", "duration", "wait"), RUNS)
 def test_ctrl_c_inside_an_integration_exits_130(hgchan, args, duration, wait):
-    code, out, err = _interrupt(hgchan, args, signal.SIGINT, wait)
-    assert code == 130, err
-    assert "Traceback" not in err and "SystemError" not in err
-    last = err.strip().splitlines()[-1]
+    # a signal that still came during the set-up ("preparing", at tau = 0: a slow machine)
+    # is tried again later, so that the interrupted integration itself is what is tested
+    for attempt in range(3):
+        code, out, err = _interrupt(hgchan, args, signal.SIGINT, wait * 2 ** attempt)
+        assert code == 130, err
+        assert "Traceback" not in err and "SystemError" not in err
+        last = err.strip().splitlines()[-1]
+        if "preparing" not in last:
+            break
     m = re.match(r"interrupted \(SIGINT\) at tau = ([0-9.e+]+) of ([0-9.e+]+)", last)
     assert m, err
     tau, total = float(m.group(1)), float(m.group(2))
-    assert 0 <= tau < total
+    assert 0 < tau < total and "preparing" not in last
     if duration is not None:
         assert total == pytest.approx(duration)
 

@@ -21,11 +21,14 @@ import hashlib
 from pathlib import Path
 from typing import Any, Iterable
 
-#: the files whose code the compiled kernels contain: every private module of the package
-#: and the rate laws they wrap (:mod:`hgchan.physics.kinetics`)
-KERNEL_SOURCES = tuple(sorted(p for p in Path(__file__).parent.glob("_*.py")
-                              if not p.name.startswith("__"))) + (
-    Path(__file__).parent.parent / "physics" / "kinetics.py",)
+#: the files whose code the compiled kernels contain: the core, its tableau, borrowing and
+#: linear algebra, the two models, the batch kernel and the rate laws they wrap
+#: (``_pde_model`` holds only Python around the full kernel, and numba's own stamp covers
+#: its one compiled helper)
+_HERE = Path(__file__).parent
+KERNEL_SOURCES = tuple(_HERE / f"{name}.py" for name in (
+    "_batch", "_borrow", "_full_kernel", "_linalg", "_reduced_kernel", "_rodas",
+    "_rodas4")) + (_HERE.parent / "physics" / "kinetics.py",)
 
 
 @functools.cache

@@ -246,6 +246,53 @@ def _fd_step(v):
 
 
 @njit(cache=True)
+def velocity_columns(y, p, v1, v2, Ucol):
+    r"""Columns 2 and 3 of the border: :math:`\partial f / \partial v_1`,
+    :math:`\partial f / \partial v_2` of :func:`rhs_v`, exactly.
+
+    :func:`rhs_v` is affine in the interface velocities: a face moving at
+    :math:`v = \alpha v_1 + \beta v_2` carries the advective flux :math:`-v\,c_{up}` of
+    each species (and, inside a gel, of the polymer), upwind on the sign of :math:`v`, and
+    :math:`\dot a_i = v_i`. (Differences would cost two more evaluations of the right-hand
+    side per Jacobian, 6 % of a step.)
+    """
+    n = int(p[F_N])
+    nc = 3 * n
+    dx1, dxw, dx2 = _widths(y, p)
+    for i in range(Ucol.shape[0]):
+        Ucol[i, 2] = 0.0
+        Ucol[i, 3] = 0.0
+    for f in range(1, nc):
+        L = f - 1
+        R = f
+        # the face velocity exactly as rhs_v has it: v = al v1 + be v2
+        if f < n:
+            xi = f / n
+            al, be = xi, 0.0
+            v = xi * v1
+        elif f <= 2 * n:
+            xi = (f - n) / n
+            al, be = 1.0 - xi, -xi
+            v = (1.0 - xi) * v1 - xi * v2
+        else:
+            xi = (f - 2 * n) / n
+            al, be = 0.0, -(1.0 - xi)
+            v = -(1.0 - xi) * v2
+        dxl = dx1 if L < n else (dxw if L < 2 * n else dx2)
+        dxr = dx1 if R < n else (dxw if R < 2 * n else dx2)
+        top = 3 if (f < n) or (f > 2 * n) else 2  # the polymer moves inside a gel only
+        for s in range(top):
+            up = y[3 * R + s] / dxr if v > 0 else y[3 * L + s] / dxl
+            # out[L] -= G, out[R] += G with dG/dv = -up
+            Ucol[3 * L + s, 2] += al * up
+            Ucol[3 * R + s, 2] -= al * up
+            Ucol[3 * L + s, 3] += be * up
+            Ucol[3 * R + s, 3] -= be * up
+    Ucol[9 * n, 2] = 1.0
+    Ucol[9 * n + 1, 3] = 1.0
+
+
+@njit(cache=True)
 def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, Wrow, f0, yp, fp):
     """Block-tridiagonal part (coloured differences, velocities fixed) and the rank-4 border.
 
@@ -272,24 +319,16 @@ def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, Wrow, f0, yp, fp):
                         Lblk[k + 1, r, j] = (fp[3 * (k + 1) + r] - f0[3 * (k + 1) + r]) / d
                     if k - 1 >= 0:
                         Ublk[k - 1, r, j] = (fp[3 * (k - 1) + r] - f0[3 * (k - 1) + r]) / d
-    # border: d/da1, d/da2 (velocities fixed), d/dv1, d/dv2
-    for r in range(4):
+    # border: d/da1, d/da2 (velocities fixed) by differences; d/dv1, d/dv2 exactly
+    for r in range(2):
         for i in range(ntot):
             yp[i] = y[i]
-        dv1 = 0.0
-        dv2 = 0.0
-        if r < 2:
-            d = _fd_step(y[nc * 3 + r])
-            yp[nc * 3 + r] += d
-        elif r == 2:
-            d = _fd_step(v1)
-            dv1 = d
-        else:
-            d = _fd_step(v2)
-            dv2 = d
-        rhs_v(yp, p, modes, v1 + dv1, v2 + dv2, fp)
+        d = _fd_step(y[nc * 3 + r])
+        yp[nc * 3 + r] += d
+        rhs_v(yp, p, modes, v1, v2, fp)
         for i in range(ntot):
             Ucol[i, r] = (fp[i] - f0[i]) / d
+    velocity_columns(y, p, v1, v2, Ucol)
     # W rows: e_a1, e_a2, grad v1, grad v2 (v1 depends on U of cells n-1, n-2 and a1, a2)
     for r in range(4):
         for i in range(ntot):
@@ -508,6 +547,15 @@ def rhs(y, p, modes, out, ws):
 @njit(cache=True, inline="always")
 def jacobian(y, p, modes, ws):
     jacobian_blocks(y, p, modes, ws[0], ws[1], ws[2], ws[6], ws[7], ws[14], ws[15], ws[16])
+
+
+@njit(cache=True, inline="always")
+def rhs_start(y, p, modes, out, ws):
+    """f(y0) for a step's first stage: :func:`jacobian_blocks` left it in ``ws[14]`` at the
+    step's start (see the core's docstring)."""
+    f0 = ws[14]
+    for i in range(out.shape[0]):
+        out[i] = f0[i]
 
 
 @njit(cache=True, inline="always")

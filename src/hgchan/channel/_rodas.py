@@ -56,6 +56,10 @@ How to write a model kernel for this core (the two kernels are worked examples):
 ``jacobian_fast(y, p, modes, ws)``                      with no calls
 =====================================================  ============================================
 
+Optional too: ``rhs_start(y, p, modes, out, ws)``, :math:`f(y_0)` for the first stage, for a
+model whose Jacobian computes it anyway (the core evaluates the Jacobian at the start of
+every step and reuses it only for retries and event-location steps from the same state).
+
 The fast path exists because a call the compiler cannot see through (the general ``rhs``,
 ``event``, ``jacobian``, with their mode branches and sliding combinations) costs far more than
 the 4-state model's arithmetic. A model without a fast path defines none of the four: its
@@ -217,7 +221,9 @@ def _templates():
                 for j in range(s):
                     acc += A_TAB[s, j] * K[j * n + i]
                 ys[i] = acc
-            if model_has_fast and fast:
+            if model_has_start and s == 0:
+                model_rhs_start(ys, p, modes, f, ws)  # f(y0), kept by the Jacobian
+            elif model_has_fast and fast:
                 model_rhs_fast(ys, p, modes, f)
             else:
                 model_rhs(ys, p, modes, f, ws)
@@ -493,9 +499,15 @@ def specialise(model: Any) -> Any:
     for fn in MODEL_FUNCTIONS:
         g["model_" + fn] = getattr(model, fn)
     g["model_n_which"] = int(model.N_WHICH)
-    g["model_has_fast"] = hasattr(model, "fast")
+    present = [fn for fn in FAST_FUNCTIONS if hasattr(model, fn)]
+    if present and len(present) != len(FAST_FUNCTIONS):
+        raise TypeError(f"{model.__name__}: a fast path is all of {', '.join(FAST_FUNCTIONS)} "
+                        f"or none (it defines only {', '.join(present)})")
+    g["model_has_fast"] = bool(present)
     for fn in FAST_FUNCTIONS:  # a model without them: the pruned branches never name them
         g["model_" + fn] = getattr(model, fn, None)
+    g["model_has_start"] = hasattr(model, "rhs_start")
+    g["model_rhs_start"] = getattr(model, "rhs_start", None)
 
     def compiled(tmpl: Any, qualname: str, noisy: bool) -> Any:
         glb = dict(g, model_noisy=noisy)

@@ -149,6 +149,8 @@ class ChunkedRun:
         max_steps: an optional limit on attempted steps set by the caller (None: none).
         chunk_steps: steps per call of the compiled code.
         kernel_name: what to name in the one-time "compiling ..." line.
+        rhs_per_step, rhs_per_jacobian: right-hand-side evaluations of the model per
+            attempted step and per Jacobian (for the ``rhs_evals`` counter).
     """
 
     advance: Any
@@ -173,6 +175,8 @@ class ChunkedRun:
     max_steps: int | None = None
     chunk_steps: int = 20_000
     kernel_name: str = ""
+    rhs_per_step: int = 6
+    rhs_per_jacobian: int = 0
     rec_cap: int = 4096
     ev_cap: int = 1024
     rows: list[np.ndarray] = field(default_factory=list)
@@ -233,7 +237,9 @@ class ChunkedRun:
         c, i = self._core, self.ictl
         steps, rejected, root = int(i[c.I_STEPS]), int(i[c.I_REJECTED]), int(i[c.I_ROOT])
         return {"steps": steps, "rejected": rejected, "jac_evals": int(i[c.I_JAC]),
-                "root_steps": root, "rhs_evals": 6 * (steps + rejected + root)}
+                "root_steps": root,
+                "rhs_evals": self.rhs_per_step * (steps + rejected + root)
+                + self.rhs_per_jacobian * int(i[c.I_JAC])}
 
     # ------------------------------------------------------------------ running
     def step_chunk(self, t_stop: float = math.inf) -> int:
