@@ -45,22 +45,27 @@ def cell_edges(n, a1, a2, ell):
 
 # --- the discrete operator ---------------------------------------------------------------
 
+def random_state(scene, rng, n=10, a1=0.8, a2=0.9):
+    """``(channel, p, y, conc, phi, dx)``: gels of widths a1, a2 holding random
+    concentrations and polymer fractions, at strain 0.2."""
+    ch = FullChannel(scene, cells=n)
+    p = ch.parameters(0.2)
+    y = ch.initial_state(0.2)
+    dx = np.diff(cell_edges(n, a1, a2, scene.ell))
+    conc = rng.uniform(0.1, 6.0, (3 * n, 2))
+    phi = np.concatenate([rng.uniform(1.0, 1.5, n), np.zeros(n), rng.uniform(1.7, 2.6, n)])
+    y[0:9 * n:3], y[1:9 * n:3], y[2:9 * n:3] = conc[:, 0] * dx, conc[:, 1] * dx, phi * dx
+    y[9 * n], y[9 * n + 1] = a1, a2
+    return ch, p, y, conc, phi, dx
+
+
 @pytest.mark.parametrize("v1,v2", [(0.3, -0.2), (-0.3, 0.25), (0.05, 0.1)])
 def test_velocity_columns_of_the_jacobian_are_the_derivatives_of_the_rhs(v1, v2, rng):
     """The border columns d f / d v1, d f / d v2 are computed in closed form; against
     central differences of ``rhs_v`` (affine in v away from a face velocity's sign change,
     so the differences are exact to round-off)."""
     scene = Scene(B=15.0, Phi_inf=1.5, kappa2=3.0, advection=True, **FULL)
-    ch = FullChannel(scene, cells=10)
-    p = ch.parameters(0.2)
-    n = ch.cells
-    y = ch.initial_state(0.2)
-    a1, a2 = 0.8, 0.9
-    dx = np.diff(cell_edges(n, a1, a2, scene.ell))
-    conc = rng.uniform(0.1, 6.0, (3 * n, 2))
-    phi = np.concatenate([rng.uniform(1.0, 1.5, n), np.zeros(n), rng.uniform(1.7, 2.6, n)])
-    y[0:9 * n:3], y[1:9 * n:3], y[2:9 * n:3] = conc[:, 0] * dx, conc[:, 1] * dx, phi * dx
-    y[9 * n], y[9 * n + 1] = a1, a2
+    _, p, y, _, _, _ = random_state(scene, rng)
     modes = np.zeros(2, dtype=np.int64)
     U = np.zeros((y.size, 4))
     fk.velocity_columns(y, p, v1, v2, U)
@@ -80,16 +85,8 @@ def test_velocity_columns_of_the_jacobian_are_the_derivatives_of_the_rhs(v1, v2,
 def test_fluxes_telescope_species_change_only_by_reaction(modes, rate_law, catalyst, rng):
     scene = Scene(B=15.0, Phi_inf=1.5, kappa2=3.0, rate_law=rate_law,
                   catalyst_in_water=catalyst, **FULL)
-    ch = FullChannel(scene, cells=10)
-    p = ch.parameters(0.2)
+    ch, p, y, conc, phi, dx = random_state(scene, rng)
     n = ch.cells
-    y = ch.initial_state(0.2)
-    a1, a2 = 0.8, 0.9
-    dx = np.diff(cell_edges(n, a1, a2, scene.ell))
-    conc = rng.uniform(0.1, 6.0, (3 * n, 2))
-    phi = np.concatenate([rng.uniform(1.0, 1.5, n), np.zeros(n), rng.uniform(1.7, 2.6, n)])
-    y[0:9 * n:3], y[1:9 * n:3], y[2:9 * n:3] = conc[:, 0] * dx, conc[:, 1] * dx, phi * dx
-    y[9 * n], y[9 * n + 1] = a1, a2
     f = np.empty_like(y)
     fk.rate(y, p, np.array(modes, dtype=np.int64), f)
     X, Y = conc[:, 0], conc[:, 1]
