@@ -108,7 +108,8 @@ def test_a_model_refuses_what_it_cannot_represent(name):
         channel_for(scene, model=name)
 
 
-def _reduced_run(chunk_steps: int, rec_cap: int, noisy: bool = False) -> ChunkedRun:
+def _reduced_run(chunk_steps: int, rec_cap: int, noisy: bool = False,
+                 quiet_kernel: bool = False) -> ChunkedRun:
     from hgchan.channel import _reduced_kernel as k
     from hgchan.channel.reduced import ReducedChannel
 
@@ -119,7 +120,9 @@ def _reduced_run(chunk_steps: int, rec_cap: int, noisy: bool = False) -> Chunked
     run = ChunkedRun(k.advance, y0, p, np.zeros(2, dtype=np.int64), k.workspace(4),
                      strain_segments(scene, SCHEDULE), rec_width=8, h0=1e-3, rtol=1e-6,
                      atol=1e-9, chunk_steps=chunk_steps, rec_cap=rec_cap, noisy=noisy)
-    assert run.run() or noisy
+    if quiet_kernel:  # forced, past ChunkedRun's own choice of variant
+        run.advance = k.advance
+    assert run.run() or quiet_kernel
     return run
 
 
@@ -142,8 +145,15 @@ def test_the_kernel_without_noise_code_computes_what_the_noisy_one_does(name, mo
 
 
 def test_the_kernel_without_noise_code_refuses_noise_instead_of_dropping_it():
-    run = _reduced_run(20_000, 4096, noisy=True)
+    run = _reduced_run(20_000, 4096, noisy=True, quiet_kernel=True)
     assert run.status == 7 and "without it" in FAILURES[run.status]
+
+
+def test_a_noisy_run_takes_the_variant_with_the_noise_code():
+    from hgchan.channel import _reduced_kernel as k
+
+    run = _reduced_run(20_000, 4096, noisy=True)
+    assert run.advance is k.advance_noisy and run.status == 0
 
 
 def test_chunking_does_not_change_the_integration():

@@ -145,6 +145,24 @@ def interface_Y(y, p, gel):
     return (gl * yl + gr * yr) / (gl + gr)
 
 
+@njit(cache=True, inline="always")
+def _face(f, n, dx1, dxw, dx2):
+    """Face ``f`` (between cells f-1 and f): its velocity is ``al v1 + be v2`` (each
+    subdomain's faces move linearly between its walls and interfaces), and the widths of
+    the cells on its left and right."""
+    if f < n:
+        al, be = f / n, 0.0
+    elif f <= 2 * n:
+        xi = (f - n) / n
+        al, be = 1.0 - xi, -xi
+    else:
+        al, be = 0.0, -(1.0 - (f - 2 * n) / n)
+    L = f - 1
+    dxl = dx1 if L < n else (dxw if L < 2 * n else dx2)
+    dxr = dx1 if f < n else (dxw if f < 2 * n else dx2)
+    return al, be, dxl, dxr
+
+
 @njit(cache=True)
 def rhs_v(y, p, modes, v1, v2, out):
     """Right-hand side with the interface velocities given (held fixed for the Jacobian)."""
@@ -202,17 +220,8 @@ def rhs_v(y, p, modes, v1, v2, out):
     for f in range(1, nc):
         L = f - 1
         R = f
-        if f < n:
-            xi = f / n
-            v = xi * v1
-        elif f <= 2 * n:
-            xi = (f - n) / n
-            v = (1.0 - xi) * v1 - xi * v2
-        else:
-            xi = (f - 2 * n) / n
-            v = -(1.0 - xi) * v2
-        dxl = dx1 if L < n else (dxw if L < 2 * n else dx2)
-        dxr = dx1 if R < n else (dxw if R < 2 * n else dx2)
+        al, be, dxl, dxr = _face(f, n, dx1, dxw, dx2)
+        v = al * v1 + be * v2
         dl = dg if (L < n or L >= 2 * n) else dw
         dr = dg if (R < n or R >= 2 * n) else dw
         res = 0.5 * dxl / dl + 0.5 * dxr / dr
@@ -265,21 +274,8 @@ def velocity_columns(y, p, v1, v2, Ucol):
     for f in range(1, nc):
         L = f - 1
         R = f
-        # the face velocity exactly as rhs_v has it: v = al v1 + be v2
-        if f < n:
-            xi = f / n
-            al, be = xi, 0.0
-            v = xi * v1
-        elif f <= 2 * n:
-            xi = (f - n) / n
-            al, be = 1.0 - xi, -xi
-            v = (1.0 - xi) * v1 - xi * v2
-        else:
-            xi = (f - 2 * n) / n
-            al, be = 0.0, -(1.0 - xi)
-            v = -(1.0 - xi) * v2
-        dxl = dx1 if L < n else (dxw if L < 2 * n else dx2)
-        dxr = dx1 if R < n else (dxw if R < 2 * n else dx2)
+        al, be, dxl, dxr = _face(f, n, dx1, dxw, dx2)
+        v = al * v1 + be * v2
         top = 3 if (f < n) or (f > 2 * n) else 2  # the polymer moves inside a gel only
         for s in range(top):
             up = y[3 * R + s] / dxr if v > 0 else y[3 * L + s] / dxl

@@ -164,15 +164,13 @@ class RodasEventSolver(SolverBase):
             y = np.empty(3 * nc + 2)
             pack_state(data, y)
             self.run = ChunkedRun(
-                fk.advance_noisy if p[fk.F_NOISE] > 0 else fk.advance, y, p, modes,
-                fk.workspace(y.size, nc // 3), self.pde.segments,
+                fk.advance, y, p, modes, fk.workspace(y.size, nc // 3), self.pde.segments,
                 rec_width=fk.N_SUMMARY, h0=dt, rtol=self.rtol, atol=self.atol,
                 merge_tol=self.merge_tol, noise_dt=float(p[fk.F_NOISEDT]), hmin=1e-13,
                 record=True, jumps=False,
                 noisy=p[fk.F_NOISE] > 0, seed=self.seed, max_steps=self.max_steps,
                 rhs_per_step=5, rhs_per_jacobian=12,  # stage 1 reuses the Jacobian's f(y0)
-                kernel_name="the full-model kernel" + (" with chemical noise"
-                                                       if p[fk.F_NOISE] > 0 else ""))
+                kernel_name="the full-model kernel")
         return self.run
 
     def write_back(self, state: pde.FieldCollection) -> None:

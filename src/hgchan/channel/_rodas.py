@@ -268,11 +268,10 @@ def _templates():
         record_all = (flags & F_RECORD) != 0
         jumps = (flags & F_JUMPS) != 0 and record_all
         noisy = (flags & F_NOISY) != 0
-        if model_noisy:
-            if noisy and ictl[I_SEEDED] == 0:
-                np.random.seed(seed)
-                ictl[I_SEEDED] = 1
-        elif noisy:  # this variant has no noise code (a caller's mistake): never silent
+        if model_noisy and noisy and ictl[I_SEEDED] == 0:
+            np.random.seed(seed)
+            ictl[I_SEEDED] = 1
+        if noisy and not model_noisy:  # this variant has no noise code: never silent
             ictl[I_STATUS] = FAIL_NOISE
             ctl[C_INFO_T] = ctl[C_T]
             return np.int64(FAILED)
@@ -425,19 +424,18 @@ def _templates():
                     y[i] = y1[i]
                 t = t_lim if last else t + h
                 steps += 1
-                if model_noisy:  # a compile-time constant: the quiet variant has no noise code
-                    if noisy:
-                        model_kick(y, p, modes, h, ws)
-                        # a kick across a threshold switches the gel at once (the noise path has
-                        # no smooth crossing to locate)
-                        for gel in range(2):
-                            if modes[gel] != 2 and model_event(y, p, modes, gel, np.int64(0), ws) >= 0.0:
-                                if jumps:
-                                    model_record(t, y, p, modes, ws, rec, nrec)
-                                    nrec += 1
-                                kind = EV_DESWELL if modes[gel] == 0 else EV_RESWELL
-                                modes[gel] = 1 - modes[gel]
-                                nev = log_event(evt, evi, nev, t, gel, kind, 0)
+                if model_noisy and noisy:  # model_noisy: a compile-time constant
+                    model_kick(y, p, modes, h, ws)
+                    # a kick across a threshold switches the gel at once (the noise path has
+                    # no smooth crossing to locate)
+                    for gel in range(2):
+                        if modes[gel] != 2 and model_event(y, p, modes, gel, np.int64(0), ws) >= 0.0:
+                            if jumps:
+                                model_record(t, y, p, modes, ws, rec, nrec)
+                                nrec += 1
+                            kind = EV_DESWELL if modes[gel] == 0 else EV_RESWELL
+                            modes[gel] = 1 - modes[gel]
+                            nev = log_event(evt, evi, nev, t, gel, kind, 0)
                 status, var = model_check(y, p, atol)
                 if status != OK:
                     break
@@ -524,7 +522,9 @@ def specialise(model: Any) -> Any:
     # for no speed (the arrays it takes are borrowed, so the call counts no references)
     step = compiled(step_t, "rodas_step", False)
     g["model_step"] = step
-    return (step, compiled(advance_t, "advance", False),
-            compiled(advance_t, "advance_noisy", True))
+    quiet = compiled(advance_t, "advance", False)
+    noisy = compiled(advance_t, "advance_noisy", True)
+    quiet.with_noise = noisy  # ChunkedRun(noisy=True) switches to it
+    return step, quiet, noisy
 
 stamp_cached(globals())

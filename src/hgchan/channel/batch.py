@@ -189,7 +189,7 @@ def batch_plan(scene: Scene, protocol: Protocol, decoder: str = "formula", *,
                       dtype=np.int64)
     slot = float(protocol.dtau + protocol.guard)
     # the core's options exactly as the per-message path sets them
-    run = ChunkedRun(k.advance_noisy, y0, p0, modes0, k.workspace(4),
+    run = ChunkedRun(k.advance, y0, p0, modes0, k.workspace(4),
                      (np.array([0.0, slot]), levels[:1], lo[:1], hi[:1]), rec_width=8,
                      h0=min(1e-3, 1e-3 * slot), rtol=channel.rtol, atol=channel.atol,
                      merge_tol=channel.merge_tol, noise_dt=channel.noise_dt, record=False,

@@ -119,8 +119,6 @@ def preparing(t_end: float, what: str) -> Iterator[None]:
     try:
         yield
     except KeyboardInterrupt as exc:
-        if " at tau = " in str(exc):
-            raise
         code = int(getattr(exc, "exit_code", 130))
         signum = code - 128 if code - 128 in (signal.SIGINT, signal.SIGTERM) else signal.SIGINT
         line = stopped_line(signum, 0.0, t_end, f"{what}, preparing",
@@ -133,7 +131,8 @@ class ChunkedRun:
     """The state of one integration by the core, advanced chunk by chunk.
 
     Args:
-        advance: a model's compiled entry point (``_reduced_kernel.advance``, ...).
+        advance: a model's compiled entry point (``_reduced_kernel.advance``, ...); with
+            ``noisy`` the run uses its variant with the noise code (``advance_noisy``).
         y0, p, modes: initial state, parameter vector and switching modes (copied).
         ws: the model's workspace tuple.
         segments: ``(switch_times, E, Phi2_minus, Phi2_plus)`` of the strain schedule.
@@ -188,6 +187,9 @@ class ChunkedRun:
         from hgchan.channel import _rodas as core
 
         self._core = core
+        if self.noisy:  # the model's variant compiled with the noise code (_rodas.specialise)
+            self.advance = getattr(self.advance, "with_noise", self.advance)
+            self.kernel_name += " with chemical noise" if self.kernel_name else ""
         self.y = np.array(self.y0, dtype=float)
         self.p = np.array(self.p, dtype=float)
         self.modes = np.array(self.modes, dtype=np.int64)

@@ -146,14 +146,11 @@ class ReducedChannel(Channel):
         p = self.parameters(float(levels[0]), table=False)  # begin_segment fills it
         modes = np.array([1 if y0[1 + 2 * g] > s.Y_star else 0 for g in range(2)])
         run = ChunkedRun(
-            k.advance_noisy if s.chemical_noise > 0 else k.advance, y0, p, modes,
-            k.workspace(y0.size), segments, rec_width=y0.size + 4,
+            k.advance, y0, p, modes, k.workspace(y0.size), segments, rec_width=y0.size + 4,
             h0=min(1e-3, 1e-3 * float(np.min(np.diff(schedule.switch_times)))),
             rtol=self.rtol, atol=self.atol, merge_tol=self.merge_tol, noise_dt=self.noise_dt,
             record=self.record, jumps=True, noisy=s.chemical_noise > 0, seed=s.seed,
-            max_steps=self.max_steps,
-            kernel_name="the reduced-model kernel" + (" with chemical noise"
-                                                      if s.chemical_noise > 0 else ""))
+            max_steps=self.max_steps, kernel_name="the reduced-model kernel")
         return run
 
     def _trace(self, run: ChunkedRun) -> ChannelTrace:
