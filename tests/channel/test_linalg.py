@@ -1,7 +1,9 @@
-"""The kernels' small LU (hgchan.channel._linalg) and borrowed arrays (_borrow).
+"""The kernels' small LU and 4x4 block inverse (hgchan.channel._linalg) and borrowed arrays
+(_borrow).
 
-References: numpy.linalg.solve (LAPACK gesv) on the same matrices; the pivoting cases are
-built so that a solve without row exchanges would divide by zero.
+References: numpy.linalg.solve / numpy.linalg.inv (LAPACK gesv) on the same matrices; the
+pivoting cases are built so that a solve without row exchanges would divide by zero, and
+the block inverse must refuse them.
 """
 
 from __future__ import annotations
@@ -11,7 +13,8 @@ import pytest
 from numba import njit
 
 from hgchan.channel._borrow import borrowed
-from hgchan.channel._linalg import lu_factor, lu_solve, lu_solve_transposed
+from hgchan.channel._linalg import (block_inverse4, lu_factor, lu_solve, lu_solve_transposed,
+                                   matvec4)
 
 
 @njit(cache=True)
@@ -53,6 +56,62 @@ def test_transposed_solve_matches_lapack(A):
     b = np.arange(1.0, A.shape[0] + 1.0)
     np.testing.assert_allclose(_solve(A, b, True), np.linalg.solve(A.T, b), rtol=1e-12,
                                atol=1e-14)
+
+
+@njit(cache=True)
+def _block_solve(A, b):
+    W = np.full((4, 4), np.nan)
+    ok = block_inverse4(A.copy(), W)
+    x = np.zeros(6)
+    x[1:5] = b
+    if ok:
+        matvec4(W, x, 1)  # at an offset: the neighbours stay untouched
+    return ok, W, x
+
+
+def _brusselator_like(rng, fac):
+    """fac I - J for a random J with the reduced model's pattern (two 2x2 kinetic blocks,
+    diagonal coupling), the matrices the reduced kernel's hot path inverts."""
+    J = np.zeros((4, 4))
+    J[:2, :2] = rng.normal(scale=50.0, size=(2, 2))
+    J[2:, 2:] = rng.normal(scale=50.0, size=(2, 2))
+    w1, w2 = rng.uniform(1.0, 40.0, size=2)
+    J[0, 2] = J[1, 3] = w1
+    J[2, 0] = J[3, 1] = w2
+    J -= np.diag([w1, w1, w2, w2])
+    return fac * np.eye(4) - J
+
+
+def _block_cases():
+    rng = np.random.default_rng(11)
+    yield rng.normal(size=(4, 4)) + 4 * np.eye(4)
+    yield np.array([[0.0, 1.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0],
+                    [0.0, 0.0, 0.0, 2.0], [0.0, 0.0, 3.0, 1.0]])  # zero diagonal, no pivot
+    for fac in (1e-2, 1.0, 4e2, 4e6):
+        yield _brusselator_like(rng, fac)
+
+
+@pytest.mark.parametrize("A", list(_block_cases()))
+def test_block_inverse_matches_lapack(A):
+    b = np.arange(1.0, 5.0)
+    ok, W, x = _block_solve(A, b)
+    assert ok
+    inv = np.linalg.inv(A)
+    scale = np.abs(inv).max()
+    np.testing.assert_allclose(W, inv, rtol=0, atol=1e-12 * scale)
+    assert x[0] == 0.0 and x[-1] == 0.0
+    np.testing.assert_allclose(x[1:5], np.linalg.solve(A, b), rtol=0,
+                               atol=1e-12 * scale * 4.0)
+
+
+@pytest.mark.parametrize("A", [
+    np.array([[1.0, 1.0, 1.0, 0.0], [1.0, 1.0, 0.0, 1.0],
+              [1.0, 0.0, 1.0, 0.0], [0.0, 1.0, 0.0, 1.0]]),  # leading block singular
+    np.array([[1.0, 0.0, 1.0, 0.0], [0.0, 1.0, 0.0, 1.0],
+              [1.0, 0.0, 1.0, 0.0], [0.0, 1.0, 0.0, 1.0 + 1e-9]]),  # Schur block ~ 0
+])
+def test_block_inverse_refuses_what_needs_pivoting(A):
+    assert not _block_solve(A, np.ones(4))[0]
 
 
 @njit

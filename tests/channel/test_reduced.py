@@ -74,6 +74,30 @@ def test_jacobian_matches_finite_differences(modes, variant, rng):
         assert np.allclose(J, fd, rtol=1e-6, atol=1e-6)
 
 
+@pytest.mark.parametrize("fac", [1e-2, 4.0, 4e3])
+def test_factor_and_solve_give_the_stage_matrix_inverse(fac, rng):
+    """The kernel's linear algebra solves (fac I - J) x = b, against numpy.linalg.solve: on
+    the hot path's Jacobians (explicit block inverse) and on a matrix whose leading 2x2 block
+    is singular, where it must fall back to the pivoting LU."""
+    scene = Scene(Q=40.0, Phi_inf=1.5)
+    cases = [_jac(scene, rng.uniform(0.05, 65.0, 4), 1, 0, E=0.3)[0] for _ in range(3)]
+    A = np.array([[1.0, 1.0, 1.0, 0.0], [1.0, 1.0, 0.0, 1.0],
+                  [1.0, 0.0, 1.0, 0.0], [0.0, 1.0, 0.0, 1.0]])
+    cases.append(fac * np.eye(4) - A)  # fac I - J = A
+    for i, J in enumerate(cases):
+        ws = k.workspace(4)
+        ws[0][:] = J
+        k.factor(ws, fac)
+        assert (ws[2][0] >= 0) == (i == 3)  # the LU fallback, and only there
+        b = np.zeros(6)
+        b[1:5] = rng.normal(size=4)
+        x = b.copy()
+        k.solve(ws, x, 1, fac)
+        ref = np.linalg.solve(fac * np.eye(4) - J, b[1:5])
+        assert np.allclose(x[1:5], ref, rtol=1e-11, atol=1e-13 * np.abs(ref).max())
+        assert x[0] == 0.0 and x[5] == 0.0
+
+
 @pytest.mark.parametrize("A", [1.0, 2.0])
 def test_uncoupled_eigenvalues_are_two_brusselator_blocks(A):
     B = 1 + A * A  # Hopf point: each block has eigenvalues +-iA

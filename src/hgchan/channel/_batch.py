@@ -38,7 +38,7 @@ from numba import njit
 
 from hgchan.channel import _rodas as core
 from hgchan.channel._cache import stamp_cached
-from hgchan.channel._reduced_kernel import advance_noisy
+from hgchan.channel._reduced_kernel import advance_noisy, workspace
 
 # counts[] layout
 K_MESSAGES, K_SYMBOLS, K_ERRORS, K_BIT_ERRORS, K_STRAIN_N, K_PERIOD_N = range(6)
@@ -87,9 +87,7 @@ def run_messages(symbols, starts, seeds, lv_E, lv_lo, lv_hi, slot, guard, settle
     n_thr = thresholds.shape[0]
     keep = decided.shape[0] >= symbols.shape[0]
     n_state = y0.shape[0]
-    ws = (np.empty((n_state, n_state)), np.empty((n_state, n_state)),
-          np.empty(n_state, dtype=np.int64), np.empty(n_state), np.empty(n_state),
-          np.empty(n_state), np.empty(n_state))
+    ws = workspace(n_state)
     y = np.empty(n_state)
     p = np.empty(p0.shape[0])
     modes = np.empty(2, dtype=np.int64)

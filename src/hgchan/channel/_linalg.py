@@ -94,4 +94,81 @@ def lu_solve_transposed(LU, piv, b):
         b[q] = t
 
 
+@njit(cache=True, inline="always")
+def block_inverse4(M, W):
+    r"""The inverse of the 4x4 matrix M into W by its 2x2 blocks, or False (W untouched in
+    part) when the leading block is too ill-conditioned to eliminate without pivoting.
+
+    With :math:`M = \begin{pmatrix} A & B \\ C & D \end{pmatrix}`,
+    :math:`X = A^{-1} B`, :math:`Y = C A^{-1}` and the Schur complement
+    :math:`S = D - C A^{-1} B`:
+
+    .. math::
+
+        M^{-1} = \begin{pmatrix} A^{-1} + X S^{-1} Y & -X S^{-1} \\
+                                 -S^{-1} Y & S^{-1} \end{pmatrix}
+
+    Every product is 2x2, so the work is a few dozen independent multiplications and two
+    divisions, and a solve is then one matrix-vector product (:func:`matvec4`): four
+    independent dot products instead of :func:`lu_solve`'s two dependent substitution
+    chains. Refused (for :func:`lu_factor` with pivoting) when
+    :math:`|\det A| \le 10^{-6} \max|A|^2` or :math:`|\det S| \le 10^{-6} \max|S|^2`.
+    """
+    a00, a01, a10, a11 = M[0, 0], M[0, 1], M[1, 0], M[1, 1]
+    da = a00 * a11 - a01 * a10
+    sa = max(max(abs(a00), abs(a01)), max(abs(a10), abs(a11)))
+    if not abs(da) > 1e-6 * sa * sa:
+        return False
+    ia = 1.0 / da
+    i00, i01, i10, i11 = a11 * ia, -a01 * ia, -a10 * ia, a00 * ia
+    b00, b01, b10, b11 = M[0, 2], M[0, 3], M[1, 2], M[1, 3]
+    c00, c01, c10, c11 = M[2, 0], M[2, 1], M[3, 0], M[3, 1]
+    # X = A^-1 B, Y = C A^-1
+    x00 = i00 * b00 + i01 * b10
+    x01 = i00 * b01 + i01 * b11
+    x10 = i10 * b00 + i11 * b10
+    x11 = i10 * b01 + i11 * b11
+    y00 = c00 * i00 + c01 * i10
+    y01 = c00 * i01 + c01 * i11
+    y10 = c10 * i00 + c11 * i10
+    y11 = c10 * i01 + c11 * i11
+    # S = D - C X
+    s00 = M[2, 2] - (c00 * x00 + c01 * x10)
+    s01 = M[2, 3] - (c00 * x01 + c01 * x11)
+    s10 = M[3, 2] - (c10 * x00 + c11 * x10)
+    s11 = M[3, 3] - (c10 * x01 + c11 * x11)
+    ds = s00 * s11 - s01 * s10
+    ss = max(max(abs(s00), abs(s01)), max(abs(s10), abs(s11)))
+    if not abs(ds) > 1e-6 * ss * ss:
+        return False
+    iss = 1.0 / ds
+    t00, t01, t10, t11 = s11 * iss, -s01 * iss, -s10 * iss, s00 * iss
+    # top right -X S^-1, bottom left -S^-1 Y, top left A^-1 - (top right) Y
+    r00 = -(x00 * t00 + x01 * t10)
+    r01 = -(x00 * t01 + x01 * t11)
+    r10 = -(x10 * t00 + x11 * t10)
+    r11 = -(x10 * t01 + x11 * t11)
+    W[0, 2], W[0, 3], W[1, 2], W[1, 3] = r00, r01, r10, r11
+    W[2, 0] = -(t00 * y00 + t01 * y10)
+    W[2, 1] = -(t00 * y01 + t01 * y11)
+    W[3, 0] = -(t10 * y00 + t11 * y10)
+    W[3, 1] = -(t10 * y01 + t11 * y11)
+    W[0, 0] = i00 - (r00 * y00 + r01 * y10)
+    W[0, 1] = i01 - (r00 * y01 + r01 * y11)
+    W[1, 0] = i10 - (r10 * y00 + r11 * y10)
+    W[1, 1] = i11 - (r10 * y01 + r11 * y11)
+    W[2, 2], W[2, 3], W[3, 2], W[3, 3] = t00, t01, t10, t11
+    return True
+
+
+@njit(cache=True, inline="always")
+def matvec4(W, b, o):
+    """``b[o:o+4] <- W b[o:o+4]`` for a 4x4 W (the inverse of :func:`block_inverse4`)."""
+    v0, v1, v2, v3 = b[o], b[o + 1], b[o + 2], b[o + 3]
+    b[o] = W[0, 0] * v0 + W[0, 1] * v1 + W[0, 2] * v2 + W[0, 3] * v3
+    b[o + 1] = W[1, 0] * v0 + W[1, 1] * v1 + W[1, 2] * v2 + W[1, 3] * v3
+    b[o + 2] = W[2, 0] * v0 + W[2, 1] * v1 + W[2, 2] * v2 + W[2, 3] * v3
+    b[o + 3] = W[3, 0] * v0 + W[3, 1] * v1 + W[3, 2] * v2 + W[3, 3] * v3
+
+
 stamp_cached(globals())  # recompiled when any kernel source changes (see _cache)

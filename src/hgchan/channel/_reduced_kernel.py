@@ -5,8 +5,10 @@ the float array ``p`` (indices ``P_*``); the switching state of each gel in ``mo
 0 swollen (``Y_i`` below ``Y*``), 1 deswollen (above), 2 sliding on ``Y_i = Y*`` (Filippov).
 
 The core integrates; this module supplies the model: right-hand side (Brusselator from
-:mod:`hgchan.physics.kinetics` plus the coupling), analytic Jacobian, dense 4x4 LU, the
-event functions and the mode switches. A threshold crossing of gel i is a root of
+:mod:`hgchan.physics.kinetics` plus the coupling), analytic Jacobian, the 4x4 stage
+matrix's inverse by 2x2 blocks (:func:`~hgchan.channel._linalg.block_inverse4`; a pivoting
+LU where that is ill-conditioned, and for 6 states), the event functions and the mode
+switches. A threshold crossing of gel i is a root of
 :math:`Y_i - Y^*` in the direction its mode watches. Crossings of the other gel within
 ``merge_tol`` of the first are switched together. After a switch the new vector field is
 checked: if it points back across the threshold while the old one pointed forward, the gel
@@ -23,7 +25,7 @@ from numba import njit
 
 from hgchan.channel import _rodas as core
 from hgchan.channel._cache import stamp_cached
-from hgchan.channel._linalg import lu_factor, lu_solve
+from hgchan.channel._linalg import block_inverse4, lu_factor, lu_solve, matvec4
 from hgchan.physics import kinetics
 
 # parameter vector layout
@@ -195,7 +197,7 @@ def jac_pure(y, p, m1, m2, J):
 
 
 # ------------------------------------------------------------------ the core's interface
-# workspace: (J, M, piv, tmp, f0, ytmp, ftmp). Functions the core calls from one place are
+# workspace: (J, M, piv, tmp, f0, ytmp, ftmp, W). Functions the core calls from one place are
 # inlined into it (one compiled unit less each: cold compile time); ``event`` and ``record``,
 # called from several places, are compiled once and called.
 
@@ -254,25 +256,42 @@ def jacobian(y, p, modes, ws):
 
 @njit(cache=True, inline="always")
 def factor(ws, fac):
+    r"""Prepare solves with :math:`M = \mathrm{fac}\,I - J`. Four states: the explicit
+    inverse by 2x2 blocks into ``ws[1]`` (``piv[0] = -1`` marks it), an LU with pivoting
+    where that elimination would be ill-conditioned; otherwise LU."""
     J, M, piv = ws[0], ws[1], ws[2]
     n = J.shape[0]
+    if n == 4:
+        W = ws[7]
+        for i in range(4):
+            for j in range(4):
+                W[i, j] = -J[i, j]
+            W[i, i] += fac
+        if block_inverse4(W, M):
+            piv[0] = -1
+            return
+        for i in range(4):
+            for j in range(4):
+                M[i, j] = W[i, j]
+        lu_factor(M, piv, 4)  # a constant size: the loops unroll
+        return
     for i in range(n):
         for j in range(n):
             M[i, j] = -J[i, j]
         M[i, i] += fac
-    if n == 4:
-        lu_factor(M, piv, 4)  # a constant size: the loops unroll (the hot 4-state case)
-    else:
-        lu_factor(M, piv, n)
+    lu_factor(M, piv, n)
 
 
 @njit(cache=True, inline="always")
 def solve(ws, b, o, fac):
-    M = ws[1]
+    M, piv = ws[1], ws[2]
     if M.shape[0] == 4:
-        lu_solve(M, ws[2], b, o, 4)  # a constant size: the loops unroll (the hot case)
+        if piv[0] < 0:
+            matvec4(M, b, o)  # M holds the inverse (factor)
+        else:
+            lu_solve(M, piv, b, o, 4)  # a constant size: the loops unroll
     else:
-        lu_solve(M, ws[2], b, o, M.shape[0])
+        lu_solve(M, piv, b, o, M.shape[0])
 
 
 @njit(cache=True, inline="always")
@@ -453,10 +472,12 @@ def record(t, y, p, modes, ws, rec, i):
     rec[i, 3 + n] = p[P_E]
 
 
-def workspace(n: int) -> tuple:
-    """Scratch arrays of :func:`advance` for ``n`` states."""
+@njit(cache=True)
+def workspace(n):
+    """Scratch arrays of :func:`advance` for ``n`` states (callable from compiled code:
+    the batch kernel takes the same tuple)."""
     return (np.empty((n, n)), np.empty((n, n)), np.empty(n, dtype=np.int64), np.empty(n),
-            np.empty(n), np.empty(n), np.empty(n))
+            np.empty(n), np.empty(n), np.empty(n), np.empty((n, n)))
 
 
 step, advance, advance_noisy = core.specialise(sys.modules[__name__])

@@ -14,11 +14,14 @@ What the core does, for every model:
   Jacobian reused across rejections (same state, same matrix).
 - **Events**: an event function :math:`g` fires where it becomes non-negative. The first
   crossing in an accepted step is located on the *exact step map*
-  :math:`h' \mapsto g(\Phi_{h'}(y_0))` by the Illinois method, and the state on the crossed
-  side of the bracket is kept, so the solver restarts from a state integrated exactly to the
-  event (never interpolated) and cannot fire the same crossing again. The location ends
-  when that state has :math:`0 \le g \le` ``root_g`` :math:`(g(y_1) - g(y_0))` (default
+  :math:`h' \mapsto g(\Phi_{h'}(y_0))` by the Illinois method, and a state on the crossed
+  side is kept, so the solver restarts from a state integrated exactly to the event (never
+  interpolated) and cannot fire the same crossing again. The location ends when a trial
+  state has :math:`0 \le g \le g_{tol} =` ``root_g`` :math:`(g(y_1) - g(y_0))` (default
   ``1e-4 rtol``: far inside the integration's own error), or at the step's resolution. The
+  iteration aims at :math:`g = g_{tol}/2`, the middle of that window, so that an iterate
+  close to the root ends it from either side (aiming at 0, the iterates that converge from
+  the uncrossed side never do: 8 % fewer location steps at rtol 1e-2). The
   model then switches its modes (and merges coincident crossings, enters sliding, ...).
 - **Chatter guard**: eight switches of one gel within :math:`10^{-6}` is a failure, not a hang.
 - **Noise**: with chemical noise on, the step is capped at ``noise_dt`` and the model's
@@ -377,32 +380,43 @@ def _templates():
                     # with t, left switch states 1e-3 off late in long runs), or when the
                     # bracket is down to the resolution of the step
                     g_tol = opts[O_ROOT_G] * (ghi - glo)
+                    # the iteration aims at the middle of the window [0, g_tol]
+                    target = 0.5 * g_tol
                     for i in range(n):
                         ytry[i] = y1[i]
-                    side = np.int64(0)
-                    for it in range(ROOT_ITERS):
-                        if glo != ghi:
-                            hx = hi - ghi * (hi - lo) / (ghi - glo)
-                        else:
-                            hx = 0.5 * (lo + hi)
-                        if not (lo < hx < hi):
-                            hx = 0.5 * (lo + hi)
-                        model_step(y, hx, p, modes, ws, K, ys, f, yr)
-                        root_steps += 1
-                        if model_has_fast and fast:
-                            gx = model_event_fast(yr, p, modes, gel, which)
-                        else:
-                            gx = model_event(yr, p, modes, gel, which, ws)
-                        crossed = gx >= 0.0
-                        if crossed:
-                            for i in range(n):
-                                ytry[i] = yr[i]
-                        lo, hi, glo, ghi, side = illinois_update(crossed, hx, gx, lo, hi, glo,
-                                                                 ghi, side)
-                        if crossed and gx <= g_tol:
-                            break
-                        if hi - lo <= 4e-16 * hi + opts[O_ROOT_ABS]:
-                            break
+                    h_try = hi
+                    if ghi > g_tol:
+                        glo -= target
+                        ghi -= target
+                        side = np.int64(0)
+                        for it in range(ROOT_ITERS):
+                            if glo != ghi:
+                                hx = hi - ghi * (hi - lo) / (ghi - glo)
+                            else:
+                                hx = 0.5 * (lo + hi)
+                            if not (lo < hx < hi):
+                                hx = 0.5 * (lo + hi)
+                            model_step(y, hx, p, modes, ws, K, ys, f, yr)
+                            root_steps += 1
+                            if model_has_fast and fast:
+                                gx = model_event_fast(yr, p, modes, gel, which)
+                            else:
+                                gx = model_event(yr, p, modes, gel, which, ws)
+                            if 0.0 <= gx <= g_tol:
+                                for i in range(n):
+                                    ytry[i] = yr[i]
+                                h_try = hx
+                                break
+                            crossed = gx >= target
+                            if crossed:
+                                for i in range(n):
+                                    ytry[i] = yr[i]
+                                h_try = hx
+                            lo, hi, glo, ghi, side = illinois_update(crossed, hx, gx - target, lo,
+                                                                     hi, glo, ghi, side)
+                            if hi - lo <= 4e-16 * hi + opts[O_ROOT_ABS]:
+                                break
+                    hi = h_try
                     # ytry: the state integrated exactly to the event, on the crossed side
                     for i in range(n):
                         y[i] = ytry[i]
