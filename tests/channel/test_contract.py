@@ -144,6 +144,25 @@ def test_the_kernel_without_noise_code_computes_what_the_noisy_one_does(name, mo
     assert quiet.stats["steps"] == noisy.stats["steps"]
 
 
+@pytest.mark.parametrize("name", [pytest.param(n, marks=[pytest.mark.slow] if n == "full"
+                                                else []) for n in BUILTIN])
+def test_the_variant_with_the_step_inlined_computes_what_the_called_one_does(name,
+                                                                             monkeypatch):
+    """``advance_noisy.inlined`` (the batch kernel's) is ``advance_noisy`` with the step
+    inlined: the same steps to the last bit. (The full model's variant is compiled only
+    for this test: slow.)"""
+    import importlib
+
+    kernel = importlib.import_module(KERNELS[name])
+    scene, options = SCENES[name]
+    monkeypatch.setattr(kernel, "advance", kernel.advance_noisy)
+    called = channel_for(load_scene(scene), model=name, **options).transmit(SCHEDULE)
+    monkeypatch.setattr(kernel, "advance", kernel.advance_noisy.inlined)
+    inlined = channel_for(load_scene(scene), model=name, **options).transmit(SCHEDULE)
+    assert np.array_equal(called.t, inlined.t) and np.array_equal(called.Y, inlined.Y)
+    assert called.stats["steps"] == inlined.stats["steps"]
+
+
 def test_the_kernel_without_noise_code_refuses_noise_instead_of_dropping_it():
     run = _reduced_run(20_000, 4096, noisy=True, quiet_kernel=True)
     assert run.status == 7 and "without it" in FAILURES[run.status]

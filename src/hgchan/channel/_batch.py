@@ -3,9 +3,9 @@ r"""Compiled batch path of the reduced channel: many messages, one call, counts 
 :func:`run_messages` sends a batch of independent messages through the whole link in
 compiled code: per message it builds the strain table (one segment per slot), integrates it
 with the integrator core specialised for the reduced model
-(:data:`hgchan.channel._reduced_kernel.advance_noisy`, record off: no trace), turns gel 1's
-events into the zero-crossing receiver's crossings, measures the window periods and decides
-each window, and adds the outcome to the counts. Nothing per symbol runs in Python.
+(:data:`hgchan.channel._reduced_kernel.advance_noisy` in its variant with the step inlined;
+record off: no trace), turns gel 1's events into the zero-crossing receiver's crossings,
+measures the window periods and decides each window, and adds the outcome to the counts. Nothing per symbol runs in Python.
 
 Why the events are the receiver's crossings. With instant swelling, gel 1's width is
 :math:`1/\Phi_1` with :math:`\Phi_1 \in \{1, \Phi_\infty\}`: piecewise constant, high while
@@ -39,6 +39,8 @@ from numba import njit
 from hgchan.channel import _rodas as core
 from hgchan.channel._cache import stamp_cached
 from hgchan.channel._reduced_kernel import advance_noisy, workspace
+
+_advance = advance_noisy.inlined  # the same numbers as advance_noisy, the step inlined
 
 # counts[] layout
 K_MESSAGES, K_SYMBOLS, K_ERRORS, K_BIT_ERRORS, K_STRAIN_N, K_PERIOD_N = range(6)
@@ -138,9 +140,8 @@ def run_messages(symbols, starts, seeds, lv_E, lv_lo, lv_hi, slot, guard, settle
             ictl[core.I_NREC] = 0
             ictl[core.I_NEV] = 0
             # the variant with the noise code: one kernel for cells with and without noise
-            result = advance_noisy(y, p, modes, ws, ctl, ictl, opts, swt, swn, seg_t, seg_E,
-                                   seg_lo, seg_hi, np.inf, 1 << 40, rec, evt, evi, flags,
-                                   seeds[msg])
+            result = _advance(y, p, modes, ws, ctl, ictl, opts, swt, swn, seg_t, seg_E,
+                              seg_lo, seg_hi, np.inf, 1 << 40, rec, evt, evi, flags, seeds[msg])
             # gel index 0 is the receiver: its reswells are the crossings; the windows
             # before a crossing's window are complete
             for e in range(ictl[core.I_NEV]):

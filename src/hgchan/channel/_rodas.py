@@ -20,8 +20,12 @@ What the core does, for every model:
   state has :math:`0 \le g \le g_{tol} =` ``root_g`` :math:`(g(y_1) - g(y_0))` (default
   ``1e-4 rtol``: far inside the integration's own error), or at the step's resolution. The
   iteration aims at :math:`g = g_{tol}/2`, the middle of that window, so that an iterate
-  close to the root ends it from either side (aiming at 0, the iterates that converge from
-  the uncrossed side never do: 8 % fewer location steps at rtol 1e-2). The
+  close to the root ends it from either side. Its first trial is the root of the cubic
+  Hermite interpolant of g over the step (:func:`hermite_root`, from g and its rate along
+  the flow at both ends), the second a Newton step with that interpolant's slope, then
+  secants, each kept inside the Illinois bracket (:func:`next_trial`). Measured on the
+  reduced model: 2.5 exact steps per event at rtol 1e-2 and 1.9 at 1e-5, where the Illinois
+  iteration from the whole step took 4.6 and 4.8. The
   model then switches its modes (and merges coincident crossings, enters sliding, ...).
 - **Chatter guard**: eight switches of one gel within :math:`10^{-6}` is a failure, not a hang.
 - **Noise**: with chemical noise on, the step is capped at ``noise_dt`` and the model's
@@ -116,6 +120,7 @@ N_OPTS = 7
 F_RECORD, F_JUMPS, F_NOISY = 1, 2, 4
 
 ROOT_ITERS = 80
+ROOT_RATE_STEP = 1e-7  # the difference along f for g's rate, as a fraction of the step
 CHATTER_SWITCHES = 8
 CHATTER_WINDOW = 1e-6
 BUFFER_MARGIN = 8  # rows / events one step can add at most
@@ -160,6 +165,64 @@ def illinois_update(crossed, hx, gx, lo, hi, glo, ghi, side):
     if side == -1:
         ghi *= 0.5
     return hx, hi, gx, ghi, -1
+
+
+@njit(cache=True)
+def hermite_root(g0, g1, m0, m1):
+    r"""Root in (0, 1) of the cubic Hermite interpolant of g on the step, and its slope there.
+
+    :math:`p(\theta) = H_{00} g_0 + H_{10} m_0 + H_{01} g_1 + H_{11} m_1` with the Hermite basis
+    :math:`H_{00} = 2\theta^3 - 3\theta^2 + 1`, :math:`H_{10} = \theta^3 - 2\theta^2 + \theta`,
+    :math:`H_{01} = 3\theta^2 - 2\theta^3`, :math:`H_{11} = \theta^3 - \theta^2`, so that
+    :math:`p(0) = g_0 < 0 \le p(1) = g_1`, and :math:`p'(0) = m_0`, :math:`p'(1) = m_1` (the
+    rates times the step). Found by the Illinois method on :math:`[0, 1]` to 1e-9 (a few
+    dozen flops; the exact steps it saves cost a few hundred each). Returns
+    ``(theta, p'(theta))`` with :math:`p(\theta) \ge 0`.
+
+    >>> th, dp = hermite_root(-1.0, 1.0, 2.0, 2.0)  # p = 2 theta - 1: root 1/2, slope 2
+    >>> round(th, 9), round(dp, 9)
+    (0.5, 2.0)
+    """
+    lo, hi, plo, phi = 0.0, 1.0, g0, g1
+    side = 0
+    th = 0.5
+    for _ in range(60):
+        th = hi - phi * (hi - lo) / (phi - plo) if phi != plo else 0.5 * (lo + hi)
+        if not (lo < th < hi):
+            th = 0.5 * (lo + hi)
+        t2 = th * th
+        t3 = t2 * th
+        pv = ((2.0 * t3 - 3.0 * t2 + 1.0) * g0 + (t3 - 2.0 * t2 + th) * m0
+              + (3.0 * t2 - 2.0 * t3) * g1 + (t3 - t2) * m1)
+        lo, hi, plo, phi, side = illinois_update(pv >= 0.0, th, pv, lo, hi, plo, phi, side)
+        if pv == 0.0 or hi - lo <= 1e-9:
+            break
+    th = hi  # the end where p >= 0
+    t2 = th * th
+    dp = ((6.0 * t2 - 6.0 * th) * (g0 - g1) + (3.0 * t2 - 4.0 * th + 1.0) * m0
+          + (3.0 * t2 - 2.0 * th) * m1)
+    return th, dp
+
+
+@njit(cache=True, inline="always")
+def next_trial(it, th, dp, h, hx1, gx1, hx0, gx0, lo, hi, glo, ghi):
+    """Trial step of event-location iteration ``it``: the Hermite root (``th h``), then one
+    Newton step with the Hermite slope ``dp`` (per unit ``theta``), then secants through the
+    last two trials (``hx1, gx1`` the latest); any of them outside the bracket
+    ``(lo, hi)`` gives the Illinois point, and that outside it the bisection."""
+    if it == 0:
+        hx = th * h
+    elif it == 1:
+        hx = hx1 - gx1 * h / dp if dp != 0.0 else -1.0
+    elif gx1 != gx0:
+        hx = hx1 - gx1 * (hx1 - hx0) / (gx1 - gx0)
+    else:
+        hx = -1.0
+    if not (lo < hx < hi):
+        hx = hi - ghi * (hi - lo) / (ghi - glo) if glo != ghi else -1.0
+        if not (lo < hx < hi):
+            hx = 0.5 * (lo + hi)
+    return hx
 
 
 @njit(cache=True, inline="always")
@@ -388,14 +451,31 @@ def _templates():
                     if ghi > g_tol:
                         glo -= target
                         ghi -= target
-                        side = np.int64(0)
-                        for it in range(ROOT_ITERS):
-                            if glo != ghi:
-                                hx = hi - ghi * (hi - lo) / (ghi - glo)
+                        # g's rate along the flow at both ends (a difference along f: one
+                        # rhs and one event each) for the Hermite model of the first trials
+                        m0 = 0.0
+                        m1 = 0.0
+                        for end in range(2):
+                            src = y if end == 0 else ytry
+                            if model_has_fast and fast:
+                                model_rhs_fast(src, p, modes, f)
                             else:
-                                hx = 0.5 * (lo + hi)
-                            if not (lo < hx < hi):
-                                hx = 0.5 * (lo + hi)
+                                model_rhs(src, p, modes, f, ws)
+                            for i in range(n):
+                                ys[i] = src[i] + ROOT_RATE_STEP * h * f[i]
+                            if model_has_fast and fast:
+                                ge = model_event_fast(ys, p, modes, gel, which)
+                            else:
+                                ge = model_event(ys, p, modes, gel, which, ws)
+                            if end == 0:
+                                m0 = (ge - target - glo) / ROOT_RATE_STEP
+                            else:
+                                m1 = (ge - target - ghi) / ROOT_RATE_STEP
+                        th, dp = hermite_root(glo, ghi, m0, m1)
+                        side = np.int64(0)
+                        hx1, gx1, hx0, gx0 = 0.0, 0.0, 0.0, 0.0
+                        for it in range(ROOT_ITERS):
+                            hx = next_trial(it, th, dp, h, hx1, gx1, hx0, gx0, lo, hi, glo, ghi)
                             model_step(y, hx, p, modes, ws, K, ys, f, yr)
                             root_steps += 1
                             if model_has_fast and fast:
@@ -412,6 +492,7 @@ def _templates():
                                 for i in range(n):
                                     ytry[i] = yr[i]
                                 h_try = hx
+                            hx0, gx0, hx1, gx1 = hx1, gx1, hx, gx - target
                             lo, hi, glo, ghi, side = illinois_update(crossed, hx, gx - target, lo,
                                                                      hi, glo, ghi, side)
                             if hi - lo <= 4e-16 * hi + opts[O_ROOT_ABS]:
@@ -503,7 +584,9 @@ def specialise(model: Any) -> Any:
     One source, one specialisation per model. ``advance`` has no chemical-noise code (the
     branches are removed at compile time: a scene without noise does not compile the
     Langevin kick) and fails with ``FAIL_NOISE`` if asked for noise; ``advance_noisy`` has
-    it. Without noise the two compute the same numbers.
+    it. Without noise the two compute the same numbers. ``advance_noisy.inlined`` is
+    ``advance_noisy`` with the step inlined (the same numbers, faster, twice the compile
+    time: for the batch kernel).
     """
     name = model.__name__.rsplit(".", 1)[-1].strip("_")
     step_t, advance_t = _templates()
@@ -521,24 +604,33 @@ def specialise(model: Any) -> Any:
     g["model_has_start"] = hasattr(model, "rhs_start")
     g["model_rhs_start"] = getattr(model, "rhs_start", None)
 
-    def compiled(tmpl: Any, qualname: str, noisy: bool) -> Any:
-        glb = dict(g, model_noisy=noisy)
+    def compiled(tmpl: Any, qualname: str, noisy: bool, inline: str = "never",
+                 **extra: Any) -> Any:
+        glb = dict(g, model_noisy=noisy, **extra)
         f = types.FunctionType(tmpl.__code__, glb, tmpl.__name__, tmpl.__defaults__,
                                tmpl.__closure__)
         f.__qualname__ = f"{qualname}_{name}"
         f.__doc__ = tmpl.__doc__
         f.__module__ = __name__
-        disp = njit(cache=True)(f)
+        disp = njit(cache=True, inline=inline)(f)
         stamp(disp)  # recompiled when any kernel source changes (the model's too: _cache)
         return disp
 
-    # the step is not inlined into advance: that was measured to add 3 s of compilation
-    # for no speed (the arrays it takes are borrowed, so the call counts no references)
+    # in advance and advance_noisy the step is a call: inlined at its two call sites (the
+    # step and the event location) it doubles the reduced model's cold compile (10 -> 21
+    # s). The inlined variant is 1.35x faster per step on the 4-state model (295 -> 222 ns
+    # per step: the step's scratch arrays are then known to be advance's own, so nothing
+    # is reloaded after each store). It is for the batch kernel, whose compilation is once
+    # per installation (measured: 22 -> 32 s; inlined at the step's call site only, 27 s
+    # and 117 instead of 107 us per symbol). Dispatchers compile on first use, so a model
+    # that never uses it never compiles it.
     step = compiled(step_t, "rodas_step", False)
     g["model_step"] = step
     quiet = compiled(advance_t, "advance", False)
     noisy = compiled(advance_t, "advance_noisy", True)
     quiet.with_noise = noisy  # ChunkedRun(noisy=True) switches to it
+    noisy.inlined = compiled(advance_t, "advance_inlined", True, model_step=compiled(
+        step_t, "rodas_step_inlined", False, inline="always"))
     return step, quiet, noisy
 
 stamp_cached(globals())
