@@ -63,9 +63,15 @@ EV_DESWELL, EV_RESWELL, EV_SLIDE_IN, EV_SLIDE_OUT, EV_STRAIN = (
 N_WHICH = 2  # event 0: the threshold (or a sliding gel's upper exit); 1: the lower exit
 # integer arguments as int64 values, never literals: numba compiles a separate copy of a
 # function for each literal integer it is called with
-I0, I1 = np.int64(0), np.int64(1)
+I0, I1, I3, I4 = np.int64(0), np.int64(1), np.int64(3), np.int64(4)
 _rates = njit(cache=True)(kinetics.brusselator_rates)
 _propensities = njit(cache=True)(kinetics.propensities)
+
+# Functions called only from compiled code are compiled with no_cpython_wrapper: no
+# Python entry point to generate (it unpacks every array argument: 0.03-0.08 s of
+# compilation each). Calling one of them from Python crashes the process; the functions
+# the tests and benchmarks call (rate, rhs_v, event_value, velocity_columns) keep theirs.
+_internal = dict(cache=True, no_cpython_wrapper=True)
 
 # summary columns recorded at every step
 S_T, S_A1, S_A2, S_X1, S_Y1, S_X2, S_Y2, S_PHI1, S_PHI2, S_Y0, S_YL, S_YI1, S_YI2, S_E = range(14)
@@ -80,7 +86,7 @@ def _widths(y, p):
     return a1 / n, (p[F_ELL] - a1 - a2) / n, a2 / n
 
 
-@njit(cache=True)
+@njit(**_internal)
 def phi_eq(y, p, gel, mode):
     r"""Interface equilibrium polymer fraction of a gel in a switching state.
 
@@ -106,7 +112,7 @@ def phi_eq(y, p, gel, mode):
     return lo + (hi - lo) * 0.5 * (1.0 + s)
 
 
-@njit(cache=True)
+@njit(**_internal)
 def velocities(y, p, modes):
     """Interface velocities (da1/dtau, da2/dtau) from the polymer gradient at each interface."""
     n = int(p[F_N])
@@ -125,7 +131,7 @@ def velocities(y, p, modes):
     return v1, v2
 
 
-@njit(cache=True)
+@njit(**_internal)
 def interface_Y(y, p, gel):
     """Y on the gel-water interface of one gel (flux-continuous face value)."""
     n = int(p[F_N])
@@ -288,7 +294,7 @@ def velocity_columns(y, p, v1, v2, Ucol):
     Ucol[9 * n + 1, 3] = 1.0
 
 
-@njit(cache=True)
+@njit(**_internal)
 def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, Wrow, f0, yp, fp):
     """Block-tridiagonal part (coloured differences, velocities fixed) and the rank-4 border.
 
@@ -331,13 +337,13 @@ def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, Wrow, f0, yp, fp):
             Wrow[r, i] = 0.0
     Wrow[0, nc * 3] = 1.0
     Wrow[1, nc * 3 + 1] = 1.0
-    idx = np.array([3 * (n - 1) + 2, 3 * (n - 2) + 2, 3 * (2 * n) + 2, 3 * (2 * n + 1) + 2,
-                    nc * 3, nc * 3 + 1, 3 * (n - 1) + 1, 3 * n + 1, 3 * (2 * n - 1) + 1,
-                    3 * (2 * n) + 1])
+    # a tuple, not an array: no list and array construction to compile
+    idx = (3 * (n - 1) + 2, 3 * (n - 2) + 2, 3 * (2 * n) + 2, 3 * (2 * n + 1) + 2,
+           nc * 3, nc * 3 + 1, 3 * (n - 1) + 1, 3 * n + 1, 3 * (2 * n - 1) + 1,
+           3 * (2 * n) + 1)
     for i in range(ntot):
         yp[i] = y[i]
-    for m in range(idx.shape[0]):
-        i = idx[m]
+    for i in idx:
         d = _fd_step(y[i])
         yp[i] = y[i] + d
         w1, w2 = velocities(yp, p, modes)
@@ -347,7 +353,15 @@ def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, Wrow, f0, yp, fp):
     return v1, v2
 
 
-@njit(cache=True)
+@njit(**_internal)
+def _lu_factor(M, piv, n):
+    """:func:`~hgchan.channel._linalg.lu_factor` compiled once for :func:`factor_blocks`'
+    3x3 and 4x4 factorisations (inlined, each of the two was its own copy; ``n`` an int64
+    value, never a literal)."""
+    lu_factor(M, piv, n)
+
+
+@njit(**_internal)
 def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, ntot, tmp3,
                   tmpv):
     """Factor M = fac I - J: block Thomas of the cell part, Woodbury capacitance."""
@@ -373,7 +387,7 @@ def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, nt
                     for m in range(3):
                         s += Gl[k, r, m] * (-Ublk[k - 1, m, c])
                     Fd[k, r, c] -= s
-        lu_factor(Fd[k], piv[k], 3)
+        _lu_factor(Fd[k], piv[k], I3)
     # Z = Mb^{-1} Ucol ; C = I - W Z
     for r in range(4):
         for i in range(ntot):
@@ -387,10 +401,10 @@ def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, nt
             for i in range(ntot):
                 s += Wrow[r, i] * Z[i, c]
             C[r, c] = (1.0 if r == c else 0.0) - s
-    lu_factor(C, cpiv, 4)
+    _lu_factor(C, cpiv, I4)
 
 
-@njit(cache=True)
+@njit(**_internal)
 def _block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3):
     """Solve Mb x = b in place (cells block-tridiagonal, the two a rows diagonal)."""
     nc = Fd.shape[0]
@@ -416,7 +430,7 @@ def _block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3):
     b[3 * nc + 1] /= fac
 
 
-@njit(cache=True)
+@njit(**_internal)
 def solve_blocks(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, b, fac, tmp3, t4):
     """x = M^{-1} b in place (Woodbury)."""
     _block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3)
@@ -495,7 +509,7 @@ def langevin_kick_cells(y, p, h):
         y[3 * k + 1] = abs(Y + sig * (s3 - s2)) * dx
 
 
-@njit(cache=True)
+@njit(**_internal)
 def _summary(t, y, p, modes, row):
     n = int(p[F_N])
     dx1, dxw, dx2 = _widths(y, p)
@@ -587,16 +601,26 @@ def error_norm(y, y1, K, o, rtol, atol, p):
     return np.sqrt(err / ntot)
 
 
-@njit(cache=True)
+# The core's functions that take the workspace tuple ``ws`` (17 arrays) are inlined
+# wrappers of compiled functions that do not: a compiled function with ``ws`` in its
+# signature unpacks all 17 arrays in its Python entry wrapper, about 0.08 s of compilation
+# each.
+
+@njit(cache=True, inline="always")
 def event(y, p, modes, gel, which, ws):
     return event_value(y, p, modes, gel, which)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev):
+    return switch_modes(y, p, modes, gel, which, t, merge_tol, ws[15], f, swt, swn, evt, evi,
+                        nev)
+
+
+@njit(**_internal)
+def switch_modes(y, p, modes, gel, which, t, merge_tol, yp, f, swt, swn, evt, evi, nev):
     """Switch ``gel`` (and the other gel if it crosses within ``merge_tol``); a switch back
     within the sliding window of the previous one puts the gel in the sliding state."""
-    yp = ws[15]
     ntot = y.shape[0]
     other = 1 - gel
     merge_other = False
@@ -638,10 +662,16 @@ def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev
     return nev, status, var
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def begin_segment(y, p, modes, E, lo, hi, first, ws):
-    """A new strain level; a change of strain acts on gel 2 undrained: its width scales by
-    (1-E_old)/(1-E_new) at fixed Phi and concentrations, the water gap gives up the width."""
+    return begin_strain(y, p, E, lo, hi)
+
+
+@njit(**_internal)
+def begin_strain(y, p, E, lo, hi):
+    """A new strain level (:func:`begin_segment`); a change of strain acts on gel 2
+    undrained: its width scales by (1-E_old)/(1-E_new) at fixed Phi and concentrations, the
+    water gap gives up the width."""
     n = int(p[F_N])
     nc = 3 * n
     stepped = E != p[F_E]
@@ -687,7 +717,7 @@ def check(y, p, atol):
     return OK, -1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def record(t, y, p, modes, ws, rec, i):
     _summary(t, y, p, modes, rec[i])
 
