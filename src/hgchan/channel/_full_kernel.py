@@ -67,12 +67,6 @@ I0, I1, I3, I4 = np.int64(0), np.int64(1), np.int64(3), np.int64(4)
 _rates = njit(cache=True)(kinetics.brusselator_rates)
 _propensities = njit(cache=True)(kinetics.propensities)
 
-# Functions called only from compiled code are compiled with no_cpython_wrapper: no
-# Python entry point to generate (it unpacks every array argument: 0.03-0.08 s of
-# compilation each). Calling one of them from Python crashes the process; the functions
-# the tests and benchmarks call (rate, rhs_v, event_value, velocity_columns) keep theirs.
-_internal = dict(cache=True, no_cpython_wrapper=True)
-
 # summary columns recorded at every step
 S_T, S_A1, S_A2, S_X1, S_Y1, S_X2, S_Y2, S_PHI1, S_PHI2, S_Y0, S_YL, S_YI1, S_YI2, S_E = range(14)
 N_SUMMARY = 14
@@ -86,7 +80,7 @@ def _widths(y, p):
     return a1 / n, (p[F_ELL] - a1 - a2) / n, a2 / n
 
 
-@njit(**_internal)
+@njit(cache=True)
 def phi_eq(y, p, gel, mode):
     r"""Interface equilibrium polymer fraction of a gel in a switching state.
 
@@ -112,7 +106,7 @@ def phi_eq(y, p, gel, mode):
     return lo + (hi - lo) * 0.5 * (1.0 + s)
 
 
-@njit(**_internal)
+@njit(cache=True)
 def velocities(y, p, modes):
     """Interface velocities (da1/dtau, da2/dtau) from the polymer gradient at each interface."""
     n = int(p[F_N])
@@ -131,7 +125,7 @@ def velocities(y, p, modes):
     return v1, v2
 
 
-@njit(**_internal)
+@njit(cache=True)
 def interface_Y(y, p, gel):
     """Y on the gel-water interface of one gel (flux-continuous face value)."""
     n = int(p[F_N])
@@ -294,7 +288,7 @@ def velocity_columns(y, p, v1, v2, Ucol):
     Ucol[9 * n + 1, 3] = 1.0
 
 
-@njit(**_internal)
+@njit(cache=True)
 def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, Wrow, f0, yp, fp):
     """Block-tridiagonal part (coloured differences, velocities fixed) and the rank-4 border.
 
@@ -353,7 +347,7 @@ def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, Wrow, f0, yp, fp):
     return v1, v2
 
 
-@njit(**_internal)
+@njit(cache=True)
 def _lu_factor(M, piv, n):
     """:func:`~hgchan.channel._linalg.lu_factor` compiled once for :func:`factor_blocks`'
     3x3 and 4x4 factorisations (inlined, each of the two was its own copy; ``n`` an int64
@@ -361,7 +355,7 @@ def _lu_factor(M, piv, n):
     lu_factor(M, piv, n)
 
 
-@njit(**_internal)
+@njit(cache=True)
 def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, ntot, tmp3,
                   tmpv):
     """Factor M = fac I - J: block Thomas of the cell part, Woodbury capacitance."""
@@ -404,7 +398,7 @@ def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, nt
     _lu_factor(C, cpiv, I4)
 
 
-@njit(**_internal)
+@njit(cache=True)
 def _block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3):
     """Solve Mb x = b in place (cells block-tridiagonal, the two a rows diagonal)."""
     nc = Fd.shape[0]
@@ -430,7 +424,7 @@ def _block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3):
     b[3 * nc + 1] /= fac
 
 
-@njit(**_internal)
+@njit(cache=True)
 def solve_blocks(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, b, fac, tmp3, t4):
     """x = M^{-1} b in place (Woodbury)."""
     _block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3)
@@ -509,7 +503,7 @@ def langevin_kick_cells(y, p, h):
         y[3 * k + 1] = abs(Y + sig * (s3 - s2)) * dx
 
 
-@njit(**_internal)
+@njit(cache=True)
 def _summary(t, y, p, modes, row):
     n = int(p[F_N])
     dx1, dxw, dx2 = _widths(y, p)
@@ -617,7 +611,7 @@ def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev
                         nev)
 
 
-@njit(**_internal)
+@njit(cache=True)
 def switch_modes(y, p, modes, gel, which, t, merge_tol, yp, f, swt, swn, evt, evi, nev):
     """Switch ``gel`` (and the other gel if it crosses within ``merge_tol``); a switch back
     within the sliding window of the previous one puts the gel in the sliding state."""
@@ -667,7 +661,7 @@ def begin_segment(y, p, modes, E, lo, hi, first, ws):
     return begin_strain(y, p, E, lo, hi)
 
 
-@njit(**_internal)
+@njit(cache=True)
 def begin_strain(y, p, E, lo, hi):
     """A new strain level (:func:`begin_segment`); a change of strain acts on gel 2
     undrained: its width scales by (1-E_old)/(1-E_new) at fixed Phi and concentrations, the
