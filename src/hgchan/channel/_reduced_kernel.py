@@ -256,40 +256,34 @@ def jacobian(y, p, modes, ws):
 
 @njit(cache=True, inline="always")
 def factor(ws, fac):
-    r"""Prepare solves with :math:`M = \mathrm{fac}\,I - J`. Four states: the explicit
-    inverse by 2x2 blocks into ``ws[1]`` (``piv[0] = -1`` marks it), an LU with pivoting
-    where that elimination would be ill-conditioned; otherwise LU."""
-    J, M, piv = ws[0], ws[1], ws[2]
+    factor_matrix(ws[0], ws[1], ws[7], ws[2], fac)
+
+
+@njit(cache=True)
+def factor_matrix(J, M, W, piv, fac):
+    r"""Prepare solves with :math:`M = \mathrm{fac}\,I - J` (one call per step, not inlined:
+    it compiles once). Four states: the explicit inverse by 2x2 blocks into ``M``
+    (``piv[0] = -1`` marks it), a pivoting LU where that elimination would be
+    ill-conditioned; six states: LU."""
     n = J.shape[0]
-    if n == 4:
-        W = ws[7]
-        for i in range(4):
-            for j in range(4):
-                W[i, j] = -J[i, j]
-            W[i, i] += fac
-        if block_inverse4(W, M):
-            piv[0] = -1
-            return
-        for i in range(4):
-            for j in range(4):
-                M[i, j] = W[i, j]
-        lu_factor(M, piv, 4)  # a constant size: the loops unroll
+    for i in range(n):
+        for j in range(n):
+            W[i, j] = -J[i, j]
+        W[i, i] += fac
+    if n == 4 and block_inverse4(W, M):
+        piv[0] = -1
         return
     for i in range(n):
         for j in range(n):
-            M[i, j] = -J[i, j]
-        M[i, i] += fac
+            M[i, j] = W[i, j]
     lu_factor(M, piv, n)
 
 
 @njit(cache=True, inline="always")
 def solve(ws, b, o, fac):
     M, piv = ws[1], ws[2]
-    if M.shape[0] == 4:
-        if piv[0] < 0:
-            matvec4(M, b, o)  # M holds the inverse (factor)
-        else:
-            lu_solve(M, piv, b, o, 4)  # a constant size: the loops unroll
+    if piv[0] < 0:
+        matvec4(M, b, o)  # M holds the inverse (factor_matrix)
     else:
         lu_solve(M, piv, b, o, M.shape[0])
 

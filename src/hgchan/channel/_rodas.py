@@ -264,7 +264,7 @@ C_TAB = np.array([[0.0] * 5, [T.C21] + [0.0] * 4, [T.C31, T.C32] + [0.0] * 3,
 
 
 def _templates():
-    """The core's two compiled functions as plain Python; :func:`specialise` binds the
+    """The core's compiled functions as plain Python; :func:`specialise` binds the
     ``model_*`` names to one model's functions."""
 
     def rodas_step(y0, h, p, modes, ws, K, ys, f, y1):
@@ -302,6 +302,87 @@ def _templates():
             model_solve(ws, K, o, fac)
         for i in range(n):
             y1[i] = ys[i] + K[5 * n + i]
+
+    def locate(y, y1, h, gel, which, fast, p, modes, ws, K, ys, f, ytry, yr, opts):
+        """Locate the first event (``gel``, ``which``) of the step ``y -> y1`` of size ``h``
+        (module docstring): the state on the crossed side into ``ytry``, and
+        ``(its step, the exact steps taken)``. Compiled once per model, for every variant
+        of :func:`advance` but the batch kernel's. Without ``locate_fast`` (a compile-time
+        constant) only through the model's general ``rhs`` and ``event``: less to compile,
+        about 0.6 us more per event on the reduced model."""
+        n = y.shape[0]
+        root_steps = 0
+        lo = 0.0
+        # locate_fast: a compile-time constant (the model has a fast path and this variant
+        # takes it); where it is False the fast branches are not compiled
+        if locate_fast and fast:
+            glo = model_event_fast(y, p, modes, gel, which)
+            ghi = model_event_fast(y1, p, modes, gel, which)
+        else:
+            glo = model_event(y, p, modes, gel, which, ws)
+            ghi = model_event(y1, p, modes, gel, which, ws)
+        hi = h
+        # done when the state on the crossed side lies within root_g of the
+        # change of g over the step (the switch state is then that close to
+        # the threshold, whatever the time: a tolerance on the time, scaled
+        # with t, left switch states 1e-3 off late in long runs), or when the
+        # bracket is down to the resolution of the step
+        g_tol = opts[O_ROOT_G] * (ghi - glo)
+        # the iteration aims at the middle of the window [0, g_tol]
+        target = 0.5 * g_tol
+        for i in range(n):
+            ytry[i] = y1[i]
+        h_try = hi
+        if ghi > g_tol:
+            glo -= target
+            ghi -= target
+            # g's rate along the flow at both ends (a difference along f: one
+            # rhs and one event each) for the Hermite model of the first trials
+            m0 = 0.0
+            m1 = 0.0
+            for end in range(2):
+                src = y if end == 0 else ytry
+                if locate_fast and fast:
+                    model_rhs_fast(src, p, modes, f)
+                else:
+                    model_rhs(src, p, modes, f, ws)
+                for i in range(n):
+                    ys[i] = src[i] + ROOT_RATE_STEP * h * f[i]
+                if locate_fast and fast:
+                    ge = model_event_fast(ys, p, modes, gel, which)
+                else:
+                    ge = model_event(ys, p, modes, gel, which, ws)
+                if end == 0:
+                    m0 = (ge - target - glo) / ROOT_RATE_STEP
+                else:
+                    m1 = (ge - target - ghi) / ROOT_RATE_STEP
+            th, dp = hermite_root(glo, ghi, m0, m1)
+            side = np.int64(0)
+            hx1, gx1, hx0, gx0 = 0.0, 0.0, 0.0, 0.0
+            for it in range(ROOT_ITERS):
+                hx = next_trial(it, th, dp, h, hx1, gx1, hx0, gx0, lo, hi, glo, ghi)
+                model_step(y, hx, p, modes, ws, K, ys, f, yr)
+                root_steps += 1
+                if locate_fast and fast:
+                    gx = model_event_fast(yr, p, modes, gel, which)
+                else:
+                    gx = model_event(yr, p, modes, gel, which, ws)
+                if 0.0 <= gx <= g_tol:
+                    for i in range(n):
+                        ytry[i] = yr[i]
+                    h_try = hx
+                    break
+                crossed = gx >= target
+                if crossed:
+                    for i in range(n):
+                        ytry[i] = yr[i]
+                    h_try = hx
+                hx0, gx0, hx1, gx1 = hx1, gx1, hx, gx - target
+                lo, hi, glo, ghi, side = illinois_update(crossed, hx, gx - target, lo,
+                                                         hi, glo, ghi, side)
+                if hi - lo <= 4e-16 * hi + opts[O_ROOT_ABS]:
+                    break
+        return h_try, root_steps
 
     def advance(y, p, modes, ws, ctl, ictl, opts, swt, swn, seg_times, seg_E, seg_lo, seg_hi,
                 t_stop, max_steps, rec, evt, evi, flags, seed):
@@ -429,75 +510,10 @@ def _templates():
                 if first_gel >= 0:
                     gel = first_gel
                     which = first_which
-                    lo = 0.0
-                    if model_has_fast and fast:
-                        glo = model_event_fast(y, p, modes, gel, which)
-                        ghi = model_event_fast(y1, p, modes, gel, which)
-                    else:
-                        glo = model_event(y, p, modes, gel, which, ws)
-                        ghi = model_event(y1, p, modes, gel, which, ws)
-                    hi = h
-                    # done when the state on the crossed side lies within root_g of the
-                    # change of g over the step (the switch state is then that close to
-                    # the threshold, whatever the time: a tolerance on the time, scaled
-                    # with t, left switch states 1e-3 off late in long runs), or when the
-                    # bracket is down to the resolution of the step
-                    g_tol = opts[O_ROOT_G] * (ghi - glo)
-                    # the iteration aims at the middle of the window [0, g_tol]
-                    target = 0.5 * g_tol
-                    for i in range(n):
-                        ytry[i] = y1[i]
-                    h_try = hi
-                    if ghi > g_tol:
-                        glo -= target
-                        ghi -= target
-                        # g's rate along the flow at both ends (a difference along f: one
-                        # rhs and one event each) for the Hermite model of the first trials
-                        m0 = 0.0
-                        m1 = 0.0
-                        for end in range(2):
-                            src = y if end == 0 else ytry
-                            if model_has_fast and fast:
-                                model_rhs_fast(src, p, modes, f)
-                            else:
-                                model_rhs(src, p, modes, f, ws)
-                            for i in range(n):
-                                ys[i] = src[i] + ROOT_RATE_STEP * h * f[i]
-                            if model_has_fast and fast:
-                                ge = model_event_fast(ys, p, modes, gel, which)
-                            else:
-                                ge = model_event(ys, p, modes, gel, which, ws)
-                            if end == 0:
-                                m0 = (ge - target - glo) / ROOT_RATE_STEP
-                            else:
-                                m1 = (ge - target - ghi) / ROOT_RATE_STEP
-                        th, dp = hermite_root(glo, ghi, m0, m1)
-                        side = np.int64(0)
-                        hx1, gx1, hx0, gx0 = 0.0, 0.0, 0.0, 0.0
-                        for it in range(ROOT_ITERS):
-                            hx = next_trial(it, th, dp, h, hx1, gx1, hx0, gx0, lo, hi, glo, ghi)
-                            model_step(y, hx, p, modes, ws, K, ys, f, yr)
-                            root_steps += 1
-                            if model_has_fast and fast:
-                                gx = model_event_fast(yr, p, modes, gel, which)
-                            else:
-                                gx = model_event(yr, p, modes, gel, which, ws)
-                            if 0.0 <= gx <= g_tol:
-                                for i in range(n):
-                                    ytry[i] = yr[i]
-                                h_try = hx
-                                break
-                            crossed = gx >= target
-                            if crossed:
-                                for i in range(n):
-                                    ytry[i] = yr[i]
-                                h_try = hx
-                            hx0, gx0, hx1, gx1 = hx1, gx1, hx, gx - target
-                            lo, hi, glo, ghi, side = illinois_update(crossed, hx, gx - target, lo,
-                                                                     hi, glo, ghi, side)
-                            if hi - lo <= 4e-16 * hi + opts[O_ROOT_ABS]:
-                                break
-                    hi = h_try
+                    h_loc, taken = model_locate(y, y1, h, gel, which, fast, p, modes, ws, K, ys,
+                                                f, ytry, yr, opts)
+                    root_steps += taken
+                    hi = h_loc
                     # ytry: the state integrated exactly to the event, on the crossed side
                     for i in range(n):
                         y[i] = ytry[i]
@@ -564,7 +580,7 @@ def _templates():
         scratch[0] = scratch[0]  # the borrowed views' memory lives until here
         return result
 
-    return rodas_step, advance
+    return rodas_step, locate, advance
 
 
 MODEL_FUNCTIONS = ("rhs", "jacobian", "factor", "solve", "error_norm", "event", "switch",
@@ -589,7 +605,7 @@ def specialise(model: Any) -> Any:
     time: for the batch kernel).
     """
     name = model.__name__.rsplit(".", 1)[-1].strip("_")
-    step_t, advance_t = _templates()
+    step_t, locate_t, advance_t = _templates()
     g = dict(globals())
     for fn in MODEL_FUNCTIONS:
         g["model_" + fn] = getattr(model, fn)
@@ -626,11 +642,18 @@ def specialise(model: Any) -> Any:
     # that never uses it never compiles it.
     step = compiled(step_t, "rodas_step", False)
     g["model_step"] = step
+    # the event location, compiled once for both variants below (in advance it added a
+    # second of compilation to each)
+    g["model_locate"] = compiled(locate_t, "locate", False, locate_fast=False)
     quiet = compiled(advance_t, "advance", False)
     noisy = compiled(advance_t, "advance_noisy", True)
     quiet.with_noise = noisy  # ChunkedRun(noisy=True) switches to it
-    noisy.inlined = compiled(advance_t, "advance_inlined", True, model_step=compiled(
-        step_t, "rodas_step_inlined", False, inline="always"))
+    inlined_step = compiled(step_t, "rodas_step_inlined", False, inline="always")
+    noisy.inlined = compiled(advance_t, "advance_inlined", True, model_step=inlined_step,
+                             model_locate=compiled(locate_t, "locate_inlined", False,
+                                                   inline="always",
+                                                   locate_fast=g["model_has_fast"],
+                                                   model_step=inlined_step))
     return step, quiet, noisy
 
 stamp_cached(globals())
