@@ -264,7 +264,7 @@ def send_batch(plan: BatchPlan, messages: Sequence[np.ndarray], seeds: Sequence[
 
 
 #: tolerances :func:`margin_tolerance` tries, loosest first
-MARGIN_LADDER = (3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5)
+MARGIN_LADDER = (3e-2, 2e-2, 1e-2, 5e-3, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5)
 
 
 @dataclass(frozen=True)
