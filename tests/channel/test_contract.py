@@ -163,6 +163,17 @@ def test_the_variant_with_the_step_inlined_computes_what_the_called_one_does(nam
     assert called.stats["steps"] == inlined.stats["steps"]
 
 
+def test_the_fixed_size_variant_refuses_another_state_size(monkeypatch):
+    """The batch kernel's variant is compiled for the 4 states of the fast path; the
+    6-state lumped-swelling model must not run through it silently."""
+    from hgchan.channel import _reduced_kernel as k
+
+    monkeypatch.setattr(k, "advance", k.advance_noisy.inlined)
+    scene = load_scene("paper-send-signal").replace(swelling="lumped")
+    with pytest.raises(ValueError, match="another state size"):
+        channel_for(scene, model="reduced").transmit(SCHEDULE)
+
+
 def test_the_kernel_without_noise_code_refuses_noise_instead_of_dropping_it():
     run = _reduced_run(20_000, 4096, noisy=True, quiet_kernel=True)
     assert run.status == 7 and "without it" in FAILURES[run.status]

@@ -41,6 +41,7 @@ EV_DESWELL, EV_RESWELL, EV_SLIDE_IN, EV_SLIDE_OUT, EV_STRAIN = (
     core.EV_DESWELL, core.EV_RESWELL, core.EV_SLIDE_IN, core.EV_SLIDE_OUT, core.EV_STRAIN)
 
 N_WHICH = 3  # event 0: the threshold; 1, 2: the exits of a sliding gel
+FAST_STATES = 4  # the state size of the fast path (the batch kernel's core is fixed at it)
 I0, I1, I2 = np.int64(0), np.int64(1), np.int64(2)
 
 
