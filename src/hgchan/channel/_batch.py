@@ -38,7 +38,7 @@ from numba import njit
 
 from hgchan.channel import _rodas as core
 from hgchan.channel._cache import stamp_cached
-from hgchan.channel._reduced_kernel import advance_noisy, workspace
+from hgchan.channel._reduced_kernel import advance_noisy
 
 _advance = advance_noisy.inlined  # the same numbers as advance_noisy, the step inlined
 
@@ -75,21 +75,21 @@ def _window_period(cross, m, settle_periods, start, settle_time):
 def run_messages(symbols, starts, seeds, lv_E, lv_lo, lv_hi, slot, guard, settle_periods,
                  settle_time, p0, y0, modes0, opts, h0, flags, thresholds, direction,
                  order, tab_T, tab_E, labels, stop_errors, confusion, counts, sums,
-                 decided, periods_out):
+                 decided, periods_out, ws):
     """Send messages ``starts[m]:starts[m+1]`` of ``symbols`` and add to the counts.
 
     Stops after the message at which ``counts[K_ERRORS]`` reaches ``stop_errors``, before a
     message whose gel 1 slides (``counts[K_FALLBACK]`` = its index + 1) and at a numerical
     failure (``counts[K_STATUS]``, ``K_FAIL_MSG``, ``K_FAIL_VAR``, ``sums[S_FAIL_T]``).
     Returns the index of the first message not tallied. ``decided`` / ``periods_out`` (the
-    per-window decisions and periods, for tests) are filled when they have room.
+    per-window decisions and periods, for tests) are filled when they have room. ``ws``: the
+    core's scratch (:func:`hgchan.channel._reduced_kernel.workspace`).
     """
     radix = lv_E.shape[0]
     bits = labels.shape[1]
     n_thr = thresholds.shape[0]
     keep = decided.shape[0] >= symbols.shape[0]
     n_state = y0.shape[0]
-    ws = workspace(n_state)
     y = np.empty(n_state)
     p = np.empty(p0.shape[0])
     modes = np.empty(2, dtype=np.int64)

@@ -467,10 +467,9 @@ def record(t, y, p, modes, ws, rec, i):
     rec[i, 3 + n] = p[P_E]
 
 
-@njit(cache=True)
-def workspace(n):
-    """Scratch arrays of :func:`advance` for ``n`` states (callable from compiled code:
-    the batch kernel takes the same tuple)."""
+def workspace(n: int) -> tuple:
+    """Scratch arrays of :func:`advance` for ``n`` states (the batch kernel is given the
+    same tuple: plain Python, nothing to compile)."""
     return (np.empty((n, n)), np.empty((n, n)), np.empty(n, dtype=np.int64), np.empty(n),
             np.empty(n), np.empty(n), np.empty(n), np.empty((n, n)))
 

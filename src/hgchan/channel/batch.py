@@ -218,7 +218,7 @@ def send_batch(plan: BatchPlan, messages: Sequence[np.ndarray], seeds: Sequence[
     Raises:
         NumericalError: the integration of a message failed (as the per-message path).
     """
-    from hgchan.channel import _batch
+    from hgchan.channel import _batch, _reduced_kernel
     from hgchan.channel.integrator import FAILURES, announce_compile
 
     lengths = np.array([len(m) for m in messages], dtype=np.int64)
@@ -243,7 +243,7 @@ def send_batch(plan: BatchPlan, messages: Sequence[np.ndarray], seeds: Sequence[
             a["guard"], a["settle_periods"], a["settle_time"], a["p0"], a["y0"], a["modes0"],
             a["opts"], h0, a["flags"], a["thresholds"], a["direction"], a["order"],
             a["tab_T"], a["tab_E"], a["labels"], int(stop_errors), confusion, counts, sums,
-            decided, periods)
+            decided, periods, _reduced_kernel.workspace(a["y0"].shape[0]))
     announce_compile(_batch.run_messages, call, "the batch kernel")
     nxt = int(_batch.run_messages(*call))
     if counts[_batch.K_STATUS] != 0:
