@@ -77,11 +77,14 @@ numba's reference counting, an atomic increment and decrement per array at every
 inlined helper, cost about as much as the arithmetic of a 4-state step before.
 
 ``ws`` is the model's tuple of scratch arrays; ``N_WHICH`` (a module constant) the number of
-event functions per gel. The model module ends with
+event functions per gel; ``FAST_STATES`` (optional) the state size of the fast path, which
+the batch variant below fixes at compile time. The model module ends with
 ``step, advance, advance_noisy = _rodas.specialise(sys.modules[__name__])``: one source for
 the core, bound to the model's functions as globals, so numba calls them statically and
 caches each specialisation on disk. ``advance`` is compiled without the noise code (a scene
-without chemical noise compiles no Langevin kick), ``advance_noisy`` with it.
+without chemical noise compiles no Langevin kick), ``advance_noisy`` with it, and
+``advance_noisy.inlined`` (the batch kernel's) with the step and the event location inlined
+and the state size fixed: the same numbers, faster, more to compile.
 :class:`hgchan.channel.integrator.ChunkedRun` is the Python side: it allocates the state
 arrays, calls the entry point chunk by chunk and collects the records.
 """
