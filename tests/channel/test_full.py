@@ -79,6 +79,49 @@ def test_velocity_columns_of_the_jacobian_are_the_derivatives_of_the_rhs(v1, v2,
         np.testing.assert_allclose(U[:, col], fd, rtol=1e-6, atol=1e-6 * np.abs(fd).max())
 
 
+@pytest.mark.parametrize("modes", [(0, 0), (1, 0), (2, 2)])
+@pytest.mark.parametrize("variant", [dict(advection=True), dict(advection=False),
+                                     dict(advection=True, rate_law="constant"),
+                                     dict(advection=True, catalyst_in_water=True)])
+def test_cell_blocks_of_the_jacobian_are_the_derivatives_of_the_rhs(modes, variant, rng):
+    """The block-tridiagonal part is in closed form (reaction, interstitial advection with
+    its upwinding and, for a sliding gel, phi_eq's dependence on Y at the interface;
+    diffusive and advective face fluxes); against central differences of ``rhs_v`` at
+    fixed velocities over every cell-amount column (the bands outside the blocks must be
+    zero)."""
+    scene = Scene(B=15.0, Phi_inf=1.5, kappa2=3.0, **FULL, **variant)
+    ch, p, y, _, _, dx = random_state(scene, rng)
+    n = ch.cells
+    nc = 3 * n
+    if 2 in modes:  # Y at both interfaces inside the sliding ramp, so phi_eq moves with it
+        for k in (n - 1, n, 2 * n - 1, 2 * n):
+            y[3 * k + 1] = p[fk.F_YS] * (1.0 + 0.3 * p[fk.F_SLIDEW]) * dx[k]
+    m = np.array(modes, dtype=np.int64)
+    v1, v2 = 0.21, -0.17
+    D, L, U = (np.full((nc, 3, 3), np.nan) for _ in range(3))
+    fk.cell_blocks(y, p, m, v1, v2, D, L, U)
+    J = np.zeros((y.size, y.size))
+    for k in range(nc):
+        J[3 * k:3 * k + 3, 3 * k:3 * k + 3] = D[k]
+        if k > 0:
+            J[3 * k:3 * k + 3, 3 * k - 3:3 * k] = L[k]
+        if k < nc - 1:
+            J[3 * k:3 * k + 3, 3 * k + 3:3 * k + 6] = U[k]
+    fp, fm = np.empty_like(y), np.empty_like(y)
+    fd = np.zeros_like(J)
+    for i in range(9 * n):
+        h = 1e-6 * max(abs(y[i]), 1e-3)
+        yp, ym = y.copy(), y.copy()
+        yp[i] += h
+        ym[i] -= h
+        fk.rhs_v(yp, p, m, v1, v2, fp)
+        fk.rhs_v(ym, p, m, v1, v2, fm)
+        fd[:, i] = (fp - fm) / (2 * h)
+    assert np.abs(fd).max() > 1.0
+    np.testing.assert_allclose(J[:, :9 * n], fd[:, :9 * n], rtol=1e-5,
+                               atol=1e-6 * np.abs(fd).max())
+
+
 @pytest.mark.parametrize("modes", [(0, 0), (1, 0), (1, 1)])
 @pytest.mark.parametrize("rate_law,catalyst", [("linear", False), ("constant", False),
                                                ("linear", True)])

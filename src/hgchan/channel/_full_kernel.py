@@ -65,6 +65,7 @@ N_WHICH = 2  # event 0: the threshold (or a sliding gel's upper exit); 1: the lo
 # function for each literal integer it is called with
 I0, I1, I3, I4 = np.int64(0), np.int64(1), np.int64(3), np.int64(4)
 _rates = njit(cache=True)(kinetics.brusselator_rates)
+_jac_entries = njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
 _propensities = njit(cache=True)(kinetics.propensities)
 
 # summary columns recorded at every step
@@ -288,9 +289,193 @@ def velocity_columns(y, p, v1, v2, Ucol):
     Ucol[9 * n + 1, 3] = 1.0
 
 
+@njit(cache=True, inline="always")
+def _cell_width(k, n, dx1, dxw, dx2):
+    return dx1 if k < n else (dxw if k < 2 * n else dx2)
+
+
+@njit(cache=True)
+def cell_blocks(y, p, modes, v1, v2, Dblk, Lblk, Ublk):
+    r"""The block-tridiagonal part of the Jacobian, :math:`\partial f/\partial y` of
+    :func:`rhs_v` over the cell amounts at fixed interface velocities and widths, in closed
+    form (was 9 coloured differences, 22 us of a 75 us step at 24 cells).
+
+    Per cell, with concentrations :math:`c = y/\Delta x`: the reaction
+    :math:`\Delta x\,\rho\,R(X, Y)` gives :math:`\rho\,\partial R/\partial(X, Y)` and, for
+    the linear rate law :math:`\rho = \kappa\phi`, :math:`\kappa R` in the polymer column;
+    the interstitial advection :math:`-\Delta x\,q\,\nabla_{up} c` with
+    :math:`q = D_g(\phi_h - \phi_l)/(2\Delta x\,\phi)` gives :math:`\mp q/\Delta x` on the
+    diagonal and :math:`\pm q/\Delta x_{nb}` on the upwind neighbour, and
+    :math:`-\Delta x\,\nabla_{up} c\;\partial q/\partial y` in the polymer columns (and,
+    for a sliding gel, the Y columns of the interface cells through
+    :math:`\phi_{eq}(Y_{int})`). Per face, :math:`G = -(c_r - c_l)/r - v c_{up}` is linear
+    in the two cells' amounts. Against central differences of :func:`rhs_v` in test_full.
+    """
+    n = int(p[F_N])
+    nc = 3 * n
+    dx1, dxw, dx2 = _widths(y, p)
+    A = p[F_A]
+    B = p[F_B]
+    dg = p[F_DG]
+    dw = p[F_DW]
+    for k in range(nc):
+        for r in range(3):
+            for j in range(3):
+                Dblk[k, r, j] = 0.0
+                Lblk[k, r, j] = 0.0
+                Ublk[k, r, j] = 0.0
+    for k in range(nc):
+        if k < n:
+            dx = dx1
+            gel = 0
+        elif k < 2 * n:
+            dx = dxw
+            gel = -1
+        else:
+            dx = dx2
+            gel = 1
+        X = y[3 * k] / dx
+        Y = y[3 * k + 1] / dx
+        ja, jb, jc, jd = _jac_entries(X, Y, A, B)
+        if gel >= 0:
+            phi = y[3 * k + 2] / dx
+            kap = p[F_K1] if gel == 0 else p[F_K2]
+            if p[F_RATELAW] == 0.0:
+                rate = kap * phi
+                rx, ry = _rates(X, Y, A, B)
+                Dblk[k, 0, 2] += kap * rx
+                Dblk[k, 1, 2] += kap * ry
+            else:
+                rate = kap
+            Dblk[k, 0, 0] += rate * ja
+            Dblk[k, 0, 1] += rate * jb
+            Dblk[k, 1, 0] += rate * jc
+            Dblk[k, 1, 1] += rate * jd
+            if p[F_ADVECT] != 0.0:
+                lo = k - 1
+                hi = k + 1
+                # phl, phh (as in rhs_v) and what they depend on: the neighbour's polymer
+                # (lnb, hnb), this cell's (dl, dh per unit phi), phi_eq (el, eh)
+                lnb = hnb = False
+                dl = dh = el = eh = 0.0
+                if gel == 0:
+                    if k > 0:
+                        phl = y[3 * lo + 2] / dx
+                        lnb = True
+                    else:
+                        phl = phi
+                        dl = 1.0
+                    if k < n - 1:
+                        phh = y[3 * hi + 2] / dx
+                        hnb = True
+                    else:
+                        phh = 2.0 * phi_eq(y, p, I0, modes[0]) - phi
+                        dh = -1.0
+                        eh = 2.0
+                else:
+                    if k > 2 * n:
+                        phl = y[3 * lo + 2] / dx
+                        lnb = True
+                    else:
+                        phl = 2.0 * phi_eq(y, p, I1, modes[1]) - phi
+                        dl = -1.0
+                        el = 2.0
+                    if k < nc - 1:
+                        phh = y[3 * hi + 2] / dx
+                        hnb = True
+                    else:
+                        phh = phi
+                        dh = 1.0
+                scale = dg / (2.0 * dx) / phi
+                q = scale * (phh - phl)
+                dq_k = (scale * (dh - dl) - q / phi) / dx  # d q / d y[3k+2]
+                dq_l = -scale / dx if lnb else 0.0  # d q / d y[3lo+2]
+                dq_h = scale / dx if hnb else 0.0  # d q / d y[3hi+2]
+                dq_eq = scale * (eh - el)  # d q / d phi_eq
+                # a sliding gel's phi_eq follows Y on its interface (phi_eq's ramp)
+                eq_l = eq_r = 0.0  # d phi_eq / d Y amounts of the interface's two cells
+                if dq_eq != 0.0 and modes[gel] == 2:
+                    w = p[F_SLIDEW] * p[F_YS]
+                    sl = (interface_Y(y, p, gel) - p[F_YS]) / w
+                    if -1.0 < sl < 1.0:
+                        if gel == 0:
+                            plo, phi_hi = 1.0, p[F_PHIINF]
+                            dxa, dxb = dx1, dxw
+                            ga, gb = dg / (0.5 * dx1), dw / (0.5 * dxw)
+                        else:
+                            plo, phi_hi = p[F_PHI2LO], p[F_PHI2HI]
+                            dxa, dxb = dxw, dx2
+                            ga, gb = dw / (0.5 * dxw), dg / (0.5 * dx2)
+                        ramp = (phi_hi - plo) * 0.5 / w
+                        eq_l = ramp * ga / (ga + gb) / dxa
+                        eq_r = ramp * gb / (ga + gb) / dxb
+                for sp in range(2):
+                    c0 = y[3 * k + sp] / dx
+                    if q > 0:
+                        if lo >= 0:
+                            dxn = _cell_width(lo, n, dx1, dxw, dx2)
+                            grad = (c0 - y[3 * lo + sp] / dxn) / dx
+                            Dblk[k, sp, sp] -= q / dx
+                            Lblk[k, sp, sp] += q / dxn
+                        else:
+                            grad = 0.0
+                    else:
+                        if hi < nc:
+                            dxn = _cell_width(hi, n, dx1, dxw, dx2)
+                            grad = (y[3 * hi + sp] / dxn - c0) / dx
+                            Dblk[k, sp, sp] += q / dx
+                            Ublk[k, sp, sp] -= q / dxn
+                        else:
+                            grad = 0.0
+                    m = -dx * grad  # d out[3k+sp] / d q
+                    Dblk[k, sp, 2] += m * dq_k
+                    if lnb:
+                        Lblk[k, sp, 2] += m * dq_l
+                    if hnb:
+                        Ublk[k, sp, 2] += m * dq_h
+                    if eq_l != 0.0 or eq_r != 0.0:
+                        # the interface's cells: (n-1, n) for gel 0 (this cell, the next),
+                        # (2n-1, 2n) for gel 1 (the previous, this cell)
+                        if gel == 0:
+                            Dblk[k, sp, 1] += m * dq_eq * eq_l
+                            Ublk[k, sp, 1] += m * dq_eq * eq_r
+                        else:
+                            Lblk[k, sp, 1] += m * dq_eq * eq_l
+                            Dblk[k, sp, 1] += m * dq_eq * eq_r
+        elif p[F_CATWATER] != 0.0:
+            Dblk[k, 0, 0] += ja
+            Dblk[k, 0, 1] += jb
+            Dblk[k, 1, 0] += jc
+            Dblk[k, 1, 1] += jd
+    # faces 1 .. nc-1: G = -(cr - cl)/res - v c_up, out[L] -= G, out[R] += G
+    for f in range(1, nc):
+        L = f - 1
+        R = f
+        al, be, dxl, dxr = _face(f, n, dx1, dxw, dx2)
+        v = al * v1 + be * v2
+        dl_ = dg if (L < n or L >= 2 * n) else dw
+        dr_ = dg if (R < n or R >= 2 * n) else dw
+        res = 0.5 * dxl / dl_ + 0.5 * dxr / dr_
+        gl = (1.0 / res - (0.0 if v > 0 else v)) / dxl  # d G / d y[3L+s]
+        gr = (-1.0 / res - (v if v > 0 else 0.0)) / dxr  # d G / d y[3R+s]
+        for sp in range(2):
+            Dblk[L, sp, sp] -= gl
+            Ublk[L, sp, sp] -= gr
+            Lblk[R, sp, sp] += gl
+            Dblk[R, sp, sp] += gr
+        if (f < n) or (f > 2 * n):
+            den = 0.5 * (dxl + dxr)
+            hl = (dg / den - (0.0 if v > 0 else v)) / dxl
+            hr = (-dg / den - (v if v > 0 else 0.0)) / dxr
+            Dblk[L, 2, 2] -= hl
+            Ublk[L, 2, 2] -= hr
+            Lblk[R, 2, 2] += hl
+            Dblk[R, 2, 2] += hr
+
+
 @njit(cache=True)
 def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, Wrow, f0, yp, fp):
-    """Block-tridiagonal part (coloured differences, velocities fixed) and the rank-4 border.
+    """Block-tridiagonal part (:func:`cell_blocks`, velocities fixed) and the rank-4 border.
 
     ``Dblk[k]``, ``Lblk[k]`` (row cell k, column cell k-1), ``Ublk[k]`` (row k, column k+1);
     ``Ucol[:, r]`` and ``Wrow[r, :]`` with J = B + Ucol @ Wrow.
@@ -300,21 +485,7 @@ def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, Wrow, f0, yp, fp):
     ntot = y.shape[0]
     v1, v2 = velocities(y, p, modes)
     rhs_v(y, p, modes, v1, v2, f0)
-    for color in range(3):
-        for j in range(3):
-            for i in range(ntot):
-                yp[i] = y[i]
-            for k in range(color, nc, 3):
-                yp[3 * k + j] = y[3 * k + j] + _fd_step(y[3 * k + j])
-            rhs_v(yp, p, modes, v1, v2, fp)
-            for k in range(color, nc, 3):
-                d = yp[3 * k + j] - y[3 * k + j]
-                for r in range(3):
-                    Dblk[k, r, j] = (fp[3 * k + r] - f0[3 * k + r]) / d
-                    if k + 1 < nc:
-                        Lblk[k + 1, r, j] = (fp[3 * (k + 1) + r] - f0[3 * (k + 1) + r]) / d
-                    if k - 1 >= 0:
-                        Ublk[k - 1, r, j] = (fp[3 * (k - 1) + r] - f0[3 * (k - 1) + r]) / d
+    cell_blocks(y, p, modes, v1, v2, Dblk, Lblk, Ublk)
     # border: d/da1, d/da2 (velocities fixed) by differences; d/dv1, d/dv2 exactly
     for r in range(2):
         for i in range(ntot):
