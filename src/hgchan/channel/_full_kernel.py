@@ -164,6 +164,65 @@ def _face(f, n, dx1, dxw, dx2):
     return al, be, dxl, dxr
 
 
+@njit(cache=True, inline="always")
+def _cell(k, n, dx1, dxw, dx2):
+    """Width of cell ``k`` and its gel (0, 1; -1 for the water)."""
+    if k < n:
+        return dx1, 0
+    if k < 2 * n:
+        return dxw, -1
+    return dx2, 1
+
+
+@njit(cache=True, inline="always")
+def _face_resistance(L, R, n, dxl, dxr, dg, dw):
+    """Diffusive resistance between the centres of cells L and R (half a cell each)."""
+    dl = dg if (L < n or L >= 2 * n) else dw
+    dr = dg if (R < n or R >= 2 * n) else dw
+    return 0.5 * dxl / dl + 0.5 * dxr / dr
+
+
+@njit(cache=True, inline="always")
+def _polymer_neighbours(y, p, modes, k, gel, phi, dx):
+    """Polymer concentrations ``(phl, phh)`` on either side of gel cell k for the
+    interstitial flux (mirror at the wall, phi_eq at the interface), and what they depend
+    on: ``lnb``/``hnb`` (the neighbour cell's polymer), ``dl``/``dh`` (this cell's, per unit
+    phi) and ``el``/``eh`` (phi_eq)."""
+    n = int(p[F_N])
+    nc = 3 * n
+    lnb = hnb = False
+    dl = dh = el = eh = 0.0
+    if gel == 0:
+        if k > 0:
+            phl = y[3 * (k - 1) + 2] / dx
+            lnb = True
+        else:
+            phl = phi
+            dl = 1.0
+        if k < n - 1:
+            phh = y[3 * (k + 1) + 2] / dx
+            hnb = True
+        else:
+            phh = 2.0 * phi_eq(y, p, I0, modes[0]) - phi
+            dh = -1.0
+            eh = 2.0
+    else:
+        if k > 2 * n:
+            phl = y[3 * (k - 1) + 2] / dx
+            lnb = True
+        else:
+            phl = 2.0 * phi_eq(y, p, I1, modes[1]) - phi
+            dl = -1.0
+            el = 2.0
+        if k < nc - 1:
+            phh = y[3 * (k + 1) + 2] / dx
+            hnb = True
+        else:
+            phh = phi
+            dh = 1.0
+    return phl, phh, lnb, hnb, dl, dh, el, eh
+
+
 @njit(cache=True)
 def rhs_v(y, p, modes, v1, v2, out):
     """Right-hand side with the interface velocities given (held fixed for the Jacobian)."""
@@ -178,15 +237,7 @@ def rhs_v(y, p, modes, v1, v2, out):
         out[i] = 0.0
     # reaction, and advection by the interstitial flux
     for k in range(nc):
-        if k < n:
-            dx = dx1
-            gel = 0
-        elif k < 2 * n:
-            dx = dxw
-            gel = -1
-        else:
-            dx = dx2
-            gel = 1
+        dx, gel = _cell(k, n, dx1, dxw, dx2)
         rx, ry = _rates(y[3 * k] / dx, y[3 * k + 1] / dx, A, B)
         if gel >= 0:
             phi = y[3 * k + 2] / dx
@@ -198,12 +249,7 @@ def rhs_v(y, p, modes, v1, v2, out):
                 # q = (1/(Da Phi)) dPhi/dx, centred; mirror at the wall, Phi_eq at the interface
                 lo = k - 1
                 hi = k + 1
-                if gel == 0:
-                    phl = y[3 * lo + 2] / dx if k > 0 else phi
-                    phh = y[3 * hi + 2] / dx if k < n - 1 else 2.0 * phi_eq(y, p, I0, modes[0]) - phi
-                else:
-                    phl = y[3 * lo + 2] / dx if k > 2 * n else 2.0 * phi_eq(y, p, I1, modes[1]) - phi
-                    phh = y[3 * hi + 2] / dx if k < nc - 1 else phi
+                phl, phh = _polymer_neighbours(y, p, modes, k, gel, phi, dx)[:2]
                 q = dg * (phh - phl) / (2.0 * dx) / phi
                 for s in range(2):
                     cl = y[3 * lo + s] / (dx1 if lo < n else (dxw if lo < 2 * n else dx2)) \
@@ -223,9 +269,7 @@ def rhs_v(y, p, modes, v1, v2, out):
         R = f
         al, be, dxl, dxr = _face(f, n, dx1, dxw, dx2)
         v = al * v1 + be * v2
-        dl = dg if (L < n or L >= 2 * n) else dw
-        dr = dg if (R < n or R >= 2 * n) else dw
-        res = 0.5 * dxl / dl + 0.5 * dxr / dr
+        res = _face_resistance(L, R, n, dxl, dxr, dg, dw)
         for s in range(2):
             cl = y[3 * L + s] / dxl
             cr = y[3 * R + s] / dxr
@@ -289,11 +333,6 @@ def velocity_columns(y, p, v1, v2, Ucol):
     Ucol[9 * n + 1, 3] = 1.0
 
 
-@njit(cache=True, inline="always")
-def _cell_width(k, n, dx1, dxw, dx2):
-    return dx1 if k < n else (dxw if k < 2 * n else dx2)
-
-
 @njit(cache=True)
 def cell_blocks(y, p, modes, v1, v2, Dblk, Lblk, Ublk):
     r"""The block-tridiagonal part of the Jacobian, :math:`\partial f/\partial y` of
@@ -325,15 +364,7 @@ def cell_blocks(y, p, modes, v1, v2, Dblk, Lblk, Ublk):
                 Lblk[k, r, j] = 0.0
                 Ublk[k, r, j] = 0.0
     for k in range(nc):
-        if k < n:
-            dx = dx1
-            gel = 0
-        elif k < 2 * n:
-            dx = dxw
-            gel = -1
-        else:
-            dx = dx2
-            gel = 1
+        dx, gel = _cell(k, n, dx1, dxw, dx2)
         X = y[3 * k] / dx
         Y = y[3 * k + 1] / dx
         ja, jb, jc, jd = _jac_entries(X, Y, A, B)
@@ -354,38 +385,8 @@ def cell_blocks(y, p, modes, v1, v2, Dblk, Lblk, Ublk):
             if p[F_ADVECT] != 0.0:
                 lo = k - 1
                 hi = k + 1
-                # phl, phh (as in rhs_v) and what they depend on: the neighbour's polymer
-                # (lnb, hnb), this cell's (dl, dh per unit phi), phi_eq (el, eh)
-                lnb = hnb = False
-                dl = dh = el = eh = 0.0
-                if gel == 0:
-                    if k > 0:
-                        phl = y[3 * lo + 2] / dx
-                        lnb = True
-                    else:
-                        phl = phi
-                        dl = 1.0
-                    if k < n - 1:
-                        phh = y[3 * hi + 2] / dx
-                        hnb = True
-                    else:
-                        phh = 2.0 * phi_eq(y, p, I0, modes[0]) - phi
-                        dh = -1.0
-                        eh = 2.0
-                else:
-                    if k > 2 * n:
-                        phl = y[3 * lo + 2] / dx
-                        lnb = True
-                    else:
-                        phl = 2.0 * phi_eq(y, p, I1, modes[1]) - phi
-                        dl = -1.0
-                        el = 2.0
-                    if k < nc - 1:
-                        phh = y[3 * hi + 2] / dx
-                        hnb = True
-                    else:
-                        phh = phi
-                        dh = 1.0
+                phl, phh, lnb, hnb, dl, dh, el, eh = _polymer_neighbours(y, p, modes, k, gel,
+                                                                         phi, dx)
                 scale = dg / (2.0 * dx) / phi
                 q = scale * (phh - phl)
                 dq_k = (scale * (dh - dl) - q / phi) / dx  # d q / d y[3k+2]
@@ -413,7 +414,7 @@ def cell_blocks(y, p, modes, v1, v2, Dblk, Lblk, Ublk):
                     c0 = y[3 * k + sp] / dx
                     if q > 0:
                         if lo >= 0:
-                            dxn = _cell_width(lo, n, dx1, dxw, dx2)
+                            dxn = _cell(lo, n, dx1, dxw, dx2)[0]
                             grad = (c0 - y[3 * lo + sp] / dxn) / dx
                             Dblk[k, sp, sp] -= q / dx
                             Lblk[k, sp, sp] += q / dxn
@@ -421,7 +422,7 @@ def cell_blocks(y, p, modes, v1, v2, Dblk, Lblk, Ublk):
                             grad = 0.0
                     else:
                         if hi < nc:
-                            dxn = _cell_width(hi, n, dx1, dxw, dx2)
+                            dxn = _cell(hi, n, dx1, dxw, dx2)[0]
                             grad = (y[3 * hi + sp] / dxn - c0) / dx
                             Dblk[k, sp, sp] += q / dx
                             Ublk[k, sp, sp] -= q / dxn
@@ -453,9 +454,7 @@ def cell_blocks(y, p, modes, v1, v2, Dblk, Lblk, Ublk):
         R = f
         al, be, dxl, dxr = _face(f, n, dx1, dxw, dx2)
         v = al * v1 + be * v2
-        dl_ = dg if (L < n or L >= 2 * n) else dw
-        dr_ = dg if (R < n or R >= 2 * n) else dw
-        res = 0.5 * dxl / dl_ + 0.5 * dxr / dr_
+        res = _face_resistance(L, R, n, dxl, dxr, dg, dw)
         gl = (1.0 / res - (0.0 if v > 0 else v)) / dxl  # d G / d y[3L+s]
         gr = (-1.0 / res - (v if v > 0 else 0.0)) / dxr  # d G / d y[3R+s]
         for sp in range(2):
