@@ -789,9 +789,11 @@ def main(argv: list[str] | None = None) -> int:
         "stays in the buffer, so finite differences never perturb a parameter and constants "
         "do not dilute the error norm. atol = 1e-8 x initial cell width on the amounts "
         "(hgchan: 1e-8 x current width).",
-        "- steps: accepted steps; rhs evals: hgchan 12 per Jacobian (f(y0), 9 colour groups, "
-        "the interface columns; the velocity columns are exact) + 5 per attempted or "
-        "event-location step (stage 1 reuses f(y0)), scipy nfev (event calls not counted); "
+        "- steps: accepted steps; rhs evals: hgchan 3 per Jacobian (f(y0) and the two "
+        "interface columns; the cell blocks and the velocity columns are in closed form) + 5 "
+        "per attempted or event-location step (stage 1 reuses f(y0)), plus 2 per located "
+        "event (g's rates for the Hermite start, not counted), scipy nfev (event calls not "
+        "counted); "
         "jac evals: hgchan one per step from a new state (kept across retries and event "
         "location), scipy njev (one rhs per column group each); LUs: scipy nlu. switches: "
         "deswell + reswell + slide-out of both gels; slides: entries into mode 2.",

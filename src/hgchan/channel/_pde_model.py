@@ -169,7 +169,7 @@ class RodasEventSolver(SolverBase):
                 merge_tol=self.merge_tol, noise_dt=float(p[fk.F_NOISEDT]), hmin=1e-13,
                 record=True, jumps=False,
                 noisy=p[fk.F_NOISE] > 0, seed=self.seed, max_steps=self.max_steps,
-                rhs_per_step=5, rhs_per_jacobian=12,  # stage 1 reuses the Jacobian's f(y0)
+                rhs_per_step=5, rhs_per_jacobian=3,  # f(y0) (stage 1 reuses it), the a1, a2 columns
                 kernel_name="the full-model kernel")
         return self.run
 
