@@ -791,9 +791,8 @@ def main(argv: list[str] | None = None) -> int:
         "(hgchan: 1e-8 x current width).",
         "- steps: accepted steps; rhs evals: hgchan 3 per Jacobian (f(y0) and the two "
         "interface columns; the cell blocks and the velocity columns are in closed form) + 5 "
-        "per attempted or event-location step (stage 1 reuses f(y0)), plus 2 per located "
-        "event (g's rates for the Hermite start, not counted), scipy nfev (event calls not "
-        "counted); "
+        "per attempted or event-location step (stage 1 reuses f(y0)) + 2 per located event "
+        "(g's rates for the Hermite start), scipy nfev (event calls not counted); "
         "jac evals: hgchan one per step from a new state (kept across retries and event "
         "location), scipy njev (one rhs per column group each); LUs: scipy nlu. switches: "
         "deswell + reswell + slide-out of both gels; slides: entries into mode 2.",

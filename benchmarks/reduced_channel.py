@@ -605,7 +605,7 @@ def main(argv: list[str] | None = None) -> int:
         "CVODE step, plus rows at events); "
         "its Jacobian is roadrunner's own (no user Jacobian); coincident events fire natively.",
         "- hgchan steps count accepted steps; rhs evals = 6 x (accepted + rejected + "
-        "event-location steps).",
+        "event-location steps) + 2 per located event (g's rates for the Hermite start).",
         f"- B=50 uses dtau = 2000 (9 x 2000 = 18000 tau): at B = 50 the periods are 316-550 tau, "
         "so 250-tau windows hold no full period.",
         f"- total benchmark wall time {time.perf_counter() - wall0:.0f} s",

@@ -79,16 +79,19 @@ def test_velocity_columns_of_the_jacobian_are_the_derivatives_of_the_rhs(v1, v2,
         np.testing.assert_allclose(U[:, col], fd, rtol=1e-6, atol=1e-6 * np.abs(fd).max())
 
 
+@pytest.mark.parametrize("v1,v2", [(0.21, -0.17), (-0.21, 0.17), (0.21, 0.17)])
 @pytest.mark.parametrize("modes", [(0, 0), (1, 0), (2, 2)])
 @pytest.mark.parametrize("variant", [dict(advection=True), dict(advection=False),
                                      dict(advection=True, rate_law="constant"),
                                      dict(advection=True, catalyst_in_water=True)])
-def test_cell_blocks_of_the_jacobian_are_the_derivatives_of_the_rhs(modes, variant, rng):
+def test_cell_blocks_of_the_jacobian_are_the_derivatives_of_the_rhs(v1, v2, modes, variant,
+                                                                     rng):
     """The block-tridiagonal part is in closed form (reaction, interstitial advection with
     its upwinding and, for a sliding gel, phi_eq's dependence on Y at the interface;
     diffusive and advective face fluxes); against central differences of ``rhs_v`` at
     fixed velocities over every cell-amount column (the bands outside the blocks must be
-    zero)."""
+    zero). The velocities move every face forward, every face backward, or (the third
+    pair) gel 1's forward, gel 2's backward and the water's both ways: both upwind sides."""
     scene = Scene(B=15.0, Phi_inf=1.5, kappa2=3.0, **FULL, **variant)
     ch, p, y, _, _, dx = random_state(scene, rng)
     n = ch.cells
@@ -97,7 +100,6 @@ def test_cell_blocks_of_the_jacobian_are_the_derivatives_of_the_rhs(modes, varia
         for k in (n - 1, n, 2 * n - 1, 2 * n):
             y[3 * k + 1] = p[fk.F_YS] * (1.0 + 0.3 * p[fk.F_SLIDEW]) * dx[k]
     m = np.array(modes, dtype=np.int64)
-    v1, v2 = 0.21, -0.17
     D, L, U = (np.full((nc, 3, 3), np.nan) for _ in range(3))
     fk.cell_blocks(y, p, m, v1, v2, D, L, U)
     J = np.zeros((y.size, y.size))

@@ -1,9 +1,10 @@
 """The kernels' small LU and 4x4 block inverse (hgchan.channel._linalg) and borrowed arrays
 (_borrow).
 
-References: numpy.linalg.solve / numpy.linalg.inv (LAPACK gesv) on the same matrices; the
-pivoting cases are built so that a solve without row exchanges would divide by zero, and
-the block inverse must refuse them.
+References: numpy.linalg.solve / numpy.linalg.inv (LAPACK gesv) on the same matrices. The
+LU's pivoting cases are built so that a solve without row exchanges would divide by zero;
+the block inverse must refuse a singular leading block or Schur complement (it accepts a
+zero diagonal whose 2x2 blocks are regular).
 """
 
 from __future__ import annotations

@@ -171,6 +171,20 @@ def test_each_switch_lies_on_the_threshold(prr_trace):
         assert np.allclose(trace.Y[rows, gel], 5.0, rtol=1e-9, atol=0)
 
 
+def test_each_located_switch_is_on_the_crossed_side(prr_trace):
+    """The event location keeps a state with 0 <= g, never one short of the threshold: Y at
+    or above Y* where a gel deswells, at or below where it reswells (a merged switch of the
+    other gel may be short of it by its rate times merge_tol, so only unmerged ones)."""
+    trace, _ = prr_trace
+    ev = trace.events
+    for kind, sign in (("deswell", 1.0), ("reswell", -1.0)):
+        sel = (ev.kind == kind) & ~ev.merged
+        assert sel.sum() > 40
+        for t_ev, gel in zip(ev.t[sel], ev.gel[sel]):
+            row = np.flatnonzero(trace.t == t_ev)[0]  # the state before the switch
+            assert sign * (trace.Y[row, gel] - 5.0) >= 0.0, (kind, t_ev)
+
+
 def test_switches_late_in_a_long_run_lie_on_the_threshold_too():
     """2e5 tau (800 symbols): the event location has a tolerance on g, not on the time, so a
     switch at tau = 1e5 lies as close to Y* as one at tau = 100 -- far inside the

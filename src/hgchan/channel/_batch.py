@@ -5,7 +5,8 @@ compiled code: per message it builds the strain table (one segment per slot), in
 with the integrator core specialised for the reduced model
 (:data:`hgchan.channel._reduced_kernel.advance_noisy` in its variant with the step inlined;
 record off: no trace), turns gel 1's events into the zero-crossing receiver's crossings,
-measures the window periods and decides each window, and adds the outcome to the counts. Nothing per symbol runs in Python.
+measures the window periods and decides each window, and adds the outcome to the counts.
+Nothing per symbol runs in Python.
 
 Why the events are the receiver's crossings. With instant swelling, gel 1's width is
 :math:`1/\Phi_1` with :math:`\Phi_1 \in \{1, \Phi_\infty\}`: piecewise constant, high while

@@ -35,7 +35,8 @@ values. Polymer is conserved exactly (a linear invariant of the state).
 Linear algebra: the Jacobian is block tridiagonal (3x3 blocks, cells) plus a rank-4 border
 (the dependence on :math:`a_1, a_2` and on the interface velocities), so each RODAS4 stage
 solves with a block-Thomas factorisation and the Woodbury identity: :math:`O(n)` per step.
-The block part is built by coloured finite differences (9 right-hand sides).
+The block part is in closed form (:func:`cell_blocks`); the border's two interface columns
+are differences (2 right-hand sides), its velocity columns exact.
 """
 
 from __future__ import annotations

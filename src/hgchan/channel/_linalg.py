@@ -96,8 +96,9 @@ def lu_solve_transposed(LU, piv, b):
 
 @njit(cache=True, inline="always")
 def block_inverse4(M, W):
-    r"""The inverse of the 4x4 matrix M into W by its 2x2 blocks, or False (W untouched in
-    part) when the leading block is too ill-conditioned to eliminate without pivoting.
+    r"""The inverse of the 4x4 matrix M into W by its 2x2 blocks, or False (W untouched)
+    when the leading block or the Schur complement is too ill-conditioned to eliminate
+    without pivoting.
 
     With :math:`M = \begin{pmatrix} A & B \\ C & D \end{pmatrix}`,
     :math:`X = A^{-1} B`, :math:`Y = C A^{-1}` and the Schur complement

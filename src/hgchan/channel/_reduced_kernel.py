@@ -262,10 +262,10 @@ def factor(ws, fac):
 
 @njit(cache=True)
 def factor_matrix(J, M, W, piv, fac):
-    r"""Prepare solves with :math:`M = \mathrm{fac}\,I - J` (one call per step, not inlined:
-    it compiles once). Four states: the explicit inverse by 2x2 blocks into ``M``
-    (``piv[0] = -1`` marks it), a pivoting LU where that elimination would be
-    ill-conditioned; six states: LU."""
+    r"""Prepare solves with the stage matrix :math:`\mathrm{fac}\,I - J`, built in ``W``
+    (one call per step, not inlined: it compiles once). ``M`` receives what the solves use:
+    for four states the explicit inverse by 2x2 blocks (``piv[0] = -1`` marks it), or a
+    pivoting LU where that elimination would be ill-conditioned; for six states the LU."""
     n = J.shape[0]
     for i in range(n):
         for j in range(n):

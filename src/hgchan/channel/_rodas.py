@@ -114,8 +114,8 @@ C_T, C_H, C_HACC, C_ERRACC, C_INFO_T = range(5)
 N_CTL = 5
 # integer state (ictl)
 (I_SEG, I_BEGUN, I_STATUS, I_VAR, I_STEPS, I_REJECTED, I_ROOT, I_JAC, I_STREAK, I_JACOK,
- I_NREC, I_NEV, I_SEEDED) = range(13)
-N_ICTL = 13
+ I_NREC, I_NEV, I_SEEDED, I_RATES) = range(14)
+N_ICTL = 14  # I_RATES: right-hand sides of the event location's rates (2 per Hermite start)
 # options (opts)
 O_RTOL, O_ATOL, O_MERGE, O_NOISEDT, O_HMIN, O_ROOT_G, O_ROOT_ABS = range(7)
 N_OPTS = 7
@@ -172,7 +172,7 @@ def illinois_update(crossed, hx, gx, lo, hi, glo, ghi, side):
 
 @njit(cache=True)
 def hermite_root(g0, g1, m0, m1):
-    r"""Root in (0, 1) of the cubic Hermite interpolant of g on the step, and its slope there.
+    r"""Root in (0, 1] of the cubic Hermite interpolant of g on the step, and its slope there.
 
     :math:`p(\theta) = H_{00} g_0 + H_{10} m_0 + H_{01} g_1 + H_{11} m_1` with the Hermite basis
     :math:`H_{00} = 2\theta^3 - 3\theta^2 + 1`, :math:`H_{10} = \theta^3 - 2\theta^2 + \theta`,
@@ -312,12 +312,13 @@ def _templates():
     def locate(y, y1, h, gel, which, fast, p, modes, ws, K, ys, f, ytry, yr, opts):
         """Locate the first event (``gel``, ``which``) of the step ``y -> y1`` of size ``h``
         (module docstring): the state on the crossed side into ``ytry``, and
-        ``(its step, the exact steps taken)``. Compiled once per model, for every variant
+        ``(its step, the exact steps taken, the right-hand sides of g's rates)``. Compiled once per model, for every variant
         of :func:`advance` but the batch kernel's. Without ``locate_fast`` (a compile-time
         constant) only through the model's general ``rhs`` and ``event``: less to compile,
         about 0.6 us more per event on the reduced model."""
         n = y.shape[0]
         root_steps = 0
+        rates = 0
         lo = 0.0
         # locate_fast: a compile-time constant (the model has a fast path and this variant
         # takes it); where it is False the fast branches are not compiled
@@ -362,6 +363,7 @@ def _templates():
                     m0 = (ge - target - glo) / ROOT_RATE_STEP
                 else:
                     m1 = (ge - target - ghi) / ROOT_RATE_STEP
+            rates += 2
             th, dp = hermite_root(glo, ghi, m0, m1)
             side = np.int64(0)
             hx1, gx1, hx0, gx0 = 0.0, 0.0, 0.0, 0.0
@@ -388,7 +390,7 @@ def _templates():
                                                          hi, glo, ghi, side)
                 if hi - lo <= 4e-16 * hi + opts[O_ROOT_ABS]:
                     break
-        return h_try, root_steps
+        return h_try, root_steps, rates
 
     def advance(y, p, modes, ws, ctl, ictl, opts, swt, swn, seg_times, seg_E, seg_lo, seg_hi,
                 t_stop, max_steps, rec, evt, evi, flags, seed):
@@ -434,7 +436,7 @@ def _templates():
         streak, jac_ok = ictl[I_STREAK] != 0, ictl[I_JACOK] != 0
         nrec, nev = ictl[I_NREC], ictl[I_NEV]
         steps, rejected = ictl[I_STEPS], ictl[I_REJECTED]
-        root_steps, jac_evals = ictl[I_ROOT], ictl[I_JAC]
+        root_steps, jac_evals, rate_evals = ictl[I_ROOT], ictl[I_JAC], ictl[I_RATES]
         rec_cap = rec.shape[0] - BUFFER_MARGIN
         ev_cap = evt.shape[0] - BUFFER_MARGIN
         nseg = seg_E.shape[0]
@@ -518,9 +520,10 @@ def _templates():
                 if first_gel >= 0:
                     gel = first_gel
                     which = first_which
-                    h_loc, taken = model_locate(y, y1, h, gel, which, fast, p, modes, ws, K, ys,
-                                                f, ytry, yr, opts)
+                    h_loc, taken, rated = model_locate(y, y1, h, gel, which, fast, p, modes, ws,
+                                                       K, ys, f, ytry, yr, opts)
                     root_steps += taken
+                    rate_evals += rated
                     hi = h_loc
                     # ytry: the state integrated exactly to the event, on the crossed side
                     for i in range(n):
@@ -584,7 +587,7 @@ def _templates():
         ictl[I_STREAK], ictl[I_JACOK] = (1 if streak else 0), (1 if jac_ok else 0)
         ictl[I_NREC], ictl[I_NEV] = nrec, nev
         ictl[I_STEPS], ictl[I_REJECTED] = steps, rejected
-        ictl[I_ROOT], ictl[I_JAC] = root_steps, jac_evals
+        ictl[I_ROOT], ictl[I_JAC], ictl[I_RATES] = root_steps, jac_evals, rate_evals
         scratch[0] = scratch[0]  # the borrowed views' memory lives until here
         return result
 
@@ -644,7 +647,7 @@ def specialise(model: Any) -> Any:
 
     # in advance and advance_noisy the step is a call: inlined at its two call sites (the
     # step and the event location) it doubles the reduced model's cold compile (10 -> 21
-    # s). The inlined variant is 1.35x faster per step on the 4-state model (295 -> 222 ns
+    # s). The inlined variant is 1.33x faster per step on the 4-state model (295 -> 222 ns
     # per step: the step's scratch arrays are then known to be advance's own, so nothing
     # is reloaded after each store). It is for the batch kernel, whose compilation is once
     # per installation (measured: 22 -> 32 s; inlined at the step's call site only, 27 s

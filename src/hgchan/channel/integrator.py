@@ -241,7 +241,7 @@ class ChunkedRun:
         return {"steps": steps, "rejected": rejected, "jac_evals": int(i[c.I_JAC]),
                 "root_steps": root,
                 "rhs_evals": self.rhs_per_step * (steps + rejected + root)
-                + self.rhs_per_jacobian * int(i[c.I_JAC])}
+                + self.rhs_per_jacobian * int(i[c.I_JAC]) + int(i[c.I_RATES])}
 
     # ------------------------------------------------------------------ running
     def step_chunk(self, t_stop: float = math.inf) -> int:
