@@ -375,16 +375,14 @@ def _templates():
                     gx = model_event_fast(yr, p, modes, gel, which)
                 else:
                     gx = model_event(yr, p, modes, gel, which, ws)
-                if 0.0 <= gx <= g_tol:
-                    for i in range(n):
-                        ytry[i] = yr[i]
-                    h_try = hx
-                    break
+                done = 0.0 <= gx <= g_tol
                 crossed = gx >= target
-                if crossed:
+                if done or crossed:  # on the crossed side: kept
                     for i in range(n):
                         ytry[i] = yr[i]
                     h_try = hx
+                if done:
+                    break
                 hx0, gx0, hx1, gx1 = hx1, gx1, hx, gx - target
                 lo, hi, glo, ghi, side = illinois_update(crossed, hx, gx - target, lo,
                                                          hi, glo, ghi, side)
@@ -650,9 +648,9 @@ def specialise(model: Any) -> Any:
     # s). The inlined variant is 1.33x faster per step on the 4-state model (295 -> 222 ns
     # per step: the step's scratch arrays are then known to be advance's own, so nothing
     # is reloaded after each store). It is for the batch kernel, whose compilation is once
-    # per installation (measured: 22 -> 32 s; inlined at the step's call site only, 27 s
-    # and 117 instead of 107 us per symbol). Dispatchers compile on first use, so a model
-    # that never uses it never compiles it.
+    # per installation (19 s measured with the send kernels cached; inlined at the step's
+    # call site only it was 117 instead of 107 us per symbol). Dispatchers compile on first
+    # use, so a model that never uses it never compiles it.
     step = compiled(step_t, "rodas_step", False)
     g["model_step"] = step
     # the event location, compiled once for both variants below (in advance it added a
@@ -669,7 +667,7 @@ def specialise(model: Any) -> Any:
                              model_locate=compiled(locate_t, "locate_inlined", False,
                                                    inline="always",
                                                    locate_fast=g["model_has_fast"],
-                                                   model_step=inlined_step, **fixed),
+                                                   model_step=inlined_step),
                              **fixed)
     return step, quiet, noisy
 
