@@ -6,7 +6,10 @@ Run: ``python benchmarks/startup.py [--repeat 7] [--skip-full]``.
    the reduced kernel), then the first full-model send (``short-gap-full``, Δτ = 500,
    calibrated decoder) with only the reduced kernel cached. Each is one whole process; the
    compile time is that process minus a warm run of the same command. Targets: ≤ 10 s each.
-   The "compiling ... (first run only)" status line must appear exactly once.
+   The "compiling ... (first run only)" status line must appear exactly once. A first run
+   starts a helper process that compiles part of the kernel on a second core
+   (``hgchan/channel/_ahead.py``): each start is measured once as a user gets it and once
+   with the helper off (``HGCHAN_COMPILE_AHEAD=0``). The CPU time includes the helper's.
 2. **Warm**: ``hgchan send PRR`` as a whole process (median of ``--repeat``), against the
    baseline measured in the same run: ``python -c "import numpy, scipy, numba, pydantic,
    typer, rich"``. Target ≤ 1.0 s.
@@ -21,6 +24,7 @@ from __future__ import annotations
 import argparse
 import os
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -87,25 +91,44 @@ def main() -> None:
     for line in machine_lines():
         say(console, line)
 
-    with tempfile.TemporaryDirectory(prefix="hgchan-numba-") as cache:
+    with tempfile.TemporaryDirectory(prefix="hgchan-numba-") as cache, \
+            tempfile.TemporaryDirectory(prefix="hgchan-numba-") as spare:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache}
         cold, cold_cpu, out = run_cpu(SEND, env)
         if out.returncode != 0:
             raise SystemExit(f"cold send failed: {out.stderr.strip()}")
         lines = [x for x in out.stderr.splitlines() if "compiling" in x]
+        # the same with the compile-ahead helper off (its own empty cache)
+        env_off = {**os.environ, "NUMBA_CACHE_DIR": os.path.join(spare, "off"),
+                   "HGCHAN_COMPILE_AHEAD": "0"}
+        cold0, cold0_cpu, out0 = run_cpu(SEND, env_off)
+        lines0 = [x for x in out0.stderr.splitlines() if "compiling" in x]
         warm_runs = [run_cpu(SEND, env) for _ in range(3)]
-        rows = [("hgchan send PRR, empty cache", cold, cold_cpu,
-                 statistics.median(r[0] for r in warm_runs),
-                 statistics.median(r[1] for r in warm_runs), len(lines))]
+        w_wall = statistics.median(r[0] for r in warm_runs)
+        w_cpu = statistics.median(r[1] for r in warm_runs)
+        rows = [("hgchan send PRR, empty cache", cold, cold_cpu, w_wall, w_cpu, len(lines)),
+                ("hgchan send PRR, empty cache, compile-ahead helper off", cold0, cold0_cpu,
+                 w_wall, w_cpu, len(lines0))]
         if not a.skip_full:
-            cold_f, cold_f_cpu, out_f = run_cpu(FULL, env)
-            if out_f.returncode not in (0,):
-                say(console, f"full send exit {out_f.returncode}: {out_f.stderr.strip()[-300:]}")
-            lines_f = [x for x in out_f.stderr.splitlines() if "compiling" in x]
+            # the same start twice: the reduced kernel cached, the full one not; once as a
+            # user runs it (a helper process compiles part of the kernel on the second
+            # core: channel/_ahead.py), once with the helper off
+            alone = os.path.join(spare, "cache")
+            shutil.copytree(cache, alone)
+            env0 = {**env, "NUMBA_CACHE_DIR": alone, "HGCHAN_COMPILE_AHEAD": "0"}
+            colds = []
+            for label, e in (("", env), (", compile-ahead helper off", env0)):
+                cold_f, cold_f_cpu, out_f = run_cpu(FULL, e)
+                if out_f.returncode != 0:
+                    say(console, f"full send exit {out_f.returncode}: "
+                                 f"{out_f.stderr.strip()[-300:]}")
+                lines_f = [x for x in out_f.stderr.splitlines() if "compiling" in x]
+                colds.append((label, cold_f, cold_f_cpu, len(lines_f)))
             warm_f = [run_cpu(FULL, env) for _ in range(3)]
-            rows.append(("first full-model send (reduced cached)", cold_f, cold_f_cpu,
-                         statistics.median(r[0] for r in warm_f),
-                         statistics.median(r[1] for r in warm_f), len(lines_f)))
+            for label, cold_f, cold_f_cpu, n_lines in colds:
+                rows.append((f"first full-model send (reduced cached){label}", cold_f,
+                             cold_f_cpu, statistics.median(r[0] for r in warm_f),
+                             statistics.median(r[1] for r in warm_f), n_lines))
         table = Table("1. cold start (one process each; compile = cold - warm)",
                       ["command", "cold wall [s]", "warm wall [s]", "compile wall [s]",
                        "compile CPU [s]", "target", "'compiling' lines"])

@@ -42,6 +42,7 @@ are differences (2 right-hand sides), its velocity columns exact.
 from __future__ import annotations
 
 import sys
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -899,6 +900,39 @@ def workspace(ntot: int, cells: int) -> tuple:
 
 step, advance, advance_noisy = core.specialise(sys.modules[__name__])
 """The core (:mod:`hgchan.channel._rodas`) compiled with this model."""
+
+
+def ahead_plan() -> list[tuple[Any, tuple]]:
+    """What a helper process compiles while the first full-model run compiles :func:`advance`
+    (:mod:`hgchan.channel._ahead`): ``(dispatcher, signature)`` of the functions that
+    ``advance`` reaches last in its own compilation, with the argument types of their calls
+    in :func:`jacobian_blocks`, :func:`factor`, :func:`solve` and :func:`switch`.
+
+    The Jacobian's cell blocks are reached after about 3 s, the block factorisation and
+    solve at 4 s and the switch at 7 s. The solve goes first of the two: it compiles the
+    block solve that the factorisation calls too, and with the factorisation first the
+    solve was late by milliseconds (measured). The right-hand side and what is
+    reached before it come too early for the helper, the step and the event location
+    depend on it, and the velocity columns come right after the cell blocks: compiled by
+    the helper, the factorisation came too late (measured). test_ahead checks these
+    signatures against a run.
+    """
+    from numba import typeof, types
+
+    cells = 2
+    ntot = 9 * cells + 2
+    ws = [typeof(a) for a in workspace(ntot, cells)]
+    vec, ivec = typeof(np.zeros(ntot)), typeof(np.zeros(2, dtype=np.int64))
+    mat, imat = typeof(np.zeros((2, 2))), typeof(np.zeros((2, 2), dtype=np.int64))
+    f, i = types.float64, types.int64
+    return [
+        (cell_blocks, (vec, vec, ivec, f, f, ws[0], ws[1], ws[2])),
+        (solve_blocks, (ws[3], ws[4], ws[2], ws[5], ws[8], ws[9], ws[10], ws[7], vec, f,
+                        ws[11], ws[13])),
+        (factor_blocks, (f, ws[0], ws[1], ws[2], ws[6], ws[7], ws[3], ws[4], ws[5], ws[8],
+                         ws[9], ws[10], i, ws[11], ws[12])),
+        (switch_modes, (vec, vec, ivec, i, i, f, f, ws[15], vec, mat, ivec, vec, imat, i)),
+    ]
 
 
 stamp_cached(globals())  # recompiled when any kernel source changes (see _cache)

@@ -19,6 +19,7 @@ enters a Filippov sliding mode (convex combination of both fields with
 from __future__ import annotations
 
 import sys
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -476,6 +477,20 @@ def workspace(n: int) -> tuple:
 
 step, advance, advance_noisy = core.specialise(sys.modules[__name__])
 """The core (:mod:`hgchan.channel._rodas`) compiled with this model."""
+
+
+def ahead_plan() -> list[tuple[Any, tuple]]:
+    """What a helper process compiles while the first run compiles :func:`advance`
+    (:mod:`hgchan.channel._ahead`): the step, with the argument types of its call in the
+    core. ``advance`` reaches it after the event functions, the trace row and the
+    Jacobian (about 3 s); the event location comes right after it and calls it, so it
+    stays here. test_ahead checks the signature against a run.
+    """
+    from numba import typeof, types
+
+    n = 4
+    vec, ivec = typeof(np.zeros(n)), typeof(np.zeros(2, dtype=np.int64))
+    return [(step, (vec, types.float64, vec, ivec, typeof(workspace(n)), vec, vec, vec, vec))]
 
 
 stamp_cached(globals())  # recompiled when any kernel source changes (see _cache)

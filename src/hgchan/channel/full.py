@@ -159,12 +159,25 @@ class FullChannel(Channel):
         return y
 
     def transmit(self, schedule: StrainSchedule) -> ChannelTrace:
-        from hgchan.channel.integrator import FAILURES, preparing
+        from hgchan.channel._ahead import compiling_ahead
+        from hgchan.channel.integrator import preparing
 
         s = self.scene
         what = f"scene {s.name!r}, full model"
-        with preparing(schedule.duration, what):  # importing py-pde, loading the kernels
+        with preparing(schedule.duration, what):
             from hgchan.channel import _full_kernel as fk
+        entry = fk.advance_noisy if s.chemical_noise > 0 else fk.advance
+        # on a first run, a helper process compiles part of the kernel meanwhile (_ahead);
+        # started before py-pde is imported, for the head start
+        with compiling_ahead(fk.__name__, entry):
+            return self._transmit(schedule, what)
+
+    def _transmit(self, schedule: StrainSchedule, what: str) -> ChannelTrace:
+        from hgchan.channel import _full_kernel as fk
+        from hgchan.channel.integrator import FAILURES, preparing
+
+        s = self.scene
+        with preparing(schedule.duration, what):  # importing py-pde, loading the kernels
             from hgchan.channel import _pde_model as pm
 
             segments = strain_segments(s, schedule)

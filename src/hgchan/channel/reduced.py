@@ -118,13 +118,20 @@ class ReducedChannel(Channel):
         return p
 
     def transmit(self, schedule: StrainSchedule) -> ChannelTrace:
+        from hgchan.channel._ahead import compiling_ahead
         from hgchan.channel.integrator import FAILURES, preparing
 
         s = self.scene
         what = f"scene {s.name!r}, reduced model"
         with preparing(schedule.duration, what):  # loading the compiled kernel
-            run = self._start(schedule)
-        if not run.run(progress=self.progress, what=what):
+            from hgchan.channel import _reduced_kernel as k
+        entry = k.advance_noisy if s.chemical_noise > 0 else k.advance
+        # on a first run, a helper process compiles the step meanwhile (_ahead)
+        with compiling_ahead(k.__name__, entry):
+            with preparing(schedule.duration, what):
+                run = self._start(schedule)
+            ok = run.run(progress=self.progress, what=what)
+        if not ok:
             var = run.fail_variable
             variable = _VARIABLES[var] if 0 <= var < len(_VARIABLES) else "state"
             raise NumericalError(s.name, run.fail_time, variable, FAILURES[run.status])
