@@ -28,7 +28,6 @@ cannot quietly go stale.
 from __future__ import annotations
 
 import importlib
-import multiprocessing
 import os
 import subprocess
 import sys
@@ -60,16 +59,16 @@ def has_cached_code(entry: Any) -> bool:
 
 def wanted(entry: Any) -> bool:
     """Whether a helper would shorten the first compilation of ``entry`` here."""
+    if os.environ.get(ENV, "1").strip() == "0" or has_cached_code(entry):
+        return False  # the usual case, after one small file read
+    import multiprocessing
+
     from numba.core import config
 
-    if os.environ.get(ENV, "1").strip() == "0" or config.DISABLE_JIT:
-        return False
-    if usable_cores() < 2 or not sys.executable:
+    if config.DISABLE_JIT or usable_cores() < 2 or not sys.executable:
         return False
     # a sweep's worker processes (a process pool, dask) already use the other cores
-    if multiprocessing.current_process().name != "MainProcess":
-        return False
-    return not has_cached_code(entry)
+    return multiprocessing.current_process().name == "MainProcess"
 
 
 def start(module: str) -> subprocess.Popen | None:
