@@ -25,6 +25,7 @@ from hgchan.channel import _ahead
 import {module} as m
 print(json.dumps({{
     "cached": [d._cache.load_overload(s, d.targetctx) is not None for d, s in m.ahead_plan()],
+    "plan_cached": _ahead.plan_cached(m.ahead_plan()),
     "advance_cached": _ahead.has_cached_code(m.advance),
 }}))
 """
@@ -38,7 +39,10 @@ from hgchan.scenes import load_scene
 from hgchan.transmitter import StrainSchedule
 {channel}
 ch.transmit(StrainSchedule(np.array([0.0, 2.0, 4.0]), np.array([0.0, 0.2]), np.array([0, 1])))
-print(json.dumps({{"overloads": [[s in d.overloads, len(d.overloads)] for d, s in m.ahead_plan()],
+plan = m.ahead_plan()
+print(json.dumps({{"overloads": [[s in d.overloads, len(d.overloads)] for d, s in plan],
+                   "loaded": [d.stats.cache_hits[s] for d, s in plan],
+                   "compiled": [sum(d.stats.cache_misses.values()) for d, s in plan],
                    "advance_cached": _ahead.has_cached_code(m.advance)}}))
 """
 
@@ -64,12 +68,12 @@ def helper_cache(request, tmp_path_factory):
     return request.param, cache
 
 
-def test_the_helper_caches_the_plan_and_nothing_else(helper_cache):
+def test_the_helper_caches_the_plan_but_not_the_entry_point(helper_cache):
     module, cache = helper_cache
     out = _python(["-c", PLAN_STATE.format(module=module)], cache)
     assert out.returncode == 0, out.stderr
     state = json.loads(out.stdout)
-    assert state["cached"] and all(state["cached"])
+    assert state["cached"] and all(state["cached"]) and state["plan_cached"] is True
     assert state["advance_cached"] is False  # the entry point is the main process's
 
 
@@ -81,34 +85,107 @@ def test_the_plan_has_the_signatures_a_run_compiles(helper_cache):
     out = _python(["-c", code], cache, HGCHAN_COMPILE_AHEAD="0")
     assert out.returncode == 0, out.stderr
     state = json.loads(out.stdout)
-    assert state["overloads"] and state["overloads"] == [[True, 1]] * len(state["overloads"])
+    n = len(state["overloads"])
+    assert n and state["overloads"] == [[True, 1]] * n
+    # ... loaded from what the helper compiled, none compiled again
+    assert state["loaded"] == [1] * n and state["compiled"] == [0] * n
     assert state["advance_cached"] is True  # and the next run would start no helper
 
 
 def test_the_helper_refuses_a_bad_command_line():
     assert _ahead.main([]) == 2
+    assert _ahead.main([fk.__name__, "not-a-pid"]) == 2
     assert _ahead.main(["hgchan.no_such_module"]) == 3
 
 
-def test_no_helper_when_switched_off_or_cached(monkeypatch):
-    monkeypatch.setenv(_ahead.ENV, "0")
-    assert not _ahead.wanted(fk.advance)
-    monkeypatch.setenv(_ahead.ENV, "1")
-    monkeypatch.setattr(_ahead, "has_cached_code", lambda entry: True)
-    assert not _ahead.wanted(fk.advance)
+def test_no_helper_where_no_second_core_is_free(monkeypatch):
+    import threading
+
+    monkeypatch.delenv("PYTEST_XDIST_WORKER", raising=False)
     monkeypatch.setattr(_ahead, "has_cached_code", lambda entry: False)
-    monkeypatch.setattr(_ahead, "usable_cores", lambda: 1)
-    assert not _ahead.wanted(fk.advance)
+    monkeypatch.setattr(_ahead, "plan_cached", lambda plan: False)
     monkeypatch.setattr(_ahead, "usable_cores", lambda: 2)
-    assert _ahead.wanted(fk.advance)
+    monkeypatch.setenv(_ahead.ENV, "1")
+    assert _ahead.wanted(fk, fk.advance)  # the control: all conditions met
+    for off in ("0", "off", "False"):
+        monkeypatch.setenv(_ahead.ENV, off)
+        assert not _ahead.wanted(fk, fk.advance), off
+    monkeypatch.setenv(_ahead.ENV, "1")
+    monkeypatch.setattr(_ahead, "usable_cores", lambda: 1)
+    assert not _ahead.wanted(fk, fk.advance)
+    monkeypatch.setattr(_ahead, "usable_cores", lambda: 2)
+    monkeypatch.setenv("PYTEST_XDIST_WORKER", "gw0")
+    assert not _ahead.wanted(fk, fk.advance)
+    monkeypatch.delenv("PYTEST_XDIST_WORKER")
+    seen = []
+    worker = threading.Thread(target=lambda: seen.append(_ahead.wanted(fk, fk.advance)))
+    worker.start()
+    worker.join()
+    assert seen == [False]  # not from another thread
+    monkeypatch.setattr(_ahead, "plan_cached", lambda plan: True)
+    assert not _ahead.wanted(fk, fk.advance)  # another variant compiled the plan already
+    monkeypatch.setattr(_ahead, "plan_cached", lambda plan: False)
+    monkeypatch.setattr(_ahead, "has_cached_code", lambda entry: True)
+    assert not _ahead.wanted(fk, fk.advance)
+
+
+def test_usable_cores_reads_a_cgroup_quota(monkeypatch, tmp_path):
+    import builtins
+
+    real_open = builtins.open
+    quota = tmp_path / "cpu.max"
+
+    def fake_open(path, *args, **kwargs):
+        if path == "/sys/fs/cgroup/cpu.max":
+            return real_open(quota, *args, **kwargs)
+        return real_open(path, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "open", fake_open)
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1, 2, 3})
+    quota.write_text("max 100000\n")
+    assert _ahead.usable_cores() == 4
+    quota.write_text("150000 100000\n")  # docker --cpus=1.5: no whole second core
+    assert _ahead.usable_cores() == 1
+    quota.write_text("200000 100000\n")
+    assert _ahead.usable_cores() == 2
 
 
 def test_the_helper_is_stopped_with_the_run(monkeypatch):
-    monkeypatch.setattr(_ahead, "wanted", lambda entry: True)
+    monkeypatch.setattr(_ahead, "wanted", lambda module, entry: True)
     monkeypatch.setattr(_ahead, "start", lambda module: subprocess.Popen(
         [sys.executable, "-c", "import time; time.sleep(60)"]))
     with pytest.raises(RuntimeError):
-        with _ahead.compiling_ahead(fk.__name__, fk.advance) as proc:
+        with _ahead.compiling_ahead(fk, fk.advance) as proc:
             assert proc.poll() is None
             raise RuntimeError("the run failed")
     assert proc.poll() is not None  # terminated, and waited for
+
+
+def test_the_helper_dies_with_its_parent(tmp_path):
+    """A parent killed outright (no ``finally``): the helper must not compile on."""
+    code = ("import subprocess, sys, time\n"
+            "p = subprocess.Popen([sys.executable, '-P', '-m', 'hgchan.channel._ahead', "
+            f"'{fk.__name__}', str(__import__('os').getpid())])\n"
+            "print(p.pid, flush=True)\n"
+            "time.sleep(60)\n")
+    parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True,
+                              env=dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path)))
+    helper = int(parent.stdout.readline())
+    parent.kill()
+    parent.wait()
+    import time
+
+    for _ in range(100):  # PR_SET_PDEATHSIG: at once on Linux; else within PARENT_POLL_S
+        try:
+            os.kill(helper, 0)
+        except ProcessLookupError:
+            break
+        try:  # a zombie of ours? (not here: the helper's parent was the killed process)
+            if open(f"/proc/{helper}/stat").read().split()[2] == "Z":
+                break
+        except OSError:
+            break
+        time.sleep(0.05)
+    else:
+        os.kill(helper, 9)
+        pytest.fail("the helper outlived its parent by 5 s")

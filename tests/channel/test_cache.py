@@ -94,3 +94,78 @@ def test_every_module_with_compiled_code_is_in_the_digest():
         text = path.read_text()
         if ("@njit" in text or "@intrinsic" in text) and path.name != "_pde_model.py":
             assert path in _cache.KERNEL_SOURCES, path.name
+
+
+# a cached function whose source changes, and a process killed between the two file writes
+# of the new cache entry (numba writes an index and a data file per entry)
+ONE = """
+from numba import njit
+
+@njit(cache=True)
+def f():
+    return {value}
+"""
+KILLED_IN_THE_GAP = """
+import os
+{fix}
+from numba.core import caching
+writes = []
+
+def wrapped(name):
+    original = getattr(caching.IndexDataCacheFile, name)
+
+    def write(self, *args):
+        writes.append(name)
+        if len(writes) == 2:  # the second file of the entry: the process dies first
+            os._exit(0)
+        return original(self, *args)
+    setattr(caching.IndexDataCacheFile, name, write)
+
+wrapped("_save_index")
+wrapped("_save_data")
+from pkgy import one
+one.f()
+"""
+
+
+def _edited_cache(tmp_path: Path, fixed: bool) -> int:
+    """f's cache entry written for ``return 1``; the source edited to ``return 2``; a
+    process compiles the new f and dies between its two writes; what a fresh process
+    then gets from f."""
+    pkg = tmp_path / "pkgy"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "one.py").write_text(textwrap.dedent(ONE).format(value=1))
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"),
+               PYTHONPATH=os.pathsep.join([str(tmp_path), *sys.path]))
+
+    def python(code: str) -> subprocess.CompletedProcess:
+        return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                              env=env, timeout=120)
+
+    assert python("from pkgy import one; print(one.f())").stdout.split() == ["1"]
+    path = pkg / "one.py"
+    path.write_text(textwrap.dedent(ONE).format(value=2))
+    stat = path.stat()
+    os.utime(path, (stat.st_atime, stat.st_mtime + 10))  # a stamp numba sees as changed
+    fix = "import hgchan.channel._cache" if fixed else ""
+    killed = python(KILLED_IN_THE_GAP.format(fix=fix))
+    assert killed.returncode == 0, killed.stderr
+    out = python("from pkgy import one; print(one.f())")
+    assert out.returncode == 0, out.stderr
+    return int(out.stdout.split()[-1])
+
+
+def test_a_process_killed_while_caching_leaves_no_stale_code(tmp_path):
+    assert _edited_cache(tmp_path, fixed=True) == 2
+
+
+def test_numba_alone_would_link_the_old_code_after_such_a_kill(tmp_path):
+    """The control: with numba's order (index, then data) the new index names the old
+    data file (the defect ``order_cache_writes`` fixes)."""
+    if _edited_cache(tmp_path, fixed=False) == 2:
+        pytest.skip("this numba writes a cache entry's data before its index")
+
+
+def test_numba_still_has_the_methods_the_data_first_save_uses():
+    assert _cache.order_cache_writes()

@@ -1274,42 +1274,10 @@ def _worker_init(parent: int) -> None:
     the main process dies, even by SIGKILL."""
     import signal
 
+    from hgchan.processes import exit_with_parent
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _exit_with_parent(parent)
-
-
-#: seconds between a worker's looks at whether its main process still lives
-PARENT_POLL_S = 1.0
-
-
-def _exit_with_parent(parent: int) -> None:
-    """Exit this process when process ``parent`` dies: the kernel sends SIGKILL on Linux
-    (``prctl(PR_SET_PDEATHSIG)``); elsewhere, and as a fallback, a daemon thread polls
-    ``os.getppid()`` (which changes when the parent dies) every :data:`PARENT_POLL_S`."""
-    import os
-    import signal
-    import sys
-    import threading
-
-    if sys.platform.startswith("linux"):
-        try:
-            import ctypes
-
-            pr_set_pdeathsig = 1
-            ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, int(signal.SIGKILL),
-                                                    0, 0, 0)
-        except (OSError, AttributeError):
-            pass
-    if os.getppid() != parent:  # it died before the line above
-        os._exit(1)
-
-    def watch() -> None:
-        while True:
-            time.sleep(PARENT_POLL_S)
-            if os.getppid() != parent:
-                os._exit(1)
-
-    threading.Thread(target=watch, name="hgchan-parent-watch", daemon=True).start()
+    exit_with_parent(parent)
 
 
 def _process_pool(source: _Claims, workers: int) -> Iterator[tuple[CellTask, Any]]:

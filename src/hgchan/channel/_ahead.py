@@ -2,27 +2,35 @@
 
 numba compiles one function at a time, under a process-wide lock, so the first run of a
 model uses one core however many there are. A compiled caller needs its callees first, and
-this process reaches them in its own order (for the full model: the Jacobian's pieces
-after about 3 s, the linear solves after 6 s, the switch after 10 s; measured in December
-2026). A model module can name, in ``ahead_plan()``, the functions its entry point reaches
-*last*, each with the exact signature it is called with. While this process compiles the
-entry point, :func:`compiling_ahead` runs ``python -m hgchan.channel._ahead <module>`` on
-another core. The helper compiles the plan and writes it to numba's disk cache. When this
-process gets to those functions, it loads them from the cache instead of compiling them.
+this process reaches them in its own order. For the full model without a helper: the
+Jacobian's cell blocks about 3 s into the compilation, the block factorisation and solve at
+6 s, the switch at 10 s (measured in December 2026). A model module can name, in
+``ahead_plan()``, functions its entry point reaches *late*, each with the exact signature it
+is called with. While this process compiles the entry point, :func:`compiling_ahead` runs
+``python -P -m hgchan.channel._ahead <module> <pid>`` on another core. The helper compiles
+the plan, and whatever the plan calls that is not cached yet, into numba's disk cache. When
+this process gets to those functions, it loads them from the cache instead of compiling
+them.
 
 It is only a cache, so nothing depends on the helper:
 
-- A function the helper has not finished yet is compiled here as usual, and both
-  processes write the same cache entry.
-- numba writes cache files atomically, by a temporary file and a rename.
+- A function the helper has not finished yet is compiled here as usual; both processes
+  then write the same entry.
+- A cache entry is two files, an index and a data file, each replaced atomically.
+  :func:`hgchan.channel._cache.order_cache_writes` makes numba write the data file first,
+  so a process that reads between the two writes, or a helper stopped between them,
+  leaves a missing entry, never the old code under the new name.
 - The helper's output goes to ``/dev/null``, and any failure there only costs the time
   it would have saved.
-- The helper is stopped when the run ends, and it dies with a Ctrl-C like its parent.
+- The helper is stopped when the run ends. It dies with a Ctrl-C like its parent, and
+  with its parent if that is killed (:func:`hgchan.processes.exit_with_parent`).
 
-It starts only if the entry point has no cached code, the machine has a second core, this
-is the main process (not a sweep's worker) and ``HGCHAN_COMPILE_AHEAD`` is not ``0``.
-test_ahead checks that every planned signature is the one a run compiles, so a plan
-cannot quietly go stale.
+It starts only where a second core is likely free: the entry point and the plan are not
+all cached yet, this process may use two cores (affinity and cgroup quota), it runs in the
+main thread of a main process (not in a sweep's worker or a pytest-xdist worker), and
+``HGCHAN_COMPILE_AHEAD`` is not ``0``, ``false``, ``no`` or ``off``. test_ahead checks that
+every planned signature is the one a run compiles and loads, so a plan cannot quietly go
+stale.
 """
 
 from __future__ import annotations
@@ -38,11 +46,20 @@ ENV = "HGCHAN_COMPILE_AHEAD"
 
 
 def usable_cores() -> int:
-    """Cores this process may run on."""
+    """Cores this process may run on: its CPU affinity, and the cgroup's CPU quota
+    (``cpu.max``, as under ``docker --cpus``) where there is one."""
     try:
-        return len(os.sched_getaffinity(0))
+        cores = len(os.sched_getaffinity(0))
     except (AttributeError, OSError):
-        return os.cpu_count() or 1
+        cores = os.cpu_count() or 1
+    try:
+        with open("/sys/fs/cgroup/cpu.max") as f:
+            quota, period = f.read().split()[:2]
+        if quota != "max":
+            cores = min(cores, max(1, int(int(quota) // int(period))))
+    except (OSError, ValueError):
+        pass
+    return cores
 
 
 def has_cached_code(entry: Any) -> bool:
@@ -57,26 +74,45 @@ def has_cached_code(entry: Any) -> bool:
         return True
 
 
-def wanted(entry: Any) -> bool:
-    """Whether a helper would shorten the first compilation of ``entry`` here."""
-    if os.environ.get(ENV, "1").strip() == "0" or has_cached_code(entry):
+def plan_cached(plan: list[tuple[Any, tuple]]) -> bool:
+    """Whether every ``(dispatcher, signature)`` of a plan has a fresh disk cache entry
+    (a run of another variant may have compiled them). True when that cannot be told."""
+    try:
+        return all(any(key[0] == sig for key in d._cache._cache_file._load_index())
+                   for d, sig in plan)
+    except Exception:
+        return True
+
+
+def wanted(module: Any, entry: Any) -> bool:
+    """Whether a helper would shorten the first compilation of ``entry``, the entry point
+    of the model module ``module``, here (module docstring)."""
+    if os.environ.get(ENV, "1").strip().lower() in ("0", "false", "no", "off"):
+        return False
+    if has_cached_code(entry):
         return False  # the usual case, after one small file read
     import multiprocessing
+    import threading
 
     from numba.core import config
 
-    if config.DISABLE_JIT or usable_cores() < 2 or not sys.executable:
+    if config.DISABLE_JIT or not sys.executable or usable_cores() < 2:
         return False
-    # a sweep's worker processes (a process pool, dask) already use the other cores
-    return multiprocessing.current_process().name == "MainProcess"
+    # a sweep's worker processes (a process pool, dask) and pytest-xdist's workers already
+    # use the other cores, and so may the other threads of a process
+    if (multiprocessing.current_process().name != "MainProcess"
+            or threading.current_thread() is not threading.main_thread()
+            or "PYTEST_XDIST_WORKER" in os.environ):
+        return False
+    return not plan_cached(module.ahead_plan())
 
 
 def start(module: str) -> subprocess.Popen | None:
     """Start the helper for the model module ``module`` (a dotted name). None if the
-    process cannot be started."""
+    process cannot be started. ``-P``: no current directory on the helper's path."""
     try:
         return subprocess.Popen(
-            [sys.executable, "-m", "hgchan.channel._ahead", module],
+            [sys.executable, "-P", "-m", "hgchan.channel._ahead", module, str(os.getpid())],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
             close_fds=True)
     except OSError:
@@ -97,11 +133,11 @@ def stop(proc: subprocess.Popen | None) -> None:
 
 
 @contextmanager
-def compiling_ahead(module: str, entry: Any) -> Iterator[subprocess.Popen | None]:
-    """While active, a helper compiles ``module.ahead_plan()`` if ``entry`` (the model's
-    compiled entry point) is not cached yet (:func:`wanted`). Yields the helper process or
-    None."""
-    proc = start(module) if wanted(entry) else None
+def compiling_ahead(module: Any, entry: Any) -> Iterator[subprocess.Popen | None]:
+    """While active, a helper compiles ``module.ahead_plan()`` (``module``: the model's
+    kernel module) if ``entry`` (the entry point this run calls) is not cached yet
+    (:func:`wanted`). Yields the helper process or None."""
+    proc = start(module.__name__) if wanted(module, entry) else None
     try:
         yield proc
     finally:
@@ -117,11 +153,15 @@ def compile_plan(plan: list[tuple[Any, tuple]]) -> int:
 
 
 def main(argv: list[str]) -> int:
-    """The helper: ``python -m hgchan.channel._ahead hgchan.channel._full_kernel``."""
-    if len(argv) != 1:
-        sys.stderr.write("usage: python -m hgchan.channel._ahead MODULE\n")
+    """The helper: ``python -P -m hgchan.channel._ahead MODULE [PARENT_PID]``."""
+    if len(argv) not in (1, 2) or (len(argv) == 2 and not argv[1].isdigit()):
+        sys.stderr.write("usage: python -m hgchan.channel._ahead MODULE [PARENT_PID]\n")
         return 2
     try:
+        if len(argv) == 2:
+            from hgchan.processes import exit_with_parent
+
+            exit_with_parent(int(argv[1]))
         module = importlib.import_module(argv[0])
         compile_plan(module.ahead_plan())
     except KeyboardInterrupt:

@@ -12,12 +12,24 @@ cached dispatcher of a module, so that an edit of any kernel file recompiles eve
 on first use. Each kernel module calls it at its end. The stamp is numba's own
 (``IndexDataCacheFile._source_stamp``, compared with the one stored in the index file); if
 a numba version lacks it, the call does nothing and numba's own rule applies.
+
+:func:`order_cache_writes` makes numba write a new cache entry's data file before the index
+that names it. numba 0.68 writes the index first. Each file is replaced atomically (a
+temporary file and a rename), but the pair is not. After a source change, the numbered
+data files of the old code are still on disk, and a fresh index names data file 1 again.
+So a process that reads in the gap between the two writes, or one killed in that gap, left
+the new index naming the *old* code: a caller compiled then links it and caches it, and it
+runs from then on. With the data written first, a reader in the gap, or the state after a
+kill, finds no entry and compiles. Two processes share the cache on a first run (the
+compile-ahead helper, :mod:`hgchan.channel._ahead`), and the helper can be stopped at any
+moment, so the order matters here. Installed when this module is imported.
 """
 
 from __future__ import annotations
 
 import functools
 import hashlib
+import itertools
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -69,3 +81,36 @@ def stamp_cached(namespace: dict[str, Any],
         if py_func is not None and py_func.__module__ == module:
             done += stamp(obj, sources)
     return done
+
+
+def _save_data_first(self: Any, key: Any, data: Any) -> None:
+    """``IndexDataCacheFile.save`` with the data file written before the index entry that
+    names it (module docstring). The same files and names as numba's own."""
+    overloads = self._load_index()
+    data_name = overloads.get(key)
+    if data_name is not None:  # a fresh index already names it: numba rewrites the data
+        self._save_data(data_name, data)
+        return
+    existing = set(overloads.values())
+    data_name = next(self._data_name(i) for i in itertools.count(1)
+                     if self._data_name(i) not in existing)
+    self._save_data(data_name, data)
+    overloads[key] = data_name
+    self._save_index(overloads)
+
+
+def order_cache_writes() -> bool:
+    """Install :func:`_save_data_first` as numba's ``IndexDataCacheFile.save``. False (and
+    numba unchanged) if its cache class lacks the methods it uses."""
+    try:
+        from numba.core.caching import IndexDataCacheFile
+    except ImportError:
+        return False
+    needed = ("_load_index", "_save_index", "_save_data", "_data_name", "save")
+    if not all(hasattr(IndexDataCacheFile, name) for name in needed):
+        return False
+    IndexDataCacheFile.save = _save_data_first
+    return True
+
+
+order_cache_writes()

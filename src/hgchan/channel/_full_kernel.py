@@ -904,18 +904,23 @@ step, advance, advance_noisy = core.specialise(sys.modules[__name__])
 
 def ahead_plan() -> list[tuple[Any, tuple]]:
     """What a helper process compiles while the first full-model run compiles :func:`advance`
-    (:mod:`hgchan.channel._ahead`): ``(dispatcher, signature)`` of the functions that
-    ``advance`` reaches last in its own compilation, with the argument types of their calls
+    (:mod:`hgchan.channel._ahead`): ``(dispatcher, signature)`` of functions that
+    ``advance`` reaches late in its own compilation, with the argument types of their calls
     in :func:`jacobian_blocks`, :func:`factor`, :func:`solve` and :func:`switch`.
 
-    The Jacobian's cell blocks are reached after about 3 s, the block factorisation and
-    solve at 4 s and the switch at 7 s. The solve goes first of the two: it compiles the
-    block solve that the factorisation calls too, and with the factorisation first the
-    solve was late by milliseconds (measured). The right-hand side and what is
-    reached before it come too early for the helper, the step and the event location
-    depend on it, and the velocity columns come right after the cell blocks: compiled by
-    the helper, the factorisation came too late (measured). test_ahead checks these
-    signatures against a run.
+    Without the helper, ``advance`` reaches the Jacobian's cell blocks about 3 s into its
+    compilation, the block factorisation and solve at 6 s and the switch at 10 s; with the
+    cell blocks loaded, the factorisation at about 4 s. The helper starts with the cell
+    blocks, then the solve (it compiles the block solve that the factorisation calls too:
+    with the factorisation first, the solve came a few milliseconds late), then the
+    factorisation and the switch. Not planned:
+
+    - the right-hand side, and what comes before it: too early for the helper;
+    - the step and the event location: they call the right-hand side;
+    - the velocity columns, reached right after the cell blocks: planned, they made the
+      factorisation late (measured).
+
+    test_ahead checks these signatures against a run.
     """
     from numba import typeof, types
 

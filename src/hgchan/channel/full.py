@@ -169,7 +169,7 @@ class FullChannel(Channel):
         entry = fk.advance_noisy if s.chemical_noise > 0 else fk.advance
         # on a first run, a helper process compiles part of the kernel meanwhile (_ahead);
         # started before py-pde is imported, for the head start
-        with compiling_ahead(fk.__name__, entry):
+        with compiling_ahead(fk, entry):
             return self._transmit(schedule, what)
 
     def _transmit(self, schedule: StrainSchedule, what: str) -> ChannelTrace:

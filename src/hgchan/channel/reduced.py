@@ -127,7 +127,7 @@ class ReducedChannel(Channel):
             from hgchan.channel import _reduced_kernel as k
         entry = k.advance_noisy if s.chemical_noise > 0 else k.advance
         # on a first run, a helper process compiles the step meanwhile (_ahead)
-        with compiling_ahead(k.__name__, entry):
+        with compiling_ahead(k, entry):
             with preparing(schedule.duration, what):
                 run = self._start(schedule)
             ok = run.run(progress=self.progress, what=what)

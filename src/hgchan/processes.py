@@ -1,0 +1,42 @@
+"""Helper processes that end with the process that started them.
+
+A sweep's workers and a first run's compile-ahead helper are child processes. When the
+main process ends in an orderly way it stops them itself. :func:`exit_with_parent` covers
+the other case, a main process killed outright (SIGKILL, out of memory).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import threading
+import time
+
+#: seconds between a worker's looks at whether its main process still lives
+PARENT_POLL_S = 1.0
+
+
+def exit_with_parent(parent: int) -> None:
+    """Exit this process when process ``parent`` dies: the kernel sends SIGKILL on Linux
+    (``prctl(PR_SET_PDEATHSIG)``); elsewhere, and as a fallback, a daemon thread polls
+    ``os.getppid()`` (which changes when the parent dies) every :data:`PARENT_POLL_S`."""
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            pr_set_pdeathsig = 1
+            ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, int(signal.SIGKILL),
+                                                    0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:  # it died before the line above
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(PARENT_POLL_S)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="hgchan-parent-watch", daemon=True).start()
