@@ -189,3 +189,49 @@ def test_the_helper_dies_with_its_parent(tmp_path):
     else:
         os.kill(helper, 9)
         pytest.fail("the helper outlived its parent by 5 s")
+
+
+class _Cache:
+    """A dispatcher's cache whose entry appears when a file does."""
+
+    def __init__(self, path):
+        self.path = path
+
+    def load_overload(self, sig, target_context):
+        return "machine code" if self.path.exists() else None
+
+
+class _Dispatcher:
+    def __init__(self, path):
+        self._cache = _Cache(path)
+
+
+def test_a_function_the_helper_is_compiling_is_waited_for(tmp_path):
+    import time
+
+    from numba import types
+
+    first, second = tmp_path / "first", tmp_path / "second"
+    plan = [(_Dispatcher(first), (types.float64,)), (_Dispatcher(second), (types.int64,))]
+    # a fake helper: item 0 takes 0.6 s, then it stays on item 1 for good
+    code = (f"import pathlib, time\ntime.sleep(0.6)\npathlib.Path({str(first)!r}).touch()\n"
+            "print(0, flush=True)\ntime.sleep(30)\n")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE)
+    try:
+        caches = _ahead.await_helper(plan, _ahead.Progress(proc))
+        start = time.perf_counter()
+        assert caches[0].load_overload((types.int32,), None) is None  # not the planned one
+        assert time.perf_counter() - start < 0.3  # ... so no wait
+        assert caches[1].load_overload((types.int64,), None) is None  # helper not there yet
+        assert time.perf_counter() - start < 0.3
+        assert caches[0].load_overload((types.float64,), None) == "machine code"
+        waited = time.perf_counter() - start
+        assert 0.3 < waited < 0.6 + _ahead.WAIT_S  # waited for the helper's item 0
+        start = time.perf_counter()  # the helper is on item 1 now and never finishes it
+        assert caches[1].load_overload((types.int64,), None) is None
+        assert _ahead.WAIT_S - 0.1 < time.perf_counter() - start < _ahead.WAIT_S + 1.0
+    finally:
+        _ahead.stop(proc)
+    start = time.perf_counter()  # the helper gone: no wait
+    assert caches[1].load_overload((types.int64,), None) is None
+    assert time.perf_counter() - start < 0.3

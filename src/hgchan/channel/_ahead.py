@@ -14,8 +14,9 @@ them.
 
 It is only a cache, so nothing depends on the helper:
 
-- A function the helper has not finished yet is compiled here as usual; both processes
-  then write the same entry.
+- A function the helper is compiling at the moment this process needs it is waited for
+  (at most :data:`WAIT_S`); one the helper has not started yet is compiled here as usual,
+  and both processes then write the same entry.
 - A cache entry is two files, an index and a data file, each replaced atomically.
   :func:`hgchan.channel._cache.order_cache_writes` makes numba write the data file first,
   so a process that reads between the two writes, or a helper stopped between them,
@@ -109,11 +110,12 @@ def wanted(module: Any, entry: Any) -> bool:
 
 def start(module: str) -> subprocess.Popen | None:
     """Start the helper for the model module ``module`` (a dotted name). None if the
-    process cannot be started. ``-P``: no current directory on the helper's path."""
+    process cannot be started. ``-P``: no current directory on the helper's path. Its
+    stdout carries its progress (:class:`Progress`)."""
     try:
         return subprocess.Popen(
             [sys.executable, "-P", "-m", "hgchan.channel._ahead", module, str(os.getpid())],
-            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
             close_fds=True)
     except OSError:
         return None
@@ -130,25 +132,105 @@ def stop(proc: subprocess.Popen | None) -> None:
     except subprocess.TimeoutExpired:
         proc.kill()
         proc.wait()
+    if proc.stdout is not None:
+        proc.stdout.close()
+
+
+#: the longest the main process waits for the helper to finish the function it needs: about
+#: what the longest of the plan takes the helper (the full model's cell blocks, 1.8-2.2 s).
+#: Where the helper is that slow, compiling here instead would cost about as much.
+WAIT_S = 2.0
+
+
+class Progress:
+    """What the helper has finished, read from its stdout (one line per plan item) by a
+    daemon thread."""
+
+    def __init__(self, proc: subprocess.Popen) -> None:
+        import threading
+
+        self.done = 0
+        self.ended = False
+        self._changed = threading.Condition()
+        self._thread = threading.Thread(target=self._read, args=(proc.stdout,),
+                                        name="hgchan-compile-ahead", daemon=True)
+        self._thread.start()
+
+    def _read(self, stream: Any) -> None:
+        try:
+            for line in stream:
+                with self._changed:
+                    if line.strip().isdigit():
+                        self.done = int(line) + 1
+                    self._changed.notify_all()
+        except (OSError, ValueError):
+            pass
+        finally:
+            with self._changed:
+                self.ended = True
+                self._changed.notify_all()
+
+    def wait_for(self, item: int, timeout: float = WAIT_S) -> bool:
+        """If the helper is compiling plan item ``item`` now, wait until it has finished it
+        (at most ``timeout`` s). True if it did; False at once if the helper is elsewhere:
+        behind (this process compiles the item itself) or gone."""
+        with self._changed:
+            if self.ended or self.done != item:
+                return False
+            return self._changed.wait_for(lambda: self.ended or self.done > item, timeout) \
+                and self.done > item
+
+
+def await_helper(plan: list[tuple[Any, tuple]], progress: Progress) -> list[Any]:
+    """Make each planned dispatcher's cache lookup of its planned signature wait for the
+    helper when the helper is compiling it right then (and look again), instead of
+    compiling it a second time here. Returns the caches to restore."""
+    caches = []
+    for item, (dispatcher, signature) in enumerate(plan):
+        cache = getattr(dispatcher, "_cache", None)
+        original = getattr(cache, "load_overload", None)
+        if original is None:
+            continue
+
+        def load_overload(sig: Any, target_context: Any, _original: Any = original,
+                          _item: int = item, _planned: tuple = signature) -> Any:
+            found = _original(sig, target_context)
+            if found is None and tuple(sig) == _planned and progress.wait_for(_item):
+                found = _original(sig, target_context)
+            return found
+
+        cache.load_overload = load_overload
+        caches.append(cache)
+    return caches
 
 
 @contextmanager
 def compiling_ahead(module: Any, entry: Any) -> Iterator[subprocess.Popen | None]:
     """While active, a helper compiles ``module.ahead_plan()`` (``module``: the model's
     kernel module) if ``entry`` (the entry point this run calls) is not cached yet
-    (:func:`wanted`). Yields the helper process or None."""
+    (:func:`wanted`), and this process waits for a planned function the helper is
+    compiling at that moment. Yields the helper process or None."""
     proc = start(module.__name__) if wanted(module, entry) else None
+    caches = []
     try:
+        if proc is not None and proc.stdout is not None:
+            caches = await_helper(module.ahead_plan(), Progress(proc))
         yield proc
     finally:
+        for cache in caches:
+            cache.__dict__.pop("load_overload", None)
         stop(proc)
 
 
-def compile_plan(plan: list[tuple[Any, tuple]]) -> int:
+def compile_plan(plan: list[tuple[Any, tuple]], report: Any = None) -> int:
     """Compile each ``(dispatcher, signature)`` of a plan (numba saves it to its disk
-    cache). Returns how many."""
-    for dispatcher, signature in plan:
+    cache), writing each item's index to ``report`` (a text stream) when it is done.
+    Returns how many."""
+    for item, (dispatcher, signature) in enumerate(plan):
         dispatcher.compile(signature)
+        if report is not None:
+            report.write(f"{item}\n")
+            report.flush()
     return len(plan)
 
 
@@ -163,9 +245,11 @@ def main(argv: list[str]) -> int:
 
             exit_with_parent(int(argv[1]))
         module = importlib.import_module(argv[0])
-        compile_plan(module.ahead_plan())
+        compile_plan(module.ahead_plan(), sys.stdout)
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:  # the main process has gone
+        return 0
     except Exception as exc:  # the main process compiles whatever is missing
         sys.stderr.write(f"compile ahead: {type(exc).__name__}: {exc}\n")
         return 3
