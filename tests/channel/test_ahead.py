@@ -235,3 +235,20 @@ def test_a_function_the_helper_is_compiling_is_waited_for(tmp_path):
     start = time.perf_counter()  # the helper gone: no wait
     assert caches[1].load_overload((types.int64,), None) is None
     assert time.perf_counter() - start < 0.3
+
+
+def test_a_plan_that_cannot_be_built_starts_no_helper(monkeypatch):
+    class Broken:
+        __name__ = "hgchan.channel._broken"
+
+        @staticmethod
+        def ahead_plan():
+            raise AttributeError("numba moved typeof")
+
+    monkeypatch.delenv("PYTEST_XDIST_WORKER", raising=False)
+    monkeypatch.setenv(_ahead.ENV, "1")
+    monkeypatch.setattr(_ahead, "has_cached_code", lambda entry: False)
+    monkeypatch.setattr(_ahead, "usable_cores", lambda: 2)
+    assert not _ahead.wanted(Broken, fk.advance)
+    with _ahead.compiling_ahead(Broken, fk.advance) as proc:  # and the run goes on
+        assert proc is None

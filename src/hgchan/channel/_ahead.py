@@ -105,7 +105,11 @@ def wanted(module: Any, entry: Any) -> bool:
             or threading.current_thread() is not threading.main_thread()
             or "PYTEST_XDIST_WORKER" in os.environ):
         return False
-    return not plan_cached(module.ahead_plan())
+    try:
+        plan = module.ahead_plan()
+    except Exception:  # a plan that cannot be built: no helper, the run goes on
+        return False
+    return not plan_cached(plan)
 
 
 def start(module: str) -> subprocess.Popen | None:
@@ -214,7 +218,10 @@ def compiling_ahead(module: Any, entry: Any) -> Iterator[subprocess.Popen | None
     caches = []
     try:
         if proc is not None and proc.stdout is not None:
-            caches = await_helper(module.ahead_plan(), Progress(proc))
+            try:
+                caches = await_helper(module.ahead_plan(), Progress(proc))
+            except Exception:  # no waiting then; the helper's cache entries still count
+                caches = []
         yield proc
     finally:
         for cache in caches:
