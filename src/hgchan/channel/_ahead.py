@@ -126,7 +126,8 @@ def start(module: str) -> subprocess.Popen | None:
 
 
 def stop(proc: subprocess.Popen | None) -> None:
-    """End the helper if it is still compiling (a cache write in progress is atomic)."""
+    """End the helper if it is still compiling. Killed in the middle of a cache write, it
+    leaves no entry that names wrong code (:func:`hgchan.channel._cache.order_cache_writes`)."""
     if proc is None:
         return
     if proc.poll() is None:
