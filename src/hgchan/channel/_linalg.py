@@ -95,6 +95,18 @@ def lu_solve_transposed(LU, piv, b):
 
 
 @njit(cache=True, inline="always")
+def _inverse2(a00, a01, a10, a11):
+    r"""``(ok, inverse entries)`` of the 2x2 matrix ``[[a00, a01], [a10, a11]]``; ``ok`` is
+    False (and the entries zero) when :math:`|\det| \le 10^{-6} \max|a|^2`."""
+    d = a00 * a11 - a01 * a10
+    s = max(max(abs(a00), abs(a01)), max(abs(a10), abs(a11)))
+    if not abs(d) > 1e-6 * s * s:
+        return False, 0.0, 0.0, 0.0, 0.0
+    inv = 1.0 / d
+    return True, a11 * inv, -a01 * inv, -a10 * inv, a00 * inv
+
+
+@njit(cache=True, inline="always")
 def block_inverse4(M, W):
     r"""The inverse of the 4x4 matrix M into W by its 2x2 blocks, or False (W untouched)
     when the leading block or the Schur complement is too ill-conditioned to eliminate
@@ -115,13 +127,9 @@ def block_inverse4(M, W):
     chains. Refused (for :func:`lu_factor` with pivoting) when
     :math:`|\det A| \le 10^{-6} \max|A|^2` or :math:`|\det S| \le 10^{-6} \max|S|^2`.
     """
-    a00, a01, a10, a11 = M[0, 0], M[0, 1], M[1, 0], M[1, 1]
-    da = a00 * a11 - a01 * a10
-    sa = max(max(abs(a00), abs(a01)), max(abs(a10), abs(a11)))
-    if not abs(da) > 1e-6 * sa * sa:
+    ok, i00, i01, i10, i11 = _inverse2(M[0, 0], M[0, 1], M[1, 0], M[1, 1])
+    if not ok:
         return False
-    ia = 1.0 / da
-    i00, i01, i10, i11 = a11 * ia, -a01 * ia, -a10 * ia, a00 * ia
     b00, b01, b10, b11 = M[0, 2], M[0, 3], M[1, 2], M[1, 3]
     c00, c01, c10, c11 = M[2, 0], M[2, 1], M[3, 0], M[3, 1]
     # X = A^-1 B, Y = C A^-1
@@ -138,12 +146,9 @@ def block_inverse4(M, W):
     s01 = M[2, 3] - (c00 * x01 + c01 * x11)
     s10 = M[3, 2] - (c10 * x00 + c11 * x10)
     s11 = M[3, 3] - (c10 * x01 + c11 * x11)
-    ds = s00 * s11 - s01 * s10
-    ss = max(max(abs(s00), abs(s01)), max(abs(s10), abs(s11)))
-    if not abs(ds) > 1e-6 * ss * ss:
+    ok, t00, t01, t10, t11 = _inverse2(s00, s01, s10, s11)
+    if not ok:
         return False
-    iss = 1.0 / ds
-    t00, t01, t10, t11 = s11 * iss, -s01 * iss, -s10 * iss, s00 * iss
     # top right -X S^-1, bottom left -S^-1 Y, top left A^-1 - (top right) Y
     r00 = -(x00 * t00 + x01 * t10)
     r01 = -(x00 * t01 + x01 * t11)
