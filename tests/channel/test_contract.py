@@ -23,8 +23,10 @@ from hgchan.errors import InputError, Interrupted
 from hgchan.scenes import load_scene
 from hgchan.transmitter import transmit
 
+# the two-gel models (the network model takes network scenes: tests/channel/test_network.py
+# runs it through the same checks)
 BUILTIN = sorted(name for name, cls in registered_channels().items()
-                 if cls.__module__.startswith("hgchan."))
+                 if cls.__module__.startswith("hgchan.") and not cls.networks)
 SCENES = {"reduced": ("paper-send-signal", {}), "full": ("short-gap-full", {"cells": 8})}
 SCHEDULE = transmit([1, 0], [0.0, 0.3], 150.0)
 

@@ -290,14 +290,7 @@ def solve(ws, b, o, fac):
         lu_solve(M, piv, b, o, M.shape[0])
 
 
-@njit(cache=True, inline="always")
-def error_norm(y, y1, K, o, rtol, atol, p):
-    n = y.shape[0]
-    err = 0.0
-    for i in range(n):
-        e = K[o + i] / (atol + rtol * max(abs(y[i]), abs(y1[i])))
-        err += e * e
-    return np.sqrt(err / n)
+error_norm = core.rms_error_norm
 
 
 @njit(cache=True)
@@ -433,15 +426,7 @@ def kick(y, p, modes, h, ws):
         y[2 * gel + 1] = abs(Y + sig * (s3 - s2))
 
 
-@njit(cache=True, inline="always")
-def check(y, p, atol):
-    neg_tol = max(1e-6, 100.0 * atol)
-    for i in range(y.shape[0]):
-        if not np.isfinite(y[i]):
-            return FAIL_NAN, i
-        if y[i] < -neg_tol:
-            return FAIL_NEGATIVE, i
-    return OK, -1
+check = core.check_concentrations
 
 
 @njit(cache=True)

@@ -256,6 +256,31 @@ def last_switch(swt, swn, gel):
     return swt[gel, (swn[gel] - 1) % CHATTER_SWITCHES]
 
 
+@njit(cache=True, inline="always")
+def rms_error_norm(y, y1, K, o, rtol, atol, p):
+    """The weighted RMS norm of the error estimate ``K[o:o+n]`` (a model's ``error_norm``
+    where it needs no other: both reduced kernels use it)."""
+    n = y.shape[0]
+    err = 0.0
+    for i in range(n):
+        e = K[o + i] / (atol + rtol * max(abs(y[i]), abs(y1[i])))
+        err += e * e
+    return np.sqrt(err / n)
+
+
+@njit(cache=True, inline="always")
+def check_concentrations(y, p, atol):
+    """A model's ``check`` for a state of concentrations only: the first non-finite
+    entry, or the first below ``-max(1e-6, 100 atol)``, is a failure in that variable."""
+    neg_tol = max(1e-6, 100.0 * atol)
+    for i in range(y.shape[0]):
+        if not np.isfinite(y[i]):
+            return FAIL_NAN, i
+        if y[i] < -neg_tol:
+            return FAIL_NEGATIVE, i
+    return OK, -1
+
+
 # the tableau as constant arrays (numba freezes global arrays into the code): row s holds
 # stage s's a_sj / c_sj, j < s; row 5 of A is unused (stage 6's input is stage 5's plus K_5)
 A_TAB = np.array([[0.0] * 5, [T.A21] + [0.0] * 4, [T.A31, T.A32] + [0.0] * 3,
@@ -402,6 +427,13 @@ def _templates():
         n = y.shape[0]
         if fixed_states and n != fixed_states:
             raise ValueError("this variant of the core is compiled for another state size")
+        # one switching mode per gel: two for the two-gel models, N for a network. The
+        # fixed-size variant (the two-gel batch kernel) keeps the constant, so its loop
+        # over the gels unrolls as before
+        if fixed_states:
+            n_gels = 2
+        else:
+            n_gels = modes.shape[0]
         scratch = np.empty(11 * n)  # K (6 stages), ys, y1, ytry, yr, f; referenced to the end
         # the hot loop works on borrowed arrays: no reference counting (see _borrow)
         y, p, modes, ws = borrowed(y), borrowed(p), borrowed(modes), borrowed(ws)
@@ -497,7 +529,7 @@ def _templates():
                 first_which = np.int64(-1)
                 first_frac = 2.0
                 fast = model_has_fast and model_fast(y, modes)
-                for gel in range(2):
+                for gel in range(n_gels):
                     for which in range(model_n_which):
                         if model_has_fast and fast:
                             ga = model_event_fast(y, p, modes, gel, which)
@@ -548,7 +580,7 @@ def _templates():
                     model_kick(y, p, modes, h, ws)
                     # a kick across a threshold switches the gel at once (the noise path has
                     # no smooth crossing to locate)
-                    for gel in range(2):
+                    for gel in range(n_gels):
                         if modes[gel] != 2 and model_event(y, p, modes, gel, np.int64(0), ws) >= 0.0:
                             if jumps:
                                 model_record(t, y, p, modes, ws, rec, nrec)

@@ -1,9 +1,12 @@
 """Channel base class, registry and the trace a channel returns.
 
-How to add a channel model (py-pde/scipy style: one subclass):
+How to add a channel model (py-pde/scipy style: one subclass in one file):
 
-1. Subclass :class:`Channel`, set ``name = "my-model"`` (registers it) and a docstring with
-   the equations in ``.. math::``.
+1. In a new public module of this package (``hgchan/channel/my_model.py``; every public
+   module here is imported when the registry is first read), subclass :class:`Channel`,
+   set ``name = "my-model"`` (registers it; a name taken by another class is an error) and
+   a docstring with the equations in ``.. math::``. A model of networks of gels sets
+   ``networks = True``: it is offered network scenes only, the two-gel models the rest.
 2. Implement :meth:`Channel.supports` (can this model represent a scene's effects?) and
    :meth:`Channel.cost` (relative cost; :func:`channel_for` picks the cheapest that supports).
 3. Implement :meth:`Channel.transmit`: :class:`~hgchan.transmitter.StrainSchedule` in,
@@ -91,12 +94,16 @@ class Channel(ABC):
     """A model of the two-gel channel: strain schedule in, gel trajectories out."""
 
     name: ClassVar[str] = ""
+    networks: ClassVar[bool] = False
+    """True for a model of N-gel networks (:mod:`hgchan.network`), which takes network
+    scenes only; the two-gel models never see one."""
     _registry: ClassVar[dict[str, type[Channel]]] = {}
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
-        if cls.name:
-            Channel._registry[cls.name] = cls
+        from hgchan.registry import register
+
+        register(Channel._registry, "channel", cls)
 
     def __init__(self, scene: Scene, **options: Any):
         self.scene = scene
@@ -137,9 +144,23 @@ def registered_channels() -> dict[str, type[Channel]]:
     return dict(Channel._registry)
 
 
+_loaded: list[bool] = []
+
+
 def _load_builtin() -> None:
-    # import the built-in models so they register; the full model imports py-pde lazily
-    from hgchan.channel import full, reduced  # noqa: F401
+    """Import every public module of this package once, so that each model in it
+    registers (the models import their kernels and py-pde lazily: this is cheap)."""
+    if _loaded:
+        return
+    import importlib
+    import pkgutil
+
+    import hgchan.channel as package
+
+    for info in pkgutil.iter_modules(package.__path__):
+        if not info.name.startswith("_"):  # the kernels are private and compiled: not here
+            importlib.import_module(f"hgchan.channel.{info.name}")
+    _loaded.append(True)
 
 
 def channel_for(scene: Scene, model: str | None = None, **options: Any) -> Channel:
@@ -150,7 +171,8 @@ def channel_for(scene: Scene, model: str | None = None, **options: Any) -> Chann
         model: a model name to force (its ``supports`` must accept the scene).
         options: passed to the model (tolerances, ...).
     """
-    channels = registered_channels()
+    network = bool(getattr(scene, "is_network", False))
+    channels = {k: c for k, c in registered_channels().items() if c.networks == network}
     if model is not None:
         if model not in channels:
             raise InputError("model", model, f"unknown channel; known: {', '.join(channels)}")

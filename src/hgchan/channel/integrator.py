@@ -204,8 +204,9 @@ class ChunkedRun:
         o[core.O_NOISEDT], o[core.O_HMIN] = self.noise_dt, self.hmin
         o[core.O_ROOT_G] = 1e-4 * self.rtol if self.root_g is None else self.root_g
         o[core.O_ROOT_ABS] = self.root_abs
-        self.swt = np.full((2, core.CHATTER_SWITCHES), -1e300)
-        self.swn = np.zeros(2, dtype=np.int64)
+        gels = self.modes.shape[0]  # one chatter record per gel
+        self.swt = np.full((gels, core.CHATTER_SWITCHES), -1e300)
+        self.swn = np.zeros(gels, dtype=np.int64)
         self.segs = tuple(np.ascontiguousarray(a, dtype=float) for a in self.segments)
         self._rec = np.empty((self.rec_cap, self.rec_width))
         self._evt = np.empty(self.ev_cap)

@@ -1,0 +1,292 @@
+r"""Compiled model of N gels (and well-mixed water pools) for the integrator core.
+
+The reduced channel generalised to a network (docs/networks.md §1). Node :math:`u` is a gel
+(:math:`u < N`) or a water pool; for species :math:`c \in \{X, Y\}`,
+
+.. math::
+
+    \frac{dc_u}{d\tau} = r_u\,R_c(X_u, Y_u)
+        + \frac{1}{V_u} \sum_{(u, v) \in \mathcal{E}} q_{uv}\,(c_v - c_u),
+
+with, for a gel, :math:`V_u = a_u = a_0/((1-E_u)\Phi_u)` (its width) and
+:math:`r_u = \kappa_u\Phi_u`, and for a pool :math:`V_u` its volume and :math:`r_u = 0`.
+:math:`\Phi_u` is 1 or :math:`\Phi_\infty` for a free gel and the compression law's
+:math:`\Phi^\mp(E_u)` for a held one, switched where :math:`Y_u` crosses :math:`Y^*`. The
+exchange terms conserve :math:`\sum_u V_u c_u` (each edge moves what one node loses to the
+other).
+
+State ``y = (X_0, Y_0, X_1, Y_1, ...)`` in the node order the Python side chose (reverse
+Cuthill-McKee, so that the Jacobian is banded with half-bandwidth ``kl = 2 max |u - v|`` over
+the edges: 2 for a row of gels); ``modes`` one entry per gel (0 swollen, 1 deswollen).
+
+The strain schedule of every held gel is merged into one sequence of segments; the core's
+``seg_E`` carries the segment's *index* and the tables in the workspace hold each gel's
+coefficients per segment and mode. The core's stage matrix :math:`M = \mathrm{fac}\,I - J` is
+factored by a banded LU with partial pivoting (:func:`band_factor`, LINPACK's ``gbfa``
+scheme: row interchanges within the band, upper fill to ``kl + ku``), so a step costs
+:math:`O(n\,k_l^2)`: linear in N for a row, dense only where the graph is (a star, a pool
+without storage is given as a complete graph).
+
+Workspace ``ws`` (:func:`workspace`): ``(J, M, piv, tmp, ints, eu, ev, eq, cur_r, cur_w,
+seg_r, seg_w, seg_phi, seg_strain)``; ``ints = (N gels, nodes, kl, segment)``.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+from numba import njit
+
+from hgchan.channel import _rodas as core
+from hgchan.channel._cache import stamp_cached
+from hgchan.physics import kinetics
+
+P_A, P_B, P_YS = range(3)
+N_PARAMS = 3
+INT_GELS, INT_NODES, INT_KL, INT_SEG = range(4)
+
+OK, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER = (core.OK, core.FAIL_NAN, core.FAIL_NEGATIVE,
+                                             core.FAIL_CHATTER)
+N_WHICH = 1  # the threshold only (no Filippov sliding in the network model)
+
+_rates = njit(cache=True, inline="always")(kinetics.brusselator_rates)
+_jac_entries = njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
+
+
+@njit(cache=True)
+def rhs(y, p, modes, out, ws):
+    """Reaction in every gel, exchange along every edge (module docstring)."""
+    ints, eu, ev, eq, cur_r, cur_w = ws[4], ws[5], ws[6], ws[7], ws[8], ws[9]
+    n_gels = ints[INT_GELS]
+    n_nodes = ints[INT_NODES]
+    A = p[P_A]
+    B = p[P_B]
+    for u in range(n_gels):
+        r = cur_r[u, modes[u]]
+        rx, ry = _rates(y[2 * u], y[2 * u + 1], A, B)
+        out[2 * u] = r * rx
+        out[2 * u + 1] = r * ry
+    for u in range(n_gels, n_nodes):
+        out[2 * u] = 0.0
+        out[2 * u + 1] = 0.0
+    for e in range(eu.shape[0]):
+        u = eu[e]
+        v = ev[e]
+        q = eq[e]
+        wu = cur_w[u, modes[u]] if u < n_gels else cur_w[u, 0]
+        wv = cur_w[v, modes[v]] if v < n_gels else cur_w[v, 0]
+        dx = y[2 * v] - y[2 * u]
+        dy = y[2 * v + 1] - y[2 * u + 1]
+        out[2 * u] += q * wu * dx
+        out[2 * u + 1] += q * wu * dy
+        out[2 * v] -= q * wv * dx
+        out[2 * v + 1] -= q * wv * dy
+
+
+@njit(cache=True)
+def jacobian(y, p, modes, ws):
+    """The analytic Jacobian, written into the band of ``J`` only."""
+    J, ints, eu, ev, eq, cur_r, cur_w = ws[0], ws[4], ws[5], ws[6], ws[7], ws[8], ws[9]
+    n_gels = ints[INT_GELS]
+    n = 2 * ints[INT_NODES]
+    kl = ints[INT_KL]
+    for i in range(n):
+        for j in range(max(0, i - kl), min(n, i + kl + 1)):
+            J[i, j] = 0.0
+    A = p[P_A]
+    B = p[P_B]
+    for u in range(n_gels):
+        r = cur_r[u, modes[u]]
+        a, b, c, d = _jac_entries(y[2 * u], y[2 * u + 1], A, B)
+        J[2 * u, 2 * u] = r * a
+        J[2 * u, 2 * u + 1] = r * b
+        J[2 * u + 1, 2 * u] = r * c
+        J[2 * u + 1, 2 * u + 1] = r * d
+    for e in range(eu.shape[0]):
+        u = eu[e]
+        v = ev[e]
+        q = eq[e]
+        wu = q * (cur_w[u, modes[u]] if u < n_gels else cur_w[u, 0])
+        wv = q * (cur_w[v, modes[v]] if v < n_gels else cur_w[v, 0])
+        for s in range(2):
+            iu = 2 * u + s
+            iv = 2 * v + s
+            J[iu, iu] -= wu
+            J[iu, iv] += wu
+            J[iv, iv] -= wv
+            J[iv, iu] += wv
+
+
+@njit(cache=True)
+def band_factor(M, piv, n, kl):
+    """LU with partial pivoting of the band matrix in ``M`` (half-bandwidths ``kl`` below
+    and above; the upper fill reaches ``2 kl``), in place, LINPACK ``gbfa`` order: the
+    multipliers stay where they were computed and :func:`band_solve` applies the
+    interchanges step by step. False if a pivot is exactly zero."""
+    for k in range(n):
+        last_row = min(n - 1, k + kl)
+        pk = k
+        big = abs(M[k, k])
+        for i in range(k + 1, last_row + 1):
+            if abs(M[i, k]) > big:
+                big = abs(M[i, k])
+                pk = i
+        piv[k] = pk
+        last_col = min(n - 1, k + 2 * kl)
+        if pk != k:
+            for j in range(k, last_col + 1):
+                tmp = M[k, j]
+                M[k, j] = M[pk, j]
+                M[pk, j] = tmp
+        d = M[k, k]
+        if d == 0.0:
+            return False
+        for i in range(k + 1, last_row + 1):
+            lik = M[i, k] / d
+            M[i, k] = lik
+            if lik != 0.0:
+                for j in range(k + 1, last_col + 1):
+                    M[i, j] -= lik * M[k, j]
+    return True
+
+
+@njit(cache=True)
+def band_solve(M, piv, b, o, n, kl):
+    """Solve with :func:`band_factor`'s factors: ``b[o:o+n]`` is overwritten."""
+    for k in range(n):
+        pk = piv[k]
+        if pk != k:
+            tmp = b[o + k]
+            b[o + k] = b[o + pk]
+            b[o + pk] = tmp
+        bk = b[o + k]
+        if bk != 0.0:
+            for i in range(k + 1, min(n, k + kl + 1)):
+                b[o + i] -= M[i, k] * bk
+    for i in range(n - 1, -1, -1):
+        acc = b[o + i]
+        for j in range(i + 1, min(n, i + 2 * kl + 1)):
+            acc -= M[i, j] * b[o + j]
+        b[o + i] = acc / M[i, i]
+
+
+@njit(cache=True)
+def factor(ws, fac):
+    """Build :math:`\\mathrm{fac}\\,I - J` in the band of ``M`` (and zero its fill region),
+    then factor it."""
+    J, M, piv, ints = ws[0], ws[1], ws[2], ws[4]
+    n = 2 * ints[INT_NODES]
+    kl = ints[INT_KL]
+    for i in range(n):
+        for j in range(max(0, i - kl), min(n, i + 2 * kl + 1)):
+            M[i, j] = -J[i, j] if j <= i + kl else 0.0
+        M[i, i] += fac
+    if not band_factor(M, piv, n, kl):
+        piv[0] = -1  # singular: the solve returns nan, the step is rejected
+
+
+@njit(cache=True)
+def solve(ws, b, o, fac):
+    M, piv, ints = ws[1], ws[2], ws[4]
+    n = 2 * ints[INT_NODES]
+    if piv[0] < 0:
+        for i in range(n):
+            b[o + i] = np.nan
+        return
+    band_solve(M, piv, b, o, n, ints[INT_KL])
+
+
+error_norm = core.rms_error_norm
+
+
+@njit(cache=True)
+def event(y, p, modes, gel, which, ws):
+    """The threshold of ``gel`` in the direction its mode watches (fires where >= 0)."""
+    g = y[2 * gel + 1] - p[P_YS]
+    return g if modes[gel] == 0 else -g
+
+
+@njit(cache=True)
+def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev):
+    """Switch ``gel``, and with it every gel on or within ``merge_tol`` of its own
+    threshold and heading across it (identical gels cross together)."""
+    n_gels = ws[4][INT_GELS]
+    rhs(y, p, modes, f, ws)
+    for u in range(n_gels):
+        if u == gel:
+            continue
+        g = event(y, p, modes, u, 0, ws)
+        rate = f[2 * u + 1] if modes[u] == 0 else -f[2 * u + 1]
+        if g >= 0.0 or (rate > 0.0 and -g <= rate * merge_tol):
+            modes[u] = 1 - modes[u]
+            kind = core.EV_DESWELL if modes[u] == 1 else core.EV_RESWELL
+            nev = core.log_event(evt, evi, nev, t, u, kind, 1)
+            if core.note_switch(swt, swn, u, t):
+                return nev, FAIL_CHATTER, 2 * u + 1
+            if nev >= evt.shape[0] - 1:  # the core's margin is per step: stop short
+                break
+    modes[gel] = 1 - modes[gel]
+    kind = core.EV_DESWELL if modes[gel] == 1 else core.EV_RESWELL
+    nev = core.log_event(evt, evi, nev, t, gel, kind, 0)
+    if core.note_switch(swt, swn, gel, t):
+        return nev, FAIL_CHATTER, 2 * gel + 1
+    return nev, OK, -1
+
+
+@njit(cache=True)
+def begin_segment(y, p, modes, E, lo, hi, first, ws):
+    """Segment ``int(E)`` of the merged strain schedule: every gel's coefficients."""
+    ints, cur_r, cur_w, seg_r, seg_w = ws[4], ws[8], ws[9], ws[10], ws[11]
+    k = int(E)
+    ints[INT_SEG] = k
+    for u in range(cur_r.shape[0]):
+        for m in range(2):
+            cur_r[u, m] = seg_r[k, u, m]
+            cur_w[u, m] = seg_w[k, u, m]
+    return OK, -1, False
+
+
+@njit(cache=True)
+def kick(y, p, modes, h, ws):
+    """No chemical noise in the network model (the channel refuses such scenes)."""
+    return
+
+
+check = core.check_concentrations
+
+
+@njit(cache=True)
+def record(t, y, p, modes, ws, rec, i):
+    """Row ``(t, y..., Phi_0 .. Phi_{N-1}, E_0 .. E_{N-1})``."""
+    ints, seg_phi, seg_strain = ws[4], ws[12], ws[13]
+    n = y.shape[0]
+    n_gels = ints[INT_GELS]
+    k = ints[INT_SEG]
+    rec[i, 0] = t
+    for j in range(n):
+        rec[i, 1 + j] = y[j]
+    for u in range(n_gels):
+        rec[i, 1 + n + u] = seg_phi[k, u, modes[u]]
+        rec[i, 1 + n + n_gels + u] = seg_strain[k, u]
+
+
+def workspace(n_gels: int, n_nodes: int, kl: int, edges: tuple, tables: tuple) -> tuple:
+    """Scratch and model arrays of :func:`advance` (module docstring). ``edges`` is
+    ``(eu, ev, eq)`` in node order; ``tables`` is ``(seg_r, seg_w, seg_phi, seg_strain)``
+    with shapes ``(segments, nodes, 2)`` ×3 and ``(segments, nodes)``."""
+    n = 2 * n_nodes
+    eu, ev, eq = (np.ascontiguousarray(edges[0], dtype=np.int64),
+                  np.ascontiguousarray(edges[1], dtype=np.int64),
+                  np.ascontiguousarray(edges[2], dtype=float))
+    seg_r, seg_w, seg_phi, seg_strain = (np.ascontiguousarray(a, dtype=float) for a in tables)
+    ints = np.array([n_gels, n_nodes, kl, 0], dtype=np.int64)
+    return (np.zeros((n, n)), np.zeros((n, n)), np.zeros(n, dtype=np.int64), np.zeros(n),
+            ints, eu, ev, eq, seg_r[0].copy(), seg_w[0].copy(), seg_r, seg_w, seg_phi,
+            seg_strain)
+
+
+step, advance, advance_noisy = core.specialise(sys.modules[__name__])
+"""The core (:mod:`hgchan.channel._rodas`) compiled with this model."""
+
+stamp_cached(globals())  # recompiled when any kernel source changes (see _cache)

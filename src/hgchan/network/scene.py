@@ -1,0 +1,416 @@
+r"""Network scenes: N gels in one container, their roles and how the water couples them.
+
+A network scene is a TOML file with the shared physical groups of a two-gel
+:class:`~hgchan.scenes.Scene` at the top level (``A``, ``B``, ``Y_star``, ``Phi_inf``, ``m``,
+``Q``, ``ell``, the sensor fields, ...), one ``[[gels]]`` table per gel and a topology:
+
+- ``topology = "row"``: the gels in a line, each ``position`` its left edge in units of the
+  swollen width :math:`a_0`; only neighbours couple, through the gap
+  :math:`\ell_{i,i+1} = x_{i+1} - x_i - a_0`;
+- ``topology = "edges"``: an explicit ``[[edges]]`` list (``a``, ``b`` gel names and a
+  ``gap``, or a coupling ``Q`` of its own);
+- ``topology = "pool"``: every gel exchanges with one well-mixed water pool through a
+  conductance ``G`` (``[pool]``: ``G`` for all or per gel in ``[[gels]]``, and the pool's
+  ``volume``; ``volume = 0`` is the quasi-static pool, whose concentration is the
+  G-weighted mean of the gels': the gels then couple pairwise with
+  :math:`Q_{ij} = G_i G_j / \sum_k G_k`).
+
+The coupling of a gap :math:`\ell_{ij}` is :math:`Q_{ij} = Q\,\ell_{ref}/\ell_{ij}` with the
+scene's ``Q`` at the reference gap ``reference_gap`` (default the scene's ``ell``): two gels
+``ell`` apart couple with ``Q``, exactly today's two-gel model.
+
+Roles: ``sender`` (held in an actuator, plays a message), ``relay`` (held; decodes what
+its ``upstream`` gel shows and re-sends it one slot later, at its own ``levels``),
+``receiver`` (free; decoded), ``passive`` (free; not decoded, but every diagnostic shows it).
+
+>>> net = network_from_dict({"Q": 40.0, "topology": "row", "gels": [
+...     {"name": "tx", "role": "sender", "position": 0.0},
+...     {"name": "rx", "role": "receiver", "position": 26.0}]})
+>>> net.coupling_matrix().tolist()
+[[0.0, 40.0], [40.0, 0.0]]
+>>> network_from_dict({"topology": "row", "gels": [{"name": "a", "role": "sender",
+...     "position": 0.0}, {"name": "a", "role": "receiver", "position": 3.0}]})
+Traceback (most recent call last):
+...
+hgchan.errors.InputError: gels[1].name: two gels have this name (got 'a')
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from hgchan.errors import InputError
+from hgchan.scenes import Scene
+
+#: the largest network a scene may hold (the banded solve stays cheap; a star of 64 is a
+#: dense 130 x 130 stage matrix)
+MAX_GELS = 64
+ROLES = ("sender", "relay", "receiver", "passive")
+TOPOLOGIES = ("row", "edges", "pool")
+_NETWORK_KEYS = ("topology", "reference_gap", "gels", "edges", "pool")
+
+
+class Gel(BaseModel):
+    """One gel of a network."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str = Field(min_length=1, max_length=40)
+    role: Literal["sender", "relay", "receiver", "passive"] = "passive"
+    position: float | None = Field(None, allow_inf_nan=False)
+    kappa: float = Field(1.0, gt=0, le=1e3)
+    G: float | None = Field(None, ge=0, le=1e6, allow_inf_nan=False)
+    upstream: str | None = None
+    levels: list[float] | None = None
+
+    @property
+    def held(self) -> bool:
+        """Held in an actuator (its strain is set): senders and relays."""
+        return self.role in ("sender", "relay")
+
+
+class Edge(BaseModel):
+    """A water path between two gels: its gap length, or a coupling of its own."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    a: str
+    b: str
+    gap: float | None = Field(None, allow_inf_nan=False)
+    Q: float | None = Field(None, allow_inf_nan=False)
+
+
+class Pool(BaseModel):
+    """The shared well-mixed water of ``topology = "pool"``."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    G: float = Field(40.0, allow_inf_nan=False)
+    volume: float = Field(0.0, allow_inf_nan=False)
+
+
+class NetworkScene(BaseModel):
+    """A validated network: the shared physics (a two-gel :class:`Scene` of the same
+    groups), the gels and the topology. Build it with :func:`network_from_dict` or
+    :func:`load_network` (they check what pydantic cannot: names, gaps, connectivity)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, arbitrary_types_allowed=True)
+
+    physics: Scene
+    topology: Literal["row", "edges", "pool"] = "row"
+    reference_gap: float | None = None
+    gels: tuple[Gel, ...]
+    edges: tuple[Edge, ...] = ()
+    pool: Pool | None = None
+
+    is_network: bool = True
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def name(self) -> str:
+        return self.physics.name
+
+    @property
+    def n(self) -> int:
+        return len(self.gels)
+
+    @property
+    def names(self) -> list[str]:
+        return [g.name for g in self.gels]
+
+    def index(self, name: str) -> int:
+        return self.names.index(name)
+
+    def with_role(self, *roles: str) -> list[int]:
+        """Indices of the gels with one of ``roles``, in scene order."""
+        return [i for i, g in enumerate(self.gels) if g.role in roles]
+
+    @property
+    def senders(self) -> list[int]:
+        return self.with_role("sender")
+
+    @property
+    def relays(self) -> list[int]:
+        return self.with_role("relay")
+
+    @property
+    def receivers(self) -> list[int]:
+        return self.with_role("receiver")
+
+    @property
+    def ref_gap(self) -> float:
+        return float(self.physics.ell if self.reference_gap is None else self.reference_gap)
+
+    def gel_edges(self) -> list[tuple[int, int, float]]:
+        """``(i, j, Q_ij)`` of the gel-gel couplings (row and edges topologies)."""
+        Q = self.physics.coupling
+        out = []
+        if self.topology == "row":
+            order = sorted(range(self.n), key=lambda i: self.gels[i].position)
+            for i, j in zip(order, order[1:]):
+                gap = self.gels[j].position - self.gels[i].position - 1.0
+                out.append((i, j, Q * self.ref_gap / gap))
+        elif self.topology == "edges":
+            for e in self.edges:
+                q = e.Q if e.Q is not None else Q * self.ref_gap / e.gap
+                out.append((self.index(e.a), self.index(e.b), float(q)))
+        return out
+
+    def conductances(self) -> np.ndarray:
+        """Each gel's conductance ``G_i`` to the pool (pool topology)."""
+        default = self.pool.G if self.pool is not None else self.physics.coupling
+        return np.array([g.G if g.G is not None else default for g in self.gels], dtype=float)
+
+    def coupling_matrix(self) -> np.ndarray:
+        """The symmetric gel-gel coupling :math:`Q_{ij}` (a quasi-static pool as its
+        complete graph; a pool with storage has no direct gel-gel terms: zero)."""
+        M = np.zeros((self.n, self.n))
+        if self.topology == "pool":
+            if self.pool is not None and self.pool.volume > 0:
+                return M
+            G = self.conductances()
+            M = np.outer(G, G) / G.sum()
+            np.fill_diagonal(M, 0.0)
+            return M
+        for i, j, q in self.gel_edges():
+            M[i, j] += q
+            M[j, i] += q
+        return M
+
+    def graph(self) -> Any:
+        """The topology as a networkx graph (gels by index; a pool as node ``"pool"``)."""
+        import networkx as nx
+
+        g = nx.Graph()
+        g.add_nodes_from(range(self.n))
+        if self.topology == "pool":
+            for i, G in enumerate(self.conductances()):
+                if G > 0:
+                    g.add_edge(i, "pool", weight=float(G))
+        else:
+            for i, j, q in self.gel_edges():
+                if q > 0:
+                    g.add_edge(i, j, weight=q)
+        return g
+
+    def hops(self, source: int) -> dict[int, int]:
+        """Graph distance (edges) of every gel from ``source`` (a pool counts as one hop)."""
+        import networkx as nx
+
+        dist = nx.single_source_shortest_path_length(self.graph(), source)
+        return {i: (d if self.topology != "pool" else d // 2) for i, d in dist.items()
+                if isinstance(i, int)}
+
+    def replace(self, **changes: Any) -> NetworkScene:
+        """A validated copy with physics fields (or network fields) changed."""
+        data = self.to_dict()
+        data.update(changes)
+        return network_from_dict(data)
+
+    def to_dict(self) -> dict[str, Any]:
+        data = {k: v for k, v in self.physics.model_dump().items()}
+        data.update({"topology": self.topology, "gels": [g.model_dump(exclude_none=True)
+                                                        for g in self.gels]})
+        if self.reference_gap is not None:
+            data["reference_gap"] = self.reference_gap
+        if self.edges:
+            data["edges"] = [e.model_dump(exclude_none=True) for e in self.edges]
+        if self.pool is not None:
+            data["pool"] = self.pool.model_dump()
+        return data
+
+
+def is_network_data(data: dict[str, Any]) -> bool:
+    """Whether a scene file's table describes a network (it has ``gels``)."""
+    return "gels" in data
+
+
+def network_from_dict(data: dict[str, Any]) -> NetworkScene:
+    """Validate a network scene table (module docstring). Every refusal is one
+    :class:`InputError` naming the field and the value."""
+    data = dict(data)
+    net_part = {k: data.pop(k) for k in _NETWORK_KEYS if k in data}
+    data.pop("is_network", None)
+    try:
+        physics = Scene.model_validate(data)
+    except ValidationError as exc:
+        raise _first_error(exc, "") from None
+    gels_raw = net_part.get("gels")
+    if not isinstance(gels_raw, list) or not gels_raw:
+        raise InputError("gels", gels_raw, "a network needs a list of [[gels]] tables")
+    if len(gels_raw) > MAX_GELS:
+        raise InputError("gels", len(gels_raw), f"at most {MAX_GELS} gels in one network")
+    if len(gels_raw) < 2:
+        raise InputError("gels", len(gels_raw), "a network needs at least two gels")
+    gels = []
+    for k, raw in enumerate(gels_raw):
+        try:
+            gels.append(Gel.model_validate(raw))
+        except ValidationError as exc:
+            raise _first_error(exc, f"gels[{k}].") from None
+    edges = []
+    for k, raw in enumerate(net_part.get("edges") or []):
+        try:
+            edges.append(Edge.model_validate(raw))
+        except ValidationError as exc:
+            raise _first_error(exc, f"edges[{k}].") from None
+    pool = None
+    if "pool" in net_part:
+        try:
+            pool = Pool.model_validate(net_part["pool"])
+        except ValidationError as exc:
+            raise _first_error(exc, "pool.") from None
+    topology = net_part.get("topology", "row")
+    if topology not in TOPOLOGIES:
+        raise InputError("topology", topology, f"must be one of {', '.join(TOPOLOGIES)}")
+    ref = net_part.get("reference_gap")
+    if ref is not None and not (isinstance(ref, (int, float)) and math.isfinite(ref)
+                                and ref > 0):
+        raise InputError("reference_gap", ref, "must be a positive length (units of a0)")
+    net = NetworkScene(physics=physics, topology=topology, reference_gap=ref,
+                       gels=tuple(gels), edges=tuple(edges), pool=pool)
+    _check(net)
+    return net
+
+
+def _first_error(exc: ValidationError, prefix: str) -> InputError:
+    err = exc.errors()[0]
+    loc = prefix + ".".join(str(x) for x in err["loc"])
+    return InputError(loc or "scene", err.get("input"), err["msg"].lower())
+
+
+def _check(net: NetworkScene) -> None:
+    """What pydantic cannot see: names, roles, gaps, couplings, connectivity."""
+    seen: dict[str, int] = {}
+    for k, g in enumerate(net.gels):
+        if g.name in seen:
+            raise InputError(f"gels[{k}].name", g.name, "two gels have this name")
+        seen[g.name] = k
+    if not net.senders:
+        raise InputError("gels", [g.role for g in net.gels],
+                         "no gel has role = 'sender': nothing would be sent")
+    if not net.receivers:
+        raise InputError("gels", [g.role for g in net.gels],
+                         "no gel has role = 'receiver': nothing would be decoded")
+    s = net.physics
+    if s.chemical_noise > 0:
+        raise InputError("chemical_noise", s.chemical_noise,
+                         "the network model has no chemical noise yet (two gels only)")
+    for field, value, ok in (("swelling", s.swelling, "instant"),
+                             ("water", s.water, "quasi-static"),
+                             ("gel_interior", s.gel_interior, "well-mixed"),
+                             ("gap", s.gap, "ell")):
+        if value != ok:
+            raise InputError(field, value, f"the network model implements {field} = "
+                             f"{ok!r} only (the full N-gel model is not built yet)")
+    if s.catalyst_in_water or s.advection:
+        raise InputError("catalyst_in_water" if s.catalyst_in_water else "advection", True,
+                         "the network model implements the reduced model's effects only")
+    for k, g in enumerate(net.gels):
+        if g.role == "relay":
+            if g.upstream is None:
+                raise InputError(f"gels[{k}].upstream", None,
+                                 f"relay {g.name!r} needs the name of the gel it listens to")
+            if g.upstream not in seen or g.upstream == g.name:
+                raise InputError(f"gels[{k}].upstream", g.upstream,
+                                 "must name another gel of this network")
+        elif g.upstream is not None:
+            raise InputError(f"gels[{k}].upstream", g.upstream, "only a relay has an upstream")
+        if g.levels is not None:
+            if g.role != "relay":
+                raise InputError(f"gels[{k}].levels", g.levels, "only a relay has own levels")
+            if any(not (isinstance(e, (int, float)) and 0 <= e < 1) for e in g.levels):
+                raise InputError(f"gels[{k}].levels", g.levels, "strains must lie in [0, 1)")
+    if net.topology == "row":
+        for k, g in enumerate(net.gels):
+            if g.position is None:
+                raise InputError(f"gels[{k}].position", None,
+                                 "a row needs every gel's position (its left edge, in a0)")
+        order = sorted(range(net.n), key=lambda i: net.gels[i].position)
+        for i, j in zip(order, order[1:]):
+            gap = net.gels[j].position - net.gels[i].position - 1.0
+            if not gap > 0:
+                raise InputError(f"gels[{j}].position", net.gels[j].position,
+                                 f"gels {net.gels[i].name!r} and {net.gels[j].name!r} overlap "
+                                 f"or touch (gap {gap:g} a0; each gel is 1 a0 wide)")
+    elif net.topology == "edges":
+        if not net.edges:
+            raise InputError("edges", [], "topology = 'edges' needs a list of [[edges]]")
+        pairs = set()
+        for k, e in enumerate(net.edges):
+            for end in ("a", "b"):
+                if getattr(e, end) not in seen:
+                    raise InputError(f"edges[{k}].{end}", getattr(e, end),
+                                     "names no gel of this network")
+            if e.a == e.b:
+                raise InputError(f"edges[{k}].b", e.b, "an edge joins two different gels")
+            key = frozenset((e.a, e.b))
+            if key in pairs:
+                raise InputError(f"edges[{k}]", f"{e.a}-{e.b}", "this pair is joined twice")
+            pairs.add(key)
+            if (e.gap is None) == (e.Q is None):
+                raise InputError(f"edges[{k}]", e.model_dump(exclude_none=True),
+                                 "give the edge a gap or a Q, one of the two")
+            if e.gap is not None and not e.gap > 0:
+                raise InputError(f"edges[{k}].gap", e.gap, "a gap must be positive")
+            if e.Q is not None and not e.Q > 0:
+                raise InputError(f"edges[{k}].Q", e.Q, "a coupling must be positive")
+    else:
+        if net.pool is not None:
+            if not net.pool.G >= 0:
+                raise InputError("pool.G", net.pool.G, "a conductance must be non-negative")
+            if not net.pool.volume >= 0:
+                raise InputError("pool.volume", net.pool.volume, "must be non-negative")
+        for k, g in enumerate(net.gels):
+            if g.G is not None and g.G < 0:
+                raise InputError(f"gels[{k}].G", g.G, "a conductance must be non-negative")
+    if net.topology != "pool" and any(g.G is not None for g in net.gels):
+        k = next(k for k, g in enumerate(net.gels) if g.G is not None)
+        raise InputError(f"gels[{k}].G", net.gels[k].G, "G is the pool topology's conductance")
+    import networkx as nx
+
+    graph = net.graph()
+    if not nx.is_connected(graph):
+        parts = sorted((sorted(net.gels[i].name for i in c if isinstance(i, int))
+                        for c in nx.connected_components(graph)), key=len)
+        raise InputError("topology", net.topology,
+                         f"the network is disconnected: {parts[0]} reach no other gel")
+
+
+# ------------------------------------------------------------------ files
+def builtin_network_dir() -> Path:
+    """The built-in network scenes: ``scenes/networks/*.toml``."""
+    from hgchan.builtin import builtin_dir
+
+    return builtin_dir("scenes") / "networks"
+
+
+def network_names() -> list[str]:
+    folder = builtin_network_dir()
+    return sorted(p.stem for p in folder.glob("*.toml")) if folder.is_dir() else []
+
+
+def load_network(name_or_path: str | Path, overrides: dict[str, Any] | None = None
+                 ) -> NetworkScene:
+    """A built-in network scene by name, or a TOML file, with ``overrides`` (physics keys)
+    applied, validated."""
+    from hgchan._toml import read_toml
+
+    text = str(name_or_path)
+    path = builtin_network_dir() / f"{text}.toml"
+    if path.is_file():
+        data = read_toml(path, "scene")
+    elif text.endswith(".toml") or Path(text).is_file():
+        data = read_toml(Path(text), "scene")
+        data.setdefault("name", Path(text).stem)
+    else:
+        raise InputError("scene", text, "unknown network scene; built-in: "
+                         f"{', '.join(network_names())}, or a TOML file")
+    if not is_network_data(data):
+        raise InputError("scene", text, "not a network scene (it has no [[gels]])")
+    return network_from_dict({**data, **(overrides or {})})
