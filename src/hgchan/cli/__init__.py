@@ -12,6 +12,7 @@ module                      commands
 :mod:`hgchan.cli.analyze`   ``analyze stability|locking|spectrum``
 :mod:`hgchan.cli.paper`     ``paper`` (the paper's figures and claims)
 :mod:`hgchan.cli.receivers` ``compare-receivers``
+:mod:`hgchan.cli.network`   ``network list|show|send|reach``
 ==========================  ===================================================
 
 What they share (consoles, error reporting, output, options) is in
@@ -26,7 +27,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from hgchan.cli import accuracy, analyze, catalog, paper, receivers, send, sweep
+from hgchan.cli import accuracy, analyze, catalog, network, paper, receivers, send, sweep
 from hgchan.cli.common import HgchanGroup
 
 __all__ = ["app", "main"]
@@ -44,6 +45,7 @@ app.add_typer(catalog.scenes_app, name="scenes")
 app.add_typer(catalog.protocols_app, name="protocols")
 app.add_typer(catalog.messages_app, name="messages")
 app.add_typer(analyze.app, name="analyze")
+app.add_typer(network.app, name="network")
 
 
 def _version_callback(value: bool) -> None:

@@ -19,8 +19,9 @@ The coupling of a gap :math:`\ell_{ij}` is :math:`Q_{ij} = Q\,\ell_{ref}/\ell_{i
 scene's ``Q`` at the reference gap ``reference_gap`` (default the scene's ``ell``): two gels
 ``ell`` apart couple with ``Q``, exactly today's two-gel model.
 
-Roles: ``sender`` (held in an actuator, plays a message), ``relay`` (held; decodes what
-its ``upstream`` gel shows and re-sends it one slot later, at its own ``levels``),
+Roles: ``sender`` (held in an actuator, plays a message; ``levels`` of its own, or the
+protocol's), ``relay`` (held; decodes what its ``upstream`` gel shows and re-sends it one
+slot later, at its own ``levels``),
 ``receiver`` (free; decoded), ``passive`` (free; not decoded, but every diagnostic shows it).
 
 >>> net = network_from_dict({"Q": 40.0, "topology": "row", "gels": [
@@ -322,8 +323,9 @@ def _check(net: NetworkScene) -> None:
         elif g.upstream is not None:
             raise InputError(f"gels[{k}].upstream", g.upstream, "only a relay has an upstream")
         if g.levels is not None:
-            if g.role != "relay":
-                raise InputError(f"gels[{k}].levels", g.levels, "only a relay has own levels")
+            if not g.held:
+                raise InputError(f"gels[{k}].levels", g.levels,
+                                 "only a held gel (sender, relay) has strain levels")
             if any(not (isinstance(e, (int, float)) and 0 <= e < 1) for e in g.levels):
                 raise InputError(f"gels[{k}].levels", g.levels, "strains must lie in [0, 1)")
     if net.topology == "row":

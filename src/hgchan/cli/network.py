@@ -1,0 +1,282 @@
+"""``hgchan network``: messages through networks of gels (:mod:`hgchan.network`).
+
+``list`` and ``show`` the built-in network scenes, ``send`` text through one (a decode table
+per receiving gel, a verdict per link, the locking table), ``reach`` how far a message
+carries along a passive chain as it grows longer and its coupling weaker.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any, Optional
+
+import typer
+from rich.table import Table
+from rich.text import Text
+
+from hgchan.cli.common import (DEFAULT_PROTOCOL, JsonOpt, NameArg, PlotOpt, ProtocolOpt,
+                               ReceiverOpt, RtolOpt, SetOpt, check_plot, console, emit, fmt,
+                               reported, split_sets, warn)
+
+app = typer.Typer(name="network", no_args_is_help=True,
+                  help="Networks of gels: chains, broadcast, a shared pool, relays, several "
+                       "senders.")
+
+DEFAULT_NETWORK = "chain-3"
+#: the largest run a command accepts: gels x slots (a chain of 64 gels over 3000 slots)
+MAX_GEL_SLOTS = 200_000
+
+NetSceneOpt = Annotated[str, typer.Option(
+    "--scene", "-s", metavar="NAME|FILE",
+    help="Built-in network scene (see [bold]hgchan network list[/bold]) or a TOML file.")]
+TextsArg = Annotated[Optional[list[str]], typer.Argument(
+    metavar="TEXT...", show_default=False,
+    help="One text per sender, in the scene's order (one text for several senders: each "
+         "sends it).")]
+NetDecoderOpt = Annotated[str, typer.Option(
+    "--decoder", "-d", metavar="NAME",
+    help="calibrated (default: learn each level's period at each gel from the preamble) or "
+         "formula (the N-gel strong-coupling period, one sender).")]
+AccessOpt = Annotated[str, typer.Option(
+    "--access", metavar="joint|tdma",
+    help="Several senders: joint (all at once, decoded jointly) or tdma (turns).")]
+AtOpt = Annotated[Optional[str], typer.Option(
+    "--at", metavar="GEL,...|all",
+    help="Decode at these gels (default: the receivers; all: every free gel).")]
+
+
+def _sets(set_: list[str] | None) -> tuple[dict[str, Any], dict[str, Any]]:
+    return split_sets(set_)
+
+
+def _bounded(net: Any, protocol: Any, n_symbols: int) -> None:
+    from hgchan.errors import InputError
+
+    slots = n_symbols + len(protocol.preamble_symbols) + 2
+    if net.n * slots > MAX_GEL_SLOTS:
+        raise InputError("text", f"{n_symbols} symbols x {net.n} gels",
+                         f"more than {MAX_GEL_SLOTS} gel-slots in one run (memory and time "
+                         "grow with both); send a shorter text")
+
+
+@app.command("list")
+@reported
+def list_() -> None:
+    """The built-in network scenes."""
+    from hgchan.network.scene import load_network, network_names
+
+    table = Table(title="network scenes")
+    for col in ("name", "gels", "topology", "roles", "description"):
+        table.add_column(col)
+    for name in network_names():
+        net = load_network(name)
+        roles = ", ".join(f"{r} {len(net.with_role(r))}" for r in
+                          ("sender", "relay", "receiver", "passive") if net.with_role(r))
+        table.add_row(name, str(net.n), net.topology, roles, net.physics.description)
+    console().print(table)
+
+
+@app.command()
+@reported
+def show(name: NameArg) -> None:
+    """Print a network scene as TOML (copy, edit, pass with --scene FILE)."""
+    from hgchan.network.scene import builtin_network_dir, load_network
+
+    net = load_network(name)
+    path = builtin_network_dir() / f"{name}.toml"
+    if path.is_file():
+        typer.echo(path.read_text(encoding="utf-8"), nl=False)
+    else:
+        typer.echo(Path(name).read_text(encoding="utf-8"), nl=False)
+    del net
+
+
+@app.command()
+@reported
+def send(
+    texts: TextsArg = None,
+    scene: NetSceneOpt = DEFAULT_NETWORK,
+    protocol: ProtocolOpt = DEFAULT_PROTOCOL,
+    set_: SetOpt = None,
+    decoder: NetDecoderOpt = "calibrated",
+    receiver: ReceiverOpt = "zero-crossing",
+    access: AccessOpt = "joint",
+    at: AtOpt = None,
+    rtol: RtolOpt = None,
+    plot: PlotOpt = None,
+    json_: JsonOpt = False,
+) -> None:
+    """Send TEXT from the sender gel(s) through a network and decode it at every receiver.
+
+    Prints one decode table per receiving gel, a verdict per link (hops from the sender, symbol errors) and the locking table (period of every gel, ratio to the sender's, phase lag, cluster, order parameter). [bold]--plot[/bold] draws the gel widths along the network over time (a kymograph) and every gel's period over time. Exit 0 even when symbols are decoded wrong; 2 on bad input; 3 on a numerical failure.
+    """
+    from hgchan.decoder import check_decoder_name
+    from hgchan.network.link import send_network
+    from hgchan.network.scene import load_network
+    from hgchan.protocols import load_protocol
+    from hgchan.receiver import make_receiver
+
+    check_decoder_name(decoder)
+    make_receiver(receiver)
+    check_plot(plot)
+    scene_over, protocol_over = _sets(set_)
+    net = load_network(scene, scene_over)
+    pr = load_protocol(protocol, protocol_over)
+    texts = list(texts) if texts else ["PRR"]
+    for t in texts:
+        _bounded(net, pr, len(pr.encode(t)))
+    targets = None if at is None else [a.strip() for a in at.split(",") if a.strip()]
+    options: dict[str, Any] = {}
+    if rtol is not None:
+        options.update(rtol=rtol, atol=rtol * 1e-3)
+    from hgchan.cli.common import progress_callback
+
+    options["progress"] = progress_callback(f"network of {net.n} gels")
+    tx = send_network(texts if len(texts) > 1 else texts[0], net, pr, receiver=receiver,
+                      decoder=decoder, access=access, at=targets, **options)
+    warn(tx.warnings)
+
+    def render() -> None:
+        out = console()
+        for link in tx.links:
+            out.print(_link_table(tx, link))
+        out.print(_locking_table(tx))
+        for link in tx.links:
+            verdict = (f"{net.names[link.sender]} -> {link.name} ({link.hops} hops): "
+                       f"{link.text!r} -> {link.decoded_text!r}  {link.symbol_errors} of "
+                       f"{link.sent.size} symbol errors")
+            out.print(Text(verdict, style="bold green" if link.ok else "bold red"))
+        rate = tx.sum_rate()
+        extra = (f", relays settled in {tx.relay_passes} passes" if net.relays else "")
+        out.print(f"scene {net.name} ({net.n} gels, {net.topology}), {tx.decoder} decoder, "
+                  f"{tx.receiver} receiver, {tx.trace.stats.get('kernel')} kernel, channel "
+                  f"{tx.timings.get('channel', float('nan')):.2g} s; "
+                  f"{rate['raw_bits_per_tau']:.3g} bits/tau raw{extra}")
+
+    def draw(path: Path) -> None:
+        from hgchan.plotting.network import plot_network
+
+        plot_network(tx, path)
+
+    emit(json_=json_, data=tx.to_dict, render=render, plot=plot, draw=draw)
+
+
+def _link_table(tx: Any, link: Any) -> Table:
+    net = tx.scene
+    title = (f"{link.text!r} from {net.names[link.sender]} at {link.name} "
+             f"({link.role}, {link.hops} hops)")
+    table = Table(title=Text(title), title_justify="left")
+    for name in ("win", "sent", "period", "status", "got", ""):
+        table.add_column(name, justify="right" if name != "status" else "left")
+    n_pre = len(link.periods) - link.sent.size
+    for k, (sent, got) in enumerate(zip(link.sent, link.decoded)):
+        T = link.periods[n_pre + k] if n_pre + k < len(link.periods) else float("nan")
+        status = link.statuses[k] if k < len(link.statuses) else ""
+        good = int(sent) == int(got)
+        table.add_row(str(k), str(int(sent)), fmt(T, ".2f"), status,
+                      "?" if int(got) < 0 else str(int(got)),
+                      Text("✓", style="green") if good else Text("✗", style="red"))
+    return table
+
+
+def _locking_table(tx: Any) -> Table:
+    from hgchan.network.diagnostics import locking_table, order_parameter
+
+    rows = locking_table(tx.scene, tx.trace)
+    _, R = order_parameter(tx.scene, tx.trace)
+    import numpy as np
+
+    Rm = float(np.nanmean(R)) if np.any(np.isfinite(R)) else float("nan")
+    table = Table(title=Text(f"locking over the last half of the run (order parameter "
+                             f"R = {Rm:.3f})"), title_justify="left")
+    for col in ("gel", "role", "cycles", "period", "ratio", "locked", "phase lag",
+                "cluster"):
+        table.add_column(col, justify="left" if col in ("gel", "role") else "right")
+    for r in rows:
+        table.add_row(r["gel"], r["role"], str(r["cycles"]), fmt(r["period"], ".4g"),
+                      fmt(r["ratio"], ".4f"), "yes" if r["locked"] else "no",
+                      fmt(r["phase_lag"], ".3f"), str(r["cluster"]))
+    return table
+
+
+@app.command()
+@reported
+def reach(
+    lengths: Annotated[str, typer.Option(
+        "--lengths", help="Chain lengths N (gels, the sender included), comma-separated.")
+    ] = "3,5,8",
+    couplings: Annotated[str, typer.Option(
+        "--couplings", help="Coupling Q of each gap, comma-separated.")] = "40,0.01,0.004",
+    text: Annotated[str, typer.Option("--text", help="The message.")] = "PRR",
+    protocol: ProtocolOpt = DEFAULT_PROTOCOL,
+    set_: SetOpt = None,
+    receiver: ReceiverOpt = "zero-crossing",
+    json_: JsonOpt = False,
+) -> None:
+    """How far a message carries along a passive chain: the symbol errors at every gel,
+    for each length N and coupling Q (one row each), and whether each gel stays locked to
+    the sender. A relay restores what a weak link loses: see [bold]hgchan network send
+    --scene relay-row[/bold] against [bold]--scene passive-row[/bold]."""
+    from hgchan.errors import InputError
+    from hgchan.network.diagnostics import locking_table
+    from hgchan.network.link import send_network
+    from hgchan.network.scene import MAX_GELS, network_from_dict
+    from hgchan.protocols import load_protocol
+
+    def numbers(raw: str, field: str, cast: Any) -> list[Any]:
+        try:
+            values = [cast(x) for x in raw.split(",") if x.strip()]
+        except ValueError:
+            raise InputError(field, raw, "expected comma-separated numbers") from None
+        if not values:
+            raise InputError(field, raw, "give at least one value")
+        return values
+
+    Ns = numbers(lengths, "lengths", int)
+    Qs = numbers(couplings, "couplings", float)
+    if len(Ns) * len(Qs) > 64:
+        raise InputError("lengths", lengths, "at most 64 chains in one call")
+    for N in Ns:
+        if not 2 <= N <= MAX_GELS:
+            raise InputError("lengths", N, f"a chain has 2 to {MAX_GELS} gels")
+    scene_over, protocol_over = split_sets(set_)
+    pr = load_protocol(protocol, protocol_over)
+    results = []
+    for N in Ns:
+        _bounded(type("n", (), {"n": N})(), pr, len(pr.encode(text)))
+        for Q in Qs:
+            gels = [{"name": f"g{i}", "position": 26.0 * i,
+                     "role": "sender" if i == 0 else ("receiver" if i == N - 1 else "passive")}
+                    for i in range(N)]
+            net = network_from_dict({"A": 1.0, "B": 15.0, "Y_star": 5.0, "Phi_inf": 1.5,
+                                     "ell": 25.0, **scene_over, "Q": Q, "topology": "row",
+                                     "gels": gels})
+            tx = send_network(text, net, pr, receiver=receiver, at=["all"])
+            locks = {r["gel"]: r["locked"] for r in locking_table(net, tx.trace)}
+            results.append({"N": N, "Q": Q, "errors": [link.symbol_errors for link in tx.links],
+                            "locked": [locks[link.name] for link in tx.links],
+                            "symbols": int(tx.links[0].sent.size),
+                            "reach": _reach(tx.links)})
+
+    def render() -> None:
+        table = Table(title=Text(f"{text!r} along passive chains (symbol errors at gel 2, "
+                                 "3, ...; * not locked to the sender)"), title_justify="left")
+        for col in ("N", "Q", "errors per gel", "reach (gels decoded in a row)"):
+            table.add_column(col, justify="right" if col != "errors per gel" else "left")
+        for r in results:
+            cells = " ".join(f"{e}{'' if lk else '*'}" for e, lk in zip(r["errors"],
+                                                                       r["locked"]))
+            table.add_row(str(r["N"]), f"{r['Q']:g}", cells, f"{r['reach']} of {r['N'] - 1}")
+        console().print(table)
+
+    emit(json_=json_, data=lambda: {"text": text, "chains": results}, render=render)
+
+
+def _reach(links: list[Any]) -> int:
+    """How many gels from the sender on decode without an error."""
+    n = 0
+    for link in sorted(links, key=lambda x: x.hops):
+        if link.symbol_errors:
+            break
+        n += 1
+    return n
