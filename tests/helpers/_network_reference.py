@@ -61,7 +61,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import Radau, solve_ivp
+from scipy.linalg import lu_factor, lu_solve
 
 from hgchan.physics.compression import compressed_polymer_fraction
 
@@ -276,6 +277,25 @@ def make_model(N: int, Qm, *, A: float, B: float, Y_star: float, Phi_inf: float,
                         pool_volume=V if G is not None else 0.0)
 
 
+class _Radau(Radau):
+    """scipy's Radau IIA (order 5), unchanged except that its dense LU factorisations and
+    solves skip ``check_finite`` (pure overhead at these small sizes; the states are finite
+    or the step fails anyway)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        if not hasattr(self.J, "tocsc"):  # dense Jacobian (always, here)
+            def lu(a):
+                self.nlu += 1
+                return lu_factor(a, overwrite_a=True, check_finite=False)
+
+            def solve_lu(lu_piv, b):
+                return lu_solve(lu_piv, b, overwrite_b=True, check_finite=False)
+
+            self.lu = lu
+            self.solve_lu = solve_lu
+
+
 def _event(i: int, Y_star: float, direction: int):
     def ev(t, y):
         return y[2 * i + 1] - Y_star
@@ -327,7 +347,7 @@ def simulate(N: int, Qm, *, A: float, B: float, Y_star: float, Phi_inf: float,
         mode_now = tuple(int(k) for k in modes)
         events = [_event(i, model.Y_star, +1 if mode_now[i] == 0 else -1) for i in range(N)]
         fun, jac = model.segment_functions(mode_now)
-        sol = solve_ivp(fun, (t, t_end), y, method="Radau", rtol=rtol, atol=atol,
+        sol = solve_ivp(fun, (t, t_end), y, method=_Radau, rtol=rtol, atol=atol,
                         events=events, jac=jac, max_step=max_step)
         nfev += sol.nfev
         if sol.status == -1:

@@ -49,6 +49,7 @@ class NetworkChannel(Channel):
         initial_state: ``(X_0, Y_0, X_1, Y_1, ...)`` per gel (then the pool's two), default
             the scene's uniform ``X0, Y0``.
         progress: ``progress(t, t_end)`` callback.
+        chunk_steps: steps per call of the compiled code (the run does not depend on it).
     """
 
     name = "network"
@@ -57,7 +58,7 @@ class NetworkChannel(Channel):
     def __init__(self, scene: NetworkScene, *, rtol: float = 1e-5, atol: float = 1e-8,
                  kernel: str = "auto", record: bool = True, initial_state: Any = None,
                  merge_tol: float = 1e-9, progress: Any = None, max_steps: int | None = None,
-                 **options: Any):
+                 chunk_steps: int = 20_000, **options: Any):
         super().__init__(scene, **options)  # type: ignore[arg-type]
         if not 0 < rtol < 1:
             raise InputError("rtol", rtol, "must lie in (0, 1)")
@@ -68,6 +69,7 @@ class NetworkChannel(Channel):
         self.rtol, self.atol, self.kernel = float(rtol), float(atol), kernel
         self.record, self.merge_tol, self.progress = bool(record), float(merge_tol), progress
         self.max_steps = max_steps
+        self.chunk_steps = int(chunk_steps)
         s = scene.physics
         n_nodes = self.n_nodes
         if initial_state is None:
@@ -235,7 +237,7 @@ class NetworkChannel(Channel):
         run = ChunkedRun(k.advance, y0, p, modes, ws, segments, rec_width=1 + 2 * nn + 2 * net.n,
                          h0=min(1e-3, 1e-3 * slot), rtol=self.rtol, atol=self.atol,
                          merge_tol=self.merge_tol, record=self.record, jumps=True,
-                         max_steps=self.max_steps,
+                         max_steps=self.max_steps, chunk_steps=self.chunk_steps,
                          kernel_name=f"the network kernel ({net.n} gels)")
         ok = run.run(progress=self.progress, what=what)
         if not ok:

@@ -1,0 +1,156 @@
+"""Messages through networks: broadcast, pool, relays against passive chains, several
+senders, and every refusal of a bad network (one line naming the field, exit 2).
+
+The expected texts are the texts sent: a link decodes when it returns them; the relay test
+compares the same network with and without decode-and-forward.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hgchan.errors import InputError
+from hgchan.network import load_network, network_from_dict
+from hgchan.network.link import send_network
+from hgchan.network.scene import MAX_GELS
+from hgchan.protocols import load_protocol
+
+TERNARY = load_protocol("paper-ternary")
+
+
+@pytest.mark.parametrize("name", ["chain-3", "chain-8", "star-1-4", "pool-3"])
+def test_builtin_networks_carry_prr_to_every_receiver(name):
+    net = load_network(name)
+    tx = send_network("PRR", net, TERNARY)
+    assert [link.name for link in tx.links] == [net.names[i] for i in net.receivers]
+    for link in tx.links:
+        assert link.decoded_text == "PRR" and link.symbol_errors == 0 and link.ok
+    assert tx.ok
+
+
+def test_a_relay_restores_what_the_passive_chain_loses():
+    passive = send_network("PRR", load_network("passive-row"), TERNARY)
+    relayed = send_network("PRR", load_network("relay-row"), TERNARY)
+    assert passive.links[-1].symbol_errors > 0 and not passive.ok
+    assert relayed.links[-1].decoded_text == "PRR" and relayed.ok
+    assert relayed.relay_settled
+    # each relay plays one slot after the gel before it: the end receiver's windows lag
+    # the sender's by two slots
+    slot = TERNARY.dtau + TERNARY.guard
+    tx_first = relayed.schedules[0].switch_times
+    last_relay = relayed.schedules[relayed.scene.index("h2")].switch_times
+    assert last_relay[-1] == pytest.approx(tx_first[-1] + 2 * slot)
+
+
+def test_a_relay_forwards_its_errors():
+    """A relay that hears a gel no sender reaches decodes nothing right, and what it plays
+    is what the end receiver gets: the receiver's symbols equal the relay's decisions."""
+    net = load_network("relay-row")
+    data = net.to_dict()
+    for e in data["edges"]:
+        if {e["a"], e["b"]} == {"tx", "f0"}:
+            e["Q"] = 1e-4  # f0 no longer hears the sender
+    tx = send_network("PRR", network_from_dict(data), TERNARY, at=["all"])
+    f0 = next(link for link in tx.links if link.name == "f0")
+    rx = next(link for link in tx.links if link.name == "rx")
+    assert f0.symbol_errors > 0 and rx.symbol_errors > 0
+    for relay in ("h1", "h2"):  # each relay plays what the gel before it decoded ...
+        s = tx.schedules[net.index(relay)]
+        np.testing.assert_array_equal(s.symbols[s.preamble:], f0.decoded)
+    # ... and the end receiver gets the relays' wrong symbols, not the sender's
+    np.testing.assert_array_equal(rx.decoded, f0.decoded)
+
+
+@pytest.mark.parametrize("access", ["joint", "tdma"])
+def test_two_senders_at_once(access):
+    binary = load_protocol("binary")
+    tx = send_network(["PRR", "HI"], load_network("two-senders"), binary, access=access)
+    got = {link.sender: link.decoded_text for link in tx.links}
+    assert got == {0: "PRR", 2: "HI"}
+    rate = tx.sum_rate()
+    factor = 2.0 if access == "joint" else 1.0
+    assert rate["raw_bits_per_tau"] == pytest.approx(factor * rate["single_sender_bits_per_tau"])
+
+
+def test_joint_levels_that_coincide_cannot_be_told_apart():
+    """Two senders with identical levels, equally far from the receiver: (1, 0) and (0, 1)
+    give one period, so joint decoding must confuse some symbols."""
+    binary = load_protocol("binary")
+    net = load_network("two-senders")
+    data = net.to_dict()
+    data["gels"][2].pop("levels")
+    tx = send_network(["PRR", "HI"], network_from_dict(data), binary, access="joint")
+    from hgchan.network.link import joint_separation
+
+    assert joint_separation(tx.links[0].reference_periods) < 0.01
+    assert sum(link.symbol_errors for link in tx.links) > 0
+
+
+def test_formula_decoder_on_every_gel_of_a_strong_chain():
+    net = load_network("chain-3").replace(Q=400.0)
+    tx = send_network("PRR", net, TERNARY, decoder="formula", at=["all"])
+    assert all(link.decoded_text == "PRR" for link in tx.links)
+
+
+BASE = {"Q": 40.0, "topology": "row"}
+
+
+def gels(*specs):
+    return [dict(zip(("name", "role", "position"), s)) for s in specs]
+
+
+@pytest.mark.parametrize("data, field", [
+    ({**BASE, "gels": gels(("a", "sender", 0.0), ("b", "receiver", 0.5))}, "gels[1].position"),
+    ({**BASE, "gels": gels(("a", "sender", 0.0), ("b", "receiver", 1.0))}, "gels[1].position"),
+    ({**BASE, "gels": gels(("a", "sender", 0.0), ("a", "receiver", 5.0))}, "gels[1].name"),
+    ({**BASE, "gels": gels(("a", "passive", 0.0), ("b", "receiver", 5.0))}, "gels"),
+    ({**BASE, "gels": gels(("a", "sender", 0.0), ("b", "passive", 5.0))}, "gels"),
+    ({**BASE, "gels": gels(("a", "sender", 0.0), ("b", "receiver", 5.0),
+                           ("c", "relay", 10.0))}, "gels[2].upstream"),
+    ({**BASE, "gels": [{"name": "a", "role": "sender", "position": 0.0},
+                       {"name": "b", "role": "relay", "position": 5.0, "upstream": "zz"},
+                       {"name": "c", "role": "receiver", "position": 10.0}]},
+     "gels[1].upstream"),
+    ({"topology": "edges", "gels": gels(("a", "sender", None), ("b", "receiver", None),
+                                        ("c", "passive", None)),
+      "edges": [{"a": "a", "b": "b", "gap": 3.0}]}, "topology"),
+    ({"topology": "edges", "gels": gels(("a", "sender", None), ("b", "receiver", None)),
+      "edges": [{"a": "a", "b": "b", "Q": -1.0}]}, "edges[0].Q"),
+    ({"topology": "edges", "gels": gels(("a", "sender", None), ("b", "receiver", None)),
+      "edges": [{"a": "a", "b": "b", "gap": 0.0}]}, "edges[0].gap"),
+    ({"topology": "pool", "gels": gels(("a", "sender", None), ("b", "receiver", None)),
+      "pool": {"G": -2.0}}, "pool.G"),
+    ({**BASE, "Q": -1.0, "gels": gels(("a", "sender", 0.0), ("b", "receiver", 5.0))}, "Q"),
+    ({**BASE, "gels": gels(*[(f"g{i}", "sender" if i == 0 else "receiver", 3.0 * i)
+                             for i in range(MAX_GELS + 1)])}, "gels"),
+])
+def test_bad_networks_are_refused_naming_the_field(data, field):
+    with pytest.raises(InputError) as info:
+        network_from_dict(data)
+    assert info.value.field == field
+    assert "\n" not in str(info.value)
+
+
+def test_cli_network_send_and_its_refusals(tmp_path):
+    from typer.testing import CliRunner
+
+    from hgchan.cli import app
+
+    runner = CliRunner()
+    ok = runner.invoke(app, ["network", "send", "PRR", "--scene", "star-1-4", "--json"])
+    assert ok.exit_code == 0, ok.output
+    import json
+
+    data = json.loads(ok.stdout)
+    assert [link["decoded_text"] for link in data["links"]] == ["PRR"] * 4
+    assert all(row["locked"] for row in data["locking"])
+    bad = tmp_path / "bad.toml"
+    bad.write_text('Q = 40.0\ntopology = "row"\n[[gels]]\nname = "a"\nrole = "sender"\n'
+                   'position = 0.0\n[[gels]]\nname = "b"\nrole = "receiver"\n'
+                   'position = 0.2\n')
+    res = runner.invoke(app, ["network", "send", "PRR", "--scene", str(bad)])
+    assert res.exit_code == 2
+    assert "gels[1].position" in res.output and "Traceback" not in res.output
+    res = runner.invoke(app, ["network", "send", "PRR", "HI", "--scene", "chain-3"])
+    assert res.exit_code == 2 and "one text per sender" in res.output
