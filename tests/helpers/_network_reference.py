@@ -177,15 +177,21 @@ class NetworkModel:
         n2 = 2 * self.N
         ix = np.arange(0, n2, 2)
         iy = ix + 1
+        # plain-float evaluation (numpy call overhead dominates at these sizes)
+        rows = [[(int(c), float(L[k, c])) for c in np.nonzero(L[k])[0]]
+                for k in range(L.shape[0])]
+        gels = [(2 * i, float(r[i])) for i in range(self.N)]
 
         def fun(_t, y):
-            out = L @ y
-            X = y[0:n2:2]
-            Y = y[1:n2:2]
-            x2y = X * X * Y
-            out[0:n2:2] += r * (A + x2y - B1 * X)
-            out[1:n2:2] += r * (B * X - x2y)
-            return out
+            v = y.tolist()
+            out = [sum([w * v[c] for c, w in row]) for row in rows]
+            for k, rk in gels:
+                X = v[k]
+                Y = v[k + 1]
+                x2y = X * X * Y
+                out[k] += rk * (A + x2y - B1 * X)
+                out[k + 1] += rk * (B * X - x2y)
+            return np.array(out)
 
         def jac(_t, y):
             J = L.copy()
