@@ -2,9 +2,19 @@ r"""Independent reference integrator of the reduced N-gel network model (for the
 
 This module is the **independent reference** that the tests use to check hgchan's compiled
 (numba) network kernel. It is written from the equations below with numpy and scipy only
-(``scipy.integrate.solve_ivp``, method ``"Radau"``, default ``rtol=1e-10``, ``atol=1e-12``,
-analytic Jacobian, terminal events); the only thing taken from hgchan is the compression law
+(``scipy.integrate.solve_ivp`` with scipy's Radau IIA, analytic Jacobian, terminal events);
+the only thing taken from hgchan is the compression law
 :func:`hgchan.physics.compression.compressed_polymer_fraction`.
+
+Tolerance. The intended tight setting is ``rtol=1e-10, atol=1e-12``, but scipy's Radau costs
+~0.3 ms per step here and the Brusselator's X spike (X from 1 to 65 within ~1e-3 tau) needs
+~70 steps per tau at rtol 1e-10: about 22-24 s per 1000 tau (N = 1..4), too slow for tests.
+The **default is therefore** ``rtol=1e-7, atol=1e-9`` (about 4-5 s per 1000 tau at N <= 4),
+whose switch times agree with an rtol 1e-12 run to ~2e-7 tau over 1000 tau and whose mean
+period agrees to ~1e-8 (single free gel, A=1, B=15, Y*=5, Phi_inf=1.5: 45.824215025 vs
+45.824215018; the exact value, from the unswitched Brusselator cycle with the Y > Y* arc
+time-rescaled by 1/Phi_inf, is 45.8242150177). Pass ``rtol=1e-10, atol=1e-12`` for the tight
+reference when the run time is acceptable.
 
 Model (dimensionless time :math:`\tau`)
 ---------------------------------------
@@ -229,7 +239,7 @@ def _strain_array(strain, N: int) -> tuple[np.ndarray, np.ndarray]:
     E = np.zeros(N)
     held = np.zeros(N, dtype=bool)
     for i, s in enumerate(strain):
-        if s is None or (isinstance(s, float | np.floating) and math.isnan(s)):
+        if s is None:
             continue
         s = float(s)
         if math.isnan(s):
@@ -312,7 +322,7 @@ def _event(i: int, Y_star: float, direction: int):
 
 def simulate(N: int, Qm, *, A: float, B: float, Y_star: float, Phi_inf: float,
              m: float = math.inf, kappa=None, strain=None, y0=None, t_end: float,
-             rtol: float = 1e-10, atol: float = 1e-12, pool_G=None,
+             rtol: float = 1e-7, atol: float = 1e-9, pool_G=None,
              pool_volume: float = 0.0, pool0=(0.0, 0.0), max_events: int = 100000,
              merge_tol: float = 1e-9, t0: float = 0.0, max_step: float = math.inf) -> dict:
     """Integrate the network from ``t0`` to ``t_end`` with scipy Radau and switching events.
@@ -325,6 +335,8 @@ def simulate(N: int, Qm, *, A: float, B: float, Y_star: float, Phi_inf: float,
         strain: None (all free), a scalar (all held at it) or one entry per gel; ``None``
             or NaN entries are free, any finite value (also 0.0) is held.
         y0: initial gel state, shape (2N,), ordered X0, Y0, X1, Y1, ... (default zeros).
+        rtol, atol: Radau tolerances (default 1e-7 / 1e-9 for speed, see the module
+            docstring; 1e-10 / 1e-12 is the tight setting).
         pool_G, pool_volume, pool0: optional pool (see module docstring); pool0 is the
             initial (X_w, Y_w) of a storing pool (V > 0).
         max_events: RuntimeError when more switching events than this are needed.

@@ -189,6 +189,10 @@ def build_report(store: Any, run_key: str | None = None, *, target_ser: float = 
     if t_react is not None and not (t_react > 0 and math.isfinite(t_react)):
         raise InputError("t_react", t_react, "must be a positive number of seconds")
     run = store.run(run_key)
+    if run["settings"].get("kind") == "network":
+        raise InputError("run", run["run_key"], "is a network sweep: rerun its 'hgchan "
+                         "network sweep' command (finished points are not recomputed) for "
+                         "its table, or 'hgchan export' for the rows")
     raw = store.cells(run["run_key"])
     if not raw:
         raise InputError("run", run["run_key"], "has no finished cells yet")

@@ -280,3 +280,61 @@ def _reach(links: list[Any]) -> int:
             break
         n += 1
     return n
+
+
+@app.command()
+@reported
+def sweep(
+    out: Annotated[Path, typer.Option("--out", "-o", metavar="FILE.sqlite",
+                                      help="Results file (created; a rerun resumes it).")],
+    grid: Annotated[Optional[list[str]], typer.Option(
+        "--grid", "-g", metavar="KEY=V1,V2",
+        help="An axis: N (row length), Q, gap (rows), dtau; repeatable.")] = None,
+    scene: NetSceneOpt = DEFAULT_NETWORK,
+    protocol: ProtocolOpt = DEFAULT_PROTOCOL,
+    set_: SetOpt = None,
+    symbols: Annotated[int, typer.Option("-n", "--symbols",
+                                         help="Symbols per grid point.")] = 300,
+    batch: Annotated[int, typer.Option("--batch", help="Symbols per message.")] = 30,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the random messages.")] = 0,
+    receiver: ReceiverOpt = "zero-crossing",
+    at: AtOpt = "all",
+    json_: JsonOpt = False,
+) -> None:
+    """Symbol error rate per link over a grid of N, Q, gap and dtau, stored in FILE (one row
+    per grid point and gel; rerunning the command skips the finished points)."""
+    from hgchan.network.scene import load_network
+    from hgchan.network.sweep import NetworkSweep, parse_axes, run_sweep, sweep_table
+    from hgchan.protocols import load_protocol
+    import sys
+
+    scene_over, protocol_over = split_sets(set_)
+    net = load_network(scene, scene_over)
+    pr = load_protocol(protocol, protocol_over)
+    targets = None if at is None else tuple(a.strip() for a in at.split(",") if a.strip())
+    spec = NetworkSweep(net, pr, parse_axes(grid or []), symbols=symbols, batch=batch,
+                        seed=seed, receiver=receiver, at=targets)
+    points = spec.points()
+    err = console(stderr=True)
+
+    def progress(point: dict[str, Any], records: dict[str, Any]) -> None:
+        worst = max(r["errors"] / max(1, r["symbols"]) for r in records.values())
+        err.print(f"point {point}: worst SER {worst:.3g}")
+
+    counts = run_sweep(spec, out, command=" ".join(sys.argv), on_point=progress)
+    rows = sweep_table(out, spec)
+
+    def render() -> None:
+        table = Table(title=Text(f"SER per link, {net.name} / {pr.name} ({counts['computed']} "
+                                 f"of {len(points)} points computed, {counts['skipped']} "
+                                 f"resumed) -> {out}"), title_justify="left")
+        keys = list(spec.grid)
+        for col in (*keys, "gel", "symbols", "errors", "SER", "95 % interval"):
+            table.add_column(col, justify="left" if col == "gel" else "right")
+        for r in rows:
+            table.add_row(*(f"{r[k]:g}" for k in keys), str(r["gel"]), str(r["symbols"]),
+                          str(r["errors"]), f"{r['ser']:.3g}",
+                          f"[{r['ser_low']:.2g}, {r['ser_high']:.2g}]")
+        console().print(table)
+
+    emit(json_=json_, data=lambda: {"file": str(out), **counts, "rows": rows}, render=render)

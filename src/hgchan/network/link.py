@@ -285,11 +285,6 @@ def send_network(texts: str | Sequence[str], net: NetworkScene, protocol: Protoc
     >>> [(link.name, link.decoded_text) for link in tx.links]
     [('rx', 'PRR')]
     """
-    from hgchan.channel import channel_for
-
-    t0 = time.perf_counter()
-    if access not in ACCESS:
-        raise InputError("access", access, f"must be one of {', '.join(ACCESS)}")
     senders = net.senders
     if isinstance(texts, str):
         texts = [texts] * len(senders)
@@ -298,6 +293,29 @@ def send_network(texts: str | Sequence[str], net: NetworkScene, protocol: Protoc
         raise InputError("text", texts, f"one text per sender: this network has "
                          f"{len(senders)} ({', '.join(net.names[s] for s in senders)})")
     messages = [protocol.encode(t) for t in texts]
+    return send_network_symbols(messages, net, protocol, receiver=receiver, decoder=decoder,
+                                access=access, at=at, settle_periods=settle_periods,
+                                progress=progress, texts=texts, **channel_options)
+
+
+def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: Protocol, *,
+                         receiver: str = "zero-crossing", decoder: str = "calibrated",
+                         access: str = "joint", at: Sequence[str] | None = None,
+                         settle_periods: int = 1, progress: Any = None,
+                         texts: Sequence[str] | None = None,
+                         **channel_options: Any) -> NetworkTransmission:
+    """:func:`send_network` for symbol streams (one per sender, no text codec): what the
+    network sweep calls. ``texts``, if given, are the texts the streams encode."""
+    from hgchan.channel import channel_for
+
+    t0 = time.perf_counter()
+    if access not in ACCESS:
+        raise InputError("access", access, f"must be one of {', '.join(ACCESS)}")
+    senders = net.senders
+    messages = [np.asarray(m, dtype=int).reshape(-1) for m in messages]
+    if len(messages) != len(senders):
+        raise InputError("messages", len(messages), f"one stream per sender ({len(senders)})")
+    texts = list(texts) if texts is not None else [""] * len(senders)
     for k, m in enumerate(messages):
         if m.size == 0:
             raise InputError("text", texts[k], "nothing to send")
@@ -404,7 +422,7 @@ def _decode_links(net, protocol, trace, g, schedules, owned, messages, texts, ac
         return [GelLink(g, name, role, src, senders[0], hops_all[senders[0]].get(g, -1),
                         periods.periods, got, msg, statuses, dec.strain[:msg.size],
                         dec.reference_periods, texts[0],
-                        decode_text(protocol, got, dec.strain[:msg.size]))]
+                        decode_text(protocol, got, dec.strain[:msg.size]) if texts[0] else "")]
     sched0 = schedules[senders[0]]
     if access == "joint":
         periods, symbols, strain_ref = _joint_decode(trace, g, sched0, schedules, net,
@@ -416,7 +434,7 @@ def _decode_links(net, protocol, trace, g, schedules, owned, messages, texts, ac
             got = symbols[k][:msg.size]
             out.append(GelLink(g, name, role, s, s, hops_all[s].get(g, -1), periods, got,
                                msg, [], np.full(msg.size, np.nan), strain_ref, texts[k],
-                               decode_text(protocol, got)))
+                               decode_text(protocol, got) if texts[k] else ""))
         return out
     # tdma: each sender's slots decoded with its own calibration
     from hgchan.decoder import make_decoder
@@ -438,7 +456,8 @@ def _decode_links(net, protocol, trace, g, schedules, owned, messages, texts, ac
         out.append(GelLink(g, name, role, s, s, hops_all[s].get(g, -1), sub.periods, got,
                            msg, [w.status for w in sub.windows[n_pre:]],
                            dec.strain[:msg.size], dec.reference_periods, texts[k],
-                           decode_text(protocol, got, dec.strain[:msg.size])))
+                           decode_text(protocol, got, dec.strain[:msg.size]) if texts[k]
+                           else ""))
     return out
 
 

@@ -1,0 +1,46 @@
+"""The network sweep: rows per grid point and gel, resume, and the two limits whose SER is
+known without the code: a strongly coupled row decodes everywhere (SER 0), and gels that
+barely couple (Q = 1e-5) receive nothing, so they guess: the SER of a guess among three
+levels is 2/3."""
+
+from __future__ import annotations
+
+import pytest
+
+from hgchan.errors import InputError
+from hgchan.network import load_network
+from hgchan.network.sweep import NetworkSweep, parse_axes, run_sweep, sweep_table
+from hgchan.protocols import load_protocol
+
+
+def test_sweep_rows_limits_and_resume(tmp_path):
+    path = tmp_path / "net.sqlite"
+    spec = NetworkSweep(load_network("chain-3"), load_protocol("paper-ternary"),
+                        parse_axes(["N=3,4", "Q=40,1e-5"]), symbols=60, batch=30)
+    first = run_sweep(spec, path)
+    assert first == {"points": 4, "computed": 4, "skipped": 0}
+    rows = sweep_table(path, spec)
+    assert len(rows) == 2 + 2 + 3 + 3  # N - 1 decoded gels per point
+    for r in rows:
+        assert r["symbols"] == 60
+        if r["Q"] == 40:
+            assert r["errors"] == 0
+        else:
+            assert 0.4 <= r["ser"] <= 0.95  # a guess: 2/3 expected
+    again = run_sweep(spec, path)
+    assert again == {"points": 4, "computed": 0, "skipped": 4}
+    assert sweep_table(path, spec) == rows
+
+
+@pytest.mark.parametrize("items, field", [(["M=3"], "grid"), (["N=2,x"], "grid.N"),
+                                          (["Q=-1"], "grid.Q")])
+def test_bad_axes(items, field):
+    with pytest.raises(InputError) as info:
+        parse_axes(items)
+    assert info.value.field == field
+
+
+def test_row_axes_refused_on_other_topologies():
+    with pytest.raises(InputError, match="apply to a row"):
+        NetworkSweep(load_network("star-1-4"), load_protocol("paper-ternary"),
+                     parse_axes(["N=3"]))
