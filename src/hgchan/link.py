@@ -45,6 +45,8 @@ class Transmission:
     timings: dict[str, float] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
     receiver: str = "zero-crossing"
+    frame: Any = None
+    """The frame the preamble sync located (:class:`hgchan.receiver.sync.Frame`), or None."""
 
     @property
     def sent_symbols(self) -> np.ndarray:
@@ -90,6 +92,11 @@ class Transmission:
             "windows": rows, "preamble_windows": windows[:pre],
             "solver": {k: v for k, v in self.trace.stats.items()},
             "wall_time": self.timings, "warnings": self.warnings,
+            "sync": None if self.frame is None else {
+                "t0": self.frame.t0, "slot": self.frame.slot,
+                "t0_resolution": self.frame.t0_resolution,
+                "slot_resolution": self.frame.slot_resolution,
+                "residual": self.frame.residual, "runner_up": num(self.frame.runner_up)},
         }
 
 
@@ -111,18 +118,21 @@ def observe_width(t: np.ndarray, w: np.ndarray, noise: float, seed: int,
 
 def _synchronised_windows(observed: tuple[np.ndarray, np.ndarray],
                           schedule: StrainSchedule, preamble: list[int],
-                          protocol: Protocol) -> np.ndarray:
-    """The receiver's windows from the frame start and clock found in the preamble."""
+                          protocol: Protocol) -> tuple[np.ndarray, Any]:
+    """The receiver's windows from the frame start and clock found in the preamble
+    (:func:`hgchan.receiver.sync.locate_frame`: from the preamble's crossings alone, not
+    from the record's end), and the located frame. Raises ``SyncError`` when the preamble
+    is not found or is ambiguous."""
     from hgchan.receiver import find_upward_crossings
-    from hgchan.receiver.sync import find_frame
+    from hgchan.receiver.sync import locate_frame
 
     crossings = find_upward_crossings(*observed, hysteresis=0.25)
     slot = protocol.dtau + protocol.guard
-    t0, s = find_frame(crossings, preamble, protocol.radix, slot,
-                       search=float(observed[0][-1]) - (schedule.n_slots - 0.5) * slot)
+    frame = locate_frame(crossings, preamble, protocol.radix, slot)
     k = np.arange(schedule.n_slots)
-    guard = protocol.guard * s / slot
-    return np.column_stack([t0 + k * s + guard, t0 + (k + 1) * s])
+    guard = protocol.guard * frame.slot / slot
+    return np.column_stack([frame.t0 + k * frame.slot + guard,
+                            frame.t0 + (k + 1) * frame.slot]), frame
 
 
 def decode_text(protocol: Protocol, symbols: np.ndarray,
@@ -263,15 +273,24 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     if noise_seed is not None and scene.chemical_noise and noise_seed != scene.seed:
         scene = scene.replace(seed=int(noise_seed))  # the chemical noise follows it too
     symbols = np.asarray(symbols, dtype=int)
+    timing = {k: float(getattr(scene, k)) for k in ("start_offset", "clock_error")
+              if getattr(scene, k, 0.0)}
+    sender = {**timing, **(sender or {})} or None  # the scene's sender timing, then the call's
     dec = make_decoder(decoder, scene, protocol)
     rx = make_receiver(receiver, settle_periods=settle_periods, **(receiver_options or {}))
     if sync not in SYNCS:
         raise InputError("sync", sync, f"must be one of {', '.join(SYNCS)}")
     preamble = dec.preamble_symbols() if (dec.needs_preamble or sync == "preamble") else []
     if sync == "preamble":
-        from hgchan.receiver.sync import check_sync_preamble
+        from hgchan.receiver.sync import MAX_OFFSET_SLOTS, check_sync_preamble
 
         check_sync_preamble(preamble, protocol.radix)
+        lead = float((sender or {}).get("start_offset", 0.0)) + float(
+            (sender or {}).get("silence", 0.0))
+        bound = MAX_OFFSET_SLOTS * (protocol.dtau + protocol.guard)
+        if lead > bound:
+            raise InputError("start_offset", lead, f"beyond what the preamble search covers "
+                             f"({MAX_OFFSET_SLOTS:g} slots = {bound:g} tau)")
     schedule = transmit(symbols, protocol.levels, protocol.dtau, guard=protocol.guard,
                         preamble=preamble)
     played = sender_schedule(schedule, **(sender or {}))
@@ -286,17 +305,31 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     seed = scene.seed if noise_seed is None else noise_seed
     observed = Sensor.of_scene(scene, seed).observe(trace.t, trace.receiver_width)
     windows = schedule.windows()
+    frame, sync_failed = None, ""
     if sync == "preamble":
-        windows = _synchronised_windows(observed, schedule, preamble, protocol)
+        from hgchan.receiver.sync import SyncError
+
+        try:
+            windows, frame = _synchronised_windows(observed, schedule, preamble, protocol)
+        except SyncError as err:  # no frame: nothing is decoded, and it says so
+            frame, sync_failed = err.frame, str(err)
     periods = rx.receive(*observed, windows)
     timings["receive"] = time.perf_counter() - t2
 
     t3 = time.perf_counter()
     decoded = dec.decode(periods, schedule.preamble)
+    if sync_failed:
+        from hgchan.decoder import ERASURE
+
+        n = decoded.symbols.size
+        decoded = DecodedSymbols(np.full(n, ERASURE, dtype=int), np.full(n, np.nan),
+                                 decoded.periods, decoded.reference_periods)
     timings["decode"] = time.perf_counter() - t3
     timings["total"] = time.perf_counter() - t0
 
     warnings = dec.warnings(decoded)
+    if sync_failed:
+        warnings.append(f"sync failed, every symbol erased: {sync_failed}")
     longest = _formula_period(scene, protocol, protocol.levels[0], channel.name)
     if np.isfinite(longest) and protocol.dtau < 2 * longest:
         warnings.append(
@@ -312,4 +345,4 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     return Transmission(text="", decoded_text="", scene=scene, protocol=protocol,
                         decoder=decoder, schedule=schedule, trace=trace, observed=observed,
                         window_periods=periods, decoded=decoded, timings=timings,
-                        warnings=warnings, receiver=receiver)
+                        warnings=warnings, receiver=receiver, frame=frame)

@@ -101,6 +101,14 @@ class Scene(BaseModel):
         "at most 0.1; costly on the full model (seconds per tau: docs/design.md §3.2)", ge=0)
     seed: int = _f(0, "seed of all random noise", "integer", ge=0, lt=2**63)
 
+    # the sender's timing, as the receiver does not know it (docs/receivers.md)
+    start_offset: float = _f(
+        0.0, "the sender starts this long after the receiver starts recording (held at its "
+        "first level meanwhile)", "tau", ge=0, le=1e6, allow_inf_nan=False)
+    clock_error: float = _f(
+        0.0, "the sender's clock error: each of its slots lasts (1 + clock_error) dtau",
+        gt=-0.1, lt=0.1, allow_inf_nan=False)
+
     @field_validator("chemical_noise")
     @classmethod
     def _langevin_range(cls, sigma: float) -> float:

@@ -72,7 +72,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.integrate import Radau, solve_ivp
-from scipy.linalg import lu_factor, lu_solve
+from scipy.linalg.lapack import dgetrf, dgetrs, zgetrf, zgetrs
 
 from hgchan.physics.compression import compressed_polymer_fraction
 
@@ -294,19 +294,26 @@ def make_model(N: int, Qm, *, A: float, B: float, Y_star: float, Phi_inf: float,
 
 
 class _Radau(Radau):
-    """scipy's Radau IIA (order 5), unchanged except that its dense LU factorisations and
-    solves skip ``check_finite`` (pure overhead at these small sizes; the states are finite
-    or the step fails anyway)."""
+    """scipy's Radau IIA (order 5), unchanged except that its dense LU factorisation and
+    solve call LAPACK getrf/getrs directly instead of ``scipy.linalg.lu_factor/lu_solve``
+    (same routines; the wrappers' finiteness checks and batching cost more than the
+    factorisation at these sizes, 2N <= ~10)."""
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         if not hasattr(self.J, "tocsc"):  # dense Jacobian (always, here)
             def lu(a):
                 self.nlu += 1
-                return lu_factor(a, overwrite_a=True, check_finite=False)
+                if np.iscomplexobj(a):
+                    lu_, piv, _info = zgetrf(a, overwrite_a=True)
+                    return lu_, piv, zgetrs
+                lu_, piv, _info = dgetrf(a, overwrite_a=True)
+                return lu_, piv, dgetrs
 
-            def solve_lu(lu_piv, b):
-                return lu_solve(lu_piv, b, overwrite_b=True, check_finite=False)
+            def solve_lu(factor, b):
+                lu_, piv, getrs = factor
+                x, _info = getrs(lu_, piv, b, overwrite_b=True)
+                return x
 
             self.lu = lu
             self.solve_lu = solve_lu

@@ -9,15 +9,18 @@ give intervals, and the phase model of :mod:`hgchan.decoder.template` says each 
 passes one cycle: :math:`o_i r_b + (L_i - o_i) r_a = 1` for the pair (a, b) of known
 preamble symbols around its end. The rates :math:`r_d` follow by least squares, and the
 candidate's score is the rms residual :math:`\sigma_\varphi(t_0, s)`. The frame is the
-minimum over a grid, :math:`t_0 \in [0, \text{search})` in steps of :math:`s/20`,
-:math:`s/\Delta\tau \in [0.97, 1.03]` in steps of 0.25 %, refined on a grid ten times finer
-around the best point. Only a preamble of at least :data:`MIN_PREAMBLE` symbols holding
+minimum over a grid, :math:`t_0 \in [0, t_{max}]` in steps of :math:`s/20` with a stated
+bound :math:`t_{max}` (:data:`MAX_OFFSET_SLOTS` slots: the search uses neither the record's
+end nor the message's length), :math:`s/\Delta\tau \in [0.965, 1.035]` in steps of 0.25 %,
+refined twice on a grid ten times finer around the best point. A fit that is poor, or a
+second alignment that fits about as well, is refused (:class:`SyncError`), never decoded. Only a preamble of at least :data:`MIN_PREAMBLE` symbols holding
 every level is accepted: fewer equations than the three rates and two clock parameters
 cannot tell a wrong clock from a right one.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
@@ -56,26 +59,99 @@ def _residual(c: np.ndarray, pre: np.ndarray, radix: int, t0: float, s: float) -
     return float(np.sqrt(np.mean((A @ rates - 1.0) ** 2)))
 
 
+@dataclass(frozen=True)
+class Frame:
+    """A located frame: its start and slot length, their resolution, and how well the
+    preamble fits.
+
+    Attributes:
+        t0, slot: the frame start and the sender's slot length [tau].
+        t0_resolution, slot_resolution: half the final search step of each (the
+            located values lie within these of the grid's best point).
+        residual: the rms phase residual of the fit (cycles); ``runner_up`` the best
+            residual of a frame start at least half a slot away (an ambiguous preamble
+            fits two alignments nearly equally).
+    """
+
+    t0: float
+    slot: float
+    t0_resolution: float
+    slot_resolution: float
+    residual: float
+    runner_up: float
+
+
 def find_frame(crossings: np.ndarray, preamble: Sequence[int], radix: int, dtau: float,
-               search: float) -> tuple[float, float]:
-    """``(t0, slot)``: the frame start and slot length that best explain the crossings
-    of the preamble (module docstring)."""
+               search: float | None = None, *, max_offset: float | None = None) -> tuple[float, float]:
+    """``(t0, slot)`` of :func:`locate_frame` (kept for callers of the old signature;
+    ``search`` is the offset bound)."""
+    frame = locate_frame(crossings, preamble, radix, dtau,
+                         max_offset=search if max_offset is None else max_offset)
+    return frame.t0, frame.slot
+
+
+#: the largest start offset the search covers, in nominal slots (a stated bound: the
+#: receiver knows nothing of the record's end or the message's length)
+MAX_OFFSET_SLOTS = 8.0
+#: the sender clock errors the search covers: slots of (1 +- CLOCK_RANGE) dtau
+CLOCK_RANGE = 0.035
+#: a preamble whose rms phase residual exceeds this (cycles) is not found
+MAX_RESIDUAL = 0.2
+#: a second alignment whose residual is within this factor of the best is ambiguous
+AMBIGUITY = 1.25
+
+
+def locate_frame(crossings: np.ndarray, preamble: Sequence[int], radix: int, dtau: float,
+                 *, max_offset: float | None = None) -> Frame:
+    """The frame start in ``[0, max_offset]`` (default :data:`MAX_OFFSET_SLOTS` slots) and
+    the slot length in ``(1 +- CLOCK_RANGE) dtau`` that best explain the crossings of the
+    preamble (module docstring). A coarse grid (t0 in steps of s/20, s in steps of 0.25 %)
+    is refined twice, each time ten times finer around the best point.
+
+    Raises:
+        SyncError: no frame explains the crossings (residual above
+            :data:`MAX_RESIDUAL`), or two alignments half a slot or more apart explain
+            them about equally well (within :data:`AMBIGUITY`).
+    """
     pre = check_sync_preamble(preamble, radix)
+    bound = MAX_OFFSET_SLOTS * dtau if max_offset is None else float(max_offset)
+    if not bound >= 0:
+        raise InputError("max_offset", max_offset, "must be non-negative")
     c = np.asarray(crossings, dtype=float)
-    best = (np.inf, 0.0, dtau)
-    for scale in np.arange(0.97, 1.03 + 1e-9, 0.0025):
+    scores: list[tuple[float, float, float]] = []
+    for scale in np.arange(1 - CLOCK_RANGE, 1 + CLOCK_RANGE + 1e-9, 0.0025):
         s = scale * dtau
-        for t0 in np.arange(0.0, search, s / 20):
-            r = _residual(c, pre, radix, t0, s)
-            if r < best[0]:
-                best = (r, t0, s)
-    _, t_best, s_best = best
-    for s in s_best + dtau * np.arange(-0.0025, 0.0025 + 1e-12, 0.00025):
-        for t0 in t_best + s_best * np.arange(-0.05, 0.05 + 1e-12, 0.005):
-            r = _residual(c, pre, radix, t0, s)
-            if r < best[0]:
-                best = (r, t0, s)
-    if not np.isfinite(best[0]):
-        raise InputError("sync", "preamble", "no frame start explains the preamble's "
-                         "crossings (does the width oscillate?)")
-    return float(best[1]), float(best[2])
+        for t0 in np.arange(0.0, bound + s / 40, s / 20):
+            scores.append((_residual(c, pre, radix, t0, s), t0, s))
+    best = min(scores)
+    step_t, step_s = dtau / 20, 0.0025 * dtau
+    for _ in range(2):
+        _, t_best, s_best = best
+        step_t, step_s = step_t / 10, step_s / 10
+        for s in s_best + step_s * np.arange(-10, 11):
+            for t0 in t_best + step_t * np.arange(-10, 11):
+                if t0 < 0:
+                    continue
+                r = _residual(c, pre, radix, t0, s)
+                if r < best[0]:
+                    best = (r, t0, s)
+    r_best, t_best, s_best = best
+    others = [r for r, t0, s in scores if abs(t0 - t_best) >= 0.5 * s_best]
+    runner_up = min(others) if others else np.inf
+    frame = Frame(float(t_best), float(s_best), 0.5 * step_t, 0.5 * step_s, float(r_best),
+                  float(runner_up))
+    if not np.isfinite(r_best) or r_best > MAX_RESIDUAL:
+        raise SyncError(frame, "no frame start explains the preamble's crossings (rms phase "
+                        f"residual {r_best:.3g} cycles; does the width oscillate?)")
+    if runner_up <= AMBIGUITY * r_best:
+        raise SyncError(frame, f"the preamble is ambiguous: frame starts {t_best:.4g} and "
+                        f"another half a slot or more away fit within {AMBIGUITY:g}x")
+    return frame
+
+
+class SyncError(Exception):
+    """The preamble was not found, or found twice: the receiver has no frame."""
+
+    def __init__(self, frame: Frame, message: str):
+        self.frame = frame
+        super().__init__(message)
