@@ -58,7 +58,9 @@ class Transmission:
 
     @property
     def ok(self) -> bool:
-        return self.symbol_errors == 0
+        """No symbol error, and the text came back as it was sent (a codec that cannot
+        carry it, or a decoding that loses it, is never ok)."""
+        return self.symbol_errors == 0 and self.decoded_text == self.text
 
     def to_dict(self) -> dict[str, Any]:
         """Machine-readable summary (the CLI's ``--json``)."""
@@ -145,7 +147,9 @@ def decode_text(protocol: Protocol, symbols: np.ndarray,
     from hgchan.encoding.layers import fractional_levels
 
     levels = None if strain is None else fractional_levels(strain, protocol.levels)
-    return "".join(decode_groups(protocol.codec_instance, np.asarray(symbols), levels=levels))
+    codec = protocol.codec_instance
+    return codec.finish("".join(decode_groups(codec, np.asarray(symbols), levels=levels,
+                                              raw=True)))
 
 
 def coupling_used(scene: Scene, model: str) -> tuple[str, float, str]:
@@ -233,7 +237,11 @@ def send(text: str, scene: Scene, protocol: Protocol, *, decoder: str = "formula
     tx = send_symbols(symbols, scene, protocol, decoder=decoder, receiver=receiver,
                       receiver_options=receiver_options, model=model,
                       settle_periods=settle_periods, **channel_options)
-    tx.text = text
+    carried = protocol.codec_instance.carried(text)
+    if carried != text:
+        tx.warnings.insert(0, f"the {protocol.codec} codec carries {carried!r} for {text!r}: "
+                              "that is the text compared")
+    tx.text = carried
     tx.decoded_text = decode_text(protocol, tx.decoded.symbols, tx.decoded.strain)
     tx.timings["total"] = time.perf_counter() - t0
     return tx

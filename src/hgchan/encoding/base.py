@@ -116,8 +116,20 @@ class Codec(ABC):
         weights = self.radix ** np.arange(n - 1, -1, -1, dtype=np.int64)
         return ((values[:, None] // weights[None, :]) % self.radix).reshape(-1)
 
-    def decode(self, symbols: Sequence[int] | np.ndarray) -> str:
-        """Symbols -> text; the inverse of :meth:`encode`.
+    def carried(self, text: str) -> str:
+        """The text this codec carries for ``text``: what an ideal channel returns (the
+        identity; the letters codec carries upper case)."""
+        return text
+
+    def finish(self, text: str) -> str:
+        """The text of the joined per-character decodings (:meth:`decode` with ``raw``);
+        the identity, except for a codec whose characters span several groups (the bytes
+        codec: UTF-8 is decoded as one stream)."""
+        return text
+
+    def decode(self, symbols: Sequence[int] | np.ndarray, *, raw: bool = False) -> str:
+        """Symbols -> text; the inverse of :meth:`encode`. With ``raw``, before
+        :meth:`finish` (to decode a message group by group and join the pieces).
 
         Raises:
             InputError: a symbol is not an integer in ``[0, radix)``, or the number of
@@ -144,7 +156,8 @@ class Codec(ABC):
                              f"of the {self.name!r} codec in radix {self.radix}")
         weights = self.radix ** np.arange(n - 1, -1, -1, dtype=np.int64)
         values = arr.reshape(-1, n) @ weights
-        return self.values_to_text(values)
+        text = self.values_to_text(values)
+        return text if raw else self.finish(text)
 
 
 def registered_codecs() -> dict[str, type[Codec]]:

@@ -16,6 +16,13 @@ class ByteCodec(Codec):
 
     Carries any text. On decoding, a digit group worth 256 or more becomes ``b"?"`` and
     invalid UTF-8 becomes U+FFFD (``errors="replace"``), so a corrupted message still decodes.
+    UTF-8 is decoded as one stream: a character of several bytes survives being decoded
+    group by group (:meth:`values_to_text` keeps each byte, :meth:`finish` decodes them).
+
+    >>> c = ByteCodec(4)
+    >>> pieces = [c.decode(g, raw=True) for g in c.encode("Ü").reshape(-1, c.digits_per_char)]
+    >>> c.finish("".join(pieces))
+    'Ü'
     """
 
     name = "bytes"
@@ -34,4 +41,8 @@ class ByteCodec(Codec):
 
     def values_to_text(self, values: np.ndarray) -> str:
         data = bytes(v if v < 256 else UNKNOWN_BYTE for v in values.tolist())
-        return data.decode("utf-8", errors="replace")
+        return data.decode("utf-8", errors="surrogateescape")  # lossless: finish decodes
+
+    def finish(self, text: str) -> str:
+        return text.encode("utf-8", errors="surrogateescape").decode("utf-8",
+                                                                     errors="replace")

@@ -144,8 +144,15 @@ class LayeredCodec(Codec):
             digits = np.asarray(layer.encode(digits), dtype=np.int64)
         return digits.reshape(-1)
 
+    def finish(self, text: str) -> str:
+        return self._inner.finish(text)
+
+    def carried(self, text: str) -> str:
+        return self._inner.carried(text)
+
     def decode(self, symbols: Sequence[int] | np.ndarray,
-               levels: Sequence[float] | np.ndarray | None = None) -> str:
+               levels: Sequence[float] | np.ndarray | None = None, *, raw: bool = False
+               ) -> str:
         """Symbols -> text. Accepts ``-1`` (erasure); a character whose digits cannot be
         recovered decodes as the base codec's unknown character (``?``). With
         :attr:`soft`, ``levels`` (the fractional level of each symbol,
@@ -178,17 +185,20 @@ class LayeredCodec(Codec):
         values = np.maximum(digits, 0) @ weights
         # an unrecoverable digit -> a value beyond the base codec's range: its "unknown"
         values[np.any(digits < 0, axis=1)] = self.radix ** self.inner_digits
-        return self._inner.values_to_text(values)
+        text = self._inner.values_to_text(values)
+        return text if raw else self._inner.finish(text)
 
 
 def decode_groups(codec: Codec, symbols: np.ndarray, unknown: str = "?",
-                  levels: np.ndarray | None = None) -> list[str]:
+                  levels: np.ndarray | None = None, *, raw: bool = False) -> list[str]:
     """One decoded character (string) per group of ``codec.digits_per_char`` symbols.
 
     A group holding an erasure (``-1``) is given to codecs that can use it
     (:attr:`LayeredCodec.handles_erasures`); for others it becomes ``unknown``. A trailing
     partial group is dropped. ``levels``, one fractional level per symbol, reach a codec
-    that decodes soft (:attr:`LayeredCodec.soft`) and are ignored by others.
+    that decodes soft (:attr:`LayeredCodec.soft`) and are ignored by others. With ``raw``,
+    the pieces are the codec's raw decodings: join them and pass the result to
+    ``codec.finish`` (the bytes codec's characters span several groups).
     """
     n = codec.digits_per_char
     symbols = np.asarray(symbols, dtype=np.int64).reshape(-1)
@@ -199,7 +209,8 @@ def decode_groups(codec: Codec, symbols: np.ndarray, unknown: str = "?",
         if np.any(group < 0) and not getattr(codec, "handles_erasures", False):
             out.append(unknown)
         elif soft:
-            out.append(codec.decode(group, np.asarray(levels, dtype=float)[k:k + n]))
+            out.append(codec.decode(group, np.asarray(levels, dtype=float)[k:k + n],
+                                    raw=raw))
         else:
-            out.append(codec.decode(group))
+            out.append(codec.decode(group, raw=raw))
     return out

@@ -36,6 +36,10 @@ class LetterCodec(Codec):
     name = "letters"
     values_per_char = 27
 
+    def carried(self, text: str) -> str:
+        """Upper case: the code has one value per letter (``"prr"`` comes back ``"PRR"``)."""
+        return "".join(ch.upper() if ch in LETTER_VALUES else ch for ch in text)
+
     def text_to_values(self, text: str) -> list[int]:
         values = []
         for i, ch in enumerate(text):
