@@ -20,16 +20,41 @@ RESOLVED = dict(gel_interior="resolved", swelling="poroelastic", water="diffusiv
 
 
 def scene_values(field):
-    """Every value the Scene field can take (Literal choices, booleans)."""
+    """Every value the Scene field can take (Literal choices, booleans), or for a numeric
+    effect its off value and the declared sample "on" value."""
     annotation = Scene.model_fields[field].annotation
     if annotation is bool:
         return [False, True]
     args = typing.get_args(annotation)
-    return list(args) if args and all(isinstance(a, str) for a in args) else []
+    if args and all(isinstance(a, str) for a in args):
+        return list(args)
+    return [EFFECTS[field].off, EFFECTS[field].on]
+
+
+def test_every_effect_has_values_to_check():
+    # the contract below must never run empty for an effect (a numeric effect without a
+    # declared "on" value would be checked at its off value only)
+    for field, effect in EFFECTS.items():
+        values = scene_values(field)
+        assert len(set(values)) >= 2 and effect.off in values, field
+        assert all(v is not None for v in values), field
 
 
 def base_for(model):
     return Scene(**RESOLVED) if model == "full" else Scene()
+
+
+def scene_for(model, field, value):
+    """The base scene of ``model`` with ``field = value``; a network model gets a built-in
+    network whose physics is changed without the loader's validation (which refuses the
+    same values itself, tested below), so that ``supports`` is what is checked."""
+    cls = registered_channels()[model]
+    if not getattr(cls, "networks", False):
+        return base_for(model).replace(**{field: value})
+    from hgchan.network.scene import load_network
+
+    net = load_network("chain-3")
+    return net.model_copy(update={"physics": net.physics.replace(**{field: value})})
 
 
 def test_doctests():
@@ -52,7 +77,7 @@ def test_a_model_refuses_every_value_it_does_not_implement(model, field):
     cls = registered_channels()[model]
     for value in scene_values(field):
         try:
-            scene = base_for(model).replace(**{field: value})
+            scene = scene_for(model, field, value)
         except ValueError:
             continue  # an invalid combination of effects: the scene itself refuses it
         reason = cls.supports(scene)
@@ -62,7 +87,29 @@ def test_a_model_refuses_every_value_it_does_not_implement(model, field):
             assert reason is not None and field in reason and repr(value) in reason
 
 
-@pytest.mark.parametrize("model", MODELS)
+@pytest.mark.parametrize("field", sorted(EFFECTS))
+def test_a_network_scene_with_an_effect_the_network_lacks_is_refused_on_load(field):
+    from hgchan.errors import InputError
+    from hgchan.network.scene import load_network
+
+    net = load_network("chain-3")
+    for value in scene_values(field):
+        if EFFECTS[field].supported_by("network", value):
+            continue
+        try:
+            net.physics.replace(**{field: value})
+        except ValueError:
+            continue  # the two-gel scene itself refuses this value
+        with pytest.raises(InputError) as err:
+            net.replace(**{field: value})
+        assert err.value.field == field and err.value.value == value
+
+
+TWO_GEL_MODELS = [m for m in MODELS if not getattr(registered_channels()[m], "networks",
+                                                   False)]
+
+
+@pytest.mark.parametrize("model", TWO_GEL_MODELS)
 @pytest.mark.parametrize("name", ["paper-send-signal", "short-gap-full", "paper-vary-q"])
 def test_counterparts_are_accepted_and_keep_the_groups(model, name):
     scene = load_scene(name)

@@ -41,6 +41,8 @@ class Effect:
             where its own value is not implemented there.
         description: one line for tables.
         why: model name -> why it lacks the other values (ends the refusal's sentence).
+        on: a sample value that switches the effect on (for numeric effects, whose other
+            values cannot be listed; the effect contract tests run it on every model).
     """
 
     field: str
@@ -49,6 +51,7 @@ class Effect:
     counterpart: dict[str, Any]
     description: str
     why: dict[str, str]
+    on: Any = None
 
     def supported_by(self, model: str, value: Any) -> bool:
         values = self.implemented.get(model, (self.off,))
@@ -61,7 +64,7 @@ EFFECTS: dict[str, Effect] = {}
 
 def declare(field: str, *, off: Any, implemented: dict[str, tuple[Any, ...] | None],
             counterpart: dict[str, Any] | None = None, description: str = "",
-            why: dict[str, str] | None = None) -> Effect:
+            why: dict[str, str] | None = None, on: Any = None) -> Effect:
     """Declare an effect (module docstring); returns it.
 
     >>> declare("gel_interior", off="well-mixed", implemented={})  # declared below already
@@ -73,23 +76,40 @@ def declare(field: str, *, off: Any, implemented: dict[str, tuple[Any, ...] | No
         msg = f"effect {field!r} is declared twice"
         raise ValueError(msg)
     effect = Effect(field, off, dict(implemented), dict(counterpart or {}), description,
-                    dict(why or {}))
+                    dict(why or {}), on)
     EFFECTS[field] = effect
     return effect
 
 
-def unsupported(scene: Scene, model: str) -> str | None:
-    """Why ``model`` cannot represent ``scene`` (the first effect it lacks), or None."""
+def refusal(scene: Scene, model: str) -> tuple[str, Any, str] | None:
+    """The first effect of ``scene`` that ``model`` lacks, as ``(field, value, why)``
+    (``why`` without the value: what an :class:`~hgchan.errors.InputError` says), or None.
+
+    >>> from hgchan.scenes import Scene
+    >>> refusal(Scene(chemical_noise=0.01), "network")[0]
+    'chemical_noise'
+    >>> refusal(Scene(), "network") is None
+    True
+    """
     for effect in EFFECTS.values():
         value = getattr(scene, effect.field)
         if not effect.supported_by(model, value):
             if model in effect.why:
-                return f"{effect.field} = {value!r} {effect.why[model]}"
+                return effect.field, value, effect.why[model]
             values = effect.implemented.get(model, (effect.off,))
             allowed = ", ".join(repr(v) for v in values) if values else "none"
-            return (f"{effect.field} = {value!r} is not implemented by the {model} model "
-                    f"(it implements {allowed})")
+            return (effect.field, value,
+                    f"is not implemented by the {model} model (it implements {allowed})")
     return None
+
+
+def unsupported(scene: Scene, model: str) -> str | None:
+    """Why ``model`` cannot represent ``scene`` (the first effect it lacks), or None."""
+    found = refusal(scene, model)
+    if found is None:
+        return None
+    field, value, why = found
+    return f"{field} = {value!r} {why}"
 
 
 def active(scene: Scene) -> list[str]:
@@ -127,52 +147,64 @@ def counterpart(scene: Scene, model: str) -> tuple[Scene, list[str]]:
 
 _RESOLVED = {"reduced": "needs a spatially resolved model",
              "full": "is a reduced-model choice (the full model resolves it; ask for the "
-                     "full model's counterpart scene with --model full)"}
+                     "full model's counterpart scene with --model full)",
+             "network": "is not implemented by the N-gel network model (it is the "
+                        "paper's reduced model generalised to N gels; the full N-gel "
+                        "model is not built yet)"}
+_NETWORK_REDUCED = "is not implemented by the N-gel network model (the paper's reduced " \
+                   "model generalised to N gels)"
 
 declare("gel_interior", why=_RESOLVED, off="well-mixed",
-        implemented={"reduced": ("well-mixed",), "full": ("resolved",)},
+        implemented={"reduced": ("well-mixed",), "full": ("resolved",),
+                     "network": ("well-mixed",)},
         counterpart={"reduced": "well-mixed", "full": "resolved"},
         description="gel interior: well-mixed (ODE) or resolved (PDE)")
 declare("swelling", why=_RESOLVED, off="instant",
-        implemented={"reduced": ("instant", "lumped"), "full": ("poroelastic",)},
+        implemented={"reduced": ("instant", "lumped"), "full": ("poroelastic",),
+                     "network": ("instant",)},
         counterpart={"reduced": "instant", "full": "poroelastic"},
         description="swelling: instant, lumped relaxation at rate 1/Da, poroelastic PDE")
 declare("water", why=_RESOLVED, off="quasi-static",
         implemented={"reduced": ("quasi-static", "quasi-static-storage"),
-                     "full": ("diffusive",)},
+                     "full": ("diffusive",), "network": ("quasi-static",)},
         counterpart={"reduced": "quasi-static", "full": "diffusive"},
         description="water: linear profile (coupling Q), with the gap's storage, or diffusion")
 declare("catalyst_in_water", off=False,
-        why={"reduced": "needs a resolved water gap"},
+        why={"reduced": "needs a resolved water gap", "network": _NETWORK_REDUCED},
         implemented={"reduced": (False,), "full": (False, True)},
         description="the reaction also runs in the water (not the paper's model)")
 declare("advection", off=False,
-        why={"reduced": "needs the interstitial flow of a resolved gel"},
+        why={"reduced": "needs the interstitial flow of a resolved gel",
+             "network": _NETWORK_REDUCED},
         implemented={"reduced": (False,), "full": (False, True)},
         counterpart={"reduced": False},
         description="advection by the interstitial flow in the gels")
 declare("gap", off="ell",
-        implemented={"reduced": ("ell", "exact"), "full": ANY},
+        implemented={"reduced": ("ell", "exact"), "full": ANY, "network": ("ell",)},
+        why={"network": "is not implemented by the network model (its gaps come from the "
+                        "gel positions or the edges' gap lengths)"},
         description="diffusion gap of the reduced model: ell (paper) or ell - a1 - a2; "
                     "the full model resolves the gap")
 declare("rate_law", off="linear",
-        implemented={"reduced": ("linear", "constant"), "full": ("linear", "constant")},
+        implemented={"reduced": ("linear", "constant"), "full": ("linear", "constant"),
+                     "network": ("linear", "constant")},
         description="reaction rate kappa_i Phi_i (linear) or kappa_i (constant)")
-declare("measurement_noise", off=0.0,
-        implemented={"reduced": ANY, "full": ANY},
+declare("measurement_noise", off=0.0, on=0.05,
+        implemented={"reduced": ANY, "full": ANY, "network": ANY},
         description="Gaussian noise on the observed width (the receiver's sensor)")
-declare("frame_interval", off=0.0,
-        implemented={"reduced": ANY, "full": ANY},
+declare("frame_interval", off=0.0, on=1.0,
+        implemented={"reduced": ANY, "full": ANY, "network": ANY},
         description="camera frames: the width sampled every frame_interval tau (the "
                     "receiver's sensor)")
-declare("width_quantum", off=0.0,
-        implemented={"reduced": ANY, "full": ANY},
+declare("width_quantum", off=0.0, on=0.01,
+        implemented={"reduced": ANY, "full": ANY, "network": ANY},
         description="pixel quantisation: the observed width rounded to multiples of "
                     "width_quantum a0 (the receiver's sensor)")
-declare("baseline_drift", off=0.0,
-        implemented={"reduced": ANY, "full": ANY},
+declare("baseline_drift", off=0.0, on=1e-4,
+        implemented={"reduced": ANY, "full": ANY, "network": ANY},
         description="linear drift of the observed width, baseline_drift a0 per tau (the "
                     "receiver's sensor; linear, not a random walk: no seed)")
-declare("chemical_noise", off=0.0,
-        implemented={"reduced": ANY, "full": ANY},
+declare("chemical_noise", off=0.0, on=0.01,
+        implemented={"reduced": ANY, "full": ANY, "network": (0.0,)},
+        why={"network": "is not implemented by the network model yet (two gels only)"},
         description="chemical Langevin noise of the reactions")

@@ -85,7 +85,9 @@ class NetworkChannel(Channel):
     def supports(cls, scene: Any) -> str | None:
         if not getattr(scene, "is_network", False):
             return "not a network scene (two gels: the reduced or full model)"
-        return None
+        from hgchan.effects import unsupported
+
+        return unsupported(scene.physics, "network")
 
     @classmethod
     def cost(cls) -> float:

@@ -298,20 +298,11 @@ def _check(net: NetworkScene) -> None:
     if not net.receivers:
         raise InputError("gels", [g.role for g in net.gels],
                          "no gel has role = 'receiver': nothing would be decoded")
-    s = net.physics
-    if s.chemical_noise > 0:
-        raise InputError("chemical_noise", s.chemical_noise,
-                         "the network model has no chemical noise yet (two gels only)")
-    for field, value, ok in (("swelling", s.swelling, "instant"),
-                             ("water", s.water, "quasi-static"),
-                             ("gel_interior", s.gel_interior, "well-mixed"),
-                             ("gap", s.gap, "ell")):
-        if value != ok:
-            raise InputError(field, value, f"the network model implements {field} = "
-                             f"{ok!r} only (the full N-gel model is not built yet)")
-    if s.catalyst_in_water or s.advection:
-        raise InputError("catalyst_in_water" if s.catalyst_in_water else "advection", True,
-                         "the network model implements the reduced model's effects only")
+    from hgchan.effects import refusal
+
+    found = refusal(net.physics, "network")
+    if found is not None:
+        raise InputError(*found)
     for k, g in enumerate(net.gels):
         if g.role == "relay":
             if g.upstream is None:
