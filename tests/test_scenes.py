@@ -134,3 +134,15 @@ def test_scene_toml_says_catalyst_in_water_is_not_the_papers_model():
     lines = text.splitlines()
     k = next(i for i, ln in enumerate(lines) if ln.startswith("catalyst_in_water"))
     assert "contradicts the paper's stated model" in lines[k - 1]
+
+
+def test_a_network_scene_given_to_the_two_gel_loader_says_where_it_goes():
+    from pathlib import Path
+
+    from hgchan.errors import InputError
+    from hgchan.network.scene import builtin_network_dir
+
+    for name in ("chain-3", str(Path(builtin_network_dir()) / "chain-3.toml")):
+        with pytest.raises(InputError) as err:
+            load_scene(name)
+        assert err.value.field == "scene" and "hgchan network send" in str(err.value)

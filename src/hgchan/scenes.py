@@ -186,9 +186,18 @@ def load_scene(name_or_path: str | Path = DEFAULT_SCENE,
         if not data:  # issue 10: an empty file is no mistake, but say what it means
             sys.stderr.write(f"scene file {text} is empty: all defaults\n")
         data.setdefault("name", Path(text).stem)
+        if "gels" in data:
+            raise InputError("scene", text, "is a network scene (it has [[gels]]); send "
+                             f"through it with: hgchan network send TEXT --scene {text}")
     else:
+        from hgchan.network.scene import network_names
+
+        if text in network_names():
+            raise InputError("scene", text, "is a network scene; send through it with: "
+                             f"hgchan network send TEXT --scene {text}")
         raise InputError("scene", text,
-                         f"unknown scene; presets: {', '.join(presets)}, or a TOML file")
+                         f"unknown scene; presets: {', '.join(presets)}, or a TOML file "
+                         f"(network scenes: hgchan network list)")
     return Scene.model_validate({**data, **(overrides or {})})
 
 
