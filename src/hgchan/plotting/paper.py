@@ -33,25 +33,30 @@ def profile_picks(snapshot_t: np.ndarray, period: float, count: int = 4) -> np.n
 
 
 def fig2_figure(data: dict[str, Any]) -> Any:
-    """Figure 2: the widths, the profiles of X and Y across the container (gels shaded) at
-    a few times over the last period, and Y at both walls."""
+    """Figure 2: the widths, the profiles of Y, X and the gel composition Phi across the
+    container (gels shaded) at a few times over the last period, and Y at both walls (its
+    peaks and the middle of each shrunk spell of gel 1 marked)."""
     plt = pyplot()
-    fig, axes = plt.subplots(4, 1, figsize=(9, 11), constrained_layout=True)
+    fig, axes = plt.subplots(5, 1, figsize=(9, 13), constrained_layout=True)
     t, w = data["t"], data["width"]
     axes[0].plot(t, w[:, 0], color="k", lw=1, label="a1 (left gel)")
     axes[0].plot(t, w[:, 1], color="tab:red", lw=1, ls="--", label="a2 (right gel)")
+    for x in np.asarray(data.get("spells", [])):
+        axes[0].axvline(x, color="tab:green", lw=0.8, ls=":")
     axes[0].set_ylabel("width / a0")
     axes[0].legend(fontsize=8)
+    axes[0].set_title("widths (dotted: middle of gel 1's shrunk spells)", fontsize=9,
+                      loc="left")
     profiles, snaps = data["profiles"], np.asarray(data["snapshot_t"], dtype=float)
     picks = profile_picks(snaps, float(data.get("period", np.nan)))
     cmap = plt.get_cmap("viridis")
-    for ax, species in ((axes[1], "Y"), (axes[2], "X")):
+    for ax, species in ((axes[1], "Y"), (axes[2], "X"), (axes[3], "Phi")):
         for j, k in enumerate(picks):
             p = profiles[k]
             colour = cmap(j / max(1, len(picks) - 1))
             ax.plot(p["x"], p[species], color=colour, lw=1.2, label=f"tau = {snaps[k]:.0f}")
             gel = np.isfinite(p["Phi"])  # the gels' cells (Phi is nan in the water)
-            if gel.any():
+            if gel.any() and species != "Phi":
                 left = p["x"][gel & (p["x"] < 0.5 * data["ell"])]
                 right = p["x"][gel & (p["x"] > 0.5 * data["ell"])]
                 for xs in (left, right):
@@ -59,14 +64,22 @@ def fig2_figure(data: dict[str, Any]) -> Any:
                         ax.axvspan(xs.min(), xs.max(), color=colour, alpha=0.06, lw=0)
         ax.set_xlim(0, data["ell"])
         ax.set_ylabel(f"{species}(x)")
-        ax.set_xlabel("x / a0 (gels shaded)")
+        ax.set_xlabel("x / a0 (gels shaded)" if species != "Phi" else
+                      "x / a0 (Phi in the gels only)")
     if len(picks):
         axes[1].legend(fontsize=7, ncol=len(picks))
-    axes[3].plot(t, data["Y_walls"][:, 0], color="k", lw=1, label="Y at x = 0")
-    axes[3].plot(t, data["Y_walls"][:, 1], color="tab:red", lw=1, ls="--", label="Y at x = L")
-    axes[3].set_ylabel("Y")
-    axes[3].set_xlabel("tau")
-    axes[3].legend(fontsize=8)
+    axes[3].set_title("gel composition Phi(x) = phi/phi00", fontsize=9, loc="left")
+    axes[4].plot(t, data["Y_walls"][:, 0], color="k", lw=1, label="Y at x = 0")
+    axes[4].plot(t, data["Y_walls"][:, 1], color="tab:red", lw=1, ls="--", label="Y at x = L")
+    peaks = np.asarray(data.get("peaks", []))
+    if peaks.size:
+        axes[4].plot(peaks, np.interp(peaks, t, data["Y_walls"][:, 0]), "v", color="k",
+                     ms=5, label="peaks of Y(0)")
+    for x in np.asarray(data.get("spells", [])):
+        axes[4].axvline(x, color="tab:green", lw=0.8, ls=":")
+    axes[4].set_ylabel("Y")
+    axes[4].set_xlabel("tau")
+    axes[4].legend(fontsize=8)
     fig.suptitle("figure 2 (full_plots): paper-fig2, full model, both gels free")
     return fig
 
@@ -75,18 +88,57 @@ def _fig2(data: dict[str, Any], path: Path) -> Path:
     return save_figure(fig2_figure(data), path)
 
 
+def _intervals(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    from hgchan.receiver import find_upward_crossings
+
+    c = find_upward_crossings(t, y)
+    return c[1:], np.diff(c)
+
+
 def _compare(data: dict[str, Any], path: Path) -> Path:
+    """Three panels: the full model against the reduced model with the gap's storage (their
+    periods agree), a zoom of one full-model period with the paper's reduced model (Q = 40)
+    over it, and every period against time for all three (log scale)."""
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(9, 4), constrained_layout=True)
-    ax.plot(data["t_full"], data["Y_full"], color="k", lw=1.2, label="full: Y at x = L")
-    ax.plot(data["t_red"], data["Y_red"], color="tab:red", ls="--", lw=1,
-            label="reduced: Y2 (Q = 40)")
-    ax.plot(data["t_sto"], data["Y_sto"], color="tab:blue", ls=":", lw=1,
-            label="reduced with gap storage")
-    ax.set_xlabel("tau")
+    fig, axes = plt.subplots(3, 1, figsize=(9, 10), constrained_layout=True)
+    tf, yf = data["t_full"], data["Y_full"]
+    ax = axes[0]
+    ax.plot(tf, yf, color="k", lw=1.2, label="full: Y at x = L")
+    ax.plot(data["t_sto"], data["Y_sto"], color="tab:blue", ls="--", lw=1,
+            label="reduced with gap storage: Y2")
     ax.set_ylabel("Y")
+    ax.set_title("(a) the full model and the reduced model with the gap's storage",
+                 fontsize=9, loc="left")
     ax.legend(fontsize=8)
-    fig.suptitle("compare_full_model")
+    T = float(data.get("periods", {}).get("full", np.nan))
+    ax = axes[1]
+    if np.isfinite(T) and T > 0:
+        lo = max(float(tf[0]), float(tf[-1]) - 1.5 * T)
+        for t, y, kw in ((tf, yf, dict(color="k", lw=1.4, label="full: Y at x = L")),
+                         (data["t_red"], data["Y_red"],
+                          dict(color="tab:red", lw=0.8, label="reduced (Q = 40): Y2"))):
+            keep = t >= lo
+            ax.plot(t[keep], y[keep], **kw)
+        ax.set_xlim(lo, float(tf[-1]))
+    ax.set_ylabel("Y")
+    ax.set_title("(b) zoom on the last 1.5 full-model periods: the paper's reduced model "
+                 "(Q = 40) runs many cycles in one", fontsize=9, loc="left")
+    ax.legend(fontsize=8)
+    ax = axes[2]
+    for (t, y), kw in (((tf, yf), dict(color="k", marker="o", label="full")),
+                       ((data["t_sto"], data["Y_sto"]),
+                        dict(color="tab:blue", marker="s", label="reduced with storage")),
+                       ((data["t_red"], data["Y_red"]),
+                        dict(color="tab:red", marker=".", label="reduced (Q = 40)"))):
+        at, d = _intervals(t, y)
+        ax.plot(at, d, ls="-", lw=0.8, ms=3, **kw)
+    ax.set_yscale("log")
+    ax.set_xlabel("tau")
+    ax.set_ylabel("period (crossing to crossing)")
+    ax.set_title("(c) every period against time: the transients and the settled periods",
+                 fontsize=9, loc="left")
+    ax.legend(fontsize=8)
+    fig.suptitle("compare_full_model: paper-fig2, full against reduced")
     return save_figure(fig, path)
 
 
@@ -137,41 +189,64 @@ def _send(data: dict[str, Any], path: Path) -> Path:
 
 
 def _chaos(data: dict[str, Any], path: Path) -> Path:
+    """Phase planes over Q (top) and the PSD of Y1 against period (bottom, log)."""
     plt = pyplot()
     traces = data["traces"]
-    fig, axes = plt.subplots(1, len(traces), figsize=(3 * len(traces), 3.2),
+    spectra = data.get("spectra", {})
+    fig, axes = plt.subplots(2, len(traces), figsize=(3 * len(traces), 6.2),
                              constrained_layout=True, squeeze=False)
-    for ax, (q, (t, X, Y)) in zip(axes[0], traces.items()):
+    for j, (q, (t, X, Y)) in enumerate(traces.items()):
+        ax = axes[0][j]
         keep = t >= t[-1] / 2
         ax.plot(X[keep, 0], Y[keep, 0], color="k", lw=0.7)
         ax.plot(X[keep, 1], Y[keep, 1], color="tab:red", lw=0.7, ls="--")
         ax.set_title(f"Q = {q:g}", fontsize=9)
         ax.set_xlabel("X")
-    axes[0][0].set_ylabel("Y")
+        ax = axes[1][j]
+        if q in spectra:
+            period, psd = spectra[q]
+            ok = np.isfinite(period) & (psd > 0)
+            ax.loglog(period[ok], psd[ok], color="k", lw=0.8)
+        ax.set_xlabel("period")
+    axes[0][0].set_ylabel("Y (gel 1 solid, gel 2 dashed)")
+    axes[1][0].set_ylabel("PSD of Y1")
     fig.suptitle("chaos_plot: coupled_system, A = 1, B = 3, k = 5")
     return save_figure(fig, path)
 
 
 def _t1t2(data: dict[str, Any], path: Path) -> Path:
+    """T1, T2 over Q with the supplement's approximations (left) and T1/T2 against the
+    predicted n (right); the bisected death of the oscillation shaded."""
     plt = pyplot()
     rows = np.array(data["rows"], dtype=float)
-    fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+    fig, (ax, ax_n) = plt.subplots(1, 2, figsize=(12, 4.2), constrained_layout=True)
     ax.plot(rows[:, 0], rows[:, 3], color="k", lw=1.2, label="T2 approx (eq. y10y20)")
     ax.plot(rows[:, 0], rows[:, 4], color="k", lw=1.2, ls="--", label="T1 = n T2 predicted")
     ax.plot(rows[:, 0], rows[:, 2], "o", color="tab:red", ms=4, label="T2 simulated")
     ax.plot(rows[:, 0], rows[:, 1], "s", color="tab:red", ms=4, mfc="none",
             label="T1 simulated")
-    ax.set_xscale("log")
-    ax.set_xlabel("Q")
+    ax_n.plot(rows[:, 0], rows[:, 4] / rows[:, 3], color="k", lw=1.2, ls="--",
+              drawstyle="steps-mid", label="n predicted (eq. inequality)")
+    ax_n.plot(rows[:, 0], rows[:, 1] / rows[:, 2], "o", color="tab:red", ms=4,
+              label="T1/T2 simulated")
+    lo, hi = data.get("death", (np.nan, np.nan))
+    for a in (ax, ax_n):
+        if np.isfinite(lo) and np.isfinite(hi):
+            a.axvspan(hi, rows[-1, 0], color="0.9", lw=0, label="at rest (bisected)")
+        a.set_xscale("log")
+        a.set_xlabel("Q")
+        a.legend(fontsize=8)
     ax.set_ylabel("period")
-    ax.legend(fontsize=8)
+    ax_n.set_ylabel("T1 / T2")
     fig.suptitle("t1_t2_plot: A = 1, eps = 1/50, k = 10")
     return save_figure(fig, path)
 
 
 def _full_plot(data: dict[str, Any], path: Path) -> Path:
+    """Phase planes at the seven points, the widths, and the PSD of a1 with the harmonics
+    of 1/T marked (a limit cycle has lines at the harmonics only)."""
     plt = pyplot()
-    fig, (ax, ax_w) = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
+    fig, (ax, ax_w, ax_s) = plt.subplots(1, 3, figsize=(15, 4), constrained_layout=True)
     for name, (X, Y) in data["series"].items():
         keep = slice(len(X) // 3, None)
         ax.plot(X[keep], Y[keep], lw=0.8, label=name)
@@ -183,13 +258,69 @@ def _full_plot(data: dict[str, Any], path: Path) -> Path:
     ax_w.set_xlabel("tau")
     ax_w.set_ylabel("width / a0")
     ax_w.legend(fontsize=8)
+    if "psd" in data:
+        f, p = np.asarray(data["psd_f"]), np.asarray(data["psd"])
+        ok = (f > 0) & (p > 0)
+        ax_s.semilogy(f[ok], p[ok], color="k", lw=0.8, label="PSD of a1 (settled)")
+        T = float(data.get("period", np.nan))
+        if np.isfinite(T) and T > 0 and ok.any():
+            for n in range(1, int(f[ok].max() * T) + 1):
+                ax_s.axvline(n / T, color="tab:red", lw=0.6, ls=":",
+                             label="n / T" if n == 1 else None)
+        ax_s.set_xlim(0, min(f.max(), 12 / T) if np.isfinite(T) and T > 0 else None)
+        ax_s.set_xlabel("frequency (1/tau)")
+        ax_s.legend(fontsize=8)
     fig.suptitle("supplement full_plot: phase planes in the gels and the water")
+    return save_figure(fig, path)
+
+
+def _phase_plot(data: dict[str, Any], path: Path) -> Path:
+    """The supplement's phase_plot: nullclines, the fixed point (red) and sample
+    trajectories at A, B (left); the relaxation cycle at B = 50 with the turning points the
+    supplement predicts (right, log axes)."""
+    plt = pyplot()
+    A, B = data["A"], data["B"]
+    fig, (ax, ax_r) = plt.subplots(1, 2, figsize=(11, 4.6), constrained_layout=True)
+    x_hi = 1.05 * max(float(np.max(X)) for X, _ in data["trajectories"])
+    y_hi = 1.05 * max(float(np.max(Y)) for _, Y in data["trajectories"])
+    x = np.linspace(0.02 * x_hi, x_hi, 600)
+    ax.plot(x, ((1 + B) * x - A) / x ** 2, color="tab:blue", lw=1.2,
+            label="X nullcline: Y = ((1+B)X - A)/X^2")
+    ax.plot(x, B / x, color="tab:green", lw=1.2, label="Y nullcline: Y = B/X")
+    for X, Y in data["trajectories"]:
+        ax.plot(X, Y, color="k", lw=0.7)
+    ax.plot([A], [B / A], "o", color="tab:red", ms=7, label="fixed point (A, B/A)")
+    ax.set_xlim(0, x_hi)
+    ax.set_ylim(0, y_hi)
+    ax.set_xlabel("X")
+    ax.set_ylabel("Y")
+    ax.legend(fontsize=8)
+    ax.set_title(f"A = {A:g}, B = {B:g}", fontsize=9, loc="left")
+    Bb = data["cycle_B"]
+    eps = 1.0 / Bb
+    X, Y = data["cycle"]
+    ax_r.loglog(X, Y, color="k", lw=0.8, label="simulated cycle")
+    xr = np.logspace(np.log10(0.5 * X.min()), np.log10(2 * X.max()), 600)
+    xn = ((1 + Bb) * xr - A) / xr ** 2
+    ax_r.loglog(xr[xn > 0], xn[xn > 0], color="tab:blue", lw=1, label="X nullcline")
+    ax_r.loglog(xr, Bb / xr, color="tab:green", lw=1, label="Y nullcline")
+    top = (1 + eps) ** 2 / (4 * eps ** 2 * A)
+    pts = [(2 * eps * A, top), (top, Bb / top), (eps ** -0.5, eps ** -0.5),
+           (X.min(), 2 * eps ** -0.5)]
+    ax_r.plot(*zip(*pts), "o", color="tab:red", ms=6, mfc="none",
+              label="supplement's turning points")
+    ax_r.set_xlabel("X")
+    ax_r.set_ylabel("Y")
+    ax_r.legend(fontsize=8)
+    ax_r.set_title(f"the relaxation cycle at B = {Bb:g} (eps = {eps:g})", fontsize=9,
+                   loc="left")
+    fig.suptitle("supplement phase_plot: the Brusselator")
     return save_figure(fig, path)
 
 
 DRAW = {"fig2_full_plots": _fig2, "compare_full_model": _compare, "vary_q": _vary_q,
         "send_signal": _send, "supp_chaos_plot": _chaos, "supp_t1_t2_plot": _t1t2,
-        "supp_full_plot": _full_plot}
+        "supp_full_plot": _full_plot, "supp_phase_plot": _phase_plot}
 """Figure name -> drawing function."""
 
 
