@@ -74,3 +74,27 @@ def test_unknown_receiver_fails_before_the_channel_runs():
     with pytest.raises(InputError, match="unknown receiver"):
         send("PRR", load_scene("paper-send-signal"), load_protocol("paper-ternary"),
              receiver="psychic")
+
+
+@pytest.mark.parametrize("decoder", ["formula", "viterbi"])
+def test_no_wrong_window_is_reported_ok_in_the_issues_reproducer(decoder):
+    """Issue 20: "PRR" at dtau = 60 with 5 % measurement noise through crossing-times gave
+    '?UR' with wrong windows flagged "ok" (8 over 8 seeds). Against the sent symbols: every
+    wrong decision of seeds 1..8 is now flagged (status not "ok"), and each window's
+    confidence lies in [0, 1]."""
+    scene = load_scene("paper-send-signal", {"measurement_noise": 0.05})
+    protocol = load_protocol("paper-ternary", {"dtau": 60.0})
+    wrong = unflagged = 0
+    for seed in range(1, 9):
+        tx = send("PRR", scene.replace(seed=seed), protocol, decoder=decoder,
+                  receiver="crossing-times")
+        bad = tx.decoded.symbols != tx.sent_symbols
+        wrong += int(bad.sum())
+        unflagged += int(np.sum(bad & ~tx.flagged))
+        c = tx.decoded.confidence
+        assert c.shape == tx.sent_symbols.shape and np.all((c >= 0) & (c <= 1))
+        rows = tx.to_dict()["windows"]
+        assert [r["status"] for r in rows] == tx.status
+    assert unflagged == 0
+    if decoder == "formula":
+        assert wrong > 0  # the case still has errors to flag (10 when written)

@@ -47,10 +47,27 @@ class Transmission:
     receiver: str = "zero-crossing"
     frame: Any = None
     """The frame the preamble sync located (:class:`hgchan.receiver.sync.Frame`), or None."""
+    tail: int = 0
+    """Known slots sent after the message for the decoder's termination
+    (:meth:`hgchan.decoder.Decoder.tail_symbols`); not part of the message."""
 
     @property
     def sent_symbols(self) -> np.ndarray:
-        return self.schedule.message_symbols
+        sym = self.schedule.message_symbols
+        return sym[:sym.size - self.tail]
+
+    @property
+    def status(self) -> list[str]:
+        """The status of each message window's decision (:func:`decision_status`):
+        ``"uncertain"`` where its confidence is below the protocol's ``uncertain_below``,
+        else the receiver's (or ``"ok"`` for a decoder that decides from events)."""
+        pre = self.schedule.preamble
+        return [wp.status for wp in self.window_periods.windows[pre:pre + self.sent_symbols.size]]
+
+    @property
+    def flagged(self) -> np.ndarray:
+        """Message windows not reported ``"ok"``."""
+        return np.array([s != "ok" for s in self.status], dtype=bool)
 
     @property
     def symbol_errors(self) -> int:
@@ -69,6 +86,8 @@ class Transmission:
 
         pre = self.schedule.preamble
         windows = self.window_periods.to_records()
+        conf = (np.full(self.sent_symbols.size, np.nan) if self.decoded.confidence is None
+                else np.asarray(self.decoded.confidence, dtype=float))
         rows = []
         for k, (sent, got) in enumerate(zip(self.sent_symbols, self.decoded.symbols)):
             w = windows[pre + k]
@@ -78,6 +97,7 @@ class Transmission:
                 "period": w["period"], "spread": w["spread"], "status": w["status"],
                 "periods": w["periods"],
                 "strain_estimate": num(self.decoded.strain[k]),
+                "confidence": num(conf[k]),
                 "decoded": int(got), "error": bool(sent != got),
             })
         return {
@@ -90,6 +110,11 @@ class Transmission:
             "symbols": [int(s) for s in self.sent_symbols],
             "decoded_symbols": [int(s) for s in self.decoded.symbols],
             "symbol_errors": self.symbol_errors,
+            "uncertain_below": self.protocol.uncertain_below, "tail_slots": self.tail,
+            "unflagged_errors": int(np.sum((self.decoded.symbols != self.sent_symbols)
+                                           & ~self.flagged)),
+            "flagged_right": int(np.sum((self.decoded.symbols == self.sent_symbols)
+                                        & self.flagged)),
             "reference_periods": [num(x) for x in self.decoded.reference_periods],
             "windows": rows, "preamble_windows": windows[:pre],
             "solver": {k: v for k, v in self.trace.stats.items()},
@@ -135,6 +160,37 @@ def _synchronised_windows(observed: tuple[np.ndarray, np.ndarray],
     guard = protocol.guard * frame.slot / slot
     return np.column_stack([frame.t0 + k * frame.slot + guard,
                             frame.t0 + (k + 1) * frame.slot]), frame
+
+
+def decision_status(periods: WindowPeriods, symbols: Any, confidence: Any,
+                    threshold: float, first: int = 0, *, window_status: bool = True
+                    ) -> WindowPeriods:
+    """``periods`` with the status of the message windows ``first, first + 1, ...`` (one
+    per decoded symbol) made the decision's:
+
+    - an erasure keeps the receiver's status (``"uncertain"`` if that said ``"ok"``);
+    - a decision whose ``confidence`` is below ``threshold`` is ``"uncertain"``;
+    - any other decision keeps the receiver's status if the decoder decides from the
+      window period (``window_status``), else it is ``"ok"``: a decoder that decides from
+      the receiver's events (``template``, ``viterbi``) does not use the window period
+      that the receiver's ``"unsettled"`` or ``"inconsistent"`` judges.
+    """
+    from dataclasses import replace
+
+    conf = np.asarray(confidence, dtype=float)
+    symbols = np.asarray(symbols, dtype=int)
+    windows = list(periods.windows)
+    for k, (b, c) in enumerate(zip(symbols, conf)):
+        wp = windows[first + k]
+        if b < 0:
+            status = "uncertain" if wp.status == "ok" else wp.status
+        elif not c >= threshold:
+            status = "uncertain"
+        else:
+            status = wp.status if window_status else "ok"
+        if status != wp.status:
+            windows[first + k] = replace(wp, status=status)
+    return replace(periods, windows=windows)
 
 
 def decode_text(protocol: Protocol, symbols: np.ndarray,
@@ -299,8 +355,9 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
         if lead > bound:
             raise InputError("start_offset", lead, f"beyond what the preamble search covers "
                              f"({MAX_OFFSET_SLOTS:g} slots = {bound:g} tau)")
-    schedule = transmit(symbols, protocol.levels, protocol.dtau, guard=protocol.guard,
-                        preamble=preamble)
+    tail = [int(b) for b in dec.tail_symbols()]
+    schedule = transmit(np.r_[symbols, np.asarray(tail, dtype=int)], protocol.levels,
+                        protocol.dtau, guard=protocol.guard, preamble=preamble)
     played = sender_schedule(schedule, **(sender or {}))
     channel = channel_for(scene, model, **channel_options)
     timings["encode"] = time.perf_counter() - t0
@@ -325,13 +382,22 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     timings["receive"] = time.perf_counter() - t2
 
     t3 = time.perf_counter()
-    decoded = dec.decode(periods, schedule.preamble)
+    if tail:
+        decoded = dec.decode(periods, schedule.preamble, len(tail))
+    else:
+        decoded = dec.decode(periods, schedule.preamble)
     if sync_failed:
         from hgchan.decoder import ERASURE
 
         n = decoded.symbols.size
         decoded = DecodedSymbols(np.full(n, ERASURE, dtype=int), np.full(n, np.nan),
-                                 decoded.periods, decoded.reference_periods)
+                                 decoded.periods, decoded.reference_periods, np.zeros(n))
+    confidence = dec.confidences(decoded)
+    decoded = DecodedSymbols(decoded.symbols, decoded.strain, decoded.periods,
+                             decoded.reference_periods, confidence)
+    periods = decision_status(periods, decoded.symbols, confidence,
+                              protocol.uncertain_below, schedule.preamble,
+                              window_status=not dec.decides_from_events)
     timings["decode"] = time.perf_counter() - t3
     timings["total"] = time.perf_counter() - t0
 
@@ -353,4 +419,4 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     return Transmission(text="", decoded_text="", scene=scene, protocol=protocol,
                         decoder=decoder, schedule=schedule, trace=trace, observed=observed,
                         window_periods=periods, decoded=decoded, timings=timings,
-                        warnings=warnings, receiver=receiver, frame=frame)
+                        warnings=warnings, receiver=receiver, frame=frame, tail=len(tail))

@@ -86,6 +86,12 @@ class Protocol(BaseModel):
         None,
         description="known symbols sent before the message for the calibrated decoder; "
                     "omitted means 0, 1, ..., M-1 [dimensionless]")
+    uncertain_below: float = Field(
+        0.2, gt=0, lt=1, allow_inf_nan=False,
+        description="a decision whose confidence (posterior or geometric margin, in [0, 1]; "
+                    "hgchan.decoder.base) is below this is flagged 'uncertain'; in (0, 1), "
+                    "0.2 calibrated at dtau 60 with 10 % noise (crossing-times/viterbi: 53 "
+                    "of 58 wrong decisions flagged) [dimensionless]")
 
     _codec: Codec = PrivateAttr()
 

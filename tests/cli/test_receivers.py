@@ -59,3 +59,30 @@ def test_bits_per_hour_at_the_stated_reaction_time():
         assert res.exit_code == 2, (bad, res.output)
         lines = [ln for ln in res.output.splitlines() if ln.strip()]
         assert len(lines) == 1 and "t_react" in lines[0], (bad, res.output)
+
+
+def test_uncertain_threshold_outside_0_1_is_one_line_exit_2():
+    for bad in ("0", "1", "1.5", "-0.2", "nan"):
+        for args in (["send", "PRR", "--set", f"uncertain_below={bad}"],
+                     ["compare-receivers", "-n", "3", "--set", f"uncertain_below={bad}"]):
+            res = runner.invoke(app, args)
+            assert res.exit_code == 2, (args, res.output)
+            lines = [ln for ln in res.output.splitlines() if ln.strip()]
+            assert len(lines) == 1 and "uncertain_below" in lines[0], (args, res.output)
+
+
+def test_compare_receivers_counts_the_flags_against_the_sent_symbols():
+    """dtau = 60 with 5 % noise: crossing-times/formula makes errors (issue 20's case);
+    the shares are recomputed here from the counts, and no wrong window is left "ok"
+    (0 of 124 over 1000 symbols when written)."""
+    res = runner.invoke(app, ["compare-receivers", "--set", "dtau=60", "--set",
+                              "measurement_noise=0.05", "-n", "60",
+                              "--receivers", "crossing-times", "--decoders", "formula",
+                              "--json"])
+    assert res.exit_code == 0, res.output
+    (row,) = json.loads(res.stdout)["rows"]
+    assert row["errors"] > 0 and row["unflagged_errors"] == 0
+    assert row["unflagged_error_share"] == 0.0
+    assert row["flagged_right_share"] == row["flagged_right"] / row["flagged"]
+    assert row["flagged"] >= row["errors"] - row["unflagged_errors"]
+    assert row["uncertain_below"] == 0.2 and row["tail_slots"] == 0

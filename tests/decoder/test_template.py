@@ -104,8 +104,14 @@ def test_recorded_trace_at_dtau_60_decodes(recorded, receiver, decoder):
 
     scene, protocol, symbols, tx = recorded
     periods = make_receiver(receiver).receive(*tx.observed, tx.schedule.windows())
-    out = make_decoder(decoder, scene, protocol).decode(periods, tx.schedule.preamble)
-    assert out.symbols.tolist() == symbols.tolist()
+    dec = make_decoder(decoder, scene, protocol)
+    # the record holds the viterbi decoder's tail slot; the template decoder has none
+    # and decodes it as one more window
+    n_tail = len(dec.tail_symbols())
+    out = (dec.decode(periods, tx.schedule.preamble, n_tail) if n_tail
+           else dec.decode(periods, tx.schedule.preamble))
+    assert out.symbols[:symbols.size].tolist() == symbols.tolist()
+    assert out.symbols.size == symbols.size + tx.tail - n_tail
 
 
 def test_recorded_trace_defeats_the_per_window_decoder(recorded):
@@ -117,4 +123,4 @@ def test_recorded_trace_defeats_the_per_window_decoder(recorded):
     scene, protocol, symbols, tx = recorded
     periods = make_receiver("zero-crossing").receive(*tx.observed, tx.schedule.windows())
     out = make_decoder("formula", scene, protocol).decode(periods, tx.schedule.preamble)
-    assert np.mean(out.symbols != symbols) > 0.2
+    assert np.mean(out.symbols[:symbols.size] != symbols) > 0.2  # the tail slot left out

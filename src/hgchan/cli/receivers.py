@@ -52,38 +52,74 @@ def _names(value: str | None, known: list[str], field: str) -> list[str]:
 T_REACT_SECONDS = 60.0
 
 
+def flag_shares(wrong: Any, flagged: Any) -> dict[str, Any]:
+    """How well the per-window flags track the errors: ``unflagged_errors`` (wrong
+    decisions reported ``"ok"``) and their share of the wrong ones, ``flagged_right``
+    (windows not reported ``"ok"`` whose decision was right) and their share of the
+    flagged ones; a share is ``None`` where its denominator is 0.
+
+    >>> flag_shares([True, True, False, False], [True, False, True, False])["unflagged_error_share"]
+    0.5
+    """
+    import numpy as np
+
+    wrong = np.asarray(wrong, dtype=bool)
+    flagged = np.asarray(flagged, dtype=bool)
+    n_wrong, n_flag = int(wrong.sum()), int(flagged.sum())
+    missed = int(np.sum(wrong & ~flagged))
+    right = int(np.sum(~wrong & flagged))
+    return {"flagged": n_flag, "unflagged_errors": missed, "flagged_right": right,
+            "unflagged_error_share": missed / n_wrong if n_wrong else None,
+            "flagged_right_share": right / n_flag if n_flag else None}
+
+
 def compare_receivers(scene: Any, protocol: Any, receivers: list[str], decoders: list[str],
                       n_symbols: int, seed: int = 0, t_react: float = T_REACT_SECONDS
                       ) -> list[dict[str, Any]]:
-    """One row per (receiver, decoder): errors, SER and its interval, bit rate (per tau
-    and per hour at ``t_react`` seconds), time."""
+    """One row per (receiver, decoder): errors, SER and its interval, how well the flags
+    track the errors (:func:`flag_shares`: a window is flagged when its status is not
+    ``"ok"``, ``"uncertain"`` below the protocol's ``uncertain_below``), bit rate (per tau
+    and per hour at ``t_react`` seconds, with the decoder's tail slots counted), time."""
     import numpy as np
 
     from hgchan.analysis.statistics import wilson_interval
     from hgchan.decoder import make_decoder
-    from hgchan.link import send_symbols
+    from hgchan.link import decision_status, send_symbols
     from hgchan.receiver import make_receiver
 
     symbols = np.random.default_rng(seed).integers(0, protocol.radix, n_symbols)
     rows = []
     for decoder in decoders:
         tx = send_symbols(symbols, scene, protocol, decoder=decoder, receiver=receivers[0])
+        pre = tx.schedule.preamble
         for receiver in receivers:
             t0 = time.perf_counter()
             periods = make_receiver(receiver).receive(*tx.observed, tx.schedule.windows())
             t1 = time.perf_counter()
-            decoded = make_decoder(decoder, tx.scene, protocol).decode(
-                periods, tx.schedule.preamble)
+            dec = make_decoder(decoder, tx.scene, protocol)
+            decoded = (dec.decode(periods, pre, tx.tail) if tx.tail
+                       else dec.decode(periods, pre))
             t2 = time.perf_counter()
-            errors = int(np.sum(decoded.symbols != symbols))
+            confidence = dec.confidences(decoded)
+            judged = decision_status(periods, decoded.symbols, confidence,
+                                     protocol.uncertain_below, pre,
+                                     window_status=not dec.decides_from_events)
+            status = [wp.status for wp in judged.windows[pre:pre + n_symbols]]
+            wrong = decoded.symbols != symbols
+            errors = int(np.sum(wrong))
             ci = wilson_interval(errors, n_symbols)
-            rate = math.log2(protocol.radix) * (1 - ci.estimate) / (protocol.dtau
-                                                                     + protocol.guard)
+            slots = (n_symbols + tx.tail) / n_symbols
+            rate = math.log2(protocol.radix) * (1 - ci.estimate) / (
+                (protocol.dtau + protocol.guard) * slots)
             rows.append({
                 "receiver": receiver, "decoder": decoder, "symbols": n_symbols,
                 "errors": errors,
                 "erasures": int(np.sum(decoded.symbols < 0)),
                 "ser": ci.estimate, "ser_low": ci.low, "ser_high": ci.high,
+                **flag_shares(wrong, [s != "ok" for s in status]),
+                "uncertain": status.count("uncertain"),
+                "uncertain_below": protocol.uncertain_below,
+                "tail_slots": tx.tail,
                 "bits_per_tau": rate, "bits_per_hour": rate * 3600.0 / t_react,
                 "t_react_s": t_react,
                 "receive_s_per_symbol": (t1 - t0) / n_symbols,
@@ -178,13 +214,20 @@ def compare_receivers_command(
     def render() -> None:
         table = Table(title=f"{sc.name}, {pr.name}, dtau = {pr.dtau:g}, Q = {sc.coupling:g}, "
                             f"measurement noise {sc.measurement_noise:g}, {symbols} symbols")
-        for col in ("receiver", "decoder", "errors", "SER", "95 % interval", "bits/tau",
+        for col in ("receiver", "decoder", "errors", "SER", "95 % interval",
+                    "errors unflagged", "flagged right", "bits/tau",
                     f"bits/h (t_react {t_react:g} s)", "ms/symbol"):
             table.add_column(col, justify="left" if col in ("receiver", "decoder")
                              else "right")
+
+        def share(count: int, value: float | None) -> str:
+            return f"{count} ({fmt(100 * value, '.0f')} %)" if value is not None else "-"
+
         for r in rows:
             table.add_row(r["receiver"], r["decoder"], str(r["errors"]), fmt(r["ser"], ".3g"),
                           f"[{fmt(r['ser_low'], '.2g')}, {fmt(r['ser_high'], '.2g')}]",
+                          share(r["unflagged_errors"], r["unflagged_error_share"]),
+                          share(r["flagged_right"], r["flagged_right_share"]),
                           fmt(r["bits_per_tau"], ".4f"), fmt(r["bits_per_hour"], ".3g"),
                           fmt(1e3 * (r["receive_s_per_symbol"] + r["decode_s_per_symbol"]),
                               ".3g"))

@@ -12,6 +12,28 @@ A decoder gets the receiver's :class:`~hgchan.receiver.WindowPeriods` (one perio
 
 and a window without a period decodes to :data:`ERASURE` (``-1``), never an exception.
 
+How sure each decision is
+-------------------------
+Every decision carries a confidence :math:`c_k \in [0, 1]` (:attr:`DecodedSymbols.confidence`):
+0 for a tie or an erasure, 1 for a certain decision. A decoder with a likelihood (the
+``template`` and ``viterbi`` decoders) gives the posterior margin,
+
+.. math::
+
+    c_k = P(\hat d_k \mid \text{record}) - \max_{d \ne \hat d_k} P(d \mid \text{record}),
+
+and a decoder that snaps an estimate :math:`x_k` (strain or log period) to the nearest of
+its reference values :math:`x_d` gives the geometric margin
+
+.. math::
+
+    c_k = 1 - \frac{|x_k - x_{\hat d_k}|}{h_{\hat d_k}},
+
+with :math:`h_d` half the distance from :math:`x_d` to the neighbour on the side of
+:math:`x_k` (:math:`c_k = 1` beyond the outermost level: :func:`nearest_margin`). The link
+marks a window ``"uncertain"`` when :math:`c_k` is below the protocol's ``uncertain_below``.
+A decoder that sets no confidence gets the geometric margin of its strain estimate.
+
 Adding a decoder
 ----------------
 One new file in this package (or anywhere that is imported before use), holding one
@@ -56,7 +78,7 @@ if TYPE_CHECKING:
     from hgchan.scenes import Scene
 
 __all__ = ["ERASURE", "DecodedSymbols", "Decoder", "check_decoder_name", "decoder_names",
-           "make_decoder", "registered_decoders"]
+           "make_decoder", "nearest_margin", "posterior_margin", "registered_decoders"]
 
 #: the symbol of a window the decoder could not decide (no period measured)
 ERASURE = -1
@@ -73,12 +95,16 @@ class DecodedSymbols:
         strain: the strain estimate :math:`\\hat E` per window (nan if none).
         periods: the measured period the decision used.
         reference_periods: the period each level is expected to give (formula or learned).
+        confidence: the decision's margin per window, in [0, 1] (module docstring); 0 for
+            an erasure. ``None``: the decoder gives none (:meth:`Decoder.confidences`
+            then uses the geometric margin of ``strain``).
     """
 
     symbols: np.ndarray
     strain: np.ndarray
     periods: np.ndarray
     reference_periods: np.ndarray
+    confidence: np.ndarray | None = None
 
 
 class Decoder:
@@ -87,6 +113,8 @@ class Decoder:
     Attributes:
         name: registry key (``hgchan send --decoder NAME``).
         needs_preamble: whether the protocol's preamble must precede the message.
+        decides_from_events: whether it decides from the receiver's events, not from the
+            window period (:func:`hgchan.link.decision_status`).
         scene, protocol: what the decoder was built for.
         levels: the protocol's strain levels :math:`E_d`, as an array.
 
@@ -97,6 +125,9 @@ class Decoder:
 
     name: ClassVar[str] = ""
     needs_preamble: ClassVar[bool] = False
+    decides_from_events: ClassVar[bool] = False
+    """Whether the decisions come from the receiver's events (crossings) rather than its
+    window period: the receiver's window status then does not flag the decision."""
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -116,9 +147,24 @@ class Decoder:
         protocol's preamble)."""
         return list(self.protocol.preamble_symbols)
 
+    def tail_symbols(self) -> list[int]:
+        """Known symbols the link sends after the message (default: none). A decoder
+        with a tail accepts ``decode(periods, n_preamble, n_tail)`` and returns the
+        message windows only (the ``viterbi`` decoder's termination slot)."""
+        return []
+
     def warnings(self, decoded: DecodedSymbols) -> list[str]:
         """Plain-language warnings about a decoding (default: none)."""
         return []
+
+    def confidences(self, decoded: DecodedSymbols) -> np.ndarray:
+        """The confidence of each decision: the decoder's own, else the geometric margin
+        of the strain estimate against the levels (0 for an erasure)."""
+        if decoded.confidence is not None:
+            conf = np.asarray(decoded.confidence, dtype=float)
+        else:
+            conf = nearest_margin(decoded.strain, self.levels)
+        return np.where(np.asarray(decoded.symbols) >= 0, np.nan_to_num(conf), 0.0)
 
     def snap(self, strain: np.ndarray) -> np.ndarray:
         """Nearest protocol level to each strain estimate; ``nan`` -> :data:`ERASURE`."""
@@ -127,6 +173,58 @@ class Decoder:
         ok = np.isfinite(strain)
         out[ok] = np.argmin(np.abs(strain[ok, None] - self.levels[None, :]), axis=1)
         return out
+
+
+def nearest_margin(x: Any, ref: Any) -> np.ndarray:
+    """Geometric margin (module docstring) of each value ``x`` snapped to the nearest of
+    the reference values ``ref`` (any order): 1 at a reference value or beyond the
+    outermost, 0 half-way between two; 0 where ``x`` is nan.
+
+    >>> nearest_margin([0.0, 0.05, 0.1, 0.5, float("nan")], [0.0, 0.2, 0.4]).tolist()
+    [1.0, 0.5, 0.0, 1.0, 0.0]
+    """
+    x = np.asarray(x, dtype=float)
+    ref = np.sort(np.asarray(ref, dtype=float)[np.isfinite(ref)])
+    out = np.zeros(x.shape)
+    ok = np.isfinite(x)
+    if ref.size < 2 or not ok.any():
+        out[ok] = 1.0 if ref.size == 1 else 0.0
+        return out
+    v = x[ok]
+    d = np.argmin(np.abs(v[:, None] - ref[None, :]), axis=1)
+    side = np.where(v >= ref[d], 1, -1)
+    nb = d + side
+    inside = (nb >= 0) & (nb < ref.size)
+    half = np.where(inside, 0.5 * np.abs(ref[np.clip(nb, 0, ref.size - 1)] - ref[d]), np.inf)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        m = np.where(inside, 1.0 - np.abs(v - ref[d]) / half, 1.0)
+    out[ok] = np.clip(m, 0.0, 1.0)
+    return out
+
+
+def posterior_margin(log_p: Any, decided: Any) -> np.ndarray:
+    """Posterior margin (module docstring) of the ``decided`` symbol per row of the
+    unnormalised log-posteriors ``log_p[k, d]``: its probability less the best other
+    one's, clipped at 0; 0 where ``decided`` is an erasure.
+
+    >>> posterior_margin(np.log([[0.7, 0.2, 0.1], [0.4, 0.4, 0.2]]), [0, 1]).round(6).tolist()
+    [0.5, 0.0]
+    """
+    lp = np.asarray(log_p, dtype=float)
+    decided = np.asarray(decided, dtype=int)
+    out = np.zeros(decided.shape)
+    if lp.size == 0:
+        return out
+    lp = lp - lp.max(axis=1, keepdims=True)
+    p = np.exp(lp)
+    p /= p.sum(axis=1, keepdims=True)
+    ok = decided >= 0
+    k = np.flatnonzero(ok)
+    mine = p[k, decided[ok]]
+    rest = p[k].copy()
+    rest[np.arange(k.size), decided[ok]] = -np.inf
+    out[ok] = np.clip(mine - rest.max(axis=1), 0.0, 1.0)
+    return out
 
 
 def registered_decoders() -> dict[str, type[Decoder]]:

@@ -9,7 +9,9 @@ each message window is decided by the nearest learned period in :math:`\log T`,
     \hat d_k = \operatorname*{arg\,min}_d \bigl|\log T_k - \log T_d^{\mathrm{ref}}\bigr|,
 
 and :math:`\hat E_k` is interpolated linearly between the learned points (the period is
-monotone in :math:`E`). It removes the strong-coupling formula's 4-8 % bias at Q = 40. With
+monotone in :math:`E`); the confidence is the geometric margin of :math:`\log T_k` between
+the learned :math:`\log T_d^{\mathrm{ref}}` (:func:`~hgchan.decoder.base.nearest_margin`).
+It removes the strong-coupling formula's 4-8 % bias at Q = 40. With
 fewer than two levels learned (no oscillation in the preamble) every symbol is an erasure.
 """
 
@@ -19,7 +21,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hgchan.decoder.base import ERASURE, DecodedSymbols, Decoder
+from hgchan.decoder.base import ERASURE, DecodedSymbols, Decoder, nearest_margin
 from hgchan.errors import InputError
 
 if TYPE_CHECKING:
@@ -60,7 +62,9 @@ class CalibratedDecoder(Decoder):
         order = np.argsort(learned[known])
         strain = np.full(message.shape, np.nan)
         strain[ok] = np.interp(message[ok], learned[known][order], self.levels[known][order])
-        return DecodedSymbols(symbols, strain, message, learned)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            confidence = nearest_margin(np.log(message), np.log(learned[known]))
+        return DecodedSymbols(symbols, strain, message, learned, confidence)
 
     def warnings(self, decoded: DecodedSymbols) -> list[str]:
         if np.sum(np.isfinite(decoded.reference_periods)) < 2:

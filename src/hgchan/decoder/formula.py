@@ -7,8 +7,10 @@ r"""The ``formula`` decoder: invert the strong-coupling period :math:`T(E)`.
 
     \hat E_k = T^{-1}(T_k),
 
-and snaps :math:`\hat E_k` to the nearest protocol level. The rate weighting of the formula
-is a class attribute: ``"paper"`` here (the paper's :math:`(\Phi_1+\Phi_2)/2` rate); the
+and snaps :math:`\hat E_k` to the nearest protocol level; the confidence is the geometric
+margin of :math:`\hat E_k` (:func:`~hgchan.decoder.base.nearest_margin`). The rate
+weighting of the formula is a class attribute: ``"paper"`` here (the paper's
+:math:`(\Phi_1+\Phi_2)/2` rate); the
 ``formula-volume`` and ``formula-storage`` decoders are the same class with another
 weighting. The formula runs 4-8 % below the simulated periods at Q = 40 (docs: the
 calibrated decoder removes that bias).
@@ -20,7 +22,7 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
-from hgchan.decoder.base import DecodedSymbols, Decoder
+from hgchan.decoder.base import DecodedSymbols, Decoder, nearest_margin
 from hgchan.errors import InputError
 from hgchan.physics.periods import invert_period, strong_coupling_period, tabulate_period
 
@@ -66,4 +68,5 @@ class FormulaDecoder(Decoder):
         strain = np.array([invert_period(T, self.period_of_strain, table=self._table)
                            for T in measured])
         ref = np.array([self.period_of_strain(float(e)) for e in self.levels])
-        return DecodedSymbols(self.snap(strain), strain, measured, ref)
+        return DecodedSymbols(self.snap(strain), strain, measured, ref,
+                              nearest_margin(strain, self.levels))

@@ -15,6 +15,20 @@ b)]` with back-pointers (:math:`O(n\,r^2)` for radix :math:`r`). A wrong decisio
 propagates as it can with decision feedback. A window without any feature adds nothing to
 path; its symbol is decided from the next window's interval (which began in it), and is
 an erasure only if that one says nothing either.
+
+Confidence: the symbol posteriors :math:`P(b_k \mid x_0 \dots x_{n-1})` of the same model
+(costs as negative log-likelihoods, uniform prior over sequences), by the forward-backward
+recursion in the log domain (:func:`symbol_posteriors`); the decision's confidence is its
+posterior margin.
+
+Termination (no tail loss). With :math:`\Delta\tau` below two periods of the slowest
+level, a window can hold no crossing, and the last message window then has no next
+window to be decided from. The decoder then asks for one *tail slot* after the message,
+held at the highest level (the shortest period, so that an interval surely ends in it):
+:meth:`ViterbiDecoder.tail_symbols`; the trellis ends in that known state. It costs one
+slot per message, a rate factor :math:`n/(n+1)` for :math:`n` message symbols (0.2 % at
+the sweeps' 500-symbol messages, 10 % for the 9 symbols of "PRR"); at longer
+:math:`\Delta\tau` no tail is sent.
 """
 
 from __future__ import annotations
@@ -22,6 +36,7 @@ from __future__ import annotations
 import numpy as np
 
 from hgchan.decoder.template import TemplateDecoder
+from hgchan.errors import InputError
 
 
 def viterbi_path(cost: np.ndarray, start: int) -> np.ndarray:
@@ -48,6 +63,35 @@ def viterbi_path(cost: np.ndarray, start: int) -> np.ndarray:
     return path
 
 
+def _logsumexp(x: np.ndarray, axis: int) -> np.ndarray:
+    m = np.max(x, axis=axis, keepdims=True)
+    m = np.where(np.isfinite(m), m, 0.0)
+    with np.errstate(divide="ignore"):
+        return np.squeeze(m, axis=axis) + np.log(np.sum(np.exp(x - m), axis=axis))
+
+
+def symbol_posteriors(cost: np.ndarray, start: int) -> np.ndarray:
+    """``log_p[k, b]``: log of :math:`P(b_k = b)` (up to a constant per ``k``) for path
+    costs ``cost[k, a, b]`` read as negative log-likelihoods, starting after state
+    ``start`` (forward-backward).
+
+    >>> c = np.zeros((2, 2, 2)); c[1, :, 1] = np.log(3.0)   # window 1 prefers b = 0, 3:1
+    >>> p = np.exp(symbol_posteriors(c, 0)); (p / p.sum(1, keepdims=True)).round(3).tolist()
+    [[0.5, 0.5], [0.75, 0.25]]
+    """
+    n, r, _ = cost.shape
+    if n == 0:
+        return np.empty((0, r))
+    alpha = np.empty((n, r))
+    beta = np.zeros((n, r))
+    alpha[0] = -cost[0, start]
+    for k in range(1, n):
+        alpha[k] = _logsumexp(alpha[k - 1][:, None] - cost[k], axis=0)
+    for k in range(n - 2, -1, -1):
+        beta[k] = _logsumexp(beta[k + 1][None, :] - cost[k + 1], axis=1)
+    return alpha + beta
+
+
 class ViterbiDecoder(TemplateDecoder):
     """MLSE over the previous symbol's state (module docstring)."""
 
@@ -55,6 +99,25 @@ class ViterbiDecoder(TemplateDecoder):
 
     def decide(self, cost: np.ndarray, last: int) -> np.ndarray:
         return viterbi_path(cost, last)
+
+    def decide_soft(self, cost: np.ndarray, last: int) -> tuple[np.ndarray, np.ndarray]:
+        """The Viterbi path and the forward-backward symbol log-posteriors."""
+        return viterbi_path(cost, last), symbol_posteriors(cost, last)
+
+    def tail_symbols(self) -> list[int]:
+        r"""One slot at the highest level after the message when :math:`\Delta\tau` is
+        below two strong-coupling periods of the lowest level (module docstring: where a
+        window can hold no crossing), else none."""
+        from hgchan.decoder.formula import FormulaDecoder
+
+        try:
+            slowest = FormulaDecoder(self.scene, self.protocol).period_of_strain(
+                float(self.levels[0]))
+        except InputError:
+            return [len(self.levels) - 1]
+        if np.isfinite(slowest) and self.protocol.dtau >= 2.0 * slowest:
+            return []
+        return [len(self.levels) - 1]
 
     @staticmethod
     def informative(cost: np.ndarray) -> np.ndarray:

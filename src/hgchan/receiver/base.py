@@ -13,7 +13,9 @@ windows :math:`[t_s, t_e)` of the :class:`~hgchan.transmitter.StrainSchedule`. I
 
 with :math:`\hat T_k = \mathrm{nan}` and status ``"no-oscillation"`` where nothing was
 measured (an erasure for the decoder, never an exception). The decoder
-(:mod:`hgchan.decoder`) turns :math:`\hat T_k` into a symbol.
+(:mod:`hgchan.decoder`) turns :math:`\hat T_k` into a symbol; the link
+(:func:`hgchan.link.decision_status`) then marks an ``"ok"`` window ``"uncertain"`` when
+that decision's confidence is below the protocol's ``uncertain_below``.
 
 How much the receiver trusts a window
 -------------------------------------
@@ -83,7 +85,7 @@ __all__ = ["DEFAULT_TOLERANCE", "STATUSES", "Receiver", "check_positive", "estim
            "make_receiver", "receiver_names", "registered_receivers"]
 
 #: what a receiver says about each window
-STATUSES = ("ok", "unsettled", "inconsistent", "no-oscillation")
+STATUSES = ("ok", "unsettled", "inconsistent", "no-oscillation", "uncertain")
 
 #: default relative tolerance of the periods inside one window (``"inconsistent"`` beyond)
 DEFAULT_TOLERANCE = 0.15

@@ -17,8 +17,13 @@ interval ending in window :math:`k` is set mostly by symbol :math:`k`, and the o
 the switch by the pair (previous, current) symbol: the ``template`` and ``viterbi``
 decoders learn exactly those pairs. With more than ``settle_periods`` intervals in the
 window the first ``settle_periods`` (those straddling the switch) are left out; with fewer,
-all are used and the window is still ``"ok"`` (one period per symbol is the point). An
-interval longer than 2.5 typical periods is a gap in the oscillation, not a period.
+all are used (one period per symbol is the point) and the window is ``"unsettled"``: its
+period began under the previous symbol, and a decoder that reads the window period alone
+(``formula``, ``calibrated``) may take it for another level. At Δτ = 60 with 5 %
+measurement noise every wrong ``formula`` decision of 1000 was such a window. The
+``template`` and ``viterbi`` decoders decide from the crossings and model the straddle,
+so the window status does not flag their decisions (:func:`hgchan.link.decision_status`).
+An interval longer than 2.5 typical periods is a gap in the oscillation, not a period.
 """
 
 from __future__ import annotations
@@ -53,6 +58,5 @@ class CrossingTimesReceiver(Receiver):
             settled = np.arange(periods.size) >= self.settle_periods
             rejected = max(int(n_cand[k]) - (hi[k] - lo[k]), 0)
             out.append(judge_window(k, start, end, crossings[lo[k]:hi[k]].copy(), periods,
-                                    settled, tolerance=self.tolerance, rejected=rejected,
-                                    unsettled_ok=True))
+                                    settled, tolerance=self.tolerance, rejected=rejected))
         return WindowPeriods(out, crossings, float(used_window))

@@ -1,0 +1,139 @@
+"""Per-decision confidence: the geometric margin, the posterior margin, the forward-backward
+posteriors of the viterbi decoder, and the decoder's tail slot.
+
+Expected values come from the definitions (hgchan.decoder.base docstring), from brute-force
+enumeration of every symbol sequence, or from the true sent symbols.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from hgchan.decoder import make_decoder
+from hgchan.decoder.base import nearest_margin, posterior_margin
+from hgchan.decoder.viterbi import symbol_posteriors
+from hgchan.protocols import load_protocol
+from hgchan.scenes import load_scene
+
+
+def test_geometric_margin_from_its_definition():
+    levels = [0.0, 0.2, 0.4]
+    # at a level 1; a quarter of the way to the next 0.5 (h = 0.1, distance 0.05); at the
+    # boundary 0; beyond the outermost level 1; an erasure 0; the middle level both sides
+    x = [0.0, 0.05, 0.1, -0.3, 0.7, np.nan, 0.17, 0.23]
+    assert nearest_margin(x, levels) == pytest.approx([1, 0.5, 0, 1, 1, 0, 0.7, 0.7])
+    # uneven spacing: h is half the gap on the side of x
+    assert nearest_margin([0.3, 0.6], [0.0, 0.2, 1.0]) == pytest.approx([1 - 0.1 / 0.4,
+                                                                        1 - 0.4 / 0.4])
+
+
+def test_posterior_margin_of_the_decided_symbol():
+    p = np.array([[0.7, 0.2, 0.1], [0.2, 0.5, 0.3], [0.3, 0.3, 0.4]])
+    assert posterior_margin(np.log(p) + 5.0, [0, 1, 0]) == pytest.approx([0.5, 0.2, 0.0])
+    assert posterior_margin(np.log(p), [-1, 1, 2]) == pytest.approx([0.0, 0.2, 0.1])
+
+
+def test_forward_backward_equals_brute_force_marginals():
+    """P(b_k = b) by summing exp(-total cost) over all r^n paths from the start state."""
+    rng = np.random.default_rng(3)
+    n, r, start = 5, 3, 1
+    cost = rng.exponential(1.0, (n, r, r))
+    marg = np.zeros((n, r))
+    for path in itertools.product(range(r), repeat=n):
+        prev = (start,) + path[:-1]
+        w = np.exp(-sum(cost[k, prev[k], path[k]] for k in range(n)))
+        for k, b in enumerate(path):
+            marg[k, b] += w
+    marg /= marg.sum(axis=1, keepdims=True)
+    p = np.exp(symbol_posteriors(cost, start))
+    assert p / p.sum(axis=1, keepdims=True) == pytest.approx(marg, rel=1e-12)
+
+
+def test_forward_backward_with_a_forbidden_state():
+    """An infinite cost (the tail's known state) gets probability 0, and the rest is the
+    brute-force sum over the allowed paths."""
+    cost = np.zeros((2, 2, 2))
+    cost[1, :, 1] = np.inf
+    cost[0, 0, 1] = np.log(3.0)  # from start 0: b_0 = 0 three times as likely as 1
+    p = np.exp(symbol_posteriors(cost, 0))
+    p /= p.sum(axis=1, keepdims=True)
+    assert p == pytest.approx(np.array([[0.75, 0.25], [1.0, 0.0]]))
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return load_scene("paper-send-signal")
+
+
+class Periods:
+    def __init__(self, periods):
+        self.periods = np.asarray(periods, dtype=float)
+
+
+def test_formula_confidence_at_a_level_and_at_a_boundary(scene):
+    """The formula decoder inverts T(E): its own period at a level gives margin 1, at the
+    strain half-way between two levels margin 0 (to the inversion's accuracy)."""
+    protocol = load_protocol("paper-ternary")
+    dec = make_decoder("formula", scene, protocol)
+    T = [dec.period_of_strain(E) for E in (0.0, 0.2, 0.4, 0.1, 0.3, 0.05)]
+    out = dec.decode(Periods(T + [np.nan]))
+    assert out.confidence[:3] == pytest.approx(1.0, abs=1e-6)
+    assert out.confidence[3:5] == pytest.approx(0.0, abs=1e-6)
+    assert out.confidence[5] == pytest.approx(0.5, abs=1e-6)
+    assert dec.confidences(out)[6] == 0.0 and out.symbols[6] == -1
+
+
+def test_calibrated_confidence_between_the_learned_periods(scene):
+    """Preamble periods 50, 40, 30 for the levels; log-period margins from those."""
+    protocol = load_protocol("paper-ternary")
+    dec = make_decoder("calibrated", scene, protocol)
+    learned = {0: 50.0, 1: 40.0, 2: 30.0}
+    pre = [learned[s] for s in protocol.preamble_symbols]
+    mid = float(np.sqrt(50.0 * 40.0))  # half-way in log T
+    out = dec.decode(Periods(pre + [50.0, mid, 30.0]), len(pre))
+    assert out.confidence == pytest.approx([1.0, 0.0, 1.0], abs=1e-12)
+
+
+def test_viterbi_asks_for_a_tail_slot_only_below_two_periods(scene):
+    # formula period at E = 0 is 52.2 tau on this scene: below 104.4 one slot at the
+    # highest level, above none
+    assert make_decoder("viterbi", scene, load_protocol(
+        "paper-ternary", {"dtau": 60.0})).tail_symbols() == [2]
+    assert make_decoder("viterbi", scene, load_protocol(
+        "paper-ternary", {"dtau": 120.0})).tail_symbols() == []
+    assert make_decoder("template", scene, load_protocol(
+        "paper-ternary", {"dtau": 60.0})).tail_symbols() == []
+
+
+def test_a_wrong_tail_count_is_refused(scene):
+    from hgchan.errors import InputError
+
+    dec = make_decoder("viterbi", scene, load_protocol("paper-ternary", {"dtau": 40.0}))
+    pre = dec.preamble_symbols()
+    with pytest.raises(InputError) as info:
+        dec.decode(Periods([40.0] * (len(pre) + 3)), len(pre), 2)
+    assert info.value.field == "decoder"
+
+
+@pytest.mark.slow
+def test_the_tail_slot_ends_the_tail_loss(scene, monkeypatch):
+    """Delta tau = 40 < T(E = 0) = 56.6: the last window can hold no crossing. Over the
+    first 12 random 12-symbol messages, with the tail every last symbol decodes to the sent
+    one; without it (the control) at least one is erased (seed 8: measured when written)."""
+    from hgchan.decoder.viterbi import ViterbiDecoder
+    from hgchan.link import send_symbols
+
+    protocol = load_protocol("paper-ternary", {"dtau": 40.0})
+    messages = [np.random.default_rng(s).integers(0, 3, 12) for s in range(12)]
+    with_tail = [send_symbols(m, scene, protocol, decoder="viterbi",
+                              receiver="crossing-times") for m in messages]
+    assert all(tx.tail == 1 and tx.schedule.n_slots == tx.schedule.preamble + 13
+               for tx in with_tail)
+    assert [tx.decoded.symbols.tolist() for tx in with_tail] == [m.tolist() for m in messages]
+    monkeypatch.setattr(ViterbiDecoder, "tail_symbols", lambda self: [])
+    without = [send_symbols(m, scene, protocol, decoder="viterbi",
+                            receiver="crossing-times").decoded.symbols[-1] for m in messages]
+    assert -1 in without
