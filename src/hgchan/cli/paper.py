@@ -32,13 +32,14 @@ def paper(
     only: Annotated[Optional[str], typer.Option(
         "--only", metavar="NAME[,NAME]",
         help="Run only these runners: equations, full_plots (figure 2, compare_full_model "
-             "and the supplement's full_plot), vary_q, send_signal, chaos_plot, "
-             "t1_t2_plot.")] = None,
+             "and the supplement's full_plot), vary_q, send_signal, phase_plot, chaos_plot, "
+             "t1_t2_plot, approx_compare.")] = None,
     json_: JsonOpt = False,
 ) -> None:
     """Regenerate the paper's and its supplement's figures from the presets, each with a table: the paper's claim, hgchan's number, and a verdict (reproduced / differs / cannot follow from the stated equations / not reproduced yet).
 
     Writes one PNG per figure, report.md and report.json into --out; --only runs a subset.
+    One status line per runner goes to stderr (its wall and CPU time and verdicts).
     """
     from hgchan.analysis.paper import run_paper, runner_names, write_report
     from hgchan.errors import InputError
@@ -49,7 +50,15 @@ def paper(
     except OSError as exc:
         raise InputError("out", str(out), f"cannot be created ({exc.strerror or exc})"
                          ) from None
-    report = run_paper(quick=quick, only=names)
+    err = console(stderr=True)
+
+    def progress(name: str, figures: list, wall: float, cpu: float) -> None:
+        rows = [c for f in figures for c in f.claims]
+        paper = sum(1 for c in rows if c.source == "paper")
+        err.print(f"runner {name}: {wall:.1f} s wall, {cpu:.1f} s CPU, {paper} paper "
+                  f"row(s), {len(rows) - paper} hgchan check(s)")
+
+    report = run_paper(quick=quick, only=names, on_runner=progress)
     from hgchan.plotting.paper import draw
 
     for figure in report.figures:
@@ -61,16 +70,19 @@ def paper(
         data["report_md"], data["report_json"] = str(md), str(js)
         print_json(data)
         return
-    table = Table(title=Text(f"hgchan paper ({'quick' if quick else 'full'} run, "
-                             f"{report.wall_time:.0f} s)"), title_justify="left")
-    for name in ("figure", "label", "hgchan measures", "verdict"):
-        table.add_column(name, overflow="fold")
-    for f in report.figures:
-        for c in f.claims:
-            table.add_row(f.name, c.label, c.measured,
-                          Text(c.verdict, style=_STYLE.get(c.verdict, "")))
     outc = console(min_width=160)
-    outc.print(table)
-    counts = ", ".join(f"{n} {v}" for v, n in report.counts().items())
-    outc.print(f"{counts}; wrote {md}, {js} and {sum(1 for f in report.figures if f.image)} "
+    paper_rows = report.paper_claims()
+    for title, rows in ((f"the paper's claims ({'quick' if quick else 'full'} run, "
+                         f"{report.wall_time:.0f} s wall, {report.cpu_time:.0f} s CPU)",
+                         paper_rows),
+                        ("hgchan's own checks (not counted)", report.checks())):
+        table = Table(title=Text(title), title_justify="left")
+        for name in ("label", "this run measured", "tolerance", "verdict"):
+            table.add_column(name, overflow="fold")
+        for c in rows:
+            table.add_row(c.label, c.measured, c.tolerance,
+                          Text(c.verdict, style=_STYLE.get(c.verdict, "")))
+        outc.print(table)
+    outc.print(report.summary_lines()[0])
+    outc.print(f"wrote {md}, {js} and {sum(1 for f in report.figures if f.image)} "
                f"figures in {out}")

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from hgchan.plotting.figure import pyplot, save_figure
+from hgchan.plotting.figure import LEGEND_STYLE, pyplot, save_figure
 
 
 def profile_picks(snapshot_t: np.ndarray, period: float, count: int = 4) -> np.ndarray:
@@ -318,9 +318,32 @@ def _phase_plot(data: dict[str, Any], path: Path) -> Path:
     return save_figure(fig, path)
 
 
+def _approx_compare(data: dict[str, Any], path: Path) -> Path:
+    """The supplement's approx_compare_plot: eq. y10y20 (dark) against the simulated Y1, Y2
+    over one period T1, fast periods j T2 marked."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(9, 4.2), constrained_layout=True)
+    if "t" in data:
+        t = data["t"]
+        ax.plot(t, data["Y"][:, 0], color="tab:red", lw=1, label="Y1 simulated")
+        ax.plot(t, data["Y"][:, 1], color="tab:red", lw=1, ls="--", label="Y2 simulated")
+        ax.plot(t, data["Y1a"], color="k", lw=1.4, label="Y10 (eq. y10y20)")
+        ax.plot(t, data["Y2a"], color="k", lw=1.4, ls="--", label="Y20 (eq. y10y20)")
+        for j in range(1, int(data["n"]) + 1):
+            ax.axvline(j * data["T2"], color="0.7", lw=0.6, ls=":")
+        ax.set_title(f"Q = 2.5 eps^2 = {data['Q']:g}; dotted: j T2\n(T2 = {data['T2']:.4g})",
+                     fontsize=9, loc="left")
+    ax.set_xlabel("tau since gel 1 joined its slow branch")
+    ax.set_ylabel("Y")
+    ax.legend(**{**LEGEND_STYLE, "ncol": 4})
+    fig.suptitle("approx_compare_plot: A = 1, eps = 1/50, k = 10")
+    return save_figure(fig, path)
+
+
 DRAW = {"fig2_full_plots": _fig2, "compare_full_model": _compare, "vary_q": _vary_q,
         "send_signal": _send, "supp_chaos_plot": _chaos, "supp_t1_t2_plot": _t1t2,
-        "supp_full_plot": _full_plot, "supp_phase_plot": _phase_plot}
+        "supp_full_plot": _full_plot, "supp_phase_plot": _phase_plot,
+        "supp_approx_compare": _approx_compare}
 """Figure name -> drawing function."""
 
 

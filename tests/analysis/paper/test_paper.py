@@ -30,12 +30,19 @@ def _claims(report, figure):
 def test_writes_every_figure_and_both_reports(quick):
     out, report = quick
     names = {"fig2_full_plots", "compare_full_model", "vary_q", "send_signal",
-             "supp_chaos_plot", "supp_t1_t2_plot", "supp_full_plot"}
+             "supp_chaos_plot", "supp_t1_t2_plot", "supp_full_plot", "supp_phase_plot",
+             "supp_approx_compare"}
     assert {p.stem for p in out.glob("*.png")} == names
     md = (out / "report.md").read_text(encoding="utf-8")
     assert all(f["title"] in md for f in report["figures"])
     assert json.loads((out / "report.json").read_text(encoding="utf-8"))["figures"]
     assert all(c["verdict"] in VERDICTS for f in report["figures"] for c in f["claims"])
+    # the tally counts the paper's rows only, each key once; the summary leads report.md
+    paper = {c["key"]: c["verdict"] for f in report["figures"] for c in f["claims"]
+             if c["source"] == "paper"}
+    assert sum(report["verdicts"].values()) == len(paper) == report["paper_claims"]
+    assert md.index("## Summary") < md.index("## The paper's claims") < md.index(
+        "## hgchan's own checks")
 
 
 @slow
@@ -65,13 +72,17 @@ def test_compare_full_model_agrees_with_the_storage_reduced_model(quick):
 
 
 @slow
-def test_supplement_stabilisation_follows_the_t1_t2_death(quick):
-    # the supplement's "increasing Q stabilises the fixed point": the t1_t2 system's
-    # oscillation dies at Q_d = 0.1124 (independent LSODA/Radau bisection,
-    # test_t1_t2_threshold.py); the quick grid brackets it between 0.1 and 0.15
+def test_supplement_stabilisation_is_not_of_the_symmetric_point(quick):
+    # supplement §III: "increasing Q completely stabilises the fixed point ... (A, B/A)".
+    # (A, B/A) = (1, 50) is unstable at every Q: the Jacobian's trace there (supplement
+    # §III) is (B - 1 - A^2)(1 + k) - 4Q = 528 - 4Q > 0 for Q < 132, so some eigenvalue
+    # has a positive real part; the oscillation dies onto an asymmetric fixed point
+    # (X1 ~ 10.8, test_t1_t2_threshold.py, written out with scipy): "differs"
     row = next(c for c in _claims(quick[1], "supp_t1_t2_plot") if c["label"] == "supp. §III")
-    assert row["verdict"] == "reproduced" and "resting from Q = 0.15" in row["measured"]
-    assert row["value"] == pytest.approx((0.1 * 0.15) ** 0.5)
+    assert row["verdict"] == "differs" and "asymmetric" in row["detail"]
+    assert min(row["values"]["symmetric_max_re"]) > 0
+    X1, Y1, X2, Y2 = row["values"]["rest_fixed_point"]["state"]
+    assert X1 > 5 and Y2 > 75 and row["values"]["rest_fixed_point"]["stable"]
     assert not any(c["verdict"] == "not reproduced yet" for c in _claims(quick[1],
                                                                          "supp_chaos_plot"))
 

@@ -61,7 +61,8 @@ def test_vary_q_compression_roots_and_formula(run):
     lo, hi = _phi2(1.0), _phi2(PHI_INF)
     assert (round(lo, 3), round(hi, 3)) == (3.227, 3.330)
     rows = run[1]["figures"][0]["claims"]
-    formula = next(r for r in rows if r["label"] == "eq. (coupled_period)")
+    formula = next(r for r in rows if r["label"].startswith("eq. (coupled_period)"))
+    assert formula["source"] == "hgchan"  # B = 5: the paper does not apply it here
     assert f"Phi2- = {lo:.4g}" in formula["measured"]
     assert f"Phi2+ = {hi:.4g}" in formula["measured"]
     # the paper's formula (paper weighting), by hand: 3.867

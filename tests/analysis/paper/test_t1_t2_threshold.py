@@ -99,10 +99,12 @@ def test_the_paper_runners_bracket_contains_the_reference(death):
     from hgchan.analysis.paper.runners import t1_t2_plot
 
     lo, hi, _ = death
-    claim = t1_t2_plot(Settings(quick=True)).claims[2]
+    claim = next(c for c in t1_t2_plot(Settings(quick=True)).claims
+                 if c.label == "supp. fig. t1_t2_plot caption")
     assert "0.12" in claim.claim and claim.verdict == "reproduced"
     import re
 
-    alive, dead = (float(x) for x in re.fullmatch(
+    alive, dead = (float(x) for x in re.match(
         r"oscillating up to Q = (\S+), resting from Q = (\S+)", claim.measured).groups())
-    assert alive < lo and hi < dead
+    # the runner bisects with continuation to 1 %: its bracket holds the reference's
+    assert alive < lo and hi < dead and dead / alive - 1 < 0.011

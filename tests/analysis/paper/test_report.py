@@ -1,0 +1,166 @@
+"""The report of ``hgchan paper`` follows the run: tally, summary, and verdicts and details
+that change when the measurement they rest on changes (monkeypatched), and the helpers the
+rows measure with, against signals whose answer is known by construction."""
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from hgchan.analysis.paper import Claim, FigureResult, PaperReport, Settings
+from hgchan.analysis.paper import runners
+
+
+def _report(*claims):
+    return PaperReport([FigureResult("f", "F", list(claims))], quick=True, wall_time=1.0,
+                       cpu_time=1.0)
+
+
+def test_tally_counts_paper_claims_once_and_never_hgchan_checks():
+    a = Claim("fig. x caption", "beyond Q ~ 1 it rests", "Q = 1.1", "reproduced", key="death")
+    again = Claim("supp. §9", "the same death", "Q = 1.1", "reproduced", key="death")
+    other = Claim("eq. (1)", "T = 3", "T = 4", "differs", "by +33.3 %")
+    own = Claim("x (hgchan)", "a check of ours", "0 errors", "reproduced", source="hgchan")
+    rep = _report(a, again, other, own)
+    assert rep.counts() == {"reproduced": 1, "differs": 1, "cannot follow": 0,
+                            "not reproduced yet": 0}
+    assert rep.paper_claims() == [a, other] and rep.checks() == [own]
+    md = rep.markdown()
+    # the summary leads, names what differs with its reason, then the two tables
+    assert md.index("## Summary") < md.index("## The paper's claims")
+    assert "2 claims of the paper checked" in md and "eq. (1)" in md.split("## The")[0]
+    assert "by +33.3 %" in md.split("## The")[0]
+    table2 = md.split("## hgchan's own checks")[1]
+    assert "a check of ours" in table2 and "a check of ours" not in md.split(
+        "## hgchan's own checks")[0]
+    assert "(= #1)" in md  # the repeated row is shown, pointing at the claim it repeats
+
+
+def test_claim_refuses_an_unknown_source():
+    with pytest.raises(ValueError, match="source"):
+        Claim("x", "y", "z", "reproduced", source="mine")
+
+
+def _fake_steady(single_mean, send_mean):
+    def steady_state(scene, strain, duration):
+        mean = single_mean if scene.name == "uncoupled" else send_mean
+        return SimpleNamespace(gel1=SimpleNamespace(mean=mean))
+    return steady_state
+
+
+@pytest.mark.parametrize("factor, verdict", [(1.05, "reproduced"), (1.5, "differs"),
+                                              (0.5, "differs")])
+def test_period_verdict_follows_the_measured_period(monkeypatch, factor, verdict):
+    # eq. (period) at the "uncoupled" scene (A = 1, B = 15): T0 = 16^2/4 = 64 by hand; the
+    # tolerance is the dropped terms 2 sqrt(15) + ln(63/(sqrt(15) - 1)) = 10.834 over 64
+    # = 17 %. A simulated period of 64 x factor must show in the row, and decide it.
+    monkeypatch.setattr("hgchan.analysis.steady.steady_state",
+                        _fake_steady(64.0 * factor, 60.0))
+    row = runners.equations(Settings(quick=True)).claims[0]
+    assert row.label == "eq. (period)" and row.verdict == verdict
+    assert f"simulated single gel {64 * factor:.4g}" in row.measured
+    assert f"{100 * (factor - 1):+.1f} %" in row.detail
+    assert row.value == pytest.approx(factor)
+    assert row.tolerance.startswith("17 %")
+
+
+@pytest.mark.parametrize("simulated, verdict", [(56.0, "reproduced"), (70.0, "differs")])
+def test_coupled_period_verdict_follows_the_measured_period(monkeypatch, simulated, verdict):
+    # eq. (coupled_period), paper-send-signal at E = 0 (A = 1, B = 15, Y* = 5,
+    # Phi_inf = 1.5, stiff): 16^2/(2 x 2.5) + (2 x 5)(0.5)/(2 x 2.5) = 51.2 + 1 = 52.2 by
+    # hand; tolerance (2 sqrt 15/1.25 + ln(63/(sqrt 15 - 1)))/52.2 = 17.8 %
+    monkeypatch.setattr("hgchan.analysis.steady.steady_state", _fake_steady(64.0, simulated))
+    row = next(c for c in runners.equations(Settings(quick=True)).claims
+               if c.label == "eq. (coupled_period)")
+    assert f"formula 52.2, simulated {simulated:.4g}" in row.measured
+    assert row.verdict == verdict and row.value == pytest.approx(52.2 / simulated)
+    assert f"{100 * (52.2 / simulated - 1):+.1f} %" in row.detail
+    assert row.tolerance.startswith("18 %")
+
+
+def _fake_locking(qs, **kwargs):
+    pred = SimpleNamespace(T2=10.0, n=1, warnings=[])
+    pts = [SimpleNamespace(Q=q, T1=10.0, T2=10.0, ratio=1.0, oscillating=q < 0.1,
+                           prediction=pred) for q in qs]
+    return SimpleNamespace(points=pts, plateaus=[SimpleNamespace(n=1, Q_lo=qs[0],
+                                                                 Q_hi=0.05)],
+                           plateau_tol=0.01)
+
+
+def test_section_iii_verdict_follows_the_symmetric_eigenvalues(monkeypatch):
+    # the §III row rests on the eigenvalues of (A, B/A) and on the state the run rests in:
+    # with the true Jacobian (trace 528 - 4Q > 0: unstable) it "differs" and names the
+    # asymmetric point it was handed; with a Jacobian made stable (-1 on the diagonal) the
+    # same row must say "reproduced"
+    rest = np.array([10.77, 4.739, 0.0232, 96.9])  # near the stable asymmetric point
+    monkeypatch.setattr(runners, "death_bracket", lambda *a, **k: (0.11, 0.115, rest))
+    monkeypatch.setattr("hgchan.analysis.oscillators.locking_analysis", _fake_locking)
+    row = next(c for c in runners.t1_t2_plot(Settings(quick=True)).claims
+               if c.label == "supp. §III")
+    assert row.verdict == "differs"
+    assert "asymmetric" in row.detail and "10.77" in row.detail and "0.1125" in row.detail
+    assert min(row.values["symmetric_max_re"]) > 0
+    monkeypatch.setattr("hgchan.analysis.oscillators.coupled_jacobian",
+                        lambda y, A, B, k, Q: -np.eye(4))
+    row = next(c for c in runners.t1_t2_plot(Settings(quick=True)).claims
+               if c.label == "supp. §III")
+    assert row.verdict == "reproduced" and row.value == pytest.approx(-1.0)
+    caption = next(c for c in runners.t1_t2_plot(Settings(quick=True)).claims
+                   if c.label == "supp. fig. t1_t2_plot caption")
+    # the death sqrt(0.11 x 0.115) = 0.11247 against the caption's 0.12: -6.3 %
+    assert caption.value == pytest.approx(math.sqrt(0.11 * 0.115))
+    assert "-6.3 %" in caption.detail and "0.11, resting from Q = 0.115" in caption.measured
+
+
+def test_locking_row_lists_predicted_against_simulated(monkeypatch):
+    # T1 = n T2: the row compares the prediction's n with the simulated ratio, point by
+    # point; one disagreement makes it "differs" and is named
+    def fake(qs, **kwargs):
+        la = _fake_locking(qs)
+        la.points[0].prediction = SimpleNamespace(T2=10.0, n=7, warnings=[])
+        la.points[0].T1, la.points[0].ratio = 80.0, 8.0
+        return la
+    monkeypatch.setattr(runners, "death_bracket", lambda *a, **k: (0.11, 0.115,
+                                                                   np.array([10.77, 4.739,
+                                                                             0.0232, 96.9])))
+    monkeypatch.setattr("hgchan.analysis.oscillators.locking_analysis", fake)
+    row = next(c for c in runners.t1_t2_plot(Settings(quick=True)).claims
+               if c.label.startswith("supp. eq. (inequality)"))
+    assert row.verdict == "differs" and "7/8 at Q = 0.002" in row.measured
+    assert "predicted n 7 where the simulation locks at 8" in row.detail
+    assert row.values["n_predicted"][0] == 7 and row.values["n_simulated"][0] == 8
+
+
+def test_peak_and_phase_helpers_on_known_signals():
+    # Y peaks at 1.0 + 4j (a cosine of period 4 shifted by 1); a width that falls through
+    # its middle at 1.6 + 4j lags the peaks by 0.6/4 = 0.15 periods
+    t = np.linspace(0.0, 40.0, 40001)
+    y = np.cos(2 * np.pi * (t - 1.0) / 4.0)
+    peaks = runners.peak_times(t, y, 0.0)
+    assert np.allclose(peaks, 1.0 + 4.0 * np.round((peaks - 1.0) / 4.0), atol=1e-6)
+    w = 0.75 + 0.25 * np.cos(2 * np.pi * (t - 1.6 + 1.0) / 4.0)  # falls through 0.75 at 1.6+4j
+    down = runners.downward_crossings(t, w, 0.75)
+    assert np.allclose((down - 1.6) / 4.0, np.round((down - 1.6) / 4.0), atol=1e-6)
+    assert runners.phase_of(down, peaks, 4.0) == pytest.approx(0.15, abs=1e-6)
+    assert runners.phase_of(peaks, down, 4.0) == pytest.approx(-0.15, abs=1e-6)
+
+
+def test_line_spectrum_tells_a_cycle_from_a_torus():
+    # a periodic signal (period 10: fundamental and harmonics) has harmonic lines only; a
+    # second incommensurate frequency (period 10/sqrt 2) shows as a line off the harmonics
+    t = np.linspace(0.0, 2000.0, 2 ** 15)
+    cycle = np.sin(2 * np.pi * t / 10) + 0.3 * np.sin(4 * np.pi * t / 10) ** 3
+    got = runners.line_spectrum(t, cycle, 10.0)
+    assert got["harmonic"] and not got["other"]
+    torus = cycle + 0.5 * np.sin(2 * np.pi * math.sqrt(2) * t / 10)
+    got = runners.line_spectrum(t, torus, 10.0)
+    assert any(p == pytest.approx(10 / math.sqrt(2), rel=0.01) for p, _ in got["other"])
+
+
+def test_dropped_terms_by_hand():
+    # B = 15, A = 1: 2 sqrt(15) = 7.746 and ln((64 - 1)/(sqrt(15) - 1)) = 3.088
+    assert runners.dropped_terms(1.0, 15.0) == pytest.approx(7.746 + 3.088, abs=2e-3)
+    # the slow branch at rate 1.25, the fast at 1: 7.746/1.25 + 3.088
+    assert runners.dropped_terms(1.0, 15.0, 1.25, 1.0) == pytest.approx(6.197 + 3.088,
+                                                                        abs=2e-3)
