@@ -63,3 +63,56 @@ def test_transition_matrix_from_counts():
         transition_matrix([[0, 0]])
     with pytest.raises(InputError):
         blahut_arimoto([[0.5, 0.4]])
+
+
+# --------------------------------------------------------------------------- soft output
+
+
+def _gaussian_binary_mi(d: float) -> float:
+    """I(X;Y) in bits for equiprobable X = +-d/2 and Y = X + N(0, 1), by quadrature of
+    the definition (independent of the quantiser)."""
+    y = np.linspace(-12 - d, 12 + d, 200_001)
+    f0 = np.exp(-0.5 * (y + d / 2) ** 2) / math.sqrt(2 * math.pi)
+    f1 = np.exp(-0.5 * (y - d / 2) ** 2) / math.sqrt(2 * math.pi)
+    mix = 0.5 * (f0 + f1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        integrand = 0.5 * (np.where(f0 > 0, f0 * np.log2(f0 / mix), 0)
+                           + np.where(f1 > 0, f1 * np.log2(f1 / mix), 0))
+    return float(np.trapezoid(integrand, y))
+
+
+def test_soft_capacity_of_a_gaussian_binary_channel():
+    """Quantised with 40 cells of 20 000 samples the estimate lies between the true MI
+    less the quantisation loss (below 0.02 bit here) and the true MI plus the stated bias
+    plus three bootstrap deviations."""
+    from hgchan.analysis.capacity import soft_capacity
+
+    rng = np.random.default_rng(1)
+    d = 2.0
+    sent = rng.integers(0, 2, 20_000)
+    y = sent * d - d / 2 + rng.normal(size=sent.size)
+    out = soft_capacity(np.exp(y), sent, 2, bins=40, bootstrap=20)
+    true = _gaussian_binary_mi(d)  # 0.486 bit
+    assert true - 0.02 <= out.mutual_information <= true + out.bias + 3 * out.std
+    assert out.capacity == pytest.approx(out.mutual_information, abs=1e-3)  # symmetric
+
+
+def test_soft_capacity_limits():
+    from hgchan.analysis.capacity import soft_capacity
+
+    rng = np.random.default_rng(2)
+    sent = rng.integers(0, 3, 3000)
+    # disjoint outputs per level: log2(3), less what the equal-count cells that straddle
+    # a gap lose (at most 2 of 75 cells mix two levels), never more (data processing)
+    apart = soft_capacity(10.0 ** sent * (1 + 0.01 * rng.random(sent.size)), sent, 3)
+    assert math.log2(3) - 0.05 <= apart.capacity <= math.log2(3) + 1e-9
+    exact = soft_capacity(10.0 ** np.repeat([0, 1, 2], 40), np.repeat([0, 1, 2], 40), 3,
+                          bins=3)  # cells that fall on the levels: the identity channel
+    assert exact.capacity == pytest.approx(math.log2(3), abs=1e-6)
+    same = soft_capacity(np.exp(rng.normal(size=sent.size)), sent, 3)
+    assert same.capacity <= 2 * same.bias + 3 * same.std
+    # windows without a period are one more output: all-erased carries nothing
+    none = soft_capacity(np.full(sent.size, np.nan), sent, 3)
+    assert none.capacity == pytest.approx(0.0, abs=1e-9)
+    with pytest.raises(InputError):
+        soft_capacity([1.0, 2.0], [0, 3], 3)

@@ -86,3 +86,6 @@ def test_compare_receivers_counts_the_flags_against_the_sent_symbols():
     assert row["flagged_right_share"] == row["flagged_right"] / row["flagged"]
     assert row["flagged"] >= row["errors"] - row["unflagged_errors"]
     assert row["uncertain_below"] == 0.2 and row["tail_slots"] == 0
+    # soft capacity: at most log2(3) bits a symbol, and per tau the same over the slot
+    assert 0 < row["soft_capacity"] <= __import__("math").log2(3) + 1e-9
+    assert row["soft_bits_per_tau"] == row["soft_capacity"] / 60.0

@@ -15,6 +15,21 @@ as one more output) estimates the channel's transition matrix
 Both are plug-in estimates: with few symbols per cell they are biased (a noiseless-looking
 channel from 50 symbols may still err), so read them with the SER interval beside them.
 
+Soft-output capacity
+--------------------
+The confusion matrix of an error-free cell is the identity, so its capacity is
+:math:`\log_2 M` by construction. :func:`soft_capacity` uses the channel's continuous
+output instead: the measured window period :math:`T_k` given the sent level (the strain
+estimate :math:`\hat E_k` of the ``formula`` decoders is a monotone function of it, so it
+carries the same information). :math:`\log T_k` is quantised into ``bins`` cells of equal
+pooled count (plus one cell for the windows without a period), and Blahut-Arimoto runs on
+that transition matrix: a lower bound on the memoryless channel's capacity that grows to it
+as the cells get finer (data processing), biased upwards by finite samples by about
+:math:`(M-1)(B-1)/(2N\ln 2)` bits (reported as ``bias``). The uncertainty is the standard
+deviation over bootstrap resamples of the windows. It is the capacity of the channel from
+one level to one window's period: a sequence decoder that models the previous symbol
+(``viterbi``) can exceed what it implies for a memoryless decoder, never the reverse.
+
 .. [1] R. Blahut, "Computation of channel capacity and rate-distortion functions",
    IEEE Trans. Inf. Theory 18 (1972) 460-473.
 """
@@ -28,7 +43,8 @@ import numpy as np
 
 from hgchan.errors import InputError
 
-__all__ = ["Capacity", "blahut_arimoto", "mutual_information", "transition_matrix"]
+__all__ = ["Capacity", "SoftCapacity", "blahut_arimoto", "mutual_information",
+           "soft_capacity", "transition_matrix"]
 
 
 @dataclass(frozen=True)
@@ -101,3 +117,71 @@ def blahut_arimoto(W: Any, *, tol: float = 1e-9, max_iter: int = 10_000) -> Capa
         p /= p.sum()
     D = _divergences(W, p @ W)
     return Capacity(float(max(0.0, p @ D)), p, it, float(gap))
+
+
+@dataclass(frozen=True)
+class SoftCapacity:
+    """Capacity from the soft output (module docstring), in bits per symbol.
+
+    Attributes:
+        capacity: Blahut-Arimoto capacity of the quantised channel.
+        mutual_information: the same with uniform inputs (what the link sends).
+        std: standard deviation of ``capacity`` over bootstrap resamples.
+        bias: the plug-in estimate's expected upward bias, (M-1)(B-1)/(2 N ln 2).
+        bins: quantisation cells of the finite outputs (one more holds the erasures).
+        symbols: windows used.
+    """
+
+    capacity: float
+    mutual_information: float
+    std: float
+    bias: float
+    bins: int
+    symbols: int
+
+    def to_record(self) -> dict[str, Any]:
+        return {"capacity": self.capacity, "mutual_information": self.mutual_information,
+                "std": self.std, "bias": self.bias, "bins": self.bins,
+                "symbols": self.symbols}
+
+
+def _soft_counts(cells: np.ndarray, sent: np.ndarray, radix: int, n_cells: int
+                 ) -> np.ndarray:
+    counts = np.zeros((radix, n_cells))
+    np.add.at(counts, (sent, cells), 1.0)
+    return counts
+
+
+def soft_capacity(output: Any, sent: Any, radix: int, *, bins: int | None = None,
+                  log: bool = True, bootstrap: int = 50, seed: int = 0) -> SoftCapacity:
+    r"""Capacity of the channel from sent level ``sent[k]`` to continuous ``output[k]``
+    (a window period; ``nan``: nothing measured), module docstring. ``bins`` defaults to
+    ``N // 40`` cells, between 4 and 64; ``log`` quantises :math:`\log` output."""
+    x = np.asarray(output, dtype=float)
+    sent = np.asarray(sent, dtype=int)
+    if x.ndim != 1 or sent.shape != x.shape or x.size == 0:
+        raise InputError("output", x.shape, "must be one value per sent symbol")
+    if np.any((sent < 0) | (sent >= radix)):
+        raise InputError("sent", sent.tolist()[:10], f"must lie in [0, {radix})")
+    n = x.size
+    B = int(np.clip(n // 40, 4, 64)) if bins is None else int(bins)
+    if B < 1:
+        raise InputError("bins", bins, "must be a positive integer")
+    ok = np.isfinite(x) & ((x > 0) if log else True)
+    v = np.log(x[ok]) if log else x[ok]
+    cells = np.full(n, B, dtype=int)  # the last cell: no output
+    if v.size:
+        edges = np.unique(np.quantile(v, np.linspace(0, 1, B + 1)[1:-1]))
+        cells[ok] = np.searchsorted(edges, v, side="right")
+
+    def estimate(idx: np.ndarray) -> tuple[float, float]:
+        W = transition_matrix(_soft_counts(cells[idx], sent[idx], radix, B + 1))
+        mi = mutual_information(W) if W.shape[0] == radix else float("nan")
+        return blahut_arimoto(W, tol=1e-7).capacity, mi
+
+    cap, mi = estimate(np.arange(n))
+    rng = np.random.default_rng(seed)
+    boot = [estimate(rng.integers(0, n, n))[0] for _ in range(int(bootstrap))]
+    std = float(np.std(boot, ddof=1)) if len(boot) > 1 else float("nan")
+    bias = (radix - 1) * B / (2.0 * n * np.log(2.0))
+    return SoftCapacity(float(cap), float(mi), std, float(bias), B, n)

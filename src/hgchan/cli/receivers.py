@@ -82,6 +82,7 @@ def compare_receivers(scene: Any, protocol: Any, receivers: list[str], decoders:
     and per hour at ``t_react`` seconds, with the decoder's tail slots counted), time."""
     import numpy as np
 
+    from hgchan.analysis.capacity import soft_capacity
     from hgchan.analysis.statistics import wilson_interval
     from hgchan.decoder import make_decoder
     from hgchan.link import decision_status, send_symbols
@@ -111,6 +112,8 @@ def compare_receivers(scene: Any, protocol: Any, receivers: list[str], decoders:
             slots = (n_symbols + tx.tail) / n_symbols
             rate = math.log2(protocol.radix) * (1 - ci.estimate) / (
                 (protocol.dtau + protocol.guard) * slots)
+            soft = soft_capacity(decoded.periods, symbols, protocol.radix)
+            slot_tau = (protocol.dtau + protocol.guard) * slots
             rows.append({
                 "receiver": receiver, "decoder": decoder, "symbols": n_symbols,
                 "errors": errors,
@@ -121,6 +124,12 @@ def compare_receivers(scene: Any, protocol: Any, receivers: list[str], decoders:
                 "uncertain_below": protocol.uncertain_below,
                 "tail_slots": tx.tail,
                 "bits_per_tau": rate, "bits_per_hour": rate * 3600.0 / t_react,
+                "soft_capacity": soft.capacity, "soft_capacity_std": soft.std,
+                "soft_capacity_bias": soft.bias, "soft_mutual_information":
+                soft.mutual_information, "soft_bins": soft.bins,
+                "soft_bits_per_tau": soft.capacity / slot_tau,
+                "rate_to_soft_capacity": (rate / (soft.capacity / slot_tau)
+                                          if soft.capacity > 0 else None),
                 "t_react_s": t_react,
                 "receive_s_per_symbol": (t1 - t0) / n_symbols,
                 "decode_s_per_symbol": (t2 - t1) / n_symbols,
@@ -216,6 +225,7 @@ def compare_receivers_command(
                             f"measurement noise {sc.measurement_noise:g}, {symbols} symbols")
         for col in ("receiver", "decoder", "errors", "SER", "95 % interval",
                     "errors unflagged", "flagged right", "bits/tau",
+                    "soft C bits/sym", "soft C bits/tau",
                     f"bits/h (t_react {t_react:g} s)", "ms/symbol"):
             table.add_column(col, justify="left" if col in ("receiver", "decoder")
                              else "right")
@@ -228,10 +238,20 @@ def compare_receivers_command(
                           f"[{fmt(r['ser_low'], '.2g')}, {fmt(r['ser_high'], '.2g')}]",
                           share(r["unflagged_errors"], r["unflagged_error_share"]),
                           share(r["flagged_right"], r["flagged_right_share"]),
-                          fmt(r["bits_per_tau"], ".4f"), fmt(r["bits_per_hour"], ".3g"),
+                          fmt(r["bits_per_tau"], ".4f"),
+                          f"{fmt(r['soft_capacity'], '.3f')} ± "
+                          f"{fmt(r['soft_capacity_std'], '.2g')}",
+                          fmt(r["soft_bits_per_tau"], ".4f"), fmt(r["bits_per_hour"], ".3g"),
                           fmt(1e3 * (r["receive_s_per_symbol"] + r["decode_s_per_symbol"]),
                               ".3g"))
-        console(min_width=120).print(table)
+        console(min_width=160).print(table)
+        out = console(min_width=120)
+        out.print(f"flags: a window is flagged when its status is not 'ok' ('uncertain' below "
+                  f"confidence {pr.uncertain_below:g}); 'errors unflagged' are wrong "
+                  "decisions reported 'ok', 'flagged right' flagged windows decoded right. "
+                  "soft C: Blahut-Arimoto capacity of sent level -> window period, "
+                  "log T in equal-count cells (hgchan.analysis.capacity.soft_capacity), "
+                  "± bootstrap std; bits/tau counts the decoder's tail slots")
         if prediction is not None:
             _render_theory(prediction)
         if theory_plot is not None:
