@@ -252,12 +252,12 @@ def _full_plot(data: dict[str, Any], path: Path) -> Path:
         ax.plot(X[keep], Y[keep], lw=0.8, label=name)
     ax.set_xlabel("X")
     ax.set_ylabel("Y")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper right")
     ax_w.plot(data["t"], data["width"][:, 0], color="k", lw=1, label="a1")
     ax_w.plot(data["t"], data["width"][:, 1], color="tab:red", lw=1, ls="--", label="a2")
     ax_w.set_xlabel("tau")
     ax_w.set_ylabel("width / a0")
-    ax_w.legend(fontsize=8)
+    ax_w.legend(**LEGEND_STYLE)
     if "psd" in data:
         f, p = np.asarray(data["psd_f"]), np.asarray(data["psd"])
         ok = (f > 0) & (p > 0)
@@ -269,7 +269,7 @@ def _full_plot(data: dict[str, Any], path: Path) -> Path:
                              label="n / T" if n == 1 else None)
         ax_s.set_xlim(0, min(f.max(), 12 / T) if np.isfinite(T) and T > 0 else None)
         ax_s.set_xlabel("frequency (1/tau)")
-        ax_s.legend(fontsize=8)
+        ax_s.legend(fontsize=8, loc="upper right")
     fig.suptitle("supplement full_plot: phase planes in the gels and the water")
     return save_figure(fig, path)
 

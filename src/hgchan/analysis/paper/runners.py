@@ -453,7 +453,7 @@ def full_plots(settings: Settings) -> list[FigureResult]:
     spreads = {k: _period_and_spread(full.t, v, settle) for k, v in located.items()}
     worst = max((s for _, s in spreads.values()), default=math.nan)
     late = full.t >= settle
-    lines = line_spectrum(full.t[late], full.width[late, 0], T)
+    lines = line_spectrum(full.t[late], full.width[late, 0], T, count=20, min_relative=1e-3)
     other = lines["other"] if lines["conclusive"] else []
     quasi = bool(other)
     limit = not quasi and math.isfinite(worst) and worst < 1e-3
@@ -489,8 +489,8 @@ def full_plots(settings: Settings) -> list[FigureResult]:
          "spreads": {k: s for k, (_, s) in spreads.items()},
          "lines": [[p, w] for p, w in lines["lines"]],
          "other_lines": [[p, w] for p, w in other]},
-        tolerance="a line counts as harmonic within one Welch bin of n/T; a limit cycle "
-                  "repeats its period to 1e-3 or better"),
+        tolerance="the 20 strongest lines above 1e-3 of the largest; harmonic within one "
+                  "bin of n/T; a limit cycle repeats its period to 1e-3 or better"),
         Claim("supp. fig. full_plot (hgchan)", "one period shared by the seven points (the "
               "gels lock)", "periods " + ", ".join(f"{p:.4g}" for p in periods.values()),
               "reproduced" if max(periods.values()) / min(periods.values()) - 1 < 0.01
@@ -760,12 +760,16 @@ def chaos_plot(settings: Settings) -> FigureResult:
         tr = simulate_state(coupled_system_scene(1.0, 3.0, k, q), duration)
         T1, T2, *_ = measure_periods(tr.t, tr.Y, settle)
         late = tr.t >= settle
-        broad = math.nan
+        broad, off = math.nan, math.nan
         if np.ptp(tr.Y[late, 0]) > 1e-6:
             s = welch_psd(tr.t[late], tr.Y[late, 0], segments=4)
             broad = s.broadband_fraction()
             spectra[q] = (s.period, s.psd)
-        rows.append((q, T1, T2, broad))
+            if math.isfinite(T1):
+                ls = line_spectrum(tr.t[late], tr.Y[late, 0], T1, count=20,
+                                   min_relative=1e-3)
+                off = len(ls["other"]) if ls["conclusive"] else math.nan
+        rows.append((q, T1, T2, broad, off))
         traces[q] = (tr.t, tr.X, tr.Y)
     r0 = rows[0][1] / rows[0][2]
     claims = [Claim(
@@ -775,7 +779,7 @@ def chaos_plot(settings: Settings) -> FigureResult:
         "reproduced" if abs(r0 / k - 1) < 1e-3 else "differs",
         f"the rate ratio k = {k:g} sets T1/T2 (time rescaling)", r0,
         tolerance="T1/T2 = k to 1e-3 (a rate only rescales time; crossing interpolation)")]
-    middle = [(q, T1 / T2, b) for q, T1, T2, b in rows[1:-1]]
+    middle = [(q, T1 / T2, b) for q, T1, T2, b, _ in rows[1:-1]]
     integer = [(q, r) for q, r, _ in middle if math.isfinite(r) and r > 1.5
                and abs(r - round(r)) < 0.02]
     claims.append(Claim(
@@ -786,22 +790,35 @@ def chaos_plot(settings: Settings) -> FigureResult:
         (f"integer ratios at Q = {', '.join(f'{q:g}' for q, _ in integer)}" if integer
          else "no integer ratio >= 2 between Q = 0 and the largest Q"),
         float(len(integer)), tolerance="|T1/T2 - n| < 0.02 for an integer n >= 2"))
-    broad = [(q, b) for q, _, b in middle if math.isfinite(b)]
-    worst = max(broad, key=lambda x: x[1]) if broad else (math.nan, math.nan)
+    broad = [(q, b, o) for q, _, _, b, o in rows[1:-1] if math.isfinite(b)]
+    worst = max(broad, key=lambda x: x[1]) if broad else (math.nan, math.nan, math.nan)
     chaotic = math.isfinite(worst[1]) and worst[1] > 0.05
+    quasi = [q for q, _, o in broad if math.isfinite(o) and o > 0]
+    if chaotic:
+        verdict = "reproduced"
+        detail = f"a continuum at Q = {worst[0]:g} ({worst[1]:.2g} of the power off the lines)"
+    elif quasi:
+        verdict = "reproduced"
+        detail = (f"quasi-periodic at Q = {', '.join(f'{q:g}' for q in quasi)} (lines off the "
+                  f"harmonics of 1/T1); no continuum at any Q (at most {worst[1]:.2g} of the "
+                  "power off the 20 strongest lines): the chaos stays 'potential'")
+    else:
+        verdict = "differs"
+        detail = (f"line spectra of one period at every Q of the grid (at most "
+                  f"{worst[1]:.2g} of the power off the lines): neither quasi-periodic nor "
+                  "chaotic")
     claims.append(Claim(
         "supp. fig. chaos_plot caption", "a power spectral density plot ... showing the "
         "breakdown of periodic limit cycle dynamics when Q = 0 into quasiperiodicity with "
         "potential chaos in the form of a strange attractor as Q is increased",
-        "broadband share of the PSD of Y1: " + ", ".join(
-            f"{b:.2g} at Q = {q:g}" for q, b in broad),
-        "reproduced" if chaotic else "differs",
-        (f"a continuum at Q = {worst[0]:g} ({worst[1]:.2g} of the power off the lines)"
-         if chaotic else f"line spectra at every Q of the grid (at most {worst[1]:.2g} of "
-         "the power off the 20 strongest lines): no sign of chaos"), worst[1],
-        tolerance="a continuum: over 5 % of the power farther than 3 bins from the 20 "
-                  "strongest lines"))
-    q, T1, T2, _ = rows[-1]
+        "PSD of Y1, lines off the harmonics of 1/T1 and broadband share: " + ", ".join(
+            f"{o:g} and {b:.2g} at Q = {q:g}" for q, b, o in broad), verdict, detail,
+        worst[1], {"Q": [q for q, _, _ in broad], "broadband": [b for _, b, _ in broad],
+                   "other_lines": [o for _, _, o in broad]},
+        tolerance="quasi-periodic: a line (above 1e-3 of the strongest) more than one bin "
+                  "off every harmonic of 1/T1; a continuum: over 5 % of the power farther "
+                  "than 3 bins from the 20 strongest lines"))
+    q, T1, T2, _, _ = rows[-1]
     if math.isfinite(T1 / T2):
         claims.append(Claim(
             "supp. fig. chaos_plot", "At large Q, the system functions as a single "
@@ -970,9 +987,10 @@ def t1_t2_plot(settings: Settings) -> FigureResult:
         + f"; equal at {len(agree)} of {len(pairs)} oscillating Q",
         "reproduced" if len(agree) == len(pairs) and pairs else "differs",
         "every predicted n is the simulated ratio" if len(agree) == len(pairs) else
-        "predicted n " + ", ".join(str(pn) for _, pn, sn, _ in locked if pn != sn)
+        "predicted n " + ", ".join(str(pn) for _, pn, sn, _ in pairs if pn != sn)
         + " where the simulation locks at " + ", ".join(
-            str(sn) for _, pn, sn, _ in locked if pn != sn),
+            str(sn) for _, pn, sn, _ in pairs if pn != sn) + " (Q = " + ", ".join(
+            f"{q:.3g}" for q, pn, sn, _ in pairs if pn != sn) + ")",
         float(len(agree)) / len(pairs) if pairs else None,
         {"Q": [q for q, *_ in pairs], "n_predicted": [pn for _, pn, _, _ in pairs],
          "n_simulated": [sn for _, _, sn, _ in pairs], "ratio": [r for *_, r in pairs]},
