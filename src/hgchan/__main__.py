@@ -1,3 +1,3 @@
-from hgchan.cli import main
+from hgchan._start import main
 
 main()

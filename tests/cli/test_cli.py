@@ -166,8 +166,9 @@ def test_errors_exit_codes_numerical_and_interrupt(monkeypatch):
     monkeypatch.setattr(hgchan.link, "send", interrupt)
     result = run("send", "PRR")
     assert result.exit_code == 130
-    assert result.stderr.strip() == "interrupted"
-    assert "Traceback" not in result.output
+    line = result.stderr.strip()
+    assert line.startswith("interrupted (SIGINT) in send, before its first result"), line
+    assert len(line.splitlines()) == 1 and "Traceback" not in result.output
 
 
 # --------------------------------------------------------------------------- simulate
@@ -235,7 +236,7 @@ def test_version():
 def test_help_is_light():
     code = ("import sys; sys.argv = ['hgchan', '--help']\n"
             "import hgchan.cli as c\n"
-            "try:\n    c.main()\nexcept SystemExit:\n    pass\n"
+            "try:\n    c.run()\nexcept SystemExit:\n    pass\n"
             "print([m for m in ('numba', 'numpy', 'matplotlib', 'hgchan.link', "
             "'hgchan.channel') if m in sys.modules])")
     env = {**os.environ, "PYTHONPATH": str(SRC)}

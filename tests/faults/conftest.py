@@ -39,8 +39,9 @@ if warm:  # run once here (output dropped): imports and compiled kernels are the
     os.dup2(null, 1)
     os.dup2(null, 2)
     sys.argv = ["hgchan", *warm]
-    try:
-        runpy.run_module("hgchan", run_name="__main__")
+    try:  # the CLI without the entry point (whose last step ends the process)
+        from hgchan.cli import run
+        run()
     except BaseException:
         pass
     sys.stdout.flush()

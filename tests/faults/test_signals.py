@@ -3,8 +3,7 @@
 What must hold (issue 10, items 2, 3 and 6):
 
 - SIGINT and SIGTERM stop a sweep with exit 128 + the signal number (130 for SIGINT, 143
-  for SIGTERM; 130 is accepted for SIGTERM too, the code of Ctrl-C) and one
-  ``interrupted ...`` line; the cells committed before stay, the file passes
+  for SIGTERM) and one ``interrupted (SIGNAME) ...`` line; the cells committed before stay, the file passes
   ``PRAGMA integrity_check``, the invocation is recorded ``interrupted`` (not ``running``),
   and the same command resumes: it skips exactly the kept cells and computes the rest;
 - after SIGKILL of a ``-j 2`` sweep's main process its workers are gone within a few
@@ -66,8 +65,8 @@ def test_interrupt_keeps_cells_and_resumes(hgchan, tmp_path, sig, workers):
     finally:
         if proc.poll() is None:
             proc.kill()
-    codes = {130} if sig == signal.SIGINT else {130, 143}
-    assert proc.returncode in codes, err
+    assert proc.returncode == 128 + sig, err   # 143 for SIGTERM, never reported as SIGINT
+    assert signal.Signals(sig).name in err, err
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "interrupted" in lines[0], err
     deadline = time.monotonic() + 5
@@ -113,3 +112,67 @@ def test_sigkill_of_a_pool_sweep_takes_its_workers_and_is_reported(hgchan, tmp_p
     assert (data["cells_skipped"], data["cells_computed"]) == (kept, CELLS - kept)
     again = hgchan.run(*sweep_args(db, 1), "--json")       # said once, not every run
     assert again.returncode == 0 and "died" not in again.stderr, again.stderr
+
+
+# ----------------------------------------------------------------- every signal, any moment
+# (issue 21 item 4) ``send`` of a message that takes a few CPU seconds, stopped at points of
+# its CPU time: during the imports (0.15 s), while the inputs load and kernels load (0.6 s),
+# inside the integration (1.2 s); each signal its own code and name, one line, no traceback
+MOMENTS = [0.15, 0.6, 1.2]
+SEND = ["send", "SOFT MATTER IS FUN TO SIMULATE", "--set", "dtau=250"]
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP],
+                         ids=["SIGINT", "SIGTERM", "SIGHUP"])
+@pytest.mark.parametrize("cpu", MOMENTS)
+def test_every_stop_signal_at_any_moment_has_its_code_and_one_line(hgchan, sig, cpu):
+    proc = hgchan.start(*SEND)
+    try:
+        hgchan.wait_cpu(proc, cpu)
+        if proc.poll() is not None:
+            pytest.skip("the run ended before the signal")
+        proc.send_signal(sig)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 128 + sig, (proc.returncode, err)
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1, err
+    assert lines[0].startswith(f"interrupted ({signal.Signals(sig).name})"), err
+    assert "Traceback" not in err
+    # how far it got: the simulated time, or the stage it was in, and the time taken
+    assert ("at tau = " in lines[0]) or ("while starting" in lines[0]) or (
+        "before its first result" in lines[0]), lines[0]
+
+
+def test_a_second_ctrl_c_while_stopping_keeps_the_code_and_the_line(hgchan):
+    proc = hgchan.start(*SEND)
+    try:
+        hgchan.wait_cpu(proc, 1.2)
+        proc.send_signal(signal.SIGINT)
+        time.sleep(0.01)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    if proc.returncode == 0:
+        pytest.skip("the run ended before the signals")
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and err.count("interrupted") == 1, err
+
+
+def test_a_signal_after_the_output_was_written_still_has_its_code(hgchan):
+    """The moment after a command has finished (its output written) and before the process
+    ends: the entry point's last step, driven directly (a signal cannot be timed to land
+    there from outside)."""
+    import subprocess
+    import sys
+
+    code = ("from hgchan import _start, signals; signals.install(); print('output'); "
+            "signals.received(15); _start._finish(0)")
+    done = subprocess.run([sys.executable, "-c", code], env=hgchan.env, capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 143 and done.stdout == "output\n", done
+    assert "after the command finished" in done.stderr and "SIGTERM" in done.stderr

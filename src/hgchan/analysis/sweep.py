@@ -1156,7 +1156,9 @@ class _Signals:
 
         from hgchan.errors import Interrupted
 
-        number = self.received or signal.SIGINT
+        from hgchan import signals
+
+        number = self.received or signals.last() or signal.SIGINT
         return Interrupted(f"interrupted ({signal.Signals(number).name}) after {done}",
                            128 + int(number))
 

@@ -73,22 +73,26 @@ def compiled_or_cached(entry: Any, args: tuple) -> bool:
 
 @contextmanager
 def interrupt_flag() -> Iterator[list[int]]:
-    """While active, SIGINT and SIGTERM set a flag (the list gets the signal's number)
-    instead of raising inside compiled code; a second Ctrl-C raises at once. Outside the
-    main thread it does nothing, and a signal the process ignores stays ignored."""
+    """While active, the stop signals (SIGINT, SIGTERM, SIGHUP, SIGQUIT) set a flag (the
+    list gets the signal's number) instead of raising inside compiled code; a second
+    Ctrl-C raises at once. Outside the main thread it does nothing, and a signal the
+    process ignores stays ignored."""
     flag: list[int] = []
     if threading.current_thread() is not threading.main_thread():
         yield flag
         return
 
+    from hgchan import signals
+
     def handler(signum: int, frame: Any) -> None:
+        signals.received(signum)
         if flag and signum == signal.SIGINT:
             raise KeyboardInterrupt
         flag.append(signum)
 
     # a signal the process ignores stays ignored (a job started with ``nohup`` or ``&`` in
     # a script ignores SIGINT, and must not stop at Ctrl-C inside an integration only)
-    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)
+    old = {s: signal.getsignal(s) for s in signals.STOP_SIGNALS
            if signal.getsignal(s) is not signal.SIG_IGN}
     try:
         for s in old:
@@ -119,8 +123,10 @@ def preparing(t_end: float, what: str) -> Iterator[None]:
     try:
         yield
     except KeyboardInterrupt as exc:
-        code = int(getattr(exc, "exit_code", 130))
-        signum = code - 128 if code - 128 in (signal.SIGINT, signal.SIGTERM) else signal.SIGINT
+        from hgchan import signals
+
+        code = signals.code_of(exc)
+        signum = code - 128 if code - 128 in signals.STOP_SIGNALS else signal.SIGINT
         line = stopped_line(signum, 0.0, t_end, f"{what}, preparing",
                             time.perf_counter() - start)
         raise Interrupted(line, code) from None

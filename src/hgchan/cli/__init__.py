@@ -68,20 +68,13 @@ def _root(
     """
 
 
-def _terminated(signum: int, frame: object) -> None:
-    """SIGTERM outside an integration: stop like Ctrl-C, exit 143 (inside one, the
-    integrator's own handler says how far it got)."""
-    from hgchan.errors import Interrupted
-
-    raise Interrupted("interrupted (SIGTERM)", 143)
+def run() -> None:
+    """Run the CLI on ``sys.argv`` (the stop signals are :func:`hgchan._start.main`'s)."""
+    app(prog_name="hgchan")
 
 
 def main() -> None:
-    """Entry point of the ``hgchan`` console script (and of ``python -m hgchan.cli``)."""
-    import signal
+    """Entry point (``python -m hgchan.cli``): the stop signals first, then :func:`run`."""
+    from hgchan._start import main as start
 
-    try:
-        signal.signal(signal.SIGTERM, _terminated)
-    except (ValueError, OSError):  # not the main thread: keep the default
-        pass
-    app(prog_name="hgchan")
+    start()

@@ -1,5 +1,5 @@
 """``python -m hgchan.cli COMMAND ...``: the same as the ``hgchan`` console script."""
 
-from hgchan.cli import main
+from hgchan._start import main
 
 main()

@@ -115,11 +115,17 @@ def reported(func: F) -> F:
     """Decorator of every command: errors become one-line messages and exit codes."""
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
+        from hgchan import signals
+
+        signals.progress(f"in {func.__name__.replace('_', '-')}, before its first result")
         try:
             return func(*args, **kwargs)
         except KeyboardInterrupt as exc:  # hgchan.errors.Interrupted says how far it got
-            error_line(str(exc) or "interrupted")
-            raise typer.Exit(getattr(exc, "exit_code", 130)) from None
+            from hgchan import signals
+
+            signals.hold()
+            error_line(signals.stopped_line(exc))
+            raise typer.Exit(signals.code_of(exc)) from None
         except Exception as exc:
             if type(exc).__module__.split(".")[0] in ("typer", "click"):
                 raise  # typer.Exit, usage errors: HgchanGroup reports those
@@ -197,9 +203,21 @@ class HgchanGroup(TyperGroup):
                 sys.exit(exc.exit_code)  # type: ignore[attr-defined]
             error_line(usage_line(exc, argv))
             sys.exit(2)
-        except typer.Abort:
-            error_line("interrupted")
-            sys.exit(130)
+        except typer.Abort as exc:  # a Ctrl-C outside a command's own handler
+            from hgchan import signals
+
+            signals.hold()
+            cause = exc.__cause__ if isinstance(exc.__cause__, KeyboardInterrupt) else exc
+            error_line(signals.stopped_line(cause))
+            sys.exit(signals.code_of(cause))
+        from hgchan import signals
+
+        if signals.last() is not None and not signals.held():
+            # typer turns a Ctrl-C outside a command's body (parsing, option callbacks)
+            # into a silent exit 130: say it, with the signal's own code
+            signals.hold()
+            error_line(signals.stopped_line(KeyboardInterrupt()))
+            sys.exit(signals.code_of(KeyboardInterrupt()))
         sys.exit(rv if isinstance(rv, int) else 0)
 
 
