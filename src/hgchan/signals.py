@@ -95,20 +95,25 @@ def received(signum: int) -> None:
     _received.append(int(signum))
 
 
+def _set_all(handler: Any) -> None:
+    """``handler`` for every stop signal the process does not ignore (main thread only)."""
+    if threading.current_thread() is not threading.main_thread():
+        return
+    for s in STOP_SIGNALS:
+        try:
+            if signal.getsignal(s) is not signal.SIG_IGN:
+                signal.signal(s, handler)
+        except (ValueError, OSError):
+            pass
+
+
 def install() -> None:
     """Each stop signal raises :class:`~hgchan.errors.Interrupted` (module docstring). A
     signal the process ignores stays ignored (``nohup`` ignores SIGHUP)."""
     global _held, _started
     _held = False
     _started = time.monotonic()
-    if threading.current_thread() is not threading.main_thread():
-        return
-    for s in STOP_SIGNALS:
-        try:
-            if signal.getsignal(s) is not signal.SIG_IGN:
-                signal.signal(s, _raise)
-        except (ValueError, OSError):
-            pass
+    _set_all(_raise)
 
 
 def held() -> bool:
@@ -120,14 +125,7 @@ def hold() -> None:
     """From now on a stop signal is noted, not raised: the command is stopping or done."""
     global _held
     _held = True
-    if threading.current_thread() is not threading.main_thread():
-        return
-    for s in STOP_SIGNALS:
-        try:
-            if signal.getsignal(s) is not signal.SIG_IGN:
-                signal.signal(s, _note_only)
-        except (ValueError, OSError):
-            pass
+    _set_all(_note_only)
 
 
 def ignore() -> None:
