@@ -50,25 +50,50 @@ def fig2_figure(data: dict[str, Any]) -> Any:
     profiles, snaps = data["profiles"], np.asarray(data["snapshot_t"], dtype=float)
     picks = profile_picks(snaps, float(data.get("period", np.nan)))
     cmap = plt.get_cmap("viridis")
-    for ax, species in ((axes[1], "Y"), (axes[2], "X"), (axes[3], "Phi")):
+    ell = data["ell"]
+    for ax, species in ((axes[1], "Y"), (axes[2], "X")):
         for j, k in enumerate(picks):
             p = profiles[k]
             colour = cmap(j / max(1, len(picks) - 1))
             ax.plot(p["x"], p[species], color=colour, lw=1.2, label=f"tau = {snaps[k]:.0f}")
             gel = np.isfinite(p["Phi"])  # the gels' cells (Phi is nan in the water)
-            if gel.any() and species != "Phi":
-                left = p["x"][gel & (p["x"] < 0.5 * data["ell"])]
-                right = p["x"][gel & (p["x"] > 0.5 * data["ell"])]
+            if gel.any():
+                left = p["x"][gel & (p["x"] < 0.5 * ell)]
+                right = p["x"][gel & (p["x"] > 0.5 * ell)]
                 for xs in (left, right):
                     if xs.size:
                         ax.axvspan(xs.min(), xs.max(), color=colour, alpha=0.06, lw=0)
-        ax.set_xlim(0, data["ell"])
+        ax.set_xlim(0, ell)
         ax.set_ylabel(f"{species}(x)")
-        ax.set_xlabel("x / a0 (gels shaded)" if species != "Phi" else
-                      "x / a0 (Phi in the gels only)")
+        ax.set_xlabel("x / a0 (gels shaded)")
     if len(picks):
         axes[1].legend(fontsize=7, ncol=len(picks))
-    axes[3].set_title("gel composition Phi(x) = phi/phi00", fontsize=9, loc="left")
+    # the gels are thin against the container: Phi across each gel, from its wall, at the
+    # snapshots where it varies most across gel 1 (mid-switch), else the picks above
+    ax = axes[3]
+    spread = np.array([np.ptp(p["Phi"][np.isfinite(p["Phi"]) & (p["x"] < 0.5 * ell)])
+                       if np.any(np.isfinite(p["Phi"]) & (p["x"] < 0.5 * ell)) else 0.0
+                       for p in profiles])
+    varied = np.flatnonzero(spread > 1e-3)
+    phi_picks = np.sort(varied[np.argsort(spread[varied])[::-1][:4]]) if varied.size else picks
+    for j, k in enumerate(phi_picks):
+        p = profiles[k]
+        colour = plt.get_cmap("plasma")(j / max(1, len(phi_picks) - 1))
+        gel = np.isfinite(p["Phi"])
+        for side, ls in (("left", "-"), ("right", "--")):
+            cells = gel & ((p["x"] < 0.5 * ell) if side == "left" else (p["x"] > 0.5 * ell))
+            if not cells.any():
+                continue
+            depth = p["x"][cells] if side == "left" else ell - p["x"][cells]
+            order = np.argsort(depth)
+            ax.plot(depth[order], p["Phi"][cells][order], color=colour, lw=1.2, ls=ls,
+                    label=f"tau = {snaps[k]:.1f}" if side == "left" else None)
+    if len(phi_picks):
+        ax.legend(fontsize=7, ncol=len(phi_picks), loc="center right")
+    ax.set_xlabel("distance from the gel's wall / a0 (gel 1 solid, gel 2 dashed)")
+    ax.set_ylabel("Phi")
+    ax.set_title("gel composition Phi = phi/phi00 across each gel, at the snapshots where it "
+                 "varies most (mid-switch)", fontsize=9, loc="left")
     axes[4].plot(t, data["Y_walls"][:, 0], color="k", lw=1, label="Y at x = 0")
     axes[4].plot(t, data["Y_walls"][:, 1], color="tab:red", lw=1, ls="--", label="Y at x = L")
     peaks = np.asarray(data.get("peaks", []))
