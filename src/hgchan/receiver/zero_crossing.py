@@ -50,6 +50,15 @@ of the record) the extremes :math:`\max w - \min w` are used. A global (not runn
 means a stretch of the record where the gel stops oscillating is not amplified into noise
 crossings.
 
+A linear baseline drift (a sensor's creeping zero, :mod:`hgchan.receiver.sensor`) would
+widen these global percentiles and shift the envelope away from the running mean at both
+ends of the record (a drift of a quarter of the swing confirmed 84 of 349 crossings, of
+either sign). The record's time-weighted least-squares line is therefore removed first when it spans
+more than :data:`DRIFT_FRACTION` of the detrended swing; a clean message's own line spans
+under 0.6 % (measured on six random 60-symbol messages at dtau 60 and 250), so those
+records are left untouched. The running mean of a line is the line itself, so the
+crossings do not move away from the ends.
+
 The trigger bands come from the record's *actual* swing: the robust envelope
 :math:`L = P_1`, :math:`H = P_{99}` (the extremes :math:`\min w`, :math:`\max w` when
 these coincide: pulses shorter than 1 % of the record), :math:`S = H - L`. With
@@ -122,6 +131,8 @@ __all__ = ["DEFAULT_HYSTERESIS", "ESTIMATORS", "ZeroCrossingReceiver", "find_upw
 ESTIMATORS = ("median", "mean")
 
 _MIN_HYSTERESIS = 1e-10  # relative to the swing: keeps round-off of the mean from counting
+#: a record's least-squares line is removed when it spans more than this of the swing
+DRIFT_FRACTION = 0.1
 _FIRST_PASS_HYSTERESIS = 0.1
 DEFAULT_HYSTERESIS = 0.25
 
@@ -270,12 +281,35 @@ def _envelope(t: np.ndarray, w: np.ndarray) -> tuple[float, float]:
     return lo, hi
 
 
+def _detrended(t: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """``w`` less its least-squares line where that spans more than
+    :data:`DRIFT_FRACTION` of the detrended swing (module docstring), else ``w``."""
+    tc = t - 0.5 * (t[0] + t[-1])
+    # time weights (trapezoid rule): jump pairs and bursts of samples count by the time
+    # they cover, not by their number
+    wt = 0.5 * (np.diff(tc, prepend=tc[0]) + np.diff(tc, append=tc[-1]))
+    if not wt.sum() > 0:
+        return w
+    tm = float(np.dot(wt, tc)) / float(wt.sum())
+    var = float(np.dot(wt, (tc - tm) ** 2))
+    if not var > 0:
+        return w
+    slope = float(np.dot(wt, (tc - tm) * w)) / var
+    line = slope * (tc - tm)
+    rest = w - line
+    s = _swing(t, rest)[0]
+    if not abs(slope) * (t[-1] - t[0]) > DRIFT_FRACTION * s:
+        return w
+    return rest
+
+
 def _crossings(t: np.ndarray, w: np.ndarray, mean_window: float | None,
                h: float) -> tuple[np.ndarray, float, np.ndarray]:
     """Crossings, the mean window used and the trigger's candidates, for a validated trace."""
     none = np.empty(0)
     if t.size < 2 or not t[-1] > t[0]:
         return none, float("nan") if mean_window is None else mean_window, none
+    w = _detrended(t, w)
     s, mid = _swing(t, w)
     if not s > 0:  # constant signal (up to isolated glitches)
         return none, float("inf") if mean_window is None else mean_window, none
