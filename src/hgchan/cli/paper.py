@@ -61,9 +61,14 @@ def paper(
     report = run_paper(quick=quick, only=names, on_runner=progress)
     from hgchan.plotting.paper import draw
 
+    import time
+
+    t0, c0 = time.perf_counter(), time.process_time()
     for figure in report.figures:
         path = draw(figure, out)
         figure.image = path.name if path is not None else None
+    err.print(f"figures: {sum(1 for f in report.figures if f.image)} drawn in "
+              f"{time.perf_counter() - t0:.1f} s wall, {time.process_time() - c0:.1f} s CPU")
     md, js = write_report(report, out)
     if json_:
         data = report.to_dict()

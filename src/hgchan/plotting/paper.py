@@ -289,7 +289,7 @@ def _full_plot(data: dict[str, Any], path: Path) -> Path:
         ax_s.semilogy(f[ok], p[ok], color="k", lw=0.8, label="PSD of a1 (settled)")
         T = float(data.get("period", np.nan))
         if np.isfinite(T) and T > 0 and ok.any():
-            for n in range(1, int(f[ok].max() * T) + 1):
+            for n in range(1, min(12, int(f[ok].max() * T)) + 1):  # the ones in view
                 ax_s.axvline(n / T, color="tab:red", lw=0.6, ls=":",
                              label="n / T" if n == 1 else None)
         ax_s.set_xlim(0, min(f.max(), 12 / T) if np.isfinite(T) and T > 0 else None)
