@@ -14,9 +14,14 @@ numerically controlled oscillator:
     \omega_{k+1} = \omega_k + h\,\omega_n^2 e_k,
 
 a second-order loop (natural frequency :math:`\omega_n = 2\pi\beta/\hat T`, damping
-:math:`\zeta = 1/\sqrt 2`, ``bandwidth`` :math:`\beta = 0.25` by default): it follows a
+:math:`\zeta = 1/\sqrt 2`, ``bandwidth`` :math:`\beta = 1` by default): it follows a
 frequency step with zero steady-state phase error within about :math:`1/(\zeta\omega_n)`,
-i.e. :math:`\hat T/(2\pi\zeta\beta) \approx 0.9\,\hat T`. It starts locked: :math:`\theta_0 =
+i.e. :math:`\hat T/(2\pi\zeta\beta) \approx 0.23\,\hat T`. The earlier default
+:math:`\beta = 0.25` (0.9 :math:`\hat T`) lagged a whole period behind every switch and
+lost the symbols at :math:`\Delta\tau = 60` (viterbi: 12 of 100 wrong without noise, 14
+with 10 % noise; 0 from :math:`\beta = 0.5` up); its input is band-passed already
+(:func:`~hgchan.receiver._signal.analytic`), so the wider loop lets no more noise through
+(0 errors at 10 % noise, :math:`\Delta\tau` = 60 and 250, :math:`\beta` from 0.5 to 4). It starts locked: :math:`\theta_0 =
 \varphi_0`, :math:`\omega_0 = 2\pi/\hat T` (:math:`\hat T` the record's typical period).
 Where the envelope is below a fifth of its median the detector is switched off
 (:math:`e = 0`: the loop coasts at its last frequency) and no cycle is counted there.
@@ -78,7 +83,7 @@ class PLLReceiver(Receiver):
     name = "pll"
 
     def __init__(self, *, settle_periods: int = 1, tolerance: float = DEFAULT_TOLERANCE,
-                 bandwidth: Any = 0.25):
+                 bandwidth: Any = 1.0):
         super().__init__(settle_periods=settle_periods, tolerance=tolerance)
         self.bandwidth = check_positive("bandwidth", bandwidth)
 
