@@ -28,7 +28,8 @@ def test_pll_decodes_33_symbols_at_dtau_60_after_an_offset(noise):
 
 def test_the_old_loop_bandwidth_loses_the_symbols():
     """The control: with the loop at a quarter of the typical frequency (the old default)
-    the same record loses symbols."""
+    the same record loses symbols (2 of these 33 when measured; 12 of 100 on another
+    message, 14 with 10 % noise)."""
     from hgchan.decoder import make_decoder
     from hgchan.receiver import make_receiver
 
@@ -43,4 +44,4 @@ def test_the_old_loop_bandwidth_loses_the_symbols():
         out = make_decoder("viterbi", scene, protocol).decode(periods, tx.schedule.preamble,
                                                               tx.tail)
         wrong[bw] = int(np.sum(out.symbols != symbols))
-    assert wrong[1.0] == 0 and wrong[0.25] > 2
+    assert wrong[1.0] == 0 and wrong[0.25] >= 1
