@@ -164,3 +164,66 @@ def test_dropped_terms_by_hand():
     # the slow branch at rate 1.25, the fast at 1: 7.746/1.25 + 3.088
     assert runners.dropped_terms(1.0, 15.0, 1.25, 1.0) == pytest.approx(6.197 + 3.088,
                                                                         abs=2e-3)
+
+
+def _lines(harmonic, other, resolution, conclusive=True):
+    return {"harmonic": harmonic, "other": other, "resolution": resolution,
+            "conclusive": conclusive}
+
+
+def test_periodicity_verdict_follows_the_spectrum_and_the_spread():
+    # full_plot's "quasiperiodicity in all cases": a line off the harmonics is
+    # quasi-periodicity; only harmonics and periods repeating to 1e-3 is a limit cycle; a
+    # spectrum too coarse to tell decides nothing unless the periods repeat
+    harm = [(74.0, 1.0), (37.0, 0.1)]
+    v, d = runners.periodicity_verdict(3e-5, _lines(harm, [], 1e-3), 74.0)
+    assert v == "differs" and "limit cycle" in d and "3e-05" in d and "1/74" in d
+    v, d = runners.periodicity_verdict(3e-5, _lines(harm, [(52.3, 0.02)], 1e-3), 74.0)
+    assert v == "reproduced" and "52.3" in d
+    v, d = runners.periodicity_verdict(0.02, _lines(harm, [], 1e-3), 74.0)
+    assert v == "differs" and "0.02" in d and "limit cycle" not in d.split(":")[0]
+    v, d = runners.periodicity_verdict(0.02, _lines(harm, [], 5e-3, False), 74.0)
+    assert v == "not reproduced yet" and "too short" in d
+
+
+def _tx(text, decoded, errors, symbols, periods, strain, dtau):
+    t = np.linspace(0.0, dtau * len(symbols), 50)
+    return SimpleNamespace(
+        text=text, decoded_text=decoded, symbol_errors=errors,
+        sent_symbols=np.asarray(symbols),
+        decoded=SimpleNamespace(strain=np.asarray(strain, dtype=float),
+                                periods=np.asarray(periods, dtype=float)),
+        trace=SimpleNamespace(t=t, receiver_width=np.ones_like(t)),
+        schedule=SimpleNamespace(switch_times=np.arange(len(symbols) + 1) * dtau,
+                                 levels=np.zeros(len(symbols))),
+        protocol=SimpleNamespace(dtau=dtau))
+
+
+@pytest.mark.parametrize("full_period, verdict", [(900.0, "cannot follow"),
+                                                   (200.0, "differs")])
+def test_send_signal_full_detail_is_the_measured_period(monkeypatch, full_period, verdict):
+    # the full-model row at dtau = 250 rests on the full model's period measured in the
+    # E = 0 windows of the long run (once typed in as "~830 measured"): 900 tau cannot fit
+    # in a 250-tau symbol; 200 tau would, so lost symbols then only "differ"
+    symbols = [1, 2, 1, 2, 0, 0, 2, 0, 0]  # PRR; levels 0, 0.2, 0.4 (paper-ternary)
+    levels = [0.0, 0.2, 0.4]
+    strain = [levels[k] for k in symbols]
+    calls = []
+
+    def send(text, scene, protocol, model="reduced", **kwargs):
+        calls.append(model)
+        if model == "reduced":
+            return _tx(text, text, 0, symbols, [50.0] * 9, strain, protocol.dtau)
+        if protocol.dtau == 250:
+            return _tx(text, "???", 9, symbols, [np.nan] * 9, [np.nan] * 9, 250)
+        periods = [full_period if e == 0.0 else 700.0 for e in strain]
+        return _tx(text, text, 0, symbols, periods, strain, protocol.dtau)
+
+    monkeypatch.setattr("hgchan.link.send", send)
+    rows = runners.send_signal(Settings(quick=True)).claims
+    assert calls == ["reduced", "full", "full"]
+    row = rows[1]
+    assert row.verdict == verdict
+    assert row.values["full_period_measured"] == pytest.approx(full_period)
+    assert f"{full_period:.4g} tau" in row.detail
+    assert "9/9 symbol errors" in row.measured

@@ -274,6 +274,33 @@ def line_spectrum(t: np.ndarray, y: np.ndarray, period: float, *, count: int = 1
             "resolution": df, "conclusive": bool(df <= f0 / 4)}
 
 
+def periodicity_verdict(spread: float, lines: dict[str, Any], period: float
+                        ) -> tuple[str, str]:
+    """The verdict on "quasiperiodicity in all cases" from the largest cycle-to-cycle
+    spread of the located periods and the spectrum's lines (:func:`line_spectrum`):
+    ``reproduced`` when a line lies off the harmonics of ``1/period``; ``differs`` (a limit
+    cycle) when none does and the periods repeat to 1e-3; ``not reproduced yet`` when the
+    spectrum's bin is too coarse to tell and the periods do not repeat that well."""
+    other = lines["other"] if lines["conclusive"] else []
+    limit = not other and math.isfinite(spread) and spread < 1e-3
+    if not lines["conclusive"]:
+        return ("differs" if limit else "not reproduced yet",
+                f"the record is too short for the spectrum (bin {lines['resolution']:.2g} > "
+                f"1/(4T)); the periods repeat to {spread:.1g}"
+                + (": a limit cycle" if limit else ""))
+    if other:
+        return "reproduced", ("lines not at harmonics of 1/T: " + ", ".join(
+            f"period {p:.4g} ({w:.1e})" for p, w in other) + ": quasi-periodic")
+    if limit:
+        return "differs", (f"a limit cycle, not quasi-periodicity: all "
+                           f"{len(lines['harmonic'])} spectral lines of a1 are harmonics of "
+                           f"1/T = 1/{period:.4g} within the resolution "
+                           f"{lines['resolution']:.2g}, and the periods repeat to "
+                           f"{spread:.1g}")
+    return "differs", (f"near-periodic (spread {spread:.2g}) with only harmonic lines: "
+                       "neither a clean limit cycle nor quasi-periodic on this record")
+
+
 def full_plots(settings: Settings) -> list[FigureResult]:
     """Figure 2 (full_plots), compare_full_model and the supplement's full_plot: one
     full-model run of ``paper-fig2`` (both gels free) serves all three."""
@@ -454,28 +481,7 @@ def full_plots(settings: Settings) -> list[FigureResult]:
     worst = max((s for _, s in spreads.values()), default=math.nan)
     late = full.t >= settle
     lines = line_spectrum(full.t[late], full.width[late, 0], T, count=20, min_relative=1e-3)
-    other = lines["other"] if lines["conclusive"] else []
-    quasi = bool(other)
-    limit = not quasi and math.isfinite(worst) and worst < 1e-3
-    if not lines["conclusive"]:
-        verdict = "differs" if limit else "not reproduced yet"
-        detail = (f"the record is too short for the spectrum (bin {lines['resolution']:.2g} "
-                  f"> 1/(4T)); the periods repeat to {worst:.1g}"
-                  + (": a limit cycle" if limit else ""))
-    elif quasi:
-        verdict = "reproduced"
-        detail = ("lines not at harmonics of 1/T: " + ", ".join(
-            f"period {p:.4g} ({w:.1e})" for p, w in other) + ": quasi-periodic")
-    elif limit:
-        verdict = "differs"
-        detail = (f"a limit cycle, not quasi-periodicity: all {len(lines['harmonic'])} "
-                  f"spectral lines of a1 are harmonics of 1/T = 1/{T:.4g} within the "
-                  f"resolution {lines['resolution']:.2g}, and the periods repeat to "
-                  f"{worst:.1g}")
-    else:
-        verdict = "differs"
-        detail = (f"near-periodic (spread {worst:.2g}) with only harmonic lines: neither a "
-                  "clean limit cycle nor quasi-periodic on this record")
+    verdict, detail = periodicity_verdict(worst, lines, T)
     claims = [Claim(
         "supp. fig. full_plot", "phase-plane plots of the full numerical solution ... at "
         "three equally-spaced points in both left- and right-hand gels and at the midpoint "
@@ -488,7 +494,7 @@ def full_plots(settings: Settings) -> list[FigureResult]:
         {"points": list(periods), "periods": list(periods.values()),
          "spreads": {k: s for k, (_, s) in spreads.items()},
          "lines": [[p, w] for p, w in lines["lines"]],
-         "other_lines": [[p, w] for p, w in other]},
+         "other_lines": [[p, w] for p, w in lines["other"]]},
         tolerance="the 20 strongest lines above 1e-3 of the largest; harmonic within one "
                   "bin of n/T; a limit cycle repeats its period to 1e-3 or better"),
         Claim("supp. fig. full_plot (hgchan)", "one period shared by the seven points (the "
