@@ -167,24 +167,66 @@ def _compare(data: dict[str, Any], path: Path) -> Path:
     return save_figure(fig, path)
 
 
+def vary_q_picks(rows: list[tuple[float, float, float]]) -> list[float]:
+    """The couplings vary_q draws: Q = 0, the first locked at an integer n >= 2, the first
+    with one shared period, and the largest (each once, in order).
+
+    >>> vary_q_picks([(0.0, 7.8, 3.5), (0.01, 7.5, 3.6), (0.1, 8.0, 4.0), (1.0, 4.9, 4.9),
+    ...               (10.0, 4.95, 4.95)])
+    [0.0, 0.1, 1.0, 10.0]
+    """
+    def ratio(r):
+        return r[1] / r[2] if r[2] and np.isfinite(r[1] / r[2]) else np.nan
+
+    picks = [rows[0][0]]
+    locked = [r[0] for r in rows[1:] if ratio(r) > 1.5 and abs(ratio(r) - round(ratio(r)))
+              < 0.02]
+    shared = [r[0] for r in rows[1:] if abs(ratio(r) - 1) < 1e-3]
+    for q in (locked[:1] + shared[:1] + [rows[-1][0]]):
+        if q not in picks:
+            picks.append(q)
+    return picks
+
+
 def _vary_q(data: dict[str, Any], path: Path) -> Path:
+    """Y1, Y2 over the last six slow periods and the phase planes at Q = 0, the first
+    locked Q, the first shared period and the largest Q; then T1, T2 over Q."""
     plt = pyplot()
-    traces = data["traces"]
-    qs = list(traces)[:: max(1, len(traces) // 4)][:4]
-    fig, axes = plt.subplots(len(qs), 2, figsize=(10, 2.4 * len(qs)), squeeze=False,
-                             constrained_layout=True, gridspec_kw={"width_ratios": [3, 1]})
-    for row, q in zip(axes, qs):
+    traces, rows = data["traces"], data["rows"]
+    qs = [q for q in vary_q_picks(rows) if q in traces]
+    period = {q: max(a, b) for q, a, b in rows}
+    fig = plt.figure(figsize=(10, 2.3 * len(qs) + 3), constrained_layout=True)
+    grid = fig.add_gridspec(len(qs) + 1, 2, width_ratios=[3, 1],
+                            height_ratios=[1] * len(qs) + [1.2])
+    for i, q in enumerate(qs):
         t, X, Y = traces[q]
-        keep = t >= t[-1] * 0.8
-        row[0].plot(t[keep], Y[keep, 0], color="k", lw=1, label="Y1")
-        row[0].plot(t[keep], Y[keep, 1], color="tab:red", lw=1, ls="--", label="Y2")
-        row[0].set_ylabel(f"Q = {q:g}")
-        row[1].plot(X[keep, 0], Y[keep, 0], color="k", lw=0.8)
-        row[1].plot(X[keep, 1], Y[keep, 1], color="tab:red", lw=0.8, ls="--")
-        row[1].set_xlabel("X")
-    axes[0][0].legend(fontsize=8)
-    axes[-1][0].set_xlabel("tau")
-    fig.suptitle("vary_q: paper-vary-q (E = 0.5), reduced model")
+        T = period.get(q, np.nan)
+        span = 6 * T if np.isfinite(T) and T > 0 else 0.2 * t[-1]
+        keep = t >= t[-1] - span
+        ax, ax_p = fig.add_subplot(grid[i, 0]), fig.add_subplot(grid[i, 1])
+        ax.plot(t[keep], Y[keep, 0], color="k", lw=1, label="Y1 (free gel)")
+        ax.plot(t[keep], Y[keep, 1], color="tab:red", lw=1, ls="--",
+                label="Y2 (compressed gel)")
+        ax.set_ylabel(f"Q = {q:g}")
+        ax_p.plot(X[keep, 0], Y[keep, 0], color="k", lw=0.8)
+        ax_p.plot(X[keep, 1], Y[keep, 1], color="tab:red", lw=0.8, ls="--")
+        ax_p.set_xlabel("X")
+        if i == 0:
+            ax.legend(**LEGEND_STYLE)
+        if i == len(qs) - 1:
+            ax.set_xlabel("tau (the last six slow periods)")
+    ax = fig.add_subplot(grid[len(qs), :])
+    arr = np.array(rows, dtype=float)
+    pos = arr[:, 0] > 0
+    ax.plot(arr[pos, 0], arr[pos, 1], "s-", color="k", ms=4, mfc="none", label="T1")
+    ax.plot(arr[pos, 0], arr[pos, 2], "o--", color="tab:red", ms=4, label="T2")
+    for j, style in ((1, dict(color="k", ls=":")), (2, dict(color="tab:red", ls=":"))):
+        ax.axhline(arr[0, j], lw=0.8, **style)
+    ax.set_xscale("log")
+    ax.set_xlabel("Q (dotted: the periods at Q = 0)")
+    ax.set_ylabel("period")
+    ax.legend(**LEGEND_STYLE)
+    fig.suptitle("vary_q: paper-vary-q, reduced model")
     return save_figure(fig, path)
 
 
