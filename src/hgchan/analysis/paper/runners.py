@@ -788,13 +788,17 @@ def chaos_plot(settings: Settings) -> FigureResult:
     middle = [(q, T1 / T2, b) for q, T1, T2, b, _ in rows[1:-1]]
     integer = [(q, r) for q, r, _ in middle if math.isfinite(r) and r > 1.5
                and abs(r - round(r)) < 0.02]
+    unlocked = [(q, r) for q, r, _ in middle if math.isfinite(r) and r > 1.5]
     claims.append(Claim(
         "supp. fig. chaos_plot", "As Q is increased, there is apparent quasiperiodicity for "
         "each oscillator, with the periods of each being in a fixed integer ratio",
         ", ".join(f"T1/T2 = {r:.3f} at Q = {q:g}" for q, r, _ in middle),
         "reproduced" if integer else "differs",
         (f"integer ratios at Q = {', '.join(f'{q:g}' for q, _ in integer)}" if integer
-         else "no integer ratio >= 2 between Q = 0 and the largest Q"),
+         else "no integer ratio >= 2 between Q = 0 and the largest Q" + (
+             f": T1/T2 runs from {max(r for _, r in unlocked):.3f} to "
+             f"{min(r for _, r in unlocked):.3f} over Q = {unlocked[0][0]:g}.."
+             f"{unlocked[-1][0]:g} before the periods equalise" if unlocked else "")),
         float(len(integer)), tolerance="|T1/T2 - n| < 0.02 for an integer n >= 2"))
     broad = [(q, b, o) for q, _, _, b, o in rows[1:-1] if math.isfinite(b)]
     worst = max(broad, key=lambda x: x[1]) if broad else (math.nan, math.nan, math.nan)
