@@ -64,3 +64,60 @@ def test_prediction_lands_in_the_monte_carlo_interval_at_a_noisy_cell():
     assert row["errors"] > 0
     predicted = predict_ser(scene, protocol)["ser"]
     assert row["ser_low"] / 1.5 <= predicted <= 1.5 * row["ser_high"]
+
+
+def test_window_model_erasures_from_the_window_geometry():
+    """Noise-free steady oscillation of period T at E = 0 and windows of length D with
+    T < D < 2 T at uniform random phase: a window holds two crossings (one period) with
+    probability D/T - 1, else one (an erasure for the zero-crossing receiver), so the
+    erasure share is 2 - D/T; 600 windows give a binomial sd of 0.02."""
+    from hgchan.analysis.theory import thresholds, window_model
+    from hgchan.analysis.steady import steady_state
+    from hgchan.protocols import load_protocol
+    from hgchan.scenes import load_scene
+
+    scene = load_scene("paper-send-signal")
+    protocol = load_protocol("paper-ternary", {"dtau": 80.0})
+    T = steady_state(scene, strain=0.0, duration=1500.0).width1.mean
+    assert 40.0 < T < 80.0
+    wm = window_model(scene, protocol, 0.0, thresholds(scene, protocol)[0], symbols=150)
+    assert wm.windows == 600
+    assert wm.erasures == pytest.approx(2.0 - 80.0 / T, abs=0.06)
+    # the measured periods are the steady one, inside the level's interval: no other error
+    assert wm.outside == 0.0 and wm.p_error == wm.erasures
+
+
+@pytest.mark.slow
+def test_window_model_within_2x_where_the_gaussian_model_says_0():
+    """Issue 20, item 6: at dtau = 120 and 10 % measurement noise the Gaussian core says 0
+    against 0.064 measured (1000 symbols; 0.0705 in the issue). The steady-state window
+    model (an independent run, other seeds) is within a factor 2 of the measured SER
+    (0.094 when measured); no window failing would have given no number."""
+    import numpy as np
+
+    from hgchan.analysis.theory import predict_ser
+    from hgchan.link import send_symbols
+    from hgchan.protocols import load_protocol
+    from hgchan.scenes import load_scene
+
+    scene = load_scene("paper-send-signal", {"measurement_noise": 0.1})
+    protocol = load_protocol("paper-ternary", {"dtau": 120.0})
+    symbols = np.random.default_rng(0).integers(0, 3, 1000)
+    tx = send_symbols(symbols, scene, protocol, decoder="formula", receiver="zero-crossing")
+    measured = float(np.mean(tx.decoded.symbols != symbols))
+    prediction = predict_ser(scene, protocol, seed=1)
+    assert measured >= 1e-3 and prediction["ser_window"] >= 1e-3
+    assert 0.5 <= prediction["ser_window"] / measured <= 2.0
+
+
+def test_window_model_gives_no_number_below_its_resolution():
+    """Noise-free at dtau = 250 no window fails: no SER, the rule-of-three bound instead."""
+    from hgchan.analysis.theory import predict_ser
+    from hgchan.protocols import load_protocol
+    from hgchan.scenes import load_scene
+
+    p = predict_ser(load_scene("paper-send-signal"), load_protocol("paper-ternary"),
+                    windows=10, window_symbols=20)
+    assert p["ser_window"] is None
+    assert p["window_bound"] == pytest.approx(3.0 / (80 * 3))
+    assert "rule of three" in p["window_reason"]

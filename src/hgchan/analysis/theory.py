@@ -42,6 +42,29 @@ overweights those outliers as Gaussian tails; measured SERs at large :math:`\Del
 under measurement noise lie between the two, where the errors are the outliers alone
 (``hgchan compare-receivers --theory`` prints both beside the measured SER and its 95 %
 interval, with :func:`verdict`).
+
+**Steady-state window model (erasures and the observed noise, no Gaussian).** The
+Gaussian model turns a heavy-tailed window estimate into a normal one, and it misreads
+erasures, which are a different mechanism. :func:`window_model` keeps the observation
+model whole instead: per level, the receiver measures ``4 R`` windows of :math:`\Delta\tau`
+placed at uniformly random phases on one steady record of :math:`R` symbol lengths (the
+sensor's frames, noise, drift and quantisation as in a message), and
+
+.. math::
+
+    P_j = \varepsilon_j + \Pr\nolimits_j\bigl(\hat T \notin (\theta^{\mathrm{lo}}_j,
+          \theta^{\mathrm{hi}}_j)\bigr),
+
+the share of windows without a period (erasure) plus the share whose estimate leaves the
+decision interval, counted, not fitted; ``ser_window`` is their mean over the levels. What
+it leaves out is the message itself: the transient after a strain step. Measured on
+paper-ternary (zero-crossing/formula, 1000 symbols a cell, measurement noise 5 and 10 %,
+dtau 60, 90, 120, 180, 250) it lands within 1.5x of the measured SER wherever both are
+at least 1e-3 (the Gaussian model: 0 against 0.064 at dtau 120 and 10 %), although most
+windows of the slow levels hold no settled period there: the zero-crossing receiver
+measures inside the window, and the transient changes little. Where it cannot give a
+number it says so: when no window of any level failed, ``ser_window`` is ``None`` and
+``window_bound`` the rule-of-three upper end :math:`3/(M \cdot 4R)` (95 %), with the reason.
 """
 
 from __future__ import annotations
@@ -54,8 +77,10 @@ import numpy as np
 
 _MAD_TO_SIGMA = 1.482602218505602  # 1 / Phi^-1(3/4): the MAD of a Gaussian -> its sigma
 
-__all__ = ["LevelJitter", "decision_error", "gaussian_q", "level_jitter", "predict_ser",
-           "thresholds", "verdict"]
+__all__ = ["LevelJitter", "WindowModel", "decision_error", "gaussian_q", "level_jitter",
+           "predict_ser", "thresholds", "verdict", "window_model"]
+
+
 
 
 def gaussian_q(x: float) -> float:
@@ -149,23 +174,84 @@ def level_jitter(scene: Any, protocol: Any, level: float, windows: int = 60,
                        int(windows), float(used))
 
 
-def predict_ser(scene: Any, protocol: Any, windows: int = 60, seed: int = 0
-                ) -> dict[str, Any]:
-    """The theory's SER (module docstring) with the per-level inputs."""
+@dataclass(frozen=True)
+class WindowModel:
+    """The steady-state window model at one level (module docstring)."""
+
+    level: float
+    p_error: float
+    erasures: float
+    outside: float
+    unsettled: float
+    windows: int
+
+
+def window_model(scene: Any, protocol: Any, level: float,
+                 bounds: tuple[float | None, float | None], *, symbols: int = 150,
+                 seed: int = 0, warmup: float = 300.0, settle_periods: int = 1
+                 ) -> WindowModel:
+    """Measure ``4 * symbols`` windows at random phases on a steady record of ``symbols``
+    symbol lengths at ``level`` and count erasures and estimates outside ``bounds``."""
+    from hgchan.channel import channel_for
+    from hgchan.receiver import make_receiver
+    from hgchan.receiver.sensor import Sensor
+    from hgchan.transmitter import StrainSchedule
+
+    dtau = protocol.dtau
+    run = scene.replace(seed=int(seed)) if scene.chemical_noise else scene
+    total = warmup + symbols * (dtau + protocol.guard) + dtau
+    trace = channel_for(run).transmit(StrainSchedule.constant(float(level), total))
+    t, w = Sensor.of_scene(scene, int(seed)).observe(trace.t, trace.receiver_width)
+    n = 4 * int(symbols)
+    starts = warmup + np.random.default_rng(seed).uniform(0.0, total - warmup - dtau, n)
+    win = np.column_stack([starts, starts + dtau])
+    periods = make_receiver("zero-crossing", settle_periods=settle_periods).receive(t, w, win)
+    T = np.asarray(periods.periods, dtype=float)
+    erased = ~np.isfinite(T)
+    lo, hi = bounds
+    out = np.zeros(n, dtype=bool)
+    if lo is not None:
+        out |= ~erased & (T < lo)
+    if hi is not None:
+        out |= ~erased & (T > hi)
+    unsettled = float(np.mean([st == "unsettled" for st in periods.status]))
+    return WindowModel(float(level), float(np.mean(erased | out)), float(erased.mean()),
+                       float(out.mean()), unsettled, n)
+
+
+def predict_ser(scene: Any, protocol: Any, windows: int = 60, seed: int = 0,
+                window_symbols: int = 150) -> dict[str, Any]:
+    """The theory's SER (module docstring) with the per-level inputs: the Gaussian
+    model's ``ser`` and ``ser_std``, and the steady-state window model's ``ser_window``
+    (``None`` below its resolution, with ``window_bound`` and ``window_reason``)."""
     bounds = thresholds(scene, protocol)
-    rows, total, total_std = [], 0.0, 0.0
+    rows, total, total_std, total_win = [], 0.0, 0.0, 0.0
     M = len(protocol.levels)
+    failed = 0
     for j, level in enumerate(protocol.levels):
         jit = level_jitter(scene, protocol, level, windows, seed=seed + 7919 * j)
         lo, hi = bounds[j]
         p, p_std = (jit.erasures + (1 - jit.erasures) * decision_error(jit.mean, s, lo, hi)
                     for s in (jit.sigma, jit.sigma_std))
         total, total_std = total + p / M, total_std + p_std / M
+        wm = window_model(scene, protocol, level, bounds[j], symbols=window_symbols,
+                          seed=seed + 104729 + 7919 * j)
+        total_win += wm.p_error / M
+        failed += int(round(wm.p_error * wm.windows))
         rows.append({"level": float(level), "mean_period": jit.mean, "sigma": jit.sigma,
                      "sigma_std": jit.sigma_std, "erasures": jit.erasures,
                      "used_periods": jit.used_periods, "threshold_low": lo,
-                     "threshold_high": hi, "p_error": p, "p_error_std": p_std})
-    return {"ser": total, "ser_std": total_std, "levels": rows, "windows_per_level": windows}
+                     "threshold_high": hi, "p_error": p, "p_error_std": p_std,
+                     "p_error_window": wm.p_error, "erasures_window": wm.erasures,
+                     "outside_window": wm.outside, "unsettled_window": wm.unsettled})
+    return {"ser": total, "ser_std": total_std, "levels": rows, "windows_per_level": windows,
+            "ser_window": total_win if failed else None,
+            "window_bound": None if failed else 3.0 / (4 * int(window_symbols) * M),
+            "window_reason": None if failed else (
+                f"no window of {4 * int(window_symbols)} a level failed: the SER is below "
+                f"{3.0 / (4 * int(window_symbols) * M):.2g} (95 %, rule of three), the "
+                "model's resolution"),
+            "window_windows_per_level": 4 * int(window_symbols)}
 
 
 def verdict(predicted: float, low: float, high: float) -> str:

@@ -212,6 +212,9 @@ def compare_receivers_command(
                                                 r["ser_high"])
                 prediction["verdict_std"] = verdict(prediction["ser_std"], r["ser_low"],
                                                     r["ser_high"])
+                if prediction.get("ser_window") is not None:
+                    prediction["verdict_window"] = verdict(prediction["ser_window"],
+                                                           r["ser_low"], r["ser_high"])
 
     if theory_plot is not None and prediction is not None:
         from hgchan.plotting.theory import plot_theory
@@ -284,3 +287,13 @@ def _render_theory(prediction: dict[str, Any]) -> None:
                   f"and {prediction['ser_std']:.3g} (full spread; "
                   f"{prediction['verdict_std']}) against measured {measured['ser']:.3g} "
                   f"[{measured['ser_low']:.2g}, {measured['ser_high']:.2g}]")
+    if "window_reason" in prediction:
+        if prediction.get("ser_window") is None:
+            out.print("steady-state window model (erasures and the observed noise): no "
+                      f"number: {prediction['window_reason']}")
+        else:
+            tail = (f" against measured ({prediction['verdict_window']})"
+                    if measured and "verdict_window" in prediction else "")
+            out.print("steady-state window model (erasures and the observed noise, "
+                      f"{prediction['window_windows_per_level']} windows a level): SER "
+                      f"{prediction['ser_window']:.3g}{tail}")
