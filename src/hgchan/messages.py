@@ -39,10 +39,28 @@ class Message:
     path: Path
 
 
+#: the longest message file read, in bytes (1 MB: a million letters would be 2.5e8 tau of
+#: channel at the default slot; the channel's memory check refuses far shorter ones). A
+#: file is read up to this much and no further (``/dev/zero`` is refused at once).
+MAX_MESSAGE_BYTES = 2**20
+
+
 def _read_text(path: Path, value: str) -> str:
     """A file's whole text as UTF-8; any failure is an InputError naming ``message``."""
     try:
-        return path.read_text(encoding="utf-8")
+        if path.is_dir():
+            raise InputError("message", value, "cannot be read: it is a directory")
+        if not path.is_file() and not path.is_fifo() and path.exists():
+            raise InputError("message", value, "cannot be read: it is not a regular file "
+                             "or a pipe (a device such as /dev/zero has no end)")
+        with path.open("rb") as f:
+            data = f.read(MAX_MESSAGE_BYTES + 1)
+        if len(data) > MAX_MESSAGE_BYTES:
+            raise InputError("message", value, f"is longer than {MAX_MESSAGE_BYTES} bytes "
+                             "(the longest message file read)")
+        return data.decode("utf-8")
+    except PermissionError:
+        raise InputError("message", value, "cannot be read (permission denied)") from None
     except FileNotFoundError:
         raise InputError("message", value, "no such file") from None
     except UnicodeDecodeError as err:

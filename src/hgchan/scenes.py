@@ -109,6 +109,16 @@ class Scene(BaseModel):
         0.0, "the sender's clock error: each of its slots lasts (1 + clock_error) dtau",
         gt=-0.1, lt=0.1, allow_inf_nan=False)
 
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_bool_for_a_number(cls, value: Any, info: Any) -> Any:
+        # pydantic takes true/false for 1.0/0.0 in a float field: a TOML or --set typo
+        # (frame_interval = true) would pass as a number
+        if isinstance(value, bool) and cls.model_fields[info.field_name].annotation in (
+                float, int):
+            raise ValueError("must be a number, not a boolean")
+        return value
+
     @field_validator("chemical_noise")
     @classmethod
     def _langevin_range(cls, sigma: float) -> float:

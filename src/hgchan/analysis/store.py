@@ -268,6 +268,7 @@ class ResultStore:
             raise InputError("results", str(path), "is a directory")
         try:
             self._conn = self._connect()
+            self._check_integrity()
             self._check_tables()
             if create:
                 self._use_wal()
@@ -316,6 +317,25 @@ class ResultStore:
         if not self.read_only:
             conn.execute("PRAGMA synchronous = FULL")
         return conn
+
+    def _check_integrity(self) -> None:
+        """A damaged file is an :class:`InputError` before anything reads or writes it
+        (SQLite's own ``PRAGMA quick_check``: every page and index entry, in time linear in
+        the file's size; a sweep never writes into a damaged file)."""
+        if not self.path.is_file() or self.path.stat().st_size == 0:
+            return
+        try:
+            rows = [r[0] for r in self._conn.execute("PRAGMA quick_check(5)")]
+        except sqlite3.DatabaseError as err:
+            rows = [str(err)]
+        if rows != ["ok"]:
+            found = " ".join(rows[0].replace("*** in database main ***", "").split())
+            rows = [found if len(found) <= 120 else found[:117] + "..."]
+            raise InputError(
+                "results", str(self.path),
+                f"is damaged (SQLite quick_check: {rows[0]}); recover what is readable "
+                f"with: sqlite3 {self.path} .recover | sqlite3 recovered.sqlite, then use "
+                "the recovered file (or give a new file: the sweep recomputes)")
 
     def _columns(self) -> dict[str, set[str]]:
         names = [r[0] for r in self._conn.execute(

@@ -123,6 +123,19 @@ class Channel(ABC):
     def transmit(self, schedule: StrainSchedule) -> ChannelTrace:
         """Simulate the channel driven by a strain schedule."""
 
+    def check_budget(self, duration: float, columns: int, *, rtol: float,
+                     record: bool = True, gels: int = 2) -> float:
+        """Refuse (:class:`InputError`, exit 2) a run whose memory estimate exceeds the
+        limit (:mod:`hgchan.budget`), before it starts; returns the estimate in bytes. A
+        model calls it at the top of :meth:`transmit` with its trace row's ``columns``."""
+        from hgchan import budget
+
+        physics = getattr(self.scene, "physics", self.scene)
+        frame = float(getattr(physics, "frame_interval", 0.0) or 0.0)
+        return budget.check_run(duration, rtol, columns if record else None,
+                                what=f"the {self.name} model", frame_interval=frame,
+                                gels=gels)
+
 
 def strain_segments(scene: Scene, schedule: StrainSchedule
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

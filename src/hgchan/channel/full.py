@@ -84,8 +84,9 @@ class FullChannel(Channel):
                  progress: Callable[[float, float], None] | None = None, **options: Any):
         super().__init__(scene, **options)
         check_cells(cells)
-        if not 0 < rtol < 1:
-            raise InputError("rtol", rtol, "must lie in (0, 1)")
+        from hgchan.budget import check_rtol
+
+        check_rtol(rtol)
         if not 0 <= switch_band < 0.5:
             raise InputError("switch_band", switch_band, "must lie in [0, 0.5)")
         self.cells = int(cells)
@@ -163,6 +164,8 @@ class FullChannel(Channel):
         from hgchan.channel.integrator import preparing
 
         s = self.scene
+        # the camera frames only: the full model's own record is bounded by its chunks
+        self.check_budget(schedule.duration, 0, rtol=self.rtol, record=False)
         what = f"scene {s.name!r}, full model"
         with preparing(schedule.duration, what):
             from hgchan.channel import _full_kernel as fk

@@ -60,8 +60,9 @@ class NetworkChannel(Channel):
                  merge_tol: float = 1e-9, progress: Any = None, max_steps: int | None = None,
                  chunk_steps: int = 20_000, **options: Any):
         super().__init__(scene, **options)  # type: ignore[arg-type]
-        if not 0 < rtol < 1:
-            raise InputError("rtol", rtol, "must lie in (0, 1)")
+        from hgchan.budget import check_rtol
+
+        check_rtol(rtol)
         if not atol > 0:
             raise InputError("atol", atol, "must be positive")
         if kernel not in KERNELS:
@@ -215,6 +216,9 @@ class NetworkChannel(Channel):
         net, s = self.scene, self.scene.physics
         times, strain = self.segments(schedules)
         what = f"scene {net.name!r}, network model ({net.n} gels)"
+        nn = self.n_nodes
+        self.check_budget(float(times[-1] - times[0]), 1 + 2 * nn + 2 * net.n + 2 * net.n,
+                          rtol=self.rtol, record=self.record, gels=net.n)
         with preparing(float(times[-1]), what):
             from hgchan.channel import _network_kernel as k
         pos = self.node_order()

@@ -64,8 +64,9 @@ class ReducedChannel(Channel):
                  initial_state: Any = None, noise_dt: float = 0.01,
                  progress: Any = None, **options: Any):
         super().__init__(scene, **options)
-        if not 0 < rtol < 1:
-            raise InputError("rtol", rtol, "must lie in (0, 1)")
+        from hgchan.budget import check_rtol
+
+        check_rtol(rtol)
         if not atol > 0:
             raise InputError("atol", atol, "must be positive")
         self.rtol, self.atol = float(rtol), float(atol)
@@ -122,6 +123,8 @@ class ReducedChannel(Channel):
         from hgchan.channel.integrator import FAILURES, preparing
 
         s = self.scene
+        self.check_budget(schedule.duration, (6 if s.swelling == "lumped" else 4) + 4,
+                          rtol=self.rtol, record=self.record)
         what = f"scene {s.name!r}, reduced model"
         with preparing(schedule.duration, what):  # loading the compiled kernel
             from hgchan.channel import _reduced_kernel as k

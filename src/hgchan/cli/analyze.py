@@ -54,6 +54,8 @@ def _parse_list(name: str, text: str) -> list[float]:
 #: the largest coupling a Q grid may reach (the hard cases go to 1000; the strong-coupling
 #: limit is reached long before)
 MAX_Q = 1e6
+#: the most grid points an analysis accepts (each is one or more integrations)
+MAX_GRID = 2000
 
 
 def _grid(q_min: float, q_max: float, n: int) -> Any:
@@ -67,15 +69,18 @@ def _grid(q_min: float, q_max: float, n: int) -> Any:
         raise InputError("q-max", q_max, f"must be at most {MAX_Q:g}: beyond that the "
                                          "gels are one oscillator")
     if n < 2:
-        raise InputError("n", n, "need at least 2 grid points")
+        raise InputError("--n", n, "need at least 2 grid points")
+    if n > MAX_GRID:
+        raise InputError("--n", n, f"must be at most {MAX_GRID}: each point is a run of its "
+                         "own (seconds of CPU), so more would take hours")
     return np.geomspace(q_min, q_max, n)
 
 
 def check_rtol(rtol: float) -> float:
-    """``--rtol`` if it lies in (0, 1), as the channels ask, else InputError on it."""
-    from hgchan.errors import checked
+    """``--rtol`` if a double can honour it, as the channels ask, else InputError on it."""
+    from hgchan.budget import check_rtol as check
 
-    return checked("--rtol", rtol, low=0, high=1, low_open=True, high_open=True)
+    return check(rtol, "--rtol")
 
 
 def _wide() -> Any:

@@ -150,6 +150,11 @@ def sweep(
     n_workers = workers if workers is not None else (os.cpu_count() or 1)
     if n_workers < 1:
         raise InputError("workers", n_workers, "must be at least 1")
+    from hgchan.budget import cap_workers
+
+    n_workers, capped = cap_workers(n_workers)
+    if capped and workers is not None:
+        warn([capped])
     chosen = None
     if margin_rtol:
         from hgchan.channel.batch import margin_tolerance

@@ -1,0 +1,169 @@
+"""What a run will cost, estimated before it starts, and the limits it must stay within.
+
+Every command that simulates checks its cost here first and refuses, with exit 2, what
+would exceed a limit: one line naming the field, what the run would take, and the limit.
+
+Limits (each can be raised or lowered with an environment variable):
+
+==========================  ===================================  ======================
+limit                       default                              variable
+==========================  ===================================  ======================
+memory of one run           half the machine's memory, at most   ``HGCHAN_MEMORY_LIMIT``
+                            8 GiB (``"4G"``, ``"500M"``, bytes)
+simulated time of one run   :data:`hgchan.numeric.MAX_DURATION`  (fixed)
+relative tolerance          >= :data:`MIN_RTOL` (100 eps)        (fixed)
+worker processes            the usable cores, and memory /       ``-j`` is capped
+                            :data:`WORKER_BYTES`
+==========================  ===================================  ======================
+
+The memory model of a recorded reduced or network run, measured on the reduced model (a
+300-letter message, 2.25e5 tau at the default rtol 1e-5, peaked 350 MB above a one-letter
+message's run; tests/faults/test_bounds.py repeats the measurement):
+
+* rows per tau: ``ROWS_PER_TAU * (1e-5 / rtol) ** RTOL_EXPONENT`` (7.1 rows per tau at
+  1e-5, 45 at 1e-8: RODAS4's step count grows as about rtol^-0.27 here);
+* bytes per row: ``COPIES * 8 * (columns + 6)``: the stored rows, the trace's arrays and
+  the receiver's views of them (2.0 copies measured; ``COPIES`` = 3 leaves a margin of
+  1.5, so the estimate is an upper bound that does not refuse runs that fit);
+* camera frames: 8 bytes times ``COPIES`` per frame and gel.
+
+>>> parse_bytes("4G"), parse_bytes("500M"), parse_bytes("1024")
+(4294967296, 524288000, 1024)
+>>> human(3.5 * 2**30)
+'3.5 GiB'
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+from typing import Any
+
+from hgchan.errors import InputError
+
+#: the smallest relative tolerance accepted: 100 machine epsilons (2.2e-14), the floor
+#: scipy's solve_ivp also applies; below it the error test asks for digits a double lacks
+MIN_RTOL = 100 * sys.float_info.epsilon
+ROWS_PER_TAU = 7.1
+RTOL_EXPONENT = 0.27
+COPIES = 3
+#: the memory one sweep worker holds (a batch of short messages): 250 MB, measured 12
+#: workers at 2.45 GB (issue 21), rounded up
+WORKER_BYTES = 250 * 2**20
+#: the process's own memory before a run (imports, compiled kernels), measured 180 MB
+BASE_BYTES = 200 * 2**20
+
+
+def parse_bytes(text: str) -> int:
+    """``"4G"``, ``"500M"``, ``"64K"`` or a plain number of bytes."""
+    t = str(text).strip().upper().removesuffix("IB").removesuffix("B")
+    scale = {"K": 2**10, "M": 2**20, "G": 2**30, "T": 2**40}.get(t[-1:], 1)
+    number = t[:-1] if scale > 1 else t
+    try:
+        value = float(number) * scale
+    except ValueError:
+        raise InputError("HGCHAN_MEMORY_LIMIT", text,
+                         "must be a size such as 4G, 500M or a number of bytes") from None
+    if not math.isfinite(value) or value <= 0:
+        raise InputError("HGCHAN_MEMORY_LIMIT", text, "must be a positive size")
+    return int(value)
+
+
+def human(n: float) -> str:
+    """Bytes as a short text (binary units)."""
+    for unit, scale in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20), ("KiB", 2**10)):
+        if n >= scale:
+            return f"{n / scale:.3g} {unit}"
+    return f"{int(n)} B"
+
+
+def physical_memory() -> int | None:
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def memory_limit() -> int:
+    """Bytes one run may use (module docstring)."""
+    env = os.environ.get("HGCHAN_MEMORY_LIMIT")
+    if env:
+        return parse_bytes(env)
+    phys = physical_memory()
+    return int(min(8 * 2**30, phys / 2)) if phys else 4 * 2**30
+
+
+def check_rtol(rtol: float, field: str = "rtol") -> float:
+    """``rtol`` if a double can honour it: in [MIN_RTOL, 1).
+
+    >>> check_rtol(1e-20)
+    Traceback (most recent call last):
+    ...
+    hgchan.errors.InputError: rtol: must lie in [2.2e-14, 1): below 100 machine epsilons a double cannot honour it (got 1e-20)
+    """
+    if not (isinstance(rtol, (int, float)) and not isinstance(rtol, bool)
+            and MIN_RTOL <= rtol < 1):
+        raise InputError(field, rtol, f"must lie in [{MIN_RTOL:.2g}, 1): below 100 machine "
+                         "epsilons a double cannot honour it")
+    return float(rtol)
+
+
+def record_bytes(duration: float, rtol: float, columns: int | None, *,
+                 frame_interval: float = 0.0, gels: int = 2) -> tuple[float, float]:
+    """Estimated peak bytes of a run of ``duration`` tau (module docstring): ``(rows,
+    frames)``, the recorded steps (none for ``columns=None``, a run that keeps its final
+    state only) and the camera frames."""
+    rows = 0.0
+    if columns is not None:
+        per_tau = ROWS_PER_TAU * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
+        rows = COPIES * 8.0 * duration * per_tau * (columns + 6)
+    frames = COPIES * 8.0 * duration / frame_interval * gels if frame_interval > 0 else 0.0
+    return rows, frames
+
+
+def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
+              frame_interval: float = 0.0, gels: int = 2) -> float:
+    """Refuse a run whose memory estimate exceeds :func:`memory_limit` (an
+    :class:`InputError` on ``frame_interval`` when the frames dominate, else on the
+    duration); returns the estimate.
+
+    >>> check_run(1e4, 1e-5, 8, what="the reduced model") < 2**30
+    True
+    >>> check_run(7250, 1e-5, 8, what="the reduced model", frame_interval=1e-9)
+    ... # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    hgchan.errors.InputError: frame_interval: the reduced model would keep about 317 TiB ...
+    """
+    rows, frames = record_bytes(duration, rtol, columns, frame_interval=frame_interval,
+                                gels=gels)
+    need = rows + frames
+    limit = memory_limit() - BASE_BYTES
+    if need > limit:
+        field, value = (("frame_interval", frame_interval) if frames > rows
+                        else ("duration", duration))
+        hint = ("use a longer frame interval" if frames > rows
+                else "send a shorter message, fewer symbols or a shorter dtau")
+        detail = (f"{what} would keep about {human(need)} in memory "
+                  f"({duration:.4g} tau at rtol {rtol:g}"
+                  + (f", a frame every {frame_interval:g} tau" if frame_interval > 0 else "")
+                  + f"); the limit is {human(limit)} (set HGCHAN_MEMORY_LIMIT to change "
+                  f"it); {hint}")
+        raise InputError(field, value, detail)
+    return need
+
+
+def cap_workers(requested: int, field: str = "-j") -> tuple[int, str | None]:
+    """``requested`` workers capped by the usable cores and by memory; the number and a
+    note when it was capped (None otherwise)."""
+    from hgchan.channel._ahead import usable_cores
+
+    cores = usable_cores()
+    by_memory = max(1, int((memory_limit() - BASE_BYTES) // WORKER_BYTES))
+    allowed = max(1, min(cores, by_memory))
+    if requested <= allowed:
+        return requested, None
+    why = (f"{cores} usable cores" if allowed == cores
+           else f"memory for {by_memory} workers of ~{human(WORKER_BYTES)}")
+    return allowed, f"{field} {requested} capped to {allowed} ({why})"

@@ -1,0 +1,112 @@
+"""Every accepted input is bounded (issue 21, items 2, 3 and 5): the hostile cases that
+allocated without bound, ran in silence or read a damaged file, each refused at once with
+exit 2 and one line naming the field, what the run would take and the limit; and the
+memory model those refusals rest on, against a measured peak.
+
+Each case is a real ``hgchan`` process (the fork driver of conftest.py). Before these
+checks existed the cases ended in exit 1 (MemoryError: 16 TiB for frame_interval=1e-9,
+7.45 GiB for analyze --n 1e9), in the memory killer, or ran for minutes without output
+(rtol 1e-20, dtau 1e6, repeat1000000); the issue lists them.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+#: (case id, argument list, words the one stderr line must contain)
+REFUSED = [
+    ("frame_interval=1e-9", ["send", "PRR", "--set", "frame_interval=1e-9"],
+     ["frame_interval", "TiB", "limit"]),
+    ("dtau=1e6", ["send", "PRR", "--set", "dtau=1000000"], ["duration", "GiB", "limit"]),
+    ("repeat1000000", ["send", "PRR", "--set", "codec=letters+repeat1000000"],
+     ["duration", "limit"]),
+    ("compare-receivers -n 1e7", ["compare-receivers", "-n", "10000000"],
+     ["limit"]),
+    ("analyze --n 1e9", ["analyze", "stability", "--n", "1000000000"], ["--n", "2000"]),
+    ("rtol 1e-20", ["send", "PRR", "--rtol", "1e-20"], ["rtol", "2.2e-14"]),
+    ("/dev/zero", ["send", "--message", "/dev/zero"], ["message", "/dev/zero"]),
+    ("frame_interval=true", ["send", "PRR", "--set", "frame_interval=true"],
+     ["frame_interval", "boolean"]),
+]
+
+
+def test_each_unbounded_input_is_refused_at_once_naming_the_field(hgchan):
+    results = hgchan.run_many([args for _, args, _ in REFUSED], timeout=60)
+    for (name, _, words), (code, out, err) in zip(REFUSED, results):
+        lines = [line for line in err.splitlines() if line.strip()]
+        assert code == 2, (name, code, err[-400:])
+        assert len(lines) == 1 and "Traceback" not in err, (name, err)
+        for word in words:
+            assert word in lines[0], (name, word, lines[0])
+
+
+def test_workers_are_capped_by_the_usable_cores(hgchan, tmp_path):
+    from hgchan.channel._ahead import usable_cores
+
+    done = hgchan.run("sweep", "--grid", "dtau=120", "-n", "10", "--batch", "10", "-j",
+                      "1000", "--no-progress", "--results", str(tmp_path / "j.sqlite"))
+    assert done.returncode == 0, done.stderr
+    assert f"-j 1000 capped to {usable_cores()}" in done.stderr
+
+
+def _damage(path):
+    size = path.stat().st_size
+    with open(path, "r+b") as f:  # over the middle half: tables and indexes, not only free
+        f.seek(size // 4)
+        f.write(os.urandom(size // 2))
+
+
+def test_a_damaged_results_file_is_refused_by_every_command_and_left_alone(hgchan,
+                                                                           tmp_path):
+    db = tmp_path / "d.sqlite"
+    sweep = ["sweep", "--grid", "Q=0.1,1,10,40", "--grid", "dtau=120", "-n", "10",
+             "--batch", "10", "-j", "1", "--no-progress", "--results", str(db)]
+    assert hgchan.run(*sweep).returncode == 0
+    _damage(db)
+    before = db.read_bytes()
+    results = hgchan.run_many([["report", str(db)], ["export", str(db), "--csv"], sweep])
+    for code, out, err in results:
+        assert code == 2, err
+        assert "is damaged" in err and ".recover" in err and "Traceback" not in err, err
+    assert db.read_bytes() == before  # nothing wrote into it
+
+
+def _peak(text):
+    """Peak resident bytes of a fresh process that sends ``text``, and the record's tau."""
+    from hgchan import budget
+
+    code = ("import resource\n"
+            "from hgchan.link import send\n"
+            "from hgchan.scenes import load_scene\n"
+            "from hgchan.protocols import load_protocol\n"
+            "sc, pr = load_scene('paper-send-signal'), load_protocol('paper-ternary')\n"
+            f"tx = send({text!r}, sc, pr)\n"
+            "peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
+            "print(peak * 1024, tx.trace.t[-1] - tx.trace.t[0])\n")
+    src = os.path.dirname(os.path.dirname(budget.__file__))
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env={**os.environ, "PYTHONPATH": src}, timeout=300)
+    assert done.returncode == 0, done.stderr
+    peak, duration = map(float, done.stdout.split())
+    return peak, duration
+
+
+@pytest.mark.slow
+def test_the_memory_estimate_bounds_a_measured_peak():
+    """The estimate a refusal rests on (hgchan.budget) against the peak resident memory
+    of real runs: the growth from a one-letter message to a 300-letter one must not be
+    above the estimate (a refusal would let through runs that do not fit) nor far below
+    it (it would refuse runs that fit). Measured while writing: 300 letters, 2.25e5 tau,
+    grew 350 MB against an estimate of 537 MB."""
+    from hgchan import budget
+
+    small, _ = _peak("A")
+    large, duration = _peak("SOFT MATTER " * 25)
+    grown = large - small
+    rows, _ = budget.record_bytes(duration, 1e-5, 8)
+    assert grown <= rows, (grown, rows)
+    assert rows <= 3 * grown, (grown, rows)
