@@ -93,7 +93,7 @@ def send(
 
     [bold]Exit code 0 even when symbols are decoded wrong[/bold]: errors are the measurement, not a failure. Exit 2 on bad input, 3 on a numerical failure of the channel.
     """
-    from hgchan.link import send as send_text
+    from hgchan.api import send as send_text
     from hgchan.protocols import load_protocol
     from hgchan.scenes import load_scene
 
@@ -119,7 +119,7 @@ def send(
     options = _channel_options(rtol, sc, model, cells, n_slots * (pr.dtau + pr.guard),
                                plot is not None)
     tx = send_text(text, sc, pr, decoder=decoder, receiver=receiver, model=model, sync=sync,
-                   **options)
+                   channel_options=options)
     warn(tx.warnings)
 
     def render() -> None:

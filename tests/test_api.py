@@ -1,0 +1,88 @@
+"""The Python face (hgchan.api, re-exported lazily by ``import hgchan``).
+
+Expected values: the sent text itself (a strongly coupled, noise-free link decodes it),
+the fields given (routed to scene or protocol), and the sweep's stopping rule worked out
+from its definition: a cell stops after the first batch that brings its errors to the
+target, or at max_symbols.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import hgchan
+from hgchan.errors import InputError
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+
+
+def test_import_hgchan_is_light_and_lists_its_names():
+    code = ("import sys, hgchan\n"
+            "print(sorted(m for m in ('numpy', 'pandas', 'numba', 'hgchan.api') "
+            "if m in sys.modules))\n"
+            "print(all(hasattr(hgchan, n) for n in hgchan.__all__))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env={**os.environ, "PYTHONPATH": str(SRC)}, timeout=60, check=True)
+    loaded, every = out.stdout.split("\n")[:2]
+    assert loaded == "[]" and every == "True"
+
+
+def test_send_by_name_with_fields_routed_to_scene_and_protocol():
+    tx = hgchan.send("PRR", Q=10, dtau=120)
+    assert tx.scene.Q == 10 and tx.protocol.dtau == 120
+    assert tx.ok and tx.decoded_text == "PRR" and tx.symbol_errors == 0
+
+
+def test_send_takes_objects_and_replace():
+    scene = hgchan.load_scene("paper-send-signal").replace(Q=20)
+    protocol = hgchan.load_protocol(dtau=150)
+    tx = hgchan.send("SOS", scene, protocol, receiver="crossing-times")
+    assert tx.scene is scene and tx.protocol.dtau == 150 and tx.receiver == "crossing-times"
+    assert tx.decoded_text == "SOS"
+
+
+@pytest.mark.parametrize(("kwargs", "field"), [
+    ({"colour": 1}, "colour"), ({"Q": -1}, None), ({"receiver": "nope"}, "receiver"),
+    ({"decoder": "nope"}, "decoder"), ({"sync": "maybe"}, "sync")])
+def test_bad_arguments_name_the_field(kwargs, field):
+    with pytest.raises(ValueError) as err:
+        hgchan.send("A", **kwargs)
+    if field is not None:
+        assert isinstance(err.value, InputError) and err.value.field == field
+
+
+def test_sweep_returns_a_table_with_the_grid_and_the_stopping_rule():
+    pd = pytest.importorskip("pandas")
+    table = hgchan.sweep({"Q": [0.0001, 40.0], "dtau": [120]}, target_errors=5,
+                         max_symbols=200, batch=10)
+    assert isinstance(table, pd.DataFrame) and list(table["Q"]) == [0.0001, 40.0]
+    for column in ("dtau", "ser", "ser_low", "ser_high", "errors", "symbols"):
+        assert column in table.columns
+    weak, strong = table.iloc[0], table.iloc[1]
+    # uncoupled: the receiver guesses, errors come fast: the cell stops at the first batch
+    # of 10 that brings them to 5 or more, so before the budget, with errors >= 5 and
+    # fewer than 5 + 10 (at most one batch past the one that was still short)
+    assert 5 <= weak["errors"] < 5 + 10 and weak["symbols"] < 200
+    assert weak["symbols"] % 10 == 0
+    # strongly coupled: no error, so the full budget is sent
+    assert strong["errors"] == 0 and strong["symbols"] == 200
+    assert strong["ser_low"] == 0 <= strong["ser"] <= strong["ser_high"] < 0.05
+
+
+def test_sweep_keeps_and_resumes_a_results_file(tmp_path):
+    pytest.importorskip("pandas")
+    path = tmp_path / "cells.sqlite"
+    first = hgchan.sweep({"Q": [40.0]}, max_symbols=20, batch=10, results=path)
+    again = hgchan.sweep({"Q": [40.0]}, max_symbols=20, batch=10, results=path)
+    assert path.is_file() and first.equals(again)
+
+
+def test_the_network_call():
+    result = hgchan.send_network("PRR", "chain-3")
+    data = result.to_dict()
+    assert data["links"] and all(link["decoded_text"] == "PRR" for link in data["links"])
