@@ -8,7 +8,9 @@ module                      commands
 :mod:`hgchan.cli.send`      ``send``, ``simulate``, ``compare``
 :mod:`hgchan.cli.sweep`     ``sweep``, ``export``, ``report``, ``compare-protocols``
 :mod:`hgchan.cli.accuracy`  ``accuracy``, ``error-budget``, ``check-stability``
-:mod:`hgchan.cli.catalog`   ``scenes``, ``protocols``, ``messages`` (``list``, ``show``)
+:mod:`hgchan.cli.catalog`   ``scenes``, ``protocols``, ``messages`` (``list``, ``show``);
+                            ``codecs``, ``receivers``, ``decoders``, ``models``
+                            (``list``: from the registries)
 :mod:`hgchan.cli.analyze`   ``analyze stability|locking|spectrum``
 :mod:`hgchan.cli.paper`     ``paper`` (the paper's figures and claims)
 :mod:`hgchan.cli.receivers` ``compare-receivers``
@@ -44,6 +46,8 @@ for group in (send, sweep, accuracy, paper, receivers):
 app.add_typer(catalog.scenes_app, name="scenes")
 app.add_typer(catalog.protocols_app, name="protocols")
 app.add_typer(catalog.messages_app, name="messages")
+for _name in ("codecs", "receivers", "decoders", "models"):
+    app.add_typer(getattr(catalog, f"{_name}_app"), name=_name)
 app.add_typer(analyze.app, name="analyze")
 app.add_typer(network.app, name="network")
 

@@ -110,3 +110,89 @@ def messages_show(name: NameArg) -> None:
     from hgchan.messages import load_message
 
     typer.echo(load_message(name))
+
+
+# --------------------------------------------------------------------------- variants
+# every registry of variants, listed from the registry itself (never a hand-kept list):
+# a new receiver, decoder, codec, layer, channel model or effect shows up here by being
+# defined
+
+codecs_app = typer.Typer(help="List the base codecs and the codec layers (a protocol's "
+                              "codec is BASE+LAYER+...).", no_args_is_help=True)
+receivers_app = typer.Typer(help="List the registered receivers (--receiver).",
+                            no_args_is_help=True)
+decoders_app = typer.Typer(help="List the registered decoders (--decoder).",
+                           no_args_is_help=True)
+models_app = typer.Typer(help="List the channel models and the effects each implements.",
+                         no_args_is_help=True)
+
+
+def _summary(cls: type) -> str:
+    """The first line of a class's docstring."""
+    doc = (cls.__doc__ or "").strip()
+    return doc.splitlines()[0] if doc else ""
+
+
+def _variants(title: str, rows: list[tuple[str, str]]) -> None:
+    table = Table(title=title, title_justify="left")
+    table.add_column("name", no_wrap=True)
+    table.add_column("what", overflow="fold")
+    for name, what in rows:
+        table.add_row(Text(name), Text(what))
+    console().print(table)
+
+
+@codecs_app.command("list")
+@reported
+def codecs_list() -> None:
+    """The base codecs (text <-> symbols) and the layers stacked on them."""
+    from hgchan.encoding import registered_codecs, registered_layers
+
+    _variants("base codecs", [(n, _summary(c)) for n, c in sorted(registered_codecs().items())])
+    layers = registered_layers()
+    _variants("layers (BASE+LAYER, e.g. letters+hamming74)",
+              [(n + ("<n>" if c.counted else c.parameters_form), _summary(c))
+               for n, c in sorted(layers.items())])
+
+
+@receivers_app.command("list")
+@reported
+def receivers_list() -> None:
+    """The receivers: how the receiver gel's width becomes periods."""
+    from hgchan.receiver import registered_receivers
+
+    _variants("receivers", [(n, _summary(c)) for n, c in
+                            sorted(registered_receivers().items())])
+
+
+@decoders_app.command("list")
+@reported
+def decoders_list() -> None:
+    """The decoders: how window periods become symbols."""
+    from hgchan.decoder import registered_decoders
+
+    _variants("decoders", [(n, _summary(c)) for n, c in sorted(registered_decoders().items())])
+
+
+@models_app.command("list")
+@reported
+def models_list() -> None:
+    """The channel models (cheapest first) and the effects, with the values each model
+    implements."""
+    from hgchan.channel import registered_channels
+    from hgchan.effects import EFFECTS
+
+    models = sorted(registered_channels().items(), key=lambda kv: kv[1].cost())
+    _variants("channel models", [(n, _summary(c)) for n, c in models])
+    table = Table(title="effects (values each model implements; any: all)",
+                  title_justify="left")
+    table.add_column("effect", no_wrap=True)
+    for name, _ in models:
+        table.add_column(name, overflow="fold")
+    for field, effect in EFFECTS.items():
+        cells = []
+        for name, _ in models:
+            values = effect.implemented.get(name, (effect.off,))
+            cells.append("any" if values is None else ", ".join(map(str, values)))
+        table.add_row(Text(field), *[Text(c) for c in cells])
+    console().print(table)

@@ -39,10 +39,6 @@ DEFAULT_SCENE = "paper-send-signal"  # = hgchan.scenes.DEFAULT_SCENE (not import
 DEFAULT_PROTOCOL = "paper-ternary"
 DEFAULT_MESSAGE = "PRR"
 
-#: decoder names until :mod:`hgchan.decoder` has a registry (``decoder_names()``)
-FALLBACK_DECODERS = ("formula", "formula-volume", "formula-storage", "calibrated")
-#: receiver names until :mod:`hgchan.receiver` has a registry (``receiver_names()``)
-FALLBACK_RECEIVERS = ("zero-crossing",)
 
 
 # --------------------------------------------------------------------------- consoles
@@ -375,19 +371,17 @@ def _protocol_keys() -> list[str]:
 
 
 def decoder_names() -> list[str]:
-    """The decoder names ``--decoder`` accepts: the decoder registry's, once there is one."""
-    import hgchan.decoder
+    """The decoder names ``--decoder`` accepts: the decoder registry's."""
+    from hgchan.decoder import decoder_names as names
 
-    names = getattr(hgchan.decoder, "decoder_names", None)
-    return list(names()) if callable(names) else list(FALLBACK_DECODERS)
+    return names()
 
 
 def receiver_names() -> list[str]:
     """The receiver names a ``--receiver`` option would accept (the receiver registry's)."""
-    import hgchan.receiver
+    from hgchan.receiver import receiver_names as names
 
-    names = getattr(hgchan.receiver, "receiver_names", None)
-    return list(names()) if callable(names) else list(FALLBACK_RECEIVERS)
+    return names()
 
 
 def check_decoder(name: str, field: str = "decoder") -> str:
@@ -468,15 +462,14 @@ SetOpt = Annotated[Optional[list[str]], typer.Option(
          "Prefix [bold]scene.[/bold] or [bold]protocol.[/bold] to disambiguate.")]
 DecoderOpt = Annotated[str, typer.Option(
     "--decoder", "-d", metavar="NAME",
-    help="formula: invert the paper's strong-coupling period; formula-volume: the "
-         "volume-weighted formula; formula-storage: the container-wide rate of a gap "
-         "that stores species (full model); calibrated: learn each level's period from a "
-         "preamble sent first. An unknown name lists the registered decoders.")]
+    help="How window periods become symbols: formula (default: invert the paper's "
+         "strong-coupling period) or another registered decoder; "
+         "[bold]hgchan decoders list[/bold] lists them all.")]
 ReceiverOpt = Annotated[str, typer.Option(
     "--receiver", "-r", metavar="NAME",
-    help="How the receiver gel's width becomes periods: zero-crossing (default), "
-         "crossing-times (one period per symbol), hilbert, pll, autocorrelation. An "
-         "unknown name lists the registered receivers.")]
+    help="How the receiver gel's width becomes periods: zero-crossing (default) or "
+         "another registered receiver; [bold]hgchan receivers list[/bold] lists them "
+         "all.")]
 SyncOpt = Annotated[str, typer.Option(
     "--sync", metavar="known|preamble",
     help="known: the receiver knows the frame start and symbol clock; preamble: it finds "
