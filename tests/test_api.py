@@ -86,3 +86,16 @@ def test_the_network_call():
     result = hgchan.send_network("PRR", "chain-3")
     data = result.to_dict()
     assert data["links"] and all(link["decoded_text"] == "PRR" for link in data["links"])
+
+
+def test_a_transmission_shows_its_verdict_and_windows():
+    tx = hgchan.send("PRR")
+    text = repr(tx)
+    assert "'PRR' -> 'PRR'" in text and f"0 of {tx.sent_symbols.size}" in text
+    page = tx._repr_html_()
+    assert page.count("<tr") == 1 + tx.sent_symbols.size  # a header and one row per window
+    assert 'color:#b00"><td>' not in page  # no window marked wrong
+    noisy = hgchan.send("PRR", Q=0.0001, dtau=60)  # uncoupled: windows go wrong
+    assert noisy.symbol_errors > 0 and "not ok" in repr(noisy)
+    assert noisy._repr_html_().count('<tr style="color:#b00">') == int(
+        sum(w["error"] for w in noisy.to_dict()["windows"]))

@@ -79,6 +79,37 @@ class Transmission:
         carry it, or a decoding that loses it, is never ok)."""
         return self.symbol_errors == 0 and self.decoded_text == self.text
 
+    def verdict(self) -> str:
+        """One line: the text both ways and the symbol errors (the CLI's last line)."""
+        return (f"{self.text!r} -> {self.decoded_text!r}: {self.symbol_errors} of "
+                f"{self.sent_symbols.size} symbol errors ({'ok' if self.ok else 'not ok'}; "
+                f"scene {self.scene.name}, {self.receiver} receiver, {self.decoder} decoder, "
+                f"{self.trace.model} model)")
+
+    def __repr__(self) -> str:
+        return f"<Transmission {self.verdict()}>"
+
+    def _repr_html_(self) -> str:
+        """A notebook's view: the verdict and one row per message window."""
+        import html
+
+        data = self.to_dict()
+        head = ("<tr>" + "".join(f"<th>{h}</th>" for h in (
+            "window", "sent", "decoded", "period", "strain", "status")) + "</tr>")
+        rows = []
+        for k, w in enumerate(data.get("windows", [])):
+            period = w.get("period")
+            strain = w.get("strain_estimate")
+            cells = (k, w.get("symbol"), w.get("decoded"),
+                     "-" if period is None else f"{period:.4g}",
+                     "-" if strain is None else f"{strain:.3g}", w.get("status", ""))
+            style = ' style="color:#b00"' if w.get("error") else ""
+            rows.append(f"<tr{style}>" + "".join(f"<td>{html.escape(str(c))}</td>"
+                                                 for c in cells) + "</tr>")
+        colour = "#070" if self.ok else "#b00"
+        return (f'<p style="color:{colour}"><b>{html.escape(self.verdict())}</b></p>'
+                f"<table>{head}{''.join(rows)}</table>")
+
     def to_dict(self) -> dict[str, Any]:
         """Machine-readable summary (the CLI's ``--json``)."""
         def num(x: float) -> float | None:
