@@ -1,0 +1,72 @@
+"""Every script in examples/ runs as ``python examples/NAME.py`` (no jupytext needed),
+writes its figure into ``HGCHAN_EXAMPLES_OUT`` and prints the result it promises.
+
+Each test checks the printed numbers, not only that the script exits: the decoded text, SER
+within [0, 1], the full and reduced periods within the tolerance the code documents, and so
+on. Examples that take more than 20 s on the 2-core test machine are marked slow (their
+measured times are in examples/README.md).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = ROOT / "examples"
+
+
+def run_example(name: str, out: Path, timeout: float = 900.0) -> str:
+    """Run ``examples/<name>.py`` with its output folder ``out``; its stdout (exit 0
+    asserted, stderr shown on failure)."""
+    env = dict(os.environ, HGCHAN_EXAMPLES_OUT=str(out),
+               PYTHONPATH=os.pathsep.join(p for p in (str(ROOT / "src"),
+                                                      os.environ.get("PYTHONPATH")) if p),
+               MPLBACKEND="Agg")
+    proc = subprocess.run([sys.executable, str(EXAMPLES / f"{name}.py")], cwd=ROOT,
+                          env=env, capture_output=True, text=True, timeout=timeout)
+    assert proc.returncode == 0, f"{name} exited {proc.returncode}\n{proc.stderr[-4000:]}"
+    return proc.stdout
+
+
+def assert_png(path: Path) -> None:
+    assert path.is_file(), f"no figure at {path}"
+    with open(path, "rb") as f:
+        assert f.read(8) == b"\x89PNG\r\n\x1a\n", f"{path} is not a PNG"
+    assert path.stat().st_size > 10_000, f"{path} is nearly empty"
+
+
+def numbers(line: str) -> list[float]:
+    return [float(x) for x in re.findall(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?", line)]
+
+
+def test_every_example_is_a_percent_script_and_tested():
+    scripts = sorted(p.stem for p in EXAMPLES.glob("[0-9][0-9]_*.py"))
+    assert scripts, "no examples"
+    source = Path(__file__).read_text()
+    readme = (EXAMPLES / "README.md").read_text()
+    for name in scripts:
+        text = (EXAMPLES / f"{name}.py").read_text()
+        assert "format_name: percent" in text and "# %% [markdown]" in text, name
+        assert f'run_example("{name}"' in source, f"{name} has no test"
+        assert f"{name}.py" in readme, f"{name} is not in examples/README.md"
+
+
+def test_01_send_prr(tmp_path):
+    out = run_example("01_send_prr", tmp_path)
+    assert "sent 'PRR', decoded 'PRR': 0 symbol errors of 9, ok = True" in out
+    rows = [ln.split() for ln in out.splitlines() if re.match(r"\s+\d+\s+\d+-", ln)]
+    assert len(rows) == 9  # three letters of three ternary digits
+    for row in rows:
+        E, T, status, sent, got = float(row[2]), float(row[3]), row[5], row[6], row[7]
+        assert status == "ok" and sent == got
+        assert 25 < T < 65  # periods of the paper's send-signal scene (tau)
+    # a larger strain shortens the period
+    by_level = {float(r[2]): float(r[3]) for r in rows}
+    assert by_level[0.0] > by_level[0.2] > by_level[0.4]
+    assert_png(tmp_path / "01_send_prr.png")
