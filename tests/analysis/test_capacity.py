@@ -102,13 +102,11 @@ def test_soft_capacity_limits():
 
     rng = np.random.default_rng(2)
     sent = rng.integers(0, 3, 3000)
-    # disjoint outputs per level: log2(3), less what the equal-count cells that straddle
-    # a gap lose (at most 2 of 75 cells mix two levels), never more (data processing)
+    # disjoint outputs per level: equal-width cells never straddle the gaps (a decade
+    # apart, 1 % wide), so the quantised channel is the identity: log2(3)
     apart = soft_capacity(10.0 ** sent * (1 + 0.01 * rng.random(sent.size)), sent, 3)
-    assert math.log2(3) - 0.05 <= apart.capacity <= math.log2(3) + 1e-9
-    exact = soft_capacity(10.0 ** np.repeat([0, 1, 2], 40), np.repeat([0, 1, 2], 40), 3,
-                          bins=3)  # cells that fall on the levels: the identity channel
-    assert exact.capacity == pytest.approx(math.log2(3), abs=1e-6)
+    assert apart.capacity == pytest.approx(math.log2(3), abs=1e-6)
+    assert apart.bins == 54  # sqrt(3000)
     same = soft_capacity(np.exp(rng.normal(size=sent.size)), sent, 3)
     assert same.capacity <= 2 * same.bias + 3 * same.std
     # windows without a period are one more output: all-erased carries nothing

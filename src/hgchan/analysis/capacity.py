@@ -22,10 +22,13 @@ The confusion matrix of an error-free cell is the identity, so its capacity is
 output instead: the measured window period :math:`T_k` given the sent level (the strain
 estimate :math:`\hat E_k` of the ``formula`` decoders is a monotone function of it, so it
 carries the same information). :math:`\log T_k` is quantised into ``bins`` cells of equal
-pooled count (plus one cell for the windows without a period), and Blahut-Arimoto runs on
-that transition matrix: a lower bound on the memoryless channel's capacity that grows to it
-as the cells get finer (data processing), biased upwards by finite samples by about
-:math:`(M-1)(B-1)/(2N\ln 2)` bits (reported as ``bias``). The uncertainty is the standard
+width between its pooled 0.5th and 99.5th percentiles (the outermost cells take what lies
+beyond; one more cell holds the windows without a period), and Blahut-Arimoto runs on that
+transition matrix: a lower bound on the memoryless channel's capacity that grows to it as
+the cells get finer (data processing; equal widths, unlike equal counts, never put a cell
+across the gap between two well-separated levels), biased upwards by finite samples by
+about :math:`(M-1)(B_{\mathrm{occ}}-1)/(2N\ln 2)` bits for :math:`B_{\mathrm{occ}}`
+occupied cells (reported as ``bias``). The uncertainty is the standard
 deviation over bootstrap resamples of the windows. It is the capacity of the channel from
 one level to one window's period: a sequence decoder that models the previous symbol
 (``viterbi``) can exceed what it implies for a memoryless decoder, never the reverse.
@@ -127,7 +130,8 @@ class SoftCapacity:
         capacity: Blahut-Arimoto capacity of the quantised channel.
         mutual_information: the same with uniform inputs (what the link sends).
         std: standard deviation of ``capacity`` over bootstrap resamples.
-        bias: the plug-in estimate's expected upward bias, (M-1)(B-1)/(2 N ln 2).
+        bias: the plug-in estimate's expected upward bias, (M-1)(B_occ-1)/(2 N ln 2)
+            with B_occ the occupied cells.
         bins: quantisation cells of the finite outputs (one more holds the erasures).
         symbols: windows used.
     """
@@ -156,7 +160,7 @@ def soft_capacity(output: Any, sent: Any, radix: int, *, bins: int | None = None
                   log: bool = True, bootstrap: int = 50, seed: int = 0) -> SoftCapacity:
     r"""Capacity of the channel from sent level ``sent[k]`` to continuous ``output[k]``
     (a window period; ``nan``: nothing measured), module docstring. ``bins`` defaults to
-    ``N // 40`` cells, between 4 and 64; ``log`` quantises :math:`\log` output."""
+    :math:`\sqrt N` cells, between 8 and 64; ``log`` quantises :math:`\log` output."""
     x = np.asarray(output, dtype=float)
     sent = np.asarray(sent, dtype=int)
     if x.ndim != 1 or sent.shape != x.shape or x.size == 0:
@@ -164,15 +168,16 @@ def soft_capacity(output: Any, sent: Any, radix: int, *, bins: int | None = None
     if np.any((sent < 0) | (sent >= radix)):
         raise InputError("sent", sent.tolist()[:10], f"must lie in [0, {radix})")
     n = x.size
-    B = int(np.clip(n // 40, 4, 64)) if bins is None else int(bins)
+    B = int(np.clip(int(np.sqrt(n)), 8, 64)) if bins is None else int(bins)
     if B < 1:
         raise InputError("bins", bins, "must be a positive integer")
     ok = np.isfinite(x) & ((x > 0) if log else True)
     v = np.log(x[ok]) if log else x[ok]
     cells = np.full(n, B, dtype=int)  # the last cell: no output
     if v.size:
-        edges = np.unique(np.quantile(v, np.linspace(0, 1, B + 1)[1:-1]))
-        cells[ok] = np.searchsorted(edges, v, side="right")
+        lo, hi = np.percentile(v, [0.5, 99.5])
+        inner = np.linspace(lo, hi, B + 1)[1:-1] if hi > lo else np.empty(0)
+        cells[ok] = np.searchsorted(inner, v, side="right")
 
     def estimate(idx: np.ndarray) -> tuple[float, float]:
         W = transition_matrix(_soft_counts(cells[idx], sent[idx], radix, B + 1))
@@ -183,5 +188,6 @@ def soft_capacity(output: Any, sent: Any, radix: int, *, bins: int | None = None
     rng = np.random.default_rng(seed)
     boot = [estimate(rng.integers(0, n, n))[0] for _ in range(int(bootstrap))]
     std = float(np.std(boot, ddof=1)) if len(boot) > 1 else float("nan")
-    bias = (radix - 1) * B / (2.0 * n * np.log(2.0))
+    occupied = int(np.unique(cells).size)
+    bias = (radix - 1) * max(occupied - 1, 0) / (2.0 * n * np.log(2.0))
     return SoftCapacity(float(cap), float(mi), std, float(bias), B, n)
