@@ -1,4 +1,4 @@
-"""The README's "Extending hgchan" examples, run as written: a codec layer and a channel
+"""The "Extending hgchan" examples (docs/extending.md), run as written: a codec layer and a channel
 model, each one class in this file, registered by defining it and used by name.
 
 (The receiver and decoder examples are in tests/test_link.py.) Each extension is checked
