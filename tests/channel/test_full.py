@@ -2,7 +2,9 @@
 
 Conservation laws (polymer exactly, species up to reaction), the analytic decay of a
 diffusion mode and the uniform steady state, the small-amplitude deswelling of one gel
-against linear diffusion, grid convergence of the period, and the limit in which the
+against linear diffusion, the interface velocity against the Stefan condition (exact for a
+linear profile on a coarse grid, and its convergence order), grid convergence of the
+period, and the limit in which the
 reduced model with the gap's storage lumped onto the gels must agree.
 """
 
@@ -326,6 +328,116 @@ def test_py_pde_evolution_rate_is_the_kernels_rate(rng):
         got = np.concatenate([rate[:3].T.ravel(), rate[3, [pm.AUX_A1, pm.AUX_A2]]])
         assert np.array_equal(got, want)
         assert not np.any(rate[3, 2:])  # modes and parameters do not evolve
+
+
+# --- the interface velocity (Stefan condition) ---------------------------------------------
+#
+# Polymer never crosses a gel-water interface. For gel 1 on [0, a1] with polymer flux
+# J = -(1/Da) dPhi/dx and Phi(a1) = Phi_eq:
+#     0 = d/dt int_0^a1 Phi dx = int_0^a1 dPhi/dt dx + Phi_eq da1/dt
+#       = (1/Da) dPhi/dx|a1 + Phi_eq da1/dt,   so   da1/dt = -(1/Da) dPhi/dx|a1 / Phi_eq,
+# and for gel 2 on [ell - a2, ell] (its interface moves the other way):
+#     da2/dt = +(1/Da) dPhi/dx|(ell - a2) / Phi_eq.
+# The divisor is the interface value Phi_eq. The tests below set a polymer profile,
+# compute fk.velocities and compare with these closed forms: exactly for a linear profile
+# on a coarse grid (the cell average of a linear function is its centre value, so any
+# consistent one-sided difference is exact), and under refinement for smooth profiles.
+
+def stefan_state(n, phi1, phi2, *, modes, averages=False, a1=0.9, a2=0.8, E=0.2):
+    """``(p, y, Phi_eq1, Phi_eq2, x2)`` with gel 1 holding ``phi1(x)`` and gel 2
+    ``phi2(x)``: each cell's polymer is the profile's integral over it (``averages``:
+    ``phi1``/``phi2`` are then antiderivatives) or its value at the centre times the width."""
+    scene = load_scene("short-gap-full")
+    p = FullChannel(scene, cells=8).parameters(E)
+    p[fk.F_N] = n
+    eq1 = (1.0, p[fk.F_PHIINF])[modes[0]]
+    eq2 = (p[fk.F_PHI2LO], p[fk.F_PHI2HI])[modes[1]]
+    x2 = scene.ell - a2
+    y = np.full(9 * n + 2, 0.1)  # species: irrelevant to the velocities in modes 0/1
+    y[9 * n], y[9 * n + 1] = a1, a2
+    for cells, edges, f in ((range(n), np.linspace(0.0, a1, n + 1), phi1),
+                            (range(2 * n, 3 * n), np.linspace(x2, scene.ell, n + 1), phi2)):
+        lo, hi = edges[:-1], edges[1:]
+        amount = f(hi) - f(lo) if averages else f(0.5 * (lo + hi)) * (hi - lo)
+        y[[3 * k + 2 for k in cells]] = amount
+    return p, y, eq1, eq2, x2
+
+
+@pytest.mark.parametrize("modes", [(0, 0), (1, 1), (1, 0), (0, 1)])
+@pytest.mark.parametrize("n", [2, 8])
+def test_interface_velocity_of_a_linear_profile_is_the_stefan_condition(modes, n):
+    # Phi = Phi_eq + g (x - interface), so dPhi/dx = g at the interface: gel 1 deswelling
+    # (mode 1, Phi_eq = 1.5, interior down to 1.05) or swelling (mode 0, Phi_eq = 1,
+    # interior up to 1.45), gel 2 likewise
+    a1, a2 = 0.9, 0.8
+    g1, g2 = (-0.5, 0.5)[modes[0]], (0.4, -0.3)[modes[1]]
+    p, _, eq1, eq2, x2 = stefan_state(n, lambda x: 0 * x, lambda x: 0 * x, modes=modes)
+    p, y, eq1, eq2, x2 = stefan_state(
+        n, lambda x: eq1 + g1 * (x - a1), lambda x: eq2 + g2 * (x - x2), modes=modes)
+    v1, v2 = fk.velocities(y, p, np.array(modes, dtype=np.int64))
+    D = p[fk.F_DG]
+    assert D == pytest.approx(10.0)  # 1/Da, Da = 0.1 on short-gap-full
+    assert v1 == pytest.approx(-D * g1 / eq1, rel=1e-12)
+    assert v2 == pytest.approx(D * g2 / eq2, rel=1e-12)
+    # the same profile divided by the nearest cell's Phi (the escaped bug) is far off on
+    # this grid: that cell holds Phi_eq - g h/2, 2-11 % away from Phi_eq
+    near = eq1 - g1 * a1 / (2 * n)
+    assert abs(near / eq1 - 1) > 0.01
+
+
+def _smooth(eq1, eq2, a1, x2):
+    """Smooth profiles (value, antiderivative, slope at the interface), curved at it."""
+    c = math.sin(0.3)
+    phi1 = (lambda x: eq1 + 0.4 * (np.sin(2 * (x - a1) + 0.3) - c),
+            lambda x: eq1 * x - 0.2 * np.cos(2 * (x - a1) + 0.3) - 0.4 * c * x,
+            0.8 * math.cos(0.3))
+    phi2 = (lambda x: eq2 + 0.3 * (np.exp(x - x2) - 1.0),
+            lambda x: eq2 * x + 0.3 * (np.exp(x - x2) - x), 0.3)
+    return phi1, phi2
+
+
+def _velocity_errors(modes, averages, grids=(8, 16, 32, 64)):
+    a1, a2 = 0.9, 0.8
+    out = []
+    for n in grids:
+        p, _, eq1, eq2, x2 = stefan_state(n, lambda x: 0 * x, lambda x: 0 * x, modes=modes)
+        phi1, phi2 = _smooth(eq1, eq2, a1, x2)
+        k = 1 if averages else 0
+        p, y, eq1, eq2, x2 = stefan_state(n, phi1[k], phi2[k], modes=modes,
+                                          averages=averages, a1=a1, a2=a2)
+        v1, v2 = fk.velocities(y, p, np.array(modes, dtype=np.int64))
+        D = p[fk.F_DG]
+        out.append((abs(v1 + D * phi1[2] / eq1), abs(v2 - D * phi2[2] / eq2)))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("modes", [(0, 0), (1, 1)])
+def test_interface_velocity_converges_at_second_order_from_centre_values(modes):
+    # the stencil (8 Phi_eq - 9 Phi_1 + Phi_2) / (3 h) is the one-sided difference through
+    # Phi_eq at the interface and values at h/2 and 3h/2: exact for quadratics, error
+    # O(h^2) (Taylor). With the profile's centre values in the cells the velocity must
+    # converge to the closed form at order 2; dividing by the nearest cell's Phi instead of
+    # Phi_eq adds an O(h) error (Phi_1 = Phi_eq - Phi' h/2) and makes it order 1
+    err = _velocity_errors(modes, averages=False)
+    order = np.log2(err[:-1] / err[1:])
+    assert np.all(order > 1.8) and np.all(order < 2.3), order
+    assert np.all(err[-1] < 1e-3)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "the state holds cell averages, and the stencil treats them as centre values: the "
+    "average of a curved profile differs from its centre value by Phi'' h^2/24, which "
+    "(8 f0 - 9 f1 + f2)/(3h) turns into a gradient error -Phi'' h/9, so the velocity is "
+    "first order (measured 1.1-1.0 over 8..64 cells). Fix in _full_kernel.velocities: the "
+    "stencil exact for quadratics through cell averages, grad1 = (6 f0 - 7 f1 + f2)/(2 dx1), "
+    "grad2 = (7 g1 - 6 g0 - g2)/(2 dx2); then this test passes, and the centre-value test "
+    "above (which pins the present stencil) becomes this one: drop both the marker and it"))
+@pytest.mark.parametrize("modes", [(0, 0), (1, 1)])
+def test_interface_velocity_converges_at_second_order_from_cell_averages(modes):
+    # the same closed form with the profile's exact cell averages (what U_k/dx_k is)
+    err = _velocity_errors(modes, averages=True)
+    order = np.log2(err[:-1] / err[1:])
+    assert np.all(order > 1.8), order
 
 
 # --- hard cases ------------------------------------------------------------------------------
