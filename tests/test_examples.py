@@ -70,3 +70,35 @@ def test_01_send_prr(tmp_path):
     by_level = {float(r[2]): float(r[3]) for r in rows}
     assert by_level[0.0] > by_level[0.2] > by_level[0.4]
     assert_png(tmp_path / "01_send_prr.png")
+
+
+def ser_table(out: str, first: str) -> tuple[list[str], dict[float, list[float]]]:
+    """The pivot table an example prints: (column names, {index value: row values}); its
+    header line starts with ``first``."""
+    lines = out.splitlines()
+    head = next(i for i, ln in enumerate(lines) if ln.split()[:1] == [first])
+    columns = lines[head].split()[1:]
+    rows: dict[float, list[float]] = {}
+    for ln in lines[head + 2:]:
+        values = numbers(ln)
+        if len(values) != len(columns) + 1:
+            break
+        rows[values[0]] = values[1:]
+    return columns, rows
+
+
+@pytest.mark.slow  # 26 s measured (5 receivers x 4 cells, autocorrelation ~9 s of it)
+def test_02_ser_vs_dtau(tmp_path):
+    from hgchan.receiver import receiver_names
+
+    out = run_example("02_ser_vs_dtau", tmp_path)
+    columns, rows = ser_table(out, "receiver")
+    assert columns == receiver_names()
+    assert sorted(rows) == [40.0, 60.0, 80.0, 100.0]
+    for values in rows.values():
+        assert all(0.0 <= v <= 1.0 for v in values)
+    for k, name in enumerate(columns):
+        # a 40-tau window holds about one period (T = 32..57 tau), a 100-tau one two or
+        # three: every receiver errs often at the first and rarely at the second
+        assert rows[40.0][k] > 0.3 and rows[100.0][k] <= 0.1, name
+    assert_png(tmp_path / "02_ser_vs_dtau.png")
