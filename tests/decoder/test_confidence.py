@@ -22,9 +22,11 @@ from hgchan.scenes import load_scene
 def test_geometric_margin_from_its_definition():
     levels = [0.0, 0.2, 0.4]
     # at a level 1; a quarter of the way to the next 0.5 (h = 0.1, distance 0.05); at the
-    # boundary 0; beyond the outermost level 1; an erasure 0; the middle level both sides
-    x = [0.0, 0.05, 0.1, -0.3, 0.7, np.nan, 0.17, 0.23]
-    assert nearest_margin(x, levels) == pytest.approx([1, 0.5, 0, 1, 1, 0, 0.7, 0.7])
+    # boundary 0; outside the outermost level the inner half-gap is the scale (0.05 out:
+    # 0.5, 0.1 or more out: 0); an erasure 0; the middle level both sides
+    x = [0.0, 0.05, 0.1, -0.05, 0.45, -0.3, 0.7, np.nan, 0.17, 0.23]
+    assert nearest_margin(x, levels) == pytest.approx([1, 0.5, 0, 0.5, 0.5, 0, 0, 0, 0.7,
+                                                       0.7])
     # uneven spacing: h is half the gap on the side of x
     assert nearest_margin([0.3, 0.6], [0.0, 0.2, 1.0]) == pytest.approx([1 - 0.1 / 0.4,
                                                                         1 - 0.4 / 0.4])

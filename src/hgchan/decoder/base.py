@@ -30,7 +30,10 @@ its reference values :math:`x_d` gives the geometric margin
     c_k = 1 - \frac{|x_k - x_{\hat d_k}|}{h_{\hat d_k}},
 
 with :math:`h_d` half the distance from :math:`x_d` to the neighbour on the side of
-:math:`x_k` (:math:`c_k = 1` beyond the outermost level: :func:`nearest_margin`). The link
+:math:`x_k`, or beyond the outermost level to the one inside (:func:`nearest_margin`): an
+estimate far outside every level is implausible, not sure (at dtau 60 with 10 % noise a
+false crossing gave crossing-times/formula periods of 3-5 tau, read as the highest level
+with margin 1 when the outside counted as certain: 38 of its 40 unflagged errors). The link
 marks a window ``"uncertain"`` when :math:`c_k` is below the protocol's ``uncertain_below``.
 A decoder that sets no confidence gets the geometric margin of its strain estimate.
 
@@ -177,11 +180,12 @@ class Decoder:
 
 def nearest_margin(x: Any, ref: Any) -> np.ndarray:
     """Geometric margin (module docstring) of each value ``x`` snapped to the nearest of
-    the reference values ``ref`` (any order): 1 at a reference value or beyond the
-    outermost, 0 half-way between two; 0 where ``x`` is nan.
+    the reference values ``ref`` (any order): 1 at a reference value, 0 half-way between
+    two and as far outside the outermost one; 0 where ``x`` is nan.
 
-    >>> nearest_margin([0.0, 0.05, 0.1, 0.5, float("nan")], [0.0, 0.2, 0.4]).tolist()
-    [1.0, 0.5, 0.0, 1.0, 0.0]
+    >>> x = [0.0, 0.05, 0.1, 0.45, 0.7, float("nan")]
+    >>> nearest_margin(x, [0.0, 0.2, 0.4]).round(12).tolist()
+    [1.0, 0.5, 0.0, 0.5, 0.0, 0.0]
     """
     x = np.asarray(x, dtype=float)
     ref = np.sort(np.asarray(ref, dtype=float)[np.isfinite(ref)])
@@ -194,10 +198,10 @@ def nearest_margin(x: Any, ref: Any) -> np.ndarray:
     d = np.argmin(np.abs(v[:, None] - ref[None, :]), axis=1)
     side = np.where(v >= ref[d], 1, -1)
     nb = d + side
-    inside = (nb >= 0) & (nb < ref.size)
-    half = np.where(inside, 0.5 * np.abs(ref[np.clip(nb, 0, ref.size - 1)] - ref[d]), np.inf)
+    nb = np.where((nb >= 0) & (nb < ref.size), nb, d - side)  # outside: the inner one
+    half = 0.5 * np.abs(ref[nb] - ref[d])
     with np.errstate(invalid="ignore", divide="ignore"):
-        m = np.where(inside, 1.0 - np.abs(v - ref[d]) / half, 1.0)
+        m = 1.0 - np.abs(v - ref[d]) / half
     out[ok] = np.clip(m, 0.0, 1.0)
     return out
 
