@@ -110,3 +110,34 @@ def test_the_memory_estimate_bounds_a_measured_peak():
     rows, _ = budget.record_bytes(duration, 1e-5, 8)
     assert grown <= rows, (grown, rows)
     assert rows <= 3 * grown, (grown, rows)
+
+
+# ----------------------------------------------------------------- the small ones (item 5)
+SMALL = [
+    ("logspace overflow", ["sweep", "--grid", "Q=logspace(1,400,3)", "-n", "10"],
+     ["grid", "+-300"]),
+    ("soft codec echo", ["send", "PRR", "--set", "codec=bytes+bch31_26:soft"],
+     ["'bch31_26:soft'"]),
+    ("paper --out ''", ["paper", "--out", "", "--only", "equations"], ["--out"]),
+]
+
+
+def test_the_small_ones_are_one_line_each(hgchan, tmp_path):
+    results = hgchan.run_many([args for _, args, _ in SMALL], timeout=60, cwd=tmp_path)
+    for (name, _, words), (code, out, err) in zip(SMALL, results):
+        lines = [line for line in err.splitlines() if line.strip()]
+        assert code == 2 and len(lines) == 1, (name, code, err)
+        assert "RuntimeWarning" not in err and ":soft:soft" not in err, (name, err)
+        for word in words:
+            assert word in lines[0], (name, word, lines[0])
+    assert not list(tmp_path.iterdir()), "paper --out '' wrote into the current directory"
+
+
+def test_a_bad_eye_cells_selector_fails_before_any_plot(hgchan, tmp_path):
+    db = tmp_path / "e.sqlite"
+    assert hgchan.run("sweep", "--grid", "Q=10,40", "-n", "10", "--batch", "10",
+                      "--no-progress", "-o", str(db)).returncode == 0
+    figs = tmp_path / "figs"
+    done = hgchan.run("report", str(db), "--plot-dir", str(figs), "--eye-cells", "999")
+    assert done.returncode == 2 and "eye_cells" in done.stderr
+    assert not figs.exists() or not list(figs.iterdir())

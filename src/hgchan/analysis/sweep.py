@@ -191,6 +191,9 @@ def _parse_values(item: str, raw: str) -> tuple[Any, ...]:
         if n > MAX_GRID_CELLS:
             raise InputError("grid", item, f"has {n} values, more than the limit of "
                              f"{MAX_GRID_CELLS} cells of a grid")
+        if func == "logspace" and max(abs(a), abs(b)) > 300:
+            raise InputError("grid", item, "logspace(a, b, n) needs exponents a, b within "
+                             "+-300 (10**a must be a finite double)")
         points = np.linspace(a, b, n)
         values = 10.0 ** points if func == "logspace" else points
         return tuple(float(v) for v in values)

@@ -24,9 +24,9 @@ _STYLE = {"reproduced": "green", "differs": "yellow", "cannot follow": "red",
 @app.command()
 @reported
 def paper(
-    out: Annotated[Path, typer.Option(
+    out_dir: Annotated[str, typer.Option(
         "--out", "-o", metavar="DIR", help="Directory for the PNGs, report.md and "
-                                           "report.json (created).")] = Path("paper"),
+                                           "report.json (created).")] = "paper",
     quick: Annotated[bool, typer.Option(
         "--quick", help="Coarse grids and short runs (under a minute on 2 cores).")] = False,
     only: Annotated[Optional[str], typer.Option(
@@ -44,6 +44,10 @@ def paper(
     from hgchan.analysis.paper import run_paper, runner_names, write_report
     from hgchan.errors import InputError
 
+    if not out_dir.strip():
+        raise InputError("--out", out_dir, "must name a directory (an empty name would "
+                         "write into the current one; give . for that)")
+    out = Path(out_dir)
     names = runner_names(only) if only is not None else None
     try:
         out.mkdir(parents=True, exist_ok=True)

@@ -23,11 +23,16 @@ LEGEND_STYLE = dict(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=3, fontsi
 
 def pyplot() -> Any:
     """``matplotlib.pyplot`` with the Agg backend (no display needed)."""
+    import warnings
+
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    # a figure whose decorations do not fit tight_layout's solver is still drawn (only
+    # less tightly); the warning says nothing the user can act on, so it stays off stderr
+    warnings.filterwarnings("ignore", message=r".*[Tt]ight[ _]?layout", category=UserWarning)
     return plt
 
 

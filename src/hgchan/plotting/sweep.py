@@ -75,6 +75,7 @@ def write_plots(report: Report, folder: str | Path, eye_cells: str = "auto") -> 
     """Heatmap, SER-vs-dtau curves and rate-vs-first-axis plots as PNG files in
     ``folder`` (created if missing), and the sampled cells' eye diagrams and decision
     regions (``eye_cells``: :func:`select_sample_cells`); returns the paths written."""
+    select_sample_cells(report, eye_cells)  # a bad selector fails before any file is written
     plt = pyplot()
     folder = Path(folder)
     try:

@@ -246,7 +246,8 @@ class BinaryCodeLayer(Layer):
         """Raise :class:`InputError` (field ``codec``) if this code is too large to decode
         soft (:data:`SOFT_MAX_DIMENSION`)."""
         if self.code_dimension > SOFT_MAX_DIMENSION:
-            raise InputError("codec", self.spec + ":soft",
+            raise InputError("codec", self.spec if self.spec.endswith(":soft")
+                             else self.spec + ":soft",
                              f"soft decoding scores all 2^k codewords; k = "
                              f"{self.code_dimension} exceeds {SOFT_MAX_DIMENSION}")
 
