@@ -2,7 +2,10 @@
 hgchan.plotting.transmission): the files are PNGs, and the numbers drawn are checkable
 without the figure code: the eye diagram of a square wave of known period is that period
 at known phases, the histograms are numpy's, the thresholds are the formula at the
-midpoints between levels (hgchan.physics directly) and reproduce the decoder's decisions.
+midpoints between levels (the paper's formula written out in the test, and its values by
+hand) and reproduce the decoder's decisions; the pictures ``send`` writes draw the
+transmission's numbers (eye points recomputed in the test, histogram counts, threshold and
+level lines, strain sent and widths).
 """
 
 from __future__ import annotations
@@ -109,19 +112,36 @@ def classify(period, thresholds):
                                                  axis=1), -1)
 
 
-def test_formula_thresholds_are_the_formula_at_the_midpoints(prr):
-    from hgchan.physics.periods import strong_coupling_period
+def paper_period(E, *, A, B, Y_star, Phi_inf):
+    """The paper's strong-coupling period (its eq. coupled_period), written out here:
 
+        T = (1+B)^2 / (2 A^2 (Phi_inf + Phi2+))
+            + (2 Y*/A) ((Phi_inf - 1) + (Phi2+ - Phi2-)) / ((1 + Phi2-)(Phi_inf + Phi2+)),
+
+    with the stiff sender gel (m = inf) the paper restricts to: Phi2+ = Phi2- = (1+E)^3."""
+    p2 = (1.0 + E) ** 3
+    return ((1 + B) ** 2 / (2 * A ** 2 * (Phi_inf + p2))
+            + (2 * Y_star / A) * ((Phi_inf - 1) + (p2 - p2)) / ((1 + p2) * (Phi_inf + p2)))
+
+
+def test_formula_thresholds_are_the_formula_at_the_midpoints(prr):
     tx = prr["formula"]
     th = decision_thresholds(tx)
     assert th.exact
+    # paper-ternary's levels 0, 0.2, 0.4: the snap-to-nearest boundaries are the midpoints
+    assert list(tx.protocol.levels) == [0.0, 0.2, 0.4]
     np.testing.assert_allclose(th.strain, [0.1, 0.3])
     s = tx.scene
-    expect = [strong_coupling_period(E, A=s.A, B=s.B, Y_star=s.Y_star, Phi_inf=s.Phi_inf,
-                                     m=s.m, weighting="paper", kappa1=s.kappa1,
-                                     kappa2=s.kappa2, rate_law=s.rate_law, ell=s.ell)
-              for E in (0.1, 0.3)]
-    np.testing.assert_allclose(th.period, expect, rtol=1e-12)
+    # the paper's send-signal figure: A = 1, B = 15, Y* = 5, Phi_inf = 1.5, stiff sender
+    assert (s.A, s.B, s.Y_star, s.Phi_inf, s.m) == (1.0, 15.0, 5.0, 1.5, float("inf"))
+    assert (s.kappa1, s.kappa2, s.rate_law) == (1.0, 1.0, "linear")
+    # by hand, s = (1+E)^3: T = 128/(1.5 + s) + 5/((1 + s)(1.5 + s));
+    # E = 0.1: s = 1.331, 45.21371 + 0.75768 = 45.97139; E = 0.3: s = 2.197,
+    # 34.62267 + 0.42304 = 35.04570
+    by_hand = [45.97139, 35.04570]
+    written = [paper_period(E, A=1.0, B=15.0, Y_star=5.0, Phi_inf=1.5) for E in (0.1, 0.3)]
+    np.testing.assert_allclose(written, by_hand, rtol=2e-7)
+    np.testing.assert_allclose(th.period, written, rtol=1e-12)
     # the thresholds are the decoder's boundaries: they give its decisions back
     np.testing.assert_array_equal(classify(tx.decoded.periods, th.period), tx.decoded.symbols)
 
@@ -137,12 +157,82 @@ def test_calibrated_thresholds_are_geometric_means_of_the_learned_periods(prr):
                                                     np.asarray(tx.protocol.levels)[::-1]))
 
 
+def _saved_figures(monkeypatch):
+    """Record each figure the plot_* functions save (then saved as before)."""
+    import hgchan.plotting.transmission as trans
+
+    saved = []
+
+    def keep(fig, path, **kw):
+        saved.append(fig)
+        fig.canvas.draw()  # keep the figure's data after save_figure closes it
+        return save_figure(fig, path, **kw)
+    monkeypatch.setattr(demod, "save_figure", keep)
+    monkeypatch.setattr(trans, "save_figure", keep)
+    return saved
+
+
+def _red_lines(ax, vertical):
+    lines = [ln for ln in ax.lines if ln.get_color() == "tab:red"]
+    return sorted(float((ln.get_xdata() if vertical else ln.get_ydata())[0]) for ln in lines)
+
+
 @pytest.mark.parametrize("kind", ["formula", "calibrated"])
-def test_send_pictures_are_pngs(prr, kind, tmp_path):
+def test_send_pictures_are_pngs_of_the_transmissions_numbers(prr, kind, tmp_path,
+                                                             monkeypatch):
     tx = prr[kind]
+    saved = _saved_figures(monkeypatch)
     for f, name in ((plot_eye, "eye.png"), (plot_decisions, "dec.png"),
                     (plot_transmission, "tx.png")):
         assert_png(f(tx, tmp_path / name))
+    eye, dec, whole = saved
+    sched = tx.schedule
+    sym = np.asarray(sched.symbols)
+    edges = np.asarray(sched.switch_times, float)
+    # thresholds drawn: paper's formula at the midpoints (by hand, above) or the geometric
+    # means of the learned periods
+    ref = np.asarray(tx.decoded.reference_periods, float)
+    want = [35.04570, 45.97139] if kind == "formula" else sorted(np.sqrt(ref[1:] * ref[:-1]))
+
+    # eye: per symbol, the periods c[i+1] - c[i] of the receiver's events at c[i+1] - t_k
+    # of the slot k their end falls in (computed here, loop by loop)
+    ax = eye.axes[0]
+    np.testing.assert_allclose(_red_lines(ax, vertical=False), want, rtol=1e-6)
+    c = np.asarray(tx.window_periods.crossings, float)
+    assert c.size > 10
+    points = {d: [] for d in range(tx.protocol.radix)}
+    for i in range(1, c.size):
+        for k in range(sym.size):
+            if edges[k] <= c[i] < edges[k + 1]:
+                points[int(sym[k])].append((c[i] - edges[k], c[i] - c[i - 1]))
+    markers = [ln for ln in ax.lines if ln.get_marker() == "o"]
+    assert len(markers) == tx.protocol.radix
+    for d, ln in enumerate(markers):
+        got = sorted(zip(ln.get_xdata(), ln.get_ydata()))
+        np.testing.assert_allclose(got, sorted(points[d]), rtol=1e-12)
+        assert f"sent {d} " in ln.get_label() and f"{len(points[d])} periods" in ln.get_label()
+    assert sum(len(v) for v in points.values()) >= c.size - 2  # all but the first's
+
+    # decisions: one histogram per sent symbol holding its finite estimates; red lines
+    # at the strain thresholds, dotted ones at the levels
+    ax = dec.axes[0]
+    strain = np.asarray(tx.decoded.strain, float)
+    sent = np.asarray(tx.sent_symbols)
+    heights = [sum(p.get_height() for p in bars) for bars in ax.containers]
+    assert heights == [np.sum(np.isfinite(strain[sent == d])) for d in range(len(heights))]
+    assert len(heights) == tx.protocol.radix and sum(heights) > 0
+    th_strain = [0.1, 0.3] if kind == "formula" else sorted(decision_thresholds(tx).strain)
+    np.testing.assert_allclose(_red_lines(ax, vertical=True), th_strain, rtol=1e-9)
+    dotted = sorted(float(ln.get_xdata()[0]) for ln in ax.lines if ln.get_linestyle() == ":")
+    assert dotted == [0.0, 0.2, 0.4]
+
+    # transmission: the strain sent is the schedule's levels, the widths the trace's
+    ax_e, ax_w = whole.axes[:2]
+    step, = [ln for ln in ax_e.lines if ln.get_label() == "E sent"]
+    np.testing.assert_array_equal(step.get_xdata(), edges)
+    np.testing.assert_array_equal(step.get_ydata()[:-1], np.asarray(sched.levels, float))
+    np.testing.assert_array_equal(ax_w.lines[0].get_ydata(), tx.trace.width[:, 0])
+    np.testing.assert_array_equal(ax_w.lines[1].get_ydata(), tx.trace.width[:, 1])
 
 
 def test_frequency_panel_is_the_receivers_track(prr):
