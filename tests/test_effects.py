@@ -128,3 +128,22 @@ def test_full_model_no_longer_ignores_a_reduced_only_effect():
 
     scene = Scene(**RESOLVED).replace(swelling="lumped")
     assert "swelling = 'lumped'" in FullChannel.supports(scene)
+
+
+def test_is_reduced_follows_the_declarations():
+    """The paper's reduced model (its eq. brusselator_coupled): well-mixed gels, instant
+    swelling, a quasi-static linear water profile, the reaction on the gels only, no flow,
+    no noise. Written out here, from the paper, not read from the declarations; a scene
+    leaves the paper's model exactly when one of these is switched on."""
+    paper = {"gel_interior", "swelling", "water", "catalyst_in_water", "advection",
+             "chemical_noise"}
+    assert Scene().is_reduced
+    for field in EFFECTS:
+        for value in scene_values(field):
+            if value == EFFECTS[field].off:
+                continue
+            try:
+                scene = Scene(**{field: value})
+            except ValueError:
+                continue
+            assert scene.is_reduced == (field not in paper), (field, value)

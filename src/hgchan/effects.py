@@ -43,6 +43,9 @@ class Effect:
         why: model name -> why it lacks the other values (ends the refusal's sentence).
         on: a sample value that switches the effect on (for numeric effects, whose other
             values cannot be listed; the effect contract tests run it on every model).
+        core: the effect is part of what makes a scene the paper's reduced model at its
+            off value (:attr:`hgchan.scenes.Scene.is_reduced`); variants of that model's
+            own (the gap, the rate law) and the receiver's sensor are not.
     """
 
     field: str
@@ -52,6 +55,7 @@ class Effect:
     description: str
     why: dict[str, str]
     on: Any = None
+    core: bool = False
 
     def supported_by(self, model: str, value: Any) -> bool:
         values = self.implemented.get(model, (self.off,))
@@ -64,7 +68,8 @@ EFFECTS: dict[str, Effect] = {}
 
 def declare(field: str, *, off: Any, implemented: dict[str, tuple[Any, ...] | None],
             counterpart: dict[str, Any] | None = None, description: str = "",
-            why: dict[str, str] | None = None, on: Any = None) -> Effect:
+            why: dict[str, str] | None = None, on: Any = None, core: bool = False
+            ) -> Effect:
     """Declare an effect (module docstring); returns it.
 
     >>> declare("gel_interior", off="well-mixed", implemented={})  # declared below already
@@ -76,7 +81,7 @@ def declare(field: str, *, off: Any, implemented: dict[str, tuple[Any, ...] | No
         msg = f"effect {field!r} is declared twice"
         raise ValueError(msg)
     effect = Effect(field, off, dict(implemented), dict(counterpart or {}), description,
-                    dict(why or {}), on)
+                    dict(why or {}), on, core)
     EFFECTS[field] = effect
     return effect
 
@@ -110,6 +115,18 @@ def unsupported(scene: Scene, model: str) -> str | None:
         return None
     field, value, why = found
     return f"{field} = {value!r} {why}"
+
+
+def is_core_reduced(scene: Scene) -> bool:
+    """Whether every core effect of ``scene`` is at its off value: the paper's reduced
+    model (well-mixed, instant, quasi-static, no catalyst in the water, no advection, no
+    chemical noise).
+
+    >>> from hgchan.scenes import Scene
+    >>> is_core_reduced(Scene()), is_core_reduced(Scene(swelling="lumped"))
+    (True, False)
+    """
+    return all(getattr(scene, e.field) == e.off for e in EFFECTS.values() if e.core)
 
 
 def active(scene: Scene) -> list[str]:
@@ -154,26 +171,26 @@ _RESOLVED = {"reduced": "needs a spatially resolved model",
 _NETWORK_REDUCED = "is not implemented by the N-gel network model (the paper's reduced " \
                    "model generalised to N gels)"
 
-declare("gel_interior", why=_RESOLVED, off="well-mixed",
+declare("gel_interior", why=_RESOLVED, off="well-mixed", core=True,
         implemented={"reduced": ("well-mixed",), "full": ("resolved",),
                      "network": ("well-mixed",)},
         counterpart={"reduced": "well-mixed", "full": "resolved"},
         description="gel interior: well-mixed (ODE) or resolved (PDE)")
-declare("swelling", why=_RESOLVED, off="instant",
+declare("swelling", why=_RESOLVED, off="instant", core=True,
         implemented={"reduced": ("instant", "lumped"), "full": ("poroelastic",),
                      "network": ("instant",)},
         counterpart={"reduced": "instant", "full": "poroelastic"},
         description="swelling: instant, lumped relaxation at rate 1/Da, poroelastic PDE")
-declare("water", why=_RESOLVED, off="quasi-static",
+declare("water", why=_RESOLVED, off="quasi-static", core=True,
         implemented={"reduced": ("quasi-static", "quasi-static-storage"),
                      "full": ("diffusive",), "network": ("quasi-static",)},
         counterpart={"reduced": "quasi-static", "full": "diffusive"},
         description="water: linear profile (coupling Q), with the gap's storage, or diffusion")
-declare("catalyst_in_water", off=False,
+declare("catalyst_in_water", off=False, core=True,
         why={"reduced": "needs a resolved water gap", "network": _NETWORK_REDUCED},
         implemented={"reduced": (False,), "full": (False, True)},
         description="the reaction also runs in the water (not the paper's model)")
-declare("advection", off=False,
+declare("advection", off=False, core=True,
         why={"reduced": "needs the interstitial flow of a resolved gel",
              "network": _NETWORK_REDUCED},
         implemented={"reduced": (False,), "full": (False, True)},
@@ -204,7 +221,7 @@ declare("baseline_drift", off=0.0, on=1e-4,
         implemented={"reduced": ANY, "full": ANY, "network": ANY},
         description="linear drift of the observed width, baseline_drift a0 per tau (the "
                     "receiver's sensor; linear, not a random walk: no seed)")
-declare("chemical_noise", off=0.0, on=0.01,
+declare("chemical_noise", off=0.0, on=0.01, core=True,
         implemented={"reduced": ANY, "full": ANY, "network": (0.0,)},
         why={"network": "is not implemented by the network model yet (two gels only)"},
         description="chemical Langevin noise of the reactions")

@@ -153,10 +153,11 @@ class Scene(BaseModel):
 
     @property
     def is_reduced(self) -> bool:
-        """True when every effect is the reduced model's (well-mixed, instant, quasi-static)."""
-        return (self.gel_interior == "well-mixed" and self.swelling == "instant"
-                and self.water == "quasi-static" and not self.catalyst_in_water
-                and not self.advection and self.chemical_noise == 0)
+        """True when every core effect is at the paper's reduced model's value (well-mixed,
+        instant, quasi-static, ...): from the declarations (:mod:`hgchan.effects`)."""
+        from hgchan.effects import is_core_reduced
+
+        return is_core_reduced(self)
 
     def replace(self, **changes: Any) -> Scene:
         """A validated copy with some fields changed."""
