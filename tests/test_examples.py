@@ -102,3 +102,19 @@ def test_02_ser_vs_dtau(tmp_path):
         # three: every receiver errs often at the first and rarely at the second
         assert rows[40.0][k] > 0.3 and rows[100.0][k] <= 0.1, name
     assert_png(tmp_path / "02_ser_vs_dtau.png")
+
+
+def test_03_q_dtau_map(tmp_path):  # 15 s measured
+    out = run_example("03_q_dtau_map", tmp_path)
+    columns, rows = ser_table(out, "dtau")
+    assert [float(c) for c in columns] == [60.0, 100.0, 150.0]
+    assert sorted(rows) == [0.001, 0.01, 0.03, 0.1, 1.0, 40.0]
+    for values in rows.values():
+        assert all(0.0 <= v <= 1.0 for v in values)
+        assert values[0] > 0.3  # 60 tau: one or two periods a window
+    # locked gels (Q >= 0.03) carry 150-tau symbols without error; at Q = 0.001 the
+    # receiver gel keeps its own period and a good part of the symbols is lost
+    assert all(rows[q][2] == 0.0 for q in (0.03, 0.1, 1.0, 40.0))
+    assert rows[0.001][2] > 0.2
+    assert re.search(r"^18 cells, \d+ symbols", out, re.M)
+    assert_png(tmp_path / "03_q_dtau_map.png")
