@@ -118,3 +118,20 @@ def test_03_q_dtau_map(tmp_path):  # 15 s measured
     assert rows[0.001][2] > 0.2
     assert re.search(r"^18 cells, \d+ symbols", out, re.M)
     assert_png(tmp_path / "03_q_dtau_map.png")
+
+
+def test_04_full_vs_reduced(tmp_path):  # 12 s measured
+    out = run_example("04_full_vs_reduced", tmp_path)
+    rows = [numbers(ln) for ln in out.splitlines() if re.match(r"\s*0\.\d\s+\d", ln)]
+    assert [r[0] for r in rows] == [0.0, 0.1, 0.2, 0.3, 0.4]
+    for E, full, stored, ratio, plain, plain_ratio in rows:
+        # docs/design.md §5.7: with the gap's storage lumped onto the gels the reduced
+        # period is within 2 % of the full one (at Da = 1; closer at smaller Da)
+        assert abs(stored / full - 1) < 0.02 and abs(ratio - stored / full) < 1e-3
+        # without it the reduced model runs two to three times too fast
+        assert 0.25 < plain / full < 0.5
+    fulls = [r[1] for r in rows]
+    assert fulls == sorted(fulls, reverse=True)  # strain shortens the period
+    assert "within" in out and "documented: 2 % at Da = 1" in out
+    assert_png(tmp_path / "04_full_vs_reduced.png")
+    assert_png(tmp_path / "04_full_vs_reduced_traces.png")
