@@ -135,3 +135,22 @@ def test_04_full_vs_reduced(tmp_path):  # 12 s measured
     assert "within" in out and "documented: 2 % at Da = 1" in out
     assert_png(tmp_path / "04_full_vs_reduced.png")
     assert_png(tmp_path / "04_full_vs_reduced_traces.png")
+
+
+def test_05_accuracy_cost(tmp_path):  # 13 s measured
+    out = run_example("05_accuracy_cost", tmp_path)
+    rows = [ln.split() for ln in out.splitlines() if re.match(r"\s+1e-0\d\s", ln)]
+    rtol = [float(r[0]) for r in rows]
+    error = [float(r[1]) for r in rows]
+    time = [float(r[2]) for r in rows]
+    steps = [int(r[3]) for r in rows]
+    assert rtol == [1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8]
+    assert all(r[4] == "PRR" for r in rows)  # every rung decodes
+    # a tighter tolerance takes more steps and, from 1e-3 on, moves the periods less;
+    # the error stays within a few rtol of the reference at every rung
+    assert steps == sorted(steps) and len(set(steps)) == len(steps)
+    assert error[1:] == sorted(error[1:], reverse=True)
+    assert all(0 < e < 10 * r for e, r in zip(error, rtol))
+    assert time[-1] > 5 * time[0]  # 50x the steps
+    assert "hgchan's default rtol 1e-5: window periods within" in out
+    assert_png(tmp_path / "05_accuracy_cost.png")
