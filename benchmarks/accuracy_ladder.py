@@ -28,7 +28,8 @@ if importlib.util.find_spec("hgchan") is None and SRC.is_dir():
 
 from rich.text import Text  # noqa: E402
 
-from hgchan.analysis.accuracy import accuracy_ladder, machine_info, plot_ladder  # noqa: E402
+from hgchan.analysis.accuracy import accuracy_ladder, machine_info  # noqa: E402
+from hgchan.plotting.accuracy import plot_ladder  # noqa: E402
 from hgchan.cli.common import json_ready  # noqa: E402
 from hgchan.cli.accuracy import ladder_lines, ladder_table, table_console  # noqa: E402
 from hgchan.protocols import load_protocol  # noqa: E402

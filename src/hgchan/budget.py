@@ -157,7 +157,7 @@ def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
 def cap_workers(requested: int, field: str = "-j") -> tuple[int, str | None]:
     """``requested`` workers capped by the usable cores and by memory; the number and a
     note when it was capped (None otherwise)."""
-    from hgchan.channel._ahead import usable_cores
+    from hgchan.processes import usable_cores
 
     cores = usable_cores()
     by_memory = max(1, int((memory_limit() - BASE_BYTES) // WORKER_BYTES))

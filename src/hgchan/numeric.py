@@ -50,3 +50,22 @@ def steady_period(crossings: np.ndarray, after: float = -math.inf) -> tuple[floa
     if c.size < 2:
         return math.nan, 0
     return float(np.median(np.diff(c))), int(c.size - 1)
+
+
+def bit_labels(radix: int, labels: Any = None) -> np.ndarray:
+    """Bits carried by each symbol value: an ``(radix, ceil(log2 radix))`` 0/1 array.
+
+    Args:
+        radix: M, the number of symbol values.
+        labels: the integer each symbol value carries (a mapping, e.g. Gray); ``None`` is the
+            natural binary mapping (value ``d`` carries the bits of ``d``).
+    """
+    k = max(1, math.ceil(math.log2(radix)))
+    values = np.arange(radix) if labels is None else np.asarray(labels, dtype=int)
+    if values.shape != (radix,) or np.any(values < 0) or np.any(values >= 2 ** k):
+        from hgchan.errors import InputError
+
+        raise InputError("labels", list(np.asarray(labels).tolist()),
+                         f"must give one integer in [0, {2 ** k}) per symbol value")
+    shifts = np.arange(k - 1, -1, -1)
+    return ((values[:, None] >> shifts[None, :]) & 1).astype(np.int8)

@@ -31,7 +31,8 @@ import struct
 import numpy as np
 import pytest
 
-from hgchan.analysis.report import build_report, write_plots
+from hgchan.analysis.report import build_report
+from hgchan.plotting.sweep import write_plots
 from hgchan.analysis.store import ResultStore
 from hgchan.analysis.sweep import SweepSettings, parse_grid, run_sweep
 from hgchan.errors import InputError

@@ -45,7 +45,7 @@ def test_each_unbounded_input_is_refused_at_once_naming_the_field(hgchan):
 
 
 def test_workers_are_capped_by_the_usable_cores(hgchan, tmp_path):
-    from hgchan.channel._ahead import usable_cores
+    from hgchan.processes import usable_cores
 
     done = hgchan.run("sweep", "--grid", "dtau=120", "-n", "10", "--batch", "10", "-j",
                       "1000", "--no-progress", "--results", str(tmp_path / "j.sqlite"))

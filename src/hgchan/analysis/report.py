@@ -26,7 +26,8 @@ Per receiver: the setting axes of a sweep (``receiver``, ``sync``, ``decoder``:
 of its own: one row per receiver, its shortest reliable dtau and the bit rate there.
 :attr:`Report.settings` gives the receiver, decoder and sync of the run that are not axes.
 
-Plots: :func:`hgchan.plotting.sweep.write_plots` (re-exported here), with the period eye
+Plots: :func:`hgchan.plotting.sweep.write_plots` (plotting imports analysis, never the
+reverse), with the period eye
 diagram and the decision regions of the cells' stored samples (:attr:`Report.samples`).
 """
 
@@ -40,9 +41,8 @@ import numpy as np
 
 from hgchan.errors import InputError
 from hgchan.numeric import finite_or_none
-from hgchan.plotting.sweep import write_plots
 
-__all__ = ["BandwidthRow", "Report", "build_report", "write_plots"]
+__all__ = ["BandwidthRow", "Report", "build_report"]
 
 TIME_AXIS = "dtau"
 

@@ -35,6 +35,7 @@ from typing import Any, Literal
 import numpy as np
 
 from hgchan.errors import InputError, checked
+from hgchan.numeric import bit_labels  # noqa: F401 - re-exported; its home is numeric
 from hgchan.numeric import finite_or_none
 
 __all__ = ["CI_METHODS", "Interval", "StoppingRule", "SymbolTally", "binomial_interval",
@@ -109,23 +110,6 @@ def binomial_interval(k: int, n: int, method: str = "wilson",
     if method == "clopper-pearson":
         return clopper_pearson_interval(k, n, confidence)
     raise InputError("ci", method, f"unknown interval; known: {', '.join(CI_METHODS)}")
-
-
-def bit_labels(radix: int, labels: Any = None) -> np.ndarray:
-    """Bits carried by each symbol value: an ``(radix, ceil(log2 radix))`` 0/1 array.
-
-    Args:
-        radix: M, the number of symbol values.
-        labels: the integer each symbol value carries (a mapping, e.g. Gray); ``None`` is the
-            natural binary mapping (value ``d`` carries the bits of ``d``).
-    """
-    k = max(1, math.ceil(math.log2(radix)))
-    values = np.arange(radix) if labels is None else np.asarray(labels, dtype=int)
-    if values.shape != (radix,) or np.any(values < 0) or np.any(values >= 2 ** k):
-        raise InputError("labels", list(np.asarray(labels).tolist()),
-                         f"must give one integer in [0, {2 ** k}) per symbol value")
-    shifts = np.arange(k - 1, -1, -1)
-    return ((values[:, None] >> shifts[None, :]) & 1).astype(np.int8)
 
 
 @dataclass(frozen=True)

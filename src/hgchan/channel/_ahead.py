@@ -43,24 +43,9 @@ import sys
 from contextlib import contextmanager
 from typing import Any, Iterator
 
+from hgchan.processes import usable_cores  # used here (and patched in tests)
+
 ENV = "HGCHAN_COMPILE_AHEAD"
-
-
-def usable_cores() -> int:
-    """Cores this process may run on: its CPU affinity, and the cgroup's CPU quota
-    (``cpu.max``, as under ``docker --cpus``) where there is one."""
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        cores = os.cpu_count() or 1
-    try:
-        with open("/sys/fs/cgroup/cpu.max") as f:
-            quota, period = f.read().split()[:2]
-        if quota != "max":
-            cores = min(cores, max(1, int(int(quota) // int(period))))
-    except (OSError, ValueError):
-        pass
-    return cores
 
 
 def has_cached_code(entry: Any) -> bool:

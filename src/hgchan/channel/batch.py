@@ -159,10 +159,10 @@ def batch_plan(scene: Scene, protocol: Protocol, decoder: str = "formula", *,
                receiver_options: dict[str, Any] | None = None,
                labels: np.ndarray | None = None, sync: str = "known") -> BatchPlan | str:
     """The plan of the batch path for one cell, or the reason it cannot take it."""
-    from hgchan.analysis.statistics import bit_labels
     from hgchan.channel import _reduced_kernel as k
     from hgchan.channel.integrator import ChunkedRun
     from hgchan.channel.reduced import ReducedChannel
+    from hgchan.numeric import bit_labels
     from hgchan.physics.compression import compressed_polymer_fraction
     from hgchan.receiver.base import check_settle_periods
 

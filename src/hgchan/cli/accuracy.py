@@ -163,7 +163,8 @@ def _load(scene: str, protocol: str, set_: Any, text: str, decoder: str,
 
 def _budget(sc: Any, pr: Any, text: str, decoder: str, quick: bool, plot: Any,
             json_: bool) -> None:
-    from hgchan.analysis.accuracy import error_budget, plot_budget
+    from hgchan.analysis.accuracy import error_budget
+    from hgchan.plotting.accuracy import plot_budget
 
     budget = error_budget(sc, pr, text, decoder=decoder, quick=quick)
 
@@ -208,7 +209,8 @@ def accuracy(
     if budget:
         _budget(sc, pr, text, decoder, quick, plot, json_)
         return
-    from hgchan.analysis.accuracy import accuracy_ladder, plot_ladder
+    from hgchan.analysis.accuracy import accuracy_ladder
+    from hgchan.plotting.accuracy import plot_ladder
 
     ladder = accuracy_ladder(sc, pr, text, decoder=decoder, quick=quick, full=not no_full)
 

@@ -357,7 +357,8 @@ def report(
     json_: JsonOpt = False,
 ) -> None:
     """Bandwidth of a sweep: per value of the other axes (e.g. per Q, per receiver with [bold]--grid receiver=...[/bold]), the shortest dtau meeting the target SER, its symbol and bit rates, bits per oscillation period, mutual information and capacity (Blahut-Arimoto) of the measured confusion matrix."""
-    from hgchan.analysis.report import build_report, write_plots
+    from hgchan.analysis.report import build_report
+    from hgchan.plotting.sweep import write_plots
     from hgchan.analysis.store import ResultStore
 
     with ResultStore(results, create=False) as store:

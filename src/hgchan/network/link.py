@@ -324,7 +324,7 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
                          "(learned per sender or per combination)")
     preamble = list(protocol.preamble_symbols)
     schedules, owned = sender_schedules(net, protocol, messages, access, preamble)
-    decode_at = _decode_targets(net, at)
+    decode_at = decode_targets(net, at)
     channel = channel_for(net, progress=progress, **channel_options)
     timings = {"encode": time.perf_counter() - t0}
     held = senders + net.relays
@@ -387,7 +387,7 @@ def _relay_order(net: NetworkScene) -> list[int]:
     return sorted(net.relays, key=lambda r: hops.get(r, 0))
 
 
-def _decode_targets(net: NetworkScene, at: Sequence[str] | None) -> list[int]:
+def decode_targets(net: NetworkScene, at: Sequence[str] | None) -> list[int]:
     if at is None:
         return net.receivers
     if list(at) == ["all"]:

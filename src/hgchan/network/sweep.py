@@ -99,10 +99,10 @@ class NetworkSweep:
 
     def links(self, point: dict[str, Any]) -> list[str]:
         """The names of the rows one grid point writes (a gel, or ``gel<-sender``)."""
-        from hgchan.network.link import _decode_targets
+        from hgchan.network.link import decode_targets
 
         net = network_at(self.net, point)
-        gels = [net.names[i] for i in _decode_targets(net, self.at)]
+        gels = [net.names[i] for i in decode_targets(net, self.at)]
         if len(net.senders) == 1:
             return gels
         return [f"{g}<-{net.names[s]}" for g in gels for s in net.senders]

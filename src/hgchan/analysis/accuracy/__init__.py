@@ -33,7 +33,6 @@ from hgchan.analysis.accuracy.models import (ATOL_FACTOR, DEFAULT_RTOL, FULL_EFF
 from hgchan.analysis.accuracy.rungs import (FULL_RUNGS, FULL_RUNGS_QUICK, REDUCED_RTOLS,
                                             REDUCED_RTOLS_QUICK, RungSpec, availability,
                                             effect_changes, ladder_specs, neighbours)
-from hgchan.plotting.accuracy import plot_budget, plot_ladder
 
 #: the old name of :func:`simulated_period` (``hgchan.analysis.accuracy.steady_period``)
 steady_period = simulated_period
@@ -45,7 +44,7 @@ __all__ = [
     "accuracy_ladder", "availability", "crossing_error", "effect_changes", "effects_text",
     "error_budget", "estimated_period", "finite_list", "formula_weighting",
     "full_counterpart", "ladder_specs", "machine_info", "measure_peak", "neighbours",
-    "options_label", "pareto_front", "plot_budget", "plot_ladder", "reduced_counterpart",
+    "options_label", "pareto_front", "reduced_counterpart",
     "run_rung", "simulated_period", "solver_options", "steady_error", "steady_period",
     "window_error",
 ]
