@@ -29,10 +29,14 @@ from hgchan.channel._cache import stamp_cached
 from hgchan.channel._linalg import block_inverse4, lu_factor, lu_solve, matvec4
 from hgchan.physics import kinetics
 
-# parameter vector layout
-P_A, P_B, P_Q, P_YS, P_K1, P_K2, P_PHIINF, P_PHI2LO, P_PHI2HI, P_E = range(10)
-P_RATELAW, P_GAP, P_ELL, P_STORAGE, P_INVDA, P_NOISE, P_NOISEDT = 10, 11, 12, 13, 14, 15, 16
-P_TABLE = 17  # (r1, r2, w1, w2) for modes (0,0), (0,1), (1,0), (1,1): see fill_table
+# parameter vector layout: one name per scalar, in this order, then the table. A new
+# effect's parameter is one more name here (its index follows; nothing is shifted by hand)
+# and its value set in ReducedChannel.parameters
+PARAMETERS = ("A", "B", "Q", "YS", "K1", "K2", "PHIINF", "PHI2LO", "PHI2HI", "E",
+              "RATELAW", "GAP", "ELL", "STORAGE", "INVDA", "NOISE", "NOISEDT")
+(P_A, P_B, P_Q, P_YS, P_K1, P_K2, P_PHIINF, P_PHI2LO, P_PHI2HI, P_E,
+ P_RATELAW, P_GAP, P_ELL, P_STORAGE, P_INVDA, P_NOISE, P_NOISEDT) = range(len(PARAMETERS))
+P_TABLE = len(PARAMETERS)  # (r1, r2, w1, w2) for modes (0,0), (0,1), (1,0), (1,1): fill_table
 N_PARAMS = P_TABLE + 16
 
 # statuses and event kinds: the core's
