@@ -99,3 +99,14 @@ def test_a_transmission_shows_its_verdict_and_windows():
     assert noisy.symbol_errors > 0 and "not ok" in repr(noisy)
     assert noisy._repr_html_().count('<tr style="color:#b00">') == int(
         sum(w["error"] for w in noisy.to_dict()["windows"]))
+
+
+def test_the_channel_extension_points_are_public_and_lazy():
+    code = ("import sys, hgchan.channel as c\n"
+            "before = 'numba' in sys.modules\n"
+            "from hgchan.channel._rodas import specialise\n"
+            "from hgchan.channel._ahead import compiling_ahead\n"
+            "print(before, c.specialise is specialise, c.compiling_ahead is compiling_ahead)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env={**os.environ, "PYTHONPATH": str(SRC)}, timeout=120, check=True)
+    assert out.stdout.split() == ["False", "True", "True"]
