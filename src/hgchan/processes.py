@@ -57,3 +57,10 @@ def usable_cores() -> int:
     except (OSError, ValueError):
         pass
     return cores
+
+
+def worker_init(parent: int) -> None:
+    """A worker process's start: it ignores Ctrl-C (the main process handles it and stops
+    the workers) and exits when the main process dies, even by SIGKILL."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    exit_with_parent(parent)

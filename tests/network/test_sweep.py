@@ -44,3 +44,27 @@ def test_row_axes_refused_on_other_topologies():
     with pytest.raises(InputError, match="apply to a row"):
         NetworkSweep(load_network("star-1-4"), load_protocol("paper-ternary"),
                      parse_axes(["N=3"]))
+
+
+def _rows(path, spec):
+    return sorted((tuple(sorted((k, v) for k, v in r.items() if k not in ("ser_low",
+                   "ser_high"))) for r in sweep_table(path, spec)))
+
+
+def test_a_process_pool_and_a_dask_cluster_give_the_serial_counts(tmp_path):
+    """The executors only compute: each point's messages come from its own seeded stream,
+    so two workers and a local Dask cluster store the very counts of the serial run."""
+    spec = NetworkSweep(load_network("chain-3"), load_protocol("paper-ternary"),
+                        parse_axes(["N=3", "Q=40,0.01"]), symbols=30, batch=30)
+    serial = tmp_path / "serial.sqlite"
+    run_sweep(spec, serial)
+    pool = tmp_path / "pool.sqlite"
+    assert run_sweep(spec, pool, workers=2)["computed"] == 2
+    assert _rows(pool, spec) == _rows(serial, spec)
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        dask = tmp_path / "dask.sqlite"
+        assert run_sweep(spec, dask, scheduler=client)["computed"] == 2
+    assert _rows(dask, spec) == _rows(serial, spec)

@@ -299,6 +299,11 @@ def sweep(
     seed: Annotated[int, typer.Option("--seed", help="Seed of the random messages.")] = 0,
     receiver: ReceiverOpt = "zero-crossing",
     at: AtOpt = "all",
+    workers: Annotated[int, typer.Option(
+        "--workers", "-j", help="Local worker processes (capped by the usable cores).")] = 1,
+    scheduler: Annotated[Optional[str], typer.Option(
+        "--scheduler", metavar="ADDRESS",
+        help="A Dask scheduler (tcp://host:port) computes the points instead.")] = None,
     json_: JsonOpt = False,
 ) -> None:
     """Symbol error rate per link over a grid of N, Q, gap and dtau, stored in FILE (one row
@@ -321,7 +326,17 @@ def sweep(
         worst = max(r["errors"] / max(1, r["symbols"]) for r in records.values())
         err.print(f"point {point}: worst SER {worst:.3g}")
 
-    counts = run_sweep(spec, out, command=" ".join(sys.argv), on_point=progress)
+    from hgchan.budget import cap_workers
+
+    if workers < 1:
+        from hgchan.errors import InputError
+
+        raise InputError("workers", workers, "must be at least 1")
+    workers, capped = cap_workers(workers)
+    if capped:
+        err.print(f"warning: {capped}")
+    counts = run_sweep(spec, out, command=" ".join(sys.argv), on_point=progress,
+                       workers=workers, scheduler=scheduler)
     rows = sweep_table(out, spec)
 
     def render() -> None:

@@ -22,7 +22,7 @@ import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Iterator, Sequence
 
 import numpy as np
 
@@ -167,10 +167,60 @@ def run_point(sweep: NetworkSweep, point: dict[str, Any]) -> dict[str, dict[str,
     return out
 
 
+def _computed(sweep: NetworkSweep, todo: list[dict[str, Any]], workers: int,
+              scheduler: Any) -> Iterator[tuple[dict[str, Any], dict[str, Any]]]:
+    """``(point, records)`` of each point, as they finish: here (one worker), on a local
+    process pool, or on a Dask cluster (``scheduler``: an address or a
+    ``distributed.Client``). Workers only compute; the caller stores."""
+    if scheduler is None and workers <= 1:
+        for point in todo:
+            yield point, run_point(sweep, point)
+        return
+    if scheduler is not None:
+        try:
+            import distributed
+        except ImportError:
+            raise InputError("scheduler", scheduler, "needs dask.distributed: pip install "
+                             "'hgchan[dask]'") from None
+        own = not isinstance(scheduler, distributed.Client)
+        try:
+            client = distributed.Client(scheduler, timeout=30) if own else scheduler
+        except (OSError, TimeoutError) as err:
+            raise InputError("scheduler", scheduler, f"cannot connect: {err}") from None
+        futures = {client.submit(run_point, sweep, point, pure=False): i
+                   for i, point in enumerate(todo)}
+        try:
+            for future in distributed.as_completed(list(futures)):
+                yield todo[futures[future]], future.result()
+        finally:
+            for future in futures:
+                future.cancel()
+            if own:
+                client.close()
+        return
+    import multiprocessing
+    import os
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    from hgchan.processes import worker_init
+
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=worker_init,
+                               initargs=(os.getpid(),),
+                               mp_context=multiprocessing.get_context("spawn"))
+    try:
+        jobs = {pool.submit(run_point, sweep, point): i for i, point in enumerate(todo)}
+        for job in as_completed(jobs):
+            yield todo[jobs[job]], job.result()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
 def run_sweep(sweep: NetworkSweep, path: str | Path, *, command: str = "",
-              on_point: Callable[[dict[str, Any], dict[str, Any]], None] | None = None
-              ) -> dict[str, int]:
-    """Compute every grid point not yet in the results file ``path``; returns counts."""
+              on_point: Callable[[dict[str, Any], dict[str, Any]], None] | None = None,
+              workers: int = 1, scheduler: Any = None) -> dict[str, int]:
+    """Compute every grid point not yet in the results file ``path``; returns counts.
+    ``workers`` local processes, or a Dask ``scheduler``, compute the points; each is
+    stored in the main process as it finishes (a stopped sweep keeps what it stored)."""
     from hgchan import __version__
     from hgchan.analysis.store import ResultStore
 
@@ -190,14 +240,15 @@ def run_sweep(sweep: NetworkSweep, path: str | Path, *, command: str = "",
         done_keys = store.finished_cells(key)
         todo = [p for p in points
                 if not all(point_key(p, g) in done_keys for g in sweep.links(p))]
-        inv = store.start_invocation(key, command, sweep.grid_records(), "serial", len(points),
-                                     len(points) - len(todo))
+        executor = ("serial" if scheduler is None and workers <= 1 else
+                    f"{workers} workers" if scheduler is None else "dask")
+        inv = store.start_invocation(key, command, sweep.grid_records(), executor,
+                                     len(points), len(points) - len(todo))
         computed, status = 0, "failed"
         try:
-            for point in todo:
-                if store.claim_cell(key, point_key(point), inv) != "claimed":
-                    continue
-                records = run_point(sweep, point)
+            claimed = [p for p in todo
+                       if store.claim_cell(key, point_key(p), inv) == "claimed"]
+            for point, records in _computed(sweep, claimed, workers, scheduler):
                 with store.transaction() as c:
                     for gel, record in records.items():
                         store._insert_cell(c, key, point_key(point, gel),
