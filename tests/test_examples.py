@@ -154,3 +154,50 @@ def test_05_accuracy_cost(tmp_path):  # 13 s measured
     assert time[-1] > 5 * time[0]  # 50x the steps
     assert "hgchan's default rtol 1e-5: window periods within" in out
     assert_png(tmp_path / "05_accuracy_cost.png")
+
+
+@pytest.mark.slow  # 45 s measured (hgchan paper --quick; 2.5 min after a kernel rebuild)
+def test_06_paper(tmp_path):
+    import json
+
+    out = run_example("06_paper", tmp_path)
+    summary = re.search(r"^(\d+) claims of the paper checked, each once: (\d+) reproduced, "
+                        r"(\d+) differ, (\d+) cannot follow from the stated equations, "
+                        r"(\d+) not reproduced yet", out, re.M)
+    assert summary, out
+    total, *counts = (int(x) for x in summary.groups())
+    assert total == sum(counts) and counts[0] > total / 2
+    report = json.loads((tmp_path / "06_paper" / "report.json").read_text())
+    assert report["quick"] is True and report["paper_claims"] == total
+    assert list(report["verdicts"].values()) == counts
+    verdict_rows = [ln for ln in out.splitlines() if re.match(
+        r"\s+(reproduced|differs|cannot follow|not reproduced yet)  ", ln)]
+    assert len(verdict_rows) == total
+    # the paper's send-signal figure: PRR through the channel and back
+    assert any("fig. send_signal: PRR -> PRR, 0/9 symbol errors" in ln for ln in verdict_rows)
+    images = [f["image"] for f in report["figures"] if f["image"]]
+    assert len(images) >= 8
+    for name in images:
+        assert_png(tmp_path / "06_paper" / name)
+    assert_png(tmp_path / "06_paper.png")
+
+
+def test_07_own_receiver(tmp_path):  # 10 s measured
+    out = run_example("07_own_receiver", tmp_path)
+    registered = re.search(r"^registered receivers: (.*)$", out, re.M).group(1).split(", ")
+    from hgchan.receiver import receiver_names
+
+    assert "mid-level" not in receiver_names()  # defined by the script, in its process only
+    assert sorted(registered) == sorted(receiver_names() + ["mid-level"])
+    assert "mid-level: decoded 'PRR', 0 symbol errors" in out
+    gap = float(re.search(r"differ by at most (\S+)$", out, re.M).group(1))
+    assert gap < 1e-6  # the same jumps of the noise-free record, found both ways
+    rows = [numbers(ln) for ln in out.splitlines() if re.match(r"\s*0\.\d\d\s+\d", ln)]
+    assert [r[0] for r in rows] == [0.0, 0.05, 0.1, 0.15, 0.2]
+    for noise, ser_mine, ser_builtin, n_mine, n_builtin in rows:
+        assert 0.0 <= ser_mine <= 1.0 and 0.0 <= ser_builtin <= 1.0
+        if noise == 0.0:
+            assert ser_mine == ser_builtin == 0.0 and 3 <= n_mine == n_builtin <= 7
+    # at 20 % noise the threshold without hysteresis counts many spurious crossings
+    assert rows[-1][3] > 20 and rows[-1][3] > rows[-1][4]
+    assert_png(tmp_path / "07_own_receiver.png")
