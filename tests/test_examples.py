@@ -201,3 +201,24 @@ def test_07_own_receiver(tmp_path):  # 10 s measured
     # at 20 % noise the threshold without hysteresis counts many spurious crossings
     assert rows[-1][3] > 20 and rows[-1][3] > rows[-1][4]
     assert_png(tmp_path / "07_own_receiver.png")
+
+
+def test_08_network_chain(tmp_path):  # 7 s measured
+    out = run_example("08_network_chain", tmp_path)
+    relay, passive = out.split("passive-row: ")
+    assert "rx (receiver, 5 hops from the sender): decoded 'PRR', 0 of 9 symbol errors" in relay
+    verdict = re.search(r"rx \(receiver, 5 hops from the sender\): decoded '(.*)', (\d+) of "
+                        r"9 symbol errors", passive)
+    assert verdict.group(1) != "PRR" and int(verdict.group(2)) > 0
+
+    def span(text: str, gel: str) -> float:
+        low, high = re.search(rf"\b{gel} (\d+\.\d)-(\d+\.\d)", text).groups()
+        return float(high) - float(low)
+
+    # the sender's pair swings over the three levels' periods (~32..57 tau) in both rows;
+    # the receiver's pair follows with relays and stays near one period without them
+    for text in (relay, passive):
+        assert span(text, "tx") > 20
+    assert span(relay, "rx") > 20 and span(passive, "rx") < 5
+    assert_png(tmp_path / "08_network_relay-row.png")
+    assert_png(tmp_path / "08_network_passive-row.png")
