@@ -57,7 +57,7 @@ def test_every_example_is_a_percent_script_and_tested():
         assert f"{name}.py" in readme, f"{name} is not in examples/README.md"
 
 
-def test_01_send_prr(tmp_path):
+def test_01_send_prr(tmp_path):  # 5-9 s measured
     out = run_example("01_send_prr", tmp_path)
     assert "sent 'PRR', decoded 'PRR': 0 symbol errors of 9, ok = True" in out
     rows = [ln.split() for ln in out.splitlines() if re.match(r"\s+\d+\s+\d+-", ln)]
@@ -87,7 +87,7 @@ def ser_table(out: str, first: str) -> tuple[list[str], dict[float, list[float]]
     return columns, rows
 
 
-@pytest.mark.slow  # 26 s measured (5 receivers x 4 cells, autocorrelation ~9 s of it)
+@pytest.mark.slow  # 16-28 s measured (5 receivers x 4 cells, autocorrelation ~9 s)
 def test_02_ser_vs_dtau(tmp_path):
     from hgchan.receiver import receiver_names
 
@@ -104,7 +104,7 @@ def test_02_ser_vs_dtau(tmp_path):
     assert_png(tmp_path / "02_ser_vs_dtau.png")
 
 
-def test_03_q_dtau_map(tmp_path):  # 15 s measured
+def test_03_q_dtau_map(tmp_path):  # 9-15 s measured
     out = run_example("03_q_dtau_map", tmp_path)
     columns, rows = ser_table(out, "dtau")
     assert [float(c) for c in columns] == [60.0, 100.0, 150.0]
@@ -120,7 +120,7 @@ def test_03_q_dtau_map(tmp_path):  # 15 s measured
     assert_png(tmp_path / "03_q_dtau_map.png")
 
 
-def test_04_full_vs_reduced(tmp_path):  # 12 s measured
+def test_04_full_vs_reduced(tmp_path):  # 6-12 s measured
     out = run_example("04_full_vs_reduced", tmp_path)
     rows = [numbers(ln) for ln in out.splitlines() if re.match(r"\s*0\.\d\s+\d", ln)]
     assert [r[0] for r in rows] == [0.0, 0.1, 0.2, 0.3, 0.4]
@@ -137,7 +137,7 @@ def test_04_full_vs_reduced(tmp_path):  # 12 s measured
     assert_png(tmp_path / "04_full_vs_reduced_traces.png")
 
 
-def test_05_accuracy_cost(tmp_path):  # 13 s measured
+def test_05_accuracy_cost(tmp_path):  # 5-13 s measured
     out = run_example("05_accuracy_cost", tmp_path)
     rows = [ln.split() for ln in out.splitlines() if re.match(r"\s+1e-0\d\s", ln)]
     rtol = [float(r[0]) for r in rows]
@@ -156,7 +156,7 @@ def test_05_accuracy_cost(tmp_path):  # 13 s measured
     assert_png(tmp_path / "05_accuracy_cost.png")
 
 
-@pytest.mark.slow  # 45 s measured (hgchan paper --quick; 2.5 min after a kernel rebuild)
+@pytest.mark.slow  # 17-60 s measured (paper --quick; 2.5 min after a kernel rebuild)
 def test_06_paper(tmp_path):
     import json
 
@@ -182,7 +182,7 @@ def test_06_paper(tmp_path):
     assert_png(tmp_path / "06_paper.png")
 
 
-def test_07_own_receiver(tmp_path):  # 10 s measured
+def test_07_own_receiver(tmp_path):  # 5-11 s measured
     out = run_example("07_own_receiver", tmp_path)
     registered = re.search(r"^registered receivers: (.*)$", out, re.M).group(1).split(", ")
     from hgchan.receiver import receiver_names
@@ -203,7 +203,7 @@ def test_07_own_receiver(tmp_path):  # 10 s measured
     assert_png(tmp_path / "07_own_receiver.png")
 
 
-def test_08_network_chain(tmp_path):  # 7 s measured
+def test_08_network_chain(tmp_path):  # 4-8 s measured
     out = run_example("08_network_chain", tmp_path)
     relay, passive = out.split("passive-row: ")
     assert "rx (receiver, 5 hops from the sender): decoded 'PRR', 0 of 9 symbol errors" in relay
