@@ -37,7 +37,9 @@ def test_one_crossing_window_gives_the_period(settle_periods):
     got = rx.receive(t, w, window)[0]
     assert got.crossings.size == 1  # one upward crossing in the window
     assert got.period == pytest.approx(T, rel=2e-3)
-    assert got.status == "ok"
+    # with settle_periods = 1 the segment could not skip what follows the window start
+    # (a strain switch in a message): the period is measured, the window not "ok"
+    assert got.status == ("ok" if settle_periods == 0 else "unsettled")
     # the zero-crossing receiver needs two crossings: the same window is an erasure there
     zc = make_receiver("zero-crossing", settle_periods=settle_periods).receive(t, w, window)
     assert np.isnan(zc[0].period)

@@ -22,7 +22,10 @@ erasure. The window is ``"inconsistent"`` if the peak correlation is below 0.5 (
 segment does not repeat) or, when each half of the segment spans 1.2 periods, if the two
 halves' periods disagree by more than ``tolerance``. With ``settle_periods >= 1`` the
 segment starts at the window's first trigger crossing when the rest still spans 1.3
-typical periods (the transient after a strain switch is left out).
+typical periods (the transient after a strain switch is left out); when it does not, the
+segment holds the transient and the window is ``"unsettled"`` (its period may mix the two
+symbols: at dtau 60 with 5 % noise 46 of the formula decoder's 244 wrong decisions were
+such windows reported ``"ok"``).
 """
 
 from __future__ import annotations
@@ -87,9 +90,9 @@ class AutocorrelationReceiver(Receiver):
         for k, (start, end) in enumerate(windows):
             start, end = float(start), float(end)
             inside = crossings[(crossings >= start) & (crossings < end)]
-            a = start
+            a, skipped = start, False
             if self.settle_periods >= 1 and inside.size and end - inside[0] >= 1.3 * t_hat:
-                a = float(inside[0])
+                a, skipped = float(inside[0]), True
             seg = x[(grid >= a) & (grid < end)]
             period, peak = _acf_period(seg, h, lag_lo, lag_hi)
             if not np.isfinite(period):
@@ -104,7 +107,9 @@ class AutocorrelationReceiver(Receiver):
                 if not (np.isfinite(p1) and np.isfinite(p2)
                         and abs(p1 - p2) <= self.tolerance * period):
                     consistent = False
+            # the transient could not be left out: the estimate is not a settled one
+            settled = self.settle_periods == 0 or skipped
             out.append(judge_window(k, start, end, inside, np.array([period]),
-                                    np.array([True]), tolerance=self.tolerance,
+                                    np.array([settled]), tolerance=self.tolerance,
                                     consistent=consistent))
         return WindowPeriods(out, crossings)
