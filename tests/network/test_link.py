@@ -154,3 +154,18 @@ def test_cli_network_send_and_its_refusals(tmp_path):
     assert "gels[1].position" in res.output and "Traceback" not in res.output
     res = runner.invoke(app, ["network", "send", "PRR", "HI", "--scene", "chain-3"])
     assert res.exit_code == 2 and "one text per sender" in res.output
+
+
+def test_a_gel_that_keeps_its_own_period_is_not_called_locked():
+    """passive-row: beyond the first weak link (Q = 0.003) the gels keep a period of their
+    own (about 45 tau) while the sender's swings from 32 to 57 with its strain; their mean
+    periods come out close to the sender's mean, but the phase difference runs away
+    (many radians over the run's second half), which is no 1:1 locking."""
+    from hgchan.api import send_network
+
+    rows = {r["gel"]: r for r in send_network("PRR", "passive-row").to_dict()["locking"]}
+    assert rows["f0"]["locked"] and rows["f0"]["phase_drift"] < 0.5  # same pair as tx
+    for gel in ("h1", "f1", "h2", "rx"):
+        assert not rows[gel]["locked"] and rows[gel]["phase_drift"] > 3.14, rows[gel]
+    chain = send_network("PRR", "chain-3").to_dict()["locking"]
+    assert all(r["locked"] and r["phase_drift"] < 0.5 for r in chain)

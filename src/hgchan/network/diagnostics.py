@@ -59,8 +59,9 @@ def window(trace: ChannelTrace, fraction: float = 0.5) -> tuple[float, float]:
 def locking_table(net: NetworkScene, trace: ChannelTrace, *, reference: int | None = None,
                   fraction: float = 0.5, tol: float = 0.01) -> list[dict[str, Any]]:
     """One row per gel: cycles and mean period in the window, the ratio to the reference
-    gel's (default: the first sender), locked or not, mean phase lag to the reference, and
-    the cluster index."""
+    gel's (default: the first sender), locked or not (mean periods within ``tol``, cycle
+    counts within one, and the phase difference bounded: ``phase_drift``, its range over
+    the window, below pi), mean phase lag to the reference, and the cluster index."""
     ref = net.senders[0] if reference is None else reference
     lo, hi = window(trace, fraction)
     grid = np.linspace(lo, hi, 400)
@@ -75,14 +76,20 @@ def locking_table(net: NetworkScene, trace: ChannelTrace, *, reference: int | No
         n_i = int(np.sum((t >= lo) & (t <= hi)))
         T = _mean_period(t, lo, hi)
         ratio = T / ref_T if np.isfinite(T) and np.isfinite(ref_T) and ref_T > 0 else np.nan
-        locked = bool(np.isfinite(ratio) and abs(ratio - 1.0) <= tol and abs(n_i - ref_n) <= 1)
-        d = event_phase(trace, i, grid) - ref_phase
-        d = np.angle(np.exp(1j * d[np.isfinite(d)]))
+        raw = event_phase(trace, i, grid) - ref_phase
+        raw = raw[np.isfinite(raw)]
+        # 1:1 locking: the phase difference stays bounded (no slip of a cycle). The ratio
+        # of mean periods alone is not enough: a gel that keeps its own period while the
+        # sender's swings above and below it has nearly the same mean (a passive row)
+        drift = float(raw.max() - raw.min()) if raw.size else np.nan
+        locked = bool(np.isfinite(ratio) and abs(ratio - 1.0) <= tol and abs(n_i - ref_n) <= 1
+                      and np.isfinite(drift) and drift < np.pi)
+        d = np.angle(np.exp(1j * raw))
         lag = float(np.angle(np.mean(np.exp(1j * d)))) if d.size and locked else np.nan
         lags.append(lag)
         rows.append({"gel": net.names[i], "role": net.gels[i].role, "cycles": n_i,
                      "period": _num(T), "ratio": _num(ratio), "locked": locked,
-                     "phase_lag": _num(lag)})
+                     "phase_lag": _num(lag), "phase_drift": _num(drift)})
     for row, c in zip(rows, clusters(lags)):
         row["cluster"] = c
     return rows
