@@ -23,10 +23,9 @@
 # - **cannot follow**: the claim does not follow from the paper's stated equations;
 # - **not reproduced yet**: hgchan does not compute it (no number is invented).
 #
-# From Python it is `hgchan.analysis.paper.run_paper`; `quick=True` uses coarse grids and
-# short runs (the CLI's `hgchan paper --quick`, about a minute on 2 cores). The paper's own
-# figures are drawn by `hgchan.plotting.paper.draw`; `write_report` writes `report.md` and
-# `report.json`.
+# From Python it is one call, `hgchan.paper(out, quick=True)`: `quick=True` uses coarse
+# grids and short runs (the CLI's `hgchan paper --quick`, about a minute on 2 cores). It
+# draws the paper's figures into `out` and writes `report.md` and `report.json` there.
 
 # %%
 import json
@@ -39,8 +38,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from hgchan.analysis.paper import VERDICTS, run_paper, write_report
-from hgchan.plotting.paper import draw
+import hgchan
+from hgchan.analysis.paper import VERDICTS
 
 OUT = Path(os.environ.get("HGCHAN_EXAMPLES_OUT") or tempfile.mkdtemp(prefix="hgchan-ex-"))
 OUT.mkdir(parents=True, exist_ok=True)
@@ -48,12 +47,9 @@ FIGURES = OUT / "06_paper"
 FIGURES.mkdir(exist_ok=True)
 
 # %%
-report = run_paper(quick=True, on_runner=lambda name, figures, wall, cpu: print(
+report = hgchan.paper(FIGURES, quick=True, on_runner=lambda name, figures, wall, cpu: print(
     f"  runner {name}: {wall:.1f} s"))
-for figure in report.figures:
-    image = draw(figure, FIGURES)
-    figure.image = image.name if image is not None else None
-md, js = write_report(report, FIGURES)
+md, js = report.files
 print(report.summary_lines()[0])
 for claim in report.paper_claims():
     print(f"  {claim.verdict:>18}  {claim.label}: {claim.measured}")

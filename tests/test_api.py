@@ -110,3 +110,19 @@ def test_the_channel_extension_points_are_public_and_lazy():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env={**os.environ, "PYTHONPATH": str(SRC)}, timeout=120, check=True)
     assert out.stdout.split() == ["False", "True", "True"]
+
+
+def test_the_paper_in_one_call(tmp_path):
+    import json
+
+    report = hgchan.paper(tmp_path / "p", quick=True, only="equations")
+    md, js = report.files
+    assert md.is_file() and js.is_file()
+    data = json.loads(js.read_text())
+    # the file holds the returned report's rows: the paper's claims, and the tally of
+    # their verdicts adds up to them
+    assert len(data["paper_claims"]) == len(report.paper_claims()) > 0
+    assert sum(data["verdicts"].values()) == len(data["paper_claims"])
+    assert report.summary_lines()[0] in md.read_text()
+    with pytest.raises(InputError):
+        hgchan.paper("", quick=True, only="equations")

@@ -29,6 +29,7 @@ __version__ = "0.1.0"
 _PUBLIC = {
     "send": "hgchan.api", "sweep": "hgchan.api", "send_network": "hgchan.api",
     "load_scene": "hgchan.api", "load_protocol": "hgchan.api", "load_network": "hgchan.api",
+    "paper": "hgchan.api",
     "Scene": "hgchan.scenes", "Protocol": "hgchan.protocols",
     "NetworkScene": "hgchan.network.scene", "Transmission": "hgchan.link",
     "InputError": "hgchan.errors", "NumericalError": "hgchan.errors",

@@ -44,8 +44,8 @@ if TYPE_CHECKING:
     from hgchan.protocols import Protocol
     from hgchan.scenes import Scene
 
-__all__ = ["load_scene", "load_protocol", "load_network", "send", "send_network", "sweep",
-           "split_fields"]
+__all__ = ["load_scene", "load_protocol", "load_network", "paper", "send", "send_network",
+           "sweep", "split_fields"]
 
 DEFAULT_SCENE = "paper-send-signal"
 DEFAULT_PROTOCOL = "paper-ternary"
@@ -260,3 +260,43 @@ def sweep(grid: Mapping[str, Sequence[Any]], scene: str | Path | Scene = DEFAULT
                        target_errors=target_errors, max_symbols=max_symbols,
                        failed=[k for k, _ in summary.failed])
     return table
+
+
+def paper(out: str | Path = "paper", *, quick: bool = False, only: str | None = None,
+          on_runner: Any = None, on_figures: Any = None) -> Any:
+    """The paper's figures and claims in one call (``hgchan paper``): runs the runners,
+    draws every figure into ``out`` and writes ``report.md`` and ``report.json`` there.
+    Returns the report (``.paper_claims()``, ``.checks()``, ``.summary_lines()``,
+    ``.to_dict()``; each figure's ``image`` is its PNG's name in ``out``).
+
+    Args:
+        quick: coarse grids and short runs (under a minute on two cores).
+        only: a comma-separated subset of the runners (``"equations,vary_q"``).
+        on_runner: called ``(name, figures, wall, cpu)`` after each runner.
+        on_figures: called ``(count, wall, cpu)`` once the figures are drawn.
+    """
+    import time
+
+    from hgchan.analysis.paper import run_paper, runner_names, write_report
+    from hgchan.plotting.paper import draw
+
+    if not str(out).strip():
+        raise InputError("out", str(out), "must name a directory (an empty name would "
+                         "write into the current one; give . for that)")
+    out = Path(out)
+    names = runner_names(only) if only is not None else None
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError("out", str(out), f"cannot be created ({exc.strerror or exc})"
+                         ) from None
+    report = run_paper(quick=quick, only=names, on_runner=on_runner)
+    t0, c0 = time.perf_counter(), time.process_time()
+    for figure in report.figures:
+        path = draw(figure, out)
+        figure.image = path.name if path is not None else None
+    if on_figures is not None:
+        on_figures(sum(1 for f in report.figures if f.image), time.perf_counter() - t0,
+                   time.process_time() - c0)
+    report.files = write_report(report, out)
+    return report

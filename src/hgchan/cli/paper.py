@@ -41,19 +41,13 @@ def paper(
     Writes one PNG per figure, report.md and report.json into --out; --only runs a subset.
     One status line per runner goes to stderr (its wall and CPU time and verdicts).
     """
-    from hgchan.analysis.paper import run_paper, runner_names, write_report
+    from hgchan.api import paper as run_the_paper
     from hgchan.errors import InputError
 
     if not out_dir.strip():
         raise InputError("--out", out_dir, "must name a directory (an empty name would "
                          "write into the current one; give . for that)")
     out = Path(out_dir)
-    names = runner_names(only) if only is not None else None
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError("out", str(out), f"cannot be created ({exc.strerror or exc})"
-                         ) from None
     err = console(stderr=True)
 
     def progress(name: str, figures: list, wall: float, cpu: float) -> None:
@@ -62,18 +56,12 @@ def paper(
         err.print(f"runner {name}: {wall:.1f} s wall, {cpu:.1f} s CPU, {paper} paper "
                   f"row(s), {len(rows) - paper} hgchan check(s)")
 
-    report = run_paper(quick=quick, only=names, on_runner=progress)
-    from hgchan.plotting.paper import draw
+    def drawn(count: int, wall: float, cpu: float) -> None:
+        err.print(f"figures: {count} drawn in {wall:.1f} s wall, {cpu:.1f} s CPU")
 
-    import time
-
-    t0, c0 = time.perf_counter(), time.process_time()
-    for figure in report.figures:
-        path = draw(figure, out)
-        figure.image = path.name if path is not None else None
-    err.print(f"figures: {sum(1 for f in report.figures if f.image)} drawn in "
-              f"{time.perf_counter() - t0:.1f} s wall, {time.process_time() - c0:.1f} s CPU")
-    md, js = write_report(report, out)
+    report = run_the_paper(out, quick=quick, only=only, on_runner=progress,
+                           on_figures=drawn)
+    md, js = report.files
     if json_:
         data = report.to_dict()
         data["report_md"], data["report_json"] = str(md), str(js)

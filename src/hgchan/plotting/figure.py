@@ -22,12 +22,16 @@ LEGEND_STYLE = dict(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=3, fontsi
 
 
 def pyplot() -> Any:
-    """``matplotlib.pyplot`` with the Agg backend (no display needed)."""
+    """``matplotlib.pyplot``, with the Agg backend unless pyplot was imported already."""
+    import sys
     import warnings
 
     import matplotlib
 
-    matplotlib.use("Agg")
+    if "matplotlib.pyplot" not in sys.modules:
+        # no display needed; a notebook (or a script) that chose a backend keeps it, so
+        # hgchan's figures show inline there
+        matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     # a figure whose decorations do not fit tight_layout's solver is still drawn (only

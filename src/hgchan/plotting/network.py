@@ -9,16 +9,14 @@ from typing import Any
 import numpy as np
 
 
-def plot_network(tx: Any, path: Path) -> None:
+def plot_network(tx: Any, path: str | Path) -> Path:
     """Three panels: the held gels' strain; the width of every gel along the network (gels
     in graph order from the first sender) against time; every gel's period (the differences
-    of its located deswelling times) against time."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    of its located deswelling times) against time. Returns the path written."""
     from hgchan.network.diagnostics import period_track
+    from hgchan.plotting.figure import pyplot, save_figure
+
+    plt = pyplot()
 
     net, tr = tx.scene, tx.trace
     hops = net.hops(net.senders[0])
@@ -45,5 +43,4 @@ def plot_network(tx: Any, path: Path) -> None:
     axes[2].legend(loc="upper right", fontsize=7, ncol=max(1, net.n // 6))
     fig.suptitle(f"{net.name}: {', '.join(repr(t) for t in tx.texts)}")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return save_figure(fig, path)

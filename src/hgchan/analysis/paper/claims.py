@@ -110,6 +110,8 @@ class PaperReport:
     quick: bool
     wall_time: float = math.nan
     cpu_time: float = math.nan
+    files: tuple = ()
+    """``(report.md, report.json)`` once written (:func:`hgchan.api.paper`)."""
 
     def claims(self) -> list[Claim]:
         """Every row, the paper's claims and hgchan's checks."""
