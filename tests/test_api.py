@@ -121,8 +121,8 @@ def test_the_paper_in_one_call(tmp_path):
     data = json.loads(js.read_text())
     # the file holds the returned report's rows: the paper's claims, and the tally of
     # their verdicts adds up to them
-    assert len(data["paper_claims"]) == len(report.paper_claims()) > 0
-    assert sum(data["verdicts"].values()) == len(data["paper_claims"])
+    assert data["paper_claims"] == len(report.paper_claims()) > 0
+    assert sum(data["verdicts"].values()) == data["paper_claims"]
     assert report.summary_lines()[0] in md.read_text()
     with pytest.raises(InputError):
         hgchan.paper("", quick=True, only="equations")
