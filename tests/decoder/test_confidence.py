@@ -139,3 +139,27 @@ def test_the_tail_slot_ends_the_tail_loss(scene, monkeypatch):
     without = [send_symbols(m, scene, protocol, decoder="viterbi",
                             receiver="crossing-times").decoded.symbols[-1] for m in messages]
     assert -1 in without
+
+
+def test_confidence_fit_test_for_few_terms_tempered_margin_for_many(scene):
+    """Two windows, each decided 0 over 1 at costs 10 against 12 (window 0, one term) and
+    10 against 40 (window 1, eight terms). Window 0: margin tanh(1) = 0.762 times the
+    chance of so bad a fit of one term, Q(1/2, 10) = erfc(sqrt(10)) = 7.7e-6. Window 1:
+    its costs divided by s = 10 / median cost of eight terms (gammainccinv(4, 1/2) =
+    3.672), margin tanh(30 / (2 s)) = 0.9966; the fit test alone would give Q(4, 10) =
+    0.0103 and flag a decision that 30 cost units separate."""
+    import math
+
+    from scipy.special import gammainccinv
+
+    dec = make_decoder("template", scene, load_protocol("paper-ternary"))
+    cost = np.zeros((2, 3, 3))
+    cost[:, :, 0], cost[:, :, 1], cost[:, :, 2] = 10.0, 12.0, 100.0
+    cost[1, :, 1] = 40.0
+    symbols, log_p = dec.decide_soft(cost, 0)
+    assert symbols.tolist() == [0, 0]
+    c = dec.confidence(cost, cost, log_p, symbols, 0, np.array([1, 8]))
+    assert c[0] == pytest.approx(math.tanh(1.0) * math.erfc(math.sqrt(10.0)), rel=1e-6)
+    s = 10.0 / gammainccinv(4.0, 0.5)
+    assert c[1] == pytest.approx(math.tanh(30.0 / (2 * s)), rel=1e-6)
+    assert c[0] < 1e-5 and c[1] > 0.99

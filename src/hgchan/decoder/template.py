@@ -355,33 +355,44 @@ class TemplateDecoder(Decoder):
         fixed, info = self.terminated(cost, tail)
         symbols, log_p = self.decide_soft(fixed, int(known[-1]))
         symbols[~(self.informative(info) | np.isfinite(feats).any(axis=1))] = ERASURE
-        confidence = self.confidence(cost, log_p, symbols, int(known[-1]),
+        confidence = self.confidence(cost, fixed, log_p, symbols, int(known[-1]),
                                      self.cost_terms(periods, feats, n_preamble))
         n = cost.shape[0] - len(tail)
         symbols, confidence, feats = symbols[:n], confidence[:n], feats[:n]
         strain = np.where(symbols >= 0, self.levels[np.maximum(symbols, 0)], np.nan)
         return DecodedSymbols(symbols, strain, np.exp(feats[:, 0]), ref, confidence)
 
-    @staticmethod
-    def confidence(cost: np.ndarray, log_p: np.ndarray, symbols: np.ndarray, last: int,
-                   terms: np.ndarray) -> np.ndarray:
-        r"""Posterior margin times the fit of the decided pair,
+    #: windows with at most this many cost terms get the fit test; more: the tempered margin
+    FEW_TERMS = 3
 
-        .. math::
+    def confidence(self, cost: np.ndarray, fixed: np.ndarray, log_p: np.ndarray,
+                   symbols: np.ndarray, last: int, terms: np.ndarray) -> np.ndarray:
+        r"""Confidence of each decision: its posterior margin, tested against the fit of
+        the decided pair.
 
-            c_k = igl[P(\hat b_k) - \max_{b 
-e \hat b_k} P(b)igr]\;
-                  Q\!\left(	frac{m_k}{2}, \ell_k(\hat b_{k-1}, \hat b_k)ight),
+        With :math:`\ell_k = \ell_k(\hat b_{k-1}, \hat b_k)` the decided pair's cost (half
+        the sum of :math:`m_k` squared residuals) and :math:`Q` the regularised upper
+        incomplete gamma function (:math:`Q(m/2, \ell)` = ``chi2.sf(2 l, m)``, the chance
+        of a fit this bad under the model):
 
-        with :math:`Q` the regularised upper incomplete gamma function: the probability
-        that :math:`m_k` squared Gaussian residuals (the cost is half their sum) exceed
-        the ones seen, i.e. ``chi2.sf(2 l, m)``. The margin says how well the window tells
-        the levels apart; the fit says whether the model explains it at all (a missed or
-        spurious crossing makes every hypothesis fit badly, yet one still wins). At
-        Δτ = 60 with 10 % measurement noise (crossing-times/viterbi, 1000 symbols) the
-        margin alone flagged 15 of 58 wrong decisions below 0.2, margin times fit 53.
+        - a window of at most :attr:`FEW_TERMS` terms:
+          :math:`c_k = \mathrm{margin}_k \cdot Q(m_k/2, \ell_k)`. One missed or spurious
+          crossing then makes every hypothesis fit badly, yet one still wins; the fit says
+          the model does not explain the window;
+        - a window of more terms: the margin of the posteriors recomputed with the
+          window's costs divided by :math:`s_k = \max(1, \ell_k / \tilde\ell_{m_k})`
+          (:math:`\tilde\ell_m` the median cost of :math:`m` terms under the model): a
+          window that fits worse than the model says has its variance inflated, so one
+          outlier among many intervals lowers the margin only as far as it blurs the
+          levels.
+
+        Measured over 1000 symbols (crossing-times/viterbi, threshold 0.2): at
+        :math:`\Delta\tau` = 60 with 10 % noise the margin alone flagged 15 of 58 wrong
+        decisions, this 53; at :math:`\Delta\tau` = 250 with 10 % noise the fit test on
+        every window flagged all 6 wrong ones and 203 right ones, this all 6 and 3 right
+        ones (pll: 162 right ones flagged, now none).
         """
-        from scipy.special import gammaincc
+        from scipy.special import gammaincc, gammainccinv
 
         margin = posterior_margin(log_p, symbols)
         prev = np.r_[last, symbols[:-1]] if symbols.size else symbols
@@ -389,6 +400,10 @@ e \hat b_k} P(b)igr]\;
         ok = (symbols >= 0) & (prev >= 0)
         k = np.flatnonzero(ok)
         own[k] = cost[k, prev[ok], symbols[ok]]
-        m = np.asarray(terms, dtype=float)
-        fit = np.where(m > 0, gammaincc(np.maximum(m, 1) / 2.0, own), 1.0)
-        return margin * fit
+        m = np.maximum(np.asarray(terms, dtype=float), 1.0)
+        few = np.asarray(terms) <= self.FEW_TERMS
+        fit = np.where(np.asarray(terms) > 0, gammaincc(m / 2.0, own), 1.0)
+        scale = np.maximum(1.0, own / gammainccinv(m / 2.0, 0.5))
+        tempered = posterior_margin(self.decide_soft(fixed / scale[:, None, None], last)[1],
+                                    symbols) if (~few).any() else margin
+        return np.where(few, margin * fit, tempered)
