@@ -440,6 +440,53 @@ def test_interface_velocity_converges_at_second_order_from_cell_averages(modes):
     assert np.all(order > 1.8), order
 
 
+def deswelling_positions(grids=(16, 32, 64, 128), t_end=0.3):
+    """Gel 1's interface a(t_end) on each grid: no reaction, gel 1 deswelling (mode 1,
+    Phi_eq = Phi_inf = 2) from the smooth profile Phi = 1 + (x/a)^2 on a = 0.75 (Phi(a) = 2
+    at the interface, polymer a (1 + 1/3) = 1), each cell holding its exact average."""
+    scene = Scene(Y_star=1e4, Phi_inf=2.0, Da=1.0, **FULL)
+    out = []
+    for n in grids:
+        ch = FullChannel(scene, cells=n)
+        p = ch.parameters(0.0)
+        p[fk.F_K1] = p[fk.F_K2] = 0.0
+        y0 = ch.initial_state(0.0)
+        a = 0.75
+        e = np.linspace(0.0, a, n + 1)
+        y0[2:3 * n:3] = np.diff(e) + np.diff(e ** 3) / (3 * a * a)
+        y0[9 * n] = a
+        y = run_kernel(ch, y0, p, t_end, modes0=(1, 0), rtol=1e-10, atol=1e-13)
+        assert np.sum(y[2:3 * n:3]) == pytest.approx(1.0, rel=1e-12)  # polymer kept
+        out.append(float(y[9 * n]))
+    return np.array(out)
+
+
+def test_interface_position_converges_under_refinement():
+    # no closed form for this nonlinear moving-boundary problem: the positions must
+    # converge (each halving of the cells shrinks the change by at least 1.5, order
+    # > 0.58) and settle to 2e-4. Measured (Dec 2026): 0.525464, 0.525756, 0.525924,
+    # 0.526014 on 16..128 cells, order 0.79, 0.90: first order (see the xfail below)
+    a = deswelling_positions()
+    d = np.abs(np.diff(a))
+    assert np.all(d[1:] < d[:-1] / 1.5), (a, d)
+    assert d[-1] < 2e-4
+    assert 0.5 < a[-1] < 0.75  # deswelling: the gel shrinks from 0.75 towards 1/2
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "the interface position converges at first order (0.79, 0.90 over 16..128 cells): "
+    "rhs_v upwinds the polymer's grid-motion flux, -v * (pr if v > 0 else pl), a first-"
+    "order face value. With the face average -v * 0.5 * (pr + pl) instead (measured in a "
+    "copy, Dec 2026) the order is 1.85, 1.93, 1.97; cell_blocks and velocity_columns "
+    "(the Jacobian) must change alike. The hard-case docstring's 'the scheme is second "
+    "order' holds for the period there, not for a(t) here"))
+def test_interface_position_converges_at_second_order():
+    a = deswelling_positions()
+    d = np.abs(np.diff(a))
+    order = np.log2(d[:-1] / d[1:])
+    assert np.all(order > 1.7), order
+
+
 # --- hard cases ------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("changes,E,cells", [
