@@ -106,6 +106,13 @@ class CaseRun:
         return np.diff(c)
 
 
+
+def _median(values: Any) -> float:
+    """The median of the finite values, NaN when there are none (no numpy warning)."""
+    a = np.asarray(values, dtype=float)
+    a = a[np.isfinite(a)]
+    return float(np.median(a)) if a.size else float("nan")
+
 def receiver_period(trace: ChannelTrace, settle: float | None = None) -> float:
     """Median spacing of the receiver width's upward crossings after ``settle`` (default
     a third of the run); nan without two crossings."""
@@ -793,7 +800,7 @@ def _check_refinement(case: HardCase, a: CaseRun, b: CaseRun) -> Check:
     dev = float(np.max(np.abs(pb[fa] / pa[fa] - 1)))
     what = "period" if a.tx is None else f"{int(fa.sum())} window periods"
     return _ok("refinement", dev <= case.period_rtol,
-               f"{what} {np.nanmedian(pa):.6g}: changes {dev:.2g} against the "
+               f"{what} {_median(pa):.6g}: changes {dev:.2g} against the "
                f"{case.refine_what} (<= {case.period_rtol:g})")
 
 
@@ -802,9 +809,9 @@ def check_convergence(case: HardCase, runs: Mapping[int, CaseRun], tight: CaseRu
     """Check 5 for the full model (module docstring): ``runs`` the case's grids at its
     rtol by cell count, ``tight`` its own grid at rtol 1e-8."""
     g = case.convergence_grids
-    T = [float(np.nanmedian(runs[c].observable)) for c in g]
-    T_case = float(np.nanmedian(runs[case.cells].observable))
-    T_tight = float(np.nanmedian(tight.observable))
+    T = [_median(runs[c].observable) for c in g]
+    T_case = _median(runs[case.cells].observable)
+    T_tight = _median(tight.observable)
     if not all(math.isfinite(x) for x in (*T, T_tight)):
         return _ok("refinement", False, f"no period on every grid: {T}, {T_tight}")
     d1, d2 = abs(T[1] - T[0]), abs(T[2] - T[1])
@@ -895,7 +902,7 @@ def run_case(case: HardCase, *, refine: bool = True) -> CaseResult:
                     runs[cells] = _run(case, scene, case.refined_options(cells))
             tight = _run(case, scene, case.refined_options(case.cells, 1e-8))
             checks.append(check_convergence(case, runs, tight))
-            refined_period = float(np.nanmedian(tight.observable))
+            refined_period = _median(tight.observable)
         elif refine:
             run2 = _run(case, scene, case.refined_options())
             checks.append(_check_refinement(case, run, run2))
