@@ -86,6 +86,8 @@ def test_the_network_call():
     result = hgchan.send_network("PRR", "chain-3")
     data = result.to_dict()
     assert data["links"] and all(link["decoded_text"] == "PRR" for link in data["links"])
+    every = hgchan.send_network("PRR", "chain-3", at="all")
+    assert [link.name for link in every.links] == ["g2", "rx"]  # the passive gel too
 
 
 def test_a_transmission_shows_its_verdict_and_windows():
