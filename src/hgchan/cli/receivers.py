@@ -242,8 +242,8 @@ def compare_receivers_command(
                           share(r["unflagged_errors"], r["unflagged_error_share"]),
                           share(r["flagged_right"], r["flagged_right_share"]),
                           fmt(r["bits_per_tau"], ".4f"),
-                          f"{fmt(r['soft_capacity'], '.3f')} ± "
-                          f"{fmt(r['soft_capacity_std'], '.2g')}",
+                          f"{fmt(r['soft_capacity'], '.3f')}±"
+                          f"{fmt(r['soft_capacity_std'], '.1g')}",
                           fmt(r["soft_bits_per_tau"], ".4f"), fmt(r["bits_per_hour"], ".3g"),
                           fmt(1e3 * (r["receive_s_per_symbol"] + r["decode_s_per_symbol"]),
                               ".3g"))
@@ -253,7 +253,7 @@ def compare_receivers_command(
                   f"confidence {pr.uncertain_below:g}); 'errors unflagged' are wrong "
                   "decisions reported 'ok', 'flagged right' flagged windows decoded right. "
                   "soft C: Blahut-Arimoto capacity of sent level -> window period, "
-                  "log T in equal-count cells (hgchan.analysis.capacity.soft_capacity), "
+                  "log T in equal-width cells (hgchan.analysis.capacity.soft_capacity), "
                   "± bootstrap std; bits/tau counts the decoder's tail slots")
         if prediction is not None:
             _render_theory(prediction)
