@@ -10,7 +10,14 @@ the same in bits per hour at a stated reaction time :math:`t_\\mathrm{react} = 1
 (``--t-react``, seconds; default 60 s: the paper puts the reaction timescale of
 millimetre-scale gels at minutes, and its Da = t_pore/t_react = 1 with t_pore of the order
 of minutes; docs/design.md, notation and §8), bits/h = bits/tau * 3600 / t_react, and the
-receiver's and decoder's compute time per symbol. ``--theory`` prints the Gaussian
+receiver's and decoder's compute time per symbol. It also counts how well the per-window
+flags track the errors against the sent symbols (:func:`flag_shares`: wrong decisions
+reported ``"ok"``, and flagged windows that were right; a window is flagged when its status
+is not ``"ok"``, ``"uncertain"`` below the protocol's ``uncertain_below``), and gives the
+soft-output capacity from sent level to window period
+(:func:`hgchan.analysis.capacity.soft_capacity`) in bits per symbol with its bootstrap
+deviation and in bits per tau; the bit rate counts the decoder's tail slots.
+``--theory`` prints the Gaussian
 decision model's SER for the zero-crossing/formula pair
 (:mod:`hgchan.analysis.theory`) beside the measured one; ``--theory-plot FILE.png`` draws
 it against the measured SERs (:mod:`hgchan.plotting.theory`).
