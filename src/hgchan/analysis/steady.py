@@ -74,7 +74,7 @@ def _signal_period(signal: str, t: np.ndarray, values: np.ndarray,
                    settle: float) -> SignalPeriod:
     from hgchan.receiver import find_upward_crossings
 
-    crossings = find_upward_crossings(t, values)
+    crossings = find_upward_crossings(t, values, detrend=False)  # Y itself: no sensor
     settled = crossings[crossings >= settle]
     periods = np.diff(settled)
     mean = float(np.mean(periods)) if periods.size else math.nan

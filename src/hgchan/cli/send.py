@@ -159,7 +159,7 @@ def _transmission_table(tx: Any) -> Table:
     # window, sent digit, its level E, measured period, status, E-hat, decoded digit, ok
     for name, justify in (("win", "right"), ("sent", "right"), ("E", "right"),
                           ("period ± spread", "right"), ("status", "left"), ("Ê", "right"),
-                          ("got", "right"), ("", "center")):
+                          ("conf", "right"), ("got", "right"), ("", "center")):
         table.add_column(name, justify=justify, no_wrap=True)
     n_pre = tx.schedule.preamble
     windows = tx.window_periods.windows
@@ -167,13 +167,14 @@ def _transmission_table(tx: Any) -> Table:
         wp = windows[k]
         sym = int(tx.schedule.symbols[k])
         table.add_row(f"pre {k}", str(sym), fmt(tx.schedule.levels[k], ".3g"),
-                      _period_cell(wp), wp.status, "", "", "", style="dim")
+                      _period_cell(wp), wp.status, "", "", "", "", style="dim")
     for k, (sent, got) in enumerate(zip(tx.sent_symbols, tx.decoded.symbols)):
         wp = windows[n_pre + k]
         good = int(sent) == int(got)
         table.add_row(
             str(k), str(int(sent)), fmt(tx.protocol.levels[int(sent)], ".3g"),
             _period_cell(wp), wp.status, fmt(tx.decoded.strain[k], ".3f"),
+            fmt(None if tx.decoded.confidence is None else tx.decoded.confidence[k], ".2f"),
             "?" if int(got) < 0 else str(int(got)),
             Text("✓", style="green") if good else Text("✗", style="red"))
     return table

@@ -304,12 +304,13 @@ def _detrended(t: np.ndarray, w: np.ndarray) -> np.ndarray:
 
 
 def _crossings(t: np.ndarray, w: np.ndarray, mean_window: float | None,
-               h: float) -> tuple[np.ndarray, float, np.ndarray]:
+               h: float, detrend: bool = True) -> tuple[np.ndarray, float, np.ndarray]:
     """Crossings, the mean window used and the trigger's candidates, for a validated trace."""
     none = np.empty(0)
     if t.size < 2 or not t[-1] > t[0]:
         return none, float("nan") if mean_window is None else mean_window, none
-    w = _detrended(t, w)
+    if detrend:
+        w = _detrended(t, w)
     s, mid = _swing(t, w)
     if not s > 0:  # constant signal (up to isolated glitches)
         return none, float("inf") if mean_window is None else mean_window, none
@@ -374,6 +375,7 @@ def find_upward_crossings(
     *,
     mean_window: float | None = None,
     hysteresis: float = DEFAULT_HYSTERESIS,
+    detrend: bool = True,
 ) -> np.ndarray:
     """Times at which ``w`` crosses its running mean upward (Schmitt-triggered).
 
@@ -384,6 +386,9 @@ def find_upward_crossings(
             periods from a first pass at the robust mid-range (see the module docstring).
         hysteresis: the trigger bands as a fraction of the record's robust swing
             :math:`P_{99} - P_1`, in [0, 0.5) (module docstring).
+        detrend: remove a sensor's linear drift first (module docstring); False for a
+            signal with no sensor, such as a concentration whose start is a transient
+            (the least-squares line of a transient is no drift).
 
     Returns:
         Increasing array of crossing times, linearly interpolated between the bracketing
@@ -392,7 +397,7 @@ def find_upward_crossings(
     t, w = as_trace(t, w)
     h = _check_hysteresis(hysteresis)
     mw = _check_mean_window(mean_window)
-    return _crossings(t, w, mw, h)[0]
+    return _crossings(t, w, mw, h, bool(detrend))[0]
 
 
 
