@@ -21,6 +21,15 @@ ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 
 
+
+def builtin_receivers():
+    """The receivers hgchan itself registers (a test elsewhere in this process may have
+    registered one of its own: the scripts run in fresh processes and see only these)."""
+    from hgchan.receiver import registered_receivers
+
+    return sorted(n for n, c in registered_receivers().items()
+                  if c.__module__.startswith("hgchan."))
+
 def run_example(name: str, out: Path, timeout: float = 900.0) -> str:
     """Run ``examples/<name>.py`` with its output folder ``out``; its stdout (exit 0
     asserted, stderr shown on failure)."""
@@ -93,7 +102,7 @@ def test_02_ser_vs_dtau(tmp_path):
 
     out = run_example("02_ser_vs_dtau", tmp_path)
     columns, rows = ser_table(out, "receiver")
-    assert columns == receiver_names()
+    assert columns == builtin_receivers()
     assert sorted(rows) == [40.0, 60.0, 80.0, 100.0]
     for values in rows.values():
         assert all(0.0 <= v <= 1.0 for v in values)
@@ -188,7 +197,7 @@ def test_07_own_receiver(tmp_path):  # 5-11 s measured
     from hgchan.receiver import receiver_names
 
     assert "mid-level" not in receiver_names()  # defined by the script, in its process only
-    assert sorted(registered) == sorted(receiver_names() + ["mid-level"])
+    assert sorted(registered) == sorted(builtin_receivers() + ["mid-level"])
     assert "mid-level: decoded 'PRR', 0 symbol errors" in out
     gap = float(re.search(r"differ by at most (\S+)$", out, re.M).group(1))
     assert gap < 1e-6  # the same jumps of the noise-free record, found both ways

@@ -33,7 +33,9 @@ def test_error_budget_splits_the_decode_error(budget):
 
 
 def test_budget_plot_and_json(budget, tmp_path):
-    path = acc.plot_budget(budget, tmp_path / "budget.png")
+    from hgchan.plotting.accuracy import plot_budget
+
+    path = plot_budget(budget, tmp_path / "budget.png")
     assert path.read_bytes()[:8] == PNG_MAGIC
     from hgchan.cli.common import json_ready
 
