@@ -66,7 +66,9 @@ def test_exact_periods_decode_to_their_levels(name, scene, protocol):
     periods, n_pre, _ = windows(dec, scene, protocol, [ref[s] for s in MESSAGE])
     out = dec.decode(periods, n_pre)
     assert out.symbols.tolist() == MESSAGE
-    assert np.allclose(out.strain, np.asarray(protocol.levels)[MESSAGE], atol=1e-6)
+    atol = type(dec).contract_atol  # stated by the decoder in its own file
+    assert 0 < atol <= 0.05  # no decoder opts out by stating a useless one
+    assert np.allclose(out.strain, np.asarray(protocol.levels)[MESSAGE], atol=atol)
     assert len(out.periods) == len(MESSAGE) == len(out.strain)
     assert len(out.reference_periods) == protocol.radix
 

@@ -1,7 +1,7 @@
 """Contract every registered receiver meets, with its default options.
 
 - a square-wave width of known period T (jump pairs, as the reduced model writes them)
-  gives T in every window, status ``"ok"``, to the receiver's stated accuracy (``RTOL``);
+  gives T in every window, status ``"ok"``, to the receiver's stated accuracy (its ``contract_rtol``);
 - a pure sinusoid, and a chirp of known instantaneous frequency, give the period
   :math:`1/f` at the window's centre;
 - a 5 %-duty pulse train with measurement noise of 5 % of the swing gives its period;
@@ -47,17 +47,11 @@ def square_width(period, duty, t_end, lo=0.8, hi=1.0, samples_per_period=40):
     return np.array(t), np.array(w)
 
 
-#: accuracy on an exactly periodic width, by receiver, and why
-RTOL = {
-    "zero-crossing": 1e-9,    # crossings of jump pairs are exact
-    "crossing-times": 1e-9,   # the same crossings
-    # the band-pass rings for ~2 periods: the oscillation of square_width stops at
-    # t = 1000, the end of the last window, which moves its last passages by ~1 %
-    "hilbert": 2e-2,
-    "pll": 2e-2,
-    # parabolic refinement of a triangular correlation peak on a grid of T/256: ~1e-3
-    "autocorrelation": 2e-3,
-}
+def stated(name):
+    """The accuracy receiver ``name`` states for itself (``contract_rtol``, in its file)."""
+    from hgchan.receiver import registered_receivers
+
+    return registered_receivers()[name].contract_rtol
 
 
 def windows():
@@ -69,9 +63,10 @@ def test_builtin_receivers_are_registered():
         receiver_names())
     from hgchan.receiver import registered_receivers
 
-    builtin = {n for n, cls in registered_receivers().items()
-               if cls.__module__.startswith("hgchan.receiver.")}
-    assert builtin <= set(RTOL)  # a new built-in receiver states its accuracy here
+    # every receiver states its accuracy (a float in (0, 0.05]: no receiver may opt out
+    # of the contract by stating a useless one)
+    for name, cls in registered_receivers().items():
+        assert isinstance(cls.contract_rtol, float) and 0 < cls.contract_rtol <= 0.05, name
 
 
 @pytest.mark.parametrize("name", receiver_names())
@@ -80,8 +75,8 @@ def test_pure_sinusoid(name):
     out = make_receiver(name).receive(t, 0.9 + 0.05 * np.sin(2 * np.pi * t / T), windows())
     assert out.status == ["ok"] * N_WINDOWS
     # zero-crossing, crossing-times: linear interpolation of a sine root on a grid of
-    # T/250 errs by ~(h omega)^2/8 ~ 1e-4 relative; the others as in RTOL
-    assert np.allclose(out.periods, T, rtol=max(RTOL.get(name, 1e-9), 1e-4))
+    # T/250 errs by ~(h omega)^2/8 ~ 1e-4 relative; the others as each states
+    assert np.allclose(out.periods, T, rtol=max(stated(name), 1e-4))
 
 
 def chirp(t, T0=60.0, T1=40.0, t_end=N_WINDOWS * DTAU):
@@ -120,7 +115,7 @@ def test_noisy_pulse_train(name):
     w = np.where(phase < 0.05 * T, 1.0, 2 / 3) + rng.normal(0.0, 0.05 / 3, t.size)
     out = make_receiver(name).receive(t, w, windows())
     assert out.status == ["ok"] * N_WINDOWS
-    assert np.allclose(out.periods, T, rtol=max(RTOL.get(name, 1e-9), 0.01))
+    assert np.allclose(out.periods, T, rtol=max(stated(name), 0.01))
 
 
 @pytest.mark.parametrize("name", receiver_names())
@@ -148,7 +143,7 @@ def test_square_wave_gives_its_period_in_every_window(name, duty):
     out = make_receiver(name).receive(t, w, windows())
     assert isinstance(out, WindowPeriods) and len(out) == N_WINDOWS
     assert out.status == ["ok"] * N_WINDOWS
-    assert np.allclose(out.periods, T, rtol=RTOL.get(name, 1e-9))
+    assert np.allclose(out.periods, T, rtol=stated(name))
     for k, wp in enumerate(out):
         assert (wp.index, wp.start, wp.end) == (k, k * DTAU, (k + 1) * DTAU)
 

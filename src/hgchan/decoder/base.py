@@ -120,6 +120,9 @@ class Decoder:
             window period (:func:`hgchan.link.decision_status`).
         scene, protocol: what the decoder was built for.
         levels: the protocol's strain levels :math:`E_d`, as an array.
+        contract_atol: the strain error the decoder states for itself on exact periods
+            (tests/decoder/test_contract.py holds every registered decoder to it); a
+            table decoder states a coarser one in its own file.
 
     Args:
         scene: the scene (gel and coupling parameters) the periods come from.
@@ -128,6 +131,7 @@ class Decoder:
 
     name: ClassVar[str] = ""
     needs_preamble: ClassVar[bool] = False
+    contract_atol: ClassVar[float] = 1e-6
     decides_from_events: ClassVar[bool] = False
     """Whether the decisions come from the receiver's events (crossings) rather than its
     window period: the receiver's window status then does not flag the decision."""

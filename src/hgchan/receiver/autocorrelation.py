@@ -72,6 +72,8 @@ class AutocorrelationReceiver(Receiver):
     """Lag of the normalised autocorrelation peak per window (module docstring)."""
 
     name = "autocorrelation"
+    #: parabolic refinement of a triangular correlation peak on a grid of T/256: ~1e-3
+    contract_rtol = 2e-3
 
     def measure(self, t: np.ndarray, w: np.ndarray, windows: np.ndarray) -> WindowPeriods:
         t_hat, t_lo, t_hi, crossings = typical_period(t, w)

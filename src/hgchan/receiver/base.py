@@ -278,6 +278,10 @@ class Receiver:
             oscillation re-synchronises after a strain switch).
         tolerance: relative disagreement of the periods in one window beyond which the
             window is ``"inconsistent"``.
+        contract_rtol: the accuracy the receiver states for itself on an exactly periodic
+            width (the contract tests in tests/receiver/test_contract.py hold every
+            registered receiver to its own figure); a new receiver states its own in its
+            file, or keeps the default of exact crossings.
 
     Args:
         settle_periods: non-negative integer, default 1.
@@ -285,6 +289,7 @@ class Receiver:
     """
 
     name: ClassVar[str] = ""
+    contract_rtol: ClassVar[float] = 1e-9
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)

@@ -74,6 +74,9 @@ class HilbertReceiver(Receiver):
     """
 
     name = "hilbert"
+    #: the band-pass rings for about two periods: where the oscillation stops at the end of
+    #: the last window, its last passages move by about 1 %
+    contract_rtol = 2e-2
 
     def measure(self, t: np.ndarray, w: np.ndarray, windows: np.ndarray) -> WindowPeriods:
         grid, phase, env = analytic_phase(t, w)

@@ -81,6 +81,8 @@ class PLLReceiver(Receiver):
     """
 
     name = "pll"
+    #: the loop's band-pass rings as the hilbert receiver's does (about 1 % at a record's end)
+    contract_rtol = 2e-2
 
     def __init__(self, *, settle_periods: int = 1, tolerance: float = DEFAULT_TOLERANCE,
                  bandwidth: Any = 1.0):
