@@ -274,3 +274,22 @@ def test_a_level_out_of_range_gets_the_reason_of_its_side():
     assert "would compress" not in str(below.value)
     with pytest.raises(ValidationError, match="E = 1 would compress"):
         load_protocol("paper-ternary", {"levels": [0.0, 0.2, 1.0]})
+
+
+@pytest.mark.parametrize("noise, symbols", [
+    (0.0, 1000), pytest.param(0.05, 5000, marks=pytest.mark.slow)])
+def test_more_bits_per_tau_where_capacity_has_room(noise, symbols):
+    """Issue 20 item 8: the octal protocol (3 bits per 50 tau, 0.06 bit/tau with the tail
+    slot) through the sweep path decodes without error, counted against the sent random
+    symbols; with 5000 symbols the upper 95 % bound of the SER is below 1e-3."""
+    import hgchan
+
+    table = hgchan.sweep({"dtau": [50.0]}, protocol="octal", receiver="crossing-times",
+                         decoder="viterbi", max_symbols=symbols, batch=500,
+                         measurement_noise=noise)
+    cell = table.iloc[0]
+    assert cell["symbols"] == symbols and cell["errors"] == 0
+    if symbols >= 5000:
+        assert cell["ser_high"] < 1e-3
+    protocol = hgchan.load_protocol("octal")
+    assert protocol.bits_per_symbol / protocol.dtau * 500 / 501 > 0.05
