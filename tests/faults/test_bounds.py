@@ -141,3 +141,11 @@ def test_a_bad_eye_cells_selector_fails_before_any_plot(hgchan, tmp_path):
     done = hgchan.run("report", str(db), "--plot-dir", str(figs), "--eye-cells", "999")
     assert done.returncode == 2 and "eye_cells" in done.stderr
     assert not figs.exists() or not list(figs.iterdir())
+
+
+def test_compare_receivers_refuses_an_empty_list_and_merges_repeats(hgchan):
+    from hgchan.cli.receivers import _names
+
+    assert _names("pll, pll,hilbert", ["hilbert", "pll"], "receivers") == ["pll", "hilbert"]
+    (code, out, err), = hgchan.run_many([["compare-receivers", "--decoders", "", "-n", "10"]])
+    assert code == 2 and "decoders" in err and len(err.strip().splitlines()) == 1, err

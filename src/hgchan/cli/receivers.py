@@ -46,7 +46,8 @@ def _names(value: str | None, known: list[str], field: str) -> list[str]:
 
     if value is None:
         return list(known)
-    names = [v.strip() for v in value.split(",") if v.strip()]
+    # a name given twice is one column (dict keeps the first order)
+    names = list(dict.fromkeys(v.strip() for v in value.split(",") if v.strip()))
     for name in names:
         if name not in known:
             raise InputError(field, name, f"unknown name; known: {', '.join(known)}")
@@ -183,7 +184,8 @@ def compare_receivers_command(
     rx = _names(receivers, receiver_names(), "receivers")
     default = [d for d in ("formula", "calibrated", "template", "viterbi")
                if d in decoder_names()]
-    dec = _names(decoders, decoder_names(), "decoders") if decoders else default
+    # an empty --decoders "" names none (an error), it does not mean the defaults
+    dec = _names(decoders, decoder_names(), "decoders") if decoders is not None else default
     scene_over, protocol_over = split_sets(set_)
     sc = load_scene(scene, scene_over)
     pr = load_protocol(protocol, protocol_over)
