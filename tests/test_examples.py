@@ -113,6 +113,7 @@ def test_02_ser_vs_dtau(tmp_path):
     assert_png(tmp_path / "02_ser_vs_dtau.png")
 
 
+@pytest.mark.slow
 def test_03_q_dtau_map(tmp_path):  # 9-15 s measured
     out = run_example("03_q_dtau_map", tmp_path)
     columns, rows = ser_table(out, "dtau")

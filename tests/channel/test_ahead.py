@@ -59,7 +59,9 @@ def _python(args: list[str], cache: str, **env: str) -> subprocess.CompletedProc
                           timeout=600, env=dict(os.environ, NUMBA_CACHE_DIR=cache, **env))
 
 
-@pytest.fixture(scope="module", params=sorted(MODELS))
+# the full kernel's plan compiles for ~27 s: with -m slow; the reduced one runs by default
+@pytest.fixture(scope="module", params=[
+    pytest.param(m, marks=pytest.mark.slow) if "full" in m else m for m in sorted(MODELS)])
 def helper_cache(request, tmp_path_factory):
     """A model module's name, and a cache directory its helper alone has filled."""
     cache = str(tmp_path_factory.mktemp("numba-cache"))

@@ -627,6 +627,7 @@ def test_chemical_noise_on_the_full_model_scales_with_sigma_squared():
     assert 2.8 < _noise_variance_ratio(400.0) < 5.5
 
 
+@pytest.mark.slow  # ~11 s
 def test_chemical_noise_on_the_full_model_grows_with_sigma():
     # the default-run variant (~20 s instead of ~90 s): 75 tau of samples, ~19
     # correlation times, so each variance is known to sqrt(2/19) ~ 32 % and the log of

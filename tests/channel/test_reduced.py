@@ -185,6 +185,7 @@ def test_each_located_switch_is_on_the_crossed_side(prr_trace):
             assert sign * (trace.Y[row, gel] - 5.0) >= 0.0, (kind, t_ev)
 
 
+@pytest.mark.slow  # ~9 s
 def test_switches_late_in_a_long_run_lie_on_the_threshold_too():
     """2e5 tau (800 symbols): the event location has a tolerance on g, not on the time, so a
     switch at tau = 1e5 lies as close to Y* as one at tau = 100 -- far inside the

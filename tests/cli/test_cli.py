@@ -246,7 +246,7 @@ def test_help_is_light():
     assert out.stdout.strip().splitlines()[-1] == "[]"
 
 
-@pytest.mark.parametrize("sigma", ["0.05", "0.1"])
+@pytest.mark.parametrize("sigma", ["0.05", pytest.param("0.1", marks=pytest.mark.slow)])
 def test_send_runs_to_the_end_at_the_accepted_chemical_noise(sigma):
     """Issue 10, item 4: "HELLO WORLD" at chemical_noise = 0.05 used to stop at the step
     limit (exit 3). Every value the scene accepts (up to 0.1, its bound) runs to the end

@@ -11,6 +11,8 @@ step limit: issue 10 items 4 and 11, the lead's); they are reported, not hidden.
 
 from __future__ import annotations
 
+import pytest
+
 from hgchan.protocols import Protocol
 from hgchan.scenes import Scene
 
@@ -145,6 +147,7 @@ def with_option(args, option, value):
     return [*out, f"{option}={value}"]
 
 
+@pytest.mark.slow  # ~55 s: every command option at every hostile value
 def test_command_options_at_hostile_values(hgchan, tmp_path):
     """Issue 10, item 11 ("--tol -1 and --peaks -3 are accepted"; "locking --duration 0
     blames settle"): every numeric option at each value of OPTION_VALUES."""

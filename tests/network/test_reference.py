@@ -94,6 +94,7 @@ def test_four_gels_on_an_edge_list_with_a_cycle():
     _compare(ours, ref["deswell_times"], T_END)
 
 
+@pytest.mark.slow  # ~6 s; the row and the edge list run by default
 def test_three_gels_sharing_a_pool_that_stores_species():
     gels = [{"name": "tx", "role": "sender", "G": 5.0},
             {"name": "a", "role": "receiver", "G": 2.0, "kappa": 1.2},

@@ -102,6 +102,7 @@ def test_reduced_ladder_effect_rungs(reduced_ladder):
     assert "not available: catalyst_in_water" in text
 
 
+@pytest.mark.slow  # ~8 s
 def test_full_ladder_reports_the_model_difference(monkeypatch):
     # two cheap full rungs: the reference (16 cells) and its grid neighbour (8 cells)
     monkeypatch.setattr(rungs, "FULL_RUNGS_QUICK", ((8, 1e-5), (16, 1e-5)))

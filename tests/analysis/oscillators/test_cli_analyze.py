@@ -15,6 +15,7 @@ def _json(result):
     return json.loads(result.stdout)
 
 
+@pytest.mark.slow  # ~8 s
 def test_cli_stability_json_and_plot(tmp_path):
     png = tmp_path / "s.png"
     data = _json(runner.invoke(app, ["analyze", "stability", "--q-min", "0.01", "--q-max",

@@ -48,6 +48,9 @@ def _run(Q, y0, duration=3000.0):
     return float(np.ptp(sol.y[1, late])), sol.y[:, -1]
 
 
+#: an independent LSODA bisection of the death (the module's fixture, ~8-17 s)
+pytestmark = pytest.mark.slow
+
 @pytest.fixture(scope="module")
 def death():
     """(Q_lo, Q_hi, state beyond): the oscillation alive at Q_lo, dead at Q_hi."""

@@ -1,5 +1,6 @@
 """hgchan.physics.locking: the supplement's asymptotic T2 and locking ratio, against their
-own closed forms and limits (the comparison with simulation is in test_oscillators.py)."""
+own closed forms and limits (the comparison with simulation is in
+tests/analysis/oscillators/test_locking.py)."""
 
 import math
 

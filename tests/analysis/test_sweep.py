@@ -31,7 +31,7 @@ from hgchan.errors import InputError
 from hgchan.protocols import load_protocol
 from hgchan.scenes import load_scene
 
-SRC = Path(__file__).resolve().parents[1] / "src"
+SRC = Path(__file__).resolve().parents[2] / "src"
 ENV = {**os.environ, "PYTHONPATH": str(SRC)}
 SCENE = load_scene("paper-send-signal")
 PROTOCOL = load_protocol("paper-ternary")
