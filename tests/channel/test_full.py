@@ -412,32 +412,18 @@ def _velocity_errors(modes, averages, grids=(8, 16, 32, 64)):
 
 
 @pytest.mark.parametrize("modes", [(0, 0), (1, 1)])
-def test_interface_velocity_converges_at_second_order_from_centre_values(modes):
-    # the stencil (8 Phi_eq - 9 Phi_1 + Phi_2) / (3 h) is the one-sided difference through
-    # Phi_eq at the interface and values at h/2 and 3h/2: exact for quadratics, error
-    # O(h^2) (Taylor). With the profile's centre values in the cells the velocity must
-    # converge to the closed form at order 2; dividing by the nearest cell's Phi instead of
-    # Phi_eq adds an O(h) error (Phi_1 = Phi_eq - Phi' h/2) and makes it order 1
-    err = _velocity_errors(modes, averages=False)
-    order = np.log2(err[:-1] / err[1:])
-    assert np.all(order > 1.8) and np.all(order < 2.3), order
-    assert np.all(err[-1] < 1e-3)
-
-
-@pytest.mark.xfail(strict=True, reason=(
-    "the state holds cell averages, and the stencil treats them as centre values: the "
-    "average of a curved profile differs from its centre value by Phi'' h^2/24, which "
-    "(8 f0 - 9 f1 + f2)/(3h) turns into a gradient error -Phi'' h/9, so the velocity is "
-    "first order (measured 1.1-1.0 over 8..64 cells). Fix in _full_kernel.velocities: the "
-    "stencil exact for quadratics through cell averages, grad1 = (6 f0 - 7 f1 + f2)/(2 dx1), "
-    "grad2 = (7 g1 - 6 g0 - g2)/(2 dx2); then this test passes, and the centre-value test "
-    "above (which pins the present stencil) becomes this one: drop both the marker and it"))
-@pytest.mark.parametrize("modes", [(0, 0), (1, 1)])
 def test_interface_velocity_converges_at_second_order_from_cell_averages(modes):
-    # the same closed form with the profile's exact cell averages (what U_k/dx_k is)
+    # the closed form -D Phi'(a)/Phi_eq with the profile's exact cell averages in the cells
+    # (what U_k/dx_k is): the stencil (6 f0 - 7 f1 + f2)/(2h) is exact for quadratics
+    # through cell averages (worked out by integrating a + b x + c x^2 over [0, h] and
+    # [h, 2h]), so the error is O(h^2). The centre-value stencil it replaced,
+    # (8 f0 - 9 f1 + f2)/(3h), was first order here (measured 1.1-1.0 over 8..64 cells),
+    # and dividing by the nearest cell's Phi instead of Phi_eq is first order too
     err = _velocity_errors(modes, averages=True)
     order = np.log2(err[:-1] / err[1:])
-    assert np.all(order > 1.8), order
+    assert np.all(order > 1.8) and np.all(order < 2.4), order
+    # on 64 cells within 3e-4 of the velocity scale D = 1/Da = 10 (measured 1.0e-3, 4.6e-5)
+    assert np.all(err[-1] < 3e-4 * 10.0), err[-1]
 
 
 def deswelling_positions(grids=(16, 32, 64, 128), t_end=0.3):

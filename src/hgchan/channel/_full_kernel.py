@@ -118,12 +118,15 @@ def velocities(y, p, modes):
     f0 = phi_eq(y, p, I0, modes[0])
     f1 = y[3 * (n - 1) + 2] / dx1
     f2 = y[3 * (n - 2) + 2] / dx1
-    grad1 = (8.0 * f0 - 9.0 * f1 + f2) / (3.0 * dx1)
+    # the cells hold averages: the one-sided difference exact for quadratics through the
+    # interface value and the two nearest cell averages (second order; the centre-value
+    # stencil (8 f0 - 9 f1 + f2)/(3 dx) is first order on averages, tests/channel/test_full)
+    grad1 = (6.0 * f0 - 7.0 * f1 + f2) / (2.0 * dx1)
     v1 = -dg * grad1 / f0
     g0 = phi_eq(y, p, I1, modes[1])
     g1 = y[3 * (2 * n) + 2] / dx2
     g2 = y[3 * (2 * n + 1) + 2] / dx2
-    grad2 = (9.0 * g1 - 8.0 * g0 - g2) / (3.0 * dx2)
+    grad2 = (7.0 * g1 - 6.0 * g0 - g2) / (2.0 * dx2)
     v2 = dg * grad2 / g0
     return v1, v2
 
