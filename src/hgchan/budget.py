@@ -156,8 +156,12 @@ def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
 
 def cap_workers(requested: int, field: str = "-j") -> tuple[int, str | None]:
     """``requested`` workers capped by the usable cores and by memory; the number and a
-    note when it was capped (None otherwise)."""
+    note when it was capped (None otherwise). Fewer than one is an :class:`InputError`
+    on ``field``."""
     from hgchan.processes import usable_cores
+
+    if isinstance(requested, bool) or not isinstance(requested, int) or requested < 1:
+        raise InputError(field, requested, "must be at least 1")
 
     cores = usable_cores()
     by_memory = max(1, int((memory_limit() - BASE_BYTES) // WORKER_BYTES))

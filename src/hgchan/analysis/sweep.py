@@ -1274,17 +1274,6 @@ def _fill(source: _Claims, submit: Callable[[CellTask], Any], inflight: dict[Any
     return False
 
 
-def _worker_init(parent: int) -> None:
-    """Workers ignore Ctrl-C (the main process handles it and stops them) and exit when
-    the main process dies, even by SIGKILL."""
-    import signal
-
-    from hgchan.processes import exit_with_parent
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    exit_with_parent(parent)
-
-
 def _process_pool(source: _Claims, workers: int) -> Iterator[tuple[CellTask, Any]]:
     import multiprocessing
     import os
@@ -1292,7 +1281,9 @@ def _process_pool(source: _Claims, workers: int) -> Iterator[tuple[CellTask, Any
     from concurrent.futures.process import BrokenProcessPool
 
     # spawn, not fork: this process may run threads (rich's progress refresh)
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init,
+    from hgchan.processes import worker_init
+
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=worker_init,
                                initargs=(os.getpid(),),
                                mp_context=multiprocessing.get_context("spawn"))
     inflight: dict[Any, CellTask] = {}

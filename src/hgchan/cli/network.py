@@ -328,10 +328,6 @@ def sweep(
 
     from hgchan.budget import cap_workers
 
-    if workers < 1:
-        from hgchan.errors import InputError
-
-        raise InputError("workers", workers, "must be at least 1")
     workers, capped = cap_workers(workers)
     if capped:
         err.print(f"warning: {capped}")

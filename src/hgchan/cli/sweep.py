@@ -147,11 +147,9 @@ def sweep(
     sc = scene_for_model(load_scene(scene, scene_over), model, cells)
     pr = load_protocol(protocol, protocol_over)
     axes = parse_grid(grid or DEFAULT_GRID)
-    n_workers = workers if workers is not None else (os.cpu_count() or 1)
-    if n_workers < 1:
-        raise InputError("workers", n_workers, "must be at least 1")
     from hgchan.budget import cap_workers
 
+    n_workers = workers if workers is not None else (os.cpu_count() or 1)
     n_workers, capped = cap_workers(n_workers)
     if capped and workers is not None:
         warn([capped])
