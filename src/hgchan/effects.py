@@ -91,8 +91,8 @@ def refusal(scene: Scene, model: str) -> tuple[str, Any, str] | None:
     (``why`` without the value: what an :class:`~hgchan.errors.InputError` says), or None.
 
     >>> from hgchan.scenes import Scene
-    >>> refusal(Scene(chemical_noise=0.01), "network")[0]
-    'chemical_noise'
+    >>> refusal(Scene(swelling="lumped"), "network")[0]
+    'swelling'
     >>> refusal(Scene(), "network") is None
     True
     """
@@ -222,6 +222,5 @@ declare("baseline_drift", off=0.0, on=1e-4,
         description="linear drift of the observed width, baseline_drift a0 per tau (the "
                     "receiver's sensor; linear, not a random walk: no seed)")
 declare("chemical_noise", off=0.0, on=0.01, core=True,
-        implemented={"reduced": ANY, "full": ANY, "network": (0.0,)},
-        why={"network": "is not implemented by the network model yet (two gels only)"},
+        implemented={"reduced": ANY, "full": ANY, "network": ANY},
         description="chemical Langevin noise of the reactions")

@@ -68,3 +68,36 @@ def test_a_process_pool_and_a_dask_cluster_give_the_serial_counts(tmp_path):
         dask = tmp_path / "dask.sqlite"
         assert run_sweep(spec, dask, scheduler=client)["computed"] == 2
     assert _rows(dask, spec) == _rows(serial, spec)
+
+
+def test_each_batch_of_a_noisy_point_draws_its_own_noise(monkeypatch):
+    """With noise on, every batch runs with its own seed (the scene's one seed would repeat
+    the same noise in every batch, and the tally's symbols would not be independent);
+    without noise the scene's seed is left alone. The seeds come from the point's stream,
+    so a rerun repeats them."""
+    import hgchan.network.link as link
+    from hgchan.network.sweep import run_point
+
+    seen: list[int] = []
+    real = link.send_network_symbols
+
+    def spy(msgs, net, *args, **kwargs):
+        seen.append(net.physics.seed)
+        return real(msgs, net, *args, **kwargs)
+
+    monkeypatch.setattr(link, "send_network_symbols", spy)
+    noisy = load_network("chain-3").replace(measurement_noise=0.01)
+    spec = NetworkSweep(noisy, load_protocol("paper-ternary"), parse_axes(["Q=40"]),
+                        symbols=30, batch=10)
+    records = run_point(spec, {"Q": 40.0})
+    assert len(seen) == 3 and len(set(seen)) == 3
+    assert all(r["noise_seeds"] == 3 for r in records.values())
+    first = list(seen)
+    seen.clear()
+    run_point(spec, {"Q": 40.0})
+    assert seen == first
+    seen.clear()
+    quiet = NetworkSweep(load_network("chain-3"), load_protocol("paper-ternary"),
+                         parse_axes(["Q=40"]), symbols=20, batch=10)
+    assert all(r["noise_seeds"] == 0 for r in run_point(quiet, {"Q": 40.0}).values())
+    assert seen == [0, 0]

@@ -42,8 +42,8 @@ from hgchan.channel import _rodas as core
 from hgchan.channel._cache import stamp_cached
 from hgchan.physics import kinetics
 
-P_A, P_B, P_YS = range(3)
-N_PARAMS = 3
+P_A, P_B, P_YS, P_NOISE = range(4)
+N_PARAMS = 4
 INT_GELS, INT_NODES, INT_KL, INT_SEG = range(4)
 
 OK, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER = (core.OK, core.FAIL_NAN, core.FAIL_NEGATIVE,
@@ -52,6 +52,8 @@ N_WHICH = 1  # the threshold only (no Filippov sliding in the network model)
 
 _rates = njit(cache=True, inline="always")(kinetics.brusselator_rates)
 _jac_entries = njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
+_propensities = njit(cache=True, inline="always")(kinetics.propensities)
+_langevin = njit(cache=True, inline="always")(kinetics.langevin_kick)
 
 
 @njit(cache=True)
@@ -249,8 +251,25 @@ def begin_segment(y, p, modes, E, lo, hi, first, ws):
 
 @njit(cache=True)
 def kick(y, p, modes, h, ws):
-    """No chemical noise in the network model (the channel refuses such scenes)."""
-    return
+    r"""Chemical Langevin increment over a step ``h``, gel by gel in kernel order (the
+    two-gel kernel's :func:`hgchan.channel._reduced_kernel.kick`, for N gels).
+
+    Reaction :math:`j` of gel :math:`u` (propensity :math:`r_u a_j`, stoichiometry
+    :data:`hgchan.physics.kinetics.STOICHIOMETRY`) adds
+    :math:`\nu_j\,\sigma\,a_u^{-1/2}\sqrt{r_u a_j h}\,\xi_j`: ``chemical_noise``
+    :math:`\sigma` over the square root of the gel's width (fewer molecules in a smaller
+    gel). A pool holds no reaction and gets no kick. Concentrations are reflected at zero.
+    """
+    ints, cur_r, cur_w = ws[4], ws[8], ws[9]
+    A = p[P_A]
+    B = p[P_B]
+    for u in range(ints[INT_GELS]):
+        r = cur_r[u, modes[u]]
+        sig = p[P_NOISE] * np.sqrt(cur_w[u, modes[u]]) * np.sqrt(h)  # cur_w = 1/a_u
+        X = y[2 * u]
+        Y = y[2 * u + 1]
+        a1, a2, a3, a4 = _propensities(X, Y, A, B)
+        y[2 * u], y[2 * u + 1] = _langevin(X, Y, a1, a2, a3, a4, r, sig)
 
 
 check = core.check_concentrations

@@ -55,6 +55,7 @@ I0, I1, I2 = np.int64(0), np.int64(1), np.int64(2)
 _rates = njit(cache=True, inline="always")(kinetics.brusselator_rates)
 _jac_entries = njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
 _propensities = njit(cache=True, inline="always")(kinetics.propensities)
+_langevin = njit(cache=True, inline="always")(kinetics.langevin_kick)
 
 
 @njit(cache=True, inline="always")
@@ -422,12 +423,7 @@ def kick(y, p, modes, h, ws):
         X = y[2 * gel]
         Y = y[2 * gel + 1]
         a1, a2, a3, a4 = _propensities(X, Y, A, B)
-        s1 = np.sqrt(max(r * a1, 0.0)) * np.random.normal()
-        s2 = np.sqrt(max(r * a2, 0.0)) * np.random.normal()
-        s3 = np.sqrt(max(r * a3, 0.0)) * np.random.normal()
-        s4 = np.sqrt(max(r * a4, 0.0)) * np.random.normal()
-        y[2 * gel] = abs(X + sig * (s1 + s2 - s3 - s4))
-        y[2 * gel + 1] = abs(Y + sig * (s3 - s2))
+        y[2 * gel], y[2 * gel + 1] = _langevin(X, Y, a1, a2, a3, a4, r, sig)
 
 
 check = core.check_concentrations

@@ -49,6 +49,8 @@ class NetworkChannel(Channel):
         initial_state: ``(X_0, Y_0, X_1, Y_1, ...)`` per gel (then the pool's two), default
             the scene's uniform ``X0, Y0``.
         progress: ``progress(t, t_end)`` callback.
+        noise_dt: largest step with chemical noise on (split from the deterministic step,
+            weak order 1/2, as in the two-gel model), seeded by the scene's ``seed``.
         chunk_steps: steps per call of the compiled code (the run does not depend on it).
     """
 
@@ -58,7 +60,7 @@ class NetworkChannel(Channel):
     def __init__(self, scene: NetworkScene, *, rtol: float = 1e-5, atol: float = 1e-8,
                  kernel: str = "auto", record: bool = True, initial_state: Any = None,
                  merge_tol: float = 1e-9, progress: Any = None, max_steps: int | None = None,
-                 chunk_steps: int = 20_000, **options: Any):
+                 chunk_steps: int = 20_000, noise_dt: float = 0.01, **options: Any):
         super().__init__(scene, **options)  # type: ignore[arg-type]
         from hgchan.budget import check_rtol
 
@@ -71,6 +73,9 @@ class NetworkChannel(Channel):
         self.record, self.merge_tol, self.progress = bool(record), float(merge_tol), progress
         self.max_steps = max_steps
         self.chunk_steps = int(chunk_steps)
+        if not noise_dt > 0:
+            raise InputError("noise_dt", noise_dt, "must be positive")
+        self.noise_dt = float(noise_dt)
         s = scene.physics
         n_nodes = self.n_nodes
         if initial_state is None:
@@ -235,7 +240,7 @@ class NetworkChannel(Channel):
         modes = np.zeros(net.n, dtype=np.int64)
         for i in range(net.n):
             modes[pos[i]] = 1 if self.initial_state[2 * i + 1] > s.Y_star else 0
-        p = np.array([s.A, s.B, s.Y_star])
+        p = np.array([s.A, s.B, s.Y_star, s.chemical_noise])
         ws = k.workspace(net.n, nn, kl, (eu, ev, eq), tables)
         nseg = strain.shape[0]
         segments = (times, np.arange(nseg, dtype=float), np.zeros(nseg), np.zeros(nseg))
@@ -243,6 +248,7 @@ class NetworkChannel(Channel):
         run = ChunkedRun(k.advance, y0, p, modes, ws, segments, rec_width=1 + 2 * nn + 2 * net.n,
                          h0=min(1e-3, 1e-3 * slot), rtol=self.rtol, atol=self.atol,
                          merge_tol=self.merge_tol, record=self.record, jumps=True,
+                         noisy=s.chemical_noise > 0, seed=s.seed, noise_dt=self.noise_dt,
                          max_steps=self.max_steps, chunk_steps=self.chunk_steps,
                          kernel_name=f"the network kernel ({net.n} gels)")
         ok = run.run(progress=self.progress, what=what)

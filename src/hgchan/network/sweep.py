@@ -145,11 +145,17 @@ def run_point(sweep: NetworkSweep, point: dict[str, Any]) -> dict[str, dict[str,
     tallies: dict[str, Any] = {}
     levels = np.asarray(protocol.levels, dtype=float)
     sent_total = 0
+    noisy = net.physics.chemical_noise > 0 or net.physics.measurement_noise > 0
+    seeds = 0
     t0 = time.perf_counter()
     while sent_total < sweep.symbols:
         n = min(sweep.batch, sweep.symbols - sent_total)
         msgs = [rng.integers(0, protocol.radix, n) for _ in net.senders]
-        tx = send_network_symbols(msgs, net, protocol, receiver=sweep.receiver,
+        batch_net = net
+        if noisy:  # each batch its own noise: the scene's seed alone would repeat it
+            batch_net = net.replace(seed=int(rng.integers(0, 2**31 - 1)))
+            seeds += 1
+        tx = send_network_symbols(msgs, batch_net, protocol, receiver=sweep.receiver,
                                   decoder=sweep.decoder, at=sweep.at)
         for link in tx.links:
             key = link.name if len(net.senders) == 1 else f"{link.name}<-{net.names[link.sender]}"
@@ -162,7 +168,7 @@ def run_point(sweep: NetworkSweep, point: dict[str, Any]) -> dict[str, dict[str,
     out = {}
     for key, tally in tallies.items():
         record = tally.to_record()
-        record.update(noise_seeds=0, wall_time=wall / max(1, len(tallies)), worker="")
+        record.update(noise_seeds=seeds, wall_time=wall / max(1, len(tallies)), worker="")
         out[key] = record
     return out
 

@@ -71,6 +71,23 @@ def propensities(X, Y, A, B):
     return A + 0.0 * X, X * X * Y, B * X, X
 
 
+def langevin_kick(X, Y, a1, a2, a3, a4, r, sig):
+    r"""``(X, Y)`` after one chemical Langevin increment: reaction :math:`j` with propensity
+    :math:`r a_j` (:func:`propensities`) adds :math:`\nu_j\,\sigma\sqrt{r a_j}\,\xi_j`
+    (:data:`STOICHIOMETRY`, :math:`\xi_j` standard normal, drawn in the order j = 1..4);
+    ``sig`` is the noise amplitude times the square root of the step over the volume.
+    Reflected at zero. The compiled kernels call it jitted; with ``sig = 0`` nothing moves:
+
+    >>> [float(c) for c in langevin_kick(0.5, 2.0, *propensities(0.5, 2.0, 1.0, 3.0), 1.0, 0.0)]
+    [0.5, 2.0]
+    """
+    s1 = np.sqrt(max(r * a1, 0.0)) * np.random.normal()
+    s2 = np.sqrt(max(r * a2, 0.0)) * np.random.normal()
+    s3 = np.sqrt(max(r * a3, 0.0)) * np.random.normal()
+    s4 = np.sqrt(max(r * a4, 0.0)) * np.random.normal()
+    return abs(X + sig * (s1 + s2 - s3 - s4)), abs(Y + sig * (s3 - s2))
+
+
 def fixed_point(A: float, B: float) -> tuple[float, float]:
     """The Brusselator's fixed point ``(A, B/A)``."""
     return A, B / A
