@@ -51,6 +51,9 @@ MODELS = {
                                    "ch = FullChannel(load_scene('short-gap-full'), cells=8)",
     "hgchan.channel._reduced_kernel": "from hgchan.channel.reduced import ReducedChannel\n"
                                       "ch = ReducedChannel(load_scene())",
+    "hgchan.channel._network_kernel": "from hgchan.channel.network import NetworkChannel\n"
+                                      "from hgchan.network import load_network\n"
+                                      "ch = NetworkChannel(load_network('chain-3'))",
 }
 
 
@@ -59,9 +62,11 @@ def _python(args: list[str], cache: str, **env: str) -> subprocess.CompletedProc
                           timeout=600, env=dict(os.environ, NUMBA_CACHE_DIR=cache, **env))
 
 
-# the full kernel's plan compiles for ~27 s: with -m slow; the reduced one runs by default
+# the full and network kernels' plans compile for ~27 s and ~12 s: with -m slow; the
+# reduced one runs by default
 @pytest.fixture(scope="module", params=[
-    pytest.param(m, marks=pytest.mark.slow) if "full" in m else m for m in sorted(MODELS)])
+    pytest.param(m, marks=pytest.mark.slow) if "reduced" not in m else m
+    for m in sorted(MODELS)])
 def helper_cache(request, tmp_path_factory):
     """A model module's name, and a cache directory its helper alone has filled."""
     cache = str(tmp_path_factory.mktemp("numba-cache"))

@@ -34,6 +34,7 @@ seg_r, seg_w, seg_phi, seg_strain)``; ``ints = (N gels, nodes, kl, segment)``.
 from __future__ import annotations
 
 import sys
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -307,5 +308,27 @@ def workspace(n_gels: int, n_nodes: int, kl: int, edges: tuple, tables: tuple) -
 
 step, advance, advance_noisy = core.specialise(sys.modules[__name__])
 """The core (:mod:`hgchan.channel._rodas`) compiled with this model."""
+
+
+def ahead_plan() -> list[tuple[Any, tuple]]:
+    """What a helper process compiles while the first run compiles :func:`advance`
+    (:mod:`hgchan.channel._ahead`): the step and the event location, with the argument
+    types of their calls in the core (they do not depend on the number of gels). Without a
+    helper they are about half of the first compile (step 4.4 s, location 7.9 s, advance
+    13.4 s of 49 s measured function by function on a loaded machine); ``advance`` reaches
+    them after the event, switch, segment and record functions. test_ahead checks the
+    signatures against a run.
+    """
+    from numba import typeof, types
+
+    edges = (np.array([0, 1]), np.array([1, 2]), np.array([1.0, 1.0]))
+    tables = (np.zeros((1, 3, 2)), np.zeros((1, 3, 2)), np.ones((1, 3, 2)), np.zeros((1, 3)))
+    vec, ivec = typeof(np.zeros(6)), typeof(np.zeros(3, dtype=np.int64))
+    ws = typeof(workspace(3, 3, 2, edges, tables))
+    locate = advance.py_func.__globals__["model_locate"]
+    i64 = types.int64
+    return [(step, (vec, types.float64, vec, ivec, ws, vec, vec, vec, vec)),
+            (locate, (vec, vec, types.float64, i64, i64, types.BooleanLiteral(False), vec,
+                      ivec, ws, vec, vec, vec, vec, vec, vec))]
 
 stamp_cached(globals())  # recompiled when any kernel source changes (see _cache)

@@ -251,7 +251,11 @@ class NetworkChannel(Channel):
                          noisy=s.chemical_noise > 0, seed=s.seed, noise_dt=self.noise_dt,
                          max_steps=self.max_steps, chunk_steps=self.chunk_steps,
                          kernel_name=f"the network kernel ({net.n} gels)")
-        ok = run.run(progress=self.progress, what=what)
+        from hgchan.channel._ahead import compiling_ahead
+
+        # on a first run, a helper process compiles the step and the event location
+        with compiling_ahead(k, run.advance):
+            ok = run.run(progress=self.progress, what=what)
         if not ok:
             var = run.fail_variable
             inv = np.argsort(pos)
