@@ -121,7 +121,7 @@ def jacobian(y, p, modes, ws):
             J[iv, iu] += wv
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def band_factor(M, piv, n, kl):
     """LU with partial pivoting of the band matrix in ``M`` (half-bandwidths ``kl`` below
     and above; the upper fill reaches ``2 kl``), in place, LINPACK ``gbfa`` order: the
@@ -154,7 +154,7 @@ def band_factor(M, piv, n, kl):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def band_solve(M, piv, b, o, n, kl):
     """Solve with :func:`band_factor`'s factors: ``b[o:o+n]`` is overwritten."""
     for k in range(n):
@@ -219,7 +219,7 @@ def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev
     for u in range(n_gels):
         if u == gel:
             continue
-        g = event(y, p, modes, u, 0, ws)
+        g = event(y, p, modes, u, which, ws)  # which = 0 (int64: one compiled event)
         rate = f[2 * u + 1] if modes[u] == 0 else -f[2 * u + 1]
         if g >= 0.0 or (rate > 0.0 and -g <= rate * merge_tol):
             modes[u] = 1 - modes[u]
