@@ -450,8 +450,7 @@ def deswelling_positions(grids=(16, 32, 64, 128), t_end=0.3):
 def test_interface_position_converges_under_refinement():
     # no closed form for this nonlinear moving-boundary problem: the positions must
     # converge (each halving of the cells shrinks the change by at least 1.5, order
-    # > 0.58) and settle to 2e-4. Measured (Dec 2026): 0.525464, 0.525756, 0.525924,
-    # 0.526014 on 16..128 cells, order 0.79, 0.90: first order (see the xfail below)
+    # > 0.58) and settle to 2e-4 (the order itself: the next test)
     a = deswelling_positions()
     d = np.abs(np.diff(a))
     assert np.all(d[1:] < d[:-1] / 1.5), (a, d)
@@ -459,14 +458,10 @@ def test_interface_position_converges_under_refinement():
     assert 0.5 < a[-1] < 0.75  # deswelling: the gel shrinks from 0.75 towards 1/2
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "the interface position converges at first order (0.79, 0.90 over 16..128 cells): "
-    "rhs_v upwinds the polymer's grid-motion flux, -v * (pr if v > 0 else pl), a first-"
-    "order face value. With the face average -v * 0.5 * (pr + pl) instead (measured in a "
-    "copy, Dec 2026) the order is 1.85, 1.93, 1.97; cell_blocks and velocity_columns "
-    "(the Jacobian) must change alike. The hard-case docstring's 'the scheme is second "
-    "order' holds for the period there, not for a(t) here"))
 def test_interface_position_converges_at_second_order():
+    # the polymer's grid-motion flux with the face average (it was upwinded: first order,
+    # 0.79 and 0.90 over 16..128 cells, Dec 2026); a first-order face value anywhere in the
+    # polymer's fluxes brings the order back under 1.7
     a = deswelling_positions()
     d = np.abs(np.diff(a))
     order = np.log2(d[:-1] / d[1:])

@@ -21,6 +21,8 @@ then :math:`a_1, a_2`. For a moving control volume (Reynolds transport)
 with :math:`D = 1/Da` in the gels and :math:`\ell^2/(\delta\,Da)` in the water, harmonic-mean
 face diffusivity at each gel-water interface (flux and concentration continuous), upwinded
 grid-motion flux, no flux at the walls. The polymer has the same form with :math:`D = 1/Da`
+(its grid-motion flux with the face average of the two cells: second order in the
+interface position, where the upwind value was first order)
 and zero flux through the walls *and* the interfaces (polymer never leaves a gel), and the
 interfaces move so that the interface value is the equilibrium :math:`\Phi_{eq}`:
 
@@ -285,7 +287,9 @@ def rhs_v(y, p, modes, v1, v2, out):
         if (f < n) or (f > 2 * n):
             pl = y[3 * L + 2] / dxl
             pr = y[3 * R + 2] / dxr
-            H = -dg * (pr - pl) / (0.5 * (dxl + dxr)) - v * (pr if v > 0 else pl)
+            # the grid-motion flux of the polymer with the face average (second order in
+            # the interface position; upwinded it was first order, test_full)
+            H = -dg * (pr - pl) / (0.5 * (dxl + dxr)) - v * 0.5 * (pr + pl)
             out[3 * L + 2] -= H
             out[3 * R + 2] += H
     out[9 * n] = v1
@@ -311,7 +315,8 @@ def velocity_columns(y, p, v1, v2, Ucol):
 
     :func:`rhs_v` is affine in the interface velocities: a face moving at
     :math:`v = \alpha v_1 + \beta v_2` carries the advective flux :math:`-v\,c_{up}` of
-    each species (and, inside a gel, of the polymer), upwind on the sign of :math:`v`, and
+    each species, upwind on the sign of :math:`v`, and inside a gel
+    :math:`-v\,(\phi_l + \phi_r)/2` of the polymer, and
     :math:`\dot a_i = v_i`. (Differences would cost two more evaluations of the right-hand
     side per Jacobian, 6 % of a step.)
     """
@@ -328,7 +333,10 @@ def velocity_columns(y, p, v1, v2, Ucol):
         v = al * v1 + be * v2
         top = 3 if (f < n) or (f > 2 * n) else 2  # the polymer moves inside a gel only
         for s in range(top):
-            up = y[3 * R + s] / dxr if v > 0 else y[3 * L + s] / dxl
+            if s == 2:  # the polymer's face value is the average (rhs_v)
+                up = 0.5 * (y[3 * R + 2] / dxr + y[3 * L + 2] / dxl)
+            else:
+                up = y[3 * R + s] / dxr if v > 0 else y[3 * L + s] / dxl
             # out[L] -= G, out[R] += G with dG/dv = -up
             Ucol[3 * L + s, 2] += al * up
             Ucol[3 * R + s, 2] -= al * up
@@ -469,8 +477,8 @@ def cell_blocks(y, p, modes, v1, v2, Dblk, Lblk, Ublk):
             Dblk[R, sp, sp] += gr
         if (f < n) or (f > 2 * n):
             den = 0.5 * (dxl + dxr)
-            hl = (dg / den - (0.0 if v > 0 else v)) / dxl
-            hr = (-dg / den - (v if v > 0 else 0.0)) / dxr
+            hl = (dg / den - 0.5 * v) / dxl
+            hr = (-dg / den - 0.5 * v) / dxr
             Dblk[L, 2, 2] -= hl
             Ublk[L, 2, 2] -= hr
             Lblk[R, 2, 2] += hl
