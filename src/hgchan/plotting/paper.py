@@ -113,17 +113,11 @@ def _fig2(data: dict[str, Any], path: Path) -> Path:
     return save_figure(fig2_figure(data), path)
 
 
-def _intervals(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    from hgchan.receiver import find_upward_crossings
-
-    c = find_upward_crossings(t, y)
-    return c[1:], np.diff(c)
-
-
 def _compare(data: dict[str, Any], path: Path) -> Path:
     """Three panels: the full model against the reduced model with the gap's storage (their
     periods agree), a zoom of one full-model period with the paper's reduced model (Q = 40)
-    over it, and every period against time for all three (log scale)."""
+    over it, and the transients: each period's distance from the model's settled period
+    against time in its own periods (log scale), with the settling times."""
     plt = pyplot()
     fig, axes = plt.subplots(3, 1, figsize=(9, 10), constrained_layout=True)
     tf, yf = data["t_full"], data["Y_full"]
@@ -150,18 +144,32 @@ def _compare(data: dict[str, Any], path: Path) -> Path:
                  "(Q = 40) runs many cycles in one", fontsize=9, loc="left")
     ax.legend(fontsize=8)
     ax = axes[2]
-    for (t, y), kw in (((tf, yf), dict(color="k", marker="o", label="full")),
-                       ((data["t_sto"], data["Y_sto"]),
-                        dict(color="tab:blue", marker="s", label="reduced with storage")),
-                       ((data["t_red"], data["Y_red"]),
-                        dict(color="tab:red", marker=".", label="reduced (Q = 40)"))):
-        at, d = _intervals(t, y)
-        ax.plot(at, d, ls="-", lw=0.8, ms=3, **kw)
+    styles = {"full": dict(color="k", marker="o"),
+              "reduced (Q = 40)": dict(color="tab:red", marker="."),
+              "reduced with storage": dict(color="tab:blue", marker="s")}
+    floor, span = 1e-8, np.inf
+    for name, up in data.get("reswell", {}).items():
+        s = data.get("settling", {}).get(name, {})
+        T = float(s.get("period", np.nan))
+        if not (np.isfinite(T) and T > 0) or len(up) < 2:
+            continue
+        up = np.asarray(up, dtype=float)
+        dev = np.maximum(np.abs(np.diff(up) / T - 1), floor)
+        kw = styles.get(name, {})
+        ax.plot(up[1:] / T, dev, ls="-", lw=0.8, ms=4, label=f"{name} (T = {T:.4g})", **kw)
+        cyc = float(s.get("settle_cycles", np.nan))
+        if np.isfinite(cyc):
+            ax.axvline(cyc, color=kw.get("color", "0.5"), lw=0.8, ls=":")
+        span = min(span, float(up[-1] / T))
+    if np.isfinite(span):  # the shortest record in cycles: the full model's
+        ax.set_xlim(0, 1.05 * span)
+    ax.axhline(0.01, color="0.5", lw=0.8, ls="--", label="1 %: settled")
     ax.set_yscale("log")
-    ax.set_xlabel("tau")
-    ax.set_ylabel("period (crossing to crossing)")
-    ax.set_title("(c) every period against time: the transients and the settled periods",
-                 fontsize=9, loc="left")
+    ax.set_ylim(floor / 2, 1.0)
+    ax.set_xlabel("time in the model's own settled periods (dotted: settled from)")
+    ax.set_ylabel("|period / settled - 1|")
+    ax.set_title(f"(c) the transients: each period (reswelling of gel 2 to reswelling) "
+                 f"against the settled one (floor {floor:g})", fontsize=9, loc="left")
     ax.legend(fontsize=8)
     fig.suptitle("compare_full_model: paper-fig2, full against reduced")
     return save_figure(fig, path)

@@ -301,11 +301,93 @@ def periodicity_verdict(spread: float, lines: dict[str, Any], period: float
                        "neither a clean limit cycle nor quasi-periodic on this record")
 
 
-def full_plots(settings: Settings) -> list[FigureResult]:
-    """Figure 2 (full_plots), compare_full_model and the supplement's full_plot: one
-    full-model run of ``paper-fig2`` (both gels free) serves all three."""
-    from hgchan.analysis.compare import (as_full, as_reduced, compare_models, fit_reduced,
-                                         steady_period)
+def settling(t: np.ndarray, w: np.ndarray, level: float, rtol: float = 0.01
+             ) -> dict[str, float]:
+    """How long ``w`` takes to settle onto its cycle: the upward crossings of ``level``
+    (linear between samples), their intervals, the settled period (the median of the later
+    half of the intervals), and the crossing from which every later interval is within
+    ``rtol`` of it. ``settle_time`` is that crossing's time, ``settle_cycles`` the same in
+    settled periods, ``unsettled`` the number of intervals before it, ``first_excess`` the
+    first interval over the settled period - 1 (all nan with fewer than four crossings or
+    when the last intervals do not settle).
+
+    >>> t = np.linspace(0.0, 100.0, 100001)
+    >>> s = settling(t, np.sin(2 * np.pi * t / 10.0), 0.5)  # crossings at 10/12 + 10 j
+    >>> round(s["settle_time"], 3), round(s["settle_cycles"], 4), s["unsettled"]
+    (0.833, 0.0833, 0.0)
+    """
+    nan = {"period": math.nan, "settle_time": math.nan, "settle_cycles": math.nan,
+           "unsettled": math.nan, "first_excess": math.nan, "crossings": 0.0}
+    up = downward_crossings(t, -np.asarray(w, dtype=float), -level)
+    d = np.diff(up)
+    if d.size < 3:
+        return {**nan, "crossings": float(up.size)}
+    T = float(np.median(d[d.size // 2:]))
+    off = np.flatnonzero(np.abs(d / T - 1) > rtol)
+    i = int(off[-1]) + 1 if off.size else 0
+    if i > d.size - 2:  # fewer than two settled intervals at the end
+        return {**nan, "crossings": float(up.size)}
+    return {"period": T, "settle_time": float(up[i]), "settle_cycles": float(up[i] / T),
+            "unsettled": float(i), "first_excess": float(d[0] / T - 1),
+            "crossings": float(up.size)}
+
+
+TRANSIENT_RTOL = 0.01
+"""A period has settled within 1 % of its final value (docs/paper.md: 1 % is the
+resolution the period panels give)."""
+
+
+def transient_row(models: dict[str, tuple[np.ndarray, np.ndarray]], level: float,
+                  rtol: float = TRANSIENT_RTOL) -> Claim:
+    """compare_full_model's "the transient behaviour differs significantly": each model's
+    settling (:func:`settling` of each gel's width through ``level``, the later gel), in
+    its own settled periods. ``models`` maps a name to ``(t, width)``: the full model
+    first, then the paper's reduced model (which decides the verdict), then any other.
+    The transients differ significantly when the full model and the paper's reduced model
+    settle at least one cycle apart: a settling time is a crossing, so it is resolved to one
+    period."""
+    stats: dict[str, dict[str, float]] = {}
+    for name, (t, w) in models.items():
+        per_gel = [settling(t, w[:, g], level, rtol) for g in range(w.shape[1])]
+        stats[name] = max(per_gel, key=lambda s: (s["settle_cycles"]
+                                                  if math.isfinite(s["settle_cycles"])
+                                                  else math.inf))
+    names = list(models)
+    full, paper = stats[names[0]], stats[names[1]]
+    gap = full["settle_cycles"] - paper["settle_cycles"]
+    measured = "; ".join(
+        f"{name}: settles at tau {s['settle_time']:.4g} = {s['settle_cycles']:.3g} of its "
+        f"periods {s['period']:.4g} ({s['unsettled']:.0f} unsettled period(s) before; "
+        f"first period {100 * s['first_excess']:+.2g} % off)" for name, s in stats.items())
+    if not math.isfinite(gap):
+        verdict = "not reproduced yet"
+        detail = ("a model does not settle on this record: " + ", ".join(
+            f"{n} ({s['crossings']:.0f} crossings)" for n, s in stats.items()
+            if not math.isfinite(s["settle_cycles"])))
+    else:
+        when = "later" if gap > 0 else "earlier"
+        verdict = "reproduced" if abs(gap) >= 1 else "differs"
+        detail = (f"the full model settles {abs(gap):.2g} of a cycle {when} than the paper's "
+                  "reduced model" + ("" if abs(gap) >= 1 else
+                                     f"; both run at their settled period from reswelling "
+                                     f"#{max(full['unsettled'], paper['unsettled']) + 1:.0f} "
+                                     "(no significant difference in the transient)"))
+    return Claim(
+        "fig. compare_full_model", "but the transient behaviour differs significantly owing "
+        "to reconfiguration of the gel, not captured in the reduced model", measured,
+        verdict, detail, gap, {n: dict(s) for n, s in stats.items()},
+        tolerance=f"one cycle between the settling of the full and the paper's reduced model "
+                  f"(settled: every later period within {_tol(rtol)} of the final one, from "
+                  "located reswelling crossings; a settling time is a crossing, resolved to "
+                  "one period)")
+
+
+def fig2_runs(settings: Settings) -> dict[str, Any]:
+    """The runs behind figure 2, compare_full_model and the supplement's full_plot: the full
+    model and the paper's reduced model (Q = 40) of ``paper-fig2`` (both gels free), the
+    full model's profiles at each snapshot, the reduced model with the gap's storage and the
+    reduced fit (:func:`full_plots` measures on them; tests replace them)."""
+    from hgchan.analysis.compare import as_full, as_reduced, compare_models, fit_reduced
     from hgchan.channel import channel_for
     from hgchan.channel.full import FullChannel
     from hgchan.scenes import load_scene
@@ -313,13 +395,30 @@ def full_plots(settings: Settings) -> list[FigureResult]:
 
     sc = load_scene("paper-fig2")
     duration = settings.fig2_duration
-    settle = duration / 3
     cmp = compare_models(sc, duration=duration, Q=40.0, cells=settings.cells,
                          snapshot_dt=duration / 400.0)
-    full = cmp.full
     ch = FullChannel(as_full(sc), cells=settings.cells)
+    profiles = [ch.profiles(cmp.full, k) for k in range(len(cmp.full.extra["snapshot_t"]))]
+    storage = channel_for(as_reduced(sc, storage=True, Q=40.0), "reduced").transmit(
+        StrainSchedule.constant(0.0, duration))
+    fit = fit_reduced(sc, cmp.full_period, strain=0.0, full_trace=cmp.full,
+                      duration=max(6 * cmp.full_period, 300.0) if settings.quick else None)
+    return {"scene": sc, "duration": duration, "compare": cmp, "profiles": profiles,
+            "storage": storage, "fit": fit}
+
+
+def full_plots(settings: Settings) -> list[FigureResult]:
+    """Figure 2 (full_plots), compare_full_model and the supplement's full_plot: one
+    full-model run of ``paper-fig2`` (both gels free) serves all three
+    (:func:`fig2_runs`)."""
+    from hgchan.analysis.compare import steady_period
+
+    runs = fig2_runs(settings)
+    sc, duration, cmp = runs["scene"], runs["duration"], runs["compare"]
+    settle = duration / 3
+    full = cmp.full
     snaps = full.extra["snapshot_t"]
-    profiles = [ch.profiles(full, k) for k in range(len(snaps))]
+    profiles = runs["profiles"]
 
     # --- figure 2
     claims = []
@@ -392,8 +491,7 @@ def full_plots(settings: Settings) -> list[FigureResult]:
     # --- compare_full_model
     claims = []
     ratio = cmp.reduced_period / cmp.full_period
-    red_sc = as_reduced(sc, storage=True, Q=40.0)
-    red = channel_for(red_sc, "reduced").transmit(StrainSchedule.constant(0.0, duration))
+    red = runs["storage"]
     T_sto, _ = steady_period(red.t, red.width[:, 0], settle)
     sto_verdict, sto_detail = relative_verdict(T_sto, cmp.full_period, 0.10)
     if abs(ratio - 1) <= 0.05:
@@ -418,35 +516,18 @@ def full_plots(settings: Settings) -> list[FigureResult]:
         f"{cmp.full_period:.4g}", sto_verdict, sto_detail, T_sto / cmp.full_period,
         tolerance="10 %: Da = 1 is not small, so the gels lag their equilibrium",
         source="hgchan"))
-    # transients: how long each model takes to reach its settled period
-    trans = {}
-    for name, (tt, yy) in {"full": (full.t, full.extra["Y_walls"][:, 1]),
-                           "reduced": (cmp.reduced.t, cmp.reduced.Y[:, 1]),
-                           "storage": (red.t, red.Y[:, 1])}.items():
-        from hgchan.receiver import find_upward_crossings
-
-        c = find_upward_crossings(tt, yy)
-        d = np.diff(c)
-        Ts = float(np.median(d[c[1:] >= settle])) if np.any(c[1:] >= settle) else math.nan
-        first = float(d[0] / Ts - 1) if d.size and Ts > 0 else math.nan
-        trans[name] = {"first_period_excess": first, "first_crossing": float(c[0])
-                       if c.size else math.nan, "settled_period": Ts}
-    ft, st_ = trans["full"]["first_period_excess"], trans["storage"]["first_period_excess"]
-    differ = math.isfinite(ft) and math.isfinite(st_) and abs(ft - st_) > 0.1
-    claims.append(Claim(
-        "fig. compare_full_model", "but the transient behaviour differs significantly owing "
-        "to reconfiguration of the gel, not captured in the reduced model",
-        f"first period over the settled one - 1: full {ft:+.2f}, reduced with storage "
-        f"{st_:+.2f}, reduced (Q = 40) {trans['reduced']['first_period_excess']:+.2f}; first "
-        f"crossing at tau {trans['full']['first_crossing']:.4g} (full), "
-        f"{trans['storage']['first_crossing']:.4g} (storage)",
-        "reproduced" if differ else "differs",
-        "the transients differ" if differ else "the first periods agree within 0.1 of a "
-        "period: no significant difference in the transient", ft - st_, values=trans,
-        tolerance="0.1 of a period between the first periods (the models compared at "
-                  "matching settled periods: with storage)"))
-    fit = fit_reduced(sc, cmp.full_period, strain=0.0, full_trace=full,
-                      duration=max(6 * cmp.full_period, 300.0) if settings.quick else None)
+    # transients: how long each model takes to settle onto its limit cycle, from the
+    # located reswelling of each gel (the width is what reconfigures)
+    lo_w = 1.0 / sc.Phi_inf
+    widths = {"full": (full.t, full.width),
+              "reduced (Q = 40)": (cmp.reduced.t, cmp.reduced.width),
+              "reduced with storage": (red.t, red.width)}
+    level = 0.5 * (1.0 + lo_w)
+    transient = transient_row(widths, level)
+    claims.append(transient)
+    reswell = {name: downward_crossings(t, -w[:, 1], -level)
+               for name, (t, w) in widths.items()}
+    fit = runs["fit"]
     claims.append(Claim(
         "fig. compare_full_model (fit)", "reduced model fitted to the full period (hgchan "
         "compare --fit)", f"{fit.Q_message}; rate multiplier {fit.rate_scale:.4g}; then Y2 "
@@ -462,7 +543,8 @@ def full_plots(settings: Settings) -> list[FigureResult]:
                             "t_sto": red.t, "Y_sto": red.Y[:, 1],
                             "periods": {"full": cmp.full_period,
                                         "reduced": cmp.reduced_period,
-                                        "storage": T_sto}})
+                                        "storage": T_sto},
+                            "reswell": reswell, "settling": transient.values})
 
     # --- supplement full_plot: X-Y at three points per gel and mid-water
     n = settings.cells
