@@ -239,12 +239,16 @@ def _vary_q(data: dict[str, Any], path: Path) -> Path:
 
 
 def _send(data: dict[str, Any], path: Path) -> Path:
+    """One row per run: the receiver's width with the strain sent and decoded (left), and
+    the period each symbol window measured against the decoder's formula at the level
+    sent (right; the formula's value at every level dotted)."""
     plt = pyplot()
-    fig, axes = plt.subplots(len(data), 1, figsize=(10, 2.8 * len(data)),
-                             constrained_layout=True)
+    fig, axes = plt.subplots(len(data), 2, figsize=(14, 2.9 * len(data)),
+                             constrained_layout=True, squeeze=False,
+                             gridspec_kw={"width_ratios": [2.6, 1]})
     titles = {"reduced": "reduced model, the paper's dtau", "full_250": "full model, the "
               "paper's dtau", "full_long": "full model, the dtau it needs"}
-    for ax, (key, d) in zip(np.atleast_1d(axes), data.items()):
+    for (ax, ax_p), (key, d) in zip(axes, data.items()):
         ax.plot(d["t"], d["width"], color="0.4", lw=0.6, label="a1")
         ax.set_ylabel("a1 / a0")
         ax2 = ax.twinx()
@@ -258,7 +262,31 @@ def _send(data: dict[str, Any], path: Path) -> Path:
         ax2.set_ylabel("E")
         ax.set_title(f"{titles.get(key, key)} (dtau = {d['dtau']:g})", fontsize=9)
         ax2.legend(fontsize=7, loc="upper right")
-    np.atleast_1d(axes)[-1].set_xlabel("tau")
+        periods = np.asarray(d.get("periods", []), dtype=float)
+        sent = np.asarray(d.get("sent", []), dtype=float)
+        formula = d.get("formula", {})
+        if periods.size and sent.size == periods.size:
+            k = np.arange(1, periods.size + 1)
+            for level, T in sorted(formula.items()):
+                ax_p.axhline(T, color="0.6", lw=0.7, ls=":")
+                ax_p.annotate(f"E = {level:g}", (periods.size + 0.6, T), fontsize=7,
+                              va="center", color="0.4", annotation_clip=False)
+            ax_p.plot(k, [formula.get(float(e), np.nan) for e in sent], "_", color="k",
+                      ms=16, mew=2, label=f"{d.get('decoder', 'formula')} at E sent")
+            ok = np.isfinite(periods)
+            ax_p.plot(k[ok], periods[ok], "o", color="tab:red", ms=5, mfc="none",
+                      label="measured in the window")
+            if (~ok).any():
+                low = min(formula.values()) if formula else 0.0
+                ax_p.plot(k[~ok], np.full(int((~ok).sum()), low), "x", color="tab:red",
+                          ms=6, label="no period in the window")
+            ax_p.set_xticks(k)
+            ax_p.set_xlim(0.4, periods.size + 1.6)
+            ax_p.set_ylabel("period (tau)")
+            ax_p.legend(fontsize=7, loc="best")
+        ax_p.set_title("period per symbol window", fontsize=9)
+    axes[-1][0].set_xlabel("tau")
+    axes[-1][1].set_xlabel("symbol window")
     fig.suptitle("send_signal: PRR")
     return save_figure(fig, path)
 

@@ -744,12 +744,22 @@ def send_signal(settings: Settings) -> FigureResult:
         "the paper's groups decode when each symbol holds full periods"
         if long.symbol_errors == 0 else "symbols lost even at three periods per symbol",
         float(long.symbol_errors), tolerance="no symbol error", source="hgchan"))
+    from hgchan.decoder import make_decoder
+
     data = {}
-    for key, tx in (("reduced", red), ("full_250", at250), ("full_long", long)):
+    for key, tx, decoder, scene, protocol in (
+            ("reduced", red, "formula", sc, pr), ("full_250", at250, "formula", full_sc, pr),
+            ("full_long", long, "formula-storage", full_sc, slow_pr)):
+        # the period each window measured against the decoder's formula at the level sent
+        formula = make_decoder(decoder, scene, protocol).period_of_strain
+        sent = [float(levels[k]) for k in tx.sent_symbols]
         data[key] = {"t": tx.trace.t, "width": tx.trace.receiver_width,
                      "switch_times": np.asarray(tx.schedule.switch_times),
                      "levels": np.asarray(tx.schedule.levels),
-                     "estimate": np.asarray(tx.decoded.strain), "dtau": tx.protocol.dtau}
+                     "estimate": np.asarray(tx.decoded.strain), "dtau": tx.protocol.dtau,
+                     "periods": np.asarray(tx.decoded.periods, dtype=float),
+                     "sent": np.asarray(sent), "decoder": decoder,
+                     "formula": {float(e): float(formula(float(e))) for e in levels}}
     return FigureResult("send_signal", "send_signal: PRR through the reduced and the full "
                         "model", claims, data)
 
