@@ -443,10 +443,47 @@ def _approx_compare(data: dict[str, Any], path: Path) -> Path:
     return save_figure(fig, path)
 
 
+def _coupled_phi(data: dict[str, Any], path: Path) -> Path:
+    """Eq. coupled_system_phi: the simulated period over Q at each strain, with one
+    Brusselator's period at the paper's rate (dashed) and at the volume-weighted rate
+    (solid) (left); how far the simulated period is from each, over Q (right, log)."""
+    plt = pyplot()
+    fig, (ax, ax_d) = plt.subplots(1, 2, figsize=(12, 4.4), constrained_layout=True)
+    qs = np.asarray(data["Q"], dtype=float)
+    colours = plt.get_cmap("viridis")
+    levels = list(data["periods"])
+    for j, E in enumerate(levels):
+        c = colours(j / max(1, len(levels) - 1) * 0.85)
+        T = np.asarray(data["periods"][E], dtype=float)
+        ax.plot(qs, T, "o-", color=c, ms=5, label=f"E = {E:g} simulated")
+        ax.axhline(data["exact"]["paper"][E], color=c, lw=1, ls="--")
+        ax.axhline(data["exact"]["volume"][E], color=c, lw=1)
+        ax.axhline(data["formula"][E], color=c, lw=0.8, ls=":")
+        for w, style in (("paper", dict(ls="--", marker="s")), ("volume",
+                                                                dict(ls="-", marker="o"))):
+            dev = np.maximum(np.abs(T / data["exact"][w][E] - 1), 1e-9)
+            ax_d.loglog(qs, dev, color=c, ms=4, mfc="none", **style,
+                        label=f"E = {E:g}, " + ("(Phi1+Phi2)/2" if w == "paper"
+                                                 else "volume-weighted"))
+    ax.set_xscale("log")
+    ax.set_xlabel("Q")
+    ax.set_ylabel("period (tau)")
+    ax.set_title("one Brusselator at (Phi1+Phi2)/2 dashed, at the volume-weighted rate solid, "
+                 "eq. coupled_period dotted", fontsize=8, loc="left")
+    ax.legend(fontsize=7)
+    ax_d.set_xlabel("Q")
+    ax_d.set_ylabel("|simulated / one Brusselator - 1|")
+    ax_d.set_title("the pair converges to the volume-weighted rate as 1/Q", fontsize=9,
+                   loc="left")
+    ax_d.legend(fontsize=6, ncol=2)
+    fig.suptitle("supplement eq. coupled_system_phi: paper-send-signal, reduced model")
+    return save_figure(fig, path)
+
+
 DRAW = {"fig2_full_plots": _fig2, "compare_full_model": _compare, "vary_q": _vary_q,
         "send_signal": _send, "supp_chaos_plot": _chaos, "supp_t1_t2_plot": _t1t2,
         "supp_full_plot": _full_plot, "supp_phase_plot": _phase_plot,
-        "supp_approx_compare": _approx_compare}
+        "supp_approx_compare": _approx_compare, "supp_coupled_system_phi": _coupled_phi}
 """Figure name -> drawing function."""
 
 

@@ -31,7 +31,7 @@ def test_writes_every_figure_and_both_reports(quick):
     out, report = quick
     names = {"fig2_full_plots", "compare_full_model", "vary_q", "send_signal",
              "supp_chaos_plot", "supp_t1_t2_plot", "supp_full_plot", "supp_phase_plot",
-             "supp_approx_compare"}
+             "supp_approx_compare", "supp_coupled_system_phi"}
     assert {p.stem for p in out.glob("*.png")} == names
     md = (out / "report.md").read_text(encoding="utf-8")
     assert all(f["title"] in md for f in report["figures"])

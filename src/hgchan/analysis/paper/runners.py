@@ -124,7 +124,7 @@ def equations(settings: Settings) -> FigureResult:
         T / st.gel1.mean,
         tolerance=f"{_tol(tol)}: the terms the leading-order derivation drops at B = "
                   f"{send.B:g} (supp. eq. time_period_calc, rates r- = {r_lo:g}, "
-                  f"r+ = {r_hi:g})"))
+                  f"r+ = {r_hi:g})", key="eq. (coupled_period)"))
     E, m = 0.2, 1e6
     phi = compressed_polymer_fraction(E, 1.5, m)
     verdict, detail = relative_verdict(phi, (1 + E) ** 3, 10.0 / m)
@@ -1171,10 +1171,19 @@ def t1_t2_plot(settings: Settings) -> FigureResult:
                         claims, {"rows": rows, "death": (lo, hi)})
 
 
+def coupled_system_phi(settings: Settings) -> FigureResult:
+    """The supplement's eq. ``coupled_system_phi`` at strong coupling
+    (:mod:`hgchan.analysis.paper.coupled_phi`)."""
+    from hgchan.analysis.paper.coupled_phi import coupled_system_phi as run
+
+    return run(settings)
+
+
 RUNNERS: dict[str, Callable[[Settings], Any]] = {
     "equations": equations, "full_plots": full_plots, "vary_q": vary_q,
     "send_signal": send_signal, "phase_plot": phase_plot, "chaos_plot": chaos_plot,
-    "t1_t2_plot": t1_t2_plot, "approx_compare": approx_compare}
+    "t1_t2_plot": t1_t2_plot, "approx_compare": approx_compare,
+    "coupled_system_phi": coupled_system_phi}
 """Every runner, by name (``full_plots`` returns three figures)."""
 
 
