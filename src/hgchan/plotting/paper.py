@@ -292,28 +292,37 @@ def _send(data: dict[str, Any], path: Path) -> Path:
 
 
 def _chaos(data: dict[str, Any], path: Path) -> Path:
-    """Phase planes over Q (top) and the PSD of Y1 against period (bottom, log)."""
+    """For each Q, its phase plane (gel 1 black, gel 2 red dashed) above the PSD of Y1
+    against period (log), three Q to a row."""
     plt = pyplot()
     traces = data["traces"]
     spectra = data.get("spectra", {})
-    fig, axes = plt.subplots(2, len(traces), figsize=(3 * len(traces), 6.2),
+    cols = min(3, max(1, len(traces)))
+    rows = -(-len(traces) // cols)
+    fig, axes = plt.subplots(2 * rows, cols, figsize=(4.2 * cols, 2.9 * 2 * rows),
                              constrained_layout=True, squeeze=False)
     for j, (q, (t, X, Y)) in enumerate(traces.items()):
-        ax = axes[0][j]
+        r, c = divmod(j, cols)
+        ax = axes[2 * r][c]
         keep = t >= t[-1] / 2
         ax.plot(X[keep, 0], Y[keep, 0], color="k", lw=0.7)
         ax.plot(X[keep, 1], Y[keep, 1], color="tab:red", lw=0.7, ls="--")
-        ax.set_title(f"Q = {q:g}", fontsize=9)
+        ax.set_title(f"Q = {q:g}", fontsize=9, loc="left")
         ax.set_xlabel("X")
-        ax = axes[1][j]
+        ax.set_ylabel("Y")
+        ax = axes[2 * r + 1][c]
         if q in spectra:
             period, psd = spectra[q]
             ok = np.isfinite(period) & (psd > 0)
             ax.loglog(period[ok], psd[ok], color="k", lw=0.8)
         ax.set_xlabel("period")
-    axes[0][0].set_ylabel("Y (gel 1 solid, gel 2 dashed)")
-    axes[1][0].set_ylabel("PSD of Y1")
-    fig.suptitle("chaos_plot: coupled_system, A = 1, B = 3, k = 5")
+        ax.set_ylabel("PSD of Y1")
+    for j in range(len(traces), rows * cols):
+        r, c = divmod(j, cols)
+        axes[2 * r][c].set_visible(False)
+        axes[2 * r + 1][c].set_visible(False)
+    fig.suptitle("chaos_plot: coupled_system, A = 1, B = 3, k = 5 (gel 1 black, gel 2 red "
+                 "dashed; the second half of each run)")
     return save_figure(fig, path)
 
 
@@ -346,16 +355,27 @@ def _t1t2(data: dict[str, Any], path: Path) -> Path:
 
 
 def _full_plot(data: dict[str, Any], path: Path) -> Path:
-    """Phase planes at the seven points, the widths, and the PSD of a1 with the harmonics
-    of 1/T marked (a limit cycle has lines at the harmonics only)."""
+    """Phase planes at the seven points, one panel each (the snapshots as dots: the fast
+    jumps fall between snapshots, and lines through them would draw chords that differ
+    from cycle to cycle), the widths, and the PSD of a1 with the harmonics of 1/T marked
+    (a limit cycle has lines at the harmonics only)."""
     plt = pyplot()
-    fig, (ax, ax_w, ax_s) = plt.subplots(1, 3, figsize=(15, 4), constrained_layout=True)
-    for name, (X, Y) in data["series"].items():
+    series = data["series"]
+    n = max(1, len(series))
+    fig = plt.figure(figsize=(2.3 * n, 7.2), constrained_layout=True)
+    grid = fig.add_gridspec(2, 2 * n)
+    T = float(data.get("period", np.nan))
+    for j, (name, (X, Y)) in enumerate(series.items()):
+        ax = fig.add_subplot(grid[0, 2 * j:2 * j + 2])
         keep = slice(len(X) // 3, None)
-        ax.plot(X[keep], Y[keep], lw=0.8, label=name)
-    ax.set_xlabel("X")
-    ax.set_ylabel("Y")
-    ax.legend(fontsize=7, loc="upper right")
+        ax.plot(X[keep], Y[keep], ".", color="k", ms=1.5)
+        ax.set_title(name, fontsize=8, loc="left")
+        ax.set_xlabel("X")
+        if j == 0:
+            ax.set_ylabel("Y (settled snapshots)")
+    half = n
+    ax_w = fig.add_subplot(grid[1, :half])
+    ax_s = fig.add_subplot(grid[1, half:])
     ax_w.plot(data["t"], data["width"][:, 0], color="k", lw=1, label="a1")
     ax_w.plot(data["t"], data["width"][:, 1], color="tab:red", lw=1, ls="--", label="a2")
     ax_w.set_xlabel("tau")
@@ -365,15 +385,15 @@ def _full_plot(data: dict[str, Any], path: Path) -> Path:
         f, p = np.asarray(data["psd_f"]), np.asarray(data["psd"])
         ok = (f > 0) & (p > 0)
         ax_s.semilogy(f[ok], p[ok], color="k", lw=0.8, label="PSD of a1 (settled)")
-        T = float(data.get("period", np.nan))
         if np.isfinite(T) and T > 0 and ok.any():
-            for n in range(1, min(12, int(f[ok].max() * T)) + 1):  # the ones in view
-                ax_s.axvline(n / T, color="tab:red", lw=0.6, ls=":",
-                             label="n / T" if n == 1 else None)
+            for k in range(1, min(12, int(f[ok].max() * T)) + 1):  # the ones in view
+                ax_s.axvline(k / T, color="tab:red", lw=0.6, ls=":",
+                             label="n / T" if k == 1 else None)
         ax_s.set_xlim(0, min(f.max(), 12 / T) if np.isfinite(T) and T > 0 else None)
         ax_s.set_xlabel("frequency (1/tau)")
         ax_s.legend(fontsize=8, loc="upper right")
-    fig.suptitle("supplement full_plot: phase planes in the gels and the water")
+    fig.suptitle("supplement full_plot: phase planes at three points in each gel and the "
+                 "water's midpoint (full model, paper-fig2)")
     return save_figure(fig, path)
 
 

@@ -49,20 +49,32 @@ def _fake_steady(single_mean, send_mean):
     return steady_state
 
 
-@pytest.mark.parametrize("factor, verdict", [(1.05, "reproduced"), (1.5, "differs"),
-                                              (0.5, "differs")])
-def test_period_verdict_follows_the_measured_period(monkeypatch, factor, verdict):
+@pytest.mark.parametrize("factor, at_a2, verdict", [(1.05, "printed", "reproduced"),
+                                                     (1.05, "derived", "differs"),
+                                                     (1.5, "printed", "differs"),
+                                                     (0.5, "printed", "differs")])
+def test_period_verdict_follows_the_measured_period(monkeypatch, factor, at_a2, verdict):
     # eq. (period) at the "uncoupled" scene (A = 1, B = 15): T0 = 16^2/4 = 64 by hand; the
     # tolerance is the dropped terms 2 sqrt(15) + ln(63/(sqrt(15) - 1)) = 10.834 over 64
-    # = 17 %. A simulated period of 64 x factor must show in the row, and decide it.
+    # = 17 %. At A = 2, B = 30 the printed (1+B)^2/4rA is 31^2/8 = 120.125 and the
+    # supplement's (1+B)^2/(4rA^2) 60.0625; tolerance (sqrt 30 + ln(118.125/(sqrt 30 - 2)))
+    # /60.0625 = 15 %. Each simulated period must show in the row and decide it: the
+    # printed formula must hold at both A
     monkeypatch.setattr("hgchan.analysis.steady.steady_state",
                         _fake_steady(64.0 * factor, 60.0))
+    at2 = {"printed": 120.125, "derived": 60.0625}[at_a2] * 1.05
+    monkeypatch.setattr(runners, "brusselator_period", lambda A, B, duration: at2)
     row = runners.equations(Settings(quick=True)).claims[0]
     assert row.label == "eq. (period)" and row.verdict == verdict
     assert f"simulated single gel {64 * factor:.4g}" in row.measured
-    assert f"{100 * (factor - 1):+.1f} %" in row.detail
+    assert f"simulated single gel {at2:.4g}" in row.measured
+    assert "(1+B)^2/4rA = 120.1" in row.measured
     assert row.value == pytest.approx(factor)
-    assert row.tolerance.startswith("17 %")
+    assert row.tolerance.startswith("17 % at A = 1, 15 % at A = 2")
+    if at_a2 == "derived":  # the printed formula off by 60.0625 x 1.05/120.125 - 1
+        assert "-47.5 %" in row.detail and "holds at every A" in row.detail
+    elif verdict == "reproduced":
+        assert f"{100 * (factor - 1):+.1f} %" in row.detail
 
 
 @pytest.mark.parametrize("simulated, verdict", [(56.0, "reproduced"), (70.0, "differs")])
@@ -227,3 +239,18 @@ def test_send_signal_full_detail_is_the_measured_period(monkeypatch, full_period
     assert row.values["full_period_measured"] == pytest.approx(full_period)
     assert f"{full_period:.4g} tau" in row.detail
     assert "9/9 symbol errors" in row.measured
+
+
+@pytest.mark.parametrize("gaps, verdict", [((0.4, 0.04), "reproduced"),
+                                           ((0.4, 0.39), "differs")])
+def test_single_oscillator_row_needs_the_gels_to_converge(gaps, verdict):
+    # "at large Q ... X1 = X2 and Y1 = Y2": one shared period is not enough; the gap
+    # between the gels must fall toward zero as Q grows. A gap 0.4 -> 0.04 from Q = 10 to
+    # 100 falls as Q^-1 (the O(1/Q) of the synchronised manifold); 0.4 -> 0.39 does not
+    rows = [(0.0, 5.0, 1.0, 0.0, 0.0), (10.0, 2.3, 2.3, 0.0, 0.0),
+            (100.0, 2.35, 2.35, 0.0, 0.0)]
+    row = runners.single_oscillator_row(rows, {10.0: gaps[0], 100.0: gaps[1]})
+    assert row.verdict == verdict
+    expected = -math.log10(gaps[1] / gaps[0])  # over one decade of Q
+    assert row.values["exponent"] == pytest.approx(expected)
+    assert f"{100 * gaps[1]:.2g} % at Q = 100" in row.measured

@@ -36,6 +36,15 @@ def _period_and_spread(t: np.ndarray, y: np.ndarray, settle: float) -> tuple[flo
     return float(d.mean()), float(d.std() / d.mean())
 
 
+def brusselator_period(A: float, B: float, duration: float) -> float:
+    """The settled period of one Brusselator (A, B) at rate 1 (the supplement's
+    coupled_system with Q = 0), from crossings after a third of ``duration``."""
+    from hgchan.analysis.oscillators import coupled_system_scene, measure_periods, simulate_state
+
+    tr = simulate_state(coupled_system_scene(A, B, 1.0, 0.0), duration)
+    return float(measure_periods(tr.t, tr.Y, duration / 3)[0])
+
+
 def dropped_terms(A: float, B: float, r_slow: float = 1.0, r_fast: float = 1.0) -> float:
     r"""Time the leading-order period of a relaxation Brusselator leaves out (supplement eq.
     ``time_period_calc``): the slow branch starts at :math:`Y = 2\varepsilon^{-1/2}`, not 0
@@ -57,6 +66,17 @@ def _tol(x: float) -> str:
     return f"{100 * x:.2g} %"
 
 
+WIDTH_TOL = 0.02
+"""A width at a0 or a0/Phi_inf within 2 % of a0: at Phi_inf = 2, 4 % of the axis from a0/2 to
+a0, inside the 5 % of an axis a curve is read to (docs/paper.md)."""
+LOCK_TOL = 0.01
+"""A period ratio locked at an integer within 1 % (docs/paper.md: 1 % for periods, the
+resolution of the figures' period axes; a locked ratio is an integer to the crossings'
+accuracy, ~1e-4)."""
+LOCK_TEXT = (f"|T1/T2 - n| < {LOCK_TOL:g} for an integer n >= 2 (1 % for periods: the "
+             "figures' resolution)")
+
+
 # --------------------------------------------------------------------- equations
 
 def equations(settings: Settings) -> FigureResult:
@@ -72,18 +92,45 @@ def equations(settings: Settings) -> FigureResult:
     claims = []
     sc = load_scene("uncoupled")
     st = steady_state(sc, 0.0, duration=settings.n(400, 1500))
-    T0 = single_oscillator_period(sc.A, sc.B)
-    tol = dropped_terms(sc.A, sc.B) / T0
-    verdict, detail = relative_verdict(st.gel1.mean, T0, tol)
+    # the main text prints (1+B)^2/4rA, the supplement derives (1+B)^2/(4 r A^2) (eq.
+    # time_period_calc): alike at A = 1, a factor A apart elsewhere, so also at A = 2 with
+    # the same B/A
+    A2, B2 = 2.0, 2.0 * sc.B / sc.A
+    sims = {(sc.A, sc.B): st.gel1.mean,
+            (A2, B2): brusselator_period(A2, B2, settings.n(20, 40) * (1 + B2) ** 2
+                                         / (4 * A2 * A2))}
+    parts, printed_ok, derived_ok = [], [], []
+    for (A_, B_), T_sim in sims.items():
+        printed, derived = (1 + B_) ** 2 / (4 * A_), single_oscillator_period(A_, B_)
+        tol = dropped_terms(A_, B_) / derived
+        v_p, d_p = relative_verdict(T_sim, printed, tol)
+        v_d, d_d = relative_verdict(T_sim, derived, tol)
+        printed_ok.append(v_p == "reproduced")
+        derived_ok.append(v_d == "reproduced")
+        parts.append((A_, B_, T_sim, printed, derived, tol, d_p, d_d))
+    if all(printed_ok):
+        verdict = "reproduced"
+        detail = "; ".join(f"A = {p[0]:g}: simulated {p[6]} of the formula" for p in parts)
+    else:
+        verdict = "differs"
+        bad = [p for p, ok in zip(parts, printed_ok) if not ok]
+        detail = ("; ".join(f"at A = {p[0]:g} the simulated period differs from the printed "
+                            f"(1+B)^2/4rA = {p[3]:.4g} {p[6]}" for p in bad)
+                  + ("; (1+B)^2/(4 r A^2) (supp. eq. time_period_calc) holds at every A: "
+                     + ", ".join(f"{p[7]} at A = {p[0]:g}" for p in parts)
+                     if all(derived_ok) else ""))
     claims.append(Claim(
         "eq. (period)", "These oscillations take the form of limit cycles whose approximate "
         "period is T ≈ (1+B)^2/4rA, when B/A ≫ 1",
-        f"A = {sc.A:g}, B = {sc.B:g}: formula {T0:.4g}, simulated single gel "
-        f"{st.gel1.mean:.4g}", verdict, "simulated " + detail + " of the formula",
-        st.gel1.mean / T0,
-        tolerance=f"{_tol(tol)}: the terms the leading-order derivation drops at B = "
-                  f"{sc.B:g} (slow branch from 2 eps^-1/2, the logarithmic correction; "
-                  "supp. eq. time_period_calc)"))
+        "; ".join(f"A = {p[0]:g}, B = {p[1]:g}: (1+B)^2/4rA = {p[3]:.4g}, (1+B)^2/(4rA^2) = "
+                  f"{p[4]:.4g}, simulated single gel {p[2]:.4g}" for p in parts),
+        verdict, detail, parts[0][2] / parts[0][4],
+        {"A": [p[0] for p in parts], "B": [p[1] for p in parts],
+         "simulated": [p[2] for p in parts], "printed": [p[3] for p in parts],
+         "derived": [p[4] for p in parts]},
+        tolerance=", ".join(f"{_tol(p[5])} at A = {p[0]:g}" for p in parts)
+        + ": the terms the leading-order derivation drops (slow branch from 2 eps^-1/2, "
+          "the logarithmic correction; supp. eq. time_period_calc)"))
     A = 1.0
     signs = []
     for B in (1 + A * A - 0.01, 1 + A * A + 0.01):
@@ -426,7 +473,7 @@ def full_plots(settings: Settings) -> list[FigureResult]:
     lo_w = 1.0 / sc.Phi_inf
     for gel in (0, 1):
         w = full.width[:, gel]
-        band = np.where(w > 0.98, 1, np.where(w < 1.02 * lo_w, -1, 0))
+        band = np.where(w > 1 - WIDTH_TOL, 1, np.where(w < (1 + WIDTH_TOL) * lo_w, -1, 0))
         visits.append(int(np.count_nonzero(np.diff(band[band != 0]))))
     both = min(visits) >= 4
     claims.append(Claim(
@@ -436,10 +483,13 @@ def full_plots(settings: Settings) -> list[FigureResult]:
         f"({visits[0]} switches), gel 2 {full.width[:, 1].min():.3f}.."
         f"{full.width[:, 1].max():.3f} ({visits[1]} switches) in {duration:g} tau",
         "reproduced" if both else "differs",
-        f"free gels (m = 0) between a0 and a0/Phi_inf = {lo_w:g}" if both else
-        f"a gel reaches both free widths fewer than 4 times ({min(visits)})",
+        f"free gels (m = {sc.m:g}, E = {sc.E:g}) between a0 and a0/Phi_inf = {lo_w:g}"
+        if both else f"a gel reaches both free widths fewer than 4 times ({min(visits)})",
         float(min(visits)),
-        tolerance="each gel within 2 % of a0 and of a0/Phi_inf, at least 4 times"))
+        tolerance=f"each gel within {_tol(WIDTH_TOL)} of a0 and of a0/Phi_inf "
+                  f"({_tol(WIDTH_TOL / (1 - lo_w))} of the width axis, inside the 5 % a "
+                  "curve is read to on a figure) at least 4 times (two shrink-reswell "
+                  "cycles)"))
     T, spread = _period_and_spread(full.t, full.width[:, 0], settle)
     claims.append(Claim(
         "fig. 2, §II.B", "it is clear from figure 2 ... that at least near-periodic solutions "
@@ -582,9 +632,11 @@ def full_plots(settings: Settings) -> list[FigureResult]:
         Claim("supp. fig. full_plot (hgchan)", "one period shared by the seven points (the "
               "gels lock)", "periods " + ", ".join(f"{p:.4g}" for p in periods.values()),
               "reproduced" if max(periods.values()) / min(periods.values()) - 1 < 0.01
-              else "differs", "from the 400 snapshots of the run",
+              else "differs", f"from the {len(snaps)} snapshots of the run",
               max(periods.values()) / min(periods.values()) - 1,
-              tolerance="1 % (the snapshots are duration/400 apart)", source="hgchan")]
+              tolerance=f"1 % (the snapshots are {duration / max(1, len(snaps)):.3g} tau "
+                        f"apart, {duration / max(1, len(snaps)) / T:.2g} of a period)",
+              source="hgchan")]
     s = lines["spectrum"]
     full_plot = FigureResult("supp_full_plot", "Supplement full_plot: phase planes of the "
                              "full model", claims, {"series": series, "t": full.t,
@@ -623,7 +675,7 @@ def vary_q(settings: Settings) -> FigureResult:
         f"the periods differ by {100 * abs(r0 - 1):.3g} %", r0,
         tolerance="differ by more than 1 % (the figure's resolution)")]
     locked = [(q, a / b) for q, a, b in rows[1:] if math.isfinite(a / b) and a / b > 1.5
-              and abs(a / b - round(a / b)) < 0.02]
+              and abs(a / b - round(a / b)) < LOCK_TOL]
     claims.append(Claim(
         "fig. vary_q", "As the strength of coupling increases, the periods synchronise as "
         "integer multiples of each other",
@@ -632,7 +684,7 @@ def vary_q(settings: Settings) -> FigureResult:
             f"{a / b:.3f} at Q = {q:g}" for q, a, b in rows[1:]),
         "reproduced" if locked else "differs",
         f"{len(locked)} grid point(s) locked at an integer n >= 2", locked[0][1] if locked
-        else None, tolerance="|T1/T2 - n| < 0.02 for an integer n >= 2"))
+        else None, tolerance=LOCK_TEXT))
     qb, T1b, T2b = rows[-1]
     between = min(T1_0, T2_0) < T1b < max(T1_0, T2_0)
     eq = abs(T1b / T2b - 1) < 1e-3
@@ -643,7 +695,8 @@ def vary_q(settings: Settings) -> FigureResult:
         f"natural periods {min(T1_0, T2_0):.4g}..{max(T1_0, T2_0):.4g}; the shared period "
         f"{'lies' if between else 'does not lie'} between them, T1/T2 - 1 = "
         f"{T1b / T2b - 1:.1e}", T1b,
-        tolerance="T1 = T2 within 1e-3 and strictly between the Q = 0 periods"))
+        tolerance="T1 = T2 within 1e-3 (the located crossings' accuracy) and strictly "
+                  "between the Q = 0 periods"))
     T = strong_coupling_period(sc.E, A=sc.A, B=sc.B, Y_star=sc.Y_star, Phi_inf=sc.Phi_inf,
                                m=sc.m)
     phi_lo, phi_hi = (compressed_polymer_fraction(sc.E, p0, sc.m) for p0 in (1.0, sc.Phi_inf))
@@ -843,17 +896,57 @@ def phase_plot(settings: Settings) -> FigureResult:
                          "cycle": (X, Y), "cycle_B": Bb})
 
 
+SYNC_EXPONENT = 0.5
+"""The gap X1 - X2 must fall at least as Q^-1/2 over the largest couplings: on the
+synchronised manifold it is O(1/Q) (the coupling 2Q(X1 - X2) balances the rate difference
+of order one), so half that exponent."""
+
+
+def single_oscillator_row(rows: list[tuple], sync: dict[float, float]) -> Claim:
+    """chaos_plot's "at large Q, a single oscillator with X1 = X2 and Y1 = Y2": one shared
+    period at the largest Q (T1 = T2 within 1e-3), and the largest gap between the gels
+    (relative to gel 1's swing, from ``sync``) falling toward zero: its exponent over the
+    two largest Q at least :data:`SYNC_EXPONENT`."""
+    claim = ("At large Q, the system functions as a single oscillator with X1 = X2 and "
+             "Y1 = Y2")
+    tolerance = (f"T1 = T2 within 1e-3 (the located crossings' accuracy); the gap falling "
+                 f"at least as Q^-{SYNC_EXPONENT:g} over the two largest Q (it is O(1/Q) on "
+                 "the synchronised manifold)")
+    q, T1, T2 = rows[-1][:3]
+    if not math.isfinite(T1 / T2):
+        return Claim("supp. fig. chaos_plot", claim, f"Q = {q:g}: no oscillation", "differs",
+                     "the oscillation has died at the largest Q", tolerance=tolerance)
+    q0 = rows[-2][0]
+    g0, g1 = sync.get(q0, math.nan), sync.get(q, math.nan)
+    p = (-math.log(g1 / g0) / math.log(q / q0) if g0 > 0 and g1 > 0 and q > q0 > 0
+         else math.nan)
+    shared = abs(T1 / T2 - 1) < 1e-3
+    falling = math.isfinite(p) and p >= SYNC_EXPONENT
+    gaps = ", ".join(f"{100 * g:.2g} % at Q = {x:g}" for x, g in sync.items() if x >= 1)
+    return Claim(
+        "supp. fig. chaos_plot", claim,
+        f"Q = {q:g}: T1 = {T1:.4g}, T2 = {T2:.4g}; largest |X1 - X2|, |Y1 - Y2| over gel 1's "
+        f"swing: {gaps}", "reproduced" if shared and falling else "differs",
+        (f"T1/T2 - 1 = {T1 / T2 - 1:.1e}; the gap falls as Q^-{p:.2g} from Q = {q0:g} to "
+         f"{q:g} (at Q = {q:g} still {100 * g1:.2g} % of the swing: X1 = X2 only as "
+         "Q -> infinity)") if shared and falling else
+        (f"T1/T2 - 1 = {T1 / T2 - 1:.1e}" if not shared else
+         f"the gap does not fall toward zero (exponent {p:.2g} from Q = {q0:g} to {q:g})"),
+        T1 / T2, {"Q": list(sync), "gap": list(sync.values()), "exponent": p},
+        tolerance=tolerance)
+
+
 def chaos_plot(settings: Settings) -> FigureResult:
     """The supplement's coupled_system (A = 1, B = 3, k = 5) as Q grows, with the PSD."""
     from hgchan.analysis.oscillators import (coupled_system_scene, measure_periods,
                                              simulate_state, welch_psd)
 
     k = 5.0
-    qs = [0.0, 0.1, 0.5, 2.0, 10.0] if settings.quick else [0.0, 0.05, 0.1, 0.2, 0.5, 1.0,
-                                                             2.0, 5.0, 10.0]
+    qs = [0.0, 0.1, 0.5, 2.0, 10.0, 30.0] if settings.quick else [
+        0.0, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 100.0]
     duration = settings.n(300, 1000)
     settle = duration / 2
-    rows, traces, spectra = [], {}, {}
+    rows, traces, spectra, sync = [], {}, {}, {}
     for q in qs:
         tr = simulate_state(coupled_system_scene(1.0, 3.0, k, q), duration)
         T1, T2, *_ = measure_periods(tr.t, tr.Y, settle)
@@ -869,6 +962,10 @@ def chaos_plot(settings: Settings) -> FigureResult:
                 off = len(ls["other"]) if ls["conclusive"] else math.nan
         rows.append((q, T1, T2, broad, off))
         traces[q] = (tr.t, tr.X, tr.Y)
+        # how far the gels are from X1 = X2, Y1 = Y2: the largest gap over the settled
+        # record, relative to gel 1's swing
+        sync[q] = max(float(np.max(np.abs(V[late, 0] - V[late, 1])) / np.ptp(V[late, 0]))
+                      if np.ptp(V[late, 0]) > 0 else math.nan for V in (tr.X, tr.Y))
     r0 = rows[0][1] / rows[0][2]
     claims = [Claim(
         "supp. fig. chaos_plot", "When Q = 0 the two oscillators behave independently as "
@@ -879,7 +976,7 @@ def chaos_plot(settings: Settings) -> FigureResult:
         tolerance="T1/T2 = k to 1e-3 (a rate only rescales time; crossing interpolation)")]
     middle = [(q, T1 / T2, b) for q, T1, T2, b, _ in rows[1:-1]]
     integer = [(q, r) for q, r, _ in middle if math.isfinite(r) and r > 1.5
-               and abs(r - round(r)) < 0.02]
+               and abs(r - round(r)) < LOCK_TOL]
     unlocked = [(q, r) for q, r, _ in middle if math.isfinite(r) and r > 1.5]
     claims.append(Claim(
         "supp. fig. chaos_plot", "As Q is increased, there is apparent quasiperiodicity for "
@@ -891,7 +988,7 @@ def chaos_plot(settings: Settings) -> FigureResult:
              f": T1/T2 runs from {max(r for _, r in unlocked):.3f} to "
              f"{min(r for _, r in unlocked):.3f} over Q = {unlocked[0][0]:g}.."
              f"{unlocked[-1][0]:g} before the periods equalise" if unlocked else "")),
-        float(len(integer)), tolerance="|T1/T2 - n| < 0.02 for an integer n >= 2"))
+        float(len(integer)), tolerance=LOCK_TEXT))
     broad = [(q, b, o) for q, _, _, b, o in rows[1:-1] if math.isfinite(b)]
     worst = max(broad, key=lambda x: x[1]) if broad else (math.nan, math.nan, math.nan)
     chaotic = math.isfinite(worst[1]) and worst[1] > 0.05
@@ -918,20 +1015,11 @@ def chaos_plot(settings: Settings) -> FigureResult:
         worst[1], {"Q": [q for q, _, _ in broad], "broadband": [b for _, b, _ in broad],
                    "other_lines": [o for _, _, o in broad]},
         tolerance="quasi-periodic: a line (above 1e-3 of the strongest) more than one bin "
-                  "off every harmonic of 1/T1; a continuum: over 5 % of the power farther "
-                  "than 3 bins from the 20 strongest lines"))
-    q, T1, T2, _, _ = rows[-1]
-    if math.isfinite(T1 / T2):
-        claims.append(Claim(
-            "supp. fig. chaos_plot", "At large Q, the system functions as a single "
-            "oscillator with X1 = X2 and Y1 = Y2", f"Q = {q:g}: T1 = {T1:.4g}, T2 = "
-            f"{T2:.4g}", "reproduced" if abs(T1 / T2 - 1) < 1e-3 else "differs",
-            f"T1/T2 - 1 = {T1 / T2 - 1:.1e}", T1 / T2, tolerance="T1 = T2 within 1e-3"))
-    else:
-        claims.append(Claim(
-            "supp. fig. chaos_plot", "At large Q, the system functions as a single "
-            "oscillator with X1 = X2 and Y1 = Y2", f"Q = {q:g}: no oscillation", "differs",
-            "the oscillation has died at the largest Q", tolerance="T1 = T2 within 1e-3"))
+                  "off every harmonic of 1/T1 (the spectrum's resolution); a continuum: over "
+                  "5 % of the power farther than 3 bins from the 20 strongest lines (hgchan's "
+                  "threshold: the paper gives no measure of chaos; the limit cycle at Q = 0 "
+                  f"has {rows[0][3]:.2g} there)"))
+    claims.append(single_oscillator_row(rows, sync))
     return FigureResult("supp_chaos_plot", "Supplement chaos_plot: coupled_system, A = 1, "
                         "B = 3, k = 5", claims,
                         {"rows": rows, "traces": traces, "spectra": spectra})
