@@ -760,7 +760,8 @@ def send_signal(settings: Settings) -> FigureResult:
     T_full = strong_coupling_period(0.0, A=sc.A, B=sc.B, Y_star=sc.Y_star,
                                     Phi_inf=sc.Phi_inf, m=sc.m, weighting="storage",
                                     ell=sc.ell)
-    dtau = float(math.ceil(3 * T_full / 100) * 100)
+    per_symbol = 3  # whole periods per symbol, so that each window settles and measures
+    dtau = float(math.ceil(per_symbol * T_full / 100) * 100)
     slow_pr = load_protocol("paper-ternary", {"dtau": dtau})
     long = send("PRR", full_sc, slow_pr, model="full", decoder="formula-storage", **opts)
     # the full model's period at E = 0, measured in the long run's E = 0 windows
@@ -790,12 +791,12 @@ def send_signal(settings: Settings) -> FigureResult:
                                      "full_period_formula": T_full},
         tolerance="'accurate prediction': no symbol error"))
     claims.append(Claim(
-        "fig. send_signal (hgchan)", f"full model at the dtau it needs (3 storage-weighted "
-        f"periods: dtau = {dtau:g}), formula-storage decoder",
+        "fig. send_signal (hgchan)", f"full model at the dtau it needs ({per_symbol} "
+        f"storage-weighted periods: dtau = {dtau:g}), formula-storage decoder",
         f"{long.text} -> {long.decoded_text}, {long.symbol_errors}/{len(long.sent_symbols)} "
         "symbol errors", "reproduced" if long.symbol_errors == 0 else "differs",
         "the paper's groups decode when each symbol holds full periods"
-        if long.symbol_errors == 0 else "symbols lost even at three periods per symbol",
+        if long.symbol_errors == 0 else f"symbols lost even at {per_symbol} periods per symbol",
         float(long.symbol_errors), tolerance="no symbol error", source="hgchan"))
     from hgchan.decoder import make_decoder
 
