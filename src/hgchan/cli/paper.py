@@ -33,7 +33,7 @@ def paper(
         "--only", metavar="NAME[,NAME]",
         help="Run only these runners: equations, full_plots (figure 2, compare_full_model "
              "and the supplement's full_plot), vary_q, send_signal, phase_plot, chaos_plot, "
-             "t1_t2_plot, approx_compare.")] = None,
+             "t1_t2_plot, approx_compare, coupled_system_phi.")] = None,
     json_: JsonOpt = False,
 ) -> None:
     """Regenerate the paper's and its supplement's figures from the presets, each with a table: the paper's claim, hgchan's number, and a verdict (reproduced / differs / cannot follow from the stated equations / not reproduced yet).

@@ -304,7 +304,8 @@ def _chaos(data: dict[str, Any], path: Path) -> Path:
     for j, (q, (t, X, Y)) in enumerate(traces.items()):
         r, c = divmod(j, cols)
         ax = axes[2 * r][c]
-        keep = t >= t[-1] / 2
+        keep = np.flatnonzero(t >= t[-1] / 2)
+        keep = keep[::max(1, keep.size // 8000)]  # dense steps: every k-th draws the same
         ax.plot(X[keep, 0], Y[keep, 0], color="k", lw=0.7)
         ax.plot(X[keep, 1], Y[keep, 1], color="tab:red", lw=0.7, ls="--")
         ax.set_title(f"Q = {q:g}", fontsize=9, loc="left")
