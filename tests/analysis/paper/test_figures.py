@@ -25,15 +25,13 @@ def test_send_signal_shows_the_period_of_each_window_against_the_formula(tmp_pat
                                                                         monkeypatch):
     data, sent, formula, periods = _send_data()
     seen = {}
-    real = figures.save_figure
 
-    def keep(fig, path):
+    def keep(fig, path):  # the axes are what is checked; writing PNGs is tested elsewhere
         seen["fig"] = fig
-        return real(fig, path)
+        return path
 
     monkeypatch.setattr(figures, "save_figure", keep)
-    out = figures._send(data, tmp_path / "send.png")
-    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert figures._send(data, tmp_path / "send.png") == tmp_path / "send.png"
     ax_p = seen["fig"].axes[1]  # the row's right panel (the twin axis comes later)
     lines = {ln.get_label(): ln for ln in ax_p.get_lines()}
     marks = lines["formula at E sent"]

@@ -83,6 +83,7 @@ def test_coupled_period_verdict_follows_the_measured_period(monkeypatch, simulat
     # Phi_inf = 1.5, stiff): 16^2/(2 x 2.5) + (2 x 5)(0.5)/(2 x 2.5) = 51.2 + 1 = 52.2 by
     # hand; tolerance (2 sqrt 15/1.25 + ln(63/(sqrt 15 - 1)))/52.2 = 17.8 %
     monkeypatch.setattr("hgchan.analysis.steady.steady_state", _fake_steady(64.0, simulated))
+    monkeypatch.setattr(runners, "brusselator_period", lambda A, B, duration: 63.0)
     row = next(c for c in runners.equations(Settings(quick=True)).claims
                if c.label == "eq. (coupled_period)")
     assert f"formula 52.2, simulated {simulated:.4g}" in row.measured
