@@ -299,8 +299,11 @@ def _chaos(data: dict[str, Any], path: Path) -> Path:
     spectra = data.get("spectra", {})
     cols = min(3, max(1, len(traces)))
     rows = -(-len(traces) // cols)
-    fig, axes = plt.subplots(2 * rows, cols, figsize=(4.2 * cols, 2.9 * 2 * rows),
-                             constrained_layout=True, squeeze=False)
+    # placed by hand: constrained layout draws the 6 x 3 log axes twice (half the time)
+    height = 2.9 * 2 * rows
+    fig, axes = plt.subplots(2 * rows, cols, figsize=(4.2 * cols, height), squeeze=False)
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.5 / height, top=1 - 0.6 / height,
+                        wspace=0.32, hspace=0.5)
     for j, (q, (t, X, Y)) in enumerate(traces.items()):
         r, c = divmod(j, cols)
         ax = axes[2 * r][c]
@@ -323,7 +326,7 @@ def _chaos(data: dict[str, Any], path: Path) -> Path:
         axes[2 * r][c].set_visible(False)
         axes[2 * r + 1][c].set_visible(False)
     fig.suptitle("chaos_plot: coupled_system, A = 1, B = 3, k = 5 (gel 1 black, gel 2 red "
-                 "dashed; the second half of each run)")
+                 "dashed; the second half of each run)", y=1 - 0.2 / height)
     return save_figure(fig, path)
 
 
