@@ -113,17 +113,11 @@ def _fig2(data: dict[str, Any], path: Path) -> Path:
     return save_figure(fig2_figure(data), path)
 
 
-def _intervals(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    from hgchan.receiver import find_upward_crossings
-
-    c = find_upward_crossings(t, y)
-    return c[1:], np.diff(c)
-
-
 def _compare(data: dict[str, Any], path: Path) -> Path:
     """Three panels: the full model against the reduced model with the gap's storage (their
     periods agree), a zoom of one full-model period with the paper's reduced model (Q = 40)
-    over it, and every period against time for all three (log scale)."""
+    over it, and the transients: each period's distance from the model's settled period
+    against time in its own periods (log scale), with the settling times."""
     plt = pyplot()
     fig, axes = plt.subplots(3, 1, figsize=(9, 10), constrained_layout=True)
     tf, yf = data["t_full"], data["Y_full"]
@@ -150,18 +144,32 @@ def _compare(data: dict[str, Any], path: Path) -> Path:
                  "(Q = 40) runs many cycles in one", fontsize=9, loc="left")
     ax.legend(fontsize=8)
     ax = axes[2]
-    for (t, y), kw in (((tf, yf), dict(color="k", marker="o", label="full")),
-                       ((data["t_sto"], data["Y_sto"]),
-                        dict(color="tab:blue", marker="s", label="reduced with storage")),
-                       ((data["t_red"], data["Y_red"]),
-                        dict(color="tab:red", marker=".", label="reduced (Q = 40)"))):
-        at, d = _intervals(t, y)
-        ax.plot(at, d, ls="-", lw=0.8, ms=3, **kw)
+    styles = {"full": dict(color="k", marker="o"),
+              "reduced (Q = 40)": dict(color="tab:red", marker="."),
+              "reduced with storage": dict(color="tab:blue", marker="s")}
+    floor, span = 1e-8, np.inf
+    for name, up in data.get("reswell", {}).items():
+        s = data.get("settling", {}).get(name, {})
+        T = float(s.get("period", np.nan))
+        if not (np.isfinite(T) and T > 0) or len(up) < 2:
+            continue
+        up = np.asarray(up, dtype=float)
+        dev = np.maximum(np.abs(np.diff(up) / T - 1), floor)
+        kw = styles.get(name, {})
+        ax.plot(up[1:] / T, dev, ls="-", lw=0.8, ms=4, label=f"{name} (T = {T:.4g})", **kw)
+        cyc = float(s.get("settle_cycles", np.nan))
+        if np.isfinite(cyc):
+            ax.axvline(cyc, color=kw.get("color", "0.5"), lw=0.8, ls=":")
+        span = min(span, float(up[-1] / T))
+    if np.isfinite(span):  # the shortest record in cycles: the full model's
+        ax.set_xlim(0, 1.05 * span)
+    ax.axhline(0.01, color="0.5", lw=0.8, ls="--", label="1 %: settled")
     ax.set_yscale("log")
-    ax.set_xlabel("tau")
-    ax.set_ylabel("period (crossing to crossing)")
-    ax.set_title("(c) every period against time: the transients and the settled periods",
-                 fontsize=9, loc="left")
+    ax.set_ylim(floor / 2, 1.0)
+    ax.set_xlabel("time in the model's own settled periods (dotted: settled from)")
+    ax.set_ylabel("|period / settled - 1|")
+    ax.set_title(f"(c) the transients: each period (reswelling of gel 2 to reswelling) "
+                 f"against the settled one (floor {floor:g})", fontsize=9, loc="left")
     ax.legend(fontsize=8)
     fig.suptitle("compare_full_model: paper-fig2, full against reduced")
     return save_figure(fig, path)
@@ -231,12 +239,16 @@ def _vary_q(data: dict[str, Any], path: Path) -> Path:
 
 
 def _send(data: dict[str, Any], path: Path) -> Path:
+    """One row per run: the receiver's width with the strain sent and decoded (left), and
+    the period each symbol window measured against the decoder's formula at the level
+    sent (right; the formula's value at every level dotted)."""
     plt = pyplot()
-    fig, axes = plt.subplots(len(data), 1, figsize=(10, 2.8 * len(data)),
-                             constrained_layout=True)
+    fig, axes = plt.subplots(len(data), 2, figsize=(14, 2.9 * len(data)),
+                             constrained_layout=True, squeeze=False,
+                             gridspec_kw={"width_ratios": [2.6, 1]})
     titles = {"reduced": "reduced model, the paper's dtau", "full_250": "full model, the "
               "paper's dtau", "full_long": "full model, the dtau it needs"}
-    for ax, (key, d) in zip(np.atleast_1d(axes), data.items()):
+    for (ax, ax_p), (key, d) in zip(axes, data.items()):
         ax.plot(d["t"], d["width"], color="0.4", lw=0.6, label="a1")
         ax.set_ylabel("a1 / a0")
         ax2 = ax.twinx()
@@ -250,34 +262,71 @@ def _send(data: dict[str, Any], path: Path) -> Path:
         ax2.set_ylabel("E")
         ax.set_title(f"{titles.get(key, key)} (dtau = {d['dtau']:g})", fontsize=9)
         ax2.legend(fontsize=7, loc="upper right")
-    np.atleast_1d(axes)[-1].set_xlabel("tau")
+        periods = np.asarray(d.get("periods", []), dtype=float)
+        sent = np.asarray(d.get("sent", []), dtype=float)
+        formula = d.get("formula", {})
+        if periods.size and sent.size == periods.size:
+            k = np.arange(1, periods.size + 1)
+            for level, T in sorted(formula.items()):
+                ax_p.axhline(T, color="0.6", lw=0.7, ls=":")
+                ax_p.annotate(f"E = {level:g}", (periods.size + 0.6, T), fontsize=7,
+                              va="center", color="0.4", annotation_clip=False)
+            ax_p.plot(k, [formula.get(float(e), np.nan) for e in sent], "_", color="k",
+                      ms=16, mew=2, label=f"{d.get('decoder', 'formula')} at E sent")
+            ok = np.isfinite(periods)
+            ax_p.plot(k[ok], periods[ok], "o", color="tab:red", ms=5, mfc="none",
+                      label="measured in the window")
+            if (~ok).any():
+                low = min(formula.values()) if formula else 0.0
+                ax_p.plot(k[~ok], np.full(int((~ok).sum()), low), "x", color="tab:red",
+                          ms=6, label="no period in the window")
+            ax_p.set_xticks(k)
+            ax_p.set_xlim(0.4, periods.size + 1.6)
+            ax_p.set_ylabel("period (tau)")
+            ax_p.legend(fontsize=7, loc="best")
+        ax_p.set_title("period per symbol window", fontsize=9)
+    axes[-1][0].set_xlabel("tau")
+    axes[-1][1].set_xlabel("symbol window")
     fig.suptitle("send_signal: PRR")
     return save_figure(fig, path)
 
 
 def _chaos(data: dict[str, Any], path: Path) -> Path:
-    """Phase planes over Q (top) and the PSD of Y1 against period (bottom, log)."""
+    """For each Q, its phase plane (gel 1 black, gel 2 red dashed) above the PSD of Y1
+    against period (log), three Q to a row."""
     plt = pyplot()
     traces = data["traces"]
     spectra = data.get("spectra", {})
-    fig, axes = plt.subplots(2, len(traces), figsize=(3 * len(traces), 6.2),
-                             constrained_layout=True, squeeze=False)
+    cols = min(3, max(1, len(traces)))
+    rows = -(-len(traces) // cols)
+    # placed by hand: constrained layout draws the 6 x 3 log axes twice (half the time)
+    height = 2.9 * 2 * rows
+    fig, axes = plt.subplots(2 * rows, cols, figsize=(4.2 * cols, height), squeeze=False)
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.5 / height, top=1 - 0.6 / height,
+                        wspace=0.32, hspace=0.5)
     for j, (q, (t, X, Y)) in enumerate(traces.items()):
-        ax = axes[0][j]
-        keep = t >= t[-1] / 2
+        r, c = divmod(j, cols)
+        ax = axes[2 * r][c]
+        keep = np.flatnonzero(t >= t[-1] / 2)
+        keep = keep[::max(1, keep.size // 8000)]  # dense steps: every k-th draws the same
         ax.plot(X[keep, 0], Y[keep, 0], color="k", lw=0.7)
         ax.plot(X[keep, 1], Y[keep, 1], color="tab:red", lw=0.7, ls="--")
-        ax.set_title(f"Q = {q:g}", fontsize=9)
+        ax.set_title(f"Q = {q:g}", fontsize=9, loc="left")
         ax.set_xlabel("X")
-        ax = axes[1][j]
+        ax.set_ylabel("Y")
+        ax = axes[2 * r + 1][c]
         if q in spectra:
             period, psd = spectra[q]
             ok = np.isfinite(period) & (psd > 0)
             ax.loglog(period[ok], psd[ok], color="k", lw=0.8)
         ax.set_xlabel("period")
-    axes[0][0].set_ylabel("Y (gel 1 solid, gel 2 dashed)")
-    axes[1][0].set_ylabel("PSD of Y1")
-    fig.suptitle("chaos_plot: coupled_system, A = 1, B = 3, k = 5")
+        ax.set_ylabel("PSD of Y1")
+    for j in range(len(traces), rows * cols):
+        r, c = divmod(j, cols)
+        axes[2 * r][c].set_visible(False)
+        axes[2 * r + 1][c].set_visible(False)
+    fig.suptitle("chaos_plot: coupled_system, A = 1, B = 3, k = 5 (gel 1 black, gel 2 red "
+                 "dashed; the second half of each run)", y=1 - 0.2 / height)
     return save_figure(fig, path)
 
 
@@ -310,16 +359,27 @@ def _t1t2(data: dict[str, Any], path: Path) -> Path:
 
 
 def _full_plot(data: dict[str, Any], path: Path) -> Path:
-    """Phase planes at the seven points, the widths, and the PSD of a1 with the harmonics
-    of 1/T marked (a limit cycle has lines at the harmonics only)."""
+    """Phase planes at the seven points, one panel each (the snapshots as dots: the fast
+    jumps fall between snapshots, and lines through them would draw chords that differ
+    from cycle to cycle), the widths, and the PSD of a1 with the harmonics of 1/T marked
+    (a limit cycle has lines at the harmonics only)."""
     plt = pyplot()
-    fig, (ax, ax_w, ax_s) = plt.subplots(1, 3, figsize=(15, 4), constrained_layout=True)
-    for name, (X, Y) in data["series"].items():
+    series = data["series"]
+    n = max(1, len(series))
+    fig = plt.figure(figsize=(2.3 * n, 7.2), constrained_layout=True)
+    grid = fig.add_gridspec(2, 2 * n)
+    T = float(data.get("period", np.nan))
+    for j, (name, (X, Y)) in enumerate(series.items()):
+        ax = fig.add_subplot(grid[0, 2 * j:2 * j + 2])
         keep = slice(len(X) // 3, None)
-        ax.plot(X[keep], Y[keep], lw=0.8, label=name)
-    ax.set_xlabel("X")
-    ax.set_ylabel("Y")
-    ax.legend(fontsize=7, loc="upper right")
+        ax.plot(X[keep], Y[keep], ".", color="k", ms=1.5)
+        ax.set_title(name, fontsize=8, loc="left")
+        ax.set_xlabel("X")
+        if j == 0:
+            ax.set_ylabel("Y (settled snapshots)")
+    half = n
+    ax_w = fig.add_subplot(grid[1, :half])
+    ax_s = fig.add_subplot(grid[1, half:])
     ax_w.plot(data["t"], data["width"][:, 0], color="k", lw=1, label="a1")
     ax_w.plot(data["t"], data["width"][:, 1], color="tab:red", lw=1, ls="--", label="a2")
     ax_w.set_xlabel("tau")
@@ -329,15 +389,15 @@ def _full_plot(data: dict[str, Any], path: Path) -> Path:
         f, p = np.asarray(data["psd_f"]), np.asarray(data["psd"])
         ok = (f > 0) & (p > 0)
         ax_s.semilogy(f[ok], p[ok], color="k", lw=0.8, label="PSD of a1 (settled)")
-        T = float(data.get("period", np.nan))
         if np.isfinite(T) and T > 0 and ok.any():
-            for n in range(1, min(12, int(f[ok].max() * T)) + 1):  # the ones in view
-                ax_s.axvline(n / T, color="tab:red", lw=0.6, ls=":",
-                             label="n / T" if n == 1 else None)
+            for k in range(1, min(12, int(f[ok].max() * T)) + 1):  # the ones in view
+                ax_s.axvline(k / T, color="tab:red", lw=0.6, ls=":",
+                             label="n / T" if k == 1 else None)
         ax_s.set_xlim(0, min(f.max(), 12 / T) if np.isfinite(T) and T > 0 else None)
         ax_s.set_xlabel("frequency (1/tau)")
         ax_s.legend(fontsize=8, loc="upper right")
-    fig.suptitle("supplement full_plot: phase planes in the gels and the water")
+    fig.suptitle("supplement full_plot: phase planes at three points in each gel and the "
+                 "water's midpoint (full model, paper-fig2)")
     return save_figure(fig, path)
 
 
@@ -407,10 +467,47 @@ def _approx_compare(data: dict[str, Any], path: Path) -> Path:
     return save_figure(fig, path)
 
 
+def _coupled_phi(data: dict[str, Any], path: Path) -> Path:
+    """Eq. coupled_system_phi: the simulated period over Q at each strain, with one
+    Brusselator's period at the paper's rate (dashed) and at the volume-weighted rate
+    (solid) (left); how far the simulated period is from each, over Q (right, log)."""
+    plt = pyplot()
+    fig, (ax, ax_d) = plt.subplots(1, 2, figsize=(12, 4.4), constrained_layout=True)
+    qs = np.asarray(data["Q"], dtype=float)
+    colours = plt.get_cmap("viridis")
+    levels = list(data["periods"])
+    for j, E in enumerate(levels):
+        c = colours(j / max(1, len(levels) - 1) * 0.85)
+        T = np.asarray(data["periods"][E], dtype=float)
+        ax.plot(qs, T, "o-", color=c, ms=5, label=f"E = {E:g} simulated")
+        ax.axhline(data["exact"]["paper"][E], color=c, lw=1, ls="--")
+        ax.axhline(data["exact"]["volume"][E], color=c, lw=1)
+        ax.axhline(data["formula"][E], color=c, lw=0.8, ls=":")
+        for w, style in (("paper", dict(ls="--", marker="s")), ("volume",
+                                                                dict(ls="-", marker="o"))):
+            dev = np.maximum(np.abs(T / data["exact"][w][E] - 1), 1e-9)
+            ax_d.loglog(qs, dev, color=c, ms=4, mfc="none", **style,
+                        label=f"E = {E:g}, " + ("(Phi1+Phi2)/2" if w == "paper"
+                                                 else "volume-weighted"))
+    ax.set_xscale("log")
+    ax.set_xlabel("Q")
+    ax.set_ylabel("period (tau)")
+    ax.set_title("one Brusselator at (Phi1+Phi2)/2 dashed, at the volume-weighted rate solid, "
+                 "eq. coupled_period dotted", fontsize=8, loc="left")
+    ax.legend(fontsize=7)
+    ax_d.set_xlabel("Q")
+    ax_d.set_ylabel("|simulated / one Brusselator - 1|")
+    ax_d.set_title("the pair converges to the volume-weighted rate as 1/Q", fontsize=9,
+                   loc="left")
+    ax_d.legend(fontsize=6, ncol=2)
+    fig.suptitle("supplement eq. coupled_system_phi: paper-send-signal, reduced model")
+    return save_figure(fig, path)
+
+
 DRAW = {"fig2_full_plots": _fig2, "compare_full_model": _compare, "vary_q": _vary_q,
         "send_signal": _send, "supp_chaos_plot": _chaos, "supp_t1_t2_plot": _t1t2,
         "supp_full_plot": _full_plot, "supp_phase_plot": _phase_plot,
-        "supp_approx_compare": _approx_compare}
+        "supp_approx_compare": _approx_compare, "supp_coupled_system_phi": _coupled_phi}
 """Figure name -> drawing function."""
 
 

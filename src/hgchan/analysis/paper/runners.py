@@ -36,6 +36,15 @@ def _period_and_spread(t: np.ndarray, y: np.ndarray, settle: float) -> tuple[flo
     return float(d.mean()), float(d.std() / d.mean())
 
 
+def brusselator_period(A: float, B: float, duration: float) -> float:
+    """The settled period of one Brusselator (A, B) at rate 1 (the supplement's
+    coupled_system with Q = 0), from crossings after a third of ``duration``."""
+    from hgchan.analysis.oscillators import coupled_system_scene, measure_periods, simulate_state
+
+    tr = simulate_state(coupled_system_scene(A, B, 1.0, 0.0), duration)
+    return float(measure_periods(tr.t, tr.Y, duration / 3)[0])
+
+
 def dropped_terms(A: float, B: float, r_slow: float = 1.0, r_fast: float = 1.0) -> float:
     r"""Time the leading-order period of a relaxation Brusselator leaves out (supplement eq.
     ``time_period_calc``): the slow branch starts at :math:`Y = 2\varepsilon^{-1/2}`, not 0
@@ -57,6 +66,17 @@ def _tol(x: float) -> str:
     return f"{100 * x:.2g} %"
 
 
+WIDTH_TOL = 0.02
+"""A width at a0 or a0/Phi_inf within 2 % of a0: at Phi_inf = 2, 4 % of the axis from a0/2 to
+a0, inside the 5 % of an axis a curve is read to (docs/paper.md)."""
+LOCK_TOL = 0.01
+"""A period ratio locked at an integer within 1 % (docs/paper.md: 1 % for periods, the
+resolution of the figures' period axes; a locked ratio is an integer to the crossings'
+accuracy, ~1e-4)."""
+LOCK_TEXT = (f"|T1/T2 - n| < {LOCK_TOL:g} for an integer n >= 2 (1 % for periods: the "
+             "figures' resolution)")
+
+
 # --------------------------------------------------------------------- equations
 
 def equations(settings: Settings) -> FigureResult:
@@ -72,18 +92,45 @@ def equations(settings: Settings) -> FigureResult:
     claims = []
     sc = load_scene("uncoupled")
     st = steady_state(sc, 0.0, duration=settings.n(400, 1500))
-    T0 = single_oscillator_period(sc.A, sc.B)
-    tol = dropped_terms(sc.A, sc.B) / T0
-    verdict, detail = relative_verdict(st.gel1.mean, T0, tol)
+    # the main text prints (1+B)^2/4rA, the supplement derives (1+B)^2/(4 r A^2) (eq.
+    # time_period_calc): alike at A = 1, a factor A apart elsewhere, so also at A = 2 with
+    # the same B/A
+    A2, B2 = 2.0, 2.0 * sc.B / sc.A
+    sims = {(sc.A, sc.B): st.gel1.mean,
+            (A2, B2): brusselator_period(A2, B2, settings.n(20, 40) * (1 + B2) ** 2
+                                         / (4 * A2 * A2))}
+    parts, printed_ok, derived_ok = [], [], []
+    for (A_, B_), T_sim in sims.items():
+        printed, derived = (1 + B_) ** 2 / (4 * A_), single_oscillator_period(A_, B_)
+        tol = dropped_terms(A_, B_) / derived
+        v_p, d_p = relative_verdict(T_sim, printed, tol)
+        v_d, d_d = relative_verdict(T_sim, derived, tol)
+        printed_ok.append(v_p == "reproduced")
+        derived_ok.append(v_d == "reproduced")
+        parts.append((A_, B_, T_sim, printed, derived, tol, d_p, d_d))
+    if all(printed_ok):
+        verdict = "reproduced"
+        detail = "; ".join(f"A = {p[0]:g}: simulated {p[6]} of the formula" for p in parts)
+    else:
+        verdict = "differs"
+        bad = [p for p, ok in zip(parts, printed_ok) if not ok]
+        detail = ("; ".join(f"at A = {p[0]:g} the simulated period differs from the printed "
+                            f"(1+B)^2/4rA = {p[3]:.4g} {p[6]}" for p in bad)
+                  + ("; (1+B)^2/(4 r A^2) (supp. eq. time_period_calc) holds at every A: "
+                     + ", ".join(f"{p[7]} at A = {p[0]:g}" for p in parts)
+                     if all(derived_ok) else ""))
     claims.append(Claim(
         "eq. (period)", "These oscillations take the form of limit cycles whose approximate "
         "period is T ≈ (1+B)^2/4rA, when B/A ≫ 1",
-        f"A = {sc.A:g}, B = {sc.B:g}: formula {T0:.4g}, simulated single gel "
-        f"{st.gel1.mean:.4g}", verdict, "simulated " + detail + " of the formula",
-        st.gel1.mean / T0,
-        tolerance=f"{_tol(tol)}: the terms the leading-order derivation drops at B = "
-                  f"{sc.B:g} (slow branch from 2 eps^-1/2, the logarithmic correction; "
-                  "supp. eq. time_period_calc)"))
+        "; ".join(f"A = {p[0]:g}, B = {p[1]:g}: (1+B)^2/4rA = {p[3]:.4g}, (1+B)^2/(4rA^2) = "
+                  f"{p[4]:.4g}, simulated single gel {p[2]:.4g}" for p in parts),
+        verdict, detail, parts[0][2] / parts[0][4],
+        {"A": [p[0] for p in parts], "B": [p[1] for p in parts],
+         "simulated": [p[2] for p in parts], "printed": [p[3] for p in parts],
+         "derived": [p[4] for p in parts]},
+        tolerance=", ".join(f"{_tol(p[5])} at A = {p[0]:g}" for p in parts)
+        + ": the terms the leading-order derivation drops (slow branch from 2 eps^-1/2, "
+          "the logarithmic correction; supp. eq. time_period_calc)"))
     A = 1.0
     signs = []
     for B in (1 + A * A - 0.01, 1 + A * A + 0.01):
@@ -124,7 +171,7 @@ def equations(settings: Settings) -> FigureResult:
         T / st.gel1.mean,
         tolerance=f"{_tol(tol)}: the terms the leading-order derivation drops at B = "
                   f"{send.B:g} (supp. eq. time_period_calc, rates r- = {r_lo:g}, "
-                  f"r+ = {r_hi:g})"))
+                  f"r+ = {r_hi:g})", key="eq. (coupled_period)"))
     E, m = 0.2, 1e6
     phi = compressed_polymer_fraction(E, 1.5, m)
     verdict, detail = relative_verdict(phi, (1 + E) ** 3, 10.0 / m)
@@ -301,11 +348,93 @@ def periodicity_verdict(spread: float, lines: dict[str, Any], period: float
                        "neither a clean limit cycle nor quasi-periodic on this record")
 
 
-def full_plots(settings: Settings) -> list[FigureResult]:
-    """Figure 2 (full_plots), compare_full_model and the supplement's full_plot: one
-    full-model run of ``paper-fig2`` (both gels free) serves all three."""
-    from hgchan.analysis.compare import (as_full, as_reduced, compare_models, fit_reduced,
-                                         steady_period)
+def settling(t: np.ndarray, w: np.ndarray, level: float, rtol: float = 0.01
+             ) -> dict[str, float]:
+    """How long ``w`` takes to settle onto its cycle: the upward crossings of ``level``
+    (linear between samples), their intervals, the settled period (the median of the later
+    half of the intervals), and the crossing from which every later interval is within
+    ``rtol`` of it. ``settle_time`` is that crossing's time, ``settle_cycles`` the same in
+    settled periods, ``unsettled`` the number of intervals before it, ``first_excess`` the
+    first interval over the settled period - 1 (all nan with fewer than four crossings or
+    when the last intervals do not settle).
+
+    >>> t = np.linspace(0.0, 100.0, 100001)
+    >>> s = settling(t, np.sin(2 * np.pi * t / 10.0), 0.5)  # crossings at 10/12 + 10 j
+    >>> round(s["settle_time"], 3), round(s["settle_cycles"], 4), s["unsettled"]
+    (0.833, 0.0833, 0.0)
+    """
+    nan = {"period": math.nan, "settle_time": math.nan, "settle_cycles": math.nan,
+           "unsettled": math.nan, "first_excess": math.nan, "crossings": 0.0}
+    up = downward_crossings(t, -np.asarray(w, dtype=float), -level)
+    d = np.diff(up)
+    if d.size < 3:
+        return {**nan, "crossings": float(up.size)}
+    T = float(np.median(d[d.size // 2:]))
+    off = np.flatnonzero(np.abs(d / T - 1) > rtol)
+    i = int(off[-1]) + 1 if off.size else 0
+    if i > d.size - 2:  # fewer than two settled intervals at the end
+        return {**nan, "crossings": float(up.size)}
+    return {"period": T, "settle_time": float(up[i]), "settle_cycles": float(up[i] / T),
+            "unsettled": float(i), "first_excess": float(d[0] / T - 1),
+            "crossings": float(up.size)}
+
+
+TRANSIENT_RTOL = 0.01
+"""A period has settled within 1 % of its final value (docs/paper.md: 1 % is the
+resolution the period panels give)."""
+
+
+def transient_row(models: dict[str, tuple[np.ndarray, np.ndarray]], level: float,
+                  rtol: float = TRANSIENT_RTOL) -> Claim:
+    """compare_full_model's "the transient behaviour differs significantly": each model's
+    settling (:func:`settling` of each gel's width through ``level``, the later gel), in
+    its own settled periods. ``models`` maps a name to ``(t, width)``: the full model
+    first, then the paper's reduced model (which decides the verdict), then any other.
+    The transients differ significantly when the full model and the paper's reduced model
+    settle at least one cycle apart: a settling time is a crossing, so it is resolved to one
+    period."""
+    stats: dict[str, dict[str, float]] = {}
+    for name, (t, w) in models.items():
+        per_gel = [settling(t, w[:, g], level, rtol) for g in range(w.shape[1])]
+        stats[name] = max(per_gel, key=lambda s: (s["settle_cycles"]
+                                                  if math.isfinite(s["settle_cycles"])
+                                                  else math.inf))
+    names = list(models)
+    full, paper = stats[names[0]], stats[names[1]]
+    gap = full["settle_cycles"] - paper["settle_cycles"]
+    measured = "; ".join(
+        f"{name}: settles at tau {s['settle_time']:.4g} = {s['settle_cycles']:.3g} of its "
+        f"periods {s['period']:.4g} ({s['unsettled']:.0f} unsettled period(s) before; "
+        f"first period {100 * s['first_excess']:+.2g} % off)" for name, s in stats.items())
+    if not math.isfinite(gap):
+        verdict = "not reproduced yet"
+        detail = ("a model does not settle on this record: " + ", ".join(
+            f"{n} ({s['crossings']:.0f} crossings)" for n, s in stats.items()
+            if not math.isfinite(s["settle_cycles"])))
+    else:
+        when = "later" if gap > 0 else "earlier"
+        verdict = "reproduced" if abs(gap) >= 1 else "differs"
+        detail = (f"the full model settles {abs(gap):.2g} of a cycle {when} than the paper's "
+                  "reduced model" + ("" if abs(gap) >= 1 else
+                                     f"; both run at their settled period from reswelling "
+                                     f"#{max(full['unsettled'], paper['unsettled']) + 1:.0f} "
+                                     "(no significant difference in the transient)"))
+    return Claim(
+        "fig. compare_full_model", "but the transient behaviour differs significantly owing "
+        "to reconfiguration of the gel, not captured in the reduced model", measured,
+        verdict, detail, gap, {n: dict(s) for n, s in stats.items()},
+        tolerance=f"one cycle between the settling of the full and the paper's reduced model "
+                  f"(settled: every later period within {_tol(rtol)} of the final one, from "
+                  "located reswelling crossings; a settling time is a crossing, resolved to "
+                  "one period)")
+
+
+def fig2_runs(settings: Settings) -> dict[str, Any]:
+    """The runs behind figure 2, compare_full_model and the supplement's full_plot: the full
+    model and the paper's reduced model (Q = 40) of ``paper-fig2`` (both gels free), the
+    full model's profiles at each snapshot, the reduced model with the gap's storage and the
+    reduced fit (:func:`full_plots` measures on them; tests replace them)."""
+    from hgchan.analysis.compare import as_full, as_reduced, compare_models, fit_reduced
     from hgchan.channel import channel_for
     from hgchan.channel.full import FullChannel
     from hgchan.scenes import load_scene
@@ -313,13 +442,30 @@ def full_plots(settings: Settings) -> list[FigureResult]:
 
     sc = load_scene("paper-fig2")
     duration = settings.fig2_duration
-    settle = duration / 3
     cmp = compare_models(sc, duration=duration, Q=40.0, cells=settings.cells,
                          snapshot_dt=duration / 400.0)
-    full = cmp.full
     ch = FullChannel(as_full(sc), cells=settings.cells)
+    profiles = [ch.profiles(cmp.full, k) for k in range(len(cmp.full.extra["snapshot_t"]))]
+    storage = channel_for(as_reduced(sc, storage=True, Q=40.0), "reduced").transmit(
+        StrainSchedule.constant(0.0, duration))
+    fit = fit_reduced(sc, cmp.full_period, strain=0.0, full_trace=cmp.full,
+                      duration=max(6 * cmp.full_period, 300.0) if settings.quick else None)
+    return {"scene": sc, "duration": duration, "compare": cmp, "profiles": profiles,
+            "storage": storage, "fit": fit}
+
+
+def full_plots(settings: Settings) -> list[FigureResult]:
+    """Figure 2 (full_plots), compare_full_model and the supplement's full_plot: one
+    full-model run of ``paper-fig2`` (both gels free) serves all three
+    (:func:`fig2_runs`)."""
+    from hgchan.analysis.compare import steady_period
+
+    runs = fig2_runs(settings)
+    sc, duration, cmp = runs["scene"], runs["duration"], runs["compare"]
+    settle = duration / 3
+    full = cmp.full
     snaps = full.extra["snapshot_t"]
-    profiles = [ch.profiles(full, k) for k in range(len(snaps))]
+    profiles = runs["profiles"]
 
     # --- figure 2
     claims = []
@@ -327,7 +473,7 @@ def full_plots(settings: Settings) -> list[FigureResult]:
     lo_w = 1.0 / sc.Phi_inf
     for gel in (0, 1):
         w = full.width[:, gel]
-        band = np.where(w > 0.98, 1, np.where(w < 1.02 * lo_w, -1, 0))
+        band = np.where(w > 1 - WIDTH_TOL, 1, np.where(w < (1 + WIDTH_TOL) * lo_w, -1, 0))
         visits.append(int(np.count_nonzero(np.diff(band[band != 0]))))
     both = min(visits) >= 4
     claims.append(Claim(
@@ -337,10 +483,13 @@ def full_plots(settings: Settings) -> list[FigureResult]:
         f"({visits[0]} switches), gel 2 {full.width[:, 1].min():.3f}.."
         f"{full.width[:, 1].max():.3f} ({visits[1]} switches) in {duration:g} tau",
         "reproduced" if both else "differs",
-        f"free gels (m = 0) between a0 and a0/Phi_inf = {lo_w:g}" if both else
-        f"a gel reaches both free widths fewer than 4 times ({min(visits)})",
+        f"free gels (m = {sc.m:g}, E = {sc.E:g}) between a0 and a0/Phi_inf = {lo_w:g}"
+        if both else f"a gel reaches both free widths fewer than 4 times ({min(visits)})",
         float(min(visits)),
-        tolerance="each gel within 2 % of a0 and of a0/Phi_inf, at least 4 times"))
+        tolerance=f"each gel within {_tol(WIDTH_TOL)} of a0 and of a0/Phi_inf "
+                  f"({_tol(WIDTH_TOL / (1 - lo_w))} of the width axis, inside the 5 % a "
+                  "curve is read to on a figure) at least 4 times (two shrink-reswell "
+                  "cycles)"))
     T, spread = _period_and_spread(full.t, full.width[:, 0], settle)
     claims.append(Claim(
         "fig. 2, §II.B", "it is clear from figure 2 ... that at least near-periodic solutions "
@@ -392,8 +541,7 @@ def full_plots(settings: Settings) -> list[FigureResult]:
     # --- compare_full_model
     claims = []
     ratio = cmp.reduced_period / cmp.full_period
-    red_sc = as_reduced(sc, storage=True, Q=40.0)
-    red = channel_for(red_sc, "reduced").transmit(StrainSchedule.constant(0.0, duration))
+    red = runs["storage"]
     T_sto, _ = steady_period(red.t, red.width[:, 0], settle)
     sto_verdict, sto_detail = relative_verdict(T_sto, cmp.full_period, 0.10)
     if abs(ratio - 1) <= 0.05:
@@ -418,35 +566,18 @@ def full_plots(settings: Settings) -> list[FigureResult]:
         f"{cmp.full_period:.4g}", sto_verdict, sto_detail, T_sto / cmp.full_period,
         tolerance="10 %: Da = 1 is not small, so the gels lag their equilibrium",
         source="hgchan"))
-    # transients: how long each model takes to reach its settled period
-    trans = {}
-    for name, (tt, yy) in {"full": (full.t, full.extra["Y_walls"][:, 1]),
-                           "reduced": (cmp.reduced.t, cmp.reduced.Y[:, 1]),
-                           "storage": (red.t, red.Y[:, 1])}.items():
-        from hgchan.receiver import find_upward_crossings
-
-        c = find_upward_crossings(tt, yy)
-        d = np.diff(c)
-        Ts = float(np.median(d[c[1:] >= settle])) if np.any(c[1:] >= settle) else math.nan
-        first = float(d[0] / Ts - 1) if d.size and Ts > 0 else math.nan
-        trans[name] = {"first_period_excess": first, "first_crossing": float(c[0])
-                       if c.size else math.nan, "settled_period": Ts}
-    ft, st_ = trans["full"]["first_period_excess"], trans["storage"]["first_period_excess"]
-    differ = math.isfinite(ft) and math.isfinite(st_) and abs(ft - st_) > 0.1
-    claims.append(Claim(
-        "fig. compare_full_model", "but the transient behaviour differs significantly owing "
-        "to reconfiguration of the gel, not captured in the reduced model",
-        f"first period over the settled one - 1: full {ft:+.2f}, reduced with storage "
-        f"{st_:+.2f}, reduced (Q = 40) {trans['reduced']['first_period_excess']:+.2f}; first "
-        f"crossing at tau {trans['full']['first_crossing']:.4g} (full), "
-        f"{trans['storage']['first_crossing']:.4g} (storage)",
-        "reproduced" if differ else "differs",
-        "the transients differ" if differ else "the first periods agree within 0.1 of a "
-        "period: no significant difference in the transient", ft - st_, values=trans,
-        tolerance="0.1 of a period between the first periods (the models compared at "
-                  "matching settled periods: with storage)"))
-    fit = fit_reduced(sc, cmp.full_period, strain=0.0, full_trace=full,
-                      duration=max(6 * cmp.full_period, 300.0) if settings.quick else None)
+    # transients: how long each model takes to settle onto its limit cycle, from the
+    # located reswelling of each gel (the width is what reconfigures)
+    lo_w = 1.0 / sc.Phi_inf
+    widths = {"full": (full.t, full.width),
+              "reduced (Q = 40)": (cmp.reduced.t, cmp.reduced.width),
+              "reduced with storage": (red.t, red.width)}
+    level = 0.5 * (1.0 + lo_w)
+    transient = transient_row(widths, level)
+    claims.append(transient)
+    reswell = {name: downward_crossings(t, -w[:, 1], -level)
+               for name, (t, w) in widths.items()}
+    fit = runs["fit"]
     claims.append(Claim(
         "fig. compare_full_model (fit)", "reduced model fitted to the full period (hgchan "
         "compare --fit)", f"{fit.Q_message}; rate multiplier {fit.rate_scale:.4g}; then Y2 "
@@ -462,7 +593,8 @@ def full_plots(settings: Settings) -> list[FigureResult]:
                             "t_sto": red.t, "Y_sto": red.Y[:, 1],
                             "periods": {"full": cmp.full_period,
                                         "reduced": cmp.reduced_period,
-                                        "storage": T_sto}})
+                                        "storage": T_sto},
+                            "reswell": reswell, "settling": transient.values})
 
     # --- supplement full_plot: X-Y at three points per gel and mid-water
     n = settings.cells
@@ -500,9 +632,11 @@ def full_plots(settings: Settings) -> list[FigureResult]:
         Claim("supp. fig. full_plot (hgchan)", "one period shared by the seven points (the "
               "gels lock)", "periods " + ", ".join(f"{p:.4g}" for p in periods.values()),
               "reproduced" if max(periods.values()) / min(periods.values()) - 1 < 0.01
-              else "differs", "from the 400 snapshots of the run",
+              else "differs", f"from the {len(snaps)} snapshots of the run",
               max(periods.values()) / min(periods.values()) - 1,
-              tolerance="1 % (the snapshots are duration/400 apart)", source="hgchan")]
+              tolerance=f"1 % (the snapshots are {duration / max(1, len(snaps)):.3g} tau "
+                        f"apart, {duration / max(1, len(snaps)) / T:.2g} of a period)",
+              source="hgchan")]
     s = lines["spectrum"]
     full_plot = FigureResult("supp_full_plot", "Supplement full_plot: phase planes of the "
                              "full model", claims, {"series": series, "t": full.t,
@@ -541,7 +675,7 @@ def vary_q(settings: Settings) -> FigureResult:
         f"the periods differ by {100 * abs(r0 - 1):.3g} %", r0,
         tolerance="differ by more than 1 % (the figure's resolution)")]
     locked = [(q, a / b) for q, a, b in rows[1:] if math.isfinite(a / b) and a / b > 1.5
-              and abs(a / b - round(a / b)) < 0.02]
+              and abs(a / b - round(a / b)) < LOCK_TOL]
     claims.append(Claim(
         "fig. vary_q", "As the strength of coupling increases, the periods synchronise as "
         "integer multiples of each other",
@@ -550,7 +684,7 @@ def vary_q(settings: Settings) -> FigureResult:
             f"{a / b:.3f} at Q = {q:g}" for q, a, b in rows[1:]),
         "reproduced" if locked else "differs",
         f"{len(locked)} grid point(s) locked at an integer n >= 2", locked[0][1] if locked
-        else None, tolerance="|T1/T2 - n| < 0.02 for an integer n >= 2"))
+        else None, tolerance=LOCK_TEXT))
     qb, T1b, T2b = rows[-1]
     between = min(T1_0, T2_0) < T1b < max(T1_0, T2_0)
     eq = abs(T1b / T2b - 1) < 1e-3
@@ -561,7 +695,8 @@ def vary_q(settings: Settings) -> FigureResult:
         f"natural periods {min(T1_0, T2_0):.4g}..{max(T1_0, T2_0):.4g}; the shared period "
         f"{'lies' if between else 'does not lie'} between them, T1/T2 - 1 = "
         f"{T1b / T2b - 1:.1e}", T1b,
-        tolerance="T1 = T2 within 1e-3 and strictly between the Q = 0 periods"))
+        tolerance="T1 = T2 within 1e-3 (the located crossings' accuracy) and strictly "
+                  "between the Q = 0 periods"))
     T = strong_coupling_period(sc.E, A=sc.A, B=sc.B, Y_star=sc.Y_star, Phi_inf=sc.Phi_inf,
                                m=sc.m)
     phi_lo, phi_hi = (compressed_polymer_fraction(sc.E, p0, sc.m) for p0 in (1.0, sc.Phi_inf))
@@ -625,7 +760,8 @@ def send_signal(settings: Settings) -> FigureResult:
     T_full = strong_coupling_period(0.0, A=sc.A, B=sc.B, Y_star=sc.Y_star,
                                     Phi_inf=sc.Phi_inf, m=sc.m, weighting="storage",
                                     ell=sc.ell)
-    dtau = float(math.ceil(3 * T_full / 100) * 100)
+    per_symbol = 3  # whole periods per symbol, so that each window settles and measures
+    dtau = float(math.ceil(per_symbol * T_full / 100) * 100)
     slow_pr = load_protocol("paper-ternary", {"dtau": dtau})
     long = send("PRR", full_sc, slow_pr, model="full", decoder="formula-storage", **opts)
     # the full model's period at E = 0, measured in the long run's E = 0 windows
@@ -655,19 +791,29 @@ def send_signal(settings: Settings) -> FigureResult:
                                      "full_period_formula": T_full},
         tolerance="'accurate prediction': no symbol error"))
     claims.append(Claim(
-        "fig. send_signal (hgchan)", f"full model at the dtau it needs (3 storage-weighted "
-        f"periods: dtau = {dtau:g}), formula-storage decoder",
+        "fig. send_signal (hgchan)", f"full model at the dtau it needs ({per_symbol} "
+        f"storage-weighted periods: dtau = {dtau:g}), formula-storage decoder",
         f"{long.text} -> {long.decoded_text}, {long.symbol_errors}/{len(long.sent_symbols)} "
         "symbol errors", "reproduced" if long.symbol_errors == 0 else "differs",
         "the paper's groups decode when each symbol holds full periods"
-        if long.symbol_errors == 0 else "symbols lost even at three periods per symbol",
+        if long.symbol_errors == 0 else f"symbols lost even at {per_symbol} periods per symbol",
         float(long.symbol_errors), tolerance="no symbol error", source="hgchan"))
+    from hgchan.decoder import make_decoder
+
     data = {}
-    for key, tx in (("reduced", red), ("full_250", at250), ("full_long", long)):
+    for key, tx, decoder, scene, protocol in (
+            ("reduced", red, "formula", sc, pr), ("full_250", at250, "formula", full_sc, pr),
+            ("full_long", long, "formula-storage", full_sc, slow_pr)):
+        # the period each window measured against the decoder's formula at the level sent
+        formula = make_decoder(decoder, scene, protocol).period_of_strain
+        sent = [float(levels[k]) for k in tx.sent_symbols]
         data[key] = {"t": tx.trace.t, "width": tx.trace.receiver_width,
                      "switch_times": np.asarray(tx.schedule.switch_times),
                      "levels": np.asarray(tx.schedule.levels),
-                     "estimate": np.asarray(tx.decoded.strain), "dtau": tx.protocol.dtau}
+                     "estimate": np.asarray(tx.decoded.strain), "dtau": tx.protocol.dtau,
+                     "periods": np.asarray(tx.decoded.periods, dtype=float),
+                     "sent": np.asarray(sent), "decoder": decoder,
+                     "formula": {float(e): float(formula(float(e))) for e in levels}}
     return FigureResult("send_signal", "send_signal: PRR through the reduced and the full "
                         "model", claims, data)
 
@@ -751,17 +897,57 @@ def phase_plot(settings: Settings) -> FigureResult:
                          "cycle": (X, Y), "cycle_B": Bb})
 
 
+SYNC_EXPONENT = 0.5
+"""The gap X1 - X2 must fall at least as Q^-1/2 over the largest couplings: on the
+synchronised manifold it is O(1/Q) (the coupling 2Q(X1 - X2) balances the rate difference
+of order one), so half that exponent."""
+
+
+def single_oscillator_row(rows: list[tuple], sync: dict[float, float]) -> Claim:
+    """chaos_plot's "at large Q, a single oscillator with X1 = X2 and Y1 = Y2": one shared
+    period at the largest Q (T1 = T2 within 1e-3), and the largest gap between the gels
+    (relative to gel 1's swing, from ``sync``) falling toward zero: its exponent over the
+    two largest Q at least :data:`SYNC_EXPONENT`."""
+    claim = ("At large Q, the system functions as a single oscillator with X1 = X2 and "
+             "Y1 = Y2")
+    tolerance = (f"T1 = T2 within 1e-3 (the located crossings' accuracy); the gap falling "
+                 f"at least as Q^-{SYNC_EXPONENT:g} over the two largest Q (it is O(1/Q) on "
+                 "the synchronised manifold)")
+    q, T1, T2 = rows[-1][:3]
+    if not math.isfinite(T1 / T2):
+        return Claim("supp. fig. chaos_plot", claim, f"Q = {q:g}: no oscillation", "differs",
+                     "the oscillation has died at the largest Q", tolerance=tolerance)
+    q0 = rows[-2][0]
+    g0, g1 = sync.get(q0, math.nan), sync.get(q, math.nan)
+    p = (-math.log(g1 / g0) / math.log(q / q0) if g0 > 0 and g1 > 0 and q > q0 > 0
+         else math.nan)
+    shared = abs(T1 / T2 - 1) < 1e-3
+    falling = math.isfinite(p) and p >= SYNC_EXPONENT
+    gaps = ", ".join(f"{100 * g:.2g} % at Q = {x:g}" for x, g in sync.items() if x >= 1)
+    return Claim(
+        "supp. fig. chaos_plot", claim,
+        f"Q = {q:g}: T1 = {T1:.4g}, T2 = {T2:.4g}; largest |X1 - X2|, |Y1 - Y2| over gel 1's "
+        f"swing: {gaps}", "reproduced" if shared and falling else "differs",
+        (f"T1/T2 - 1 = {T1 / T2 - 1:.1e}; the gap falls as Q^-{p:.2g} from Q = {q0:g} to "
+         f"{q:g} (at Q = {q:g} still {100 * g1:.2g} % of the swing: X1 = X2 only as "
+         "Q -> infinity)") if shared and falling else
+        (f"T1/T2 - 1 = {T1 / T2 - 1:.1e}" if not shared else
+         f"the gap does not fall toward zero (exponent {p:.2g} from Q = {q0:g} to {q:g})"),
+        T1 / T2, {"Q": list(sync), "gap": list(sync.values()), "exponent": p},
+        tolerance=tolerance)
+
+
 def chaos_plot(settings: Settings) -> FigureResult:
     """The supplement's coupled_system (A = 1, B = 3, k = 5) as Q grows, with the PSD."""
     from hgchan.analysis.oscillators import (coupled_system_scene, measure_periods,
                                              simulate_state, welch_psd)
 
     k = 5.0
-    qs = [0.0, 0.1, 0.5, 2.0, 10.0] if settings.quick else [0.0, 0.05, 0.1, 0.2, 0.5, 1.0,
-                                                             2.0, 5.0, 10.0]
+    qs = [0.0, 0.1, 0.5, 2.0, 10.0, 30.0] if settings.quick else [
+        0.0, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 100.0]
     duration = settings.n(300, 1000)
     settle = duration / 2
-    rows, traces, spectra = [], {}, {}
+    rows, traces, spectra, sync = [], {}, {}, {}
     for q in qs:
         tr = simulate_state(coupled_system_scene(1.0, 3.0, k, q), duration)
         T1, T2, *_ = measure_periods(tr.t, tr.Y, settle)
@@ -777,6 +963,10 @@ def chaos_plot(settings: Settings) -> FigureResult:
                 off = len(ls["other"]) if ls["conclusive"] else math.nan
         rows.append((q, T1, T2, broad, off))
         traces[q] = (tr.t, tr.X, tr.Y)
+        # how far the gels are from X1 = X2, Y1 = Y2: the largest gap over the settled
+        # record, relative to gel 1's swing
+        sync[q] = max(float(np.max(np.abs(V[late, 0] - V[late, 1])) / np.ptp(V[late, 0]))
+                      if np.ptp(V[late, 0]) > 0 else math.nan for V in (tr.X, tr.Y))
     r0 = rows[0][1] / rows[0][2]
     claims = [Claim(
         "supp. fig. chaos_plot", "When Q = 0 the two oscillators behave independently as "
@@ -787,7 +977,7 @@ def chaos_plot(settings: Settings) -> FigureResult:
         tolerance="T1/T2 = k to 1e-3 (a rate only rescales time; crossing interpolation)")]
     middle = [(q, T1 / T2, b) for q, T1, T2, b, _ in rows[1:-1]]
     integer = [(q, r) for q, r, _ in middle if math.isfinite(r) and r > 1.5
-               and abs(r - round(r)) < 0.02]
+               and abs(r - round(r)) < LOCK_TOL]
     unlocked = [(q, r) for q, r, _ in middle if math.isfinite(r) and r > 1.5]
     claims.append(Claim(
         "supp. fig. chaos_plot", "As Q is increased, there is apparent quasiperiodicity for "
@@ -799,7 +989,7 @@ def chaos_plot(settings: Settings) -> FigureResult:
              f": T1/T2 runs from {max(r for _, r in unlocked):.3f} to "
              f"{min(r for _, r in unlocked):.3f} over Q = {unlocked[0][0]:g}.."
              f"{unlocked[-1][0]:g} before the periods equalise" if unlocked else "")),
-        float(len(integer)), tolerance="|T1/T2 - n| < 0.02 for an integer n >= 2"))
+        float(len(integer)), tolerance=LOCK_TEXT))
     broad = [(q, b, o) for q, _, _, b, o in rows[1:-1] if math.isfinite(b)]
     worst = max(broad, key=lambda x: x[1]) if broad else (math.nan, math.nan, math.nan)
     chaotic = math.isfinite(worst[1]) and worst[1] > 0.05
@@ -826,20 +1016,11 @@ def chaos_plot(settings: Settings) -> FigureResult:
         worst[1], {"Q": [q for q, _, _ in broad], "broadband": [b for _, b, _ in broad],
                    "other_lines": [o for _, _, o in broad]},
         tolerance="quasi-periodic: a line (above 1e-3 of the strongest) more than one bin "
-                  "off every harmonic of 1/T1; a continuum: over 5 % of the power farther "
-                  "than 3 bins from the 20 strongest lines"))
-    q, T1, T2, _, _ = rows[-1]
-    if math.isfinite(T1 / T2):
-        claims.append(Claim(
-            "supp. fig. chaos_plot", "At large Q, the system functions as a single "
-            "oscillator with X1 = X2 and Y1 = Y2", f"Q = {q:g}: T1 = {T1:.4g}, T2 = "
-            f"{T2:.4g}", "reproduced" if abs(T1 / T2 - 1) < 1e-3 else "differs",
-            f"T1/T2 - 1 = {T1 / T2 - 1:.1e}", T1 / T2, tolerance="T1 = T2 within 1e-3"))
-    else:
-        claims.append(Claim(
-            "supp. fig. chaos_plot", "At large Q, the system functions as a single "
-            "oscillator with X1 = X2 and Y1 = Y2", f"Q = {q:g}: no oscillation", "differs",
-            "the oscillation has died at the largest Q", tolerance="T1 = T2 within 1e-3"))
+                  "off every harmonic of 1/T1 (the spectrum's resolution); a continuum: over "
+                  "5 % of the power farther than 3 bins from the 20 strongest lines (hgchan's "
+                  "threshold: the paper gives no measure of chaos; the limit cycle at Q = 0 "
+                  f"has {rows[0][3]:.2g} there)"))
+    claims.append(single_oscillator_row(rows, sync))
     return FigureResult("supp_chaos_plot", "Supplement chaos_plot: coupled_system, A = 1, "
                         "B = 3, k = 5", claims,
                         {"rows": rows, "traces": traces, "spectra": spectra})
@@ -1079,10 +1260,19 @@ def t1_t2_plot(settings: Settings) -> FigureResult:
                         claims, {"rows": rows, "death": (lo, hi)})
 
 
+def coupled_system_phi(settings: Settings) -> FigureResult:
+    """The supplement's eq. ``coupled_system_phi`` at strong coupling
+    (:mod:`hgchan.analysis.paper.coupled_phi`)."""
+    from hgchan.analysis.paper.coupled_phi import coupled_system_phi as run
+
+    return run(settings)
+
+
 RUNNERS: dict[str, Callable[[Settings], Any]] = {
     "equations": equations, "full_plots": full_plots, "vary_q": vary_q,
     "send_signal": send_signal, "phase_plot": phase_plot, "chaos_plot": chaos_plot,
-    "t1_t2_plot": t1_t2_plot, "approx_compare": approx_compare}
+    "t1_t2_plot": t1_t2_plot, "approx_compare": approx_compare,
+    "coupled_system_phi": coupled_system_phi}
 """Every runner, by name (``full_plots`` returns three figures)."""
 
 
