@@ -101,3 +101,19 @@ def test_each_batch_of_a_noisy_point_draws_its_own_noise(monkeypatch):
                          parse_axes(["Q=40"]), symbols=20, batch=10)
     assert all(r["noise_seeds"] == 0 for r in run_point(quiet, {"Q": 40.0}).values())
     assert seen == [0, 0]
+
+
+def test_noise_axes_set_the_scene_fields_and_zero_is_allowed():
+    from hgchan.network.sweep import network_at
+
+    grid = parse_axes(["measurement_noise=0,0.05", "chemical_noise=0.01"])
+    assert grid == {"measurement_noise": (0.0, 0.05), "chemical_noise": (0.01,)}
+    net = network_at(load_network("chain-3"), {"measurement_noise": 0.05,
+                                               "chemical_noise": 0.01})
+    assert net.physics.measurement_noise == 0.05 and net.physics.chemical_noise == 0.01
+    with pytest.raises(InputError) as info:
+        parse_axes(["chemical_noise=-0.1"])
+    assert info.value.field == "grid.chemical_noise"
+    with pytest.raises(InputError) as info:
+        parse_axes(["Q=0"])  # a coupling stays positive
+    assert info.value.field == "grid.Q"

@@ -289,7 +289,8 @@ def sweep(
                                       help="Results file (created; a rerun resumes it).")],
     grid: Annotated[Optional[list[str]], typer.Option(
         "--grid", "-g", metavar="KEY=V1,V2",
-        help="An axis: N (row length), Q, gap (rows), dtau; repeatable.")] = None,
+        help="An axis: N (row length), Q, gap (rows), dtau, chemical_noise, "
+             "measurement_noise; repeatable.")] = None,
     scene: NetSceneOpt = DEFAULT_NETWORK,
     protocol: ProtocolOpt = DEFAULT_PROTOCOL,
     set_: SetOpt = None,
@@ -306,8 +307,8 @@ def sweep(
         help="A Dask scheduler (tcp://host:port) computes the points instead.")] = None,
     json_: JsonOpt = False,
 ) -> None:
-    """Symbol error rate per link over a grid of N, Q, gap and dtau, stored in FILE (one row
-    per grid point and gel; rerunning the command skips the finished points)."""
+    """Symbol error rate per link over a grid of N, Q, gap, dtau and noise, stored in FILE
+    (one row per grid point and gel; rerunning the command skips the finished points)."""
     from hgchan.network.scene import load_network
     from hgchan.network.sweep import NetworkSweep, parse_axes, run_sweep, sweep_table
     from hgchan.protocols import load_protocol

@@ -11,7 +11,9 @@ point, so Ctrl-C or ``kill -9`` loses only the point being computed).
 
 Axes: ``N`` (rows only: the row rebuilt with N gels at the scene's first spacing, the sender
 first, the receiver last, passive gels between), ``Q`` (the scene's coupling at the
-reference gap), ``gap`` (rows: every gap), ``dtau`` (the protocol's).
+reference gap), ``gap`` (rows: every gap), ``dtau`` (the protocol's), and the noise fields
+``chemical_noise`` and ``measurement_noise`` (zero allowed; each batch of a noisy point
+draws its own seed).
 """
 
 from __future__ import annotations
@@ -32,7 +34,9 @@ if TYPE_CHECKING:
     from hgchan.network.scene import NetworkScene
     from hgchan.protocols import Protocol
 
-AXES = ("N", "Q", "gap", "dtau")
+AXES = ("N", "Q", "gap", "dtau", "chemical_noise", "measurement_noise")
+#: axes that set a physics field of the scene as it is (validated as that field)
+FIELD_AXES = ("chemical_noise", "measurement_noise")
 #: the largest number of grid points of one network sweep
 MAX_POINTS = 500
 #: the largest symbol budget of one grid point
@@ -46,6 +50,9 @@ def network_at(net: NetworkScene, values: dict[str, Any]) -> NetworkScene:
     data = net.to_dict()
     if "Q" in values:
         data["Q"] = float(values["Q"])
+    for key in FIELD_AXES:
+        if key in values:
+            data[key] = float(values[key])
     if "N" in values or "gap" in values:
         if net.topology != "row":
             raise InputError("grid", "N" if "N" in values else "gap",
@@ -302,7 +309,9 @@ def parse_axes(items: Sequence[str]) -> dict[str, tuple[Any, ...]]:
             values = tuple(cast(v) for v in raw.split(",") if v.strip())
         except ValueError:
             raise InputError(f"grid.{key}", raw, "expected comma-separated numbers") from None
-        if not all(np.isfinite(v) and v > 0 for v in values):
-            raise InputError(f"grid.{key}", raw, "values must be positive and finite")
+        lowest = 0.0 if key in FIELD_AXES else None
+        if not all(np.isfinite(v) and (v >= 0 if lowest == 0.0 else v > 0) for v in values):
+            raise InputError(f"grid.{key}", raw, "values must be finite and "
+                             + ("non-negative" if lowest == 0.0 else "positive"))
         grid[key] = values
     return grid
