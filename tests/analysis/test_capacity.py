@@ -114,3 +114,44 @@ def test_soft_capacity_limits():
     assert none.capacity == pytest.approx(0.0, abs=1e-9)
     with pytest.raises(InputError):
         soft_capacity([1.0, 2.0], [0, 3], 3)
+
+
+def test_soft_histogram_gives_the_gaussian_binary_information():
+    """The fixed-cell histogram (what a sweep cell stores) of the same channel as
+    test_soft_capacity_of_a_gaussian_binary_channel, filled in two halves and merged:
+    its estimate lies in the same band around the quadrature value, and counts add."""
+    from hgchan.analysis.capacity import SoftHistogram
+
+    rng = np.random.default_rng(1)
+    d = 2.0
+    sent = rng.integers(0, 2, 20_000)
+    y = sent * d - d / 2 + rng.normal(size=sent.size)
+    T = np.exp(y)
+    a = SoftHistogram.around([math.exp(-d / 2), math.exp(d / 2)], 2, cells=400)
+    b = SoftHistogram.around([math.exp(-d / 2), math.exp(d / 2)], 2, cells=400)
+    a.add(sent[:7000], T[:7000])
+    b.add(sent[7000:], T[7000:])
+    a.merge(b)
+    assert a.symbols == sent.size
+    assert a.counts.sum(axis=1).tolist() == np.bincount(sent).tolist()
+    out = SoftHistogram.from_record(a.to_record()).capacity(bootstrap=20)
+    true = _gaussian_binary_mi(d)
+    # the histogram spans e^{-1.5}..e^{1.5}: the outer cells take the tails (as the
+    # percentile cells of soft_capacity do), a loss below 0.02 bit
+    assert true - 0.02 <= out.mutual_information <= true + out.bias + 3 * out.std
+    with pytest.raises(InputError):
+        a.merge(SoftHistogram.around([1.0, 2.0], 2, cells=400))
+
+
+def test_soft_histogram_limits():
+    from hgchan.analysis.capacity import SoftHistogram
+
+    rng = np.random.default_rng(2)
+    sent = rng.integers(0, 3, 3000)
+    h = SoftHistogram.around([30.0, 40.0, 50.0], 3)
+    # each level within 0.5 % of its period: far apart on cells 0.25 % wide in log T
+    h.add(sent, np.array([30.0, 40.0, 50.0])[sent] * (1 + 0.005 * rng.random(sent.size)))
+    assert h.capacity().capacity == pytest.approx(math.log2(3), abs=1e-6)
+    none = SoftHistogram.around([30.0, 40.0, 50.0], 3)
+    none.add(sent, np.full(sent.size, np.nan))  # no period at all: nothing carried
+    assert none.capacity().capacity == pytest.approx(0.0, abs=1e-9)

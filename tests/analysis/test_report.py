@@ -131,3 +131,83 @@ def test_cli_report_has_a_receiver_column(tmp_path):
     assert "receiver" in lines[2] and "decoder formula, sync known" in result.stdout
     row = next(line for line in lines if "crossing-times" in line)
     assert "│   60 │ 4000 │" in row
+
+
+# ------------------------------------------------- flags, soft capacity, tail (schema 5)
+
+def test_viterbi_tail_slot_is_counted_below_two_periods(tmp_path):
+    """viterbi sends its preamble (the de Bruijn sequence of order 2 over 3 levels twice:
+    20 slots) with every message, and one tail slot when dtau is below two
+    strong-coupling periods of the lowest level (2 x 52.2 = 104 tau for
+    paper-send-signal: formula period at E = 0): at dtau 60, 21 extra slots per message
+    of 50 symbols; at 120 only the 20 of the preamble."""
+    settings = SweepSettings(decoder="viterbi", receiver="crossing-times", batch=BATCH)
+    counts = {k: v for k, v in COUNTS.items() if k[0] == "crossing-times"}
+    with _store(tmp_path / "v.sqlite", settings, counts) as store:
+        rep = build_report(store, "run", target_ser=1e-3)
+        cells = {c["dtau"]: c for c in rep.cells}
+    (row,) = rep.rows
+    assert row.dtau == 60.0 and (row.preamble_slots, row.tail_slots) == (20, 1)
+    assert row.slot == pytest.approx(60.0 * (1 + 21 * 80 / 4000))
+    assert row.bit_rate == pytest.approx(math.log2(3) / (60.0 * (1 + 21 * 80 / 4000)))
+    assert cells[120.0]["slot"] == pytest.approx(120.0 * (1 + 20 * 100 / 5000))
+
+
+def _flagged_record(errors: int, symbols: int, flags: tuple, soft) -> dict:
+    rec = _record(errors, symbols)
+    rec.update(zip(("flag_windows", "flagged", "unflagged_errors", "flagged_right"), flags))
+    rec["soft"] = soft
+    return rec
+
+
+def test_report_shows_flag_shares_and_soft_capacity(tmp_path):
+    """A cell of 3000 symbols, 30 wrong: 27 of them flagged (3 unflagged: 10 %), 60
+    flagged windows of which 33 right (55 %); its soft histogram holds every level on a
+    cell of its own, so the soft capacity is log2 3 exactly (Blahut-Arimoto of the
+    identity)."""
+    from hgchan.analysis.capacity import SoftHistogram
+
+    soft = SoftHistogram.around([30.0, 40.0, 50.0], 3)
+    soft.add([0] * 1000 + [1] * 1000 + [2] * 1000, [50.0] * 1000 + [40.0] * 1000
+             + [30.0] * 1000)
+    counts = {("crossing-times", 60.0): (30, 3000)}
+    with _store(tmp_path / "f.sqlite", SweepSettings(), {}) as store:
+        params = {"receiver": "crossing-times", "dtau": 60.0}
+        store.write_cell("run", repr(params), params, _flagged_record(
+            *counts[("crossing-times", 60.0)], (3000, 60, 3, 33), soft.to_record()))
+        rep = build_report(store, "run", target_ser=0.5)
+    (row,) = rep.rows
+    assert (row.flag_windows, row.unflagged_errors, row.flagged_right) == (3000, 3, 33)
+    assert row.unflagged_error_share == pytest.approx(3 / 30)
+    assert row.flagged_right_share == pytest.approx(33 / 60)
+    assert row.soft_capacity == pytest.approx(math.log2(3), abs=1e-6)
+    assert row.soft_capacity_rate == pytest.approx(math.log2(3) / 60.0, abs=1e-6)
+    result = CliRunner().invoke(app, ["report", str(tmp_path / "f.sqlite"),
+                                      "--target-ser", "0.5"])
+    assert result.exit_code == 0, result.output
+    line = next(x for x in result.stdout.splitlines() if "crossing-times" in x)
+    assert "3 (10 %)" in line and "33 (55 %)" in line and "1.585" in line
+
+
+def test_a_file_before_schema_5_reports_with_dashes(tmp_path):
+    """An old results file (cells without the flag and soft columns, user_version 4)
+    reports; the new columns are '-'."""
+    import sqlite3
+
+    path = tmp_path / "old.sqlite"
+    with _store(path, SweepSettings(), COUNTS):
+        pass
+    with sqlite3.connect(path) as conn:
+        for col in ("flag_windows", "flagged", "unflagged_errors", "flagged_right",
+                    "soft_json"):
+            conn.execute(f"ALTER TABLE cells DROP COLUMN {col}")
+        conn.execute("PRAGMA user_version = 4")
+    with ResultStore(path, create=False) as store:
+        rep = build_report(store, "run", target_ser=1e-3)
+    row = next(r for r in rep.rows if r.group["receiver"] == "crossing-times")
+    assert row.dtau == 60.0
+    assert row.unflagged_errors is None and row.soft_capacity is None
+    result = CliRunner().invoke(app, ["report", str(path), "--target-ser", "1e-3"])
+    assert result.exit_code == 0, result.output
+    line = next(x for x in result.stdout.splitlines() if "crossing-times" in x)
+    assert line.replace(" ", "").endswith("│-│-│-│-│")  # the four new columns

@@ -444,3 +444,43 @@ def test_cli_compare_protocols():
     assert cal["tau_per_char"] > 750                         # the preamble costs time
     assert paper["info_rate"] == pytest.approx(math.log2(27) / 750)
     assert rep3["cer"] == 0
+
+
+# ------------------------------------------------------ flag counts and soft output per cell
+
+def _soft_rows(rec: dict) -> list[int]:
+    return np.asarray(rec["soft"]["counts"]).sum(axis=1).tolist()
+
+
+def test_cells_store_flag_counts_and_the_soft_histogram():
+    """Per-message path (crossing-times): every window judged; the flag counts agree with
+    the error count of the confusion matrix (errors = wrong unflagged + wrong flagged,
+    wrong flagged = flagged - flagged right), and the soft histogram holds one count per
+    window in the row of its sent level. Batch path (zero-crossing/formula): no window
+    status, so no flags, but the periods are counted all the same."""
+    settings = SweepSettings(max_symbols=20, batch=10, receiver="crossing-times")
+    (task,) = cell_tasks(SCENE, PROTOCOL, parse_grid(["dtau=60"]), settings)
+    rec = run_cell(task)
+    assert rec["flag_windows"] == rec["symbols"] == 20
+    assert rec["errors"] == rec["unflagged_errors"] + rec["flagged"] - rec["flagged_right"]
+    assert _soft_rows(rec) == np.asarray(rec["confusion"]).sum(axis=1).tolist()
+    (task,) = cell_tasks(SCENE, PROTOCOL, parse_grid(["dtau=120"]), SETTINGS)
+    batch = run_cell(task)
+    assert batch["flag_windows"] is None and batch["flagged"] is None
+    assert _soft_rows(batch) == np.asarray(batch["confusion"]).sum(axis=1).tolist()
+
+
+def test_chunked_cell_adds_the_flag_and_soft_counts_of_its_chunks():
+    from dataclasses import replace
+
+    from hgchan.analysis.sweep import FLAG_FIELDS, merge_chunks
+
+    settings = SweepSettings(max_symbols=20, batch=10, chunk_symbols=10,
+                             receiver="crossing-times")
+    (task,) = cell_tasks(SCENE, PROTOCOL, parse_grid(["dtau=60"]), settings)
+    parts = [run_cell(replace(task, chunk=k)) for k in range(2)]
+    merged = merge_chunks(task, parts)
+    flags = np.sum([p["partial"]["flags"] for p in parts], axis=0)
+    assert [merged[k] for k in FLAG_FIELDS] == flags.tolist() and flags[0] == 20
+    total = sum(np.asarray(p["partial"]["soft"]["counts"]) for p in parts)
+    assert np.array_equal(np.asarray(merged["soft"]["counts"]), total)

@@ -33,7 +33,7 @@ import pytest
 
 from hgchan.analysis.report import build_report
 from hgchan.plotting.sweep import write_plots
-from hgchan.analysis.store import ResultStore
+from hgchan.analysis.store import SCHEMA_VERSION, ResultStore
 from hgchan.analysis.sweep import SweepSettings, parse_grid, run_sweep
 from hgchan.errors import InputError
 from hgchan.link import send_symbols
@@ -208,7 +208,7 @@ def test_a_file_without_the_samples_table_still_reports(tmp_path):
     assert written and not [p for p in written if p.name.startswith(CELL_PNG)]
     with ResultStore(path) as store:                        # a sweep opening it adds it
         assert "samples" in store._columns()
-        assert store._conn.execute("PRAGMA user_version").fetchone()[0] == 4
+        assert store._conn.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION
 
 
 def test_the_per_message_path_keeps_the_same_sample(tmp_path):

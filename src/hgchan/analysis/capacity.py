@@ -46,8 +46,8 @@ import numpy as np
 
 from hgchan.errors import InputError
 
-__all__ = ["Capacity", "SoftCapacity", "blahut_arimoto", "mutual_information",
-           "soft_capacity", "transition_matrix"]
+__all__ = ["Capacity", "SoftCapacity", "SoftHistogram", "blahut_arimoto",
+           "mutual_information", "soft_capacity", "transition_matrix"]
 
 
 @dataclass(frozen=True)
@@ -156,6 +156,34 @@ def _soft_counts(cells: np.ndarray, sent: np.ndarray, radix: int, n_cells: int
     return counts
 
 
+def _default_bins(n: int) -> int:
+    return int(np.clip(int(np.sqrt(n)), 8, 64))
+
+
+def _capacity_of_cells(cells: np.ndarray, sent: np.ndarray, radix: int, n_cells: int,
+                       bootstrap: int, seed: int) -> tuple[float, float, float, int]:
+    """Capacity, uniform-input MI, bootstrap std and occupied cells of the quantised
+    channel ``sent[k] -> cells[k]`` (one window each)."""
+    n = cells.size
+
+    def estimate(idx: np.ndarray) -> tuple[float, float]:
+        W = transition_matrix(_soft_counts(cells[idx], sent[idx], radix, n_cells))
+        mi = mutual_information(W) if W.shape[0] == radix else float("nan")
+        return blahut_arimoto(W, tol=1e-7).capacity, mi
+
+    cap, mi = estimate(np.arange(n))
+    rng = np.random.default_rng(seed)
+    boot = [estimate(rng.integers(0, n, n))[0] for _ in range(int(bootstrap))]
+    std = float(np.std(boot, ddof=1)) if len(boot) > 1 else float("nan")
+    return cap, mi, std, int(np.unique(cells).size)
+
+
+def _soft_result(cap: float, mi: float, std: float, occupied: int, radix: int, bins: int,
+                 n: int) -> SoftCapacity:
+    bias = (radix - 1) * max(occupied - 1, 0) / (2.0 * n * np.log(2.0))
+    return SoftCapacity(float(cap), float(mi), std, float(bias), bins, n)
+
+
 def soft_capacity(output: Any, sent: Any, radix: int, *, bins: int | None = None,
                   log: bool = True, bootstrap: int = 50, seed: int = 0) -> SoftCapacity:
     r"""Capacity of the channel from sent level ``sent[k]`` to continuous ``output[k]``
@@ -168,7 +196,7 @@ def soft_capacity(output: Any, sent: Any, radix: int, *, bins: int | None = None
     if np.any((sent < 0) | (sent >= radix)):
         raise InputError("sent", sent.tolist()[:10], f"must lie in [0, {radix})")
     n = x.size
-    B = int(np.clip(int(np.sqrt(n)), 8, 64)) if bins is None else int(bins)
+    B = _default_bins(n) if bins is None else int(bins)
     if B < 1:
         raise InputError("bins", bins, "must be a positive integer")
     ok = np.isfinite(x) & ((x > 0) if log else True)
@@ -178,16 +206,99 @@ def soft_capacity(output: Any, sent: Any, radix: int, *, bins: int | None = None
         lo, hi = np.percentile(v, [0.5, 99.5])
         inner = np.linspace(lo, hi, B + 1)[1:-1] if hi > lo else np.empty(0)
         cells[ok] = np.searchsorted(inner, v, side="right")
+    return _soft_result(*_capacity_of_cells(cells, sent, radix, B + 1, bootstrap, seed),
+                        radix, B, n)
 
-    def estimate(idx: np.ndarray) -> tuple[float, float]:
-        W = transition_matrix(_soft_counts(cells[idx], sent[idx], radix, B + 1))
-        mi = mutual_information(W) if W.shape[0] == radix else float("nan")
-        return blahut_arimoto(W, tol=1e-7).capacity, mi
 
-    cap, mi = estimate(np.arange(n))
-    rng = np.random.default_rng(seed)
-    boot = [estimate(rng.integers(0, n, n))[0] for _ in range(int(bootstrap))]
-    std = float(np.std(boot, ddof=1)) if len(boot) > 1 else float("nan")
-    occupied = int(np.unique(cells).size)
-    bias = (radix - 1) * max(occupied - 1, 0) / (2.0 * n * np.log(2.0))
-    return SoftCapacity(float(cap), float(mi), std, float(bias), B, n)
+@dataclass
+class SoftHistogram:
+    r"""Counts of the window period per sent level on fixed cells, so that the counts of
+    several messages, chunks or processes add up exactly (what a sweep cell stores).
+
+    ``counts[x]`` has ``cells + 3`` entries: below ``lo``, the ``cells`` equal-width
+    cells of :math:`\log T` in ``[lo, hi)``, from ``hi`` up, and the windows without a
+    period. :meth:`capacity` coarsens the occupied part to the cells
+    :func:`soft_capacity` would use (:math:`\sqrt N`, 8 to 64, between the pooled
+    0.5th and 99.5th percentiles, to the resolution of the fine cells), so the two
+    estimates agree up to that resolution.
+    """
+
+    lo: float
+    hi: float
+    counts: np.ndarray
+
+    #: fine cells of a new histogram
+    CELLS = 400
+
+    @classmethod
+    def around(cls, periods: Any, radix: int, cells: int = CELLS) -> SoftHistogram:
+        """An empty histogram over log T within a factor e**0.5 of the expected
+        ``periods`` of the levels (finite, positive ones; 1 to 1000 tau without any)."""
+        T = np.asarray(periods, dtype=float)
+        T = T[np.isfinite(T) & (T > 0)]
+        lo, hi = ((float(np.log(T.min())) - 0.5, float(np.log(T.max())) + 0.5) if T.size
+                  else (0.0, float(np.log(1000.0))))
+        return cls(lo, hi, np.zeros((int(radix), int(cells) + 3), dtype=np.int64))
+
+    @property
+    def cells(self) -> int:
+        return int(self.counts.shape[1]) - 3
+
+    @property
+    def symbols(self) -> int:
+        return int(self.counts.sum())
+
+    def add(self, sent: Any, periods: Any) -> None:
+        """Count windows: sent level and measured period (``nan``: none)."""
+        sent = np.asarray(sent, dtype=int).reshape(-1)
+        T = np.asarray(periods, dtype=float).reshape(-1)
+        if sent.shape != T.shape:
+            raise InputError("periods", T.size, f"must be one per sent symbol ({sent.size})")
+        B = self.cells
+        col = np.full(T.size, B + 2, dtype=int)
+        ok = np.isfinite(T) & (T > 0)
+        v = np.log(T[ok])
+        col[ok] = np.clip(np.floor((v - self.lo) / (self.hi - self.lo) * B).astype(int) + 1,
+                          0, B + 1)
+        np.add.at(self.counts, (sent, col), 1)
+
+    def merge(self, other: SoftHistogram) -> None:
+        if (other.counts.shape != self.counts.shape or other.lo != self.lo
+                or other.hi != self.hi):
+            raise InputError("soft", [other.lo, other.hi, list(other.counts.shape)],
+                             "must have the same cells as the histogram it is added to")
+        self.counts += other.counts
+
+    def to_record(self) -> dict[str, Any]:
+        return {"lo": self.lo, "hi": self.hi, "counts": self.counts.tolist()}
+
+    @classmethod
+    def from_record(cls, record: dict[str, Any]) -> SoftHistogram:
+        return cls(float(record["lo"]), float(record["hi"]),
+                   np.asarray(record["counts"], dtype=np.int64))
+
+    def capacity(self, *, bootstrap: int = 50, seed: int = 0) -> SoftCapacity:
+        """The soft capacity of the counted windows (class docstring); bootstrap by
+        resampling the windows."""
+        radix = self.counts.shape[0]
+        n = self.symbols
+        if n == 0:
+            raise InputError("soft", 0, "has no counted windows")
+        B = _default_bins(n)
+        fine = self.counts[:, :-1].sum(axis=0)  # finite-period cells, pooled
+        finite = int(fine.sum())
+        group = np.zeros(self.cells + 3, dtype=int)
+        group[-1] = B  # no period
+        if finite:
+            cum = np.cumsum(fine)
+            first = int(np.searchsorted(cum, 0.005 * finite, side="right"))
+            last = int(np.searchsorted(cum, 0.995 * finite, side="left"))
+            idx = np.arange(self.cells + 2)
+            span = max(last - first + 1, 1)
+            group[:-1] = np.clip((idx - first) * B // span, 0, B - 1)
+        sent, cell = np.nonzero(self.counts)
+        reps = self.counts[sent, cell]
+        cells = np.repeat(group[cell], reps)
+        sent = np.repeat(sent, reps)
+        return _soft_result(*_capacity_of_cells(cells, sent, radix, B + 1, bootstrap, seed),
+                            radix, B, n)

@@ -9,14 +9,21 @@ Cells of one run are grouped by the values of every grid axis except the *time a
   interval (``criterion = "upper"``: the rate is then supported at 95 % confidence; with
   200 symbols and no errors the Wilson upper end is 1.9e-2, so a target of 1e-2 needs
   about 400 error-free symbols); ``"point"`` uses the estimate;
-- at that dtau: slot ``dtau + guard`` (with a decoder that needs a preamble, or with
-  ``sync = "preamble"``, plus each message's preamble spread over its symbols), symbol rate ``1/slot``, raw bit rate
-  ``log2(M)/slot`` (per tau, and per second given ``t_react``), bits per oscillation period
+- at that dtau: slot ``dtau + guard``, plus each message's preamble (with a decoder that
+  needs one, or with ``sync = "preamble"``) and tail slots (viterbi's termination slot
+  below two periods) spread over its symbols; symbol rate ``1/slot``, raw bit rate
+  ``log2(M)/slot`` (information bits over all slots sent, preamble and tail included) (per tau, and per second given ``t_react``), bits per oscillation period
   ``log2(M) * T/slot`` with ``T`` the mean measured window period of the cell;
 - for every cell: the mutual information :math:`I(X;Y)` of the measured confusion matrix
   with the uniform input the sweep sent, and the capacity of that discrete channel
   (Blahut-Arimoto, :mod:`hgchan.analysis.capacity`; erasures are one more output); the
-  information rates ``I/slot`` and ``C/slot``.
+  information rates ``I/slot`` and ``C/slot``;
+- for every cell stored with them (schema 5): the flag counts
+  (:func:`hgchan.analysis.sweep.flag_summary`: wrong decisions left "ok", flagged windows
+  decided right, and their shares) and the soft-output capacity of sent level to window
+  period (:meth:`hgchan.analysis.capacity.SoftHistogram.capacity`, bits per symbol with a
+  bootstrap std, and per tau of ``slot``); ``None`` in a file written before (and no
+  flags on the batch path, which keeps no window status).
 
 Without a ``dtau`` axis each cell is its own group, judged at the protocol's dtau.
 
@@ -67,6 +74,22 @@ class BandwidthRow:
     info_rate: float | None
     capacity_rate: float | None
     note: str = ""
+    #: windows whose flags were judged, wrong ones left "ok" and their share of the
+    #: wrong ones, flagged ones decided right and their share of the flagged ones
+    #: (:func:`hgchan.analysis.sweep.flag_summary`; ``None``: not judged)
+    flag_windows: int | None = None
+    unflagged_errors: int | None = None
+    unflagged_error_share: float | None = None
+    flagged_right: int | None = None
+    flagged_right_share: float | None = None
+    #: soft-output capacity in bits per symbol, its bootstrap std, and per tau
+    #: (:meth:`hgchan.analysis.capacity.SoftHistogram.capacity`; ``None``: not stored)
+    soft_capacity: float | None = None
+    soft_capacity_std: float | None = None
+    soft_capacity_rate: float | None = None
+    #: preamble and tail slots each message sends (counted in ``slot``)
+    preamble_slots: int | None = None
+    tail_slots: int | None = None
 
 
 @dataclass
@@ -120,31 +143,38 @@ class Report:
                 "rows": [asdict(r) for r in self.rows], "cells": self.cells}
 
 
-_PREAMBLES: dict[str, int] = {}
+_OVERHEADS: dict[str, tuple[int, int]] = {}
 
 
-def _preamble_length(run: dict[str, Any], params: dict[str, Any], decoder: str,
-                     sync: str) -> int:
-    """Symbols of the preamble each message of a cell sends: the decoder's when it needs
-    one or when ``sync = "preamble"`` (as :func:`hgchan.link.send_symbols` sends it), else
-    0."""
+def _overhead_slots(run: dict[str, Any], params: dict[str, Any], decoder: str,
+                    sync: str) -> tuple[int, int]:
+    """Slots each message of a cell sends besides its symbols, as
+    :func:`hgchan.link.send_symbols` sends them: the preamble (the decoder's when it needs
+    one or when ``sync = "preamble"``, else none) and the decoder's tail
+    (:meth:`hgchan.decoder.Decoder.tail_symbols`, e.g. viterbi's termination slot), on the
+    cell's scene and protocol."""
     from hgchan.decoder import make_decoder
     from hgchan.protocols import Protocol
     from hgchan.scenes import Scene
 
-    over = {a["key"]: params[a["name"]] for a in run["grid"]
-            if a["target"] == "protocol" and a["name"] in params}
-    key = repr((run["run_key"], sorted(over.items()), decoder, sync))
-    if key not in _PREAMBLES:
-        protocol = Protocol.model_validate({**run["protocol"], **over})
-        dec = make_decoder(decoder, Scene.model_validate(run["scene"]), protocol)
+    over: dict[str, dict[str, Any]] = {"scene": {}, "protocol": {}}
+    for a in run["grid"]:
+        if a["target"] in over and a["name"] in params:
+            over[a["target"]][a["key"]] = params[a["name"]]
+    key = _canon([run["run_key"], over, decoder, sync])
+    if key not in _OVERHEADS:
+        protocol = Protocol.model_validate({**run["protocol"], **over["protocol"]})
+        scene = Scene.model_validate({**run["scene"], **over["scene"]})
+        dec = make_decoder(decoder, scene, protocol)
         sent = dec.needs_preamble or sync == "preamble"
-        _PREAMBLES[key] = len(dec.preamble_symbols()) if sent else 0
-    return _PREAMBLES[key]
+        _OVERHEADS[key] = (len(dec.preamble_symbols()) if sent else 0,
+                           len(dec.tail_symbols()))
+    return _OVERHEADS[key]
 
 
 def _cell_numbers(cell: dict[str, Any], run: dict[str, Any], ci: str) -> dict[str, Any]:
-    from hgchan.analysis.capacity import blahut_arimoto, mutual_information, transition_matrix
+    from hgchan.analysis.capacity import (SoftHistogram, blahut_arimoto, mutual_information,
+                                          transition_matrix)
     from hgchan.analysis.sweep import summarize_cell
 
     s = summarize_cell(cell, ci)
@@ -163,12 +193,19 @@ def _cell_numbers(cell: dict[str, Any], run: dict[str, Any], ci: str) -> dict[st
         mi = mutual_information(W)
         cap = blahut_arimoto(W).capacity
     slot = dtau + guard
-    n_pre = _preamble_length(run, params, decoder, sync) if cell["symbols"] else 0
-    if n_pre:
-        # every message starts with the preamble: spread its slots over the symbols
-        slot *= 1 + n_pre * cell["messages"] / cell["symbols"]
+    n_pre, n_tail = (_overhead_slots(run, params, decoder, sync) if cell["symbols"]
+                     else (0, 0))
+    if n_pre + n_tail:
+        # every message sends its preamble and tail: spread their slots over the symbols
+        slot *= 1 + (n_pre + n_tail) * cell["messages"] / cell["symbols"]
+    soft = soft_std = math.nan
+    if cell.get("soft") is not None and cell["symbols"]:
+        est = SoftHistogram.from_record(cell["soft"]).capacity(bootstrap=20)
+        soft, soft_std = est.capacity, est.std
     s.update(dtau=dtau, slot=slot, radix=radix, mutual_information=mi, capacity=cap,
-             info_rate=mi / slot, capacity_rate=cap / slot)
+             info_rate=mi / slot, capacity_rate=cap / slot, preamble_slots=n_pre,
+             tail_slots=n_tail, soft_capacity=soft, soft_capacity_std=soft_std,
+             soft_capacity_rate=soft / slot)
     return s
 
 
@@ -251,7 +288,13 @@ def build_report(store: Any, run_key: str | None = None, *, target_ser: float = 
             bits_per_period=rate * T if T else None,
             mutual_information=finite_or_none(best["mutual_information"]),
             capacity=finite_or_none(best["capacity"]), info_rate=finite_or_none(best["info_rate"]),
-            capacity_rate=finite_or_none(best["capacity_rate"])))
+            capacity_rate=finite_or_none(best["capacity_rate"]),
+            **{k: best.get(k) for k in ("flag_windows", "unflagged_errors",
+                                        "unflagged_error_share", "flagged_right",
+                                        "flagged_right_share", "preamble_slots",
+                                        "tail_slots")},
+            **{k: finite_or_none(best[k]) for k in ("soft_capacity", "soft_capacity_std",
+                                                    "soft_capacity_rate")}))
     cell_out = [{k: (finite_or_none(v) if isinstance(v, float) else v) for k, v in c.items()}
                 for c in cells]
     return Report(run, names, time_axis, target_ser, criterion, ci, t_react, rows, cell_out,

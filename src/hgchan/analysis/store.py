@@ -42,6 +42,12 @@ Tables:
     events for the period eye diagram; one row per cell, written in the transaction of the
     cell (of chunk 0). ``report --plot-dir`` draws it. Opening a file of schema 3 for
     writing adds the table; reading one without it gives no samples.
+    Schema 5 adds to ``cells`` the flag counts (``flag_windows`` judged, ``flagged``,
+    ``unflagged_errors``, ``flagged_right``: :class:`hgchan.analysis.sweep.CellTally`) and
+    ``soft_json`` (the window period per sent level on fixed cells:
+    :class:`hgchan.analysis.capacity.SoftHistogram`), all NULL where unknown (the batch
+    path judges no window; a cell written before). Opening an older file for writing
+    adds the columns; reading one without them gives ``None``.
 ``failures``
     cells whose computation raised (the message); they are retried on the next run.
 ``claims``
@@ -79,7 +85,7 @@ __all__ = ["BUSY_TIMEOUT_S", "SCHEMA_VERSION", "ResultStore"]
 
 #: how long a writer waits for another writer's lock before giving up [s]
 BUSY_TIMEOUT_S = 120.0
-SCHEMA_VERSION = 4
+SCHEMA_VERSION = 5
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS runs (
@@ -133,6 +139,11 @@ CREATE TABLE IF NOT EXISTS cells (
     wall_time       REAL NOT NULL,
     finished        TEXT NOT NULL,
     worker          TEXT NOT NULL,
+    flag_windows    INTEGER,
+    flagged         INTEGER,
+    unflagged_errors INTEGER,
+    flagged_right   INTEGER,
+    soft_json       TEXT,
     PRIMARY KEY (run_key, cell_key)
 );
 CREATE TABLE IF NOT EXISTS failures (
@@ -172,7 +183,10 @@ CREATE TABLE IF NOT EXISTS claims (
 """
 
 #: columns added after schema 1, with their types (added to older files on opening)
-_ADDED_COLUMNS = {"invocations": {"proc_start": "TEXT"}}
+_ADDED_COLUMNS = {"invocations": {"proc_start": "TEXT"},
+                  "cells": {"flag_windows": "INTEGER", "flagged": "INTEGER",
+                            "unflagged_errors": "INTEGER", "flagged_right": "INTEGER",
+                            "soft_json": "TEXT"}}
 
 
 def _schema_columns() -> dict[str, list[str]]:
@@ -188,6 +202,8 @@ def _schema_columns() -> dict[str, list[str]]:
 _CELL_COLUMNS = ("symbols", "errors", "erasures", "bit_errors", "bits", "messages",
                  "noise_seeds", "strain_n", "strain_err_mean", "strain_err_std",
                  "mean_period")
+#: cell columns of schema 5, NULL where unknown (a record without them, a file before)
+_CELL_OPTIONAL = ("flag_windows", "flagged", "unflagged_errors", "flagged_right")
 
 
 def claim_key(cell_key: str, chunk: int | None = None) -> str:
@@ -513,12 +529,15 @@ class ResultStore:
                      params: dict[str, Any], record: dict[str, Any]) -> bool:
         ResultStore._insert_sample(c, run_key, cell_key, record)
         values = [record[k] for k in _CELL_COLUMNS]
+        optional = [record.get(k) for k in _CELL_OPTIONAL]
+        soft = record.get("soft")
         cur = c.execute(
             "INSERT OR IGNORE INTO cells (run_key, cell_key, params_json, "
-            + ", ".join(_CELL_COLUMNS)
-            + ", confusion_json, wall_time, finished, worker) VALUES ("
-            + ", ".join("?" * (len(_CELL_COLUMNS) + 7)) + ")",
-            (run_key, cell_key, json.dumps(params), *values,
+            + ", ".join(_CELL_COLUMNS + _CELL_OPTIONAL)
+            + ", soft_json, confusion_json, wall_time, finished, worker) VALUES ("
+            + ", ".join("?" * (len(_CELL_COLUMNS) + len(_CELL_OPTIONAL) + 8)) + ")",
+            (run_key, cell_key, json.dumps(params), *values, *optional,
+             None if soft is None else json.dumps(soft),
              json.dumps(record["confusion"]), float(record["wall_time"]), _now(),
              str(record.get("worker", ""))))
         c.execute("DELETE FROM claims WHERE run_key = ? AND cell_key = ?",
@@ -670,6 +689,10 @@ class ResultStore:
             d = dict(r)
             d["params"] = json.loads(d.pop("params_json"))
             d["confusion"] = json.loads(d.pop("confusion_json"))
+            soft = d.pop("soft_json", None)  # absent before schema 5
+            d["soft"] = None if soft is None else json.loads(soft)
+            for k in _CELL_OPTIONAL:
+                d.setdefault(k, None)
             yield d
 
     def failures(self, run_key: str | None = None) -> list[dict[str, Any]]:

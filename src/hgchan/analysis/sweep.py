@@ -70,6 +70,7 @@ from typing import TYPE_CHECKING, Any, Callable, Iterable, Iterator
 
 import numpy as np
 
+from hgchan.analysis.statistics import SymbolTally
 from hgchan.errors import InputError, checked
 
 #: decoded value of a window without a period (= hgchan.decoder.ERASURE)
@@ -770,10 +771,88 @@ def _sampler(task: CellTask) -> CellSample | None:
     return CellSample(task.settings.sample_windows)
 
 
+#: flag counts a cell stores (:class:`CellTally`), in the order of ``partial["flags"]``
+FLAG_FIELDS = ("flag_windows", "flagged", "unflagged_errors", "flagged_right")
+
+
+def cell_tally(scene: Scene, protocol: Protocol, model: str | None = None) -> Any:
+    """The empty :class:`CellTally` of a cell: the protocol's bit labels, a soft histogram
+    around the levels' strong-coupling periods (:meth:`SoftHistogram.around
+    <hgchan.analysis.capacity.SoftHistogram.around>`)."""
+    from hgchan.analysis.capacity import SoftHistogram
+    from hgchan.analysis.statistics import bit_labels
+    from hgchan.link import _formula_period
+
+    name = "full" if model == "full" else "reduced"
+    periods = [_formula_period(scene, protocol, float(e), name) for e in protocol.levels]
+    return CellTally(protocol.radix, labels=bit_labels(protocol.radix,
+                                                       symbol_labels(protocol)),
+                     soft=SoftHistogram.around(periods, protocol.radix))
+
+
+@dataclass
+class CellTally(SymbolTally):
+    """A :class:`~hgchan.analysis.statistics.SymbolTally` that also counts how the
+    per-window flags track the errors (:data:`FLAG_FIELDS`: windows judged, flagged
+    ones, wrong decisions not flagged, flagged ones decided right; a window is flagged
+    when its status is not ``"ok"``, :attr:`hgchan.link.Transmission.flagged`) and the
+    soft output, the window period per sent level
+    (:class:`~hgchan.analysis.capacity.SoftHistogram`). The batch path keeps no window
+    status: its windows are not judged (``flag_windows`` counts the judged ones), but
+    their periods are counted."""
+
+    soft: Any = None
+    flags: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self.flags = np.zeros(len(FLAG_FIELDS), dtype=np.int64)
+
+    def add(self, sent: Any, decoded: Any, strain_sent: Any = None,
+            strain_estimate: Any = None, periods: Any = None, flagged: Any = None) -> None:
+        """:meth:`SymbolTally.add`, the periods also into the soft histogram, and the
+        message windows' flags (``None``: not judged)."""
+        super().add(sent, decoded, strain_sent, strain_estimate, periods)
+        if periods is not None and self.soft is not None:
+            self.soft.add(sent, periods)
+        if flagged is not None:
+            wrong = np.asarray(decoded) != np.asarray(sent)
+            flagged = np.asarray(flagged, dtype=bool)
+            self.flags += [flagged.size, int(flagged.sum()), int(np.sum(wrong & ~flagged)),
+                           int(np.sum(~wrong & flagged))]
+
+    def partial(self) -> dict[str, Any]:
+        out = super().partial()
+        out["flags"] = self.flags.tolist()
+        if self.soft is not None:
+            out["soft"] = self.soft.to_record()
+        return out
+
+    def add_partial(self, partial: dict[str, Any]) -> None:
+        """:meth:`SymbolTally.add_partial`; a partial stored before flags and soft counts
+        existed adds none."""
+        from hgchan.analysis.capacity import SoftHistogram
+
+        super().add_partial({k: v for k, v in partial.items() if k not in ("flags", "soft")})
+        if "flags" in partial:
+            self.flags += np.asarray(partial["flags"], dtype=np.int64)
+        if partial.get("soft") is not None and self.soft is not None:
+            self.soft.merge(SoftHistogram.from_record(partial["soft"]))
+
+    def to_record(self) -> dict[str, Any]:
+        """:meth:`SymbolTally.to_record` with the flag counts (``None`` when no window
+        was judged) and ``soft`` (the histogram's record, or ``None``)."""
+        out = super().to_record()
+        judged = int(self.flags[0]) > 0
+        out.update({k: int(v) if judged else None for k, v in zip(FLAG_FIELDS, self.flags)})
+        out["soft"] = None if self.soft is None else self.soft.to_record()
+        return out
+
+
 def _tally(task: CellTask, sample: CellSample | None = None) -> tuple[Any, int]:
     """The tally of a cell or chunk (:func:`run_cell`) and the noise seeds it used;
     ``sample`` (if given) gets the cell's first messages."""
-    from hgchan.analysis.statistics import StoppingRule, SymbolTally, bit_labels
+    from hgchan.analysis.statistics import StoppingRule
     from hgchan.link import send_symbols
     from hgchan.protocols import Protocol as ProtocolModel
     from hgchan.scenes import Scene as SceneModel
@@ -792,7 +871,7 @@ def _tally(task: CellTask, sample: CellSample | None = None) -> tuple[Any, int]:
         budget = min(st.chunk_size, st.max_symbols - task.chunk * st.chunk_size)
         rule = StoppingRule(st.target_errors, budget)
         rng = chunk_rng(st.seed, task.rng_key, task.chunk)
-    tally = SymbolTally(radix, labels=bit_labels(radix, symbol_labels(protocol)))
+    tally = cell_tally(scene, protocol, st.model)
     repeats = st.noise_seeds if scene.measurement_noise > 0 else 1
     noise_used = 0
     options = st.channel_options(scene)
@@ -812,11 +891,12 @@ def _tally(task: CellTask, sample: CellSample | None = None) -> tuple[Any, int]:
                 if st.decoder != "calibrated" or err.field != "preamble":
                     raise
                 # the preamble gave too few periods to calibrate: no decision at all
-                tally.add(symbols, np.full(n, ERASURE))
+                tally.add(symbols, np.full(n, ERASURE), periods=np.full(n, np.nan),
+                          flagged=np.ones(n, dtype=bool))
             else:
                 sent = tx.sent_symbols
                 tally.add(sent, tx.decoded.symbols, levels[sent], tx.decoded.strain,
-                          tx.decoded.periods)
+                          tx.decoded.periods, flagged=tx.flagged)
                 if k == 0 and sample is not None and sample.wanted:
                     sample.add(tx)
             noise_used += 1 if scene.measurement_noise > 0 else 0
@@ -857,12 +937,11 @@ def merge_chunks(task: CellTask, chunks: Sequence[dict[str, Any]]) -> dict[str, 
     :meth:`~hgchan.analysis.store.ResultStore.write_chunk` passes them): the raw sums
     added in that order (:meth:`SymbolTally.add_partial`), so the record is the same
     bit for bit whoever computed the chunks."""
-    from hgchan.analysis.statistics import SymbolTally, bit_labels
     from hgchan.protocols import Protocol as ProtocolModel
+    from hgchan.scenes import Scene as SceneModel
 
     protocol = ProtocolModel.model_validate(task.protocol)
-    radix = protocol.radix
-    tally = SymbolTally(radix, labels=bit_labels(radix, symbol_labels(protocol)))
+    tally = cell_tally(SceneModel.model_validate(task.scene), protocol, task.settings.model)
     noise = 0
     for row in chunks:
         partial = dict(row["partial"])
@@ -937,14 +1016,14 @@ def _run_batched(plan: Any, task: CellTask, rule: Any, tally: Any,
         first = 0
         while first < len(msgs) and not rule.done(tally.symbols, tally.errors):
             res = send_batch(plan, msgs[first:], seeds[first:],
-                             stop_errors=rule.target_errors - tally.errors)
-            _merge(tally, res)
+                             stop_errors=rule.target_errors - tally.errors, keep=True)
+            _merge(tally, res, msgs[first:first + res.next_message])
             first += res.next_message
             if res.fallback:
                 tx = send(msgs[first], seeds[first])
                 sent = tx.sent_symbols
                 tally.add(sent, tx.decoded.symbols, levels[sent], tx.decoded.strain,
-                          tx.decoded.periods)
+                          tx.decoded.periods, flagged=tx.flagged)
                 first += 1
         for i in range(first):  # the tallied messages of this call, in order
             if sample is None or not sample.wanted:
@@ -954,10 +1033,15 @@ def _run_batched(plan: Any, task: CellTask, rule: Any, tally: Any,
             break
 
 
-def _merge(tally: Any, res: Any) -> None:
-    """Add a :class:`~hgchan.channel.batch.BatchResult` (the same sums) to a tally."""
+def _merge(tally: Any, res: Any, messages: Sequence[np.ndarray] = ()) -> None:
+    """Add a :class:`~hgchan.channel.batch.BatchResult` (the same sums) to a tally, and
+    the window periods it kept of the tallied ``messages`` to its soft histogram (no
+    flags: the batch path keeps no window status)."""
     tally.add_partial({"confusion": res.confusion,
-                       **{k: getattr(res, k) for k in type(tally).SUMS}})
+                       **{k: getattr(res, k) for k in SymbolTally.SUMS}})
+    if getattr(tally, "soft", None) is not None and len(messages):
+        sent = np.concatenate([np.asarray(m, dtype=int) for m in messages])
+        tally.soft.add(sent, np.asarray(res.periods, dtype=float)[:sent.size])
 
 
 def summarize_cell(cell: dict[str, Any], ci: str = "wilson",
@@ -975,7 +1059,29 @@ def summarize_cell(cell: dict[str, Any], ci: str = "wilson",
             "strain_err_std": cell["strain_err_std"], "mean_period": cell["mean_period"],
             "messages": cell["messages"], "noise_seeds": cell["noise_seeds"],
             "wall_time": cell["wall_time"], "confusion": cell["confusion"],
-            "cell_key": cell["cell_key"], "run_key": cell["run_key"], "ci": ci}
+            "cell_key": cell["cell_key"], "run_key": cell["run_key"], "ci": ci,
+            **flag_summary(cell)}
+
+
+def flag_summary(cell: dict[str, Any]) -> dict[str, Any]:
+    """A stored cell's flag counts (:data:`FLAG_FIELDS`, ``None`` where not judged: the
+    batch path, a file of schema < 5) and the shares: ``unflagged_error_share`` of the
+    wrong decisions among the judged windows (wrong ones not flagged), and
+    ``flagged_right_share`` of the flagged ones (decided right); ``None`` where a
+    denominator is 0 or unknown.
+
+    >>> flag_summary({"flag_windows": 10, "flagged": 4, "unflagged_errors": 1,
+    ...               "flagged_right": 2})["unflagged_error_share"]
+    0.3333333333333333
+    """
+    out = {k: cell.get(k) for k in FLAG_FIELDS}
+    shares: dict[str, Any] = {"unflagged_error_share": None, "flagged_right_share": None}
+    if out["flag_windows"]:
+        flagged, missed, right = out["flagged"], out["unflagged_errors"], out["flagged_right"]
+        wrong = missed + flagged - right
+        shares = {"unflagged_error_share": missed / wrong if wrong else None,
+                  "flagged_right_share": right / flagged if flagged else None}
+    return {**out, **shares}
 
 
 # --------------------------------------------------------------------------- running

@@ -380,3 +380,94 @@ def spectrum(
                        "chaotic spectrum)."))
 
     emit(json_=json_, data=data, render=render, plot=plot, draw=draw)
+
+
+# ----------------------------------------------------------------------- levels
+
+@app.command("levels")
+@reported
+def levels(
+    n_levels: Annotated[str, typer.Option(
+        "--levels", metavar="M[,M...]",
+        help="Numbers of levels to optimise, 2 to 8 (e.g. 4, or 2,3,4,8).")] = "4",
+    noise: Annotated[float, typer.Option(
+        "--noise", help="Period jitter: relative (std of log T) by default, in tau with "
+                        "--absolute.")] = 0.05,
+    absolute: Annotated[bool, typer.Option(
+        "--absolute", help="The jitter is Gaussian in T with --noise in tau.")] = False,
+    strain_range: Annotated[Optional[str], typer.Option(
+        "--range", metavar="LO,HI",
+        help="Strain range (default: the protocol's lowest to highest level).")] = None,
+    criterion: Annotated[str, typer.Option(
+        "--criterion", help="mi (maximise the mutual information) or ser (minimise the "
+                            "ML symbol error rate).")] = "mi",
+    scene: Annotated[str, typer.Option("--scene", "-s", metavar="NAME|FILE",
+                                       help="Scene: its strong-coupling period law.")
+                     ] = "paper-send-signal",
+    protocol: Annotated[str, typer.Option("--protocol", "-p", metavar="NAME|FILE",
+                                          help="Protocol: the default range, dtau.")
+                        ] = "paper-ternary",
+    set_: SetOpt = None,
+    json_: JsonOpt = False,
+) -> None:
+    """Level sets that maximise the soft-output mutual information (or minimise the SER) in a strain range.
+
+    Channel model: log T ~ N(log T(E), noise^2) (or T ~ N(T(E), noise^2) with --absolute), T(E) the scene's strong-coupling period law; quadrature of the definitions, L-BFGS-B over all M strains (hgchan.analysis.levels). Beside each optimum: the same M levels equally spaced in strain. Exit 2 on bad input.
+    """
+    from hgchan.analysis.levels import evaluate_levels, optimise_levels
+    from hgchan.decoder import FormulaDecoder
+    from hgchan.errors import InputError
+    from hgchan.protocols import load_protocol
+    from hgchan.scenes import load_scene
+
+    try:
+        ms = [int(v) for v in n_levels.split(",") if v.strip()]
+    except ValueError:
+        raise InputError("levels", n_levels, "must be integers from 2 to 8") from None
+    if not ms or any(not 2 <= m <= 8 for m in ms):
+        raise InputError("levels", n_levels, "must be integers from 2 to 8")
+    scene_over, protocol_over = split_sets(set_)
+    sc = load_scene(scene, scene_over)
+    pr = load_protocol(protocol, protocol_over)
+    if strain_range is None:
+        lo, hi = float(min(pr.levels)), float(max(pr.levels))
+    else:
+        parts = strain_range.split(",")
+        try:
+            lo, hi = (float(v) for v in parts)
+        except ValueError:
+            raise InputError("range", strain_range, "must be LO,HI (two numbers)") from None
+    law = FormulaDecoder(sc, pr).period_of_strain
+    slot = pr.dtau + pr.guard
+    rows = []
+    for m in ms:
+        best = optimise_levels(law, m, noise, (lo, hi), criterion=criterion,
+                               absolute=absolute)
+        even = evaluate_levels(law, [lo + (hi - lo) * k / (m - 1) for k in range(m)], noise,
+                               absolute=absolute)
+        rows.append({"M": m, "optimised": best.to_record(), "equal_strain": even.to_record(),
+                     "mi_per_tau": best.mutual_information / slot,
+                     "equal_mi_per_tau": even.mutual_information / slot})
+
+    def render() -> None:
+        out = _wide()
+        unit = "tau" if absolute else "relative (std of log T)"
+        table = Table(title_justify="left", title=Text(
+            f"levels in E = [{lo:g}, {hi:g}], scene {sc.name}, jitter {noise:g} {unit}, "
+            f"criterion {criterion}; per tau at dtau + guard = {slot:g}"))
+        for col in ("M", "optimised levels", "periods", "I bits/sym", "SER", "I/tau",
+                    "equal-in-E I", "equal-in-E SER"):
+            table.add_column(col, justify="right")
+        for r in rows:
+            b, e = r["optimised"], r["equal_strain"]
+            table.add_row(str(r["M"]), ", ".join(f"{v:.4f}" for v in b["levels"]),
+                          ", ".join(f"{v:.2f}" for v in b["periods"]),
+                          fmt(b["mutual_information"], ".4f"), fmt(b["ser"], ".3g"),
+                          fmt(r["mi_per_tau"], ".4f"), fmt(e["mutual_information"], ".4f"),
+                          fmt(e["ser"], ".3g"))
+        out.print(table)
+
+    emit(json_=json_, data=lambda: {"scene": sc.name, "protocol": pr.name, "range": [lo, hi],
+                                    "noise": noise, "absolute": absolute,
+                                    "criterion": criterion, "rows": rows},
+         render=render)

@@ -234,6 +234,27 @@ def fmt(x: Any, spec: str = ".4g") -> str:
     return "-" if not math.isfinite(x) else format(x, spec)
 
 
+def fmt_share(count: Any, share: Any) -> str:
+    """A count with its share in per cent, ``-`` where either is unknown.
+
+    >>> fmt_share(3, 0.25), fmt_share(0, None), fmt_share(None, None)
+    ('3 (25 %)', '0 (-)', '-')
+    """
+    if count is None:
+        return "-"
+    return f"{count} ({fmt(None if share is None else 100 * share, '.0f')}" + (
+        " %)" if share is not None else ")")
+
+
+def fmt_pm(value: Any, std: Any, spec: str = ".3f") -> str:
+    """``value±std`` (``-`` for an unknown value; the std to one significant digit).
+
+    >>> fmt_pm(1.2345, 0.03), fmt_pm(None, None)
+    ('1.234±0.03', '-')
+    """
+    return "-" if fmt(value) == "-" else f"{fmt(value, spec)}±{fmt(std, '.1g')}"
+
+
 def json_ready(obj: Any) -> Any:
     """Plain JSON values: nan/inf -> None, numpy scalars and arrays -> Python values.
 

@@ -34,7 +34,8 @@ import typer
 from rich.table import Table
 
 from hgchan.cli.common import (DEFAULT_PROTOCOL, DEFAULT_SCENE, JsonOpt, ProtocolOpt,
-                               SceneOpt, SetOpt, console, emit, fmt, reported, split_sets)
+                               SceneOpt, SetOpt, console, emit, fmt, fmt_pm, fmt_share,
+                               reported, split_sets)
 
 app = typer.Typer()
 
@@ -242,17 +243,13 @@ def compare_receivers_command(
             table.add_column(col, justify="left" if col in ("receiver", "decoder")
                              else "right")
 
-        def share(count: int, value: float | None) -> str:
-            return f"{count} ({fmt(100 * value, '.0f')} %)" if value is not None else "-"
-
         for r in rows:
             table.add_row(r["receiver"], r["decoder"], str(r["errors"]), fmt(r["ser"], ".3g"),
                           f"[{fmt(r['ser_low'], '.2g')}, {fmt(r['ser_high'], '.2g')}]",
-                          share(r["unflagged_errors"], r["unflagged_error_share"]),
-                          share(r["flagged_right"], r["flagged_right_share"]),
+                          fmt_share(r["unflagged_errors"], r["unflagged_error_share"]),
+                          fmt_share(r["flagged_right"], r["flagged_right_share"]),
                           fmt(r["bits_per_tau"], ".4f"),
-                          f"{fmt(r['soft_capacity'], '.3f')}±"
-                          f"{fmt(r['soft_capacity_std'], '.1g')}",
+                          fmt_pm(r["soft_capacity"], r["soft_capacity_std"]),
                           fmt(r["soft_bits_per_tau"], ".4f"), fmt(r["bits_per_hour"], ".3g"),
                           fmt(1e3 * (r["receive_s_per_symbol"] + r["decode_s_per_symbol"]),
                               ".3g"))
@@ -263,7 +260,8 @@ def compare_receivers_command(
                   "decisions reported 'ok', 'flagged right' flagged windows decoded right. "
                   "soft C: Blahut-Arimoto capacity of sent level -> window period, "
                   "log T in equal-width cells (hgchan.analysis.capacity.soft_capacity), "
-                  "± bootstrap std; bits/tau counts the decoder's tail slots")
+                  "± bootstrap std; bits/tau = log2(M) (1 - SER) over the message's and the decoder's "
+                  "tail slots (the one preamble of the run not counted)")
         if prediction is not None:
             _render_theory(prediction)
         if theory_plot is not None:

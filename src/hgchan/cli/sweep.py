@@ -25,7 +25,7 @@ from rich.text import Text
 from hgchan.cli.common import (DEFAULT_PROTOCOL, DEFAULT_SCENE, CellsOpt, DecoderOpt, JsonOpt,
                                ModelOpt, ProtocolOpt, ReceiverOpt, RtolOpt, SceneOpt, SetOpt,
                                SyncOpt,
-                               check_decoder, console, emit, fmt, json_ready, print_json,
+                               check_decoder, console, emit, fmt, fmt_pm, fmt_share, json_ready, print_json,
                                reported, scene_for_model, split_sets, warn)
 
 app = typer.Typer()
@@ -384,7 +384,8 @@ def _print_report(rep: Any, ci: str, criterion: str, target_ser: float,
     columns = [*group_axes, "dtau", "n", "SER [95 % CI]", "sym/tau", "bit/tau"]
     if t_react:
         columns.append("bit/s")
-    columns += ["bit/T", "I", "C", "C/tau"]
+    columns += ["bit/T", "I", "C", "C/tau", "errors unflagged", "flagged right",
+                "soft C bits/sym", "soft C/tau"]
     for name in columns:
         table.add_column(name, justify="right", no_wrap=True)
     notes = []
@@ -402,11 +403,20 @@ def _print_report(rep: Any, ci: str, criterion: str, target_ser: float,
         if t_react:
             row.append(fmt(r.bit_rate_per_s, ".3g"))
         row += [fmt(r.bits_per_period, ".3g"), fmt(r.mutual_information, ".3g"),
-                fmt(r.capacity, ".3g"), fmt(r.capacity_rate, ".3g")]
+                fmt(r.capacity, ".3g"), fmt(r.capacity_rate, ".3g"),
+                fmt_share(r.unflagged_errors, r.unflagged_error_share),
+                fmt_share(r.flagged_right, r.flagged_right_share),
+                fmt_pm(r.soft_capacity, r.soft_capacity_std),
+                fmt(r.soft_capacity_rate, ".3g")]
         table.add_row(*row)
-    table.caption = ("bit/tau = log2(M)/slot; bit/T = bits per mean measured oscillation "
+    table.caption = ("bit/tau = log2(M)/slot, the slot counting each message's preamble "
+                     "and tail slots; bit/T = bits per mean measured oscillation "
                      "period; I = mutual information and C = capacity (Blahut-Arimoto) of "
-                     "the measured confusion matrix, bits per symbol; C/tau = C/slot")
+                     "the measured confusion matrix, bits per symbol; C/tau = C/slot; "
+                     "errors unflagged = wrong decisions reported 'ok', flagged right = "
+                     "flagged windows decided right ('-': not judged, the batch path or a "
+                     "file before schema 5); soft C = capacity of sent level -> window "
+                     "period, ± bootstrap std")
     table.caption_justify = "left"
     out = _wide()
     out.print(table)
