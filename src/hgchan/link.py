@@ -292,25 +292,42 @@ SYNCS = ("known", "preamble")
 
 
 def sender_schedule(schedule: StrainSchedule, *, start_offset: float = 0.0,
-                    clock_error: float = 0.0, silence: float = 0.0) -> StrainSchedule:
-    """The schedule the sender actually plays: its clock runs ``1 + clock_error`` times
-    slow (each slot lasts ``(1 + clock_error) dtau``), and it starts after
-    ``start_offset + silence`` tau held at the first level (silence). Unchanged when all
-    are zero."""
+                    clock_error: float = 0.0, silence: float = 0.0,
+                    clock_drift: float = 0.0, strain_jitter: float = 0.0,
+                    seed: int = 0) -> StrainSchedule:
+    r"""The schedule the sender actually plays: its clock runs slow by
+    :math:`c(s) = c_0 + d\,s/S` at nominal time :math:`s` of the schedule's duration
+    :math:`S` (``clock_error`` :math:`c_0`, ``clock_drift`` :math:`d`; a slot lasts
+    ``(1 + c) dtau``, so nominal time :math:`s` is played at
+    :math:`(1 + c_0) s + d s^2 / 2S`); each slot's strain is its level plus Gaussian
+    noise of std ``strain_jitter`` (seeded by ``seed``, clipped to [0, 1)); and it starts
+    after ``start_offset + silence`` tau held at the first level (silence). Unchanged when
+    all are zero."""
     lead = float(start_offset) + float(silence)
     if lead < 0:
         raise InputError("start_offset", start_offset, "must be non-negative")
     if not -0.1 < clock_error < 0.1:
         raise InputError("clock_error", clock_error, "must lie in (-0.1, 0.1)")
-    if lead == 0 and clock_error == 0:
+    if not -0.1 < clock_error + clock_drift < 0.1:
+        raise InputError("clock_drift", clock_drift, "clock_error + clock_drift must lie "
+                         "in (-0.1, 0.1)")
+    if not 0 <= strain_jitter <= 0.1:
+        raise InputError("strain_jitter", strain_jitter, "must lie in [0, 0.1]")
+    levels = schedule.levels
+    if strain_jitter > 0:
+        rng = np.random.default_rng([int(seed), 0x5354])  # its own stream of the seed
+        levels = np.clip(levels + strain_jitter * rng.standard_normal(levels.size), 0.0,
+                         np.nextafter(1.0, 0.0))
+    if lead == 0 and clock_error == 0 and clock_drift == 0 and strain_jitter == 0:
         return schedule
-    times = lead + (1.0 + clock_error) * schedule.switch_times
+    s = schedule.switch_times
+    times = lead + (1.0 + clock_error) * s + clock_drift * s**2 / (2.0 * s[-1])
+    guard = schedule.guard * (1 + clock_error + clock_drift / 2)  # the mean slot's
     if lead == 0:
-        return StrainSchedule(times, schedule.levels, schedule.symbols, schedule.preamble,
-                              schedule.guard * (1 + clock_error))
-    return StrainSchedule(np.r_[0.0, times], np.r_[schedule.levels[0], schedule.levels],
+        return StrainSchedule(times, levels, schedule.symbols, schedule.preamble, guard)
+    return StrainSchedule(np.r_[0.0, times], np.r_[levels[0], levels],
                           np.r_[schedule.symbols[0], schedule.symbols],
-                          schedule.preamble + 1, schedule.guard * (1 + clock_error))
+                          schedule.preamble + 1, guard)
 
 
 def send(text: str, scene: Scene, protocol: Protocol, *, decoder: str = "formula",
@@ -355,8 +372,9 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
         sync: ``"known"`` (the receiver knows the frame start and clock) or
             ``"preamble"`` (it finds them from the preamble: :mod:`hgchan.receiver.sync`;
             the preamble is sent then even if the decoder does not need it).
-        sender: imperfections of the sender's timing, keywords of
-            :func:`sender_schedule` (``start_offset``, ``clock_error``, ``silence``).
+        sender: imperfections of the sender, keywords of :func:`sender_schedule`
+            (``start_offset``, ``clock_error``, ``clock_drift``, ``strain_jitter``,
+            ``silence``); the scene's fields of those names are the defaults.
         channel_options: passed to the channel model (``rtol``, ``atol``, ...).
     """
     from hgchan.channel import channel_for
@@ -368,7 +386,8 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     if noise_seed is not None and scene.chemical_noise and noise_seed != scene.seed:
         scene = scene.replace(seed=int(noise_seed))  # the chemical noise follows it too
     symbols = np.asarray(symbols, dtype=int)
-    timing = {k: float(getattr(scene, k)) for k in ("start_offset", "clock_error")
+    timing = {k: float(getattr(scene, k)) for k in ("start_offset", "clock_error",
+                                                      "clock_drift", "strain_jitter")
               if getattr(scene, k, 0.0)}
     sender = {**timing, **(sender or {})} or None  # the scene's sender timing, then the call's
     dec = make_decoder(decoder, scene, protocol)
@@ -389,7 +408,8 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     tail = [int(b) for b in dec.tail_symbols()]
     schedule = transmit(np.r_[symbols, np.asarray(tail, dtype=int)], protocol.levels,
                         protocol.dtau, guard=protocol.guard, preamble=preamble)
-    played = sender_schedule(schedule, **(sender or {}))
+    played = sender_schedule(schedule, **(sender or {}),
+                             seed=scene.seed if noise_seed is None else int(noise_seed))
     channel = channel_for(scene, model, **channel_options)
     timings["encode"] = time.perf_counter() - t0
 

@@ -108,6 +108,14 @@ class Scene(BaseModel):
     clock_error: float = _f(
         0.0, "the sender's clock error: each of its slots lasts (1 + clock_error) dtau",
         gt=-0.1, lt=0.1, allow_inf_nan=False)
+    clock_drift: float = _f(
+        0.0, "slow drift of the sender's clock: its error goes linearly from clock_error "
+        "at the first slot to clock_error + clock_drift at the end of the transmission",
+        gt=-0.1, lt=0.1, allow_inf_nan=False)
+    strain_jitter: float = _f(
+        0.0, "the sender's strain jitter: each slot's strain is its level plus Gaussian "
+        "noise of this std (seeded by the noise seed; clipped to [0, 1))", ge=0, le=0.1,
+        allow_inf_nan=False)
 
     @field_validator("*", mode="before")
     @classmethod
@@ -135,6 +143,10 @@ class Scene(BaseModel):
             raise ValueError(
                 f"advection = true needs swelling = 'poroelastic' (got swelling = "
                 f"{self.swelling!r}): there is no interstitial flow otherwise")
+        if not -0.1 < self.clock_error + self.clock_drift < 0.1:
+            raise ValueError(
+                f"clock_error + clock_drift = {self.clock_error + self.clock_drift:g} (the "
+                "clock error at the end of the transmission) must lie in (-0.1, 0.1)")
         if self.gel_interior == "resolved" and self.water != "diffusive":
             raise ValueError(
                 f"gel_interior = 'resolved' needs water = 'diffusive' (got water = "

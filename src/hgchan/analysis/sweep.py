@@ -413,8 +413,14 @@ class SweepSettings:
         return -(-self.max_symbols // self.chunk_size)
 
 
+#: fields added after results files existed, left out of the run key at their default
+#: so that the cells of an older file keep their run (are not recomputed)
+_KEY_DEFAULTS = {"clock_drift": 0.0, "strain_jitter": 0.0}
+
+
 def _dump(model: Any) -> dict[str, Any]:
-    return model.model_dump()
+    return {k: v for k, v in model.model_dump().items()
+            if not (k in _KEY_DEFAULTS and v == _KEY_DEFAULTS[k])}
 
 
 def run_key(scene: Scene, protocol: Protocol, settings: SweepSettings) -> str:
@@ -960,6 +966,10 @@ CALL_SYMBOLS = 5_000
 _PLANS: dict[str, Any] = {}
 
 
+#: scene fields of the sender's imperfections (:func:`hgchan.link.sender_schedule`)
+SENDER_FIELDS = ("start_offset", "clock_error", "clock_drift", "strain_jitter")
+
+
 def _batch_plan(task: CellTask, scene: Scene, protocol: Protocol, labels: Any) -> Any:
     """The batch path's plan of a cell (:func:`hgchan.channel.batch.batch_plan`), or the
     reason the cell takes the per-message path (cached per process and cell setting)."""
@@ -968,6 +978,9 @@ def _batch_plan(task: CellTask, scene: Scene, protocol: Protocol, labels: Any) -
     st = task.settings
     if not st.batched:
         return "batched = False"
+    sender = [k for k in SENDER_FIELDS if getattr(scene, k, 0.0)]
+    if sender:
+        return f"{', '.join(sender)} (the batch path plays the nominal schedule)"
     key = json.dumps([task.scene, task.protocol, st.to_dict()], sort_keys=True, default=str)
     if key not in _PLANS:
         if len(_PLANS) > 64:

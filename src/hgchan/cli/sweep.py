@@ -297,7 +297,9 @@ def export(
         fixed = ["run_key", "cell_key", "symbols", "errors", "erasures", "ser",
                  "ser_low", "ser_high", "bit_errors", "bits", "ber", "ber_low",
                  "ber_high", "strain_err_mean", "strain_err_std", "mean_period",
-                 "messages", "noise_seeds", "wall_time", "ci", "confusion"]
+                 "messages", "noise_seeds", "wall_time", "ci", "confusion",
+                 "flag_windows", "flagged", "unflagged_errors", "flagged_right",
+                 "unflagged_error_share", "flagged_right_share"]
         extra = [k for c in cells for k in c if k not in fixed and k not in params]
         columns = params + list(dict.fromkeys(extra)) + fixed
         buf = io.StringIO()
