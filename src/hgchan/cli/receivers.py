@@ -82,18 +82,29 @@ def flag_shares(wrong: Any, flagged: Any) -> dict[str, Any]:
             "flagged_right_share": right / n_flag if n_flag else None}
 
 
+#: the flag rules of ``--flags``
+FLAG_RULES = ("status", "posterior")
+
+
 def compare_receivers(scene: Any, protocol: Any, receivers: list[str], decoders: list[str],
-                      n_symbols: int, seed: int = 0, t_react: float = T_REACT_SECONDS
-                      ) -> list[dict[str, Any]]:
+                      n_symbols: int, seed: int = 0, t_react: float = T_REACT_SECONDS,
+                      flags: str = "status") -> list[dict[str, Any]]:
     """One row per (receiver, decoder): errors, SER and its interval, how well the flags
-    track the errors (:func:`flag_shares`: a window is flagged when its status is not
-    ``"ok"``, ``"uncertain"`` below the protocol's ``uncertain_below``), bit rate (per tau
-    and per hour at ``t_react`` seconds, with the decoder's tail slots counted), time."""
+    track the errors (:func:`flag_shares`), bit rate (per tau and per hour at ``t_react``
+    seconds, with the decoder's tail slots counted), time.
+
+    ``flags``: ``"status"`` (a window is flagged when its status is not ``"ok"``,
+    ``"uncertain"`` below the protocol's ``uncertain_below``: what ``send`` reports) or
+    ``"posterior"`` (:func:`hgchan.decoder.posterior.posterior_flags`: the posterior of
+    the decided level given the window period, learned from the preamble or by EM on the
+    message's windows, replaces the receiver's window status). The row also holds the
+    other rule's counts (``posterior_flags`` or ``status_flags``)."""
     import numpy as np
 
     from hgchan.analysis.capacity import soft_capacity
     from hgchan.analysis.statistics import wilson_interval
     from hgchan.decoder import make_decoder
+    from hgchan.decoder.posterior import posterior_flags
     from hgchan.link import decision_status, send_symbols
     from hgchan.receiver import make_receiver
 
@@ -115,6 +126,14 @@ def compare_receivers(scene: Any, protocol: Any, receivers: list[str], decoders:
                                      protocol.uncertain_below, pre,
                                      window_status=not dec.decides_from_events)
             status = [wp.status for wp in judged.windows[pre:pre + n_symbols]]
+            by_status = np.array([s != "ok" for s in status], dtype=bool)
+            by_posterior = posterior_flags(
+                decoded, confidence, protocol.uncertain_below, protocol.radix,
+                from_events=dec.decides_from_events,
+                preamble_periods=np.asarray(periods.periods, dtype=float)[:pre],
+                preamble_symbols=tx.schedule.symbols[:pre])
+            flagged = by_posterior if flags == "posterior" else by_status
+            other = "status" if flags == "posterior" else "posterior"
             wrong = decoded.symbols != symbols
             errors = int(np.sum(wrong))
             ci = wilson_interval(errors, n_symbols)
@@ -128,7 +147,9 @@ def compare_receivers(scene: Any, protocol: Any, receivers: list[str], decoders:
                 "errors": errors,
                 "erasures": int(np.sum(decoded.symbols < 0)),
                 "ser": ci.estimate, "ser_low": ci.low, "ser_high": ci.high,
-                **flag_shares(wrong, [s != "ok" for s in status]),
+                **flag_shares(wrong, flagged), "flag_rule": flags,
+                f"{other}_flags": flag_shares(wrong, by_status if other == "status"
+                                              else by_posterior),
                 "uncertain": status.count("uncertain"),
                 "uncertain_below": protocol.uncertain_below,
                 "tail_slots": tx.tail,
@@ -171,6 +192,11 @@ def compare_receivers_command(
     theory_plot: Annotated[Optional[Path], typer.Option(
         "--theory-plot", metavar="FILE.png",
         help="Draw the theory against the measured SERs (implies --theory).")] = None,
+    flags: Annotated[str, typer.Option(
+        "--flags", metavar="status|posterior",
+        help="Flag rule counted: the window status (default) or the posterior of the "
+             "decided level given the window period (hgchan.decoder.posterior).")
+    ] = "status",
     json_: JsonOpt = False,
 ) -> None:
     """Compare every receiver/decoder pair on the same channel output: SER with its 95 % interval, bit rate in bits per tau, compute time per symbol.
@@ -209,7 +235,11 @@ def compare_receivers_command(
         except InputError as exc:
             raise InputError("theory_plot", exc.value, exc.message) from None
         theory = True
-    rows = compare_receivers(sc, pr, rx, dec, symbols, seed, t_react)
+    if flags not in FLAG_RULES:
+        from hgchan.errors import InputError
+
+        raise InputError("flags", flags, f"must be one of {', '.join(FLAG_RULES)}")
+    rows = compare_receivers(sc, pr, rx, dec, symbols, seed, t_react, flags)
     prediction = None
     if theory:
         from hgchan.analysis.theory import predict_ser, verdict
@@ -255,8 +285,11 @@ def compare_receivers_command(
                               ".3g"))
         console(min_width=160).print(table)
         out = console(min_width=120)
-        out.print(f"flags: a window is flagged when its status is not 'ok' ('uncertain' below "
-                  f"confidence {pr.uncertain_below:g}); 'errors unflagged' are wrong "
+        rule = (f"its status is not 'ok' ('uncertain' below confidence "
+                f"{pr.uncertain_below:g})" if flags == "status" else
+                f"erased, its confidence is below {pr.uncertain_below:g} or (window-period "
+                "decoders) the posterior of its level given its period is below 0.5")
+        out.print(f"flags: a window is flagged when {rule}; 'errors unflagged' are wrong "
                   "decisions reported 'ok', 'flagged right' flagged windows decoded right. "
                   "soft C: Blahut-Arimoto capacity of sent level -> window period, "
                   "log T in equal-width cells (hgchan.analysis.capacity.soft_capacity), "
