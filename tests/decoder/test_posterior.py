@@ -90,3 +90,19 @@ def test_cli_refuses_an_unknown_flag_rule():
 
     res = CliRunner().invoke(app, ["compare-receivers", "--flags", "x", "-n", "5"])
     assert res.exit_code == 2 and len(res.output.strip().splitlines()) == 1
+
+
+def test_a_level_without_periods_keeps_the_others_in_place():
+    """Only levels 1 and 2 carry a period (level 0's windows are all erased, as at short
+    dtau): a free mixture pulls level 0's component onto level 1's windows (EM did, here:
+    the identity check catches it and falls back to the shifted reference with one pooled
+    spread). The posterior then names the sent level about as often as the closed-form
+    MAP between the two levels present (within 0.02: the pooled spread moves their
+    boundary a little), and puts almost no window on level 0."""
+    rng = np.random.default_rng(4)
+    sent = rng.integers(1, 3, 2000)
+    T = np.exp(MU[sent] + SIGMA[sent] * rng.standard_normal(sent.size))
+    post = period_posteriors(T, np.exp(MU) * 1.05, 3)
+    two = true_posterior(T)[:, 1:].argmax(axis=1) + 1
+    assert np.mean(post.argmax(axis=1) == sent) >= np.mean(two == sent) - 0.02
+    assert np.mean(post.argmax(axis=1) == 0) < 0.01

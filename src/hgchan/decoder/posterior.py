@@ -17,9 +17,11 @@ with the per-level means, spreads and weights learned without the sent message:
   (robust: a straddling window does not inflate them), equal weights;
 - else from the **message windows themselves** by EM on a Gaussian mixture in
   :math:`\log T` with one component per level, started at the decoder's reference
-  periods (:attr:`DecodedSymbols.reference_periods`) shifted together so that their
-  mean log matches the windows' (the strong-coupling formula is biased by a common
-  factor), until the log-likelihood settles (``EM_TOL``, at most ``EM_ITERATIONS``).
+  periods (:attr:`DecodedSymbols.reference_periods`) shifted together by the windows'
+  median offset from their nearest one (:func:`shifted_start`: the strong-coupling
+  formula is biased by a common factor), until the log-likelihood settles (``EM_TOL``, at most ``EM_ITERATIONS``).
+  A fit whose components leave their levels or lose their weight (a level whose windows carry no
+  period) falls back to the shifted reference means with one pooled robust spread.
 
 Spreads are floored at ``SIGMA_FLOOR`` (0.2 % in T: below the resolution of a window
 period measured from camera frames). A window without a period has posterior 0.
@@ -89,7 +91,6 @@ def fit_mixture(log_t: Any, start: Any) -> tuple[np.ndarray, np.ndarray, np.ndar
     w = np.full(M, 1.0 / M)
     if x.size < 2 * M:
         return mu, sigma, w
-    mu = mu + (float(np.mean(x)) - float(np.mean(mu)))
     last = -np.inf
     for _ in range(EM_ITERATIONS):
         logp = _log_density(x, mu, sigma, w)
@@ -106,6 +107,50 @@ def fit_mixture(log_t: Any, start: Any) -> tuple[np.ndarray, np.ndarray, np.ndar
         w = np.maximum(nk / x.size, 1e-6)
         w /= w.sum()
     return mu, sigma, w
+
+
+#: the smallest weight a fitted component may keep (below: the fit lost a level)
+MIN_WEIGHT = 0.02
+
+
+def shifted_start(x: Any, start: Any, rounds: int = 5) -> np.ndarray:
+    """The start means moved together by the windows' median offset from their nearest
+    one, ``rounds`` times (a common bias of the reference periods, e.g. the
+    strong-coupling formula's 4-8 %, smaller than half a gap, is taken out; a level
+    without windows does not move the others)."""
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    mu = np.asarray(start, dtype=float).copy()
+    for _ in range(rounds if x.size else 0):
+        near = np.argmin(np.abs(x[:, None] - mu[None, :]), axis=1)
+        mu = mu + float(np.median(x - mu[near]))
+    return mu
+
+
+def _kept_identity(mu: np.ndarray, w: np.ndarray, start: Any) -> bool:
+    """Whether the EM components still stand for the levels they started at: each mean
+    within half the smallest gap of its start, and every one with a weight of at least
+    :data:`MIN_WEIGHT` (a level whose windows carry no period lets its component wander
+    off to another's)."""
+    start = np.asarray(start, dtype=float)
+    half = 0.5 * float(np.min(np.diff(np.sort(start)))) if start.size > 1 else np.inf
+    return bool(np.all(np.abs(mu - start) < half) and np.all(w >= MIN_WEIGHT))
+
+
+def _nearest_level_fit(x: np.ndarray, start: Any) -> tuple[np.ndarray, np.ndarray,
+                                                           np.ndarray]:
+    """The fallback of a fit that lost its levels: the start means, one pooled robust
+    spread of the windows about their nearest mean, the windows' shares."""
+    x = x[np.isfinite(x)]
+    mu = np.asarray(start, dtype=float)
+    M = mu.size
+    if x.size == 0:
+        return mu, np.full(M, 0.05), np.full(M, 1.0 / M)
+    near = np.argmin(np.abs(x[:, None] - mu[None, :]), axis=1)
+    resid = x - mu[near]
+    sigma = max(1.4826 * float(np.median(np.abs(resid - np.median(resid)))), SIGMA_FLOOR)
+    w = np.maximum(np.bincount(near, minlength=M) / x.size, MIN_WEIGHT)
+    return mu, np.full(M, sigma), w / w.sum()
 
 
 def period_posteriors(periods: Any, reference: Any, radix: int, *,
@@ -130,7 +175,10 @@ def period_posteriors(periods: Any, reference: Any, radix: int, *,
             finite = x[np.isfinite(x)]
             start = (np.quantile(finite, (np.arange(radix) + 0.5) / radix) if finite.size
                      else np.zeros(radix))
+        start = shifted_start(x, start)
         mu, sigma, w = fit_mixture(x, start)
+        if not _kept_identity(mu, w, start):
+            mu, sigma, w = _nearest_level_fit(x, start)
     out = np.zeros((T.size, radix))
     ok = np.isfinite(x)
     if ok.any():
