@@ -781,16 +781,21 @@ def _sampler(task: CellTask) -> CellSample | None:
 FLAG_FIELDS = ("flag_windows", "flagged", "unflagged_errors", "flagged_right")
 
 
-def cell_tally(scene: Scene, protocol: Protocol, model: str | None = None) -> Any:
+def cell_tally(scene: Scene, protocol: Protocol) -> Any:
     """The empty :class:`CellTally` of a cell: the protocol's bit labels, a soft histogram
     around the levels' strong-coupling periods (:meth:`SoftHistogram.around
     <hgchan.analysis.capacity.SoftHistogram.around>`)."""
     from hgchan.analysis.capacity import SoftHistogram
     from hgchan.analysis.statistics import bit_labels
-    from hgchan.link import _formula_period
+    from hgchan.decoder import FormulaDecoder
 
-    name = "full" if model == "full" else "reduced"
-    periods = [_formula_period(scene, protocol, float(e), name) for e in protocol.levels]
+    law = FormulaDecoder(scene, protocol)
+    periods = []
+    for e in protocol.levels:  # the cells' span only: e^0.5 either side of these
+        try:
+            periods.append(law.period_of_strain(float(e)))
+        except InputError:
+            periods.append(float("nan"))
     return CellTally(protocol.radix, labels=bit_labels(protocol.radix,
                                                        symbol_labels(protocol)),
                      soft=SoftHistogram.around(periods, protocol.radix))
@@ -877,7 +882,7 @@ def _tally(task: CellTask, sample: CellSample | None = None) -> tuple[Any, int]:
         budget = min(st.chunk_size, st.max_symbols - task.chunk * st.chunk_size)
         rule = StoppingRule(st.target_errors, budget)
         rng = chunk_rng(st.seed, task.rng_key, task.chunk)
-    tally = cell_tally(scene, protocol, st.model)
+    tally = cell_tally(scene, protocol)
     repeats = st.noise_seeds if scene.measurement_noise > 0 else 1
     noise_used = 0
     options = st.channel_options(scene)
@@ -947,7 +952,7 @@ def merge_chunks(task: CellTask, chunks: Sequence[dict[str, Any]]) -> dict[str, 
     from hgchan.scenes import Scene as SceneModel
 
     protocol = ProtocolModel.model_validate(task.protocol)
-    tally = cell_tally(SceneModel.model_validate(task.scene), protocol, task.settings.model)
+    tally = cell_tally(SceneModel.model_validate(task.scene), protocol)
     noise = 0
     for row in chunks:
         partial = dict(row["partial"])
