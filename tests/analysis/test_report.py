@@ -182,6 +182,7 @@ def test_report_shows_flag_shares_and_soft_capacity(tmp_path):
     assert row.flagged_right_share == pytest.approx(33 / 60)
     assert row.soft_capacity == pytest.approx(math.log2(3), abs=1e-6)
     assert row.soft_capacity_rate == pytest.approx(math.log2(3) / 60.0, abs=1e-6)
+    assert row.rate_to_soft_capacity == pytest.approx(1.0, abs=1e-5)  # both log2(3)/60
     result = CliRunner().invoke(app, ["report", str(tmp_path / "f.sqlite"),
                                       "--target-ser", "0.5"])
     assert result.exit_code == 0, result.output
@@ -210,4 +211,4 @@ def test_a_file_before_schema_5_reports_with_dashes(tmp_path):
     result = CliRunner().invoke(app, ["report", str(path), "--target-ser", "1e-3"])
     assert result.exit_code == 0, result.output
     line = next(x for x in result.stdout.splitlines() if "crossing-times" in x)
-    assert line.replace(" ", "").endswith("│-│-│-│-│")  # the four new columns
+    assert line.replace(" ", "").endswith("│-│-│-│-│-│")  # the five new columns

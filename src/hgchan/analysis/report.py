@@ -87,6 +87,8 @@ class BandwidthRow:
     soft_capacity: float | None = None
     soft_capacity_std: float | None = None
     soft_capacity_rate: float | None = None
+    #: the operating bit rate over the soft capacity per tau (``None``: no soft output)
+    rate_to_soft_capacity: float | None = None
     #: preamble and tail slots each message sends (counted in ``slot``)
     preamble_slots: int | None = None
     tail_slots: int | None = None
@@ -294,7 +296,9 @@ def build_report(store: Any, run_key: str | None = None, *, target_ser: float = 
                                         "flagged_right_share", "preamble_slots",
                                         "tail_slots")},
             **{k: finite_or_none(best[k]) for k in ("soft_capacity", "soft_capacity_std",
-                                                    "soft_capacity_rate")}))
+                                                    "soft_capacity_rate")},
+            rate_to_soft_capacity=(finite_or_none(rate / best["soft_capacity_rate"])
+                                   if best["soft_capacity_rate"] > 0 else None)))
     cell_out = [{k: (finite_or_none(v) if isinstance(v, float) else v) for k, v in c.items()}
                 for c in cells]
     return Report(run, names, time_axis, target_ser, criterion, ci, t_react, rows, cell_out,

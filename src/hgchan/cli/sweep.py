@@ -387,7 +387,7 @@ def _print_report(rep: Any, ci: str, criterion: str, target_ser: float,
     if t_react:
         columns.append("bit/s")
     columns += ["bit/T", "I", "C", "C/tau", "errors unflagged", "flagged right",
-                "soft C bits/sym", "soft C/tau"]
+                "soft C bits/sym", "soft C/tau", "rate/soft C"]
     for name in columns:
         table.add_column(name, justify="right", no_wrap=True)
     notes = []
@@ -409,7 +409,7 @@ def _print_report(rep: Any, ci: str, criterion: str, target_ser: float,
                 fmt_share(r.unflagged_errors, r.unflagged_error_share),
                 fmt_share(r.flagged_right, r.flagged_right_share),
                 fmt_pm(r.soft_capacity, r.soft_capacity_std),
-                fmt(r.soft_capacity_rate, ".3g")]
+                fmt(r.soft_capacity_rate, ".3g"), fmt(r.rate_to_soft_capacity, ".3g")]
         table.add_row(*row)
     table.caption = ("bit/tau = log2(M)/slot, the slot counting each message's preamble "
                      "and tail slots; bit/T = bits per mean measured oscillation "
@@ -418,7 +418,8 @@ def _print_report(rep: Any, ci: str, criterion: str, target_ser: float,
                      "errors unflagged = wrong decisions reported 'ok', flagged right = "
                      "flagged windows decided right ('-': not judged, the batch path or a "
                      "file before schema 5); soft C = capacity of sent level -> window "
-                     "period, ± bootstrap std")
+                     "period, ± bootstrap std; rate/soft C = bit/tau over soft C/tau (a "
+                     "sequence decoder can exceed 1)")
     table.caption_justify = "left"
     out = _wide()
     out.print(table)
