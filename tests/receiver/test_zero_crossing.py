@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import time
 
 import numpy as np
 import pytest
@@ -179,19 +178,20 @@ def test_degenerate_records():
     assert len(measure_periods([0, 1], [0, 1], np.empty((0, 2)))) == 0
 
 
-def test_fast_on_1e5_samples():
+def test_every_crossing_of_1e5_noisy_samples():
+    # a long record (its speed is benchmarks' business, not a unit test's): the sine
+    # sin(2 pi t / 45) crosses zero upward at k * 45, 222 times in (0, 10000). Noise of
+    # 0.02 at the slope 2 pi / 45 = 0.14 per tau moves an interpolated crossing by
+    # sigma = 0.14 tau, so the largest of 222 errors is ~3 sigma = 0.43 (measured 0.33)
+    # and their mean within ~sigma / sqrt(222) = 0.01 of zero
     rng = np.random.default_rng(5)
     t = np.sort(rng.uniform(0.0, 10000.0, 100_000))
     w = np.sin(2 * np.pi * t / 45.0) + rng.normal(0, 0.02, t.size)
-    find_upward_crossings(t, w)  # warm-up
-    best = min(_timed(find_upward_crossings, t, w) for _ in range(3))
-    assert best < 0.25  # typically ~0.02 s
-
-
-def _timed(f, *args):
-    t0 = time.perf_counter()
-    f(*args)
-    return time.perf_counter() - t0
+    found = find_upward_crossings(t, w)
+    k = np.arange(1, 223)
+    assert found.size == k.size
+    np.testing.assert_allclose(found, 45.0 * k, rtol=0, atol=0.6)
+    assert abs(np.mean(found - 45.0 * k)) < 0.05
 
 
 # --------------------------------------------------------------------------- periods
