@@ -285,8 +285,19 @@ def _first_error(exc: ValidationError, prefix: str) -> InputError:
     return InputError(loc or "scene", err.get("input"), err["msg"].lower())
 
 
+#: the sender imperfections of the two-gel link (``hgchan.link.sender_schedule``); the
+#: network link plays every held gel on the ideal clock, so a network refuses them rather
+#: than ignore them
+SENDER_FIELDS = ("start_offset", "clock_error", "clock_drift", "strain_jitter")
+
+
 def _check(net: NetworkScene) -> None:
     """What pydantic cannot see: names, roles, gaps, couplings, connectivity."""
+    for field in SENDER_FIELDS:
+        value = getattr(net.physics, field, 0.0)
+        if value != 0:
+            raise InputError(field, value, "is not implemented by the network link (its "
+                             "held gels play on the ideal clock; two-gel links only)")
     seen: dict[str, int] = {}
     for k, g in enumerate(net.gels):
         if g.name in seen:
