@@ -166,8 +166,8 @@ _RESOLVED = {"reduced": "needs a spatially resolved model",
              "full": "is a reduced-model choice (the full model resolves it; ask for the "
                      "full model's counterpart scene with --model full)",
              "network": "is not implemented by the N-gel network model (it is the "
-                        "paper's reduced model generalised to N gels; the full N-gel "
-                        "model is not built yet)"}
+                        "paper's reduced model generalised to N gels; a row of gels with "
+                        "all of the full model's fields runs on the full row model)"}
 _NETWORK_REDUCED = "is not implemented by the N-gel network model (the paper's reduced " \
                    "model generalised to N gels)"
 

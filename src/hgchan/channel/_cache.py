@@ -39,7 +39,8 @@ from typing import Any, Iterable
 #: its one compiled helper)
 _HERE = Path(__file__).parent
 KERNEL_SOURCES = tuple(_HERE / f"{name}.py" for name in (
-    "_batch", "_borrow", "_full_kernel", "_linalg", "_network_kernel", "_reduced_kernel",
+    "_batch", "_borrow", "_full_kernel", "_full_row_kernel", "_linalg", "_network_kernel",
+    "_reduced_kernel",
     "_rodas",
     "_rodas4")) + (_HERE.parent / "physics" / "kinetics.py",)
 

@@ -301,6 +301,11 @@ def _check(net: NetworkScene) -> None:
     from hgchan.effects import refusal
 
     found = refusal(net.physics, "network")
+    if found is not None and refusal(net.physics, "full") is None:
+        # the full model's fields: the full row model runs it (a row, no chemical noise)
+        from hgchan.channel.full_row import row_refusal
+
+        found = row_refusal(net)
     if found is not None:
         raise InputError(*found)
     for k, g in enumerate(net.gels):

@@ -1,0 +1,990 @@
+r"""Compiled core of the full model of N gels in a row: gel | water | gel | ... | gel, 1-D.
+
+The two-gel full kernel (:mod:`hgchan.channel._full_kernel`) generalised to ``2N - 1``
+subdomains; :mod:`hgchan.channel.full_row` wraps it. The container :math:`0 \le x \le L`
+holds gel 0 on :math:`[0, a_0]`, water 0, gel 1 on :math:`[l_1, l_1 + a_1]`, ..., and gel
+N-1 on :math:`[L - a_{N-1}, L]`: the end gels touch a wall, each interior gel has two
+moving interfaces. Each subdomain ``d`` (even: gel ``d/2``, odd: water ``(d-1)/2``) is
+mapped onto ``n`` cells of width :math:`w_d/n` (front fixing). Interface ``j`` lies between
+subdomains ``j`` and ``j+1`` and moves at :math:`v_j`; a face at the fraction
+:math:`\xi` of subdomain ``d`` moves at :math:`(1-\xi)\,v_{d-1} + \xi\,v_d` (the walls at
+rest).
+
+State: per cell ``k`` the amounts :math:`M^X_k = X_k\Delta x_k`, :math:`M^Y_k = Y_k\Delta x_k`,
+:math:`U_k = \Phi_k\Delta x_k` (zero in the water), interleaved, then the gel widths
+:math:`a_0 .. a_{N-1}`, then the left edges :math:`l_1 .. l_{N-2}` of the interior gels
+(``2N - 2`` geometric unknowns). For two gels this is the two-gel kernel's state exactly
+(:math:`a_1, a_2`), and the computation is the same to the last bit (tested). Per cell
+
+.. math::
+
+    \frac{dM_k}{d\tau} = G_{k-1/2} - G_{k+1/2} + \Delta x_k\,\kappa_g\,\rho(\Phi_k)\,R(c_k),
+    \qquad G = -D\,\partial_x c - v\,c,
+
+with :math:`D = 1/Da` in the gels, :math:`\ell^2/(\delta\,Da)` in the water (``ell`` the
+scene's, as in the two-gel model), harmonic-mean diffusivity at every interface, upwinded
+grid-motion flux, no flux at the two walls; the polymer the same with :math:`D = 1/Da` and
+no flux through any interface. Every interface moves so that no polymer crosses it,
+
+.. math::
+
+    \dot x_j = -\frac{1}{Da\,\Phi_{eq,g}}\,\partial_x\Phi\big|_{x_j},
+
+the gradient one-sided in gel ``g`` (second order through :math:`\Phi_{eq,g}` and the two
+nearest cell averages), so :math:`\dot a_g = \dot x_{2g} - \dot x_{2g-1}` and
+:math:`\dot l_g = \dot x_{2g-1}`.
+
+Gels: one switching mode per gel (0 swollen, 1 deswollen, 2 sliding). A gel's switching
+value is Y on its interface (an end gel) or the mean of Y on its two interfaces (an
+interior gel; its one :math:`\Phi_{eq}` applies at both). Free gels have
+:math:`\Phi_{eq} \in \{1, \Phi_\infty\}`; held gels (senders, relays) the compression law's
+:math:`\Phi^\mp(E_g)` of their own strain. A strain step is undrained (as gel 2 of the
+two-gel model): the gel keeps Φ and its concentrations, its width scales by
+:math:`(1-E_{old})/(1-E_{new})` (an end gel at its wall, an interior gel about its centre)
+and the adjacent water gives up the width at unchanged concentration. Schmitt band,
+sliding and merging of coincident switches as in the two-gel kernel.
+
+Linear algebra: 3x3 blocks per cell, block tridiagonal (closed form, as the two-gel
+kernel's :func:`~hgchan.channel._full_kernel.cell_blocks`), plus a border of rank
+:math:`4(N-1)`: one column per geometric unknown (differences of the right-hand side at
+fixed interface velocities) and one per interface velocity (exact: the right-hand side is
+affine in them). Its rows are unit rows and the velocities' gradients, each stored sparse
+(a velocity depends on a dozen unknowns). Block Thomas and Woodbury: :math:`O(n N)` per
+stage for a row of a few gels. One approximation: with advection on, a sliding interior
+gel's :math:`\Phi_{eq}` depends on Y at its far interface too, outside the band; the cell
+blocks keep the near interface's half of it only (the step control sees the rest).
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+from numba import njit
+
+from hgchan.channel import _rodas as core
+from hgchan.channel._cache import stamp_cached
+from hgchan.channel._linalg import lu_factor, lu_solve, lu_solve_transposed
+from hgchan.physics import kinetics
+
+# scalar parameters, then per gel (kappa, phi_eq low, phi_eq high, strain)
+(P_A, P_B, P_YS, P_RATELAW, P_DG, P_DW, P_L, P_N, P_NG, P_ADVECT, P_CATWATER, P_SLIDEW,
+ P_BAND, P_SLIDEWIN) = range(14)
+N_SCALARS = 14
+G_KAPPA, G_LO, G_HI, G_E = range(4)
+N_PER_GEL = 4
+
+OK, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER, FAIL_GEOMETRY = (
+    core.OK, core.FAIL_NAN, core.FAIL_NEGATIVE, core.FAIL_CHATTER, core.FAIL_GEOMETRY)
+EV_DESWELL, EV_RESWELL, EV_SLIDE_IN, EV_SLIDE_OUT = (
+    core.EV_DESWELL, core.EV_RESWELL, core.EV_SLIDE_IN, core.EV_SLIDE_OUT)
+N_WHICH = 2  # event 0: the threshold (or a sliding gel's upper exit); 1: the lower exit
+W_MAX = 12  # most unknowns one interface velocity depends on (its sparse gradient row)
+I0, I1 = np.int64(0), np.int64(1)
+
+_rates = njit(cache=True)(kinetics.brusselator_rates)
+_jac_entries = njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
+
+# summary row: t, then per gel (width, mean X, mean Y, mean Phi, switching Y, strain)
+R_WIDTH, R_X, R_Y, R_PHI, R_YSW, R_E = range(6)
+N_ROW = 6
+
+
+@njit(cache=True, inline="always")
+def gel_param(p, g, field):
+    return p[N_SCALARS + N_PER_GEL * g + field]
+
+
+@njit(cache=True, inline="always")
+def _geo0(p):
+    """Index of the first geometric unknown (after the 3 amounts of every cell)."""
+    return 3 * int(p[P_N]) * (2 * int(p[P_NG]) - 1)
+
+
+@njit(cache=True, inline="always")
+def _left(y, p, g):
+    """Left edge of gel g."""
+    ng = int(p[P_NG])
+    if g == 0:
+        return 0.0
+    if g == ng - 1:
+        return p[P_L] - y[_geo0(p) + g]
+    return y[_geo0(p) + ng + g - 1]
+
+
+@njit(cache=True)
+def sub_width(y, p, d):
+    """Width of subdomain d (even: gel d/2, odd: the water after gel (d-1)/2); for two gels
+    the same floating-point expressions as the two-gel kernel."""
+    g0 = _geo0(p)
+    if d % 2 == 0:
+        return y[g0 + d // 2]
+    ng = int(p[P_NG])
+    w = (d - 1) // 2
+    lft = _left(y, p, w) + y[g0 + w]
+    if w == ng - 2:
+        return (p[P_L] - lft) - y[g0 + ng - 1]
+    return y[g0 + ng + w] - lft
+
+
+@njit(cache=True, inline="always")
+def _diff(p, d):
+    return p[P_DG] if d % 2 == 0 else p[P_DW]
+
+
+@njit(cache=True)
+def interface_Y(y, p, j):
+    """Y on interface j (between subdomains j and j+1), the flux-continuous face value."""
+    n = int(p[P_N])
+    dxl = sub_width(y, p, j) / n
+    dxr = sub_width(y, p, j + 1) / n
+    kl = (j + 1) * n - 1
+    yl = y[3 * kl + 1] / dxl
+    yr = y[3 * (kl + 1) + 1] / dxr
+    gl = _diff(p, j) / (0.5 * dxl)
+    gr = _diff(p, j + 1) / (0.5 * dxr)
+    return (gl * yl + gr * yr) / (gl + gr)
+
+
+@njit(cache=True)
+def switch_Y(y, p, g):
+    """The value gel g switches on: Y on its interface, the mean of both for an interior gel."""
+    ng = int(p[P_NG])
+    if g == 0:
+        return interface_Y(y, p, 0)
+    if g == ng - 1:
+        return interface_Y(y, p, 2 * ng - 3)
+    return 0.5 * (interface_Y(y, p, 2 * g - 1) + interface_Y(y, p, 2 * g))
+
+
+@njit(cache=True)
+def phi_eq(y, p, g, mode):
+    """Interface equilibrium polymer fraction of gel g (0 swollen, 1 deswollen, 2 the
+    sliding ramp across :math:`Y^*(1 \\pm w)`)."""
+    lo = gel_param(p, g, G_LO)
+    hi = gel_param(p, g, G_HI)
+    if mode == 0:
+        return lo
+    if mode == 1:
+        return hi
+    w = p[P_SLIDEW] * p[P_YS]
+    s = (switch_Y(y, p, g) - p[P_YS]) / w
+    s = min(1.0, max(-1.0, s))
+    return lo + (hi - lo) * 0.5 * (1.0 + s)
+
+
+@njit(cache=True)
+def velocity(y, p, modes, j):
+    """Velocity of interface j from the polymer gradient in its gel (no polymer crosses)."""
+    n = int(p[P_N])
+    dg = p[P_DG]
+    if j % 2 == 0:  # the right edge of gel j/2
+        g = j // 2
+        dx = sub_width(y, p, 2 * g) / n
+        k = (2 * g + 1) * n - 1
+        f0 = phi_eq(y, p, g, modes[g])
+        f1 = y[3 * k + 2] / dx
+        f2 = y[3 * (k - 1) + 2] / dx
+        grad = (6.0 * f0 - 7.0 * f1 + f2) / (2.0 * dx)
+        return -dg * grad / f0
+    g = (j + 1) // 2  # the left edge of gel g
+    dx = sub_width(y, p, 2 * g) / n
+    k = 2 * g * n
+    g0 = phi_eq(y, p, g, modes[g])
+    g1 = y[3 * k + 2] / dx
+    g2 = y[3 * (k + 1) + 2] / dx
+    grad = (7.0 * g1 - 6.0 * g0 - g2) / (2.0 * dx)
+    return -(dg * grad / g0)
+
+
+@njit(cache=True)
+def velocities(y, p, modes, v):
+    for j in range(v.shape[0]):
+        v[j] = velocity(y, p, modes, j)
+
+
+@njit(cache=True, inline="always")
+def _face_v(v, d, xi, nd):
+    """Velocity of the face at fraction xi of subdomain d."""
+    vl = v[d - 1] if d > 0 else 0.0
+    vr = v[d] if d < nd - 1 else 0.0
+    return (1.0 - xi) * vl + xi * vr
+
+
+@njit(cache=True)
+def _polymer_neighbours(y, p, modes, k, g, phi, dx):
+    """Polymer concentrations ``(phl, phh)`` on either side of cell k of gel g for the
+    interstitial flux (mirror at a wall, phi_eq at an interface), and what they depend on:
+    ``lnb``/``hnb`` (the neighbour cell), ``dl``/``dh`` (this cell, per unit phi),
+    ``el``/``eh`` (phi_eq)."""
+    n = int(p[P_N])
+    ng = int(p[P_NG])
+    k0 = 2 * g * n
+    lnb = hnb = False
+    dl = dh = el = eh = 0.0
+    if k > k0:
+        phl = y[3 * (k - 1) + 2] / dx
+        lnb = True
+    elif g == 0:
+        phl = phi
+        dl = 1.0
+    else:
+        phl = 2.0 * phi_eq(y, p, g, modes[g]) - phi
+        dl = -1.0
+        el = 2.0
+    if k < k0 + n - 1:
+        phh = y[3 * (k + 1) + 2] / dx
+        hnb = True
+    elif g == ng - 1:
+        phh = phi
+        dh = 1.0
+    else:
+        phh = 2.0 * phi_eq(y, p, g, modes[g]) - phi
+        dh = -1.0
+        eh = 2.0
+    return phl, phh, lnb, hnb, dl, dh, el, eh
+
+
+@njit(cache=True)
+def rhs_v(y, p, modes, v, out):
+    """Right-hand side with the interface velocities ``v`` given (fixed for the Jacobian)."""
+    n = int(p[P_N])
+    ng = int(p[P_NG])
+    nd = 2 * ng - 1
+    nc = n * nd
+    g0 = 3 * nc
+    A = p[P_A]
+    B = p[P_B]
+    dg = p[P_DG]
+    for i in range(out.shape[0]):
+        out[i] = 0.0
+    for d in range(nd):
+        dx = sub_width(y, p, d) / n
+        if d % 2 == 0:
+            g = d // 2
+            kap = gel_param(p, g, G_KAPPA)
+            for k in range(d * n, (d + 1) * n):
+                rx, ry = _rates(y[3 * k] / dx, y[3 * k + 1] / dx, A, B)
+                phi = y[3 * k + 2] / dx
+                rate = kap * (phi if p[P_RATELAW] == 0.0 else 1.0)
+                out[3 * k] += dx * rate * rx
+                out[3 * k + 1] += dx * rate * ry
+                if p[P_ADVECT] != 0.0:
+                    lo = k - 1
+                    hi = k + 1
+                    phl, phh = _polymer_neighbours(y, p, modes, k, g, phi, dx)[:2]
+                    q = dg * (phh - phl) / (2.0 * dx) / phi
+                    for s in range(2):
+                        cl = y[3 * lo + s] / (sub_width(y, p, lo // n) / n) if lo >= 0 \
+                            else y[3 * k + s] / dx
+                        ch = y[3 * hi + s] / (sub_width(y, p, hi // n) / n) if hi < nc \
+                            else y[3 * k + s] / dx
+                        c0 = y[3 * k + s] / dx
+                        grad = (c0 - cl) / dx if q > 0 else (ch - c0) / dx
+                        out[3 * k + s] -= dx * q * grad
+        elif p[P_CATWATER] != 0.0:
+            for k in range(d * n, (d + 1) * n):
+                rx, ry = _rates(y[3 * k] / dx, y[3 * k + 1] / dx, A, B)
+                out[3 * k] += dx * rx
+                out[3 * k + 1] += dx * ry
+    # faces 1 .. nc-1 (0 and nc are the walls)
+    dxr = sub_width(y, p, 0) / n
+    for d in range(nd):
+        dxl_d = dxr if d == 0 else sub_width(y, p, d - 1) / n
+        dxr = sub_width(y, p, d) / n
+        in_gel = d % 2 == 0
+        for i in range(n):
+            f = d * n + i
+            if f == 0:
+                continue
+            L = f - 1
+            R = f
+            dxl = dxl_d if i == 0 else dxr
+            v_f = _face_v(v, d, i / n, nd)
+            res = 0.5 * dxl / (_diff(p, d - 1) if i == 0 else _diff(p, d)) \
+                + 0.5 * dxr / _diff(p, d)
+            for s in range(2):
+                cl = y[3 * L + s] / dxl
+                cr = y[3 * R + s] / dxr
+                G = -(cr - cl) / res - v_f * (cr if v_f > 0 else cl)
+                out[3 * L + s] -= G
+                out[3 * R + s] += G
+            if in_gel and i > 0:
+                pl = y[3 * L + 2] / dxl
+                pr = y[3 * R + 2] / dxr
+                H = -dg * (pr - pl) / (0.5 * (dxl + dxr)) - v_f * (pr if v_f > 0 else pl)
+                out[3 * L + 2] -= H
+                out[3 * R + 2] += H
+    for g in range(ng):
+        if g == 0:
+            out[g0] = v[0]
+        elif g == ng - 1:
+            out[g0 + g] = -v[2 * ng - 3]
+        else:
+            out[g0 + g] = v[2 * g] - v[2 * g - 1]
+            out[g0 + ng + g - 1] = v[2 * g - 1]
+
+
+@njit(cache=True)
+def rate(y, p, modes, v, out):
+    """The full right-hand side (interface velocities from the polymer gradients)."""
+    velocities(y, p, modes, v)
+    rhs_v(y, p, modes, v, out)
+
+
+@njit(cache=True, inline="always")
+def _fd_step(x):
+    return 1.5e-8 * max(abs(x), 1e-6)
+
+
+@njit(cache=True)
+def velocity_columns(y, p, v, Ucol, ng_geo):
+    r"""The border's velocity columns, :math:`\partial f/\partial v_j` of :func:`rhs_v`,
+    exactly (it is affine in the velocities)."""
+    n = int(p[P_N])
+    ng = int(p[P_NG])
+    nd = 2 * ng - 1
+    g0 = 3 * n * nd
+    nv = 2 * ng - 2
+    for i in range(Ucol.shape[0]):
+        for r in range(nv):
+            Ucol[i, ng_geo + r] = 0.0
+    dxr = sub_width(y, p, 0) / n
+    for d in range(nd):
+        dxl_d = dxr if d == 0 else sub_width(y, p, d - 1) / n
+        dxr = sub_width(y, p, d) / n
+        top = 3 if d % 2 == 0 else 2
+        for i in range(n):
+            f = d * n + i
+            if f == 0:
+                continue
+            L = f - 1
+            R = f
+            dxl = dxl_d if i == 0 else dxr
+            xi = i / n
+            v_f = _face_v(v, d, xi, nd)
+            tp = top if i > 0 else 2  # the interfaces carry no polymer
+            for s in range(tp):
+                up = y[3 * R + s] / dxr if v_f > 0 else y[3 * L + s] / dxl
+                if d > 0:
+                    c = ng_geo + d - 1
+                    Ucol[3 * L + s, c] += (1.0 - xi) * up
+                    Ucol[3 * R + s, c] -= (1.0 - xi) * up
+                if d < nd - 1:
+                    c = ng_geo + d
+                    Ucol[3 * L + s, c] += xi * up
+                    Ucol[3 * R + s, c] -= xi * up
+    for g in range(ng):
+        if g == 0:
+            Ucol[g0, ng_geo] = 1.0
+        elif g == ng - 1:
+            Ucol[g0 + g, ng_geo + 2 * ng - 3] = -1.0
+        else:
+            Ucol[g0 + g, ng_geo + 2 * g] = 1.0
+            Ucol[g0 + g, ng_geo + 2 * g - 1] = -1.0
+            Ucol[g0 + ng + g - 1, ng_geo + 2 * g - 1] = 1.0
+
+
+@njit(cache=True)
+def cell_blocks(y, p, modes, v, Dblk, Lblk, Ublk):
+    r"""The block-tridiagonal part of the Jacobian: :math:`\partial f/\partial y` of
+    :func:`rhs_v` over the cell amounts at fixed interface velocities and widths, in closed
+    form (the two-gel kernel's :func:`~hgchan.channel._full_kernel.cell_blocks` per
+    subdomain; tested against differences)."""
+    n = int(p[P_N])
+    ng = int(p[P_NG])
+    nd = 2 * ng - 1
+    nc = n * nd
+    A = p[P_A]
+    B = p[P_B]
+    dg = p[P_DG]
+    for k in range(nc):
+        for r in range(3):
+            for j in range(3):
+                Dblk[k, r, j] = 0.0
+                Lblk[k, r, j] = 0.0
+                Ublk[k, r, j] = 0.0
+    for d in range(nd):
+        dx = sub_width(y, p, d) / n
+        gel = d % 2 == 0
+        if not gel and p[P_CATWATER] == 0.0:
+            continue
+        g = d // 2
+        for k in range(d * n, (d + 1) * n):
+            X = y[3 * k] / dx
+            Y = y[3 * k + 1] / dx
+            ja, jb, jc, jd = _jac_entries(X, Y, A, B)
+            if not gel:
+                Dblk[k, 0, 0] += ja
+                Dblk[k, 0, 1] += jb
+                Dblk[k, 1, 0] += jc
+                Dblk[k, 1, 1] += jd
+                continue
+            phi = y[3 * k + 2] / dx
+            kap = gel_param(p, g, G_KAPPA)
+            if p[P_RATELAW] == 0.0:
+                rate_ = kap * phi
+                rx, ry = _rates(X, Y, A, B)
+                Dblk[k, 0, 2] += kap * rx
+                Dblk[k, 1, 2] += kap * ry
+            else:
+                rate_ = kap
+            Dblk[k, 0, 0] += rate_ * ja
+            Dblk[k, 0, 1] += rate_ * jb
+            Dblk[k, 1, 0] += rate_ * jc
+            Dblk[k, 1, 1] += rate_ * jd
+            if p[P_ADVECT] != 0.0:
+                _advection_blocks(y, p, modes, k, g, phi, dx, dg, Dblk, Lblk, Ublk)
+    # faces: G = -(cr - cl)/res - v c_up, out[L] -= G, out[R] += G
+    dxr = sub_width(y, p, 0) / n
+    for d in range(nd):
+        dxl_d = dxr if d == 0 else sub_width(y, p, d - 1) / n
+        dxr = sub_width(y, p, d) / n
+        in_gel = d % 2 == 0
+        for i in range(n):
+            f = d * n + i
+            if f == 0:
+                continue
+            L = f - 1
+            R = f
+            dxl = dxl_d if i == 0 else dxr
+            v_f = _face_v(v, d, i / n, nd)
+            res = 0.5 * dxl / (_diff(p, d - 1) if i == 0 else _diff(p, d)) \
+                + 0.5 * dxr / _diff(p, d)
+            gl = (1.0 / res - (0.0 if v_f > 0 else v_f)) / dxl
+            gr = (-1.0 / res - (v_f if v_f > 0 else 0.0)) / dxr
+            for sp in range(2):
+                Dblk[L, sp, sp] -= gl
+                Ublk[L, sp, sp] -= gr
+                Lblk[R, sp, sp] += gl
+                Dblk[R, sp, sp] += gr
+            if in_gel and i > 0:
+                den = 0.5 * (dxl + dxr)
+                hl = (dg / den - (0.0 if v_f > 0 else v_f)) / dxl
+                hr = (-dg / den - (v_f if v_f > 0 else 0.0)) / dxr
+                Dblk[L, 2, 2] -= hl
+                Ublk[L, 2, 2] -= hr
+                Lblk[R, 2, 2] += hl
+                Dblk[R, 2, 2] += hr
+
+
+@njit(cache=True)
+def _advection_blocks(y, p, modes, k, g, phi, dx, dg, Dblk, Lblk, Ublk):
+    """The interstitial advection's entries of cell k of gel g (see :func:`cell_blocks`)."""
+    n = int(p[P_N])
+    ng = int(p[P_NG])
+    nc = n * (2 * ng - 1)
+    lo = k - 1
+    hi = k + 1
+    phl, phh, lnb, hnb, dl, dh, el, eh = _polymer_neighbours(y, p, modes, k, g, phi, dx)
+    scale = dg / (2.0 * dx) / phi
+    q = scale * (phh - phl)
+    dq_k = (scale * (dh - dl) - q / phi) / dx
+    dq_l = -scale / dx if lnb else 0.0
+    dq_h = scale / dx if hnb else 0.0
+    dq_eq = scale * (eh - el)
+    # a sliding gel's phi_eq follows Y on its interface(s): the near interface's two cells
+    eq_l = eq_r = 0.0
+    j = -1
+    if dq_eq != 0.0 and modes[g] == 2:
+        w = p[P_SLIDEW] * p[P_YS]
+        sl = (switch_Y(y, p, g) - p[P_YS]) / w
+        if -1.0 < sl < 1.0:
+            j = 2 * g - 1 if k == 2 * g * n and g > 0 else 2 * g  # the interface next to k
+            dxa = sub_width(y, p, j) / n
+            dxb = sub_width(y, p, j + 1) / n
+            ga = _diff(p, j) / (0.5 * dxa)
+            gb = _diff(p, j + 1) / (0.5 * dxb)
+            plo = gel_param(p, g, G_LO)
+            phi_hi = gel_param(p, g, G_HI)
+            ramp = (phi_hi - plo) * 0.5 / w
+            if 0 < g < ng - 1:
+                ramp *= 0.5  # the mean of the two interfaces (the far half is left out)
+            eq_l = ramp * ga / (ga + gb) / dxa
+            eq_r = ramp * gb / (ga + gb) / dxb
+    for sp in range(2):
+        c0 = y[3 * k + sp] / dx
+        if q > 0:
+            if lo >= 0:
+                dxn = sub_width(y, p, lo // n) / n
+                grad = (c0 - y[3 * lo + sp] / dxn) / dx
+                Dblk[k, sp, sp] -= q / dx
+                Lblk[k, sp, sp] += q / dxn
+            else:
+                grad = 0.0
+        else:
+            if hi < nc:
+                dxn = sub_width(y, p, hi // n) / n
+                grad = (y[3 * hi + sp] / dxn - c0) / dx
+                Dblk[k, sp, sp] += q / dx
+                Ublk[k, sp, sp] -= q / dxn
+            else:
+                grad = 0.0
+        m = -dx * grad
+        Dblk[k, sp, 2] += m * dq_k
+        if lnb:
+            Lblk[k, sp, 2] += m * dq_l
+        if hnb:
+            Ublk[k, sp, 2] += m * dq_h
+        if eq_l != 0.0 or eq_r != 0.0:
+            # the interface's cells: (k, k+1) at a gel's right edge, (k-1, k) at its left
+            if j == 2 * g:
+                Dblk[k, sp, 1] += m * dq_eq * eq_l
+                Ublk[k, sp, 1] += m * dq_eq * eq_r
+            else:
+                Lblk[k, sp, 1] += m * dq_eq * eq_l
+                Dblk[k, sp, 1] += m * dq_eq * eq_r
+
+
+@njit(cache=True)
+def _velocity_support(p, j, widx):
+    """The unknowns velocity j depends on, ascending: the polymer of its two gel cells, Y
+    of the cells on the interfaces its gel switches on, and the geometric unknowns of its
+    gel and the two neighbours (the widths of the gel and of the waters beside it)."""
+    n = int(p[P_N])
+    ng = int(p[P_NG])
+    g0 = 3 * n * (2 * ng - 1)
+    g = j // 2 if j % 2 == 0 else (j + 1) // 2
+    cnt = 0
+    # cells, ascending: polymer of the two gel cells, Y of the interface cells
+    if j % 2 == 0:
+        k = (2 * g + 1) * n - 1
+        cells_u = (k - 1, k)
+    else:
+        k = 2 * g * n
+        cells_u = (k, k + 1)
+    lo_if = 2 * g - 1 if g > 0 else 2 * g
+    hi_if = 2 * g if g < ng - 1 else 2 * g - 1
+    tmp = np.empty(8, dtype=np.int64)
+    m = 0
+    tmp[m] = 3 * cells_u[0] + 2
+    tmp[m + 1] = 3 * cells_u[1] + 2
+    m += 2
+    for jj in (lo_if, hi_if):
+        kl = (jj + 1) * n - 1
+        tmp[m] = 3 * kl + 1
+        tmp[m + 1] = 3 * (kl + 1) + 1
+        m += 2
+        if lo_if == hi_if:
+            break
+    # insertion sort of the cell indices, dropping repeats
+    for a in range(1, m):
+        x = tmp[a]
+        b = a - 1
+        while b >= 0 and tmp[b] > x:
+            tmp[b + 1] = tmp[b]
+            b -= 1
+        tmp[b + 1] = x
+    for a in range(m):
+        if cnt == 0 or widx[cnt - 1] != tmp[a]:
+            widx[cnt] = tmp[a]
+            cnt += 1
+    # the geometric unknowns: widths of gels g-1 .. g+1, then their left edges
+    for h in range(max(0, g - 1), min(ng, g + 2)):
+        widx[cnt] = g0 + h
+        cnt += 1
+    for h in range(max(1, g - 1), min(ng - 1, g + 2)):
+        widx[cnt] = g0 + ng + h - 1
+        cnt += 1
+    return cnt
+
+
+@njit(cache=True)
+def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, f0, yp, fp, v):
+    """Block-tridiagonal part (:func:`cell_blocks`, velocities fixed) and the border
+    ``J = B + Ucol @ W``, W's rows sparse (``widx``, ``wval``, ``wcnt``); ``f0 = f(y)``."""
+    n = int(p[P_N])
+    ng = int(p[P_NG])
+    g0 = 3 * n * (2 * ng - 1)
+    ngeo = 2 * ng - 2
+    ntot = y.shape[0]
+    velocities(y, p, modes, v)
+    rhs_v(y, p, modes, v, f0)
+    cell_blocks(y, p, modes, v, Dblk, Lblk, Ublk)
+    # geometric columns by differences (velocities fixed)
+    for i in range(ntot):
+        yp[i] = y[i]
+    for r in range(ngeo):
+        d = _fd_step(y[g0 + r])
+        yp[g0 + r] = y[g0 + r] + d
+        rhs_v(yp, p, modes, v, fp)
+        for i in range(ntot):
+            Ucol[i, r] = (fp[i] - f0[i]) / d
+        yp[g0 + r] = y[g0 + r]
+    velocity_columns(y, p, v, Ucol, ngeo)
+    # W: unit rows of the geometric unknowns, then each velocity's gradient
+    for r in range(ngeo):
+        widx[r, 0] = g0 + r
+        wval[r, 0] = 1.0
+        wcnt[r] = 1
+    for j in range(ngeo):
+        r = ngeo + j
+        cnt = _velocity_support(p, j, widx[r])
+        wcnt[r] = cnt
+        for a in range(cnt):
+            i = widx[r, a]
+            d = _fd_step(y[i])
+            yp[i] = y[i] + d
+            wval[r, a] = (velocity(yp, p, modes, j) - v[j]) / d
+            yp[i] = y[i]
+
+
+@njit(cache=True)
+def _lu3(M, piv):
+    lu_factor(M, piv, 3)
+
+
+@njit(cache=True)
+def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, Fd, Gl, piv, Z, C, cpiv,
+                  tmp3, tmpv, ngeo):
+    """Factor M = fac I - J: block Thomas of the cells, then the Woodbury capacitance."""
+    nc = Dblk.shape[0]
+    ntot = tmpv.shape[0]
+    rank = Ucol.shape[1]
+    for k in range(nc):
+        for r in range(3):
+            for c in range(3):
+                Fd[k, r, c] = -Dblk[k, r, c]
+            Fd[k, r, r] += fac
+        if k > 0:
+            for r in range(3):
+                for c in range(3):
+                    tmp3[c] = -Lblk[k, r, c]
+                lu_solve_transposed(Fd[k - 1], piv[k - 1], tmp3)
+                for c in range(3):
+                    Gl[k, r, c] = tmp3[c]
+            for r in range(3):
+                for c in range(3):
+                    s = 0.0
+                    for m in range(3):
+                        s += Gl[k, r, m] * (-Ublk[k - 1, m, c])
+                    Fd[k, r, c] -= s
+        _lu3(Fd[k], piv[k])
+    for r in range(rank):
+        for i in range(ntot):
+            tmpv[i] = Ucol[i, r]
+        block_solve(Fd, Gl, Ublk, piv, tmpv, fac, tmp3)
+        for i in range(ntot):
+            Z[i, r] = tmpv[i]
+    for r in range(rank):
+        for c in range(rank):
+            s = 0.0
+            for a in range(wcnt[r]):
+                s += wval[r, a] * Z[widx[r, a], c]
+            C[r, c] = (1.0 if r == c else 0.0) - s
+    lu_factor(C, cpiv, rank)
+
+
+@njit(cache=True)
+def block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3):
+    """Solve Mb x = b in place (cells block tridiagonal, the geometric rows diagonal)."""
+    nc = Fd.shape[0]
+    for k in range(1, nc):
+        for r in range(3):
+            s = 0.0
+            for c in range(3):
+                s += Gl[k, r, c] * b[3 * (k - 1) + c]
+            b[3 * k + r] -= s
+    for k in range(nc - 1, -1, -1):
+        for r in range(3):
+            tmp3[r] = b[3 * k + r]
+        if k < nc - 1:
+            for r in range(3):
+                s = 0.0
+                for c in range(3):
+                    s += -Ublk[k, r, c] * b[3 * (k + 1) + c]
+                tmp3[r] -= s
+        lu_solve(Fd[k], piv[k], tmp3, 0, 3)
+        for r in range(3):
+            b[3 * k + r] = tmp3[r]
+    for i in range(3 * nc, b.shape[0]):
+        b[i] /= fac
+
+
+@njit(cache=True)
+def solve_blocks(Fd, Gl, Ublk, piv, Z, C, cpiv, widx, wval, wcnt, b, fac, tmp3, tr):
+    """x = M^{-1} b in place (Woodbury)."""
+    block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3)
+    ntot = b.shape[0]
+    rank = tr.shape[0]
+    for r in range(rank):
+        s = 0.0
+        for a in range(wcnt[r]):
+            s += wval[r, a] * b[widx[r, a]]
+        tr[r] = s
+    lu_solve(C, cpiv, tr, 0, rank)
+    for i in range(ntot):
+        s = 0.0
+        for r in range(rank):
+            s += Z[i, r] * tr[r]
+        b[i] += s
+
+
+@njit(cache=True)
+def event_value(y, p, modes, g, which):
+    """Threshold function of gel g (fires where it becomes non-negative): the Schmitt band,
+    or a sliding gel's two exits (as the two-gel kernel's)."""
+    yi = switch_Y(y, p, g)
+    if modes[g] == 2:
+        w = p[P_SLIDEW] * p[P_YS]
+        if which == 0:
+            return yi - (p[P_YS] + w)
+        return (p[P_YS] - w) - yi
+    if which != 0:
+        return -1.0
+    band = p[P_BAND] * p[P_YS]
+    if modes[g] == 0:
+        return yi - (p[P_YS] + band)
+    return (p[P_YS] - band) - yi
+
+
+@njit(cache=True)
+def switch_modes(y, p, modes, gel, which, t, merge_tol, yp, v, merge, f, swt, swn, evt, evi,
+                 nev):
+    """Switch ``gel`` and every other gel that crosses within ``merge_tol``; a switch back
+    within the sliding window of the previous one puts the gel in the sliding state."""
+    ntot = y.shape[0]
+    ng = int(p[P_NG])
+    have_rate = False
+    for u in range(ng):
+        merge[u] = 0
+        if u == gel or modes[u] == 2:
+            continue
+        go = event_value(y, p, modes, u, I0)
+        if go >= 0.0:
+            merge[u] = 1
+            continue
+        if not have_rate:
+            rate(y, p, modes, v, f)
+            for i in range(ntot):
+                yp[i] = y[i] + 1e-6 * f[i]
+            have_rate = True
+        speed = (event_value(yp, p, modes, u, I0) - go) / 1e-6
+        if speed > 0.0 and -go <= speed * merge_tol:
+            merge[u] = 1
+    status = OK
+    var = -1
+    for g_ in range(ng):
+        if g_ != gel and merge[g_] == 0:
+            continue
+        if g_ != gel and nev >= evt.shape[0] - 3:  # the core's margin is per step
+            continue
+        old = modes[g_]
+        merged = 1 if g_ != gel else 0
+        if old == 2:
+            modes[g_] = 1 if (g_ == gel and which == 0) else 0
+            nev = core.log_event(evt, evi, nev, t, g_, EV_SLIDE_OUT, merged)
+            core.note_switch(swt, swn, g_, t)
+            continue
+        new_mode = 1 - old
+        kind = EV_DESWELL if old == 0 else EV_RESWELL
+        nev = core.log_event(evt, evi, nev, t, g_, kind, merged)
+        if t - core.last_switch(swt, swn, g_) < p[P_SLIDEWIN]:
+            new_mode = 2
+            nev = core.log_event(evt, evi, nev, t, g_, EV_SLIDE_IN, merged)
+        modes[g_] = new_mode
+        if core.note_switch(swt, swn, g_, t):
+            status = FAIL_CHATTER
+            var = g_
+    return nev, status, var
+
+
+@njit(cache=True)
+def begin_strain(y, p, k, seg_E, seg_lo, seg_hi):
+    """Segment k of the merged strain schedules: every held gel whose strain changes is
+    stepped undrained (module docstring); the interface equilibria of the segment."""
+    n = int(p[P_N])
+    ng = int(p[P_NG])
+    g0 = 3 * n * (2 * ng - 1)
+    for g in range(ng):
+        E = seg_E[k, g]
+        base = N_SCALARS + N_PER_GEL * g
+        if E != p[base + G_E]:
+            scale = (1.0 - p[base + G_E]) / (1.0 - E)
+            a_old = y[g0 + g]
+            a_new = a_old * scale
+            wl = 2 * g - 1  # the waters beside the gel, as subdomains
+            wr = 2 * g + 1
+            old_l = sub_width(y, p, wl) / n if g > 0 else 0.0
+            old_r = sub_width(y, p, wr) / n if g < ng - 1 else 0.0
+            y[g0 + g] = a_new
+            if 0 < g < ng - 1:
+                y[g0 + ng + g - 1] -= 0.5 * (a_new - a_old)
+            new_l = sub_width(y, p, wl) / n if g > 0 else 1.0
+            new_r = sub_width(y, p, wr) / n if g < ng - 1 else 1.0
+            if new_l <= 0.0 or new_r <= 0.0:
+                return FAIL_GEOMETRY, g0 + g
+            for c in range(2 * g * n, (2 * g + 1) * n):
+                for s in range(3):
+                    y[3 * c + s] *= scale
+            if g > 0:
+                for c in range(wl * n, (wl + 1) * n):
+                    for s in range(2):
+                        y[3 * c + s] *= new_l / old_l
+            if g < ng - 1:
+                for c in range(wr * n, (wr + 1) * n):
+                    for s in range(2):
+                        y[3 * c + s] *= new_r / old_r
+        p[base + G_E] = E
+        p[base + G_LO] = seg_lo[k, g]
+        p[base + G_HI] = seg_hi[k, g]
+    return OK, -1
+
+
+@njit(cache=True)
+def _summary(t, y, p, modes, row):
+    n = int(p[P_N])
+    ng = int(p[P_NG])
+    g0 = 3 * n * (2 * ng - 1)
+    row[0] = t
+    for g in range(ng):
+        a = y[g0 + g]
+        sx = 0.0
+        sy = 0.0
+        su = 0.0
+        for k in range(2 * g * n, (2 * g + 1) * n):
+            sx += y[3 * k]
+            sy += y[3 * k + 1]
+            su += y[3 * k + 2]
+        o = 1 + N_ROW * g
+        row[o + R_WIDTH] = a
+        row[o + R_X] = sx / a
+        row[o + R_Y] = sy / a
+        row[o + R_PHI] = su / a
+        row[o + R_YSW] = switch_Y(y, p, g)
+        row[o + R_E] = gel_param(p, g, G_E)
+
+
+# ------------------------------------------------------------------ the core's interface
+# ws: (Dblk, Lblk, Ublk, Fd, Gl, piv, Ucol, widx, wval, wcnt, Z, C, cpiv, tmp3, tmpv, tr,
+#      f0, yp, fp, v, merge, seg_E, seg_lo, seg_hi)
+
+@njit(cache=True, inline="always")
+def rhs(y, p, modes, out, ws):
+    rate(y, p, modes, ws[19], out)
+
+
+@njit(cache=True, inline="always")
+def rhs_start(y, p, modes, out, ws):
+    """f(y0) for a step's first stage: :func:`jacobian_blocks` left it in ``ws[16]``."""
+    f0 = ws[16]
+    for i in range(out.shape[0]):
+        out[i] = f0[i]
+
+
+@njit(cache=True, inline="always")
+def jacobian(y, p, modes, ws):
+    jacobian_blocks(y, p, modes, ws[0], ws[1], ws[2], ws[6], ws[7], ws[8], ws[9], ws[16],
+                    ws[17], ws[18], ws[19])
+
+
+@njit(cache=True, inline="always")
+def factor(ws, fac):
+    factor_blocks(fac, ws[0], ws[1], ws[2], ws[6], ws[7], ws[8], ws[9], ws[3], ws[4], ws[5],
+                  ws[10], ws[11], ws[12], ws[13], ws[14], ws[19].shape[0])
+
+
+@njit(cache=True, inline="always")
+def solve(ws, b, o, fac):
+    n = ws[14].shape[0]
+    solve_blocks(ws[3], ws[4], ws[2], ws[5], ws[10], ws[11], ws[12], ws[7], ws[8], ws[9],
+                 b[o:o + n], fac, ws[13], ws[15])
+
+
+@njit(cache=True)
+def error_norm_cells(y, y1, K, o, rtol, atol, p):
+    """RMS error with the concentrations' absolute tolerance scaled by the cell widths."""
+    n = int(p[P_N])
+    ng = int(p[P_NG])
+    nd = 2 * ng - 1
+    ntot = y.shape[0]
+    err = 0.0
+    for d in range(nd):
+        dx = sub_width(y, p, d) / n
+        for i in range(3 * d * n, 3 * (d + 1) * n):
+            e = K[o + i] / (atol * dx + rtol * max(abs(y[i]), abs(y1[i])))
+            err += e * e
+    for i in range(3 * nd * n, ntot):
+        e = K[o + i] / (atol + rtol * max(abs(y[i]), abs(y1[i])))
+        err += e * e
+    return np.sqrt(err / ntot)
+
+
+@njit(cache=True, inline="always")
+def error_norm(y, y1, K, o, rtol, atol, p):
+    return error_norm_cells(y, y1, K, o, rtol, atol, p)
+
+
+@njit(cache=True, inline="always")
+def event(y, p, modes, gel, which, ws):
+    return event_value(y, p, modes, gel, which)
+
+
+@njit(cache=True, inline="always")
+def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev):
+    return switch_modes(y, p, modes, gel, which, t, merge_tol, ws[17], ws[19], ws[20], f,
+                        swt, swn, evt, evi, nev)
+
+
+@njit(cache=True, inline="always")
+def begin_segment(y, p, modes, E, lo, hi, first, ws):
+    """``E`` is the merged segment's index; the tables per gel are in the workspace. The
+    strain steps are logged by the Python side (per gel), not here."""
+    status, var = begin_strain(y, p, int(E), ws[21], ws[22], ws[23])
+    return status, var, False
+
+
+@njit(cache=True, inline="always")
+def kick(y, p, modes, h, ws):
+    """No chemical noise in the row model (the channel refuses such scenes)."""
+    return
+
+
+@njit(cache=True)
+def check_state(y, p, atol):
+    """Finite, non-negative amounts (beyond 1e3 atol), every subdomain of positive width."""
+    n = int(p[P_N])
+    ng = int(p[P_NG])
+    nd = 2 * ng - 1
+    for i in range(y.shape[0]):
+        if not np.isfinite(y[i]):
+            return FAIL_NAN, i
+        if i < 3 * nd * n and y[i] < -1e3 * atol:
+            return FAIL_NEGATIVE, i
+    for d in range(nd):
+        if sub_width(y, p, d) <= 0.0:
+            return FAIL_GEOMETRY, 3 * nd * n + d // 2
+    return OK, -1
+
+
+@njit(cache=True, inline="always")
+def check(y, p, atol):
+    return check_state(y, p, atol)
+
+
+@njit(cache=True, inline="always")
+def record(t, y, p, modes, ws, rec, i):
+    _summary(t, y, p, modes, rec[i])
+
+
+def workspace(cells: int, gels: int, tables: tuple) -> tuple:
+    """Scratch arrays of :func:`advance`; ``tables`` = ``(seg_E, seg_lo, seg_hi)`` of shape
+    (segments, gels)."""
+    nc = cells * (2 * gels - 1)
+    ntot = 3 * nc + 2 * gels - 2
+    rank = 4 * (gels - 1)
+    nv = 2 * gels - 2
+    seg_E, seg_lo, seg_hi = (np.ascontiguousarray(a, dtype=float) for a in tables)
+    return (np.zeros((nc, 3, 3)), np.zeros((nc, 3, 3)), np.zeros((nc, 3, 3)),
+            np.zeros((nc, 3, 3)), np.zeros((nc, 3, 3)), np.zeros((nc, 3), dtype=np.int64),
+            np.zeros((ntot, rank)), np.zeros((rank, W_MAX), dtype=np.int64),
+            np.zeros((rank, W_MAX)), np.zeros(rank, dtype=np.int64), np.zeros((ntot, rank)),
+            np.zeros((rank, rank)), np.zeros(rank, dtype=np.int64), np.empty(3),
+            np.empty(ntot), np.empty(rank), np.empty(ntot), np.empty(ntot), np.empty(ntot),
+            np.empty(nv), np.zeros(gels, dtype=np.int64), seg_E, seg_lo, seg_hi)
+
+
+step, advance, advance_noisy = core.specialise(sys.modules[__name__])
+"""The core (:mod:`hgchan.channel._rodas`) compiled with this model."""
+
+stamp_cached(globals())  # recompiled when any kernel source changes (see _cache)
