@@ -64,7 +64,9 @@ from numba import njit
 
 from hgchan.channel import _rodas as core
 from hgchan.channel._cache import stamp_cached
-from hgchan.channel._linalg import lu_factor, lu_solve, lu_solve_transposed
+from hgchan.channel._full_kernel import _block_solve as _block_solve2
+from hgchan.channel._full_kernel import _lu_factor
+from hgchan.channel._linalg import lu_solve, lu_solve_transposed
 from hgchan.physics import kinetics
 
 # scalar parameters, then per gel (kappa, phi_eq low, phi_eq high, strain)
@@ -80,7 +82,7 @@ EV_DESWELL, EV_RESWELL, EV_SLIDE_IN, EV_SLIDE_OUT = (
     core.EV_DESWELL, core.EV_RESWELL, core.EV_SLIDE_IN, core.EV_SLIDE_OUT)
 N_WHICH = 2  # event 0: the threshold (or a sliding gel's upper exit); 1: the lower exit
 W_MAX = 12  # most unknowns one interface velocity depends on (its sparse gradient row)
-I0, I1 = np.int64(0), np.int64(1)
+I0, I3 = np.int64(0), np.int64(3)
 
 _rates = njit(cache=True)(kinetics.brusselator_rates)
 _jac_entries = njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
@@ -204,6 +206,17 @@ def velocities(y, p, modes, v):
 
 
 @njit(cache=True, inline="always")
+def _face(p, v, d, i, n, nd, dxl_d, dxr):
+    """Face ``d n + i`` (i = 0: the interface before subdomain d): its cells L and R, the
+    left cell's width, its velocity and the diffusive resistance between the two cell
+    centres (half a cell each, in series)."""
+    dxl = dxl_d if i == 0 else dxr
+    v_f = _face_v(v, d, i / n, nd)
+    res = 0.5 * dxl / (_diff(p, d - 1) if i == 0 else _diff(p, d)) + 0.5 * dxr / _diff(p, d)
+    return d * n + i - 1, d * n + i, dxl, v_f, res
+
+
+@njit(cache=True, inline="always")
 def _face_v(v, d, xi, nd):
     """Velocity of the face at fraction xi of subdomain d."""
     vl = v[d - 1] if d > 0 else 0.0
@@ -290,19 +303,13 @@ def rhs_v(y, p, modes, v, out):
     # faces 1 .. nc-1 (0 and nc are the walls)
     dxr = sub_width(y, p, 0) / n
     for d in range(nd):
-        dxl_d = dxr if d == 0 else sub_width(y, p, d - 1) / n
+        dxl_d = dxr  # subdomain d-1's cell width
         dxr = sub_width(y, p, d) / n
         in_gel = d % 2 == 0
         for i in range(n):
-            f = d * n + i
-            if f == 0:
+            if d == 0 and i == 0:
                 continue
-            L = f - 1
-            R = f
-            dxl = dxl_d if i == 0 else dxr
-            v_f = _face_v(v, d, i / n, nd)
-            res = 0.5 * dxl / (_diff(p, d - 1) if i == 0 else _diff(p, d)) \
-                + 0.5 * dxr / _diff(p, d)
+            L, R, dxl, v_f, res = _face(p, v, d, i, n, nd, dxl_d, dxr)
             for s in range(2):
                 cl = y[3 * L + s] / dxl
                 cr = y[3 * R + s] / dxr
@@ -351,7 +358,7 @@ def velocity_columns(y, p, v, Ucol, ng_geo):
             Ucol[i, ng_geo + r] = 0.0
     dxr = sub_width(y, p, 0) / n
     for d in range(nd):
-        dxl_d = dxr if d == 0 else sub_width(y, p, d - 1) / n
+        dxl_d = dxr  # subdomain d-1's cell width
         dxr = sub_width(y, p, d) / n
         top = 3 if d % 2 == 0 else 2
         for i in range(n):
@@ -438,19 +445,13 @@ def cell_blocks(y, p, modes, v, Dblk, Lblk, Ublk):
     # faces: G = -(cr - cl)/res - v c_up, out[L] -= G, out[R] += G
     dxr = sub_width(y, p, 0) / n
     for d in range(nd):
-        dxl_d = dxr if d == 0 else sub_width(y, p, d - 1) / n
+        dxl_d = dxr  # subdomain d-1's cell width
         dxr = sub_width(y, p, d) / n
         in_gel = d % 2 == 0
         for i in range(n):
-            f = d * n + i
-            if f == 0:
+            if d == 0 and i == 0:
                 continue
-            L = f - 1
-            R = f
-            dxl = dxl_d if i == 0 else dxr
-            v_f = _face_v(v, d, i / n, nd)
-            res = 0.5 * dxl / (_diff(p, d - 1) if i == 0 else _diff(p, d)) \
-                + 0.5 * dxr / _diff(p, d)
+            L, R, dxl, v_f, res = _face(p, v, d, i, n, nd, dxl_d, dxr)
             gl = (1.0 / res - (0.0 if v_f > 0 else v_f)) / dxl
             gr = (-1.0 / res - (v_f if v_f > 0 else 0.0)) / dxr
             for sp in range(2):
@@ -630,11 +631,6 @@ def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, f0, y
 
 
 @njit(cache=True)
-def _lu3(M, piv):
-    lu_factor(M, piv, 3)
-
-
-@njit(cache=True)
 def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, Fd, Gl, piv, Z, C, cpiv,
                   tmp3, tmpv, ngeo):
     """Factor M = fac I - J: block Thomas of the cells, then the Woodbury capacitance."""
@@ -659,7 +655,7 @@ def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, Fd, Gl, piv, Z,
                     for m in range(3):
                         s += Gl[k, r, m] * (-Ublk[k - 1, m, c])
                     Fd[k, r, c] -= s
-        _lu3(Fd[k], piv[k])
+        _lu_factor(Fd[k], piv[k], I3)
     for r in range(rank):
         for i in range(ntot):
             tmpv[i] = Ucol[i, r]
@@ -672,32 +668,15 @@ def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, Fd, Gl, piv, Z,
             for a in range(wcnt[r]):
                 s += wval[r, a] * Z[widx[r, a], c]
             C[r, c] = (1.0 if r == c else 0.0) - s
-    lu_factor(C, cpiv, rank)
+    _lu_factor(C, cpiv, np.int64(rank))
 
 
 @njit(cache=True)
 def block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3):
-    """Solve Mb x = b in place (cells block tridiagonal, the geometric rows diagonal)."""
-    nc = Fd.shape[0]
-    for k in range(1, nc):
-        for r in range(3):
-            s = 0.0
-            for c in range(3):
-                s += Gl[k, r, c] * b[3 * (k - 1) + c]
-            b[3 * k + r] -= s
-    for k in range(nc - 1, -1, -1):
-        for r in range(3):
-            tmp3[r] = b[3 * k + r]
-        if k < nc - 1:
-            for r in range(3):
-                s = 0.0
-                for c in range(3):
-                    s += -Ublk[k, r, c] * b[3 * (k + 1) + c]
-                tmp3[r] -= s
-        lu_solve(Fd[k], piv[k], tmp3, 0, 3)
-        for r in range(3):
-            b[3 * k + r] = tmp3[r]
-    for i in range(3 * nc, b.shape[0]):
+    """Solve Mb x = b in place: the two-gel kernel's block Thomas solve (cells, and the
+    first two geometric rows, which are diagonal), then the other geometric rows."""
+    _block_solve2(Fd, Gl, Ublk, piv, b, fac, tmp3)
+    for i in range(3 * Fd.shape[0] + 2, b.shape[0]):
         b[i] /= fac
 
 

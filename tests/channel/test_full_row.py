@@ -1,0 +1,380 @@
+"""The full model of N gels in a row (hgchan.channel.full_row) against independent results.
+
+- A row of two is the two-gel full model (FullChannel): the same discretisation and the
+  same floating-point operations, so every event time agrees to round-off (measured: bit
+  for bit), with strain steps too.
+- Mirror symmetry: the row read right to left gives the same periods.
+- Conservation: every gel keeps its polymer exactly (a linear invariant), the species
+  change only by the reaction (the fluxes telescope; with the reaction off the totals stay
+  put through a run with moving interfaces).
+- The Jacobian (block tridiagonal + border) against differences of the right-hand side,
+  and the Woodbury solve against a dense solve of the same matrix.
+- At strong coupling and short gaps a row of three approaches the reduced network model.
+- Bad input: every refusal is one InputError naming the field (exit 2 on the command line).
+"""
+
+import numpy as np
+import pytest
+
+from hgchan.channel import channel_for
+from hgchan.channel.full import FullChannel
+from hgchan.channel.full_row import FullRowChannel
+from hgchan.errors import InputError
+from hgchan.network.scene import network_from_dict
+from hgchan.scenes import load_scene
+from hgchan.transmitter import StrainSchedule, transmit
+
+FULL = dict(gel_interior="resolved", swelling="poroelastic", water="diffusive")
+
+
+def row_of(scene, gels, **network):
+    """A network scene with the physics of the two-gel ``scene`` and ``gels`` given as
+    ``(name, role, position)``."""
+    data = scene.model_dump()
+    data.update(name="row", topology="row", **network,
+                gels=[{"name": n, "role": r, "position": x} for n, r, x in gels])
+    return network_from_dict(data)
+
+
+def deswells(trace, gel):
+    return trace.events.select("deswell", gel=gel)
+
+
+def switch_times(trace):
+    """Every threshold event (no strain steps) as (t, gel, kind), in order."""
+    keep = trace.events.kind != "strain"
+    return (trace.events.t[keep], trace.events.gel[keep].astype(int),
+            trace.events.kind[keep].astype(str))
+
+
+# ------------------------------------------------------------------ a row of two
+
+@pytest.fixture(scope="module")
+def two_gel_schedule():
+    # three slots of 100 tau at two strain levels: two undrained steps of the held gel
+    return transmit(np.array([1, 0, 1]), np.array([0.0, 0.2]), 100.0)
+
+
+def assert_same_events(ref, row, gel_of, atol):
+    """Every gel's times of every kind of switch agree within ``atol`` (``gel_of``: the
+    row's index of each of ``ref``'s gels)."""
+    for kind in ("deswell", "reswell", "slide-in", "slide-out"):
+        for g_ref, g_row in enumerate(gel_of):
+            a, b = ref.events.select(kind, gel=g_ref), row.events.select(kind, gel=g_row)
+            assert a.size == b.size, (kind, g_ref)
+            np.testing.assert_allclose(b, a, rtol=0, atol=atol)
+
+
+def test_row_of_two_is_the_two_gel_full_model(two_gel_schedule):
+    """FullChannel on short-gap-full (free gel 1 at the left wall, held gel 2 at the right)
+    and the row of the same two gels, 8 cells per subdomain, the same tolerances.
+    Expected: the same discretisation and the same floating-point operations in the same
+    order, so the same steps and every event (gel, kind, time) the same to the last bit
+    (asserted to 1e-12 tau; measured 0.0), with two undrained strain steps and sliding."""
+    scene = load_scene("short-gap-full")
+    ref = FullChannel(scene, cells=8).transmit(two_gel_schedule)
+    net = row_of(scene, [("rx", "receiver", 0.0), ("tx", "sender", scene.ell - 1.0)])
+    row = FullRowChannel(net, cells=8).transmit({1: two_gel_schedule})
+    t_ref, g_ref, k_ref = switch_times(ref)
+    t_row, g_row, k_row = switch_times(row)
+    assert len(t_ref) >= 6 and "slide-in" in k_ref  # both gels switch, one slides
+    assert list(k_row) == list(k_ref) and list(g_row) == list(g_ref)
+    np.testing.assert_allclose(t_row, t_ref, rtol=0, atol=1e-12)
+    assert row.stats["steps"] == ref.stats["steps"]
+    np.testing.assert_allclose(row.width[-1], ref.width[-1], rtol=1e-12)
+    assert list(row.events.select("strain", gel=1)) == [100.0, 200.0]
+
+
+def test_row_of_two_mirrored_is_the_two_gel_full_model(two_gel_schedule):
+    """The same two gels with the held one at the left wall: the mirror image of
+    FullChannel's problem. The stencils are mirror images, but sums run the other way, so
+    the first events differ by round-off (measured 8e-14 tau); that changes the step
+    sequence later (996 steps against 994), after which the two runs differ by the
+    integration's own error (measured at most 1.1e-7 tau at rtol 1e-5). Tolerance 1e-6
+    tau, far below one step (about 0.3 tau)."""
+    scene = load_scene("short-gap-full")
+    ref = FullChannel(scene, cells=8).transmit(two_gel_schedule)
+    net = row_of(scene, [("tx", "sender", 0.0), ("rx", "receiver", scene.ell - 1.0)])
+    row = FullRowChannel(net, cells=8).transmit({0: two_gel_schedule})
+    assert abs(row.events.t[0] - ref.events.t[0]) < 1e-12
+    assert_same_events(ref, row, (1, 0), atol=1e-6)
+
+
+def test_row_of_three_is_mirror_symmetric():
+    """tx | g2 | rx against rx | g2 | tx at the same gaps: the same problem seen from the
+    other wall, so the same event times up to round-off and the step-sequence changes it
+    causes (as in the mirrored row of two: tolerance 1e-6 tau)."""
+    scene = load_scene("short-gap-full")
+    sched = StrainSchedule.constant(0.2, 500.0)
+    a = FullRowChannel(row_of(scene, [("tx", "sender", 0.0), ("g2", "passive", 2.5),
+                                      ("rx", "receiver", 5.5)]), cells=8).transmit({0: sched})
+    b = FullRowChannel(row_of(scene, [("rx", "receiver", 0.0), ("g2", "passive", 3.0),
+                                      ("tx", "sender", 5.5)]), cells=8).transmit({2: sched})
+    assert deswells(a, 2).size >= 3
+    assert_same_events(a, b, (2, 1, 0), atol=1e-6)
+
+
+# ------------------------------------------------------------------ the discrete operator
+
+def row3(variant=None, positions=(0.0, 2.5, 5.5)):
+    scene = load_scene("short-gap-full").replace(**(variant or {}))
+    return FullRowChannel(row_of(scene, [("tx", "sender", positions[0]),
+                                         ("g2", "passive", positions[1]),
+                                         ("rx", "receiver", positions[2])]), cells=8)
+
+
+def random_state(ch, rng, strains=(0.2, 0.0, 0.0)):
+    """``(p, y)`` of a row with random concentrations and polymer fractions in every cell
+    (the gels at their starting widths, the geometry perturbed)."""
+    from hgchan.channel import _full_row_kernel as rk
+
+    N, n = ch.scene.n, ch.cells
+    p = ch.parameters(np.array(strains))
+    for u in range(N):
+        base = rk.N_SCALARS + rk.N_PER_GEL * u
+        p[base + rk.G_LO] = 1.0 if u else 1.728
+        p[base + rk.G_HI] = 1.5 if u else 2.3
+    y = ch.initial_state(np.array(strains))
+    g0 = 3 * n * (2 * N - 1)
+    y[g0:g0 + N] *= rng.uniform(0.85, 1.15, N)
+    y[g0 + N:] += rng.uniform(-0.2, 0.2, N - 2)
+    for d in range(2 * N - 1):
+        dx = rk.sub_width(y, p, d) / n
+        cells = slice(3 * d * n, 3 * (d + 1) * n)
+        block = np.empty((n, 3))
+        block[:, :2] = rng.uniform(0.1, 6.0, (n, 2)) * dx
+        block[:, 2] = rng.uniform(1.0, 2.5, n) * dx if d % 2 == 0 else 0.0
+        y[cells] = block.ravel()
+    return p, y
+
+
+def dense_jacobian(rk, y, p, modes, ws):
+    """J = B + Ucol W from the kernel's storage, as a dense matrix."""
+    rk.jacobian_blocks(y, p, modes, ws[0], ws[1], ws[2], ws[6], ws[7], ws[8], ws[9], ws[16],
+                       ws[17], ws[18], ws[19])
+    D, L, U, Ucol, widx, wval, wcnt = ws[0], ws[1], ws[2], ws[6], ws[7], ws[8], ws[9]
+    nc = D.shape[0]
+    J = np.zeros((y.size, y.size))
+    for k in range(nc):
+        J[3 * k:3 * k + 3, 3 * k:3 * k + 3] = D[k]
+        if k > 0:
+            J[3 * k:3 * k + 3, 3 * k - 3:3 * k] = L[k]
+        if k < nc - 1:
+            J[3 * k:3 * k + 3, 3 * k + 3:3 * k + 6] = U[k]
+    W = np.zeros((Ucol.shape[1], y.size))
+    for r in range(W.shape[0]):
+        W[r, widx[r, :wcnt[r]]] = wval[r, :wcnt[r]]
+    return J + Ucol @ W
+
+
+@pytest.mark.parametrize("modes,variant", [
+    ((0, 1, 0), dict(advection=True)),
+    ((1, 0, 2), dict(advection=True)),
+    ((2, 2, 1), dict(advection=False)),
+    ((0, 1, 1), dict(advection=True, rate_law="constant", catalyst_in_water=True)),
+])
+def test_jacobian_is_the_derivative_of_the_rhs_and_the_solve_inverts_it(modes, variant,
+                                                                        rng):
+    """Every column of the assembled Jacobian against central differences of the full
+    right-hand side (interface velocities included), at a random state of a row of three
+    (an interior gel with two interfaces). Sliding gels sit inside their ramp. Then
+    ``factor`` + ``solve`` (block Thomas + Woodbury) against numpy's dense solve of
+    fac I - J. The one documented approximation (a sliding interior gel with advection)
+    is not among these cases."""
+    from hgchan.channel import _full_row_kernel as rk
+
+    ch = row3(variant)
+    p, y = random_state(ch, rng)
+    m = np.array(modes, dtype=np.int64)
+    N, n = 3, ch.cells
+    for g in range(N):  # Y on a sliding gel's interfaces inside the ramp
+        if m[g] == 2:
+            for j in ([2 * g - 1] if g else []) + ([2 * g] if g < N - 1 else []):
+                for k in ((j + 1) * n - 1, (j + 1) * n):
+                    dx = rk.sub_width(y, p, k // n) / n
+                    y[3 * k + 1] = p[rk.P_YS] * (1.0 + 0.3 * p[rk.P_SLIDEW]) * dx
+    seg = np.zeros((1, N))
+    ws = rk.workspace(n, N, (seg, seg + 1.0, seg + 1.5))
+    J = dense_jacobian(rk, y, p, m, ws)
+    v = np.empty(2 * N - 2)
+    fp, fm = np.empty_like(y), np.empty_like(y)
+    fd = np.zeros_like(J)
+    for i in range(y.size):
+        h = 1e-6 * max(abs(y[i]), 1e-3)
+        yp, ym = y.copy(), y.copy()
+        yp[i] += h
+        ym[i] -= h
+        rk.rate(yp, p, m, v, fp)
+        rk.rate(ym, p, m, v, fm)
+        fd[:, i] = (fp - fm) / (2 * h)
+    assert np.abs(fd).max() > 1.0
+    np.testing.assert_allclose(J, fd, rtol=1e-4, atol=1e-5 * np.abs(fd).max())
+    fac = 37.0
+    b = rng.normal(size=y.size)
+    x = b.copy()
+    rk.factor_blocks(fac, ws[0], ws[1], ws[2], ws[6], ws[7], ws[8], ws[9], ws[3], ws[4],
+                     ws[5], ws[10], ws[11], ws[12], ws[13], ws[14], 2 * N - 2)
+    rk.solve_blocks(ws[3], ws[4], ws[2], ws[5], ws[10], ws[11], ws[12], ws[7], ws[8], ws[9],
+                    x, fac, ws[13], ws[15])
+    J_kernel = dense_jacobian(rk, y, p, m, ws)
+    np.testing.assert_allclose(x, np.linalg.solve(fac * np.eye(y.size) - J_kernel, b),
+                               rtol=1e-9, atol=1e-12 * np.abs(x).max())
+
+
+@pytest.mark.parametrize("modes", [(0, 0, 0), (1, 2, 0), (1, 1, 1)])
+def test_fluxes_telescope_and_polymer_stays_in_each_gel(modes, rng):
+    """With advection off, the sum of every cell's rate of X (and Y) is the reaction alone,
+    summed independently here from the cell concentrations (diffusion and grid motion
+    move amounts between cells only); each gel's polymer rate sums to zero."""
+    from hgchan.channel import _full_row_kernel as rk
+    from hgchan.physics.kinetics import brusselator_rates
+
+    ch = row3(dict(advection=False))
+    p, y = random_state(ch, rng)
+    m = np.array(modes, dtype=np.int64)
+    N, n = 3, ch.cells
+    f = np.empty_like(y)
+    rk.rate(y, p, m, np.empty(2 * N - 2), f)
+    react_x = react_y = 0.0
+    for g in range(N):
+        dx = rk.sub_width(y, p, 2 * g) / n
+        cells = np.arange(2 * g * n, (2 * g + 1) * n)
+        X, Y, phi = y[3 * cells] / dx, y[3 * cells + 1] / dx, y[3 * cells + 2] / dx
+        rx, ry = brusselator_rates(X, Y, p[rk.P_A], p[rk.P_B])
+        kappa = ch.scene.gels[g].kappa
+        react_x += np.sum(dx * kappa * phi * rx)
+        react_y += np.sum(dx * kappa * phi * ry)
+        u = f[3 * cells + 2]
+        assert abs(u.sum()) < 1e-11 * np.abs(u).max()
+    nc = 3 * n * (2 * N - 1)
+    assert f[0:nc:3].sum() == pytest.approx(react_x, rel=1e-11)
+    assert f[1:nc:3].sum() == pytest.approx(react_y, rel=1e-11)
+
+
+def test_without_reaction_species_totals_and_polymer_stay_through_a_run():
+    """The reaction switched off in the kernel (every gel's kappa 0) and every gel started
+    deswollen, so all four interfaces move: the total X and Y amounts and each gel's
+    polymer are linear invariants of the discrete system, kept to round-off (1e-11)
+    however far the interfaces go (they move by a few percent of a width here)."""
+    from hgchan.channel import _full_row_kernel as rk
+    from hgchan.channel.integrator import ChunkedRun
+
+    ch = row3(dict(advection=False))
+    N, n = 3, ch.cells
+    strains = np.array([0.2, 0.0, 0.0])
+    seg_E = strains[None, :]
+    lo, hi = ch.tables(seg_E)[1:]
+    p = ch.parameters(strains)
+    for u in range(N):
+        p[rk.N_SCALARS + rk.N_PER_GEL * u + rk.G_KAPPA] = 0.0
+    y0 = ch.initial_state(strains)
+    nc = 3 * n * (2 * N - 1)
+    y0[0:nc:3] *= np.linspace(0.5, 2.0, nc // 3)  # non-uniform X: diffusion works
+    run = ChunkedRun(rk.advance, y0, p, np.ones(N, dtype=np.int64),
+                     rk.workspace(n, N, (seg_E, lo, hi)),
+                     (np.array([0.0, 20.0]), np.zeros(1), np.zeros(1), np.zeros(1)),
+                     rec_width=1 + rk.N_ROW * N, h0=1e-4, rtol=1e-7, atol=1e-10,
+                     hmin=1e-13, jumps=False)
+    assert run.run()
+    y = run.y
+    g0 = nc
+    assert np.max(np.abs(y[g0:g0 + N] / y0[g0:g0 + N] - 1)) > 0.02  # the gels moved
+    assert y[0:nc:3].sum() == pytest.approx(y0[0:nc:3].sum(), rel=1e-11)
+    assert y[1:nc:3].sum() == pytest.approx(y0[1:nc:3].sum(), rel=1e-11)
+    for g in range(N):
+        u = slice(3 * 2 * g * n + 2, 3 * (2 * g + 1) * n, 3)
+        assert y[u].sum() == pytest.approx(y0[u].sum(), rel=1e-11)
+
+
+def test_polymer_per_gel_is_kept_through_strain_steps_and_switches():
+    """Each gel's polymer per unit length (mean Phi times width) is 1 for a free gel and
+    1/(1 - E) for the held one (the undrained step's law), at every recorded step."""
+    ch = row3()
+    sched = transmit(np.array([1, 0, 1]), np.array([0.0, 0.2]), 120.0)
+    tr = ch.transmit({0: sched})
+    polymer = tr.Phi * tr.width
+    assert len(tr.events.select("deswell")) >= 6
+    np.testing.assert_allclose(polymer[:, 1:], 1.0, rtol=1e-11, atol=0)
+    np.testing.assert_allclose(polymer[:, 0] * (1 - tr.strain[:, 0]), 1.0, rtol=1e-11,
+                               atol=0)
+
+
+# ------------------------------------------------------------------ against the reduced model
+
+@pytest.mark.slow
+def test_row_of_three_at_short_gaps_approaches_the_reduced_network_model():
+    """Small Da (instant, well-mixed gels), fast water and gaps of 0.01 a0: the full row's
+    period tends to the reduced network model's. The two-gel comparison in test_full
+    (test_full_model_approaches_reduced_with_lumped_storage) accepts 1e-3 where the
+    reduced model lumps the gap's storage; the network model has no storage, and the gaps
+    here hold 0.02/3 of the gels' volume, so the margin is 1e-3 + 0.7 % (storage)."""
+    from hgchan.channel.network import NetworkChannel
+
+    scene = load_scene("short-gap-full").replace(Da=0.01, delta=5.5, ell=2.2,
+                                                 advection=False)
+    net = row_of(scene, [("tx", "sender", 0.0), ("g2", "passive", 1.01),
+                         ("rx", "receiver", 2.02)])
+    sched = StrainSchedule.constant(0.2, 600.0)
+    full = FullRowChannel(net, cells=8).transmit({0: sched})
+    reduced_net = net.replace(gel_interior="well-mixed", swelling="instant",
+                              water="quasi-static", advection=False)
+    red = NetworkChannel(reduced_net).transmit({0: sched})
+    for g in range(3):
+        t_full = deswells(full, g)
+        t_red = deswells(red, g)
+        p_full = np.median(np.diff(t_full[t_full > 200]))
+        p_red = np.median(np.diff(t_red[t_red > 200]))
+        assert p_full == pytest.approx(p_red, rel=1e-3 + 0.007)
+
+
+# ------------------------------------------------------------------ selection and bad input
+
+def test_channel_for_picks_the_full_row_model_for_a_full_row_scene():
+    from hgchan.network import load_network
+
+    net = load_network("chain-3-full")
+    assert channel_for(net).name == "full-row"
+    assert channel_for(load_network("chain-3")).name == "network"
+    assert FullRowChannel.supports(load_network("chain-3")) is not None
+
+
+@pytest.mark.parametrize("change,field", [
+    (dict(topology="pool"), "topology"),
+    (dict(chemical_noise=0.01), "chemical_noise"),
+])
+def test_bad_full_network_scenes_are_refused_naming_the_field(change, field):
+    scene = load_scene("short-gap-full")
+    data = scene.model_dump()
+    data.update(name="bad", topology="row", gels=[
+        {"name": "tx", "role": "sender", "position": 0.0},
+        {"name": "rx", "role": "receiver", "position": 3.0}])
+    data.update(change)
+    with pytest.raises(InputError) as err:
+        network_from_dict(data)
+    assert err.value.field == field
+
+
+def test_gels_that_start_touching_are_refused():
+    """A soft held gel (m = 0: Phi^-(E) = 1) at E = 0.5 starts 1/(1 - E) = 2 a0 wide at the
+    left wall: it reaches past the next gel's left edge at 1.5, so no water is left."""
+    scene = load_scene("short-gap-full").replace(m=0.0)
+    net = row_of(scene, [("tx", "sender", 0.0), ("rx", "receiver", 1.5)])
+    with pytest.raises(InputError) as err:
+        FullRowChannel(net, cells=8).transmit({0: StrainSchedule.constant(0.5, 10.0)})
+    assert err.value.field == "gels[1].position"
+
+
+def test_cli_refuses_a_pool_of_full_gels_with_exit_2(tmp_path):
+    from typer.testing import CliRunner
+
+    from hgchan.cli import app
+
+    path = tmp_path / "pool-full.toml"
+    path.write_text('name = "pool-full"\ngel_interior = "resolved"\nswelling = "poroelastic"\n'
+                    'water = "diffusive"\ntopology = "pool"\n'
+                    '[[gels]]\nname = "tx"\nrole = "sender"\n'
+                    '[[gels]]\nname = "rx"\nrole = "receiver"\n')
+    result = CliRunner().invoke(app, ["network", "send", "PRR", "--scene", str(path)])
+    assert result.exit_code == 2, result.output
+    assert "topology" in result.output and "pool" in result.output
+    assert "Traceback" not in result.output
