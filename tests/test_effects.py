@@ -53,7 +53,7 @@ def scene_for(model, field, value):
         return base_for(model).replace(**{field: value})
     from hgchan.network.scene import load_network
 
-    net = load_network("chain-3")
+    net = load_network("chain-3-full" if model == "full-row" else "chain-3")
     return net.model_copy(update={"physics": net.physics.replace(**{field: value})})
 
 

@@ -165,6 +165,8 @@ def counterpart(scene: Scene, model: str) -> tuple[Scene, list[str]]:
 _RESOLVED = {"reduced": "needs a spatially resolved model",
              "full": "is a reduced-model choice (the full model resolves it; ask for the "
                      "full model's counterpart scene with --model full)",
+             "full-row": "is a reduced-model choice (the full row model resolves it; the "
+                         "reduced network model runs well-mixed gels)",
              "network": "is not implemented by the N-gel network model (it is the "
                         "paper's reduced model generalised to N gels; a row of gels with "
                         "all of the full model's fields runs on the full row model)"}
@@ -173,55 +175,58 @@ _NETWORK_REDUCED = "is not implemented by the N-gel network model (the paper's r
 
 declare("gel_interior", why=_RESOLVED, off="well-mixed", core=True,
         implemented={"reduced": ("well-mixed",), "full": ("resolved",),
-                     "network": ("well-mixed",)},
+                     "network": ("well-mixed",), "full-row": ("resolved",)},
         counterpart={"reduced": "well-mixed", "full": "resolved"},
         description="gel interior: well-mixed (ODE) or resolved (PDE)")
 declare("swelling", why=_RESOLVED, off="instant", core=True,
         implemented={"reduced": ("instant", "lumped"), "full": ("poroelastic",),
-                     "network": ("instant",)},
+                     "network": ("instant",), "full-row": ("poroelastic",)},
         counterpart={"reduced": "instant", "full": "poroelastic"},
         description="swelling: instant, lumped relaxation at rate 1/Da, poroelastic PDE")
 declare("water", why=_RESOLVED, off="quasi-static", core=True,
         implemented={"reduced": ("quasi-static", "quasi-static-storage"),
-                     "full": ("diffusive",), "network": ("quasi-static",)},
+                     "full": ("diffusive",), "network": ("quasi-static",),
+                     "full-row": ("diffusive",)},
         counterpart={"reduced": "quasi-static", "full": "diffusive"},
         description="water: linear profile (coupling Q), with the gap's storage, or diffusion")
 declare("catalyst_in_water", off=False, core=True,
         why={"reduced": "needs a resolved water gap", "network": _NETWORK_REDUCED},
-        implemented={"reduced": (False,), "full": (False, True)},
+        implemented={"reduced": (False,), "full": (False, True), "full-row": (False, True)},
         description="the reaction also runs in the water (not the paper's model)")
 declare("advection", off=False, core=True,
         why={"reduced": "needs the interstitial flow of a resolved gel",
              "network": _NETWORK_REDUCED},
-        implemented={"reduced": (False,), "full": (False, True)},
+        implemented={"reduced": (False,), "full": (False, True), "full-row": (False, True)},
         counterpart={"reduced": False},
         description="advection by the interstitial flow in the gels")
 declare("gap", off="ell",
-        implemented={"reduced": ("ell", "exact"), "full": ANY, "network": ("ell",)},
+        implemented={"reduced": ("ell", "exact"), "full": ANY, "network": ("ell",),
+                     "full-row": ANY},
         why={"network": "is not implemented by the network model (its gaps come from the "
                         "gel positions or the edges' gap lengths)"},
         description="diffusion gap of the reduced model: ell (paper) or ell - a1 - a2; "
                     "the full model resolves the gap")
 declare("rate_law", off="linear",
         implemented={"reduced": ("linear", "constant"), "full": ("linear", "constant"),
-                     "network": ("linear", "constant")},
+                     "network": ("linear", "constant"), "full-row": ("linear", "constant")},
         description="reaction rate kappa_i Phi_i (linear) or kappa_i (constant)")
 declare("measurement_noise", off=0.0, on=0.05,
-        implemented={"reduced": ANY, "full": ANY, "network": ANY},
+        implemented={"reduced": ANY, "full": ANY, "network": ANY, "full-row": ANY},
         description="Gaussian noise on the observed width (the receiver's sensor)")
 declare("frame_interval", off=0.0, on=1.0,
-        implemented={"reduced": ANY, "full": ANY, "network": ANY},
+        implemented={"reduced": ANY, "full": ANY, "network": ANY, "full-row": ANY},
         description="camera frames: the width sampled every frame_interval tau (the "
                     "receiver's sensor)")
 declare("width_quantum", off=0.0, on=0.01,
-        implemented={"reduced": ANY, "full": ANY, "network": ANY},
+        implemented={"reduced": ANY, "full": ANY, "network": ANY, "full-row": ANY},
         description="pixel quantisation: the observed width rounded to multiples of "
                     "width_quantum a0 (the receiver's sensor)")
 declare("baseline_drift", off=0.0, on=1e-4,
-        implemented={"reduced": ANY, "full": ANY, "network": ANY},
+        implemented={"reduced": ANY, "full": ANY, "network": ANY, "full-row": ANY},
         description="linear drift of the observed width, baseline_drift a0 per tau (the "
                     "receiver's sensor; linear, not a random walk: no seed)")
 declare("chemical_noise", off=0.0, on=0.01, core=True,
-        implemented={"reduced": ANY, "full": ANY, "network": (0.0,)},
-        why={"network": "is not implemented by the network model yet (two gels only)"},
+        implemented={"reduced": ANY, "full": ANY, "network": (0.0,), "full-row": (0.0,)},
+        why={"network": "is not implemented by the network model yet (two gels only)",
+             "full-row": "is not implemented by the full row model yet (two gels only)"},
         description="chemical Langevin noise of the reactions")

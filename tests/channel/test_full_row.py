@@ -303,28 +303,45 @@ def test_polymer_per_gel_is_kept_through_strain_steps_and_switches():
 
 @pytest.mark.slow
 def test_row_of_three_at_short_gaps_approaches_the_reduced_network_model():
-    """Small Da (instant, well-mixed gels), fast water and gaps of 0.01 a0: the full row's
-    period tends to the reduced network model's. The two-gel comparison in test_full
-    (test_full_model_approaches_reduced_with_lumped_storage) accepts 1e-3 where the
-    reduced model lumps the gap's storage; the network model has no storage, and the gaps
-    here hold 0.02/3 of the gels' volume, so the margin is 1e-3 + 0.7 % (storage)."""
+    """Small Da (the gels well mixed), fast water, gaps of 0.003 a0 (strong coupling,
+    Q_ij ~ 3e4 in the network model) and three different rates (kappa 1, 2, 0.5), so the
+    shared period is the volume-weighted rate's, not any one gel's. Phi_inf = 1 and E = 0
+    keep the widths fixed: a closed 1-D container can only swell a gel with water from
+    the gaps, so gaps this short would otherwise pin the gels (measured: 45 % longer
+    periods at gaps of 0.01 with Phi_inf = 1.5). Expected: the reduced network model's
+    period, longer by the gaps' storage (gap volume / gel volume = 0.002; the network
+    model has none), within the 1e-3 that the two-gel comparison with lumped storage
+    accepts (test_full: test_full_model_approaches_reduced_with_lumped_storage). The
+    two-gel analogue (one gap of 0.003, kappa 1 and 2) measured 1.4e-3 above the reduced
+    model, its storage fraction being 1.5e-3; this row 1.85e-3."""
     from hgchan.channel.network import NetworkChannel
 
     scene = load_scene("short-gap-full").replace(Da=0.01, delta=5.5, ell=2.2,
-                                                 advection=False)
-    net = row_of(scene, [("tx", "sender", 0.0), ("g2", "passive", 1.01),
-                         ("rx", "receiver", 2.02)])
-    sched = StrainSchedule.constant(0.2, 600.0)
+                                                 advection=False, Phi_inf=1.0)
+    gap = 0.003
+    data = scene.model_dump()
+    data.update(name="row", topology="row", gels=[
+        {"name": "tx", "role": "sender", "position": 0.0, "kappa": 1.0},
+        {"name": "g2", "role": "passive", "position": 1.0 + gap, "kappa": 2.0},
+        {"name": "rx", "role": "receiver", "position": 2.0 + 2 * gap, "kappa": 0.5}])
+    net = network_from_dict(data)
+    sched = StrainSchedule.constant(0.0, 300.0)
     full = FullRowChannel(net, cells=8).transmit({0: sched})
     reduced_net = net.replace(gel_interior="well-mixed", swelling="instant",
-                              water="quasi-static", advection=False)
+                              water="quasi-static")
     red = NetworkChannel(reduced_net).transmit({0: sched})
+    storage = 2 * gap / 3.0
     for g in range(3):
-        t_full = deswells(full, g)
-        t_red = deswells(red, g)
-        p_full = np.median(np.diff(t_full[t_full > 200]))
-        p_red = np.median(np.diff(t_red[t_red > 200]))
-        assert p_full == pytest.approx(p_red, rel=1e-3 + 0.007)
+        t_full, t_red = deswells(full, g), deswells(red, g)
+        p_full = np.median(np.diff(t_full[t_full > 100]))
+        p_red = np.median(np.diff(t_red[t_red > 100]))
+        assert abs(p_full / p_red - 1 - storage) < 1e-3
+    # one shared oscillator: the rates' volume-weighted mean sets it, not kappa = 1 alone
+    single = StrainSchedule.constant(0.0, 300.0)
+    alone = NetworkChannel(reduced_net.replace(gels=[
+        {**gl, "kappa": 1.0} for gl in data["gels"]])).transmit({0: single})
+    t_one = deswells(alone, 0)
+    assert abs(np.median(np.diff(t_one[t_one > 100])) / p_red - 1) > 0.1
 
 
 # ------------------------------------------------------------------ selection and bad input

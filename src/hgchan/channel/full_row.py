@@ -44,16 +44,10 @@ def row_refusal(scene: Any) -> tuple[str, Any, str] | None:
     or None."""
     from hgchan.effects import refusal
 
-    if scene.topology != "row":
+    if scene.topology != "row" and refusal(scene.physics, "full-row") is None:
         return ("topology", scene.topology, "the full N-gel model is a 1-D row of gels "
                 "(gel | water | ... | gel); use topology = 'row' or the reduced network model")
-    found = refusal(scene.physics, "full")
-    if found is not None:
-        return found
-    if scene.physics.chemical_noise > 0:
-        return ("chemical_noise", scene.physics.chemical_noise,
-                "is not implemented by the full row model")
-    return None
+    return refusal(scene.physics, "full-row")
 
 
 class FullRowChannel(Channel):
