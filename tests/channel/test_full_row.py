@@ -251,6 +251,30 @@ def test_fluxes_telescope_and_polymer_stays_in_each_gel(modes, rng):
     assert f[1:nc:3].sum() == pytest.approx(react_y, rel=1e-11)
 
 
+def test_py_pde_state_and_rate_are_the_kernels(rng):
+    """The run's final state comes back as py-pde fields (MX, MY, U on the reference grid
+    of 5 x 8 cells, the geometry in its own field) holding the kernel's state, and the
+    PDE's evolution rate on them is the kernel's rate, field by field."""
+    from hgchan.channel import _full_row_kernel as rk
+    from hgchan.channel import _row_pde as rp
+
+    ch = row3()
+    tr = ch.transmit({0: StrainSchedule.constant(0.2, 20.0)})
+    state, eq = tr.extra["state"], tr.extra["pde"]
+    assert [f.label for f in state] == ["MX", "MY", "U", "geometry"]
+    assert state.grid.shape == (5 * 8,)
+    y = rp.pack(state.data, 3)
+    assert y[-4:-1] == pytest.approx(tr.width[-1][tr.extra["order"]], rel=1e-14)
+    p, y = random_state(ch, rng)
+    state = rp.make_state(state.grid, y, 3)
+    eq = rp.RowPDE(p, np.array([1, 2, 0]), 3)
+    f = np.empty_like(y)
+    rk.rate(y, p, eq.modes, np.empty(4), f)
+    rate = eq.evolution_rate(state)
+    np.testing.assert_array_equal(rp.pack(rate.data, 3), f)
+    assert np.all(rate.data[3, 4:] == 0.0)
+
+
 def test_without_reaction_species_totals_and_polymer_stay_through_a_run():
     """The reaction switched off in the kernel (every gel's kappa 0) and every gel started
     deswollen, so all four interfaces move: the total X and Y amounts and each gel's

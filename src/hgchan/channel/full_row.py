@@ -3,7 +3,9 @@ r"""The full model of N gels in a row: poroelastic gels, moving interfaces, diff
 docs/networks.md §9. A network scene with ``topology = "row"`` and the full model's fields
 (``gel_interior = "resolved"``, ``swelling = "poroelastic"``, ``water = "diffusive"``) is
 the 1-D container gel | water | gel | ... | gel, :math:`2N - 1` subdomains, front-fixed
-(the equations are in :mod:`hgchan.channel._full_row_kernel`). The two-gel full model
+(the equations are in :mod:`hgchan.channel._full_row_kernel`), on py-pde's objects
+(:mod:`hgchan.channel._row_pde`: the state as fields on the reference grid, the PDE's
+evolution rate) and hgchan's compiled RODAS4 solver. The two-gel full model
 (:class:`~hgchan.channel.full.FullChannel`) is the row of two, to the last bit.
 
 Geometry: the gels are placed by ``position`` (each gel's left edge, in units of the
@@ -232,12 +234,16 @@ class FullRowChannel(Channel):
         self.check_budget(t_end - float(times[0]), 0, rtol=self.rtol, record=False,
                           gels=net.n)
         what = f"scene {net.name!r}, full row model ({net.n} gels)"
-        with preparing(t_end, what):
+        with preparing(t_end, what):  # importing py-pde, loading the kernel
             from hgchan.channel import _full_row_kernel as rk
+            from hgchan.channel import _row_pde as rp
 
             seg_E, lo, hi = self.tables(strain)
-            y0 = self.initial_state(seg_E[0])
             p = self.parameters(seg_E[0])
+            state = rp.make_state(rp.make_grid(self.cells, net.n),
+                                  self.initial_state(seg_E[0]), net.n)
+            eq = rp.RowPDE(p, np.zeros(net.n, dtype=np.int64), net.n)
+            y0 = rp.pack(state.data, net.n)
             ws = rk.workspace(self.cells, net.n, (seg_E, lo, hi))
             nseg = seg_E.shape[0]
             segments = (times, np.arange(nseg, dtype=float), np.zeros(nseg), np.zeros(nseg))
@@ -253,7 +259,10 @@ class FullRowChannel(Channel):
             raise NumericalError(net.name, run.fail_time,
                                  self.variable_name(run.fail_variable, run.status),
                                  FAILURES[run.status])
-        return self._trace(run, times, strain)
+        rp.unpack(run.y, state.data, net.n)  # the final state, as py-pde fields
+        eq.modes[:] = run.modes
+        eq.p[:] = run.p
+        return self._trace(run, times, strain, state, eq)
 
     def variable_name(self, var: int, status: int = 0) -> str:
         """What the kernel's failing variable ``var`` is, in the scene's names."""
@@ -277,7 +286,8 @@ class FullRowChannel(Channel):
                   else f"the water between {names[d // 2]!r} and {names[d // 2 + 1]!r}")
         return f"{('X', 'Y', 'Phi')[comp]} in {region} cell {cell % n}"
 
-    def _trace(self, run: Any, times: np.ndarray, strain: np.ndarray) -> ChannelTrace:
+    def _trace(self, run: Any, times: np.ndarray, strain: np.ndarray, state: Any,
+               eq: Any) -> ChannelTrace:
         from hgchan.channel import _full_row_kernel as rk
 
         net = self.scene
@@ -300,7 +310,7 @@ class FullRowChannel(Channel):
             Phi=pick[:, :, rk.R_PHI].copy(), width=pick[:, :, rk.R_WIDTH].copy(),
             strain=pick[:, :, rk.R_E].copy(), events=events, stats=stats,
             extra={"names": net.names, "kernel": "full-row", "cells": self.cells,
-                   "Y_switch": pick[:, :, rk.R_YSW].copy(), "final_state": run.y.copy(),
+                   "Y_switch": pick[:, :, rk.R_YSW].copy(), "state": state, "pde": eq,
                    "order": order, "length": self.length()})
 
 
