@@ -261,21 +261,42 @@ def _polymer_neighbours(y, p, modes, k, g, phi, dx):
 @njit(cache=True)
 def rhs_v(y, p, modes, v, out):
     """Right-hand side with the interface velocities ``v`` given (fixed for the Jacobian)."""
+    ng = int(p[P_NG])
+    rhs_v_part(y, p, modes, v, out, 0, 2 * ng - 2)
+    g0 = _geo0(p)
+    for g in range(ng):
+        if g == 0:
+            out[g0] = v[0]
+        elif g == ng - 1:
+            out[g0 + g] = -v[2 * ng - 3]
+        else:
+            out[g0 + g] = v[2 * g] - v[2 * g - 1]
+            out[g0 + ng + g - 1] = v[2 * g - 1]
+
+
+@njit(cache=True)
+def rhs_v_part(y, p, modes, v, out, d_lo, d_hi):
+    """The cells' rates of :func:`rhs_v` in subdomains ``d_lo .. d_hi`` only (the faces
+    bounding that range included, so those cells are complete; the cells just outside get
+    partial sums, the rest is not touched). The same operations in the same order as over
+    the whole row, so a geometric column of the Jacobian by differences is exact zero
+    outside the subdomains its unknown moves, and the same to the bit inside."""
     n = int(p[P_N])
     ng = int(p[P_NG])
     nd = 2 * ng - 1
     nc = n * nd
-    g0 = 3 * nc
     A = p[P_A]
     B = p[P_B]
     dg = p[P_DG]
-    for i in range(out.shape[0]):
+    for i in range(max(0, 3 * (d_lo * n - 1)), min(3 * nc, 3 * ((d_hi + 1) * n + 1))):
         out[i] = 0.0
-    for d in range(nd):
+    for d in range(d_lo, d_hi + 1):
         dx = sub_width(y, p, d) / n
         if d % 2 == 0:
             g = d // 2
             kap = gel_param(p, g, G_KAPPA)
+            dxm = sub_width(y, p, d - 1) / n if d > 0 else dx
+            dxp = sub_width(y, p, d + 1) / n if d < nd - 1 else dx
             for k in range(d * n, (d + 1) * n):
                 rx, ry = _rates(y[3 * k] / dx, y[3 * k + 1] / dx, A, B)
                 phi = y[3 * k + 2] / dx
@@ -288,9 +309,9 @@ def rhs_v(y, p, modes, v, out):
                     phl, phh = _polymer_neighbours(y, p, modes, k, g, phi, dx)[:2]
                     q = dg * (phh - phl) / (2.0 * dx) / phi
                     for s in range(2):
-                        cl = y[3 * lo + s] / (sub_width(y, p, lo // n) / n) if lo >= 0 \
+                        cl = y[3 * lo + s] / (dx if lo >= d * n else dxm) if lo >= 0 \
                             else y[3 * k + s] / dx
-                        ch = y[3 * hi + s] / (sub_width(y, p, hi // n) / n) if hi < nc \
+                        ch = y[3 * hi + s] / (dx if hi < (d + 1) * n else dxp) if hi < nc \
                             else y[3 * k + s] / dx
                         c0 = y[3 * k + s] / dx
                         grad = (c0 - cl) / dx if q > 0 else (ch - c0) / dx
@@ -300,13 +321,13 @@ def rhs_v(y, p, modes, v, out):
                 rx, ry = _rates(y[3 * k] / dx, y[3 * k + 1] / dx, A, B)
                 out[3 * k] += dx * rx
                 out[3 * k + 1] += dx * ry
-    # faces 1 .. nc-1 (0 and nc are the walls)
-    dxr = sub_width(y, p, 0) / n
-    for d in range(nd):
+    # faces 1 .. nc-1 (0 and nc are the walls): those of d_lo .. d_hi and the one after
+    dxr = sub_width(y, p, d_lo - 1) / n if d_lo > 0 else 0.0
+    for d in range(d_lo, min(d_hi + 2, nd)):
         dxl_d = dxr  # subdomain d-1's cell width
         dxr = sub_width(y, p, d) / n
         in_gel = d % 2 == 0
-        for i in range(n):
+        for i in range(n if d <= d_hi else 1):
             if d == 0 and i == 0:
                 continue
             L, R, dxl, v_f, res = _face(p, v, d, i, n, nd, dxl_d, dxr)
@@ -322,14 +343,6 @@ def rhs_v(y, p, modes, v, out):
                 H = -dg * (pr - pl) / (0.5 * (dxl + dxr)) - v_f * (pr if v_f > 0 else pl)
                 out[3 * L + 2] -= H
                 out[3 * R + 2] += H
-    for g in range(ng):
-        if g == 0:
-            out[g0] = v[0]
-        elif g == ng - 1:
-            out[g0 + g] = -v[2 * ng - 3]
-        else:
-            out[g0 + g] = v[2 * g] - v[2 * g - 1]
-            out[g0 + ng + g - 1] = v[2 * g - 1]
 
 
 @njit(cache=True)
@@ -602,14 +615,22 @@ def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, f0, y
     velocities(y, p, modes, v)
     rhs_v(y, p, modes, v, f0)
     cell_blocks(y, p, modes, v, Dblk, Lblk, Ublk)
-    # geometric columns by differences (velocities fixed)
+    # geometric columns by differences (velocities fixed), over the subdomains each
+    # unknown moves (a gel's width: the gel and the waters beside it; an interior gel's
+    # left edge: those waters) and one more on each side
+    nd = 2 * ng - 1
     for i in range(ntot):
         yp[i] = y[i]
     for r in range(ngeo):
+        g = r if r < ng else r - ng + 1
+        d_lo = max(0, 2 * g - 2)
+        d_hi = min(nd - 1, 2 * g + 2)
         d = _fd_step(y[g0 + r])
         yp[g0 + r] = y[g0 + r] + d
-        rhs_v(yp, p, modes, v, fp)
+        rhs_v_part(yp, p, modes, v, fp, d_lo, d_hi)
         for i in range(ntot):
+            Ucol[i, r] = 0.0
+        for i in range(3 * d_lo * n, 3 * (d_hi + 1) * n):
             Ucol[i, r] = (fp[i] - f0[i]) / d
         yp[g0 + r] = y[g0 + r]
     velocity_columns(y, p, v, Ucol, ngeo)
