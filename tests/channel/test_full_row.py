@@ -419,3 +419,44 @@ def test_cli_refuses_a_pool_of_full_gels_with_exit_2(tmp_path):
     assert result.exit_code == 2, result.output
     assert "topology" in result.output and "pool" in result.output
     assert "Traceback" not in result.output
+
+
+def test_a_numerical_failure_is_a_numerical_error_naming_scene_and_time():
+    """A step budget the run cannot meet (max_steps = 20) stops it with NumericalError
+    (exit 3), naming the scene and the time it got to, not a traceback or a hang."""
+    from hgchan.errors import NumericalError
+
+    ch = FullRowChannel(row3().scene, cells=8, max_steps=20)
+    with pytest.raises(NumericalError) as err:
+        ch.transmit({0: StrainSchedule.constant(0.2, 100.0)})
+    assert err.value.exit_code == 3
+    assert "row" in str(err.value) and "step limit" in str(err.value)
+
+
+def test_variable_names_follow_the_scene():
+    from hgchan.channel import _rodas as core
+
+    ch = row3()  # tx, g2, rx left to right, 8 cells per subdomain
+    n = ch.cells
+    assert ch.variable_name(3 * (2 * n + 1) + 1) == "Y in gel 'g2' cell 1"
+    assert ch.variable_name(3 * n) == "X in the water between 'tx' and 'g2' cell 0"
+    assert ch.variable_name(3 * 5 * n + 3) == "left edge of gel 'g2'"
+    assert ch.variable_name(2, core.FAIL_CHATTER) == "Y at gel 'rx''s interface"
+
+
+@pytest.mark.slow
+def test_network_send_decodes_prr_through_the_full_row_model():
+    """The built-in chain-3-full through the command line: PRR arrives (0 of 9 wrong)."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from hgchan.cli import app
+
+    result = CliRunner().invoke(app, ["network", "send", "PRR", "--scene", "chain-3-full",
+                                      "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["kernel"] == "full-row"
+    assert [(link["gel"], link["decoded_text"]) for link in data["links"]] == [("rx", "PRR")]
+    assert data["links"][0]["symbol_errors"] == 0
