@@ -51,6 +51,10 @@ MODELS = {
                                    "ch = FullChannel(load_scene('short-gap-full'), cells=8)",
     "hgchan.channel._reduced_kernel": "from hgchan.channel.reduced import ReducedChannel\n"
                                       "ch = ReducedChannel(load_scene())",
+    "hgchan.channel._full_row_kernel": "from hgchan.channel.full_row import FullRowChannel\n"
+                                       "from hgchan.network import load_network\n"
+                                       "ch = FullRowChannel(load_network('chain-3-full'), "
+                                       "cells=8)",
 }
 
 

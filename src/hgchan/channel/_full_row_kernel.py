@@ -58,6 +58,7 @@ blocks keep the near interface's half of it only (the step control sees the rest
 from __future__ import annotations
 
 import sys
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -986,5 +987,31 @@ def workspace(cells: int, gels: int, tables: tuple) -> tuple:
 
 step, advance, advance_noisy = core.specialise(sys.modules[__name__])
 """The core (:mod:`hgchan.channel._rodas`) compiled with this model."""
+
+
+def ahead_plan() -> list[tuple[Any, tuple]]:
+    """What a helper process compiles while the first run compiles :func:`advance`
+    (:mod:`hgchan.channel._ahead`): ``(dispatcher, signature)`` of the Jacobian, the
+    factorisation, the solve and the switch, with the argument types of their calls in
+    :func:`jacobian`, :func:`factor`, :func:`solve` and :func:`switch` (the right-hand side
+    and the core itself stay with the main process, which reaches them first). test_ahead
+    checks these signatures against a run."""
+    from numba import typeof, types
+
+    seg = np.zeros((1, 3))
+    ws = [typeof(a) for a in workspace(8, 3, (seg, seg, seg))]
+    vec, ivec = typeof(np.zeros(4)), typeof(np.zeros(3, dtype=np.int64))
+    mat, imat = typeof(np.zeros((2, 2))), typeof(np.zeros((2, 2), dtype=np.int64))
+    f, i = types.float64, types.int64
+    return [
+        (jacobian_blocks, (vec, vec, ivec, ws[0], ws[1], ws[2], ws[6], ws[7], ws[8], ws[9],
+                           ws[16], ws[17], ws[18], ws[19])),
+        (solve_blocks, (ws[3], ws[4], ws[2], ws[5], ws[10], ws[11], ws[12], ws[7], ws[8],
+                        ws[9], vec, f, ws[13], ws[15])),
+        (factor_blocks, (f, ws[0], ws[1], ws[2], ws[6], ws[7], ws[8], ws[9], ws[3], ws[4],
+                         ws[5], ws[10], ws[11], ws[12], ws[13], ws[14], i)),
+        (switch_modes, (vec, vec, ivec, i, i, f, f, ws[17], ws[19], ws[20], vec, mat, ivec,
+                        vec, imat, i)),
+    ]
 
 stamp_cached(globals())  # recompiled when any kernel source changes (see _cache)

@@ -222,7 +222,7 @@ class FullRowChannel(Channel):
                  ) -> ChannelTrace:
         """Simulate the row driven by the held gels' schedules (gel index -> schedule; a
         single schedule drives the first sender)."""
-        from hgchan.channel.integrator import FAILURES, ChunkedRun, preparing
+        from hgchan.channel.integrator import preparing
         from hgchan.channel.network import NetworkChannel
         from hgchan.transmitter import StrainSchedule as _Schedule
 
@@ -234,8 +234,22 @@ class FullRowChannel(Channel):
         self.check_budget(t_end - float(times[0]), 0, rtol=self.rtol, record=False,
                           gels=net.n)
         what = f"scene {net.name!r}, full row model ({net.n} gels)"
-        with preparing(t_end, what):  # importing py-pde, loading the kernel
+        with preparing(t_end, what):
             from hgchan.channel import _full_row_kernel as rk
+        from hgchan.channel._ahead import compiling_ahead
+
+        # on a first run, a helper process compiles part of the kernel meanwhile (_ahead);
+        # started before py-pde is imported, for the head start
+        with compiling_ahead(rk, rk.advance):
+            return self._transmit(times, strain, what)
+
+    def _transmit(self, times: np.ndarray, strain: np.ndarray, what: str) -> ChannelTrace:
+        from hgchan.channel import _full_row_kernel as rk
+        from hgchan.channel.integrator import FAILURES, ChunkedRun, preparing
+
+        net = self.scene
+        t_end = float(times[-1])
+        with preparing(t_end, what):  # importing py-pde, loading the kernel
             from hgchan.channel import _row_pde as rp
 
             seg_E, lo, hi = self.tables(strain)
