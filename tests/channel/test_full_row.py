@@ -460,3 +460,41 @@ def test_network_send_decodes_prr_through_the_full_row_model():
     assert data["kernel"] == "full-row"
     assert [(link["gel"], link["decoded_text"]) for link in data["links"]] == [("rx", "PRR")]
     assert data["links"][0]["symbol_errors"] == 0
+
+
+def test_an_interior_held_gel_steps_undrained_about_its_centre():
+    """Two senders, the second one interior: at its strain step its width scales by
+    (1 - E_old)/(1 - E_new) at once (undrained) and its centre stays put, so the two
+    waters beside it give up the same width; its polymer per length is 1/(1 - E) at every
+    step of the run (as for the end gel)."""
+    from hgchan.channel import _full_row_kernel as rk
+
+    scene = load_scene("short-gap-full")
+    net = row_of(scene, [("tx", "sender", 0.0), ("mid", "sender", 3.0),
+                         ("rx", "receiver", 6.0)])
+    ch = FullRowChannel(net, cells=8)
+    hold = StrainSchedule.constant(0.2, 60.0)
+    step = transmit(np.array([0, 1]), np.array([0.0, 0.3]), 30.0)
+    from hgchan.channel.network import NetworkChannel
+
+    times, strain = NetworkChannel.segments(ch, {0: hold, 1: step})
+    seg_E, lo, hi = ch.tables(strain)
+    y = ch.initial_state(seg_E[0])
+    p = ch.parameters(seg_E[0])
+    n, g0 = ch.cells, 3 * 8 * 5
+    before = [rk.sub_width(y, p, d) for d in range(5)]
+    centre = y[g0 + 3] + 0.5 * y[g0 + 1]
+    status, _ = rk.begin_strain(y, p, 1, seg_E, lo, hi)
+    after = [rk.sub_width(y, p, d) for d in range(5)]
+    assert status == rk.OK
+    assert after[2] == pytest.approx(before[2] * (1 - 0.0) / (1 - 0.3), rel=1e-14)
+    assert y[g0 + 3] + 0.5 * y[g0 + 1] == pytest.approx(centre, rel=1e-14)
+    assert before[1] - after[1] == pytest.approx(before[3] - after[3], rel=1e-12)
+    assert after[1] < before[1] and after[0] == before[0] and after[4] == before[4]
+    tr = ch.transmit({0: hold, 1: step})
+    polymer = tr.Phi * tr.width
+    np.testing.assert_allclose(polymer[:, 1] * (1 - tr.strain[:, 1]), 1.0, rtol=1e-11,
+                               atol=0)
+    np.testing.assert_allclose(polymer[:, 0] * (1 - tr.strain[:, 0]), 1.0, rtol=1e-11,
+                               atol=0)
+    assert list(tr.events.select("strain", gel=1)) == [30.0]
