@@ -498,3 +498,24 @@ def test_an_interior_held_gel_steps_undrained_about_its_centre():
     np.testing.assert_allclose(polymer[:, 0] * (1 - tr.strain[:, 0]), 1.0, rtol=1e-11,
                                atol=0)
     assert list(tr.events.select("strain", gel=1)) == [30.0]
+
+
+@pytest.mark.slow
+def test_row_of_three_period_converges_under_grid_refinement():
+    """The steady period of every gel of a row of three (the passive gel interior) at 8,
+    16 and 32 cells per subdomain: the differences shrink at better than first order
+    (the two-gel model's test_period_converges_under_grid_refinement measured order 1.5;
+    here asserted d2 < d1 / 2; measured 144.6704, 144.6723, 144.6728 tau, order 1.9), and
+    the finest is settled to 1e-4 of the period."""
+    scene = load_scene("short-gap-full").replace(advection=False)
+    net = row_of(scene, [("tx", "sender", 0.0), ("g2", "passive", 3.0),
+                         ("rx", "receiver", 6.0)])
+    sched = StrainSchedule.constant(0.2, 500.0)
+    periods = []
+    for cells in (8, 16, 32):
+        tr = FullRowChannel(net, cells=cells, rtol=1e-7, atol=1e-10).transmit({0: sched})
+        t = deswells(tr, 0)
+        periods.append(np.median(np.diff(t[t > 200])))
+    d1, d2 = abs(periods[1] - periods[0]), abs(periods[2] - periods[1])
+    assert d2 < d1 / 2
+    assert d2 < 1e-4 * periods[2]
