@@ -213,7 +213,7 @@ def test_jacobian_is_the_derivative_of_the_rhs_and_the_solve_inverts_it(modes, v
     b = rng.normal(size=y.size)
     x = b.copy()
     rk.factor_blocks(fac, ws[0], ws[1], ws[2], ws[6], ws[7], ws[8], ws[9], ws[3], ws[4],
-                     ws[5], ws[10], ws[11], ws[12], ws[13], ws[14], 2 * N - 2)
+                     ws[5], ws[10], ws[11], ws[12], ws[13], ws[14])
     rk.solve_blocks(ws[3], ws[4], ws[2], ws[5], ws[10], ws[11], ws[12], ws[7], ws[8], ws[9],
                     x, fac, ws[13], ws[15])
     J_kernel = dense_jacobian(rk, y, p, m, ws)
@@ -477,11 +477,11 @@ def test_an_interior_held_gel_steps_undrained_about_its_centre():
     step = transmit(np.array([0, 1]), np.array([0.0, 0.3]), 30.0)
     from hgchan.channel.network import NetworkChannel
 
-    times, strain = NetworkChannel.segments(ch, {0: hold, 1: step})
+    strain = NetworkChannel.segments(ch, {0: hold, 1: step})[1]
     seg_E, lo, hi = ch.tables(strain)
     y = ch.initial_state(seg_E[0])
     p = ch.parameters(seg_E[0])
-    n, g0 = ch.cells, 3 * 8 * 5
+    g0 = 3 * ch.cells * 5
     before = [rk.sub_width(y, p, d) for d in range(5)]
     centre = y[g0 + 3] + 0.5 * y[g0 + 1]
     status, _ = rk.begin_strain(y, p, 1, seg_E, lo, hi)

@@ -654,7 +654,7 @@ def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, f0, y
 
 @njit(cache=True)
 def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, Fd, Gl, piv, Z, C, cpiv,
-                  tmp3, tmpv, ngeo):
+                  tmp3, tmpv):
     """Factor M = fac I - J: block Thomas of the cells, then the Woodbury capacitance."""
     nc = Dblk.shape[0]
     ntot = tmpv.shape[0]
@@ -882,7 +882,7 @@ def jacobian(y, p, modes, ws):
 @njit(cache=True, inline="always")
 def factor(ws, fac):
     factor_blocks(fac, ws[0], ws[1], ws[2], ws[6], ws[7], ws[8], ws[9], ws[3], ws[4], ws[5],
-                  ws[10], ws[11], ws[12], ws[13], ws[14], ws[19].shape[0])
+                  ws[10], ws[11], ws[12], ws[13], ws[14])
 
 
 @njit(cache=True, inline="always")
@@ -1009,7 +1009,7 @@ def ahead_plan() -> list[tuple[Any, tuple]]:
         (solve_blocks, (ws[3], ws[4], ws[2], ws[5], ws[10], ws[11], ws[12], ws[7], ws[8],
                         ws[9], vec, f, ws[13], ws[15])),
         (factor_blocks, (f, ws[0], ws[1], ws[2], ws[6], ws[7], ws[8], ws[9], ws[3], ws[4],
-                         ws[5], ws[10], ws[11], ws[12], ws[13], ws[14], i)),
+                         ws[5], ws[10], ws[11], ws[12], ws[13], ws[14])),
         (switch_modes, (vec, vec, ivec, i, i, f, f, ws[17], ws[19], ws[20], vec, mat, ivec,
                         vec, imat, i)),
     ]
