@@ -54,6 +54,10 @@ MODELS = {
     "hgchan.channel._network_kernel": "from hgchan.channel.network import NetworkChannel\n"
                                       "from hgchan.network import load_network\n"
                                       "ch = NetworkChannel(load_network('chain-3'))",
+    "hgchan.channel._full_row_kernel": "from hgchan.channel.full_row import FullRowChannel\n"
+                                       "from hgchan.network import load_network\n"
+                                       "ch = FullRowChannel(load_network('chain-3-full'), "
+                                       "cells=8)",
 }
 
 
