@@ -298,7 +298,14 @@ def test_paper_parameters_store_species_in_the_gap():
                                      kappa1=scene.kappa1, kappa2=scene.kappa2,
                                      rate_law=scene.rate_law, ell=scene.ell)
     assert formula == pytest.approx(800.0)
-    assert 0.875 < np.diff(deswell).min() / formula < 1.25
+    # each ~800-tau cycle of the storing gap ends in a burst: gel 1 deswells twice, 44 tau
+    # apart (converged: 815.5 and 43.8 tau on 48, 96 and 192 cells with either face value;
+    # the upwinded species flux missed the burst on the default 24 cells). The period is
+    # the recurrence of the long cycle: the deswells that end a quiescent phase
+    starts = deswell[1:][np.diff(deswell) > 0.5 * formula]
+    periods = np.diff(starts)
+    assert periods.size >= 1
+    assert np.all((0.875 < periods / formula) & (periods / formula < 1.25)), periods
 
 
 def test_prr_decodes_through_the_full_model_with_a_short_gap():
@@ -466,6 +473,30 @@ def test_interface_position_converges_at_second_order():
     d = np.abs(np.diff(a))
     order = np.log2(d[:-1] / d[1:])
     assert np.all(order > 1.7), order
+
+
+def test_species_in_a_moving_gel_converge_at_second_order():
+    # the deswelling set-up above with X = 1 + 2 (x/a)^2 in gel 1 (exact cell averages), no
+    # reaction: the amount of X left in gel 1 at tau 0.3 must converge at second order.
+    # With the species' grid-motion flux upwinded it converged at 0.61, 0.83 (found by an
+    # independent review, Dec 2026); with the face average at 1.98, 1.99
+    scene = Scene(Y_star=1e4, Phi_inf=2.0, Da=1.0, **FULL)
+    amounts = []
+    for n in (16, 32, 64, 128):
+        ch = FullChannel(scene, cells=n)
+        p = ch.parameters(0.0)
+        p[fk.F_K1] = p[fk.F_K2] = 0.0
+        y0 = ch.initial_state(0.0)
+        a = 0.75
+        e = np.linspace(0.0, a, n + 1)
+        y0[2:3 * n:3] = np.diff(e) + np.diff(e ** 3) / (3 * a * a)
+        y0[0:3 * n:3] = np.diff(e) + 2 * np.diff(e ** 3) / (3 * a * a)
+        y0[9 * n] = a
+        y = run_kernel(ch, y0, p, 0.3, modes0=(1, 0), rtol=1e-10, atol=1e-13)
+        amounts.append(float(np.sum(y[0:3 * n:3])))
+    d = np.abs(np.diff(amounts))
+    order = np.log2(d[:-1] / d[1:])
+    assert np.all(order > 1.7), (amounts, order)
 
 
 # --- hard cases ------------------------------------------------------------------------------

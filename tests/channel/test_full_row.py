@@ -89,29 +89,35 @@ def test_row_of_two_mirrored_is_the_two_gel_full_model(two_gel_schedule):
     """The same two gels with the held one at the left wall: the mirror image of
     FullChannel's problem. The stencils are mirror images, but sums run the other way, so
     the first events differ by round-off (measured 8e-14 tau); that changes the step
-    sequence later (996 steps against 994), after which the two runs differ by the
-    integration's own error (measured at most 1.1e-7 tau at rtol 1e-5). Tolerance 1e-6
-    tau, far below one step (about 0.3 tau)."""
+    sequence later, after which the two runs differ by the integration's own error
+    (measured at most 1.1e-7 tau at rtol 1e-5 with the upwinded polymer flux, 3.5e-6 with
+    its face average). Tolerance 2e-5 tau (twice rtol per tau of the run's time scale, far
+    below one step of about 0.3 tau; a stencil that is not the mirror image shifts events
+    by O(dx) = 0.1 tau)."""
     scene = load_scene("short-gap-full")
     ref = FullChannel(scene, cells=8).transmit(two_gel_schedule)
     net = row_of(scene, [("tx", "sender", 0.0), ("rx", "receiver", scene.ell - 1.0)])
     row = FullRowChannel(net, cells=8).transmit({0: two_gel_schedule})
     assert abs(row.events.t[0] - ref.events.t[0]) < 1e-12
-    assert_same_events(ref, row, (1, 0), atol=1e-6)
+    assert_same_events(ref, row, (1, 0), atol=2e-5)
 
 
 def test_row_of_three_is_mirror_symmetric():
     """tx | g2 | rx against rx | g2 | tx at the same gaps: the same problem seen from the
     other wall, so the same event times up to round-off and the step-sequence changes it
-    causes (as in the mirrored row of two: tolerance 1e-6 tau)."""
+    causes (as in the mirrored row of two: tolerance 2e-5 tau). At atol 1e-10 the largest
+    difference is 1.9e-6 tau at rtol 1e-5, 1.3e-8 at 1e-6 and 2.6e-9 at 1e-7: it is the
+    integration's error, which a broken mirror image would not follow (at the default atol
+    1e-8 it reached 5.5e-5 tau by 417 tau)."""
     scene = load_scene("short-gap-full")
     sched = StrainSchedule.constant(0.2, 500.0)
+    opts = dict(cells=8, atol=1e-10)
     a = FullRowChannel(row_of(scene, [("tx", "sender", 0.0), ("g2", "passive", 2.5),
-                                      ("rx", "receiver", 5.5)]), cells=8).transmit({0: sched})
+                                      ("rx", "receiver", 5.5)]), **opts).transmit({0: sched})
     b = FullRowChannel(row_of(scene, [("rx", "receiver", 0.0), ("g2", "passive", 3.0),
-                                      ("tx", "sender", 5.5)]), cells=8).transmit({2: sched})
+                                      ("tx", "sender", 5.5)]), **opts).transmit({2: sched})
     assert deswells(a, 2).size >= 3
-    assert_same_events(a, b, (2, 1, 0), atol=1e-6)
+    assert_same_events(a, b, (2, 1, 0), atol=2e-5)
 
 
 # ------------------------------------------------------------------ the discrete operator

@@ -19,10 +19,10 @@ then :math:`a_1, a_2`. For a moving control volume (Reynolds transport)
     \qquad G = -D\,\partial_x c - v\,c ,
 
 with :math:`D = 1/Da` in the gels and :math:`\ell^2/(\delta\,Da)` in the water, harmonic-mean
-face diffusivity at each gel-water interface (flux and concentration continuous), upwinded
-grid-motion flux, no flux at the walls. The polymer has the same form with :math:`D = 1/Da`
-(its grid-motion flux with the face average of the two cells: second order in the
-interface position, where the upwind value was first order)
+face diffusivity at each gel-water interface (flux and concentration continuous), the
+grid-motion flux with the face average of the two cells (second order in the interface
+position and the profiles; the upwind value was first order), no flux at the walls. The
+polymer has the same form with :math:`D = 1/Da`
 and zero flux through the walls *and* the interfaces (polymer never leaves a gel), and the
 interfaces move so that the interface value is the equilibrium :math:`\Phi_{eq}`:
 
@@ -280,15 +280,15 @@ def rhs_v(y, p, modes, v1, v2, out):
         for s in range(2):
             cl = y[3 * L + s] / dxl
             cr = y[3 * R + s] / dxr
-            G = -(cr - cl) / res - v * (cr if v > 0 else cl)
+            G = -(cr - cl) / res - v * 0.5 * (cr + cl)  # face average: second order
             out[3 * L + s] -= G
             out[3 * R + s] += G
         # polymer: only faces inside a gel; the interfaces carry no polymer
         if (f < n) or (f > 2 * n):
             pl = y[3 * L + 2] / dxl
             pr = y[3 * R + 2] / dxr
-            # the grid-motion flux of the polymer with the face average (second order in
-            # the interface position; upwinded it was first order, test_full)
+            # the grid-motion flux with the face average, as for the species (second order
+            # in the interface position; upwinded it was first order, test_full)
             H = -dg * (pr - pl) / (0.5 * (dxl + dxr)) - v * 0.5 * (pr + pl)
             out[3 * L + 2] -= H
             out[3 * R + 2] += H
@@ -314,9 +314,8 @@ def velocity_columns(y, p, v1, v2, Ucol):
     :math:`\partial f / \partial v_2` of :func:`rhs_v`, exactly.
 
     :func:`rhs_v` is affine in the interface velocities: a face moving at
-    :math:`v = \alpha v_1 + \beta v_2` carries the advective flux :math:`-v\,c_{up}` of
-    each species, upwind on the sign of :math:`v`, and inside a gel
-    :math:`-v\,(\phi_l + \phi_r)/2` of the polymer, and
+    :math:`v = \alpha v_1 + \beta v_2` carries the advective flux
+    :math:`-v\,(c_l + c_r)/2` of each species (and, inside a gel, of the polymer), and
     :math:`\dot a_i = v_i`. (Differences would cost two more evaluations of the right-hand
     side per Jacobian, 6 % of a step.)
     """
@@ -333,10 +332,7 @@ def velocity_columns(y, p, v1, v2, Ucol):
         v = al * v1 + be * v2
         top = 3 if (f < n) or (f > 2 * n) else 2  # the polymer moves inside a gel only
         for s in range(top):
-            if s == 2:  # the polymer's face value is the average (rhs_v)
-                up = 0.5 * (y[3 * R + 2] / dxr + y[3 * L + 2] / dxl)
-            else:
-                up = y[3 * R + s] / dxr if v > 0 else y[3 * L + s] / dxl
+            up = 0.5 * (y[3 * R + s] / dxr + y[3 * L + s] / dxl)  # the face average
             # out[L] -= G, out[R] += G with dG/dv = -up
             Ucol[3 * L + s, 2] += al * up
             Ucol[3 * R + s, 2] -= al * up
@@ -361,7 +357,8 @@ def cell_blocks(y, p, modes, v1, v2, Dblk, Lblk, Ublk):
     :math:`-\Delta x\,\nabla_{up} c\;\partial q/\partial y` in the polymer columns (and,
     for a sliding gel, the Y columns of the interface cells through
     :math:`\phi_{eq}(Y_{int})`). Per face, :math:`G = -(c_r - c_l)/r - v c_{up}` is linear
-    in the two cells' amounts. Against central differences of :func:`rhs_v` in test_full.
+    in the two cells' amounts (:math:`c_{up}` the face average). Against central differences of
+    :func:`rhs_v` in test_full.
     """
     n = int(p[F_N])
     nc = 3 * n
@@ -468,8 +465,8 @@ def cell_blocks(y, p, modes, v1, v2, Dblk, Lblk, Ublk):
         al, be, dxl, dxr = _face(f, n, dx1, dxw, dx2)
         v = al * v1 + be * v2
         res = _face_resistance(L, R, n, dxl, dxr, dg, dw)
-        gl = (1.0 / res - (0.0 if v > 0 else v)) / dxl  # d G / d y[3L+s]
-        gr = (-1.0 / res - (v if v > 0 else 0.0)) / dxr  # d G / d y[3R+s]
+        gl = (1.0 / res - 0.5 * v) / dxl  # d G / d y[3L+s]
+        gr = (-1.0 / res - 0.5 * v) / dxr  # d G / d y[3R+s]
         for sp in range(2):
             Dblk[L, sp, sp] -= gl
             Ublk[L, sp, sp] -= gr

@@ -22,8 +22,8 @@ State: per cell ``k`` the amounts :math:`M^X_k = X_k\Delta x_k`, :math:`M^Y_k = 
     \qquad G = -D\,\partial_x c - v\,c,
 
 with :math:`D = 1/Da` in the gels, :math:`\ell^2/(\delta\,Da)` in the water (``ell`` the
-scene's, as in the two-gel model), harmonic-mean diffusivity at every interface, upwinded
-grid-motion flux, no flux at the two walls; the polymer the same with :math:`D = 1/Da` and
+scene's, as in the two-gel model), harmonic-mean diffusivity at every interface, the
+grid-motion flux with the face average (second order), no flux at the two walls; the polymer the same with :math:`D = 1/Da` and
 no flux through any interface. Every interface moves so that no polymer crosses it,
 
 .. math::
@@ -335,13 +335,14 @@ def rhs_v_part(y, p, modes, v, out, d_lo, d_hi):
             for s in range(2):
                 cl = y[3 * L + s] / dxl
                 cr = y[3 * R + s] / dxr
-                G = -(cr - cl) / res - v_f * (cr if v_f > 0 else cl)
+                G = -(cr - cl) / res - v_f * 0.5 * (cr + cl)  # face average
                 out[3 * L + s] -= G
                 out[3 * R + s] += G
             if in_gel and i > 0:
                 pl = y[3 * L + 2] / dxl
                 pr = y[3 * R + 2] / dxr
-                H = -dg * (pr - pl) / (0.5 * (dxl + dxr)) - v_f * (pr if v_f > 0 else pl)
+                # the grid-motion flux with the face average, as in the two-gel kernel
+                H = -dg * (pr - pl) / (0.5 * (dxl + dxr)) - v_f * 0.5 * (pr + pl)
                 out[3 * L + 2] -= H
                 out[3 * R + 2] += H
 
@@ -386,7 +387,7 @@ def velocity_columns(y, p, v, Ucol, ng_geo):
             v_f = _face_v(v, d, xi, nd)
             tp = top if i > 0 else 2  # the interfaces carry no polymer
             for s in range(tp):
-                up = y[3 * R + s] / dxr if v_f > 0 else y[3 * L + s] / dxl
+                up = 0.5 * (y[3 * R + s] / dxr + y[3 * L + s] / dxl)  # the face average
                 if d > 0:
                     c = ng_geo + d - 1
                     Ucol[3 * L + s, c] += (1.0 - xi) * up
@@ -466,8 +467,8 @@ def cell_blocks(y, p, modes, v, Dblk, Lblk, Ublk):
             if d == 0 and i == 0:
                 continue
             L, R, dxl, v_f, res = _face(p, v, d, i, n, nd, dxl_d, dxr)
-            gl = (1.0 / res - (0.0 if v_f > 0 else v_f)) / dxl
-            gr = (-1.0 / res - (v_f if v_f > 0 else 0.0)) / dxr
+            gl = (1.0 / res - 0.5 * v_f) / dxl
+            gr = (-1.0 / res - 0.5 * v_f) / dxr
             for sp in range(2):
                 Dblk[L, sp, sp] -= gl
                 Ublk[L, sp, sp] -= gr
@@ -475,8 +476,8 @@ def cell_blocks(y, p, modes, v, Dblk, Lblk, Ublk):
                 Dblk[R, sp, sp] += gr
             if in_gel and i > 0:
                 den = 0.5 * (dxl + dxr)
-                hl = (dg / den - (0.0 if v_f > 0 else v_f)) / dxl
-                hr = (-dg / den - (v_f if v_f > 0 else 0.0)) / dxr
+                hl = (dg / den - 0.5 * v_f) / dxl
+                hr = (-dg / den - 0.5 * v_f) / dxr
                 Dblk[L, 2, 2] -= hl
                 Ublk[L, 2, 2] -= hr
                 Lblk[R, 2, 2] += hl
