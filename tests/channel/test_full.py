@@ -433,10 +433,11 @@ def test_interface_velocity_converges_at_second_order_from_cell_averages(modes):
     assert np.all(err[-1] < 3e-4 * 10.0), err[-1]
 
 
-def deswelling_positions(grids=(16, 32, 64, 128), t_end=0.3):
-    """Gel 1's interface a(t_end) on each grid: no reaction, gel 1 deswelling (mode 1,
-    Phi_eq = Phi_inf = 2) from the smooth profile Phi = 1 + (x/a)^2 on a = 0.75 (Phi(a) = 2
-    at the interface, polymer a (1 + 1/3) = 1), each cell holding its exact average."""
+def deswelling_states(grids=(16, 32, 64, 128), t_end=0.3, species=False):
+    """The state at t_end on each grid: no reaction, gel 1 deswelling (mode 1, Phi_eq =
+    Phi_inf = 2) from the smooth profile Phi = 1 + (x/a)^2 on a = 0.75 (Phi(a) = 2 at the
+    interface, polymer a (1 + 1/3) = 1), each cell holding its exact average; with
+    ``species`` also X = 1 + 2 (x/a)^2 in gel 1."""
     scene = Scene(Y_star=1e4, Phi_inf=2.0, Da=1.0, **FULL)
     out = []
     for n in grids:
@@ -447,11 +448,18 @@ def deswelling_positions(grids=(16, 32, 64, 128), t_end=0.3):
         a = 0.75
         e = np.linspace(0.0, a, n + 1)
         y0[2:3 * n:3] = np.diff(e) + np.diff(e ** 3) / (3 * a * a)
+        if species:
+            y0[0:3 * n:3] = np.diff(e) + 2 * np.diff(e ** 3) / (3 * a * a)
         y0[9 * n] = a
         y = run_kernel(ch, y0, p, t_end, modes0=(1, 0), rtol=1e-10, atol=1e-13)
         assert np.sum(y[2:3 * n:3]) == pytest.approx(1.0, rel=1e-12)  # polymer kept
-        out.append(float(y[9 * n]))
-    return np.array(out)
+        out.append((n, y))
+    return out
+
+
+def deswelling_positions(grids=(16, 32, 64, 128), t_end=0.3):
+    """Gel 1's interface a(t_end) on each grid (:func:`deswelling_states`)."""
+    return np.array([float(y[9 * n]) for n, y in deswelling_states(grids, t_end)])
 
 
 def test_interface_position_converges_under_refinement():
@@ -480,20 +488,7 @@ def test_species_in_a_moving_gel_converge_at_second_order():
     # reaction: the amount of X left in gel 1 at tau 0.3 must converge at second order.
     # With the species' grid-motion flux upwinded it converged at 0.61, 0.83 (found by an
     # independent review, Dec 2026); with the face average at 1.98, 1.99
-    scene = Scene(Y_star=1e4, Phi_inf=2.0, Da=1.0, **FULL)
-    amounts = []
-    for n in (16, 32, 64, 128):
-        ch = FullChannel(scene, cells=n)
-        p = ch.parameters(0.0)
-        p[fk.F_K1] = p[fk.F_K2] = 0.0
-        y0 = ch.initial_state(0.0)
-        a = 0.75
-        e = np.linspace(0.0, a, n + 1)
-        y0[2:3 * n:3] = np.diff(e) + np.diff(e ** 3) / (3 * a * a)
-        y0[0:3 * n:3] = np.diff(e) + 2 * np.diff(e ** 3) / (3 * a * a)
-        y0[9 * n] = a
-        y = run_kernel(ch, y0, p, 0.3, modes0=(1, 0), rtol=1e-10, atol=1e-13)
-        amounts.append(float(np.sum(y[0:3 * n:3])))
+    amounts = [float(np.sum(y[0:3 * n:3])) for n, y in deswelling_states(species=True)]
     d = np.abs(np.diff(amounts))
     order = np.log2(d[:-1] / d[1:])
     assert np.all(order > 1.7), (amounts, order)
