@@ -19,9 +19,29 @@ stages that need them, so ``import hgchan`` and ``hgchan --help`` stay fast: the
 below are loaded on first use.
 """
 
-from __future__ import annotations
+import sys as _sys  # no ``from __future__`` here: it imports a module, before the line below
 
-from typing import Any
+# The hgchan command notes its stop signals from this line on (hgchan._early): set here,
+# before any import (the C module _signal imports nothing), and undone at once by
+# _early.adopt when the process is not the command after all.
+if any(a.replace("\\", "/").rsplit("/", 1)[-1] in ("hgchan", "-mhgchan")
+       for a in getattr(_sys, "orig_argv", ())[1:]):
+    try:
+        import _signal as _sig
+
+        _noted: list[int] = []
+        _before = {s: _sig.getsignal(s) for s in (
+            getattr(_sig, n) for n in ("SIGINT", "SIGTERM", "SIGHUP", "SIGQUIT")
+            if hasattr(_sig, n))}
+        for _s, _h in _before.items():
+            if _h != _sig.SIG_IGN:
+                _sig.signal(_s, lambda signum, frame: _noted.append(signum))
+    except (ImportError, ValueError, OSError):  # another interpreter; not the main thread
+        pass
+    else:
+        from hgchan import _early
+
+        _early.adopt(_before, _noted)
 
 __version__ = "0.1.0"
 
@@ -38,7 +58,7 @@ _PUBLIC = {
 __all__ = ["__version__", *_PUBLIC]
 
 
-def __getattr__(name: str) -> Any:
+def __getattr__(name: str) -> object:
     module = _PUBLIC.get(name)
     if module is None:
         raise AttributeError(f"module 'hgchan' has no attribute {name!r}")

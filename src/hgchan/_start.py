@@ -4,7 +4,9 @@ The signal handlers (:func:`hgchan.signals.install`) go in before anything heavy
 imported, so a Ctrl-C, SIGTERM or SIGHUP at any moment from start to exit ends with its
 own code and one line, never a traceback: during the imports, during a run (the command
 says how far it got), and while the output is written or the interpreter shuts down
-(:func:`hgchan.signals.hold`).
+(:func:`hgchan.signals.hold`). Before this module is imported, from the package's first
+line on, a stop signal is noted (:mod:`hgchan._early`) and :func:`main` stops at once
+with its code; what comes before that line is the interpreter's own start.
 """
 
 from __future__ import annotations
@@ -50,6 +52,14 @@ def _finish(code: int) -> None:
 
 def main() -> None:
     signals.install()
+    from hgchan import _early
+
+    if _early.NOTED:  # a signal while the package loaded (hgchan._early): stop now
+        for signum in _early.NOTED:
+            signals.received(signum)
+        signals.hold()
+        _say(signals.stopped_line(KeyboardInterrupt()))
+        _finish(signals.code_of(KeyboardInterrupt()))
     code = 0
     try:
         from hgchan.cli import run

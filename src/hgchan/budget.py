@@ -27,6 +27,17 @@ message's run; tests/faults/test_bounds.py repeats the measurement):
   1.5, so the estimate is an upper bound that does not refuse runs that fit);
 * camera frames: 8 bytes times ``COPIES`` per frame and gel.
 
+A long ``send`` keeps the receiver's record instead (``record="receiver"`` of the reduced
+model, chosen by :func:`receiver_record` when the full record's estimate exceeds
+:data:`FULL_RECORD_UP_TO`): the rows where a polymer fraction or the strain changes, and
+at least :data:`hgchan.channel.integrator.MIN_KEPT_ROWS` others. Its rows are
+``RECEIVER_ROWS_PER_TAU`` per tau plus ``2 MIN_KEPT_ROWS`` (never more than the full
+record's), at the same bytes per row. Measured on the paper's scene: 0.095 rows per tau
+(two per switch of the receiver gel, whose period is 32-57 tau; the squeezed sender's
+switches leave its fraction unchanged); 0.25 is two rows for each switch of both gels
+at the paper's shortest period, 32.5 tau. A scene whose gels oscillate much faster keeps
+more rows than this estimate (benchmarks/memory.py measures the peaks).
+
 >>> parse_bytes("4G"), parse_bytes("500M"), parse_bytes("1024")
 (4294967296, 524288000, 1024)
 >>> human(3.5 * 2**30)
@@ -48,6 +59,10 @@ MIN_RTOL = 100 * sys.float_info.epsilon
 ROWS_PER_TAU = 7.1
 RTOL_EXPONENT = 0.27
 COPIES = 3
+#: rows per tau of the receiver's record (module docstring)
+RECEIVER_ROWS_PER_TAU = 0.25
+#: a send whose full record's estimate is above this keeps the receiver's record
+FULL_RECORD_UP_TO = 64 * 2**20
 #: the memory one sweep worker holds (a batch of short messages): 250 MB, measured 12
 #: workers at 2.45 GB (issue 21), rounded up
 WORKER_BYTES = 250 * 2**20
@@ -110,20 +125,43 @@ def check_rtol(rtol: float, field: str = "rtol") -> float:
 
 
 def record_bytes(duration: float, rtol: float, columns: int | None, *,
-                 frame_interval: float = 0.0, gels: int = 2) -> tuple[float, float]:
+                 frame_interval: float = 0.0, gels: int = 2,
+                 compact: bool = False) -> tuple[float, float]:
     """Estimated peak bytes of a run of ``duration`` tau (module docstring): ``(rows,
     frames)``, the recorded steps (none for ``columns=None``, a run that keeps its final
-    state only) and the camera frames."""
+    state only; the receiver's record with ``compact``) and the camera frames.
+
+    >>> full, _ = record_bytes(3.75e6, 1e-5, 8)
+    >>> kept, _ = record_bytes(3.75e6, 1e-5, 8, compact=True)
+    >>> human(full), human(kept)
+    ('8.33 GiB', '342 MiB')
+    """
     rows = 0.0
     if columns is not None:
+        from hgchan.channel.integrator import MIN_KEPT_ROWS
+
         per_tau = ROWS_PER_TAU * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
-        rows = COPIES * 8.0 * duration * per_tau * (columns + 6)
+        count = duration * per_tau
+        if compact:
+            count = min(count, duration * RECEIVER_ROWS_PER_TAU + 2 * MIN_KEPT_ROWS)
+        rows = COPIES * 8.0 * count * (columns + 6)
     frames = COPIES * 8.0 * duration / frame_interval * gels if frame_interval > 0 else 0.0
     return rows, frames
 
 
+def receiver_record(duration: float, rtol: float, columns: int) -> bool:
+    """Whether a send of ``duration`` tau keeps the receiver's record: when the full
+    record's estimate exceeds :data:`FULL_RECORD_UP_TO` (about 40 letters of the paper's
+    protocol at the default rtol; a shorter one keeps every step).
+
+    >>> receiver_record(2250, 1e-5, 8), receiver_record(2.25e5, 1e-5, 8)
+    (False, True)
+    """
+    return record_bytes(duration, rtol, columns)[0] > FULL_RECORD_UP_TO
+
+
 def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
-              frame_interval: float = 0.0, gels: int = 2) -> float:
+              frame_interval: float = 0.0, gels: int = 2, compact: bool = False) -> float:
     """Refuse a run whose memory estimate exceeds :func:`memory_limit` (an
     :class:`InputError` on ``frame_interval`` when the frames dominate, else on the
     duration); returns the estimate.
@@ -137,7 +175,7 @@ def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
     hgchan.errors.InputError: frame_interval: the reduced model would keep about 317 TiB ...
     """
     rows, frames = record_bytes(duration, rtol, columns, frame_interval=frame_interval,
-                                gels=gels)
+                                gels=gels, compact=compact)
     need = rows + frames
     limit = memory_limit() - BASE_BYTES
     if need > limit:

@@ -391,6 +391,8 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
                         protocol.dtau, guard=protocol.guard, preamble=preamble)
     played = sender_schedule(schedule, **(sender or {}))
     channel = channel_for(scene, model, **channel_options)
+    if "record" not in channel_options and hasattr(channel, "keep_for_receiver"):
+        channel.keep_for_receiver(played.duration)  # a long run: what the receiver needs
     timings["encode"] = time.perf_counter() - t0
 
     t1 = time.perf_counter()

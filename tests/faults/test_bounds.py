@@ -21,7 +21,11 @@ import pytest
 REFUSED = [
     ("frame_interval=1e-9", ["send", "PRR", "--set", "frame_interval=1e-9"],
      ["frame_interval", "TiB", "limit"]),
-    ("dtau=1e6", ["send", "PRR", "--set", "dtau=1000000"], ["duration", "GiB", "limit"]),
+    # PRR at dtau=1e6 (9e6 tau) now runs in bounded memory (the receiver's record): see
+    # test_a_long_dtau_keeps_the_receivers_record_within_the_limit; 40 letters (1.2e8
+    # tau, ~10 GiB even so) do not fit
+    ("dtau=1e6, 40 letters", ["send", "A" * 40, "--set", "dtau=1000000"],
+     ["duration", "GiB", "limit"]),
     ("repeat1000000", ["send", "PRR", "--set", "codec=letters+repeat1000000"],
      ["duration", "limit"]),
     ("compare-receivers -n 1e7", ["compare-receivers", "-n", "10000000"],
@@ -42,6 +46,25 @@ def test_each_unbounded_input_is_refused_at_once_naming_the_field(hgchan):
         assert len(lines) == 1 and "Traceback" not in err, (name, err)
         for word in words:
             assert word in lines[0], (name, word, lines[0])
+
+
+def test_a_long_dtau_keeps_the_receivers_record_within_the_limit():
+    """``send PRR --set dtau=1000000`` (9e6 tau) was refused, its full record's estimate
+    ~20 GiB: the link keeps the receiver's record for it, whose estimate is under 1 GiB
+    (the same decision and estimate as the run's, before it starts)."""
+    from hgchan import budget
+    from hgchan.channel.reduced import ReducedChannel
+    from hgchan.scenes import load_scene
+
+    duration = 9 * 1e6  # 9 symbols, guard 0
+    channel = ReducedChannel(load_scene("paper-send-signal"))
+    full, _ = budget.record_bytes(duration, channel.rtol, channel.columns)
+    assert full > 16 * 2**30
+    channel.keep_for_receiver(duration)
+    assert channel.record == "receiver"
+    kept = channel.check_budget(duration, channel.columns, rtol=channel.rtol,
+                                record=channel.record)
+    assert kept < 2**30
 
 
 def test_workers_are_capped_by_the_usable_cores(hgchan, tmp_path):
@@ -75,8 +98,9 @@ def test_a_damaged_results_file_is_refused_by_every_command_and_left_alone(hgcha
     assert db.read_bytes() == before  # nothing wrote into it
 
 
-def _peak(text):
-    """Peak resident bytes of a fresh process that sends ``text``, and the record's tau."""
+def _peak(text, options=""):
+    """Peak resident bytes of a fresh process that sends ``text`` (keyword ``options`` of
+    send, as source text), and the record's tau."""
     from hgchan import budget
 
     code = ("import resource\n"
@@ -84,7 +108,7 @@ def _peak(text):
             "from hgchan.scenes import load_scene\n"
             "from hgchan.protocols import load_protocol\n"
             "sc, pr = load_scene('paper-send-signal'), load_protocol('paper-ternary')\n"
-            f"tx = send({text!r}, sc, pr)\n"
+            f"tx = send({text!r}, sc, pr{options})\n"
             "peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
             "print(peak * 1024, tx.trace.t[-1] - tx.trace.t[0])\n")
     src = os.path.dirname(os.path.dirname(budget.__file__))
@@ -96,18 +120,22 @@ def _peak(text):
 
 
 @pytest.mark.slow
-def test_the_memory_estimate_bounds_a_measured_peak():
+@pytest.mark.parametrize("record", ["every step", "receiver"])
+def test_the_memory_estimate_bounds_a_measured_peak(record):
     """The estimate a refusal rests on (hgchan.budget) against the peak resident memory
     of real runs: the growth from a one-letter message to a 300-letter one must not be
     above the estimate (a refusal would let through runs that do not fit) nor far below
     it (it would refuse runs that fit). Measured while writing: 300 letters, 2.25e5 tau,
-    grew 350 MB against an estimate of 537 MB."""
+    grew 334 MB against an estimate of 537 MB keeping every step (``record=True``), and
+    32 MB against 63 MB keeping the receiver's record (what send keeps for a run this
+    long)."""
     from hgchan import budget
 
-    small, _ = _peak("A")
-    large, duration = _peak("SOFT MATTER " * 25)
+    options = ", record=True" if record == "every step" else ""
+    small, _ = _peak("A", options)
+    large, duration = _peak("SOFT MATTER " * 25, options)
     grown = large - small
-    rows, _ = budget.record_bytes(duration, 1e-5, 8)
+    rows, _ = budget.record_bytes(duration, 1e-5, 8, compact=record == "receiver")
     assert grown <= rows, (grown, rows)
     assert rows <= 3 * grown, (grown, rows)
 

@@ -176,3 +176,92 @@ def test_a_signal_after_the_output_was_written_still_has_its_code(hgchan):
                           text=True, timeout=60)
     assert done.returncode == 143 and done.stdout == "output\n", done
     assert "after the command finished" in done.stderr and "SIGTERM" in done.stderr
+
+
+# ----------------------------------------------------------------- Ctrl-C in the first ms
+# (issue 21) SIGINT at increasing delays after the spawn, 0 to 300 ms: the interrupt must
+# never land uncaught in hgchan's own code (before hgchan._early, a Ctrl-C during the
+# package import was a KeyboardInterrupt traceback through hgchan/__init__.py or
+# hgchan/signals.py, rc -2). What comes before hgchan's first line is the interpreter's and
+# is only classified: killed before Python runs (rc -2, nothing printed: a shell shows 130)
+# or a traceback in Python's own start (site, runpy, the console script's ``import re``).
+EARLY_STEP, EARLY_CLEAN, EARLY_UNTIL = 0.005, 12, 3.0
+
+
+def _first_moments(hgchan, command):
+    from tests.faults.conftest import ENV, SRC, _default_sigint
+    import subprocess
+
+    ours = str(SRC / "hgchan")
+    outcomes = []
+    delay = 0.0
+    # 5 ms steps until 12 runs reached hgchan's own handling (how long the interpreter's
+    # start takes depends on the machine's load: 20 ms idle, 250 ms seen on 2 busy cores)
+    while sum(o[1] == "clean" for o in outcomes) < EARLY_CLEAN and delay < EARLY_UNTIL:
+        delay += EARLY_STEP
+        proc = subprocess.Popen(command, env=ENV, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True, errors="replace",
+                                preexec_fn=_default_sigint)
+        time.sleep(delay)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+        lines = [line for line in err.splitlines() if line.strip()]
+        frames = [line for line in lines if line.lstrip().startswith("File ")]
+        if proc.returncode == 130 and len(lines) == 1 and "Traceback" not in err:
+            kind = "clean"
+        elif proc.returncode == -signal.SIGINT and not lines:
+            kind = "before python"
+        elif any(ours in f for f in frames) or any(
+                line.startswith("interrupted") for line in lines):
+            kind = "hgchan"  # uncaught in hgchan's code, or hgchan's line but not alone
+        else:  # Python's own start: a traceback in site, runpy, the launcher's import re
+            kind = "python's start"  # (or site's bare "KeyboardInterrupt", rc 1)
+        outcomes.append((delay, kind, proc.returncode, err))
+    return outcomes
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("launcher", ["-m hgchan", "console script"])
+def test_a_ctrl_c_in_the_first_moments_never_lands_in_hgchans_code(hgchan, launcher):
+    import shutil
+    import sys
+
+    if launcher == "-m hgchan":
+        command = hgchan.command("send", "PRR")
+    else:
+        script = os.path.join(os.path.dirname(sys.executable), "hgchan")
+        if not shutil.which(script):
+            pytest.skip("no hgchan console script next to this interpreter")
+        command = [script, "send", "PRR"]
+    outcomes = _first_moments(hgchan, command)
+    wrong = [o for o in outcomes if o[1] == "hgchan"]
+    assert not wrong, wrong[:3]
+    clean = [o for o in outcomes if o[1] == "clean"]
+    assert len(clean) >= EARLY_CLEAN, [o[:3] for o in outcomes]  # it reached hgchan's start
+    for _, _, _, err in clean:
+        assert err.startswith("interrupted (SIGINT)"), err
+
+
+def test_a_library_import_keeps_its_own_handlers():
+    """hgchan._early.adopt in a process that is not the command (a notebook, pytest):
+    the handler the package's first lines set is undone and a signal noted meanwhile is
+    delivered again to the handler that was there before."""
+    from hgchan import _early
+
+    seen = []
+    old = signal.signal(signal.SIGINT, lambda signum, frame: seen.append(signum))
+    try:
+        before = {signal.SIGINT: signal.getsignal(signal.SIGINT)}
+        signal.signal(signal.SIGINT, lambda signum, frame: None)  # the package's noting
+        kept = _early.adopt(before, [signal.SIGINT],
+                            argv=["python", "-m", "pytest", "tests/hgchan"])
+        for _ in range(100):  # the handler runs at the next bytecode boundary
+            if seen:
+                break
+            time.sleep(0.01)
+        assert not kept
+        assert signal.getsignal(signal.SIGINT) is before[signal.SIGINT]
+        assert seen == [signal.SIGINT]
+    finally:
+        signal.signal(signal.SIGINT, old)
+    assert _early.adopt({}, [], argv=["python", "-m", "hgchan", "send"])  # the command

@@ -124,17 +124,18 @@ class Channel(ABC):
         """Simulate the channel driven by a strain schedule."""
 
     def check_budget(self, duration: float, columns: int, *, rtol: float,
-                     record: bool = True, gels: int = 2) -> float:
+                     record: bool | str = True, gels: int = 2) -> float:
         """Refuse (:class:`InputError`, exit 2) a run whose memory estimate exceeds the
         limit (:mod:`hgchan.budget`), before it starts; returns the estimate in bytes. A
-        model calls it at the top of :meth:`transmit` with its trace row's ``columns``."""
+        model calls it at the top of :meth:`transmit` with its trace row's ``columns``
+        (``record="receiver"``: the receiver's record, :func:`hgchan.budget.record_bytes`)."""
         from hgchan import budget
 
         physics = getattr(self.scene, "physics", self.scene)
         frame = float(getattr(physics, "frame_interval", 0.0) or 0.0)
         return budget.check_run(duration, rtol, columns if record else None,
                                 what=f"the {self.name} model", frame_interval=frame,
-                                gels=gels)
+                                gels=gels, compact=record == "receiver")
 
 
 def strain_segments(scene: Scene, schedule: StrainSchedule

@@ -26,6 +26,12 @@ import numpy as np
 
 from hgchan.errors import Interrupted
 
+#: a compacted record (``keep_columns``) keeps at least this many rows once the full one
+#: would have had twice as many: the phase receivers' uniform grid has
+#: ``min(2**18, 4 N)`` cells (:mod:`hgchan.receiver._signal`), so with at least 2**16
+#: rows both records get the same grid (test_reduced checks the constant against it)
+MIN_KEPT_ROWS = 2 ** 16
+
 FAILURES = {
     1: "step limit reached (max_steps set by the caller)",
     2: "step size underflow",
@@ -150,6 +156,10 @@ class ChunkedRun:
             closer to the threshold than the integration's own error).
         record: keep every step (else only the final state); jumps: a row before each
             switch too (a jump in a width shows as two rows at one time).
+        keep_columns: with ``record``, compact the record chunk by chunk to what these
+            columns need (:meth:`_store`): a row is dropped where those columns equal
+            both its neighbours', so their piecewise-linear record is unchanged while
+            the other columns are kept at the remaining rows only.
         noisy, seed: chemical noise on, and its seed.
         max_steps: an optional limit on attempted steps set by the caller (None: none).
         chunk_steps: steps per call of the compiled code.
@@ -184,6 +194,7 @@ class ChunkedRun:
     rhs_per_jacobian: int = 0
     rec_cap: int = 4096
     ev_cap: int = 1024
+    keep_columns: tuple[int, ...] | None = None
     rows: list[np.ndarray] = field(default_factory=list)
     ev_t: list[np.ndarray] = field(default_factory=list)
     ev_i: list[np.ndarray] = field(default_factory=list)
@@ -217,6 +228,10 @@ class ChunkedRun:
         self._rec = np.empty((self.rec_cap, self.rec_width))
         self._evt = np.empty(self.ev_cap)
         self._evi = np.empty((self.ev_cap, 3), dtype=np.int64)
+        self.rows_seen = 0  # rows the core produced (all of them kept without keep_columns)
+        self._index: list[np.ndarray] = []  # with keep_columns: each kept row's number
+        self._needed: list[np.ndarray] = []  # and whether the columns need it
+        self._stride, self._spare = 1, 0
         self.flags = ((core.F_RECORD if self.record else 0) | (core.F_JUMPS if self.jumps else 0)
                       | (core.F_NOISY if self.noisy else 0))
 
@@ -275,7 +290,7 @@ class ChunkedRun:
         self.wall += time.perf_counter() - start
         nrec, nev = int(self.ictl[c.I_NREC]), int(self.ictl[c.I_NEV])
         if nrec:
-            self.rows.append(self._rec[:nrec].copy())
+            self._store(self._rec[:nrec])
         if nev:
             self.ev_t.append(self._evt[:nev].copy())
             self.ev_i.append(self._evi[:nev].copy())
@@ -329,11 +344,60 @@ class ChunkedRun:
     def _stopped_line(self, signum: int, what: str = "") -> str:
         return stopped_line(signum, self.t, self.t_end, what, self.wall)
 
+    def _store(self, rec: np.ndarray) -> None:
+        """Keep one chunk's rows: all of them, or with ``keep_columns`` the rows those
+        columns need plus every ``stride``-th row.
+
+        A row is needed unless its ``keep_columns`` equal exactly those of the rows before
+        and after it; the first and last rows of a chunk are always needed. A dropped row
+        lies on the straight line between its kept neighbours in those columns (they are
+        all equal there), so their piecewise-linear record, jump pairs included, is the
+        same function as the full record's. Every ``stride``-th row is kept too: all rows
+        while there are at most ``2 MIN_KEPT_ROWS`` spare ones (the record is then the
+        full record), and the stride doubles whenever the spare rows exceed that, so the
+        record never has fewer than :data:`MIN_KEPT_ROWS` rows once it is compacted.
+        """
+        n = rec.shape[0]
+        index = self.rows_seen + np.arange(n, dtype=np.int64)
+        self.rows_seen += n
+        if self.keep_columns is None:
+            self.rows.append(rec.copy())
+            return
+        cols = rec[:, list(self.keep_columns)]
+        same = np.all(cols[1:] == cols[:-1], axis=1)
+        needed = np.ones(n, dtype=bool)
+        needed[1:-1] = ~(same[:-1] & same[1:])
+        keep = needed | (index % self._stride == 0)
+        self.rows.append(rec[keep])
+        self._index.append(index[keep])
+        self._needed.append(needed[keep])
+        self._spare += int(np.count_nonzero(keep & ~needed))
+        while self._spare > 2 * MIN_KEPT_ROWS:
+            self._stride *= 2
+            self._spare = 0
+            for k, (idx, need) in enumerate(zip(self._index, self._needed)):
+                sel = need | (idx % self._stride == 0)
+                self.rows[k], self._index[k], self._needed[k] = (
+                    self.rows[k][sel], idx[sel], need[sel])
+                self._spare += int(np.count_nonzero(sel & ~need))
+
     # ------------------------------------------------------------------ results
     def trace_rows(self) -> np.ndarray:
+        """The recorded rows, in one array (which then replaces the chunks: the record is
+        not held twice)."""
         if not self.rows:
             return np.empty((0, self.rec_width))
-        return np.concatenate(self.rows)
+        rows = np.concatenate(self.rows)
+        self.rows[:] = [rows]
+        for parts in (self._index, self._needed):
+            if parts:
+                parts[:] = [np.concatenate(parts)]
+        return rows
+
+    @property
+    def compacted(self) -> bool:
+        """Whether rows were dropped (``keep_columns``): the record is not every step."""
+        return self.keep_columns is not None and self._stride > 1
 
     def events(self) -> tuple[np.ndarray, np.ndarray]:
         if not self.ev_t:

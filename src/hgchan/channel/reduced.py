@@ -51,7 +51,13 @@ class ReducedChannel(Channel):
         max_steps: an optional bound on attempted steps (None, the default: no bound; a
             run of any length returns to Python in chunks, so Ctrl-C always works).
         merge_tol: crossings of both gels within this time are switched together.
-        record: keep the full time series (False keeps only events: for sweeps).
+        record: keep the full time series (False keeps only events: for sweeps;
+            ``"receiver"`` keeps what the receiver needs, for long messages: the rows
+            where a polymer fraction or the strain changes, so ``Phi``, ``width`` and
+            ``strain`` are the full record's piecewise-linear functions exactly, jump
+            pairs included, while ``X`` and ``Y`` are kept at those rows only
+            (:meth:`hgchan.channel.integrator.ChunkedRun._store`; ``extra["record"]``
+            says which).
         initial_state: ``(X1, Y1, X2, Y2)`` at tau = 0; default the scene's uniform X0, Y0.
         noise_dt: largest step with chemical noise on (the noise is split from the
             deterministic step, weak order 1/2); the noise is seeded by the scene's seed.
@@ -72,7 +78,9 @@ class ReducedChannel(Channel):
         self.rtol, self.atol = float(rtol), float(atol)
         self.max_steps = None if max_steps is None else int(max_steps)
         self.merge_tol = float(merge_tol)
-        self.record = bool(record)
+        if record not in (True, False, "receiver"):
+            raise InputError("record", record, 'must be true, false or "receiver"')
+        self.record = record if record == "receiver" else bool(record)
         if not noise_dt > 0:
             raise InputError("noise_dt", noise_dt, "must be positive")
         self.noise_dt = float(noise_dt)
@@ -94,6 +102,22 @@ class ReducedChannel(Channel):
     @classmethod
     def cost(cls) -> float:
         return 1.0
+
+    @property
+    def columns(self) -> int:
+        """Columns of a trace row: t, the state (4, or 6 with lumped swelling), Phi1,
+        Phi2 and E."""
+        return (6 if self.scene.swelling == "lumped" else 4) + 4
+
+    def keep_for_receiver(self, duration: float) -> None:
+        """Keep the receiver's record (``record="receiver"``) for a run of ``duration``
+        tau whose full record would be large (:func:`hgchan.budget.receiver_record`);
+        a run that keeps no record, or that was asked for one explicitly, is left as
+        it is by the caller (:func:`hgchan.link.send_symbols`)."""
+        from hgchan.budget import receiver_record
+
+        if self.record is True and receiver_record(duration, self.rtol, self.columns):
+            self.record = "receiver"
 
     def parameters(self, strain: float = 0.0, *, table: bool = True) -> np.ndarray:
         """The kernel's parameter vector for this scene at one strain; ``table``: with the
@@ -123,8 +147,7 @@ class ReducedChannel(Channel):
         from hgchan.channel.integrator import FAILURES, preparing
 
         s = self.scene
-        self.check_budget(schedule.duration, (6 if s.swelling == "lumped" else 4) + 4,
-                          rtol=self.rtol, record=self.record)
+        self.check_budget(schedule.duration, self.columns, rtol=self.rtol, record=self.record)
         what = f"scene {s.name!r}, reduced model"
         with preparing(schedule.duration, what):  # loading the compiled kernel
             from hgchan.channel import _reduced_kernel as k
@@ -155,11 +178,14 @@ class ReducedChannel(Channel):
             y0 = np.concatenate([y0, [phi1, phi2]])
         p = self.parameters(float(levels[0]), table=False)  # begin_segment fills it
         modes = np.array([1 if y0[1 + 2 * g] > s.Y_star else 0 for g in range(2)])
+        n = y0.size  # a row: (t, y..., Phi1, Phi2, E)
+        keep = (1 + n, 2 + n, 3 + n) if self.record == "receiver" else None
         run = ChunkedRun(
             k.advance, y0, p, modes, k.workspace(y0.size), segments, rec_width=y0.size + 4,
             h0=min(1e-3, 1e-3 * float(np.min(np.diff(schedule.switch_times)))),
             rtol=self.rtol, atol=self.atol, merge_tol=self.merge_tol, noise_dt=self.noise_dt,
-            record=self.record, jumps=True, noisy=s.chemical_noise > 0, seed=s.seed,
+            record=bool(self.record), keep_columns=keep, jumps=True,
+            noisy=s.chemical_noise > 0, seed=s.seed,
             max_steps=self.max_steps, kernel_name="the reduced-model kernel")
         return run
 
@@ -174,10 +200,15 @@ class ReducedChannel(Channel):
             t=ev_t, gel=ev_i[:, 0].copy(),
             kind=np.array([EVENT_KINDS[int(c)] for c in ev_i[:, 1]], dtype=object),
             merged=ev_i[:, 2].astype(bool))
-        stats = {**run.counters, "wall_time": run.wall, "rtol": self.rtol, "atol": self.atol}
-        return ChannelTrace(scene=s.name, model=self.name, t=t.copy(),
-                            X=y[:, 0:4:2].copy(), Y=y[:, 1:4:2].copy(), Phi=phi.copy(),
-                            width=width, strain=strain.copy(), events=events, stats=stats)
+        stats = {**run.counters, "wall_time": run.wall, "rtol": self.rtol, "atol": self.atol,
+                 "rows": rows.shape[0], "rows_computed": run.rows_seen}
+        record = "receiver" if run.compacted else "every step" if self.record else "none"
+        trace = ChannelTrace(scene=s.name, model=self.name, t=t.copy(),
+                             X=y[:, 0:4:2].copy(), Y=y[:, 1:4:2].copy(), Phi=phi.copy(),
+                             width=width, strain=strain.copy(), events=events, stats=stats,
+                             extra={"record": record})
+        run.rows.clear()  # the copies above are the record now
+        return trace
 
 
 def mode_coefficients(params: np.ndarray, m1: int, m2: int) -> tuple[float, float, float, float]:
