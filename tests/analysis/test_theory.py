@@ -31,15 +31,31 @@ def test_decision_error_of_a_known_sigma_and_threshold_distance():
 
 
 def test_thresholds_are_the_formula_periods_of_the_strain_midpoints():
-    from hgchan.decoder import FormulaDecoder
+    """paper-ternary's levels 0, 0.2, 0.4 on the paper's send-signal scene: the period
+    bounds are the paper's formula at the midpoints E = 0.1, 0.3, written out in the test
+    (tests/helpers/_paper.py) and worked out by hand there (45.97139, 35.04570), not the
+    formula decoder's. More strain, shorter period: level 0 takes the periods above
+    T(0.1), level 2 those below T(0.3) (docs/design.md §4.2)."""
+    from _paper import BY_HAND, paper_period
+
     from hgchan.protocols import load_protocol
     from hgchan.scenes import load_scene
 
     scene, protocol = load_scene("paper-send-signal"), load_protocol("paper-ternary")
-    f = FormulaDecoder(scene, protocol)
-    t01, t12 = f.period_of_strain(0.1), f.period_of_strain(0.3)
-    assert t01 > t12            # more strain, shorter period (docs/design.md §4.2)
-    assert thresholds(scene, protocol) == [(t01, None), (t12, t01), (None, t12)]
+    assert list(protocol.levels) == [0.0, 0.2, 0.4]
+    # the paper's parameters, which paper_period's stiff-sender form assumes (m = inf)
+    assert (scene.A, scene.B, scene.Y_star, scene.Phi_inf, scene.m) == (
+        1.0, 15.0, 5.0, 1.5, float("inf"))
+    assert (scene.kappa1, scene.kappa2, scene.rate_law) == (1.0, 1.0, "linear")
+    t01, t12 = (paper_period(E, A=1.0, B=15.0, Y_star=5.0, Phi_inf=1.5) for E in (0.1, 0.3))
+    assert (t01, t12) == (pytest.approx(BY_HAND[0.1], rel=2e-7),
+                          pytest.approx(BY_HAND[0.3], rel=2e-7))
+    got = thresholds(scene, protocol)
+    assert [(lo is None, hi is None) for lo, hi in got] == [
+        (False, True), (False, False), (True, False)]
+    assert got[0][0] == pytest.approx(t01, rel=1e-12)
+    assert got[1] == (pytest.approx(t12, rel=1e-12), pytest.approx(t01, rel=1e-12))
+    assert got[2][1] == pytest.approx(t12, rel=1e-12)
 
 
 def test_verdict():

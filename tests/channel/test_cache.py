@@ -13,8 +13,6 @@ import sys
 import textwrap
 from pathlib import Path
 
-import pytest
-
 from hgchan.channel import _cache
 
 A = """
@@ -67,12 +65,15 @@ def test_an_edit_of_a_called_module_recompiles_the_caller(tmp_path):
 
 
 def test_numba_alone_would_run_the_stale_code(tmp_path):
-    """The control: without the stamp the edit goes unnoticed (the defect _cache fixes)."""
+    """The control: without the stamp the edit goes unnoticed (the defect _cache fixes).
+    It shows that the test above exercises the defect: with the numba this project runs
+    on, the same edit without the stamp runs the old code. Should a numba release track
+    a callee's source itself, this fails: the stamp may then be unneeded, and the test
+    above would no longer show that it does anything."""
     pkg = _package(tmp_path, stamped=False)
     assert _run(tmp_path) == 1
     (pkg / "b.py").write_text(textwrap.dedent(B).format(value=2))
-    if _run(tmp_path) == 2:
-        pytest.skip("this numba tracks the callee's source itself")
+    assert _run(tmp_path) == 1, "numba now recompiles an edited callee itself"
 
 
 def test_every_kernel_entry_point_carries_the_digest_of_all_kernel_sources():
@@ -162,9 +163,11 @@ def test_a_process_killed_while_caching_leaves_no_stale_code(tmp_path):
 
 def test_numba_alone_would_link_the_old_code_after_such_a_kill(tmp_path):
     """The control: with numba's order (index, then data) the new index names the old
-    data file (the defect ``order_cache_writes`` fixes)."""
-    if _edited_cache(tmp_path, fixed=False) == 2:
-        pytest.skip("this numba writes a cache entry's data before its index")
+    data file (the defect ``order_cache_writes`` fixes), so a fresh process runs the old
+    ``return 1``. It shows the test above exercises the defect; should a numba release
+    write the data first, this fails: ``order_cache_writes`` may then be unneeded."""
+    assert _edited_cache(tmp_path, fixed=False) == 1, (
+        "numba now writes a cache entry's data before its index")
 
 
 def test_numba_still_has_the_methods_the_data_first_save_uses():

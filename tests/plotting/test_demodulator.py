@@ -14,6 +14,7 @@ import doctest
 
 import numpy as np
 import pytest
+from _paper import BY_HAND, paper_period  # tests/helpers/_paper.py: written out by hand
 from _signals import square_width  # tests/helpers/_signals.py (PHASE = its phase, 3.1)
 from typer.testing import CliRunner
 
@@ -112,18 +113,6 @@ def classify(period, thresholds):
                                                  axis=1), -1)
 
 
-def paper_period(E, *, A, B, Y_star, Phi_inf):
-    """The paper's strong-coupling period (its eq. coupled_period), written out here:
-
-        T = (1+B)^2 / (2 A^2 (Phi_inf + Phi2+))
-            + (2 Y*/A) ((Phi_inf - 1) + (Phi2+ - Phi2-)) / ((1 + Phi2-)(Phi_inf + Phi2+)),
-
-    with the stiff sender gel (m = inf) the paper restricts to: Phi2+ = Phi2- = (1+E)^3."""
-    p2 = (1.0 + E) ** 3
-    return ((1 + B) ** 2 / (2 * A ** 2 * (Phi_inf + p2))
-            + (2 * Y_star / A) * ((Phi_inf - 1) + (p2 - p2)) / ((1 + p2) * (Phi_inf + p2)))
-
-
 def test_formula_thresholds_are_the_formula_at_the_midpoints(prr):
     tx = prr["formula"]
     th = decision_thresholds(tx)
@@ -135,10 +124,7 @@ def test_formula_thresholds_are_the_formula_at_the_midpoints(prr):
     # the paper's send-signal figure: A = 1, B = 15, Y* = 5, Phi_inf = 1.5, stiff sender
     assert (s.A, s.B, s.Y_star, s.Phi_inf, s.m) == (1.0, 15.0, 5.0, 1.5, float("inf"))
     assert (s.kappa1, s.kappa2, s.rate_law) == (1.0, 1.0, "linear")
-    # by hand, s = (1+E)^3: T = 128/(1.5 + s) + 5/((1 + s)(1.5 + s));
-    # E = 0.1: s = 1.331, 45.21371 + 0.75768 = 45.97139; E = 0.3: s = 2.197,
-    # 34.62267 + 0.42304 = 35.04570
-    by_hand = [45.97139, 35.04570]
+    by_hand = [BY_HAND[0.1], BY_HAND[0.3]]  # worked out in _paper.paper_period's docstring
     written = [paper_period(E, A=1.0, B=15.0, Y_star=5.0, Phi_inf=1.5) for E in (0.1, 0.3)]
     np.testing.assert_allclose(written, by_hand, rtol=2e-7)
     np.testing.assert_allclose(th.period, written, rtol=1e-12)
