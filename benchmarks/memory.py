@@ -18,7 +18,8 @@ Its peak resident set size comes from ``wait4`` (the kernel's own count for that
 
 The estimate column is :func:`hgchan.budget.record_bytes` for the record's tau, against
 the growth: above 1 it is an upper bound, as a refusal needs. The machine is shared: the
-wall times include waiting for a core; the peaks do not depend on it.
+wall times include waiting for a core (compare the CPU times); the peaks do not depend
+on it.
 """
 
 from __future__ import annotations
@@ -58,8 +59,9 @@ def text_of_length(n: int) -> str:
     return ((long + " ") * (n // len(long) + 1))[:n]
 
 
-def peak_of(args: list[str], env: dict[str, str]) -> tuple[int, float, int, str]:
-    """Peak RSS [bytes], wall time [s], exit code and last stdout line of one process."""
+def peak_of(args: list[str], env: dict[str, str]) -> tuple[int, float, float, int, str]:
+    """Peak RSS [bytes], wall and CPU time (user + system) [s], exit code and last stdout
+    line of one process."""
     t0 = time.perf_counter()
     with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
         proc = subprocess.Popen([sys.executable, *args], env=env, stdout=out, stderr=err)
@@ -70,7 +72,8 @@ def peak_of(args: list[str], env: dict[str, str]) -> tuple[int, float, int, str]
         err.seek(0)
         lines = (out.read().strip().splitlines() or err.read().strip().splitlines()
                  or [""])
-    return usage.ru_maxrss * 1024, wall, proc.returncode, lines[-1]
+    return (usage.ru_maxrss * 1024, wall, usage.ru_utime + usage.ru_stime, proc.returncode,
+            lines[-1])
 
 
 def main() -> None:
@@ -100,7 +103,7 @@ def main() -> None:
             return str(path), float(len(proto.encode(text)) * (proto.dtau + proto.guard))
 
         path, tau = message(1)
-        base, base_wall, code, last = peak_of(["-m", "hgchan", "send", "--message", path],
+        base, base_wall, base_cpu, code, last = peak_of(["-m", "hgchan", "send", "--message", path],
                                               env)
         if code != 0:
             raise SystemExit(f"the baseline send failed (exit {code}): {last}")
@@ -110,22 +113,22 @@ def main() -> None:
             if n <= a.every_step:
                 runs.append(("every step", ["-c", EVERY_STEP, path], False))
             for label, args, compact in runs:
-                peak, wall, code, last = peak_of(args, env)
+                peak, wall, cpu, code, last = peak_of(args, env)
                 rows_est, _ = budget.record_bytes(tau, 1e-5, 8, compact=compact)
-                rows.append((n, label, tau, peak, wall, code, rows_est, last))
+                rows.append((n, label, tau, peak, wall, cpu, code, rows_est, last))
 
     table = Table(f"peak RSS of hgchan send (baseline: send 'A', {base / 2**20:.0f} MiB, "
-                  f"{base_wall:.1f} s)",
+                  f"{base_wall:.1f} s wall, {base_cpu:.1f} s CPU)",
                   ["characters", "record", "tau", "peak [MiB]", "ratio to baseline",
                    "growth [MiB]", "estimate [MiB]", "estimate / growth", "≤ 500 MB",
-                   "wall [s]", "exit", "decoded"])
-    for n, label, tau, peak, wall, code, est, last in rows:
+                   "wall [s]", "CPU [s]", "exit", "decoded"])
+    for n, label, tau, peak, wall, cpu, code, est, last in rows:
         grown = peak - base
         ok = re.search(r"\b0 of \d+ symbol errors", last) is not None
         table.add(n, label, f"{tau:.3g}", f"{peak / 2**20:.0f}", f"{peak / base:.2f}",
                   f"{grown / 2**20:.0f}", f"{est / 2**20:.0f}",
                   f"{est / grown:.2f}" if grown > 0 else "-",
-                  "yes" if peak <= LIMIT else "no", f"{wall:.0f}", code,
+                  "yes" if peak <= LIMIT else "no", f"{wall:.0f}", f"{cpu:.0f}", code,
                   "0 errors" if ok else last[-60:])
     table.print(console)
 
