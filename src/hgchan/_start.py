@@ -69,10 +69,13 @@ def main() -> None:
         code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
         if not isinstance(exc.code, (int, type(None))):
             _say(str(exc.code))
-    except KeyboardInterrupt as exc:  # stopped before or after a command's own handler
+    except BaseException as exc:  # stopped before or after a command's own handler
+        interrupt = signals.interrupt_behind(exc)
+        if interrupt is None:
+            raise
         signals.hold()
-        _say(signals.stopped_line(exc))
-        code = signals.code_of(exc)
+        _say(signals.stopped_line(interrupt))
+        code = signals.code_of(interrupt)
     _finish(code)
 
 

@@ -155,6 +155,34 @@ def stopped_line(exc: BaseException) -> str:
     return text
 
 
+def interrupt_behind(exc: BaseException | None) -> BaseException | None:
+    """The KeyboardInterrupt (or :class:`~hgchan.errors.Interrupted`) that ``exc`` is, or
+    that it was raised while handling (its ``__context__`` / ``__cause__`` chain), or None.
+
+    A stop signal raised inside importlib's module lock can leave the lock's bookkeeping
+    half done, and the import then fails with a KeyError "during handling of" the
+    interrupt (seen on Python 3.11 when Ctrl-C lands in the CLI's imports): that KeyError
+    is the interrupt, not a bug of the command.
+
+    >>> try:
+    ...     try:
+    ...         raise KeyboardInterrupt("stop")
+    ...     except KeyboardInterrupt:
+    ...         {}[1]
+    ... except KeyError as err:
+    ...     found = interrupt_behind(err)
+    >>> type(found).__name__, interrupt_behind(ValueError())
+    ('KeyboardInterrupt', None)
+    """
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
 def code_of(exc: BaseException) -> int:
     """The exit code for ``exc``: that of the first signal received (the one that stopped
     the run; later ones arrived while it stopped), else its own, else 130."""

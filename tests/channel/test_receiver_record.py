@@ -107,6 +107,26 @@ def test_a_short_send_keeps_every_step():
     assert tx.trace.stats["rows"] == tx.trace.stats["rows_computed"] == tx.trace.t.size
 
 
+def test_lumped_swelling_keeps_every_step_and_is_estimated_so():
+    """Phi relaxes at every step with lumped swelling: the receiver's record would keep
+    every row, so a long send keeps the full record and its full estimate."""
+    from hgchan import budget
+    from hgchan.channel.reduced import ReducedChannel
+    from hgchan.scenes import load_scene
+
+    from hgchan.transmitter import StrainSchedule
+
+    channel = ReducedChannel(load_scene("paper-send-signal").replace(swelling="lumped"))
+    channel.keep_for_receiver(2.25e5)
+    assert channel.record is True
+    channel.record = "receiver"  # asked for explicitly: estimated as the full record
+    asked = []
+    check = channel.check_budget
+    channel.check_budget = lambda *a, **k: asked.append(k["record"]) or check(*a, **k)
+    channel.transmit(StrainSchedule.constant(0.0, 5.0))
+    assert asked == [True]
+
+
 def test_record_must_be_true_false_or_receiver():
     from hgchan.channel.reduced import ReducedChannel
     from hgchan.errors import InputError

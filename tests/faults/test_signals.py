@@ -211,11 +211,16 @@ def _first_moments(hgchan, command):
             kind = "clean"
         elif proc.returncode == -signal.SIGINT and not lines:
             kind = "before python"
-        elif any(ours in f for f in frames) or any(
-                line.startswith("interrupted") for line in lines):
-            kind = "hgchan"  # uncaught in hgchan's code, or hgchan's line but not alone
-        else:  # Python's own start: a traceback in site, runpy, the launcher's import re
-            kind = "python's start"  # (or site's bare "KeyboardInterrupt", rc 1)
+        elif (proc.returncode in (1, -signal.SIGINT)
+              and ("KeyboardInterrupt" in err or "Fatal Python error" in err)
+              and not any(ours in f for f in frames)
+              and not any(line.startswith("interrupted") for line in lines)):
+            # Python's own start: a traceback in site, runpy or the launcher's import re,
+            # site's bare "KeyboardInterrupt" (rc 1), or "Fatal Python error:
+            # init_sys_streams" when the signal lands in the interpreter's io set-up
+            kind = "python's start"
+        else:  # uncaught in hgchan's code, hgchan's line but not alone, or not stopped
+            kind = "hgchan"
         outcomes.append((delay, kind, proc.returncode, err))
     return outcomes
 
@@ -265,3 +270,48 @@ def test_a_library_import_keeps_its_own_handlers():
     finally:
         signal.signal(signal.SIGINT, old)
     assert _early.adopt({}, [], argv=["python", "-m", "hgchan", "send"])  # the command
+
+
+BROKEN_IMPORT = """
+import sys
+def broken():  # what a Ctrl-C inside importlib's module lock leaves (Python 3.11)
+    try:
+        raise KeyboardInterrupt
+    except KeyboardInterrupt:
+        {}[140256458754944]
+if sys.argv[1] == "main":  # in the CLI's imports, before any command
+    import hgchan.cli
+    hgchan.cli.run = broken
+else:  # inside a command (its lazy imports)
+    import hgchan.cli.common as common
+    import typer
+    @common.reported
+    def send():
+        broken()
+    def run():
+        try:
+            send()
+        except typer.Exit as done:
+            raise SystemExit(done.exit_code)
+    import hgchan.cli
+    hgchan.cli.run = run
+from hgchan._start import main
+main()
+"""
+
+
+@pytest.mark.parametrize("where", ["main", "command"])
+def test_an_import_broken_by_a_ctrl_c_is_the_ctrl_c(where):
+    """A stop signal raised inside importlib's module lock made the import fail with a
+    KeyError "during handling of" the interrupt (seen 1 in ~60 at 75 ms after spawn on
+    this machine): rc 1 and a traceback. It is the interrupt: 130 and one line."""
+    import subprocess
+    import sys
+
+    from tests.faults.conftest import ENV
+
+    done = subprocess.run([sys.executable, "-c", BROKEN_IMPORT, where], env=ENV,
+                          capture_output=True, text=True, timeout=120)
+    lines = [line for line in done.stderr.splitlines() if line.strip()]
+    assert done.returncode == 130, done.stderr
+    assert len(lines) == 1 and lines[0].startswith("interrupted (SIGINT)"), done.stderr

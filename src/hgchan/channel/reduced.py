@@ -113,10 +113,12 @@ class ReducedChannel(Channel):
         """Keep the receiver's record (``record="receiver"``) for a run of ``duration``
         tau whose full record would be large (:func:`hgchan.budget.receiver_record`);
         a run that keeps no record, or that was asked for one explicitly, is left as
-        it is by the caller (:func:`hgchan.link.send_symbols`)."""
+        it is by the caller (:func:`hgchan.link.send_symbols`), and so is lumped
+        swelling, whose Phi changes at every step (nothing to leave out)."""
         from hgchan.budget import receiver_record
 
-        if self.record is True and receiver_record(duration, self.rtol, self.columns):
+        if self.record is True and self.scene.swelling != "lumped" and receiver_record(
+                duration, self.rtol, self.columns):
             self.record = "receiver"
 
     def parameters(self, strain: float = 0.0, *, table: bool = True) -> np.ndarray:
@@ -147,7 +149,10 @@ class ReducedChannel(Channel):
         from hgchan.channel.integrator import FAILURES, preparing
 
         s = self.scene
-        self.check_budget(schedule.duration, self.columns, rtol=self.rtol, record=self.record)
+        # lumped swelling: Phi moves at every step, so the receiver's record keeps them all
+        self.check_budget(schedule.duration, self.columns, rtol=self.rtol,
+                          record=True if self.record and s.swelling == "lumped"
+                          else self.record)
         what = f"scene {s.name!r}, reduced model"
         with preparing(schedule.duration, what):  # loading the compiled kernel
             from hgchan.channel import _reduced_kernel as k

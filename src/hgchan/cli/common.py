@@ -116,13 +116,16 @@ def reported(func: F) -> F:
         signals.progress(f"in {func.__name__.replace('_', '-')}, before its first result")
         try:
             return func(*args, **kwargs)
-        except KeyboardInterrupt as exc:  # hgchan.errors.Interrupted says how far it got
-            from hgchan import signals
-
-            signals.hold()
-            error_line(signals.stopped_line(exc))
-            raise typer.Exit(signals.code_of(exc)) from None
-        except Exception as exc:
+        except BaseException as exc:
+            # hgchan.errors.Interrupted says how far it got; an error raised while a stop
+            # signal was handled (an import it broke: signals.interrupt_behind) is that signal
+            interrupt = signals.interrupt_behind(exc)
+            if interrupt is not None:
+                signals.hold()
+                error_line(signals.stopped_line(interrupt))
+                raise typer.Exit(signals.code_of(interrupt)) from None
+            if not isinstance(exc, Exception):
+                raise
             if type(exc).__module__.split(".")[0] in ("typer", "click"):
                 raise  # typer.Exit, usage errors: HgchanGroup reports those
             if os.environ.get("HGCHAN_DEBUG"):
