@@ -98,3 +98,35 @@ def test_no_wrong_window_is_reported_ok_in_the_issues_reproducer(decoder):
     assert unflagged == 0
     if decoder == "formula":
         assert wrong > 0  # the case still has errors to flag (10 when written)
+
+
+def test_decision_status_follows_its_rules_window_by_window():
+    """hgchan.link.decision_status, each rule of its docstring on its own window (the
+    statuses expected are those rules applied by hand). Found by the mutation exercise
+    (docs/testing.md #35): an erasure that kept an "ok" status passed every link and
+    decoder test."""
+    from hgchan.link import decision_status
+
+    def window(k, status):
+        return WindowPeriod(k, 10.0 * k, 10.0 * k + 10, np.empty(0), np.empty(0),
+                            np.empty(0), 40.0, 0.1, status)
+
+    before = ["ok", "ok", "ok", "unsettled", "unsettled", "inconsistent"]
+    periods = WindowPeriods([window(0, "ok"), *(window(k + 1, s) for k, s in
+                                                enumerate(before))])
+    symbols = [-1, 1, 2, 0, -1, 1]       # the first window (index 0) is not a decision
+    confidence = [0.0, 0.2, 0.9, 0.9, 0.0, 0.9]
+    after = decision_status(periods, symbols, confidence, 0.5, first=1)
+    assert [w.status for w in after.windows] == [
+        "ok",            # before first: untouched
+        "uncertain",     # an erasure of an ok window
+        "uncertain",     # confidence 0.2 below 0.5
+        "ok",            # a confident decision keeps the receiver's status
+        "unsettled",     # ... also when it is not ok (window_status)
+        "unsettled",     # an erasure keeps a status that is not ok
+        "inconsistent"]  # confident: the receiver's status
+    by_events = decision_status(periods, symbols, confidence, 0.5, first=1,
+                                window_status=False)
+    assert [w.status for w in by_events.windows][3:] == [
+        "ok", "ok", "unsettled", "ok"]  # a decision from events does not use the period
+    assert [w.status for w in periods.windows] == ["ok", *before]  # a new object
