@@ -411,6 +411,8 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     played = sender_schedule(schedule, **(sender or {}),
                              seed=scene.seed if noise_seed is None else int(noise_seed))
     channel = channel_for(scene, model, **channel_options)
+    if "record" not in channel_options and hasattr(channel, "keep_for_receiver"):
+        channel.keep_for_receiver(played.duration)  # a long run: what the receiver needs
     timings["encode"] = time.perf_counter() - t0
 
     t1 = time.perf_counter()
