@@ -188,11 +188,13 @@ def test_a_row_is_banded_whatever_the_listing_order():
 
 
 def test_chemical_noise_through_the_network_kernel_equals_the_two_gel_kernels():
-    """The Langevin kick of the network kernel against the two-gel kernel's (an independent
-    implementation of the same increments): listed free gel first, the two kernels draw the
+    """The Langevin kick of the network kernel against the two-gel kernel's: both call the
+    one kinetics.langevin_kick (checked against the linear-noise approximation in
+    test_reduced), so this checks what the network adds, each gel's sigma/sqrt(a_i) from its
+    own width and the order of the draws. Listed free gel first, the two kernels draw the
     same normals in the same order from the same seed, so a noisy run agrees to round-off
-    until a step decision could flip; it does not (measured 4e-9 tau over 600 tau, 15
-    switches: round-off amplified by the oscillation; this run is 180 tau)."""
+    until a step decision could flip; it does not (measured 1e-8 tau over this run's 180 tau,
+    4e-9 over 600 tau: round-off amplified by the oscillation)."""
     gels = [{"name": "rx", "role": "receiver", "position": 0.0},
             {"name": "tx", "role": "sender", "position": 26.0}]
     net = network_from_dict({**BASE, "Q": 40.0, "m": float("inf"), "topology": "row",
@@ -216,3 +218,40 @@ def test_chemical_noise_through_the_network_kernel_equals_the_two_gel_kernels():
                         atol=1e-10).transmit({1: sched})
     n = min(deswells(other, 0).size, deswells(b, 0).size)
     assert np.max(np.abs(deswells(other, 0)[:n] - deswells(b, 0)[:n])) > 1e-3
+
+
+def test_each_gels_kick_has_the_chemical_langevin_covariance_over_its_width():
+    """The network kernel's kick on one gel of width a = 2.5 (cur_w = 1/a), drawn 20 000
+    times: the increments' covariance must be sigma^2 h / a * sum_j r a_j nu_j nu_j^T, with
+    the Brusselator's propensities a_j = (A, X^2 Y, B X, X) and stoichiometry nu_j = (1, 0),
+    (1, -1), (-1, 1), (-1, 0) written out here (the chemical Langevin equation). The
+    sampling error of a variance is sqrt(2 / 20 000) = 1 %: tolerance 5 %."""
+    from numba import njit
+
+    from hgchan.channel import _network_kernel as k
+
+    a, r, sigma, h = 2.5, 1.3, 0.05, 0.01
+    X, Y, A, B = 1.2, 3.0, 1.0, 15.0
+    tables = (np.full((1, 1, 2), r), np.full((1, 1, 2), 1.0 / a), np.ones((1, 1, 2)),
+              np.zeros((1, 1)))
+    edges = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0))
+    ws = k.workspace(1, 1, 1, edges, tables)
+    p = np.array([A, B, 5.0, sigma])
+
+    @njit
+    def draws(y0, p, modes, h, ws, out):
+        np.random.seed(3)
+        y = y0.copy()
+        for i in range(out.shape[0]):
+            y[:] = y0
+            k.kick(y, p, modes, h, ws)
+            out[i] = y - y0
+
+    out = np.empty((20_000, 2))
+    draws(np.array([X, Y]), p, np.zeros(1, dtype=np.int64), h, ws, out)
+    prop = np.array([A, X * X * Y, B * X, X])
+    nu = np.array([[1.0, 0.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, 0.0]])
+    expected = sigma ** 2 * h / a * (nu.T * (r * prop)) @ nu
+    np.testing.assert_allclose(np.cov(out.T), expected, rtol=0.05,
+                               atol=0.05 * abs(expected[0, 1]))
+    assert abs(out.mean(axis=0)).max() < 4 * np.sqrt(expected.diagonal().max() / 20_000)

@@ -10,11 +10,12 @@ what is known without hgchan:
   ``T0 / kappa``: T0 = 45.8242150177 tau for A = 1, B = 15, Y* = 5, Phi_inf = 1.5 (the
   unswitched cycle with the arc above Y* time-rescaled by 1/Phi_inf, integrated at rtol 1e-12
   in tests/helpers/_network_reference.py's docstring);
-- identical gels started alike stay alike (the exchange terms vanish identically), so every
-  gel switches at the same times, at the period T0;
+- identical free gels started alike stay alike (exchanging them is a symmetry), so they
+  switch at the same instants;
 - the stiff cases against the independent scipy Radau integration of
   tests/helpers/_network_reference.py (same equations, nothing shared with hgchan but the
-  compression law), every switch time within 1e-3 tau.
+  compression law; the coupling matrices are written out here), every switch time within
+  1e-3 tau.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from hgchan.transmitter import transmit
 PHYS = {"A": 1.0, "B": 15.0, "Y_star": 5.0, "Phi_inf": 1.5, "ell": 25.0}
 T0 = 45.8242150177
 # tau: chattering repeats a switch within a few steps (1e-6..1e-3 tau). Physical double
-# crossings are longer: the shortest seen here are 0.048 tau (a gel of a row of 64 started
+# crossings are longer: the shortest seen here are 0.038 tau (a gel of a row of 64 started
 # near Y*, pulled across and back by its neighbours) and 0.31 tau (an arbitrary start at
 # Q = 1e3); the deswollen phase of a strongly coupled cycle lasts ~2.5 tau
 MIN_INTERVAL = 0.01
@@ -42,15 +43,24 @@ def _row(n, Q, **extra):
     return network_from_dict({**PHYS, "Q": Q, "topology": "row", "gels": gels, **extra})
 
 
-def _run(net, t_end, levels=(0.0, 0.2), symbols=(1, 0, 1, 0), **options):
+def _run(net, t_end, levels=(0.0, 0.2), symbols=(1, 0, 1, 0), max_steps=None, **options):
     sched = transmit(list(symbols), list(levels), t_end / len(symbols))
     ch = channel_for(net, kernel="network", **options)
     trace = ch.transmit({net.senders[0]: sched})
-    _check_sane(trace, net, t_end)
+    _check_sane(trace, net, t_end, max_steps)
     return trace
 
 
-def _check_sane(trace, net, t_end):
+def _row_matrix(n, Q):
+    """The row's couplings written out: neighbours 26 a0 apart, gap 25 = the reference gap
+    ell, so Q_ij = Q ell / gap = Q between neighbours and 0 otherwise."""
+    Qm = np.zeros((n, n))
+    for i in range(n - 1):
+        Qm[i, i + 1] = Qm[i + 1, i] = Q
+    return Qm
+
+
+def _check_sane(trace, net, t_end, max_steps=None):
     assert np.all(np.isfinite(trace.X)) and np.all(np.isfinite(trace.Y))
     assert trace.X.min() >= 0.0 and trace.Y.min() >= 0.0
     for g in range(net.n):
@@ -58,17 +68,18 @@ def _check_sane(trace, net, t_end):
                                    & np.isin(trace.events.kind, ("deswell", "reswell"))])
         if t.size > 1:
             assert np.min(np.diff(t)) > MIN_INTERVAL, (net.names[g], np.min(np.diff(t)))
-    assert trace.stats["steps"] < 2000 * t_end  # bounded: a few hundred per tau at most
+    # bounded: a few hundred steps per tau at most, and where the count was measured
+    # (deterministic, the same on every machine) within 3x of it
+    assert trace.stats["steps"] < (2000 * t_end if max_steps is None else max_steps)
 
 
-def _reference_switches(net, y0, t_end, strain_of_sender, B=15.0, Y_star=5.0, **pool):
-    """The reference's switch times: the coupling matrix and rates written out from the
-    scene's numbers (a pool's conductances are passed as such, not as couplings)."""
-    strain = [strain_of_sender if g.held else None for g in net.gels]
-    Qm = np.zeros((net.n, net.n)) if pool else net.coupling_matrix()
-    ref = simulate(net.n, Qm, A=1.0, B=B, Y_star=Y_star, Phi_inf=1.5, m=net.physics.m,
-                   kappa=[g.kappa for g in net.gels], strain=strain, y0=y0, t_end=t_end,
-                   rtol=1e-9, atol=1e-11, **pool)
+def _reference_switches(n, Qm, y0, t_end, strain, B=15.0, Y_star=5.0, m=float("inf"),
+                        **pool):
+    """The reference's deswelling times (the sender is gel 0, held at ``strain``; unit
+    kappas; a pool's conductances are passed as such)."""
+    ref = simulate(n, Qm, A=1.0, B=B, Y_star=Y_star, Phi_inf=1.5, m=m,
+                   strain=[strain] + [None] * (n - 1), y0=y0, t_end=t_end, rtol=1e-9,
+                   atol=1e-11, **pool)
     return ref["deswell_times"]
 
 
@@ -120,8 +131,9 @@ def test_very_strong_coupling_against_the_reference(Q):
     # move as one; the kernel must not chatter or crawl, and matches Radau
     net = _row(4, Q)
     y0 = np.array([1.0, 2.0, 3.0, 6.0, 0.5, 4.0, 2.0, 1.0])
-    trace = _run(net, 200.0, levels=(0.2, 0.2), initial_state=y0, rtol=1e-9, atol=1e-12)
-    ref = _reference_switches(net, y0, 200.0, 0.2)  # the reference holds one strain
+    trace = _run(net, 200.0, levels=(0.2, 0.2), initial_state=y0, rtol=1e-9, atol=1e-12,
+                 max_steps=65_000)  # measured 21 701 and 21 230 steps
+    ref = _reference_switches(4, _row_matrix(4, Q), y0, 200.0, 0.2)  # one strain held
     _agree(trace, ref, 200.0)
 
 
@@ -136,8 +148,8 @@ def test_a_nearly_empty_pool_against_the_reference():
                              "pool": {"G": 1.0, "volume": 1e-4}})
     y0 = np.array([0.5, 1.0, 2.0, 6.0, 1.0, 3.0, 1.0, 3.0])
     trace = _run(net, 200.0, levels=(0.2, 0.2), initial_state=y0, rtol=1e-9, atol=1e-12)
-    ref = _reference_switches(net, y0[:6], 200.0, 0.2, pool_G=[5.0, 2.0, 8.0],
-                              pool_volume=1e-4, pool0=(1.0, 3.0))
+    ref = _reference_switches(3, np.zeros((3, 3)), y0[:6], 200.0, 0.2,
+                              pool_G=[5.0, 2.0, 8.0], pool_volume=1e-4, pool0=(1.0, 3.0))
     _agree(trace, ref, 200.0)
 
 
@@ -148,7 +160,8 @@ def test_a_stiff_brusselator_and_a_nearly_crushed_sender_against_the_reference()
     net = _row(3, 5.0, B=30.0, Y_star=10.0, m=3.0)
     y0 = np.array([1.0, 12.0, 2.0, 25.0, 0.5, 5.0])  # no gel starts on Y* (ambiguous)
     trace = _run(net, 700.0, levels=(0.8, 0.8), initial_state=y0, rtol=1e-9, atol=1e-12)
-    ref = _reference_switches(net, y0, 700.0, 0.8, B=30.0, Y_star=10.0)
+    ref = _reference_switches(3, _row_matrix(3, 5.0), y0, 700.0, 0.8, B=30.0, Y_star=10.0,
+                              m=3.0)
     _agree(trace, ref, 700.0, min_switches=2)
 
 
@@ -171,5 +184,62 @@ def test_the_largest_networks_stay_sane(topology):
     rng = np.random.default_rng(1)
     y0 = np.column_stack([rng.uniform(0.5, 2.0, MAX_GELS),
                           rng.uniform(1.0, 8.0, MAX_GELS)]).ravel()
-    trace = _run(net, 150.0, initial_state=y0, rtol=1e-6, atol=1e-9)
+    trace = _run(net, 150.0, initial_state=y0, rtol=1e-6, atol=1e-9,
+                 max_steps=21_000 if topology == "row" else 6_100)  # measured 6 867, 2 021
     assert all(trace.events.select("deswell", g).size >= 1 for g in range(MAX_GELS))
+
+
+BURSTS = """
+import dataclasses, numpy as np
+import hgchan.channel.integrator as integ
+
+@dataclasses.dataclass
+class Small(integ.ChunkedRun):  # the smallest buffers ChunkedRun allows
+    rec_cap: int = 1
+    ev_cap: int = 1
+
+integ.ChunkedRun = Small  # the network channel imports it from there at each run
+from hgchan.channel import channel_for
+from hgchan.network import network_from_dict
+from hgchan.transmitter import transmit
+PHYS = {"A": 1.0, "B": 15.0, "Y_star": 5.0, "Phi_inf": 1.5, "ell": 25.0}
+
+
+def burst(net, sigma, t_end):
+    net = net.replace(chemical_noise=sigma, seed=1)
+    tr = channel_for(net, kernel="network", initial_state=np.tile([1.0, 2.0], net.n),
+                     rtol=1e-5, atol=1e-8).transmit({0: transmit([0, 0], [0.0, 0.2],
+                                                                  t_end / 2)})
+    t = tr.events.t[np.isin(tr.events.kind, ("deswell", "reswell"))]
+    return int(np.unique(t, return_counts=True)[1].max())
+
+
+row = network_from_dict({**PHYS, "Q": 1000.0, "topology": "row", "gels": [
+    {"name": f"g{i}", "role": "sender" if i == 0 else "receiver" if i == 63 else "passive",
+     "position": 26.0 * i} for i in range(64)]})
+pool = network_from_dict({**PHYS, "Q": 1.0, "topology": "pool", "pool": {"G": 3.0},
+                          "gels": [{"name": f"g{i}", "role": "sender" if i == 0 else
+                                    "receiver"} for i in range(24)]})
+print(burst(row, 0.1, 60.0), burst(pool, 0.0, 100.0))
+"""
+
+
+@pytest.mark.slow  # compiles the network kernel with bounds checks (~1-2 min)
+def test_bursts_of_switches_fit_the_smallest_buffers(tmp_path):
+    """One step can add more events and rows than the core's fixed margin of 8: a kick can
+    cross many gels' thresholds at once (64 gels at Q = 1e3 with chemical noise: 10 in one
+    step, found by review, where the kick's switches had no room reserved), and a located
+    switch merges every gel on its threshold (23 identical gels around a pool). With the
+    smallest buffers ChunkedRun allows and numba's bounds checks on, neither run may write
+    past them."""
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, NUMBA_BOUNDSCHECK="1", NUMBA_CACHE_DIR=str(tmp_path),
+               HGCHAN_COMPILE_AHEAD="0")
+    out = subprocess.run([sys.executable, "-c", BURSTS], capture_output=True, text=True,
+                         env=env, timeout=900)
+    assert out.returncode == 0, out.stderr[-2000:]
+    kicked, merged = (int(v) for v in out.stdout.split()[-2:])
+    assert kicked > 8 and merged == 23  # bursts larger than the fixed margin happened

@@ -97,6 +97,11 @@ def test_each_batch_of_a_noisy_point_draws_its_own_noise(monkeypatch):
     run_point(spec, {"Q": 40.0})
     assert seen == first
     seen.clear()
+    reseeded = NetworkSweep(noisy.replace(seed=5), load_protocol("paper-ternary"),
+                            parse_axes(["Q=40"]), symbols=30, batch=10)
+    run_point(reseeded, {"Q": 40.0})
+    assert len(set(seen) & set(first)) == 0  # the scene's seed sets the noise too
+    seen.clear()
     quiet = NetworkSweep(load_network("chain-3"), load_protocol("paper-ternary"),
                          parse_axes(["Q=40"]), symbols=20, batch=10)
     assert all(r["noise_seeds"] == 0 for r in run_point(quiet, {"Q": 40.0}).values())

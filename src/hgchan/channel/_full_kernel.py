@@ -71,6 +71,7 @@ I0, I1, I3, I4 = np.int64(0), np.int64(1), np.int64(3), np.int64(4)
 _rates = njit(cache=True)(kinetics.brusselator_rates)
 _jac_entries = njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
 _propensities = njit(cache=True)(kinetics.propensities)
+_langevin = njit(cache=True)(kinetics.langevin_kick)
 
 # summary columns recorded at every step
 S_T, S_A1, S_A2, S_X1, S_Y1, S_X2, S_Y2, S_PHI1, S_PHI2, S_Y0, S_YL, S_YI1, S_YI2, S_E = range(14)
@@ -675,12 +676,9 @@ def langevin_kick_cells(y, p, h):
             r = 1.0
         sig = p[F_NOISE] * np.sqrt(h / dx)
         a1, a2, a3, a4 = _propensities(X, Y, A, B)
-        s1 = np.sqrt(max(r * a1, 0.0)) * np.random.normal()
-        s2 = np.sqrt(max(r * a2, 0.0)) * np.random.normal()
-        s3 = np.sqrt(max(r * a3, 0.0)) * np.random.normal()
-        s4 = np.sqrt(max(r * a4, 0.0)) * np.random.normal()
-        y[3 * k] = abs(X + sig * (s1 + s2 - s3 - s4)) * dx
-        y[3 * k + 1] = abs(Y + sig * (s3 - s2)) * dx
+        Xn, Yn = _langevin(X, Y, a1, a2, a3, a4, r, sig)
+        y[3 * k] = Xn * dx
+        y[3 * k + 1] = Yn * dx
 
 
 @njit(cache=True)

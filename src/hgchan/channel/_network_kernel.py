@@ -314,8 +314,9 @@ def ahead_plan() -> list[tuple[Any, tuple]]:
     """What a helper process compiles while the first run compiles :func:`advance`
     (:mod:`hgchan.channel._ahead`): the step and the event location, with the argument
     types of their calls in the core (they do not depend on the number of gels). Without a
-    helper they are about half of the first compile (step 4.4 s, location 7.9 s, advance
-    13.4 s of 49 s measured function by function on a loaded machine); ``advance`` reaches
+    helper they are a quarter of the first compile and half of the core's (step 4.4 s,
+    location 7.9 s, advance 13.4 s of 49 s, measured function by function on a loaded
+    machine); ``advance`` reaches
     them after the event, switch, segment and record functions. test_ahead checks the
     signatures against a run.
     """

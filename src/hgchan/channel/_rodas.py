@@ -29,7 +29,7 @@ What the core does, for every model:
   model then switches its modes (and merges coincident crossings, enters sliding, ...).
 - **Chatter guard**: eight switches of one gel within :math:`10^{-6}` is a failure, not a hang.
 - **Noise**: with chemical noise on, the step is capped at ``noise_dt`` and the model's
-  Langevin increment is added after each accepted step (operator splitting, weak order 1/2);
+  Langevin increment is added after each accepted step (operator splitting, strong order 1/2 (Euler-Maruyama));
   a kick across a threshold switches the gel at once.
 - **Checks**: after every accepted step the model checks for NaN, negative concentrations
   and broken geometry; a failure stops the run with the time and the variable.
@@ -126,7 +126,7 @@ ROOT_ITERS = 80
 ROOT_RATE_STEP = 1e-7  # the difference along f for g's rate, as a fraction of the step
 CHATTER_SWITCHES = 8
 CHATTER_WINDOW = 1e-6
-BUFFER_MARGIN = 8  # rows / events one step can add at most
+BUFFER_MARGIN = 8  # rows / events one step can add at most, beyond two per gel (advance)
 
 
 @njit(cache=True, inline="always")
@@ -467,8 +467,12 @@ def _templates():
         nrec, nev = ictl[I_NREC], ictl[I_NEV]
         steps, rejected = ictl[I_STEPS], ictl[I_REJECTED]
         root_steps, jac_evals, rate_evals = ictl[I_ROOT], ictl[I_JAC], ictl[I_RATES]
-        rec_cap = rec.shape[0] - BUFFER_MARGIN
-        ev_cap = evt.shape[0] - BUFFER_MARGIN
+        # room for one step: a located switch merges up to n_gels events (and a row), and
+        # with chemical noise a kick may switch every gel once more (an event and a row
+        # each); the two-gel batch variant's buffers are sized for its margin alone
+        reserve = BUFFER_MARGIN if fixed_states else BUFFER_MARGIN + 2 * n_gels
+        rec_cap = rec.shape[0] - reserve
+        ev_cap = evt.shape[0] - reserve
         nseg = seg_E.shape[0]
         budget = max_steps
         result = np.int64(MORE)  # int64 values, not literals (literal_unroll types them)

@@ -68,7 +68,7 @@ class FullChannel(Channel):
         switch_band: relative Schmitt band of the threshold switch.
         slide_width: relative half-width of the response ramp of a sliding gel.
         slide_window: a switch back within this time of the previous one starts sliding.
-        noise_dt: largest step with chemical noise on (operator split, weak order 1/2).
+        noise_dt: largest step with chemical noise on (operator split, strong order 1/2 (Euler-Maruyama)).
         snapshot_dt: keep the full profiles every this many tau (0: none).
         chunk: tau integrated between progress reports (Ctrl-C is checked between chunks).
         progress: ``callback(t, t_end)`` after each chunk.

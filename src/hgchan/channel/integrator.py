@@ -225,6 +225,10 @@ class ChunkedRun:
         self.swt = np.full((gels, core.CHATTER_SWITCHES), -1e300)
         self.swn = np.zeros(gels, dtype=np.int64)
         self.segs = tuple(np.ascontiguousarray(a, dtype=float) for a in self.segments)
+        # the core keeps BUFFER_MARGIN + 2 gels free (what one step may add, _rodas), so a
+        # buffer holds at least 16 rows or events beyond that
+        least = core.BUFFER_MARGIN + 2 * gels + 16
+        self.rec_cap, self.ev_cap = max(self.rec_cap, least), max(self.ev_cap, least)
         self._rec = np.empty((self.rec_cap, self.rec_width))
         self._evt = np.empty(self.ev_cap)
         self._evi = np.empty((self.ev_cap, 3), dtype=np.int64)

@@ -50,7 +50,7 @@ class NetworkChannel(Channel):
             the scene's uniform ``X0, Y0``.
         progress: ``progress(t, t_end)`` callback.
         noise_dt: largest step with chemical noise on (split from the deterministic step,
-            weak order 1/2, as in the two-gel model), seeded by the scene's ``seed``.
+            strong order 1/2 (Euler-Maruyama), as in the two-gel model), seeded by the scene's ``seed``.
         chunk_steps: steps per call of the compiled code (the run does not depend on it).
     """
 

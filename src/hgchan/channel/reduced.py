@@ -60,7 +60,7 @@ class ReducedChannel(Channel):
             says which).
         initial_state: ``(X1, Y1, X2, Y2)`` at tau = 0; default the scene's uniform X0, Y0.
         noise_dt: largest step with chemical noise on (the noise is split from the
-            deterministic step, weak order 1/2); the noise is seeded by the scene's seed.
+            deterministic step, strong order 1/2 (Euler-Maruyama)); the noise is seeded by the scene's seed.
     """
 
     name = "reduced"

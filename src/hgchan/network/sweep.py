@@ -153,6 +153,10 @@ def run_point(sweep: NetworkSweep, point: dict[str, Any]) -> dict[str, dict[str,
     levels = np.asarray(protocol.levels, dtype=float)
     sent_total = 0
     noisy = net.physics.chemical_noise > 0 or net.physics.measurement_noise > 0
+    # the noise seeds from their own stream, which the scene's seed also sets (the symbols'
+    # stream stays the sweep's and the point's)
+    noise_rng = np.random.default_rng([sweep.seed, net.physics.seed, int(hashlib.sha256(
+        point_key(point).encode()).hexdigest()[:8], 16)])
     seeds = 0
     t0 = time.perf_counter()
     while sent_total < sweep.symbols:
@@ -160,7 +164,7 @@ def run_point(sweep: NetworkSweep, point: dict[str, Any]) -> dict[str, dict[str,
         msgs = [rng.integers(0, protocol.radix, n) for _ in net.senders]
         batch_net = net
         if noisy:  # each batch its own noise: the scene's seed alone would repeat it
-            batch_net = net.replace(seed=int(rng.integers(0, 2**31 - 1)))
+            batch_net = net.replace(seed=int(noise_rng.integers(0, 2**31 - 1)))
             seeds += 1
         tx = send_network_symbols(msgs, batch_net, protocol, receiver=sweep.receiver,
                                   decoder=sweep.decoder, at=sweep.at)
