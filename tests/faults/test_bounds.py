@@ -177,3 +177,21 @@ def test_compare_receivers_refuses_an_empty_list_and_merges_repeats(hgchan):
     assert _names("pll, pll,hilbert", ["hilbert", "pll"], "receivers") == ["pll", "hilbert"]
     (code, out, err), = hgchan.run_many([["compare-receivers", "--decoders", "", "-n", "10"]])
     assert code == 2 and "decoders" in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_a_noisy_sensor_without_a_camera_counts_its_frames():
+    """With measurement noise and no frame_interval the sensor samples every NOISE_FRAME
+    tau (0.05): the estimate must count those frames as it counts a camera set to 0.05
+    (it did not: ~600 MB per array at 5 000 characters went uncounted, found by review)."""
+    from hgchan.channel.reduced import ReducedChannel
+    from hgchan.receiver.sensor import NOISE_FRAME
+    from hgchan.scenes import load_scene
+
+    base = load_scene("paper-send-signal")
+    noisy = ReducedChannel(base.replace(measurement_noise=0.05))
+    camera = ReducedChannel(base.replace(measurement_noise=0.05, frame_interval=NOISE_FRAME))
+    quiet = ReducedChannel(base)
+    duration = 3.0e6
+    est = [ch.check_budget(duration, 8, rtol=1e-5, record="receiver")
+           for ch in (noisy, camera, quiet)]
+    assert est[0] == est[1] > est[2]

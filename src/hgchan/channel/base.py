@@ -131,8 +131,12 @@ class Channel(ABC):
         (``record="receiver"``: the receiver's record, :func:`hgchan.budget.record_bytes`)."""
         from hgchan import budget
 
+        from hgchan.receiver.sensor import NOISE_FRAME
+
         physics = getattr(self.scene, "physics", self.scene)
         frame = float(getattr(physics, "frame_interval", 0.0) or 0.0)
+        if frame == 0 and float(getattr(physics, "measurement_noise", 0.0) or 0.0) > 0:
+            frame = NOISE_FRAME  # a noisy sensor with no camera set samples this often
         return budget.check_run(duration, rtol, columns if record else None,
                                 what=f"the {self.name} model", frame_interval=frame,
                                 gels=gels, compact=record == "receiver")
