@@ -529,7 +529,7 @@ def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, Wrow, f0, yp, fp):
 
 
 @njit(cache=True)
-def _lu_factor(M, piv, n):
+def block_lu_factor(M, piv, n):
     """:func:`~hgchan.channel._linalg.lu_factor` compiled once for :func:`factor_blocks`'
     3x3 and 4x4 factorisations (inlined, each of the two was its own copy; ``n`` an int64
     value, never a literal)."""
@@ -562,12 +562,12 @@ def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, nt
                     for m in range(3):
                         s += Gl[k, r, m] * (-Ublk[k - 1, m, c])
                     Fd[k, r, c] -= s
-        _lu_factor(Fd[k], piv[k], I3)
+        block_lu_factor(Fd[k], piv[k], I3)
     # Z = Mb^{-1} Ucol ; C = I - W Z
     for r in range(4):
         for i in range(ntot):
             tmpv[i] = Ucol[i, r]
-        _block_solve(Fd, Gl, Ublk, piv, tmpv, fac, tmp3)
+        block_solve(Fd, Gl, Ublk, piv, tmpv, fac, tmp3)
         for i in range(ntot):
             Z[i, r] = tmpv[i]
     for r in range(4):
@@ -576,11 +576,11 @@ def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, nt
             for i in range(ntot):
                 s += Wrow[r, i] * Z[i, c]
             C[r, c] = (1.0 if r == c else 0.0) - s
-    _lu_factor(C, cpiv, I4)
+    block_lu_factor(C, cpiv, I4)
 
 
 @njit(cache=True)
-def _block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3):
+def block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3):
     """Solve Mb x = b in place (cells block-tridiagonal, the two a rows diagonal)."""
     nc = Fd.shape[0]
     for k in range(1, nc):
@@ -608,7 +608,7 @@ def _block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3):
 @njit(cache=True)
 def solve_blocks(Fd, Gl, Ublk, piv, Z, C, cpiv, Wrow, b, fac, tmp3, t4):
     """x = M^{-1} b in place (Woodbury)."""
-    _block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3)
+    block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3)
     ntot = b.shape[0]
     for r in range(4):
         s = 0.0

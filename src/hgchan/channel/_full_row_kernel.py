@@ -65,8 +65,8 @@ from numba import njit
 
 from hgchan.channel import _rodas as core
 from hgchan.channel._cache import stamp_cached
-from hgchan.channel._full_kernel import _block_solve as _block_solve2
-from hgchan.channel._full_kernel import _lu_factor
+from hgchan.channel._full_kernel import block_solve as _block_solve2
+from hgchan.channel._full_kernel import block_lu_factor as _lu_factor
 from hgchan.channel._linalg import lu_solve, lu_solve_transposed
 from hgchan.physics import kinetics
 

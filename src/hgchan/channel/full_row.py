@@ -41,17 +41,6 @@ if TYPE_CHECKING:
 __all__ = ["FullRowChannel"]
 
 
-def row_refusal(scene: Any) -> tuple[str, Any, str] | None:
-    """Why a network scene cannot run on the full row model, as ``(field, value, why)``,
-    or None."""
-    from hgchan.effects import refusal
-
-    if scene.topology != "row" and refusal(scene.physics, "full-row") is None:
-        return ("topology", scene.topology, "the full N-gel model is a 1-D row of gels "
-                "(gel | water | ... | gel); use topology = 'row' or the reduced network model")
-    return refusal(scene.physics, "full-row")
-
-
 class FullRowChannel(Channel):
     r"""N resolved gels and the water between them in a row, moving interfaces.
 
@@ -79,6 +68,8 @@ class FullRowChannel(Channel):
                  slide_window: float = 0.05, chunk: float = 50.0,
                  progress: Callable[[float, float], None] | None = None, **options: Any):
         super().__init__(scene, **options)  # type: ignore[arg-type]
+        from hgchan.network.scene import row_refusal
+
         found = row_refusal(scene)
         if found is not None:
             raise InputError(*found)
@@ -106,6 +97,8 @@ class FullRowChannel(Channel):
     def supports(cls, scene: Any) -> str | None:
         if not getattr(scene, "is_network", False):
             return "not a network scene (two gels: the full model)"
+        from hgchan.network.scene import row_refusal
+
         found = row_refusal(scene)
         if found is None:
             return None

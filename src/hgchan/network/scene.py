@@ -291,6 +291,17 @@ def _first_error(exc: ValidationError, prefix: str) -> InputError:
 SENDER_FIELDS = ("start_offset", "clock_error", "clock_drift", "strain_jitter")
 
 
+def row_refusal(scene: Any) -> tuple[str, Any, str] | None:
+    """Why a network scene cannot run on the full row model, as ``(field, value, why)``,
+    or None."""
+    from hgchan.effects import refusal
+
+    if scene.topology != "row" and refusal(scene.physics, "full-row") is None:
+        return ("topology", scene.topology, "the full N-gel model is a 1-D row of gels "
+                "(gel | water | ... | gel); use topology = 'row' or the reduced network model")
+    return refusal(scene.physics, "full-row")
+
+
 def _check(net: NetworkScene) -> None:
     """What pydantic cannot see: names, roles, gaps, couplings, connectivity."""
     for field in SENDER_FIELDS:
@@ -314,8 +325,6 @@ def _check(net: NetworkScene) -> None:
     found = refusal(net.physics, "network")
     if found is not None and refusal(net.physics, "full") is None:
         # the full model's fields: the full row model runs it (a row, no chemical noise)
-        from hgchan.channel.full_row import row_refusal
-
         found = row_refusal(net)
     if found is not None:
         raise InputError(*found)
