@@ -181,40 +181,18 @@ def sweep(
     for task in (tasks if tasks.eager else []):
         check_frame_interval(task.scene["frame_interval"], task.protocol["dtau"])
     err = console(stderr=True)
-    show = progress and not json_ and err.is_terminal
+    bar = _CellBar(err, show=progress and not json_ and err.is_terminal, json_=json_,
+                   results=results)
     with ResultStore(results) as store:
-        state: dict[str, Any] = {}
-        from rich.progress import (BarColumn, MofNCompleteColumn, Progress,
-                                   TextColumn, TimeElapsedColumn, TimeRemainingColumn)
-
-        bar = Progress(TextColumn("cells"), BarColumn(), MofNCompleteColumn(),
-                       TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn(),
-                       console=err, disable=not show, transient=False)
-
-        def on_start(todo: int, skipped: int) -> None:
-            if skipped and not json_:
-                err.print(f"resuming: {skipped} finished cells in {results} skipped")
-            state["task"] = bar.add_task("cells", total=todo)
-
-        def on_result(task: Any, result: Any) -> None:
-            # a chunked cell advanced by its chunks already: the rest of its step
-            done = state.pop(task.cell_key, 0.0)
-            bar.advance(state["task"], 1.0 - done)
-
-        def on_chunk(task: Any, result: Any) -> None:
-            step = 1.0 / task.settings.chunks
-            if state.get(task.cell_key, 0.0) + step < 1.0:
-                state[task.cell_key] = state.get(task.cell_key, 0.0) + step
-                bar.advance(state["task"], step)
-
-        with bar:
+        with bar.bar:
             summary = run_sweep(store, sc, pr, axes, settings, workers=n_workers,
                                 scheduler=scheduler, command=_command_line(),
-                                on_start=on_start, on_result=on_result,
-                                on_chunk=on_chunk)
+                                on_start=bar.on_start, on_result=bar.on_result,
+                                on_chunk=bar.on_chunk)
         cells = {c["cell_key"]: c for c in store.cells(summary.run_key)}
     order = [t.cell_key for t in tasks]
     rows = [summarize_cell(cells[k], ci.value) for k in order if k in cells]
+
     def data() -> dict[str, Any]:
         return {"run_key": summary.run_key, "results": str(results), "rtol": settings.rtol,
                 "rtol_choice": None if chosen is None else chosen.text(),
@@ -224,36 +202,72 @@ def sweep(
                 "wall_time": summary.wall_time, "cells": rows}
 
     def render() -> None:
-        names = [a.name for a in axes]
-        fixed = [text for key, text in (("decoder", f"{decoder} decoder"),
-                                        ("receiver", f"{receiver} receiver"),
-                                        ("sync", f"sync {sync}")) if key not in names]
-        table = Table(title=Text(f"SER: scene {sc.name} / protocol {pr.name}, "
-                                 f"{', '.join(fixed + [ci.value])} 95 %"),
-                      title_justify="left")
-        for name in [*names, "n", "err", "eras", "SER", "95 % CI", "BER",
-                     "|Ê-E| mean ± std"]:
-            table.add_column(name, justify="right", no_wrap=True)
-        for r in rows:
-            table.add_row(*[fmt(r[n], ".4g") for n in names], str(r["symbols"]),
-                          str(r["errors"]), str(r["erasures"]), fmt(r["ser"], ".3g"),
-                          f"{fmt(r['ser_low'], '.2g')}-{fmt(r['ser_high'], '.2g')}",
-                          fmt(r["ber"], ".3g"),
-                          f"{fmt(r['strain_err_mean'], '.3f')} ± "
-                          f"{fmt(r['strain_err_std'], '.3f')}")
-        out = _wide()
-        out.print(table)
-        if chosen is not None:
-            out.print(chosen.text())
-        out.print(f"run {summary.run_key} in {results}: {summary.computed} cells "
-                  f"computed, {summary.skipped} skipped (already there), "
-                  f"{len(summary.failed)} failed, {summary.wall_time:.1f} s")
+        fixed = {"decoder": f"{decoder} decoder", "receiver": f"{receiver} receiver",
+                 "sync": f"sync {sync}"}
+        _print_sweep(rows, [a.name for a in axes], fixed, ci.value,
+                     f"scene {sc.name} / protocol {pr.name}", chosen, summary, results)
 
     emit(json_=json_, data=data, render=render)
     if summary.failed:
         warn([f"cell {k} failed: {e}" for k, e in summary.failed]
               + ["failed cells are retried when the same command runs again"])
         raise typer.Exit(3)
+
+
+class _CellBar:
+    """The sweep's progress bar on stderr: one step per cell, a chunked cell advancing by
+    its chunks."""
+
+    def __init__(self, err: Any, *, show: bool, json_: bool, results: Path) -> None:
+        from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
+                                   TimeElapsedColumn, TimeRemainingColumn)
+
+        self.err, self.json_, self.results = err, json_, results
+        self.bar = Progress(TextColumn("cells"), BarColumn(), MofNCompleteColumn(),
+                            TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn(),
+                            console=err, disable=not show, transient=False)
+        self.done: dict[str, float] = {}
+        self.task: Any = None
+
+    def on_start(self, todo: int, skipped: int) -> None:
+        if skipped and not self.json_:
+            self.err.print(f"resuming: {skipped} finished cells in {self.results} skipped")
+        self.task = self.bar.add_task("cells", total=todo)
+
+    def on_result(self, task: Any, result: Any) -> None:
+        # a chunked cell advanced by its chunks already: the rest of its step
+        self.bar.advance(self.task, 1.0 - self.done.pop(task.cell_key, 0.0))
+
+    def on_chunk(self, task: Any, result: Any) -> None:
+        step = 1.0 / task.settings.chunks
+        if self.done.get(task.cell_key, 0.0) + step < 1.0:
+            self.done[task.cell_key] = self.done.get(task.cell_key, 0.0) + step
+            self.bar.advance(self.task, step)
+
+
+def _print_sweep(rows: list[dict[str, Any]], names: list[str], fixed: dict[str, str],
+                 ci: str, title: str, chosen: Any, summary: Any, results: Path) -> None:
+    """The sweep's table: one row per cell, the grid's axes first (``fixed``: the
+    decoder, receiver and sync settings that are not axes, for the title)."""
+    shown = [text for key, text in fixed.items() if key not in names]
+    table = Table(title=Text(f"SER: {title}, {', '.join(shown + [ci])} 95 %"),
+                  title_justify="left")
+    for name in [*names, "n", "err", "eras", "SER", "95 % CI", "BER", "|Ê-E| mean ± std"]:
+        table.add_column(name, justify="right", no_wrap=True)
+    for r in rows:
+        table.add_row(*[fmt(r[n], ".4g") for n in names], str(r["symbols"]),
+                      str(r["errors"]), str(r["erasures"]), fmt(r["ser"], ".3g"),
+                      f"{fmt(r['ser_low'], '.2g')}-{fmt(r['ser_high'], '.2g')}",
+                      fmt(r["ber"], ".3g"),
+                      f"{fmt(r['strain_err_mean'], '.3f')} ± "
+                      f"{fmt(r['strain_err_std'], '.3f')}")
+    out = _wide()
+    out.print(table)
+    if chosen is not None:
+        out.print(chosen.text())
+    out.print(f"run {summary.run_key} in {results}: {summary.computed} cells "
+              f"computed, {summary.skipped} skipped (already there), "
+              f"{len(summary.failed)} failed, {summary.wall_time:.1f} s")
 
 
 # ----------------------------------------------------------------------- export
