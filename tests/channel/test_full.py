@@ -13,6 +13,7 @@ import math
 import numpy as np
 import pytest
 
+from _blocks import dense_block_tridiagonal
 from hgchan.channel import _full_kernel as fk
 from hgchan.channel import channel_for
 from hgchan.channel.full import FullChannel
@@ -104,13 +105,7 @@ def test_cell_blocks_of_the_jacobian_are_the_derivatives_of_the_rhs(v1, v2, mode
     m = np.array(modes, dtype=np.int64)
     D, L, U = (np.full((nc, 3, 3), np.nan) for _ in range(3))
     fk.cell_blocks(y, p, m, v1, v2, D, L, U)
-    J = np.zeros((y.size, y.size))
-    for k in range(nc):
-        J[3 * k:3 * k + 3, 3 * k:3 * k + 3] = D[k]
-        if k > 0:
-            J[3 * k:3 * k + 3, 3 * k - 3:3 * k] = L[k]
-        if k < nc - 1:
-            J[3 * k:3 * k + 3, 3 * k + 3:3 * k + 6] = U[k]
+    J = dense_block_tridiagonal(D, L, U, y.size)
     fp, fm = np.empty_like(y), np.empty_like(y)
     fd = np.zeros_like(J)
     for i in range(9 * n):

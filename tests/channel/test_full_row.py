@@ -16,6 +16,7 @@
 import numpy as np
 import pytest
 
+from _blocks import dense_block_tridiagonal
 from hgchan.channel import channel_for
 from hgchan.channel.full import FullChannel
 from hgchan.channel.full_row import FullRowChannel
@@ -159,14 +160,7 @@ def dense_jacobian(rk, y, p, modes, ws):
     rk.jacobian_blocks(y, p, modes, ws[0], ws[1], ws[2], ws[6], ws[7], ws[8], ws[9], ws[16],
                        ws[17], ws[18], ws[19])
     D, L, U, Ucol, widx, wval, wcnt = ws[0], ws[1], ws[2], ws[6], ws[7], ws[8], ws[9]
-    nc = D.shape[0]
-    J = np.zeros((y.size, y.size))
-    for k in range(nc):
-        J[3 * k:3 * k + 3, 3 * k:3 * k + 3] = D[k]
-        if k > 0:
-            J[3 * k:3 * k + 3, 3 * k - 3:3 * k] = L[k]
-        if k < nc - 1:
-            J[3 * k:3 * k + 3, 3 * k + 3:3 * k + 6] = U[k]
+    J = dense_block_tridiagonal(D, L, U, y.size)
     W = np.zeros((Ucol.shape[1], y.size))
     for r in range(W.shape[0]):
         W[r, widx[r, :wcnt[r]]] = wval[r, :wcnt[r]]

@@ -537,9 +537,10 @@ def block_lu_factor(M, piv, n):
 
 
 @njit(cache=True)
-def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, ntot, tmp3,
-                  tmpv):
-    """Factor M = fac I - J: block Thomas of the cell part, Woodbury capacitance."""
+def factor_cells(fac, Dblk, Lblk, Ublk, Fd, Gl, piv, tmp3):
+    """Block Thomas factorisation of the cells' part of M = fac I - J (3x3 blocks): the
+    pivot blocks ``Fd`` (LU-factored in place, pivots ``piv``) and the multipliers ``Gl``.
+    Shared by this kernel and the row kernel."""
     nc = Dblk.shape[0]
     for k in range(nc):
         for r in range(3):
@@ -563,6 +564,13 @@ def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, nt
                         s += Gl[k, r, m] * (-Ublk[k - 1, m, c])
                     Fd[k, r, c] -= s
         block_lu_factor(Fd[k], piv[k], I3)
+
+
+@njit(cache=True)
+def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, Wrow, Fd, Gl, piv, Z, C, cpiv, ntot, tmp3,
+                  tmpv):
+    """Factor M = fac I - J: block Thomas of the cell part, Woodbury capacitance."""
+    factor_cells(fac, Dblk, Lblk, Ublk, Fd, Gl, piv, tmp3)
     # Z = Mb^{-1} Ucol ; C = I - W Z
     for r in range(4):
         for i in range(ntot):

@@ -66,8 +66,9 @@ from numba import njit
 from hgchan.channel import _rodas as core
 from hgchan.channel._cache import stamp_cached
 from hgchan.channel._full_kernel import block_solve as _block_solve2
+from hgchan.channel._full_kernel import factor_cells
 from hgchan.channel._full_kernel import block_lu_factor as _lu_factor
-from hgchan.channel._linalg import lu_solve, lu_solve_transposed
+from hgchan.channel._linalg import lu_solve
 from hgchan.physics import kinetics
 
 # scalar parameters, then per gel (kappa, phi_eq low, phi_eq high, strain)
@@ -83,7 +84,7 @@ EV_DESWELL, EV_RESWELL, EV_SLIDE_IN, EV_SLIDE_OUT = (
     core.EV_DESWELL, core.EV_RESWELL, core.EV_SLIDE_IN, core.EV_SLIDE_OUT)
 N_WHICH = 2  # event 0: the threshold (or a sliding gel's upper exit); 1: the lower exit
 W_MAX = 12  # most unknowns one interface velocity depends on (its sparse gradient row)
-I0, I3 = np.int64(0), np.int64(3)
+I0 = np.int64(0)
 
 _rates = njit(cache=True)(kinetics.brusselator_rates)
 _jac_entries = njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
@@ -657,28 +658,9 @@ def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, f0, y
 def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, Fd, Gl, piv, Z, C, cpiv,
                   tmp3, tmpv):
     """Factor M = fac I - J: block Thomas of the cells, then the Woodbury capacitance."""
-    nc = Dblk.shape[0]
     ntot = tmpv.shape[0]
     rank = Ucol.shape[1]
-    for k in range(nc):
-        for r in range(3):
-            for c in range(3):
-                Fd[k, r, c] = -Dblk[k, r, c]
-            Fd[k, r, r] += fac
-        if k > 0:
-            for r in range(3):
-                for c in range(3):
-                    tmp3[c] = -Lblk[k, r, c]
-                lu_solve_transposed(Fd[k - 1], piv[k - 1], tmp3)
-                for c in range(3):
-                    Gl[k, r, c] = tmp3[c]
-            for r in range(3):
-                for c in range(3):
-                    s = 0.0
-                    for m in range(3):
-                        s += Gl[k, r, m] * (-Ublk[k - 1, m, c])
-                    Fd[k, r, c] -= s
-        _lu_factor(Fd[k], piv[k], I3)
+    factor_cells(fac, Dblk, Lblk, Ublk, Fd, Gl, piv, tmp3)
     for r in range(rank):
         for i in range(ntot):
             tmpv[i] = Ucol[i, r]
