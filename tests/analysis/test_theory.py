@@ -70,7 +70,7 @@ def test_prediction_lands_in_the_monte_carlo_interval_at_a_noisy_cell():
     0.073 [0.049, 0.11] over 300 symbols (seed 0); the steady-state prediction (60 windows
     a level, an independent run) must fall inside the interval widened by a factor 1.5."""
     from hgchan.analysis.theory import predict_ser
-    from hgchan.cli.receivers import compare_receivers
+    from hgchan.analysis.receivers import compare_receivers
     from hgchan.protocols import load_protocol
     from hgchan.scenes import load_scene
 

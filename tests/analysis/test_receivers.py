@@ -1,0 +1,47 @@
+"""hgchan.analysis.receivers: the rows of ``compare-receivers``, called from Python."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hgchan.analysis.receivers import compare_receivers, flag_shares
+
+
+def test_flag_shares_match_a_count_by_hand():
+    """Against a plain loop over random windows (independent of the vectorised counts)."""
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        wrong = rng.random(50) < 0.3
+        flagged = rng.random(50) < 0.4
+        missed = sum(1 for w, f in zip(wrong, flagged) if w and not f)
+        right = sum(1 for w, f in zip(wrong, flagged) if f and not w)
+        got = flag_shares(wrong, flagged)
+        assert got["unflagged_errors"] == missed and got["flagged_right"] == right
+        assert got["flagged"] == int(flagged.sum())
+        n_wrong = int(wrong.sum())
+        assert got["unflagged_error_share"] == (missed / n_wrong if n_wrong else None)
+    none = flag_shares([False, False], [False, False])
+    assert none["unflagged_error_share"] is None and none["flagged_right_share"] is None
+
+
+def test_clean_channel_at_the_paper_slot_gives_the_full_rate():
+    """Δτ = 250 without noise: every window holds several periods (T ≤ 56.6 τ), so every
+    receiver decodes all symbols (the paper's operating point; docs/receivers.md). With
+    SER 0 and no tail slot the rate is log2(3)/250 bit/τ, and 3600/60 times that per hour
+    at t_react = 60 s."""
+    from hgchan.protocols import load_protocol
+    from hgchan.scenes import load_scene
+
+    scene = load_scene("paper-send-signal")
+    protocol = load_protocol("paper-ternary")
+    rows = compare_receivers(scene, protocol, ["zero-crossing", "crossing-times"],
+                             ["formula"], 12, seed=1)
+    assert [(r["receiver"], r["decoder"]) for r in rows] == [
+        ("zero-crossing", "formula"), ("crossing-times", "formula")]
+    for r in rows:
+        assert r["errors"] == 0 and r["erasures"] == 0 and r["tail_slots"] == 0
+        assert math.isclose(r["bits_per_tau"], math.log2(3) / 250.0, rel_tol=1e-12)
+        assert math.isclose(r["bits_per_hour"], r["bits_per_tau"] * 60.0, rel_tol=1e-12)
+        assert r["unflagged_errors"] == 0
