@@ -179,11 +179,13 @@ def send_network(text: str, scene: str | Path | NetworkScene = "chain-3",
                  protocol: str | Path | Protocol = DEFAULT_PROTOCOL, *,
                  receiver: str = "zero-crossing", decoder: str = "calibrated",
                  access: str = "joint", at: Sequence[str] | str | None = None,
-                 **fields: Any) -> Any:
+                 sync: str | None = None, **fields: Any) -> Any:
     """Send ``text`` from the sender gel(s) of a network scene and decode it at every
     receiving gel; the :class:`~hgchan.network.link.NetworkTransmission` (``.links``:
     one verdict per decoded gel; ``.to_dict()``). ``at``: the gels to decode at, by name,
-    or ``"all"`` (relays and passive gels too); default the receivers."""
+    or ``"all"`` (relays and passive gels too); default the receivers. ``sync``:
+    ``"known"`` or ``"preamble"`` (default: preamble when a held gel starts late or runs on
+    a wrong clock)."""
     from hgchan.network.link import send_network as _send
 
     scene_changes, protocol_changes = split_fields(fields)
@@ -191,7 +193,8 @@ def send_network(text: str, scene: str | Path | NetworkScene = "chain-3",
     pr = load_protocol(protocol, **protocol_changes)
     if isinstance(at, str):
         at = [a.strip() for a in at.split(",") if a.strip()]
-    return _send(text, net, pr, decoder=decoder, receiver=receiver, access=access, at=at)
+    return _send(text, net, pr, decoder=decoder, receiver=receiver, access=access, at=at,
+                 sync=sync)
 
 
 def _grid_items(grid: Mapping[str, Sequence[Any]]) -> list[str]:

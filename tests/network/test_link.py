@@ -169,13 +169,3 @@ def test_a_gel_that_keeps_its_own_period_is_not_called_locked():
         assert not rows[gel]["locked"] and rows[gel]["phase_drift"] > 3.14, rows[gel]
     chain = send_network("PRR", "chain-3").to_dict()["locking"]
     assert all(r["locked"] and r["phase_drift"] < 0.5 for r in chain)
-
-
-@pytest.mark.parametrize("field, value", [("start_offset", 10.0), ("clock_error", 0.02),
-                                          ("clock_drift", 0.01), ("strain_jitter", 0.01)])
-def test_sender_imperfections_are_refused_not_ignored(field, value):
-    # the network link plays every held gel on the ideal clock: a field it would ignore
-    # is refused in one line naming it (the two-gel link implements them)
-    with pytest.raises(InputError) as info:
-        load_network("chain-3").replace(**{field: value})
-    assert info.value.field == field and "network link" in str(info.value)

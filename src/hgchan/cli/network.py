@@ -40,6 +40,13 @@ NetDecoderOpt = Annotated[str, typer.Option(
 AccessOpt = Annotated[str, typer.Option(
     "--access", metavar="joint|tdma",
     help="Several senders: joint (all at once, decoded jointly) or tdma (turns).")]
+NetSyncOpt = Annotated[Optional[str], typer.Option(
+    "--sync", metavar="known|preamble", show_default="preamble if a held gel starts late "
+    "or runs on a wrong clock, else known",
+    help="known: decode the nominal windows (the ideal clock); preamble: every receiving "
+         "gel and relay finds its source's frame start and slot from the preamble it "
+         "measures (the protocol's preamble, or a de Bruijn one where that is shorter "
+         "than 8 symbols).")]
 AtOpt = Annotated[Optional[str], typer.Option(
     "--at", metavar="GEL,...|all",
     help="Decode at these gels (default: the receivers; all: every free gel).")]
@@ -102,6 +109,7 @@ def send(
     receiver: ReceiverOpt = "zero-crossing",
     access: AccessOpt = "joint",
     at: AtOpt = None,
+    sync: NetSyncOpt = None,
     rtol: RtolOpt = None,
     plot: PlotOpt = None,
     json_: JsonOpt = False,
@@ -109,6 +117,8 @@ def send(
     """Send TEXT from the sender gel(s) through a network and decode it at every receiver.
 
     Prints one decode table per receiving gel, a verdict per link (hops from the sender, symbol errors) and the locking table (period of every gel, ratio to the sender's, phase lag, cluster, order parameter). [bold]--plot[/bold] draws the gel widths along the network over time (a kymograph) and every gel's period over time. Exit 0 even when symbols are decoded wrong; 2 on bad input; 3 on a numerical failure.
+
+    Imperfect held gels: [bold]--set start_offset=40 --set clock_error=0.03[/bold] (also clock_drift, strain_jitter) sets the senders' timing; a [[gels]] table may give any held gel (sender or relay) its own. With a start offset or a clock error every receiving gel and relay synchronises on the preamble (each decode table's title gives the located t0 and slot), and a relay plays one located slot later on its own clock. One sender only.
     """
     from hgchan.decoder import check_decoder_name
     from hgchan.network.link import send_network
@@ -133,7 +143,7 @@ def send(
 
     options["progress"] = progress_callback(f"network of {net.n} gels")
     tx = send_network(texts if len(texts) > 1 else texts[0], net, pr, receiver=receiver,
-                      decoder=decoder, access=access, at=targets, **options)
+                      decoder=decoder, access=access, at=targets, sync=sync, **options)
     warn(tx.warnings)
 
     def render() -> None:
@@ -146,8 +156,13 @@ def send(
                        f"{link.text!r} -> {link.decoded_text!r}  {link.symbol_errors} of "
                        f"{link.sent.size} symbol errors")
             out.print(Text(verdict, style="bold green" if link.ok else "bold red"))
+        for r, rec in tx.relay_frames.items():
+            out.print(f"relay {net.names[r]} synchronised at {rec['upstream']}: "
+                      f"{_frame_text(rec['frame'])}; plays from t = {rec['start']:.2f} tau")
         rate = tx.sum_rate()
         extra = (f", relays settled in {tx.relay_passes} passes" if net.relays else "")
+        if tx.sync == "preamble":
+            extra += ", preamble sync"
         out.print(f"scene {net.name} ({net.n} gels, {net.topology}), {tx.decoder} decoder, "
                   f"{tx.receiver} receiver, {tx.trace.stats.get('kernel')} kernel, channel "
                   f"{tx.timings.get('channel', float('nan')):.2g} s; "
@@ -161,10 +176,23 @@ def send(
     emit(json_=json_, data=tx.to_dict, render=render, plot=plot, draw=draw)
 
 
+def _frame_text(frame: dict[str, Any] | None) -> str:
+    """A located frame in a few words (the ``sync`` record of a link or a relay)."""
+    if frame is None:
+        return "known frame"
+    if frame["failed"]:
+        return f"no frame ({frame['failed']})"
+    return (f"t0 = {frame['t0']:.2f} tau, slot = {frame['slot']:.2f} tau (rms phase "
+            f"residual {frame['residual']:.2g})")
+
+
 def _link_table(tx: Any, link: Any) -> Table:
     net = tx.scene
     title = (f"{link.text!r} from {net.names[link.sender]} at {link.name} "
              f"({link.role}, {link.hops} hops)")
+    if tx.sync == "preamble":
+        title += f"; synchronised on {net.names[link.source]}'s preamble: " + _frame_text(
+            link.to_dict()["sync"])
     table = Table(title=Text(title), title_justify="left")
     for name in ("win", "sent", "period", "status", "got", ""):
         table.add_column(name, justify="right" if name != "status" else "left")

@@ -16,6 +16,20 @@ decode-and-forward run is the fixed point (reached when no relay changes a decis
 most ``slots + 1`` passes, typically 2-3). A relay's errors and its one-slot latency reach
 the receivers behind it: their text is compared with the *sender's*.
 
+**Imperfect senders and preamble sync.** Each held gel plays on its own clock
+(:func:`hgchan.link.sender_schedule`): its ``start_offset``, ``clock_error``,
+``clock_drift`` and ``strain_jitter``, from its ``[[gels]]`` table (a sender's default to
+the scene's fields, a relay's to 0).
+With ``sync = "preamble"`` (the default when a held gel starts late or runs on a wrong
+clock) every receiving gel finds the frame start and slot of its source from the
+preamble's crossings in what it measures (:func:`hgchan.receiver.sync.locate_frame`), and
+so does every relay at its upstream gel. A relay then plays one located slot after the
+located frame start (plus its own ``start_offset``, and the wait that keeps it causal when
+the frame it hears runs slower than its nominal slot), each slot on its own clock. The
+preamble sent is the protocol's, or a de Bruijn sequence where that is too short to
+synchronise (:func:`sync_protocol`). ``sync = "known"`` decodes the nominal windows, as
+the two-gel link's ``--sync known`` does: an offset or a clock error then fools it.
+
 **Several senders.** ``access = "joint"``: all senders play at once; a receiver learns the
 period of every combination of their levels from a joint preamble (the product of the
 level sets) and decides the combination by nearest log-period: a multiple-access channel,
@@ -44,6 +58,15 @@ if TYPE_CHECKING:
 
 ACCESS = ("joint", "tdma")
 MAX_RELAY_PASSES = 12
+#: ``sync``: the nominal windows, or the frame each gel finds from the preamble; ``None``
+#: chooses ``"preamble"`` when a held gel has a start offset or a clock error
+SYNCS = ("known", "preamble")
+#: a relay whose start moved by less than this fraction of a slot between two passes has
+#: settled: the windows behind it move by less than 1 % of a slot. The located frame
+#: itself moves by more than the search's final step (1/2000 of a slot) from pass to
+#: pass, as the relay's own playing pulls on the gel it listens to: up to 0.7 % of a
+#: slot in relay-row with every clock 2 % slow, where two alignments took turns
+START_TOL = 1e-2
 
 
 @dataclass
@@ -74,6 +97,13 @@ class GelLink:
     reference_periods: np.ndarray
     text: str = ""
     decoded_text: str = ""
+    frame: Any = None
+    """The frame located from the preamble (:class:`hgchan.receiver.sync.Frame`), or None
+    (``sync = "known"``)."""
+    sync_error: str = ""
+    source_frame: tuple[float, float] | None = None
+    """``(t0, slot)`` the source actually played (its first preamble slot's start and
+    its mean slot): the truth to compare ``frame`` with; the gel does not use it."""
 
     @property
     def symbol_errors(self) -> int:
@@ -96,7 +126,22 @@ class GelLink:
                 "periods": [float(x) if np.isfinite(x) else None for x in self.periods],
                 "decoded_symbols": [int(s) for s in self.decoded],
                 "reference_periods": [float(x) if np.isfinite(x) else None
-                                      for x in self.reference_periods]}
+                                      for x in self.reference_periods],
+                "sync": frame_record(self.frame, self.sync_error, self.source_frame)}
+
+
+def frame_record(frame: Any, error: str = "", truth: tuple[float, float] | None = None
+                 ) -> dict[str, Any] | None:
+    """The ``--json`` record of a located frame (None without preamble sync)."""
+    if frame is None:
+        return None
+    out = {"t0": frame.t0, "slot": frame.slot, "t0_resolution": frame.t0_resolution,
+           "slot_resolution": frame.slot_resolution, "residual": frame.residual,
+           "runner_up": frame.runner_up if np.isfinite(frame.runner_up) else None,
+           "failed": error or None}
+    if truth is not None:
+        out.update(source_t0=truth[0], source_slot=truth[1])
+    return out
 
 
 @dataclass
@@ -116,6 +161,12 @@ class NetworkTransmission:
     warnings: list[str] = field(default_factory=list)
     receiver: str = "zero-crossing"
     decoder: str = "calibrated"
+    sync: str = "known"
+    nominal: dict[int, StrainSchedule] = field(default_factory=dict)
+    """Each held gel's schedule on the ideal clock (``schedules``: what it played)."""
+    relay_frames: dict[int, dict[str, Any]] = field(default_factory=dict)
+    """Per relay (preamble sync): the frame it located at its upstream gel and when it
+    started playing."""
 
     @property
     def ok(self) -> bool:
@@ -144,6 +195,9 @@ class NetworkTransmission:
                 "kernel": self.trace.stats.get("kernel"),
                 "links": [link.to_dict() for link in self.links],
                 "relay_passes": self.relay_passes, "relay_settled": self.relay_settled,
+                "sync": self.sync,
+                "relays": [{"gel": self.scene.names[r], **rec}
+                           for r, rec in self.relay_frames.items()],
                 "rate": self.sum_rate(),
                 "locking": locking_table(self.scene, self.trace),
                 "solver": {k: v for k, v in self.trace.stats.items()},
@@ -228,19 +282,104 @@ def _nearest_source(net: NetworkScene, gel: int, candidates: list[int]) -> int:
     return min(candidates, key=lambda s: (hops.get(s, 10**9), s))
 
 
-def decode_gel(trace: ChannelTrace, gel: int, schedule: StrainSchedule, net: NetworkScene,
-               protocol: Protocol, receiver: str, decoder: str, seed: int,
-               settle_periods: int = 1, lead: int = 0) -> tuple:
-    """``(WindowPeriods, DecodedSymbols)`` of one gel's observed width against the windows
-    of its source's ``schedule``, less the ``lead`` idle slots of a relay's."""
+def played_schedule(net: NetworkScene, gel: int, schedule: StrainSchedule,
+                    start: float | None = None) -> StrainSchedule:
+    """What held gel ``gel`` plays of its nominal ``schedule``: its own start, clock and
+    strain jitter (:func:`hgchan.link.sender_schedule`; the jitter seeded by the scene's
+    seed plus the gel's index). ``start`` replaces its start offset (a relay's start,
+    from the frame it located). Unchanged for a gel with no imperfection."""
+    from hgchan.link import sender_schedule
+
+    timing = net.timing(gel)
+    if start is not None:
+        timing["start_offset"] = float(start)
+    return sender_schedule(schedule, **timing, seed=net.physics.seed + gel)
+
+
+def played_frame(played: StrainSchedule, n_slots: int) -> tuple[float, float]:
+    """``(t0, slot)`` of the last ``n_slots`` slots of a played schedule: when its
+    preamble began and its mean slot (what a located frame is compared with)."""
+    t0 = float(played.switch_times[played.n_slots - n_slots])
+    return t0, (float(played.switch_times[-1]) - t0) / n_slots
+
+
+def sync_protocol(protocol: Protocol) -> Protocol:
+    """The protocol with a preamble that can synchronise: its own if it is long enough
+    (:func:`hgchan.receiver.sync.check_sync_preamble`), else the shortest de Bruijn
+    sequence over its symbols (every pair, or every triple for two symbols) of at least
+    :data:`~hgchan.receiver.sync.MIN_PREAMBLE` symbols: 10 for paper-ternary's 0, 1, 2."""
+    from hgchan.decoder.template import de_bruijn
+    from hgchan.receiver.sync import MIN_PREAMBLE, check_sync_preamble
+
+    try:
+        check_sync_preamble(protocol.preamble_symbols, protocol.radix)
+        return protocol
+    except InputError:
+        pass
+    order = 2
+    while len(de_bruijn(protocol.radix, order)) < MIN_PREAMBLE:
+        order += 1
+    return protocol.model_copy(update={"preamble": de_bruijn(protocol.radix, order)})
+
+
+@dataclass
+class GelReception:
+    """What one gel measured of one source's frame: the window periods and the decoded
+    symbols; with preamble sync, the frame it located (or why none: then every symbol is
+    an erasure)."""
+
+    periods: Any
+    decoded: Any
+    frame: Any = None
+    sync_error: str = ""
+
+
+def receive_gel(trace: ChannelTrace, gel: int, schedule: StrainSchedule,
+                net: NetworkScene, protocol: Protocol, receiver: str, decoder: str,
+                seed: int, settle_periods: int = 1, lead: int = 0, sync: str = "known"
+                ) -> GelReception:
+    """Decode one gel's observed width. ``sync = "known"``: the windows of the source's
+    nominal ``schedule`` less the ``lead`` idle slots of a relay's. ``"preamble"``: the
+    windows of the frame located from the preamble's crossings (``schedule`` gives only
+    the preamble and the number of slots; the two-gel link's
+    ``hgchan.link._synchronised_windows``, the search of :mod:`hgchan.receiver.sync`)."""
+    from hgchan.decoder import ERASURE, DecodedSymbols
     from hgchan.receiver import make_receiver
     from hgchan.receiver.sensor import Sensor
 
     observed = Sensor.of_scene(net.physics, seed).observe(trace.t, trace.width[:, gel])
     rx = make_receiver(receiver, settle_periods=settle_periods)
-    periods = rx.receive(*observed, schedule.windows()[lead:])
-    dec = network_decoder(decoder, net, protocol, gel)
-    return periods, dec.decode(periods, schedule.preamble - lead)
+    windows = schedule.windows()[lead:]
+    frame, failed = None, ""
+    if sync == "preamble":
+        from hgchan.link import _synchronised_windows
+        from hgchan.receiver.sync import SyncError
+
+        try:
+            windows, frame = _synchronised_windows(
+                observed, schedule, [int(b) for b in schedule.symbols[:schedule.preamble]],
+                protocol)
+        except SyncError as err:  # no frame: every symbol erased, and it says so
+            frame, failed = err.frame, str(err)
+    periods = rx.receive(*observed, windows)
+    dec = network_decoder(decoder, net, protocol, gel).decode(periods,
+                                                               schedule.preamble - lead)
+    if failed:
+        n = dec.symbols.size
+        dec = DecodedSymbols(np.full(n, ERASURE, dtype=int), np.full(n, np.nan),
+                             dec.periods, dec.reference_periods, np.zeros(n))
+    return GelReception(periods, dec, frame, failed)
+
+
+def decode_gel(trace: ChannelTrace, gel: int, schedule: StrainSchedule, net: NetworkScene,
+               protocol: Protocol, receiver: str, decoder: str, seed: int,
+               settle_periods: int = 1, lead: int = 0) -> tuple:
+    """``(WindowPeriods, DecodedSymbols)`` of one gel's observed width against the windows
+    of its source's ``schedule``, less the ``lead`` idle slots of a relay's (the known
+    windows: :func:`receive_gel`)."""
+    got = receive_gel(trace, gel, schedule, net, protocol, receiver, decoder, seed,
+                      settle_periods, lead)
+    return got.periods, got.decoded
 
 
 def network_decoder(name: str, net: NetworkScene, protocol: Protocol, gel: int) -> Any:
@@ -265,7 +404,7 @@ def network_decoder(name: str, net: NetworkScene, protocol: Protocol, gel: int) 
 def send_network(texts: str | Sequence[str], net: NetworkScene, protocol: Protocol, *,
                  receiver: str = "zero-crossing", decoder: str = "calibrated",
                  access: str = "joint", at: Sequence[str] | None = None,
-                 settle_periods: int = 1, progress: Any = None,
+                 settle_periods: int = 1, progress: Any = None, sync: str | None = None,
                  **channel_options: Any) -> NetworkTransmission:
     """Send one text per sender through ``net`` and decode it at every receiving gel.
 
@@ -277,6 +416,9 @@ def send_network(texts: str | Sequence[str], net: NetworkScene, protocol: Protoc
         access: ``"joint"`` or ``"tdma"`` with several senders (module docstring).
         at: names of the gels to decode (default: every receiver; ``["all"]``: every free
             gel, passive ones included, to see how far a message carries).
+        sync: ``"known"`` (the nominal windows) or ``"preamble"`` (each receiving gel and
+            relay finds the frame from the preamble); default ``"preamble"`` when a held
+            gel has a start offset or a clock error, else ``"known"``.
         channel_options: passed to the network channel (``rtol``, ``kernel``, ...).
 
     >>> from hgchan.network import load_network
@@ -295,14 +437,55 @@ def send_network(texts: str | Sequence[str], net: NetworkScene, protocol: Protoc
     messages = [protocol.encode(t) for t in texts]
     return send_network_symbols(messages, net, protocol, receiver=receiver, decoder=decoder,
                                 access=access, at=at, settle_periods=settle_periods,
-                                progress=progress, texts=texts, **channel_options)
+                                progress=progress, texts=texts, sync=sync,
+                                **channel_options)
+
+
+def choose_sync(net: NetworkScene, sync: str | None) -> str:
+    """``sync`` checked, or its default (:func:`send_network`)."""
+    if sync is None:
+        return "preamble" if net.clocks_imperfect else "known"
+    if sync not in SYNCS:
+        raise InputError("sync", sync, f"must be one of {', '.join(SYNCS)}")
+    if sync == "preamble" and len(net.senders) > 1:
+        raise InputError("sync", sync, "preamble sync is for one sender (several senders "
+                         "share the nominal frame: sync = 'known')")
+    return sync
+
+
+def _check_reach(net: NetworkScene, protocol: Protocol) -> None:
+    """Every held gel's preamble must start within what the frame search covers: the
+    sender's offset, and for a relay its source's start, one slot of its source's clock and
+    its own offset (the causal wait of a slow frame comes on top)."""
+    from hgchan.receiver.sync import MAX_OFFSET_SLOTS
+
+    slot = _slots(protocol)
+    bound = MAX_OFFSET_SLOTS * slot
+    start = {s: net.timing(s)["start_offset"] for s in net.senders}
+    for r in _relay_order(net):
+        src = _relay_source(net, r)
+        start[r] = start.get(src, 0.0) + slot * (1 + net.timing(src)["clock_error"]) \
+            + net.timing(r)["start_offset"]
+    for g, t in start.items():
+        if t > bound:
+            field = net.timing_field(g, "start_offset")
+            raise InputError(field, net.timing(g)["start_offset"],
+                             f"gel {net.names[g]!r} would start its preamble at {t:.4g} tau, "
+                             f"beyond what the preamble search covers ({MAX_OFFSET_SLOTS:g} "
+                             f"slots = {bound:g} tau)")
+
+
+def _relay_source(net: NetworkScene, r: int) -> int:
+    """The held gel whose frame a relay hears at its upstream gel."""
+    up = net.index(net.gels[r].upstream)
+    return _nearest_source(net, up, [h for h in net.senders + net.relays if h != r])
 
 
 def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: Protocol, *,
                          receiver: str = "zero-crossing", decoder: str = "calibrated",
                          access: str = "joint", at: Sequence[str] | None = None,
                          settle_periods: int = 1, progress: Any = None,
-                         texts: Sequence[str] | None = None,
+                         texts: Sequence[str] | None = None, sync: str | None = None,
                          **channel_options: Any) -> NetworkTransmission:
     """:func:`send_network` for symbol streams (one per sender, no text codec): what the
     network sweep calls. ``texts``, if given, are the texts the streams encode."""
@@ -322,22 +505,38 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
     if decoder != "calibrated" and (len(senders) > 1):
         raise InputError("decoder", decoder, "several senders decode with 'calibrated' "
                          "(learned per sender or per combination)")
+    sync = choose_sync(net, sync)
+    if sync == "preamble":
+        protocol = sync_protocol(protocol)
+        _check_reach(net, protocol)
     preamble = list(protocol.preamble_symbols)
-    schedules, owned = sender_schedules(net, protocol, messages, access, preamble)
+    nominal, owned = sender_schedules(net, protocol, messages, access, preamble)
+    schedules = {s: played_schedule(net, s, nominal[s]) for s in senders}
     decode_at = decode_targets(net, at)
     channel = channel_for(net, progress=progress, **channel_options)
     timings = {"encode": time.perf_counter() - t0}
-    held = senders + net.relays
-    n_pre = schedules[senders[0]].preamble
-    first = schedules[senders[0]].symbols  # preamble and message, as the sender plays them
+    stream = nominal[senders[0]]  # the frame: preamble and message, on the ideal clock
+    n_pre, first = stream.preamble, stream.symbols
+    relay_nominal: dict[int, StrainSchedule] = {}
     relay_sched: dict[int, StrainSchedule] = {}
+    relay_start: dict[int, float] = {}
+    relay_frames: dict[int, dict[str, Any]] = {}
     lead = {s: 0 for s in senders}
     sources: dict[int, int] = {}
     for r in _relay_order(net):  # first guess: the sender's symbols, one slot per relay late
-        up = net.index(net.gels[r].upstream)
-        sources[r] = _nearest_source(net, up, [h for h in held if h != r])
+        sources[r] = _relay_source(net, r)
         lead[r] = lead.get(sources[r], 0) + 1
-        relay_sched[r] = delayed(first, lead[r], n_pre, _levels(net, r, protocol), protocol)
+        levels = _levels(net, r, protocol)
+        if sync == "known":
+            relay_nominal[r] = delayed(first, lead[r], n_pre, levels, protocol)
+            relay_sched[r] = played_schedule(net, r, relay_nominal[r])
+        else:  # from the true start of its source: the passes then use the located frame
+            src = sources[r]
+            t_src, s_src = played_frame(schedules.get(src, relay_sched.get(src)),
+                                        stream.n_slots)
+            relay_start[r] = t_src + s_src + net.timing(r)["start_offset"]
+            relay_nominal[r] = _schedule(list(first), levels, protocol, n_pre)
+            relay_sched[r] = played_schedule(net, r, relay_nominal[r], relay_start[r])
     passes, settled = 0, True
     t1 = time.perf_counter()
     while True:
@@ -349,18 +548,41 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
         for r in _relay_order(net):
             up = net.index(net.gels[r].upstream)
             src = sources[r]
-            src_sched = schedules.get(src, relay_sched.get(src))
-            _, dec = decode_gel(trace, up, src_sched, net, protocol, receiver, decoder,
-                                seed=net.physics.seed + up, settle_periods=settle_periods,
-                                lead=lead[src])
-            new = delayed(np.r_[first[:n_pre], dec.symbols], lead[r], n_pre,
-                          _levels(net, r, protocol), protocol)
-            if not np.array_equal(new.symbols, relay_sched[r].symbols):
+            levels = _levels(net, r, protocol)
+            seed = net.physics.seed + up
+            if sync == "known":
+                src_sched = nominal.get(src, relay_nominal.get(src))
+                got = receive_gel(trace, up, src_sched, net, protocol, receiver, decoder,
+                                  seed, settle_periods, lead=lead[src])
+                new_nom = delayed(np.r_[first[:n_pre], got.decoded.symbols], lead[r], n_pre,
+                                  levels, protocol)
+                moved = False
+                start = None
+            else:
+                got = receive_gel(trace, up, stream, net, protocol, receiver, decoder, seed,
+                                  settle_periods, sync="preamble")
+                start = relay_start[r]
+                if not got.sync_error:
+                    frame = got.frame
+                    start = frame.t0 + frame.slot + _wait(frame.slot, stream.n_slots,
+                                                          _slots(protocol)) \
+                        + net.timing(r)["start_offset"]
+                decided = np.where(got.decoded.symbols < 0, 0, got.decoded.symbols)
+                new_nom = _schedule(list(np.r_[first[:n_pre], decided]), levels, protocol,
+                                    n_pre)
+                moved = abs(start - relay_start[r]) > START_TOL * _slots(protocol)
+                relay_frames[r] = {"upstream": net.gels[r].upstream,
+                                   "frame": frame_record(got.frame, got.sync_error),
+                                   "start": start}
+            if moved or not np.array_equal(new_nom.symbols, relay_nominal[r].symbols):
                 changed = True
-                relay_sched[r] = new
+                relay_nominal[r] = new_nom
+                if start is not None:
+                    relay_start[r] = start
+                relay_sched[r] = played_schedule(net, r, new_nom, start)
         if not changed:
             break
-        if passes >= min(MAX_RELAY_PASSES, schedules[senders[0]].n_slots + 2):
+        if passes >= min(MAX_RELAY_PASSES, stream.n_slots + 2):
             settled = False
             break
     timings["channel"] = time.perf_counter() - t1
@@ -368,17 +590,61 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
     all_sched = {**schedules, **relay_sched}
     links = []
     for g in decode_at:
-        links.extend(_decode_links(net, protocol, trace, g, all_sched, owned, messages,
-                                   texts, access, receiver, decoder, settle_periods, lead))
+        links.extend(_decode_links(net, protocol, trace, g, {**nominal, **relay_nominal},
+                                   all_sched, owned, messages, texts, access, receiver,
+                                   decoder, settle_periods, lead, sync))
     timings["decode"] = time.perf_counter() - t2
     timings["total"] = time.perf_counter() - t0
     warnings = []
     if not settled:
         warnings.append(f"the relays did not settle in {passes} passes (a receiver whose "
                         "decision depends on later windows): the last pass is reported")
+    if sync == "preamble":
+        warnings += _causality(net, relay_frames, relay_sched, stream)
+    warnings += [f"gel {link.name}: sync failed, every symbol erased: {link.sync_error}"
+                 for link in links if link.sync_error]
+    warnings += [f"relay {net.names[r]}: sync failed at {rec['upstream']}, it plays "
+                 f"erasures as symbol 0: {rec['frame']['failed']}"
+                 for r, rec in relay_frames.items() if rec["frame"]["failed"]]
     return NetworkTransmission(net, protocol, texts, access, all_sched, trace, links,
                                relay_passes=passes, relay_settled=settled, timings=timings,
-                               warnings=warnings, receiver=receiver, decoder=decoder)
+                               warnings=warnings, receiver=receiver, decoder=decoder,
+                               sync=sync, nominal={**nominal, **relay_nominal},
+                               relay_frames=relay_frames)
+
+
+def _wait(heard: float, n_slots: int, own: float) -> float:
+    """The whole slots (of its nominal slot ``own``) a relay waits beyond its one-slot
+    latency so that each of the frame's ``n_slots`` symbols is decided before it plays it,
+    when the frame it hears has slots of ``heard`` (longer than its own: it would catch up
+    by ``heard - own`` per slot). Whole slots, so that the located slot's last digits do
+    not move the relay's start from one pass to the next."""
+    behind = (n_slots - 1) * (heard - own)
+    return own * math.ceil(behind / own - 1e-9) if behind > 0 else 0.0
+
+
+def _causality(net: NetworkScene, relay_frames: dict[int, dict[str, Any]],
+               relay_sched: dict[int, StrainSchedule], stream: StrainSchedule) -> list[str]:
+    """A warning per relay that plays a message symbol before the end of the window it
+    decided it from (its own clock runs faster than its wait allows for: :func:`_wait`
+    assumes its nominal slot)."""
+    out = []
+    for r, rec in relay_frames.items():
+        frame = rec["frame"]
+        if frame is None or frame["failed"]:
+            continue
+        played = relay_sched[r]
+        n = stream.n_slots
+        starts = played.switch_times[played.n_slots - n:-1]
+        j = np.arange(stream.preamble, n)
+        early = frame["t0"] + (j + 1) * frame["slot"] - starts[j]
+        if early.size and early.max() > 1e-9:
+            k = int(np.argmax(early))
+            out.append(f"relay {net.names[r]} plays symbol {int(j[k]) - stream.preamble} "
+                       f"{early[k]:.3g} tau before it has decoded it (its clock runs faster "
+                       "than the frame it hears): the run is not causal; give it a "
+                       "start_offset")
+    return out
 
 
 def _relay_order(net: NetworkScene) -> list[int]:
@@ -404,8 +670,11 @@ def decode_targets(net: NetworkScene, at: Sequence[str] | None) -> list[int]:
     return out
 
 
-def _decode_links(net, protocol, trace, g, schedules, owned, messages, texts, access,
-                  receiver, decoder, settle_periods, lead) -> list[GelLink]:
+def _decode_links(net, protocol, trace, g, schedules, played, owned, messages, texts,
+                  access, receiver, decoder, settle_periods, lead, sync) -> list[GelLink]:
+    """Every link decoded at gel ``g``: ``schedules`` nominal (the windows of ``"known"``
+    sync), ``played`` what the held gels played (the truth a located frame is compared
+    with)."""
     from hgchan.link import decode_text
 
     senders = net.senders
@@ -414,15 +683,26 @@ def _decode_links(net, protocol, trace, g, schedules, owned, messages, texts, ac
     seed = net.physics.seed + g
     if len(senders) == 1:
         src = _nearest_source(net, g, senders + net.relays)
-        periods, dec = decode_gel(trace, g, schedules[src], net, protocol, receiver,
-                                  decoder, seed, settle_periods, lead=lead[src])
+        stream = schedules[senders[0]]
+        truth = None
+        if sync == "known":
+            rec = receive_gel(trace, g, schedules[src], net, protocol, receiver, decoder,
+                              seed, settle_periods, lead=lead[src])
+            first = schedules[src].preamble - lead[src]
+        else:
+            rec = receive_gel(trace, g, stream, net, protocol, receiver, decoder, seed,
+                              settle_periods, sync="preamble")
+            first = stream.preamble
+            truth = played_frame(played[src], stream.n_slots)
+        periods, dec = rec.periods, rec.decoded
         msg = messages[0]
         got = dec.symbols[:msg.size]
-        statuses = [w.status for w in periods.windows[schedules[src].preamble - lead[src]:]]
+        statuses = [w.status for w in periods.windows[first:]]
         return [GelLink(g, name, role, src, senders[0], hops_all[senders[0]].get(g, -1),
                         periods.periods, got, msg, statuses, dec.strain[:msg.size],
                         dec.reference_periods, texts[0],
-                        decode_text(protocol, got, dec.strain[:msg.size]) if texts[0] else "")]
+                        decode_text(protocol, got, dec.strain[:msg.size]) if texts[0] else "",
+                        frame=rec.frame, sync_error=rec.sync_error, source_frame=truth)]
     sched0 = schedules[senders[0]]
     if access == "joint":
         periods, symbols, strain_ref = _joint_decode(trace, g, sched0, schedules, net,

@@ -68,6 +68,11 @@ class Gel(BaseModel):
     G: float | None = Field(None, ge=0, le=1e6, allow_inf_nan=False)
     upstream: str | None = None
     levels: list[float] | None = None
+    # the held gel's own timing and strain errors (unset: the scene's field of that name)
+    start_offset: float | None = Field(None, ge=0, le=1e6, allow_inf_nan=False)
+    clock_error: float | None = Field(None, gt=-0.1, lt=0.1, allow_inf_nan=False)
+    clock_drift: float | None = Field(None, gt=-0.1, lt=0.1, allow_inf_nan=False)
+    strain_jitter: float | None = Field(None, ge=0, le=0.1, allow_inf_nan=False)
 
     @property
     def held(self) -> bool:
@@ -142,6 +147,30 @@ class NetworkScene(BaseModel):
     @property
     def receivers(self) -> list[int]:
         return self.with_role("receiver")
+
+    def timing(self, gel: int) -> dict[str, float]:
+        """A held gel's imperfections (:data:`SENDER_FIELDS`): its own; else, for a
+        sender, the scene's (the sender's timing, as in a two-gel scene); else 0 (a
+        relay's start offset is its wait beyond the one-slot latency, its clock its own)."""
+        g = self.gels[gel]
+
+        def value(k: str) -> float:
+            if getattr(g, k) is not None:
+                return float(getattr(g, k))
+            return float(getattr(self.physics, k)) if g.role == "sender" else 0.0
+
+        return {k: value(k) for k in SENDER_FIELDS}
+
+    def timing_field(self, gel: int, field: str) -> str:
+        """Where a held gel's ``field`` comes from: ``gels[k].field`` or the scene's."""
+        return f"gels[{gel}].{field}" if getattr(self.gels[gel], field) is not None else field
+
+    @property
+    def clocks_imperfect(self) -> bool:
+        """Whether a held gel starts late or plays on a wrong clock (then the receiving
+        gels have to find the frame from the preamble)."""
+        return any(self.timing(i)[k] != 0 for i, g in enumerate(self.gels) if g.held
+                   for k in TIMING_FIELDS)
 
     @property
     def ref_gap(self) -> float:
@@ -285,10 +314,12 @@ def _first_error(exc: ValidationError, prefix: str) -> InputError:
     return InputError(loc or "scene", err.get("input"), err["msg"].lower())
 
 
-#: the sender imperfections of the two-gel link (``hgchan.link.sender_schedule``); the
-#: network link plays every held gel on the ideal clock, so a network refuses them rather
-#: than ignore them
+#: the sender imperfections of the two-gel link (``hgchan.link.sender_schedule``); in a
+#: network each held gel (sender, relay) has them, its own in its ``[[gels]]`` table or
+#: the scene's
 SENDER_FIELDS = ("start_offset", "clock_error", "clock_drift", "strain_jitter")
+#: those of them that move the frame: with any of these, receivers sync on the preamble
+TIMING_FIELDS = ("start_offset", "clock_error", "clock_drift")
 
 
 def row_refusal(scene: Any) -> tuple[str, Any, str] | None:
@@ -304,11 +335,6 @@ def row_refusal(scene: Any) -> tuple[str, Any, str] | None:
 
 def _check(net: NetworkScene) -> None:
     """What pydantic cannot see: names, roles, gaps, couplings, connectivity."""
-    for field in SENDER_FIELDS:
-        value = getattr(net.physics, field, 0.0)
-        if value != 0:
-            raise InputError(field, value, "is not implemented by the network link (its "
-                             "held gels play on the ideal clock; two-gel links only)")
     seen: dict[str, int] = {}
     for k, g in enumerate(net.gels):
         if g.name in seen:
@@ -338,12 +364,30 @@ def _check(net: NetworkScene) -> None:
                                  "must name another gel of this network")
         elif g.upstream is not None:
             raise InputError(f"gels[{k}].upstream", g.upstream, "only a relay has an upstream")
+        for field in SENDER_FIELDS:
+            if getattr(g, field) is not None and not g.held:
+                raise InputError(f"gels[{k}].{field}", getattr(g, field),
+                                 "only a held gel (sender, relay) plays a schedule")
+        if g.held:
+            clock = net.timing(k)
+            if not -0.1 < clock["clock_error"] + clock["clock_drift"] < 0.1:
+                raise InputError(net.timing_field(k, "clock_drift"), clock["clock_drift"],
+                                 f"clock_error + clock_drift = {clock['clock_error'] + clock['clock_drift']:g}"
+                                 " (the clock error at the end) must lie in (-0.1, 0.1)")
         if g.levels is not None:
             if not g.held:
                 raise InputError(f"gels[{k}].levels", g.levels,
                                  "only a held gel (sender, relay) has strain levels")
             if any(not (isinstance(e, (int, float)) and 0 <= e < 1) for e in g.levels):
                 raise InputError(f"gels[{k}].levels", g.levels, "strains must lie in [0, 1)")
+    if len(net.senders) > 1:
+        for k in net.with_role("sender", "relay"):
+            for field in TIMING_FIELDS:
+                if net.timing(k)[field] != 0:
+                    raise InputError(net.timing_field(k, field), net.timing(k)[field],
+                                     "several senders share one frame (joint or tdma "
+                                     "access): their own start or clock is not modelled; "
+                                     "one sender only (strain_jitter is allowed)")
     if net.topology == "row":
         for k, g in enumerate(net.gels):
             if g.position is None:
