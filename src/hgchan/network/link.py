@@ -64,8 +64,9 @@ SYNCS = ("known", "preamble")
 #: a relay whose start moved by less than this fraction of a slot between two passes has
 #: settled: the windows behind it move by less than 1 % of a slot. The located frame
 #: itself moves by more than the search's final step (1/2000 of a slot) from pass to
-#: pass, as the relay's own playing pulls on the gel it listens to: up to 0.7 % of a
-#: slot in relay-row with every clock 2 % slow, where two alignments took turns
+#: pass, as the relay's own playing pulls on the gel it listens to, and its wait
+#: (:func:`_wait`) multiplies the located slot's changes by the frame's length: in
+#: relay-row with every clock 2 % slow, two starts 0.7 % of a slot apart took turns
 START_TOL = 1e-2
 
 
@@ -530,11 +531,9 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
         if sync == "known":
             relay_nominal[r] = delayed(first, lead[r], n_pre, levels, protocol)
             relay_sched[r] = played_schedule(net, r, relay_nominal[r])
-        else:  # from the true start of its source: the passes then use the located frame
-            src = sources[r]
-            t_src, s_src = played_frame(schedules.get(src, relay_sched.get(src)),
-                                        stream.n_slots)
-            relay_start[r] = t_src + s_src + net.timing(r)["start_offset"]
+        else:  # nominal: one slot per relay from t = 0 (the passes use the located frames)
+            relay_start[r] = relay_start.get(sources[r], 0.0) + _slots(protocol) \
+                + net.timing(r)["start_offset"]
             relay_nominal[r] = _schedule(list(first), levels, protocol, n_pre)
             relay_sched[r] = played_schedule(net, r, relay_nominal[r], relay_start[r])
     passes, settled = 0, True
@@ -561,7 +560,7 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
             else:
                 got = receive_gel(trace, up, stream, net, protocol, receiver, decoder, seed,
                                   settle_periods, sync="preamble")
-                start = relay_start[r]
+                start = relay_start[r]  # no frame: it keeps its start
                 if not got.sync_error:
                     frame = got.frame
                     start = frame.t0 + frame.slot + _wait(frame.slot, stream.n_slots,
@@ -571,15 +570,16 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
                 new_nom = _schedule(list(np.r_[first[:n_pre], decided]), levels, protocol,
                                     n_pre)
                 moved = abs(start - relay_start[r]) > START_TOL * _slots(protocol)
-                relay_frames[r] = {"upstream": net.gels[r].upstream,
-                                   "frame": frame_record(got.frame, got.sync_error),
-                                   "start": start}
             if moved or not np.array_equal(new_nom.symbols, relay_nominal[r].symbols):
                 changed = True
                 relay_nominal[r] = new_nom
                 if start is not None:
                     relay_start[r] = start
                 relay_sched[r] = played_schedule(net, r, new_nom, start)
+            if sync == "preamble":  # the frame of this pass, and the start it plays from
+                relay_frames[r] = {"upstream": net.gels[r].upstream,
+                                   "frame": frame_record(got.frame, got.sync_error),
+                                   "start": relay_start[r]}
         if not changed:
             break
         if passes >= min(MAX_RELAY_PASSES, stream.n_slots + 2):
@@ -600,7 +600,8 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
         warnings.append(f"the relays did not settle in {passes} passes (a receiver whose "
                         "decision depends on later windows): the last pass is reported")
     if sync == "preamble":
-        warnings += _causality(net, relay_frames, relay_sched, stream)
+        warnings += _causality(net, relay_frames, relay_sched, stream,
+                               START_TOL * _slots(protocol))
     warnings += [f"gel {link.name}: sync failed, every symbol erased: {link.sync_error}"
                  for link in links if link.sync_error]
     warnings += [f"relay {net.names[r]}: sync failed at {rec['upstream']}, it plays "
@@ -614,20 +615,20 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
 
 
 def _wait(heard: float, n_slots: int, own: float) -> float:
-    """The whole slots (of its nominal slot ``own``) a relay waits beyond its one-slot
-    latency so that each of the frame's ``n_slots`` symbols is decided before it plays it,
-    when the frame it hears has slots of ``heard`` (longer than its own: it would catch up
-    by ``heard - own`` per slot). Whole slots, so that the located slot's last digits do
-    not move the relay's start from one pass to the next."""
-    behind = (n_slots - 1) * (heard - own)
-    return own * math.ceil(behind / own - 1e-9) if behind > 0 else 0.0
+    """How long a relay waits beyond its one-slot latency so that each of the frame's
+    ``n_slots`` symbols is decided before it plays it, when the frame it hears has slots
+    of ``heard`` and it plays its own of ``own`` (nominal: it does not know its clock's
+    error): it would catch up by ``heard - own`` per slot."""
+    return max(0.0, (n_slots - 1) * (heard - own))
 
 
 def _causality(net: NetworkScene, relay_frames: dict[int, dict[str, Any]],
-               relay_sched: dict[int, StrainSchedule], stream: StrainSchedule) -> list[str]:
-    """A warning per relay that plays a message symbol before the end of the window it
-    decided it from (its own clock runs faster than its wait allows for: :func:`_wait`
-    assumes its nominal slot)."""
+               relay_sched: dict[int, StrainSchedule], stream: StrainSchedule,
+               slack: float) -> list[str]:
+    """A warning per relay that plays a message symbol more than ``slack`` before the end
+    of the window it decided it from (its own clock runs faster than its wait allows
+    for: :func:`_wait` assumes its nominal slot). The slack is the relays' settling
+    tolerance: the start played may come from the pass before the frame reported."""
     out = []
     for r, rec in relay_frames.items():
         frame = rec["frame"]
@@ -638,7 +639,7 @@ def _causality(net: NetworkScene, relay_frames: dict[int, dict[str, Any]],
         starts = played.switch_times[played.n_slots - n:-1]
         j = np.arange(stream.preamble, n)
         early = frame["t0"] + (j + 1) * frame["slot"] - starts[j]
-        if early.size and early.max() > 1e-9:
+        if early.size and early.max() > slack:
             k = int(np.argmax(early))
             out.append(f"relay {net.names[r]} plays symbol {int(j[k]) - stream.preamble} "
                        f"{early[k]:.3g} tau before it has decoded it (its clock runs faster "

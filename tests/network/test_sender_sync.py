@@ -1,0 +1,240 @@
+"""Imperfect held gels in networks: every receiving gel and relay finds the frame from the
+preamble it measures, with no knowledge of the true start offset or clock error.
+
+The located frame start and slot are compared with the truth: the offset and the clock
+error the sender was given (slot (1 + clock_error) (dtau + guard)), or, behind a relay,
+the start and slot the relay actually played.
+
+Tolerances:
+
+- **A receiver that hears the sender** (chain-3 through a passive gel, each receiver of
+  the star): the two-gel test's (tests/receiver/test_sync_truth.py), t0 within 5e-3 of a
+  slot and the slot within 2.5e-4 of itself. Measured here: t0 0.19-0.25 tau early
+  (7.7e-4 to 9.7e-4 of a slot), the slot within 9.7e-5.
+- **A gel behind a weak link of relay-row** (f0 hearing the sender, f1 hearing h1, rx
+  hearing h2): t0 within 2e-2 of a slot (5 tau) and the slot within 5e-3. Each pair there
+  also hears the other pairs, which play other symbols at the same time, through links
+  of Q = 0.003; the preamble then fits about 2-3 times worse (rms phase residual
+  0.010-0.017 cycles against 0.005). Measured over five relay-row runs (the sender 60
+  tau late, clocks of -3 %, 0 and +3 %, relays' clocks of 0 and +-2 %): t0 within 1.2e-2
+  of a slot (3.0 tau), the slot within 2.3e-3. The receiver leaves out the first period
+  of every window (about 45 tau, 18 % of a slot), so a frame 5 tau off moves no
+  decision.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from hgchan.errors import InputError
+from hgchan.network import load_network, network_from_dict
+from hgchan.network.link import START_TOL, _wait, send_network
+from hgchan.protocols import load_protocol
+
+TERNARY = load_protocol("paper-ternary")
+SLOT = TERNARY.dtau + TERNARY.guard
+
+
+def _with_gels(net, **per_gel):
+    """``net`` with fields set in the [[gels]] tables of the named gels."""
+    data = net.to_dict()
+    for g in data["gels"]:
+        g.update(per_gel.get(g["name"], {}))
+    return network_from_dict(data)
+
+
+@pytest.mark.parametrize("scene, offset, clock", [
+    ("chain-3", 40.0, 0.03), ("chain-3", 113.0, -0.03), ("star-1-4", 70.0, -0.03)])
+def test_located_frame_matches_the_true_offset_and_clock(scene, offset, clock):
+    net = load_network(scene).replace(start_offset=offset, clock_error=clock)
+    tx = send_network("PRR", net, TERNARY)
+    assert tx.sync == "preamble" and not tx.warnings
+    slot = (1 + clock) * SLOT
+    assert len(tx.links) == len(net.receivers)
+    for link in tx.links:
+        assert link.decoded_text == "PRR", link.name
+        assert abs(link.frame.t0 - offset) <= 5e-3 * slot, (link.name, link.frame)
+        assert abs(link.frame.slot / slot - 1) <= 2.5e-4, (link.name, link.frame)
+        record = link.to_dict()["sync"]  # what the decode table and --json report
+        assert record["t0"] == link.frame.t0 and record["slot"] == link.frame.slot
+        assert record["source_t0"] == pytest.approx(offset)
+        assert record["source_slot"] == pytest.approx(slot)
+
+
+def test_the_nominal_windows_are_fooled_by_the_same_offset_and_clock():
+    # the control: with sync = known the receiver decodes the ideal clock's windows,
+    # which drift off the slots played; the preamble search above does the work
+    net = load_network("chain-3").replace(start_offset=40.0, clock_error=0.03)
+    tx = send_network("PRR", net, TERNARY, sync="known")
+    assert tx.links[0].frame is None and tx.links[0].symbol_errors > 0
+
+
+def test_a_relay_chain_with_an_offset_decodes_at_the_end():
+    """relay-row, the sender 60 tau late: each relay finds the frame at the gel it listens
+    to and plays one located slot later; the end receiver finds the last relay's frame,
+    two slots and the offset after t = 0, and decodes PRR."""
+    net = load_network("relay-row").replace(start_offset=60.0)
+    tx = send_network("PRR", net, TERNARY)
+    assert tx.sync == "preamble" and tx.relay_settled and not tx.warnings
+    rx = tx.links[-1]
+    assert rx.name == "rx" and rx.decoded_text == "PRR"
+    h1, h2 = net.index("h1"), net.index("h2")
+    starts = {r: tx.relay_frames[r]["start"] for r in (h1, h2)}
+    truth = {"f0": (60.0, SLOT),  # what each listening gel should find
+             "f1": (starts[h1], SLOT), "rx": (starts[h2], SLOT)}
+    located = {tx.relay_frames[h1]["upstream"]: tx.relay_frames[h1]["frame"],
+               tx.relay_frames[h2]["upstream"]: tx.relay_frames[h2]["frame"],
+               "rx": rx.to_dict()["sync"]}
+    for gel, (t0, slot) in truth.items():
+        assert abs(located[gel]["t0"] - t0) <= 2e-2 * slot, (gel, located[gel])
+        assert abs(located[gel]["slot"] / slot - 1) <= 5e-3, (gel, located[gel])
+    # the latency carries: each relay starts one located slot after the frame it heard,
+    # plus its causal wait; the start played may be the pass before's (START_TOL)
+    n = tx.nominal[h1].n_slots
+    for r, gel in ((h1, "f0"), (h2, "f1")):
+        f = located[gel]
+        late = starts[r] - (f["t0"] + f["slot"])
+        assert -START_TOL * SLOT <= late <= START_TOL * SLOT + _wait(f["slot"], n, SLOT)
+    assert rx.frame.t0 >= 60.0 + 2 * SLOT - 2e-2 * SLOT
+    # each relay played on its own (ideal) clock from where it started
+    for r in (h1, h2):
+        sched = tx.schedules[r]
+        n = tx.nominal[r].n_slots
+        np.testing.assert_allclose(np.diff(sched.switch_times[-n - 1:]), SLOT)
+        assert sched.switch_times[-n - 1] == pytest.approx(starts[r])
+
+
+def test_relays_play_on_their_own_clocks():
+    """The sender 3 % slow, h1 2 % slow and h2 1 % slow with 10 tau of its own offset
+    (fields of their [[gels]] tables): each relay's slots are its own clock's, the gel
+    behind it finds that slot, and PRR reaches the end; each relay waits long enough to
+    decide every symbol before it plays it (no causality warning)."""
+    net = _with_gels(load_network("relay-row").replace(start_offset=60.0, clock_error=0.03),
+                     h1={"clock_error": 0.02}, h2={"clock_error": 0.01, "start_offset": 10.0})
+    assert net.timing(net.index("h1"))["clock_error"] == 0.02
+    assert net.timing(net.index("rx")) == net.timing(net.index("f0"))  # free: none of its own
+    tx = send_network("PRR", net, TERNARY)
+    assert tx.links[-1].decoded_text == "PRR" and not tx.warnings, tx.warnings
+    for name, clock in (("h1", 0.02), ("h2", 0.01)):
+        r = net.index(name)
+        n = tx.nominal[r].n_slots
+        np.testing.assert_allclose(np.diff(tx.schedules[r].switch_times[-n - 1:]),
+                                   (1 + clock) * SLOT)
+    f1 = tx.relay_frames[net.index("h2")]["frame"]  # f1 hears h1's clock
+    assert abs(f1["slot"] / (1.02 * SLOT) - 1) <= 5e-3
+    assert abs(tx.links[-1].frame.slot / (1.01 * SLOT) - 1) <= 5e-3
+
+
+def test_a_relay_whose_clock_runs_fast_is_reported_not_causal():
+    # h1's clock is 3 % fast and it does not know it: it waits for the frame it hears
+    # (the sender's ideal slot) and then overtakes it, playing symbols before it has
+    # decoded them; the run says so instead of passing off a relay that sees the future
+    net = _with_gels(load_network("relay-row").replace(start_offset=60.0),
+                     h1={"clock_error": -0.03})
+    tx = send_network("PRR", net, TERNARY)
+    assert any("relay h1" in w and "not causal" in w for w in tx.warnings), tx.warnings
+
+
+def test_relay_errors_carry_to_the_end_under_preamble_sync():
+    """f0 no longer hears the sender (Q = 1e-4): h1 finds no frame there and forwards
+    erasures (sent as symbol 0). h2 synchronises on h1's preamble and forwards what h1
+    played, and the end receiver gets the relays' symbols, not the sender's."""
+    net = load_network("relay-row").replace(start_offset=60.0)
+    data = net.to_dict()
+    for e in data["edges"]:
+        if {e["a"], e["b"]} == {"tx", "f0"}:
+            e["Q"] = 1e-4
+    net = network_from_dict(data)
+    tx = send_network("PRR", net, TERNARY)
+    h1, h2 = net.index("h1"), net.index("h2")
+    assert tx.relay_frames[h1]["frame"]["failed"]
+    assert any(w.startswith("relay h1: sync failed") for w in tx.warnings)
+    assert not tx.relay_frames[h2]["frame"]["failed"]
+    rx = tx.links[-1]
+    forwarded = [tx.nominal[r].message_symbols for r in (h1, h2)]
+    np.testing.assert_array_equal(forwarded[0], forwarded[1])
+    np.testing.assert_array_equal(rx.decoded, forwarded[1])
+    assert rx.symbol_errors > 0
+
+
+def test_strain_jitter_is_played_and_seeded():
+    net = load_network("chain-3").replace(strain_jitter=0.01)
+    tx = send_network("PRR", net, TERNARY)
+    assert tx.sync == "known"  # jitter moves no slot boundary
+    played, nominal = tx.schedules[0], tx.nominal[0]
+    np.testing.assert_array_equal(played.switch_times, nominal.switch_times)
+    diff = played.levels - nominal.levels
+    # every slot jittered (a level 0 pushed below 0 is clipped to 0)
+    assert np.all((diff != 0) | (played.levels == 0)) and np.max(np.abs(diff)) < 5 * 0.01
+    again = send_network("PRR", net, TERNARY)
+    np.testing.assert_array_equal(again.schedules[0].levels, played.levels)
+    assert tx.links[0].decoded_text == "PRR"
+    # several senders may jitter (only their timing is refused)
+    assert load_network("two-senders").replace(strain_jitter=0.01).timing(0)[
+        "strain_jitter"] == 0.01
+
+
+GOOD = ('Q = 40.0\ntopology = "row"\n[[gels]]\nname = "a"\nrole = "sender"\nposition = 0.0\n'
+        '{a}[[gels]]\nname = "b"\nrole = "receiver"\nposition = 26.0\n{b}')
+
+
+@pytest.mark.parametrize("args, field, words", [
+    (["--set", "clock_error=0.6"], "clock_error", "less than 0.1"),
+    (["--set", "clock_error=-0.5"], "clock_error", "greater than -0.1"),
+    (["--set", "start_offset=-5"], "start_offset", "greater than or equal to 0"),
+    (["--set", "strain_jitter=0.2"], "strain_jitter", "0.1"),
+    (["--set", "start_offset=2300"], "start_offset", "preamble search"),
+    (["--scene", "two-senders", "--protocol", "binary", "--set", "start_offset=10"],
+     "start_offset", "several senders"),
+    (["--sync", "telepathy"], "sync", "must be one of"),
+    (["--scene", "two-senders", "--protocol", "binary", "--sync", "preamble"], "sync",
+     "one sender"),
+    (["--file", "clock_error = 0.6\n", ""], "gels[0].clock_error", "less than 0.1"),
+    (["--file", "clock_error = 0.05\nclock_drift = 0.06\n", ""], "gels[0].clock_drift",
+     "(-0.1, 0.1)"),
+    (["--file", "", "start_offset = 3.0\n"], "gels[1].start_offset", "held gel"),
+])
+def test_bad_sender_values_exit_2_naming_the_field(tmp_path, args, field, words):
+    from typer.testing import CliRunner
+
+    from hgchan.cli import app
+
+    if args[0] == "--file":
+        path = tmp_path / "net.toml"
+        path.write_text(GOOD.format(a=args[1], b=args[2]))
+        args = ["--scene", str(path)]
+    elif "--scene" not in args:
+        args = ["--scene", "chain-3", *args]
+    res = CliRunner().invoke(app, ["network", "send", "PRR", *args])
+    assert res.exit_code == 2, res.output
+    assert "Traceback" not in res.output
+    line = next(x for x in res.output.splitlines() if field in x)
+    assert line.startswith("error:") and words in line, res.output
+
+
+def test_the_json_reports_the_frames():
+    from typer.testing import CliRunner
+
+    from hgchan.cli import app
+
+    res = CliRunner().invoke(app, ["network", "send", "PRR", "--scene", "chain-3", "--set",
+                                   "start_offset=40", "--set", "clock_error=0.03", "--json"])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    assert data["sync"] == "preamble"
+    sync = data["links"][0]["sync"]
+    assert abs(sync["t0"] - 40.0) < 5e-3 * 257.5 and sync["failed"] is None
+    assert data["links"][0]["decoded_text"] == "PRR"
+
+
+def test_network_scene_checks_name_the_gel_field():
+    net = load_network("chain-3")
+    with pytest.raises(InputError) as info:
+        _with_gels(net, g2={"clock_error": 0.01})
+    assert info.value.field == "gels[1].clock_error"
+    with pytest.raises(InputError) as info:
+        _with_gels(net, tx={"clock_error": 0.6})
+    assert info.value.field == "gels[0].clock_error"
