@@ -118,7 +118,7 @@ def send(
 
     Prints one decode table per receiving gel, a verdict per link (hops from the sender, symbol errors) and the locking table (period of every gel, ratio to the sender's, phase lag, cluster, order parameter). [bold]--plot[/bold] draws the gel widths along the network over time (a kymograph) and every gel's period over time. Exit 0 even when symbols are decoded wrong; 2 on bad input; 3 on a numerical failure.
 
-    Imperfect held gels: [bold]--set start_offset=40 --set clock_error=0.03[/bold] (also clock_drift, strain_jitter) sets the senders' timing; a [[gels]] table may give any held gel (sender or relay) its own. With a start offset or a clock error every receiving gel and relay synchronises on the preamble (each decode table's title gives the located t0 and slot), and a relay plays one located slot later on its own clock. One sender only.
+    Imperfect held gels: [bold]--set start_offset=40 --set clock_error=0.03[/bold] (also clock_drift, strain_jitter) sets the senders' timing; the scene file's table of a held gel (sender or relay) may give it its own. With a start offset or a clock error every receiving gel and relay synchronises on the preamble (each decode table's title gives the located t0 and slot), and a relay plays one located slot later on its own clock. One sender only.
     """
     from hgchan.decoder import check_decoder_name
     from hgchan.network.link import send_network
