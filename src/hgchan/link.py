@@ -174,9 +174,9 @@ def observe_width(t: np.ndarray, w: np.ndarray, noise: float, seed: int,
                   measurement_noise=noise, width_quantum=quantum, seed=seed).observe(t, w)
 
 
-def _synchronised_windows(observed: tuple[np.ndarray, np.ndarray],
-                          schedule: StrainSchedule, preamble: list[int],
-                          protocol: Protocol) -> tuple[np.ndarray, Any]:
+def synchronised_windows(observed: tuple[np.ndarray, np.ndarray],
+                         schedule: StrainSchedule, preamble: list[int],
+                         protocol: Protocol) -> tuple[np.ndarray, Any]:
     """The receiver's windows from the frame start and clock found in the preamble
     (:func:`hgchan.receiver.sync.locate_frame`: from the preamble's crossings alone, not
     from the record's end), and the located frame. Raises ``SyncError`` when the preamble
@@ -428,7 +428,7 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
         from hgchan.receiver.sync import SyncError
 
         try:
-            windows, frame = _synchronised_windows(observed, schedule, preamble, protocol)
+            windows, frame = synchronised_windows(observed, schedule, preamble, protocol)
         except SyncError as err:  # no frame: nothing is decoded, and it says so
             frame, sync_failed = err.frame, str(err)
     periods = rx.receive(*observed, windows)

@@ -343,7 +343,7 @@ def receive_gel(trace: ChannelTrace, gel: int, schedule: StrainSchedule,
     nominal ``schedule`` less the ``lead`` idle slots of a relay's. ``"preamble"``: the
     windows of the frame located from the preamble's crossings (``schedule`` gives only
     the preamble and the number of slots; the two-gel link's
-    ``hgchan.link._synchronised_windows``, the search of :mod:`hgchan.receiver.sync`)."""
+    ``hgchan.link.synchronised_windows``, the search of :mod:`hgchan.receiver.sync`)."""
     from hgchan.decoder import ERASURE, DecodedSymbols
     from hgchan.receiver import make_receiver
     from hgchan.receiver.sensor import Sensor
@@ -353,11 +353,11 @@ def receive_gel(trace: ChannelTrace, gel: int, schedule: StrainSchedule,
     windows = schedule.windows()[lead:]
     frame, failed = None, ""
     if sync == "preamble":
-        from hgchan.link import _synchronised_windows
+        from hgchan.link import synchronised_windows
         from hgchan.receiver.sync import SyncError
 
         try:
-            windows, frame = _synchronised_windows(
+            windows, frame = synchronised_windows(
                 observed, schedule, [int(b) for b in schedule.symbols[:schedule.preamble]],
                 protocol)
         except SyncError as err:  # no frame: every symbol erased, and it says so
