@@ -23,6 +23,7 @@ import pytest
 from typer.testing import CliRunner
 
 from hgchan.analysis import sweep as sweep_mod
+from hgchan.analysis.sweep import executors  # where the executors look run_cell up
 from hgchan.analysis.store import ResultStore
 from hgchan.analysis.sweep import (DEFAULT_GRID, SweepSettings, cell_rng, cell_tasks,
                                    parse_grid, run_cell, run_key, run_sweep)
@@ -196,14 +197,14 @@ def test_failed_cell_is_recorded_and_retried(tmp_path, monkeypatch):
             raise RuntimeError("boom")
         return real(task)
 
-    monkeypatch.setattr(sweep_mod, "run_cell", flaky)
+    monkeypatch.setattr(executors, "run_cell", flaky)
     axes = parse_grid(TINY)
     with ResultStore(tmp_path / "r.sqlite") as store:
         first = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS)
         assert first.computed == 3 and [k for k, _ in first.failed] == [bad_key]
         assert "boom" in store.failures(first.run_key)[0]["error"]
         kept = table(store, first.run_key)
-        monkeypatch.setattr(sweep_mod, "run_cell", real)
+        monkeypatch.setattr(executors, "run_cell", real)
         second = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS)
         assert (second.skipped, second.computed, second.failed) == (3, 1, [])
         assert second.computed_keys == [bad_key]
@@ -355,7 +356,7 @@ def test_processes_and_dask_give_the_serial_table(tmp_path):
 
 def test_unreachable_scheduler_is_an_input_error(tmp_path, monkeypatch):
     pytest.importorskip("distributed")
-    monkeypatch.setattr(sweep_mod, "DASK_CONNECT_TIMEOUT", "1s")
+    monkeypatch.setattr(executors, "DASK_CONNECT_TIMEOUT", "1s")
     with ResultStore(tmp_path / "x.sqlite") as store, pytest.raises(InputError,
                                                                      match="scheduler"):
         run_sweep(store, SCENE, PROTOCOL, parse_grid(["dtau=60"]), SETTINGS,

@@ -27,6 +27,7 @@ import numpy as np
 import pytest
 
 from hgchan.analysis import sweep as sweep_mod
+from hgchan.analysis.sweep import executors  # where the executors look run_cell up
 from hgchan.analysis.statistics import SymbolTally
 from hgchan.analysis.store import ResultStore
 from hgchan.analysis.sweep import (SweepSettings, cell_tasks, chunk_rng, parse_grid,
@@ -143,7 +144,7 @@ def test_interrupted_sweep_resumes_without_recomputing_stored_chunks(tmp_path, m
         ran.append(task.chunk)
         return real(task)
 
-    monkeypatch.setattr(sweep_mod, "run_cell", counting)
+    monkeypatch.setattr(executors, "run_cell", counting)
 
     def stop_after_two(task, result):
         if len(ran) == 2:
@@ -173,7 +174,7 @@ def test_a_failing_chunk_fails_its_cell_and_the_rerun_computes_only_it(tmp_path,
             raise RuntimeError("boom")
         return real(task)
 
-    monkeypatch.setattr(sweep_mod, "run_cell", flaky)
+    monkeypatch.setattr(executors, "run_cell", flaky)
     with ResultStore(tmp_path / "r.sqlite") as store:
         first = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS)
         assert (first.computed, first.skipped) == (0, 0)
@@ -182,7 +183,7 @@ def test_a_failing_chunk_fails_its_cell_and_the_rerun_computes_only_it(tmp_path,
         assert ran == [0, 1, 2]                 # no chunk after a failed one is started
         assert store._conn.execute("SELECT COUNT(*) FROM claims").fetchone()[0] == 0
         ran.clear()
-        monkeypatch.setattr(sweep_mod, "run_cell", lambda t: ran.append(t.chunk) or real(t))
+        monkeypatch.setattr(executors, "run_cell", lambda t: ran.append(t.chunk) or real(t))
         second = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS)
         assert ran == [2, 3] and (second.computed, second.failed) == (1, [])
         assert second.total == second.computed + second.skipped + len(second.failed)

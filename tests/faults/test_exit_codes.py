@@ -110,7 +110,9 @@ def _patched_cli(setup: str, *args: str) -> list[str]:
 
 @pytest.mark.parametrize("workers", ["1", "2"])
 def test_sweep_with_a_failed_cell_exits_3(hgchan, tmp_path, workers):
-    (tmp_path / "faulty_cells.py").write_text(FAULTY_CELLS + "\nsweep.run_cell = run_cell\n")
+    # installed where the executors look run_cell up (in the worker processes too)
+    install = "\nfrom hgchan.analysis.sweep import executors\nexecutors.run_cell = run_cell\n"
+    (tmp_path / "faulty_cells.py").write_text(FAULTY_CELLS + install)
     db = tmp_path / "f.sqlite"
     setup = f"import sys\nsys.path.insert(0, {str(tmp_path)!r})\nimport faulty_cells\n"
     proc = subprocess.run(

@@ -15,6 +15,7 @@ import pytest
 from _faults import FAULTY_CELLS  # tests/helpers/_faults.py
 
 from hgchan.analysis import sweep as sweep_mod
+from hgchan.analysis.sweep import executors  # where the executors look run_cell up
 from hgchan.analysis.store import ResultStore
 from hgchan.analysis.sweep import (MAX_GRID_CELLS, SweepSettings, cell_rng, cell_tasks,
                                    parse_grid, run_sweep)
@@ -46,7 +47,7 @@ def test_a_failing_cell_does_not_stop_a_pool_sweep(tmp_path, monkeypatch, worker
     monkeypatch.syspath_prepend(str(tmp_path))
     import faulty_cells
 
-    monkeypatch.setattr(sweep_mod, "run_cell", faulty_cells.run_cell)
+    monkeypatch.setattr(executors, "run_cell", faulty_cells.run_cell)
     axes = parse_grid(["Q=10,20,40", "dtau=120"])
     with ResultStore(tmp_path / "f.sqlite") as store:
         summary = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS, workers=workers)

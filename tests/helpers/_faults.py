@@ -2,7 +2,8 @@
 
 #: source of a module ``faulty_cells``: a ``run_cell`` that fails on Q = 20 with a real
 #: NumericalError (a spawned worker imports this module by name, as it imports hgchan's own
-#: run_cell). Installing it (``sweep.run_cell = run_cell``) is left to the test.
+#: run_cell). Installing it where the executors look it up
+#: (``hgchan.analysis.sweep.executors.run_cell``) is left to the test.
 FAULTY_CELLS = '''\
 """run_cell that fails on Q = 20 with a real NumericalError."""
 from hgchan.analysis import sweep
