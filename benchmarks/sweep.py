@@ -6,7 +6,7 @@
 Every figure is measured in the same run as its baselines, at scene ``paper-send-signal``,
 protocol ``paper-ternary``, formula decoder, Q = 40, dtau = 250, messages of 50 symbols:
 
-1. *margin tolerance*: :func:`hgchan.channel.batch.margin_tolerance` (the loosest rtol
+1. *margin tolerance*: :func:`hgchan.fastlink.batch.margin_tolerance` (the loosest rtol
    whose window periods stay within a tenth of the smallest period-to-boundary distance).
 2. At that rtol and at rtol 1e-5, one cell (:func:`~hgchan.analysis.sweep.run_cell`):
    the *batch path* (``batched=True``: one compiled call per 5000 symbols), the
@@ -161,7 +161,7 @@ def ser_point(symbols: int, rtol: float, folder: Path, how: str) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from hgchan.channel.batch import margin_tolerance
+    from hgchan.fastlink.batch import margin_tolerance
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument("--quick", action="store_true",

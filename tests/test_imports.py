@@ -22,7 +22,8 @@ LAYERS: list[list[str]] = [
      "hgchan.messages", "hgchan.encoding", "hgchan.transmitter", "hgchan.network.scene",
      "hgchan.network.formula", "hgchan.network"],
     ["hgchan.channel", "hgchan.budget", "hgchan.receiver", "hgchan.decoder"],
-    ["hgchan.link", "hgchan.network.link", "hgchan.network.diagnostics"],
+    # the link, message by message and compiled (many messages in one call)
+    ["hgchan.link", "hgchan.fastlink", "hgchan.network.link", "hgchan.network.diagnostics"],
     ["hgchan.analysis", "hgchan.network.sweep"],
     ["hgchan.plotting"],
     ["hgchan.api", "hgchan.cli", "hgchan._start", "hgchan.__main__"],
@@ -100,8 +101,18 @@ def test_the_checker_sees_an_upward_import(tmp_path):
     assert found == ["hgchan.plotting.sweep", "hgchan.link"]
     assert all(layer(t) > layer("hgchan.scenes") for t in found)
     assert layer("hgchan.cli.send") > layer("hgchan.plotting.sweep") > layer(
-        "hgchan.analysis.sweep") > layer("hgchan.link") > layer("hgchan.channel.reduced") \
+        "hgchan.analysis.sweep.cells") > layer("hgchan.link") > layer("hgchan.channel.reduced") \
         > layer("hgchan.scenes") > layer("hgchan.errors")
+    # the compiled link sits with the link: above the stages it compiles, below analysis
+    assert layer("hgchan.fastlink._batch") == layer("hgchan.fastlink.batch") == layer(
+        "hgchan.link")
+    assert layer("hgchan.analysis.sweep") > layer("hgchan.fastlink.batch") > layer(
+        "hgchan.channel.kernels") == layer("hgchan.receiver") == layer("hgchan.decoder")
+    kernel = tmp_path / "hgchan" / "channel" / "_kernel.py"
+    kernel.parent.mkdir()
+    kernel.write_text("from hgchan.fastlink.batch import send_batch\n")
+    assert [t for _, t in imports(kernel, tmp_path)] == ["hgchan.fastlink.batch"]
+    assert layer("hgchan.fastlink.batch") > layer("hgchan.channel._kernel")
 
 
 def test_imports_run_one_way():

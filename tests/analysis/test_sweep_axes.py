@@ -29,7 +29,7 @@ from hgchan.analysis import sweep as sweep_mod
 from hgchan.analysis.store import ResultStore
 from hgchan.analysis.sweep import (SweepSettings, cell_tasks, parse_grid, run_cell,
                                    run_key, run_sweep)
-from hgchan.channel.batch import batch_unsupported
+from hgchan.fastlink.batch import batch_unsupported
 from hgchan.errors import InputError
 from hgchan.link import send_symbols
 from hgchan.protocols import load_protocol

@@ -12,7 +12,7 @@ What is checked, and against what:
   eye points are the differences of successive receiver crossings, placed in their slot
   by a plain loop over the slot edges;
 - the decisions and window periods also equal those of the compiled batch path
-  (:func:`hgchan.channel.batch.send_batch` with ``keep=True``) on the same messages:
+  (:func:`hgchan.fastlink.batch.send_batch` with ``keep=True``) on the same messages:
   two independent implementations of the receiver agree;
 - the sample is the same for ``-j 1`` and ``-j 2``, and for a chunked cell it comes from
   chunk 0; the counts of a cell do not depend on whether a sample is kept;
@@ -111,7 +111,7 @@ def test_stored_sample_is_the_first_messages_through_send_symbols(tmp_path):
             np.testing.assert_allclose(a, b, rtol=1e-12, err_msg=k)
         erased += sum(v is None for v in got["strain"])
         # the compiled batch path decides the same windows with the same periods
-        from hgchan.channel.batch import batch_plan, send_batch
+        from hgchan.fastlink.batch import batch_plan, send_batch
 
         plan = batch_plan(SCENE, protocol, "formula", rtol=SETTINGS.rtol,
                           atol=SETTINGS.rtol * 1e-3)

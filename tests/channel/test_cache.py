@@ -77,24 +77,39 @@ def test_numba_alone_would_run_the_stale_code(tmp_path):
 
 
 def test_every_kernel_entry_point_carries_the_digest_of_all_kernel_sources():
-    from hgchan.channel import _batch, _full_kernel, _linalg, _reduced_kernel, _rodas
+    from hgchan.channel import _full_kernel, _linalg, _reduced_kernel, _rodas
+    from hgchan.fastlink import _batch  # outside the package, the core called from it
 
     digest = _cache.sources_digest()
     for fn in (_reduced_kernel.advance, _full_kernel.advance, _batch.run_messages,
-               _linalg.lu_factor, _rodas.reject_factor, _reduced_kernel.rhs_pure):
+               _batch._tally, _linalg.lu_factor, _rodas.reject_factor,
+               _reduced_kernel.rhs_pure):
         assert fn._cache._cache_file._source_stamp[-1] == digest, fn
     names = {p.name for p in _cache.KERNEL_SOURCES}
-    assert {"_rodas.py", "_linalg.py", "_borrow.py", "_reduced_kernel.py", "_batch.py",
+    assert {"_rodas.py", "_linalg.py", "_borrow.py", "_reduced_kernel.py",
             "kinetics.py"} <= names
 
 
+def _compiled(path: Path) -> bool:
+    text = path.read_text()
+    return "@njit" in text or "@intrinsic" in text
+
+
 def test_every_module_with_compiled_code_is_in_the_digest():
-    """A new kernel module must join ``KERNEL_SOURCES`` (``_pde_model`` is Python around
-    the full kernel: its one compiled helper calls nothing of another file)."""
-    for path in Path(_cache.__file__).parent.glob("_*.py"):
-        text = path.read_text()
-        if ("@njit" in text or "@intrinsic" in text) and path.name != "_pde_model.py":
+    """A new kernel module of the channel must join ``KERNEL_SOURCES`` (``_pde_model`` is
+    Python around the full kernel: its one compiled helper calls nothing of another file);
+    a compiled module elsewhere in hgchan that calls the channel's core (through
+    :mod:`hgchan.channel.kernels`) must stamp its dispatchers with the digest."""
+    here = Path(_cache.__file__).parent
+    for path in here.glob("_*.py"):
+        if _compiled(path) and path.name != "_pde_model.py":
             assert path in _cache.KERNEL_SOURCES, path.name
+    outside = [p for p in here.parent.rglob("*.py") if here not in p.parents and _compiled(p)]
+    assert outside, "expected compiled modules outside the channel (hgchan.fastlink)"
+    for path in outside:
+        text = path.read_text()
+        if "hgchan.channel.kernels" in text:
+            assert "stamp_cached(globals())" in text, path
 
 
 # a cached function whose source changes, and a process killed between the two file writes

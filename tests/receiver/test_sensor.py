@@ -163,7 +163,7 @@ def test_frame_interval_at_least_dtau_is_refused():
 
 
 def test_batch_path_refuses_every_observation_model():
-    from hgchan.channel.batch import batch_unsupported
+    from hgchan.fastlink.batch import batch_unsupported
     from hgchan.protocols import load_protocol
     from hgchan.scenes import load_scene
 

@@ -3,13 +3,15 @@
 numba keys a cached function on the modification time and size of the one file that
 defines it. A compiled function contains the code of everything it calls, though, so
 after an edit of :mod:`~hgchan.channel._rodas` (or :mod:`~hgchan.channel._linalg`, ...) the
-cached batch kernel of :mod:`~hgchan.channel._batch` still ran the old integrator: measured
+cached batch kernel (now :mod:`hgchan.fastlink._batch`) still ran the old integrator: measured
 in December 2026, 700 us per symbol instead of 176 after the core had been made faster,
 with no message. Wrong code would have run just as quietly.
 
 :func:`stamp_cached` adds a digest of all the kernel sources to the freshness stamp of every
 cached dispatcher of a module, so that an edit of any kernel file recompiles every kernel
-on first use. Each kernel module calls it at its end. The stamp is numba's own
+on first use. Each kernel module calls it at its end, and so does a kernel module outside
+this package whose compiled code calls the core (:mod:`hgchan.channel.kernels`); numba's
+own stamp covers such a module's own file. The stamp is numba's own
 (``IndexDataCacheFile._source_stamp``, compared with the one stored in the index file); if
 a numba version lacks it, the call does nothing and numba's own rule applies.
 
@@ -34,12 +36,12 @@ from pathlib import Path
 from typing import Any, Iterable
 
 #: the files whose code the compiled kernels contain: the core, its tableau, borrowing and
-#: linear algebra, the two models, the batch kernel and the rate laws they wrap
+#: linear algebra, the models and the rate laws they wrap
 #: (``_pde_model`` holds only Python around the full kernel, and numba's own stamp covers
 #: its one compiled helper)
 _HERE = Path(__file__).parent
 KERNEL_SOURCES = tuple(_HERE / f"{name}.py" for name in (
-    "_batch", "_borrow", "_full_kernel", "_full_row_kernel", "_linalg", "_network_kernel",
+    "_borrow", "_full_kernel", "_full_row_kernel", "_linalg", "_network_kernel",
     "_reduced_kernel",
     "_rodas",
     "_rodas4")) + (_HERE.parent / "physics" / "kinetics.py",)

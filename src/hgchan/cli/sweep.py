@@ -155,7 +155,7 @@ def sweep(
         warn([capped])
     chosen = None
     if margin_rtol:
-        from hgchan.channel.batch import margin_tolerance
+        from hgchan.fastlink.batch import margin_tolerance
 
         chosen = margin_tolerance(sc, pr, decoder)
         if isinstance(chosen, str):

@@ -5,7 +5,7 @@ Each cell sends random symbol streams through :func:`hgchan.link.send_symbols` (
 pipeline, nothing re-implemented here) in messages of ``batch`` symbols until the
 :class:`~hgchan.analysis.statistics.StoppingRule` says stop, and tallies a
 :class:`~hgchan.analysis.sweep.tallies.CellTally`. A cell the batch path can send
-(:mod:`hgchan.channel.batch`) goes through it, drawing the same random numbers in the same
+(:mod:`hgchan.fastlink.batch`) goes through it, drawing the same random numbers in the same
 order, :data:`CALL_SYMBOLS` symbols per compiled call at most.
 
 Noise: where a cell's scene has ``measurement_noise > 0``, every message gets fresh noise
@@ -155,9 +155,9 @@ SENDER_FIELDS = ("start_offset", "clock_error", "clock_drift", "strain_jitter")
 
 
 def _batch_plan(task: CellTask, scene: Scene, protocol: Protocol, labels: Any) -> Any:
-    """The batch path's plan of a cell (:func:`hgchan.channel.batch.batch_plan`), or the
+    """The batch path's plan of a cell (:func:`hgchan.fastlink.batch.batch_plan`), or the
     reason the cell takes the per-message path (cached per process and cell setting)."""
-    from hgchan.channel.batch import batch_plan
+    from hgchan.fastlink.batch import batch_plan
 
     st = task.settings
     if not st.batched:
@@ -183,7 +183,7 @@ def _run_batched(plan: Any, task: CellTask, rule: Any, tally: Any,
     A message the batch path hands back (its receiver gel slides) goes through
     :func:`hgchan.link.send_symbols`. The first tallied messages also go through
     :func:`~hgchan.link.send_symbols` into ``sample`` (:class:`CellSample`)."""
-    from hgchan.channel.batch import send_batch
+    from hgchan.fastlink.batch import send_batch
     from hgchan.link import send_symbols
 
     st = task.settings
@@ -231,7 +231,7 @@ def _run_batched(plan: Any, task: CellTask, rule: Any, tally: Any,
 
 
 def _merge(tally: Any, res: Any, messages: Sequence[np.ndarray] = ()) -> None:
-    """Add a :class:`~hgchan.channel.batch.BatchResult` (the same sums) to a tally, and
+    """Add a :class:`~hgchan.fastlink.batch.BatchResult` (the same sums) to a tally, and
     the window periods it kept of the tallied ``messages`` to its soft histogram (no
     flags: the batch path keeps no window status)."""
     tally.add_partial({"confusion": res.confusion,

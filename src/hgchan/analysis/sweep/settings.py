@@ -9,7 +9,7 @@ the cell key but not of its seed (the seed's ``cell_key``,
 alone, :attr:`~hgchan.analysis.sweep.tasks.CellTask.rng_key`): every receiver decodes the
 same messages, and a ``zero-crossing`` cell has the counts of the grid without the axis. A
 cell the batch path cannot send (another receiver, ``sync = "preamble"``:
-:func:`hgchan.channel.batch.batch_unsupported`) goes through
+:func:`hgchan.fastlink.batch.batch_unsupported`) goes through
 :func:`hgchan.link.send_symbols` with that receiver and sync.
 """
 
@@ -89,7 +89,7 @@ class SweepSettings:
     sync: str = "known"
     rtol: float = 1e-5
     model: str | None = None
-    #: cells the batch path can send take it (:mod:`hgchan.channel.batch`: same
+    #: cells the batch path can send take it (:mod:`hgchan.fastlink.batch`: same
     #: decisions, the strain statistics within ~1e-6); False: every message through
     #: :func:`hgchan.link.send_symbols`
     batched: bool = True

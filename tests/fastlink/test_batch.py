@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from hgchan.analysis.sweep import SweepSettings, cell_tasks, parse_grid, run_cell
-from hgchan.channel.batch import batch_plan, batch_unsupported, send_batch
+from hgchan.fastlink.batch import batch_plan, batch_unsupported, send_batch
 from hgchan.link import send_symbols
 from hgchan.protocols import load_protocol
 from hgchan.scenes import load_scene
@@ -107,7 +107,7 @@ def test_cells_the_batch_path_refuses_say_why(change, decoder, needle):
 
 
 def test_margin_tolerance_gives_the_tight_tolerance_ser_over_a_grid():
-    from hgchan.channel.batch import margin_tolerance
+    from hgchan.fastlink.batch import margin_tolerance
 
     chosen = margin_tolerance(SCENE, TERNARY)
     assert not isinstance(chosen, str)

@@ -3,7 +3,7 @@ r"""Compiled batch path of the reduced channel: many messages, one call, counts 
 :func:`run_messages` sends a batch of independent messages through the whole link in
 compiled code: per message it builds the strain table (one segment per slot), integrates it
 with the integrator core specialised for the reduced model
-(:data:`hgchan.channel._reduced_kernel.advance_noisy` in its variant with the step inlined;
+(``advance_noisy`` of :mod:`hgchan.channel.kernels` in its variant with the step inlined;
 record off: no trace), turns gel 1's events into the zero-crossing receiver's crossings,
 measures the window periods and decides each window, and adds the outcome to the counts.
 Nothing per symbol runs in Python.
@@ -37,11 +37,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from hgchan.channel import _rodas as core
-from hgchan.channel._cache import stamp_cached
-from hgchan.channel._reduced_kernel import advance_noisy
+from hgchan.channel.kernels import core, reduced_kernel, stamp_cached
 
-_advance = advance_noisy.inlined  # the same numbers as advance_noisy, the step inlined
+_advance = reduced_kernel.advance_noisy.inlined  # the same numbers as advance_noisy, the step inlined
 
 # counts[] layout
 K_MESSAGES, K_SYMBOLS, K_ERRORS, K_BIT_ERRORS, K_STRAIN_N, K_PERIOD_N = range(6)
@@ -84,7 +82,7 @@ def run_messages(symbols, starts, seeds, lv_E, lv_lo, lv_hi, slot, guard, settle
     failure (``counts[K_STATUS]``, ``K_FAIL_MSG``, ``K_FAIL_VAR``, ``sums[S_FAIL_T]``).
     Returns the index of the first message not tallied. ``decided`` / ``periods_out`` (the
     per-window decisions and periods, for tests) are filled when they have room. ``ws``: the
-    core's scratch (:func:`hgchan.channel._reduced_kernel.workspace`).
+    core's scratch (``reduced_kernel.workspace`` of :mod:`hgchan.channel.kernels`).
     """
     radix = lv_E.shape[0]
     bits = labels.shape[1]
@@ -256,4 +254,4 @@ def _tally(T, sent, thresholds, direction, order, n_thr, radix, bits, labels, ta
     return m_err, m_bits, m_sn, m_ss, m_sq, m_pn, m_ps
 
 
-stamp_cached(globals())  # recompiled when any kernel source changes (see _cache)
+stamp_cached(globals())  # recompiled when any channel kernel source changes (see kernels)

@@ -1,7 +1,7 @@
 """Batch path of the reduced channel for symbol-error-rate work (Python side).
 
 :func:`batch_plan` checks that a cell can take the compiled path of
-:mod:`hgchan.channel._batch` and tabulates what the kernel needs (strain levels and their
+:mod:`hgchan.fastlink._batch` and tabulates what the kernel needs (strain levels and their
 compressed equilibria, the formula decoder's decision thresholds, the integrator's options);
 :func:`send_batch` sends many messages through it in one call and returns counts only.
 
@@ -64,7 +64,7 @@ class BatchResult:
 
 @dataclass
 class BatchPlan:
-    """What :func:`hgchan.channel._batch.run_messages` needs for one scene and protocol."""
+    """What :func:`hgchan.fastlink._batch.run_messages` needs for one scene and protocol."""
 
     scene: Any
     protocol: Any
@@ -159,7 +159,7 @@ def batch_plan(scene: Scene, protocol: Protocol, decoder: str = "formula", *,
                receiver_options: dict[str, Any] | None = None,
                labels: np.ndarray | None = None, sync: str = "known") -> BatchPlan | str:
     """The plan of the batch path for one cell, or the reason it cannot take it."""
-    from hgchan.channel import _reduced_kernel as k
+    from hgchan.channel.kernels import reduced_kernel as k
     from hgchan.channel.integrator import ChunkedRun
     from hgchan.channel.reduced import ReducedChannel
     from hgchan.numeric import bit_labels
@@ -218,7 +218,8 @@ def send_batch(plan: BatchPlan, messages: Sequence[np.ndarray], seeds: Sequence[
     Raises:
         NumericalError: the integration of a message failed (as the per-message path).
     """
-    from hgchan.channel import _batch, _reduced_kernel
+    from hgchan.channel.kernels import reduced_kernel
+    from hgchan.fastlink import _batch
     from hgchan.channel.integrator import FAILURES, announce_compile
 
     lengths = np.array([len(m) for m in messages], dtype=np.int64)
@@ -243,7 +244,7 @@ def send_batch(plan: BatchPlan, messages: Sequence[np.ndarray], seeds: Sequence[
             a["guard"], a["settle_periods"], a["settle_time"], a["p0"], a["y0"], a["modes0"],
             a["opts"], h0, a["flags"], a["thresholds"], a["direction"], a["order"],
             a["tab_T"], a["tab_E"], a["labels"], int(stop_errors), confusion, counts, sums,
-            decided, periods, _reduced_kernel.workspace(a["y0"].shape[0]))
+            decided, periods, reduced_kernel.workspace(a["y0"].shape[0]))
     announce_compile(_batch.run_messages, call, "the batch kernel")
     nxt = int(_batch.run_messages(*call))
     if counts[_batch.K_STATUS] != 0:
