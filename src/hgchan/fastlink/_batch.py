@@ -70,6 +70,12 @@ def _window_period(cross, m, settle_periods, start, settle_time):
     return np.median(per[:n_settled])
 
 
+# run_messages is one function on purpose: split into njit helpers (the message's strain
+# table, the core's restart, the window decisions, the totals; the tallies in small arrays)
+# it gave the same numbers bit for bit, but on 2026-12-23 (2 shared cores, load 2-4) it
+# compiled ~6 % slower with the helpers compiled apart (12.75 s CPU against 12.0, median of
+# 3 cold compiles each) and ran 2-3 % slower with them inlined (inline="always"), against
+# within 1 % at run time for the former.
 @njit(cache=True)
 def run_messages(symbols, starts, seeds, lv_E, lv_lo, lv_hi, slot, guard, settle_periods,
                  settle_time, p0, y0, modes0, opts, h0, flags, thresholds, direction,
