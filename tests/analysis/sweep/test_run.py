@@ -32,7 +32,7 @@ from hgchan.errors import InputError
 from hgchan.protocols import load_protocol
 from hgchan.scenes import load_scene
 
-SRC = Path(__file__).resolve().parents[2] / "src"
+SRC = Path(__file__).resolve().parents[3] / "src"
 ENV = {**os.environ, "PYTHONPATH": str(SRC)}
 SCENE = load_scene("paper-send-signal")
 PROTOCOL = load_protocol("paper-ternary")
@@ -403,7 +403,7 @@ def test_cli_sweep_export_report(tmp_path):
     assert strong["bit_rate_per_s"] == pytest.approx(strong["bit_rate"] / 2)
     assert 0 <= strong["mutual_information"] <= strong["capacity"] + 1e-9 <= math.log2(4)
     # heatmap, SER vs dtau, rate vs Q; then an eye diagram and decision regions for each
-    # of the 4 cells from its stored sample (tests/analysis/test_sweep_samples.py)
+    # of the 4 cells from its stored sample (tests/analysis/sweep/test_tallies.py)
     names = [Path(p).name for p in report["plots"]]
     assert len([n for n in names if not n.startswith(("eye_", "decisions_"))]) == 3
     assert sorted(n for n in names if n.startswith("eye_")) == sorted(
