@@ -219,7 +219,8 @@ def sweep(grid: Mapping[str, Sequence[Any]], scene: str | Path | Scene = DEFAULT
           receiver: str = "zero-crossing", decoder: str = "formula",
           target_errors: int = 100, max_symbols: int = 10_000, batch: int = 50,
           seed: int = 0, sync: str = "known", rtol: float = 1e-5, workers: int = 1,
-          results: str | Path | None = None, **fields: Any) -> Any:
+          results: str | Path | None = None, flags: str = "status",
+          **fields: Any) -> Any:
     """Symbol error rate over a grid, as a pandas DataFrame: one row per cell, the grid
     axes as columns, then ``ser``, ``ser_low``, ``ser_high`` (the 95 % interval),
     ``errors``, ``symbols``, ``erasures``, ``ber`` and the rest of ``hgchan sweep
@@ -235,6 +236,8 @@ def sweep(grid: Mapping[str, Sequence[Any]], scene: str | Path | Scene = DEFAULT
         results: a SQLite results file to keep (and resume) the cells in; default a
             temporary one, removed afterwards.
         workers: local worker processes (capped by the usable cores).
+        flags: the flag rule of the ``unflagged_errors`` and ``flagged_right`` counts,
+            ``"status"`` or ``"posterior"`` (:meth:`hgchan.link.Transmission.flags`).
         fields: scene or protocol fields held fixed over the grid.
     """
     import tempfile
@@ -252,7 +255,7 @@ def sweep(grid: Mapping[str, Sequence[Any]], scene: str | Path | Scene = DEFAULT
     axes = parse_grid(_grid_items(grid))
     settings = SweepSettings(seed=seed, batch=batch, target_errors=target_errors,
                              max_symbols=max_symbols, decoder=decoder, receiver=receiver,
-                             sync=sync, rtol=rtol)
+                             sync=sync, rtol=rtol, flags=flags)
     tasks = cell_tasks(sc, pr, axes, settings)
     workers, _ = cap_workers(int(workers), "workers")
     with tempfile.TemporaryDirectory(prefix="hgchan-sweep-") as tmp:

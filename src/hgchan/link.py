@@ -69,6 +69,29 @@ class Transmission:
         """Message windows not reported ``"ok"``."""
         return np.array([s != "ok" for s in self.status], dtype=bool)
 
+    def flags(self, rule: str = "status") -> np.ndarray:
+        """The message windows flagged under ``rule``: ``"status"`` (:attr:`flagged`, what
+        ``send`` reports) or ``"posterior"`` (:func:`hgchan.decoder.posterior.posterior_flags`:
+        an erasure, a confidence below ``uncertain_below``, or, for a decoder that decides
+        from the window period, a posterior of the decided level given that period below
+        one half; the posteriors learned from this message's preamble, else by EM on its
+        windows)."""
+        if rule == "status":
+            return self.flagged
+        if rule != "posterior":
+            raise InputError("flags", rule, f"must be one of {', '.join(FLAG_RULES)}")
+        from hgchan.decoder import registered_decoders
+        from hgchan.decoder.posterior import posterior_flags
+
+        pre = self.schedule.preamble
+        confidence = (np.zeros(self.decoded.symbols.size) if self.decoded.confidence is None
+                      else self.decoded.confidence)
+        return posterior_flags(
+            self.decoded, confidence, self.protocol.uncertain_below, self.protocol.radix,
+            from_events=registered_decoders()[self.decoder].decides_from_events,
+            preamble_periods=np.asarray(self.window_periods.periods, dtype=float)[:pre],
+            preamble_symbols=self.schedule.symbols[:pre])
+
     @property
     def symbol_errors(self) -> int:
         return int(np.sum(self.decoded.symbols != self.sent_symbols))
@@ -289,6 +312,8 @@ def _formula_period(scene: Scene, protocol: Protocol, strain: float, model: str)
 
 
 SYNCS = ("known", "preamble")
+#: the flag rules of :meth:`Transmission.flags` (``--flags``)
+FLAG_RULES = ("status", "posterior")
 
 
 def sender_schedule(schedule: StrainSchedule, *, start_offset: float = 0.0,

@@ -45,3 +45,23 @@ def test_clean_channel_at_the_paper_slot_gives_the_full_rate():
         assert math.isclose(r["bits_per_tau"], math.log2(3) / 250.0, rel_tol=1e-12)
         assert math.isclose(r["bits_per_hour"], r["bits_per_tau"] * 60.0, rel_tol=1e-12)
         assert r["unflagged_errors"] == 0
+
+
+def test_a_transmission_flags_as_compare_receivers_counts():
+    """compare_receivers computes the posterior rule's flags on its own (it measures every
+    receiver on one channel output); Transmission.flags("posterior"), which the sweeps
+    use, must give the same counts on the same message (Δτ 60, 5 % noise)."""
+    from hgchan.link import send_symbols
+    from hgchan.protocols import load_protocol
+    from hgchan.scenes import load_scene
+
+    scene = load_scene("paper-send-signal").replace(measurement_noise=0.05)
+    protocol = load_protocol("paper-ternary", {"dtau": 60})
+    (row,) = compare_receivers(scene, protocol, ["crossing-times"], ["formula"], 150, seed=2)
+    symbols = np.random.default_rng(2).integers(0, 3, 150)
+    tx = send_symbols(symbols, scene, protocol, receiver="crossing-times")
+    wrong = tx.decoded.symbols != tx.sent_symbols
+    assert int(wrong.sum()) == row["errors"] > 0
+    assert flag_shares(wrong, tx.flags("posterior")) == row["posterior_flags"]
+    assert flag_shares(wrong, tx.flags("status")) == {
+        k: row[k] for k in row["posterior_flags"]}

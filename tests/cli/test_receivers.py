@@ -89,3 +89,13 @@ def test_compare_receivers_counts_the_flags_against_the_sent_symbols():
     # soft capacity: at most log2(3) bits a symbol, and per tau the same over the slot
     assert 0 < row["soft_capacity"] <= __import__("math").log2(3) + 1e-9
     assert row["soft_bits_per_tau"] == row["soft_capacity"] / 60.0
+
+
+def test_a_bad_flag_rule_is_one_line_exit_2(tmp_path):
+    for args in (["compare-receivers", "-n", "3", "--flags", "bogus"],
+                 ["sweep", "--grid", "dtau=250", "-n", "3", "--flags", "bogus",
+                  "-o", str(tmp_path / "s.sqlite"), "-j", "1"]):
+        res = runner.invoke(app, args)
+        assert res.exit_code == 2, (args, res.output)
+        lines = [ln for ln in res.output.splitlines() if ln.strip()]
+        assert len(lines) == 1 and "flags" in lines[0] and "bogus" in lines[0], res.output

@@ -53,8 +53,7 @@ def flag_shares(wrong: Any, flagged: Any) -> dict[str, Any]:
             "flagged_right_share": right / n_flag if n_flag else None}
 
 
-#: the flag rules of ``--flags``
-FLAG_RULES = ("status", "posterior")
+from hgchan.link import FLAG_RULES  # noqa: E402  (the rules of ``--flags``)
 
 
 def compare_receivers(scene: Any, protocol: Any, receivers: list[str], decoders: list[str],

@@ -499,6 +499,10 @@ SyncOpt = Annotated[str, typer.Option(
     help="known: the receiver knows the frame start and symbol clock; preamble: it finds "
          "them from the preamble's period pattern (needs a preamble of 8+ symbols: "
          "--decoder template or viterbi).")]
+FlagsOpt = Annotated[str, typer.Option(
+    "--flags", metavar="status|posterior",
+    help="Flag rule counted: the window status (default) or the posterior of the decided "
+         "level given the window period (hgchan.decoder.posterior).")]
 ModelOpt = Annotated[Optional[str], typer.Option(
     "--model", metavar="full|reduced",
     help="Run the scene's counterpart on this channel model: the effects the model lacks "

@@ -18,9 +18,9 @@ import typer
 from rich.table import Table
 
 from hgchan.analysis.receivers import FLAG_RULES, T_REACT_SECONDS, compare_receivers
-from hgchan.cli.common import (DEFAULT_PROTOCOL, DEFAULT_SCENE, JsonOpt, ProtocolOpt,
-                               SceneOpt, SetOpt, console, emit, fmt, fmt_pm, fmt_share,
-                               reported, split_sets)
+from hgchan.cli.common import (DEFAULT_PROTOCOL, DEFAULT_SCENE, FlagsOpt, JsonOpt,
+                               ProtocolOpt, SceneOpt, SetOpt, console, emit, fmt, fmt_pm,
+                               fmt_share, reported, split_sets)
 
 app = typer.Typer()
 
@@ -66,11 +66,7 @@ def compare_receivers_command(
     theory_plot: Annotated[Optional[Path], typer.Option(
         "--theory-plot", metavar="FILE.png",
         help="Draw the theory against the measured SERs (implies --theory).")] = None,
-    flags: Annotated[str, typer.Option(
-        "--flags", metavar="status|posterior",
-        help="Flag rule counted: the window status (default) or the posterior of the "
-             "decided level given the window period (hgchan.decoder.posterior).")
-    ] = "status",
+    flags: FlagsOpt = "status",
     json_: JsonOpt = False,
 ) -> None:
     """Compare every receiver/decoder pair on the same channel output: SER with its 95 % interval, bit rate in bits per tau, compute time per symbol.

@@ -24,7 +24,7 @@ from rich.text import Text
 
 from hgchan.cli.common import (DEFAULT_PROTOCOL, DEFAULT_SCENE, CellsOpt, DecoderOpt, JsonOpt,
                                ModelOpt, ProtocolOpt, ReceiverOpt, RtolOpt, SceneOpt, SetOpt,
-                               SyncOpt,
+                               SyncOpt, FlagsOpt,
                                check_decoder, console, emit, fmt, fmt_pm, fmt_share, json_ready, print_json,
                                reported, scene_for_model, split_sets, warn)
 
@@ -108,6 +108,7 @@ def sweep(
     decoder: DecoderOpt = "formula",
     receiver: ReceiverOpt = "zero-crossing",
     sync: SyncOpt = "known",
+    flags: FlagsOpt = "status",
     model: ModelOpt = None,
     cells: CellsOpt = None,
     rtol: RtolOpt = 1e-5,
@@ -167,7 +168,7 @@ def sweep(
                              else symbols, decoder=decoder, receiver=receiver, sync=sync,
                              rtol=rtol, model=model,
                              chunk_symbols=chunk_symbols, cells=cells,
-                             sample_windows=sample_windows)
+                             sample_windows=sample_windows, flags=flags)
     if cells is not None:
         from hgchan.channel.full import FullChannel
 
@@ -195,6 +196,7 @@ def sweep(
 
     def data() -> dict[str, Any]:
         return {"run_key": summary.run_key, "results": str(results), "rtol": settings.rtol,
+                "flags": settings.flags,
                 "rtol_choice": None if chosen is None else chosen.text(),
                 "cells_total": summary.total, "cells_skipped": summary.skipped,
                 "cells_computed": summary.computed, "cells_failed": len(summary.failed),
@@ -204,6 +206,8 @@ def sweep(
     def render() -> None:
         fixed = {"decoder": f"{decoder} decoder", "receiver": f"{receiver} receiver",
                  "sync": f"sync {sync}"}
+        if flags != "status":
+            fixed["flags"] = f"{flags} flags"
         _print_sweep(rows, [a.name for a in axes], fixed, ci.value,
                      f"scene {sc.name} / protocol {pr.name}", chosen, summary, results)
 

@@ -44,3 +44,53 @@ def test_cells_on_a_reduced_scene_is_an_input_error():
         settings.channel_options(load_scene("paper-send-signal"))
     with pytest.raises(InputError, match="cells"):
         SweepSettings(cells=4)
+
+
+def test_a_cell_counts_its_flags_under_the_rule_it_was_given():
+    """One message of 200 symbols at Δτ 60 with 10 % camera noise (crossing-times/formula
+    makes errors there, docs/receivers.md). The cell's flag counts under each rule must be
+    those of the same message sent again here, with the cell's random stream
+    (:func:`cell_rng`), and its flags taken under that rule from the Transmission; the two
+    rules flag differently (189 against 105 of 300 windows when written), so a cell that
+    ignored the rule fails one of the two."""
+    import numpy as np
+
+    from hgchan.analysis.sweep import cell_rng
+    from hgchan.link import send_symbols
+
+    scene = load_scene("paper-send-signal").replace(measurement_noise=0.1)
+    counts = {}
+    for rule in ("status", "posterior"):
+        settings = SweepSettings(max_symbols=200, batch=200, target_errors=10**6,
+                                 receiver="crossing-times", flags=rule)
+        (task,) = cell_tasks(scene, PROTOCOL, parse_grid(["dtau=60"]), settings)
+        record = run_cell(task)
+        rng = cell_rng(settings.seed, task.rng_key)
+        symbols = rng.integers(0, 3, 200)
+        noise = rng.integers(0, 2**32, settings.noise_seeds)
+        tx = send_symbols(symbols, scene, load_protocol("paper-ternary", {"dtau": 60}),
+                          receiver="crossing-times", noise_seed=int(noise[0]),
+                          rtol=settings.rtol, atol=settings.rtol * 1e-3)
+        flagged = tx.flags(rule)
+        wrong = tx.decoded.symbols != tx.sent_symbols
+        assert record["errors"] == int(wrong.sum()) > 0
+        assert record["flag_windows"] == 200
+        assert record["flagged"] == int(flagged.sum())
+        assert record["unflagged_errors"] == int(np.sum(wrong & ~flagged))
+        assert record["flagged_right"] == int(np.sum(~wrong & flagged))
+        counts[rule] = record["flagged"]
+    assert counts["status"] != counts["posterior"]
+
+
+def test_the_flag_rule_is_part_of_the_run_key_only_when_not_the_default():
+    """A results file of the status rule keeps its run key (cells are not recomputed), and
+    the posterior rule's cells are a run of their own (never mixed into it)."""
+    from hgchan.analysis.sweep import run_key
+
+    assert "flags" not in SweepSettings().to_dict()
+    keys = {rule: run_key(SCENE, PROTOCOL, SweepSettings(flags=rule))
+            for rule in ("status", "posterior")}
+    assert keys["status"] == run_key(SCENE, PROTOCOL, SweepSettings())
+    assert keys["status"] != keys["posterior"]
+    with pytest.raises(InputError, match="flags"):
+        SweepSettings(flags="bogus")

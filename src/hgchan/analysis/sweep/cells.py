@@ -134,7 +134,7 @@ def _tally(task: CellTask, sample: CellSample | None = None) -> tuple[Any, int]:
             else:
                 sent = tx.sent_symbols
                 tally.add(sent, tx.decoded.symbols, levels[sent], tx.decoded.strain,
-                          tx.decoded.periods, flagged=tx.flagged)
+                          tx.decoded.periods, flagged=tx.flags(st.flags))
                 if k == 0 and sample is not None and sample.wanted:
                     sample.add(tx)
             noise_used += 1 if scene.measurement_noise > 0 else 0
@@ -220,7 +220,7 @@ def _run_batched(plan: Any, task: CellTask, rule: Any, tally: Any,
                 tx = send(msgs[first], seeds[first])
                 sent = tx.sent_symbols
                 tally.add(sent, tx.decoded.symbols, levels[sent], tx.decoded.strain,
-                          tx.decoded.periods, flagged=tx.flagged)
+                          tx.decoded.periods, flagged=tx.flags(st.flags))
                 first += 1
         for i in range(first):  # the tallied messages of this call, in order
             if sample is None or not sample.wanted:

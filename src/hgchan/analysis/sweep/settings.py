@@ -105,6 +105,9 @@ class SweepSettings:
     #: of the cell (of chunk 0), whole, until at least this many windows (:class:`CellSample`).
     #: Not part of the run key: it changes no count
     sample_windows: int = 100
+    #: the flag rule a cell's flag counts use (:meth:`hgchan.link.Transmission.flags`):
+    #: ``"status"`` (the window status ``send`` reports) or ``"posterior"``
+    flags: str = "status"
 
     def __post_init__(self) -> None:
         from hgchan.analysis.statistics import StoppingRule
@@ -126,6 +129,10 @@ class SweepSettings:
             raise InputError("rtol", self.rtol, "must lie in (0, 1)")
         for key in SETTING_AXES:
             check_setting(key, getattr(self, key))
+        from hgchan.link import FLAG_RULES
+
+        if self.flags not in FLAG_RULES:
+            raise InputError("flags", self.flags, f"must be one of {', '.join(FLAG_RULES)}")
 
     def to_dict(self) -> dict[str, Any]:
         out = {"seed": self.seed, "batch": self.batch, "noise_seeds": self.noise_seeds,
@@ -134,7 +141,8 @@ class SweepSettings:
                "model": self.model, "settle_periods": 1}
         if not self.batched:  # only then: the run keys of earlier stores stay valid
             out["batched"] = False
-        for key, default in (("receiver", "zero-crossing"), ("sync", "known")):
+        for key, default in (("receiver", "zero-crossing"), ("sync", "known"),
+                             ("flags", "status")):
             if getattr(self, key) != default:  # only then, as above
                 out[key] = getattr(self, key)
         if self.chunks > 1:  # only then: a cell of one chunk is computed as before
