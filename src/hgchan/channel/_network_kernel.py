@@ -41,6 +41,7 @@ from numba import njit
 
 from hgchan.channel import _rodas as core
 from hgchan.channel._cache import stamp_cached
+from hgchan.channel._jit import internal
 from hgchan.physics import kinetics
 
 P_A, P_B, P_YS, P_NOISE = range(4)
@@ -57,7 +58,7 @@ _propensities = njit(cache=True, inline="always")(kinetics.propensities)
 _langevin = njit(cache=True, inline="always")(kinetics.langevin_kick)
 
 
-@njit(cache=True)
+@internal
 def rhs(y, p, modes, out, ws):
     """Reaction in every gel, exchange along every edge (module docstring)."""
     ints, eu, ev, eq, cur_r, cur_w = ws[4], ws[5], ws[6], ws[7], ws[8], ws[9]
@@ -87,7 +88,7 @@ def rhs(y, p, modes, out, ws):
         out[2 * v + 1] -= q * wv * dy
 
 
-@njit(cache=True)
+@internal
 def jacobian(y, p, modes, ws):
     """The analytic Jacobian, written into the band of ``J`` only."""
     J, ints, eu, ev, eq, cur_r, cur_w = ws[0], ws[4], ws[5], ws[6], ws[7], ws[8], ws[9]
@@ -174,7 +175,7 @@ def band_solve(M, piv, b, o, n, kl):
         b[o + i] = acc / M[i, i]
 
 
-@njit(cache=True)
+@internal
 def factor(ws, fac):
     """Build :math:`\\mathrm{fac}\\,I - J` in the band of ``M`` (and zero its fill region),
     then factor it."""
@@ -189,7 +190,7 @@ def factor(ws, fac):
         piv[0] = -1  # singular: the solve returns nan, the step is rejected
 
 
-@njit(cache=True)
+@internal
 def solve(ws, b, o, fac):
     M, piv, ints = ws[1], ws[2], ws[4]
     n = 2 * ints[INT_NODES]
@@ -203,14 +204,14 @@ def solve(ws, b, o, fac):
 error_norm = core.rms_error_norm
 
 
-@njit(cache=True)
+@internal
 def event(y, p, modes, gel, which, ws):
     """The threshold of ``gel`` in the direction its mode watches (fires where >= 0)."""
     g = y[2 * gel + 1] - p[P_YS]
     return g if modes[gel] == 0 else -g
 
 
-@njit(cache=True)
+@internal
 def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev):
     """Switch ``gel``, and with it every gel on or within ``merge_tol`` of its own
     threshold and heading across it (identical gels cross together)."""
@@ -237,7 +238,7 @@ def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev
     return nev, OK, -1
 
 
-@njit(cache=True)
+@internal
 def begin_segment(y, p, modes, E, lo, hi, first, ws):
     """Segment ``int(E)`` of the merged strain schedule: every gel's coefficients."""
     ints, cur_r, cur_w, seg_r, seg_w = ws[4], ws[8], ws[9], ws[10], ws[11]
@@ -250,7 +251,7 @@ def begin_segment(y, p, modes, E, lo, hi, first, ws):
     return OK, -1, False
 
 
-@njit(cache=True)
+@internal
 def kick(y, p, modes, h, ws):
     r"""Chemical Langevin increment over a step ``h``, gel by gel in kernel order (the
     two-gel kernel's :func:`hgchan.channel._reduced_kernel.kick`, for N gels).
@@ -276,7 +277,7 @@ def kick(y, p, modes, h, ws):
 check = core.check_concentrations
 
 
-@njit(cache=True)
+@internal
 def record(t, y, p, modes, ws, rec, i):
     """Row ``(t, y..., Phi_0 .. Phi_{N-1}, E_0 .. E_{N-1})``."""
     ints, seg_phi, seg_strain = ws[4], ws[12], ws[13]

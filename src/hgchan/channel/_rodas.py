@@ -100,6 +100,7 @@ from numba import njit
 from hgchan.channel import _rodas4 as T
 from hgchan.channel._borrow import borrowed
 from hgchan.channel._cache import stamp, stamp_cached
+from hgchan.channel._jit import internal
 
 # statuses
 (OK, FAIL_STEPS, FAIL_HMIN, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER, FAIL_GEOMETRY,
@@ -170,7 +171,7 @@ def illinois_update(crossed, hx, gx, lo, hi, glo, ghi, side):
     return hx, hi, gx, ghi, -1
 
 
-@njit(cache=True)
+@internal
 def hermite_root(g0, g1, m0, m1):
     r"""Root in (0, 1] of the cubic Hermite interpolant of g on the step, and its slope there.
 
@@ -675,7 +676,10 @@ def specialise(model: Any) -> Any:
         f.__qualname__ = f"{qualname}_{name}"
         f.__doc__ = tmpl.__doc__
         f.__module__ = __name__
-        disp = njit(cache=True, inline=inline)(f)
+        # the step and the event location are called from compiled code only: no
+        # wrappers for Python (_jit); the entry points keep theirs
+        jit = njit if qualname.startswith("advance") else internal
+        disp = jit(cache=True, inline=inline)(f)
         stamp(disp)  # recompiled when any kernel source changes (the model's too: _cache)
         return disp
 
