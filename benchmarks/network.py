@@ -13,10 +13,15 @@ gap, rtol 1e-6, atol 1e-9):
 2. rows of N = 3, 8, 32 gels: hgchan's N-gel kernel, its cost per step against N, and the
    ratio to the two-gel channel;
 3. the same equations through ``scipy.integrate.solve_ivp`` (LSODA and Radau, numpy
-   right-hand side, analytic sparse-free Jacobian, one terminal event per gel, restarted at
-   each switch), at the same tolerances, and how far their periods lie from hgchan's.
+   right-hand side, analytic dense Jacobian, one terminal event per gel, restarted at
+   each switch), at the same tolerances, and how far their periods lie from hgchan's;
+   their steps (accepted, summed over the restarts), right-hand sides, Jacobians and
+   restarts.
 
-Medians of ``--repeat`` runs (default 5); the kernels are compiled before timing.
+Medians of ``--repeat`` runs (default 5) for hgchan, of ``--scipy-repeat`` (default
+``min(3, repeat)``) for scipy; the kernels are compiled before timing. hgchan's "steps"
+are its attempted steps (accepted and rejected) plus the exact steps of the event
+location.
 """
 
 from __future__ import annotations
@@ -64,9 +69,10 @@ def median_time(fn, repeat: int) -> tuple[float, object]:
     return statistics.median(times), out
 
 
-def scipy_run(net, schedule, method: str):
+def scipy_run(net, schedule, method: str, counts: dict | None = None):
     """The N-gel equations in numpy: (X_i, Y_i) per gel, Q_ij from the scene, the sender
-    (gel 0) held at the slot's strain (stiff gel: Phi = (1+E)^3 in both modes)."""
+    (gel 0) held at the slot's strain (stiff gel: Phi = (1+E)^3 in both modes). ``counts``
+    gets the solver's accepted steps, rhs and Jacobian evaluations and restarts."""
     s = net.physics
     A, B, Ys, Pinf = s.A, s.B, s.Y_star, s.Phi_inf
     Q = net.coupling_matrix()
@@ -115,6 +121,10 @@ def scipy_run(net, schedule, method: str):
                 events.append(ev)
             sol = solve_ivp(f, (t0, t1), y, method=method, jac=jac, events=events,
                             rtol=RTOL, atol=ATOL)
+            if counts is not None:
+                for key, value in (("steps", sol.t.size - 1), ("nfev", sol.nfev),
+                                   ("njev", sol.njev), ("restarts", 1)):
+                    counts[key] = counts.get(key, 0) + int(value)
             y = sol.y[:, -1].copy()
             t0 = sol.t[-1]
             hit = [g for g in range(n) if sol.t_events[g].size]
@@ -136,9 +146,12 @@ def scipy_run(net, schedule, method: str):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--scipy-repeat", type=int, default=None,
+                    help="timed scipy runs per case (default min(3, repeat))")
     ap.add_argument("--quick", action="store_true", help="N = 3 and 8 only, 3 repeats")
     args = ap.parse_args()
     repeat = 3 if args.quick else args.repeat
+    scipy_repeat = args.scipy_repeat or min(3, repeat)
     con = get_console()
     for line in machine_lines():
         con.print(line)
@@ -169,26 +182,32 @@ def main() -> None:
                   f"{0.5e6 * t / steps:.2f}", f"{diff:.1e}")
     table.section()
     sizes = (3, 8) if args.quick else (3, 8, 32)
+    notes: list[str] = []
     for n in sizes:
         net = chain(n)
         ch = channel_for(net, rtol=RTOL, atol=ATOL)
         ch.transmit({0: sched})
         t, tr = median_time(lambda: ch.transmit({0: sched}), repeat)
-        steps = tr.stats["steps"] + tr.stats["rejected"]
+        steps = tr.stats["steps"] + tr.stats["rejected"] + tr.stats["root_steps"]
         mine = [tr.events.select("deswell", g) for g in range(n)]
         table.add(f"row of {n} gels", "network", f"{t:.4f}", f"{t / base_t:.2f}",
                   str(steps), f"{1e6 * t / steps:.2f}", f"{1e6 * t / steps / n:.2f}", "-")
         for method in ("LSODA", "Radau"):
-            ts = time.perf_counter()
-            des = scipy_run(net, sched, method)
-            ts = time.perf_counter() - ts  # one run: scipy takes seconds
+            counts: dict = {}
+            ts, des = median_time(lambda: scipy_run(net, sched, method, counts), scipy_repeat)
+            counts = {key: value // scipy_repeat for key, value in counts.items()}
             diffs = [np.max(np.abs(np.diff(d) / np.diff(m) - 1))
                      for d, m in zip(des, mine) if len(d) == len(m) and len(d) > 1]
             table.add(f"row of {n} gels", f"scipy {method}", f"{ts:.3f}",
-                      f"{ts / base_t:.1f} ({ts / t:.0f}x hgchan)", "-", "-", "-",
+                      f"{ts / base_t:.1f} ({ts / t:.1f}x hgchan)", str(counts["steps"]),
+                      f"{1e6 * ts / counts['steps']:.1f}", "-",
                       f"{max(diffs):.1e}" if diffs else "counts differ")
+            notes.append(f"row of {n}, {method}: {counts['steps']} steps, {counts['nfev']} "
+                         f"rhs, {counts['njev']} Jacobians, {counts['restarts']} restarts")
         table.section()
     table.print(con)
+    for line in notes:
+        con.print(line)
 
 
 if __name__ == "__main__":

@@ -161,9 +161,11 @@ def test_banded_lu_solves_like_lapack():
         F = np.zeros((n, n))
         F[:, :] = M
         piv = np.zeros(n, dtype=np.int64)
-        assert k.band_factor(F, piv, n, kl)
+        dinv = np.zeros(n)
+        assert k.band_factor(F, piv, dinv, n, kl)
+        np.testing.assert_array_equal(dinv, 1.0 / np.diag(F))
         x = np.r_[0.0, b].copy()
-        k.band_solve(F, piv, x, 1, n, kl)
+        k.band_solve(F, piv, dinv, x, 1, n, kl)
         np.testing.assert_allclose(x[1:], np.linalg.solve(M, b), rtol=1e-9, atol=1e-12)
         assert np.any(piv != np.arange(n))
 

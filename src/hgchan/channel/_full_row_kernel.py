@@ -68,6 +68,7 @@ from hgchan.channel._cache import stamp_cached
 from hgchan.channel._full_kernel import block_solve as _block_solve2
 from hgchan.channel._full_kernel import factor_cells
 from hgchan.channel._full_kernel import block_lu_factor as _lu_factor
+from hgchan.channel._jit import internal
 from hgchan.channel._linalg import lu_solve
 from hgchan.physics import kinetics
 
@@ -84,9 +85,12 @@ EV_DESWELL, EV_RESWELL, EV_SLIDE_IN, EV_SLIDE_OUT = (
     core.EV_DESWELL, core.EV_RESWELL, core.EV_SLIDE_IN, core.EV_SLIDE_OUT)
 N_WHICH = 2  # event 0: the threshold (or a sliding gel's upper exit); 1: the lower exit
 W_MAX = 12  # most unknowns one interface velocity depends on (its sparse gradient row)
+#: an int64 zero for a constant index argument: a literal 0 compiles the callee a second
+#: time, for the type Literal[int](0) (rhs_v_part, sub_width, interface_Y: 3 s of the first
+#: compile, measured in December 2026)
 I0 = np.int64(0)
 
-_rates = njit(cache=True)(kinetics.brusselator_rates)
+_rates = njit(cache=True)(kinetics.brusselator_rates)  # shared with _full_kernel: see _jit
 _jac_entries = njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
 
 # summary row: t, then per gel (width, mean X, mean Y, mean Phi, switching Y, strain)
@@ -116,7 +120,7 @@ def _left(y, p, g):
     return y[_geo0(p) + ng + g - 1]
 
 
-@njit(cache=True)
+@internal
 def sub_width(y, p, d):
     """Width of subdomain d (even: gel d/2, odd: the water after gel (d-1)/2); for two gels
     the same floating-point expressions as the two-gel kernel."""
@@ -136,7 +140,7 @@ def _diff(p, d):
     return p[P_DG] if d % 2 == 0 else p[P_DW]
 
 
-@njit(cache=True)
+@internal
 def interface_Y(y, p, j):
     """Y on interface j (between subdomains j and j+1), the flux-continuous face value."""
     n = int(p[P_N])
@@ -150,18 +154,18 @@ def interface_Y(y, p, j):
     return (gl * yl + gr * yr) / (gl + gr)
 
 
-@njit(cache=True)
+@internal
 def switch_Y(y, p, g):
     """The value gel g switches on: Y on its interface, the mean of both for an interior gel."""
     ng = int(p[P_NG])
     if g == 0:
-        return interface_Y(y, p, 0)
+        return interface_Y(y, p, I0)
     if g == ng - 1:
         return interface_Y(y, p, 2 * ng - 3)
     return 0.5 * (interface_Y(y, p, 2 * g - 1) + interface_Y(y, p, 2 * g))
 
 
-@njit(cache=True)
+@internal
 def phi_eq(y, p, g, mode):
     """Interface equilibrium polymer fraction of gel g (0 swollen, 1 deswollen, 2 the
     sliding ramp across :math:`Y^*(1 \\pm w)`)."""
@@ -177,7 +181,7 @@ def phi_eq(y, p, g, mode):
     return lo + (hi - lo) * 0.5 * (1.0 + s)
 
 
-@njit(cache=True)
+@internal
 def velocity(y, p, modes, j):
     """Velocity of interface j from the polymer gradient in its gel (no polymer crosses)."""
     n = int(p[P_N])
@@ -201,7 +205,7 @@ def velocity(y, p, modes, j):
     return -(dg * grad / g0)
 
 
-@njit(cache=True)
+@internal
 def velocities(y, p, modes, v):
     for j in range(v.shape[0]):
         v[j] = velocity(y, p, modes, j)
@@ -226,7 +230,7 @@ def _face_v(v, d, xi, nd):
     return (1.0 - xi) * vl + xi * vr
 
 
-@njit(cache=True)
+@internal
 def _polymer_neighbours(y, p, modes, k, g, phi, dx):
     """Polymer concentrations ``(phl, phh)`` on either side of cell k of gel g for the
     interstitial flux (mirror at a wall, phi_eq at an interface), and what they depend on:
@@ -260,11 +264,11 @@ def _polymer_neighbours(y, p, modes, k, g, phi, dx):
     return phl, phh, lnb, hnb, dl, dh, el, eh
 
 
-@njit(cache=True)
+@internal
 def rhs_v(y, p, modes, v, out):
     """Right-hand side with the interface velocities ``v`` given (fixed for the Jacobian)."""
     ng = int(p[P_NG])
-    rhs_v_part(y, p, modes, v, out, 0, 2 * ng - 2)
+    rhs_v_part(y, p, modes, v, out, I0, 2 * ng - 2)
     g0 = _geo0(p)
     for g in range(ng):
         if g == 0:
@@ -276,7 +280,7 @@ def rhs_v(y, p, modes, v, out):
             out[g0 + ng + g - 1] = v[2 * g - 1]
 
 
-@njit(cache=True)
+@internal
 def rhs_v_part(y, p, modes, v, out, d_lo, d_hi):
     """The cells' rates of :func:`rhs_v` in subdomains ``d_lo .. d_hi`` only (the faces
     bounding that range included, so those cells are complete; the cells just outside get
@@ -360,7 +364,7 @@ def _fd_step(x):
     return 1.5e-8 * max(abs(x), 1e-6)
 
 
-@njit(cache=True)
+@internal
 def velocity_columns(y, p, v, Ucol, ng_geo):
     r"""The border's velocity columns, :math:`\partial f/\partial v_j` of :func:`rhs_v`,
     exactly (it is affine in the velocities)."""
@@ -372,7 +376,7 @@ def velocity_columns(y, p, v, Ucol, ng_geo):
     for i in range(Ucol.shape[0]):
         for r in range(nv):
             Ucol[i, ng_geo + r] = 0.0
-    dxr = sub_width(y, p, 0) / n
+    dxr = sub_width(y, p, I0) / n
     for d in range(nd):
         dxl_d = dxr  # subdomain d-1's cell width
         dxr = sub_width(y, p, d) / n
@@ -408,7 +412,7 @@ def velocity_columns(y, p, v, Ucol, ng_geo):
             Ucol[g0 + ng + g - 1, ng_geo + 2 * g - 1] = 1.0
 
 
-@njit(cache=True)
+@internal
 def cell_blocks(y, p, modes, v, Dblk, Lblk, Ublk):
     r"""The block-tridiagonal part of the Jacobian: :math:`\partial f/\partial y` of
     :func:`rhs_v` over the cell amounts at fixed interface velocities and widths, in closed
@@ -459,7 +463,7 @@ def cell_blocks(y, p, modes, v, Dblk, Lblk, Ublk):
             if p[P_ADVECT] != 0.0:
                 _advection_blocks(y, p, modes, k, g, phi, dx, dg, Dblk, Lblk, Ublk)
     # faces: G = -(cr - cl)/res - v c_up, out[L] -= G, out[R] += G
-    dxr = sub_width(y, p, 0) / n
+    dxr = sub_width(y, p, I0) / n
     for d in range(nd):
         dxl_d = dxr  # subdomain d-1's cell width
         dxr = sub_width(y, p, d) / n
@@ -485,7 +489,7 @@ def cell_blocks(y, p, modes, v, Dblk, Lblk, Ublk):
                 Dblk[R, 2, 2] += hr
 
 
-@njit(cache=True)
+@internal
 def _advection_blocks(y, p, modes, k, g, phi, dx, dg, Dblk, Lblk, Ublk):
     """The interstitial advection's entries of cell k of gel g (see :func:`cell_blocks`)."""
     n = int(p[P_N])
@@ -553,7 +557,7 @@ def _advection_blocks(y, p, modes, k, g, phi, dx, dg, Dblk, Lblk, Ublk):
                 Dblk[k, sp, 1] += m * dq_eq * eq_r
 
 
-@njit(cache=True)
+@internal
 def _velocity_support(p, j, widx):
     """The unknowns velocity j depends on, ascending: the polymer of its two gel cells, Y
     of the cells on the interfaces its gel switches on, and the geometric unknowns of its
@@ -606,7 +610,7 @@ def _velocity_support(p, j, widx):
     return cnt
 
 
-@njit(cache=True)
+@internal
 def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, f0, yp, fp, v):
     """Block-tridiagonal part (:func:`cell_blocks`, velocities fixed) and the border
     ``J = B + Ucol @ W``, W's rows sparse (``widx``, ``wval``, ``wcnt``); ``f0 = f(y)``."""
@@ -654,7 +658,7 @@ def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, f0, y
             yp[i] = y[i]
 
 
-@njit(cache=True)
+@internal
 def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, Fd, Gl, piv, Z, C, cpiv,
                   tmp3, tmpv):
     """Factor M = fac I - J: block Thomas of the cells, then the Woodbury capacitance."""
@@ -676,7 +680,7 @@ def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, Fd, Gl, piv, Z,
     _lu_factor(C, cpiv, np.int64(rank))
 
 
-@njit(cache=True)
+@internal
 def block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3):
     """Solve Mb x = b in place: the two-gel kernel's block Thomas solve (cells, and the
     first two geometric rows, which are diagonal), then the other geometric rows."""
@@ -685,7 +689,7 @@ def block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3):
         b[i] /= fac
 
 
-@njit(cache=True)
+@internal
 def solve_blocks(Fd, Gl, Ublk, piv, Z, C, cpiv, widx, wval, wcnt, b, fac, tmp3, tr):
     """x = M^{-1} b in place (Woodbury)."""
     block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3)
@@ -704,7 +708,7 @@ def solve_blocks(Fd, Gl, Ublk, piv, Z, C, cpiv, widx, wval, wcnt, b, fac, tmp3, 
         b[i] += s
 
 
-@njit(cache=True)
+@internal
 def event_value(y, p, modes, g, which):
     """Threshold function of gel g (fires where it becomes non-negative): the Schmitt band,
     or a sliding gel's two exits (as the two-gel kernel's)."""
@@ -722,7 +726,7 @@ def event_value(y, p, modes, g, which):
     return (p[P_YS] - band) - yi
 
 
-@njit(cache=True)
+@internal
 def switch_modes(y, p, modes, gel, which, t, merge_tol, yp, v, merge, f, swt, swn, evt, evi,
                  nev):
     """Switch ``gel`` and every other gel that crosses within ``merge_tol``; a switch back
@@ -773,7 +777,7 @@ def switch_modes(y, p, modes, gel, which, t, merge_tol, yp, v, merge, f, swt, sw
     return nev, status, var
 
 
-@njit(cache=True)
+@internal
 def begin_strain(y, p, k, seg_E, seg_lo, seg_hi):
     """Segment k of the merged strain schedules: every held gel whose strain changes is
     stepped undrained (module docstring); the interface equilibria of the segment."""
@@ -815,7 +819,7 @@ def begin_strain(y, p, k, seg_E, seg_lo, seg_hi):
     return OK, -1
 
 
-@njit(cache=True)
+@internal
 def _summary(t, y, p, modes, row):
     n = int(p[P_N])
     ng = int(p[P_NG])
@@ -875,7 +879,7 @@ def solve(ws, b, o, fac):
                  b[o:o + n], fac, ws[13], ws[15])
 
 
-@njit(cache=True)
+@internal
 def error_norm_cells(y, y1, K, o, rtol, atol, p):
     """RMS error with the concentrations' absolute tolerance scaled by the cell widths."""
     n = int(p[P_N])
@@ -924,7 +928,7 @@ def kick(y, p, modes, h, ws):
     return
 
 
-@njit(cache=True)
+@internal
 def check_state(y, p, atol):
     """Finite, non-negative amounts (beyond 1e3 atol), every subdomain of positive width."""
     n = int(p[P_N])

@@ -14,6 +14,12 @@ and ``no_cfunc_wrapper``, as its own overloads are). Such a dispatcher has no en
 for Python, and numba would call a null pointer. :class:`InternalDispatcher` therefore
 answers a call from Python (tests do that) with a twin of the function compiled with its
 wrappers, in memory only. Compiled callers call the function itself: the same code.
+
+numba's disk cache keys an entry on the function's file, name and signature, not on the
+wrappers. A function compiled through :func:`internal` must therefore not be compiled with
+``njit`` elsewhere as well (``kinetics.brusselator_rates`` is ``njit``-ed by two kernels:
+it stays ``njit``), or one could load the other's entry, and a Python call of an entry
+without wrappers crashes.
 """
 
 from __future__ import annotations
