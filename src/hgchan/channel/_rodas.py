@@ -677,9 +677,11 @@ def specialise(model: Any) -> Any:
         f.__doc__ = tmpl.__doc__
         f.__module__ = __name__
         # the step and the event location are called from compiled code only: no
-        # wrappers for Python (_jit); the entry points keep theirs
-        jit = njit if qualname.startswith("advance") else internal
-        disp = jit(cache=True, inline=inline)(f)
+        # wrappers for Python (_jit); the entry points keep the CPython one (not the C one)
+        if qualname.startswith("advance"):
+            disp = njit(cache=True, inline=inline, no_cfunc_wrapper=True)(f)
+        else:
+            disp = internal(f, cache=True, inline=inline)
         stamp(disp)  # recompiled when any kernel source changes (the model's too: _cache)
         return disp
 

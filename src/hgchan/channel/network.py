@@ -305,9 +305,9 @@ class NetworkChannel(Channel):
         extra: dict[str, Any] = {"names": net.names, "kernel": "network"}
         if self.has_pool_node:
             extra["pool"] = {"X": y[:, 2 * N].copy(), "Y": y[:, 2 * N + 1].copy()}
-        return ChannelTrace(scene=net.name, model=self.name, t=t.copy(), X=X.copy(),
-                            Y=Y.copy(), Phi=phi.copy(), width=width, strain=E.copy(),
-                            events=events, stats=stats, extra=extra)
+        # X, Y, phi, E are new arrays already (indexed by the gel order): no second copy
+        return ChannelTrace(scene=net.name, model=self.name, t=t.copy(), X=X, Y=Y, Phi=phi,
+                            width=width, strain=E, events=events, stats=stats, extra=extra)
 
     def _kl(self, pos: np.ndarray) -> int:
         eu, ev, _ = self.edges(pos)
