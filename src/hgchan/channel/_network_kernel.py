@@ -164,7 +164,8 @@ def band_solve(M, piv, dinv, b, o, n, kl):
     The back substitution :math:`x_i = (b_i - \sum_{j>i} U_{ij} x_j) / U_{ii}` sums the
     far terms first and multiplies by the pivot's reciprocal, so that each row waits on
     its neighbour's :math:`x_{i+1}` for one multiply-add and one multiply only (the
-    solve is a chain of dependent rows, six per step: this halved its time at N = 32).
+    solve is a chain of dependent rows, six per step: 0.94 -> 0.81 us at N = 32, the
+    solution unchanged to round-off).
     """
     for k in range(n):
         pk = piv[k]
