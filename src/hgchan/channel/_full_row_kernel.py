@@ -86,8 +86,8 @@ EV_DESWELL, EV_RESWELL, EV_SLIDE_IN, EV_SLIDE_OUT = (
 N_WHICH = 2  # event 0: the threshold (or a sliding gel's upper exit); 1: the lower exit
 W_MAX = 12  # most unknowns one interface velocity depends on (its sparse gradient row)
 #: an int64 zero for a constant index argument: a literal 0 compiles the callee a second
-#: time, for the type Literal[int](0) (rhs_v_part, sub_width, interface_Y: 3 s of the first
-#: compile, measured in December 2026)
+#: time, for the type Literal[int](0) (rhs_v_part, sub_width, interface_Y: about 1.7 s of
+#: the first compile, measured in December 2026)
 I0 = np.int64(0)
 
 _rates = njit(cache=True)(kinetics.brusselator_rates)  # shared with _full_kernel: see _jit
