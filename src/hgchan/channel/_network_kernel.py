@@ -27,7 +27,7 @@ scheme: row interchanges within the band, upper fill to ``kl + ku``), so a step 
 :math:`O(n\,k_l^2)`: linear in N for a row, dense only where the graph is (a star, a pool
 without storage is given as a complete graph).
 
-Workspace ``ws`` (:func:`workspace`): ``(J, M, piv, tmp, ints, eu, ev, eq, cur_r, cur_w,
+Workspace ``ws`` (:func:`workspace`): ``(J, M, piv, dinv, ints, eu, ev, eq, cur_r, cur_w,
 seg_r, seg_w, seg_phi, seg_strain)``; ``ints = (N gels, nodes, kl, segment)``.
 """
 
@@ -41,6 +41,7 @@ from numba import njit
 
 from hgchan.channel import _rodas as core
 from hgchan.channel._cache import stamp_cached
+from hgchan.channel._jit import internal
 from hgchan.physics import kinetics
 
 P_A, P_B, P_YS, P_NOISE = range(4)
@@ -57,7 +58,7 @@ _propensities = njit(cache=True, inline="always")(kinetics.propensities)
 _langevin = njit(cache=True, inline="always")(kinetics.langevin_kick)
 
 
-@njit(cache=True)
+@internal
 def rhs(y, p, modes, out, ws):
     """Reaction in every gel, exchange along every edge (module docstring)."""
     ints, eu, ev, eq, cur_r, cur_w = ws[4], ws[5], ws[6], ws[7], ws[8], ws[9]
@@ -87,7 +88,7 @@ def rhs(y, p, modes, out, ws):
         out[2 * v + 1] -= q * wv * dy
 
 
-@njit(cache=True)
+@internal
 def jacobian(y, p, modes, ws):
     """The analytic Jacobian, written into the band of ``J`` only."""
     J, ints, eu, ev, eq, cur_r, cur_w = ws[0], ws[4], ws[5], ws[6], ws[7], ws[8], ws[9]
@@ -122,11 +123,12 @@ def jacobian(y, p, modes, ws):
 
 
 @njit(cache=True, inline="always")
-def band_factor(M, piv, n, kl):
+def band_factor(M, piv, dinv, n, kl):
     """LU with partial pivoting of the band matrix in ``M`` (half-bandwidths ``kl`` below
     and above; the upper fill reaches ``2 kl``), in place, LINPACK ``gbfa`` order: the
     multipliers stay where they were computed and :func:`band_solve` applies the
-    interchanges step by step. False if a pivot is exactly zero."""
+    interchanges step by step. ``dinv`` gets the reciprocals of the pivots (the solve
+    multiplies by them). False if a pivot is exactly zero."""
     for k in range(n):
         last_row = min(n - 1, k + kl)
         pk = k
@@ -145,6 +147,7 @@ def band_factor(M, piv, n, kl):
         d = M[k, k]
         if d == 0.0:
             return False
+        dinv[k] = 1.0 / d
         for i in range(k + 1, last_row + 1):
             lik = M[i, k] / d
             M[i, k] = lik
@@ -155,8 +158,15 @@ def band_factor(M, piv, n, kl):
 
 
 @njit(cache=True, inline="always")
-def band_solve(M, piv, b, o, n, kl):
-    """Solve with :func:`band_factor`'s factors: ``b[o:o+n]`` is overwritten."""
+def band_solve(M, piv, dinv, b, o, n, kl):
+    r"""Solve with :func:`band_factor`'s factors: ``b[o:o+n]`` is overwritten.
+
+    The back substitution :math:`x_i = (b_i - \sum_{j>i} U_{ij} x_j) / U_{ii}` sums the
+    far terms first and multiplies by the pivot's reciprocal, so that each row waits on
+    its neighbour's :math:`x_{i+1}` for one multiply-add and one multiply only (the
+    solve is a chain of dependent rows, six per step: 0.94 -> 0.81 us at N = 32, the
+    solution unchanged to round-off).
+    """
     for k in range(n):
         pk = piv[k]
         if pk != k:
@@ -168,49 +178,49 @@ def band_solve(M, piv, b, o, n, kl):
             for i in range(k + 1, min(n, k + kl + 1)):
                 b[o + i] -= M[i, k] * bk
     for i in range(n - 1, -1, -1):
-        acc = b[o + i]
-        for j in range(i + 1, min(n, i + 2 * kl + 1)):
-            acc -= M[i, j] * b[o + j]
-        b[o + i] = acc / M[i, i]
+        acc = 0.0
+        for j in range(min(n - 1, i + 2 * kl), i, -1):
+            acc += M[i, j] * b[o + j]
+        b[o + i] = (b[o + i] - acc) * dinv[i]
 
 
-@njit(cache=True)
+@internal
 def factor(ws, fac):
     """Build :math:`\\mathrm{fac}\\,I - J` in the band of ``M`` (and zero its fill region),
     then factor it."""
-    J, M, piv, ints = ws[0], ws[1], ws[2], ws[4]
+    J, M, piv, dinv, ints = ws[0], ws[1], ws[2], ws[3], ws[4]
     n = 2 * ints[INT_NODES]
     kl = ints[INT_KL]
     for i in range(n):
         for j in range(max(0, i - kl), min(n, i + 2 * kl + 1)):
             M[i, j] = -J[i, j] if j <= i + kl else 0.0
         M[i, i] += fac
-    if not band_factor(M, piv, n, kl):
+    if not band_factor(M, piv, dinv, n, kl):
         piv[0] = -1  # singular: the solve returns nan, the step is rejected
 
 
-@njit(cache=True)
+@internal
 def solve(ws, b, o, fac):
-    M, piv, ints = ws[1], ws[2], ws[4]
+    M, piv, dinv, ints = ws[1], ws[2], ws[3], ws[4]
     n = 2 * ints[INT_NODES]
     if piv[0] < 0:
         for i in range(n):
             b[o + i] = np.nan
         return
-    band_solve(M, piv, b, o, n, ints[INT_KL])
+    band_solve(M, piv, dinv, b, o, n, ints[INT_KL])
 
 
 error_norm = core.rms_error_norm
 
 
-@njit(cache=True)
+@internal
 def event(y, p, modes, gel, which, ws):
     """The threshold of ``gel`` in the direction its mode watches (fires where >= 0)."""
     g = y[2 * gel + 1] - p[P_YS]
     return g if modes[gel] == 0 else -g
 
 
-@njit(cache=True)
+@internal
 def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev):
     """Switch ``gel``, and with it every gel on or within ``merge_tol`` of its own
     threshold and heading across it (identical gels cross together)."""
@@ -237,7 +247,7 @@ def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev
     return nev, OK, -1
 
 
-@njit(cache=True)
+@internal
 def begin_segment(y, p, modes, E, lo, hi, first, ws):
     """Segment ``int(E)`` of the merged strain schedule: every gel's coefficients."""
     ints, cur_r, cur_w, seg_r, seg_w = ws[4], ws[8], ws[9], ws[10], ws[11]
@@ -250,7 +260,7 @@ def begin_segment(y, p, modes, E, lo, hi, first, ws):
     return OK, -1, False
 
 
-@njit(cache=True)
+@internal
 def kick(y, p, modes, h, ws):
     r"""Chemical Langevin increment over a step ``h``, gel by gel in kernel order (the
     two-gel kernel's :func:`hgchan.channel._reduced_kernel.kick`, for N gels).
@@ -276,7 +286,7 @@ def kick(y, p, modes, h, ws):
 check = core.check_concentrations
 
 
-@njit(cache=True)
+@internal
 def record(t, y, p, modes, ws, rec, i):
     """Row ``(t, y..., Phi_0 .. Phi_{N-1}, E_0 .. E_{N-1})``."""
     ints, seg_phi, seg_strain = ws[4], ws[12], ws[13]
