@@ -25,7 +25,7 @@ import math
 import time
 from typing import Any
 
-__all__ = ["FLAG_RULES", "T_REACT_SECONDS", "compare_receivers", "flag_shares"]
+__all__ = ["T_REACT_SECONDS", "compare_receivers", "flag_shares"]
 
 
 #: the default reaction time t_react = 1/r0 in seconds (module docstring)
@@ -53,7 +53,6 @@ def flag_shares(wrong: Any, flagged: Any) -> dict[str, Any]:
             "flagged_right_share": right / n_flag if n_flag else None}
 
 
-from hgchan.link import FLAG_RULES  # noqa: E402  (the rules of ``--flags``)
 
 
 def compare_receivers(scene: Any, protocol: Any, receivers: list[str], decoders: list[str],
@@ -75,9 +74,12 @@ def compare_receivers(scene: Any, protocol: Any, receivers: list[str], decoders:
     from hgchan.analysis.statistics import wilson_interval
     from hgchan.decoder import make_decoder
     from hgchan.decoder.posterior import posterior_flags
-    from hgchan.link import decision_status, send_symbols
+    from hgchan.errors import InputError
+    from hgchan.link import FLAG_RULES, decision_status, send_symbols
     from hgchan.receiver import make_receiver
 
+    if flags not in FLAG_RULES:
+        raise InputError("flags", flags, f"must be one of {', '.join(FLAG_RULES)}")
     symbols = np.random.default_rng(seed).integers(0, protocol.radix, n_symbols)
     rows = []
     for decoder in decoders:

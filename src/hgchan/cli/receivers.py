@@ -17,7 +17,7 @@ from typing import Annotated, Any, Optional
 import typer
 from rich.table import Table
 
-from hgchan.analysis.receivers import FLAG_RULES, T_REACT_SECONDS, compare_receivers
+from hgchan.analysis.receivers import T_REACT_SECONDS, compare_receivers
 from hgchan.cli.common import (DEFAULT_PROTOCOL, DEFAULT_SCENE, FlagsOpt, JsonOpt,
                                ProtocolOpt, SceneOpt, SetOpt, console, emit, fmt, fmt_pm,
                                fmt_share, reported, split_sets)
@@ -105,10 +105,6 @@ def compare_receivers_command(
         except InputError as exc:
             raise InputError("theory_plot", exc.value, exc.message) from None
         theory = True
-    if flags not in FLAG_RULES:
-        from hgchan.errors import InputError
-
-        raise InputError("flags", flags, f"must be one of {', '.join(FLAG_RULES)}")
     rows = compare_receivers(sc, pr, rx, dec, symbols, seed, t_react, flags)
     prediction = None
     if theory:
