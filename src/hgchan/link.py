@@ -291,6 +291,25 @@ def _formula_period(scene: Scene, protocol: Protocol, strain: float, model: str)
 SYNCS = ("known", "preamble")
 
 
+def check_sync_clock(clock_error: float, clock_drift: float = 0.0, *,
+                     field: str = "clock_error", drift_field: str = "clock_drift") -> None:
+    """Under preamble sync the sender's clock error, at the start and at the end
+    (``clock_error + clock_drift``), must lie within what the slot search covers
+    (:data:`hgchan.receiver.sync.CLOCK_RANGE`), else :class:`InputError` naming the field:
+    a clock outside it would be refused by the search at best, and at worst matched to
+    a wrong frame."""
+    from hgchan.receiver.sync import CLOCK_RANGE
+
+    if not abs(clock_error) <= CLOCK_RANGE:
+        raise InputError(field, clock_error, f"preamble sync finds slots of (1 +- "
+                         f"{CLOCK_RANGE:g}) dtau: a clock error beyond {CLOCK_RANGE:g} is "
+                         "outside its search")
+    if not abs(clock_error + clock_drift) <= CLOCK_RANGE:
+        raise InputError(drift_field, clock_drift, f"clock_error + clock_drift = "
+                         f"{clock_error + clock_drift:g} (the clock error at the end) is "
+                         f"beyond what preamble sync searches (+-{CLOCK_RANGE:g})")
+
+
 def sender_schedule(schedule: StrainSchedule, *, start_offset: float = 0.0,
                     clock_error: float = 0.0, silence: float = 0.0,
                     clock_drift: float = 0.0, strain_jitter: float = 0.0,
@@ -405,6 +424,8 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
         if lead > bound:
             raise InputError("start_offset", lead, f"beyond what the preamble search covers "
                              f"({MAX_OFFSET_SLOTS:g} slots = {bound:g} tau)")
+        check_sync_clock(float((sender or {}).get("clock_error", 0.0)),
+                         float((sender or {}).get("clock_drift", 0.0)))
     tail = [int(b) for b in dec.tail_symbols()]
     schedule = transmit(np.r_[symbols, np.asarray(tail, dtype=int)], protocol.levels,
                         protocol.dtau, guard=protocol.guard, preamble=preamble)

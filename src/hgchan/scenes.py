@@ -137,16 +137,24 @@ class Scene(BaseModel):
                 "volume)); fewer need a discrete stochastic simulation")
         return sigma
 
+    @field_validator("clock_drift")
+    @classmethod
+    def _clock_at_the_end(cls, drift: float, info: Any) -> float:
+        # a field validator, so that the refusal names clock_drift and its value (a model
+        # validator's error names the whole scene); clock_error is validated before it
+        error = info.data.get("clock_error")
+        if error is not None and not -0.1 < error + drift < 0.1:
+            raise ValueError(
+                f"clock_error + clock_drift = {error + drift:g} (the clock error at the end "
+                "of the transmission) must lie in (-0.1, 0.1)")
+        return drift
+
     @model_validator(mode="after")
     def _check_combinations(self) -> Scene:
         if self.advection and self.swelling != "poroelastic":
             raise ValueError(
                 f"advection = true needs swelling = 'poroelastic' (got swelling = "
                 f"{self.swelling!r}): there is no interstitial flow otherwise")
-        if not -0.1 < self.clock_error + self.clock_drift < 0.1:
-            raise ValueError(
-                f"clock_error + clock_drift = {self.clock_error + self.clock_drift:g} (the "
-                "clock error at the end of the transmission) must lie in (-0.1, 0.1)")
         if self.gel_interior == "resolved" and self.water != "diffusive":
             raise ValueError(
                 f"gel_interior = 'resolved' needs water = 'diffusive' (got water = "

@@ -78,3 +78,121 @@ def test_bad_sender_timing(setup, field, value):
     scene, _ = setup
     with pytest.raises(ValidationError, match=field):
         scene.replace(**{field: value})
+
+
+# ------------------------------------------------------------------ the search's edges
+#: a de Bruijn preamble that starts with two slots of its first level: the idle hold before
+#: it plays that level too, so the record is one held level until two slots in
+DEBRUIJN = [0, 0, 1, 0, 2, 1, 1, 2, 2, 0]
+#: the periods of paper-ternary's levels 0, 0.2, 0.4 on paper-send-signal (tau)
+PERIODS = np.array([52.99, 43.19, 36.13])
+
+
+def _crossings(symbols, t0, slot, *, hold=True, phase=0.3):
+    """The upward crossings of the phase model (one per cycle, each level's period of
+    :data:`PERIODS`): ``symbols`` from ``t0`` in slots of ``slot``, the first one's level
+    held before (``hold``; else no crossing before ``t0``)."""
+    sym = np.asarray(symbols)
+    segments = ([(0.0, t0, sym[0])] if hold else []) + [
+        (t0 + k * slot, t0 + (k + 1) * slot, d) for k, d in enumerate(sym)]
+    out = []
+    for a, b, d in segments:
+        end = phase + (b - a) / PERIODS[d]
+        k = np.arange(np.floor(phase) + 1, np.floor(end) + 1)
+        out.extend(a + (k - phase) * PERIODS[d])
+        phase = end
+    return np.array(out)
+
+
+MESSAGE = list(np.random.default_rng(1).integers(0, 3, 30))
+
+
+@pytest.mark.parametrize("t0, clock, hold", [
+    (1920.0, 0.0, True), (1990.0, 0.03, True), (1950.0, -0.03, True),
+    (1990.0, 0.03, False)])
+def test_a_start_near_the_bound_is_found_not_the_held_level(t0, clock, hold):
+    """Within 2.4 slots of the 8-slot bound a whole search window lies on the one level
+    the idle hold and the preamble's first two slots play: every rate comes out equal and
+    the residual near 0 (the old search returned t0 = 0.6-6 tau, slot 241.5). Such a
+    window is no candidate; the truth is. Without the hold (no crossing before t0) the
+    intervals of the last three slots alone fit a wrong frame exactly: a candidate must
+    have intervals in most of the preamble's slots."""
+    slot = (1 + clock) * 250.0
+    frame = locate_frame(_crossings(DEBRUIJN + MESSAGE, t0, slot, hold=hold), DEBRUIJN, 3,
+                         250.0)
+    assert abs(frame.t0 - t0) <= 5e-3 * slot and abs(frame.slot / slot - 1) <= 2.5e-4
+
+
+def test_a_record_on_one_level_is_refused():
+    """Crossings of one held level: any assignment of the preamble's levels fits them with
+    equal rates; the sync says it sees no level change instead of returning a frame."""
+    with pytest.raises(SyncError, match="better than one common period"):
+        locate_frame(52.99 * np.arange(1, 80), DEBRUIJN, 3, 250.0)
+
+
+@pytest.mark.parametrize("clock", [0.06, -0.06, 0.08])
+def test_a_clock_outside_the_slot_search_is_refused(clock):
+    """The best slot of a clock beyond the search (+-3.5 %) lies on its edge: refused
+    (the old search returned a frame 28-36 tau off, residual 0.024-0.030)."""
+    with pytest.raises(SyncError, match="edge of the search"):
+        locate_frame(_crossings(DEBRUIJN + MESSAGE, 300.0, (1 + clock) * 250.0), DEBRUIJN,
+                     3, 250.0)
+
+
+def test_a_clock_at_the_end_of_the_range_is_found():
+    for clock in (0.035, -0.035):
+        slot = (1 + clock) * 250.0
+        frame = locate_frame(_crossings(DEBRUIJN + MESSAGE, 300.0, slot), DEBRUIJN, 3, 250.0)
+        assert abs(frame.slot / slot - 1) <= 2.5e-4 and abs(frame.t0 - 300.0) <= 5e-3 * slot
+
+
+@pytest.mark.parametrize("slots", [7.68, 7.96])
+def test_two_gels_near_the_bound_decode_the_text(slots):
+    """The review's case: ``hgchan send PRR --sync preamble --decoder calibrated --set
+    protocol.preamble=[0,0,1,0,2,1,1,2,2,0] --set start_offset=1920`` gave PRR -> F (the
+    frame at t0 = 0, slot 240.6, residual 7e-8)."""
+    scene = load_scene("paper-send-signal")
+    protocol = load_protocol("paper-ternary", {"preamble": DEBRUIJN})
+    offset = slots * protocol.dtau
+    tx = send("PRR", scene.replace(start_offset=offset), protocol, decoder="calibrated",
+              sync="preamble")
+    assert abs(tx.frame.t0 - offset) <= 5e-3 * protocol.dtau
+    assert tx.decoded_text == "PRR" and not tx.warnings
+
+
+@pytest.mark.parametrize("sender, field", [
+    ({"clock_error": 0.05}, "clock_error"), ({"clock_error": -0.04}, "clock_error"),
+    ({"clock_error": 0.03, "clock_drift": 0.01}, "clock_drift")])
+def test_a_clock_the_search_cannot_find_is_refused_as_input(setup, sender, field):
+    scene, protocol = setup
+    with pytest.raises(InputError) as info:
+        send("P", scene, protocol, decoder="viterbi", sync="preamble", sender=sender)
+    assert info.value.field == field and info.value.value == sender[field]
+
+
+def test_the_windows_are_the_located_frames(setup):
+    """The receiver measures the windows of the frame it located (a mutant that shifted
+    the windows by slot/20, the reported frame not, passed every other test)."""
+    scene, protocol = setup
+    tx = send("PRR", scene.replace(start_offset=37.0, clock_error=0.02), protocol,
+              decoder="viterbi", sync="preamble")
+    f = tx.frame
+    k = np.arange(tx.schedule.n_slots)
+    starts = [w.start for w in tx.window_periods.windows]
+    ends = [w.end for w in tx.window_periods.windows]
+    np.testing.assert_allclose(starts, f.t0 + k * f.slot + protocol.guard * f.slot / DTAU,
+                               rtol=0, atol=1e-9)
+    np.testing.assert_allclose(ends, f.t0 + (k + 1) * f.slot, rtol=0, atol=1e-9)
+
+
+def test_the_clock_at_the_end_is_refused_naming_clock_drift(setup):
+    """``--set clock_error=0.09 --set clock_drift=0.02`` said ``scene: value error ...
+    (got {the whole scene})``: the refusal names clock_drift and its value."""
+    from pydantic import ValidationError
+
+    scene, _ = setup
+    with pytest.raises(ValidationError) as info:
+        scene.replace(clock_error=0.09, clock_drift=0.02)
+    err = info.value.errors()[0]
+    assert err["loc"] == ("clock_drift",) and err["input"] == 0.02
+    assert "clock_error + clock_drift = 0.11" in err["msg"]

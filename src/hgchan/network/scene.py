@@ -311,7 +311,10 @@ def network_from_dict(data: dict[str, Any]) -> NetworkScene:
 def _first_error(exc: ValidationError, prefix: str) -> InputError:
     err = exc.errors()[0]
     loc = prefix + ".".join(str(x) for x in err["loc"])
-    return InputError(loc or "scene", err.get("input"), err["msg"].lower())
+    msg = err["msg"]
+    if msg.startswith("Value error, "):  # a validator's own words
+        msg = msg[len("Value error, "):]
+    return InputError(loc or "scene", err.get("input"), msg.lower())
 
 
 #: the sender imperfections of the two-gel link (``hgchan.link.sender_schedule``); in a
