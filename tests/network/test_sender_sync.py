@@ -92,12 +92,15 @@ def test_a_relay_chain_with_an_offset_decodes_at_the_end():
         assert abs(located[gel]["t0"] - t0) <= 2e-2 * slot, (gel, located[gel])
         assert abs(located[gel]["slot"] / slot - 1) <= 5e-3, (gel, located[gel])
     # the latency carries: each relay starts one located slot after the frame it heard,
-    # plus its causal wait; the start played may be the pass before's (START_TOL)
+    # plus its wait (the largest its frames called for, at least this frame's causal
+    # one); the start played may be the pass before's (START_TOL)
     n = tx.nominal[h1].n_slots
     for r, gel in ((h1, "f0"), (h2, "f1")):
         f = located[gel]
+        wait = tx.relay_frames[r]["wait"]
+        assert wait >= _wait(f["slot"], n, SLOT)
         late = starts[r] - (f["t0"] + f["slot"])
-        assert -START_TOL * SLOT <= late <= START_TOL * SLOT + _wait(f["slot"], n, SLOT)
+        assert abs(late - wait) <= START_TOL * SLOT
     assert rx.frame.t0 >= 60.0 + 2 * SLOT - 2e-2 * SLOT
     # each relay played on its own (ideal) clock from where it started
     for r in (h1, h2):
@@ -187,6 +190,22 @@ GOOD = ('Q = 40.0\ntopology = "row"\n[[gels]]\nname = "a"\nrole = "sender"\nposi
     (["--set", "start_offset=-5"], "start_offset", "greater than or equal to 0"),
     (["--set", "strain_jitter=0.2"], "strain_jitter", "0.1"),
     (["--set", "start_offset=2300"], "start_offset", "preamble search"),
+    # P3: a clock the slot search cannot find (it reported the frame on the search's
+    # edge as synchronised, 15 of 33 symbols wrong)
+    (["--set", "clock_error=0.08"], "clock_error", "preamble sync finds slots"),
+    (["--set", "clock_error=-0.04"], "clock_error", "(got -0.04)"),
+    (["--set", "clock_error=0.03", "--set", "clock_drift=0.01"], "clock_drift",
+     "beyond what preamble sync searches"),
+    # P4: the scene validator's refusal named the whole scene
+    (["--set", "clock_error=0.09", "--set", "clock_drift=0.02"], "clock_drift",
+     "clock_error + clock_drift = 0.11"),
+    # P4: the sender's offset and the latency added, not the relay's own offset of 0
+    (["--scene", "relay-row", "--set", "start_offset=1999"], "start_offset",
+     "sender tx's start offset plus 250 tau of relay latency"),
+    # P5: a bound whatever the sync (1e6 ran for 26 s on chain-3, minutes on relay-row)
+    (["--set", "start_offset=1e6", "--sync", "known"], "start_offset", "bound on start"),
+    (["--scene", "relay-row", "--set", "start_offset=1e6", "--sync", "known"],
+     "start_offset", "(got 1000000.0)"),
     (["--scene", "two-senders", "--protocol", "binary", "--set", "start_offset=10"],
      "start_offset", "several senders"),
     (["--sync", "telepathy"], "sync", "must be one of"),
@@ -212,7 +231,7 @@ def test_bad_sender_values_exit_2_naming_the_field(tmp_path, args, field, words)
     assert res.exit_code == 2, res.output
     assert "Traceback" not in res.output
     line = next(x for x in res.output.splitlines() if field in x)
-    assert line.startswith("error:") and words in line, res.output
+    assert line.startswith(f"error: {field}:") and words in line, res.output
 
 
 def test_the_json_reports_the_frames():
@@ -228,6 +247,13 @@ def test_the_json_reports_the_frames():
     sync = data["links"][0]["sync"]
     assert abs(sync["t0"] - 40.0) < 5e-3 * 257.5 and sync["failed"] is None
     assert data["links"][0]["decoded_text"] == "PRR"
+    # the preamble actually sent: paper-ternary's 0, 1, 2 is too short, the de Bruijn one
+    assert data["preamble"] == {"tx": [0, 0, 1, 0, 2, 1, 1, 2, 2, 0]}
+    # per message slot, and over the whole run (offset and preamble counted)
+    rate = data["rate"]
+    assert rate["raw_bits_per_tau"] == pytest.approx(np.log2(3) / SLOT)
+    end = 40.0 + (10 + 9) * 1.03 * SLOT
+    assert rate["frame_bits_per_tau"] == pytest.approx(9 * np.log2(3) / end, rel=1e-9)
 
 
 def test_network_scene_checks_name_the_gel_field():
@@ -238,3 +264,86 @@ def test_network_scene_checks_name_the_gel_field():
     with pytest.raises(InputError) as info:
         _with_gels(net, tx={"clock_error": 0.6})
     assert info.value.field == "gels[0].clock_error"
+
+
+# ------------------------------------------------------------------ the review's cases
+@pytest.mark.parametrize("protocol, offset, clock", [
+    ("paper-ternary", 1920.0, 0.0), ("paper-ternary", 1990.0, 0.03),
+    ("binary", 1750.0, 0.0)])
+def test_a_start_near_the_bound_is_found_not_the_idle_hold(protocol, offset, clock):
+    """P1: within ~2.4 slots of the 8-slot bound a whole search window lay on the one level
+    the idle hold and the de Bruijn preamble's first slots play (0, 0; binary 0, 0, 0);
+    the fit set every rate equal with a residual of 7e-8 and the old search reported
+    t0 = 0, slot 240.6 and 'MMM' (binary 'HP') with no warning. The start is found."""
+    pr = load_protocol(protocol)
+    net = load_network("chain-3").replace(start_offset=offset, clock_error=clock)
+    tx = send_network("PRR", net, pr)
+    link = tx.links[0]
+    slot = (1 + clock) * (pr.dtau + pr.guard)
+    assert abs(link.frame.t0 - offset) <= 5e-3 * slot, link.frame
+    assert abs(link.frame.slot / slot - 1) <= 2.5e-4, link.frame
+    assert link.decoded_text == "PRR" and not tx.warnings
+
+
+def test_the_windows_are_the_located_frame():
+    """A gel measures the windows of the frame it reports (a mutant that shifted the
+    windows by slot/20, the reported frame not, survived every other test)."""
+    from hgchan.network.link import receive_gel
+
+    net = load_network("chain-3").replace(start_offset=40.0, clock_error=0.03)
+    tx = send_network("PRR", net, TERNARY)
+    rx = net.index("rx")
+    stream = tx.nominal[0]
+    got = receive_gel(tx.trace, rx, stream, net, tx.protocol, "zero-crossing",
+                      "calibrated", net.physics.seed + rx, sync="preamble")
+    assert got.frame == tx.links[0].frame
+    f = got.frame
+    k = np.arange(stream.n_slots)
+    windows = got.periods.windows
+    np.testing.assert_allclose([w.start for w in windows], f.t0 + k * f.slot, atol=1e-9)
+    np.testing.assert_allclose([w.end for w in windows], f.t0 + (k + 1) * f.slot,
+                               atol=1e-9)
+
+
+def test_relays_settle_on_a_longer_message_with_a_slow_sender():
+    """P2: "HELLO" through relay-row, the sender 900 tau late and 3 % slow. Each relay's
+    wait multiplies its located slot's pass-to-pass swing by n - 1 = 24; the starts took
+    turns and the old loop ended unsettled after 12 passes. A relay now waits the largest
+    wait its located frames called for (more is causal; it costs latency), and the run
+    settles, each relay causal for the frame it reports."""
+    net = load_network("relay-row").replace(start_offset=900.0, clock_error=0.03)
+    tx = send_network("HELLO", net, TERNARY)
+    assert tx.relay_settled and tx.relay_passes <= 6, tx.relay_passes
+    assert not tx.warnings, tx.warnings
+    assert tx.links[-1].decoded_text == "HELLO"
+    n = tx.nominal[0].n_slots
+    for r, rec in tx.relay_frames.items():
+        f = rec["frame"]
+        assert rec["wait"] >= _wait(f["slot"], n, SLOT) - 1e-9
+        played = tx.schedules[r]
+        assert played.switch_times[played.n_slots - n] == pytest.approx(rec["start"])
+
+
+def test_an_unsettled_run_reports_the_schedules_it_played(monkeypatch):
+    """P2: a run that stops unsettled (here after one pass) reports the relays' schedules,
+    starts and symbols that the trace played, not those re-planned after it: the trace
+    is reproduced by simulating the reported schedules."""
+    from hgchan.channel import channel_for
+    from hgchan.network import link as netlink
+
+    monkeypatch.setattr(netlink, "MAX_RELAY_PASSES", 1)
+    net = load_network("relay-row").replace(start_offset=60.0)
+    tx = send_network("PRR", net, TERNARY)
+    assert not tx.relay_settled and tx.relay_passes == 1
+    assert any("did not settle" in w for w in tx.warnings)
+    h1, h2 = net.index("h1"), net.index("h2")
+    n = tx.nominal[0].n_slots
+    # the first guess played: one nominal slot per relay from t = 0
+    for r, start in ((h1, SLOT), (h2, 2 * SLOT)):
+        assert tx.relay_frames[r]["start"] == pytest.approx(start)
+        sched = tx.schedules[r]
+        assert sched.switch_times[sched.n_slots - n] == pytest.approx(start)
+        np.testing.assert_array_equal(tx.nominal[r].symbols[-n:], sched.symbols[-n:])
+    assert tx.links[-1].to_dict()["sync"]["source_t0"] == pytest.approx(2 * SLOT)
+    again = channel_for(net).transmit(tx.schedules)
+    np.testing.assert_allclose(again.width, tx.trace.width, rtol=0, atol=1e-12)

@@ -45,8 +45,8 @@ NetSyncOpt = Annotated[Optional[str], typer.Option(
     "or runs on a wrong clock, else known",
     help="known: decode the nominal windows (the ideal clock); preamble: every receiving "
          "gel and relay finds its source's frame start and slot from the preamble it "
-         "measures (the protocol's preamble, or a de Bruijn one where that is shorter "
-         "than 8 symbols).")]
+         "measures (the protocol's preamble, or the shortest de Bruijn one of at least 8 "
+         "symbols where the protocol's is shorter than 8 symbols or misses a level).")]
 AtOpt = Annotated[Optional[str], typer.Option(
     "--at", metavar="GEL,...|all",
     help="Decode at these gels (default: the receivers; all: every free gel).")]
@@ -118,7 +118,7 @@ def send(
 
     Prints one decode table per receiving gel, a verdict per link (hops from the sender, symbol errors) and the locking table (period of every gel, ratio to the sender's, phase lag, cluster, order parameter). [bold]--plot[/bold] draws the gel widths along the network over time (a kymograph) and every gel's period over time. Exit 0 even when symbols are decoded wrong; 2 on bad input; 3 on a numerical failure.
 
-    Imperfect held gels: [bold]--set start_offset=40 --set clock_error=0.03[/bold] (also clock_drift, strain_jitter) sets the senders' timing; the scene file's table of a held gel (sender or relay) may give it its own. With a start offset or a clock error every receiving gel and relay synchronises on the preamble (each decode table's title gives the located t0 and slot), and a relay plays one located slot later on its own clock. One sender only.
+    Imperfect held gels: [bold]--set start_offset=40 --set clock_error=0.03[/bold] (also clock_drift, strain_jitter) sets the senders' timing; the scene file's table of a held gel (sender or relay) may give it its own. With a start offset or a clock error every receiving gel and relay synchronises on the preamble (each decode table's title gives the located t0 and slot), and a relay plays one located slot later on its own clock. One sender only. A held gel's preamble must start within 8 slots (its offset plus the relays' latency, whatever the sync), and under preamble sync every clock within +-3.5 % (the search's range): else exit 2 naming the field.
     """
     from hgchan.decoder import check_decoder_name
     from hgchan.network.link import send_network
@@ -166,7 +166,9 @@ def send(
         out.print(f"scene {net.name} ({net.n} gels, {net.topology}), {tx.decoder} decoder, "
                   f"{tx.receiver} receiver, {tx.trace.stats.get('kernel')} kernel, channel "
                   f"{tx.timings.get('channel', float('nan')):.2g} s; "
-                  f"{rate['raw_bits_per_tau']:.3g} bits/tau raw{extra}")
+                  f"{rate['raw_bits_per_tau']:.3g} bits/tau raw per message slot, "
+                  f"{rate['frame_bits_per_tau']:.3g} over the whole run (preamble, start "
+                  f"offsets, relays' latency){extra}")
 
     def draw(path: Path) -> None:
         from hgchan.plotting.network import plot_network

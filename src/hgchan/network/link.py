@@ -178,14 +178,31 @@ class NetworkTransmission:
         return self.protocol.dtau + self.protocol.guard
 
     def sum_rate(self) -> dict[str, float]:
-        """Raw and error-free bits per tau over all senders, and one sender's raw rate."""
+        """Raw and error-free bits per tau over all senders, and one sender's raw rate: per
+        message slot, so they leave out the preamble, the start offsets and the relays'
+        latency. ``frame_bits_per_tau`` counts them: the message bits of every sender
+        over the whole run, from t = 0 to the last held gel's last slot."""
         bits = self.protocol.bits_per_symbol
         per_slot = len(self.texts) if self.access == "joint" else 1
         raw = per_slot * bits / self.slot
         worst = max((link.ser for link in self.links if link.role == "receiver"),
                     default=0.0)
+        sent = {link.sender: link.sent.size for link in self.links}
+        end = max(float(s.switch_times[-1]) for s in self.schedules.values())
         return {"raw_bits_per_tau": raw, "single_sender_bits_per_tau": bits / self.slot,
-                "worst_ser": worst, "good_bits_per_tau": raw * (1.0 - worst)}
+                "worst_ser": worst, "good_bits_per_tau": raw * (1.0 - worst),
+                "frame_bits_per_tau": bits * sum(sent.values()) / end}
+
+    def preambles(self) -> dict[str, list[int]]:
+        """The preamble each sender played (the protocol's, or the de Bruijn one of
+        :func:`sync_protocol`; under joint access the combinations' column)."""
+        out = {}
+        for s in self.scene.senders:
+            sched = self.nominal.get(s, self.schedules[s])
+            n = sched.preamble or len(self.protocol.preamble_symbols)
+            sym = sched.symbols[:n] if sched.preamble else self.protocol.preamble_symbols
+            out[self.scene.names[s]] = [int(x) for x in sym]
+        return out
 
     def to_dict(self) -> dict[str, Any]:
         from hgchan.network.diagnostics import locking_table
@@ -196,7 +213,7 @@ class NetworkTransmission:
                 "kernel": self.trace.stats.get("kernel"),
                 "links": [link.to_dict() for link in self.links],
                 "relay_passes": self.relay_passes, "relay_settled": self.relay_settled,
-                "sync": self.sync,
+                "sync": self.sync, "preamble": self.preambles(),
                 "relays": [{"gel": self.scene.names[r], **rec}
                            for r, rec in self.relay_frames.items()],
                 "rate": self.sum_rate(),
@@ -454,26 +471,66 @@ def choose_sync(net: NetworkScene, sync: str | None) -> str:
     return sync
 
 
-def _check_reach(net: NetworkScene, protocol: Protocol) -> None:
-    """Every held gel's preamble must start within what the frame search covers: the
-    sender's offset, and for a relay its source's start, one slot of its source's clock and
-    its own offset (the causal wait of a slow frame comes on top)."""
+def _check_reach(net: NetworkScene, protocol: Protocol, n_slots: int, sync: str) -> None:
+    """Every held gel's preamble must start within the stated bound of
+    :data:`~hgchan.receiver.sync.MAX_OFFSET_SLOTS` slots, whatever the sync: under preamble
+    sync it is what the frame search covers; under ``known`` sync the same bound keeps a
+    start offset (which only fools the nominal windows there) from stretching the run
+    without limit. Under preamble sync every held gel's clock must also lie within the
+    slot search (:func:`hgchan.link.check_sync_clock`). A relay starts (preamble sync)
+    at its source's start plus one slot of its source's clock, the wait for a slow frame
+    (:func:`_wait` of the source's clock error over the frame's ``n_slots``) and its own
+    offset; (known sync) at its own offset plus its idle slots on its own clock. The
+    refusal names the largest start offset on the way (the sender's, or a relay's own)
+    with its value and states the latency added."""
+    from hgchan.link import check_sync_clock
     from hgchan.receiver.sync import MAX_OFFSET_SLOTS
 
     slot = _slots(protocol)
     bound = MAX_OFFSET_SLOTS * slot
-    start = {s: net.timing(s)["start_offset"] for s in net.senders}
+    if sync == "preamble":
+        for g in net.with_role("sender", "relay"):
+            clock = net.timing(g)
+            check_sync_clock(clock["clock_error"], clock["clock_drift"],
+                             field=net.timing_field(g, "clock_error"),
+                             drift_field=net.timing_field(g, "clock_drift"))
+    offset = {g: net.timing(g)["start_offset"] for g in net.with_role("sender", "relay")}
+    start = {s: offset[s] for s in net.senders}
+    latency = {s: 0.0 for s in net.senders}  # slots and waits, no offsets
+    path = {s: [s] for s in net.senders}  # the held gels whose offsets add up
+    lead = {s: 0 for s in net.senders}
     for r in _relay_order(net):
         src = _relay_source(net, r)
-        start[r] = start.get(src, 0.0) + slot * (1 + net.timing(src)["clock_error"]) \
-            + net.timing(r)["start_offset"]
+        lead[r] = lead[src] + 1
+        if sync == "preamble":
+            heard = slot * (1 + net.timing(src)["clock_error"])
+            latency[r] = latency[src] + heard + _wait(heard, n_slots, slot)
+            path[r] = path[src] + [r]
+        else:
+            latency[r] = lead[r] * slot * (1 + net.timing(r)["clock_error"])
+            path[r] = [r]
+        start[r] = sum(offset[g] for g in path[r]) + latency[r]
     for g, t in start.items():
         if t > bound:
-            field = net.timing_field(g, "start_offset")
-            raise InputError(field, net.timing(g)["start_offset"],
-                             f"gel {net.names[g]!r} would start its preamble at {t:.4g} tau, "
-                             f"beyond what the preamble search covers ({MAX_OFFSET_SLOTS:g} "
-                             f"slots = {bound:g} tau)")
+            worst = max(path[g], key=lambda h: (offset[h], h == path[g][0]))
+            field = net.timing_field(worst, "start_offset")
+            added = [f"{latency[g]:.4g} tau of relay latency (one located slot per relay"
+                     + (", and the wait for a slow frame)" if sync == "preamble" else ")")
+                     ] if latency[g] else []
+            others = sum(offset[h] for h in path[g]) - offset[worst]
+            added += [f"{others:.4g} tau of other start offsets"] if others else []
+            whose = (f"{net.gels[worst].role} {net.names[worst]}'s start offset"
+                     + "".join(f" plus {x}" for x in added))
+            target = ("its" if g == worst else
+                      f"{net.gels[g].role} {net.names[g]}'s")
+            why = ("beyond what the preamble search covers" if sync == "preamble" else
+                   "beyond the bound on start offsets (the preamble search's reach; with "
+                   "sync = 'known' an offset only fools the nominal windows and lengthens "
+                   "the run)")
+            raise InputError(field, offset[worst],
+                             f"{whose} puts {target} preamble at {t:.4g} tau, {why} "
+                             f"({MAX_OFFSET_SLOTS:g} slots = {bound:g} tau): at most "
+                             f"{max(0.0, offset[worst] - (t - bound)):.4g} tau here")
 
 
 def _relay_source(net: NetworkScene, r: int) -> int:
@@ -509,9 +566,9 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
     sync = choose_sync(net, sync)
     if sync == "preamble":
         protocol = sync_protocol(protocol)
-        _check_reach(net, protocol)
     preamble = list(protocol.preamble_symbols)
     nominal, owned = sender_schedules(net, protocol, messages, access, preamble)
+    _check_reach(net, protocol, nominal[senders[0]].n_slots, sync)
     schedules = {s: played_schedule(net, s, nominal[s]) for s in senders}
     decode_at = decode_targets(net, at)
     channel = channel_for(net, progress=progress, **channel_options)
@@ -537,10 +594,15 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
             relay_nominal[r] = _schedule(list(first), levels, protocol, n_pre)
             relay_sched[r] = played_schedule(net, r, relay_nominal[r], relay_start[r])
     passes, settled = 0, True
+    waits = {r: 0.0 for r in net.relays}  # the largest wait a relay's frames called for
     t1 = time.perf_counter()
     while True:
         passes += 1
-        trace = channel.transmit({**schedules, **relay_sched})
+        # what this pass plays: the trace, the frames located in it and everything
+        # reported describe these schedules, not the ones re-scheduled after it
+        played_sched, played_nominal = dict(relay_sched), dict(relay_nominal)
+        played_start = dict(relay_start)
+        trace = channel.transmit({**schedules, **played_sched})
         if not net.relays:
             break
         changed = False
@@ -550,7 +612,7 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
             levels = _levels(net, r, protocol)
             seed = net.physics.seed + up
             if sync == "known":
-                src_sched = nominal.get(src, relay_nominal.get(src))
+                src_sched = nominal.get(src, played_nominal.get(src))
                 got = receive_gel(trace, up, src_sched, net, protocol, receiver, decoder,
                                   seed, settle_periods, lead=lead[src])
                 new_nom = delayed(np.r_[first[:n_pre], got.decoded.symbols], lead[r], n_pre,
@@ -560,26 +622,26 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
             else:
                 got = receive_gel(trace, up, stream, net, protocol, receiver, decoder, seed,
                                   settle_periods, sync="preamble")
-                start = relay_start[r]  # no frame: it keeps its start
+                start = played_start[r]  # no frame: it keeps its start
                 if not got.sync_error:
                     frame = got.frame
-                    start = frame.t0 + frame.slot + _wait(frame.slot, stream.n_slots,
-                                                          _slots(protocol)) \
-                        + net.timing(r)["start_offset"]
+                    waits[r] = max(waits[r], _wait(frame.slot, stream.n_slots,
+                                                   _slots(protocol)))
+                    start = frame.t0 + frame.slot + waits[r] + net.timing(r)["start_offset"]
                 decided = np.where(got.decoded.symbols < 0, 0, got.decoded.symbols)
                 new_nom = _schedule(list(np.r_[first[:n_pre], decided]), levels, protocol,
                                     n_pre)
-                moved = abs(start - relay_start[r]) > START_TOL * _slots(protocol)
-            if moved or not np.array_equal(new_nom.symbols, relay_nominal[r].symbols):
+                moved = abs(start - played_start[r]) > START_TOL * _slots(protocol)
+            if moved or not np.array_equal(new_nom.symbols, played_nominal[r].symbols):
                 changed = True
                 relay_nominal[r] = new_nom
                 if start is not None:
                     relay_start[r] = start
                 relay_sched[r] = played_schedule(net, r, new_nom, start)
-            if sync == "preamble":  # the frame of this pass, and the start it plays from
+            if sync == "preamble":  # the frame located in this pass, the start it played
                 relay_frames[r] = {"upstream": net.gels[r].upstream,
                                    "frame": frame_record(got.frame, got.sync_error),
-                                   "start": relay_start[r]}
+                                   "start": played_start[r], "wait": waits[r]}
         if not changed:
             break
         if passes >= min(MAX_RELAY_PASSES, stream.n_slots + 2):
@@ -587,10 +649,10 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
             break
     timings["channel"] = time.perf_counter() - t1
     t2 = time.perf_counter()
-    all_sched = {**schedules, **relay_sched}
+    all_sched = {**schedules, **played_sched}
     links = []
     for g in decode_at:
-        links.extend(_decode_links(net, protocol, trace, g, {**nominal, **relay_nominal},
+        links.extend(_decode_links(net, protocol, trace, g, {**nominal, **played_nominal},
                                    all_sched, owned, messages, texts, access, receiver,
                                    decoder, settle_periods, lead, sync))
     timings["decode"] = time.perf_counter() - t2
@@ -598,9 +660,10 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
     warnings = []
     if not settled:
         warnings.append(f"the relays did not settle in {passes} passes (a receiver whose "
-                        "decision depends on later windows): the last pass is reported")
+                        "decision depends on later windows): the last pass is reported, "
+                        "its relays' schedules as played (their decisions from it differ)")
     if sync == "preamble":
-        warnings += _causality(net, relay_frames, relay_sched, stream,
+        warnings += _causality(net, relay_frames, played_sched, stream,
                                START_TOL * _slots(protocol))
     warnings += [f"gel {link.name}: sync failed, every symbol erased: {link.sync_error}"
                  for link in links if link.sync_error]
@@ -610,7 +673,7 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
     return NetworkTransmission(net, protocol, texts, access, all_sched, trace, links,
                                relay_passes=passes, relay_settled=settled, timings=timings,
                                warnings=warnings, receiver=receiver, decoder=decoder,
-                               sync=sync, nominal={**nominal, **relay_nominal},
+                               sync=sync, nominal={**nominal, **played_nominal},
                                relay_frames=relay_frames)
 
 
