@@ -154,7 +154,8 @@ class Transmission:
                 "t0": self.frame.t0, "slot": self.frame.slot,
                 "t0_resolution": self.frame.t0_resolution,
                 "slot_resolution": self.frame.slot_resolution,
-                "residual": self.frame.residual, "runner_up": num(self.frame.runner_up)},
+                "residual": self.frame.residual, "runner_up": num(self.frame.runner_up),
+                "preamble": [int(b) for b in self.schedule.symbols[:pre]]},
         }
 
 

@@ -158,6 +158,7 @@ def test_two_gels_near_the_bound_decode_the_text(slots):
               sync="preamble")
     assert abs(tx.frame.t0 - offset) <= 5e-3 * protocol.dtau
     assert tx.decoded_text == "PRR" and not tx.warnings
+    assert tx.to_dict()["sync"]["preamble"] == DEBRUIJN  # the preamble sent, in --json
 
 
 @pytest.mark.parametrize("sender, field", [
