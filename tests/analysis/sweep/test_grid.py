@@ -162,3 +162,26 @@ def test_receiver_axis_counts(tmp_path):
     # about half the windows, sweep.DEFAULT_GRID's notes), so the axis is not ignored
     assert cells['{"Q":40.0,"dtau":60.0,"receiver":"crossing-times"}']["confusion"] != \
         cells['{"Q":40.0,"dtau":60.0,"receiver":"zero-crossing"}']["confusion"]
+
+
+def test_a_clock_beyond_the_sync_search_is_refused_before_the_sweep_starts():
+    """Preamble sync searches slots of (1 ± 0.035) Δτ (hgchan.receiver.sync.CLOCK_RANGE):
+    a cell whose sender's clock lies outside would fail when computed; the grid refuses it
+    at once, naming the grid item, and a fixed clock_error names the field itself. The
+    same clock under known sync is a valid cell."""
+    from hgchan.analysis.sweep import SweepSettings, cell_tasks, parse_grid
+    from hgchan.errors import InputError
+    from hgchan.protocols import load_protocol
+    from hgchan.scenes import load_scene
+
+    scene, protocol = load_scene("paper-send-signal"), load_protocol("paper-ternary")
+    pre = SweepSettings(decoder="template", sync="preamble")
+    with pytest.raises(InputError) as err:
+        cell_tasks(scene, protocol, parse_grid(["clock_error=0.02,0.05"]), pre)
+    assert err.value.field == "grid" and "clock_error" in str(err.value.value)
+    with pytest.raises(InputError) as err:
+        cell_tasks(scene.replace(clock_error=-0.05), protocol, parse_grid(["dtau=250"]), pre)
+    assert err.value.field == "clock_error" and err.value.value == -0.05
+    assert len(list(cell_tasks(scene, protocol, parse_grid(["clock_error=0.02,0.03"]), pre))) == 2
+    known = SweepSettings(decoder="template")
+    assert len(list(cell_tasks(scene, protocol, parse_grid(["clock_error=0.05"]), known))) == 1

@@ -120,6 +120,8 @@ class CellGrid(Sequence[CellTask]):
         if settings.sync == "preamble":
             _check_sync_preamble(settings, sc, pr,
                                  [a for a, _ in pairs if a.target == "settings"])
+            _check_sync_clock(sc, [a for a, _ in pairs
+                                   if a.key in ("clock_error", "clock_drift")])
         seed_key = None
         if chosen:
             seed_key = _key({a.name: params[a.name] for a in self.axes
@@ -180,6 +182,22 @@ def _check_sync_preamble(settings: SweepSettings, scene: Any, protocol: Any,
         raise InputError("grid", " ".join(a.item for a in axes),
                          f"sync 'preamble' with the {settings.decoder} decoder: "
                          f"{err.field} {err.value!r}: {err.message}") from None
+
+
+def _check_sync_clock(scene: Any, axes: list[GridAxis]) -> None:
+    """Under ``sync = "preamble"`` the sender's clock must lie within the slot search
+    (:func:`hgchan.link.check_sync_clock`), checked before the sweep starts rather than
+    failing its cells; the error names the grid items of the clock, if any."""
+    from hgchan.link import check_sync_clock
+
+    try:
+        check_sync_clock(scene.clock_error, scene.clock_drift)
+    except InputError as err:
+        if not axes:
+            raise
+        raise InputError("grid", " ".join(a.item for a in axes),
+                         f"sync 'preamble': {err.field} {err.value!r}: {err.message}"
+                         ) from None
 
 
 def _key(params: dict[str, Any]) -> str:
