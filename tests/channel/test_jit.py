@@ -44,3 +44,31 @@ def test_the_network_kernel_compiles_its_model_and_the_core_without_wrappers():
         assert not isinstance(entry, InternalDispatcher)
         assert entry.targetoptions.get("no_cfunc_wrapper") is True
         assert not entry.targetoptions.get("no_cpython_wrapper", False)
+
+
+def test_a_plain_njit_of_an_internal_function_never_loads_its_cache_entry(tmp_path):
+    """numba keys a cache entry on the function, not on its wrappers. Process A compiles
+    the core's ``hermite_root`` through ``internal`` into a fresh cache; process B compiles
+    the same Python function with plain ``njit(cache=True)``, stamped with the kernel
+    digest as the kernels are, and calls it from Python. Without the "no-wrappers" mark in
+    the stamp B loads A's entry and dies on its null Python entry point (rc -11, found by
+    review); with it B recompiles and returns the root of the Hermite cubic through
+    (0, -1) and (1, 1) with slopes 2 and 2 (the line 2θ - 1: root 1/2, slope 2; the
+    function's own doctest), found to 1e-9."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    a = ("from numba import float64\nfrom hgchan.channel import _rodas as core\n"
+         "core.hermite_root.compile((float64,) * 4)\nprint('compiled')")
+    b = ("from numba import njit\nfrom hgchan.channel import _rodas as core\n"
+         "from hgchan.channel._cache import stamp\n"
+         "d = njit(cache=True)(core.hermite_root.py_func)\nstamp(d)\n"
+         "print(*d(-1.0, 1.0, 2.0, 2.0))")
+    for code in (a, b):
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                             text=True, timeout=300)
+        assert out.returncode == 0, (out.returncode, out.stderr[-500:])
+    theta, slope = (float(x) for x in out.stdout.split()[-2:])
+    assert abs(theta - 0.5) < 1e-8 and abs(slope - 2.0) < 1e-8, out.stdout

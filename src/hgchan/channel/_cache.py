@@ -41,7 +41,7 @@ from typing import Any, Iterable
 #: its one compiled helper)
 _HERE = Path(__file__).parent
 KERNEL_SOURCES = tuple(_HERE / f"{name}.py" for name in (
-    "_borrow", "_full_kernel", "_full_row_kernel", "_linalg", "_network_kernel",
+    "_borrow", "_full_kernel", "_full_row_kernel", "_jit", "_linalg", "_network_kernel",
     "_reduced_kernel",
     "_rodas",
     "_rodas4")) + (_HERE.parent / "physics" / "kinetics.py",)

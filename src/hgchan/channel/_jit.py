@@ -15,11 +15,14 @@ for Python, and numba would call a null pointer. :class:`InternalDispatcher` the
 answers a call from Python (tests do that) with a twin of the function compiled with its
 wrappers, in memory only. Compiled callers call the function itself: the same code.
 
-numba's disk cache keys an entry on the function's file, name and signature, not on the
-wrappers. A function compiled through :func:`internal` must therefore not be compiled with
-``njit`` elsewhere as well (``kinetics.brusselator_rates`` is ``njit``-ed by two kernels:
-it stays ``njit``), or one could load the other's entry, and a Python call of an entry
-without wrappers crashes.
+numba's disk cache keys an entry on the function's file, name, bytecode and signature, not
+on the wrappers: a plain ``njit`` of the same function could load an entry without them,
+and a Python call of it would crash. :func:`internal` therefore adds ``"no-wrappers"`` to
+the cache file's source stamp (the stamp of :func:`hgchan.channel._cache.stamp`): an index
+written by the other kind does not match and is recompiled, never loaded. This file is
+among the kernel sources of the cache digest, so a change here recompiles every kernel.
+Still, compile a function one way only (``kinetics.brusselator_rates`` is ``njit``-ed by
+two kernels: it stays ``njit``), or the two kinds rewrite each other's index.
 """
 
 from __future__ import annotations
@@ -30,6 +33,10 @@ from numba import njit
 from numba.core.registry import CPUDispatcher
 
 
+#: the mark :func:`internal` adds to a cache stamp (module docstring)
+NO_WRAPPERS = "no-wrappers"
+
+
 class InternalDispatcher(CPUDispatcher):
     """A dispatcher compiled without wrappers (module docstring). Called from Python, it
     runs a twin compiled with them (not cached on disk: the twin's cache entries would
@@ -37,8 +44,10 @@ class InternalDispatcher(CPUDispatcher):
 
     def __call__(self, *args: Any, **kwargs: Any) -> Any:
         twin = self.__dict__.get("_python_twin")
-        if twin is None:
-            twin = self.__dict__["_python_twin"] = njit(self.py_func)
+        if twin is None:  # the same options (fastmath, error model, ...), with wrappers
+            options = {k: v for k, v in self.targetoptions.items()
+                       if k not in ("no_cpython_wrapper", "no_cfunc_wrapper", "cache", "nopython")}
+            twin = self.__dict__["_python_twin"] = njit(**options)(self.py_func)
         return twin(*args, **kwargs)
 
 
@@ -50,4 +59,7 @@ def internal(fn: Callable | None = None, *, cache: bool = True,
         return lambda f: internal(f, cache=cache, **options)
     disp = njit(cache=cache, no_cpython_wrapper=True, no_cfunc_wrapper=True, **options)(fn)
     disp.__class__ = InternalDispatcher
+    cache_file = getattr(getattr(disp, "_cache", None), "_cache_file", None)
+    if getattr(cache_file, "_source_stamp", None) is not None:  # module docstring
+        cache_file._source_stamp = (cache_file._source_stamp, NO_WRAPPERS)
     return disp
