@@ -226,7 +226,5 @@ declare("baseline_drift", off=0.0, on=1e-4,
         description="linear drift of the observed width, baseline_drift a0 per tau (the "
                     "receiver's sensor; linear, not a random walk: no seed)")
 declare("chemical_noise", off=0.0, on=0.01, core=True,
-        implemented={"reduced": ANY, "full": ANY, "network": ANY, "full-row": (0.0,)},
-        why={"full-row": "is not implemented by the full row model yet (the two-gel full "
-                         "model and the reduced network model have it)"},
+        implemented={"reduced": ANY, "full": ANY, "network": ANY, "full-row": ANY},
         description="chemical Langevin noise of the reactions")

@@ -74,8 +74,8 @@ from hgchan.physics import kinetics
 
 # scalar parameters, then per gel (kappa, phi_eq low, phi_eq high, strain)
 (P_A, P_B, P_YS, P_RATELAW, P_DG, P_DW, P_L, P_N, P_NG, P_ADVECT, P_CATWATER, P_SLIDEW,
- P_BAND, P_SLIDEWIN) = range(14)
-N_SCALARS = 14
+ P_BAND, P_SLIDEWIN, P_NOISE) = range(15)
+N_SCALARS = 15
 G_KAPPA, G_LO, G_HI, G_E = range(4)
 N_PER_GEL = 4
 
@@ -92,6 +92,9 @@ I0 = np.int64(0)
 
 _rates = njit(cache=True)(kinetics.brusselator_rates)  # shared with _full_kernel: see _jit
 _jac_entries = njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
+# njit-ed by the two-gel kernel as well: they stay njit (see _jit)
+_propensities = njit(cache=True)(kinetics.propensities)
+_langevin = njit(cache=True)(kinetics.langevin_kick)
 
 # summary row: t, then per gel (width, mean X, mean Y, mean Phi, switching Y, strain)
 R_WIDTH, R_X, R_Y, R_PHI, R_YSW, R_E = range(6)
@@ -922,10 +925,44 @@ def begin_segment(y, p, modes, E, lo, hi, first, ws):
     return status, var, False
 
 
+@internal
+def langevin_kick_cells(y, p, h):
+    r"""Chemical Langevin increment of every reacting cell over a step h (operator split),
+    as the two-gel kernel's :func:`~hgchan.channel._full_kernel.langevin_kick_cells`: per
+    cell of width :math:`\Delta x`, :math:`\sigma\sqrt{h/\Delta x}` times the square roots
+    of the four Brusselator propensities (scaled by the cell's rate); the gels' cells, and
+    the water's only with the catalyst in the water; amounts reflected at zero. The cells
+    left to right, so a row of two draws the two-gel kernel's numbers in its order."""
+    n = int(p[P_N])
+    ng = int(p[P_NG])
+    nd = 2 * ng - 1
+    A = p[P_A]
+    B = p[P_B]
+    for d in range(nd):
+        in_gel = d % 2 == 0
+        if not in_gel and p[P_CATWATER] == 0.0:
+            continue
+        dx = sub_width(y, p, d) / n
+        kap = gel_param(p, d // 2, G_KAPPA) if in_gel else 1.0
+        for k in range(d * n, (d + 1) * n):
+            X = y[3 * k] / dx
+            Y = y[3 * k + 1] / dx
+            if in_gel:
+                phi = y[3 * k + 2] / dx
+                r = kap * (phi if p[P_RATELAW] == 0.0 else 1.0)
+            else:
+                r = 1.0
+            sig = p[P_NOISE] * np.sqrt(h / dx)
+            a1, a2, a3, a4 = _propensities(X, Y, A, B)
+            Xn, Yn = _langevin(X, Y, a1, a2, a3, a4, r, sig)
+            y[3 * k] = Xn * dx
+            y[3 * k + 1] = Yn * dx
+
+
 @njit(cache=True, inline="always")
 def kick(y, p, modes, h, ws):
-    """No chemical noise in the row model (the channel refuses such scenes)."""
-    return
+    """Chemical noise: :func:`langevin_kick_cells` (only ``advance_noisy`` calls it)."""
+    langevin_kick_cells(y, p, h)
 
 
 @internal

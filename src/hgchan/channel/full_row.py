@@ -19,8 +19,11 @@ length); the gaps come from the positions.
 Gels: free gels switch at :math:`Y^*` with the Schmitt band, held gels (senders, relays)
 follow their strain schedules with the compression law's :math:`\Phi^\mp(E)`, and a strain
 step is undrained, as for gel 2 of the two-gel model; sliding as there. An interior gel
-switches on the mean of Y at its two interfaces. Not implemented: chemical noise (the
-scene is refused), topologies other than a row.
+switches on the mean of Y at its two interfaces. Chemical noise as in the two-gel model: a
+chemical Langevin kick of every gel cell (and water cell with the catalyst in the water),
+:math:`\sigma/\sqrt{\Delta x}`, after each step, the step capped at ``noise_dt``, seeded
+by the scene's ``seed``; a row of two draws the two-gel model's numbers in its order.
+Not implemented: topologies other than a row.
 """
 
 from __future__ import annotations
@@ -56,7 +59,7 @@ class FullRowChannel(Channel):
         scene: a :class:`~hgchan.network.scene.NetworkScene` (row, full-model fields).
         cells: cells per subdomain (each gel and each gap), at least 8.
         rtol, atol, merge_tol, switch_band, slide_width, slide_window, chunk, progress,
-            max_steps: as for :class:`~hgchan.channel.full.FullChannel`.
+            max_steps, noise_dt: as for :class:`~hgchan.channel.full.FullChannel`.
     """
 
     name = "full-row"
@@ -65,7 +68,7 @@ class FullRowChannel(Channel):
     def __init__(self, scene: NetworkScene, *, cells: int = 12, rtol: float = 1e-5,
                  atol: float = 1e-8, max_steps: int | None = None, merge_tol: float = 1e-9,
                  switch_band: float = 1e-3, slide_width: float = 1e-2,
-                 slide_window: float = 0.05, chunk: float = 50.0,
+                 slide_window: float = 0.05, chunk: float = 50.0, noise_dt: float = 0.01,
                  progress: Callable[[float, float], None] | None = None, **options: Any):
         super().__init__(scene, **options)  # type: ignore[arg-type]
         from hgchan.network.scene import row_refusal
@@ -86,6 +89,9 @@ class FullRowChannel(Channel):
                              f"must lie in (switch_band = {switch_band:g}, 0.5)")
         if not chunk > 0:
             raise InputError("chunk", chunk, "must be positive")
+        if not noise_dt > 0:
+            raise InputError("noise_dt", noise_dt, "must be positive")
+        self.noise_dt = float(noise_dt)
         self.rtol, self.atol = float(rtol), float(atol)
         self.max_steps = None if max_steps is None else int(max_steps)
         self.merge_tol, self.switch_band = float(merge_tol), float(switch_band)
@@ -185,6 +191,7 @@ class FullRowChannel(Channel):
         p[rk.P_SLIDEW] = self.slide_width
         p[rk.P_BAND] = self.switch_band
         p[rk.P_SLIDEWIN] = self.slide_window
+        p[rk.P_NOISE] = s.chemical_noise
         for u, i in enumerate(self.order):
             base = rk.N_SCALARS + rk.N_PER_GEL * u
             p[base + rk.G_KAPPA] = net.gels[i].kappa
@@ -233,7 +240,8 @@ class FullRowChannel(Channel):
 
         # on a first run, a helper process compiles part of the kernel meanwhile (_ahead);
         # started before py-pde is imported, for the head start
-        with compiling_ahead(rk, rk.advance):
+        entry = rk.advance_noisy if net.physics.chemical_noise > 0 else rk.advance
+        with compiling_ahead(rk, entry):
             return self._transmit(times, strain, what)
 
     def _transmit(self, times: np.ndarray, strain: np.ndarray, what: str) -> ChannelTrace:
@@ -259,6 +267,8 @@ class FullRowChannel(Channel):
                              atol=self.atol, merge_tol=self.merge_tol, hmin=1e-13,
                              record=True, jumps=False, max_steps=self.max_steps,
                              rhs_per_step=5, rhs_per_jacobian=1 + 2 * net.n - 2,
+                             noisy=net.physics.chemical_noise > 0, seed=net.physics.seed,
+                             noise_dt=self.noise_dt,
                              kernel_name=f"the full row kernel ({net.n} gels)")
             stops = np.arange(float(times[0]) + self.chunk, t_end, self.chunk)
         ok = run.run(stops=stops, progress=self.progress, what=what)

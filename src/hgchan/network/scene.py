@@ -353,7 +353,7 @@ def _check(net: NetworkScene) -> None:
 
     found = refusal(net.physics, "network")
     if found is not None and refusal(net.physics, "full") is None:
-        # the full model's fields: the full row model runs it (a row, no chemical noise)
+        # the full model's fields: the full row model runs it (a row)
         found = row_refusal(net)
     if found is not None:
         raise InputError(*found)
