@@ -381,7 +381,6 @@ def test_channel_for_picks_the_full_row_model_for_a_full_row_scene():
 
 @pytest.mark.parametrize("change,field", [
     (dict(topology="pool"), "topology"),
-    (dict(chemical_noise=0.01), "chemical_noise"),
 ])
 def test_bad_full_network_scenes_are_refused_naming_the_field(change, field):
     scene = load_scene("short-gap-full")
@@ -519,3 +518,103 @@ def test_row_of_three_period_converges_under_grid_refinement():
     d1, d2 = abs(periods[1] - periods[0]), abs(periods[2] - periods[1])
     assert d2 < d1 / 2
     assert d2 < 1e-4 * periods[2]
+
+
+# ------------------------------------------------------------------ chemical noise
+
+@pytest.fixture(scope="module")
+def short_schedule():
+    # three slots of 30 tau at two strain levels: the free gel deswells near 9.6 tau
+    return transmit(np.array([1, 0, 1]), np.array([0.0, 0.2]), 30.0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("water", [False, True])
+def test_row_of_two_with_chemical_noise_is_the_two_gel_full_model(short_schedule, water):
+    """Chemical noise 0.01, seed 3, on short-gap-full and on the row of the same two gels
+    (with and without the catalyst in the water, whose cells are kicked then). Expected:
+    the kicks draw the normal numbers cell by cell left to right, as the two-gel kernel,
+    from the same seed, so the same steps and events to the last bit (measured: identical;
+    at 100 tau slots too, 1.4 million steps). Slow: about 40 s warm (the two runs), with
+    the two noisy kernels' first compile about 100 s."""
+    scene = load_scene("short-gap-full").replace(chemical_noise=0.01, seed=3,
+                                                 catalyst_in_water=water)
+    ref = FullChannel(scene, cells=8).transmit(short_schedule)
+    net = row_of(scene, [("rx", "receiver", 0.0), ("tx", "sender", scene.ell - 1.0)])
+    row = FullRowChannel(net, cells=8).transmit({1: short_schedule})
+    t_ref, g_ref, k_ref = switch_times(ref)
+    t_row, g_row, k_row = switch_times(row)
+    assert len(t_ref) >= 1
+    assert list(k_row) == list(k_ref) and list(g_row) == list(g_ref)
+    assert np.array_equal(t_row, t_ref)
+    assert row.stats["steps"] == ref.stats["steps"]
+    assert np.array_equal(row.width[-1], ref.width[-1])
+
+
+def test_the_kick_with_zero_noise_leaves_the_state_unchanged(rng):
+    from hgchan.channel import _full_row_kernel as rk
+
+    net = row_of(load_scene("short-gap-full").replace(catalyst_in_water=True),
+                 [("tx", "sender", 0.0), ("g1", "receiver", 2.0), ("g2", "receiver", 4.0)])
+    ch = FullRowChannel(net, cells=8)
+    E = np.zeros(3)
+    p = ch.parameters(E)
+    y = ch.initial_state(E)
+    amounts = np.arange(3 * 8 * 5) % 3 != 2
+    y[:3 * 8 * 5][amounts] += 0.1 * (0.5 + rng.random(amounts.sum())) / 8
+    y0 = y.copy()
+    rk.langevin_kick_cells(y, p, 0.01)  # p[P_NOISE] = 0
+    assert np.array_equal(y, y0)
+    p[rk.P_NOISE] = 0.01
+    rk.langevin_kick_cells(y, p, 0.01)
+    changed = np.nonzero(y != y0)[0]
+    # X and Y of every cell, gels and water (catalyst in the water), never Phi or geometry
+    assert set(changed) == {i for i in range(3 * 8 * 5) if i % 3 != 2}
+
+
+def test_noisy_kernel_without_noise_is_the_quiet_kernel(short_schedule, monkeypatch):
+    """sigma = 0 through advance_noisy (the noise code compiled in, not switched on):
+    the quiet run's steps and events to the last bit."""
+    from hgchan.channel import _full_row_kernel as rk
+
+    net = row_of(load_scene("short-gap-full"),
+                 [("tx", "sender", 0.0), ("g1", "receiver", 2.0), ("g2", "receiver", 4.0)])
+    quiet = FullRowChannel(net, cells=8).transmit({0: short_schedule})
+    monkeypatch.setattr(rk, "advance", rk.advance_noisy)
+    noisy = FullRowChannel(net, cells=8).transmit({0: short_schedule})
+    assert np.array_equal(quiet.t, noisy.t) and np.array_equal(quiet.Y, noisy.Y)
+    assert np.array_equal(quiet.events.t, noisy.events.t)
+    assert quiet.stats["steps"] == noisy.stats["steps"]
+
+
+def test_chemical_noise_changes_a_row_of_three_and_the_seed_repeats_it():
+    """A row of three (an interior gel with two interfaces), 15 tau (past the first
+    deswelling): noise 0.01 moves the free gels' widths; the same seed gives the same run
+    to the last bit, another seed another run."""
+    short_schedule = StrainSchedule.constant(0.0, 15.0)
+    scene = load_scene("short-gap-full")
+    gels = [("tx", "sender", 0.0), ("g1", "receiver", 2.0), ("g2", "receiver", 4.0)]
+    quiet = FullRowChannel(row_of(scene, gels), cells=8).transmit({0: short_schedule})
+    runs = [FullRowChannel(row_of(scene.replace(chemical_noise=0.01, seed=seed), gels),
+                           cells=8).transmit({0: short_schedule}) for seed in (5, 5, 6)]
+    a, b, c = runs
+    assert np.array_equal(a.t, b.t) and np.array_equal(a.width, b.width)
+    assert np.array_equal(a.events.t, b.events.t)
+    assert a.stats["steps"] == b.stats["steps"]
+    assert not np.array_equal(a.width[-1], c.width[-1])
+    assert not np.array_equal(a.width[-1], quiet.width[-1])
+    assert a.stats["steps"] > quiet.stats["steps"]  # the step capped at noise_dt
+    assert np.all(np.isfinite(a.Y)) and np.all(a.Y >= 0)
+
+
+@pytest.mark.parametrize("value", ["nan", "-1"])
+def test_cli_refuses_bad_chemical_noise_on_the_full_row_with_exit_2(value):
+    from typer.testing import CliRunner
+
+    from hgchan.cli import app
+
+    result = CliRunner().invoke(app, ["network", "send", "PRR", "--scene", "chain-3-full",
+                                      "--set", f"chemical_noise={value}"])
+    assert result.exit_code == 2, result.output
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and "chemical_noise" in lines[0], result.output

@@ -675,18 +675,27 @@ def langevin_kick_cells(y, p, h):
             dx, kap = dxw, 1.0
         else:
             dx, kap = dx2, p[F_K2]
-        X = y[3 * k] / dx
-        Y = y[3 * k + 1] / dx
-        if k < n or k >= 2 * n:
-            phi = y[3 * k + 2] / dx
-            r = kap * (phi if p[F_RATELAW] == 0.0 else 1.0)
-        else:
-            r = 1.0
-        sig = p[F_NOISE] * np.sqrt(h / dx)
-        a1, a2, a3, a4 = _propensities(X, Y, A, B)
-        Xn, Yn = _langevin(X, Y, a1, a2, a3, a4, r, sig)
-        y[3 * k] = Xn * dx
-        y[3 * k + 1] = Yn * dx
+        kick_cell(y, k, dx, kap, k < n or k >= 2 * n, p[F_RATELAW] == 0.0, A, B,
+                  p[F_NOISE], h)
+
+
+@njit(cache=True, inline="always")
+def kick_cell(y, k, dx, kap, in_gel, linear, A, B, sigma, h):
+    """The Langevin increment of cell k (width dx; rate kap Phi in a gel with the linear
+    rate law, kap in a gel otherwise, 1 in the water). The full row kernel's too (njit:
+    see _jit)."""
+    X = y[3 * k] / dx
+    Y = y[3 * k + 1] / dx
+    if in_gel:
+        phi = y[3 * k + 2] / dx
+        r = kap * (phi if linear else 1.0)
+    else:
+        r = 1.0
+    sig = sigma * np.sqrt(h / dx)
+    a1, a2, a3, a4 = _propensities(X, Y, A, B)
+    Xn, Yn = _langevin(X, Y, a1, a2, a3, a4, r, sig)
+    y[3 * k] = Xn * dx
+    y[3 * k + 1] = Yn * dx
 
 
 @njit(cache=True)

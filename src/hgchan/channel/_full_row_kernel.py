@@ -67,6 +67,7 @@ from hgchan.channel import _rodas as core
 from hgchan.channel._cache import stamp_cached
 from hgchan.channel._full_kernel import block_solve as _block_solve2
 from hgchan.channel._full_kernel import factor_cells
+from hgchan.channel._full_kernel import kick_cell as _kick_cell
 from hgchan.channel._full_kernel import block_lu_factor as _lu_factor
 from hgchan.channel._jit import internal
 from hgchan.channel._linalg import lu_solve
@@ -92,9 +93,6 @@ I0 = np.int64(0)
 
 _rates = njit(cache=True)(kinetics.brusselator_rates)  # shared with _full_kernel: see _jit
 _jac_entries = njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
-# njit-ed by the two-gel kernel as well: they stay njit (see _jit)
-_propensities = njit(cache=True)(kinetics.propensities)
-_langevin = njit(cache=True)(kinetics.langevin_kick)
 
 # summary row: t, then per gel (width, mean X, mean Y, mean Phi, switching Y, strain)
 R_WIDTH, R_X, R_Y, R_PHI, R_YSW, R_E = range(6)
@@ -945,18 +943,7 @@ def langevin_kick_cells(y, p, h):
         dx = sub_width(y, p, d) / n
         kap = gel_param(p, d // 2, G_KAPPA) if in_gel else 1.0
         for k in range(d * n, (d + 1) * n):
-            X = y[3 * k] / dx
-            Y = y[3 * k + 1] / dx
-            if in_gel:
-                phi = y[3 * k + 2] / dx
-                r = kap * (phi if p[P_RATELAW] == 0.0 else 1.0)
-            else:
-                r = 1.0
-            sig = p[P_NOISE] * np.sqrt(h / dx)
-            a1, a2, a3, a4 = _propensities(X, Y, A, B)
-            Xn, Yn = _langevin(X, Y, a1, a2, a3, a4, r, sig)
-            y[3 * k] = Xn * dx
-            y[3 * k + 1] = Yn * dx
+            _kick_cell(y, k, dx, kap, in_gel, p[P_RATELAW] == 0.0, A, B, p[P_NOISE], h)
 
 
 @njit(cache=True, inline="always")
