@@ -67,6 +67,7 @@ from hgchan.channel import _rodas as core
 from hgchan.channel._cache import stamp_cached
 from hgchan.channel._full_kernel import block_solve as _block_solve2
 from hgchan.channel._full_kernel import factor_cells
+from hgchan.channel._full_kernel import kick_cell as _kick_cell
 from hgchan.channel._full_kernel import block_lu_factor as _lu_factor
 from hgchan.channel._jit import internal
 from hgchan.channel._linalg import lu_solve
@@ -74,8 +75,8 @@ from hgchan.physics import kinetics
 
 # scalar parameters, then per gel (kappa, phi_eq low, phi_eq high, strain)
 (P_A, P_B, P_YS, P_RATELAW, P_DG, P_DW, P_L, P_N, P_NG, P_ADVECT, P_CATWATER, P_SLIDEW,
- P_BAND, P_SLIDEWIN) = range(14)
-N_SCALARS = 14
+ P_BAND, P_SLIDEWIN, P_NOISE) = range(15)
+N_SCALARS = 15
 G_KAPPA, G_LO, G_HI, G_E = range(4)
 N_PER_GEL = 4
 
@@ -922,10 +923,33 @@ def begin_segment(y, p, modes, E, lo, hi, first, ws):
     return status, var, False
 
 
+@internal
+def langevin_kick_cells(y, p, h):
+    r"""Chemical Langevin increment of every reacting cell over a step h (operator split),
+    as the two-gel kernel's :func:`~hgchan.channel._full_kernel.langevin_kick_cells`: per
+    cell of width :math:`\Delta x`, :math:`\sigma\sqrt{h/\Delta x}` times the square roots
+    of the four Brusselator propensities (scaled by the cell's rate); the gels' cells, and
+    the water's only with the catalyst in the water; amounts reflected at zero. The cells
+    left to right, so a row of two draws the two-gel kernel's numbers in its order."""
+    n = int(p[P_N])
+    ng = int(p[P_NG])
+    nd = 2 * ng - 1
+    A = p[P_A]
+    B = p[P_B]
+    for d in range(nd):
+        in_gel = d % 2 == 0
+        if not in_gel and p[P_CATWATER] == 0.0:
+            continue
+        dx = sub_width(y, p, d) / n
+        kap = gel_param(p, d // 2, G_KAPPA) if in_gel else 1.0
+        for k in range(d * n, (d + 1) * n):
+            _kick_cell(y, k, dx, kap, in_gel, p[P_RATELAW] == 0.0, A, B, p[P_NOISE], h)
+
+
 @njit(cache=True, inline="always")
 def kick(y, p, modes, h, ws):
-    """No chemical noise in the row model (the channel refuses such scenes)."""
-    return
+    """Chemical noise: :func:`langevin_kick_cells` (only ``advance_noisy`` calls it)."""
+    langevin_kick_cells(y, p, h)
 
 
 @internal
