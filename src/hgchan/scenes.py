@@ -24,6 +24,8 @@ from hgchan.errors import InputError
 
 #: largest chemical noise a scene accepts (the range of the chemical Langevin equation)
 MAX_CHEMICAL_NOISE = 0.1
+#: the scene fields of the sender's imperfections (``hgchan.link.sender_schedule``)
+SENDER_FIELDS = ("start_offset", "clock_error", "clock_drift", "strain_jitter")
 
 
 def _f(default: Any, description: str, unit: str = "dimensionless", **kw: Any) -> Any:

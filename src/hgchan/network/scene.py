@@ -46,7 +46,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from hgchan.errors import InputError
-from hgchan.scenes import Scene
+from hgchan.scenes import SENDER_FIELDS, Scene
 
 #: the largest network a scene may hold (the banded solve stays cheap; a star of 64 is a
 #: dense 130 x 130 stage matrix)
@@ -317,10 +317,8 @@ def _first_error(exc: ValidationError, prefix: str) -> InputError:
     return InputError(loc or "scene", err.get("input"), msg.lower())
 
 
-#: the sender imperfections of the two-gel link (``hgchan.link.sender_schedule``); in a
-#: network each held gel (sender, relay) has them, its own in its ``[[gels]]`` table or
-#: the scene's
-SENDER_FIELDS = ("start_offset", "clock_error", "clock_drift", "strain_jitter")
+# SENDER_FIELDS (hgchan.scenes): in a network each held gel (sender, relay) has them, its
+# own in its ``[[gels]]`` table or the scene's
 #: those of them that move the frame: with any of these, receivers sync on the preamble
 TIMING_FIELDS = ("start_offset", "clock_error", "clock_drift")
 

@@ -32,6 +32,7 @@ from hgchan.analysis.statistics import SymbolTally
 from hgchan.analysis.sweep.seeding import cell_rng, chunk_rng
 from hgchan.analysis.sweep.tallies import CellSample, cell_tally
 from hgchan.errors import InputError
+from hgchan.scenes import SENDER_FIELDS
 
 if TYPE_CHECKING:
     from hgchan.analysis.sweep.tasks import CellTask
@@ -150,8 +151,6 @@ CALL_SYMBOLS = 5_000
 _PLANS: dict[str, Any] = {}
 
 
-#: scene fields of the sender's imperfections (:func:`hgchan.link.sender_schedule`)
-SENDER_FIELDS = ("start_offset", "clock_error", "clock_drift", "strain_jitter")
 
 
 def _batch_plan(task: CellTask, scene: Scene, protocol: Protocol, labels: Any) -> Any:
