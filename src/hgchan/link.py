@@ -200,17 +200,20 @@ def observe_width(t: np.ndarray, w: np.ndarray, noise: float, seed: int,
 
 def synchronised_windows(observed: tuple[np.ndarray, np.ndarray],
                          schedule: StrainSchedule, preamble: list[int],
-                         protocol: Protocol) -> tuple[np.ndarray, Any]:
+                         protocol: Protocol, *, radix: int | None = None
+                         ) -> tuple[np.ndarray, Any]:
     """The receiver's windows from the frame start and clock found in the preamble
     (:func:`hgchan.receiver.sync.locate_frame`: from the preamble's crossings alone, not
-    from the record's end), and the located frame. Raises ``SyncError`` when the preamble
-    is not found or is ambiguous."""
+    from the record's end), and the located frame. ``radix``: the number of distinct
+    preamble labels (default the protocol's; several senders label each combination of
+    their symbols). Raises ``SyncError`` when the preamble is not found or is
+    ambiguous."""
     from hgchan.receiver import find_upward_crossings
     from hgchan.receiver.sync import locate_frame
 
     crossings = find_upward_crossings(*observed, hysteresis=0.25)
     slot = protocol.dtau + protocol.guard
-    frame = locate_frame(crossings, preamble, protocol.radix, slot)
+    frame = locate_frame(crossings, preamble, radix or protocol.radix, slot)
     k = np.arange(schedule.n_slots)
     guard = protocol.guard * frame.slot / slot
     return np.column_stack([frame.t0 + k * frame.slot + guard,

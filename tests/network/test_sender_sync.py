@@ -206,11 +206,10 @@ GOOD = ('Q = 40.0\ntopology = "row"\n[[gels]]\nname = "a"\nrole = "sender"\nposi
     (["--set", "start_offset=1e6", "--sync", "known"], "start_offset", "bound on start"),
     (["--scene", "relay-row", "--set", "start_offset=1e6", "--sync", "known"],
      "start_offset", "(got 1000000.0)"),
-    (["--scene", "two-senders", "--protocol", "binary", "--set", "start_offset=10"],
-     "start_offset", "several senders"),
     (["--sync", "telepathy"], "sync", "must be one of"),
-    (["--scene", "two-senders", "--protocol", "binary", "--sync", "preamble"], "sync",
-     "one sender"),
+    # several senders share one clock: a sender's own start is refused, naming it
+    (["--two", 'start_offset = 10.0\n'], "gels[2].start_offset", "must equal a's (0)"),
+    (["--two", 'clock_error = 0.01\n'], "gels[2].clock_error", "clocks of their own"),
     (["--file", "clock_error = 0.6\n", ""], "gels[0].clock_error", "less than 0.1"),
     (["--file", "clock_error = 0.05\nclock_drift = 0.06\n", ""], "gels[0].clock_drift",
      "(-0.1, 0.1)"),
@@ -225,6 +224,11 @@ def test_bad_sender_values_exit_2_naming_the_field(tmp_path, args, field, words)
         path = tmp_path / "net.toml"
         path.write_text(GOOD.format(a=args[1], b=args[2]))
         args = ["--scene", str(path)]
+    elif args[0] == "--two":  # two senders, a and c, c with its own timing
+        path = tmp_path / "net.toml"
+        path.write_text(GOOD.format(a="", b="") + '[[gels]]\nname = "c"\nrole = "sender"\n'
+                        'position = 52.0\n' + args[1])
+        args = ["--scene", str(path), "--protocol", "binary"]
     elif "--scene" not in args:
         args = ["--scene", "chain-3", *args]
     res = CliRunner().invoke(app, ["network", "send", "PRR", *args])
@@ -347,3 +351,44 @@ def test_an_unsettled_run_reports_the_schedules_it_played(monkeypatch):
     assert tx.links[-1].to_dict()["sync"]["source_t0"] == pytest.approx(2 * SLOT)
     again = channel_for(net).transmit(tx.schedules)
     np.testing.assert_allclose(again.width, tx.trace.width, rtol=0, atol=1e-12)
+
+
+#: slot of the binary protocol (what two-senders is sent with)
+BINARY = load_protocol("binary")
+
+
+@pytest.mark.parametrize("access, offset, clock", [
+    ("joint", 300.0, 0.02), ("tdma", 113.0, -0.03)])
+def test_several_senders_on_one_clock_are_found_from_their_preambles(access, offset, clock):
+    """Two senders played by one controller: one start offset and one clock. Every
+    receiving gel finds the frame from the slots where it knows what each sender plays
+    (the joint preamble, a de Bruijn sequence over the four combinations; or the
+    interleaved preambles of tdma), with each combination one label of the search.
+    Tolerances: the one-sender case's above (the receiver hears both senders directly).
+    Measured (joint 300/+2 %, 113/-3 %; tdma 300/+2 %, 70/+3 %): t0 0.13-0.16 tau early,
+    the slot within 2.5e-5."""
+    net = load_network("two-senders").replace(start_offset=offset, clock_error=clock)
+    tx = send_network(["PR", "OK"], net, BINARY, access=access)
+    assert tx.sync == "preamble" and not tx.warnings
+    slot = (1 + clock) * (BINARY.dtau + BINARY.guard)
+    assert [link.decoded_text for link in tx.links] == ["PR", "OK"]
+    for link in tx.links:
+        assert abs(link.frame.t0 - offset) <= 5e-3 * slot, (link.name, link.frame)
+        assert abs(link.frame.slot / slot - 1) <= 2.5e-4, (link.name, link.frame)
+        assert link.source_frame == pytest.approx((offset, slot))
+    if offset > slot:  # the nominal windows, more than a slot off, learn the wrong periods
+        known = send_network(["PR", "OK"], net, BINARY, access=access, sync="known")
+        assert [link.decoded_text for link in known.links] != ["PR", "OK"]
+
+
+def test_preamble_sync_with_several_senders_and_a_relay_is_refused():
+    from hgchan.network.link import choose_sync
+
+    data = load_network("two-senders").to_dict()
+    data["gels"].append({"name": "h", "role": "relay", "upstream": "rx", "position": 78.0})
+    data["gels"].append({"name": "far", "role": "receiver", "position": 104.0})
+    net = network_from_dict(data)
+    with pytest.raises(InputError) as err:
+        choose_sync(net, "preamble")
+    assert err.value.field == "sync" and "relays" in str(err.value)
+    assert choose_sync(net, None) == "known"

@@ -193,8 +193,10 @@ def _link_table(tx: Any, link: Any) -> Table:
     title = (f"{link.text!r} from {net.names[link.sender]} at {link.name} "
              f"({link.role}, {link.hops} hops)")
     if tx.sync == "preamble":
-        title += f"; synchronised on {net.names[link.source]}'s preamble: " + _frame_text(
-            link.to_dict()["sync"])
+        whose = (f"{net.names[link.source]}'s preamble" if len(net.senders) == 1 else
+                 "the senders' joint preamble" if tx.access == "joint" else
+                 "the senders' preambles")
+        title += f"; synchronised on {whose}: " + _frame_text(link.to_dict()["sync"])
     table = Table(title=Text(title), title_justify="left")
     for name in ("win", "sent", "period", "status", "got", ""):
         table.add_column(name, justify="right" if name != "status" else "left")

@@ -57,6 +57,8 @@ if TYPE_CHECKING:
     from hgchan.protocols import Protocol
 
 ACCESS = ("joint", "tdma")
+#: shortest preamble that can synchronise (:data:`hgchan.receiver.sync.MIN_PREAMBLE`)
+MIN_PREAMBLE = 8
 MAX_RELAY_PASSES = 12
 #: ``sync``: the nominal windows, or the frame each gel finds from the preamble; ``None``
 #: chooses ``"preamble"`` when a held gel has a start offset or a clock error
@@ -228,11 +230,14 @@ def _slots(protocol: Protocol) -> float:
 
 
 def sender_schedules(net: NetworkScene, protocol: Protocol, messages: Sequence[np.ndarray],
-                     access: str, preamble: list[int]) -> tuple[dict[int, StrainSchedule],
-                                                                dict[int, np.ndarray]]:
+                     access: str, preamble: list[int], min_preamble: int = 0
+                     ) -> tuple[dict[int, StrainSchedule], dict[int, np.ndarray]]:
     """Each sender's schedule and the slots that carry its symbols, in window indices of
     its own schedule (``owned[s]``: indices of the windows that are sender s's symbols,
-    preamble first)."""
+    preamble first). The joint preamble holds every combination once; where that is
+    shorter than ``min_preamble`` slots (what preamble sync needs), it is the shortest de
+    Bruijn sequence over the combinations that is not (16 slots for two binary senders:
+    every ordered pair of combinations once, so no shift of it looks like another)."""
     senders = net.senders
     slot = _slots(protocol)
     if len(senders) == 1 or access == "joint":
@@ -241,6 +246,13 @@ def sender_schedules(net: NetworkScene, protocol: Protocol, messages: Sequence[n
             pre = {senders[0]: list(preamble)}
         else:  # joint preamble: every combination of the senders' symbols once
             combos = list(itertools.product(range(protocol.radix), repeat=len(senders)))
+            if len(combos) < min_preamble:  # too few to sync on: a de Bruijn sequence
+                from hgchan.decoder.template import de_bruijn  # over the combinations
+
+                order = 2
+                while len(de_bruijn(len(combos), order)) < min_preamble:
+                    order += 1
+                combos = [combos[i] for i in de_bruijn(len(combos), order)]
             pre = {s: [c[k] for c in combos] for k, s in enumerate(senders)}
             n_pre = len(combos)
         length = max(m.size for m in messages)
@@ -271,8 +283,9 @@ def _levels(net: NetworkScene, gel: int, protocol: Protocol) -> np.ndarray:
     own = net.gels[gel].levels
     levels = np.asarray(protocol.levels if own is None else own, dtype=float)
     if levels.size != protocol.radix:
-        raise InputError(f"gels[{gel}].levels", list(levels),
-                         f"needs {protocol.radix} levels, one per symbol of the protocol")
+        raise InputError(f"gels[{gel}].levels", [float(x) for x in levels],
+                         f"protocol {protocol.name!r} has {protocol.radix} symbols, one level "
+                         f"each: choose a protocol of radix {levels.size} (--protocol)")
     return levels
 
 
@@ -465,9 +478,9 @@ def choose_sync(net: NetworkScene, sync: str | None) -> str:
         return "preamble" if net.clocks_imperfect else "known"
     if sync not in SYNCS:
         raise InputError("sync", sync, f"must be one of {', '.join(SYNCS)}")
-    if sync == "preamble" and len(net.senders) > 1:
-        raise InputError("sync", sync, "preamble sync is for one sender (several senders "
-                         "share the nominal frame: sync = 'known')")
+    if sync == "preamble" and len(net.senders) > 1 and net.relays:
+        raise InputError("sync", sync, "preamble sync with several senders and relays is not "
+                         "modelled (sync = 'known')")
     return sync
 
 
@@ -567,7 +580,8 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
     if sync == "preamble":
         protocol = sync_protocol(protocol)
     preamble = list(protocol.preamble_symbols)
-    nominal, owned = sender_schedules(net, protocol, messages, access, preamble)
+    nominal, owned = sender_schedules(net, protocol, messages, access, preamble,
+                                      min_preamble=MIN_PREAMBLE if sync == "preamble" else 0)
     _check_reach(net, protocol, nominal[senders[0]].n_slots, sync)
     schedules = {s: played_schedule(net, s, nominal[s]) for s in senders}
     decode_at = decode_targets(net, at)
@@ -767,55 +781,85 @@ def _decode_links(net, protocol, trace, g, schedules, played, owned, messages, t
                         dec.reference_periods, texts[0],
                         decode_text(protocol, got, dec.strain[:msg.size]) if texts[0] else "",
                         frame=rec.frame, sync_error=rec.sync_error, source_frame=truth)]
+    from hgchan.receiver.sensor import Sensor
+
     sched0 = schedules[senders[0]]
+    n_pre = len(protocol.preamble_symbols)
+    observed = Sensor.of_scene(net.physics, seed).observe(trace.t, trace.width[:, g])
+    windows, frame, failed, truth = sched0.windows(), None, "", None
+    if sync == "preamble":  # one frame for all: the senders play on one clock
+        frame_pre = sched0.preamble if access == "joint" else len(senders) * n_pre
+        windows, frame, failed = joint_frame(observed, schedules, senders, frame_pre,
+                                             protocol)
+        truth = played_frame(played[senders[0]], sched0.n_slots)
     if access == "joint":
-        periods, symbols, strain_ref = _joint_decode(trace, g, sched0, schedules, net,
-                                                     protocol, receiver, seed,
+        periods, symbols, strain_ref = _joint_decode(observed, windows, sched0, schedules,
+                                                     net, protocol, receiver,
                                                      settle_periods)
         out = []
         for k, s in enumerate(senders):
             msg = messages[k]
-            got = symbols[k][:msg.size]
+            got = np.full(msg.size, -1, dtype=int) if failed else symbols[k][:msg.size]
             out.append(GelLink(g, name, role, s, s, hops_all[s].get(g, -1), periods, got,
                                msg, [], np.full(msg.size, np.nan), strain_ref, texts[k],
-                               decode_text(protocol, got) if texts[k] else ""))
+                               decode_text(protocol, got) if texts[k] else "",
+                               frame=frame, sync_error=failed, source_frame=truth))
         return out
     # tdma: each sender's slots decoded with its own calibration
     from hgchan.decoder import make_decoder
     from hgchan.receiver import make_receiver
-    from hgchan.receiver.sensor import Sensor
 
-    observed = Sensor.of_scene(net.physics, seed).observe(trace.t, trace.width[:, g])
     rx = make_receiver(receiver, settle_periods=settle_periods)
-    all_periods = rx.receive(*observed, sched0.windows())
+    all_periods = rx.receive(*observed, windows)
     out = []
-    n_pre = len(protocol.preamble_symbols)
     for k, s in enumerate(senders):
         mine = owned[s]
         sub = type(all_periods)(windows=[all_periods.windows[i] for i in mine],
                                 crossings=all_periods.crossings)
         dec = make_decoder("calibrated", net.physics, protocol).decode(sub, n_pre)
         msg = messages[k]
-        got = dec.symbols[:msg.size]
+        got = np.full(msg.size, -1, dtype=int) if failed else dec.symbols[:msg.size]
         out.append(GelLink(g, name, role, s, s, hops_all[s].get(g, -1), sub.periods, got,
                            msg, [w.status for w in sub.windows[n_pre:]],
                            dec.strain[:msg.size], dec.reference_periods, texts[k],
                            decode_text(protocol, got, dec.strain[:msg.size]) if texts[k]
-                           else ""))
+                           else "", frame=frame, sync_error=failed, source_frame=truth))
     return out
 
 
-def _joint_decode(trace, g, sched0, schedules, net, protocol, receiver, seed,
+def joint_frame(observed: tuple[np.ndarray, np.ndarray], schedules: dict[int, StrainSchedule],
+                senders: list[int], n_pre: int, protocol: Protocol
+                ) -> tuple[np.ndarray, Any, str]:
+    """The windows of the frame that several senders on one clock play, located from the
+    first ``n_pre`` slots (their preambles: the joint one, or the interleaved preambles of
+    tdma). The receiver knows which symbol every sender plays in each of those slots;
+    each distinct combination is one label of the frame search
+    (:func:`hgchan.receiver.sync.locate_frame`, with as many levels as combinations).
+    Returns ``(windows, frame, "")``, or the nominal windows, the failed frame and why
+    (every symbol is then an erasure)."""
+    from hgchan.link import synchronised_windows
+    from hgchan.receiver.sync import SyncError
+
+    combos = [tuple(int(schedules[s].symbols[i]) for s in senders) for i in range(n_pre)]
+    label = {c: k for k, c in enumerate(sorted(set(combos)))}
+    sched0 = schedules[senders[0]]
+    try:
+        windows, frame = synchronised_windows(observed, sched0, [label[c] for c in combos],
+                                              protocol, radix=len(label))
+        return windows, frame, ""
+    except SyncError as err:
+        return sched0.windows(), err.frame, str(err)
+
+
+def _joint_decode(observed, windows, sched0, schedules, net, protocol, receiver,
                   settle_periods):
     """Learn the period of each combination of the senders' symbols from the joint
     preamble, then decide each window's combination by nearest log-period."""
     from hgchan.receiver import make_receiver
-    from hgchan.receiver.sensor import Sensor
 
     senders = net.senders
-    observed = Sensor.of_scene(net.physics, seed).observe(trace.t, trace.width[:, g])
     rx = make_receiver(receiver, settle_periods=settle_periods)
-    periods = rx.receive(*observed, sched0.windows()).periods
+    periods = rx.receive(*observed, windows).periods
     n_pre = sched0.preamble
     combos = [tuple(int(schedules[s].symbols[i]) for s in senders) for i in range(n_pre)]
     learned = np.array([periods[i] for i in range(n_pre)], dtype=float)

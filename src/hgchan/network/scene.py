@@ -381,14 +381,22 @@ def _check(net: NetworkScene) -> None:
                                  "only a held gel (sender, relay) has strain levels")
             if any(not (isinstance(e, (int, float)) and 0 <= e < 1) for e in g.levels):
                 raise InputError(f"gels[{k}].levels", g.levels, "strains must lie in [0, 1)")
-    if len(net.senders) > 1:
+    if len(net.senders) > 1:  # one controller plays every sender: one start, one clock
+        first = net.senders[0]
         for k in net.with_role("sender", "relay"):
             for field in TIMING_FIELDS:
-                if net.timing(k)[field] != 0:
-                    raise InputError(net.timing_field(k, field), net.timing(k)[field],
-                                     "several senders share one frame (joint or tdma "
-                                     "access): their own start or clock is not modelled; "
-                                     "one sender only (strain_jitter is allowed)")
+                value = net.timing(k)[field]
+                if net.gels[k].role == "relay" and value != 0:
+                    raise InputError(net.timing_field(k, field), value,
+                                     "a relay's own start or clock with several senders is "
+                                     "not modelled (strain_jitter is allowed)")
+                if net.gels[k].role == "sender" and value != net.timing(first)[field]:
+                    raise InputError(net.timing_field(k, field), value,
+                                     f"several senders share one frame on one clock: "
+                                     f"{net.names[k]}'s {field} must equal "
+                                     f"{net.names[first]}'s ({net.timing(first)[field]:g}); "
+                                     "senders on clocks of their own are not modelled "
+                                     "(strain_jitter may differ)")
     if net.topology == "row":
         for k, g in enumerate(net.gels):
             if g.position is None:
