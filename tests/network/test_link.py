@@ -85,6 +85,10 @@ def test_joint_levels_that_coincide_cannot_be_told_apart():
 
     assert joint_separation(tx.links[0].reference_periods) < 0.01
     assert sum(link.symbol_errors for link in tx.links) > 0
+    assert any("cannot tell them apart" in w for w in tx.warnings), tx.warnings
+    # with tx2 at half of tx1's levels the combinations are 0.17 apart (docs/networks.md §5)
+    apart = send_network(["PRR", "HI"], net, binary, access="joint")
+    assert joint_separation(apart.links[0].reference_periods) > 0.1 and not apart.warnings
 
 
 def test_formula_decoder_on_every_gel_of_a_strong_chain():

@@ -357,27 +357,36 @@ def test_an_unsettled_run_reports_the_schedules_it_played(monkeypatch):
 BINARY = load_protocol("binary")
 
 
-@pytest.mark.parametrize("access, offset, clock", [
-    ("joint", 300.0, 0.02), ("tdma", 113.0, -0.03)])
-def test_several_senders_on_one_clock_are_found_from_their_preambles(access, offset, clock):
+@pytest.mark.parametrize("access, offset, clock, ternary", [
+    ("joint", 300.0, 0.02, False), ("tdma", 113.0, -0.03, False),
+    ("joint", 300.0, 0.02, True)])
+def test_several_senders_on_one_clock_are_found_from_their_preambles(access, offset, clock,
+                                                                     ternary):
     """Two senders played by one controller: one start offset and one clock. Every
     receiving gel finds the frame from the slots where it knows what each sender plays
-    (the joint preamble, a de Bruijn sequence over the four combinations; or the
-    interleaved preambles of tdma), with each combination one label of the search.
-    Tolerances: the one-sender case's above (the receiver hears both senders directly).
-    Measured (joint 300/+2 %, 113/-3 %; tdma 300/+2 %, 70/+3 %): t0 0.13-0.16 tau early,
-    the slot within 2.5e-5."""
+    (the joint preamble: a de Bruijn sequence over the four binary combinations, or the
+    nine ternary ones forward and backward; or the interleaved preambles of tdma), with
+    each combination one label of the search. Tolerances: the one-sender case's above
+    (the receiver hears both senders directly). Measured (joint 300/+2 %, 113/-3 %; tdma
+    300/+2 %, 70/+3 %; ternary joint 300/+2 %): t0 0.03-0.16 tau early, the slot within
+    2.5e-5. Before the ternary preamble recurred, each of its nine combinations played
+    once fitted at every shift, and t0 came out at 555 tau, reported synchronised."""
     net = load_network("two-senders").replace(start_offset=offset, clock_error=clock)
-    tx = send_network(["PR", "OK"], net, BINARY, access=access)
+    protocol = BINARY
+    if ternary:  # tx2 at half of paper-ternary's levels
+        data = net.to_dict()
+        data["gels"][2]["levels"] = [0.0, 0.07, 0.14]
+        net, protocol = network_from_dict(data), TERNARY
+    tx = send_network(["PR", "OK"], net, protocol, access=access)
     assert tx.sync == "preamble" and not tx.warnings
-    slot = (1 + clock) * (BINARY.dtau + BINARY.guard)
+    slot = (1 + clock) * (protocol.dtau + protocol.guard)
     assert [link.decoded_text for link in tx.links] == ["PR", "OK"]
     for link in tx.links:
         assert abs(link.frame.t0 - offset) <= 5e-3 * slot, (link.name, link.frame)
         assert abs(link.frame.slot / slot - 1) <= 2.5e-4, (link.name, link.frame)
         assert link.source_frame == pytest.approx((offset, slot))
     if offset > slot:  # the nominal windows, more than a slot off, learn the wrong periods
-        known = send_network(["PR", "OK"], net, BINARY, access=access, sync="known")
+        known = send_network(["PR", "OK"], net, protocol, access=access, sync="known")
         assert [link.decoded_text for link in known.links] != ["PR", "OK"]
 
 
@@ -392,3 +401,8 @@ def test_preamble_sync_with_several_senders_and_a_relay_is_refused():
         choose_sync(net, "preamble")
     assert err.value.field == "sync" and "relays" in str(err.value)
     assert choose_sync(net, None) == "known"
+    # a shared start offset would default to preamble sync: refused, naming the offset
+    with pytest.raises(InputError) as err:
+        choose_sync(net.replace(start_offset=100.0), None)
+    assert err.value.field == "start_offset" and "relays" in str(err.value)
+    assert choose_sync(net.replace(start_offset=100.0), "known") == "known"

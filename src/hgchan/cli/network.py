@@ -118,7 +118,7 @@ def send(
 
     Prints one decode table per receiving gel, a verdict per link (hops from the sender, symbol errors) and the locking table (period of every gel, ratio to the sender's, phase lag, cluster, order parameter). [bold]--plot[/bold] draws the gel widths along the network over time (a kymograph) and every gel's period over time. Exit 0 even when symbols are decoded wrong; 2 on bad input; 3 on a numerical failure.
 
-    Imperfect held gels: [bold]--set start_offset=40 --set clock_error=0.03[/bold] (also clock_drift, strain_jitter) sets the senders' timing; the scene file's table of a held gel (sender or relay) may give it its own. With a start offset or a clock error every receiving gel and relay synchronises on the preamble (each decode table's title gives the located t0 and slot), and a relay plays one located slot later on its own clock. One sender only. A held gel's preamble must start within 8 slots (its offset plus the relays' latency, whatever the sync), and under preamble sync every clock within +-3.5 % (the search's range): else exit 2 naming the field.
+    Imperfect held gels: [bold]--set start_offset=40 --set clock_error=0.03[/bold] (also clock_drift, strain_jitter) sets the senders' timing; the scene file's table of a held gel (sender or relay) may give it its own. With a start offset or a clock error every receiving gel and relay synchronises on the preamble (each decode table's title gives the located t0 and slot), and a relay plays one located slot later on its own clock. Several senders share one start and one clock (a sender's own is refused), and are found from their joint or interleaved preambles; with relays they need sync known. A held gel's preamble must start within 8 slots (its offset plus the relays' latency, whatever the sync), and under preamble sync every clock within +-3.5 % (the search's range): else exit 2 naming the field.
     """
     from hgchan.decoder import check_decoder_name
     from hgchan.network.link import send_network
@@ -192,7 +192,9 @@ def _link_table(tx: Any, link: Any) -> Table:
     net = tx.scene
     title = (f"{link.text!r} from {net.names[link.sender]} at {link.name} "
              f"({link.role}, {link.hops} hops)")
-    if tx.sync == "preamble":
+    if tx.sync == "preamble" and link.sync_error:
+        title += "; no frame found: every symbol erased"
+    elif tx.sync == "preamble":
         whose = (f"{net.names[link.source]}'s preamble" if len(net.senders) == 1 else
                  "the senders' joint preamble" if tx.access == "joint" else
                  "the senders' preambles")

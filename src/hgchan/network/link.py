@@ -57,8 +57,6 @@ if TYPE_CHECKING:
     from hgchan.protocols import Protocol
 
 ACCESS = ("joint", "tdma")
-#: shortest preamble that can synchronise (:data:`hgchan.receiver.sync.MIN_PREAMBLE`)
-MIN_PREAMBLE = 8
 MAX_RELAY_PASSES = 12
 #: ``sync``: the nominal windows, or the frame each gel finds from the preamble; ``None``
 #: chooses ``"preamble"`` when a held gel has a start offset or a clock error
@@ -70,6 +68,10 @@ SYNCS = ("known", "preamble")
 #: (:func:`_wait`) multiplies the located slot's changes by the frame's length: in
 #: relay-row with every clock 2 % slow, two starts 0.7 % of a slot apart took turns
 START_TOL = 1e-2
+#: under joint access, two combinations whose learned periods are closer than this in
+#: log T are reported as indistinguishable: a receiver's period jitter at Q = 40 is
+#: below 1e-3 of log T, and two-senders' closest pair is 0.17 apart
+JOINT_SEPARATION = 0.01
 
 
 @dataclass
@@ -234,10 +236,18 @@ def sender_schedules(net: NetworkScene, protocol: Protocol, messages: Sequence[n
                      ) -> tuple[dict[int, StrainSchedule], dict[int, np.ndarray]]:
     """Each sender's schedule and the slots that carry its symbols, in window indices of
     its own schedule (``owned[s]``: indices of the windows that are sender s's symbols,
-    preamble first). The joint preamble holds every combination once; where that is
-    shorter than ``min_preamble`` slots (what preamble sync needs), it is the shortest de
-    Bruijn sequence over the combinations that is not (16 slots for two binary senders:
-    every ordered pair of combinations once, so no shift of it looks like another)."""
+    preamble first). The joint preamble holds every combination once (what decoding
+    needs). Preamble sync (``min_preamble`` > 0) needs more: the frame search fits one
+    rate per combination, so a combination played once fits at any shift. Each must then
+    recur with other neighbours, so that no shift relabels the sequence consistently:
+
+    - fewer combinations than ``min_preamble``: the shortest de Bruijn sequence over them
+      of at least ``min_preamble`` slots (17 for two binary senders: every ordered pair of
+      combinations once);
+    - otherwise every combination forward and then backward, c_0 .. c_{n-1}, c_{n-1} ..
+      c_0 (2n slots; 18 for two ternary senders, where a de Bruijn sequence takes 82):
+      c_m sits at slots m and 2n - 1 - m, and a shift by k would need c_{m+k} = c_{m-k}.
+    """
     senders = net.senders
     slot = _slots(protocol)
     if len(senders) == 1 or access == "joint":
@@ -246,13 +256,15 @@ def sender_schedules(net: NetworkScene, protocol: Protocol, messages: Sequence[n
             pre = {senders[0]: list(preamble)}
         else:  # joint preamble: every combination of the senders' symbols once
             combos = list(itertools.product(range(protocol.radix), repeat=len(senders)))
-            if len(combos) < min_preamble:  # too few to sync on: a de Bruijn sequence
-                from hgchan.decoder.template import de_bruijn  # over the combinations
+            if 0 < min_preamble and len(combos) < min_preamble:  # de Bruijn over them
+                from hgchan.decoder.template import de_bruijn
 
                 order = 2
                 while len(de_bruijn(len(combos), order)) < min_preamble:
                     order += 1
                 combos = [combos[i] for i in de_bruijn(len(combos), order)]
+            elif min_preamble > 0:  # forward, then backward
+                combos = combos + combos[::-1]
             pre = {s: [c[k] for c in combos] for k, s in enumerate(senders)}
             n_pre = len(combos)
         length = max(m.size for m in messages)
@@ -474,11 +486,21 @@ def send_network(texts: str | Sequence[str], net: NetworkScene, protocol: Protoc
 
 def choose_sync(net: NetworkScene, sync: str | None) -> str:
     """``sync`` checked, or its default (:func:`send_network`)."""
+    several_relayed = len(net.senders) > 1 and bool(net.relays)
+    if sync is None and net.clocks_imperfect and several_relayed:
+        from hgchan.network.scene import TIMING_FIELDS
+
+        first = net.senders[0]
+        name = next(k for k in TIMING_FIELDS if net.timing(first)[k] != 0)
+        raise InputError(net.timing_field(first, name), net.timing(first)[name],
+                         "several senders and relays: a start offset or clock error needs "
+                         "preamble sync, which is not modelled with relays (set sync = "
+                         "'known' to decode the nominal windows anyway)")
     if sync is None:
         return "preamble" if net.clocks_imperfect else "known"
     if sync not in SYNCS:
         raise InputError("sync", sync, f"must be one of {', '.join(SYNCS)}")
-    if sync == "preamble" and len(net.senders) > 1 and net.relays:
+    if sync == "preamble" and several_relayed:
         raise InputError("sync", sync, "preamble sync with several senders and relays is not "
                          "modelled (sync = 'known')")
     return sync
@@ -580,6 +602,8 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
     if sync == "preamble":
         protocol = sync_protocol(protocol)
     preamble = list(protocol.preamble_symbols)
+    from hgchan.receiver.sync import MIN_PREAMBLE
+
     nominal, owned = sender_schedules(net, protocol, messages, access, preamble,
                                       min_preamble=MIN_PREAMBLE if sync == "preamble" else 0)
     _check_reach(net, protocol, nominal[senders[0]].n_slots, sync)
@@ -679,8 +703,15 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
     if sync == "preamble":
         warnings += _causality(net, relay_frames, played_sched, stream,
                                START_TOL * _slots(protocol))
-    warnings += [f"gel {link.name}: sync failed, every symbol erased: {link.sync_error}"
-                 for link in links if link.sync_error]
+    failed = {link.name: link.sync_error for link in links if link.sync_error}
+    warnings += [f"gel {name}: sync failed, every symbol erased: {why}"
+                 for name, why in failed.items()]
+    if access == "joint" and len(senders) > 1:  # combinations the receiver cannot tell apart
+        close = {link.name: joint_separation(link.reference_periods) for link in links}
+        warnings += [f"gel {name}: two combinations of the senders' symbols have periods "
+                     f"{gap:.2%} apart in log T (the joint channel cannot tell them apart: "
+                     "give the senders different levels)"
+                     for name, gap in close.items() if gap < JOINT_SEPARATION]
     warnings += [f"relay {net.names[r]}: sync failed at {rec['upstream']}, it plays "
                  f"erasures as symbol 0: {rec['frame']['failed']}"
                  for r, rec in relay_frames.items() if rec["frame"]["failed"]]
@@ -854,15 +885,22 @@ def joint_frame(observed: tuple[np.ndarray, np.ndarray], schedules: dict[int, St
 def _joint_decode(observed, windows, sched0, schedules, net, protocol, receiver,
                   settle_periods):
     """Learn the period of each combination of the senders' symbols from the joint
-    preamble, then decide each window's combination by nearest log-period."""
+    preamble (the geometric mean where it plays a combination more than once), then
+    decide each window's combination by nearest log-period. Returns the window periods,
+    the decided symbols per sender and the learned period per combination, in the order
+    of :func:`itertools.product` over the senders' symbols."""
     from hgchan.receiver import make_receiver
 
     senders = net.senders
     rx = make_receiver(receiver, settle_periods=settle_periods)
     periods = rx.receive(*observed, windows).periods
     n_pre = sched0.preamble
-    combos = [tuple(int(schedules[s].symbols[i]) for s in senders) for i in range(n_pre)]
-    learned = np.array([periods[i] for i in range(n_pre)], dtype=float)
+    played = [tuple(int(schedules[s].symbols[i]) for s in senders) for i in range(n_pre)]
+    combos = sorted(set(played))
+    logs = np.log(np.asarray(periods[:n_pre], dtype=float))
+    learned = np.array([np.exp(np.nanmean(v)) if np.isfinite(v).any() else np.nan
+                        for v in ([logs[i] for i in range(n_pre) if played[i] == c]
+                                  for c in combos)])
     ok = np.isfinite(learned)
     message = periods[n_pre:]
     symbols = [np.full(message.size, -1, dtype=int) for _ in senders]
