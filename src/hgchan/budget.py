@@ -66,6 +66,17 @@ FULL_RECORD_UP_TO = 64 * 2**20
 #: the memory one sweep worker holds (a batch of short messages): 250 MB, measured 12
 #: workers at 2.45 GB (issue 21), rounded up
 WORKER_BYTES = 250 * 2**20
+#: rows per tau and gel of a quiet full-model run (every accepted step; module docstring)
+FULL_ROWS_PER_TAU = 3.0
+#: events per tau and gel a noisy full-model run may keep beside its spaced rows
+NOISY_EVENTS_PER_TAU = 1.0
+#: c of the noisy full model's steps per tau, c sigma^(1/4) cells^2 / Da (module docstring)
+NOISY_STEP_RATE = 20.0
+#: rough CPU seconds per full-model step: STEP_SECONDS + STEP_SECONDS_PER_CELL cells gels
+STEP_SECONDS, STEP_SECONDS_PER_CELL = 50e-6, 6e-6
+#: the most steps one run may take: 1e9, a day or more of the full model's ~100-350 us
+#: steps (the reduced model's MAX_DURATION is ~7e9 of its ~0.4 us steps, about an hour)
+MAX_STEPS = 1e9
 #: the process's own memory before a run (imports, compiled kernels), measured 180 MB
 BASE_BYTES = 200 * 2**20
 
@@ -126,10 +137,11 @@ def check_rtol(rtol: float, field: str = "rtol") -> float:
 
 def record_bytes(duration: float, rtol: float, columns: int | None, *,
                  frame_interval: float = 0.0, gels: int = 2,
-                 compact: bool = False) -> tuple[float, float]:
+                 compact: bool = False, per_tau: float | None = None) -> tuple[float, float]:
     """Estimated peak bytes of a run of ``duration`` tau (module docstring): ``(rows,
     frames)``, the recorded steps (none for ``columns=None``, a run that keeps its final
-    state only; the receiver's record with ``compact``) and the camera frames.
+    state only; the receiver's record with ``compact``; ``per_tau`` rows per tau instead
+    of the reduced model's, :func:`full_rows_per_tau`) and the camera frames.
 
     >>> full, _ = record_bytes(3.75e6, 1e-5, 8)
     >>> kept, _ = record_bytes(3.75e6, 1e-5, 8, compact=True)
@@ -140,8 +152,11 @@ def record_bytes(duration: float, rtol: float, columns: int | None, *,
     if columns is not None:
         from hgchan.channel.integrator import MIN_KEPT_ROWS
 
-        per_tau = ROWS_PER_TAU * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
-        count = duration * per_tau
+        if per_tau is None:
+            per_tau = ROWS_PER_TAU * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
+            count = duration * per_tau
+        else:  # a spaced record's first bin and its last row, beside the rate
+            count = duration * per_tau + 2
         if compact:
             count = min(count, duration * RECEIVER_ROWS_PER_TAU + 2 * MIN_KEPT_ROWS)
         rows = COPIES * 8.0 * count * (columns + 6)
@@ -160,8 +175,77 @@ def receiver_record(duration: float, rtol: float, columns: int) -> bool:
     return record_bytes(duration, rtol, columns)[0] > FULL_RECORD_UP_TO
 
 
+def full_rows_per_tau(rtol: float, gels: int, spacing: float) -> float:
+    """Rows per tau a full-model run keeps (module docstring, the full models): every
+    accepted step when quiet (``spacing = 0``), one row per ``spacing`` tau and the
+    events' when noisy.
+
+    >>> full_rows_per_tau(1e-5, 2, 0.0), full_rows_per_tau(1e-5, 3, 0.01)
+    (6.0, 103.0)
+    """
+    if spacing > 0:
+        return 1.0 / spacing + NOISY_EVENTS_PER_TAU * gels
+    return FULL_ROWS_PER_TAU * gels * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
+
+
+def noisy_steps_per_tau(sigma: float, cells: int, Da: float) -> float:
+    """Accepted steps per tau of a full-model run with chemical noise ``sigma`` on
+    ``cells`` cells per gel (module docstring: ``NOISY_STEP_RATE sigma^(1/4) D / dx^2``,
+    the gels' finest diffusive rate, D = 1/Da, dx = 1/cells).
+
+    >>> round(noisy_steps_per_tau(0.01, 8, 0.1)), round(noisy_steps_per_tau(0.05, 24, 0.1))
+    (4048, 54475)
+    """
+    return NOISY_STEP_RATE * sigma ** 0.25 * cells ** 2 / Da
+
+
+def step_seconds(cells: int, gels: int) -> float:
+    """Rough CPU seconds per step of the full models (module docstring)."""
+    return STEP_SECONDS + STEP_SECONDS_PER_CELL * cells * gels
+
+
+def check_steps(duration: float, per_tau: float, *, what: str, cells: int,
+                gels: int) -> tuple[float, float]:
+    """Refuse (:class:`InputError` on the duration) a run estimated at more than
+    :data:`MAX_STEPS` steps; returns the steps and the rough CPU seconds they take.
+
+    >>> check_steps(2250, 4048, what="the full model", cells=8, gels=2)[0]
+    9108000
+    >>> check_steps(1e6, 4048, what="the full model", cells=8, gels=2)
+    ... # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    hgchan.errors.InputError: duration: the full model would take about 4.05e+09 steps ...
+    """
+    steps = duration * per_tau
+    seconds = steps * step_seconds(cells, gels)
+    if steps > MAX_STEPS:
+        raise InputError("duration", duration,
+                         f"{what} would take about {steps:.3g} steps ({per_tau:.3g} per tau "
+                         f"with chemical noise, {cells} cells per subdomain; roughly "
+                         f"{duration_text(seconds)}); the limit is {MAX_STEPS:.3g} steps; "
+                         "send a shorter message, use fewer cells or the reduced model")
+    return steps, seconds
+
+
+def duration_text(seconds: float) -> str:
+    """``"40 s"``, ``"12 min"``, ``"3.2 h"``, ``"4.1 days"``.
+
+    >>> duration_text(40), duration_text(720), duration_text(11520), duration_text(4e5)
+    ('40 s', '12 min', '3.2 h', '4.6 days')
+    """
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    if seconds < 2 * 86400:
+        return f"{seconds / 3600:.2g} h"
+    return f"{seconds / 86400:.2g} days"
+
+
 def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
-              frame_interval: float = 0.0, gels: int = 2, compact: bool = False) -> float:
+              frame_interval: float = 0.0, gels: int = 2, compact: bool = False,
+              per_tau: float | None = None) -> float:
     """Refuse a run whose memory estimate exceeds :func:`memory_limit` (an
     :class:`InputError` on ``frame_interval`` when the frames dominate, else on the
     duration); returns the estimate.
@@ -175,7 +259,7 @@ def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
     hgchan.errors.InputError: frame_interval: the reduced model would keep about 317 TiB ...
     """
     rows, frames = record_bytes(duration, rtol, columns, frame_interval=frame_interval,
-                                gels=gels, compact=compact)
+                                gels=gels, compact=compact, per_tau=per_tau)
     need = rows + frames
     limit = memory_limit() - BASE_BYTES
     if need > limit:
@@ -185,6 +269,7 @@ def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
                 else "send a shorter message, fewer symbols or a shorter dtau")
         detail = (f"{what} would keep about {human(need)} in memory "
                   f"({duration:.4g} tau at rtol {rtol:g}"
+                  + (f", {per_tau:.3g} rows per tau" if per_tau is not None else "")
                   + (f", a frame every {frame_interval:g} tau" if frame_interval > 0 else "")
                   + f"); the limit is {human(limit)} (set HGCHAN_MEMORY_LIMIT to change "
                   f"it); {hint}")

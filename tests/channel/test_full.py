@@ -701,3 +701,91 @@ def test_species_balance_over_a_reacting_run_with_switches_and_strain_steps():
     E = schedule.strain_at(ts)
     assert np.max(np.abs(U[:, :n].sum(axis=1) - 1)) < 1e-12
     assert np.max(np.abs(U[:, 2 * n:].sum(axis=1) * (1 - E) - 1)) < 1e-12
+
+
+# ---------------------------------------------------------------- the noisy record's spacing
+#: a noisy run that switches at once: gel 1 starts near its threshold (X0 = 1, Y0 = 4 on
+#: short-gap-full: the deswell at 0.44 tau), 1 tau at 8 cells, ~4e3 steps
+_SWITCHING = dict(X0=1.0, Y0=4.0, chemical_noise=0.01, seed=1)
+
+
+def _level_crossing(t, w, level):
+    """The first downward crossing of ``level`` by the linear interpolant of ``(t, w)``."""
+    k = int(np.flatnonzero((w[:-1] > level) & (w[1:] <= level))[0])
+    return t[k] + (w[k] - level) / (w[k] - w[k + 1]) * (t[k + 1] - t[k])
+
+
+@pytest.fixture(scope="module")
+def noisy_records():
+    """One noisy run recorded twice: as the model keeps it (a row per NOISY_SPACING) and
+    at every step (the spacing set to 0). The recording does not feed back into the
+    integration, so the two runs take the same steps."""
+    scene = load_scene("short-gap-full").replace(**_SWITCHING)
+    kept = FullChannel(scene, cells=8).transmit(StrainSchedule.constant(0.0, 1.0))
+    every = FullChannel(scene, cells=8, record_spacing=0.0)
+    return kept, every.transmit(StrainSchedule.constant(0.0, 1.0))
+
+
+def test_a_noisy_run_keeps_one_row_per_spacing_and_every_event_row(noisy_records):
+    """The kept record against an independent selection from the full one: the first row
+    in each bin of width NOISY_SPACING, every row at an event time, and the last row; the
+    kept rows are the full record's rows themselves (the same values), and the events are
+    the same."""
+    from hgchan.channel.full import NOISY_SPACING
+
+    kept, every = noisy_records
+    assert every.stats["steps"] == kept.stats["steps"] > 2000  # the same run
+    assert np.array_equal(kept.events.t, every.events.t) and len(kept.events) >= 2
+    t = every.t
+    bins = np.floor(t / NOISY_SPACING)
+    select = np.r_[True, bins[1:] != bins[:-1]] | np.isin(t, every.events.t)
+    select[-1] = True
+    assert np.array_equal(kept.t, t[select])
+    assert np.array_equal(kept.width, every.width[select])
+    assert np.array_equal(kept.Y, every.Y[select])
+    # the spacing: at most one ordinary row per bin, none further apart than a bin and a step
+    assert kept.t.size <= 1.0 / NOISY_SPACING + 1 + len(kept.events) + 1
+    assert np.diff(kept.t).max() <= NOISY_SPACING + np.diff(t).max()
+    assert kept.stats["rows"] == kept.t.size and kept.stats["rows_computed"] == t.size
+
+
+def test_the_kept_record_moves_a_width_crossing_by_its_interpolation_error(noisy_records):
+    """Gel 1's width crossing the midpoint between its swollen and deswollen widths, ~0.015
+    tau after its deswell, on both records. On the kept record the crossing lies between
+    two kept rows [t_a, t_b] (the same bracket as the full record's: the width falls
+    monotonically there), so it moves by at most t_b - t_a <= NOISY_SPACING + h, and by
+    at most the chord's error over the bracket divided by the slowest slope there, both
+    taken from the full record (module docstring of hgchan.channel.full). Measured while
+    writing: 5.2e-4 tau, in the drain's sqrt(tau - tau_s) layer, where the chord errs
+    most; the periods of noisy runs spread by tau, not 1e-3 tau (the module docstring)."""
+    from hgchan.channel.full import NOISY_SPACING
+
+    kept, every = noisy_records
+    level = 0.5 * (1.0 + 1.0 / 1.5)  # Phi_inf = 1.5: the deswollen width is 1/1.5
+    t_kept = _level_crossing(kept.t, kept.width[:, 0], level)
+    t_full = _level_crossing(every.t, every.width[:, 0], level)
+    b = int(np.searchsorted(kept.t, t_kept))
+    t_a, t_b = kept.t[b - 1], kept.t[b]
+    assert t_a <= t_full <= t_b and t_b - t_a <= NOISY_SPACING + np.diff(every.t).max()
+    inside = (every.t >= t_a) & (every.t <= t_b)
+    tf, wf = every.t[inside], every.width[inside, 0]
+    chord = np.interp(tf, kept.t, kept.width[:, 0])
+    slope = np.abs(np.diff(wf) / np.diff(tf)).min()
+    bound = np.abs(wf - chord).max() / slope
+    assert 0 < abs(t_kept - t_full) <= bound, (t_kept - t_full, bound)
+    assert abs(t_kept - t_full) < 2e-3
+
+
+def test_the_estimate_bounds_the_rows_of_a_noisy_run(noisy_records):
+    """hgchan.budget's rows per tau of a noisy full-model run (1 / NOISY_SPACING and the
+    events' allowance) against the rows kept: above them, and not far (within 10 %: the
+    bins are all filled at ~3e3 steps per tau). The full record would have been ~30x."""
+    from hgchan import budget
+    from hgchan.channel.full import NOISY_SPACING
+
+    kept, every = noisy_records
+    per_tau = budget.full_rows_per_tau(kept.stats["rtol"], 2, NOISY_SPACING)
+    estimate = budget.record_bytes(1.0, kept.stats["rtol"], fk.N_SUMMARY, per_tau=per_tau)[0]
+    rows = estimate / (budget.COPIES * 8 * (fk.N_SUMMARY + 6))
+    assert kept.t.size <= rows <= 1.1 * kept.t.size, (kept.t.size, rows)
+    assert every.t.size > 20 * rows

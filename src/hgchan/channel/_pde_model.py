@@ -131,16 +131,19 @@ class RodasEventSolver(SolverBase):
     (:mod:`hgchan.channel._full_kernel`). Threshold switches of both gels are located on
     the exact step map and restarted from the state integrated to them; strain steps from
     the PDE's segments are applied at their times. The run (:attr:`run`, a
-    :class:`~hgchan.channel.integrator.ChunkedRun`) keeps the per-step summary and the
-    event log of everything it integrated.
+    :class:`~hgchan.channel.integrator.ChunkedRun`) keeps the per-step summary (one row
+    per ``min_spacing`` tau and the events' rows, when that is set) and the event log of
+    everything it integrated.
     """
 
     name = "hgchan-rodas"
 
     def __init__(self, pde_: TwoGelPDE, *, rtol: float = 1e-5, atol: float = 1e-8,
                  max_steps: int | None = None, merge_tol: float = 1e-9, seed: int = 0,
-                 solver_params: np.ndarray | None = None, **kwargs: Any):
+                 solver_params: np.ndarray | None = None, min_spacing: float = 0.0,
+                 **kwargs: Any):
         super().__init__(pde_, **kwargs)
+        self.min_spacing = float(min_spacing)  # the run's record spacing (ChunkedRun)
         self.rtol, self.atol = rtol, atol
         self.max_steps = max_steps
         self.merge_tol = merge_tol
@@ -169,6 +172,7 @@ class RodasEventSolver(SolverBase):
                 merge_tol=self.merge_tol, noise_dt=float(p[fk.F_NOISEDT]), hmin=1e-13,
                 record=True, jumps=False,
                 noisy=p[fk.F_NOISE] > 0, seed=self.seed, max_steps=self.max_steps,
+                min_spacing=self.min_spacing,
                 rhs_per_step=5, rhs_per_jacobian=3,  # f(y0) (stage 1 reuses it), the a1, a2 columns
                 kernel_name="the full-model kernel")
         return self.run

@@ -124,11 +124,13 @@ class Channel(ABC):
         """Simulate the channel driven by a strain schedule."""
 
     def check_budget(self, duration: float, columns: int, *, rtol: float,
-                     record: bool | str = True, gels: int = 2) -> float:
+                     record: bool | str = True, gels: int = 2,
+                     per_tau: float | None = None) -> float:
         """Refuse (:class:`InputError`, exit 2) a run whose memory estimate exceeds the
         limit (:mod:`hgchan.budget`), before it starts; returns the estimate in bytes. A
         model calls it at the top of :meth:`transmit` with its trace row's ``columns``
-        (``record="receiver"``: the receiver's record, :func:`hgchan.budget.record_bytes`)."""
+        (``record="receiver"``: the receiver's record, :func:`hgchan.budget.record_bytes`;
+        ``per_tau``: the rows per tau it keeps, when not the reduced model's)."""
         from hgchan import budget
 
         from hgchan.receiver.sensor import NOISE_FRAME
@@ -139,7 +141,7 @@ class Channel(ABC):
             frame = NOISE_FRAME  # a noisy sensor with no camera set samples this often
         return budget.check_run(duration, rtol, columns if record else None,
                                 what=f"the {self.name} model", frame_interval=frame,
-                                gels=gels, compact=record == "receiver")
+                                gels=gels, compact=record == "receiver", per_tau=per_tau)
 
 
 def strain_segments(scene: Scene, schedule: StrainSchedule

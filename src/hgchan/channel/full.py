@@ -26,10 +26,38 @@ its interface value follows the continuous ramp from the swollen to the deswolle
 across :math:`Y^*(1 \pm w)` (``slide_width`` w = 1e-2), the equivalent control that holds Y
 at the interface at the threshold, until Y leaves the ramp (an event), when the gel takes
 the state on that side.
+
+Record: a quiet run keeps a summary row (:data:`~hgchan.channel._full_kernel.N_SUMMARY`
+columns) at every accepted step, about 1-12 per tau. A noisy run takes thousands of steps
+per tau (docs/design.md §3.2: the error control resolves the decay of every cell's kick)
+and keeps a row every :data:`NOISY_SPACING` tau only (:class:`~hgchan.channel.integrator.
+ChunkedRun`'s ``min_spacing``: the first row in each bin of that width), with every row at
+an event (switch, slide) and at a strain step, and the last one. Why that loses nothing the
+receivers measure:
+
+* the kicks act on X and Y only, never on the polymer or the interfaces, so between two
+  events a gel's width is a deterministic, smooth function of time (the poroelastic drain
+  towards the mode's :math:`\Phi_{eq}`); the noise enters the width through the switch times,
+  and those rows are all kept;
+* a receiver reads a crossing of a level by the width by linear interpolation between rows.
+  On a monotone piece the crossing lies between the same two kept rows in both records, so
+  it moves by at most their spacing, :math:`\Delta + h \le 0.02` tau (h <= ``noise_dt``);
+  a period, the difference of two crossings, by at most 0.04 tau. Where the piece is smooth
+  the shift is :math:`\Delta^2 |a''| / (8 |a'|)`: at the paper's midpoint crossing, 0.1 tau
+  after a switch on the drain :math:`a = 1 - 0.48\sqrt{\tau - \tau_s}` (measured on
+  paper-send-signal-full), :math:`a' = 0.76`, :math:`|a''| = 3.8`, so 6e-5 tau;
+* the shortest full-model period is ~130 tau (``short-gap-full``; the paper's reduced
+  scene's is 32.5 tau), > 3000 rows per period, and the noisy sensor's frames
+  (:data:`~hgchan.receiver.sensor.NOISE_FRAME`, 0.05 tau) are 5 rows apart.
+
+The noise's own period spread is far larger: tests/channel/test_full.py compares the
+crossings of the kept record and of every step of one noisy run, and the spread of the
+first switch over seeds.
 """
 
 from __future__ import annotations
 
+import sys
 from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
@@ -46,6 +74,41 @@ __all__ = ["FullChannel", "Interrupted"]
 
 
 MIN_CELLS, MAX_CELLS = 8, 5000
+#: tau between the ordinary rows a noisy full-model run keeps (module docstring, Record):
+#: at most ``1 / NOISY_SPACING`` rows per tau, plus the events
+NOISY_SPACING = 0.01
+
+
+#: a noisy run estimated at more CPU seconds than this says so before it starts
+ANNOUNCE_AFTER = 30.0
+
+
+def check_full_run(channel: Channel, duration: float, columns: int, *, gels: int) -> None:
+    """Before a full-model run (:class:`FullChannel`, the row model): refuse one whose
+    record (the rows it keeps: :func:`hgchan.budget.full_rows_per_tau`) or, with chemical
+    noise, whose step count would exceed a limit (exit 2, naming the field), and say what
+    a long noisy one will roughly cost (one status line on stderr, as for compiling)."""
+    from hgchan import budget
+
+    physics = getattr(channel.scene, "physics", channel.scene)
+    spacing = channel.record_spacing  # type: ignore[attr-defined]
+    cells, rtol = channel.cells, channel.rtol  # type: ignore[attr-defined]
+    per_tau = budget.full_rows_per_tau(rtol, gels, spacing)
+    need = channel.check_budget(duration, columns, rtol=rtol, gels=gels, per_tau=per_tau)
+    sigma = float(physics.chemical_noise)
+    if sigma <= 0:
+        return
+    what = f"the {channel.name} model"
+    steps_per_tau = budget.noisy_steps_per_tau(sigma, cells, float(physics.Da))
+    steps, seconds = budget.check_steps(duration, steps_per_tau, what=what, cells=cells,
+                                        gels=gels)
+    if seconds >= ANNOUNCE_AFTER:
+        sys.stderr.write(
+            f"chemical noise on {what}: about {steps:.2g} steps ({steps_per_tau:.2g} per "
+            f"tau over {duration:.4g} tau, {cells} cells per subdomain), roughly "
+            f"{budget.duration_text(seconds)} of CPU; keeping a row every {spacing:g} tau "
+            f"(~{budget.human(need)})\n")
+        sys.stderr.flush()
 
 
 def check_cells(cells: Any) -> int:
@@ -70,6 +133,8 @@ class FullChannel(Channel):
         slide_window: a switch back within this time of the previous one starts sliding.
         noise_dt: largest step with chemical noise on (operator split, strong order 1/2 (Euler-Maruyama)).
         snapshot_dt: keep the full profiles every this many tau (0: none).
+        record_spacing: tau between the summary rows kept (events' rows are all kept; 0:
+            every step; default :data:`NOISY_SPACING` with chemical noise, else 0).
         chunk: tau integrated between progress reports (Ctrl-C is checked between chunks).
         progress: ``callback(t, t_end)`` after each chunk.
     """
@@ -81,6 +146,7 @@ class FullChannel(Channel):
                  switch_band: float = 1e-3, slide_width: float = 1e-2,
                  slide_window: float = 0.05, snapshot_dt: float = 0.0, chunk: float = 50.0,
                  noise_dt: float = 0.01,
+                 record_spacing: float | None = None,
                  progress: Callable[[float, float], None] | None = None, **options: Any):
         super().__init__(scene, **options)
         check_cells(cells)
@@ -105,6 +171,9 @@ class FullChannel(Channel):
         self.snapshot_dt = float(snapshot_dt)
         self.chunk = float(chunk)
         self.progress = progress
+        if record_spacing is not None and not record_spacing >= 0:
+            raise InputError("record_spacing", record_spacing, "must be >= 0 (0: every step)")
+        self._record_spacing = None if record_spacing is None else float(record_spacing)
 
     @classmethod
     def supports(cls, scene: Scene) -> str | None:
@@ -115,6 +184,14 @@ class FullChannel(Channel):
     @classmethod
     def cost(cls) -> float:
         return 100.0
+
+    @property
+    def record_spacing(self) -> float:
+        """tau between the ordinary rows kept: :data:`NOISY_SPACING` with chemical noise,
+        else 0 (every step; module docstring, Record)."""
+        if self._record_spacing is not None:
+            return self._record_spacing
+        return NOISY_SPACING if self.scene.chemical_noise > 0 else 0.0
 
     def parameters(self, strain: float = 0.0) -> np.ndarray:
         from hgchan.channel import _full_kernel as fk
@@ -164,11 +241,10 @@ class FullChannel(Channel):
         from hgchan.channel.integrator import preparing
 
         s = self.scene
-        # the camera frames only: the full model's own record is bounded by its chunks
-        self.check_budget(schedule.duration, 0, rtol=self.rtol, record=False)
         what = f"scene {s.name!r}, full model"
         with preparing(schedule.duration, what):
             from hgchan.channel import _full_kernel as fk
+        check_full_run(self, schedule.duration, fk.N_SUMMARY, gels=2)
         entry = fk.advance_noisy if s.chemical_noise > 0 else fk.advance
         # on a first run, a helper process compiles part of the kernel meanwhile (_ahead);
         # started before py-pde is imported, for the head start
@@ -192,7 +268,8 @@ class FullChannel(Channel):
             eq = pm.TwoGelPDE(segments)
             solver = pm.RodasEventSolver(eq, rtol=self.rtol, atol=self.atol,
                                          max_steps=self.max_steps, merge_tol=self.merge_tol,
-                                         seed=s.seed, solver_params=p[fk.N_RATE_PARAMS:])
+                                         seed=s.seed, solver_params=p[fk.N_RATE_PARAMS:],
+                                         min_spacing=self.record_spacing)
             run = solver.start(state, dt=1e-4)
             t_end = schedule.duration
             stops = np.arange(self.chunk, t_end, self.chunk) if self.chunk > 0 else np.empty(0)
@@ -222,7 +299,8 @@ class FullChannel(Channel):
                                         dtype=object),
                           merged=ev_i[:, 2].astype(bool))
         stats = {**run.counters, "wall_time": run.wall, "rtol": self.rtol, "atol": self.atol,
-                 "cells": self.cells}
+                 "cells": self.cells, "rows": summary.shape[0], "rows_computed": run.rows_seen,
+                 "record_spacing": self.record_spacing}
         ntot = 9 * self.cells + 2
         return ChannelTrace(
             scene=s.name, model=self.name, t=summary[:, fk.S_T].copy(),

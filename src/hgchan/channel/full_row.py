@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any, Callable, ClassVar, Mapping
 import numpy as np
 
 from hgchan.channel.base import EVENT_KINDS, Channel, ChannelTrace, EventLog
-from hgchan.channel.full import check_cells
+from hgchan.channel.full import NOISY_SPACING, check_cells, check_full_run
 from hgchan.errors import InputError, NumericalError
 from hgchan.physics.compression import compressed_polymer_fraction
 
@@ -59,7 +59,8 @@ class FullRowChannel(Channel):
         scene: a :class:`~hgchan.network.scene.NetworkScene` (row, full-model fields).
         cells: cells per subdomain (each gel and each gap), at least 8.
         rtol, atol, merge_tol, switch_band, slide_width, slide_window, chunk, progress,
-            max_steps, noise_dt: as for :class:`~hgchan.channel.full.FullChannel`.
+            max_steps, noise_dt, record_spacing: as for
+            :class:`~hgchan.channel.full.FullChannel`.
     """
 
     name = "full-row"
@@ -69,6 +70,7 @@ class FullRowChannel(Channel):
                  atol: float = 1e-8, max_steps: int | None = None, merge_tol: float = 1e-9,
                  switch_band: float = 1e-3, slide_width: float = 1e-2,
                  slide_window: float = 0.05, chunk: float = 50.0, noise_dt: float = 0.01,
+                 record_spacing: float | None = None,
                  progress: Callable[[float, float], None] | None = None, **options: Any):
         super().__init__(scene, **options)  # type: ignore[arg-type]
         from hgchan.network.scene import row_refusal
@@ -98,6 +100,9 @@ class FullRowChannel(Channel):
         self.slide_width, self.slide_window = float(slide_width), float(slide_window)
         self.chunk = float(chunk)
         self.progress = progress
+        if record_spacing is not None and not record_spacing >= 0:
+            raise InputError("record_spacing", record_spacing, "must be >= 0 (0: every step)")
+        self._record_spacing = None if record_spacing is None else float(record_spacing)
 
     @classmethod
     def supports(cls, scene: Any) -> str | None:
@@ -114,6 +119,14 @@ class FullRowChannel(Channel):
     @classmethod
     def cost(cls) -> float:
         return 100.0
+
+    @property
+    def record_spacing(self) -> float:
+        """tau between the ordinary rows kept, as for the two-gel model
+        (:data:`~hgchan.channel.full.NOISY_SPACING` with chemical noise, else 0)."""
+        if self._record_spacing is not None:
+            return self._record_spacing
+        return NOISY_SPACING if self.scene.physics.chemical_noise > 0 else 0.0
 
     # ------------------------------------------------------------------ geometry
     @property
@@ -231,11 +244,10 @@ class FullRowChannel(Channel):
             schedules = {net.senders[0]: schedules}
         times, strain = NetworkChannel.segments(self, schedules)  # type: ignore[arg-type]
         t_end = float(times[-1])
-        self.check_budget(t_end - float(times[0]), 0, rtol=self.rtol, record=False,
-                          gels=net.n)
         what = f"scene {net.name!r}, full row model ({net.n} gels)"
         with preparing(t_end, what):
             from hgchan.channel import _full_row_kernel as rk
+        check_full_run(self, t_end - float(times[0]), 1 + rk.N_ROW * net.n, gels=net.n)
         from hgchan.channel._ahead import compiling_ahead
 
         # on a first run, a helper process compiles part of the kernel meanwhile (_ahead);
@@ -268,7 +280,7 @@ class FullRowChannel(Channel):
                              record=True, jumps=False, max_steps=self.max_steps,
                              rhs_per_step=5, rhs_per_jacobian=1 + 2 * net.n - 2,
                              noisy=net.physics.chemical_noise > 0, seed=net.physics.seed,
-                             noise_dt=self.noise_dt,
+                             noise_dt=self.noise_dt, min_spacing=self.record_spacing,
                              kernel_name=f"the full row kernel ({net.n} gels)")
             stops = np.arange(float(times[0]) + self.chunk, t_end, self.chunk)
         ok = run.run(stops=stops, progress=self.progress, what=what)
@@ -320,7 +332,8 @@ class FullRowChannel(Channel):
         events = with_strain_steps(times, strain, ev_t, gel, kinds, ev_i[:, 2].astype(bool))
         stats = {**run.counters, "wall_time": run.wall, "rtol": self.rtol, "atol": self.atol,
                  "cells": self.cells, "kernel": "full-row",
-                 "unknowns": int(run.y.size)}
+                 "unknowns": int(run.y.size), "rows": rows.shape[0],
+                 "rows_computed": run.rows_seen, "record_spacing": self.record_spacing}
         return ChannelTrace(
             scene=net.name, model=self.name, t=rows[:, 0].copy(),
             X=pick[:, :, rk.R_X].copy(), Y=pick[:, :, rk.R_Y].copy(),

@@ -160,6 +160,10 @@ class ChunkedRun:
             columns need (:meth:`_store`): a row is dropped where those columns equal
             both its neighbours', so their piecewise-linear record is unchanged while
             the other columns are kept at the remaining rows only.
+        min_spacing: with ``record``, keep at most one ordinary row per ``min_spacing``
+            tau (:meth:`_thin`: the first row in each bin ``[k, k + 1) min_spacing``), and
+            every row at an event or a strain step, and the run's last row (0: every row).
+            The full models set it when noisy (:data:`hgchan.channel.full.NOISY_SPACING`).
         noisy, seed: chemical noise on, and its seed.
         max_steps: an optional limit on attempted steps set by the caller (None: none).
         chunk_steps: steps per call of the compiled code.
@@ -195,6 +199,7 @@ class ChunkedRun:
     rec_cap: int = 4096
     ev_cap: int = 1024
     keep_columns: tuple[int, ...] | None = None
+    min_spacing: float = 0.0
     rows: list[np.ndarray] = field(default_factory=list)
     ev_t: list[np.ndarray] = field(default_factory=list)
     ev_i: list[np.ndarray] = field(default_factory=list)
@@ -236,6 +241,8 @@ class ChunkedRun:
         self._index: list[np.ndarray] = []  # with keep_columns: each kept row's number
         self._needed: list[np.ndarray] = []  # and whether the columns need it
         self._stride, self._spare = 1, 0
+        self._bin = -math.inf  # with min_spacing: the bin of the last row seen
+        self._tail: np.ndarray | None = None  # and that row, when it was not kept
         self.flags = ((core.F_RECORD if self.record else 0) | (core.F_JUMPS if self.jumps else 0)
                       | (core.F_NOISY if self.noisy else 0))
 
@@ -294,7 +301,7 @@ class ChunkedRun:
         self.wall += time.perf_counter() - start
         nrec, nev = int(self.ictl[c.I_NREC]), int(self.ictl[c.I_NEV])
         if nrec:
-            self._store(self._rec[:nrec])
+            self._store(self._rec[:nrec], self._evt[:nev])
         if nev:
             self.ev_t.append(self._evt[:nev].copy())
             self.ev_i.append(self._evi[:nev].copy())
@@ -348,9 +355,10 @@ class ChunkedRun:
     def _stopped_line(self, signum: int, what: str = "") -> str:
         return stopped_line(signum, self.t, self.t_end, what, self.wall)
 
-    def _store(self, rec: np.ndarray) -> None:
-        """Keep one chunk's rows: all of them, or with ``keep_columns`` the rows those
-        columns need plus every ``stride``-th row.
+    def _store(self, rec: np.ndarray, event_t: np.ndarray | None = None) -> None:
+        """Keep one chunk's rows: all of them, with ``min_spacing`` those :meth:`_thin`
+        keeps (``event_t``: the chunk's event times), or with ``keep_columns`` the rows
+        those columns need plus every ``stride``-th row.
 
         A row is needed unless its ``keep_columns`` equal exactly those of the rows before
         and after it; the first and last rows of a chunk are always needed. A dropped row
@@ -364,6 +372,9 @@ class ChunkedRun:
         n = rec.shape[0]
         index = self.rows_seen + np.arange(n, dtype=np.int64)
         self.rows_seen += n
+        if self.min_spacing > 0:
+            self._thin(rec, np.empty(0) if event_t is None else event_t)
+            return
         if self.keep_columns is None:
             self.rows.append(rec.copy())
             return
@@ -385,10 +396,37 @@ class ChunkedRun:
                     self.rows[k][sel], idx[sel], need[sel])
                 self._spare += int(np.count_nonzero(sel & ~need))
 
+    def _thin(self, rec: np.ndarray, event_t: np.ndarray) -> None:
+        """Keep the rows of one chunk (time in column 0) that a record of spacing
+        ``min_spacing`` (Delta) needs: the first row in each bin ``[k Delta, (k + 1)
+        Delta)``, every row at an event's time (``event_t``, the rows the core writes
+        after a switch) or at a strain step (the segments' switch times), and, in
+        :meth:`trace_rows`, the run's last row.
+
+        A run then keeps at most ``span / Delta + 1`` ordinary rows, whatever its step
+        count, plus one per event and strain step. Two kept ordinary rows are at most
+        ``Delta + h`` apart (h the largest step, ``noise_dt`` when noisy), and the rows
+        between them are dropped only where no event or step lies: the kept rows are a
+        sampling of the same trajectory, the bins fixed in tau (so the record does not
+        depend on how the run was chunked).
+        """
+        t = rec[:, 0]
+        bins = np.floor(t / self.min_spacing)
+        keep = np.empty(t.size, dtype=bool)
+        keep[0] = bins[0] != self._bin
+        keep[1:] = bins[1:] != bins[:-1]
+        keep |= np.isin(t, event_t) | np.isin(t, self.segs[0])
+        self._bin = float(bins[-1])
+        self.rows.append(rec[keep])
+        self._tail = None if keep[-1] else rec[-1].copy()
+
     # ------------------------------------------------------------------ results
     def trace_rows(self) -> np.ndarray:
         """The recorded rows, in one array (which then replaces the chunks: the record is
         not held twice)."""
+        if self._tail is not None:  # min_spacing: the last row ends the record
+            self.rows.append(self._tail[None, :])
+            self._tail = None
         if not self.rows:
             return np.empty((0, self.rec_width))
         rows = np.concatenate(self.rows)
