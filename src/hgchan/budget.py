@@ -11,6 +11,8 @@ limit                       default                              variable
 memory of one run           half the machine's memory, at most   ``HGCHAN_MEMORY_LIMIT``
                             8 GiB (``"4G"``, ``"500M"``, bytes)
 simulated time of one run   :data:`hgchan.numeric.MAX_DURATION`  (fixed)
+integrator steps of one     :data:`MAX_STEPS` (estimated before  (fixed)
+noisy full-model run        it starts: :func:`check_steps`)
 relative tolerance          >= :data:`MIN_RTOL` (100 eps)        (fixed)
 worker processes            the usable cores, and memory /       ``-j`` is capped
                             :data:`WORKER_BYTES`
@@ -37,6 +39,45 @@ record's), at the same bytes per row. Measured on the paper's scene: 0.095 rows 
 switches leave its fraction unchanged); 0.25 is two rows for each switch of both gels
 at the paper's shortest period, 32.5 tau. A scene whose gels oscillate much faster keeps
 more rows than this estimate (benchmarks/memory.py measures the peaks).
+
+The full models (:class:`~hgchan.channel.full.FullChannel`, the row model) keep a summary
+row of ``columns`` (14 for two gels, ``1 + 6 N`` for a row of N) per accepted step when
+quiet, and one per :data:`hgchan.channel.full.NOISY_SPACING` tau (0.01) plus every
+event's row when noisy (:func:`full_rows_per_tau`), at the same bytes per row:
+
+==========================  ===================================  ======================
+full-model run              rows per tau (estimate)              measured
+==========================  ===================================  ======================
+quiet                       :data:`FULL_ROWS_PER_TAU` (3) per    PRR: 1.0 (paper-send-
+                            gel, times the rtol factor above     signal-full), 3.8
+                                                                 (short-gap-full), 5.9
+                                                                 (chain-3-full, 3 gels)
+noisy                       ``1 / NOISY_SPACING`` + one event    short-gap-full, 1 tau:
+                            per tau and gel                      103 kept of 3290 steps
+                            (:data:`NOISY_EVENTS_PER_TAU`)       (estimate 104); 300
+                                                                 tau: 30016 of 1.37e6
+==========================  ===================================  ======================
+
+Peak resident memory measured (2026-12-24, load average ~9; ``/usr/bin/time -v hgchan
+simulate --scene short-gap-full --set X0=1 --set Y0=4 --cells 8``): quiet, 300 tau, 203
+MB; with ``chemical_noise = 0.01``, 20 tau (2 000 rows kept of ~7e4 steps), 203 MB: the
+process's own (:data:`BASE_BYTES`). The same noisy scene over 300 tau keeping every step
+(the record before the spacing; ``record_spacing = 0``) peaked at 520 MB: 1.37e6 rows of
+14 columns, 2.1 copies above the process's memory, so ``COPIES`` bounds the full models'
+records too. ``network send PRR --scene chain-3-full --set chemical_noise=0.01`` under
+``HGCHAN_MEMORY_LIMIT=500M`` (estimate 177 MiB) held 291 MB resident from its 60th to its
+300th second; before the spacing it reached 1.4 GB at 900 s and was still growing.
+
+Time: a noisy full-model step is a few hundred microseconds and the error control takes
+thousands per tau (docs/design.md §3.2: it resolves the decay of every cell's kick at the
+gels' finest diffusive rate D/dx^2, D = 1/Da, dx = 1/cells). Measured steps per tau
+against ``c D / dx^2``: c = 2.6 at sigma = 0.001 (24 cells), 4.7-7.3 at 0.01, 9.4-10.9 at
+0.05 (8-24 cells), so :func:`noisy_steps_per_tau` takes ``c = NOISY_STEP_RATE sigma^(1/4)``
+(3.6, 6.3, 9.5: within 40 %; short-gap-full at 8 cells, 300 tau at 0.01: 4565 measured,
+4048 estimated). Before such a run starts the user sees the steps and a rough CPU time
+(:func:`step_seconds`; one status line when it is over
+:data:`hgchan.channel.full.ANNOUNCE_AFTER`), and a run over :data:`MAX_STEPS` is refused
+like one over :data:`~hgchan.numeric.MAX_DURATION`.
 
 >>> parse_bytes("4G"), parse_bytes("500M"), parse_bytes("1024")
 (4294967296, 524288000, 1024)
@@ -233,6 +274,8 @@ def duration_text(seconds: float) -> str:
 
     >>> duration_text(40), duration_text(720), duration_text(11520), duration_text(4e5)
     ('40 s', '12 min', '3.2 h', '4.6 days')
+    >>> duration_text(1.7e8)
+    '1968 days'
     """
     if seconds < 120:
         return f"{seconds:.0f} s"
@@ -240,7 +283,8 @@ def duration_text(seconds: float) -> str:
         return f"{seconds / 60:.0f} min"
     if seconds < 2 * 86400:
         return f"{seconds / 3600:.2g} h"
-    return f"{seconds / 86400:.2g} days"
+    days = seconds / 86400
+    return f"{days:.2g} days" if days < 10 else f"{days:.0f} days"
 
 
 def check_run(duration: float, rtol: float, columns: int | None, *, what: str,

@@ -35,6 +35,11 @@ REFUSED = [
     ("/dev/zero", ["send", "--message", "/dev/zero"], ["message", "/dev/zero"]),
     ("frame_interval=true", ["send", "PRR", "--set", "frame_interval=true"],
      ["frame_interval", "boolean"]),
+    # a noisy full-model run's steps (hgchan.budget.check_steps): ~6.3e6 per tau at 1000
+    # cells, 1.4e10 over PRR's 2250 tau, weeks of CPU
+    ("noisy full model, 1000 cells", ["send", "PRR", "--scene", "paper-send-signal-full",
+                                      "--set", "chemical_noise=0.01", "--cells", "1000"],
+     ["duration", "steps", "limit", "1000 cells"]),
 ]
 
 
@@ -65,6 +70,28 @@ def test_a_long_dtau_keeps_the_receivers_record_within_the_limit():
     kept = channel.check_budget(duration, channel.columns, rtol=channel.rtol,
                                 record=channel.record)
     assert kept < 2**30
+
+
+def test_a_noisy_full_model_run_is_refused_or_run_by_its_record_estimate(hgchan):
+    """``send PRR --scene paper-send-signal-full --set chemical_noise=0.01`` kept every
+    step (~3-5e3 per tau) and grew past a 500M limit; its record is now one row per 0.01
+    tau, ~110 MB estimated (hgchan.budget.full_rows_per_tau: 2250 tau x 102 rows x 3
+    copies x 8 x (14 + 6) bytes). A limit that leaves 20 MB above the process's own
+    200 MB refuses it at once, one line naming the duration and the rows per tau; under
+    the 500M limit a short noisy run (1 tau, 8 cells) runs and keeps ~100 rows."""
+    from tests.faults.conftest import ENV
+
+    refused = hgchan.run("send", "PRR", "--scene", "paper-send-signal-full", "--set",
+                         "chemical_noise=0.01", timeout=60,
+                         env={**ENV, "HGCHAN_MEMORY_LIMIT": "220M"})
+    lines = [line for line in refused.stderr.splitlines() if line.strip()]
+    assert refused.returncode == 2 and len(lines) == 1, refused.stderr
+    for word in ("duration", "102 rows per tau", "MiB", "limit is 20 MiB"):
+        assert word in lines[0], (word, lines[0])
+    fits = hgchan.run("simulate", "--scene", "short-gap-full", "--set", "chemical_noise=0.01",
+                      "--set", "X0=1", "--set", "Y0=4", "--duration", "1", "--cells", "8",
+                      "--json", timeout=120, env={**ENV, "HGCHAN_MEMORY_LIMIT": "500M"})
+    assert fits.returncode == 0, fits.stderr
 
 
 def test_workers_are_capped_by_the_usable_cores(hgchan, tmp_path):

@@ -50,9 +50,20 @@ receivers measure:
   scene's is 32.5 tau), > 3000 rows per period, and the noisy sensor's frames
   (:data:`~hgchan.receiver.sensor.NOISE_FRAME`, 0.05 tau) are 5 rows apart.
 
-The noise's own period spread is far larger: tests/channel/test_full.py compares the
-crossings of the kept record and of every step of one noisy run, and the spread of the
-first switch over seeds.
+  Right after a switch the drain is a diffusive layer, :math:`a - a_s \propto
+  \sqrt{\tau - \tau_s}`, where the chord over a bin of length L errs most: the shift is
+  :math:`\approx L^2 / (16 x)` at x after the switch (the sqrt's :math:`a''/a' = -1/(2x)`);
+  on ``short-gap-full`` (Da = 0.1) the midpoint crossing comes x ~ 0.015 tau after the
+  switch, 4.5e-4 tau.
+
+Measured (short-gap-full, X0 = 1, Y0 = 4, 8 cells, ``chemical_noise = 0.01``, 300 tau,
+seeds 1 and 2, every step recorded and the kept rows picked from it): the kept record
+holds 30 016 of 1.37e6 rows; the width's midpoint crossings move by 1e-4 to 6.2e-4 tau,
+the periods between them by 7.6e-5 and 2.8e-5 tau, the zero-crossing receiver's crossing
+(its running mean moves too) by 1.1e-4 and 3.4e-3 tau. The noise itself moves the period
+(reswell to reswell) to 135.46 and 133.82 tau against the quiet 134.46: a spread of 1.6
+tau, 400 times the largest shift. tests/channel/test_full.py checks the selection and the
+bound on one noisy run of 1 tau.
 """
 
 from __future__ import annotations

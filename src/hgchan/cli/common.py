@@ -316,13 +316,15 @@ def emit(*, json_: bool, data: Callable[[], dict[str, Any]], render: Callable[[]
 
 
 def progress_callback(label: str = "full model") -> Callable[[float, float], None]:
-    """A rich progress bar over simulated time on stderr; returns the channel's callback.
+    """A rich progress bar over simulated time on stderr, with the time elapsed and the
+    time left at the rate so far; returns the channel's callback.
 
     The bar is live only where stderr is a terminal: elsewhere (a pipe, a file, a test's
     capture) nothing is drawn, and nothing is written either, so that a clean run leaves
     stderr empty (rich's transient bar ends with a lone newline on a non-terminal).
     """
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.progress import (BarColumn, Progress, TextColumn, TimeElapsedColumn,
+                               TimeRemainingColumn)
 
     state: dict[str, Any] = {}
 
@@ -335,7 +337,8 @@ def progress_callback(label: str = "full model") -> Callable[[float, float], Non
                 return  # no live display there: see the docstring
             bar = Progress(TextColumn(label), BarColumn(),
                            TextColumn("tau {task.completed:.0f}/{task.total:.0f}"),
-                           TimeElapsedColumn(), console=err, transient=True)
+                           TimeElapsedColumn(), TextColumn("left"), TimeRemainingColumn(),
+                           console=err, transient=True)
             bar.start()
             state["bar"], state["task"] = bar, bar.add_task("sim", total=t_end)
         state["bar"].update(state["task"], completed=t)
