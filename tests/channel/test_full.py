@@ -807,3 +807,31 @@ def test_a_long_noisy_run_says_its_cost_before_it_starts_and_a_short_one_does_no
     quiet = FullChannel(load_scene("paper-send-signal-full"))
     check_full_run(quiet, 2250.0, fk.N_SUMMARY, gels=2)
     assert capsys.readouterr().err == ""
+
+
+def test_the_kept_rows_do_not_depend_on_the_chunking(rng):
+    """ChunkedRun's spaced record (min_spacing) from rows handed over in chunks of 1, 7
+    and all at once: the same rows, and those of the selection written out here (the
+    first row in each bin, the rows at an event or a strain step, the last row)."""
+    from hgchan.channel.integrator import ChunkedRun
+
+    t = np.cumsum(rng.exponential(0.003, 2000))
+    rows = np.column_stack([t, rng.random(t.size)])
+    events = t[[50, 51, 700, 1999 - 3]]
+    steps = np.array([0.0, t[900], t[-1]])  # a strain step at row 900
+    bins = np.floor(t / 0.01)
+    expected = (np.r_[True, bins[1:] != bins[:-1]] | np.isin(t, events)
+                | np.isin(t, steps))
+    expected[-1] = True
+    kept = []
+    for size in (1, 7, t.size):
+        run = ChunkedRun(None, np.zeros(2), np.zeros(1), np.zeros(2, dtype=np.int64), (),
+                         (steps, np.zeros(2), np.zeros(2), np.zeros(2)), rec_width=2,
+                         h0=1e-3, rtol=1e-5, atol=1e-8, min_spacing=0.01)
+        for k in range(0, t.size, size):
+            chunk = slice(k, k + size)
+            run._store(rows[chunk], events[np.isin(events, t[chunk])])
+        kept.append(run.trace_rows())
+    for rec in kept:
+        assert np.array_equal(rec, rows[expected])
+    assert 0.9 * t[-1] / 0.01 < expected.sum() < t[-1] / 0.01 + 8

@@ -605,6 +605,18 @@ def test_chemical_noise_changes_a_row_of_three_and_the_seed_repeats_it():
     assert not np.array_equal(a.width[-1], quiet.width[-1])
     assert a.stats["steps"] > quiet.stats["steps"]  # the step capped at noise_dt
     assert np.all(np.isfinite(a.Y)) and np.all(a.Y >= 0)
+    # the noisy record: a row per NOISY_SPACING (first in each bin) and every event's,
+    # within hgchan.budget's estimate for 3 gels; the quiet one keeps every step
+    from hgchan import budget
+    from hgchan.channel.full import NOISY_SPACING
+
+    bins = np.floor(a.t / NOISY_SPACING)
+    ordinary = np.r_[True, bins[1:] != bins[:-1]]
+    assert np.all(ordinary | np.isin(a.t, a.events.t) | (a.t == a.t[-1]))
+    assert a.t.size <= 15.0 / NOISY_SPACING + 1 + len(a.events) + 1
+    assert a.t.size <= 15.0 * budget.full_rows_per_tau(1e-5, 3, NOISY_SPACING) + 2
+    assert a.stats["rows_computed"] > 10 * a.t.size
+    assert quiet.stats["rows"] == quiet.stats["rows_computed"] == quiet.stats["steps"] + 1
 
 
 @pytest.mark.parametrize("value", ["nan", "-1"])
