@@ -73,8 +73,13 @@ thousands per tau (docs/design.md §3.2: it resolves the decay of every cell's k
 gels' finest diffusive rate D/dx^2, D = 1/Da, dx = 1/cells). Measured steps per tau
 against ``c D / dx^2``: c = 2.6 at sigma = 0.001 (24 cells), 4.7-7.3 at 0.01, 9.4-10.9 at
 0.05 (8-24 cells), so :func:`noisy_steps_per_tau` takes ``c = NOISY_STEP_RATE sigma^(1/4)``
-(3.6, 6.3, 9.5: within 40 %; short-gap-full at 8 cells, 300 tau at 0.01: 4565 measured,
-4048 estimated). Before such a run starts the user sees the steps and a rough CPU time
+(3.6, 6.3, 9.5; short-gap-full at 8 cells, 300 tau at 0.01: 4565 measured, 4048
+estimated; paper-send-signal-full's first tau at 12 and 24 cells: 889 and 3123 against
+910 and 3640; the worst, short-gap-full's first tau at 24 cells: 2.3e4 against 3.6e4, a
+factor 1.6). CPU per accepted step, measured (``time.process_time``, load average ~8):
+34, 50 and 90 us at 8, 12 and 24 cells of two gels, ``STEP_SECONDS +
+STEP_SECONDS_PER_CELL cells gels``; the wall time is longer by the machine's load (5x
+then). Before such a run starts the user sees the steps and a rough CPU time
 (:func:`step_seconds`; one status line when it is over
 :data:`hgchan.channel.full.ANNOUNCE_AFTER`), and a run over :data:`MAX_STEPS` is refused
 like one over :data:`~hgchan.numeric.MAX_DURATION`.
@@ -113,10 +118,11 @@ FULL_ROWS_PER_TAU = 3.0
 NOISY_EVENTS_PER_TAU = 1.0
 #: c of the noisy full model's steps per tau, c sigma^(1/4) cells^2 / Da (module docstring)
 NOISY_STEP_RATE = 20.0
-#: rough CPU seconds per full-model step: STEP_SECONDS + STEP_SECONDS_PER_CELL cells gels
-STEP_SECONDS, STEP_SECONDS_PER_CELL = 50e-6, 6e-6
-#: the most steps one run may take: 1e9, a day or more of the full model's ~100-350 us
-#: steps (the reduced model's MAX_DURATION is ~7e9 of its ~0.4 us steps, about an hour)
+#: rough CPU seconds per noisy full-model step: STEP_SECONDS + STEP_SECONDS_PER_CELL cells
+#: gels (measured 34, 50, 90 us at 8, 12, 24 cells, two gels; module docstring)
+STEP_SECONDS, STEP_SECONDS_PER_CELL = 6e-6, 1.75e-6
+#: the most steps one run may take: 1e9, 10-25 h of CPU at the full model's 34-90 us per
+#: step (the reduced model's MAX_DURATION is ~7e9 of its ~0.4 us steps, about an hour)
 MAX_STEPS = 1e9
 #: the process's own memory before a run (imports, compiled kernels), measured 180 MB
 BASE_BYTES = 200 * 2**20
