@@ -28,7 +28,7 @@ at the interface at the threshold, until Y leaves the ramp (an event), when the 
 the state on that side.
 
 Record: a quiet run keeps a summary row (:data:`~hgchan.channel._full_kernel.N_SUMMARY`
-columns) at every accepted step, about 1-12 per tau. A noisy run takes thousands of steps
+columns) at every accepted step, about 1-4 per tau. A noisy run takes thousands of steps
 per tau (docs/design.md §3.2: the error control resolves the decay of every cell's kick)
 and keeps a row every :data:`NOISY_SPACING` tau only (:class:`~hgchan.channel.integrator.
 ChunkedRun`'s ``min_spacing``: the first row in each bin of that width), with every row at
@@ -38,23 +38,21 @@ receivers measure:
 * the kicks act on X and Y only, never on the polymer or the interfaces, so between two
   events a gel's width is a deterministic, smooth function of time (the poroelastic drain
   towards the mode's :math:`\Phi_{eq}`); the noise enters the width through the switch times,
-  and those rows are all kept;
+  whose rows are all kept (and while a gel slides, through Y at its interface: slide-in
+  and slide-out are events too, ~2e-3 tau apart in the runs measured below);
 * a receiver reads a crossing of a level by the width by linear interpolation between rows.
   On a monotone piece the crossing lies between the same two kept rows in both records, so
   it moves by at most their spacing, :math:`\Delta + h \le 0.02` tau (h <= ``noise_dt``);
   a period, the difference of two crossings, by at most 0.04 tau. Where the piece is smooth
-  the shift is :math:`\Delta^2 |a''| / (8 |a'|)`: at the paper's midpoint crossing, 0.1 tau
-  after a switch on the drain :math:`a = 1 - 0.48\sqrt{\tau - \tau_s}` (measured on
-  paper-send-signal-full), :math:`a' = 0.76`, :math:`|a''| = 3.8`, so 6e-5 tau;
+  the shift is :math:`\Delta^2 |a''| / (8 |a'|)`. Right after a switch the drain is a
+  diffusive layer, :math:`a - a_s \propto \sqrt{\tau - \tau_s}` (measured :math:`a = 1 -
+  0.48\sqrt{\tau - \tau_s}` on paper-send-signal-full), where :math:`a''/a' = -1/(2x)` at x
+  after the switch: the shift is :math:`\approx \Delta^2 / (16 x)`, 6e-5 tau at that
+  scene's midpoint crossing (x ~ 0.1 tau), 4.5e-4 tau at short-gap-full's (Da = 0.1, x ~
+  0.015 tau);
 * the shortest full-model period is ~130 tau (``short-gap-full``; the paper's reduced
   scene's is 32.5 tau), > 3000 rows per period, and the noisy sensor's frames
   (:data:`~hgchan.receiver.sensor.NOISE_FRAME`, 0.05 tau) are 5 rows apart.
-
-  Right after a switch the drain is a diffusive layer, :math:`a - a_s \propto
-  \sqrt{\tau - \tau_s}`, where the chord over a bin of length L errs most: the shift is
-  :math:`\approx L^2 / (16 x)` at x after the switch (the sqrt's :math:`a''/a' = -1/(2x)`);
-  on ``short-gap-full`` (Da = 0.1) the midpoint crossing comes x ~ 0.015 tau after the
-  switch, 4.5e-4 tau.
 
 Measured (short-gap-full, X0 = 1, Y0 = 4, 8 cells, ``chemical_noise = 0.01``, 300 tau,
 seeds 1 and 2, every step recorded and the kept rows picked from it): the kept record
