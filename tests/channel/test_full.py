@@ -791,19 +791,23 @@ def test_the_estimate_bounds_the_rows_of_a_noisy_run(noisy_records):
     assert every.t.size > 20 * rows
 
 
-def test_a_long_noisy_run_says_its_cost_before_it_starts_and_a_short_one_does_not(capsys):
+def test_a_long_noisy_run_says_its_cost_before_it_starts_and_a_short_one_does_not(
+        capsys, monkeypatch):
     """check_full_run's status line: PRR's 2250 tau on paper-send-signal-full at 24 cells
     with noise 0.01 are ~8e6 steps (20 sigma^(1/4) cells^2 / Da = 3.6e3 per tau; measured
     2.7e3 per tau in its first 5 tau), above ANNOUNCE_AFTER: one line with the steps and a
     time; 1 tau of the same is silent, and so is a quiet run of any length."""
+    from hgchan.channel import full
     from hgchan.channel.full import check_full_run
 
+    monkeypatch.setattr(full, "_announced", set())
     noisy = FullChannel(load_scene("paper-send-signal-full").replace(chemical_noise=0.01))
     check_full_run(noisy, 2250.0, fk.N_SUMMARY, gels=2)
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "8.2e+06 steps" in err and "3.6e+03 per tau" in err, err
     assert "of CPU" in err and "a row every 0.01 tau" in err, err
     check_full_run(noisy, 1.0, fk.N_SUMMARY, gels=2)
+    check_full_run(noisy, 2250.0, fk.N_SUMMARY, gels=2)  # said once per process
     quiet = FullChannel(load_scene("paper-send-signal-full"))
     check_full_run(quiet, 2250.0, fk.N_SUMMARY, gels=2)
     assert capsys.readouterr().err == ""

@@ -90,6 +90,7 @@ NOISY_SPACING = 0.01
 
 #: a noisy run estimated at more CPU seconds than this says so before it starts
 ANNOUNCE_AFTER = 30.0
+_announced: set[str] = set()
 
 
 def check_full_run(channel: Channel, duration: float, columns: int, *, gels: int) -> None:
@@ -111,12 +112,13 @@ def check_full_run(channel: Channel, duration: float, columns: int, *, gels: int
     steps_per_tau = budget.noisy_steps_per_tau(sigma, cells, float(physics.Da))
     steps, seconds = budget.check_steps(duration, steps_per_tau, what=what, cells=cells,
                                         gels=gels)
-    if seconds >= ANNOUNCE_AFTER:
-        sys.stderr.write(
-            f"chemical noise on {what}: about {steps:.2g} steps ({steps_per_tau:.2g} per "
+    line = (f"chemical noise on {what}: about {steps:.2g} steps ({steps_per_tau:.2g} per "
             f"tau over {duration:.4g} tau, {cells} cells per subdomain), roughly "
             f"{budget.duration_text(seconds)} of CPU; keeping a row every {spacing:g} tau "
-            f"(~{budget.human(need)})\n")
+            f"(~{budget.human(need)})")
+    if seconds >= ANNOUNCE_AFTER and line not in _announced:
+        _announced.add(line)  # once per process (a sweep's cells repeat it)
+        sys.stderr.write(line + "\n")
         sys.stderr.flush()
 
 
