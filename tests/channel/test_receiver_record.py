@@ -25,6 +25,7 @@ class _Rows(ChunkedRun):
         self.rec_width = 3
         self.rows, self._index, self._needed = [], [], []
         self.rows_seen, self._stride, self._spare = 0, 1, 0
+        self._tail = None  # the spaced record's (min_spacing) held-back last row
 
 
 def _piecewise_rows(n: int, rng: np.random.Generator) -> np.ndarray:
