@@ -93,6 +93,21 @@ ANNOUNCE_AFTER = 30.0
 _announced: set[str] = set()
 
 
+def record_spacing_of(option: float | None, noise: float) -> float:
+    """tau between the ordinary rows a full-model run keeps: ``option`` when given (>= 0,
+    else InputError on ``record_spacing``), else :data:`NOISY_SPACING` with chemical noise
+    and 0 (every step) without (module docstring, Record).
+
+    >>> record_spacing_of(None, 0.01), record_spacing_of(None, 0.0), record_spacing_of(0, 0.01)
+    (0.01, 0.0, 0.0)
+    """
+    if option is None:
+        return NOISY_SPACING if noise > 0 else 0.0
+    if isinstance(option, bool) or not isinstance(option, (int, float)) or not option >= 0:
+        raise InputError("record_spacing", option, "must be >= 0 (0: every step)")
+    return float(option)
+
+
 def check_full_run(channel: Channel, duration: float, columns: int, *, gels: int) -> None:
     """Before a full-model run (:class:`FullChannel`, the row model): refuse one whose
     record (the rows it keeps: :func:`hgchan.budget.full_rows_per_tau`) or, with chemical
@@ -182,9 +197,8 @@ class FullChannel(Channel):
         self.snapshot_dt = float(snapshot_dt)
         self.chunk = float(chunk)
         self.progress = progress
-        if record_spacing is not None and not record_spacing >= 0:
-            raise InputError("record_spacing", record_spacing, "must be >= 0 (0: every step)")
-        self._record_spacing = None if record_spacing is None else float(record_spacing)
+        record_spacing_of(record_spacing, 0.0)  # checked now, used by record_spacing
+        self._record_spacing = record_spacing
 
     @classmethod
     def supports(cls, scene: Scene) -> str | None:
@@ -200,9 +214,7 @@ class FullChannel(Channel):
     def record_spacing(self) -> float:
         """tau between the ordinary rows kept: :data:`NOISY_SPACING` with chemical noise,
         else 0 (every step; module docstring, Record)."""
-        if self._record_spacing is not None:
-            return self._record_spacing
-        return NOISY_SPACING if self.scene.chemical_noise > 0 else 0.0
+        return record_spacing_of(self._record_spacing, self.scene.chemical_noise)
 
     def parameters(self, strain: float = 0.0) -> np.ndarray:
         from hgchan.channel import _full_kernel as fk

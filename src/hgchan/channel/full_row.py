@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any, Callable, ClassVar, Mapping
 import numpy as np
 
 from hgchan.channel.base import EVENT_KINDS, Channel, ChannelTrace, EventLog
-from hgchan.channel.full import NOISY_SPACING, check_cells, check_full_run
+from hgchan.channel.full import check_cells, check_full_run, record_spacing_of
 from hgchan.errors import InputError, NumericalError
 from hgchan.physics.compression import compressed_polymer_fraction
 
@@ -100,9 +100,8 @@ class FullRowChannel(Channel):
         self.slide_width, self.slide_window = float(slide_width), float(slide_window)
         self.chunk = float(chunk)
         self.progress = progress
-        if record_spacing is not None and not record_spacing >= 0:
-            raise InputError("record_spacing", record_spacing, "must be >= 0 (0: every step)")
-        self._record_spacing = None if record_spacing is None else float(record_spacing)
+        record_spacing_of(record_spacing, 0.0)  # checked now, used by record_spacing
+        self._record_spacing = record_spacing
 
     @classmethod
     def supports(cls, scene: Any) -> str | None:
@@ -123,10 +122,8 @@ class FullRowChannel(Channel):
     @property
     def record_spacing(self) -> float:
         """tau between the ordinary rows kept, as for the two-gel model
-        (:data:`~hgchan.channel.full.NOISY_SPACING` with chemical noise, else 0)."""
-        if self._record_spacing is not None:
-            return self._record_spacing
-        return NOISY_SPACING if self.scene.physics.chemical_noise > 0 else 0.0
+        (:func:`~hgchan.channel.full.record_spacing_of`)."""
+        return record_spacing_of(self._record_spacing, self.scene.physics.chemical_noise)
 
     # ------------------------------------------------------------------ geometry
     @property
