@@ -66,7 +66,10 @@ process's own (:data:`BASE_BYTES`). The same noisy scene over 300 tau keeping ev
 14 columns, 2.1 copies above the process's memory, so ``COPIES`` bounds the full models'
 records too. ``network send PRR --scene chain-3-full --set chemical_noise=0.01`` under
 ``HGCHAN_MEMORY_LIMIT=500M`` (estimate 177 MiB) held 291 MB resident from its 60th to its
-300th second; before the spacing it reached 1.4 GB at 900 s and was still growing.
+300th second; before the spacing it reached 1.4 GB at 900 s and was still growing. ``send
+PRR --scene paper-send-signal-full --set chemical_noise=0.01`` (estimate 105 MiB) went
+from 207.7 to 208.1 MB between its 20th and 180th second (tau 97.6 of 2250; every step
+would have added ~30 MB by then).
 
 Time: a noisy full-model step is a few hundred microseconds and the error control takes
 thousands per tau (docs/design.md §3.2: it resolves the decay of every cell's kick at the
