@@ -839,3 +839,42 @@ def test_the_kept_rows_do_not_depend_on_the_chunking(rng):
     for rec in kept:
         assert np.array_equal(rec, rows[expected])
     assert 0.9 * t[-1] / 0.01 < expected.sum() < t[-1] / 0.01 + 8
+
+
+def _mid_crossings(t, w, level, upward):
+    """Every crossing of ``level`` by the linear interpolant of ``(t, w)`` (up or down)."""
+    s = (w - level) if upward else (level - w)
+    k = np.flatnonzero((s[:-1] < 0) & (s[1:] >= 0))
+    return t[k] + (level - w[k]) / (w[k + 1] - w[k]) * (t[k + 1] - t[k])
+
+
+@pytest.mark.slow  # ~1 min of CPU: 1.4e6 steps, every one recorded
+def test_the_kept_record_moves_a_noisy_period_far_less_than_the_noise_does():
+    """Two cycles of short-gap-full (X0 = 1, Y0 = 4, 8 cells) with noise 0.01, seed 1, 300
+    tau: the period between the width's two upward midpoint crossings (reswells) on every
+    step and on the rows the spacing keeps (picked from it, as the fast test shows the
+    run keeps them), against the same period of the quiet run. Measured while writing:
+    records 7.6e-5 tau apart, the noise moves the period by 1.0 tau (135.46 against
+    134.46; seed 2: 133.82). Bound: the shift is below 1 % of the noise's."""
+    from hgchan.channel.full import NOISY_SPACING
+
+    scene = load_scene("short-gap-full").replace(X0=1.0, Y0=4.0)
+    level = 0.5 * (1.0 + 1.0 / 1.5)
+
+    def period(t, w):
+        up = _mid_crossings(t, w, level, upward=True)
+        assert up.size == 2, up
+        return up[1] - up[0]
+
+    quiet = FullChannel(scene, cells=8).transmit(StrainSchedule.constant(0.0, 300.0))
+    every = FullChannel(scene.replace(chemical_noise=0.01, seed=1), cells=8,
+                        record_spacing=0.0).transmit(StrainSchedule.constant(0.0, 300.0))
+    bins = np.floor(every.t / NOISY_SPACING)
+    kept = np.r_[True, bins[1:] != bins[:-1]] | np.isin(every.t, every.events.t)
+    kept[-1] = True
+    T_quiet = period(quiet.t, quiet.width[:, 0])
+    T_every = period(every.t, every.width[:, 0])
+    T_kept = period(every.t[kept], every.width[kept, 0])
+    assert kept.sum() < every.t.size / 20
+    assert abs(T_kept - T_every) < 0.01 * abs(T_every - T_quiet), (T_kept, T_every, T_quiet)
+    assert abs(T_kept - T_every) <= 2 * (NOISY_SPACING + np.diff(every.t).max())
