@@ -11,6 +11,8 @@ limit                       default                              variable
 memory of one run           half the machine's memory, at most   ``HGCHAN_MEMORY_LIMIT``
                             8 GiB (``"4G"``, ``"500M"``, bytes)
 simulated time of one run   :data:`hgchan.numeric.MAX_DURATION`  (fixed)
+integrator steps of one     :data:`MAX_STEPS` (estimated before  (fixed)
+noisy full-model run        it starts: :func:`check_steps`)
 relative tolerance          >= :data:`MIN_RTOL` (100 eps)        (fixed)
 worker processes            the usable cores, and memory /       ``-j`` is capped
                             :data:`WORKER_BYTES`
@@ -37,6 +39,53 @@ record's), at the same bytes per row. Measured on the paper's scene: 0.095 rows 
 switches leave its fraction unchanged); 0.25 is two rows for each switch of both gels
 at the paper's shortest period, 32.5 tau. A scene whose gels oscillate much faster keeps
 more rows than this estimate (benchmarks/memory.py measures the peaks).
+
+The full models (:class:`~hgchan.channel.full.FullChannel`, the row model) keep a summary
+row of ``columns`` (14 for two gels, ``1 + 6 N`` for a row of N) per accepted step when
+quiet, and one per :data:`hgchan.channel.full.NOISY_SPACING` tau (0.01) plus every
+event's row when noisy (:func:`full_rows_per_tau`), at the same bytes per row:
+
+==========================  ===================================  ======================
+full-model run              rows per tau (estimate)              measured
+==========================  ===================================  ======================
+quiet                       :data:`FULL_ROWS_PER_TAU` (3) per    PRR: 1.0 (paper-send-
+                            gel, times the rtol factor above     signal-full), 3.8
+                                                                 (short-gap-full), 5.9
+                                                                 (chain-3-full, 3 gels)
+noisy                       ``1 / NOISY_SPACING`` + one event    short-gap-full, 1 tau:
+                            per tau and gel                      103 kept of 3290 steps
+                            (:data:`NOISY_EVENTS_PER_TAU`)       (estimate 104); 300
+                                                                 tau: 30016 of 1.37e6
+==========================  ===================================  ======================
+
+Peak resident memory measured (2026-12-24, load average ~9; ``/usr/bin/time -v hgchan
+simulate --scene short-gap-full --set X0=1 --set Y0=4 --cells 8``): quiet, 300 tau, 203
+MB; with ``chemical_noise = 0.01``, 20 tau (2 000 rows kept of ~7e4 steps), 203 MB: the
+process's own (:data:`BASE_BYTES`). The same noisy scene over 300 tau keeping every step
+(the record before the spacing; ``record_spacing = 0``) peaked at 520 MB: 1.37e6 rows of
+14 columns, 2.1 copies above the process's memory, so ``COPIES`` bounds the full models'
+records too. ``network send PRR --scene chain-3-full --set chemical_noise=0.01`` under
+``HGCHAN_MEMORY_LIMIT=500M`` (estimate 177 MiB) held 291 MB resident from its 60th to its
+300th second; before the spacing it reached 1.4 GB at 900 s and was still growing. ``send
+PRR --scene paper-send-signal-full --set chemical_noise=0.01`` (estimate 105 MiB) went
+from 207.7 to 208.1 MB between its 20th and 180th second (tau 97.6 of 2250; every step
+would have added ~30 MB by then).
+
+Time: a noisy full-model step is a few hundred microseconds and the error control takes
+thousands per tau (docs/design.md §3.2: it resolves the decay of every cell's kick at the
+gels' finest diffusive rate D/dx^2, D = 1/Da, dx = 1/cells). Measured steps per tau
+against ``c D / dx^2``: c = 2.6 at sigma = 0.001 (24 cells), 4.7-7.3 at 0.01, 9.4-10.9 at
+0.05 (8-24 cells), so :func:`noisy_steps_per_tau` takes ``c = NOISY_STEP_RATE sigma^(1/4)``
+(3.6, 6.3, 9.5; short-gap-full at 8 cells, 300 tau at 0.01: 4565 measured, 4048
+estimated; paper-send-signal-full's first tau at 12 and 24 cells: 889 and 3123 against
+910 and 3640; the worst, short-gap-full's first tau at 24 cells: 2.3e4 against 3.6e4, a
+factor 1.6). CPU per accepted step, measured (``time.process_time``, load average ~8):
+34, 50 and 90 us at 8, 12 and 24 cells of two gels, ``STEP_SECONDS +
+STEP_SECONDS_PER_CELL cells gels``; the wall time is longer by the machine's load (5x
+then). Before such a run starts the user sees the steps and a rough CPU time
+(:func:`step_seconds`; one status line when it is over
+:data:`hgchan.channel.full.ANNOUNCE_AFTER`), and a run over :data:`MAX_STEPS` is refused
+like one over :data:`~hgchan.numeric.MAX_DURATION`.
 
 >>> parse_bytes("4G"), parse_bytes("500M"), parse_bytes("1024")
 (4294967296, 524288000, 1024)
@@ -66,6 +115,18 @@ FULL_RECORD_UP_TO = 64 * 2**20
 #: the memory one sweep worker holds (a batch of short messages): 250 MB, measured 12
 #: workers at 2.45 GB (issue 21), rounded up
 WORKER_BYTES = 250 * 2**20
+#: rows per tau and gel of a quiet full-model run (every accepted step; module docstring)
+FULL_ROWS_PER_TAU = 3.0
+#: events per tau and gel a noisy full-model run may keep beside its spaced rows
+NOISY_EVENTS_PER_TAU = 1.0
+#: c of the noisy full model's steps per tau, c sigma^(1/4) cells^2 / Da (module docstring)
+NOISY_STEP_RATE = 20.0
+#: rough CPU seconds per noisy full-model step: STEP_SECONDS + STEP_SECONDS_PER_CELL cells
+#: gels (measured 34, 50, 90 us at 8, 12, 24 cells, two gels; module docstring)
+STEP_SECONDS, STEP_SECONDS_PER_CELL = 6e-6, 1.75e-6
+#: the most steps one run may take: 1e9, 10-25 h of CPU at the full model's 34-90 us per
+#: step (the reduced model's MAX_DURATION is ~7e9 of its ~0.4 us steps, about an hour)
+MAX_STEPS = 1e9
 #: the process's own memory before a run (imports, compiled kernels), measured 180 MB
 BASE_BYTES = 200 * 2**20
 
@@ -126,10 +187,11 @@ def check_rtol(rtol: float, field: str = "rtol") -> float:
 
 def record_bytes(duration: float, rtol: float, columns: int | None, *,
                  frame_interval: float = 0.0, gels: int = 2,
-                 compact: bool = False) -> tuple[float, float]:
+                 compact: bool = False, per_tau: float | None = None) -> tuple[float, float]:
     """Estimated peak bytes of a run of ``duration`` tau (module docstring): ``(rows,
     frames)``, the recorded steps (none for ``columns=None``, a run that keeps its final
-    state only; the receiver's record with ``compact``) and the camera frames.
+    state only; the receiver's record with ``compact``; ``per_tau`` rows per tau instead
+    of the reduced model's, :func:`full_rows_per_tau`) and the camera frames.
 
     >>> full, _ = record_bytes(3.75e6, 1e-5, 8)
     >>> kept, _ = record_bytes(3.75e6, 1e-5, 8, compact=True)
@@ -140,8 +202,11 @@ def record_bytes(duration: float, rtol: float, columns: int | None, *,
     if columns is not None:
         from hgchan.channel.integrator import MIN_KEPT_ROWS
 
-        per_tau = ROWS_PER_TAU * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
-        count = duration * per_tau
+        if per_tau is None:
+            per_tau = ROWS_PER_TAU * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
+            count = duration * per_tau
+        else:  # a spaced record's first bin and its last row, beside the rate
+            count = duration * per_tau + 2
         if compact:
             count = min(count, duration * RECEIVER_ROWS_PER_TAU + 2 * MIN_KEPT_ROWS)
         rows = COPIES * 8.0 * count * (columns + 6)
@@ -160,8 +225,80 @@ def receiver_record(duration: float, rtol: float, columns: int) -> bool:
     return record_bytes(duration, rtol, columns)[0] > FULL_RECORD_UP_TO
 
 
+def full_rows_per_tau(rtol: float, gels: int, spacing: float) -> float:
+    """Rows per tau a full-model run keeps (module docstring, the full models): every
+    accepted step when quiet (``spacing = 0``), one row per ``spacing`` tau and the
+    events' when noisy.
+
+    >>> full_rows_per_tau(1e-5, 2, 0.0), full_rows_per_tau(1e-5, 3, 0.01)
+    (6.0, 103.0)
+    """
+    if spacing > 0:
+        return 1.0 / spacing + NOISY_EVENTS_PER_TAU * gels
+    return FULL_ROWS_PER_TAU * gels * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
+
+
+def noisy_steps_per_tau(sigma: float, cells: int, Da: float) -> float:
+    """Accepted steps per tau of a full-model run with chemical noise ``sigma`` on
+    ``cells`` cells per gel (module docstring: ``NOISY_STEP_RATE sigma^(1/4) D / dx^2``,
+    the gels' finest diffusive rate, D = 1/Da, dx = 1/cells).
+
+    >>> round(noisy_steps_per_tau(0.01, 8, 0.1)), round(noisy_steps_per_tau(0.05, 24, 0.1))
+    (4048, 54475)
+    """
+    return NOISY_STEP_RATE * sigma ** 0.25 * cells ** 2 / Da
+
+
+def step_seconds(cells: int, gels: int) -> float:
+    """Rough CPU seconds per step of the full models (module docstring)."""
+    return STEP_SECONDS + STEP_SECONDS_PER_CELL * cells * gels
+
+
+def check_steps(duration: float, per_tau: float, *, what: str, cells: int,
+                gels: int) -> tuple[float, float]:
+    """Refuse (:class:`InputError` on the duration) a run estimated at more than
+    :data:`MAX_STEPS` steps; returns the steps and the rough CPU seconds they take.
+
+    >>> check_steps(2250, 4048, what="the full model", cells=8, gels=2)[0]
+    9108000
+    >>> check_steps(1e6, 4048, what="the full model", cells=8, gels=2)
+    ... # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    hgchan.errors.InputError: duration: the full model would take about 4.05e+09 steps ...
+    """
+    steps = duration * per_tau
+    seconds = steps * step_seconds(cells, gels)
+    if steps > MAX_STEPS:
+        raise InputError("duration", duration,
+                         f"{what} would take about {steps:.3g} steps ({per_tau:.3g} per tau "
+                         f"with chemical noise, {cells} cells per subdomain; roughly "
+                         f"{duration_text(seconds)}); the limit is {MAX_STEPS:.3g} steps; "
+                         "send a shorter message, use fewer cells or the reduced model")
+    return steps, seconds
+
+
+def duration_text(seconds: float) -> str:
+    """``"40 s"``, ``"12 min"``, ``"3.2 h"``, ``"4.1 days"``.
+
+    >>> duration_text(40), duration_text(720), duration_text(11520), duration_text(4e5)
+    ('40 s', '12 min', '3.2 h', '4.6 days')
+    >>> duration_text(1.7e8)
+    '1968 days'
+    """
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    if seconds < 2 * 86400:
+        return f"{seconds / 3600:.2g} h"
+    days = seconds / 86400
+    return f"{days:.2g} days" if days < 10 else f"{days:.0f} days"
+
+
 def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
-              frame_interval: float = 0.0, gels: int = 2, compact: bool = False) -> float:
+              frame_interval: float = 0.0, gels: int = 2, compact: bool = False,
+              per_tau: float | None = None) -> float:
     """Refuse a run whose memory estimate exceeds :func:`memory_limit` (an
     :class:`InputError` on ``frame_interval`` when the frames dominate, else on the
     duration); returns the estimate.
@@ -175,7 +312,7 @@ def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
     hgchan.errors.InputError: frame_interval: the reduced model would keep about 317 TiB ...
     """
     rows, frames = record_bytes(duration, rtol, columns, frame_interval=frame_interval,
-                                gels=gels, compact=compact)
+                                gels=gels, compact=compact, per_tau=per_tau)
     need = rows + frames
     limit = memory_limit() - BASE_BYTES
     if need > limit:
@@ -185,6 +322,7 @@ def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
                 else "send a shorter message, fewer symbols or a shorter dtau")
         detail = (f"{what} would keep about {human(need)} in memory "
                   f"({duration:.4g} tau at rtol {rtol:g}"
+                  + (f", {per_tau:.3g} rows per tau" if per_tau is not None else "")
                   + (f", a frame every {frame_interval:g} tau" if frame_interval > 0 else "")
                   + f"); the limit is {human(limit)} (set HGCHAN_MEMORY_LIMIT to change "
                   f"it); {hint}")

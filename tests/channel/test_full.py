@@ -701,3 +701,180 @@ def test_species_balance_over_a_reacting_run_with_switches_and_strain_steps():
     E = schedule.strain_at(ts)
     assert np.max(np.abs(U[:, :n].sum(axis=1) - 1)) < 1e-12
     assert np.max(np.abs(U[:, 2 * n:].sum(axis=1) * (1 - E) - 1)) < 1e-12
+
+
+# ---------------------------------------------------------------- the noisy record's spacing
+#: a noisy run that switches at once: gel 1 starts near its threshold (X0 = 1, Y0 = 4 on
+#: short-gap-full: the deswell at 0.44 tau), 1 tau at 8 cells, ~4e3 steps
+_SWITCHING = dict(X0=1.0, Y0=4.0, chemical_noise=0.01, seed=1)
+
+
+def _level_crossing(t, w, level):
+    """The first downward crossing of ``level`` by the linear interpolant of ``(t, w)``."""
+    k = int(np.flatnonzero((w[:-1] > level) & (w[1:] <= level))[0])
+    return t[k] + (w[k] - level) / (w[k] - w[k + 1]) * (t[k + 1] - t[k])
+
+
+@pytest.fixture(scope="module")
+def noisy_records():
+    """One noisy run recorded twice: as the model keeps it (a row per NOISY_SPACING) and
+    at every step (the spacing set to 0). The recording does not feed back into the
+    integration, so the two runs take the same steps."""
+    scene = load_scene("short-gap-full").replace(**_SWITCHING)
+    kept = FullChannel(scene, cells=8).transmit(StrainSchedule.constant(0.0, 1.0))
+    every = FullChannel(scene, cells=8, record_spacing=0.0)
+    return kept, every.transmit(StrainSchedule.constant(0.0, 1.0))
+
+
+def test_a_noisy_run_keeps_one_row_per_spacing_and_every_event_row(noisy_records):
+    """The kept record against an independent selection from the full one: the first row
+    in each bin of width NOISY_SPACING, every row at an event time, and the last row; the
+    kept rows are the full record's rows themselves (the same values), and the events are
+    the same."""
+    from hgchan.channel.full import NOISY_SPACING
+
+    kept, every = noisy_records
+    assert every.stats["steps"] == kept.stats["steps"] > 2000  # the same run
+    assert np.array_equal(kept.events.t, every.events.t) and len(kept.events) >= 2
+    t = every.t
+    bins = np.floor(t / NOISY_SPACING)
+    select = np.r_[True, bins[1:] != bins[:-1]] | np.isin(t, every.events.t)
+    select[-1] = True
+    assert np.array_equal(kept.t, t[select])
+    assert np.array_equal(kept.width, every.width[select])
+    assert np.array_equal(kept.Y, every.Y[select])
+    # the spacing: at most one ordinary row per bin, none further apart than a bin and a step
+    assert kept.t.size <= 1.0 / NOISY_SPACING + 1 + len(kept.events) + 1
+    assert np.diff(kept.t).max() <= NOISY_SPACING + np.diff(t).max()
+    assert kept.stats["rows"] == kept.t.size and kept.stats["rows_computed"] == t.size
+
+
+def test_the_kept_record_moves_a_width_crossing_by_its_interpolation_error(noisy_records):
+    """Gel 1's width crossing the midpoint between its swollen and deswollen widths, ~0.015
+    tau after its deswell, on both records. On the kept record the crossing lies between
+    two kept rows [t_a, t_b] (the same bracket as the full record's: the width falls
+    monotonically there), so it moves by at most t_b - t_a <= NOISY_SPACING + h, and by
+    at most the chord's error over the bracket divided by the slowest slope there, both
+    taken from the full record (module docstring of hgchan.channel.full). Measured while
+    writing: 5.2e-4 tau, in the drain's sqrt(tau - tau_s) layer, where the chord errs
+    most; the periods of noisy runs spread by tau, not 1e-3 tau (the module docstring)."""
+    from hgchan.channel.full import NOISY_SPACING
+
+    kept, every = noisy_records
+    level = 0.5 * (1.0 + 1.0 / 1.5)  # Phi_inf = 1.5: the deswollen width is 1/1.5
+    t_kept = _level_crossing(kept.t, kept.width[:, 0], level)
+    t_full = _level_crossing(every.t, every.width[:, 0], level)
+    b = int(np.searchsorted(kept.t, t_kept))
+    t_a, t_b = kept.t[b - 1], kept.t[b]
+    assert t_a <= t_full <= t_b and t_b - t_a <= NOISY_SPACING + np.diff(every.t).max()
+    inside = (every.t >= t_a) & (every.t <= t_b)
+    tf, wf = every.t[inside], every.width[inside, 0]
+    chord = np.interp(tf, kept.t, kept.width[:, 0])
+    slope = np.abs(np.diff(wf) / np.diff(tf)).min()
+    bound = np.abs(wf - chord).max() / slope
+    assert 0 < abs(t_kept - t_full) <= bound, (t_kept - t_full, bound)
+    assert abs(t_kept - t_full) < 2e-3
+
+
+def test_the_estimate_bounds_the_rows_of_a_noisy_run(noisy_records):
+    """hgchan.budget's rows per tau of a noisy full-model run (1 / NOISY_SPACING and the
+    events' allowance) against the rows kept: above them, and not far (within 10 %: the
+    bins are all filled at ~3e3 steps per tau). The full record would have been ~30x."""
+    from hgchan import budget
+    from hgchan.channel.full import NOISY_SPACING
+
+    kept, every = noisy_records
+    per_tau = budget.full_rows_per_tau(kept.stats["rtol"], 2, NOISY_SPACING)
+    estimate = budget.record_bytes(1.0, kept.stats["rtol"], fk.N_SUMMARY, per_tau=per_tau)[0]
+    rows = estimate / (budget.COPIES * 8 * (fk.N_SUMMARY + 6))
+    assert kept.t.size <= rows <= 1.1 * kept.t.size, (kept.t.size, rows)
+    assert every.t.size > 20 * rows
+
+
+def test_a_long_noisy_run_says_its_cost_before_it_starts_and_a_short_one_does_not(
+        capsys, monkeypatch):
+    """check_full_run's status line: PRR's 2250 tau on paper-send-signal-full at 24 cells
+    with noise 0.01 are ~8e6 steps (20 sigma^(1/4) cells^2 / Da = 3.6e3 per tau; measured
+    2.7e3 per tau in its first 5 tau), above ANNOUNCE_AFTER: one line with the steps and a
+    time; 1 tau of the same is silent, and so is a quiet run of any length."""
+    from hgchan.channel import full
+    from hgchan.channel.full import check_full_run
+
+    monkeypatch.setattr(full, "_announced", set())
+    noisy = FullChannel(load_scene("paper-send-signal-full").replace(chemical_noise=0.01))
+    check_full_run(noisy, 2250.0, fk.N_SUMMARY, gels=2)
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "8.2e+06 steps" in err and "3.6e+03 per tau" in err, err
+    assert "of CPU" in err and "a row every 0.01 tau" in err, err
+    check_full_run(noisy, 1.0, fk.N_SUMMARY, gels=2)
+    check_full_run(noisy, 2250.0, fk.N_SUMMARY, gels=2)  # said once per process
+    quiet = FullChannel(load_scene("paper-send-signal-full"))
+    check_full_run(quiet, 2250.0, fk.N_SUMMARY, gels=2)
+    assert capsys.readouterr().err == ""
+
+
+def test_the_kept_rows_do_not_depend_on_the_chunking(rng):
+    """ChunkedRun's spaced record (min_spacing) from rows handed over in chunks of 1, 7
+    and all at once: the same rows, and those of the selection written out here (the
+    first row in each bin, the rows at an event or a strain step, the last row)."""
+    from hgchan.channel.integrator import ChunkedRun
+
+    t = np.cumsum(rng.exponential(0.003, 2000))
+    rows = np.column_stack([t, rng.random(t.size)])
+    events = t[[50, 51, 700, 1999 - 3]]
+    steps = np.array([0.0, t[900], t[-1]])  # a strain step at row 900
+    bins = np.floor(t / 0.01)
+    expected = (np.r_[True, bins[1:] != bins[:-1]] | np.isin(t, events)
+                | np.isin(t, steps))
+    expected[-1] = True
+    kept = []
+    for size in (1, 7, t.size):
+        run = ChunkedRun(None, np.zeros(2), np.zeros(1), np.zeros(2, dtype=np.int64), (),
+                         (steps, np.zeros(2), np.zeros(2), np.zeros(2)), rec_width=2,
+                         h0=1e-3, rtol=1e-5, atol=1e-8, min_spacing=0.01)
+        for k in range(0, t.size, size):
+            chunk = slice(k, k + size)
+            run._store(rows[chunk], events[np.isin(events, t[chunk])])
+        kept.append(run.trace_rows())
+    for rec in kept:
+        assert np.array_equal(rec, rows[expected])
+    assert 0.9 * t[-1] / 0.01 < expected.sum() < t[-1] / 0.01 + 8
+
+
+def _mid_crossings(t, w, level, upward):
+    """Every crossing of ``level`` by the linear interpolant of ``(t, w)`` (up or down)."""
+    s = (w - level) if upward else (level - w)
+    k = np.flatnonzero((s[:-1] < 0) & (s[1:] >= 0))
+    return t[k] + (level - w[k]) / (w[k + 1] - w[k]) * (t[k + 1] - t[k])
+
+
+@pytest.mark.slow  # ~1 min of CPU: 1.4e6 steps, every one recorded
+def test_the_kept_record_moves_a_noisy_period_far_less_than_the_noise_does():
+    """Two cycles of short-gap-full (X0 = 1, Y0 = 4, 8 cells) with noise 0.01, seed 1, 300
+    tau: the period between the width's two upward midpoint crossings (reswells) on every
+    step and on the rows the spacing keeps (picked from it, as the fast test shows the
+    run keeps them), against the same period of the quiet run. Measured while writing:
+    records 7.6e-5 tau apart, the noise moves the period by 1.0 tau (135.46 against
+    134.46; seed 2: 133.82). Bound: the shift is below 1 % of the noise's."""
+    from hgchan.channel.full import NOISY_SPACING
+
+    scene = load_scene("short-gap-full").replace(X0=1.0, Y0=4.0)
+    level = 0.5 * (1.0 + 1.0 / 1.5)
+
+    def period(t, w):
+        up = _mid_crossings(t, w, level, upward=True)
+        assert up.size == 2, up
+        return up[1] - up[0]
+
+    quiet = FullChannel(scene, cells=8).transmit(StrainSchedule.constant(0.0, 300.0))
+    every = FullChannel(scene.replace(chemical_noise=0.01, seed=1), cells=8,
+                        record_spacing=0.0).transmit(StrainSchedule.constant(0.0, 300.0))
+    bins = np.floor(every.t / NOISY_SPACING)
+    kept = np.r_[True, bins[1:] != bins[:-1]] | np.isin(every.t, every.events.t)
+    kept[-1] = True
+    T_quiet = period(quiet.t, quiet.width[:, 0])
+    T_every = period(every.t, every.width[:, 0])
+    T_kept = period(every.t[kept], every.width[kept, 0])
+    assert kept.sum() < every.t.size / 20
+    assert abs(T_kept - T_every) < 0.01 * abs(T_every - T_quiet), (T_kept, T_every, T_quiet)
+    assert abs(T_kept - T_every) <= 2 * (NOISY_SPACING + np.diff(every.t).max())
