@@ -8,17 +8,26 @@ is one with a single leading underscore (``_x``; dunders are public protocol). F
 - ``hgchan.a._x`` or ``alias._x`` attribute access on an imported hgchan module;
 - importing a private *module* (``hgchan.a._kernel``) from outside its own package
   ``hgchan.a`` (inside it, e.g. the numba kernel modules of a subpackage, is fine).
+
+And the test tree mirrors ``src/`` (issue 23 item 8): each public module
+``src/hgchan/a/b.py`` (no part of its path starts with ``_``) has its own test file
+``tests/a/test_b.py``, except the modules on the allow-list :data:`MISSING`, which can only
+shrink. Run as a script (``python tests/test_layout.py``) to list the public modules
+without their test file, and the test files whose names mirror no module.
 """
 
 from __future__ import annotations
 
 import ast
 import functools
+import sys
 from pathlib import Path
 
 import pytest
 
-SRC = Path(__file__).resolve().parents[1] / "src"
+ROOT = Path(__file__).resolve().parents[1]
+SRC = ROOT / "src"
+TESTS = ROOT / "tests"
 PACKAGE = SRC / "hgchan"
 
 #: known violations outside the CLI, each with its owner (to be fixed there, not here):
@@ -170,3 +179,173 @@ def test_allow_list_has_no_stale_entries(key):
 
 def test_cli_has_no_allowed_exceptions():
     assert not [k for k in ALLOWED if k[0].startswith("hgchan.cli")]
+
+
+# -- the test tree mirrors src/ --------------------------------------------------------
+
+#: public modules (paths under src/hgchan) still without their own ``tests/a/test_b.py``.
+#: The list can only shrink: a module that gets its test file must leave it
+#: (test_missing_list_has_no_stale_entries), and a new module must come with its test
+#: file (test_every_public_module_has_its_test_file). 67 of 119 modules at the start of
+#: issue 23's test-tree work (2026-12-23).
+MISSING: frozenset[str] = frozenset({
+    "analysis/accuracy/cost.py",
+    "analysis/accuracy/metrics.py",
+    "analysis/accuracy/models.py",
+    "analysis/accuracy/rungs.py",
+    "analysis/oscillators/branches.py",
+    "analysis/oscillators/fixed_points.py",
+    "analysis/oscillators/hysteresis.py",
+    "analysis/paper/claims.py",
+    "analysis/paper/runners.py",
+    "analysis/store.py",
+    "analysis/sweep/claims.py",
+    "analysis/sweep/executors.py",
+    "analysis/sweep/seeding.py",
+    "analysis/sweep/settings.py",
+    "analysis/sweep/tasks.py",
+    "analysis/sweep_compare.py",
+    "budget.py",
+    "channel/base.py",
+    "channel/integrator.py",
+    "channel/kernels.py",
+    "channel/network.py",
+    "cli/accuracy.py",
+    "cli/analyze.py",
+    "cli/network.py",
+    "cli/paper.py",
+    "cli/send.py",
+    "cli/sweep.py",
+    "decoder/base.py",
+    "decoder/calibrated.py",
+    "decoder/formula.py",
+    "decoder/formula_storage.py",
+    "decoder/formula_volume.py",
+    "decoder/viterbi.py",
+    "encoding/base.py",
+    "encoding/bytes_.py",
+    "encoding/layered.py",
+    "encoding/layers/base.py",
+    "encoding/layers/bch.py",
+    "encoding/layers/binary_code.py",
+    "encoding/layers/conv.py",
+    "encoding/layers/differential.py",
+    "encoding/layers/golay.py",
+    "encoding/layers/gray.py",
+    "encoding/layers/hamming.py",
+    "encoding/layers/hamming74.py",
+    "encoding/layers/repeat.py",
+    "encoding/letters.py",
+    "errors.py",
+    "network/diagnostics.py",
+    "network/formula.py",
+    "network/scene.py",
+    "physics/compression.py",
+    "physics/kinetics.py",
+    "plotting/accuracy.py",
+    "plotting/compare.py",
+    "plotting/figure.py",
+    "plotting/network.py",
+    "plotting/oscillators.py",
+    "plotting/steady.py",
+    "plotting/sweep.py",
+    "plotting/transmission.py",
+    "processes.py",
+    "receiver/crossing_times.py",
+    "receiver/eye.py",
+    "receiver/hilbert.py",
+    "receiver/pll.py",
+    "signals.py",
+})
+
+
+def public_modules() -> list[str]:
+    """Paths of the public modules under src/hgchan (``"receiver/pll.py"``): no part of the
+    path starts with ``_`` (so neither ``__init__.py`` nor the private kernels)."""
+    return sorted(str(p.relative_to(PACKAGE).as_posix()) for p in PACKAGE.rglob("*.py")
+                  if not any(part.startswith("_") for part in p.relative_to(PACKAGE).parts))
+
+
+def mirror_of(module: str) -> str:
+    """The test file of ``module``: ``"a/b.py"`` -> ``"a/test_b.py"`` (under tests/)."""
+    path = Path(module)
+    return (path.parent / f"test_{path.stem}.py").as_posix()
+
+
+def unmirrored_modules() -> list[str]:
+    """Public modules whose mirrored test file does not exist."""
+    return [m for m in public_modules() if not (TESTS / mirror_of(m)).is_file()]
+
+
+def unmatched_test_files() -> dict[str, str]:
+    """Test files whose name mirrors no public module, each with what it is instead:
+    ``"contract"`` (runs every registered variant), ``"private module"`` (``test_x.py``
+    beside ``_x.py``), ``"names a module elsewhere: ..."`` (probably in the wrong folder),
+    or ``"topic"`` (a theme across modules: faults, hard cases, the CLI...)."""
+    mirrors = {mirror_of(m) for m in public_modules()}
+    stems: dict[str, list[str]] = {}
+    for m in public_modules():
+        stems.setdefault(Path(m).stem, []).append(m)
+    out: dict[str, str] = {}
+    for p in sorted(TESTS.rglob("test_*.py")):
+        rel = p.relative_to(TESTS).as_posix()
+        if rel in mirrors:
+            continue
+        name = p.stem.removeprefix("test_")
+        folder = PACKAGE / p.parent.relative_to(TESTS)
+        if name == "contract":
+            out[rel] = "contract"
+        elif (folder / f"_{name}.py").is_file():
+            out[rel] = "private module"
+        elif name in stems:
+            out[rel] = "names a module elsewhere: " + ", ".join(stems[name])
+        else:
+            out[rel] = "topic"
+    return out
+
+
+def test_the_mirror_rule_on_known_paths():
+    """The rule on paths whose test file is known (so that a wrong rule cannot pass)."""
+    assert mirror_of("receiver/pll.py") == "receiver/test_pll.py"
+    assert mirror_of("api.py") == "test_api.py"
+    assert mirror_of("encoding/layers/gray.py") == "encoding/layers/test_gray.py"
+    modules = public_modules()
+    assert "api.py" in modules and "encoding/layers/gray.py" in modules
+    assert not [m for m in modules if "/_" in f"/{m}"], "a private module counted as public"
+    assert "channel/_rodas.py" not in modules and "receiver/__init__.py" not in modules
+    # tests/test_layout.py mirrors no module: it must be found as such
+    assert unmatched_test_files()["test_layout.py"] == "topic"
+
+
+def test_every_public_module_has_its_test_file():
+    """A public module ``src/hgchan/a/b.py`` has ``tests/a/test_b.py`` unless it is on
+    :data:`MISSING` (which a new module must not join: write its tests instead)."""
+    new = [m for m in unmirrored_modules() if m not in MISSING]
+    assert not new, ("public modules without their test file (tests/a/test_b.py):\n"
+                     + "\n".join(f"  {m} -> tests/{mirror_of(m)}" for m in new))
+
+
+def test_missing_list_has_no_stale_entries():
+    """Every entry of :data:`MISSING` is a public module that still lacks its test file:
+    the list can only shrink."""
+    unmirrored = set(unmirrored_modules())
+    stale = sorted(m for m in MISSING if m not in unmirrored)
+    assert not stale, ("these modules have their test file now (or are gone): remove them "
+                       "from MISSING:\n" + "\n".join(f"  {m}" for m in stale))
+
+
+def main() -> int:
+    """Print the public modules without their test file and the unmatched test files."""
+    modules, missing = public_modules(), unmirrored_modules()
+    print(f"{len(missing)} of {len(modules)} public modules lack their test file:")
+    for m in missing:
+        print(f"  src/hgchan/{m}  ->  tests/{mirror_of(m)}")
+    unmatched = unmatched_test_files()
+    print(f"\n{len(unmatched)} test files mirror no public module:")
+    for rel, what in unmatched.items():
+        print(f"  tests/{rel}  ({what})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
