@@ -240,8 +240,6 @@ MISSING: frozenset[str] = frozenset({
     "network/diagnostics.py",
     "network/formula.py",
     "network/scene.py",
-    "physics/compression.py",
-    "physics/kinetics.py",
     "plotting/accuracy.py",
     "plotting/compare.py",
     "plotting/figure.py",

@@ -1,5 +1,6 @@
-"""The strong-coupling period (hgchan.physics.periods) with unequal rate constants and
-A != 1, against values worked out by hand from the formula written out here.
+"""The period formulas (hgchan.physics.periods): the paper's closed form, the limits, the
+inversion T -> E; and the strong-coupling period with unequal rate constants and A != 1,
+against values worked out by hand from the formula written out here.
 
 With kappa1 = kappa2 = 1 and A = 1 (every built-in scene) a formula that drops kappa2 or
 confuses A with A^2 gives the same numbers; here they differ.
@@ -18,7 +19,13 @@ import math
 
 import pytest
 
-from hgchan.physics.periods import strong_coupling_period, strong_coupling_rates
+from hgchan.errors import InputError
+from hgchan.physics.periods import (
+    invert_period,
+    single_oscillator_period,
+    strong_coupling_period,
+    strong_coupling_rates,
+)
 
 KW = dict(A=2.0, B=15.0, Y_star=5.0, Phi_inf=1.5, m=math.inf, kappa1=1.0, kappa2=3.0)
 
@@ -60,3 +67,48 @@ def test_constant_rate_law_is_the_mean_rate_constant_without_a_threshold_term():
     for E in (0.0, 0.2, 0.5):
         T = strong_coupling_period(E, weighting="paper", rate_law="constant", **KW)
         assert T == pytest.approx(8.0, rel=1e-12)
+
+
+def test_paper_formula_written_out():
+    # the paper's closed form (docs/design.md §4) against the general r-/r+ form
+    A, B, Ys, Pinf, E = 1.0, 15.0, 5.0, 1.5, 0.2
+    p2 = (1 + E) ** 3
+    paper = (1 + B) ** 2 / (2 * A * A * (Pinf + p2)) + (2 * Ys / A) * (
+        (Pinf - 1) + 0.0) / ((1 + p2) * (Pinf + p2))
+    got = strong_coupling_period(E, A=A, B=B, Y_star=Ys, Phi_inf=Pinf, m=math.inf)
+    assert got == pytest.approx(paper, rel=1e-12)
+
+
+def test_formulas_reduce_to_single_oscillator_without_response():
+    # Phi_inf = 1 and E = 0: both gels at rate 1, both weightings give (1+B)^2/(4A^2)
+    for w in ("paper", "volume"):
+        T = strong_coupling_period(0.0, A=2.0, B=30.0, Y_star=5.0, Phi_inf=1.0, m=math.inf,
+                                   weighting=w)
+        assert T == pytest.approx(single_oscillator_period(2.0, 30.0))
+
+
+def test_volume_weighting_is_the_mean_rate_per_volume():
+    E, Pinf = 0.5, 1.5
+    r_minus, r_plus = strong_coupling_rates(E, Phi_inf=Pinf, m=math.inf, weighting="volume")
+    p2 = (1 + E) ** 3
+    a1, a2 = 1.0, 1 / ((1 - E) * p2)
+    assert r_minus == pytest.approx((a1 * 1 + a2 * p2) / (a1 + a2))
+    a1 = 1 / Pinf
+    assert r_plus == pytest.approx((a1 * Pinf + a2 * p2) / (a1 + a2))
+
+
+def test_formula_validity_is_checked():
+    with pytest.raises(InputError, match="Y_star"):
+        strong_coupling_period(0.0, A=1.0, B=3.0, Y_star=5.0, Phi_inf=1.5, m=math.inf)
+
+
+@pytest.mark.parametrize("weighting", ["paper", "volume"])
+def test_invert_period_round_trips(weighting):
+    def T(e):
+        return strong_coupling_period(e, A=1.0, B=15.0, Y_star=5.0, Phi_inf=1.5, m=math.inf,
+                                      weighting=weighting)
+
+    for E in (0.0, 0.13, 0.42, 0.8):
+        assert invert_period(T(E), T) == pytest.approx(E, abs=1e-9)
+    assert invert_period(T(0.0) * 1.2, T) == 0.0  # longer than any: clipped to E = 0
+    assert math.isnan(invert_period(math.nan, T))
