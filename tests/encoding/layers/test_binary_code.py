@@ -5,7 +5,8 @@ from its generator matrix (every non-zero message), not read from the layer:
 t = floor((d_min - 1) / 2) errors per block (Hamming: d = 3, t = 1; BCH(15,7): d = 5,
 t = 2; Golay(23,12): d = 7, t = 3). Errors are injected into the symbol stream directly;
 one pattern of weight t + 1 must fail, so each test can fail. The convolutional code's free
-distances are the published ones (Proakis, rate-1/2 table), checked against komm.
+distances are the published ones (Proakis, rate-1/2 table), checked against komm
+(tests/encoding/layers/test_conv.py).
 """
 
 from __future__ import annotations
@@ -21,13 +22,12 @@ import pytest
 
 from hgchan.encoding import get_codec
 from hgchan.encoding.layers import make_layer
-from hgchan.encoding.layers.bch import bch_dimensions
 from hgchan.encoding.layers.binary_code import demap_table, symbol_levels
 from hgchan.errors import InputError
 
 komm = pytest.importorskip("komm")
 
-SRC = Path(__file__).resolve().parents[2] / "src"
+SRC = Path(__file__).resolve().parents[3] / "src"
 LETTERS = " ABCDEFGHIJKLMNOPQRSTUVWXYZ"
 CODES = {"hamming": (komm.HammingCode(3), 1), "hamming15_11": (komm.HammingCode(4), 1),
          "bch15_7": (komm.BCHCode(4, 5), 2), "bch31_16": (komm.BCHCode(5, 7), 3),
@@ -48,12 +48,6 @@ def test_guarantee_follows_from_the_minimum_distance(spec):
     layer = make_layer(spec, 2)
     assert layer.min_distance == d
     assert layer.guaranteed_errors == (d - 1) // 2 == t_literature
-
-
-def test_bch_dimensions_match_komm():
-    for mu in (3, 4, 5):
-        for k, delta in bch_dimensions(mu).items():
-            assert komm.BCHCode(mu, delta).dimension == k
 
 
 @pytest.mark.parametrize("radix", [2, 3, 4])
@@ -136,45 +130,6 @@ def test_radix_4_one_level_off_flips_one_bit_and_radix_3_erases():
     for k in (0, 5, 10):
         bad[k] = sent[k] + 1 if sent[k] < 3 else 2
     assert codec.decode(bad) == "Z"
-
-
-# --------------------------------------------------------------------------- convolutional
-
-@pytest.mark.parametrize("K", [3, 4, 5, 6, 7])
-def test_free_distances_are_the_published_ones(K):
-    layer = make_layer(f"conv{K}", 2)
-    published = {3: 5, 4: 6, 5: 7, 6: 8, 7: 10}[K]
-    assert komm.ConvolutionalCode([list(layer.generators)]).free_distance() == published
-    assert layer.min_distance == published
-
-
-@pytest.mark.parametrize("K", [3, 5, 7])
-def test_viterbi_corrects_isolated_errors_spaced_beyond_the_constraint_length(K, rng):
-    """60 information bits (2 (60 + K - 1) coded), one error every 5 K coded bits: each
-    error is alone in its decoding span and d_free >= 5 corrects it. The same number of
-    errors packed three to a trellis section span fails for at least one message."""
-    layer = make_layer(f"conv{K}", 2)
-    failures = 0
-    for _ in range(5):
-        digits = rng.integers(0, 2, (1, 60))
-        sent = layer.encode(digits)
-        spaced = sent.copy()
-        where = np.arange(3, sent.shape[1] - 2 * K, 5 * K)
-        assert where.size >= 3
-        spaced[0, where] ^= 1
-        assert np.array_equal(layer.decode(spaced, 60), digits)
-        burst = sent.copy()
-        burst[0, 20:20 + (layer.min_distance + 1) // 2 + 1] ^= 1   # (d_free+1)/2+1 in a row
-        failures += not np.array_equal(layer.decode(burst, 60), digits)
-    assert failures > 0
-
-
-def test_viterbi_fills_erasures():
-    codec = get_codec("letters+conv", 2)
-    sent = codec.encode("W")
-    bad = sent.copy()
-    bad[[0, 1, 2, 3]] = -1                         # d_free - 1 = 4 erased bits
-    assert codec.decode(bad) == "W"
 
 
 # --------------------------------------------------------------------------- input, imports
