@@ -230,10 +230,6 @@ MISSING: frozenset[str] = frozenset({
     "plotting/sweep.py",
     "plotting/transmission.py",
     "processes.py",
-    "receiver/crossing_times.py",
-    "receiver/eye.py",
-    "receiver/hilbert.py",
-    "receiver/pll.py",
     "signals.py",
 })
 
