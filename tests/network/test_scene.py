@@ -1,0 +1,146 @@
+"""Network scenes (hgchan.network.scene): validation (each refusal one InputError naming
+the field), roles, the coupling of each topology worked out by hand, graph distances, and
+the dict round trip."""
+
+import numpy as np
+import pytest
+
+from hgchan.errors import InputError
+from hgchan.network.scene import (
+    NetworkScene,
+    is_network_data,
+    load_network,
+    network_from_dict,
+    network_names,
+)
+
+BASE = {"Q": 40.0, "ell": 25.0}
+
+
+def gel(name, role="passive", **kw):
+    return {"name": name, "role": role, **kw}
+
+
+def row(*positions, roles=("sender",), **extra):
+    """Gels g0, g1, ... at ``positions``: the first with ``roles``, the last a receiver,
+    the others passive."""
+    names = [f"g{k}" for k in range(len(positions))]
+    gels = [{"name": n, "role": "passive", "position": x} for n, x in zip(names, positions)]
+    for k, r in enumerate(roles):
+        gels[k]["role"] = r
+        if r == "relay":                        # a relay listens to the gel before it
+            gels[k]["upstream"] = names[k - 1]
+    gels[-1]["role"] = "receiver"
+    return network_from_dict({**BASE, "topology": "row", "gels": gels, **extra})
+
+
+def test_a_row_couples_neighbours_by_their_gap():
+    """Q_ij = Q ell_ref / gap, gap = x_j - x_i - 1 (each gel 1 a0 wide). Positions 0, 26
+    and 38.5: gaps 25 and 11.5, so Q = 40 and 40 * 25 / 11.5 = 86.96; the outer pair is not
+    coupled. The listing order does not matter (only positions do)."""
+    net = row(0.0, 26.0, 38.5)
+    M = net.coupling_matrix()
+    expected = np.array([[0, 40, 0], [40, 0, 40 * 25 / 11.5], [0, 40 * 25 / 11.5, 0]])
+    assert np.allclose(M, expected)
+    assert np.allclose(M, M.T)
+    assert net.hops(0) == {0: 0, 1: 1, 2: 2}
+
+
+def test_the_reference_gap_rescales_every_coupling():
+    # reference_gap = 50 a0: two gels 25 a0 apart couple with 40 * 50 / 25 = 80
+    net = row(0.0, 26.0, reference_gap=50.0)
+    assert net.ref_gap == 50.0
+    assert net.coupling_matrix()[0, 1] == pytest.approx(80.0)
+
+
+def test_a_quasi_static_pool_is_the_complete_graph_of_g_i_g_j_over_sum_g():
+    """G = 10, 20, 30 (sum 60): Q_01 = 200/60, Q_02 = 300/60, Q_12 = 600/60; every gel is one
+    hop from every other through the pool; a pool with storage has no direct terms."""
+    gels = [gel("a", "sender", G=10.0), gel("b", G=20.0), gel("c", "receiver", G=30.0)]
+    net = network_from_dict({**BASE, "topology": "pool", "gels": gels})
+    assert net.conductances().tolist() == [10.0, 20.0, 30.0]
+    M = net.coupling_matrix()
+    assert M[0, 1] == pytest.approx(200 / 60) and M[0, 2] == pytest.approx(5.0)
+    assert M[1, 2] == pytest.approx(10.0) and np.all(np.diag(M) == 0)
+    assert net.hops(2) == {0: 1, 1: 1, 2: 0}
+    stored = network_from_dict({**BASE, "topology": "pool", "gels": gels,
+                                "pool": {"volume": 2.0}})
+    assert not stored.coupling_matrix().any()
+
+
+def test_edges_take_a_gap_or_a_coupling_of_their_own():
+    gels = [gel("a", "sender"), gel("b"), gel("c", "receiver")]
+    net = network_from_dict({**BASE, "topology": "edges", "gels": gels, "edges": [
+        {"a": "a", "b": "b", "gap": 50.0}, {"a": "b", "b": "c", "Q": 7.0}]})
+    assert net.gel_edges() == [(0, 1, pytest.approx(20.0)), (1, 2, 7.0)]
+    assert net.hops(0) == {0: 0, 1: 1, 2: 2}
+
+
+def test_roles_and_names():
+    net = row(0.0, 26.0, 52.0, 78.0, roles=("sender", "relay"))
+    assert net.n == 4 and net.names == ["g0", "g1", "g2", "g3"]
+    assert (net.senders, net.relays, net.receivers) == ([0], [1], [3])
+    assert net.with_role("passive", "receiver") == [2, 3]
+    assert net.index("g2") == 2
+    assert [g.held for g in net.gels] == [True, True, False, False]
+
+
+def test_a_sender_takes_the_scenes_timing_and_a_relay_its_own_or_zero():
+    net = row(0.0, 26.0, 52.0, roles=("sender", "relay"), start_offset=5.0)
+    assert net.timing(0)["start_offset"] == 5.0 and net.timing_field(0, "clock_error") == \
+        "clock_error"
+    assert net.timing(1)["start_offset"] == 0.0
+    assert net.clocks_imperfect
+
+
+def test_to_dict_round_trips_and_replace_validates():
+    net = load_network("chain-3")
+    again = network_from_dict(net.to_dict())
+    assert isinstance(again, NetworkScene) and again == net
+    assert net.replace(Q=10.0).physics.Q == 10.0
+    with pytest.raises(InputError) as info:
+        net.replace(Q=-1.0)
+    assert info.value.field == "Q"
+
+
+def test_the_built_in_networks_load():
+    names = network_names()
+    assert {"chain-3", "pool-3", "star-1-4"} <= set(names)
+    for name in names:
+        assert load_network(name).n >= 2
+    assert is_network_data({"gels": []}) and not is_network_data({"Q": 1.0})
+
+
+@pytest.mark.parametrize("data,field", [
+    ({"gels": [gel("a", "sender", position=0.0)]}, "gels"),
+    ({"gels": [gel("a", "sender", position=0.0), gel("a", "receiver", position=3.0)]},
+     "gels[1].name"),
+    ({"gels": [gel("a", "receiver", position=0.0), gel("b", "receiver", position=3.0)]},
+     "gels"),
+    ({"gels": [gel("a", "sender", position=0.0), gel("b", "receiver", position=0.5)]},
+     "gels[1].position"),
+    ({"gels": [gel("a", "sender", position=0.0), gel("b", "receiver")]}, "gels[1].position"),
+    ({"gels": [gel("a", "sender", position=0.0), gel("b", "receiver", position=3.0,
+                                                    role2=1)]}, "gels[1].role2"),
+    ({"gels": [gel("a", "sender", position=0.0), gel("b", "receiver", position=3.0,
+                                                    kappa=0.0)]}, "gels[1].kappa"),
+    ({"topology": "ring", "gels": [gel("a", "sender"), gel("b", "receiver")]}, "topology"),
+    ({"topology": "edges", "gels": [gel("a", "sender"), gel("b", "receiver")]}, "edges"),
+    ({"topology": "edges", "gels": [gel("a", "sender"), gel("b", "receiver")],
+      "edges": [{"a": "a", "b": "z", "gap": 3.0}]}, "edges[0].b"),
+    ({"topology": "edges", "gels": [gel("a", "sender"), gel("b", "receiver")],
+      "edges": [{"a": "a", "b": "b", "gap": 3.0, "Q": 2.0}]}, "edges[0]"),
+    ({"topology": "edges", "gels": [gel("a", "sender"), gel("b", "receiver"), gel("c")],
+      "edges": [{"a": "a", "b": "b", "gap": 3.0}]}, "topology"),
+    ({"topology": "pool", "gels": [gel("a", "sender"), gel("b", "receiver")],
+      "pool": {"volume": -1.0}}, "pool.volume"),
+    ({"gels": [gel("a", "sender", position=0.0, G=3.0), gel("b", "receiver",
+                                                          position=3.0)]}, "gels[0].G"),
+    ({"gels": [gel("a", "relay", position=0.0), gel("b", "receiver", position=3.0),
+               gel("c", "sender", position=6.0)]}, "gels[0].upstream"),
+])
+def test_each_refusal_names_its_field(data, field):
+    with pytest.raises(InputError) as info:
+        network_from_dict({**BASE, **data})
+    assert info.value.field == field
+    assert "\n" not in str(info.value)
