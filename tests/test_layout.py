@@ -216,7 +216,6 @@ MISSING: frozenset[str] = frozenset({
     "cli/send.py",
     "cli/sweep.py",
     "encoding/layers/base.py",
-    "errors.py",
     "plotting/accuracy.py",
     "plotting/compare.py",
     "plotting/figure.py",
