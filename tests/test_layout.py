@@ -190,10 +190,8 @@ def test_cli_has_no_allowed_exceptions():
 #: issue 23's test-tree work (2026-12-23).
 MISSING: frozenset[str] = frozenset({
     "analysis/accuracy/cost.py",
-    "analysis/accuracy/metrics.py",
     "analysis/accuracy/models.py",
     "analysis/accuracy/rungs.py",
-    "analysis/oscillators/branches.py",
     "analysis/oscillators/fixed_points.py",
     "analysis/oscillators/hysteresis.py",
     "analysis/paper/claims.py",
@@ -201,7 +199,6 @@ MISSING: frozenset[str] = frozenset({
     "analysis/store.py",
     "analysis/sweep/claims.py",
     "analysis/sweep/executors.py",
-    "analysis/sweep/seeding.py",
     "analysis/sweep/settings.py",
     "analysis/sweep/tasks.py",
     "analysis/sweep_compare.py",
