@@ -199,8 +199,6 @@ MISSING: frozenset[str] = frozenset({
     "analysis/store.py",
     "analysis/sweep/claims.py",
     "analysis/sweep/executors.py",
-    "analysis/sweep/settings.py",
-    "analysis/sweep/tasks.py",
     "analysis/sweep_compare.py",
     "budget.py",
     "channel/base.py",

@@ -1,7 +1,9 @@
-"""Setting axes of a sweep: ``--grid receiver=...``, ``--grid sync=...`` (and ``decoder``).
+"""Sweep grids (hgchan.analysis.sweep.grid): the grammar of ``--grid FIELD=VALUES``, and
+the setting axes ``--grid receiver=...``, ``--grid sync=...`` (and ``decoder``).
 
 What is checked, and against what:
 
+- the forms of the grammar, and each bad item named with what is wrong;
 - the zero-crossing cells of a grid with a receiver axis have bit for bit the counts of
   the same grid without the axis (same seeds: a setting axis is in the cell key, not in
   the seed), which runs on the batch path;
@@ -10,8 +12,8 @@ What is checked, and against what:
   redrawn from ``SeedSequence([seed, *sha256(key)[:16]])`` as the module docstring of
   :mod:`hgchan.analysis.sweep` states, and the counts tallied by hand;
 - a sync axis reaches :func:`~hgchan.link.send_symbols` (the batch path refuses it);
-- bad values name the grid item and the value; the run key of a run without setting
-  axes is unchanged (earlier stores stay valid).
+- bad values name the grid item and the value. The cells' keys and seeds are in
+  test_tasks.py, run keys in test_settings.py.
 
 Cells are small (Q = 40, 40 symbols in two messages at dtau 60 and 120).
 """
@@ -25,10 +27,9 @@ import struct
 import numpy as np
 import pytest
 
-from hgchan.analysis import sweep as sweep_mod
 from hgchan.analysis.store import ResultStore
-from hgchan.analysis.sweep import (SweepSettings, cell_tasks, parse_grid, run_cell,
-                                   run_key, run_sweep)
+from hgchan.analysis.sweep import (DEFAULT_GRID, SweepSettings, cell_tasks, parse_grid,
+                                   run_cell, run_sweep)
 from hgchan.fastlink.batch import batch_unsupported
 from hgchan.errors import InputError
 from hgchan.link import send_symbols
@@ -63,35 +64,6 @@ def test_setting_axes_parse_and_validate():
         SweepSettings(receiver="nope")
     with pytest.raises(InputError, match="sync: must be one of known, preamble"):
         SweepSettings(sync="later")
-
-
-def test_run_keys_of_runs_without_setting_axes_are_unchanged():
-    assert {"receiver", "sync"}.isdisjoint(SweepSettings().to_dict())
-    assert SweepSettings(receiver="hilbert").to_dict()["receiver"] == "hilbert"
-    assert run_key(SCENE, PROTOCOL, SweepSettings(sync="preamble", decoder="template")) \
-        != run_key(SCENE, PROTOCOL, SweepSettings(decoder="template"))
-
-
-def test_receiver_is_in_the_cell_key_not_in_the_seed():
-    grid = cell_tasks(SCENE, PROTOCOL, parse_grid(["receiver=zero-crossing,crossing-times",
-                                                   *BASE]), SETTINGS)
-    plain = cell_tasks(SCENE, PROTOCOL, parse_grid(BASE), SETTINGS)
-    assert len(grid) == 4 and len({t.cell_key for t in grid}) == 4
-    for task in grid:
-        assert json.loads(task.cell_key)["receiver"] == task.settings.receiver
-        assert task.rng_key in {p.cell_key for p in plain}
-    assert [t.settings.receiver for t in grid] == ["zero-crossing"] * 2 + ["crossing-times"] * 2
-
-
-def test_sync_preamble_needs_a_preamble_that_can_synchronise():
-    # paper-ternary's preamble is 0, 1, 2: too short (receiver/sync.py: MIN_PREAMBLE = 8)
-    with pytest.raises(InputError, match="sync 'preamble' with the formula decoder"):
-        cell_tasks(SCENE, PROTOCOL, parse_grid(["sync=known,preamble", "dtau=60"]),
-                   SweepSettings())
-    # the template decoder sends a de Bruijn preamble: 2 x 9 symbols holding every level
-    grid = cell_tasks(SCENE, PROTOCOL, parse_grid(["sync=known,preamble", "dtau=60"]),
-                      SweepSettings(decoder="template"))
-    assert [t.settings.sync for t in grid] == ["known", "preamble"]
 
 
 def test_sync_axis_goes_to_the_per_message_path(monkeypatch):
@@ -164,24 +136,45 @@ def test_receiver_axis_counts(tmp_path):
         cells['{"Q":40.0,"dtau":60.0,"receiver":"zero-crossing"}']["confusion"]
 
 
-def test_a_clock_beyond_the_sync_search_is_refused_before_the_sweep_starts():
-    """Preamble sync searches slots of (1 ± 0.035) Δτ (hgchan.receiver.sync.CLOCK_RANGE):
-    a cell whose sender's clock lies outside would fail when computed; the grid refuses it
-    at once, naming the grid item, and a fixed clock_error names the field itself. The
-    same clock under known sync is a valid cell."""
-    from hgchan.analysis.sweep import SweepSettings, cell_tasks, parse_grid
-    from hgchan.errors import InputError
-    from hgchan.protocols import load_protocol
-    from hgchan.scenes import load_scene
+def test_parse_grid_forms():
+    q, dtau, levels, codec = parse_grid(["Q=logspace(-3,3,13)", "dtau = 25, 50,100",
+                                         "levels=[0,0.2,0.4],[0,0.15,0.3]",
+                                         'protocol.name="a","b"'])
+    assert (q.target, q.key, len(q.values)) == ("scene", "Q", 13)
+    assert q.values == pytest.approx(10.0 ** np.linspace(-3, 3, 13))
+    assert (dtau.target, dtau.values) == ("protocol", (25, 50, 100))
+    assert levels.values == ([0, 0.2, 0.4], [0, 0.15, 0.3])
+    assert (codec.target, codec.key, codec.values) == ("protocol", "name", ("a", "b"))
+    (lin,) = parse_grid(["guard=linspace(0, 50, 3)"])
+    assert lin.values == (0.0, 25.0, 50.0)
 
-    scene, protocol = load_scene("paper-send-signal"), load_protocol("paper-ternary")
-    pre = SweepSettings(decoder="template", sync="preamble")
-    with pytest.raises(InputError) as err:
-        cell_tasks(scene, protocol, parse_grid(["clock_error=0.02,0.05"]), pre)
-    assert err.value.field == "grid" and "clock_error" in str(err.value.value)
-    with pytest.raises(InputError) as err:
-        cell_tasks(scene.replace(clock_error=-0.05), protocol, parse_grid(["dtau=250"]), pre)
-    assert err.value.field == "clock_error" and err.value.value == -0.05
-    assert len(list(cell_tasks(scene, protocol, parse_grid(["clock_error=0.02,0.03"]), pre))) == 2
-    known = SweepSettings(decoder="template")
-    assert len(list(cell_tasks(scene, protocol, parse_grid(["clock_error=0.05"]), known))) == 1
+
+@pytest.mark.parametrize("item,needle", [
+    ("Qx=1,2", "unknown field 'Qx'"),
+    ("Q", "expected FIELD=VALUES"),
+    ("Q=", "no values"),
+    ("Q=logspace(1,2)", "three arguments"),
+    ("Q=logspace(a,2,3)", "needs numbers"),
+    ("Q=1,,2", "empty value"),
+    ("Q=1,1", "repeated values"),
+])
+def test_bad_grid_items_name_the_item(item, needle):
+    with pytest.raises(InputError) as info:
+        parse_grid([item])
+    assert info.value.field == "grid" and info.value.value == item
+    assert needle in info.value.message
+
+
+def test_invalid_values_name_the_grid_item():
+    with pytest.raises(InputError, match="dtau=-5"):
+        cell_tasks(SCENE, PROTOCOL, parse_grid(["Q=1", "dtau=10,-5"]), SETTINGS)
+    with pytest.raises(InputError, match="levels"):
+        cell_tasks(SCENE, PROTOCOL, parse_grid(["levels=[0,0.5]"]), SETTINGS)
+    with pytest.raises(InputError, match="appears twice"):
+        parse_grid(["Q=1", "scene.Q=2"])
+
+
+def test_default_grid_parses():
+    axes = parse_grid(DEFAULT_GRID)
+    assert [a.name for a in axes] == ["Q", "dtau"]
+    assert len(cell_tasks(SCENE, PROTOCOL, axes, SETTINGS)) == 13 * 5

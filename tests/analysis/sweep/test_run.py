@@ -1,5 +1,6 @@
-"""Sweeps: grid grammar, seeding, stopping, resume after crashes, concurrent writers, and
-the same table from every executor (serial, local processes, Dask LocalCluster).
+"""Sweeps: the default grid, stopping, resume after crashes, concurrent writers, and
+the same table from every executor (serial, local processes, Dask LocalCluster). The grid
+grammar is in test_grid.py, seeds in test_seeding.py, run keys in test_settings.py.
 
 Grids are tiny (2 x 2 cells of 20 symbols at dtau 60/120): what is tested is bookkeeping,
 not the channel.
@@ -25,7 +26,7 @@ from typer.testing import CliRunner
 from hgchan.analysis import sweep as sweep_mod
 from hgchan.analysis.sweep import executors  # where the executors look run_cell up
 from hgchan.analysis.store import ResultStore
-from hgchan.analysis.sweep import (DEFAULT_GRID, SweepSettings, cell_rng, cell_tasks,
+from hgchan.analysis.sweep import (DEFAULT_GRID, SweepSettings, cell_tasks,
                                    parse_grid, run_cell, run_key, run_sweep)
 from hgchan.cli import app
 from hgchan.errors import InputError
@@ -48,50 +49,7 @@ def table(store: ResultStore, key: str) -> dict[str, dict]:
             for c in store.cells(key)}
 
 
-# --------------------------------------------------------------------------- grid grammar
-
-def test_parse_grid_forms():
-    q, dtau, levels, codec = parse_grid(["Q=logspace(-3,3,13)", "dtau = 25, 50,100",
-                                         "levels=[0,0.2,0.4],[0,0.15,0.3]",
-                                         'protocol.name="a","b"'])
-    assert (q.target, q.key, len(q.values)) == ("scene", "Q", 13)
-    assert q.values == pytest.approx(10.0 ** np.linspace(-3, 3, 13))
-    assert (dtau.target, dtau.values) == ("protocol", (25, 50, 100))
-    assert levels.values == ([0, 0.2, 0.4], [0, 0.15, 0.3])
-    assert (codec.target, codec.key, codec.values) == ("protocol", "name", ("a", "b"))
-    (lin,) = parse_grid(["guard=linspace(0, 50, 3)"])
-    assert lin.values == (0.0, 25.0, 50.0)
-
-
-@pytest.mark.parametrize("item,needle", [
-    ("Qx=1,2", "unknown field 'Qx'"),
-    ("Q", "expected FIELD=VALUES"),
-    ("Q=", "no values"),
-    ("Q=logspace(1,2)", "three arguments"),
-    ("Q=logspace(a,2,3)", "needs numbers"),
-    ("Q=1,,2", "empty value"),
-    ("Q=1,1", "repeated values"),
-])
-def test_bad_grid_items_name_the_item(item, needle):
-    with pytest.raises(InputError) as info:
-        parse_grid([item])
-    assert info.value.field == "grid" and info.value.value == item
-    assert needle in info.value.message
-
-
-def test_invalid_values_name_the_grid_item():
-    with pytest.raises(InputError, match="dtau=-5"):
-        cell_tasks(SCENE, PROTOCOL, parse_grid(["Q=1", "dtau=10,-5"]), SETTINGS)
-    with pytest.raises(InputError, match="levels"):
-        cell_tasks(SCENE, PROTOCOL, parse_grid(["levels=[0,0.5]"]), SETTINGS)
-    with pytest.raises(InputError, match="appears twice"):
-        parse_grid(["Q=1", "scene.Q=2"])
-
-
-def test_default_grid_parses():
-    axes = parse_grid(DEFAULT_GRID)
-    assert [a.name for a in axes] == ["Q", "dtau"]
-    assert len(cell_tasks(SCENE, PROTOCOL, axes, SETTINGS)) == 13 * 5
+# --------------------------------------------------------------------------- default grid
 
 
 def test_default_grid_corners_show_the_transition(tmp_path):
@@ -122,21 +80,7 @@ def test_default_grid_full(tmp_path):
     assert all(ser[(q, 250.0)] > 0.2 for q, _ in ser if q <= 0.01)
 
 
-# --------------------------------------------------------------------------- seeding, keys
-
-def test_run_key_ignores_the_grid_but_not_the_settings():
-    k = run_key(SCENE, PROTOCOL, SETTINGS)
-    assert k == run_key(SCENE, PROTOCOL, SweepSettings(max_symbols=20, batch=10))
-    assert k != run_key(SCENE, PROTOCOL, SweepSettings(max_symbols=20, batch=10, seed=1))
-    assert k != run_key(SCENE.replace(Q=1.0), PROTOCOL, SETTINGS)
-
-
-def test_cell_rng_depends_only_on_seed_and_key():
-    a = cell_rng(0, '{"Q":1.0}').integers(0, 1000, 8)
-    assert np.array_equal(a, cell_rng(0, '{"Q":1.0}').integers(0, 1000, 8))
-    assert not np.array_equal(a, cell_rng(1, '{"Q":1.0}').integers(0, 1000, 8))
-    assert not np.array_equal(a, cell_rng(0, '{"Q":2.0}').integers(0, 1000, 8))
-
+# --------------------------------------------------------------------------- order
 
 def test_cells_do_not_depend_on_execution_order():
     tasks = cell_tasks(SCENE, PROTOCOL, parse_grid(TINY), SETTINGS)

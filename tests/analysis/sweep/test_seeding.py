@@ -49,3 +49,10 @@ def test_bad_seeds_name_the_field(seed):
     assert info.value.field == "settings.seed"
     with pytest.raises(InputError):
         cell_rng(seed, "k")
+
+
+def test_cell_rng_depends_only_on_seed_and_key():
+    a = cell_rng(0, '{"Q":1.0}').integers(0, 1000, 8)
+    assert np.array_equal(a, cell_rng(0, '{"Q":1.0}').integers(0, 1000, 8))
+    assert not np.array_equal(a, cell_rng(1, '{"Q":1.0}').integers(0, 1000, 8))
+    assert not np.array_equal(a, cell_rng(0, '{"Q":2.0}').integers(0, 1000, 8))
