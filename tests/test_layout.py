@@ -194,8 +194,6 @@ MISSING: frozenset[str] = frozenset({
     "analysis/accuracy/rungs.py",
     "analysis/oscillators/fixed_points.py",
     "analysis/oscillators/hysteresis.py",
-    "analysis/paper/claims.py",
-    "analysis/paper/runners.py",
     "analysis/store.py",
     "analysis/sweep/claims.py",
     "analysis/sweep/executors.py",

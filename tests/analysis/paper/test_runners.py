@@ -1,6 +1,7 @@
-"""The report of ``hgchan paper`` follows the run: tally, summary, and verdicts and details
-that change when the measurement they rest on changes (monkeypatched), and the helpers the
-rows measure with, against signals whose answer is known by construction."""
+"""The rows of ``hgchan paper`` (hgchan.analysis.paper.runners) follow the run: verdicts
+and details that change when the measurement they rest on changes (monkeypatched), and
+the helpers the rows measure with, against signals whose answer is known by construction.
+The tally and summary of the report are in test_claims.py."""
 
 import math
 from types import SimpleNamespace
@@ -8,38 +9,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from hgchan.analysis.paper import Claim, FigureResult, PaperReport, Settings
+from hgchan.analysis.paper import Settings
 from hgchan.analysis.paper import runners
-
-
-def _report(*claims):
-    return PaperReport([FigureResult("f", "F", list(claims))], quick=True, wall_time=1.0,
-                       cpu_time=1.0)
-
-
-def test_tally_counts_paper_claims_once_and_never_hgchan_checks():
-    a = Claim("fig. x caption", "beyond Q ~ 1 it rests", "Q = 1.1", "reproduced", key="death")
-    again = Claim("supp. §9", "the same death", "Q = 1.1", "reproduced", key="death")
-    other = Claim("eq. (1)", "T = 3", "T = 4", "differs", "by +33.3 %")
-    own = Claim("x (hgchan)", "a check of ours", "0 errors", "reproduced", source="hgchan")
-    rep = _report(a, again, other, own)
-    assert rep.counts() == {"reproduced": 1, "differs": 1, "cannot follow": 0,
-                            "not reproduced yet": 0}
-    assert rep.paper_claims() == [a, other] and rep.checks() == [own]
-    md = rep.markdown()
-    # the summary leads, names what differs with its reason, then the two tables
-    assert md.index("## Summary") < md.index("## The paper's claims")
-    assert "2 claims of the paper checked" in md and "eq. (1)" in md.split("## The")[0]
-    assert "by +33.3 %" in md.split("## The")[0]
-    table2 = md.split("## hgchan's own checks")[1]
-    assert "a check of ours" in table2 and "a check of ours" not in md.split(
-        "## hgchan's own checks")[0]
-    assert "(= #1)" in md  # the repeated row is shown, pointing at the claim it repeats
-
-
-def test_claim_refuses_an_unknown_source():
-    with pytest.raises(ValueError, match="source"):
-        Claim("x", "y", "z", "reproduced", source="mine")
 
 
 def _fake_steady(single_mean, send_mean):
