@@ -1,4 +1,5 @@
-"""Accuracy ladder (hgchan.analysis.accuracy: rungs, metrics, ladder) and its command.
+"""Accuracy ladder (hgchan.analysis.accuracy.ladder) and its command; the rungs and the
+metrics have their own tests (test_rungs.py, test_metrics.py).
 
 The ladders here are cut down (few rungs) to stay fast; the full ladder is
 ``benchmarks/accuracy_ladder.py``.
@@ -17,49 +18,6 @@ from hgchan.protocols import load_protocol
 from hgchan.scenes import load_scene
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-
-
-# --- helpers ---------------------------------------------------------------------------
-
-def test_pareto_front_keeps_only_undominated_points():
-    times = [1.0, 2.0, 3.0, 0.5, 4.0, float("nan")]
-    errors = [1e-2, 1e-3, 5e-3, 1e-1, 1e-4, 1e-9]
-    assert acc.pareto_front(times, errors) == [3, 0, 1, 4]
-
-
-def test_window_and_crossing_errors():
-    ref = np.array([10.0, np.nan, 20.0])
-    err, n = acc.window_error(np.array([10.1, 5.0, 19.0]), ref)
-    assert n == 2 and err == pytest.approx(0.05)
-    assert math.isnan(acc.window_error(np.array([np.nan] * 3), ref)[0])
-    c_ref = np.array([0.0, 10.0, 20.0])
-    assert acc.crossing_error(c_ref + [0, 0.5, 1.0], c_ref) == pytest.approx(0.1)
-    assert math.isnan(acc.crossing_error(c_ref[:2], c_ref))  # counts differ
-
-
-def test_neighbours_of_the_finest_rung():
-    specs = [acc.RungSpec(f"{c} {r}", "full", "grid", None, "full", acc.solver_options(r, cells=c))
-             for c, r in ((8, 1e-5), (16, 1e-5), (32, 1e-5), (32, 1e-6), (16, 1e-6))]
-    finest, grid, tol = acc.neighbours(specs)
-    assert (finest.cells, finest.rtol) == (32, 1e-6)
-    assert (grid.cells, grid.rtol) == (16, 1e-6)
-    assert (tol.cells, tol.rtol) == (32, 1e-5)
-
-
-def test_ladder_lists_every_effect_and_says_why_one_is_not_available():
-    specs = acc.ladder_specs(load_scene("paper-send-signal"), quick=True)
-    effects = {s.effect: s for s in specs if s.kind == "effect" and not s.hidden}
-    for name in ("water=quasi-static-storage", "gap=exact", "m=100 (finite stiffness)",
-                 "catalyst_in_water", "advection", "water=diffusive"):
-        assert name in effects
-    assert "needs a resolved water gap" in effects["catalyst_in_water"].reason
-    assert "poroelastic" in effects["advection"].reason
-    assert effects["water=quasi-static-storage"].reason is None
-    full = [s for s in specs if s.model == "full"]
-    assert [s.cells for s in full] == [8, 16, 32]
-    assert full[0].scene.gel_interior == "resolved" and full[0].scene.Q is None
-    assert full[0].scene.ell == 25.0 and full[0].scene.Da == 1.0
-    assert [s.steady for s in full] == [False, True, True]
 
 
 # --- the ladder --------------------------------------------------------------------------
@@ -162,5 +120,3 @@ def test_accuracy_command_rejects_bad_input(runner):
     result = runner.invoke(app, ["accuracy", "hello!", "--no-full"])
     assert result.exit_code == 2
     assert "Traceback" not in result.output
-
-

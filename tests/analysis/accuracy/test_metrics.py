@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given, strategies as st
 
+from hgchan.analysis import accuracy as acc
 from hgchan.analysis.accuracy.metrics import (
     crossing_error,
     pareto_front,
@@ -55,3 +56,19 @@ def test_no_point_off_the_front_beats_a_point_on_it(points):
             assert not (better and (times[j] < times[i] or errors[j] < errors[i]))
     for j in set(range(len(points))) - front:      # each point off it is beaten by some
         assert any(times[i] <= times[j] and errors[i] <= errors[j] for i in front)
+
+
+def test_pareto_front_keeps_only_undominated_points():
+    times = [1.0, 2.0, 3.0, 0.5, 4.0, float("nan")]
+    errors = [1e-2, 1e-3, 5e-3, 1e-1, 1e-4, 1e-9]
+    assert acc.pareto_front(times, errors) == [3, 0, 1, 4]
+
+
+def test_window_and_crossing_errors():
+    ref = np.array([10.0, np.nan, 20.0])
+    err, n = acc.window_error(np.array([10.1, 5.0, 19.0]), ref)
+    assert n == 2 and err == pytest.approx(0.05)
+    assert math.isnan(acc.window_error(np.array([np.nan] * 3), ref)[0])
+    c_ref = np.array([0.0, 10.0, 20.0])
+    assert acc.crossing_error(c_ref + [0, 0.5, 1.0], c_ref) == pytest.approx(0.1)
+    assert math.isnan(acc.crossing_error(c_ref[:2], c_ref))  # counts differ
