@@ -190,8 +190,6 @@ def test_cli_has_no_allowed_exceptions():
 #: issue 23's test-tree work (2026-12-23).
 MISSING: frozenset[str] = frozenset({
     "analysis/accuracy/cost.py",
-    "analysis/oscillators/fixed_points.py",
-    "analysis/oscillators/hysteresis.py",
     "analysis/store.py",
     "analysis/sweep/claims.py",
     "analysis/sweep/executors.py",

@@ -58,3 +58,10 @@ def test_a_fold_seen_from_both_branches_is_reported_once():
     assert merged.branches == (1, 2) and merged.stable_side == "above"
     assert (merged.Q_lo, merged.Q_hi) == (9.99, 10.02) and merged.Q == 10.0
     assert math.isclose(folds[1].Q, 12.0)
+
+
+def test_bisect_brackets_a_step_within_tolerance():
+    lo, hi, n = bisect(lambda q: q >= math.pi, 1.0, 10.0, rtol=1e-6)
+    assert lo < math.pi <= hi and hi - lo <= 1e-6 * hi
+    lo, hi, _ = bisect(lambda q: q >= 0.25, 0.0, 1.0, rtol=1e-9, p_lo=False)
+    assert lo < 0.25 <= hi

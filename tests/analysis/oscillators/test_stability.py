@@ -1,24 +1,20 @@
-"""hgchan.analysis.oscillators fixed points, branches, thresholds and hysteresis.
+"""hgchan.analysis.oscillators.stability: thresholds over Q and hysteresis (the fixed
+points themselves: test_fixed_points.py; bisection: test_branches.py).
 
 References: the equations themselves (residuals), an independent multi-start Newton search
 for fixed points, and simulation on both sides of each located threshold.
 """
 
-import math
-
 import numpy as np
 import pytest
 
 from hgchan.analysis.oscillators import (
-    MODES,
     ModelSystem,
-    bisect,
     coupled_system_scene,
     fixed_points,
     simulate_state,
     stability_analysis,
 )
-from hgchan.scenes import load_scene
 
 PAPER = dict(A=1.0, B=50.0, k=10.0)  # the supplement's t1_t2_plot
 
@@ -30,56 +26,7 @@ def paper_analysis():
                               simulate=False)
 
 
-CASES = [(coupled_system_scene(**PAPER, Q=q), None) for q in (0.002, 0.02, 0.1, 20.0, 60.0)]
-CASES += [(coupled_system_scene(1.0, 3.0, 5.0, q), None) for q in (0.1, 1.0)]
-CASES += [(load_scene("paper-vary-q").replace(Q=q), None) for q in (0.22, 0.6, 1.78)]
-
-
-@pytest.mark.parametrize("scene,_", CASES, ids=lambda v: getattr(v, "name", "") + (
-    f"-Q{v.coupling:g}" if hasattr(v, "coupling") else ""))
-def test_all_fixed_points_solve_the_equations(scene, _, rng):
-    system = ModelSystem(scene)
-    Q = scene.coupling
-    fps = system.fixed_points(Q, include_virtual=True)
-    sym = np.array([scene.A, scene.B / scene.A] * 2)
-    for fp in fps:
-        assert np.all(fp.state >= 0)
-        assert np.max(np.abs(system.rhs(fp.state, fp.mode, Q))) < 1e-10
-    # (A, B/A) is among them, in every mode when the modes differ (identical modes, as in
-    # coupled_system, are reported once)
-    modes = MODES if system.switching else [(0, 0)]
-    for mode in modes:
-        assert any(f.mode == mode and np.allclose(f.state, sym) for f in fps)
-    # independent search: Newton from 100 random states per mode; nothing it finds may be
-    # missing
-    from hgchan.analysis.oscillators import newton_polish
-
-    scale = np.array([3 * scene.A + 10, 2 * scene.B / scene.A + 100] * 2)
-    for mode in modes:
-        known = [f.state for f in fps if f.mode == mode]
-        for _ in range(100):
-            y, _, ok = newton_polish(rng.uniform(0, 1, 4) * scale, scene.A, scene.B,
-                               system.rates(mode, Q))
-            if ok:
-                assert any(np.allclose(y, s, rtol=1e-6, atol=1e-8) for s in known), (mode, y)
-
-
-def test_paper_fixed_point_count():
-    # the supplement's system at Q = 0.02: five fixed points, one of them stable, asymmetric
-    fps = fixed_points(coupled_system_scene(**PAPER, Q=0.02))
-    assert len(fps) == 5
-    stable = [f for f in fps if f.stable]
-    assert len(stable) == 1 and not stable[0].symmetric
-    assert stable[0].state[0] > 10 and stable[0].state[3] > 400  # X1-rich gel 1, Y-rich gel 2
-
-
 # --- thresholds ---------------------------------------------------------------------------
-
-def test_bisect_brackets_a_step_within_tolerance():
-    lo, hi, n = bisect(lambda q: q >= math.pi, 1.0, 10.0, rtol=1e-6)
-    assert lo < math.pi <= hi and hi - lo <= 1e-6 * hi
-    lo, hi, _ = bisect(lambda q: q >= 0.25, 0.0, 1.0, rtol=1e-9, p_lo=False)
-    assert lo < 0.25 <= hi
 
 
 def test_thresholds_do_not_depend_on_the_grid(paper_analysis):
@@ -181,4 +128,3 @@ def test_quasi_static_up_sweep_starts_oscillating_at_the_hopf_point(paper_analys
 
 
 # --- locking --------------------------------------------------------------------------------
-
