@@ -25,17 +25,6 @@ def test_numerical_error_names_scene_time_and_variable():
     assert HgchanError.exit_code == 1
 
 
-@pytest.mark.parametrize("error", [
-    InputError("text[2]", "!", "cannot be encoded"),
-    NumericalError("s", 1.5, "X1", "nan"),
-    Interrupted("interrupted after 3 cells (SIGTERM)", 143),
-])
-def test_errors_survive_pickling_with_their_fields(error):
-    back = pickle.loads(pickle.dumps(error))
-    assert type(back) is type(error) and str(back) == str(error)
-    assert vars(back) == vars(error)
-
-
 def test_interrupted_is_a_keyboard_interrupt_with_the_shells_code():
     e = Interrupted()
     assert isinstance(e, KeyboardInterrupt) and e.exit_code == 130 and str(e) == "interrupted"
@@ -79,3 +68,14 @@ def test_checked_accepts_exactly_the_finite_numbers_inside(x, low, width):
         assert inside
     except InputError:
         assert not inside
+
+
+@pytest.mark.parametrize("error", [
+    InputError("protocol.levels", [0.0, 0.5], "must be increasing"),
+    NumericalError("paper-send-signal", 1234.5, "Y1", "non-finite value"),
+    Interrupted("interrupted (SIGTERM) after 3 cells", 143),
+])
+def test_errors_survive_pickling_with_their_fields(error):
+    back = pickle.loads(pickle.dumps(error))
+    assert type(back) is type(error) and str(back) == str(error)
+    assert vars(back) == vars(error)

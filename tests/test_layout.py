@@ -193,7 +193,6 @@ MISSING: frozenset[str] = frozenset({
     "analysis/store.py",
     "analysis/sweep/claims.py",
     "analysis/sweep/executors.py",
-    "analysis/sweep_compare.py",
     "budget.py",
     "channel/base.py",
     "channel/integrator.py",

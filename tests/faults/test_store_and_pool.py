@@ -1,11 +1,11 @@
-"""Faults inside the library: errors crossing process boundaries, a failing cell in a
-process pool, claims of concurrent sweeps, dead invocations, read-only files, huge grids,
-seeds out of range (issue 10, items 3, 6, 7, 8, 9, 11)."""
+"""Faults inside the library: a failing cell in a process pool, claims of concurrent
+sweeps, dead invocations, read-only files, huge grids (issue 10, items 3, 6, 7, 8, 9, 11).
+Errors crossing process boundaries are in tests/test_errors.py, seeds out of range in
+tests/analysis/sweep/test_seeding.py."""
 
 from __future__ import annotations
 
 import os
-import pickle
 import socket
 import sqlite3
 import sys
@@ -17,9 +17,9 @@ from _faults import FAULTY_CELLS  # tests/helpers/_faults.py
 from hgchan.analysis import sweep as sweep_mod
 from hgchan.analysis.sweep import executors  # where the executors look run_cell up
 from hgchan.analysis.store import ResultStore
-from hgchan.analysis.sweep import (MAX_GRID_CELLS, SweepSettings, cell_rng, cell_tasks,
-                                   parse_grid, run_sweep)
-from hgchan.errors import InputError, Interrupted, NumericalError
+from hgchan.analysis.sweep import (MAX_GRID_CELLS, SweepSettings, cell_tasks, parse_grid,
+                                   run_sweep)
+from hgchan.errors import InputError, Interrupted
 from hgchan.protocols import load_protocol
 from hgchan.scenes import load_scene
 
@@ -27,18 +27,6 @@ SCENE = load_scene("paper-send-signal")
 PROTOCOL = load_protocol("paper-ternary")
 SETTINGS = SweepSettings(max_symbols=10, batch=10)
 
-
-# --------------------------------------------------------------------------- errors
-
-@pytest.mark.parametrize("error", [
-    InputError("protocol.levels", [0.0, 0.5], "must be increasing"),
-    NumericalError("paper-send-signal", 1234.5, "Y1", "non-finite value"),
-    Interrupted("interrupted (SIGTERM) after 3 cells", 143),
-])
-def test_errors_survive_pickling_with_their_fields(error):
-    back = pickle.loads(pickle.dumps(error))
-    assert type(back) is type(error) and str(back) == str(error)
-    assert vars(back) == vars(error)
 
 
 @pytest.mark.parametrize("workers", [1, 2])
@@ -206,26 +194,6 @@ def test_a_big_grid_starts_at_once_and_validates_cells_as_they_come(tmp_path):
     with ResultStore(tmp_path / "big.sqlite") as store:
         assert [c["cell_key"] for c in store.cells()] == stop == [grid.key(0)]
         assert store.invocations()[0]["status"] == "interrupted"
-
-
-@pytest.mark.parametrize("seed", [-1, 2**63, 10**23, 1.5, float("nan"), "7", True])
-def test_seeds_outside_int64_are_input_errors(seed):
-    with pytest.raises(InputError, match="seed"):
-        cell_rng(seed, "cell")
-    with pytest.raises(InputError, match="seed"):
-        SweepSettings(seed=seed)
-    if not isinstance(seed, (str, bool)):
-        with pytest.raises(Exception, match="seed"):
-            SCENE.replace(seed=seed)
-
-
-def test_compare_protocol_refuses_batch_zero_and_a_negative_seed():
-    from hgchan.analysis.sweep_compare import compare_protocol
-
-    with pytest.raises(InputError, match="batch"):
-        compare_protocol(SCENE, PROTOCOL, batch=0)
-    with pytest.raises(InputError, match="seed"):
-        compare_protocol(SCENE, PROTOCOL, seed=-1)
 
 
 # --------------------------------------------------------------------------- chunk claims

@@ -8,8 +8,12 @@ import struct
 import numpy as np
 import pytest
 
+from hgchan.analysis.sweep import SweepSettings
 from hgchan.analysis.sweep.seeding import SEED_LIMIT, cell_rng, check_seed, chunk_rng
 from hgchan.errors import InputError
+from hgchan.scenes import load_scene
+
+SCENE = load_scene("paper-send-signal")
 
 
 def documented(seed, key, spawn_key=()):
@@ -42,13 +46,11 @@ def test_good_seeds(seed):
     assert check_seed(seed) == int(seed) and type(check_seed(seed)) is int
 
 
-@pytest.mark.parametrize("seed", [-1, SEED_LIMIT, 3.5, True, "3", None, float("nan")])
+@pytest.mark.parametrize("seed", [-1, SEED_LIMIT, 3.5, None])
 def test_bad_seeds_name_the_field(seed):
     with pytest.raises(InputError) as info:
         check_seed(seed, field="settings.seed")
-    assert info.value.field == "settings.seed"
-    with pytest.raises(InputError):
-        cell_rng(seed, "k")
+    assert info.value.field == "settings.seed" and info.value.value is seed
 
 
 def test_cell_rng_depends_only_on_seed_and_key():
@@ -56,3 +58,14 @@ def test_cell_rng_depends_only_on_seed_and_key():
     assert np.array_equal(a, cell_rng(0, '{"Q":1.0}').integers(0, 1000, 8))
     assert not np.array_equal(a, cell_rng(1, '{"Q":1.0}').integers(0, 1000, 8))
     assert not np.array_equal(a, cell_rng(0, '{"Q":2.0}').integers(0, 1000, 8))
+
+
+@pytest.mark.parametrize("seed", [-1, 2**63, 10**23, 1.5, float("nan"), "7", True])
+def test_seeds_outside_int64_are_input_errors(seed):
+    with pytest.raises(InputError, match="seed"):
+        cell_rng(seed, "cell")
+    with pytest.raises(InputError, match="seed"):
+        SweepSettings(seed=seed)
+    if not isinstance(seed, (str, bool)):
+        with pytest.raises(Exception, match="seed"):
+            SCENE.replace(seed=seed)
