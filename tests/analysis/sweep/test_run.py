@@ -1,6 +1,6 @@
 """Sweeps: the default grid, stopping, resume after crashes, concurrent writers, and
-the same table from every executor (serial, local processes, Dask LocalCluster). The grid
-grammar is in test_grid.py, seeds in test_seeding.py, run keys in test_settings.py.
+the same table from two sweeps on one file. The grid grammar is in test_grid.py, seeds in
+test_seeding.py, run keys in test_settings.py, the executors in test_executors.py.
 
 Grids are tiny (2 x 2 cells of 20 symbols at dtau 60/120): what is tested is bookkeeping,
 not the channel.
@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _sweeps import PROTOCOL, SCENE, SETTINGS, TINY, VOLATILE, table  # tests/helpers
 from typer.testing import CliRunner
 
 from hgchan.analysis import sweep as sweep_mod
@@ -29,24 +30,10 @@ from hgchan.analysis.store import ResultStore
 from hgchan.analysis.sweep import (DEFAULT_GRID, SweepSettings, cell_tasks,
                                    parse_grid, run_cell, run_key, run_sweep)
 from hgchan.cli import app
-from hgchan.errors import InputError
-from hgchan.protocols import load_protocol
-from hgchan.scenes import load_scene
 
 SRC = Path(__file__).resolve().parents[3] / "src"
 ENV = {**os.environ, "PYTHONPATH": str(SRC)}
-SCENE = load_scene("paper-send-signal")
-PROTOCOL = load_protocol("paper-ternary")
-TINY = ["Q=0.01,40", "dtau=60,120"]
-SETTINGS = SweepSettings(max_symbols=20, batch=10)
-VOLATILE = ("wall_time", "worker", "finished")
 runner = CliRunner()
-
-
-def table(store: ResultStore, key: str) -> dict[str, dict]:
-    """The cells of a run without the fields that legitimately differ between runs."""
-    return {c["cell_key"]: {k: v for k, v in c.items() if k not in VOLATILE}
-            for c in store.cells(key)}
 
 
 # --------------------------------------------------------------------------- default grid
@@ -270,41 +257,6 @@ def test_two_sweeps_on_one_file_give_one_table(tmp_path):
     with ResultStore(ref_path) as ref:
         run_sweep(ref, SCENE, PROTOCOL, parse_grid(TINY), SETTINGS)
         assert table(ref, key) == shared
-
-
-# --------------------------------------------------------------------------- executors
-
-def test_processes_and_dask_give_the_serial_table(tmp_path):
-    distributed = pytest.importorskip("distributed")
-    axes = parse_grid(TINY)
-    with ResultStore(tmp_path / "serial.sqlite") as store:
-        key = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS).run_key
-        serial = table(store, key)
-    with ResultStore(tmp_path / "pool.sqlite") as store:
-        summary = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS, workers=2)
-        assert summary.computed == 4
-        assert table(store, key) == serial
-        assert store.invocations(key)[0]["executor"] == "processes 2"
-    with distributed.LocalCluster(n_workers=1, processes=False, threads_per_worker=1,
-                                  dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
-        with ResultStore(tmp_path / "dask.sqlite") as store:
-            summary = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS, scheduler=client)
-            assert summary.computed == 4 and not summary.failed
-            assert table(store, key) == serial
-        with ResultStore(tmp_path / "dask-addr.sqlite") as store:
-            summary = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS,
-                                scheduler=cluster.scheduler_address)
-            assert table(store, key) == serial
-
-
-def test_unreachable_scheduler_is_an_input_error(tmp_path, monkeypatch):
-    pytest.importorskip("distributed")
-    monkeypatch.setattr(executors, "DASK_CONNECT_TIMEOUT", "1s")
-    with ResultStore(tmp_path / "x.sqlite") as store, pytest.raises(InputError,
-                                                                     match="scheduler"):
-        run_sweep(store, SCENE, PROTOCOL, parse_grid(["dtau=60"]), SETTINGS,
-                  scheduler="tcp://127.0.0.1:9")
 
 
 # --------------------------------------------------------------------------- CLI
