@@ -1,4 +1,5 @@
-"""``hgchan codecs|receivers|decoders|models list``: the registries, not hand-kept lists.
+"""``hgchan scenes|protocols list|show`` (the built-in inputs, as TOML that loads back) and
+``hgchan codecs|receivers|decoders|models list``: the registries, not hand-kept lists.
 
 The check that the lists come from the registries: a variant defined here, in the test,
 must appear in its list (a hand-kept list could not know it), and every registered name
@@ -11,8 +12,14 @@ import pytest
 from typer.testing import CliRunner
 
 from hgchan.cli import app
+from hgchan.protocols import load_protocol
+from hgchan.scenes import preset_names
 
 runner = CliRunner()
+
+
+def run(*args: str):
+    return runner.invoke(app, list(args))
 
 
 def listed(group):
@@ -64,3 +71,25 @@ def test_a_duplicate_name_is_refused():
 
     with pytest.raises(TypeError, match="already taken"):
         type("Another", (FormulaDecoder,), {"name": "formula", "__doc__": "x"})
+
+
+def test_scenes_list_and_show():
+    result = run("scenes", "list")
+    assert result.exit_code == 0, result.output
+    for name in preset_names():
+        assert name in result.stdout
+    shown = run("scenes", "show", "paper-send-signal")
+    assert shown.exit_code == 0
+    assert 'name = "paper-send-signal"' in shown.stdout
+    assert "\nm = inf\n" in shown.stdout
+
+
+def test_protocols_list_and_show(tmp_path):
+    result = run("protocols", "list")
+    assert result.exit_code == 0, result.output
+    assert "paper-ternary" in result.stdout
+    shown = run("protocols", "show", "paper-ternary")
+    assert shown.exit_code == 0, shown.output
+    path = tmp_path / "p.toml"
+    path.write_text(shown.stdout)
+    assert load_protocol(path) == load_protocol("paper-ternary")
