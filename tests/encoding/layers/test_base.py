@@ -8,16 +8,8 @@ from hypothesis import given, strategies as st
 
 from hgchan.encoding import get_codec
 from hgchan.encoding.layers import base
-from hgchan.encoding.layers.base import (
-    ERASURE,
-    Layer,
-    fractional_levels,
-    layer_class,
-    layer_names,
-    make_layer,
-    registered_layers,
-    split_soft,
-)
+from hgchan.encoding.layers.base import ERASURE, Layer, fractional_levels, layer_class
+from hgchan.encoding.layers.base import layer_names, make_layer, registered_layers, split_soft
 from hgchan.encoding.layers.bch import BCHLayer
 from hgchan.encoding.layers.gray import GrayLayer
 from hgchan.encoding.layers.repeat import RepeatLayer
