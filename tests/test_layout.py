@@ -189,14 +189,10 @@ def test_cli_has_no_allowed_exceptions():
 #: file (test_every_public_module_has_its_test_file). 67 of 119 modules at the start of
 #: issue 23's test-tree work (2026-12-23).
 MISSING: frozenset[str] = frozenset({
-    "budget.py",
     "channel/base.py",
     "channel/integrator.py",
     "channel/kernels.py",
-    "cli/accuracy.py",
-    "cli/network.py",
     "cli/paper.py",
-    "cli/sweep.py",
     "plotting/accuracy.py",
     "plotting/compare.py",
     "plotting/figure.py",
@@ -204,8 +200,6 @@ MISSING: frozenset[str] = frozenset({
     "plotting/oscillators.py",
     "plotting/steady.py",
     "plotting/transmission.py",
-    "processes.py",
-    "signals.py",
 })
 
 

@@ -140,27 +140,6 @@ def test_no_helper_where_no_second_core_is_free(monkeypatch):
     assert not _ahead.wanted(fk, fk.advance)
 
 
-def test_usable_cores_reads_a_cgroup_quota(monkeypatch, tmp_path):
-    import builtins
-
-    real_open = builtins.open
-    quota = tmp_path / "cpu.max"
-
-    def fake_open(path, *args, **kwargs):
-        if path == "/sys/fs/cgroup/cpu.max":
-            return real_open(quota, *args, **kwargs)
-        return real_open(path, *args, **kwargs)
-
-    monkeypatch.setattr(builtins, "open", fake_open)
-    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1, 2, 3})
-    quota.write_text("max 100000\n")
-    assert _ahead.usable_cores() == 4
-    quota.write_text("150000 100000\n")  # docker --cpus=1.5: no whole second core
-    assert _ahead.usable_cores() == 1
-    quota.write_text("200000 100000\n")
-    assert _ahead.usable_cores() == 2
-
-
 def test_the_helper_is_stopped_with_the_run(monkeypatch):
     monkeypatch.setattr(_ahead, "wanted", lambda module, entry: True)
     monkeypatch.setattr(_ahead, "start", lambda module: subprocess.Popen(

@@ -1,5 +1,6 @@
 """Messages through networks: broadcast, pool, relays against passive chains, several
-senders, and every refusal of a bad network (one line naming the field, exit 2).
+senders, and ``hgchan network send`` (a bad network is one line naming the field, exit 2;
+the refusals themselves are in test_scene.py).
 
 The expected texts are the texts sent: a link decodes when it returns them; the relay test
 compares the same network with and without decode-and-forward.
@@ -10,10 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hgchan.errors import InputError
 from hgchan.network import load_network, network_from_dict
 from hgchan.network.link import send_network
-from hgchan.network.scene import MAX_GELS
 from hgchan.protocols import load_protocol
 
 TERNARY = load_protocol("paper-ternary")
@@ -91,69 +90,6 @@ def test_formula_decoder_on_every_gel_of_a_strong_chain():
     net = load_network("chain-3").replace(Q=400.0)
     tx = send_network("PRR", net, TERNARY, decoder="formula", at=["all"])
     assert all(link.decoded_text == "PRR" for link in tx.links)
-
-
-BASE = {"Q": 40.0, "topology": "row"}
-
-
-def gels(*specs):
-    return [dict(zip(("name", "role", "position"), s)) for s in specs]
-
-
-@pytest.mark.parametrize("data, field", [
-    ({**BASE, "gels": gels(("a", "sender", 0.0), ("b", "receiver", 0.5))}, "gels[1].position"),
-    ({**BASE, "gels": gels(("a", "sender", 0.0), ("b", "receiver", 1.0))}, "gels[1].position"),
-    ({**BASE, "gels": gels(("a", "sender", 0.0), ("a", "receiver", 5.0))}, "gels[1].name"),
-    ({**BASE, "gels": gels(("a", "passive", 0.0), ("b", "receiver", 5.0))}, "gels"),
-    ({**BASE, "gels": gels(("a", "sender", 0.0), ("b", "passive", 5.0))}, "gels"),
-    ({**BASE, "gels": gels(("a", "sender", 0.0), ("b", "receiver", 5.0),
-                           ("c", "relay", 10.0))}, "gels[2].upstream"),
-    ({**BASE, "gels": [{"name": "a", "role": "sender", "position": 0.0},
-                       {"name": "b", "role": "relay", "position": 5.0, "upstream": "zz"},
-                       {"name": "c", "role": "receiver", "position": 10.0}]},
-     "gels[1].upstream"),
-    ({"topology": "edges", "gels": gels(("a", "sender", None), ("b", "receiver", None),
-                                        ("c", "passive", None)),
-      "edges": [{"a": "a", "b": "b", "gap": 3.0}]}, "topology"),
-    ({"topology": "edges", "gels": gels(("a", "sender", None), ("b", "receiver", None)),
-      "edges": [{"a": "a", "b": "b", "Q": -1.0}]}, "edges[0].Q"),
-    ({"topology": "edges", "gels": gels(("a", "sender", None), ("b", "receiver", None)),
-      "edges": [{"a": "a", "b": "b", "gap": 0.0}]}, "edges[0].gap"),
-    ({"topology": "pool", "gels": gels(("a", "sender", None), ("b", "receiver", None)),
-      "pool": {"G": -2.0}}, "pool.G"),
-    ({**BASE, "Q": -1.0, "gels": gels(("a", "sender", 0.0), ("b", "receiver", 5.0))}, "Q"),
-    ({**BASE, "gels": gels(*[(f"g{i}", "sender" if i == 0 else "receiver", 3.0 * i)
-                             for i in range(MAX_GELS + 1)])}, "gels"),
-])
-def test_bad_networks_are_refused_naming_the_field(data, field):
-    with pytest.raises(InputError) as info:
-        network_from_dict(data)
-    assert info.value.field == field
-    assert "\n" not in str(info.value)
-
-
-def test_cli_network_send_and_its_refusals(tmp_path):
-    from typer.testing import CliRunner
-
-    from hgchan.cli import app
-
-    runner = CliRunner()
-    ok = runner.invoke(app, ["network", "send", "PRR", "--scene", "star-1-4", "--json"])
-    assert ok.exit_code == 0, ok.output
-    import json
-
-    data = json.loads(ok.stdout)
-    assert [link["decoded_text"] for link in data["links"]] == ["PRR"] * 4
-    assert all(row["locked"] for row in data["locking"])
-    bad = tmp_path / "bad.toml"
-    bad.write_text('Q = 40.0\ntopology = "row"\n[[gels]]\nname = "a"\nrole = "sender"\n'
-                   'position = 0.0\n[[gels]]\nname = "b"\nrole = "receiver"\n'
-                   'position = 0.2\n')
-    res = runner.invoke(app, ["network", "send", "PRR", "--scene", str(bad)])
-    assert res.exit_code == 2
-    assert "gels[1].position" in res.output and "Traceback" not in res.output
-    res = runner.invoke(app, ["network", "send", "PRR", "HI", "--scene", "chain-3"])
-    assert res.exit_code == 2 and "one text per sender" in res.output
 
 
 def test_a_gel_that_keeps_its_own_period_is_not_called_locked():

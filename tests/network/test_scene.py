@@ -7,6 +7,7 @@ import pytest
 
 from hgchan.errors import InputError
 from hgchan.network.scene import (
+    MAX_GELS,
     NetworkScene,
     is_network_data,
     load_network,
@@ -113,12 +114,6 @@ def test_the_built_in_networks_load():
 
 @pytest.mark.parametrize("data,field", [
     ({"gels": [gel("a", "sender", position=0.0)]}, "gels"),
-    ({"gels": [gel("a", "sender", position=0.0), gel("a", "receiver", position=3.0)]},
-     "gels[1].name"),
-    ({"gels": [gel("a", "receiver", position=0.0), gel("b", "receiver", position=3.0)]},
-     "gels"),
-    ({"gels": [gel("a", "sender", position=0.0), gel("b", "receiver", position=0.5)]},
-     "gels[1].position"),
     ({"gels": [gel("a", "sender", position=0.0), gel("b", "receiver")]}, "gels[1].position"),
     ({"gels": [gel("a", "sender", position=0.0), gel("b", "receiver", position=3.0,
                                                     role2=1)]}, "gels[1].role2"),
@@ -130,17 +125,53 @@ def test_the_built_in_networks_load():
       "edges": [{"a": "a", "b": "z", "gap": 3.0}]}, "edges[0].b"),
     ({"topology": "edges", "gels": [gel("a", "sender"), gel("b", "receiver")],
       "edges": [{"a": "a", "b": "b", "gap": 3.0, "Q": 2.0}]}, "edges[0]"),
-    ({"topology": "edges", "gels": [gel("a", "sender"), gel("b", "receiver"), gel("c")],
-      "edges": [{"a": "a", "b": "b", "gap": 3.0}]}, "topology"),
     ({"topology": "pool", "gels": [gel("a", "sender"), gel("b", "receiver")],
       "pool": {"volume": -1.0}}, "pool.volume"),
     ({"gels": [gel("a", "sender", position=0.0, G=3.0), gel("b", "receiver",
                                                           position=3.0)]}, "gels[0].G"),
-    ({"gels": [gel("a", "relay", position=0.0), gel("b", "receiver", position=3.0),
-               gel("c", "sender", position=6.0)]}, "gels[0].upstream"),
 ])
-def test_each_refusal_names_its_field(data, field):
+def test_more_refusals_name_their_field(data, field):
     with pytest.raises(InputError) as info:
         network_from_dict({**BASE, **data})
+    assert info.value.field == field
+    assert "\n" not in str(info.value)
+
+
+
+ROW = {"Q": 40.0, "topology": "row"}
+
+
+def gels(*specs):
+    return [dict(zip(("name", "role", "position"), s)) for s in specs]
+
+
+@pytest.mark.parametrize("data, field", [
+    ({**ROW, "gels": gels(("a", "sender", 0.0), ("b", "receiver", 0.5))}, "gels[1].position"),
+    ({**ROW, "gels": gels(("a", "sender", 0.0), ("b", "receiver", 1.0))}, "gels[1].position"),
+    ({**ROW, "gels": gels(("a", "sender", 0.0), ("a", "receiver", 5.0))}, "gels[1].name"),
+    ({**ROW, "gels": gels(("a", "passive", 0.0), ("b", "receiver", 5.0))}, "gels"),
+    ({**ROW, "gels": gels(("a", "sender", 0.0), ("b", "passive", 5.0))}, "gels"),
+    ({**ROW, "gels": gels(("a", "sender", 0.0), ("b", "receiver", 5.0),
+                           ("c", "relay", 10.0))}, "gels[2].upstream"),
+    ({**ROW, "gels": [{"name": "a", "role": "sender", "position": 0.0},
+                       {"name": "b", "role": "relay", "position": 5.0, "upstream": "zz"},
+                       {"name": "c", "role": "receiver", "position": 10.0}]},
+     "gels[1].upstream"),
+    ({"topology": "edges", "gels": gels(("a", "sender", None), ("b", "receiver", None),
+                                        ("c", "passive", None)),
+      "edges": [{"a": "a", "b": "b", "gap": 3.0}]}, "topology"),
+    ({"topology": "edges", "gels": gels(("a", "sender", None), ("b", "receiver", None)),
+      "edges": [{"a": "a", "b": "b", "Q": -1.0}]}, "edges[0].Q"),
+    ({"topology": "edges", "gels": gels(("a", "sender", None), ("b", "receiver", None)),
+      "edges": [{"a": "a", "b": "b", "gap": 0.0}]}, "edges[0].gap"),
+    ({"topology": "pool", "gels": gels(("a", "sender", None), ("b", "receiver", None)),
+      "pool": {"G": -2.0}}, "pool.G"),
+    ({**ROW, "Q": -1.0, "gels": gels(("a", "sender", 0.0), ("b", "receiver", 5.0))}, "Q"),
+    ({**ROW, "gels": gels(*[(f"g{i}", "sender" if i == 0 else "receiver", 3.0 * i)
+                             for i in range(MAX_GELS + 1)])}, "gels"),
+])
+def test_bad_networks_are_refused_naming_the_field(data, field):
+    with pytest.raises(InputError) as info:
+        network_from_dict(data)
     assert info.value.field == field
     assert "\n" not in str(info.value)

@@ -1,5 +1,5 @@
-"""Accuracy ladder (hgchan.analysis.accuracy.ladder) and its command; the rungs and the
-metrics have their own tests (test_rungs.py, test_metrics.py).
+"""Accuracy ladder (hgchan.analysis.accuracy.ladder); the rungs, the metrics and the
+command have their own tests (test_rungs.py, test_metrics.py, tests/cli/test_accuracy.py).
 
 The ladders here are cut down (few rungs) to stay fast; the full ladder is
 ``benchmarks/accuracy_ladder.py``.
@@ -13,7 +13,6 @@ import pytest
 
 from hgchan.analysis import accuracy as acc
 from hgchan.analysis.accuracy import rungs
-from hgchan.cli import app
 from hgchan.protocols import load_protocol
 from hgchan.scenes import load_scene
 
@@ -85,38 +84,3 @@ def test_full_ladder_reports_the_model_difference(monkeypatch):
     json.dumps(__import__("hgchan.cli.common", fromlist=["x"]).json_ready(d), allow_nan=False)
 
 
-# --- error budget ------------------------------------------------------------------------
-
-@pytest.fixture
-def small_ladder(monkeypatch):
-    """The CLI's ladder cut to two tolerances and the deterministic effects."""
-    effects = rungs.effect_changes
-    monkeypatch.setattr(rungs, "REDUCED_RTOLS_QUICK", (1e-4, 1e-6))
-    monkeypatch.setattr(rungs, "effect_changes", lambda sc: [
-        e for e in effects(sc) if not e[1].startswith(("chemical", "measurement", "rate"))])
-
-
-def test_accuracy_command_json_and_plot(tmp_path, small_ladder, runner, strict_json):
-    plot = tmp_path / "ladder.png"
-    result = runner.invoke(app, ["accuracy", "--quick", "--no-full", "--json",
-                                 "--plot", str(plot)])
-    assert result.exit_code == 0, result.output
-    data = strict_json(result.stdout)
-    assert data["reference"]["label"] == "rtol 1e-06"
-    assert any(r["reference"] for r in data["rungs"])
-    assert {"effect", "reason"} <= set(data["not_available"][0])
-    assert plot.read_bytes()[:8] == PNG_MAGIC
-
-
-def test_accuracy_command_table(small_ladder, runner):
-    result = runner.invoke(app, ["accuracy", "P", "--quick", "--no-full"])
-    assert result.exit_code == 0, result.output
-    out = result.stdout
-    assert "accuracy ladder" in out and "[ref]" in out and "not available" in out
-    assert "reference:" in out
-
-
-def test_accuracy_command_rejects_bad_input(runner):
-    result = runner.invoke(app, ["accuracy", "hello!", "--no-full"])
-    assert result.exit_code == 2
-    assert "Traceback" not in result.output
