@@ -192,7 +192,6 @@ MISSING: frozenset[str] = frozenset({
     "channel/base.py",
     "channel/integrator.py",
     "channel/kernels.py",
-    "cli/paper.py",
     "plotting/accuracy.py",
     "plotting/compare.py",
     "plotting/figure.py",

@@ -65,3 +65,9 @@ def test_the_report_files_hold_the_markdown_and_json_without_nan(tmp_path):
     data = json.loads(js.read_text())           # strict JSON: a nan would not parse here
     assert "NaN" not in js.read_text()
     assert data == json.loads(json.dumps(data))
+
+
+def test_claim_refuses_an_unknown_verdict():
+    with pytest.raises(ValueError, match="verdict"):
+        Claim("x", "y", "z", "fine")
+    assert relative_verdict(1.0, 1.0, 0.0)[0] == "reproduced"

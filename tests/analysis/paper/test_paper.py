@@ -6,7 +6,7 @@ import json
 import pytest
 from typer.testing import CliRunner
 
-from hgchan.analysis.paper import VERDICTS, Claim, relative_verdict
+from hgchan.analysis.paper import VERDICTS
 from hgchan.cli import app
 
 
@@ -144,9 +144,3 @@ def test_supp_full_plot_one_period_everywhere(quick, pair_period):
 def test_t1_t2_asymptotic_period_within_its_order(quick):
     # eq. y10y20 is asymptotic in eps = 1/50: an O(eps^(1/2)) ~ 14 % error bound
     assert _claims(quick[1], "supp_t1_t2_plot")[0]["value"] < 0.14
-
-
-def test_claim_refuses_an_unknown_verdict():
-    with pytest.raises(ValueError, match="verdict"):
-        Claim("x", "y", "z", "fine")
-    assert relative_verdict(1.0, 1.0, 0.0)[0] == "reproduced"
