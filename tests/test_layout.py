@@ -190,11 +190,7 @@ def test_cli_has_no_allowed_exceptions():
 #: issue 23's test-tree work (2026-12-23).
 MISSING: frozenset[str] = frozenset({
     "plotting/accuracy.py",
-    "plotting/compare.py",
-    "plotting/figure.py",
-    "plotting/network.py",
     "plotting/oscillators.py",
-    "plotting/steady.py",
     "plotting/transmission.py",
 })
 
