@@ -23,9 +23,8 @@ def result():
                            full_period=47.1234, reduced_period=46.9)
 
 
-def test_the_figure_draws_its_inputs(tmp_path, monkeypatch):
-    caught = []
-    monkeypatch.setattr(compare, "save_figure", lambda fig, path: caught.append(fig) or path)
+def test_the_figure_draws_its_inputs(tmp_path, catch_figures):
+    caught = catch_figures(compare)
     r = result()
     compare.plot_comparison(r, tmp_path / "c.png")
     (fig,) = caught

@@ -30,9 +30,8 @@ def run_of(net):
     return SimpleNamespace(scene=net, trace=trace, texts=["PRR"])
 
 
-def test_the_panels_hold_the_runs_numbers(tmp_path, monkeypatch):
-    caught = []
-    monkeypatch.setattr(figure, "save_figure", lambda fig, path: caught.append(fig) or path)
+def test_the_panels_hold_the_runs_numbers(tmp_path, catch_figures):
+    caught = catch_figures(figure)
     net = load_network("chain-3")                    # tx (sender), g2, rx; a row
     tx = run_of(net)
     plot_network(tx, tmp_path / "n.png")

@@ -20,9 +20,8 @@ def state():
                            scene=SimpleNamespace(Y_star=5.0, name="demo", coupling=40.0))
 
 
-def test_the_panels_hold_the_states_series(tmp_path, monkeypatch):
-    caught = []
-    monkeypatch.setattr(steady, "save_figure", lambda fig, path: caught.append(fig) or path)
+def test_the_panels_hold_the_states_series(tmp_path, catch_figures):
+    caught = catch_figures(steady)
     s = state()
     steady.plot_steady(s, tmp_path / "s.png")
     (fig,) = caught
