@@ -191,7 +191,6 @@ def test_cli_has_no_allowed_exceptions():
 MISSING: frozenset[str] = frozenset({
     "plotting/accuracy.py",
     "plotting/oscillators.py",
-    "plotting/transmission.py",
 })
 
 
