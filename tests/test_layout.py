@@ -189,7 +189,6 @@ def test_cli_has_no_allowed_exceptions():
 #: file (test_every_public_module_has_its_test_file). 67 of 119 modules at the start of
 #: issue 23's test-tree work (2026-12-23).
 MISSING: frozenset[str] = frozenset({
-    "plotting/accuracy.py",
     "plotting/oscillators.py",
 })
 
