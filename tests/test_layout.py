@@ -186,11 +186,10 @@ def test_cli_has_no_allowed_exceptions():
 #: public modules (paths under src/hgchan) still without their own ``tests/a/test_b.py``.
 #: The list can only shrink: a module that gets its test file must leave it
 #: (test_missing_list_has_no_stale_entries), and a new module must come with its test
-#: file (test_every_public_module_has_its_test_file). 67 of 119 modules at the start of
-#: issue 23's test-tree work (2026-12-23).
-MISSING: frozenset[str] = frozenset({
-    "plotting/oscillators.py",
-})
+#: file (test_every_public_module_has_its_test_file). 67 of 119 modules were on it at the
+#: start of issue 23's test-tree work (2026-12-23); none is now. Should a module ever have
+#: to wait for its tests, list it here with the reason in a comment.
+MISSING: frozenset[str] = frozenset()
 
 
 def public_modules() -> list[str]:
