@@ -38,14 +38,6 @@ def test_a_full_model_cell_decides_the_same_at_8_and_16_cells():
     assert coarse["mean_period"] != fine["mean_period"]      # the grid was applied
 
 
-def test_cells_on_a_reduced_scene_is_an_input_error():
-    settings = SweepSettings(cells=8)
-    with pytest.raises(InputError, match="cells"):
-        settings.channel_options(load_scene("paper-send-signal"))
-    with pytest.raises(InputError, match="cells"):
-        SweepSettings(cells=4)
-
-
 def test_a_cell_counts_its_flags_under_the_rule_it_was_given():
     """One message of 200 symbols at Δτ 60 with 10 % camera noise (crossing-times/formula
     makes errors there, docs/receivers.md). The cell's flag counts under each rule must be

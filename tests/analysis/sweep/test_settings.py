@@ -39,8 +39,7 @@ def test_chunks_are_whole_messages(batch, chunk_symbols, max_symbols, size, chun
 @pytest.mark.parametrize("changes,field", [
     (dict(batch=0), "batch"), (dict(noise_seeds=0), "noise_seeds"),
     (dict(noise_seeds=10_001), "noise_seeds"), (dict(chunk_symbols=0), "chunk_symbols"),
-    (dict(cells=4), "cells"), (dict(cells=True), "cells"), (dict(sample_windows=-1),
-                                                               "sample_windows"),
+    (dict(cells=True), "cells"), (dict(sample_windows=-1), "sample_windows"),
     (dict(rtol=0.0), "rtol"), (dict(rtol=1.0), "rtol"), (dict(seed=-3), "seed"),
     (dict(receiver="eyeball"), "receiver"), (dict(sync="later"), "sync"),
     (dict(decoder="psychic"), "decoder"), (dict(flags="all"), "flags"),
@@ -80,11 +79,8 @@ def test_fields_added_later_are_left_out_at_their_default(inputs):
     assert model_record(scene.replace(clock_drift=0.01))["clock_drift"] == 0.01
 
 
-def test_the_full_models_grid_is_refused_on_a_reduced_scene(inputs):
+def test_the_full_models_grid_is_passed_when_the_full_model_runs(inputs):
     scene, _ = inputs
-    with pytest.raises(InputError) as info:
-        SweepSettings(cells=16).channel_options(scene)
-    assert info.value.field == "cells"
     assert SweepSettings(cells=16, model="full").channel_options(scene)["cells"] == 16
     assert SweepSettings(rtol=1e-6).channel_options(scene) == {"rtol": 1e-6, "atol": 1e-9}
 
@@ -101,3 +97,11 @@ def test_run_key_ignores_the_grid_but_not_the_settings():
     assert k == run_key(SCENE, PROTOCOL, SweepSettings(max_symbols=20, batch=10))
     assert k != run_key(SCENE, PROTOCOL, SweepSettings(max_symbols=20, batch=10, seed=1))
     assert k != run_key(SCENE.replace(Q=1.0), PROTOCOL, SETTINGS)
+
+
+def test_cells_on_a_reduced_scene_is_an_input_error():
+    settings = SweepSettings(cells=8)
+    with pytest.raises(InputError, match="cells"):
+        settings.channel_options(load_scene("paper-send-signal"))
+    with pytest.raises(InputError, match="cells"):
+        SweepSettings(cells=4)
