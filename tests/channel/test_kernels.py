@@ -56,7 +56,8 @@ def test_importing_it_compiles_nothing():
     compiled signature (numba compiles, or loads from its cache, on the first call)."""
     code = ("import numba\nfrom hgchan.channel import kernels\n"
             "k = kernels.reduced_kernel\n"
-            "d = [v for v in vars(k).values() if isinstance(v, numba.core.registry.CPUDispatcher)]\n"
+            "kind = numba.core.registry.CPUDispatcher\n"
+            "d = [v for v in vars(k).values() if isinstance(v, kind)]\n"
             "print(len(d), sum(len(x.signatures) for x in d))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120, env={**os.environ, "PYTHONPATH": str(SRC)})

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hgchan.encoding import ByteCodec, LetterCodec, get_codec, registered_codecs
+from hgchan.encoding import ByteCodec, LetterCodec, get_codec, layer_names, registered_codecs
 from hgchan.encoding.layered import LayeredCodec, check_codec_spec, decode_groups
 from hgchan.errors import InputError
 
@@ -76,3 +76,29 @@ def test_decode_groups_gives_erasures_only_to_codes_that_fill_them():
     # bytes are two groups)
     raw = decode_groups(ByteCodec(16), ByteCodec(16).encode("é"), raw=True)
     assert len(raw) == 2 and ByteCodec(16).finish("".join(raw)) == "é"
+
+
+LAYERED = [("letters+gray", 4), ("bytes+gray", 2), ("letters+differential", 3),
+           ("bytes+differential", 4), ("letters+repeat3", 3), ("bytes+repeat3", 2),
+           ("letters+hamming74", 2), ("bytes+hamming74", 2)]
+
+
+LETTERS = " ABCDEFGHIJKLMNOPQRSTUVWXYZ"
+
+
+def test_layered_codecs_are_registered():
+    assert {"gray", "differential", "repeat<n>", "hamming74"} <= set(layer_names())
+    for name, _ in LAYERED:
+        base, layers = check_codec_spec(name)
+        assert base in ("letters", "bytes") and len(layers) == 1
+
+
+@pytest.mark.parametrize("name,radix", LAYERED)
+def test_round_trip(name, radix):
+    codec = get_codec(name, radix)
+    text = LETTERS if name.startswith("letters") else "héllo, wörld ∑"
+    symbols = codec.encode(text)
+    assert symbols.min() >= 0 and symbols.max() < radix
+    assert symbols.size == codec.digits_per_char * len(text.encode() if name.startswith(
+        "bytes") else text)
+    assert codec.decode(symbols) == text

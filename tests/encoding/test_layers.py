@@ -1,42 +1,18 @@
-"""Layered codecs (Gray, differential, repetition, Hamming(7,4)) and their protocol files;
-each layer's own tests are in tests/encoding/layers/test_<layer>.py.
-
-Coded protocols must correct exactly the errors they are designed for: errors are injected
-into the symbol stream directly, no channel involved; one short channel run per new
-protocol checks the text round trip end to end.
+"""The protocol files of the layered codecs (Gray, differential, repetition, Hamming(7,4)):
+one short channel run per protocol checks the text round trip end to end. The specs and
+codecs are tested in test_layered.py, each layer in tests/encoding/layers/test_<layer>.py
+(where the errors are injected into the symbol stream directly, no channel involved).
 """
 
 from __future__ import annotations
 
 import pytest
 
-from hgchan.encoding import check_codec_spec, decode_groups, get_codec, layer_names
+from hgchan.encoding import decode_groups
 from hgchan.protocols import load_protocol
 
 NEW_PROTOCOLS = ["gray-quaternary", "differential-ternary", "repeat3-ternary",
                  "hamming-binary", "guard-ternary", "calibrated-ternary"]
-LAYERED = [("letters+gray", 4), ("bytes+gray", 2), ("letters+differential", 3),
-           ("bytes+differential", 4), ("letters+repeat3", 3), ("bytes+repeat3", 2),
-           ("letters+hamming74", 2), ("bytes+hamming74", 2)]
-LETTERS = " ABCDEFGHIJKLMNOPQRSTUVWXYZ"
-
-
-def test_layered_codecs_are_registered():
-    assert {"gray", "differential", "repeat<n>", "hamming74"} <= set(layer_names())
-    for name, _ in LAYERED:
-        base, layers = check_codec_spec(name)
-        assert base in ("letters", "bytes") and len(layers) == 1
-
-
-@pytest.mark.parametrize("name,radix", LAYERED)
-def test_round_trip(name, radix):
-    codec = get_codec(name, radix)
-    text = LETTERS if name.startswith("letters") else "héllo, wörld ∑"
-    symbols = codec.encode(text)
-    assert symbols.min() >= 0 and symbols.max() < radix
-    assert symbols.size == codec.digits_per_char * len(text.encode() if name.startswith(
-        "bytes") else text)
-    assert codec.decode(symbols) == text
 
 
 # --------------------------------------------------------------------------- protocol files
