@@ -1,5 +1,7 @@
-"""Sweeps: grid grammar, seeding, stopping, resume after crashes, concurrent writers, and
-the same table from every executor (serial, local processes, Dask LocalCluster).
+"""Sweeps: the default grid, stopping, resume after crashes, concurrent writers, and
+the same table from two sweeps on one file. The grid grammar is in test_grid.py, seeds in
+test_seeding.py, run keys in test_settings.py, the executors in test_executors.py, the
+commands in tests/cli/test_sweep.py.
 
 Grids are tiny (2 x 2 cells of 20 symbols at dtau 60/120): what is tested is bookkeeping,
 not the channel.
@@ -8,7 +10,6 @@ not the channel.
 from __future__ import annotations
 
 import json
-import math
 import os
 import signal
 import sqlite3
@@ -20,78 +21,22 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _sweeps import PROTOCOL, SCENE, SETTINGS, TINY, VOLATILE, table  # tests/helpers
 from typer.testing import CliRunner
 
 from hgchan.analysis import sweep as sweep_mod
 from hgchan.analysis.sweep import executors  # where the executors look run_cell up
 from hgchan.analysis.store import ResultStore
-from hgchan.analysis.sweep import (DEFAULT_GRID, SweepSettings, cell_rng, cell_tasks,
+from hgchan.analysis.sweep import (DEFAULT_GRID, SweepSettings, cell_tasks,
                                    parse_grid, run_cell, run_key, run_sweep)
 from hgchan.cli import app
-from hgchan.errors import InputError
-from hgchan.protocols import load_protocol
-from hgchan.scenes import load_scene
 
 SRC = Path(__file__).resolve().parents[3] / "src"
 ENV = {**os.environ, "PYTHONPATH": str(SRC)}
-SCENE = load_scene("paper-send-signal")
-PROTOCOL = load_protocol("paper-ternary")
-TINY = ["Q=0.01,40", "dtau=60,120"]
-SETTINGS = SweepSettings(max_symbols=20, batch=10)
-VOLATILE = ("wall_time", "worker", "finished")
 runner = CliRunner()
 
 
-def table(store: ResultStore, key: str) -> dict[str, dict]:
-    """The cells of a run without the fields that legitimately differ between runs."""
-    return {c["cell_key"]: {k: v for k, v in c.items() if k not in VOLATILE}
-            for c in store.cells(key)}
-
-
-# --------------------------------------------------------------------------- grid grammar
-
-def test_parse_grid_forms():
-    q, dtau, levels, codec = parse_grid(["Q=logspace(-3,3,13)", "dtau = 25, 50,100",
-                                         "levels=[0,0.2,0.4],[0,0.15,0.3]",
-                                         'protocol.name="a","b"'])
-    assert (q.target, q.key, len(q.values)) == ("scene", "Q", 13)
-    assert q.values == pytest.approx(10.0 ** np.linspace(-3, 3, 13))
-    assert (dtau.target, dtau.values) == ("protocol", (25, 50, 100))
-    assert levels.values == ([0, 0.2, 0.4], [0, 0.15, 0.3])
-    assert (codec.target, codec.key, codec.values) == ("protocol", "name", ("a", "b"))
-    (lin,) = parse_grid(["guard=linspace(0, 50, 3)"])
-    assert lin.values == (0.0, 25.0, 50.0)
-
-
-@pytest.mark.parametrize("item,needle", [
-    ("Qx=1,2", "unknown field 'Qx'"),
-    ("Q", "expected FIELD=VALUES"),
-    ("Q=", "no values"),
-    ("Q=logspace(1,2)", "three arguments"),
-    ("Q=logspace(a,2,3)", "needs numbers"),
-    ("Q=1,,2", "empty value"),
-    ("Q=1,1", "repeated values"),
-])
-def test_bad_grid_items_name_the_item(item, needle):
-    with pytest.raises(InputError) as info:
-        parse_grid([item])
-    assert info.value.field == "grid" and info.value.value == item
-    assert needle in info.value.message
-
-
-def test_invalid_values_name_the_grid_item():
-    with pytest.raises(InputError, match="dtau=-5"):
-        cell_tasks(SCENE, PROTOCOL, parse_grid(["Q=1", "dtau=10,-5"]), SETTINGS)
-    with pytest.raises(InputError, match="levels"):
-        cell_tasks(SCENE, PROTOCOL, parse_grid(["levels=[0,0.5]"]), SETTINGS)
-    with pytest.raises(InputError, match="appears twice"):
-        parse_grid(["Q=1", "scene.Q=2"])
-
-
-def test_default_grid_parses():
-    axes = parse_grid(DEFAULT_GRID)
-    assert [a.name for a in axes] == ["Q", "dtau"]
-    assert len(cell_tasks(SCENE, PROTOCOL, axes, SETTINGS)) == 13 * 5
+# --------------------------------------------------------------------------- default grid
 
 
 def test_default_grid_corners_show_the_transition(tmp_path):
@@ -122,21 +67,7 @@ def test_default_grid_full(tmp_path):
     assert all(ser[(q, 250.0)] > 0.2 for q, _ in ser if q <= 0.01)
 
 
-# --------------------------------------------------------------------------- seeding, keys
-
-def test_run_key_ignores_the_grid_but_not_the_settings():
-    k = run_key(SCENE, PROTOCOL, SETTINGS)
-    assert k == run_key(SCENE, PROTOCOL, SweepSettings(max_symbols=20, batch=10))
-    assert k != run_key(SCENE, PROTOCOL, SweepSettings(max_symbols=20, batch=10, seed=1))
-    assert k != run_key(SCENE.replace(Q=1.0), PROTOCOL, SETTINGS)
-
-
-def test_cell_rng_depends_only_on_seed_and_key():
-    a = cell_rng(0, '{"Q":1.0}').integers(0, 1000, 8)
-    assert np.array_equal(a, cell_rng(0, '{"Q":1.0}').integers(0, 1000, 8))
-    assert not np.array_equal(a, cell_rng(1, '{"Q":1.0}').integers(0, 1000, 8))
-    assert not np.array_equal(a, cell_rng(0, '{"Q":2.0}').integers(0, 1000, 8))
-
+# --------------------------------------------------------------------------- order
 
 def test_cells_do_not_depend_on_execution_order():
     tasks = cell_tasks(SCENE, PROTOCOL, parse_grid(TINY), SETTINGS)
@@ -326,125 +257,6 @@ def test_two_sweeps_on_one_file_give_one_table(tmp_path):
     with ResultStore(ref_path) as ref:
         run_sweep(ref, SCENE, PROTOCOL, parse_grid(TINY), SETTINGS)
         assert table(ref, key) == shared
-
-
-# --------------------------------------------------------------------------- executors
-
-def test_processes_and_dask_give_the_serial_table(tmp_path):
-    distributed = pytest.importorskip("distributed")
-    axes = parse_grid(TINY)
-    with ResultStore(tmp_path / "serial.sqlite") as store:
-        key = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS).run_key
-        serial = table(store, key)
-    with ResultStore(tmp_path / "pool.sqlite") as store:
-        summary = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS, workers=2)
-        assert summary.computed == 4
-        assert table(store, key) == serial
-        assert store.invocations(key)[0]["executor"] == "processes 2"
-    with distributed.LocalCluster(n_workers=1, processes=False, threads_per_worker=1,
-                                  dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
-        with ResultStore(tmp_path / "dask.sqlite") as store:
-            summary = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS, scheduler=client)
-            assert summary.computed == 4 and not summary.failed
-            assert table(store, key) == serial
-        with ResultStore(tmp_path / "dask-addr.sqlite") as store:
-            summary = run_sweep(store, SCENE, PROTOCOL, axes, SETTINGS,
-                                scheduler=cluster.scheduler_address)
-            assert table(store, key) == serial
-
-
-def test_unreachable_scheduler_is_an_input_error(tmp_path, monkeypatch):
-    pytest.importorskip("distributed")
-    monkeypatch.setattr(executors, "DASK_CONNECT_TIMEOUT", "1s")
-    with ResultStore(tmp_path / "x.sqlite") as store, pytest.raises(InputError,
-                                                                     match="scheduler"):
-        run_sweep(store, SCENE, PROTOCOL, parse_grid(["dtau=60"]), SETTINGS,
-                  scheduler="tcp://127.0.0.1:9")
-
-
-# --------------------------------------------------------------------------- CLI
-
-PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-
-
-def test_cli_sweep_export_report(tmp_path):
-    db = tmp_path / "cli.sqlite"
-    args = ["sweep", "--grid", "Q=0.01,40", "--grid", "dtau=60,120", "-n", "20",
-            "--batch", "10", "-j", "1", "--results", str(db)]
-    first = runner.invoke(app, args)
-    assert first.exit_code == 0, first.output
-    assert "4 cells computed, 0 skipped" in first.stdout
-    again = runner.invoke(app, args)
-    assert "0 cells computed, 4 skipped" in again.stdout
-
-    csv_out = tmp_path / "cells.csv"
-    exp = runner.invoke(app, ["export", str(db), "--csv", "-o", str(csv_out)])
-    assert exp.exit_code == 0, exp.output
-    lines = csv_out.read_text().splitlines()
-    assert lines[0].startswith("Q,dtau,run_key,cell_key,symbols,errors")
-    assert len(lines) == 5
-    js = runner.invoke(app, ["export", str(db), "--json", "--ci", "clopper-pearson"])
-    data = json.loads(js.stdout)
-    assert len(data["cells"]) == 4 and data["runs"][0]["scene"]["Q"] == 40.0
-    assert "\nQ = 40.0\n" in data["runs"][0]["scene_toml"]
-    for c in data["cells"]:
-        assert c["ci"] == "clopper-pearson" and c["ser_low"] <= c["ser"] <= c["ser_high"]
-
-    plots = tmp_path / "plots"
-    rep = runner.invoke(app, ["report", str(db), "--target-ser", "0.2", "--criterion",
-                              "point", "--t-react", "2", "--plot-dir", str(plots), "--json"])
-    assert rep.exit_code == 0, rep.output
-    report = json.loads(rep.stdout)
-    assert report["time_axis"] == "dtau" and len(report["rows"]) == 2
-    strong = [r for r in report["rows"] if r["group"]["Q"] == 40.0][0]
-    assert strong["dtau"] in (60.0, 120.0)
-    assert strong["bit_rate"] == pytest.approx(math.log2(3) / strong["slot"])
-    assert strong["bit_rate_per_s"] == pytest.approx(strong["bit_rate"] / 2)
-    assert 0 <= strong["mutual_information"] <= strong["capacity"] + 1e-9 <= math.log2(4)
-    # heatmap, SER vs dtau, rate vs Q; then an eye diagram and decision regions for each
-    # of the 4 cells from its stored sample (tests/analysis/sweep/test_tallies.py)
-    names = [Path(p).name for p in report["plots"]]
-    assert len([n for n in names if not n.startswith(("eye_", "decisions_"))]) == 3
-    assert sorted(n for n in names if n.startswith("eye_")) == sorted(
-        f"eye_Q{q}_dtau{d}.png" for q in ("0.01", "40") for d in (60, 120))
-    assert len([n for n in names if n.startswith("decisions_")]) == 4
-    for p in report["plots"]:
-        assert Path(p).read_bytes()[:8] == PNG_MAGIC
-    text = runner.invoke(app, ["report", str(db)])
-    assert text.exit_code == 0 and "shortest dtau" in text.stdout
-
-
-def test_cli_bad_grid_is_one_line(tmp_path):
-    result = runner.invoke(app, ["sweep", "--grid", "Q=logspace(1,2)", "--results",
-                                 str(tmp_path / "x.sqlite")])
-    assert result.exit_code == 2, result.output
-    lines = [line for line in result.stderr.splitlines() if line.strip()]
-    assert len(lines) == 1 and "grid" in lines[0] and "Q=logspace(1,2)" in lines[0]
-    missing = runner.invoke(app, ["report", str(tmp_path / "none.sqlite")])
-    assert missing.exit_code == 2 and "no such file" in missing.stderr
-    both = runner.invoke(app, ["export", str(tmp_path / "none.sqlite")])
-    assert both.exit_code == 2
-    bad_value = runner.invoke(app, ["sweep", "--grid", "dtau=10,-5", "--results",
-                                    str(tmp_path / "y.sqlite")])
-    assert bad_value.exit_code == 2 and "dtau=-5" in bad_value.stderr
-    assert not (tmp_path / "y.sqlite").exists()         # nothing created for bad input
-
-
-def test_cli_compare_protocols():
-    result = runner.invoke(app, ["compare-protocols", "paper-ternary", "repeat3-ternary",
-                                 "paper-ternary@calibrated", "-n", "27", "--json"])
-    assert result.exit_code == 0, result.output
-    rows = json.loads(result.stdout)["rows"]
-    assert [(r["protocol"], r["decoder"]) for r in rows] == [
-        ("paper-ternary", "formula"), ("repeat3-ternary", "formula"),
-        ("paper-ternary", "calibrated")]
-    paper, rep3, cal = rows
-    assert paper["symbols_per_char"] == 3 and rep3["symbols_per_char"] == 9
-    assert paper["tau_per_char"] == 750 and rep3["tau_per_char"] == 900
-    assert cal["tau_per_char"] > 750                         # the preamble costs time
-    assert paper["info_rate"] == pytest.approx(math.log2(27) / 750)
-    assert rep3["cer"] == 0
 
 
 # ------------------------------------------------------ flag counts and soft output per cell
