@@ -311,14 +311,24 @@ def branch_thresholds(system: ModelSystem, br: Branch, qs: Sequence[float],
 
 def merge_folds(thresholds: list[Threshold], q_tol: float) -> list[Threshold]:
     """One fold ends two branches, a fixed point crossing Y* ends one branch and starts
-    another in the next mode: report each once."""
+    another in the next mode: report each once. The two reports are merged with the
+    latest one of their kind, even when a threshold of another kind lies between them
+    (a Hopf point within the fold's tolerance).
+
+    >>> fold = lambda q, b: Threshold("fold", q, q - 0.01, q + 0.01, (b,), None)
+    >>> hopf = Threshold("hopf", 10.001, 10.0, 10.002, (3,), "below", 0.5)
+    >>> [t.kind for t in merge_folds([fold(10.0, 1), fold(10.002, 2), hopf], 1e-3)]
+    ['fold', 'hopf']
+    """
     out: list[Threshold] = []
     for t in sorted(thresholds, key=lambda t: t.Q):
-        prev = out[-1] if out else None
-        if (prev is not None and t.kind == prev.kind and t.kind in ("fold", "border")
+        same = [k for k, o in enumerate(out) if o.kind == t.kind]
+        prev = out[same[-1]] if same else None
+        if (prev is not None and t.kind in ("fold", "border")
                 and abs(t.Q - prev.Q) <= 4 * q_tol * max(t.Q, prev.Q)):
-            out[-1] = Threshold(t.kind, prev.Q, min(prev.Q_lo, t.Q_lo), max(prev.Q_hi, t.Q_hi),
-                                prev.branches + t.branches, prev.stable_side or t.stable_side)
+            out[same[-1]] = Threshold(t.kind, prev.Q, min(prev.Q_lo, t.Q_lo),
+                                      max(prev.Q_hi, t.Q_hi), prev.branches + t.branches,
+                                      prev.stable_side or t.stable_side)
         else:
             out.append(t)
     return out
