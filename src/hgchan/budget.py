@@ -324,8 +324,9 @@ def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
                   f"({duration:.4g} tau at rtol {rtol:g}"
                   + (f", {per_tau:.3g} rows per tau" if per_tau is not None else "")
                   + (f", a frame every {frame_interval:g} tau" if frame_interval > 0 else "")
-                  + f"); the limit is {human(limit)} (set HGCHAN_MEMORY_LIMIT to change "
-                  f"it); {hint}")
+                  + f"); the limit is {human(limit)} ({human(memory_limit())} less "
+                  f"{human(BASE_BYTES)} for the process itself; set HGCHAN_MEMORY_LIMIT to "
+                  f"change it); {hint}")
         raise InputError(field, value, detail)
     return need
 
