@@ -171,10 +171,11 @@ class Progress:
                 and self.done > item
 
 
-def await_helper(plan: list[tuple[Any, tuple]], progress: Progress) -> list[Any]:
+def await_helper(plan: list[tuple[Any, tuple]], progress: Progress,
+                 wait: float = WAIT_S) -> list[Any]:
     """Make each planned dispatcher's cache lookup of its planned signature wait for the
-    helper when the helper is compiling it right then (and look again), instead of
-    compiling it a second time here. Returns the caches to restore."""
+    helper (at most ``wait`` s) when the helper is compiling it right then (and look
+    again), instead of compiling it a second time here. Returns the caches to restore."""
     caches = []
     for item, (dispatcher, signature) in enumerate(plan):
         cache = getattr(dispatcher, "_cache", None)
@@ -185,7 +186,7 @@ def await_helper(plan: list[tuple[Any, tuple]], progress: Progress) -> list[Any]
         def load_overload(sig: Any, target_context: Any, _original: Any = original,
                           _item: int = item, _planned: tuple = signature) -> Any:
             found = _original(sig, target_context)
-            if found is None and tuple(sig) == _planned and progress.wait_for(_item):
+            if found is None and tuple(sig) == _planned and progress.wait_for(_item, wait):
                 found = _original(sig, target_context)
             return found
 
@@ -199,13 +200,15 @@ def compiling_ahead(module: Any, entry: Any) -> Iterator[subprocess.Popen | None
     """While active, a helper compiles ``module.ahead_plan()`` (``module``: the model's
     kernel module) if ``entry`` (the entry point this run calls) is not cached yet
     (:func:`wanted`), and this process waits for a planned function the helper is
-    compiling at that moment. Yields the helper process or None."""
+    compiling at that moment: at most ``module.AHEAD_WAIT_S`` s if the module sets it (a
+    plan of long items), else :data:`WAIT_S`. Yields the helper process or None."""
     proc = start(module.__name__) if wanted(module, entry) else None
     caches = []
     try:
         if proc is not None and proc.stdout is not None:
             try:
-                caches = await_helper(module.ahead_plan(), Progress(proc))
+                caches = await_helper(module.ahead_plan(), Progress(proc),
+                                      float(getattr(module, "AHEAD_WAIT_S", WAIT_S)))
             except Exception:  # no waiting then; the helper's cache entries still count
                 caches = []
         yield proc

@@ -57,19 +57,20 @@ blocks keep the near interface's half of it only (the step control sees the rest
 
 from __future__ import annotations
 
+import functools
 import sys
 from typing import Any
 
+import numba
 import numpy as np
-from numba import njit
 
+from hgchan.channel import _jit
 from hgchan.channel import _rodas as core
 from hgchan.channel._cache import stamp_cached
 from hgchan.channel._full_kernel import block_solve as _block_solve2
 from hgchan.channel._full_kernel import factor_cells
 from hgchan.channel._full_kernel import kick_cell as _kick_cell
 from hgchan.channel._full_kernel import block_lu_factor as _lu_factor
-from hgchan.channel._jit import internal
 from hgchan.channel._linalg import lu_solve
 from hgchan.physics import kinetics
 
@@ -91,8 +92,22 @@ W_MAX = 12  # most unknowns one interface velocity depends on (its sparse gradie
 #: the first compile, measured in December 2026)
 I0 = np.int64(0)
 
-_rates = njit(cache=True)(kinetics.brusselator_rates)  # shared with _full_kernel: see _jit
-_jac_entries = njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
+#: numpy's error model for every function compiled here: a float division by zero gives an
+#: inf or a nan (``check_state`` then stops the run with ``FAIL_NAN``) instead of raising.
+#: numba's default, Python's, tests the divisor of every division and gives each its own
+#: path that raises ``ZeroDivisionError``: this kernel divides by cell widths, resistances
+#: and polymer fractions in every loop, and those paths were about a quarter of LLVM's time
+#: in the first compile (one cold run each way, December 2026: 51 s against 72 s of
+#: LLVM's pass timings under load). A run that divides by no zero computes the same numbers
+#: to the bit either way (IEEE division; test_full_row's row of two against the two-gel
+#: kernel, which keeps Python's model). The two-gel kernel's helpers called here
+#: (``factor_cells`` ...) and the rate laws shared with it keep numba's default: one
+#: function, one way of compiling it (see _jit).
+njit = functools.partial(numba.njit, error_model="numpy")
+internal = functools.partial(_jit.internal, error_model="numpy")
+
+_rates = numba.njit(cache=True)(kinetics.brusselator_rates)  # shared with _full_kernel
+_jac_entries = numba.njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
 
 # summary row: t, then per gel (width, mean X, mean Y, mean Phi, switching Y, strain)
 R_WIDTH, R_X, R_Y, R_PHI, R_YSW, R_E = range(6)
@@ -743,8 +758,9 @@ def switch_modes(y, p, modes, gel, which, t, merge_tol, yp, v, merge, f, swt, sw
         if go >= 0.0:
             merge[u] = 1
             continue
-        if not have_rate:
-            rate(y, p, modes, v, f)
+        if not have_rate:  # rate's two calls (see rhs)
+            velocities(y, p, modes, v)
+            rhs_v(y, p, modes, v, f)
             for i in range(ntot):
                 yp[i] = y[i] + 1e-6 * f[i]
             have_rate = True
@@ -850,7 +866,12 @@ def _summary(t, y, p, modes, row):
 
 @njit(cache=True, inline="always")
 def rhs(y, p, modes, out, ws):
-    rate(y, p, modes, ws[19], out)
+    """:func:`rate`'s two calls, not a call of it: ``rate`` keeps its wrappers for Python
+    (:class:`~hgchan.channel._row_pde.RowPDE`), so a call from here compiled it, its
+    wrappers and one more module holding both callees (about 3 % of the first compile)."""
+    v = ws[19]
+    velocities(y, p, modes, v)
+    rhs_v(y, p, modes, v, out)
 
 
 @njit(cache=True, inline="always")
@@ -1000,28 +1021,44 @@ step, advance, advance_noisy = core.specialise(sys.modules[__name__])
 """The core (:mod:`hgchan.channel._rodas`) compiled with this model."""
 
 
+#: how long the main process waits for the helper to finish the plan item it is compiling
+#: when the main process needs it (:mod:`hgchan.channel._ahead`): the event location takes
+#: the helper 5-9 s of CPU (the step 6-8 s, with the right-hand side it shares with the
+#: Jacobian), where compiling it here would take as long again
+AHEAD_WAIT_S = 20.0
+
+
 def ahead_plan() -> list[tuple[Any, tuple]]:
     """What a helper process compiles while the first run compiles :func:`advance`
-    (:mod:`hgchan.channel._ahead`): ``(dispatcher, signature)`` of the Jacobian, the
-    factorisation, the solve and the switch, with the argument types of their calls in
-    :func:`jacobian`, :func:`factor`, :func:`solve` and :func:`switch` (the right-hand side
-    and the core itself stay with the main process, which reaches them first). test_ahead
-    checks these signatures against a run."""
+    (:mod:`hgchan.channel._ahead`): ``(dispatcher, signature)`` of the core's step, its
+    event location and the switch, with the argument types of their calls in
+    :func:`advance`. test_ahead checks these signatures against a run.
+
+    The main process compiles what ``advance`` reaches in this order (one cold run, numba's
+    compile events, December 2026): the strain step and the summary row, the Jacobian
+    (about 17 % of the compilation, reached at 10 %), the step (25 %, with the
+    factorisation, the solve and the right-hand side, reached at 28 %), the error norm,
+    the event location (18 %, at 56 %), the switch (7 %, at 73 %), the check, then
+    ``advance`` itself (22 %, at the end). The helper takes the step and the event location
+    (which calls the step), then the switch, while the main process compiles the strain
+    step, the summary and the Jacobian: those the main process reaches first stay with it.
+    Before, the plan was the Jacobian, the solve, the factorisation and the switch, and the
+    main process reached the Jacobian before the helper had compiled it."""
     from numba import typeof, types
 
     seg = np.zeros((1, 3))
-    ws = [typeof(a) for a in workspace(8, 3, (seg, seg, seg))]
+    ws = typeof(workspace(8, 3, (seg, seg, seg)))
     vec, ivec = typeof(np.zeros(4)), typeof(np.zeros(3, dtype=np.int64))
     mat, imat = typeof(np.zeros((2, 2))), typeof(np.zeros((2, 2), dtype=np.int64))
     f, i = types.float64, types.int64
+    wst = list(ws)
+    locate = advance.py_func.__globals__["model_locate"]  # the core's, bound to this model
     return [
-        (jacobian_blocks, (vec, vec, ivec, ws[0], ws[1], ws[2], ws[6], ws[7], ws[8], ws[9],
-                           ws[16], ws[17], ws[18], ws[19])),
-        (solve_blocks, (ws[3], ws[4], ws[2], ws[5], ws[10], ws[11], ws[12], ws[7], ws[8],
-                        ws[9], vec, f, ws[13], ws[15])),
-        (factor_blocks, (f, ws[0], ws[1], ws[2], ws[6], ws[7], ws[8], ws[9], ws[3], ws[4],
-                         ws[5], ws[10], ws[11], ws[12], ws[13], ws[14])),
-        (switch_modes, (vec, vec, ivec, i, i, f, f, ws[17], ws[19], ws[20], vec, mat, ivec,
+        (step, (vec, f, vec, ivec, ws, vec, vec, vec, vec)),
+        # ``fast`` is the constant False (this model has no fast path)
+        (locate, (vec, vec, f, i, i, types.literal(False), vec, ivec, ws, vec, vec, vec, vec,
+                  vec, vec)),
+        (switch_modes, (vec, vec, ivec, i, i, f, f, wst[17], wst[19], wst[20], vec, mat, ivec,
                         vec, imat, i)),
     ]
 
