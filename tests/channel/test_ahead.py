@@ -263,3 +263,24 @@ def test_a_plan_that_cannot_be_built_starts_no_helper(monkeypatch):
     assert not _ahead.wanted(Broken, fk.advance)
     with _ahead.compiling_ahead(Broken, fk.advance) as proc:  # and the run goes on
         assert proc is None
+
+
+def test_a_model_module_sets_how_long_to_wait_for_the_helper(monkeypatch):
+    # the row kernel's plan items take the helper seconds each: it waits longer than WAIT_S
+    from hgchan.channel import _full_row_kernel as rk
+
+    assert rk.AHEAD_WAIT_S > _ahead.WAIT_S
+    waits = {}
+
+    def record(plan, progress, wait=_ahead.WAIT_S):
+        waits[len(plan)] = wait
+        return []
+
+    monkeypatch.setattr(_ahead, "await_helper", record)
+    monkeypatch.setattr(_ahead, "wanted", lambda module, entry: True)
+    monkeypatch.setattr(_ahead, "start", lambda module: subprocess.Popen(
+        [sys.executable, "-c", "import time; time.sleep(60)"], stdout=subprocess.PIPE))
+    for module in (rk, fk):  # the two-gel kernel sets none: WAIT_S
+        with _ahead.compiling_ahead(module, module.advance):
+            pass
+    assert waits == {len(rk.ahead_plan()): rk.AHEAD_WAIT_S, len(fk.ahead_plan()): _ahead.WAIT_S}
