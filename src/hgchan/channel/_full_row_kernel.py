@@ -1022,9 +1022,9 @@ step, advance, advance_noisy = core.specialise(sys.modules[__name__])
 
 
 #: how long the main process waits for the helper to finish the plan item it is compiling
-#: when the main process needs it (:mod:`hgchan.channel._ahead`): the event location takes
-#: the helper 5-9 s of CPU (the step 6-8 s, with the right-hand side it shares with the
-#: Jacobian), where compiling it here would take as long again
+#: when the main process needs it (:mod:`hgchan.channel._ahead`): the step and the event
+#: location take the helper about 5-10 s of CPU each (the step with the right-hand side it
+#: shares with the Jacobian), where compiling one here would take as long again
 AHEAD_WAIT_S = 20.0
 
 
@@ -1036,7 +1036,7 @@ def ahead_plan() -> list[tuple[Any, tuple]]:
 
     The main process compiles what ``advance`` reaches in this order (one cold run, numba's
     compile events, December 2026): the strain step and the summary row, the Jacobian
-    (about 17 % of the compilation, reached at 10 %), the step (25 %, with the
+    (about 18 % of the compilation, reached at 11 %), the step (25 %, with the
     factorisation, the solve and the right-hand side, reached at 28 %), the error norm,
     the event location (18 %, at 56 %), the switch (7 %, at 73 %), the check, then
     ``advance`` itself (22 %, at the end). The helper takes the step and the event location
