@@ -93,7 +93,8 @@ W_MAX = 12  # most unknowns one interface velocity depends on (its sparse gradie
 I0 = np.int64(0)
 
 #: numpy's error model for every function compiled here: a float division by zero gives an
-#: inf or a nan (``check_state`` then stops the run with ``FAIL_NAN``) instead of raising.
+#: inf or a nan instead of raising, and the core's checks stop the run (``check_state``'s
+#: ``FAIL_NAN``, or a step rejected down to ``hmin``): a NumericalError either way.
 #: numba's default, Python's, tests the divisor of every division and gives each its own
 #: path that raises ``ZeroDivisionError``: this kernel divides by cell widths, resistances
 #: and polymer fractions in every loop, and those paths were about a quarter of LLVM's time
