@@ -7,7 +7,8 @@ Where each expected value comes from:
 - the single-oscillator period: one gel alone, from the two-gel kernel at Q = 0;
 - the strong-coupling limit: the volume-weighted formula (hgchan.network.formula), whose two-
   gel case is checked against the two-gel kernel in the same test (same margin);
-- the banded LU: numpy.linalg.solve (LAPACK) on the same matrices.
+- the banded LU and the chain's block Thomas solve: numpy.linalg.solve (LAPACK) on the same
+  matrices (for the latter, the kernel's own J on states of a run).
 """
 
 from __future__ import annotations
@@ -168,6 +169,54 @@ def test_banded_lu_solves_like_lapack():
         k.band_solve(F, piv, dinv, x, 1, n, kl)
         np.testing.assert_allclose(x[1:], np.linalg.solve(M, b), rtol=1e-9, atol=1e-12)
         assert np.any(piv != np.arange(n))
+
+
+def test_a_chains_stage_matrix_is_solved_by_block_thomas_like_lapack():
+    """The kernel's own J of a row of 8 (held sender, free gels in both modes) at states of
+    a run, factored for the step sizes of that run and beyond: the chain's factors are
+    the block Thomas ones, and the solve agrees with LAPACK on the dense fac I - J."""
+    from hgchan.channel import _network_kernel as k
+    from hgchan.channel._rodas4 import GAMMA
+
+    net = row(8)
+    ch = channel_for(net, rtol=1e-6, atol=1e-9)
+    tr = ch.transmit({0: SCHEDULE})
+    pos = ch.node_order()
+    eu, ev, eq = ch.edges(pos)
+    times, strain = ch.segments({0: SCHEDULE})
+    ws = k.workspace(net.n, ch.n_nodes, ch._kl(pos), (eu, ev, eq), ch.tables(strain, pos))
+    n = 2 * ch.n_nodes
+    p = np.array([1.0, 15.0, 5.0, 0.0])
+    rng = np.random.default_rng(2)
+    rows = rng.choice(tr.t.size, size=25, replace=False)
+    steps = np.diff(tr.t)
+    steps = steps[steps > 0]
+    for seg in (1, 2):
+        k.begin_segment(np.zeros(n), p, np.zeros(net.n, np.int64), float(seg), 0.0, 0.0,
+                        False, ws)
+        for r in rows:
+            y = np.empty(n)
+            y[0::2] = tr.X[r, np.argsort(pos)]
+            y[1::2] = tr.Y[r, np.argsort(pos)]
+            modes = rng.integers(0, 2, net.n).astype(np.int64)
+            k.jacobian(y, p, modes, ws)
+            J = ws[0].copy()
+            # the pattern block Thomas relies on: neighbours coupled by multiples of I
+            assert np.all(J[0::2, 0::2].diagonal(1) == J[1::2, 1::2].diagonal(1))
+            assert np.all(J[0::2, 1::2].diagonal(1) == 0.0)
+            assert np.all(np.triu(J, 4) == 0.0) and np.all(np.tril(J, -4) == 0.0)
+            for h in (steps.min(), np.median(steps), steps.max(), 10.0):
+                fac = 1.0 / (h * GAMMA)
+                k.factor(ws, fac)
+                assert ws[4][k.INT_LU] == k.LU_BLOCKTRI
+                b = rng.normal(size=n)
+                x = np.r_[0.0, b, 0.0]
+                k.solve(ws, x, 1, fac)
+                M = fac * np.eye(n) - J
+                ref = np.linalg.solve(M, b)
+                assert x[0] == 0.0 and x[-1] == 0.0
+                tol = 1e-14 * np.linalg.cond(M)
+                assert np.max(np.abs(x[1:-1] - ref)) <= tol * np.abs(ref).max()
 
 
 def test_chunking_does_not_change_a_network_run():

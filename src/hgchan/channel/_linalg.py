@@ -177,4 +177,93 @@ def matvec4(W, b, o):
     b[o + 3] = W[3, 0] * v0 + W[3, 1] * v1 + W[3, 2] * v2 + W[3, 3] * v3
 
 
+
+#: the largest multiplier :func:`blocktri_factor` accepts (``|l| max|S^-1|``, module
+#: docstring of that function): beyond it the elimination without interchanges could lose
+#: digits that a pivoted LU keeps, and the caller falls back to one
+BLOCKTRI_GROWTH = 1e3
+
+
+@njit(cache=True, inline="always")
+def blocktri_factor(J, fac, F, nb):
+    r"""Block LU (block Thomas) of :math:`M = \mathrm{fac}\,I - J` for a J that is block
+    tridiagonal in 2x2 blocks whose *off-diagonal blocks are multiples of the identity*
+    (a row of gels: each gel's own Jacobian on the diagonal, the exchange with a
+    neighbour acts on X and Y alike). Reads the diagonal blocks of J and its entries
+    :math:`l_{i+1} = J_{2i+2,\,2i}` and :math:`u_i = J_{2i,\,2i+2}`, so that
+    :math:`M_{i+1,i} = -l_{i+1} I` and :math:`M_{i,i+1} = -u_i I`; writes the factors to
+    the flat ``F`` (12 entries per block) for :func:`blocktri_solve`. ``nb`` blocks.
+
+    Elimination block by block, without interchanges:
+
+    .. math::
+
+        S_0 = D_0, \qquad S_{i+1} = D_{i+1} - l_{i+1} u_i\,S_i^{-1},
+
+    with :math:`D_i` the diagonal block of M. Block i keeps :math:`W_i = S_i^{-1}`,
+    :math:`G_i = l_{i+1} W_i` and :math:`H_i = u_i W_i` (the solve then needs no division
+    and its two dependent chains have two multiply-adds per block). False (F partly
+    written) where a pivot block is nearly singular (:math:`|\det S_i| \le 10^{-6}
+    \max|S_i|^2`, as :func:`block_inverse4`) or a multiplier block :math:`l_{i+1} W_i`
+    exceeds :data:`BLOCKTRI_GROWTH` in any entry: where the blocks are not dominant
+    enough to eliminate without pivoting, the caller uses a pivoted LU instead.
+    """
+    p00, p01, p10, p11 = 0.0, 0.0, 0.0, 0.0  # l_i u_{i-1} W_{i-1}
+    for i in range(nb):
+        r = 2 * i
+        ok, w00, w01, w10, w11 = _inverse2(fac - J[r, r] - p00, -J[r, r + 1] - p01,
+                                           -J[r + 1, r] - p10, fac - J[r + 1, r + 1] - p11)
+        if not ok:
+            return False
+        o = 12 * i
+        F[o], F[o + 1], F[o + 2], F[o + 3] = w00, w01, w10, w11
+        if i + 1 < nb:
+            lo = J[r + 2, r]
+            up = J[r, r + 2]
+            wmax = max(max(abs(w00), abs(w01)), max(abs(w10), abs(w11)))
+            if abs(lo) * wmax > BLOCKTRI_GROWTH:
+                return False
+            F[o + 4], F[o + 5], F[o + 6], F[o + 7] = lo * w00, lo * w01, lo * w10, lo * w11
+            F[o + 8], F[o + 9], F[o + 10], F[o + 11] = up * w00, up * w01, up * w10, up * w11
+            c = lo * up
+            p00, p01, p10, p11 = c * w00, c * w01, c * w10, c * w11
+    return True
+
+
+@njit(cache=True, inline="always")
+def blocktri_solve(F, b, o, nb):
+    r"""Solve with :func:`blocktri_factor`'s factors: ``b[o:o+2 nb]`` is overwritten.
+
+    Forward :math:`z_0 = b_0`, :math:`z_{i+1} = b_{i+1} + G_i z_i`, keeping
+    :math:`v_i = W_i z_i` in place of :math:`b_i`; back :math:`x_{nb-1} = v_{nb-1}`,
+    :math:`x_i = v_i + H_i x_{i+1}`.
+    """
+    z0 = b[o]
+    z1 = b[o + 1]
+    for i in range(nb - 1):
+        q = o + 2 * i
+        f = 12 * i
+        n0 = b[q + 2] + F[f + 4] * z0 + F[f + 5] * z1
+        n1 = b[q + 3] + F[f + 6] * z0 + F[f + 7] * z1
+        b[q] = F[f] * z0 + F[f + 1] * z1
+        b[q + 1] = F[f + 2] * z0 + F[f + 3] * z1
+        z0 = n0
+        z1 = n1
+    q = o + 2 * (nb - 1)
+    f = 12 * (nb - 1)
+    x0 = F[f] * z0 + F[f + 1] * z1
+    x1 = F[f + 2] * z0 + F[f + 3] * z1
+    b[q] = x0
+    b[q + 1] = x1
+    for i in range(nb - 2, -1, -1):
+        q = o + 2 * i
+        f = 12 * i
+        n0 = b[q] + F[f + 8] * x0 + F[f + 9] * x1
+        n1 = b[q + 1] + F[f + 10] * x0 + F[f + 11] * x1
+        b[q] = n0
+        b[q + 1] = n1
+        x0 = n0
+        x1 = n1
+
+
 stamp_cached(globals())  # recompiled when any kernel source changes (see _cache)

@@ -25,10 +25,12 @@ coefficients per segment and mode. The core's stage matrix :math:`M = \mathrm{fa
 factored by a banded LU with partial pivoting (:func:`band_factor`, LINPACK's ``gbfa``
 scheme: row interchanges within the band, upper fill to ``kl + ku``), so a step costs
 :math:`O(n\,k_l^2)`: linear in N for a row, dense only where the graph is (a star, a pool
-without storage is given as a complete graph).
+without storage is given as a complete graph). A chain (``kl = 2``) is factored by 2x2
+block Thomas elimination instead (:func:`factor`), with the banded LU as its fallback.
 
 Workspace ``ws`` (:func:`workspace`): ``(J, M, piv, dinv, ints, eu, ev, eq, cur_r, cur_w,
-seg_r, seg_w, seg_phi, seg_strain)``; ``ints = (N gels, nodes, kl, segment)``.
+seg_r, seg_w, seg_phi, seg_strain, bt)``; ``ints = (N gels, nodes, kl, segment, factors)``;
+``bt`` the block Thomas factors of a chain (:func:`factor`).
 """
 
 from __future__ import annotations
@@ -42,11 +44,13 @@ from numba import njit
 from hgchan.channel import _rodas as core
 from hgchan.channel._cache import stamp_cached
 from hgchan.channel._jit import internal
+from hgchan.channel._linalg import blocktri_factor, blocktri_solve
 from hgchan.physics import kinetics
 
 P_A, P_B, P_YS, P_NOISE = range(4)
 N_PARAMS = 4
-INT_GELS, INT_NODES, INT_KL, INT_SEG = range(4)
+INT_GELS, INT_NODES, INT_KL, INT_SEG, INT_LU = range(5)
+LU_SINGULAR, LU_BAND, LU_BLOCKTRI = -1, 0, 1  # ints[INT_LU]: the factors in the workspace
 
 OK, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER = (core.OK, core.FAIL_NAN, core.FAIL_NEGATIVE,
                                              core.FAIL_CHATTER)
@@ -186,28 +190,42 @@ def band_solve(M, piv, dinv, b, o, n, kl):
 
 @internal
 def factor(ws, fac):
-    """Build :math:`\\mathrm{fac}\\,I - J` in the band of ``M`` (and zero its fill region),
-    then factor it."""
-    J, M, piv, dinv, ints = ws[0], ws[1], ws[2], ws[3], ws[4]
+    """Factor :math:`M = \\mathrm{fac}\\,I - J`. A chain (``kl <= 2``: every edge joins
+    neighbours in node order, so J is block tridiagonal in 2x2 blocks, its off-diagonal
+    blocks multiples of the identity) by the block Thomas elimination
+    (:func:`hgchan.channel._linalg.blocktri_factor`, read from J itself: about a third of
+    the band LU's time, and its solve a quarter); any other graph, or a chain whose blocks
+    are not dominant enough to eliminate without interchanges, by the banded LU: M built
+    in the band of ``M`` (its fill region zeroed), then :func:`band_factor`.
+    ``ints[INT_LU]`` says which factors the workspace holds."""
+    J, M, piv, dinv, ints, bt = ws[0], ws[1], ws[2], ws[3], ws[4], ws[14]
     n = 2 * ints[INT_NODES]
     kl = ints[INT_KL]
+    if kl <= 2 and blocktri_factor(J, fac, bt, ints[INT_NODES]):
+        ints[INT_LU] = LU_BLOCKTRI
+        return
     for i in range(n):
         for j in range(max(0, i - kl), min(n, i + 2 * kl + 1)):
             M[i, j] = -J[i, j] if j <= i + kl else 0.0
         M[i, i] += fac
-    if not band_factor(M, piv, dinv, n, kl):
-        piv[0] = -1  # singular: the solve returns nan, the step is rejected
+    if band_factor(M, piv, dinv, n, kl):
+        ints[INT_LU] = LU_BAND
+    else:
+        ints[INT_LU] = LU_SINGULAR  # the solve returns nan, the step is rejected
 
 
 @internal
 def solve(ws, b, o, fac):
-    M, piv, dinv, ints = ws[1], ws[2], ws[3], ws[4]
+    M, piv, dinv, ints, bt = ws[1], ws[2], ws[3], ws[4], ws[14]
     n = 2 * ints[INT_NODES]
-    if piv[0] < 0:
+    lu = ints[INT_LU]
+    if lu == LU_BLOCKTRI:
+        blocktri_solve(bt, b, o, ints[INT_NODES])
+    elif lu == LU_BAND:
+        band_solve(M, piv, dinv, b, o, n, ints[INT_KL])
+    else:
         for i in range(n):
             b[o + i] = np.nan
-        return
-    band_solve(M, piv, dinv, b, o, n, ints[INT_KL])
 
 
 error_norm = core.rms_error_norm
@@ -310,10 +328,10 @@ def workspace(n_gels: int, n_nodes: int, kl: int, edges: tuple, tables: tuple) -
                   np.ascontiguousarray(edges[1], dtype=np.int64),
                   np.ascontiguousarray(edges[2], dtype=float))
     seg_r, seg_w, seg_phi, seg_strain = (np.ascontiguousarray(a, dtype=float) for a in tables)
-    ints = np.array([n_gels, n_nodes, kl, 0], dtype=np.int64)
+    ints = np.array([n_gels, n_nodes, kl, 0, LU_SINGULAR], dtype=np.int64)
     return (np.zeros((n, n)), np.zeros((n, n)), np.zeros(n, dtype=np.int64), np.zeros(n),
             ints, eu, ev, eq, seg_r[0].copy(), seg_w[0].copy(), seg_r, seg_w, seg_phi,
-            seg_strain)
+            seg_strain, np.zeros(12 * n_nodes))
 
 
 step, advance, advance_noisy = core.specialise(sys.modules[__name__])
