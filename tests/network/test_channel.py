@@ -15,7 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from numba import njit
 
+from hgchan.channel import _network_kernel as nk
 from hgchan.channel import channel_for
 from hgchan.network import network_from_dict
 from hgchan.transmitter import StrainSchedule, transmit
@@ -171,6 +173,17 @@ def test_banded_lu_solves_like_lapack():
         assert np.any(piv != np.arange(n))
 
 
+@njit(cache=True)
+def _kernel_solve(y, p, modes, ws, seg, fac, x):
+    """The network kernel's own segment, Jacobian, factors and solve of ``x[1:-1]``, from
+    compiled code (as the core calls them); returns which factors it used."""
+    nk.begin_segment(y, p, modes, seg, 0.0, 0.0, False, ws)
+    nk.jacobian(y, p, modes, ws)
+    nk.factor(ws, fac)
+    nk.solve(ws, x, 1, fac)
+    return ws[4][nk.INT_LU]
+
+
 def test_a_chains_stage_matrix_is_solved_by_block_thomas_like_lapack():
     """The kernel's own J of a row of 8 (held sender, free gels in both modes) at states of
     a run, factored for the step sizes of that run and beyond: the chain's factors are
@@ -192,14 +205,13 @@ def test_a_chains_stage_matrix_is_solved_by_block_thomas_like_lapack():
     steps = np.diff(tr.t)
     steps = steps[steps > 0]
     for seg in (1, 2):
-        k.begin_segment(np.zeros(n), p, np.zeros(net.n, np.int64), float(seg), 0.0, 0.0,
-                        False, ws)
         for r in rows:
             y = np.empty(n)
             y[0::2] = tr.X[r, np.argsort(pos)]
             y[1::2] = tr.Y[r, np.argsort(pos)]
             modes = rng.integers(0, 2, net.n).astype(np.int64)
-            k.jacobian(y, p, modes, ws)
+            x = np.zeros(n + 2)
+            _kernel_solve(y, p, modes, ws, float(seg), 1.0, x)  # the Jacobian into ws[0]
             J = ws[0].copy()
             # the pattern block Thomas relies on: neighbours coupled by multiples of I
             assert np.all(J[0::2, 0::2].diagonal(1) == J[1::2, 1::2].diagonal(1))
@@ -207,11 +219,9 @@ def test_a_chains_stage_matrix_is_solved_by_block_thomas_like_lapack():
             assert np.all(np.triu(J, 4) == 0.0) and np.all(np.tril(J, -4) == 0.0)
             for h in (steps.min(), np.median(steps), steps.max(), 10.0):
                 fac = 1.0 / (h * GAMMA)
-                k.factor(ws, fac)
-                assert ws[4][k.INT_LU] == k.LU_BLOCKTRI
                 b = rng.normal(size=n)
                 x = np.r_[0.0, b, 0.0]
-                k.solve(ws, x, 1, fac)
+                assert _kernel_solve(y, p, modes, ws, float(seg), fac, x) == k.LU_BLOCKTRI
                 M = fac * np.eye(n) - J
                 ref = np.linalg.solve(M, b)
                 assert x[0] == 0.0 and x[-1] == 0.0

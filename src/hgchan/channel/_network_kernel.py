@@ -94,14 +94,11 @@ def rhs(y, p, modes, out, ws):
 
 @internal
 def jacobian(y, p, modes, ws):
-    """The analytic Jacobian, written into the band of ``J`` only."""
+    """The analytic Jacobian. Only the entries of the diagonal blocks and of the edges are
+    written (each assigned before it is summed into): the rest of ``J`` keeps the zeros of
+    :func:`workspace` (the pattern is the graph's, fixed), without a pass over the band."""
     J, ints, eu, ev, eq, cur_r, cur_w = ws[0], ws[4], ws[5], ws[6], ws[7], ws[8], ws[9]
     n_gels = ints[INT_GELS]
-    n = 2 * ints[INT_NODES]
-    kl = ints[INT_KL]
-    for i in range(n):
-        for j in range(max(0, i - kl), min(n, i + kl + 1)):
-            J[i, j] = 0.0
     A = p[P_A]
     B = p[P_B]
     for u in range(n_gels):
@@ -111,6 +108,13 @@ def jacobian(y, p, modes, ws):
         J[2 * u, 2 * u + 1] = r * b
         J[2 * u + 1, 2 * u] = r * c
         J[2 * u + 1, 2 * u + 1] = r * d
+    for u in range(n_gels, ints[INT_NODES]):  # a pool: exchange only
+        J[2 * u, 2 * u] = 0.0
+        J[2 * u + 1, 2 * u + 1] = 0.0
+    for e in range(eu.shape[0]):
+        for s in range(2):
+            J[2 * eu[e] + s, 2 * ev[e] + s] = 0.0
+            J[2 * ev[e] + s, 2 * eu[e] + s] = 0.0
     for e in range(eu.shape[0]):
         u = eu[e]
         v = ev[e]
