@@ -197,8 +197,9 @@ def factor(ws, fac):
     """Factor :math:`M = \\mathrm{fac}\\,I - J`. A chain (``kl <= 2``: every edge joins
     neighbours in node order, so J is block tridiagonal in 2x2 blocks, its off-diagonal
     blocks multiples of the identity) by the block Thomas elimination
-    (:func:`hgchan.channel._linalg.blocktri_factor`, read from J itself: about a third of
-    the band LU's time, and its solve a quarter); any other graph, or a chain whose blocks
+    (:func:`hgchan.channel._linalg.blocktri_factor`, read from J itself: at N = 32 the
+    factors take 0.44 us instead of the band LU's 1.7 and a solve 0.24 instead of 0.90,
+    measured in a loop); any other graph, or a chain whose blocks
     are not dominant enough to eliminate without interchanges, by the banded LU: M built
     in the band of ``M`` (its fill region zeroed), then :func:`band_factor`.
     ``ints[INT_LU]`` says which factors the workspace holds."""
