@@ -135,7 +135,7 @@ def _chain_jacobian(rng, nb, scale=50.0):
 @njit(cache=True)
 def _blocktri(J, fac, b, o):
     nb = J.shape[0] // 2
-    F = np.full(12 * nb, np.nan)
+    F = np.full((nb, 12), np.nan)
     x = b.copy()
     ok = blocktri_factor(J, fac, F, nb)
     if ok:

@@ -7,6 +7,10 @@ The factors keep the *reciprocals* of the pivots on the diagonal, so a solve mul
 where it would divide: the substitutions are one dependent chain, and a division's latency
 is about three times a multiplication's (for the 4x4 system of the reduced model this was
 about a third of a solve).
+
+:func:`blocktri_factor` and :func:`blocktri_solve` are the block Thomas elimination of a
+chain of 2x2 blocks coupled by multiples of the identity (the network kernel's rows of
+gels), without interchanges; they refuse what would need them.
 """
 
 from __future__ import annotations
@@ -192,7 +196,8 @@ def blocktri_factor(J, fac, F, nb):
     neighbour acts on X and Y alike). Reads the diagonal blocks of J and its entries
     :math:`l_{i+1} = J_{2i+2,\,2i}` and :math:`u_i = J_{2i,\,2i+2}`, so that
     :math:`M_{i+1,i} = -l_{i+1} I` and :math:`M_{i,i+1} = -u_i I`; writes the factors to
-    the flat ``F`` (12 entries per block) for :func:`blocktri_solve`. ``nb`` blocks.
+    row i of ``F`` (12 entries for block i; F has at least ``nb`` rows and 12 columns) for
+    :func:`blocktri_solve`. ``nb`` blocks.
 
     Elimination block by block, without interchanges:
 
@@ -215,16 +220,15 @@ def blocktri_factor(J, fac, F, nb):
                                            -J[r + 1, r] - p10, fac - J[r + 1, r + 1] - p11)
         if not ok:
             return False
-        o = 12 * i
-        F[o], F[o + 1], F[o + 2], F[o + 3] = w00, w01, w10, w11
+        F[i, 0], F[i, 1], F[i, 2], F[i, 3] = w00, w01, w10, w11
         if i + 1 < nb:
             lo = J[r + 2, r]
             up = J[r, r + 2]
             wmax = max(max(abs(w00), abs(w01)), max(abs(w10), abs(w11)))
             if abs(lo) * wmax > BLOCKTRI_GROWTH:
                 return False
-            F[o + 4], F[o + 5], F[o + 6], F[o + 7] = lo * w00, lo * w01, lo * w10, lo * w11
-            F[o + 8], F[o + 9], F[o + 10], F[o + 11] = up * w00, up * w01, up * w10, up * w11
+            F[i, 4], F[i, 5], F[i, 6], F[i, 7] = lo * w00, lo * w01, lo * w10, lo * w11
+            F[i, 8], F[i, 9], F[i, 10], F[i, 11] = up * w00, up * w01, up * w10, up * w11
             c = lo * up
             p00, p01, p10, p11 = c * w00, c * w01, c * w10, c * w11
     return True
@@ -242,24 +246,22 @@ def blocktri_solve(F, b, o, nb):
     z1 = b[o + 1]
     for i in range(nb - 1):
         q = o + 2 * i
-        f = 12 * i
-        n0 = b[q + 2] + F[f + 4] * z0 + F[f + 5] * z1
-        n1 = b[q + 3] + F[f + 6] * z0 + F[f + 7] * z1
-        b[q] = F[f] * z0 + F[f + 1] * z1
-        b[q + 1] = F[f + 2] * z0 + F[f + 3] * z1
+        n0 = b[q + 2] + F[i, 4] * z0 + F[i, 5] * z1
+        n1 = b[q + 3] + F[i, 6] * z0 + F[i, 7] * z1
+        b[q] = F[i, 0] * z0 + F[i, 1] * z1
+        b[q + 1] = F[i, 2] * z0 + F[i, 3] * z1
         z0 = n0
         z1 = n1
-    q = o + 2 * (nb - 1)
-    f = 12 * (nb - 1)
-    x0 = F[f] * z0 + F[f + 1] * z1
-    x1 = F[f + 2] * z0 + F[f + 3] * z1
+    last = nb - 1
+    q = o + 2 * last
+    x0 = F[last, 0] * z0 + F[last, 1] * z1
+    x1 = F[last, 2] * z0 + F[last, 3] * z1
     b[q] = x0
     b[q + 1] = x1
     for i in range(nb - 2, -1, -1):
         q = o + 2 * i
-        f = 12 * i
-        n0 = b[q] + F[f + 8] * x0 + F[f + 9] * x1
-        n1 = b[q + 1] + F[f + 10] * x0 + F[f + 11] * x1
+        n0 = b[q] + F[i, 8] * x0 + F[i, 9] * x1
+        n1 = b[q + 1] + F[i, 10] * x0 + F[i, 11] * x1
         b[q] = n0
         b[q + 1] = n1
         x0 = n0

@@ -29,8 +29,8 @@ without storage is given as a complete graph). A chain (``kl = 2``) is factored 
 block Thomas elimination instead (:func:`factor`), with the banded LU as its fallback.
 
 Workspace ``ws`` (:func:`workspace`): ``(J, M, piv, dinv, ints, eu, ev, eq, cur_r, cur_w,
-seg_r, seg_w, seg_phi, seg_strain, bt)``; ``ints = (N gels, nodes, kl, segment, factors)``;
-``bt`` the block Thomas factors of a chain (:func:`factor`).
+seg_r, seg_w, seg_phi, seg_strain)``; ``ints = (N gels, nodes, kl, segment, factors)``;
+``M`` holds the banded LU's factors or a chain's block Thomas ones (:func:`factor`).
 """
 
 from __future__ import annotations
@@ -203,10 +203,10 @@ def factor(ws, fac):
     are not dominant enough to eliminate without interchanges, by the banded LU: M built
     in the band of ``M`` (its fill region zeroed), then :func:`band_factor`.
     ``ints[INT_LU]`` says which factors the workspace holds."""
-    J, M, piv, dinv, ints, bt = ws[0], ws[1], ws[2], ws[3], ws[4], ws[14]
+    J, M, piv, dinv, ints = ws[0], ws[1], ws[2], ws[3], ws[4]
     n = 2 * ints[INT_NODES]
     kl = ints[INT_KL]
-    if kl <= 2 and blocktri_factor(J, fac, bt, ints[INT_NODES]):
+    if kl <= 2 and blocktri_factor(J, fac, M, ints[INT_NODES]):
         ints[INT_LU] = LU_BLOCKTRI
         return
     for i in range(n):
@@ -221,11 +221,11 @@ def factor(ws, fac):
 
 @internal
 def solve(ws, b, o, fac):
-    M, piv, dinv, ints, bt = ws[1], ws[2], ws[3], ws[4], ws[14]
+    M, piv, dinv, ints = ws[1], ws[2], ws[3], ws[4]
     n = 2 * ints[INT_NODES]
     lu = ints[INT_LU]
     if lu == LU_BLOCKTRI:
-        blocktri_solve(bt, b, o, ints[INT_NODES])
+        blocktri_solve(M, b, o, ints[INT_NODES])
     elif lu == LU_BAND:
         band_solve(M, piv, dinv, b, o, n, ints[INT_KL])
     else:
@@ -334,9 +334,10 @@ def workspace(n_gels: int, n_nodes: int, kl: int, edges: tuple, tables: tuple) -
                   np.ascontiguousarray(edges[2], dtype=float))
     seg_r, seg_w, seg_phi, seg_strain = (np.ascontiguousarray(a, dtype=float) for a in tables)
     ints = np.array([n_gels, n_nodes, kl, 0, LU_SINGULAR], dtype=np.int64)
-    return (np.zeros((n, n)), np.zeros((n, n)), np.zeros(n, dtype=np.int64), np.zeros(n),
-            ints, eu, ev, eq, seg_r[0].copy(), seg_w[0].copy(), seg_r, seg_w, seg_phi,
-            seg_strain, np.zeros(12 * n_nodes))
+    # M: the band LU's n x n, or a chain's block Thomas factors in its first rows (12 each)
+    return (np.zeros((n, n)), np.zeros((n, max(n, 12))), np.zeros(n, dtype=np.int64),
+            np.zeros(n), ints, eu, ev, eq, seg_r[0].copy(), seg_w[0].copy(), seg_r, seg_w,
+            seg_phi, seg_strain)
 
 
 step, advance, advance_noisy = core.specialise(sys.modules[__name__])
