@@ -2,6 +2,42 @@ import numpy as np
 import pytest
 
 
+@pytest.hookimpl(tryfirst=True)
+def pytest_cmdline_main(config):
+    """The default run on every usable core: ``-n auto --dist loadgroup`` (pytest-xdist)
+    unless the command line chose otherwise (docs/testing.md, "Both cores").
+
+    Not in ``addopts``, because ``-p no:xdist`` would then refuse the ``-n`` there. Left
+    alone: pytest-xdist absent or disabled (``-p no:xdist``), ``-n``/``--dist``/``--tx``
+    given, ``--pdb``, ``--collect-only``, and an xdist worker's own start (which calls this
+    hook too). ``auto`` is :func:`pytest_xdist_auto_num_workers`: on one core, no worker
+    at all (the tests run in this process, as before). ``loadgroup`` hands out single
+    tests, except that tests marked ``xdist_group(name)`` go to one worker together."""
+    option = config.option
+    if (not config.pluginmanager.hasplugin("xdist") or hasattr(config, "workerinput")
+            or option.numprocesses is not None or option.dist != "no" or option.tx
+            or option.usepdb or option.collectonly):
+        return
+    option.numprocesses = "auto"
+    option.dist = "loadgroup"
+
+
+@pytest.hookimpl(optionalhook=True)  # pytest-xdist's hook: unknown without it
+def pytest_xdist_auto_num_workers(config):
+    """``-n auto``: the cores this process may use (affinity and cgroup quota,
+    :func:`hgchan.processes.usable_cores`; xdist's own count sees neither a quota nor,
+    without psutil, physical cores), and 0 (no workers, the run in this process) on one.
+    ``PYTEST_XDIST_AUTO_NUM_WORKERS`` still overrides it."""
+    import os
+
+    from hgchan.processes import usable_cores
+
+    if os.environ.get("PYTEST_XDIST_AUTO_NUM_WORKERS"):
+        return None  # xdist's own provider reads it
+    cores = usable_cores()
+    return cores if cores > 1 else 0
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(0)
