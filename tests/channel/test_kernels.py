@@ -11,7 +11,9 @@ from pathlib import Path
 from hgchan.channel import kernels
 
 SRC = Path(__file__).resolve().parents[2] / "src"
-CHANNEL = SRC / "hgchan" / "channel"
+#: the channel package that is imported (site-packages under a plain install, as in CI):
+#: KERNEL_SOURCES names its files
+CHANNEL = Path(kernels.__file__).resolve().parent
 
 
 def test_it_exports_the_core_the_reduced_kernel_and_the_stamp():
@@ -48,7 +50,7 @@ def test_the_stamp_covers_what_cached_kernels_call_into():
     for path in cached:
         callees = {c for c in imported_kernels(path) if "njit" in c.read_text()}
         assert callees <= sources, (path.name, sorted(c.name for c in callees - sources))
-    assert (SRC / "hgchan" / "physics" / "kinetics.py").resolve() in sources
+    assert (CHANNEL.parent / "physics" / "kinetics.py").resolve() in sources
 
 
 def test_importing_it_compiles_nothing():
