@@ -126,3 +126,26 @@ def test_margin_tolerance_gives_the_tight_tolerance_ser_over_a_grid():
                                                                       settings)])
     assert tables[0] == tables[1]
     assert sum(np.trace(np.array(c)[:, :3]) < 40 for c in tables[1]) >= 1  # some errors
+
+
+def test_partial_adds_to_a_tally_as_the_per_message_windows_do():
+    # the reference tally is built by SymbolTally.add from the per-message path's decisions
+    # and periods (send_symbols); the batch path's partial must give the same counts
+    from hgchan.analysis.statistics import SymbolTally
+
+    rng = np.random.default_rng(3)
+    messages = [rng.integers(0, 3, n) for n in (9, 6)]
+    protocol = TERNARY.model_copy(update={"dtau": 75.0})    # erasures and wrong symbols
+    res, decided, periods = _both(SCENE, protocol, messages, 1e-4)
+    assert set(SymbolTally.SUMS) <= set(res.partial())
+    batch, reference = SymbolTally(3), SymbolTally(3)
+    batch.add_partial(res.partial())
+    bounds = np.cumsum([0] + [len(m) for m in messages])
+    for k, m in enumerate(messages):
+        a, b = bounds[k], bounds[k + 1]
+        reference.add(m, decided[a:b], periods=periods[a:b])
+    assert np.array_equal(batch.confusion, reference.confusion)
+    assert reference.errors > 0
+    for name in ("bit_errors", "period_n", "messages"):
+        assert getattr(batch, name) == getattr(reference, name), name
+    assert batch.period_sum == pytest.approx(reference.period_sum, rel=1e-12)

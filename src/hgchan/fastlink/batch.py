@@ -42,7 +42,14 @@ STRAIN_TABLE_POINTS = 4001
 
 @dataclass
 class BatchResult:
-    """Counts of the messages one :func:`send_batch` call tallied (module docstring)."""
+    """Counts of the messages one :func:`send_batch` call tallied (module docstring).
+
+    The counts are those of :class:`hgchan.analysis.statistics.SymbolTally`, which the
+    compiled path fills in arrays (``_batch.K_*``, ``_batch.S_*``) instead of calling its
+    :meth:`~hgchan.analysis.statistics.SymbolTally.add`; :meth:`partial` hands them over in
+    that class's format, so a tally takes them with ``add_partial`` (this module stays below
+    ``analysis`` and does not import it).
+    """
 
     confusion: np.ndarray
     messages: int = 0
@@ -60,6 +67,20 @@ class BatchResult:
     fallback: bool = False
     decided: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.int64))
     periods: np.ndarray = field(default_factory=lambda: np.empty(0))
+
+    def partial(self) -> dict[str, Any]:
+        """The counts as :meth:`SymbolTally.partial
+        <hgchan.analysis.statistics.SymbolTally.partial>` gives them (its ``SUMS`` and the
+        confusion matrix), for :meth:`~hgchan.analysis.statistics.SymbolTally.add_partial`.
+
+        >>> r = BatchResult(np.zeros((2, 3), dtype=np.int64), messages=1, bit_errors=2)
+        >>> sorted(r.partial())[:3], r.partial()["bit_errors"]
+        (['bit_errors', 'confusion', 'messages'], 2)
+        """
+        return {"confusion": self.confusion, "bit_errors": self.bit_errors,
+                "strain_n": self.strain_n, "strain_sum": self.strain_sum,
+                "strain_sumsq": self.strain_sumsq, "period_n": self.period_n,
+                "period_sum": self.period_sum, "messages": self.messages}
 
 
 @dataclass

@@ -28,7 +28,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from hgchan.analysis.statistics import SymbolTally
 from hgchan.analysis.sweep.seeding import cell_rng, chunk_rng
 from hgchan.analysis.sweep.tallies import CellSample, cell_tally
 from hgchan.errors import InputError
@@ -233,8 +232,7 @@ def _merge(tally: Any, res: Any, messages: Sequence[np.ndarray] = ()) -> None:
     """Add a :class:`~hgchan.fastlink.batch.BatchResult` (the same sums) to a tally, and
     the window periods it kept of the tallied ``messages`` to its soft histogram (no
     flags: the batch path keeps no window status)."""
-    tally.add_partial({"confusion": res.confusion,
-                       **{k: getattr(res, k) for k in SymbolTally.SUMS}})
+    tally.add_partial(res.partial())
     if getattr(tally, "soft", None) is not None and len(messages):
         sent = np.concatenate([np.asarray(m, dtype=int) for m in messages])
         tally.soft.add(sent, np.asarray(res.periods, dtype=float)[:sent.size])
