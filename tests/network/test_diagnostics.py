@@ -22,12 +22,13 @@ from hgchan.network.scene import network_from_dict
 T_END = 1000.0
 
 
-def trace(*clocks):
+def trace(*clocks, stops=None):
     """A trace whose gel i deswells at offset_i + k period_i (``clocks`` = (offset,
-    period) pairs), with a reswell event between each that must be ignored."""
+    period) pairs), with a reswell event between each that must be ignored; gel i's
+    last deswell is before ``stops[i]`` (default: the end of the run)."""
     t, gel, kind = [], [], []
     for i, (offset, period) in enumerate(clocks):
-        d = np.arange(offset, T_END, period)
+        d = np.arange(offset, T_END if stops is None else stops[i], period)
         t += list(d) + list(d + 0.3 * period)
         gel += [i] * (2 * d.size)
         kind += ["deswell"] * d.size + ["reswell"] * d.size
@@ -56,6 +57,9 @@ def test_event_phase_by_hand():
     tr = trace((10.0, 50.0))
     got = event_phase(tr, 0, np.array([5.0, 35.0, 135.0]))
     assert np.isnan(got[0]) and got[1:] == pytest.approx([np.pi, 5 * np.pi])
+    # at the k-th event itself the phase is 2 pi k, the first event (k = 0) included
+    assert event_phase(tr, 0, np.array([10.0, 60.0, 160.0])) == pytest.approx(
+        [0.0, 2 * np.pi, 6 * np.pi])
 
 
 def test_window_is_the_last_fraction_of_the_run():
@@ -76,6 +80,17 @@ def test_locking_table_by_hand():
     assert rows[2]["phase_lag"] is None and rows[2]["phase_drift"] > np.pi
     assert [r["cluster"] for r in rows] == [0, 1, -1]
     assert [r["gel"] for r in rows] == ["g0", "g1", "g2"]
+
+
+def test_a_gel_that_stops_oscillating_in_the_window_is_not_locked():
+    """Gel 1 keeps the sender's clock (every 50 from 0) until it stops at 600: in the
+    window [500, 1000] it deswells at 500, 550 and 600 (3 cycles against the sender's 10,
+    500 to 950), with the sender's period and no phase drift where both have a phase. Its
+    oscillation died (the supplement's oscillator death), so it is not locked."""
+    rows = locking_table(net(2), trace((0.0, 50.0), (0.0, 50.0), stops=[T_END, 601.0]))
+    assert (rows[0]["cycles"], rows[1]["cycles"]) == (10, 3)
+    assert rows[1]["ratio"] == pytest.approx(1.0) and rows[1]["phase_drift"] < 1e-9
+    assert rows[1]["locked"] is False and rows[1]["phase_lag"] is None
 
 
 def test_clusters_wrap_around_pi():
