@@ -109,3 +109,76 @@ def test_a_gel_that_keeps_its_own_period_is_not_called_locked():
         assert not rows[gel]["locked"] and rows[gel]["phase_drift"] > 3.14, rows[gel]
     chain = send_network("PRR", "chain-3").to_dict()["locking"]
     assert all(r["locked"] and r["phase_drift"] < 0.5 for r in chain)
+
+
+def _flags_every_error(link):
+    """Every window decoded wrong has a status other than "ok" (the truth: link.sent)."""
+    wrong = np.flatnonzero(link.decoded != link.sent)
+    return all(link.statuses[k] != "ok" for k in wrong)
+
+
+def test_a_gel_the_message_does_not_reach_flags_every_window():
+    """passive-row: rx keeps its own period (about 45.8 tau) whatever the sender plays, so
+    the preamble teaches it three levels within 0.1 % of each other in period (the
+    receiver's jitter at this coupling is below 1e-3 of log T). It decodes 5 of 9 symbols
+    wrong; none of them may be called "ok", and the run says why."""
+    tx = send_network("PRR", load_network("passive-row"), TERNARY)
+    rx = tx.links[-1]
+    assert rx.symbol_errors > 0 and _flags_every_error(rx)
+    assert set(rx.statuses) == {"uncertain"} and np.all(rx.confidence == 0)
+    assert any("rx: two levels' periods" in w and "cannot tell them apart" in w
+               for w in tx.warnings), tx.warnings
+    # where the message arrives, the decisions keep their confidence
+    relayed = send_network("PRR", load_network("relay-row"), TERNARY)
+    assert relayed.links[-1].statuses.count("ok") == 9 and not relayed.warnings
+
+
+@pytest.mark.parametrize("access", ["joint", "tdma"])
+def test_several_senders_give_a_status_and_confidence_per_window(access):
+    binary = load_protocol("binary")
+    tx = send_network(["PR", "HI"], load_network("two-senders"), binary, access=access)
+    for link in tx.links:
+        assert len(link.statuses) == link.sent.size == len(link.confidence)
+        assert link.ok and link.statuses.count("ok") == link.sent.size
+        assert np.all((link.confidence > 0.5) & (link.confidence <= 1))
+
+
+def test_relays_with_several_senders_are_refused_at_once():
+    from hgchan.errors import InputError
+
+    data = load_network("two-senders").to_dict()
+    data["gels"].append({"name": "h", "role": "relay", "upstream": "rx", "position": 78.0})
+    data["gels"].append({"name": "far", "role": "receiver", "position": 104.0})
+    net = network_from_dict(data)
+    for sync in (None, "known", "preamble"):
+        with pytest.raises(InputError) as err:
+            send_network(["PR", "OK"], net, load_protocol("binary"), sync=sync)
+        k = net.index("h")
+        assert err.value.field == f"gels[{k}].role" and "several" in str(err.value)
+
+
+def test_relays_that_hear_each_other_are_refused():
+    from hgchan.errors import InputError
+
+    gels = [{"name": "tx", "role": "sender", "position": 0.0},
+            {"name": "h1", "role": "relay", "position": 26.0, "upstream": "h2"},
+            {"name": "h2", "role": "relay", "position": 52.0, "upstream": "h1"},
+            {"name": "rx", "role": "receiver", "position": 78.0}]
+    net = network_from_dict({"Q": 40.0, "gels": gels})
+    with pytest.raises(InputError) as err:
+        send_network("PRR", net, TERNARY)
+    assert err.value.field == "gels[1].upstream" and "loop" in str(err.value)
+    assert "h1 -> h2 -> h1" in str(err.value)
+
+
+def test_a_relay_that_plays_before_it_has_decoded_is_not_ok():
+    """relay-row with h1's clock 3 % fast: its wait assumes its nominal slot, so it plays
+    late symbols before the windows they come from have ended (the causality warning).
+    Such a run is not physical: whatever it decoded, it is not ok."""
+    data = load_network("relay-row").to_dict()
+    for g in data["gels"]:
+        if g["name"] == "h1":
+            g["clock_error"] = -0.03
+    tx = send_network("PRR", network_from_dict(data), TERNARY)
+    assert any("not causal" in w for w in tx.warnings), tx.warnings
+    assert not tx.causal and not tx.ok and tx.to_dict()["ok"] is False

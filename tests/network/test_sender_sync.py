@@ -388,21 +388,3 @@ def test_several_senders_on_one_clock_are_found_from_their_preambles(access, off
     if offset > slot:  # the nominal windows, more than a slot off, learn the wrong periods
         known = send_network(["PR", "OK"], net, protocol, access=access, sync="known")
         assert [link.decoded_text for link in known.links] != ["PR", "OK"]
-
-
-def test_preamble_sync_with_several_senders_and_a_relay_is_refused():
-    from hgchan.network.link import choose_sync
-
-    data = load_network("two-senders").to_dict()
-    data["gels"].append({"name": "h", "role": "relay", "upstream": "rx", "position": 78.0})
-    data["gels"].append({"name": "far", "role": "receiver", "position": 104.0})
-    net = network_from_dict(data)
-    with pytest.raises(InputError) as err:
-        choose_sync(net, "preamble")
-    assert err.value.field == "sync" and "relays" in str(err.value)
-    assert choose_sync(net, None) == "known"
-    # a shared start offset would default to preamble sync: refused, naming the offset
-    with pytest.raises(InputError) as err:
-        choose_sync(net.replace(start_offset=100.0), None)
-    assert err.value.field == "start_offset" and "relays" in str(err.value)
-    assert choose_sync(net.replace(start_offset=100.0), "known") == "known"

@@ -156,6 +156,9 @@ def send(
                        f"{link.text!r} -> {link.decoded_text!r}  {link.symbol_errors} of "
                        f"{link.sent.size} symbol errors")
             out.print(Text(verdict, style="bold green" if link.ok else "bold red"))
+        if not tx.causal:
+            out.print(Text("not causal: a relay played a symbol before it had decoded it "
+                           "(the warning says which): the run is not ok", style="bold red"))
         for r, rec in tx.relay_frames.items():
             out.print(f"relay {net.names[r]} synchronised at {rec['upstream']}: "
                       f"{_frame_text(rec['frame'])}; plays from t = {rec['start']:.2f} tau")
@@ -200,14 +203,16 @@ def _link_table(tx: Any, link: Any) -> Table:
                  "the senders' preambles")
         title += f"; synchronised on {whose}: " + _frame_text(link.to_dict()["sync"])
     table = Table(title=Text(title), title_justify="left")
-    for name in ("win", "sent", "period", "status", "got", ""):
+    for name in ("win", "sent", "period", "status", "conf", "got", ""):
         table.add_column(name, justify="right" if name != "status" else "left")
     n_pre = len(link.periods) - link.sent.size
     for k, (sent, got) in enumerate(zip(link.sent, link.decoded)):
         T = link.periods[n_pre + k] if n_pre + k < len(link.periods) else float("nan")
         status = link.statuses[k] if k < len(link.statuses) else ""
+        conf = (link.confidence[k] if link.confidence is not None
+                and k < len(link.confidence) else float("nan"))
         good = int(sent) == int(got)
-        table.add_row(str(k), str(int(sent)), fmt(T, ".2f"), status,
+        table.add_row(str(k), str(int(sent)), fmt(T, ".2f"), status, fmt(conf, ".2f"),
                       "?" if int(got) < 0 else str(int(got)),
                       Text("✓", style="green") if good else Text("✗", style="red"))
     return table

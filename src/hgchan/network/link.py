@@ -109,6 +109,9 @@ class GelLink:
     source_frame: tuple[float, float] | None = None
     """``(t0, slot)`` the source actually played (its first preamble slot's start and
     its mean slot): the truth to compare ``frame`` with; the gel does not use it."""
+    confidence: np.ndarray | None = None
+    """Each decision's confidence in [0, 1] (0 for an erasure); a window below the
+    protocol's ``uncertain_below`` has the status ``"uncertain"``."""
 
     @property
     def symbol_errors(self) -> int:
@@ -132,6 +135,9 @@ class GelLink:
                 "decoded_symbols": [int(s) for s in self.decoded],
                 "reference_periods": [float(x) if np.isfinite(x) else None
                                       for x in self.reference_periods],
+                "statuses": list(self.statuses),
+                "confidence": (None if self.confidence is None else
+                               [round(float(c), 6) for c in self.confidence]),
                 "sync": frame_record(self.frame, self.sync_error, self.source_frame)}
 
 
@@ -172,10 +178,14 @@ class NetworkTransmission:
     relay_frames: dict[int, dict[str, Any]] = field(default_factory=dict)
     """Per relay (preamble sync): the frame it located at its upstream gel and when it
     started playing."""
+    causal: bool = True
+    """False where a relay played a symbol before it had decoded it (its clock ran faster
+    than its wait allows for; the warnings say which): such a run is not physical, and
+    nothing it decoded is ok."""
 
     @property
     def ok(self) -> bool:
-        return all(link.ok for link in self.links if link.role == "receiver")
+        return self.causal and all(link.ok for link in self.links if link.role == "receiver")
 
     @property
     def slot(self) -> float:
@@ -213,6 +223,7 @@ class NetworkTransmission:
 
         return {"scene": self.scene.name, "protocol": self.protocol.name,
                 "texts": self.texts, "access": self.access, "ok": self.ok,
+                "causal": self.causal,
                 "receiver": self.receiver, "decoder": self.decoder,
                 "kernel": self.trace.stats.get("kernel"),
                 "links": [link.to_dict() for link in self.links],
@@ -405,13 +416,44 @@ def receive_gel(trace: ChannelTrace, gel: int, schedule: StrainSchedule,
         except SyncError as err:  # no frame: every symbol erased, and it says so
             frame, failed = err.frame, str(err)
     periods = rx.receive(*observed, windows)
-    dec = network_decoder(decoder, net, protocol, gel).decode(periods,
-                                                               schedule.preamble - lead)
+    d = network_decoder(decoder, net, protocol, gel)
+    dec = d.decode(periods, schedule.preamble - lead)
     if failed:
-        n = dec.symbols.size
-        dec = DecodedSymbols(np.full(n, ERASURE, dtype=int), np.full(n, np.nan),
-                             dec.periods, dec.reference_periods, np.zeros(n))
+        dec = _erased(dec)
+    periods, dec = _judged(d, periods, dec, protocol, schedule.preamble - lead)
     return GelReception(periods, dec, frame, failed)
+
+
+def _erased(dec: Any) -> Any:
+    """``dec`` with every symbol an erasure (no frame found)."""
+    from hgchan.decoder import ERASURE, DecodedSymbols
+
+    n = dec.symbols.size
+    return DecodedSymbols(np.full(n, ERASURE, dtype=int), np.full(n, np.nan), dec.periods,
+                          dec.reference_periods, np.zeros(n))
+
+
+def _judged(dec: Any, periods: Any, decoded: Any, protocol: Protocol, first: int
+            ) -> tuple[Any, Any]:
+    """The window periods with each decision's status, and the decoded symbols with their
+    confidence, as the two-gel link gives them (:func:`hgchan.link.decision_status`: a
+    decision below the protocol's ``uncertain_below`` is ``"uncertain"``). Where two
+    levels' reference periods (learned from the preamble) lie within
+    :data:`JOINT_SEPARATION` of each other in log T, the gel cannot tell them apart (a
+    passive gel beyond a weak link, which keeps its own period whatever the sender
+    plays): every decision's confidence is then 0, and :func:`send_network_symbols` warns."""
+    from hgchan.decoder import DecodedSymbols
+    from hgchan.link import decision_status
+
+    conf = dec.confidences(decoded)
+    if joint_separation(np.asarray(decoded.reference_periods, dtype=float)) \
+            < JOINT_SEPARATION:
+        conf = np.zeros_like(conf)
+    decoded = DecodedSymbols(decoded.symbols, decoded.strain, decoded.periods,
+                             decoded.reference_periods, conf)
+    periods = decision_status(periods, decoded.symbols, conf, protocol.uncertain_below,
+                              first, window_status=not dec.decides_from_events)
+    return periods, decoded
 
 
 def decode_gel(trace: ChannelTrace, gel: int, schedule: StrainSchedule, net: NetworkScene,
@@ -486,24 +528,42 @@ def send_network(texts: str | Sequence[str], net: NetworkScene, protocol: Protoc
 
 def choose_sync(net: NetworkScene, sync: str | None) -> str:
     """``sync`` checked, or its default (:func:`send_network`)."""
-    several_relayed = len(net.senders) > 1 and bool(net.relays)
-    if sync is None and net.clocks_imperfect and several_relayed:
-        from hgchan.network.scene import TIMING_FIELDS
-
-        first = net.senders[0]
-        name = next(k for k in TIMING_FIELDS if net.timing(first)[k] != 0)
-        raise InputError(net.timing_field(first, name), net.timing(first)[name],
-                         "several senders and relays: a start offset or clock error needs "
-                         "preamble sync, which is not modelled with relays (set sync = "
-                         "'known' to decode the nominal windows anyway)")
     if sync is None:
         return "preamble" if net.clocks_imperfect else "known"
     if sync not in SYNCS:
         raise InputError("sync", sync, f"must be one of {', '.join(SYNCS)}")
-    if sync == "preamble" and several_relayed:
-        raise InputError("sync", sync, "preamble sync with several senders and relays is not "
-                         "modelled (sync = 'known')")
     return sync
+
+
+def check_relays(net: NetworkScene) -> dict[int, int]:
+    """Each relay's source (:func:`_relay_source`), or :class:`InputError` where relays
+    cannot work: with several senders (a relay decodes and re-plays one sender's frame; what
+    it hears under several senders is their combination, which its one strain cannot
+    re-play), and where the sources form a loop (two relays that hear each other's frames
+    never reach a sender's)."""
+    if not net.relays:
+        return {}
+    if len(net.senders) > 1:
+        k = net.relays[0]
+        raise InputError(f"gels[{k}].role", "relay",
+                         f"relay {net.names[k]!r} with {len(net.senders)} senders: a relay "
+                         "decodes and re-plays one sender's frame, and with several it "
+                         "hears their combination (relays with several senders are not "
+                         "built; use one sender, or no relay)")
+    sources = {r: _relay_source(net, r) for r in net.relays}
+    for r in net.relays:
+        chain = [r]
+        s = sources[r]
+        while s in sources:
+            if s in chain:
+                names = " -> ".join(net.names[g] for g in chain[chain.index(s):] + [s])
+                raise InputError(f"gels[{r}].upstream", net.gels[r].upstream,
+                                 f"the relays' sources form a loop ({names}): each relay "
+                                 "re-plays the frame of the held gel nearest its upstream "
+                                 "gel, and this chain never reaches a sender")
+            chain.append(s)
+            s = sources[s]
+    return sources
 
 
 def _check_reach(net: NetworkScene, protocol: Protocol, n_slots: int, sync: str) -> None:
@@ -598,6 +658,7 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
     if decoder != "calibrated" and (len(senders) > 1):
         raise InputError("decoder", decoder, "several senders decode with 'calibrated' "
                          "(learned per sender or per combination)")
+    check_relays(net)
     sync = choose_sync(net, sync)
     if sync == "preamble":
         protocol = sync_protocol(protocol)
@@ -700,17 +761,22 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
         warnings.append(f"the relays did not settle in {passes} passes (a receiver whose "
                         "decision depends on later windows): the last pass is reported, "
                         "its relays' schedules as played (their decisions from it differ)")
-    if sync == "preamble":
-        warnings += _causality(net, relay_frames, played_sched, stream,
-                               START_TOL * _slots(protocol))
+    noncausal = (_causality(net, relay_frames, played_sched, stream,
+                            START_TOL * _slots(protocol)) if sync == "preamble" else [])
+    warnings += noncausal
     failed = {link.name: link.sync_error for link in links if link.sync_error}
     warnings += [f"gel {name}: sync failed, every symbol erased: {why}"
                  for name, why in failed.items()]
+    close = {link.name: joint_separation(link.reference_periods) for link in links}
     if access == "joint" and len(senders) > 1:  # combinations the receiver cannot tell apart
-        close = {link.name: joint_separation(link.reference_periods) for link in links}
         warnings += [f"gel {name}: two combinations of the senders' symbols have periods "
                      f"{gap:.2%} apart in log T (the joint channel cannot tell them apart: "
                      "give the senders different levels)"
+                     for name, gap in close.items() if gap < JOINT_SEPARATION]
+    else:
+        warnings += [f"gel {name}: two levels' periods learned from the preamble are "
+                     f"{gap:.2%} apart in log T: it cannot tell them apart, and every "
+                     "decision is uncertain (the message does not reach it)"
                      for name, gap in close.items() if gap < JOINT_SEPARATION]
     warnings += [f"relay {net.names[r]}: sync failed at {rec['upstream']}, it plays "
                  f"erasures as symbol 0: {rec['frame']['failed']}"
@@ -719,7 +785,7 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
                                relay_passes=passes, relay_settled=settled, timings=timings,
                                warnings=warnings, receiver=receiver, decoder=decoder,
                                sync=sync, nominal={**nominal, **played_nominal},
-                               relay_frames=relay_frames)
+                               relay_frames=relay_frames, causal=not noncausal)
 
 
 def _wait(heard: float, n_slots: int, own: float) -> float:
@@ -757,9 +823,15 @@ def _causality(net: NetworkScene, relay_frames: dict[int, dict[str, Any]],
 
 
 def _relay_order(net: NetworkScene) -> list[int]:
-    """Relays nearest the first sender first (a relay behind a relay decodes after it)."""
+    """Relays in the order they can decode: a relay after the relay whose frame it
+    re-plays (its source, :func:`check_relays`), then nearest the first sender first."""
+    sources = check_relays(net)
     hops = net.hops(net.senders[0])
-    return sorted(net.relays, key=lambda r: hops.get(r, 0))
+
+    def depth(r: int) -> int:
+        return 1 + depth(sources[r]) if sources[r] in sources else 1
+
+    return sorted(net.relays, key=lambda r: (depth(r), hops.get(r, 0), r))
 
 
 def decode_targets(net: NetworkScene, at: Sequence[str] | None) -> list[int]:
@@ -811,7 +883,8 @@ def _decode_links(net, protocol, trace, g, schedules, played, owned, messages, t
                         periods.periods, got, msg, statuses, dec.strain[:msg.size],
                         dec.reference_periods, texts[0],
                         decode_text(protocol, got, dec.strain[:msg.size]) if texts[0] else "",
-                        frame=rec.frame, sync_error=rec.sync_error, source_frame=truth)]
+                        frame=rec.frame, sync_error=rec.sync_error, source_frame=truth,
+                        confidence=dec.confidence[:msg.size])]
     from hgchan.receiver.sensor import Sensor
 
     sched0 = schedules[senders[0]]
@@ -824,17 +897,29 @@ def _decode_links(net, protocol, trace, g, schedules, played, owned, messages, t
                                              protocol)
         truth = played_frame(played[senders[0]], sched0.n_slots)
     if access == "joint":
-        periods, symbols, strain_ref = _joint_decode(observed, windows, sched0, schedules,
-                                                     net, protocol, receiver,
-                                                     settle_periods)
+        from hgchan.link import decision_status
+
+        n_pre_joint = sched0.preamble
+        wp, symbols, strain_ref, conf = _joint_decode(observed, windows, sched0, schedules,
+                                                      net, protocol, receiver,
+                                                      settle_periods)
+        periods = wp.periods
+        if failed:
+            symbols = [np.full(v.size, -1, dtype=int) for v in symbols]
+            conf = np.zeros(conf.size)
+        combo = np.where(symbols[0] < 0, -1, 0)
+        wp = decision_status(wp, combo, conf, protocol.uncertain_below, n_pre_joint)
+        statuses = [w.status for w in wp.windows[n_pre_joint:]]
         out = []
         for k, s in enumerate(senders):
             msg = messages[k]
-            got = np.full(msg.size, -1, dtype=int) if failed else symbols[k][:msg.size]
+            got = symbols[k][:msg.size]
             out.append(GelLink(g, name, role, s, s, hops_all[s].get(g, -1), periods, got,
-                               msg, [], np.full(msg.size, np.nan), strain_ref, texts[k],
+                               msg, statuses[:msg.size], np.full(msg.size, np.nan),
+                               strain_ref, texts[k],
                                decode_text(protocol, got) if texts[k] else "",
-                               frame=frame, sync_error=failed, source_frame=truth))
+                               frame=frame, sync_error=failed, source_frame=truth,
+                               confidence=conf[:msg.size]))
         return out
     # tdma: each sender's slots decoded with its own calibration
     from hgchan.decoder import make_decoder
@@ -847,14 +932,17 @@ def _decode_links(net, protocol, trace, g, schedules, played, owned, messages, t
         mine = owned[s]
         sub = type(all_periods)(windows=[all_periods.windows[i] for i in mine],
                                 crossings=all_periods.crossings)
-        dec = make_decoder("calibrated", net.physics, protocol).decode(sub, n_pre)
+        d = make_decoder("calibrated", net.physics, protocol)
+        dec = d.decode(sub, n_pre)
+        sub, dec = _judged(d, sub, _erased(dec) if failed else dec, protocol, n_pre)
         msg = messages[k]
-        got = np.full(msg.size, -1, dtype=int) if failed else dec.symbols[:msg.size]
+        got = dec.symbols[:msg.size]
         out.append(GelLink(g, name, role, s, s, hops_all[s].get(g, -1), sub.periods, got,
                            msg, [w.status for w in sub.windows[n_pre:]],
                            dec.strain[:msg.size], dec.reference_periods, texts[k],
                            decode_text(protocol, got, dec.strain[:msg.size]) if texts[k]
-                           else "", frame=frame, sync_error=failed, source_frame=truth))
+                           else "", frame=frame, sync_error=failed, source_frame=truth,
+                           confidence=dec.confidence[:msg.size]))
     return out
 
 
@@ -886,14 +974,19 @@ def _joint_decode(observed, windows, sched0, schedules, net, protocol, receiver,
                   settle_periods):
     """Learn the period of each combination of the senders' symbols from the joint
     preamble (the geometric mean where it plays a combination more than once), then
-    decide each window's combination by nearest log-period. Returns the window periods,
-    the decided symbols per sender and the learned period per combination, in the order
-    of :func:`itertools.product` over the senders' symbols."""
+    decide each window's combination by nearest log-period. Returns the window periods
+    (``WindowPeriods``), the decided symbols per sender, the learned period per
+    combination, in the order of :func:`itertools.product` over the senders' symbols, and
+    each decision's confidence: the geometric margin of its log-period between the
+    learned ones (:func:`hgchan.decoder.base.nearest_margin`: 1 at a learned period, 0
+    half-way to the next), 0 for an erasure."""
+    from hgchan.decoder.base import nearest_margin
     from hgchan.receiver import make_receiver
 
     senders = net.senders
     rx = make_receiver(receiver, settle_periods=settle_periods)
-    periods = rx.receive(*observed, windows).periods
+    wp = rx.receive(*observed, windows)
+    periods = wp.periods
     n_pre = sched0.preamble
     played = [tuple(int(schedules[s].symbols[i]) for s in senders) for i in range(n_pre)]
     combos = sorted(set(played))
@@ -911,7 +1004,10 @@ def _joint_decode(observed, windows, sched0, schedules, net, protocol, receiver,
         pick = known[np.argmin(dist, axis=1)]
         for k in range(len(senders)):
             symbols[k][good] = [combos[i][k] for i in pick]
-    return periods, symbols, learned
+    with np.errstate(divide="ignore", invalid="ignore"):
+        conf = nearest_margin(np.log(message), np.log(learned[ok]))
+    conf = np.where(symbols[0] >= 0, conf, 0.0) if ok.sum() >= 2 else np.zeros(message.size)
+    return wp, symbols, learned, conf
 
 
 def joint_separation(learned: np.ndarray) -> float:
