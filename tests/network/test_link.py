@@ -182,3 +182,24 @@ def test_a_relay_that_plays_before_it_has_decoded_is_not_ok():
     tx = send_network("PRR", network_from_dict(data), TERNARY)
     assert any("not causal" in w for w in tx.warnings), tx.warnings
     assert not tx.causal and not tx.ok and tx.to_dict()["ok"] is False
+
+
+def test_joint_learned_period_is_the_geometric_mean_of_its_preamble_windows():
+    """Under joint access each combination of the senders' symbols is learned as the
+    geometric mean of the preamble windows that play it (docs/networks.md §5); with
+    chemical noise those windows differ, so the mean is not any one of them."""
+    import itertools
+
+    binary = load_protocol("binary")
+    net = load_network("two-senders").replace(chemical_noise=0.01)
+    # preamble sync: its joint preamble, a de Bruijn sequence over the four combinations,
+    # plays each of them more than once (the known frame's plays each once)
+    tx = send_network(["PR", "HI"], net, binary, access="joint", sync="preamble")
+    link = tx.links[0]
+    n_pre = tx.schedules[0].preamble
+    played = [tuple(int(tx.schedules[s].symbols[i]) for s in net.senders)
+              for i in range(n_pre)]
+    for c, learned in zip(itertools.product(range(2), repeat=2), link.reference_periods):
+        mine = np.array([link.periods[i] for i in range(n_pre) if played[i] == c])
+        assert mine.size >= 2 and np.ptp(mine) > 1e-3 * mine.mean()
+        assert learned == pytest.approx(np.exp(np.mean(np.log(mine))), rel=1e-12)
