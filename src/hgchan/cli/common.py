@@ -97,7 +97,7 @@ def _report(exc: BaseException) -> int:
 
     if isinstance(exc, ValidationError):
         for line in _validation_lines(exc):
-            error_line(line)
+            error_line(f"error: {line}")
         return 2
     if isinstance(exc, HgchanError):
         error_line(f"error: {exc}")
