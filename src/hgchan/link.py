@@ -174,10 +174,7 @@ class Transmission:
             "solver": {k: v for k, v in self.trace.stats.items()},
             "wall_time": self.timings, "warnings": self.warnings,
             "sync": None if self.frame is None else {
-                "t0": self.frame.t0, "slot": self.frame.slot,
-                "t0_resolution": self.frame.t0_resolution,
-                "slot_resolution": self.frame.slot_resolution,
-                "residual": self.frame.residual, "runner_up": num(self.frame.runner_up),
+                **self.frame.record(),
                 "preamble": [int(b) for b in self.schedule.symbols[:pre]]},
         }
 
@@ -202,22 +199,28 @@ def synchronised_windows(observed: tuple[np.ndarray, np.ndarray],
                          schedule: StrainSchedule, preamble: list[int],
                          protocol: Protocol, *, radix: int | None = None
                          ) -> tuple[np.ndarray, Any]:
-    """The receiver's windows from the frame start and clock found in the preamble
-    (:func:`hgchan.receiver.sync.locate_frame`: from the preamble's crossings alone, not
-    from the record's end), and the located frame. ``radix``: the number of distinct
-    preamble labels (default the protocol's; several senders label each combination of
-    their symbols). Raises ``SyncError`` when the preamble is not found or is
-    ambiguous."""
+    """The receiver's windows on the sender's slot clock, and the frame: located from the
+    preamble's crossings alone, not from the record's end
+    (:func:`hgchan.receiver.sync.locate_frame`), then followed through the
+    ``schedule.n_slots`` slots (:func:`hgchan.receiver.sync.follow_clock`: a clock whose
+    slot drifts moves every boundary, and one slot length extrapolated over the message
+    put the windows of 300 slots a whole slot or more off). Window k is
+    :math:`[B_k + g_k, B_{k+1})` for the followed boundaries :math:`B_k`, its guard
+    :math:`g_k` the protocol's scaled by the slot's length. ``radix``: the number of
+    distinct preamble labels (default the protocol's; several senders label each
+    combination of their symbols). Raises ``SyncError`` when the preamble is not found,
+    is ambiguous, or the clock is lost."""
     from hgchan.receiver import find_upward_crossings
-    from hgchan.receiver.sync import locate_frame
+    from hgchan.receiver.sync import follow_clock, locate_frame
 
     crossings = find_upward_crossings(*observed, hysteresis=0.25)
     slot = protocol.dtau + protocol.guard
-    frame = locate_frame(crossings, preamble, radix or protocol.radix, slot)
-    k = np.arange(schedule.n_slots)
-    guard = protocol.guard * frame.slot / slot
-    return np.column_stack([frame.t0 + k * frame.slot + guard,
-                            frame.t0 + (k + 1) * frame.slot]), frame
+    labels = radix or protocol.radix
+    frame = locate_frame(crossings, preamble, labels, slot)
+    frame = follow_clock(crossings, frame, preamble, labels, schedule.n_slots, slot)
+    bounds = frame.boundaries
+    guard = protocol.guard * np.diff(bounds) / slot
+    return np.column_stack([bounds[:-1] + guard, bounds[1:]]), frame
 
 
 def decision_status(periods: WindowPeriods, symbols: Any, confidence: Any,

@@ -31,11 +31,20 @@ import pytest
 
 from hgchan.errors import InputError
 from hgchan.network import load_network, network_from_dict
-from hgchan.network.link import START_TOL, _wait, send_network
+from hgchan.network.link import START_TOL, _frame_wait, _wait, send_network
 from hgchan.protocols import load_protocol
 
 TERNARY = load_protocol("paper-ternary")
 SLOT = TERNARY.dtau + TERNARY.guard
+
+
+def _recorded_wait(f, n):
+    """The wait a located frame's record calls for: the relay plays symbol k from
+    B_1 + w + k SLOT and has decided it at B_{k+1}, with the frame's boundaries
+    B_k = t0 + slot k + drift k^2 / 2 (with no drift, _wait of the located slot)."""
+    k = np.arange(n + 1)
+    bounds = f["t0"] + f["slot"] * k + 0.5 * f["drift"] * k**2
+    return max(0.0, float(np.max(bounds[1:] - bounds[1] - k[:-1] * SLOT)))
 
 
 def _with_gels(net, **per_gel):
@@ -98,8 +107,8 @@ def test_a_relay_chain_with_an_offset_decodes_at_the_end():
     for r, gel in ((h1, "f0"), (h2, "f1")):
         f = located[gel]
         wait = tx.relay_frames[r]["wait"]
-        assert wait >= _wait(f["slot"], n, SLOT)
-        late = starts[r] - (f["t0"] + f["slot"])
+        assert wait >= _recorded_wait(f, n) - 1e-9
+        late = starts[r] - (f["t0"] + f["slot"] + 0.5 * f["drift"])  # boundary 1
         assert abs(late - wait) <= START_TOL * SLOT
     assert rx.frame.t0 >= 60.0 + 2 * SLOT - 2e-2 * SLOT
     # each relay played on its own (ideal) clock from where it started
@@ -304,9 +313,8 @@ def test_the_windows_are_the_located_frame():
     f = got.frame
     k = np.arange(stream.n_slots)
     windows = got.periods.windows
-    np.testing.assert_allclose([w.start for w in windows], f.t0 + k * f.slot, atol=1e-9)
-    np.testing.assert_allclose([w.end for w in windows], f.t0 + (k + 1) * f.slot,
-                               atol=1e-9)
+    np.testing.assert_allclose([w.start for w in windows], f.boundary(k), atol=1e-9)
+    np.testing.assert_allclose([w.end for w in windows], f.boundary(k + 1), atol=1e-9)
 
 
 def test_relays_settle_on_a_longer_message_with_a_slow_sender():
@@ -323,7 +331,7 @@ def test_relays_settle_on_a_longer_message_with_a_slow_sender():
     n = tx.nominal[0].n_slots
     for r, rec in tx.relay_frames.items():
         f = rec["frame"]
-        assert rec["wait"] >= _wait(f["slot"], n, SLOT) - 1e-9
+        assert rec["wait"] >= _recorded_wait(f, n) - 1e-9
         played = tx.schedules[r]
         assert played.switch_times[played.n_slots - n] == pytest.approx(rec["start"])
 
@@ -406,3 +414,75 @@ def test_preamble_sync_with_several_senders_and_a_relay_is_refused():
         choose_sync(net.replace(start_offset=100.0), None)
     assert err.value.field == "start_offset" and "relays" in str(err.value)
     assert choose_sync(net.replace(start_offset=100.0), "known") == "known"
+
+
+# ------------------------------------------------------------------ a drifting clock
+def test_the_wait_for_a_drifting_frame():
+    """The relay plays symbol k from B_1 + w + k own and has decided it at B_{k+1}; with
+    B_k = t0 + s k + g k^2 / 2, B_{k+1} - B_1 - k own = k (s - own) + g k (k + 2) / 2,
+    largest at k = n - 1 for s >= own and g >= 0; with g = 0 it is _wait's."""
+    from hgchan.receiver.sync import Frame
+
+    n, own = 25, 250.0
+    flat = Frame(40.0, 255.0, 0.06, 0.003, 0.0, np.inf)
+    assert _frame_wait(flat, n, own) == pytest.approx(_wait(255.0, n, own))
+    drifting = Frame(40.0, 255.0, 0.06, 0.003, 0.0, np.inf, drift=0.2)
+    assert _frame_wait(drifting, n, own) == pytest.approx(
+        (n - 1) * (255.0 - own) + 0.2 * (n - 1) * (n + 1) / 2)
+
+
+@pytest.mark.parametrize("d", [0.03, -0.03])
+def test_a_receiver_follows_a_drifting_sender(d):
+    """chain-3, the sender 40 tau late, its clock drifting by d over the frame: the
+    receiver locates the start, the slot at the start (the nominal one: no clock error)
+    and the drift g = d SLOT / N per slot, each within the uncertainty it reports (and
+    the start within the two-gel tolerance, 5e-3 of a slot), and decodes PRR. Before,
+    one slot length fitted the preamble: the start came out biased by about
+    d P^2 SLOT / 12 N (1.3 tau)."""
+    net = load_network("chain-3").replace(start_offset=40.0, clock_drift=d)
+    tx = send_network("PRR", net, TERNARY)
+    assert tx.sync == "preamble" and not tx.warnings, tx.warnings
+    (link,) = tx.links
+    f, N = link.frame, tx.nominal[0].n_slots
+    assert link.decoded_text == "PRR" and f.followed == N
+    assert abs(f.t0 - 40.0) <= min(f.t0_uncertainty, 5e-3 * SLOT), f
+    assert abs(f.slot - SLOT) <= f.slot_uncertainty, f
+    assert abs(f.drift - d * SLOT / N) <= f.drift_uncertainty, f
+    record = link.to_dict()["sync"]
+    assert record["drift"] == f.drift and record["followed_slots"] == N
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("access", ["joint", "tdma"])
+def test_several_senders_on_one_drifting_clock(access):
+    """two-senders on one controller, 300 tau late, its clock from 0 to +3 % (joint) or
+    0 to -3 % (tdma) over the frame: each receiver follows the clock from the combinations
+    it knows in the preambles and decodes both texts."""
+    d = 0.03 if access == "joint" else -0.03
+    net = load_network("two-senders").replace(start_offset=300.0, clock_drift=d)
+    tx = send_network(["PR", "OK"], net, BINARY, access=access)
+    slot = BINARY.dtau + BINARY.guard
+    assert tx.sync == "preamble" and not tx.warnings, tx.warnings
+    assert [link.decoded_text for link in tx.links] == ["PR", "OK"]
+    N = tx.nominal[net.senders[0]].n_slots
+    for link in tx.links:
+        f = link.frame
+        assert f.followed == N
+        assert abs(f.t0 - 300.0) <= min(f.t0_uncertainty, 5e-3 * slot), (link.name, f)
+        assert abs(f.slot - slot) <= f.slot_uncertainty, (link.name, f)
+        assert abs(f.drift - d * slot / N) <= f.drift_uncertainty, (link.name, f)
+
+
+@pytest.mark.slow
+def test_a_relay_chain_follows_a_drifting_sender():
+    """relay-row, the sender 60 tau late and drifting by +2 % over the frame: each relay
+    follows the frame it hears and waits for its slowest slots (_frame_wait); PRR
+    reaches the end with no causality warning."""
+    net = load_network("relay-row").replace(start_offset=60.0, clock_drift=0.02)
+    tx = send_network("PRR", net, TERNARY)
+    assert tx.relay_settled and not tx.warnings, tx.warnings
+    assert tx.links[-1].decoded_text == "PRR"
+    f0 = tx.relay_frames[net.index("h1")]["frame"]  # f0 hears the sender
+    N = tx.nominal[0].n_slots
+    assert abs(f0["t0"] - 60.0) <= f0["t0_uncertainty"]
+    assert abs(f0["drift"] - 0.02 * SLOT / N) <= f0["drift_uncertainty"]

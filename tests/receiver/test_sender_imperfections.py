@@ -3,12 +3,13 @@ strain_jitter, hgchan.link.sender_schedule) against what they should do.
 
 Clock drift: the clock error goes linearly from c0 to c0 + d over the transmission of
 N nominal slots (duration S = N dtau), so nominal time s is played at
-(1 + c0) s + d s^2 / 2S. The sync fits one start and one slot to the P slots of the
-preamble; the least-squares line through s^2 on [0, L] (L = P dtau) is L s - L^2/6, so
-the located slot is the preamble's mean, (1 + c0 + d P / 2N) dtau, inside the range of
-its true slots [(1 + c0), (1 + c0 + d P / N)] dtau, and the start moves by
--d P^2 dtau / (12 N) (the quadratic's largest distance from that line). Tolerances: the
-test_sync_truth ones (5e-3 of a slot, 2.5e-4 relative) plus these derived shifts.
+(1 + c0) s + d s^2 / 2S. The sync fits the start, the slot at the start and its drift
+g = d dtau / N per slot (hgchan.receiver.sync, "Time model"). Before, it fitted one
+slot to the P slots of the preamble: the least-squares line through s^2 on [0, L]
+(L = P dtau) is L s - L^2/6, so the start moved by -d P^2 dtau / (12 N) (0.65 tau here;
+7.5 tau for PRR at 250 tau), which the test allowed. Tolerances now: the
+test_sync_truth ones (5e-3 of a slot, 2.5e-4 relative), and each value within the
+uncertainty the frame reports.
 
 Strain jitter: a window's period follows the strain of its slot, T_k ~ T(E) + T'(E)
 (E_k - E), so the periods spread by |T'| times the spread of the played strains. T' is
@@ -40,10 +41,11 @@ def test_sync_locates_the_frame_under_a_slow_clock_drift(drift):
               decoder="viterbi", sync="preamble")
     P, N = tx.schedule.preamble, tx.schedule.n_slots
     assert (P, N) == (20, 51)  # the de Bruijn preamble twice, 30 symbols, the tail slot
-    lo, hi = sorted([dtau, dtau * (1 + drift * P / N)])
-    assert lo * (1 - 2.5e-4) <= tx.frame.slot <= hi * (1 + 2.5e-4)
-    shift = abs(drift) * P**2 * dtau / (12 * N)                   # 0.65 tau
-    assert abs(tx.frame.t0 - offset) <= 5e-3 * dtau + shift
+    f = tx.frame
+    assert abs(f.slot / dtau - 1) <= 2.5e-4 and abs(f.slot - dtau) <= f.slot_uncertainty
+    assert abs(f.drift - drift * dtau / N) <= f.drift_uncertainty
+    assert abs(f.t0 - offset) <= min(5e-3 * dtau, f.t0_uncertainty)
+    assert tx.decoded_text == "SOFT MATTE"
 
 
 def test_strain_jitter_spreads_the_periods_by_the_slope_of_the_period_law():

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _phase import phase_crossings  # tests/helpers/_phase.py
 
 from hgchan.errors import InputError
 from hgchan.link import send
@@ -84,24 +85,12 @@ def test_bad_sender_timing(setup, field, value):
 #: a de Bruijn preamble that starts with two slots of its first level: the idle hold before
 #: it plays that level too, so the record is one held level until two slots in
 DEBRUIJN = [0, 0, 1, 0, 2, 1, 1, 2, 2, 0]
-#: the periods of paper-ternary's levels 0, 0.2, 0.4 on paper-send-signal (tau)
-PERIODS = np.array([52.99, 43.19, 36.13])
-
-
 def _crossings(symbols, t0, slot, *, hold=True, phase=0.3):
-    """The upward crossings of the phase model (one per cycle, each level's period of
-    :data:`PERIODS`): ``symbols`` from ``t0`` in slots of ``slot``, the first one's level
-    held before (``hold``; else no crossing before ``t0``)."""
-    sym = np.asarray(symbols)
-    segments = ([(0.0, t0, sym[0])] if hold else []) + [
-        (t0 + k * slot, t0 + (k + 1) * slot, d) for k, d in enumerate(sym)]
-    out = []
-    for a, b, d in segments:
-        end = phase + (b - a) / PERIODS[d]
-        k = np.arange(np.floor(phase) + 1, np.floor(end) + 1)
-        out.extend(a + (k - phase) * PERIODS[d])
-        phase = end
-    return np.array(out)
+    """The upward crossings of the phase model (tests/helpers/_phase.py): ``symbols``
+    from ``t0`` in slots of ``slot``, the first one's level held before (``hold``; else
+    no crossing before ``t0``)."""
+    bounds = t0 + slot * np.arange(len(symbols) + 1)
+    return phase_crossings(symbols, bounds, hold=hold, phase=phase)
 
 
 MESSAGE = list(np.random.default_rng(1).integers(0, 3, 30))
@@ -173,17 +162,22 @@ def test_a_clock_the_search_cannot_find_is_refused_as_input(setup, sender, field
 
 def test_the_windows_are_the_located_frames(setup):
     """The receiver measures the windows of the frame it located (a mutant that shifted
-    the windows by slot/20, the reported frame not, passed every other test)."""
+    the windows by slot/20, the reported frame not, passed every other test): the
+    boundaries of its followed clock, t0 + s k + g k^2 / 2, each window's guard scaled
+    by its slot's length."""
     scene, protocol = setup
-    tx = send("PRR", scene.replace(start_offset=37.0, clock_error=0.02), protocol,
-              decoder="viterbi", sync="preamble")
+    tx = send("PRR", scene.replace(start_offset=37.0, clock_error=0.02, clock_drift=0.01),
+              protocol, decoder="viterbi", sync="preamble")
     f = tx.frame
-    k = np.arange(tx.schedule.n_slots)
+    k = np.arange(tx.schedule.n_slots + 1)
+    bounds = f.t0 + k * f.slot + 0.5 * f.drift * k**2
+    np.testing.assert_allclose(f.boundaries, bounds, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(f.boundary(k), bounds, rtol=0, atol=1e-9)
     starts = [w.start for w in tx.window_periods.windows]
     ends = [w.end for w in tx.window_periods.windows]
-    np.testing.assert_allclose(starts, f.t0 + k * f.slot + protocol.guard * f.slot / DTAU,
+    np.testing.assert_allclose(starts, bounds[:-1] + protocol.guard * np.diff(bounds) / DTAU,
                                rtol=0, atol=1e-9)
-    np.testing.assert_allclose(ends, f.t0 + (k + 1) * f.slot, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(ends, bounds[1:], rtol=0, atol=1e-9)
 
 
 def test_the_clock_at_the_end_is_refused_naming_clock_drift(setup):

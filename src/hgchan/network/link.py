@@ -140,10 +140,7 @@ def frame_record(frame: Any, error: str = "", truth: tuple[float, float] | None 
     """The ``--json`` record of a located frame (None without preamble sync)."""
     if frame is None:
         return None
-    out = {"t0": frame.t0, "slot": frame.slot, "t0_resolution": frame.t0_resolution,
-           "slot_resolution": frame.slot_resolution, "residual": frame.residual,
-           "runner_up": frame.runner_up if np.isfinite(frame.runner_up) else None,
-           "failed": error or None}
+    out = {**frame.record(), "failed": error or None}
     if truth is not None:
         out.update(source_t0=truth[0], source_slot=truth[1])
     return out
@@ -663,9 +660,10 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
                 start = played_start[r]  # no frame: it keeps its start
                 if not got.sync_error:
                     frame = got.frame
-                    waits[r] = max(waits[r], _wait(frame.slot, stream.n_slots,
-                                                   _slots(protocol)))
-                    start = frame.t0 + frame.slot + waits[r] + net.timing(r)["start_offset"]
+                    waits[r] = max(waits[r], _frame_wait(frame, stream.n_slots,
+                                                         _slots(protocol)))
+                    start = float(frame.boundary(1)) + waits[r] \
+                        + net.timing(r)["start_offset"]
                 decided = np.where(got.decoded.symbols < 0, 0, got.decoded.symbols)
                 new_nom = _schedule(list(np.r_[first[:n_pre], decided]), levels, protocol,
                                     n_pre)
@@ -730,6 +728,16 @@ def _wait(heard: float, n_slots: int, own: float) -> float:
     return max(0.0, (n_slots - 1) * (heard - own))
 
 
+def _frame_wait(frame: Any, n_slots: int, own: float) -> float:
+    r""":func:`_wait` for a located frame whose slot may drift: the relay plays symbol k
+    in its own slot k, from :math:`B_1 + w + k\,s_{own}` (one located slot after the
+    frame start), and has decided it at the end of the heard window k, :math:`B_{k+1}`;
+    so :math:`w = \max_k (B_{k+1} - B_1 - k\,s_{own})` over the frame's slots (with no
+    drift, :func:`_wait` of the located slot)."""
+    k = np.arange(n_slots)
+    return max(0.0, float(np.max(frame.boundary(k + 1) - frame.boundary(1) - k * own)))
+
+
 def _causality(net: NetworkScene, relay_frames: dict[int, dict[str, Any]],
                relay_sched: dict[int, StrainSchedule], stream: StrainSchedule,
                slack: float) -> list[str]:
@@ -746,7 +754,8 @@ def _causality(net: NetworkScene, relay_frames: dict[int, dict[str, Any]],
         n = stream.n_slots
         starts = played.switch_times[played.n_slots - n:-1]
         j = np.arange(stream.preamble, n)
-        early = frame["t0"] + (j + 1) * frame["slot"] - starts[j]
+        early = (frame["t0"] + (j + 1) * frame["slot"] + 0.5 * frame["drift"] * (j + 1) ** 2
+                 - starts[j])
         if early.size and early.max() > slack:
             k = int(np.argmax(early))
             out.append(f"relay {net.names[r]} plays symbol {int(j[k]) - stream.preamble} "
