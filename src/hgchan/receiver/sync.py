@@ -48,13 +48,18 @@ clock explains worse than the preamble's fit allows (:data:`FOLLOW_RATIO`,
 
 **Tolerance.** A reported value carries ``*_uncertainty``: the grid's resolution (half
 its final step, :math:`\Delta\tau/4000` for :math:`t_0`), :data:`UNCERTAINTY_SIGMAS`
-standard errors of the clock fit (its Gauss-Newton covariance), and for a boundary (the
-start, the frame's end) the phase model's systematic error, one rms residual of phase
-at a typical switch, :math:`\sigma_\varphi / \overline{|r_a - r_b|}` (the transient
-after a switch is alike at every switch, so it moves the boundaries alike and does not
-average out). On paper-send-signal's channel the located start is 0.03-0.25 tau early,
-the uncertainty reported 0.4-1.1 tau (``tests/receiver/test_sync.py`` checks that it
-covers the truth).
+standard errors of the clock fit (its Gauss-Newton covariance), and what the phase model
+may put on every boundary without a residual to show it, :math:`A`: one rms residual of
+phase at a typical switch, :math:`\sigma_\varphi / \overline{|r_a - r_b|}`, plus the
+oscillator's response lag (:data:`RESPONSE_ALLOWANCE` of the mean period; a constant lag
+moves every boundary alike, a shift of :math:`t_0` that no fit can see). Boundaries each
+off by up to :math:`A` move a fitted value by at most :math:`A \sum_k |V^+_{pk}|`
+(:func:`_uncertain`). On paper-send-signal's channel, over drifts of -3.5 % to +3.5 %,
+offsets 0-150 tau, 3-300 message slots and :math:`\Delta\tau` 60 and 250 (144 runs), the
+located start is 0.18 tau early to 0.004 late, the last boundary within 0.2 tau; the uncertainty
+reported is 0.94-1.07 tau, and covers every start, slot, drift and end.
+``tests/receiver/test_sync.py`` checks the cover and the two-gel tolerance of
+``tests/receiver/test_sync_truth.py`` (the start within 5e-3 of a slot).
 
 What is refused (:class:`SyncError`), never decoded:
 
@@ -153,9 +158,9 @@ class Frame:
         t0_resolution, slot_resolution: half the final step of the grid search (the
             one-slot fit: where its minimum lies).
         t0_uncertainty, slot_uncertainty, drift_uncertainty: what the reported values
-            may be off by: :data:`UNCERTAINTY_SIGMAS` standard errors of the clock fit
-            (its Gauss-Newton covariance, rates and clock together) plus the
-            resolution (module docstring, "Tolerance").
+            may be off by: the resolution, :data:`UNCERTAINTY_SIGMAS` standard errors of
+            the clock fit (its Gauss-Newton covariance, rates and clock together) and
+            the phase model's allowance (module docstring, "Tolerance").
         end_uncertainty: the same for the last slot boundary the windows use [tau].
         residual: the rms phase residual of the fit (cycles); ``runner_up`` the best
             residual of a candidate frame start at least half a slot away (an ambiguous
@@ -328,9 +333,9 @@ class SyncError(Exception):
 UNCERTAINTY_SIGMAS = 4.0
 #: a lag between the sender's switch and the change of the oscillator's rate moves every
 #: boundary alike: it is a shift of t0, which no residual shows. The uncertainty of a
-#: boundary allows this fraction of the mean period for it (measured on
-#: paper-send-signal and the networks: the located start 0.03-0.25 tau early, at most
-#: 0.6 % of the mean period of ~44 tau)
+#: boundary allows this fraction of the mean period for it (measured: the two-gel link's
+#: start at most 0.18 tau early, the networks' receivers that hear the sender 0.25 tau:
+#: at most 0.6 % of the mean period of ~44 tau)
 RESPONSE_ALLOWANCE = 0.01
 #: :func:`follow_clock` extends the slots it has fitted by this factor at each step (the
 #: quadratic's extrapolation error grows with the square of the distance beyond them)
