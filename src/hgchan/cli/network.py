@@ -184,8 +184,14 @@ def _frame_text(frame: dict[str, Any] | None) -> str:
         return "known frame"
     if frame["failed"]:
         return f"no frame ({frame['failed']})"
-    return (f"t0 = {frame['t0']:.2f} tau, slot = {frame['slot']:.2f} tau (rms phase "
-            f"residual {frame['residual']:.2g})")
+    def pm(key: str) -> str:
+        u = frame.get(f"{key}_uncertainty")
+        return "" if u is None else f" +- {u:.2g}"
+
+    drift = (f", drift {frame['drift']:+.3g} tau/slot{pm('drift')}"
+             if frame.get("drift") else "")
+    return (f"t0 = {frame['t0']:.2f}{pm('t0')} tau, slot = {frame['slot']:.2f}{pm('slot')} "
+            f"tau{drift} (rms phase residual {frame['residual']:.2g})")
 
 
 def _link_table(tx: Any, link: Any) -> Table:

@@ -534,8 +534,9 @@ def follow_clock(crossings: np.ndarray, frame: Frame, preamble: Sequence[int], r
     Raises:
         SyncError: the clock is lost: a stretch of new slots is explained worse than
             :data:`FOLLOW_RATIO` times the preamble's residual plus
-            :data:`FOLLOW_FLOOR` (a clock that is not a steady drift, or noise), or the fit fails, or the followed slot leaves the
-            clock range searched (:data:`CLOCK_RANGE` and :data:`SEARCH_MARGIN`).
+            :data:`FOLLOW_FLOOR` (a clock that is not a steady drift, or noise); or
+            the fit fails; or the followed slot leaves the clock range searched
+            (:data:`CLOCK_RANGE` and :data:`SEARCH_MARGIN`).
     """
     c = np.asarray(crossings, dtype=float)
     labels = np.asarray(check_sync_preamble(preamble, radix), dtype=int)
