@@ -31,7 +31,8 @@ import pytest
 
 from hgchan.errors import InputError
 from hgchan.network import load_network, network_from_dict
-from hgchan.network.link import START_TOL, _frame_wait, _wait, send_network
+from hgchan.network.link import (START_TOL, _frame_wait, _played_frame_model, _wait,
+                                 send_network)
 from hgchan.protocols import load_protocol
 
 TERNARY = load_protocol("paper-ternary")
@@ -429,6 +430,11 @@ def test_the_wait_for_a_drifting_frame():
     drifting = Frame(40.0, 255.0, 0.06, 0.003, 0.0, np.inf, drift=0.2)
     assert _frame_wait(drifting, n, own) == pytest.approx(
         (n - 1) * (255.0 - own) + 0.2 * (n - 1) * (n + 1) / 2)
+    # the reach check's model of a source's frame: sender_schedule's clock, from t = 0
+    played = _played_frame_model({"clock_error": 0.02, "clock_drift": 0.01}, own, n)
+    assert played.boundary(n) == pytest.approx(n * own * (1 + 0.02 + 0.01 / 2))
+    assert _frame_wait(played, n, own) == pytest.approx(
+        (n - 1) * 0.02 * own + 0.01 * own / n * (n - 1) * (n + 1) / 2)
 
 
 @pytest.mark.parametrize("d", [0.03, -0.03])

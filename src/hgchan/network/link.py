@@ -511,7 +511,8 @@ def _check_reach(net: NetworkScene, protocol: Protocol, n_slots: int, sync: str)
     without limit. Under preamble sync every held gel's clock must also lie within the
     slot search (:func:`hgchan.link.check_sync_clock`). A relay starts (preamble sync)
     at its source's start plus one slot of its source's clock, the wait for a slow frame
-    (:func:`_wait` of the source's clock error over the frame's ``n_slots``) and its own
+    (:func:`_frame_wait` of the source's clock, its error and drift, over the frame's
+    ``n_slots``) and its own
     offset; (known sync) at its own offset plus its idle slots on its own clock. The
     refusal names the largest start offset on the way (the sender's, or a relay's own)
     with its value and states the latency added."""
@@ -535,8 +536,9 @@ def _check_reach(net: NetworkScene, protocol: Protocol, n_slots: int, sync: str)
         src = _relay_source(net, r)
         lead[r] = lead[src] + 1
         if sync == "preamble":
-            heard = slot * (1 + net.timing(src)["clock_error"])
-            latency[r] = latency[src] + heard + _wait(heard, n_slots, slot)
+            heard = _played_frame_model(net.timing(src), slot, n_slots)
+            latency[r] = latency[src] + float(heard.boundary(1)) \
+                + _frame_wait(heard, n_slots, slot)
             path[r] = path[src] + [r]
         else:
             latency[r] = lead[r] * slot * (1 + net.timing(r)["clock_error"])
@@ -726,6 +728,16 @@ def _wait(heard: float, n_slots: int, own: float) -> float:
     of ``heard`` and it plays its own of ``own`` (nominal: it does not know its clock's
     error): it would catch up by ``heard - own`` per slot."""
     return max(0.0, (n_slots - 1) * (heard - own))
+
+
+def _played_frame_model(timing: dict[str, float], slot: float, n_slots: int) -> Any:
+    """The frame a held gel with ``timing`` plays, as a located frame would give it
+    (:func:`hgchan.link.sender_schedule`: slot ``(1 + c0) slot`` at the start, growing by
+    ``d slot / n_slots`` per slot), from t = 0."""
+    from hgchan.receiver.sync import Frame
+
+    return Frame(0.0, slot * (1 + timing["clock_error"]), 0.0, 0.0, 0.0, np.inf,
+                 drift=timing.get("clock_drift", 0.0) * slot / n_slots)
 
 
 def _frame_wait(frame: Any, n_slots: int, own: float) -> float:
