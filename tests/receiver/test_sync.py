@@ -197,3 +197,19 @@ def test_300_slots_at_dtau_60_under_a_drift_decode_with_no_unflagged_error(d, c0
                       sender={"start_offset": 100.0, "clock_error": c0, "clock_drift": d})
     _truth_check(tx, 100.0, c0, d, 60.0)
     assert tx.symbol_errors == 0
+
+
+@pytest.mark.parametrize("drift", [0.04, -0.04])
+def test_a_drift_beyond_the_clock_range_exits_2_in_one_line(drift):
+    """A drift alone that ends the clock at +-4 %, beyond the +-3.5 % the slot search and
+    the follower cover (hgchan.link.check_sync_clock): refused before the channel runs,
+    one line naming clock_drift and its value."""
+    from typer.testing import CliRunner
+
+    from hgchan.cli import app
+
+    res = CliRunner().invoke(app, ["send", "PRR", "--decoder", "viterbi", "--sync",
+                                   "preamble", "--set", f"clock_drift={drift}"])
+    assert res.exit_code == 2, res.output
+    (line,) = res.output.strip().splitlines()
+    assert line.startswith("error: clock_drift:") and f"(got {drift})" in line, line
