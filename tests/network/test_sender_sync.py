@@ -437,7 +437,7 @@ def test_the_wait_for_a_drifting_frame():
         (n - 1) * 0.02 * own + 0.01 * own / n * (n - 1) * (n + 1) / 2)
 
 
-@pytest.mark.parametrize("d", [0.03, -0.03])
+@pytest.mark.parametrize("d", [0.03, pytest.param(-0.03, marks=pytest.mark.slow)])
 def test_a_receiver_follows_a_drifting_sender(d):
     """chain-3, the sender 40 tau late, its clock drifting by d over the frame: the
     receiver locates the start, the slot at the start (the nominal one: no clock error)
