@@ -244,7 +244,10 @@ def locate_frame(crossings: np.ndarray, preamble: Sequence[int], radix: int, dta
     the slot length in ``(1 +- CLOCK_RANGE) dtau`` (searched two steps beyond) that best
     explain the crossings of the
     preamble (module docstring). A coarse grid (t0 in steps of s/20, s in steps of 0.25 %)
-    is refined twice, each time ten times finer around the best point.
+    is refined twice, each time ten times finer around the best point. From there
+    :func:`fit_clock` fits the start, the slot at the start and its drift to the
+    preamble's slots; the frame returned holds those, with their uncertainty
+    (:func:`follow_clock` then follows the clock through the message).
 
     A candidate whose level rates explain the crossings no better than one common rate
     (:data:`DISTINCT`) is no candidate: its window shows no level change.
@@ -327,9 +330,10 @@ class SyncError(Exception):
 
 
 # ------------------------------------------------------------------ the slot clock
-#: the reported uncertainties are this many standard errors of the clock fit (plus the
-#: grid's resolution): the phase model's residual is systematic (the transient after
-#: each switch), not independent noise, so one standard error under-covers
+#: the reported uncertainties hold this many standard errors of the clock fit (plus the
+#: grid's resolution and the model's allowance, :func:`_uncertain`): the phase model's
+#: residual is systematic (the transient after each switch), not independent noise, so
+#: one standard error under-covers
 UNCERTAINTY_SIGMAS = 4.0
 #: a lag between the sender's switch and the change of the oscillator's rate moves every
 #: boundary alike: it is a shift of t0, which no residual shows. The uncertainty of a
