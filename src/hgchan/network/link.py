@@ -146,10 +146,7 @@ def frame_record(frame: Any, error: str = "", truth: tuple[float, float] | None 
     """The ``--json`` record of a located frame (None without preamble sync)."""
     if frame is None:
         return None
-    out = {"t0": frame.t0, "slot": frame.slot, "t0_resolution": frame.t0_resolution,
-           "slot_resolution": frame.slot_resolution, "residual": frame.residual,
-           "runner_up": frame.runner_up if np.isfinite(frame.runner_up) else None,
-           "failed": error or None}
+    out = {**frame.record(), "failed": error or None}
     if truth is not None:
         out.update(source_t0=truth[0], source_slot=truth[1])
     return out
@@ -574,7 +571,8 @@ def _check_reach(net: NetworkScene, protocol: Protocol, n_slots: int, sync: str)
     without limit. Under preamble sync every held gel's clock must also lie within the
     slot search (:func:`hgchan.link.check_sync_clock`). A relay starts (preamble sync)
     at its source's start plus one slot of its source's clock, the wait for a slow frame
-    (:func:`_wait` of the source's clock error over the frame's ``n_slots``) and its own
+    (:func:`_frame_wait` of the source's clock, its error and drift, over the frame's
+    ``n_slots``) and its own
     offset; (known sync) at its own offset plus its idle slots on its own clock. The
     refusal names the largest start offset on the way (the sender's, or a relay's own)
     with its value and states the latency added."""
@@ -598,8 +596,9 @@ def _check_reach(net: NetworkScene, protocol: Protocol, n_slots: int, sync: str)
         src = _relay_source(net, r)
         lead[r] = lead[src] + 1
         if sync == "preamble":
-            heard = slot * (1 + net.timing(src)["clock_error"])
-            latency[r] = latency[src] + heard + _wait(heard, n_slots, slot)
+            heard = _played_frame_model(net.timing(src), slot, n_slots)
+            latency[r] = latency[src] + float(heard.boundary(1)) \
+                + _frame_wait(heard, n_slots, slot)
             path[r] = path[src] + [r]
         else:
             latency[r] = lead[r] * slot * (1 + net.timing(r)["clock_error"])
@@ -724,9 +723,10 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
                 start = played_start[r]  # no frame: it keeps its start
                 if not got.sync_error:
                     frame = got.frame
-                    waits[r] = max(waits[r], _wait(frame.slot, stream.n_slots,
-                                                   _slots(protocol)))
-                    start = frame.t0 + frame.slot + waits[r] + net.timing(r)["start_offset"]
+                    waits[r] = max(waits[r], _frame_wait(frame, stream.n_slots,
+                                                         _slots(protocol)))
+                    start = float(frame.boundary(1)) + waits[r] \
+                        + net.timing(r)["start_offset"]
                 decided = np.where(got.decoded.symbols < 0, 0, got.decoded.symbols)
                 new_nom = _schedule(list(np.r_[first[:n_pre], decided]), levels, protocol,
                                     n_pre)
@@ -796,6 +796,26 @@ def _wait(heard: float, n_slots: int, own: float) -> float:
     return max(0.0, (n_slots - 1) * (heard - own))
 
 
+def _played_frame_model(timing: dict[str, float], slot: float, n_slots: int) -> Any:
+    """The frame a held gel with ``timing`` plays, as a located frame would give it
+    (:func:`hgchan.link.sender_schedule`: slot ``(1 + c0) slot`` at the start, growing by
+    ``d slot / n_slots`` per slot), from t = 0."""
+    from hgchan.receiver.sync import Frame
+
+    return Frame(0.0, slot * (1 + timing["clock_error"]), 0.0, 0.0, 0.0, np.inf,
+                 drift=timing.get("clock_drift", 0.0) * slot / n_slots)
+
+
+def _frame_wait(frame: Any, n_slots: int, own: float) -> float:
+    r""":func:`_wait` for a located frame whose slot may drift: the relay plays symbol k
+    in its own slot k, from :math:`B_1 + w + k\,s_{own}` (one located slot after the
+    frame start), and has decided it at the end of the heard window k, :math:`B_{k+1}`;
+    so :math:`w = \max_k (B_{k+1} - B_1 - k\,s_{own})` over the frame's slots (with no
+    drift, :func:`_wait` of the located slot)."""
+    k = np.arange(n_slots)
+    return max(0.0, float(np.max(frame.boundary(k + 1) - frame.boundary(1) - k * own)))
+
+
 def _causality(net: NetworkScene, relay_frames: dict[int, dict[str, Any]],
                relay_sched: dict[int, StrainSchedule], stream: StrainSchedule,
                slack: float) -> list[str]:
@@ -812,7 +832,8 @@ def _causality(net: NetworkScene, relay_frames: dict[int, dict[str, Any]],
         n = stream.n_slots
         starts = played.switch_times[played.n_slots - n:-1]
         j = np.arange(stream.preamble, n)
-        early = frame["t0"] + (j + 1) * frame["slot"] - starts[j]
+        early = (frame["t0"] + (j + 1) * frame["slot"] + 0.5 * frame["drift"] * (j + 1) ** 2
+                 - starts[j])
         if early.size and early.max() > slack:
             k = int(np.argmax(early))
             out.append(f"relay {net.names[r]} plays symbol {int(j[k]) - stream.preamble} "
