@@ -47,13 +47,43 @@ def test_send_takes_objects_and_replace():
 
 
 @pytest.mark.parametrize(("kwargs", "field"), [
-    ({"colour": 1}, "colour"), ({"Q": -1}, None), ({"receiver": "nope"}, "receiver"),
+    ({"colour": 1}, "colour"), ({"Q": -1}, "scene.Q"), ({"receiver": "nope"}, "receiver"),
     ({"decoder": "nope"}, "decoder"), ({"sync": "maybe"}, "sync")])
 def test_bad_arguments_name_the_field(kwargs, field):
-    with pytest.raises(ValueError) as err:
+    with pytest.raises(InputError) as err:
         hgchan.send("A", **kwargs)
-    if field is not None:
-        assert isinstance(err.value, InputError) and err.value.field == field
+    assert err.value.field == field
+
+
+BAD_VALUES = [  # every public entry point, one bad value: (call, field, value)
+    (lambda: hgchan.send("PRR", Q=-1), "scene.Q", -1),
+    (lambda: hgchan.send("PRR", dtau="x"), "protocol.dtau", "x"),
+    (lambda: hgchan.load_scene(Q=-1), "scene.Q", -1),
+    (lambda: hgchan.load_scene("paper-send-signal").replace(Q="x"), "scene.Q", "x"),
+    (lambda: hgchan.load_scene(hgchan.load_scene(), B=-2), "scene.B", -2),
+    (lambda: hgchan.load_protocol(dtau=-3), "protocol.dtau", -3),
+    (lambda: hgchan.load_protocol(hgchan.load_protocol(), radix=4), "protocol.levels",
+     [0.0, 0.2, 0.4]),
+    (lambda: hgchan.load_protocol().replace(guard="x"), "protocol.guard", "x"),
+    (lambda: hgchan.load_network("chain-3", Q=-1), "Q", -1),
+    (lambda: hgchan.load_network("chain-3").replace(Q="x"), "Q", "x"),
+    (lambda: hgchan.send_network("PRR", "chain-3", Q=-1), "Q", -1),
+    (lambda: hgchan.send_network("PRR", "chain-3", dtau=-1), "protocol.dtau", -1),
+    (lambda: hgchan.sweep({"Q": [40]}, Q=-1), "scene.Q", -1),
+    (lambda: hgchan.sweep({"Q": [40]}, dtau=-1), "protocol.dtau", -1),
+]
+
+
+@pytest.mark.parametrize("k", range(len(BAD_VALUES)))
+def test_a_bad_value_is_an_input_error_at_every_entry_point(k):
+    """pydantic's ValidationError reached Python users raw (``send("PRR", Q=-1)``,
+    ``Scene.replace(Q="x")``): every entry point raises InputError naming the field and
+    the value, as the command line does."""
+    call, field, value = BAD_VALUES[k]
+    with pytest.raises(InputError) as err:
+        call()
+    assert (err.value.field, err.value.value) == (field, value), str(err.value)
+    assert str(err.value).startswith(f"{field}: ") and "\n" not in str(err.value)
 
 
 def test_sweep_returns_a_table_with_the_grid_and_the_stopping_rule():

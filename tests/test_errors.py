@@ -8,7 +8,8 @@ import pickle
 import pytest
 from hypothesis import given, strategies as st
 
-from hgchan.errors import HgchanError, InputError, Interrupted, NumericalError, checked
+from hgchan.errors import (HgchanError, InputError, Interrupted, InvalidFields,
+                           NumericalError, checked)
 
 
 def test_input_error_names_field_value_and_why():
@@ -74,6 +75,7 @@ def test_checked_accepts_exactly_the_finite_numbers_inside(x, low, width):
     InputError("protocol.levels", [0.0, 0.5], "must be increasing"),
     NumericalError("paper-send-signal", 1234.5, "Y1", "non-finite value"),
     Interrupted("interrupted (SIGTERM) after 3 cells", 143),
+    InvalidFields("scene.Q", -1, "must be >= 0", ["scene.Q: must be >= 0 (got -1)"]),
 ])
 def test_errors_survive_pickling_with_their_fields(error):
     back = pickle.loads(pickle.dumps(error))

@@ -9,7 +9,7 @@ import pytest
 from pydantic import ValidationError
 
 from hgchan.encoding import ByteCodec, LetterCodec
-from hgchan.errors import InputError
+from hgchan.errors import InputError, InvalidFields
 from hgchan.protocols import (
     Protocol,
     builtin_protocol_dir,
@@ -200,13 +200,27 @@ def test_overrides_merge_before_validation():
     assert q.radix == 3 and q.encode("P").tolist() == [1, 2, 1]
 
 
-def test_bad_override_raises_validation_error():
-    with pytest.raises(ValidationError) as info:
+def test_bad_override_raises_an_input_error_naming_the_field():
+    """pydantic's ValidationError reached the Python user raw; it is an InputError (its
+    subclass InvalidFields) naming the field and the value, one line each for the CLI."""
+    with pytest.raises(InvalidFields) as info:
         load_protocol("paper-ternary", {"radix": 4})
-    assert only_error(info.value)["loc"] == ("levels",)
-    with pytest.raises(ValidationError) as info:
+    assert info.value.field == "protocol.levels" and info.value.value == [0.0, 0.2, 0.4]
+    assert len(info.value.lines) == 1
+    with pytest.raises(InvalidFields) as info:
         load_protocol("paper-ternary", {"speed": 1})
-    assert only_error(info.value)["loc"] == ("speed",)
+    assert info.value.field == "protocol.speed" and info.value.value == 1
+
+
+def test_replace_validates_and_names_the_field():
+    p = load_protocol("paper-ternary")
+    assert p.replace(dtau=60).dtau == 60 and p.replace(dtau=60).levels == p.levels
+    with pytest.raises(InvalidFields) as info:
+        p.replace(dtau=-1, guard="x")
+    err = info.value
+    assert isinstance(err, InputError) and (err.field, err.value) == ("protocol.dtau", -1)
+    assert "also refused: protocol.guard" in err.message and len(err.lines) == 2
+    assert str(err).startswith("protocol.dtau: ") and str(err).endswith("(got -1)")
 
 
 def test_overrides_must_be_a_dict():
@@ -248,11 +262,10 @@ def test_malformed_toml(tmp_path):
 def test_invalid_values_in_file(tmp_path):
     path = tmp_path / "bad.toml"
     path.write_text('radix = 2\nlevels = [0.3, 0.0]\n', encoding="utf-8")
-    with pytest.raises(ValidationError) as info:
+    with pytest.raises(InvalidFields) as info:
         load_protocol(path)
-    error = only_error(info.value)
-    assert error["loc"] == ("levels",)
-    assert "strictly increasing" in error["msg"]
+    assert len(info.value.lines) == 1 and info.value.field == "protocol.levels"
+    assert "strictly increasing" in info.value.message
 
 
 def test_file_without_name_is_custom(tmp_path):
@@ -265,14 +278,12 @@ def test_file_without_name_is_custom(tmp_path):
 def test_a_level_out_of_range_gets_the_reason_of_its_side():
     """Issue 10, item 11: a negative level was told "E = 1 would compress the sender
     gel"; each side of [0, 1) now has its own reason."""
-    from pydantic import ValidationError
-
     from hgchan.protocols import load_protocol
 
-    with pytest.raises(ValidationError, match="E >= 0") as below:
+    with pytest.raises(InvalidFields, match="E >= 0") as below:
         load_protocol("paper-ternary", {"levels": [-0.1, 0.2, 0.4]})
     assert "would compress" not in str(below.value)
-    with pytest.raises(ValidationError, match="E = 1 would compress"):
+    with pytest.raises(InvalidFields, match="E = 1 would compress"):
         load_protocol("paper-ternary", {"levels": [0.0, 0.2, 1.0]})
 
 

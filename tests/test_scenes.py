@@ -44,6 +44,28 @@ def test_bad_values_name_the_field(changes, field):
     assert field in str(info.value)
 
 
+def test_replace_and_load_scene_raise_an_input_error_naming_field_and_value():
+    """They raised pydantic's ValidationError (the CLI printed it, Python users got it
+    raw): now InvalidFields, an InputError with one line per refused field."""
+    from hgchan.errors import InputError, InvalidFields
+    from hgchan.scenes import load_scene
+
+    scene = Scene()
+    assert scene.replace(Q=3).Q == 3 and scene.replace(Q=3).B == scene.B
+    with pytest.raises(InvalidFields) as info:
+        scene.replace(Q="x", B=-1)
+    err = info.value
+    assert isinstance(err, InputError) and (err.field, err.value) == ("scene.B", -1)
+    assert err.message.endswith("; also refused: scene.Q")
+    assert err.lines == ["scene.B: Input should be greater than 0 (got -1)",
+                         "scene.Q: Input should be a valid number, unable to parse string "
+                         "as a number (got 'x')"]
+    with pytest.raises(InvalidFields) as info:  # a refusal of the whole scene
+        load_scene("paper-send-signal", {"advection": True})
+    assert info.value.field == "scene" and info.value.value == {"advection": True}
+    assert info.value.lines[0].startswith("scene: advection = true needs")
+
+
 def test_impossible_effect_combination_names_both_switches():
     with pytest.raises(ValidationError, match=r"advection.*swelling"):
         Scene(advection=True, swelling="instant")

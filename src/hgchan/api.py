@@ -110,9 +110,7 @@ def load_protocol(protocol: str | Path | Protocol = DEFAULT_PROTOCOL, **changes:
     from hgchan.protocols import Protocol, load_protocol as _load
 
     if isinstance(protocol, Protocol):
-        if not changes:
-            return protocol
-        return Protocol.model_validate({**protocol.model_dump(), **changes})
+        return protocol.replace(**changes) if changes else protocol
     return _load(protocol, changes or None)
 
 

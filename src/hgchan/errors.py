@@ -41,6 +41,67 @@ class InputError(HgchanError, ValueError):
         return (type(self), (self.field, self.value, self.message))
 
 
+class InvalidFields(InputError):
+    """Values a pydantic model (a scene, a protocol) refused, as one :class:`InputError`.
+
+    ``field``, ``value`` and ``message`` are the first refusal's (``scene.Q``, ``-1``,
+    ``Input should be greater than or equal to 0``; further refused fields are named after
+    it); :attr:`lines` holds one ``field: message (got value)`` line per refusal, the lines
+    the command line prints. Built by :func:`from_validation`, so that the Python face and
+    the CLI name a bad value the same way.
+    """
+
+    def __init__(self, field: str, value: Any, message: str, lines: list[str]):
+        self.lines = list(lines)
+        super().__init__(field, value, message)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.field, self.value, self.message, self.lines))
+
+
+_WHOLE = object()  # the input of a model-wide refusal: the whole table
+
+
+def validation_lines(exc: Any) -> list[str]:
+    """``model.field: message (got value)`` for each error of a pydantic
+    ``ValidationError`` (a model-wide refusal, with no field, without the value: its input
+    is the whole table)."""
+    return [line for _, _, line in _refusals(exc)]
+
+
+def _refusals(exc: Any) -> list[tuple[str, Any, str]]:
+    """``(field, value, line)`` per error; ``value`` is ``_WHOLE`` for a model-wide one."""
+    model = (getattr(exc, "title", "") or "").lower()
+    out = []
+    for err in exc.errors():
+        loc = ".".join(str(part) for part in err.get("loc", ()))
+        field = ".".join(part for part in (model, loc) if part) or "input"
+        msg = str(err.get("msg", "")).removeprefix("Value error, ")
+        line = f"{field}: {msg}"
+        if loc and "input" in err:
+            line += f" (got {err['input']!r})"
+        out.append((field, err.get("input") if loc else _WHOLE, line))
+    return out
+
+
+def from_validation(exc: Any, given: Any = None) -> InvalidFields:
+    """A pydantic ``ValidationError`` as an :class:`InvalidFields`: the first refused
+    field, its value and pydantic's words; ``given`` (the changes asked for) stands for
+    the value of a model-wide refusal (such as ``advection`` without poroelastic
+    swelling), whose input is the whole table.
+    """
+    refusals = _refusals(exc)
+    field, value, line = refusals[0]
+    message = line.removeprefix(f"{field}: ")
+    if value is _WHOLE:
+        value = given
+    elif message.endswith(f" (got {value!r})"):
+        message = message[:-len(f" (got {value!r})")]
+    if len(refusals) > 1:
+        message += "; also refused: " + ", ".join(f for f, _, _ in refusals[1:])
+    return InvalidFields(field, value, message, [r[2] for r in refusals])
+
+
 class NumericalError(HgchanError, RuntimeError):
     """A simulation failed numerically: which scene, at what time, in which variable."""
 

@@ -34,7 +34,7 @@ from pydantic_core import PydanticCustomError
 from hgchan._toml import read_toml
 from hgchan.builtin import builtin_dir, builtin_paths
 from hgchan.encoding import Codec, check_codec_spec, get_codec
-from hgchan.errors import InputError
+from hgchan.errors import InputError, from_validation
 
 #: largest strain a protocol may use: E = 1 would compress gel 2 to zero width
 #: (docs/design.md §5.3)
@@ -172,6 +172,11 @@ class Protocol(BaseModel):
         """Message symbols (preamble removed) -> text."""
         return self._codec.decode(symbols)
 
+    def replace(self, **changes: Any) -> Protocol:
+        """A validated copy with some fields changed (as :meth:`hgchan.scenes.Scene.replace`:
+        a bad value raises :class:`~hgchan.errors.InvalidFields`)."""
+        return validated({**self.model_dump(), **changes}, changes)
+
 
 # --- files -------------------------------------------------------------------------------
 
@@ -198,11 +203,23 @@ def _read_toml(path: Path) -> dict[str, Any]:
     return read_toml(path, "protocol")
 
 
+def validated(data: dict[str, Any], given: Any = None) -> Protocol:
+    """``Protocol.model_validate(data)``, pydantic's refusal turned into
+    :class:`~hgchan.errors.InvalidFields` (:func:`hgchan.errors.from_validation`, as for
+    scenes: the field, the value, one line each on the command line)."""
+    from pydantic import ValidationError
+
+    try:
+        return Protocol.model_validate(data)
+    except ValidationError as exc:
+        raise from_validation(exc, given) from None
+
+
 def _load_file(path: Path, overrides: dict[str, Any] | None = None) -> Protocol:
     data = _read_toml(path)
     if overrides:
         data = {**data, **overrides}
-    return Protocol.model_validate(data)
+    return validated(data, overrides or data)
 
 
 def load_protocol(name_or_path: str | Path,
@@ -217,8 +234,9 @@ def load_protocol(name_or_path: str | Path,
 
     Raises:
         InputError: unknown builtin name, missing or unreadable file, or invalid TOML.
-        pydantic.ValidationError: the file's values do not make a valid protocol; each error's
-            ``loc`` names the field.
+        hgchan.errors.InvalidFields: the values do not make a valid protocol (an
+            ``InputError`` naming the first refused field and its value; ``.lines`` one
+            line per refused field).
     """
     if overrides is not None and not isinstance(overrides, dict):
         raise InputError("overrides", overrides, "must be a dict of field values")

@@ -20,7 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from hgchan._toml import read_toml, write_toml
 from hgchan.builtin import builtin_dir, builtin_paths
-from hgchan.errors import InputError
+from hgchan.errors import InputError, from_validation
 
 #: largest chemical noise a scene accepts (the range of the chemical Langevin equation)
 MAX_CHEMICAL_NOISE = 0.1
@@ -182,8 +182,22 @@ class Scene(BaseModel):
         return is_core_reduced(self)
 
     def replace(self, **changes: Any) -> Scene:
-        """A validated copy with some fields changed."""
-        return Scene.model_validate({**self.model_dump(), **changes})
+        """A validated copy with some fields changed; a bad value raises
+        :class:`~hgchan.errors.InvalidFields` (an ``InputError`` naming the field and the
+        value, as the command line does)."""
+        return validated({**self.model_dump(), **changes}, changes)
+
+
+def validated(data: dict[str, Any], given: Any = None) -> Scene:
+    """``Scene.model_validate(data)``, pydantic's refusal turned into
+    :class:`~hgchan.errors.InvalidFields` (:func:`hgchan.errors.from_validation`; ``given``,
+    the changes asked for, stands for the value of a refusal of the whole scene)."""
+    from pydantic import ValidationError
+
+    try:
+        return Scene.model_validate(data)
+    except ValidationError as exc:
+        raise from_validation(exc, given) from None
 
 
 def builtin_scene_dir() -> Path:
@@ -207,8 +221,9 @@ def load_scene(name_or_path: str | Path = DEFAULT_SCENE,
                overrides: dict[str, Any] | None = None) -> Scene:
     """A preset by name, or a user TOML file, with ``overrides`` applied, validated.
 
-    Raises :class:`InputError` for an unknown preset or unreadable/malformed file and
-    pydantic's ``ValidationError`` for bad values (the CLI prints each as one line).
+    Raises :class:`InputError` for an unknown preset or unreadable/malformed file, and its
+    :class:`~hgchan.errors.InvalidFields` for bad values (the CLI prints one line for each
+    refused field).
     """
     text = str(name_or_path)
     presets = _preset_paths()
@@ -231,7 +246,7 @@ def load_scene(name_or_path: str | Path = DEFAULT_SCENE,
         raise InputError("scene", text,
                          f"unknown scene; presets: {', '.join(presets)}, or a TOML file "
                          f"(network scenes: hgchan network list)")
-    return Scene.model_validate({**data, **(overrides or {})})
+    return validated({**data, **(overrides or {})}, overrides or data)
 
 
 def list_scenes() -> list[Scene]:

@@ -73,10 +73,10 @@ def test_an_offset_beyond_the_search_is_refused(setup):
 @pytest.mark.parametrize("field, value", [("start_offset", -1.0), ("clock_error", 0.5),
                                           ("clock_error", -0.1)])
 def test_bad_sender_timing(setup, field, value):
-    from pydantic import ValidationError
+    from hgchan.errors import InputError
 
     scene, _ = setup
-    with pytest.raises(ValidationError, match=field):
+    with pytest.raises(InputError, match=field):  # InvalidFields: Scene.replace's refusal
         scene.replace(**{field: value})
 
 
@@ -189,11 +189,11 @@ def test_the_windows_are_the_located_frames(setup):
 def test_the_clock_at_the_end_is_refused_naming_clock_drift(setup):
     """``--set clock_error=0.09 --set clock_drift=0.02`` said ``scene: value error ...
     (got {the whole scene})``: the refusal names clock_drift and its value."""
-    from pydantic import ValidationError
+    from hgchan.errors import InvalidFields
 
     scene, _ = setup
-    with pytest.raises(ValidationError) as info:
+    with pytest.raises(InvalidFields) as info:
         scene.replace(clock_error=0.09, clock_drift=0.02)
-    err = info.value.errors()[0]
-    assert err["loc"] == ("clock_drift",) and err["input"] == 0.02
-    assert "clock_error + clock_drift = 0.11" in err["msg"]
+    err = info.value
+    assert err.field == "scene.clock_drift" and err.value == 0.02
+    assert "clock_error + clock_drift = 0.11" in err.message

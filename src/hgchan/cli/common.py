@@ -76,27 +76,22 @@ def warn(messages: Sequence[str]) -> None:
 # --------------------------------------------------------------------------- errors
 
 def _validation_lines(exc: Any) -> list[str]:
-    """``field: message (got value)`` for each error of a pydantic ``ValidationError``."""
-    model = (getattr(exc, "title", "") or "").lower()
-    lines = []
-    for err in exc.errors():
-        loc = ".".join(str(part) for part in err.get("loc", ()))
-        field = ".".join(part for part in (model, loc) if part) or "input"
-        msg = str(err.get("msg", "")).removeprefix("Value error, ")
-        if loc and "input" in err:
-            msg += f" (got {err['input']!r})"
-        lines.append(f"{field}: {msg}")
-    return lines
+    """``field: message (got value)`` for each error of a pydantic ``ValidationError``
+    (:func:`hgchan.errors.validation_lines`, the lines of an ``InvalidFields`` too)."""
+    from hgchan.errors import validation_lines
+
+    return validation_lines(exc)
 
 
 def _report(exc: BaseException) -> int:
     """Print ``exc`` as one line per error on stderr; the exit code it deserves."""
     from pydantic import ValidationError
 
-    from hgchan.errors import HgchanError
+    from hgchan.errors import HgchanError, InvalidFields
 
-    if isinstance(exc, ValidationError):
-        for line in _validation_lines(exc):
+    if isinstance(exc, (ValidationError, InvalidFields)):
+        lines = exc.lines if isinstance(exc, InvalidFields) else _validation_lines(exc)
+        for line in lines:
             error_line(line)
         return 2
     if isinstance(exc, HgchanError):

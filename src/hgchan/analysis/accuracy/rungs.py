@@ -113,16 +113,13 @@ def effect_changes(reduced: Scene) -> list[tuple[str, str, dict[str, Any]]]:
 def availability(scene_changes: dict[str, Any], base: Scene) -> tuple[Scene | None, str | None,
                                                                          str | None]:
     """The changed scene and the model that runs it, or the reason none can."""
-    from pydantic import ValidationError
-
     from hgchan.channel import channel_for
+    from hgchan.errors import InvalidFields
 
     try:
         scene = base.replace(**scene_changes)
-    except ValidationError as exc:
-        msg = "; ".join(str(e.get("msg", "")).removeprefix("Value error, ")
-                        for e in exc.errors())
-        return None, None, f"invalid alone: {msg}"
+    except InvalidFields as exc:
+        return None, None, f"invalid alone: {'; '.join(exc.lines)}"
     try:
         model = channel_for(scene).name
     except InputError as exc:
