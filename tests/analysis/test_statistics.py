@@ -132,3 +132,18 @@ def test_stopping_rule():
     assert rule.next_batch(0, 50) == 50
     with pytest.raises(InputError):
         StoppingRule(0, 10)
+
+
+def test_a_cells_symbol_budget_is_capped():
+    """``sweep(..., max_symbols=10**12)`` was accepted (the cap was 2**62): an error-free
+    cell then never ended. The cap MAX_CELL_SYMBOLS = 10**8 holds, at both its ends."""
+    from hgchan.analysis.statistics import MAX_CELL_SYMBOLS
+
+    assert MAX_CELL_SYMBOLS == 10**8
+    assert StoppingRule(MAX_CELL_SYMBOLS, MAX_CELL_SYMBOLS).max_symbols == MAX_CELL_SYMBOLS
+    for target, budget, field in [(10, MAX_CELL_SYMBOLS + 1, "max_symbols"),
+                                  (10, 10**12, "max_symbols"),
+                                  (MAX_CELL_SYMBOLS + 1, 10, "target_errors")]:
+        with pytest.raises(InputError) as err:
+            StoppingRule(target, budget)
+        assert err.value.field == field and "1e+08" in err.value.message

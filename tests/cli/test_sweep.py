@@ -25,6 +25,11 @@ runner = CliRunner()
     (["--sync", "later"], ["sync", "'later'"]),
     # paper-ternary's preamble 0, 1, 2 is too short to synchronise
     (["--grid", "sync=known,preamble"], ["sync", "preamble", "too short"]),
+    # a cell's symbol budget was capped only by int64 room (2**62): an error-free cell at
+    # -n 1e12 would have run for centuries; MAX_CELL_SYMBOLS = 1e8 is ~11 CPU hours
+    (["-n", "1000000000000"], ["max_symbols", "1000000000000", "1e+08"]),
+    (["--max-symbols", "100000001"], ["max_symbols", "100000001", "1e+08"]),
+    (["--target-errors", "100000001"], ["target_errors", "100000001", "1e+08"]),
 ])
 def test_bad_settings_are_one_line_and_exit_2(tmp_path, args, needles):
     db = tmp_path / "x.sqlite"

@@ -115,11 +115,11 @@ OPTIONS = {
     ("compare", "--duration"): set(),
     ("send", "--rtol"): set(),
     # a cell stops at --target-errors (100), which dtau = 60 reaches in a few messages
-    ("sweep", "--symbols"): set(),       # [1, 2**62]: int64 counts in the batch path
+    ("sweep", "--symbols"): set(),       # [1, MAX_CELL_SYMBOLS = 10**8]: ~11 CPU hours
     ("sweep", "--batch"): {HUGE_INT},    # a message is at most the cell's symbols
     ("sweep", "--seed"): {"0"},          # [0, 2**63): numba's int64
     ("sweep", "--rtol"): set(),
-    ("sweep", "--target-errors"): set(),  # [1, 2**62]: int64 counts in the batch path
+    ("sweep", "--target-errors"): set(),  # [1, MAX_CELL_SYMBOLS = 10**8]
     ("sweep", "--noise-seeds"): set(),    # [1, MAX_NOISE_SEEDS = 10**4]
     ("sweep", "--chunk-symbols"): {HUGE_INT},  # >= 1; a chunk larger than the cell: one
     ("sweep", "--sample-windows"): {"0", HUGE_INT},  # >= 0; 0: no sample, more: all

@@ -38,7 +38,7 @@ from hgchan.errors import InputError, checked
 from hgchan.numeric import bit_labels  # noqa: F401 - re-exported; its home is numeric
 from hgchan.numeric import finite_or_none
 
-__all__ = ["CI_METHODS", "Interval", "StoppingRule", "SymbolTally", "binomial_interval",
+__all__ = ["CI_METHODS", "MAX_CELL_SYMBOLS", "Interval", "StoppingRule", "SymbolTally", "binomial_interval",
            "bit_labels", "clopper_pearson_interval", "wilson_interval"]
 
 CI_METHODS = ("wilson", "clopper-pearson")
@@ -112,17 +112,29 @@ def binomial_interval(k: int, n: int, method: str = "wilson",
     raise InputError("ci", method, f"unknown interval; known: {', '.join(CI_METHODS)}")
 
 
+#: the most symbols one sweep cell sends (``max_symbols``, ``hgchan sweep -n``): 10**8
+#: symbols are 11 CPU hours on the batch path at its best measured 2 490 symbols per CPU
+#: second (rtol 1e-5, quiet machine, docs/performance.md; 2.6 h at the margin tolerance's
+#: 10 885/s), and more on the per-message path, so a cell that never sees an error still
+#: ends within a night on two cores. The cap was 2**62 (the int64 counts' room), which let
+#: an error-free cell run for millennia.
+MAX_CELL_SYMBOLS = 10**8
+
+
 @dataclass(frozen=True)
 class StoppingRule:
-    """Stop a cell at ``target_errors`` symbol errors or ``max_symbols`` symbols sent."""
+    """Stop a cell at ``target_errors`` symbol errors or ``max_symbols`` symbols sent;
+    each at most :data:`MAX_CELL_SYMBOLS` (errors are at most the symbols sent, so a larger
+    target could never be reached before the symbol budget)."""
 
     target_errors: int = 100
     max_symbols: int = 200
 
     def __post_init__(self) -> None:
-        # counts are int64 in the compiled batch path: 2**62 leaves room to add to them
-        checked("target_errors", self.target_errors, low=1, high=2**62, integer=True)
-        checked("max_symbols", self.max_symbols, low=1, high=2**62, integer=True)
+        for name in ("target_errors", "max_symbols"):
+            checked(name, getattr(self, name), low=1, high=MAX_CELL_SYMBOLS, integer=True,
+                    why=f"at most {MAX_CELL_SYMBOLS:.0e} symbols (about 11 CPU hours on "
+                    "the batch path) per cell")
 
     def done(self, symbols: int, errors: int) -> bool:
         return errors >= self.target_errors or symbols >= self.max_symbols
