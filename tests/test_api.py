@@ -112,6 +112,39 @@ def test_sweep_keeps_and_resumes_a_results_file(tmp_path):
     assert path.is_file() and first.equals(again)
 
 
+@pytest.mark.parametrize("keep", [False, True])
+def test_an_interrupted_sweep_says_what_was_kept(tmp_path, monkeypatch, keep):
+    """The message said "the same command resumes" of a /tmp/hgchan-sweep-*/cells.sqlite
+    already deleted: on a temporary store it says nothing was kept; with ``results`` it
+    names the file, which holds the cells stored before the interruption."""
+    pytest.importorskip("pandas")
+    from hgchan.analysis.sweep import run
+    from hgchan.analysis.store import ResultStore
+    from hgchan.errors import Interrupted
+
+    store_cell = run._store_cell
+
+    def one_then_ctrl_c(store, summary, task, result):
+        store_cell(store, summary, task, result)
+        raise KeyboardInterrupt  # as Ctrl-C after the first cell
+
+    monkeypatch.setattr(run, "_store_cell", one_then_ctrl_c)
+    path = tmp_path / "kept.sqlite"
+    with pytest.raises(Interrupted) as err:
+        hgchan.sweep({"Q": [10.0, 40.0]}, max_symbols=10, batch=10,
+                     results=path if keep else None)
+    text = str(err.value)
+    assert "1 of 2" in text
+    if keep:
+        assert str(path) in text and "resumes" in text
+        with ResultStore(path) as store:
+            assert len(store.cells()) == 1
+    else:
+        assert "nothing was kept" in text and "resumes" not in text
+        temp = text.split(" in ", 1)[1].split(";")[0]  # the removed store, named
+        assert temp.endswith("cells.sqlite") and not Path(temp).exists()
+
+
 def test_the_network_call():
     result = hgchan.send_network("PRR", "chain-3")
     data = result.to_dict()

@@ -232,7 +232,8 @@ def sweep(grid: Mapping[str, Sequence[Any]], scene: str | Path | Scene = DEFAULT
         grid: field -> values (``{"Q": [1, 10, 40], "dtau": [60, 120]}``): every
             combination is a cell. Fields as for ``--grid``.
         results: a SQLite results file to keep (and resume) the cells in; default a
-            temporary one, removed afterwards.
+            temporary one, removed afterwards (an interrupted sweep then keeps nothing,
+            and its :class:`~hgchan.errors.Interrupted` says so).
         workers: local worker processes (capped by the usable cores).
         flags: the flag rule of the ``unflagged_errors`` and ``flagged_right`` counts,
             ``"status"`` or ``"posterior"`` (:meth:`hgchan.link.Transmission.flags`).
@@ -256,11 +257,14 @@ def sweep(grid: Mapping[str, Sequence[Any]], scene: str | Path | Scene = DEFAULT
                              sync=sync, rtol=rtol, flags=flags)
     tasks = cell_tasks(sc, pr, axes, settings)
     workers, _ = cap_workers(int(workers), "workers")
+    # on a temporary store an interruption keeps nothing: the directory goes with it
+    resume = ("the same call resumes" if results is not None else "a temporary file, "
+              "removed: nothing was kept; pass results=FILE to keep the cells and resume")
     with tempfile.TemporaryDirectory(prefix="hgchan-sweep-") as tmp:
         path = Path(results) if results is not None else Path(tmp) / "cells.sqlite"
         with ResultStore(path) as store:
             summary = run_sweep(store, sc, pr, axes, settings, workers=workers,
-                                command="hgchan.sweep")
+                                command="hgchan.sweep", resume=resume)
             cells = {c["cell_key"]: c for c in store.cells(summary.run_key)}
     rows = [summarize_cell(cells[t.cell_key]) for t in tasks if t.cell_key in cells]
     table = pd.DataFrame(rows)

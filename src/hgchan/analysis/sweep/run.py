@@ -71,7 +71,8 @@ def run_sweep(store: ResultStore, scene: Scene, protocol: Protocol, axes: list[G
               command: str = "", on_start: Callable[[int, int], None] | None = None,
               on_result: Callback | None = None,
               on_note: Callable[[str], None] | None = None,
-              on_chunk: Callback | None = None) -> SweepSummary:
+              on_chunk: Callback | None = None,
+              resume: str = "the same command resumes") -> SweepSummary:
     """Run (or resume) a sweep, writing each finished cell to ``store`` at once.
 
     Each cell is claimed in the store before it is computed, so sweeps sharing a file
@@ -92,6 +93,8 @@ def run_sweep(store: ResultStore, scene: Scene, protocol: Protocol, axes: list[G
             ``on_result`` besides (which is called once per cell, chunked or not).
         on_note: called with one line for the user (an earlier sweep on the file died);
             default: ``warning: ...`` on stderr.
+        resume: how to resume, for the interruption's message (``hgchan.sweep`` on a
+            temporary store, which it removes, says instead that nothing was kept).
 
     Raises:
         hgchan.errors.Interrupted: on Ctrl-C (SIGINT) or SIGTERM, after the invocation is
@@ -131,7 +134,7 @@ def run_sweep(store: ResultStore, scene: Scene, protocol: Protocol, axes: list[G
     except KeyboardInterrupt:
         raise signals.interrupted(
             f"{summary.computed} cells ({summary.skipped + summary.computed} of "
-            f"{summary.total} in {store.path}; the same command resumes)") from None
+            f"{summary.total} in {store.path}; {resume})") from None
     except Exception:
         status = "failed"
         raise
