@@ -86,6 +86,19 @@ def test_a_bad_value_is_an_input_error_at_every_entry_point(k):
     assert str(err.value).startswith(f"{field}: ") and "\n" not in str(err.value)
 
 
+def test_load_scene_of_a_network_scene_points_to_the_python_calls():
+    """``hgchan.load_scene("chain-3")`` suggested the CLI's ``hgchan network send``: from
+    Python it names load_network and send_network, and the call it names works."""
+    with pytest.raises(InputError) as err:
+        hgchan.load_scene("chain-3")
+    assert "hgchan.load_network('chain-3')" in str(err.value)
+    assert "hgchan.send_network(text, 'chain-3')" in str(err.value)
+    assert "hgchan network" not in str(err.value)
+    assert hgchan.load_network("chain-3").n == 3
+    with pytest.raises(InputError, match=r"hgchan\.load_network\('chain-3'\)"):
+        hgchan.send("PRR", scene="chain-3")
+
+
 def test_sweep_returns_a_table_with_the_grid_and_the_stopping_rule():
     pd = pytest.importorskip("pandas")
     table = hgchan.sweep({"Q": [0.0001, 40.0], "dtau": [120]}, target_errors=5,

@@ -96,7 +96,12 @@ def load_scene(scene: str | Path | Scene = DEFAULT_SCENE, **changes: Any) -> Sce
 
     if isinstance(scene, Scene):
         return scene.replace(**changes) if changes else scene
-    return _load(scene, changes or None)
+    return _load(scene, changes or None, network_hint=NETWORK_HINT)
+
+
+#: what :func:`load_scene` says of a network scene (``{scene}``: its name or file)
+NETWORK_HINT = ("load it with hgchan.load_network({scene!r}) and send through it with "
+                "hgchan.send_network(text, {scene!r})")
 
 
 def load_protocol(protocol: str | Path | Protocol = DEFAULT_PROTOCOL, **changes: Any

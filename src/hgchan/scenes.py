@@ -218,8 +218,15 @@ DEFAULT_SCENE = "paper-send-signal"
 
 
 def load_scene(name_or_path: str | Path = DEFAULT_SCENE,
-               overrides: dict[str, Any] | None = None) -> Scene:
+               overrides: dict[str, Any] | None = None, *,
+               network_hint: str = "send through it with: hgchan network send TEXT "
+                                   "--scene {scene}") -> Scene:
     """A preset by name, or a user TOML file, with ``overrides`` applied, validated.
+
+    A network scene (a built-in one, or a file with ``[[gels]]``) is refused, saying
+    ``network_hint`` (``{scene}`` the name given): the command to use instead, which
+    depends on where the call came from (``hgchan scenes show`` points to ``hgchan
+    network show``, Python's ``hgchan.load_scene`` to ``hgchan.load_network``).
 
     Raises :class:`InputError` for an unknown preset or unreadable/malformed file, and its
     :class:`~hgchan.errors.InvalidFields` for bad values (the CLI prints one line for each
@@ -235,14 +242,14 @@ def load_scene(name_or_path: str | Path = DEFAULT_SCENE,
             sys.stderr.write(f"scene file {text} is empty: all defaults\n")
         data.setdefault("name", Path(text).stem)
         if "gels" in data:
-            raise InputError("scene", text, "is a network scene (it has [[gels]]); send "
-                             f"through it with: hgchan network send TEXT --scene {text}")
+            raise InputError("scene", text, "is a network scene (it has [[gels]]); "
+                             + network_hint.format(scene=text))
     else:
         from hgchan.network.scene import network_names
 
         if text in network_names():
-            raise InputError("scene", text, "is a network scene; send through it with: "
-                             f"hgchan network send TEXT --scene {text}")
+            raise InputError("scene", text, "is a network scene; "
+                             + network_hint.format(scene=text))
         raise InputError("scene", text,
                          f"unknown scene; presets: {', '.join(presets)}, or a TOML file "
                          f"(network scenes: hgchan network list)")

@@ -84,6 +84,25 @@ def test_scenes_list_and_show():
     assert "\nm = inf\n" in shown.stdout
 
 
+def test_scenes_show_of_a_network_scene_points_to_network_show(tmp_path):
+    """``scenes show chain-3`` suggested ``hgchan network send``; the command that shows it
+    is ``network show``, which does (the hint is a command that runs). A network file too;
+    ``send --scene chain-3`` still points to ``network send``."""
+    for scene in ("chain-3", "relay-row"):
+        result = run("scenes", "show", scene)
+        assert result.exit_code == 2 and result.stderr.splitlines() == [
+            f"error: scene: is a network scene; show it with: hgchan network show {scene} "
+            f"(got '{scene}')"]
+        shown = run("network", "show", scene)
+        assert shown.exit_code == 0 and f'name = "{scene}"' in shown.output
+        path = tmp_path / f"{scene}.toml"
+        path.write_text(shown.output, encoding="utf-8")
+        from_file = run("scenes", "show", str(path))
+        assert from_file.exit_code == 2 and f"hgchan network show {path}" in from_file.stderr
+    send = run("send", "PRR", "--scene", "chain-3")
+    assert send.exit_code == 2 and "hgchan network send TEXT --scene chain-3" in send.stderr
+
+
 def test_protocols_list_and_show(tmp_path):
     result = run("protocols", "list")
     assert result.exit_code == 0, result.output

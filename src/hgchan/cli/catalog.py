@@ -51,7 +51,8 @@ def scenes_show(name: NameArg) -> None:
     """Print a scene as TOML (copy it, edit it, pass it with --scene FILE.toml)."""
     from hgchan.scenes import load_scene, scene_to_toml
 
-    _echo_file_text(scene_to_toml(load_scene(name)))
+    _echo_file_text(scene_to_toml(load_scene(
+        name, network_hint="show it with: hgchan network show {scene}")))
 
 
 # --------------------------------------------------------------------------- protocols
