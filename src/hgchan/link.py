@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
@@ -378,6 +378,22 @@ def sender_schedule(schedule: StrainSchedule, *, start_offset: float = 0.0,
                           schedule.preamble + 1, guard)
 
 
+def carried_texts(protocol: Protocol, texts: Sequence[str]) -> tuple[list[str], list[str]]:
+    """The texts the protocol's codec carries for ``texts`` (what an ideal channel returns:
+    the letters codec upper-cases, ``"prr"`` -> ``"PRR"``), and a warning for each that
+    differs: the carried text is the one a decoding is compared with (two-gel
+    :func:`send`, :func:`hgchan.network.link.send_network`).
+
+    >>> from hgchan.protocols import load_protocol
+    >>> carried_texts(load_protocol("paper-ternary"), ["prr", "OK"])
+    (['PRR', 'OK'], ["the letters codec carries 'PRR' for 'prr': that is the text compared"])
+    """
+    carried = [protocol.codec_instance.carried(t) for t in texts]
+    notes = [f"the {protocol.codec} codec carries {c!r} for {t!r}: that is the text compared"
+             for t, c in zip(texts, carried) if c != t]
+    return carried, notes
+
+
 def send(text: str, scene: Scene, protocol: Protocol, *, decoder: str = "formula",
          receiver: str = "zero-crossing", receiver_options: dict[str, Any] | None = None,
          model: str | None = None, settle_periods: int = 1, **channel_options: Any
@@ -389,10 +405,8 @@ def send(text: str, scene: Scene, protocol: Protocol, *, decoder: str = "formula
     tx = send_symbols(symbols, scene, protocol, decoder=decoder, receiver=receiver,
                       receiver_options=receiver_options, model=model,
                       settle_periods=settle_periods, **channel_options)
-    carried = protocol.codec_instance.carried(text)
-    if carried != text:
-        tx.warnings.insert(0, f"the {protocol.codec} codec carries {carried!r} for {text!r}: "
-                              "that is the text compared")
+    (carried,), notes = carried_texts(protocol, [text])
+    tx.warnings[:0] = notes
     tx.text = carried
     tx.decoded_text = decode_text(protocol, tx.decoded.symbols, tx.decoded.strain)
     tx.timings["total"] = time.perf_counter() - t0

@@ -109,3 +109,44 @@ def test_a_gel_that_keeps_its_own_period_is_not_called_locked():
         assert not rows[gel]["locked"] and rows[gel]["phase_drift"] > 3.14, rows[gel]
     chain = send_network("PRR", "chain-3").to_dict()["locking"]
     assert all(r["locked"] and r["phase_drift"] < 0.5 for r in chain)
+
+
+def test_a_network_result_shows_one_line_per_link_and_its_verdict():
+    """``repr(send_network(...))`` was the dataclass's dump (21.7k characters, arrays and
+    all) and there was no notebook view: one line per decoded gel and the verdict, and an
+    HTML table per gel, one row per message window, the wrong ones in red (as
+    hgchan.link.Transmission). passive-row loses symbols at its far gels (the relay test
+    above), so both verdicts show."""
+    tx = send_network("PRR", load_network("passive-row"), TERNARY, at=["all"])
+    assert len(tx.links) >= 2 and not tx.ok  # the first assertion of the relay test
+    text = repr(tx)
+    lines = text.splitlines()
+    assert len(text) < 150 * len(lines) and len(lines) == 1 + len(tx.links)
+    assert lines[0].startswith("<NetworkTransmission not ok: 0 of 1 receivers")
+    for line, link in zip(lines[1:], tx.links):
+        assert line.strip().startswith(f"{link.name} from tx: 'PRR' -> "
+                                       f"{link.decoded_text!r}: {link.symbol_errors} of "
+                                       f"{link.sent.size} symbol errors")
+        assert line.rstrip(">").endswith("(ok)" if link.ok else "(not ok)")
+    page = tx._repr_html_()
+    assert page.count("<table>") == len(tx.links)
+    assert page.count("<tr") == sum(1 + link.sent.size for link in tx.links)
+    assert page.count('<tr style="color:#b00">') == sum(l.symbol_errors for l in tx.links)
+    for link in tx.links:
+        assert f"&#x27;PRR&#x27; -&gt; {link.decoded_text!r}".replace("'", "&#x27;") in page
+
+
+def test_lower_case_is_compared_as_the_codec_carries_it_with_a_warning():
+    """``network send prr`` said ok: false without a word ('prr' against the decoded
+    'PRR'); as the two-gel send, the text compared is the codec's, with its warning."""
+    from hgchan.link import send as send_two_gel
+    from hgchan.scenes import load_scene
+
+    tx = send_network("prr", load_network("chain-3"), TERNARY)
+    two_gel = send_two_gel("prr", load_scene("paper-send-signal"), TERNARY)
+    assert tx.ok and tx.texts == ["PRR"] and tx.links[0].text == "PRR"
+    assert tx.links[0].decoded_text == "PRR"
+    assert tx.warnings[0] == two_gel.warnings[0] == (
+        "the letters codec carries 'PRR' for 'prr': that is the text compared")
+    plain = send_network("PRR", load_network("chain-3"), TERNARY)
+    assert not any("carries" in w for w in plain.warnings)

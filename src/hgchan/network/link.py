@@ -208,6 +208,52 @@ class NetworkTransmission:
             out[self.scene.names[s]] = [int(x) for x in sym]
         return out
 
+    def verdict(self) -> str:
+        """One line: the network's verdict (every receiver ok or not) and the run."""
+        receivers = [link for link in self.links if link.role == "receiver"]
+        bad = sum(not link.ok for link in receivers)
+        return (f"{'ok' if self.ok else 'not ok'}: {len(receivers) - bad} of "
+                f"{len(receivers)} receivers decoded their text (scene {self.scene.name}, "
+                f"{self.access} access, {self.sync} sync, {self.receiver} receiver, "
+                f"{self.decoder} decoder)")
+
+    def _link_lines(self) -> list[tuple[str, str, str, str, str]]:
+        return [(link.name, self.scene.names[link.sender],
+                 f"{link.text!r} -> {link.decoded_text!r}",
+                 f"{link.symbol_errors} of {link.sent.size}", "ok" if link.ok else "not ok")
+                for link in self.links]
+
+    def __repr__(self) -> str:
+        """One line per decoded gel (gel, sender, decoded text, symbol errors, ok), then
+        the verdict; not the dataclass's dump of every array (21.7k characters)."""
+        rows = [f"  {gel} from {sender}: {texts}: {errors} symbol errors ({ok})"
+                for gel, sender, texts, errors, ok in self._link_lines()]
+        return "\n".join([f"<NetworkTransmission {self.verdict()}", *rows]) + ">"
+
+    def _repr_html_(self) -> str:
+        """A notebook's view: the verdict, then a table per decoded gel, one row per
+        message window (as :meth:`hgchan.link.Transmission._repr_html_`)."""
+        import html
+
+        def row(cells: Sequence[Any], style: str = "", tag: str = "td") -> str:
+            return (f"<tr{style}>" + "".join(f"<{tag}>{html.escape(str(c))}</{tag}>"
+                                              for c in cells) + "</tr>")
+
+        colour = "#070" if self.ok else "#b00"
+        parts = [f'<p style="color:{colour}"><b>{html.escape(self.verdict())}</b></p>']
+        head = row(("window", "sent", "decoded", "period", "status"), tag="th")
+        for link, (gel, sender, texts, errors, ok) in zip(self.links, self._link_lines()):
+            rows = [row((k, int(s), int(d), "-" if not np.isfinite(p) else f"{p:.4g}", st),
+                        ' style="color:#b00"' if s != d else "")
+                    for k, (s, d, p, st) in enumerate(zip(  # the message's windows
+                        link.sent, link.decoded, link.periods[-link.sent.size:],
+                        link.statuses or [""] * link.sent.size))]
+            shade = "#070" if link.ok else "#b00"
+            parts.append(f'<p style="color:{shade}">{html.escape(gel)} ({link.role}, '
+                         f"from {html.escape(sender)}): {html.escape(texts)}, {errors} "
+                         f"symbol errors ({ok})</p><table>{head}{''.join(rows)}</table>")
+        return "".join(parts)
+
     def to_dict(self) -> dict[str, Any]:
         from hgchan.network.diagnostics import locking_table
 
@@ -473,15 +519,18 @@ def send_network(texts: str | Sequence[str], net: NetworkScene, protocol: Protoc
     senders = net.senders
     if isinstance(texts, str):
         texts = [texts] * len(senders)
-    texts = list(texts)
+    from hgchan.link import carried_texts
+
+    texts, notes = carried_texts(protocol, list(texts))  # the codec's, as hgchan.link.send
     if len(texts) != len(senders):
         raise InputError("text", texts, f"one text per sender: this network has "
                          f"{len(senders)} ({', '.join(net.names[s] for s in senders)})")
     messages = [protocol.encode(t) for t in texts]
-    return send_network_symbols(messages, net, protocol, receiver=receiver, decoder=decoder,
-                                access=access, at=at, settle_periods=settle_periods,
-                                progress=progress, texts=texts, sync=sync,
-                                **channel_options)
+    tx = send_network_symbols(messages, net, protocol, receiver=receiver, decoder=decoder,
+                              access=access, at=at, settle_periods=settle_periods,
+                              progress=progress, texts=texts, sync=sync, **channel_options)
+    tx.warnings[:0] = notes
+    return tx
 
 
 def choose_sync(net: NetworkScene, sync: str | None) -> str:
