@@ -47,13 +47,56 @@ def test_send_takes_objects_and_replace():
 
 
 @pytest.mark.parametrize(("kwargs", "field"), [
-    ({"colour": 1}, "colour"), ({"Q": -1}, None), ({"receiver": "nope"}, "receiver"),
+    ({"colour": 1}, "colour"), ({"Q": -1}, "scene.Q"), ({"receiver": "nope"}, "receiver"),
     ({"decoder": "nope"}, "decoder"), ({"sync": "maybe"}, "sync")])
 def test_bad_arguments_name_the_field(kwargs, field):
-    with pytest.raises(ValueError) as err:
+    with pytest.raises(InputError) as err:
         hgchan.send("A", **kwargs)
-    if field is not None:
-        assert isinstance(err.value, InputError) and err.value.field == field
+    assert err.value.field == field
+
+
+BAD_VALUES = [  # every public entry point, one bad value: (call, field, value)
+    (lambda: hgchan.send("PRR", Q=-1), "scene.Q", -1),
+    (lambda: hgchan.send("PRR", dtau="x"), "protocol.dtau", "x"),
+    (lambda: hgchan.load_scene(Q=-1), "scene.Q", -1),
+    (lambda: hgchan.load_scene("paper-send-signal").replace(Q="x"), "scene.Q", "x"),
+    (lambda: hgchan.load_scene(hgchan.load_scene(), B=-2), "scene.B", -2),
+    (lambda: hgchan.load_protocol(dtau=-3), "protocol.dtau", -3),
+    (lambda: hgchan.load_protocol(hgchan.load_protocol(), radix=4), "protocol.levels",
+     [0.0, 0.2, 0.4]),
+    (lambda: hgchan.load_protocol().replace(guard="x"), "protocol.guard", "x"),
+    (lambda: hgchan.load_network("chain-3", Q=-1), "Q", -1),
+    (lambda: hgchan.load_network("chain-3").replace(Q="x"), "Q", "x"),
+    (lambda: hgchan.send_network("PRR", "chain-3", Q=-1), "Q", -1),
+    (lambda: hgchan.send_network("PRR", "chain-3", dtau=-1), "protocol.dtau", -1),
+    (lambda: hgchan.sweep({"Q": [40]}, Q=-1), "scene.Q", -1),
+    (lambda: hgchan.sweep({"Q": [40]}, dtau=-1), "protocol.dtau", -1),
+]
+
+
+@pytest.mark.parametrize("k", range(len(BAD_VALUES)))
+def test_a_bad_value_is_an_input_error_at_every_entry_point(k):
+    """pydantic's ValidationError reached Python users raw (``send("PRR", Q=-1)``,
+    ``Scene.replace(Q="x")``): every entry point raises InputError naming the field and
+    the value, as the command line does."""
+    call, field, value = BAD_VALUES[k]
+    with pytest.raises(InputError) as err:
+        call()
+    assert (err.value.field, err.value.value) == (field, value), str(err.value)
+    assert str(err.value).startswith(f"{field}: ") and "\n" not in str(err.value)
+
+
+def test_load_scene_of_a_network_scene_points_to_the_python_calls():
+    """``hgchan.load_scene("chain-3")`` suggested the CLI's ``hgchan network send``: from
+    Python it names load_network and send_network, and the call it names works."""
+    with pytest.raises(InputError) as err:
+        hgchan.load_scene("chain-3")
+    assert "hgchan.load_network('chain-3')" in str(err.value)
+    assert "hgchan.send_network(text, 'chain-3')" in str(err.value)
+    assert "hgchan network" not in str(err.value)
+    assert hgchan.load_network("chain-3").n == 3
+    with pytest.raises(InputError, match=r"hgchan\.load_network\('chain-3'\)"):
+        hgchan.send("PRR", scene="chain-3")
 
 
 def test_sweep_returns_a_table_with_the_grid_and_the_stopping_rule():
@@ -80,6 +123,39 @@ def test_sweep_keeps_and_resumes_a_results_file(tmp_path):
     first = hgchan.sweep({"Q": [40.0]}, max_symbols=20, batch=10, results=path)
     again = hgchan.sweep({"Q": [40.0]}, max_symbols=20, batch=10, results=path)
     assert path.is_file() and first.equals(again)
+
+
+@pytest.mark.parametrize("keep", [False, True])
+def test_an_interrupted_sweep_says_what_was_kept(tmp_path, monkeypatch, keep):
+    """The message said "the same command resumes" of a /tmp/hgchan-sweep-*/cells.sqlite
+    already deleted: on a temporary store it says nothing was kept; with ``results`` it
+    names the file, which holds the cells stored before the interruption."""
+    pytest.importorskip("pandas")
+    from hgchan.analysis.sweep import run
+    from hgchan.analysis.store import ResultStore
+    from hgchan.errors import Interrupted
+
+    store_cell = run._store_cell
+
+    def one_then_ctrl_c(store, summary, task, result):
+        store_cell(store, summary, task, result)
+        raise KeyboardInterrupt  # as Ctrl-C after the first cell
+
+    monkeypatch.setattr(run, "_store_cell", one_then_ctrl_c)
+    path = tmp_path / "kept.sqlite"
+    with pytest.raises(Interrupted) as err:
+        hgchan.sweep({"Q": [10.0, 40.0]}, max_symbols=10, batch=10,
+                     results=path if keep else None)
+    text = str(err.value)
+    assert "1 of 2" in text
+    if keep:
+        assert str(path) in text and "resumes" in text
+        with ResultStore(path) as store:
+            assert len(store.cells()) == 1
+    else:
+        assert "nothing was kept" in text and "resumes" not in text
+        temp = text.split(" in ", 1)[1].split(";")[0]  # the removed store, named
+        assert temp.endswith("cells.sqlite") and not Path(temp).exists()
 
 
 def test_the_network_call():

@@ -96,7 +96,12 @@ def load_scene(scene: str | Path | Scene = DEFAULT_SCENE, **changes: Any) -> Sce
 
     if isinstance(scene, Scene):
         return scene.replace(**changes) if changes else scene
-    return _load(scene, changes or None)
+    return _load(scene, changes or None, network_hint=NETWORK_HINT)
+
+
+#: what :func:`load_scene` says of a network scene (``{scene}``: its name or file)
+NETWORK_HINT = ("load it with hgchan.load_network({scene!r}) and send through it with "
+                "hgchan.send_network(text, {scene!r})")
 
 
 def load_protocol(protocol: str | Path | Protocol = DEFAULT_PROTOCOL, **changes: Any
@@ -110,9 +115,7 @@ def load_protocol(protocol: str | Path | Protocol = DEFAULT_PROTOCOL, **changes:
     from hgchan.protocols import Protocol, load_protocol as _load
 
     if isinstance(protocol, Protocol):
-        if not changes:
-            return protocol
-        return Protocol.model_validate({**protocol.model_dump(), **changes})
+        return protocol.replace(**changes) if changes else protocol
     return _load(protocol, changes or None)
 
 
@@ -234,7 +237,8 @@ def sweep(grid: Mapping[str, Sequence[Any]], scene: str | Path | Scene = DEFAULT
         grid: field -> values (``{"Q": [1, 10, 40], "dtau": [60, 120]}``): every
             combination is a cell. Fields as for ``--grid``.
         results: a SQLite results file to keep (and resume) the cells in; default a
-            temporary one, removed afterwards.
+            temporary one, removed afterwards (an interrupted sweep then keeps nothing,
+            and its :class:`~hgchan.errors.Interrupted` says so).
         workers: local worker processes (capped by the usable cores).
         flags: the flag rule of the ``unflagged_errors`` and ``flagged_right`` counts,
             ``"status"`` or ``"posterior"`` (:meth:`hgchan.link.Transmission.flags`).
@@ -258,11 +262,14 @@ def sweep(grid: Mapping[str, Sequence[Any]], scene: str | Path | Scene = DEFAULT
                              sync=sync, rtol=rtol, flags=flags)
     tasks = cell_tasks(sc, pr, axes, settings)
     workers, _ = cap_workers(int(workers), "workers")
+    # on a temporary store an interruption keeps nothing: the directory goes with it
+    resume = ("the same call resumes" if results is not None else "a temporary file, "
+              "removed: nothing was kept; pass results=FILE to keep the cells and resume")
     with tempfile.TemporaryDirectory(prefix="hgchan-sweep-") as tmp:
         path = Path(results) if results is not None else Path(tmp) / "cells.sqlite"
         with ResultStore(path) as store:
             summary = run_sweep(store, sc, pr, axes, settings, workers=workers,
-                                command="hgchan.sweep")
+                                command="hgchan.sweep", resume=resume)
             cells = {c["cell_key"]: c for c in store.cells(summary.run_key)}
     rows = [summarize_cell(cells[t.cell_key]) for t in tasks if t.cell_key in cells]
     table = pd.DataFrame(rows)
