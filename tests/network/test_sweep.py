@@ -41,9 +41,88 @@ def test_bad_axes(items, field):
 
 
 def test_row_axes_refused_on_other_topologies():
-    with pytest.raises(InputError, match="apply to a row"):
+    with pytest.raises(InputError, match="not a row"):
         NetworkSweep(load_network("star-1-4"), load_protocol("paper-ternary"),
                      parse_axes(["N=3"]))
+    with pytest.raises(InputError, match="is a pool") as info:
+        NetworkSweep(load_network("pool-3"), load_protocol("paper-ternary"),
+                     parse_axes(["gap=3"]))
+    assert info.value.field == "grid.gap"
+
+
+def _row_with_relay(gaps=(25.0, 25.0, 25.0)):
+    """The reviewer's rowrelay.toml: tx, f0 (kappa 2), relay h1 (listening to f0), rx."""
+    from hgchan.network.scene import network_from_dict
+
+    gels = [{"name": "tx", "role": "sender"}, {"name": "f0", "role": "passive", "kappa": 2.0},
+            {"name": "h1", "role": "relay", "upstream": "f0", "levels": [0.0, 0.1, 0.2],
+             "start_offset": 5.0}, {"name": "rx", "role": "receiver"}]
+    x = 0.0
+    for g, gap in zip(gels, (0.0, *gaps)):
+        x += gap + (1.0 if gap else 0.0)
+        g["position"] = x
+    return network_from_dict({"Q": 40.0, "ell": 25.0, "topology": "row", "gels": gels})
+
+
+def test_the_gap_axis_rescales_the_scenes_own_gels():
+    """Before, ``gap`` rebuilt the row as one sender, passive gels and one receiver: the
+    relay, f0's kappa and the relay's levels and offset were dropped, and the gels renamed
+    g0..g3 (found by review; this test failed then). Now the scene at its own first gap
+    is the scene itself, and another gap scales every gap by the same factor."""
+    from hgchan.network.sweep import network_at
+
+    net = _row_with_relay()
+    assert network_at(net, {"gap": 25.0}).to_dict() == net.to_dict()
+    uneven = _row_with_relay((25.0, 50.0, 10.0))
+    wide = network_at(uneven, {"gap": 50.0})
+    assert [g.model_dump(exclude={"position"}) for g in wide.gels] == \
+        [g.model_dump(exclude={"position"}) for g in uneven.gels]
+    gaps = [b.position - a.position - 1.0 for a, b in zip(wide.gels, wide.gels[1:])]
+    assert gaps == pytest.approx([50.0, 100.0, 20.0], rel=1e-12)  # x2 each
+    # Q_ij = Q ell/gap: twice the gaps, half of every coupling (the model's rule)
+    assert wide.coupling_matrix() == pytest.approx(uneven.coupling_matrix() / 2, rel=1e-12)
+    two = load_network("two-senders")
+    assert network_at(two, {"gap": network_at(two, {}).gels[1].position - 1.0}
+                      ).to_dict() == two.to_dict()
+    assert len(network_at(two, {"gap": 50.0}).senders) == 2
+
+
+def test_the_gap_axis_scales_the_edges_gaps_and_keeps_their_own_couplings():
+    from hgchan.network.scene import network_from_dict
+    from hgchan.network.sweep import network_at
+
+    net = network_from_dict({"Q": 40.0, "ell": 25.0, "topology": "edges", "gels": [
+        {"name": "a", "role": "sender"}, {"name": "b"}, {"name": "c", "role": "receiver"}],
+        "edges": [{"a": "a", "b": "b", "gap": 10.0}, {"a": "b", "b": "c", "Q": 3.0},
+                  {"a": "a", "b": "c", "gap": 30.0}]})
+    out = network_at(net, {"gap": 20.0})
+    assert [(e.gap, e.Q) for e in out.edges] == [(20.0, None), (None, 3.0), (60.0, None)]
+
+
+def test_the_N_axis_refuses_a_row_it_would_have_to_drop_something_from():
+    """Before, ``N`` rebuilt any row as one sender, passive gels and one receiver (the
+    reviewer's rowrelay and two-senders lost their relay and second sender; this test
+    failed then). Now only a plain row grows, keeping its names and spacing."""
+    from hgchan.network.sweep import network_at
+
+    cases = [(_row_with_relay(), "roles"), (load_network("two-senders"), "roles"),
+             (load_network("chain-3").replace(gels=[
+                 {"name": "tx", "role": "sender", "position": 0.0, "kappa": 2.0},
+                 {"name": "rx", "role": "receiver", "position": 26.0}]), "kappa"),
+             (load_network("chain-3").replace(gels=[
+                 {"name": "tx", "role": "sender", "position": 0.0},
+                 {"name": "p", "position": 26.0},
+                 {"name": "rx", "role": "receiver", "position": 62.0}]), "unequal gaps")]
+    for net, why in cases:
+        with pytest.raises(InputError, match=why) as info:
+            NetworkSweep(net, load_protocol("paper-ternary"), parse_axes(["N=5"]))
+        assert info.value.field == "grid.N" and info.value.value == 5
+    chain = load_network("chain-3")
+    assert network_at(chain, {"N": 3}).to_dict() == chain.to_dict()
+    grown = network_at(chain, {"N": 5})
+    assert [g.role for g in grown.gels] == ["sender"] + ["passive"] * 3 + ["receiver"]
+    assert [g.position for g in grown.gels] == [0.0, 26.0, 52.0, 78.0, 104.0]
+    assert grown.names[0] == "tx" and grown.names[-1] == "rx" and len(set(grown.names)) == 5
 
 
 def _rows(path, spec):

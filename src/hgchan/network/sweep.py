@@ -9,9 +9,13 @@ grid values plus ``gel``, so ``hgchan export`` lists them, and a rerun of the sa
 skips the finished points (:class:`~hgchan.analysis.store.ResultStore`: one transaction per
 point, so Ctrl-C or ``kill -9`` loses only the point being computed).
 
-Axes: ``N`` (rows only: the row rebuilt with N gels at the scene's first spacing, the sender
-first, the receiver last, passive gels between), ``Q`` (the scene's coupling at the
-reference gap), ``gap`` (rows: every gap), ``dtau`` (the protocol's), and the noise fields
+Axes: ``N`` (rows only: the row grown or shortened to N gels at its spacing, the sender
+first, the receiver last, passive gels between; only a row that says nothing a new gel
+would lose: one sender, passive gels, one receiver, equal gaps, no gel's own fields; any
+other scene is refused, exit 2), ``Q`` (the scene's coupling at the reference gap),
+``gap`` (the first gap of a row or of the edges; every other gap scales with it, and
+every gel keeps its role and fields; a pool is refused), ``dtau`` (the protocol's), and
+the noise fields
 ``chemical_noise`` and ``measurement_noise`` (zero allowed; each batch of a noisy point
 draws its own seed).
 """
@@ -44,7 +48,8 @@ MAX_SYMBOLS = 1_000_000
 
 
 def network_at(net: NetworkScene, values: dict[str, Any]) -> NetworkScene:
-    """The network of one grid point (module docstring)."""
+    """The network of one grid point (module docstring). ``N`` and ``gap`` change the
+    scene's own gels and never drop one (:func:`_rescaled`, :func:`_grown`)."""
     from hgchan.network.scene import network_from_dict
 
     data = net.to_dict()
@@ -53,21 +58,95 @@ def network_at(net: NetworkScene, values: dict[str, Any]) -> NetworkScene:
     for key in FIELD_AXES:
         if key in values:
             data[key] = float(values[key])
-    if "N" in values or "gap" in values:
-        if net.topology != "row":
-            raise InputError("grid", "N" if "N" in values else "gap",
-                             f"N and gap apply to a row; scene {net.name!r} is "
-                             f"{net.topology!r}")
-        order = sorted(range(net.n), key=lambda i: net.gels[i].position)
-        first = net.gels[order[1]].position - net.gels[order[0]].position - 1.0
-        gap = float(values.get("gap", first))
-        n = int(values.get("N", net.n))
-        if not 2 <= n:
-            raise InputError("grid.N", n, "a row has at least two gels")
-        roles = ["sender"] + ["passive"] * (n - 2) + ["receiver"]
-        data["gels"] = [{"name": f"g{i}", "role": r, "position": i * (1.0 + gap)}
-                        for i, r in enumerate(roles)]
+    if "N" in values:
+        data["gels"] = _grown(net, int(values["N"]))
+    if "gap" in values:
+        scaled = _rescaled(network_from_dict(data), float(values["gap"]))
+        data.update(scaled)
     return network_from_dict(data)
+
+
+def _first_gap(net: NetworkScene) -> float:
+    """The gap the ``gap`` axis sets: a row's first (in position order), or the first
+    edge's that has a gap."""
+    if net.topology == "row":
+        order = sorted(range(net.n), key=lambda i: net.gels[i].position)
+        return net.gels[order[1]].position - net.gels[order[0]].position - 1.0
+    return next(float(e.gap) for e in net.edges if e.gap is not None)
+
+
+def _rescaled(net: NetworkScene, gap: float) -> dict[str, Any]:
+    r"""The ``gels`` (a row) or ``edges`` of ``net`` with every gap scaled by
+    :math:`s = \ell/\ell_1`, the axis value over the first gap (:func:`_first_gap`):
+    a uniform row gets this gap everywhere, an uneven one (``relay-row``'s weak links) keeps
+    its ratios. Every gel keeps its name, role and fields; a row's first gel stays where it
+    is. An edge with a coupling of its own keeps it. A pool has no gap: refused."""
+    if net.topology == "pool":
+        raise InputError("grid.gap", gap, f"scene {net.name!r} is a pool, whose gels "
+                         "couple through conductances G, not gaps; sweep Q instead")
+    if net.topology == "edges" and all(e.gap is None for e in net.edges):
+        raise InputError("grid.gap", gap, f"no edge of scene {net.name!r} has a gap (each "
+                         "has a Q of its own); sweep Q instead")
+    scale = gap / _first_gap(net)
+    if net.topology == "edges":
+        return {"edges": [e.model_copy(update={"gap": e.gap * scale}).model_dump(
+            exclude_none=True) if e.gap is not None else e.model_dump(exclude_none=True)
+            for e in net.edges]}
+    order = sorted(range(net.n), key=lambda i: net.gels[i].position)
+    pos = {order[0]: float(net.gels[order[0]].position)}
+    for a, b in zip(order, order[1:]):
+        pos[b] = pos[a] + 1.0 + scale * (net.gels[b].position - net.gels[a].position - 1.0)
+    return {"gels": [{**g.model_dump(exclude_none=True), "position": pos[k]}
+                     for k, g in enumerate(net.gels)]}
+
+
+def _grown(net: NetworkScene, n: int) -> list[dict[str, Any]]:
+    """The ``gels`` of ``net`` as a row of ``n``: the sender first, the receiver last,
+    passive gels between at the row's spacing. Only a scene that says nothing more can
+    grow without losing what it says: a row of one sender, passive gels and one receiver at
+    its ends, with equal gaps and no field of a gel's own (``kappa``, ``levels``, timing);
+    anything else is refused, naming the axis, the value and why."""
+    from hgchan.network.scene import Gel
+
+    def refuse(why: str) -> InputError:
+        return InputError("grid.N", n, f"N rebuilds the row; scene {net.name!r} {why}")
+
+    if net.topology != "row":
+        raise refuse(f"is {net.topology!r}, not a row")
+    if not 2 <= n:
+        raise InputError("grid.N", n, "a row has at least two gels")
+    order = sorted(range(net.n), key=lambda i: net.gels[i].position)
+    roles = [net.gels[i].role for i in order]
+    if roles != ["sender"] + ["passive"] * (net.n - 2) + ["receiver"]:
+        raise refuse(f"has roles {roles} in position order; only a row of one sender, "
+                     "passive gels and one receiver grows without dropping a gel")
+    plain = set(Gel.model_fields) - {"name", "role", "position"}
+    for k, g in enumerate(net.gels):
+        own = [f for f in sorted(plain) if getattr(g, f) != Gel.model_fields[f].default]
+        if own:
+            raise refuse(f"gives gel {g.name!r} fields of its own ({', '.join(own)}), "
+                         "which new gels would not have")
+    gaps = [net.gels[b].position - net.gels[a].position - 1.0
+            for a, b in zip(order, order[1:])]
+    if max(gaps) - min(gaps) > 1e-9 * max(gaps):
+        raise refuse(f"has unequal gaps ({min(gaps):g} to {max(gaps):g} a0); a grown row "
+                     "would not know which to use")
+    first, last = net.gels[order[0]], net.gels[order[-1]]
+    kept = [net.gels[i].name for i in order[1:-1]][:n - 2]
+    taken = {first.name, last.name, *kept}
+    names = list(kept)
+    for k in range(len(kept) + 1, n - 1):  # a new gel is g<k>, k its place in the row
+        name = next(c for c in itertools.chain([f"g{k}"], (f"g{k}_{j}" for j in
+                                                            itertools.count(2)))
+                    if c not in taken)
+        names.append(name)
+        taken.add(name)
+    step = 1.0 + gaps[0]
+    x0 = float(first.position)
+    return ([{"name": first.name, "role": "sender", "position": x0}]
+            + [{"name": name, "role": "passive", "position": x0 + (k + 1) * step}
+               for k, name in enumerate(names)]
+            + [{"name": last.name, "role": "receiver", "position": x0 + (n - 1) * step}])
 
 
 @dataclass(frozen=True)
