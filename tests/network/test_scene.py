@@ -175,3 +175,47 @@ def test_bad_networks_are_refused_naming_the_field(data, field):
         network_from_dict(data)
     assert info.value.field == field
     assert "\n" not in str(info.value)
+
+
+POOL = {"Q": 40.0, "topology": "pool"}
+
+
+@pytest.mark.parametrize("data, field, value, words", [
+    # a gap of 1e-9 a0: Q_ij = 40 * 25 / 1e-9 = 1e12 beyond the scene's bound on Q (1e6);
+    # before, the two-gel scene built from it said "scene.Q: ... (got 999999917259.6)"
+    ({**ROW, "ell": 25.0, "gels": gels(("tx", "sender", 0.0), ("rx", "receiver", 1 + 1e-9))},
+     "gels[1].position", 1 + 1e-9, "above the bound"),
+    # an edge's own Q above the scene's bound: before accepted, then exit 3 (step size
+    # underflow at tau = 0)
+    ({"topology": "edges", "gels": gels(("a", "sender", None), ("b", "receiver", None)),
+      "edges": [{"a": "a", "b": "b", "Q": 1e300}]}, "edges[0].Q", 1e300, "(0, 1e+06]"),
+    ({"topology": "edges", "Q": 40.0, "ell": 25.0, "gels": gels(
+        ("a", "sender", None), ("b", "receiver", None)),
+      "edges": [{"a": "a", "b": "b", "gap": 1e-9}]}, "edges[0].gap", 1e-9, "above the bound"),
+    ({**POOL, "gels": gels(("a", "sender", None), ("b", "receiver", None)),
+      "pool": {"G": 1e300}}, "pool.G", 1e300, "[0, 1e+06]"),
+    # the receiver's G = 0 cuts it off (the reviewer's p3.toml); before, the refusal named
+    # the sender's part, ['tx']
+    ({**POOL, "gels": [{"name": "tx", "role": "sender"},
+                       {"name": "rx", "role": "receiver", "G": 0.0}]},
+     "gels[1].G", 0.0, "'rx' (receiver) exchanges with nothing"),
+    ({**POOL, "pool": {"G": 0.0}, "gels": [{"name": "tx", "role": "sender", "G": 5.0},
+                                           {"name": "rx", "role": "receiver"}]},
+     "pool.G", 0.0, "'rx'"),
+    ({"topology": "edges", "gels": gels(("tx", "sender", None), ("rx", "receiver", None),
+                                        ("far", "receiver", None), ("p", "passive", None)),
+      "edges": [{"a": "tx", "b": "rx", "gap": 3.0}, {"a": "far", "b": "p", "gap": 3.0}]},
+     "topology", "edges", "['far', 'p'] are cut off from the sender 'tx'"),
+    # nan passed the pydantic bound's check as "should be <= 1e6"
+    ({**ROW, "Q": float("nan"), "gels": gels(("a", "sender", 0.0), ("b", "receiver", 5.0))},
+     "Q", None, "must be a finite number"),
+])
+def test_couplings_are_bounded_and_refusals_name_the_right_field(data, field, value, words):
+    """Found by review: every refusal here named another field, or none (exit 3). Each
+    bound is the two-gel scene's on Q (1e6), for a gap's, an edge's and a pool's coupling."""
+    with pytest.raises(InputError) as info:
+        network_from_dict(data)
+    assert info.value.field == field
+    if value is not None:
+        assert info.value.value == value
+    assert words in str(info.value) and "\n" not in str(info.value)

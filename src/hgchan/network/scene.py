@@ -51,6 +51,10 @@ from hgchan.scenes import SENDER_FIELDS, Scene
 #: the largest network a scene may hold (the banded solve stays cheap; a star of 64 is a
 #: dense 130 x 130 stage matrix)
 MAX_GELS = 64
+#: the largest coupling of any gap, edge or pool conductance: the two-gel scene's bound on
+#: ``Q`` (:class:`hgchan.scenes.Scene`), so that a network refuses what a scene refuses
+#: (an edge of Q = 1e300 ran into a step size underflow, exit 3, found by review)
+MAX_COUPLING = next(m.le for m in Scene.model_fields["Q"].metadata if hasattr(m, "le"))
 ROLES = ("sender", "relay", "receiver", "passive")
 TOPOLOGIES = ("row", "edges", "pool")
 _NETWORK_KEYS = ("topology", "reference_gap", "gels", "edges", "pool")
@@ -314,7 +318,11 @@ def _first_error(exc: ValidationError, prefix: str) -> InputError:
     msg = err["msg"]
     if msg.startswith("Value error, "):  # a validator's own words
         msg = msg[len("Value error, "):]
-    return InputError(loc or "scene", err.get("input"), msg.lower())
+    value = err.get("input")
+    if isinstance(value, float) and not math.isfinite(value):
+        # pydantic checks nan against a bound first ("should be <= 1e6", said of nan)
+        msg = "must be a finite number"
+    return InputError(loc or "scene", value, msg.lower())
 
 
 # SENDER_FIELDS (hgchan.scenes): in a network each held gel (sender, relay) has them, its
@@ -409,6 +417,14 @@ def _check(net: NetworkScene) -> None:
                 raise InputError(f"gels[{j}].position", net.gels[j].position,
                                  f"gels {net.gels[i].name!r} and {net.gels[j].name!r} overlap "
                                  f"or touch (gap {gap:g} a0; each gel is 1 a0 wide)")
+            q = net.physics.coupling * net.ref_gap / gap
+            if q > MAX_COUPLING:
+                raise InputError(f"gels[{j}].position", net.gels[j].position,
+                                 f"the gap of {gap:.3g} a0 between {net.gels[i].name!r} and "
+                                 f"{net.gels[j].name!r} couples them with Q = {q:.3g}, above "
+                                 f"the bound on any coupling ({MAX_COUPLING:g}); at this Q the "
+                                 f"gap must be at least "
+                                 f"{net.physics.coupling * net.ref_gap / MAX_COUPLING:.3g} a0")
     elif net.topology == "edges":
         if not net.edges:
             raise InputError("edges", [], "topology = 'edges' needs a list of [[edges]]")
@@ -429,12 +445,18 @@ def _check(net: NetworkScene) -> None:
                                  "give the edge a gap or a Q, one of the two")
             if e.gap is not None and not e.gap > 0:
                 raise InputError(f"edges[{k}].gap", e.gap, "a gap must be positive")
-            if e.Q is not None and not e.Q > 0:
-                raise InputError(f"edges[{k}].Q", e.Q, "a coupling must be positive")
+            if e.Q is not None and not 0 < e.Q <= MAX_COUPLING:
+                raise InputError(f"edges[{k}].Q", e.Q, f"a coupling must lie in (0, "
+                                 f"{MAX_COUPLING:g}], as the scene's Q")
+            if e.gap is not None and net.physics.coupling * net.ref_gap / e.gap > MAX_COUPLING:
+                raise InputError(f"edges[{k}].gap", e.gap, f"couples {e.a!r} and {e.b!r} "
+                                 f"with Q = {net.physics.coupling * net.ref_gap / e.gap:.3g}, "
+                                 f"above the bound on any coupling ({MAX_COUPLING:g})")
     else:
         if net.pool is not None:
-            if not net.pool.G >= 0:
-                raise InputError("pool.G", net.pool.G, "a conductance must be non-negative")
+            if not 0 <= net.pool.G <= MAX_COUPLING:
+                raise InputError("pool.G", net.pool.G, f"a conductance must lie in [0, "
+                                 f"{MAX_COUPLING:g}], as the scene's Q")
             if not net.pool.volume >= 0:
                 raise InputError("pool.volume", net.pool.volume, "must be non-negative")
         for k, g in enumerate(net.gels):
@@ -447,10 +469,20 @@ def _check(net: NetworkScene) -> None:
 
     graph = net.graph()
     if not nx.is_connected(graph):
-        parts = sorted((sorted(net.gels[i].name for i in c if isinstance(i, int))
-                        for c in nx.connected_components(graph)), key=len)
+        source = net.senders[0]
+        cut = [sorted(i for i in c if isinstance(i, int))
+               for c in nx.connected_components(graph) if source not in c]
+        cut = [c for c in cut if c]
+        if net.topology == "pool":  # only a gel of conductance 0 is cut off from the pool
+            G = net.conductances()
+            k = source if G[source] == 0 else next(i for c in cut for i in c if G[i] == 0)
+            field = f"gels[{k}].G" if net.gels[k].G is not None else "pool.G"
+            raise InputError(field, float(G[k]), f"gel {net.gels[k].name!r} "
+                             f"({net.gels[k].role}) exchanges with nothing at G = 0: the "
+                             "network is disconnected")
         raise InputError("topology", net.topology,
-                         f"the network is disconnected: {parts[0]} reach no other gel")
+                         f"the network is disconnected: {[net.gels[i].name for i in cut[0]]} "
+                         f"are cut off from the sender {net.gels[source].name!r}")
 
 
 # ------------------------------------------------------------------ files
