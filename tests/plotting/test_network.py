@@ -48,3 +48,20 @@ def test_the_panels_hold_the_runs_numbers(tmp_path, catch_figures):
         assert np.allclose(line.get_ydata(), 40.0 + 5 * i)          # its own clock
         assert line.get_xdata()[0] == 3.0 * i + 40.0 + 5 * i        # at each period's end
     assert "'PRR'" in fig._suptitle.get_text()
+
+
+def test_the_panels_share_one_time_axis(tmp_path, catch_figures):
+    """The three panels span the same x extent in the figure, so a time on one lies above
+    the same time on the others. Before, the colour bar was taken from the kymograph's
+    panel and narrowed it (found by review on chain-3 and example 08; this test failed
+    then: the kymograph ended short of the others by the bar's width)."""
+    caught = catch_figures(figure)
+    plot_network(run_of(load_network("chain-3")), tmp_path / "n.png")
+    (fig,) = caught
+    ax_strain, ax_width, bar, ax_period = fig.axes
+    fig.canvas.draw()                                # the layout is final once drawn
+    boxes = [ax.get_position() for ax in (ax_strain, ax_width, ax_period)]
+    for box in boxes[1:]:
+        assert np.isclose(box.x0, boxes[0].x0) and np.isclose(box.x1, boxes[0].x1)
+    assert ax_width.get_xlim() == ax_strain.get_xlim() == ax_period.get_xlim()
+    assert bar.get_position().x0 >= boxes[0].x1      # the bar stands beside, not over

@@ -21,8 +21,18 @@ def plot_network(tx: Any, path: str | Path) -> Path:
     net, tr = tx.scene, tx.trace
     hops = net.hops(net.senders[0])
     order = sorted(range(net.n), key=lambda i: (hops.get(i, 0), i))
-    fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True,
-                             gridspec_kw={"height_ratios": [1, 2, 2]})
+    # the colour bar has a grid column of its own beside the kymograph: taken from the
+    # kymograph's panel (fig.colorbar(ax=...)) it narrowed that panel, and its time axis no
+    # longer lined up with the strain and the periods above and below (found by review)
+    fig = plt.figure(figsize=(10, 9))
+    spec = fig.add_gridspec(3, 2, height_ratios=[1, 2, 2], width_ratios=[60, 1],
+                            wspace=0.02)
+    first = fig.add_subplot(spec[0, 0])
+    axes = [first, fig.add_subplot(spec[1, 0], sharex=first)]
+    cax = fig.add_subplot(spec[1, 1])
+    axes.append(fig.add_subplot(spec[2, 0], sharex=first))
+    for ax in axes[:2]:
+        ax.tick_params(labelbottom=False)
     for i in range(net.n):
         if net.gels[i].held:
             axes[0].step(tr.t, tr.strain[:, i], where="post", label=net.names[i])
@@ -34,7 +44,7 @@ def plot_network(tx: Any, path: str | Path) -> Path:
                               cmap="viridis")
     axes[1].set_yticks(range(net.n), [net.names[i] for i in order], fontsize=8)
     axes[1].set_ylabel("gel (hops from the sender)")
-    fig.colorbar(mesh, ax=axes[1], label="width / a0", pad=0.01)
+    fig.colorbar(mesh, cax=cax, label="width / a0")
     for i in order:
         t, T = period_track(tr, i)
         axes[2].plot(t, T, ".-", ms=3, lw=0.8, label=net.names[i])
