@@ -12,6 +12,7 @@ import signal
 import sys
 import threading
 import time
+from typing import Any
 
 #: seconds between a worker's looks at whether its main process still lives
 PARENT_POLL_S = 1.0
@@ -64,3 +65,20 @@ def worker_init(parent: int) -> None:
     the workers) and exits when the main process dies, even by SIGKILL."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     exit_with_parent(parent)
+
+
+def stop_pool(pool: Any, finished: bool) -> None:
+    """Shut a :class:`concurrent.futures.ProcessPoolExecutor` of workers down. After a
+    finished run, wait for it. Else (a signal, an error) kill its worker processes first
+    and do not wait: ``shutdown(wait=True)`` alone lets every cell in flight run to its
+    end, and a network sweep's ``-j 2`` took 6-12 s to act on Ctrl-C or SIGTERM (found by
+    review; tests/faults/test_signals.py). SIGKILL, not SIGTERM: inside an integration a
+    worker's :func:`~hgchan.channel.integrator.interrupt_flag` turns SIGTERM into an
+    :class:`~hgchan.errors.Interrupted` result, and the worker goes on to the next call
+    already queued, which the main process's exit then waits for (measured: a hang past
+    15 s). A worker holds nothing to save: the main process stores every result, and what
+    it stored stays."""
+    if not finished:
+        for proc in list((getattr(pool, "_processes", None) or {}).values()):
+            proc.kill()
+    pool.shutdown(wait=finished, cancel_futures=True)

@@ -315,3 +315,39 @@ def test_an_import_broken_by_a_ctrl_c_is_the_ctrl_c(where):
     lines = [line for line in done.stderr.splitlines() if line.strip()]
     assert done.returncode == 130, done.stderr
     assert len(lines) == 1 and lines[0].startswith("interrupted (SIGINT)"), done.stderr
+
+
+@pytest.mark.slow  # ~15-20 s: two spawned workers import and compile before the first point
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_network_sweep_on_two_workers_stops_at_once_and_keeps_its_points(hgchan,
+                                                                            tmp_path, sig):
+    """``network sweep -j 2`` stopped by a signal exits within 2 s with its code, and its
+    workers with it; the points stored stay. Before, the pool was shut down waiting for
+    the points in flight: 5-6 s from the signal to the exit here (6-12 s in review), with
+    -j 1 0.1 s (measured on this machine, load average ~12). The bound of 2 s is 7x the
+    0.3 s measured now under that load, and a third of the old delay."""
+    db = tmp_path / "net.sqlite"
+    proc = hgchan.start("network", "sweep", "-o", str(db), "--grid", "Q=40,10,1,0.1",
+                        "-n", "60", "--batch", "30", "-j", "2")
+    try:
+        hgchan.wait_for_cells(proc, db, 1, timeout=120)
+        pool = hgchan.children(proc.pid)
+        assert len(pool) >= 2, "no worker processes found"
+        sent = time.monotonic()
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=60)
+        took = time.monotonic() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 128 + sig, err
+    assert took < 2.0, f"{took:.1f} s from the signal to the exit"
+    deadline = time.monotonic() + 5     # as above: the kernel reaps them, not the sweep
+    while any(map(hgchan.alive, pool)) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not any(map(hgchan.alive, pool)), "workers outlived the sweep"
+    assert hgchan.integrity(db) == "ok"
+    kept = hgchan.cell_count(db)
+    assert kept >= 1 and kept % 2 == 0   # whole points: chain-3 stores g2 and rx of each
+    (inv,) = invocations(db)
+    assert inv["status"] == "interrupted"

@@ -22,6 +22,7 @@ draws its own seed).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import itertools
 import json
@@ -298,17 +299,19 @@ def _computed(sweep: NetworkSweep, todo: list[dict[str, Any]], workers: int,
     import os
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    from hgchan.processes import worker_init
+    from hgchan.processes import stop_pool, worker_init
 
     pool = ProcessPoolExecutor(max_workers=workers, initializer=worker_init,
                                initargs=(os.getpid(),),
                                mp_context=multiprocessing.get_context("spawn"))
+    finished = False
     try:
         jobs = {pool.submit(run_point, sweep, point): i for i, point in enumerate(todo)}
         for job in as_completed(jobs):
             yield todo[jobs[job]], job.result()
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        finished = True
+    finally:  # stopped (a signal, an error, the caller): the points in flight stop too
+        stop_pool(pool, finished)
 
 
 def run_sweep(sweep: NetworkSweep, path: str | Path, *, command: str = "",
@@ -344,14 +347,17 @@ def run_sweep(sweep: NetworkSweep, path: str | Path, *, command: str = "",
         try:
             claimed = [p for p in todo
                        if store.claim_cell(key, point_key(p), inv) == "claimed"]
-            for point, records in _computed(sweep, claimed, workers, scheduler):
-                with store.transaction() as c:
-                    for gel, record in records.items():
-                        store._insert_cell(c, key, point_key(point, gel),
-                                           {**point, "gel": gel}, record)
-                computed += 1
-                if on_point is not None:
-                    on_point(point, records)
+            # closed on the way out, whatever stops the loop: the workers stop at once
+            # (a generator left to the garbage collector keeps its pool running)
+            with contextlib.closing(_computed(sweep, claimed, workers, scheduler)) as results:
+                for point, records in results:
+                    with store.transaction() as c:
+                        for gel, record in records.items():
+                            store._insert_cell(c, key, point_key(point, gel),
+                                               {**point, "gel": gel}, record)
+                    computed += 1
+                    if on_point is not None:
+                        on_point(point, records)
             status = "done"
         except KeyboardInterrupt:
             status = "interrupted"
