@@ -2,6 +2,7 @@
 model of a recorded run worked out by hand from the constants its docstring states, the
 refusals naming the field, and the worker cap."""
 
+import json
 import math
 
 import pytest
@@ -109,3 +110,73 @@ def test_workers_are_capped_by_cores_and_by_memory(monkeypatch):
         with pytest.raises(InputError) as info:
             cap_workers(bad)
         assert info.value.field == "-j"
+
+
+def _row(n):
+    """A row of n gels 25 a0 apart at Q = 40: sender first, receiver last, passive gels."""
+    from hgchan.network.scene import network_from_dict
+
+    return network_from_dict({"Q": 40.0, "ell": 25.0, "topology": "row", "gels": [
+        {"name": f"g{i}", "position": 26.0 * i,
+         "role": "sender" if i == 0 else "receiver" if i == n - 1 else "passive"}
+        for i in range(n)]})
+
+
+def test_a_networks_rows_per_tau_grow_with_its_gels_as_measured():
+    """The rows a network run records, counted, against :func:`rows_per_tau`: above the
+    count (an upper bound, as a refusal needs) and within 25 % of it, at 3 and 12 gels,
+    and its growth from 3 to 12 gels at least the measured growth. Before, the estimate
+    took the two-gel 7.1 rows per tau at every N (found by review: row64 estimated at 762
+    MiB peaked at 2.45 GB); this test failed then at N = 3 already (7.63 counted). The
+    one-letter message is the hardest case measured: more of its 1500 tau is the start's
+    transient (module docstring of hgchan.budget)."""
+    from hgchan.budget import rows_per_tau
+    from hgchan.network.link import send_network
+    from hgchan.protocols import load_protocol
+
+    counted = {}
+    for n in (3, 12):
+        tr = send_network("P", _row(n), load_protocol("paper-ternary")).trace
+        counted[n] = tr.t.size / (tr.t[-1] - tr.t[0])
+        assert counted[n] <= rows_per_tau(1e-5, n) <= 1.25 * counted[n], (n, counted)
+    grown = rows_per_tau(1e-5, 12) - rows_per_tau(1e-5, 3)
+    assert counted[12] - counted[3] <= grown <= 1.5 * (counted[12] - counted[3]), counted
+    # the network's columns and gels reach the estimate: 12 gels cost more than 3 per row
+    # and per tau (the network kernel records 1 + 6 N columns)
+    small = record_bytes(1000.0, 1e-5, 1 + 6 * 3, gels=3)[0]
+    large = record_bytes(1000.0, 1e-5, 1 + 6 * 12, gels=12)[0]
+    assert large / small == pytest.approx(rows_per_tau(1e-5, 12) * (73 + 6)
+                                          / (rows_per_tau(1e-5, 3) * (19 + 6)))
+
+
+def _network_peak(n, text):
+    """Peak resident bytes of a fresh process that sends ``text`` through ``_row(n)``, and
+    the memory estimate its channel checked."""
+    from _memory import peak_after  # tests/helpers/_memory.py
+
+    peak, (need,) = peak_after(
+        "from hgchan import budget\n"
+        "from hgchan.network.link import send_network\n"
+        "from hgchan.protocols import load_protocol\n"
+        "from hgchan.network.scene import network_from_dict\n"
+        "import json\n"
+        f"net = network_from_dict(json.loads({json.dumps(_row(n).to_dict())!r}))\n"
+        "seen = []\n"
+        "real = budget.check_run\n"
+        "budget.check_run = lambda *a, **k: seen.append(real(*a, **k)) or seen[-1]\n"
+        f"send_network({text!r}, net, load_protocol('paper-ternary'))\n"
+        "print(max(seen))\n")
+    return peak, need
+
+
+@pytest.mark.slow  # ~30 s and 1 GB: a row of 64 gels sends 15 letters
+def test_the_network_estimate_bounds_the_peak_of_a_row_of_64():
+    """The reviewer's case: row64 with "HELLO WORLD ABC" was estimated at 762 MiB (under
+    HGCHAN_MEMORY_LIMIT=1G: accepted) and peaked at 2.45 GB (CLI, /usr/bin/time -v). Now
+    the estimate plus the process's own (BASE_BYTES) must bound the peak, and not exceed
+    it more than 3x (a bound that refuses runs that fit is no use). Measured while
+    writing (load average ~12): a peak of 2387 MiB in process (2.45 GB under the CLI)
+    against an estimate of 4.65 GiB + 200 MiB, 2.1x."""
+    peak, need = _network_peak(64, "HELLO WORLD ABC")
+    assert peak <= need + BASE_BYTES, (peak, need)
+    assert need + BASE_BYTES <= 3 * peak, (peak, need)

@@ -23,7 +23,16 @@ The memory model of a recorded reduced or network run, measured on the reduced m
 message's run; tests/faults/test_bounds.py repeats the measurement):
 
 * rows per tau: ``ROWS_PER_TAU * (1e-5 / rtol) ** RTOL_EXPONENT`` (7.1 rows per tau at
-  1e-5, 45 at 1e-8: RODAS4's step count grows as about rtol^-0.27 here);
+  1e-5, 45 at 1e-8: RODAS4's step count grows as about rtol^-0.27 here); a network of N
+  gels adds ``ROWS_PER_TAU_PER_GEL`` (0.6) per tau for each gel beyond two
+  (:func:`rows_per_tau`): each gel's switch is an event after which the step restarts
+  small. Measured on rows of N gels, Q = 40 per 25-a0 gap, paper-ternary, rtol 1e-5
+  (2026-12-24, load average 5-12): 7.42, 10.0, 14.4, 22.8 and 38.2 rows per tau at N =
+  3, 8, 16, 32, 64 with PRR, 9.7, 14.1, 22.4 at N = 8, 16, 32 with "HELLO WORLD ABC";
+  a one-letter "P" (1500 tau, more of it the start's transient) 7.63, 12.3 and 18.7 at
+  N = 3, 12, 24; the estimate gives 7.7, 10.7, 15.5, 25.1, 44.3 (and 13.1, 20.3). With the two-gel rate alone, row64
+  with "HELLO WORLD ABC" was estimated at 762 MiB and peaked at 2.45 GB (found by
+  review);
 * bytes per row: ``COPIES * 8 * (columns + 6)``: the stored rows, the trace's arrays and
   the receiver's views of them (2.0 copies measured; ``COPIES`` = 3 leaves a margin of
   1.5, so the estimate is an upper bound that does not refuse runs that fit);
@@ -106,6 +115,9 @@ from hgchan.errors import InputError
 #: scipy's solve_ivp also applies; below it the error test asks for digits a double lacks
 MIN_RTOL = 100 * sys.float_info.epsilon
 ROWS_PER_TAU = 7.1
+#: rows per tau each gel beyond two adds to a network run (module docstring: every gel's
+#: switches are events, and the step restarts small after each)
+ROWS_PER_TAU_PER_GEL = 0.6
 RTOL_EXPONENT = 0.27
 COPIES = 3
 #: rows per tau of the receiver's record (module docstring)
@@ -203,7 +215,7 @@ def record_bytes(duration: float, rtol: float, columns: int | None, *,
         from hgchan.channel.integrator import MIN_KEPT_ROWS
 
         if per_tau is None:
-            per_tau = ROWS_PER_TAU * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
+            per_tau = rows_per_tau(rtol, gels)
             count = duration * per_tau
         else:  # a spaced record's first bin and its last row, beside the rate
             count = duration * per_tau + 2
@@ -212,6 +224,18 @@ def record_bytes(duration: float, rtol: float, columns: int | None, *,
         rows = COPIES * 8.0 * count * (columns + 6)
     frames = COPIES * 8.0 * duration / frame_interval * gels if frame_interval > 0 else 0.0
     return rows, frames
+
+
+def rows_per_tau(rtol: float, gels: int = 2) -> float:
+    """Rows per tau the reduced two-gel or network model records at ``rtol`` with
+    ``gels`` gels (module docstring): ``(ROWS_PER_TAU + ROWS_PER_TAU_PER_GEL (gels - 2))
+    (1e-5 / rtol)^RTOL_EXPONENT``, never less than at rtol 1e-5.
+
+    >>> rows_per_tau(1e-5), round(rows_per_tau(1e-5, 64), 2)
+    (7.1, 44.3)
+    """
+    per_gel = ROWS_PER_TAU + ROWS_PER_TAU_PER_GEL * max(0, gels - 2)
+    return per_gel * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
 
 
 def receiver_record(duration: float, rtol: float, columns: int) -> bool:

@@ -12,8 +12,6 @@ checks existed the cases ended in exit 1 (MemoryError: 16 TiB for frame_interval
 from __future__ import annotations
 
 import os
-import subprocess
-import sys
 
 import pytest
 
@@ -128,21 +126,15 @@ def test_a_damaged_results_file_is_refused_by_every_command_and_left_alone(hgcha
 def _peak(text, options=""):
     """Peak resident bytes of a fresh process that sends ``text`` (keyword ``options`` of
     send, as source text), and the record's tau."""
-    from hgchan import budget
+    from _memory import peak_after  # tests/helpers/_memory.py
 
-    code = ("import resource\n"
-            "from hgchan.link import send\n"
-            "from hgchan.scenes import load_scene\n"
-            "from hgchan.protocols import load_protocol\n"
-            "sc, pr = load_scene('paper-send-signal'), load_protocol('paper-ternary')\n"
-            f"tx = send({text!r}, sc, pr{options})\n"
-            "peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
-            "print(peak * 1024, tx.trace.t[-1] - tx.trace.t[0])\n")
-    src = os.path.dirname(os.path.dirname(budget.__file__))
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          env={**os.environ, "PYTHONPATH": src}, timeout=300)
-    assert done.returncode == 0, done.stderr
-    peak, duration = map(float, done.stdout.split())
+    peak, (duration,) = peak_after(
+        "from hgchan.link import send\n"
+        "from hgchan.scenes import load_scene\n"
+        "from hgchan.protocols import load_protocol\n"
+        "sc, pr = load_scene('paper-send-signal'), load_protocol('paper-ternary')\n"
+        f"tx = send({text!r}, sc, pr{options})\n"
+        "print(tx.trace.t[-1] - tx.trace.t[0])\n", timeout=300)
     return peak, duration
 
 
