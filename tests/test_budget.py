@@ -112,11 +112,11 @@ def test_workers_are_capped_by_cores_and_by_memory(monkeypatch):
         assert info.value.field == "-j"
 
 
-def _row(n):
-    """A row of n gels 25 a0 apart at Q = 40: sender first, receiver last, passive gels."""
+def _row(n, Q=40.0):
+    """A row of n gels 25 a0 apart at Q: sender first, receiver last, passive gels."""
     from hgchan.network.scene import network_from_dict
 
-    return network_from_dict({"Q": 40.0, "ell": 25.0, "topology": "row", "gels": [
+    return network_from_dict({"Q": Q, "ell": 25.0, "topology": "row", "gels": [
         {"name": f"g{i}", "position": 26.0 * i,
          "role": "sender" if i == 0 else "receiver" if i == n - 1 else "passive"}
         for i in range(n)]})
@@ -141,6 +141,14 @@ def test_a_networks_rows_per_tau_grow_with_its_gels_as_measured():
         assert counted[n] <= rows_per_tau(1e-5, n) <= 1.25 * counted[n], (n, counted)
     grown = rows_per_tau(1e-5, 12) - rows_per_tau(1e-5, 3)
     assert counted[12] - counted[3] <= grown <= 1.5 * (counted[12] - counted[3]), counted
+    # weak links unlock the gels, and each gel's switches restart the step on their own:
+    # at Q = 0.03 the rows per tau of 6 gels were twice those at Q = 40 (17.9 and 8.9 with
+    # PRR); the estimate takes the weakest coupling, and must stay above
+    weak = _row(6, 0.03)
+    tr = send_network("P", weak, load_protocol("paper-ternary")).trace
+    count = tr.t.size / (tr.t[-1] - tr.t[0])
+    estimate = rows_per_tau(1e-5, 6, weak.weakest_coupling())
+    assert count > 1.5 * rows_per_tau(1e-5, 6) and count <= estimate <= 1.5 * count, count
     # the network's columns and gels reach the estimate: 12 gels cost more than 3 per row
     # and per tau (the network kernel records 1 + 6 N columns)
     small = record_bytes(1000.0, 1e-5, 1 + 6 * 3, gels=3)[0]

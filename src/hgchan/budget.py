@@ -23,16 +23,25 @@ The memory model of a recorded reduced or network run, measured on the reduced m
 message's run; tests/faults/test_bounds.py repeats the measurement):
 
 * rows per tau: ``ROWS_PER_TAU * (1e-5 / rtol) ** RTOL_EXPONENT`` (7.1 rows per tau at
-  1e-5, 45 at 1e-8: RODAS4's step count grows as about rtol^-0.27 here); a network of N
-  gels adds ``ROWS_PER_TAU_PER_GEL`` (0.6) per tau for each gel beyond two
-  (:func:`rows_per_tau`): each gel's switch is an event after which the step restarts
+  1e-5, 45 at 1e-8: RODAS4's step count grows as about rtol^-0.27 here);
+* a network of N gels (:func:`rows_per_tau`) adds ``ROWS_PER_TAU_PER_GEL`` (0.6) per tau
+  for each gel beyond two: each gel's switch is an event after which the step restarts
   small. Measured on rows of N gels, Q = 40 per 25-a0 gap, paper-ternary, rtol 1e-5
   (2026-12-24, load average 5-12): 7.42, 10.0, 14.4, 22.8 and 38.2 rows per tau at N =
-  3, 8, 16, 32, 64 with PRR, 9.7, 14.1, 22.4 at N = 8, 16, 32 with "HELLO WORLD ABC";
-  a one-letter "P" (1500 tau, more of it the start's transient) 7.63, 12.3 and 18.7 at
-  N = 3, 12, 24; the estimate gives 7.7, 10.7, 15.5, 25.1, 44.3 (and 13.1, 20.3). With the two-gel rate alone, row64
-  with "HELLO WORLD ABC" was estimated at 762 MiB and peaked at 2.45 GB (found by
-  review);
+  3, 8, 16, 32, 64 with PRR; 9.7, 14.1, 22.4 at N = 8, 16, 32 with "HELLO WORLD ABC";
+  7.63, 12.3 and 18.7 at N = 3, 12, 24 with "P" (1500 tau, more of it the start's
+  transient). The estimate gives 7.7, 10.7, 15.5, 25.1, 44.3 (and 13.1, 20.3). With the
+  two-gel rate alone, row64 with "HELLO WORLD ABC" was estimated at 762 MiB and peaked
+  at 2.45 GB (found by review);
+* those gels are locked (Q = 40): neighbours switch close together. Weaker links unlock
+  them, and each gel's switches then restart the step on their own: PRR on rows of 3, 6
+  and 16 gels gave 7.42, 8.92, 14.4 rows per tau at Q = 40; 8.19, 10.8, 19.6 at Q = 10;
+  8.88, 12.4, 22.9 at 3; 10.1, 14.6, 28.8 at 0.3; 12.9, 17.9, 34.6 at 0.003-0.03
+  (relay-row, whose weak links are 0.003: 15.2 at N = 6; a row of 32 at Q = 0.01:
+  54.9). So the rate is multiplied by ``1 + (WEAK_FACTOR - 1) (1 - ln q / ln
+  LOCKED_COUPLING)`` for the network's weakest coupling q clipped to [1, 40]
+  (``WEAK_FACTOR`` = 2.3 at q <= 1, 1 at q >= 40): 1.49 at 10 and 1.91 at 3, against
+  1.27 and 1.48 measured at N = 16, the worst;
 * bytes per row: ``COPIES * 8 * (columns + 6)``: the stored rows, the trace's arrays and
   the receiver's views of them (2.0 copies measured; ``COPIES`` = 3 leaves a margin of
   1.5, so the estimate is an upper bound that does not refuse runs that fit);
@@ -118,6 +127,10 @@ ROWS_PER_TAU = 7.1
 #: rows per tau each gel beyond two adds to a network run (module docstring: every gel's
 #: switches are events, and the step restarts small after each)
 ROWS_PER_TAU_PER_GEL = 0.6
+#: the coupling from which on a network's gels switch together (the rows per tau above
+#: hold); below it the rate grows, up to WEAK_FACTOR times at Q <= 1 (module docstring)
+LOCKED_COUPLING = 40.0
+WEAK_FACTOR = 2.3
 RTOL_EXPONENT = 0.27
 COPIES = 3
 #: rows per tau of the receiver's record (module docstring)
@@ -226,16 +239,24 @@ def record_bytes(duration: float, rtol: float, columns: int | None, *,
     return rows, frames
 
 
-def rows_per_tau(rtol: float, gels: int = 2) -> float:
+def rows_per_tau(rtol: float, gels: int = 2, weakest: float | None = None) -> float:
     """Rows per tau the reduced two-gel or network model records at ``rtol`` with
     ``gels`` gels (module docstring): ``(ROWS_PER_TAU + ROWS_PER_TAU_PER_GEL (gels - 2))
-    (1e-5 / rtol)^RTOL_EXPONENT``, never less than at rtol 1e-5.
+    (1e-5 / rtol)^RTOL_EXPONENT``, never less than at rtol 1e-5, times the factor of a
+    network whose ``weakest`` coupling is below :data:`LOCKED_COUPLING`.
 
     >>> rows_per_tau(1e-5), round(rows_per_tau(1e-5, 64), 2)
     (7.1, 44.3)
+    >>> [round(rows_per_tau(1e-5, 16, q), 1) for q in (40, 10, 3, 0.003)]
+    [15.5, 23.1, 29.6, 35.6]
     """
     per_gel = ROWS_PER_TAU + ROWS_PER_TAU_PER_GEL * max(0, gels - 2)
-    return per_gel * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
+    factor = 1.0
+    if weakest is not None and gels > 2:
+        unlocked = 1.0 - math.log(min(max(weakest, 1.0), LOCKED_COUPLING)) / math.log(
+            LOCKED_COUPLING)
+        factor = 1.0 + (WEAK_FACTOR - 1.0) * unlocked
+    return per_gel * factor * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
 
 
 def receiver_record(duration: float, rtol: float, columns: int) -> bool:

@@ -219,3 +219,15 @@ def test_couplings_are_bounded_and_refusals_name_the_right_field(data, field, va
     if value is not None:
         assert info.value.value == value
     assert words in str(info.value) and "\n" not in str(info.value)
+
+
+def test_the_weakest_coupling_is_the_smallest_link_by_hand():
+    """Q_ij = Q ell / gap: gaps of 25 and 50 a0 at Q = 40, ell = 25 give 40 and 20; a
+    quasi-static pool of G = 40, 40, 10 gives G_i G_j / sum G = 400/90 for the weakest
+    pair; a pool with storage has no gel-gel terms, so its smallest G (10)."""
+    assert row(0.0, 26.0, 77.0).weakest_coupling() == pytest.approx(20.0)
+    pool = {**BASE, "topology": "pool", "gels": [
+        gel("a", "sender", G=40.0), gel("b", G=40.0), gel("c", "receiver", G=10.0)]}
+    assert network_from_dict(pool).weakest_coupling() == pytest.approx(400 / 90)
+    stored = {**pool, "pool": {"G": 40.0, "volume": 2.0}}
+    assert network_from_dict(stored).weakest_coupling() == pytest.approx(10.0)

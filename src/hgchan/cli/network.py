@@ -323,8 +323,10 @@ def sweep(
                                       help="Results file (created; a rerun resumes it).")],
     grid: Annotated[Optional[list[str]], typer.Option(
         "--grid", "-g", metavar="KEY=V1,V2",
-        help="An axis: N (row length), Q, gap (rows), dtau, chemical_noise, "
-             "measurement_noise; repeatable.")] = None,
+        help="An axis: N (length of a plain row: one sender, passive gels, one "
+             "receiver), Q, gap (the first gap of a row or of the edges; the others "
+             "scale with it, every gel kept), dtau, chemical_noise, measurement_noise; "
+             "repeatable.")] = None,
     scene: NetSceneOpt = DEFAULT_NETWORK,
     protocol: ProtocolOpt = DEFAULT_PROTOCOL,
     set_: SetOpt = None,

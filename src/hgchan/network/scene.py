@@ -216,6 +216,17 @@ class NetworkScene(BaseModel):
             M[j, i] += q
         return M
 
+    def weakest_coupling(self) -> float:
+        """The smallest positive coupling between two gels (a stored pool's smallest
+        positive G): how far the network is from locked (:func:`hgchan.budget.rows_per_tau`
+        takes it for the rows a run records)."""
+        if self.topology == "pool" and self.pool is not None and self.pool.volume > 0:
+            values = self.conductances()
+        else:
+            values = self.coupling_matrix().ravel()
+        positive = values[values > 0]
+        return float(positive.min()) if positive.size else 0.0
+
     def graph(self) -> Any:
         """The topology as a networkx graph (gels by index; a pool as node ``"pool"``)."""
         import networkx as nx
