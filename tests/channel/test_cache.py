@@ -13,6 +13,8 @@ import sys
 import textwrap
 from pathlib import Path
 
+import pytest
+
 from hgchan.channel import _cache
 
 A = """
@@ -187,3 +189,61 @@ def test_numba_alone_would_link_the_old_code_after_such_a_kill(tmp_path):
 
 def test_numba_still_has_the_methods_the_data_first_save_uses():
     assert _cache.order_cache_writes()
+
+
+# the unlinked kernels (hgchan.channel._jit.unlinked) from the disk cache in a fresh process
+KERNEL_RUN = """
+import sys
+from numba.core import event
+compiled = []
+class Seen(event.Listener):
+    def on_start(self, e): compiled.append(e.data["dispatcher"].py_func.__qualname__)
+    def on_end(self, e): pass
+event.register("numba:compile", Seen())
+import numpy as np
+from hgchan.network import network_from_dict
+from hgchan.scenes import load_scene
+from hgchan.transmitter import transmit
+if sys.argv[1] == "network":
+    from hgchan.channel import channel_for
+    gels = [{"name": f"g{i}", "role": r, "position": 26.0 * i}
+            for i, r in enumerate(["sender", "passive", "receiver"])]
+    net = network_from_dict({"A": 1.0, "B": 15.0, "Y_star": 5.0, "Phi_inf": 1.5,
+                             "ell": 25.0, "Q": 40.0, "topology": "row", "gels": gels})
+    sched = transmit([0, 2, 1], [0.0, 0.2, 0.4], 250.0)
+    trace = channel_for(net, kernel="network").transmit({0: sched})
+else:
+    from hgchan.channel.full_row import FullRowChannel
+    data = load_scene("short-gap-full").model_dump()
+    data.update(name="row", topology="row", gels=[
+        {"name": n, "role": r, "position": x}
+        for n, r, x in [("tx", "sender", 0.0), ("g2", "passive", 3.0), ("rx", "receiver", 6.0)]])
+    sched = transmit(np.array([1, 0]), np.array([0.0, 0.2]), 60.0)
+    trace = FullRowChannel(network_from_dict(data), cells=8).transmit({0: sched})
+print(len(compiled), trace.stats["steps"])
+print(repr(trace.events.t.tolist()))
+print(repr(trace.width[-1].tolist()), repr(trace.Y[-1].tolist()), repr(trace.t[-1]))
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kernel", ["network", "full-row"])
+def test_a_fresh_process_runs_the_unlinked_kernels_from_the_cache(tmp_path, kernel):
+    """The network and full row kernels call their heavy functions by symbol (``_jit``):
+    a process with an empty cache compiles them (a short run of three gels) and a fresh
+    process loads every one of them from the cache (it compiles nothing) and computes
+    the same run to the last bit: the same steps, event times and final state as the
+    first process."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), HGCHAN_COMPILE_AHEAD="0")
+
+    def run() -> list[str]:
+        out = subprocess.run([sys.executable, "-c", KERNEL_RUN, kernel], capture_output=True,
+                             text=True, env=env, timeout=900)
+        assert out.returncode == 0, (out.returncode, out.stderr[-800:])
+        return out.stdout.split("\n")
+
+    cold, warm = run(), run()
+    assert int(cold[0].split()[0]) > 10  # the kernel and its callees, compiled
+    assert int(warm[0].split()[0]) == 0, "the warm process compiled something"
+    assert warm[0].split()[1] == cold[0].split()[1] and int(cold[0].split()[1]) > 50
+    assert warm[1:] == cold[1:]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 
 import numpy as np
+import pytest
 from numba import njit
 
 from hgchan.channel._jit import InternalDispatcher, internal
@@ -72,3 +73,143 @@ def test_a_plain_njit_of_an_internal_function_never_loads_its_cache_entry(tmp_pa
         assert out.returncode == 0, (out.returncode, out.stderr[-500:])
     theta, slope = (float(x) for x in out.stdout.split()[-2:])
     assert abs(theta - 0.5) < 1e-8 and abs(slope - 2.0) < 1e-8, out.stdout
+
+
+def test_unlinked_refuses_inlining():
+    from hgchan.channel._jit import unlinked
+
+    with pytest.raises(ValueError, match="never inlined"):
+        unlinked(lambda x: x, inline="always", cache=False)
+
+
+# a package whose cached caller calls an unlinked callee of another module
+TOP = """
+from numba import njit
+import numpy as np
+from pkgu.callee import inner
+from hgchan.channel._jit import unlinked
+
+@unlinked(cache={cache})
+def middle(a):
+    s = 0.0
+    for i in range(a.size):
+        s += inner(a, i)
+    return s
+
+@njit(cache={cache})
+def top(a):
+    return middle(a) + inner(a, np.int64(0))
+"""
+CALLEE = """
+from hgchan.channel._jit import unlinked
+
+@unlinked(cache={cache})
+def inner(a, i):
+    return {k} * a[i] + 1.0
+"""
+RUN = """
+import numpy as np
+from numba import njit
+for k in range({shift}):  # other compiles first: the callee gets another symbol
+    njit(lambda x, k=k: x + k)(1.0)
+from numba.core import event
+compiled = []
+class Seen(event.Listener):
+    def on_start(self, e): compiled.append(e.data["dispatcher"].py_func.__name__)
+    def on_end(self, e): pass
+event.register("numba:compile", Seen())
+from pkgu import top
+from hgchan.channel import _jit
+value = top.top(np.array([0.5, 1.0, 4.0]))
+(cres,) = top.top.overloads.values()
+loaders = [f for f in cres.library._reload_init if isinstance(f, _jit.LoadCallee)]
+renamed = sum(_jit._UNLINKED[f.key].overloads[f.args].fndesc.mangled_name != f.symbol
+              for f in loaders)
+print(repr(value), ",".join(sorted(compiled)) or "-", len(loaders), renamed)
+"""
+
+
+def _pkgu(tmp_path, k, cache=True):
+    pkg = tmp_path / "pkgu"
+    pkg.mkdir(exist_ok=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "top.py").write_text(TOP.format(cache=cache))
+    (pkg / "callee.py").write_text(CALLEE.format(k=k, cache=cache))
+
+
+EXPECT = sum(2.0 * x + 1.0 for x in (0.5, 1.0, 4.0)) + 2.0 * 0.5 + 1.0  # in Python: 15
+
+
+def test_an_unlinked_callee_is_called_by_its_symbol_and_not_linked_in(tmp_path, monkeypatch):
+    """``unlinked`` (the package above, not cached, in this process): the caller's code
+    declares the callees and defines none of their code, so each callee's machine code
+    is made once, in its own library; the number is the sum in Python (EXPECT)."""
+    import sys
+
+    from hgchan.channel._jit import UnlinkedLibrary
+
+    _pkgu(tmp_path, 2.0, cache=False)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    for name in ("pkgu", "pkgu.top", "pkgu.callee"):
+        monkeypatch.delitem(sys.modules, name, raising=False)
+    from pkgu import top as m
+
+    top, middle, inner = m.top, m.middle, m.inner
+    assert top(np.array([0.5, 1.0, 4.0])) == EXPECT
+    declared = re.findall(r"^declare [^@]*@\"?([^\"(]+)", top.inspect_llvm(top.signatures[0]),
+                          re.M)
+    mid_sym = middle.overloads[middle.signatures[0]].fndesc.mangled_name
+    inner_sym = inner.overloads[inner.signatures[0]].fndesc.mangled_name
+    assert {mid_sym, inner_sym} <= set(declared)
+    top_defs = _defined(top, top.signatures[0])
+    assert mid_sym not in top_defs and inner_sym not in top_defs
+    assert inner_sym not in _defined(middle, middle.signatures[0])
+    assert all(type(c.library) is UnlinkedLibrary for c in middle.overloads.values())
+    assert len(inner.overloads) == 1  # one compile, called from both
+
+
+def _run_pkgu(tmp_path, shift=0):
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"),
+               PYTHONPATH=os.pathsep.join([str(tmp_path), *sys.path]))
+    out = subprocess.run([sys.executable, "-c", RUN.format(shift=shift)], env=env,
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, (out.returncode, out.stderr[-800:])
+    value, compiled, loaders, renamed = out.stdout.split()
+    return float(value), compiled, int(loaders), int(renamed)
+
+
+def test_a_fresh_process_loads_unlinked_callers_from_the_cache(tmp_path):
+    """Process 1 compiles ``top -> middle -> inner`` (both callees unlinked, ``inner`` in
+    another module) into an empty cache; process 2 loads all three from it (no compile)
+    and gives the same number, the sum in Python (2 a_i + 1 over a, plus 2 a_0 + 1)."""
+    _pkgu(tmp_path, 2.0)
+    # top's code calls inner and middle: a loader for each (compiled here: names agree)
+    assert _run_pkgu(tmp_path) == (EXPECT, "inner,middle,top", 2, 0)
+    assert _run_pkgu(tmp_path) == (EXPECT, "-", 2, 0)
+
+
+@pytest.mark.slow
+def test_cached_callers_reach_a_callee_compiled_again_or_edited(tmp_path):
+    """After process 1 (as above): process 2 finds ``inner``'s entry deleted and compiles it
+    again after other compiles, so under another symbol; the cached callers reach it by
+    the name they were compiled against (``LoadCallee``: one renamed). Process 3:
+    ``inner``'s module edited (3 a_i + 1) and nothing else: numba's own stamp recompiles
+    ``inner`` only, and the cached callers run the new code (a linked copy would run the
+    old one: test_cache's control)."""
+    import os
+    import time
+
+    _pkgu(tmp_path, 2.0)
+    assert _run_pkgu(tmp_path) == (EXPECT, "inner,middle,top", 2, 0)
+    for f in (tmp_path / "cache").rglob("callee.inner-*"):
+        f.unlink()
+    assert _run_pkgu(tmp_path, shift=7) == (EXPECT, "inner", 2, 1)
+    _pkgu(tmp_path, 3.0)
+    path = tmp_path / "pkgu" / "callee.py"
+    os.utime(path, (time.time() + 10, time.time() + 10))  # a stamp numba sees as changed
+    edited = sum(3.0 * x + 1.0 for x in (0.5, 1.0, 4.0)) + 3.0 * 0.5 + 1.0
+    assert _run_pkgu(tmp_path, shift=7) == (edited, "inner", 2, 1)

@@ -105,7 +105,12 @@ I0 = np.int64(0)
 #: (``factor_cells`` ...) and the rate laws shared with it keep numba's default: one
 #: function, one way of compiling it (see _jit).
 njit = functools.partial(numba.njit, error_model="numpy")
-internal = functools.partial(_jit.internal, error_model="numpy")
+unlinked = functools.partial(_jit.unlinked, error_model="numpy")
+#: every function compiled here is called by its symbol (``unlinked``), and so are the
+#: core's step and event location (``_rodas.specialise``): numba links the code of every
+#: callee into each compiled caller and compiles it again there, which was 78 % of LLVM's
+#: time in the first compile (docs/performance.md, "Cold compile of the full row kernel")
+UNLINKED_CORE = True
 
 _rates = numba.njit(cache=True)(kinetics.brusselator_rates)  # shared with _full_kernel
 _jac_entries = numba.njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
@@ -137,7 +142,7 @@ def _left(y, p, g):
     return y[_geo0(p) + ng + g - 1]
 
 
-@internal
+@unlinked
 def sub_width(y, p, d):
     """Width of subdomain d (even: gel d/2, odd: the water after gel (d-1)/2); for two gels
     the same floating-point expressions as the two-gel kernel."""
@@ -157,7 +162,7 @@ def _diff(p, d):
     return p[P_DG] if d % 2 == 0 else p[P_DW]
 
 
-@internal
+@unlinked
 def interface_Y(y, p, j):
     """Y on interface j (between subdomains j and j+1), the flux-continuous face value."""
     n = int(p[P_N])
@@ -171,7 +176,7 @@ def interface_Y(y, p, j):
     return (gl * yl + gr * yr) / (gl + gr)
 
 
-@internal
+@unlinked
 def switch_Y(y, p, g):
     """The value gel g switches on: Y on its interface, the mean of both for an interior gel."""
     ng = int(p[P_NG])
@@ -182,7 +187,7 @@ def switch_Y(y, p, g):
     return 0.5 * (interface_Y(y, p, 2 * g - 1) + interface_Y(y, p, 2 * g))
 
 
-@internal
+@unlinked
 def phi_eq(y, p, g, mode):
     """Interface equilibrium polymer fraction of gel g (0 swollen, 1 deswollen, 2 the
     sliding ramp across :math:`Y^*(1 \\pm w)`)."""
@@ -198,7 +203,7 @@ def phi_eq(y, p, g, mode):
     return lo + (hi - lo) * 0.5 * (1.0 + s)
 
 
-@internal
+@unlinked
 def velocity(y, p, modes, j):
     """Velocity of interface j from the polymer gradient in its gel (no polymer crosses)."""
     n = int(p[P_N])
@@ -222,7 +227,7 @@ def velocity(y, p, modes, j):
     return -(dg * grad / g0)
 
 
-@internal
+@unlinked
 def velocities(y, p, modes, v):
     for j in range(v.shape[0]):
         v[j] = velocity(y, p, modes, j)
@@ -247,7 +252,7 @@ def _face_v(v, d, xi, nd):
     return (1.0 - xi) * vl + xi * vr
 
 
-@internal
+@unlinked
 def _polymer_neighbours(y, p, modes, k, g, phi, dx):
     """Polymer concentrations ``(phl, phh)`` on either side of cell k of gel g for the
     interstitial flux (mirror at a wall, phi_eq at an interface), and what they depend on:
@@ -281,7 +286,7 @@ def _polymer_neighbours(y, p, modes, k, g, phi, dx):
     return phl, phh, lnb, hnb, dl, dh, el, eh
 
 
-@internal
+@unlinked
 def rhs_v(y, p, modes, v, out):
     """Right-hand side with the interface velocities ``v`` given (fixed for the Jacobian)."""
     ng = int(p[P_NG])
@@ -297,7 +302,7 @@ def rhs_v(y, p, modes, v, out):
             out[g0 + ng + g - 1] = v[2 * g - 1]
 
 
-@internal
+@unlinked
 def rhs_v_part(y, p, modes, v, out, d_lo, d_hi):
     """The cells' rates of :func:`rhs_v` in subdomains ``d_lo .. d_hi`` only (the faces
     bounding that range included, so those cells are complete; the cells just outside get
@@ -381,7 +386,7 @@ def _fd_step(x):
     return 1.5e-8 * max(abs(x), 1e-6)
 
 
-@internal
+@unlinked
 def velocity_columns(y, p, v, Ucol, ng_geo):
     r"""The border's velocity columns, :math:`\partial f/\partial v_j` of :func:`rhs_v`,
     exactly (it is affine in the velocities)."""
@@ -429,7 +434,7 @@ def velocity_columns(y, p, v, Ucol, ng_geo):
             Ucol[g0 + ng + g - 1, ng_geo + 2 * g - 1] = 1.0
 
 
-@internal
+@unlinked
 def cell_blocks(y, p, modes, v, Dblk, Lblk, Ublk):
     r"""The block-tridiagonal part of the Jacobian: :math:`\partial f/\partial y` of
     :func:`rhs_v` over the cell amounts at fixed interface velocities and widths, in closed
@@ -506,7 +511,7 @@ def cell_blocks(y, p, modes, v, Dblk, Lblk, Ublk):
                 Dblk[R, 2, 2] += hr
 
 
-@internal
+@unlinked
 def _advection_blocks(y, p, modes, k, g, phi, dx, dg, Dblk, Lblk, Ublk):
     """The interstitial advection's entries of cell k of gel g (see :func:`cell_blocks`)."""
     n = int(p[P_N])
@@ -574,7 +579,7 @@ def _advection_blocks(y, p, modes, k, g, phi, dx, dg, Dblk, Lblk, Ublk):
                 Dblk[k, sp, 1] += m * dq_eq * eq_r
 
 
-@internal
+@unlinked
 def _velocity_support(p, j, widx):
     """The unknowns velocity j depends on, ascending: the polymer of its two gel cells, Y
     of the cells on the interfaces its gel switches on, and the geometric unknowns of its
@@ -627,7 +632,7 @@ def _velocity_support(p, j, widx):
     return cnt
 
 
-@internal
+@unlinked
 def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, f0, yp, fp, v):
     """Block-tridiagonal part (:func:`cell_blocks`, velocities fixed) and the border
     ``J = B + Ucol @ W``, W's rows sparse (``widx``, ``wval``, ``wcnt``); ``f0 = f(y)``."""
@@ -675,7 +680,7 @@ def jacobian_blocks(y, p, modes, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, f0, y
             yp[i] = y[i]
 
 
-@internal
+@unlinked
 def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, Fd, Gl, piv, Z, C, cpiv,
                   tmp3, tmpv):
     """Factor M = fac I - J: block Thomas of the cells, then the Woodbury capacitance."""
@@ -697,7 +702,7 @@ def factor_blocks(fac, Dblk, Lblk, Ublk, Ucol, widx, wval, wcnt, Fd, Gl, piv, Z,
     _lu_factor(C, cpiv, np.int64(rank))
 
 
-@internal
+@unlinked
 def block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3):
     """Solve Mb x = b in place: the two-gel kernel's block Thomas solve (cells, and the
     first two geometric rows, which are diagonal), then the other geometric rows."""
@@ -706,7 +711,7 @@ def block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3):
         b[i] /= fac
 
 
-@internal
+@unlinked
 def solve_blocks(Fd, Gl, Ublk, piv, Z, C, cpiv, widx, wval, wcnt, b, fac, tmp3, tr):
     """x = M^{-1} b in place (Woodbury)."""
     block_solve(Fd, Gl, Ublk, piv, b, fac, tmp3)
@@ -725,7 +730,7 @@ def solve_blocks(Fd, Gl, Ublk, piv, Z, C, cpiv, widx, wval, wcnt, b, fac, tmp3, 
         b[i] += s
 
 
-@internal
+@unlinked
 def event_value(y, p, modes, g, which):
     """Threshold function of gel g (fires where it becomes non-negative): the Schmitt band,
     or a sliding gel's two exits (as the two-gel kernel's)."""
@@ -743,7 +748,7 @@ def event_value(y, p, modes, g, which):
     return (p[P_YS] - band) - yi
 
 
-@internal
+@unlinked
 def switch_modes(y, p, modes, gel, which, t, merge_tol, yp, v, merge, f, swt, swn, evt, evi,
                  nev):
     """Switch ``gel`` and every other gel that crosses within ``merge_tol``; a switch back
@@ -795,7 +800,7 @@ def switch_modes(y, p, modes, gel, which, t, merge_tol, yp, v, merge, f, swt, sw
     return nev, status, var
 
 
-@internal
+@unlinked
 def begin_strain(y, p, k, seg_E, seg_lo, seg_hi):
     """Segment k of the merged strain schedules: every held gel whose strain changes is
     stepped undrained (module docstring); the interface equilibria of the segment."""
@@ -837,7 +842,7 @@ def begin_strain(y, p, k, seg_E, seg_lo, seg_hi):
     return OK, -1
 
 
-@internal
+@unlinked
 def _summary(t, y, p, modes, row):
     n = int(p[P_N])
     ng = int(p[P_NG])
@@ -902,7 +907,7 @@ def solve(ws, b, o, fac):
                  b[o:o + n], fac, ws[13], ws[15])
 
 
-@internal
+@unlinked
 def error_norm_cells(y, y1, K, o, rtol, atol, p):
     """RMS error with the concentrations' absolute tolerance scaled by the cell widths."""
     n = int(p[P_N])
@@ -945,7 +950,7 @@ def begin_segment(y, p, modes, E, lo, hi, first, ws):
     return status, var, False
 
 
-@internal
+@unlinked
 def langevin_kick_cells(y, p, h):
     r"""Chemical Langevin increment of every reacting cell over a step h (operator split),
     as the two-gel kernel's :func:`~hgchan.channel._full_kernel.langevin_kick_cells`: per
@@ -974,7 +979,7 @@ def kick(y, p, modes, h, ws):
     langevin_kick_cells(y, p, h)
 
 
-@internal
+@unlinked
 def check_state(y, p, atol):
     """Finite, non-negative amounts (beyond 1e3 atol), every subdomain of positive width."""
     n = int(p[P_N])

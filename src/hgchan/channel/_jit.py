@@ -23,13 +23,55 @@ written by the other kind does not match and is recompiled, never loaded. This f
 among the kernel sources of the cache digest, so a change here recompiles every kernel.
 Still, compile a function one way only (``kinetics.brusselator_rates`` is ``njit``-ed by
 two kernels: it stays ``njit``), or the two kinds rewrite each other's index.
+
+Calls that numba does not link (:func:`unlinked`)
+-------------------------------------------------
+
+numba gives every compiled function a code library, and a caller's library *links in* the
+optimised code of every function it calls (``CPUCodeLibrary.add_linking_library``; at
+``finalize`` the callee's module is copied in as ``linkonce_odr`` functions), so that LLVM
+may inline it. The caller then optimises and compiles all of that code again. A callee's
+code is therefore compiled once for itself and once more for every compiled function
+above it: for the core's call tree (``advance`` -> ``locate`` -> ``rodas_step`` ->
+``factor_blocks`` -> ...) that was 78 % of LLVM's time in the full row kernel's first
+compile (docs/performance.md, "Cold compile of the full row kernel").
+
+:func:`unlinked` compiles a function (as :func:`internal`) whose library a caller does not
+link in: :class:`UnlinkedLibrary` gives a caller an empty module to link, so the caller
+keeps the declaration of the callee's symbol that numba emits for every call, and
+calls it. The callee's machine code is made once, in its own library. MCJIT resolves the
+symbol when it loads the caller's object: the callee's library is already in the JIT
+engine, since numba compiles a callee (typing the caller compiles it) before its caller.
+LLVM cannot inline such a call, so it is for functions whose body costs far more than a
+call (a Jacobian, a factorisation, the step); small helpers in hot loops stay linked.
+
+A caller loaded from the disk cache in a fresh process needs its callees' symbols before
+its object is loaded. Each unlinked library carries a :class:`LoadCallee` in its
+``_reload_init``, the set numba copies into every library that links it (transitively) and
+stores with each cache entry, and runs (``CompileResult._rebuild``) before the cached
+library is loaded. :class:`LoadCallee` imports the callee's module, finds the dispatcher by
+name (:data:`_UNLINKED`), compiles the signature (from its own cache entry, or anew) and,
+if the symbol it now has differs from the one the caller was compiled against (numba's
+mangled names hold a per-process counter: the callee was compiled again, or by another
+process), adds the caller's name for its address (``llvmlite.binding.add_symbol``). A
+caller thus always calls the callee compiled from the current sources, never a stale copy.
+Two changes to numba's loading keep this whole (installed on import, :func:`_rebuild`): a
+library loaded from the cache keeps its entry's ``reload_init`` (numba drops it, and a
+caller compiled later that links the loaded library would lose its callees' loaders), and
+an entry whose callee cannot be found is a cache miss (compiled again), not a crash: an
+unresolved symbol would abort the process in LLVM.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import importlib
 from typing import Any, Callable
 
+import llvmlite.binding as llvm
 from numba import njit
+from numba.core import compiler
+from numba.core.codegen import JITCodeLibrary
 from numba.core.registry import CPUDispatcher
 
 
@@ -63,3 +105,110 @@ def internal(fn: Callable | None = None, *, cache: bool = True,
     if getattr(cache_file, "_source_stamp", None) is not None:  # module docstring
         cache_file._source_stamp = (cache_file._source_stamp, NO_WRAPPERS)
     return disp
+
+
+
+#: the :func:`unlinked` dispatchers by ``"module:qualname"`` of their Python function
+_UNLINKED: dict[str, "UnlinkedDispatcher"] = {}
+
+
+class UnlinkedLibrary(JITCodeLibrary):
+    """The code library of an :func:`unlinked` function: a caller links none of its code
+    (module docstring); its cache entry keeps numba's own data."""
+
+    def _get_module_for_linking(self) -> Any:
+        return llvm.parse_assembly(str(self._codegen._create_empty_module(self.name)))
+
+    def serialize_using_object_code(self) -> tuple:
+        # numba's, with the module numba would link (stored with the entry, as numba
+        # stores it: it names the functions the loaded object defines)
+        self._ensure_finalized()
+        shared = JITCodeLibrary._get_module_for_linking(self)
+        return (self.name, "object", (self._get_compiled_object(), shared.as_bitcode()))
+
+
+@dataclasses.dataclass(frozen=True)
+class LoadCallee:
+    """Make the unlinked function ``key`` (``"module:qualname"``, defined when ``home`` is
+    imported), compiled for the argument types ``args``, callable as ``symbol``: what a
+    caller compiled against it calls (module docstring). Stored in the caller's cache
+    entry and called before the caller is loaded."""
+
+    home: str
+    key: str
+    args: tuple
+    symbol: str
+
+    def __call__(self) -> bool:
+        """True once ``symbol`` is defined in this process; False if the function cannot be
+        found (renamed or removed: the caller's entry is then recompiled)."""
+        try:
+            importlib.import_module(self.home)
+        except ImportError:
+            return False
+        disp = _UNLINKED.get(self.key)
+        if disp is None:
+            return False
+        disp.compile(self.args)
+        cres = disp.overloads[self.args]
+        actual = cres.fndesc.mangled_name
+        if actual != self.symbol and not llvm.address_of_symbol(self.symbol):
+            engine = cres.library.codegen._engine
+            llvm.add_symbol(self.symbol, engine.get_function_address(actual))
+        return True
+
+
+class UnlinkedDispatcher(InternalDispatcher):
+    """An :class:`InternalDispatcher` whose compiled code callers call by its symbol
+    (:func:`unlinked`)."""
+
+    def add_overload(self, cres: Any) -> None:
+        lib = cres.library
+        if type(lib) is JITCodeLibrary:  # compiled here, or loaded from the cache
+            lib.__class__ = UnlinkedLibrary
+        lib._reload_init.add(LoadCallee(self.__dict__["_home"], self.__dict__["_key"],
+                                        tuple(cres.signature.args),
+                                        cres.fndesc.mangled_name))
+        super().add_overload(cres)
+
+
+def unlinked(fn: Callable | None = None, *, home: str | None = None, cache: bool = True,
+             **options: Any) -> Any:
+    """:func:`internal`, with calls from compiled code by symbol instead of linked code
+    (module docstring). ``home`` is the module whose import defines the function (default
+    its ``__module__``; a specialisation of a template names the model module). Use as
+    ``@unlinked`` or ``unlinked(fn, ...)``. numba-level inlining (``inline="always"``)
+    makes no sense here and is refused."""
+    if fn is None:
+        return lambda f: unlinked(f, home=home, cache=cache, **options)
+    if options.get("inline", "never") != "never":
+        raise ValueError("an unlinked function is called, never inlined")
+    disp = internal(fn, cache=cache, **options)
+    disp.__class__ = UnlinkedDispatcher
+    key = f"{fn.__module__}:{fn.__qualname__}"
+    disp.__dict__["_home"] = home or fn.__module__
+    disp.__dict__["_key"] = key
+    _UNLINKED[key] = disp
+    return disp
+
+
+_numba_rebuild = compiler.CompileResult._rebuild.__func__
+
+
+def _rebuild(cls: Any, target_context: Any, libdata: Any, fndesc: Any, env: Any,
+             signature: Any, objectmode: Any, lifted: Any, typeann: Any, reload_init: Any,
+             referenced_envs: Any) -> Any:
+    """numba's ``CompileResult._rebuild`` (a cache entry loaded) with two changes (module
+    docstring): None, a cache miss, if an unlinked callee of the entry cannot be found,
+    and the loaded library keeps the entry's ``reload_init``."""
+    for fn in reload_init or ():
+        if isinstance(fn, LoadCallee) and not fn():
+            return None
+    cres = _numba_rebuild(cls, target_context, libdata, fndesc, env, signature, objectmode,
+                          lifted, typeann, reload_init, referenced_envs)
+    if reload_init:
+        cres.library._reload_init.update(reload_init)
+    return cres
+
+
+compiler.CompileResult._rebuild = classmethod(_rebuild)

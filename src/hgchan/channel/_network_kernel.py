@@ -43,7 +43,7 @@ from numba import njit
 
 from hgchan.channel import _rodas as core
 from hgchan.channel._cache import stamp_cached
-from hgchan.channel._jit import internal
+from hgchan.channel._jit import internal, unlinked
 from hgchan.channel._linalg import blocktri_factor, blocktri_solve
 from hgchan.physics import kinetics
 
@@ -55,6 +55,7 @@ LU_SINGULAR, LU_BAND, LU_BLOCKTRI = -1, 0, 1  # ints[INT_LU]: the factors in the
 OK, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER = (core.OK, core.FAIL_NAN, core.FAIL_NEGATIVE,
                                              core.FAIL_CHATTER)
 N_WHICH = 1  # the threshold only (no Filippov sliding in the network model)
+UNLINKED_CORE = True
 
 _rates = njit(cache=True, inline="always")(kinetics.brusselator_rates)
 _jac_entries = njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
@@ -92,7 +93,7 @@ def rhs(y, p, modes, out, ws):
         out[2 * v + 1] -= q * wv * dy
 
 
-@internal
+@unlinked
 def jacobian(y, p, modes, ws):
     """The analytic Jacobian. Only the entries of the diagonal blocks and of the edges are
     written (each assigned before it is summed into): the rest of ``J`` keeps the zeros of
@@ -192,7 +193,7 @@ def band_solve(M, piv, dinv, b, o, n, kl):
         b[o + i] = (b[o + i] - acc) * dinv[i]
 
 
-@internal
+@unlinked
 def factor(ws, fac):
     """Factor :math:`M = \\mathrm{fac}\\,I - J`. A chain (``kl <= 2``: every edge joins
     neighbours in node order, so J is block tridiagonal in 2x2 blocks, its off-diagonal
@@ -243,7 +244,7 @@ def event(y, p, modes, gel, which, ws):
     return g if modes[gel] == 0 else -g
 
 
-@internal
+@unlinked
 def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev):
     """Switch ``gel``, and with it every gel on or within ``merge_tol`` of its own
     threshold and heading across it (identical gels cross together)."""
@@ -270,7 +271,7 @@ def switch(y, p, modes, gel, which, t, merge_tol, ws, f, swt, swn, evt, evi, nev
     return nev, OK, -1
 
 
-@internal
+@unlinked
 def begin_segment(y, p, modes, E, lo, hi, first, ws):
     """Segment ``int(E)`` of the merged strain schedule: every gel's coefficients."""
     ints, cur_r, cur_w, seg_r, seg_w = ws[4], ws[8], ws[9], ws[10], ws[11]
@@ -283,7 +284,7 @@ def begin_segment(y, p, modes, E, lo, hi, first, ws):
     return OK, -1, False
 
 
-@internal
+@unlinked
 def kick(y, p, modes, h, ws):
     r"""Chemical Langevin increment over a step ``h``, gel by gel in kernel order (the
     two-gel kernel's :func:`hgchan.channel._reduced_kernel.kick`, for N gels).
@@ -309,7 +310,7 @@ def kick(y, p, modes, h, ws):
 check = core.check_concentrations
 
 
-@internal
+@unlinked
 def record(t, y, p, modes, ws, rec, i):
     """Row ``(t, y..., Phi_0 .. Phi_{N-1}, E_0 .. E_{N-1})``."""
     ints, seg_phi, seg_strain = ws[4], ws[12], ws[13]

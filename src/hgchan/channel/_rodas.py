@@ -100,7 +100,7 @@ from numba import njit
 from hgchan.channel import _rodas4 as T
 from hgchan.channel._borrow import borrowed
 from hgchan.channel._cache import stamp, stamp_cached
-from hgchan.channel._jit import internal
+from hgchan.channel._jit import internal, unlinked
 
 # statuses
 (OK, FAIL_STEPS, FAIL_HMIN, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER, FAIL_GEOMETRY,
@@ -667,6 +667,7 @@ def specialise(model: Any) -> Any:
     g["fixed_states"] = 0
     g["model_has_start"] = hasattr(model, "rhs_start")
     g["model_rhs_start"] = getattr(model, "rhs_start", None)
+    unlink = bool(getattr(model, "UNLINKED_CORE", False))
 
     def compiled(tmpl: Any, qualname: str, noisy: bool, inline: str = "never",
                  **extra: Any) -> Any:
@@ -680,6 +681,8 @@ def specialise(model: Any) -> Any:
         # wrappers for Python (_jit); the entry points keep the CPython one (not the C one)
         if qualname.startswith("advance"):
             disp = njit(cache=True, inline=inline, no_cfunc_wrapper=True)(f)
+        elif unlink and inline == "never":  # called by its symbol, not linked in (_jit)
+            disp = unlinked(f, home=model.__name__, cache=True)
         else:
             disp = internal(f, cache=True, inline=inline)
         stamp(disp)  # recompiled when any kernel source changes (the model's too: _cache)
