@@ -55,6 +55,13 @@ LU_SINGULAR, LU_BAND, LU_BLOCKTRI = -1, 0, 1  # ints[INT_LU]: the factors in the
 OK, FAIL_NAN, FAIL_NEGATIVE, FAIL_CHATTER = (core.OK, core.FAIL_NAN, core.FAIL_NEGATIVE,
                                              core.FAIL_CHATTER)
 N_WHICH = 1  # the threshold only (no Filippov sliding in the network model)
+#: the core's step and event location are called by their symbol (``_jit.unlinked``, read
+#: by ``_rodas.specialise``), and so are the Jacobian, the factorisation, the switch, the
+#: segment start, the kick and the record: numba would link each into every compiled
+#: caller and compile it again there. The right-hand side, the solve and the event, called
+#: several times in every step and short, stay linked (inlinable). First compile of
+#: ``chain-3`` (one profiled run each, numba's compile events, December 2026): 11.9 s of
+#: CPU before, 9.2 s after (docs/networks.md §8)
 UNLINKED_CORE = True
 
 _rates = njit(cache=True, inline="always")(kinetics.brusselator_rates)
