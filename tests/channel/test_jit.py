@@ -8,7 +8,13 @@ import numpy as np
 import pytest
 from numba import njit
 
+from hgchan.channel import _jit
 from hgchan.channel._jit import InternalDispatcher, internal
+
+#: the tests of calls that are not linked run where the numba release is one it was
+#: tested against (_jit.TESTED_NUMBA); elsewhere unlinked() is internal() (tested below)
+needs_unlinking = pytest.mark.skipif(not _jit.UNLINKING,
+                                     reason="numba release outside _jit.TESTED_NUMBA")
 
 
 def _defined(dispatcher, sig) -> list[str]:
@@ -73,6 +79,22 @@ def test_a_plain_njit_of_an_internal_function_never_loads_its_cache_entry(tmp_pa
         assert out.returncode == 0, (out.returncode, out.stderr[-500:])
     theta, slope = (float(x) for x in out.stdout.split()[-2:])
     assert abs(theta - 0.5) < 1e-8 and abs(slope - 2.0) < 1e-8, out.stdout
+
+
+def test_under_an_untested_numba_unlinked_calls_are_linked(monkeypatch):
+    """A numba release outside TESTED_NUMBA: unlinked() gives a plain internal function
+    (numba's own linking), whose caller holds the callee's code and computes the same."""
+    monkeypatch.setattr(_jit, "UNLINKING", False)
+    inner = _jit.unlinked(lambda x: 2.0 * x + 1.0, cache=False)
+    assert type(inner) is InternalDispatcher
+
+    @njit(cache=False)
+    def outer(x):
+        return inner(x) * 3.0
+
+    assert outer(2.0) == 15.0  # (2 * 2 + 1) * 3
+    sig = outer.signatures[0]
+    assert len(_defined(outer, sig)) > 1  # the callee linked in, as numba does
 
 
 def test_unlinked_refuses_inlining():
@@ -140,6 +162,7 @@ def _pkgu(tmp_path, k, cache=True):
 EXPECT = sum(2.0 * x + 1.0 for x in (0.5, 1.0, 4.0)) + 2.0 * 0.5 + 1.0  # in Python: 15
 
 
+@needs_unlinking
 def test_an_unlinked_callee_is_called_by_its_symbol_and_not_linked_in(tmp_path, monkeypatch):
     """``unlinked`` (the package above, not cached, in this process): the caller's code
     declares the callees and defines none of their code, so each callee's machine code
@@ -182,6 +205,7 @@ def _run_pkgu(tmp_path, shift=0):
     return float(value), compiled, int(loaders), int(renamed)
 
 
+@needs_unlinking
 def test_a_fresh_process_loads_unlinked_callers_from_the_cache(tmp_path):
     """Process 1 compiles ``top -> middle -> inner`` (both callees unlinked, ``inner`` in
     another module) into an empty cache; process 2 loads all three from it (no compile)
@@ -193,6 +217,7 @@ def test_a_fresh_process_loads_unlinked_callers_from_the_cache(tmp_path):
 
 
 @pytest.mark.slow
+@needs_unlinking
 def test_cached_callers_reach_a_callee_compiled_again_or_edited(tmp_path):
     """After process 1 (as above): process 2 finds ``inner``'s entry deleted and compiles it
     again after other compiles, so under another symbol; the cached callers reach it by

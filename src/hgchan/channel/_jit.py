@@ -107,7 +107,6 @@ def internal(fn: Callable | None = None, *, cache: bool = True,
     return disp
 
 
-
 #: the :func:`unlinked` dispatchers by ``"module:qualname"`` of their Python function
 _UNLINKED: dict[str, "UnlinkedDispatcher"] = {}
 
@@ -172,6 +171,27 @@ class UnlinkedDispatcher(InternalDispatcher):
         super().add_overload(cres)
 
 
+def _numba_minor() -> tuple[int, int]:
+    import numba
+
+    try:
+        major, minor = (int(x) for x in numba.__version__.split(".")[:2])
+    except ValueError:
+        return (0, 0)
+    return (major, minor)
+
+
+#: numba releases whose internals :func:`unlinked` was written and tested against
+#: (``CompileResult._rebuild``, ``JITCodeLibrary._get_module_for_linking``,
+#: ``_reload_init``); under any other, :func:`unlinked` is :func:`internal` (linked
+#: calls: the same numbers, a slower first compile), so a numba upgrade cannot break
+#: the kernels through these internals
+TESTED_NUMBA = ((0, 68),)
+UNLINKING = (_numba_minor() in TESTED_NUMBA
+             and hasattr(compiler.CompileResult, "_rebuild")
+             and hasattr(JITCodeLibrary, "_get_module_for_linking"))
+
+
 def unlinked(fn: Callable | None = None, *, home: str | None = None, cache: bool = True,
              **options: Any) -> Any:
     """:func:`internal`, with calls from compiled code by symbol instead of linked code
@@ -184,6 +204,8 @@ def unlinked(fn: Callable | None = None, *, home: str | None = None, cache: bool
     if options.get("inline", "never") != "never":
         raise ValueError("an unlinked function is called, never inlined")
     disp = internal(fn, cache=cache, **options)
+    if not UNLINKING:  # an untested numba: linked calls (TESTED_NUMBA)
+        return disp
     disp.__class__ = UnlinkedDispatcher
     key = f"{fn.__module__}:{fn.__qualname__}"
     disp.__dict__["_home"] = home or fn.__module__
@@ -192,7 +214,7 @@ def unlinked(fn: Callable | None = None, *, home: str | None = None, cache: bool
     return disp
 
 
-_numba_rebuild = compiler.CompileResult._rebuild.__func__
+_numba_rebuild = compiler.CompileResult._rebuild.__func__ if UNLINKING else None
 
 
 def _rebuild(cls: Any, target_context: Any, libdata: Any, fndesc: Any, env: Any,
@@ -211,4 +233,5 @@ def _rebuild(cls: Any, target_context: Any, libdata: Any, fndesc: Any, env: Any,
     return cres
 
 
-compiler.CompileResult._rebuild = classmethod(_rebuild)
+if UNLINKING:
+    compiler.CompileResult._rebuild = classmethod(_rebuild)
