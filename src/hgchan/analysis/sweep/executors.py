@@ -107,7 +107,7 @@ def _process_pool(source: Claims, workers: int) -> Iterator[tuple[CellTask, Any]
     from concurrent.futures.process import BrokenProcessPool
 
     # spawn, not fork: this process may run threads (rich's progress refresh)
-    from hgchan.processes import worker_init
+    from hgchan.processes import stop_pool, worker_init
 
     pool = ProcessPoolExecutor(max_workers=workers, initializer=worker_init,
                                initargs=(os.getpid(),),
@@ -135,11 +135,8 @@ def _process_pool(source: Claims, workers: int) -> Iterator[tuple[CellTask, Any]
                     raise exc
                 yield task, exc if exc is not None else fut.result()
         finished = True
-    finally:
-        if not finished:  # interrupted or failed: stop the cells in flight too
-            for proc in list(getattr(pool, "_processes", {}).values()):
-                proc.terminate()
-        pool.shutdown(wait=finished, cancel_futures=True)
+    finally:  # interrupted or failed: the cells in flight stop too (processes.stop_pool)
+        stop_pool(pool, finished)
 
 
 def _dask(source: Claims, scheduler: Any) -> Iterator[tuple[CellTask, Any]]:
