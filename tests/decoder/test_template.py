@@ -124,3 +124,82 @@ def test_recorded_trace_defeats_the_per_window_decoder(recorded):
     periods = make_receiver("zero-crossing").receive(*tx.observed, tx.schedule.windows())
     out = make_decoder("formula", scene, protocol).decode(periods, tx.schedule.preamble)
     assert np.mean(out.symbols[:symbols.size] != symbols) > 0.2  # the tail slot left out
+
+
+# --------------------------------------------------------------- confidence: look-ahead
+
+
+def test_template_confidence_looks_one_window_ahead():
+    """Two windows after a preamble ending in 0. Window 0's own costs are 1, 1.5, 100
+    for b = 0, 1, 2, so decision feedback takes 0, with margin tanh(0.25) from the window
+    alone. Window 1's cost depends only on its previous symbol: log 3 when it is 0.
+    By hand (TemplateDecoder.soft), the look-ahead adds log sum_c e^{-cost[1, b, c]} =
+    0 for b = 0 and log 3 for b = 1, 2: p_0(0) : p_0(1) = e^{-1} : 3 e^{-1.5} = e^{0.5}/3,
+    so the decided 0 is the less probable one and its margin is 0 (flagged)."""
+    import math
+
+    dec = make_decoder("template", load_scene("paper-send-signal"),
+                       load_protocol("paper-ternary"))
+    cost = np.zeros((2, 3, 3))
+    cost[0, :, 0], cost[0, :, 1], cost[0, :, 2] = 1.0, 1.5, 100.0
+    cost[1, 0, :] = math.log(3.0)          # window 1: its previous symbol 0 is 3x less likely
+    symbols, alone = dec.decide_soft(cost, 0)
+    assert symbols.tolist() == [0, 0]
+    from hgchan.decoder.base import posterior_margin
+
+    assert posterior_margin(alone, symbols)[0] == pytest.approx(math.tanh(0.25), rel=1e-9)
+    ahead = dec.soft(cost, 0, symbols)
+    p = np.exp(ahead[0] - ahead[0].max())
+    p /= p.sum()
+    r = math.exp(0.5) / 3.0                 # p(0) / p(1)
+    assert p[:2] == pytest.approx([r / (1 + r), 1 / (1 + r)], rel=1e-6)
+    assert posterior_margin(ahead, symbols).tolist() == [0.0, pytest.approx(0.0)]
+
+
+def test_viterbi_confidence_keeps_the_forward_backward_posteriors():
+    """viterbi's posteriors already hold every window: soft() is symbol_posteriors."""
+    from hgchan.decoder.viterbi import symbol_posteriors
+
+    dec = make_decoder("viterbi", load_scene("paper-send-signal"),
+                       load_protocol("paper-ternary"))
+    cost = np.random.default_rng(5).exponential(1.0, (6, 3, 3))
+    assert dec.soft(cost, 1, viterbi_path(cost, 1)) == pytest.approx(
+        symbol_posteriors(cost, 1), rel=1e-12)
+
+
+def _noisy_pll_template(n, seed, receiver="pll"):
+    from hgchan.link import send_symbols
+
+    scene = load_scene("paper-send-signal", {"measurement_noise": 0.1})
+    protocol = load_protocol("paper-ternary", {"dtau": 60.0})
+    symbols = np.random.default_rng(seed).integers(0, 3, n)
+    tx = send_symbols(symbols, scene, protocol, decoder="template", receiver=receiver,
+                      noise_seed=seed)
+    wrong = tx.decoded.symbols != tx.sent_symbols
+    return wrong, tx.flagged
+
+
+def test_pll_template_flags_its_wrong_decisions_small_case():
+    """pll/template, 10 % camera noise, dtau 60, 12 random symbols of seed 27: 2 wrong
+    decisions, both flagged. Before the look-ahead (decision feedback's own window only)
+    the wrong decision at window 2, a slow level after a fast one read from its one
+    interval, had margin above 0.2 and was reported "ok" (measured when written; the
+    shares over 2000 symbols on independent seeds are in docs/receivers.md)."""
+    wrong, flagged = _noisy_pll_template(12, 27)
+    assert wrong.sum() >= 1
+    assert not np.any(wrong & ~flagged)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("receiver", ["pll", "crossing-times"])
+def test_template_flags_nine_in_ten_wrong_decisions_at_10_percent_noise(receiver):
+    """Target of issue 20: at least 90 % of wrong decisions flagged, here over 3 messages
+    of 200 symbols (seeds 1, 3, 5; 10 % noise, dtau 60), with no more than a quarter of
+    the right windows flagged. Calibrated on seeds 0 and 1 of 2000 symbols (docs/receivers.md:
+    pll 0 of 29 and 0 of ... unflagged); before the look-ahead pll left one error of each
+    of these messages unflagged (3 of 12)."""
+    wrong, flagged = zip(*(_noisy_pll_template(200, s, receiver) for s in (1, 3, 5)))
+    wrong, flagged = np.concatenate(wrong), np.concatenate(flagged)
+    assert wrong.sum() >= 5
+    assert np.sum(wrong & ~flagged) <= 0.1 * wrong.sum()
+    assert np.sum(~wrong & flagged) <= 0.25 * np.sum(~wrong)

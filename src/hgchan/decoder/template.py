@@ -317,6 +317,33 @@ class TemplateDecoder(Decoder):
             out[k] = prev = int(np.argmin(row))
         return out, log_p
 
+    def soft(self, cost: np.ndarray, last: int, symbols: np.ndarray) -> np.ndarray:
+        r"""``log_p[k, b]``: the log-posteriors (up to a constant per window) the
+        confidence of the decided ``symbols`` is measured on: the previous decision and
+        this window, *and the next window*,
+
+        .. math::
+
+            \log p_k(b) = -\ell_k(\hat b_{k-1}, b)
+                + \log \sum_c e^{-\ell_{k+1}(b, c)}
+
+        (the last window: the first term alone). The decision feedback does not use the
+        next window, but the interval that ends there began in this one and depends on
+        its symbol: at :math:`\Delta\tau` = 60 a slow-level window after a fast one often
+        holds one crossing, and its one interval cannot tell the two slower levels
+        apart. Without the look-ahead, 9 of 29 wrong pll/template decisions (10 % noise,
+        2000 symbols, seed 0) had margins 0.2-0.65 and were left "ok"."""
+        from hgchan.decoder.viterbi import _logsumexp
+
+        n = cost.shape[0]
+        prev = np.r_[last, symbols[:-1]] if n else np.empty(0, dtype=int)
+        log_p = np.empty(cost.shape[:1] + cost.shape[2:])
+        for k in range(n):
+            log_p[k] = -(cost[k, prev[k]] if prev[k] >= 0 else cost[k].min(axis=0))
+        if n > 1:
+            log_p[:-1] += _logsumexp(-cost[1:], axis=2)  # window k + 1, b as its previous
+        return log_p
+
     def _check_tail(self, n_tail: int) -> list[int]:
         """The tail symbols behind the ``n_tail`` tail windows: none (an unterminated
         decision, as without a tail) or all of :meth:`tail_symbols`."""
@@ -353,8 +380,9 @@ class TemplateDecoder(Decoder):
         tail = self._check_tail(n_tail)
         cost, feats, ref, known = self.total_costs(periods, n_preamble)
         fixed, info = self.terminated(cost, tail)
-        symbols, log_p = self.decide_soft(fixed, int(known[-1]))
+        symbols = self.decide_soft(fixed, int(known[-1]))[0]
         symbols[~(self.informative(info) | np.isfinite(feats).any(axis=1))] = ERASURE
+        log_p = self.soft(fixed, int(known[-1]), symbols)
         confidence = self.confidence(cost, fixed, log_p, symbols, int(known[-1]),
                                      self.cost_terms(periods, feats, n_preamble))
         n = cost.shape[0] - len(tail)
@@ -404,6 +432,6 @@ class TemplateDecoder(Decoder):
         few = np.asarray(terms) <= self.FEW_TERMS
         fit = np.where(np.asarray(terms) > 0, gammaincc(m / 2.0, own), 1.0)
         scale = np.maximum(1.0, own / gammainccinv(m / 2.0, 0.5))
-        tempered = posterior_margin(self.decide_soft(fixed / scale[:, None, None], last)[1],
+        tempered = posterior_margin(self.soft(fixed / scale[:, None, None], last, symbols),
                                     symbols) if (~few).any() else margin
         return np.where(few, margin * fit, tempered)

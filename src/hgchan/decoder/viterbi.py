@@ -104,6 +104,10 @@ class ViterbiDecoder(TemplateDecoder):
         """The Viterbi path and the forward-backward symbol log-posteriors."""
         return viterbi_path(cost, last), symbol_posteriors(cost, last)
 
+    def soft(self, cost: np.ndarray, last: int, symbols: np.ndarray) -> np.ndarray:
+        """The forward-backward symbol log-posteriors: every window's evidence already."""
+        return symbol_posteriors(cost, last)
+
     def tail_symbols(self) -> list[int]:
         r"""One slot at the highest level after the message when :math:`\Delta\tau` is
         below two strong-coupling periods of the lowest level (module docstring: where a
