@@ -65,3 +65,23 @@ def test_a_transmission_flags_as_compare_receivers_counts():
     assert flag_shares(wrong, tx.flags("posterior")) == row["posterior_flags"]
     assert flag_shares(wrong, tx.flags("status")) == {
         k: row[k] for k in row["posterior_flags"]}
+
+
+def test_flag_target_says_which_half_fails_and_why():
+    """Counts by hand against FLAG_TARGET = 10 %: 20 errors with 3 unflagged (15 %) fail
+    the first half; 39 flagged of which 22 right (56 %) fail the second, with the 1/M
+    reason when the errors are wrong levels (no erasures) and without it when most are
+    erasures; 1 of 20 unflagged (5 %) and 1 right of 20 flagged (5 %) meet both."""
+    from hgchan.analysis.receivers import flag_target
+
+    wrong = np.r_[np.ones(20, bool), np.zeros(80, bool)]
+    flagged = np.r_[np.ones(17, bool), np.zeros(3, bool), np.ones(22, bool), np.zeros(58, bool)]
+    shares = flag_shares(wrong, flagged)
+    got = flag_target(20, 0, shares, 3)
+    assert (got["errors_flagged"], got["flagged_wrong"]) == (False, False)
+    assert got["reason"].startswith("15 % of errors unflagged > 10 %; flagged right 56 %")
+    assert "at least 1/3" in got["reason"]
+    assert "1/3" not in flag_target(20, 15, shares, 3)["reason"]
+    flagged = np.r_[np.ones(19, bool), np.zeros(1, bool), np.ones(1, bool), np.zeros(79, bool)]
+    good = flag_target(20, 0, flag_shares(wrong, flagged), 3)
+    assert good == {"errors_flagged": True, "flagged_wrong": True, "reason": None}

@@ -25,7 +25,8 @@ import math
 import time
 from typing import Any
 
-__all__ = ["T_REACT_SECONDS", "compare_receivers", "flag_shares"]
+__all__ = ["FLAG_TARGET", "T_REACT_SECONDS", "compare_receivers", "flag_shares",
+           "flag_target"]
 
 
 #: the default reaction time t_react = 1/r0 in seconds (module docstring)
@@ -53,6 +54,41 @@ def flag_shares(wrong: Any, flagged: Any) -> dict[str, Any]:
             "flagged_right_share": right / n_flag if n_flag else None}
 
 
+
+#: issue 20's target for the flags: at most this share of the wrong decisions left "ok",
+#: and at most this share of the flagged windows decided right
+FLAG_TARGET = 0.10
+
+
+def flag_target(errors: int, erasures: int, shares: dict[str, Any], radix: int
+                ) -> dict[str, Any]:
+    """Whether a pair's flags (:func:`flag_shares`) meet :data:`FLAG_TARGET`, each half,
+    and why not, in words (``reason``, ``None`` where both halves hold).
+
+    Where the errors are mostly substitutions (wrong levels, not erasures), the second
+    half cannot hold for a calibrated flag: among the flagged windows the share decided
+    right is their mean posterior of the decided level, at least 1/M
+    (:mod:`hgchan.decoder.posterior`); the reason then says so.
+
+    >>> shares = flag_shares([True] * 10 + [False] * 20, [True] * 20 + [False] * 10)
+    >>> flag_target(10, 0, shares, 3)["reason"].split(": ")
+    ['flagged right 50 % > 10 %', 'the errors are wrong levels, where a calibrated flag \
+leaves at least 1/3 of its flagged windows right']
+    """
+    missed, right = shares["unflagged_error_share"], shares["flagged_right_share"]
+    caught = missed is None or missed <= FLAG_TARGET
+    precise = right is None or right <= FLAG_TARGET
+    why = []
+    if not caught:
+        why.append(f"{100 * missed:.0f} % of errors unflagged > {100 * FLAG_TARGET:.0f} %")
+    if not precise:
+        text = f"flagged right {100 * right:.0f} % > {100 * FLAG_TARGET:.0f} %"
+        if errors and erasures < errors / 2:
+            text += (": the errors are wrong levels, where a calibrated flag leaves at "
+                     f"least 1/{radix} of its flagged windows right")
+        why.append(text)
+    return {"errors_flagged": caught, "flagged_wrong": precise,
+            "reason": "; ".join(why) or None}
 
 
 def compare_receivers(scene: Any, protocol: Any, receivers: list[str], decoders: list[str],
@@ -119,7 +155,9 @@ def compare_receivers(scene: Any, protocol: Any, receivers: list[str], decoders:
                 "errors": errors,
                 "erasures": int(np.sum(decoded.symbols < 0)),
                 "ser": ci.estimate, "ser_low": ci.low, "ser_high": ci.high,
-                **flag_shares(wrong, flagged), "flag_rule": flags,
+                **(shares := flag_shares(wrong, flagged)), "flag_rule": flags,
+                "flag_target": flag_target(errors, int(np.sum(decoded.symbols < 0)),
+                                           shares, protocol.radix),
                 f"{other}_flags": flag_shares(wrong, by_status if other == "status"
                                               else by_posterior),
                 "uncertain": status.count("uncertain"),

@@ -17,7 +17,7 @@ from typing import Annotated, Any, Optional
 import typer
 from rich.table import Table
 
-from hgchan.analysis.receivers import T_REACT_SECONDS, compare_receivers
+from hgchan.analysis.receivers import FLAG_TARGET, T_REACT_SECONDS, compare_receivers
 from hgchan.cli.common import (DEFAULT_PROTOCOL, DEFAULT_SCENE, FlagsOpt, JsonOpt,
                                ProtocolOpt, SceneOpt, SetOpt, console, emit, fmt, fmt_pm,
                                fmt_share, reported, split_sets)
@@ -161,6 +161,13 @@ def compare_receivers_command(
                   "log T in equal-width cells (hgchan.analysis.capacity.soft_capacity), "
                   "± bootstrap std; bits/tau = log2(M) (1 - SER) over the message's and the decoder's "
                   "tail slots (the one preamble of the run not counted)")
+        missed = [r for r in rows if r["flag_target"]["reason"]]
+        if missed:
+            out.print(f"flag target (at most {100 * FLAG_TARGET:.0f} % of errors unflagged, "
+                      f"at most {100 * FLAG_TARGET:.0f} % of flagged windows right) not met by "
+                      f"{len(missed)} of {len(rows)} pairs:")
+            for r in missed:
+                out.print(f"  {r['receiver']}/{r['decoder']}: {r['flag_target']['reason']}")
         if prediction is not None:
             _render_theory(prediction)
         if theory_plot is not None:
