@@ -203,3 +203,15 @@ def test_template_flags_nine_in_ten_wrong_decisions_at_10_percent_noise(receiver
     assert wrong.sum() >= 5
     assert np.sum(wrong & ~flagged) <= 0.1 * wrong.sum()
     assert np.sum(~wrong & flagged) <= 0.25 * np.sum(~wrong)
+
+
+def test_a_period_faster_than_every_level_zeroes_the_confidence():
+    """too_fast by its definition: fastest reference 32.5, so below 0.85 * 32.5 = 27.625;
+    periods 30, 27, 40, nan, 20 are short at windows 1 and 4, and each short window also
+    marks the window before it (the interval that ends there began in it)."""
+    dec = make_decoder("template", load_scene("paper-send-signal"),
+                       load_protocol("paper-ternary"))
+    log_t = np.log([30.0, 27.0, 40.0, np.nan, 20.0])
+    got = dec.too_fast(log_t, np.array([56.0, 42.0, 32.5]))
+    assert got.tolist() == [True, True, False, True, True]
+    assert not dec.too_fast(np.log([27.7, 50.0]), np.array([32.5, 56.0])).any()

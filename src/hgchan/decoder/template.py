@@ -385,10 +385,31 @@ class TemplateDecoder(Decoder):
         log_p = self.soft(fixed, int(known[-1]), symbols)
         confidence = self.confidence(cost, fixed, log_p, symbols, int(known[-1]),
                                      self.cost_terms(periods, feats, n_preamble))
+        confidence = np.where(self.too_fast(feats[:, 0], ref), 0.0, confidence)
         n = cost.shape[0] - len(tail)
         symbols, confidence, feats = symbols[:n], confidence[:n], feats[:n]
         strain = np.where(symbols >= 0, self.levels[np.maximum(symbols, 0)], np.nan)
         return DecodedSymbols(symbols, strain, np.exp(feats[:, 0]), ref, confidence)
+
+    #: relative shortfall below the fastest level's period that :meth:`too_fast` calls
+    #: a spurious event (the receivers' default tolerance)
+    TOO_FAST = 0.15
+
+    def too_fast(self, log_period: np.ndarray, ref: np.ndarray) -> np.ndarray:
+        r"""Windows whose decision rests on a spurious event: the window's period, or the
+        next window's, is shorter than :math:`(1 - \epsilon)` times the fastest level's
+        reference period (:attr:`TOO_FAST` :math:`= \epsilon`). No level explains such a
+        period; at 10 % camera noise it is a noise crossing that splits a cycle, and the
+        interval it leaves fits a faster level well. Their confidence is 0.
+
+        Measured at :math:`\Delta\tau` = 60, 10 % noise, 2000 symbols, seeds 0 and 1
+        (calibration; crossing-times): viterbi left 27 of 204 wrong decisions "ok" at
+        ``uncertain_below`` 0.2, with this 7, flagging 14.5 % of the right windows instead
+        of 8.7 %; raising the threshold to 0.3 instead left 18 and flagged 24 %."""
+        with np.errstate(invalid="ignore"):
+            fast = float(np.nanmin(ref)) if np.isfinite(ref).any() else np.nan
+            short = np.exp(np.asarray(log_period, dtype=float)) < (1 - self.TOO_FAST) * fast
+        return short | np.r_[short[1:], False]
 
     #: windows with at most this many cost terms get the fit test; more: the tempered margin
     FEW_TERMS = 3
