@@ -403,9 +403,11 @@ class TemplateDecoder(Decoder):
         interval it leaves fits a faster level well. Their confidence is 0.
 
         Measured at :math:`\Delta\tau` = 60, 10 % noise, 2000 symbols, seeds 0 and 1
-        (calibration; crossing-times): viterbi left 27 of 204 wrong decisions "ok" at
-        ``uncertain_below`` 0.2, with this 7, flagging 14.5 % of the right windows instead
-        of 8.7 %; raising the threshold to 0.3 instead left 18 and flagged 24 %."""
+        (calibration; crossing-times, ``uncertain_below`` 0.2): viterbi left 27 of 204
+        wrong decisions "ok", with this 13, flagging 14.2 % of the right windows instead
+        of 8.7 % (raising the threshold to 0.3 instead left 18 and flagged 24 %);
+        template, with the look-ahead, 24 of 251, with this 13 (20.5 % of the right
+        windows flagged, from 15.4 %)."""
         with np.errstate(invalid="ignore"):
             fast = float(np.nanmin(ref)) if np.isfinite(ref).any() else np.nan
             short = np.exp(np.asarray(log_period, dtype=float)) < (1 - self.TOO_FAST) * fast
