@@ -128,5 +128,22 @@ def test_decision_status_follows_its_rules_window_by_window():
     by_events = decision_status(periods, symbols, confidence, 0.5, first=1,
                                 window_status=False)
     assert [w.status for w in by_events.windows][3:] == [
-        "ok", "ok", "unsettled", "ok"]  # a decision from events does not use the period
+        "ok", "ok", "unsettled",         # a decision from events does not use the period,
+        "uncertain"]                     # but "inconsistent" doubles the threshold: 0.9 < 1
     assert [w.status for w in periods.windows] == ["ok", *before]  # a new object
+
+
+def test_an_inconsistent_window_doubles_an_event_decoders_threshold():
+    """decision_status with threshold 0.2 on three receiver-"inconsistent" windows and one
+    "ok" window, decided from events: confidence 0.3 is below 2 x 0.2 (uncertain), 0.45
+    and 0.4 are not (ok; 0.4 is the boundary, not below it), and the ok window's 0.3
+    keeps the plain threshold (ok)."""
+    from hgchan.link import INCONSISTENT_FACTOR, decision_status
+
+    assert INCONSISTENT_FACTOR == 2.0
+    windows = [WindowPeriod(k, 10.0 * k, 10.0 * k + 10, np.empty(0), np.empty(0),
+                            np.empty(0), 40.0, 0.1, s)
+               for k, s in enumerate(["inconsistent", "inconsistent", "inconsistent", "ok"])]
+    got = decision_status(WindowPeriods(windows), [1, 1, 1, 1], [0.3, 0.45, 0.4, 0.3], 0.2,
+                          window_status=False)
+    assert [w.status for w in got.windows] == ["uncertain", "ok", "ok", "ok"]

@@ -220,6 +220,11 @@ def synchronised_windows(observed: tuple[np.ndarray, np.ndarray],
                             frame.t0 + (k + 1) * frame.slot]), frame
 
 
+#: an event decoder's decision in a receiver-"inconsistent" window is "uncertain" below
+#: this many times the threshold (:func:`decision_status`)
+INCONSISTENT_FACTOR = 2.0
+
+
 def decision_status(periods: WindowPeriods, symbols: Any, confidence: Any,
                     threshold: float, first: int = 0, *, window_status: bool = True
                     ) -> WindowPeriods:
@@ -231,7 +236,18 @@ def decision_status(periods: WindowPeriods, symbols: Any, confidence: Any,
     - any other decision keeps the receiver's status if the decoder decides from the
       window period (``window_status``), else it is ``"ok"``: a decoder that decides from
       the receiver's events (``template``, ``viterbi``) does not use the window period
-      that the receiver's ``"unsettled"`` or ``"inconsistent"`` judges.
+      that the receiver's ``"unsettled"`` or ``"inconsistent"`` judges;
+    - except that such a decision in a window the receiver calls ``"inconsistent"`` is
+      ``"uncertain"`` below :data:`INCONSISTENT_FACTOR` times ``threshold``: one of its
+      periods is more than the tolerance off the others, so an event among them is
+      likely spurious or missed, and the decoder's margin over-states (at dtau 250 and
+      10 % camera noise a noise crossing among six intervals left crossing-times/viterbi
+      margins of 0.2-0.55 on wrong levels).
+
+    Calibrated on seeds 0 and 1 (2000 symbols, 10 % noise, crossing-times): at dtau 250
+    factor 1 left 2 + 0 template and 2 + 1 viterbi errors unflagged of 30 and 22, factor 2
+    none, flagging 81 instead of 39 right windows of 3970 (template) and 90 instead of 39
+    (viterbi); at dtau 60 it changed no flag.
     """
     from dataclasses import replace
 
@@ -242,7 +258,8 @@ def decision_status(periods: WindowPeriods, symbols: Any, confidence: Any,
         wp = windows[first + k]
         if b < 0:
             status = "uncertain" if wp.status == "ok" else wp.status
-        elif not c >= threshold:
+        elif not c >= threshold or (not window_status and wp.status == "inconsistent"
+                                    and not c >= INCONSISTENT_FACTOR * threshold):
             status = "uncertain"
         else:
             status = wp.status if window_status else "ok"

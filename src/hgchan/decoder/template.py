@@ -407,7 +407,7 @@ class TemplateDecoder(Decoder):
         wrong decisions "ok", with this 13, flagging 14.2 % of the right windows instead
         of 8.7 % (raising the threshold to 0.3 instead left 18 and flagged 24 %);
         template, with the look-ahead, 24 of 251, with this 13 (20.5 % of the right
-        windows flagged, from 15.4 %)."""
+        windows flagged, from 15.3 %)."""
         with np.errstate(invalid="ignore"):
             fast = float(np.nanmin(ref)) if np.isfinite(ref).any() else np.nan
             short = np.exp(np.asarray(log_period, dtype=float)) < (1 - self.TOO_FAST) * fast
