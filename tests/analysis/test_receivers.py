@@ -82,6 +82,7 @@ def test_flag_target_says_which_half_fails_and_why():
     assert got["reason"].startswith("15 % of errors unflagged > 10 %; flagged right 56 %")
     assert "at least 1/3" in got["reason"]
     assert "1/3" not in flag_target(20, 15, shares, 3)["reason"]
+    assert "mostly erasures" in flag_target(20, 15, shares, 3)["reason"]
     flagged = np.r_[np.ones(19, bool), np.zeros(1, bool), np.ones(1, bool), np.zeros(79, bool)]
     good = flag_target(20, 0, flag_shares(wrong, flagged), 3)
     assert good == {"errors_flagged": True, "flagged_wrong": True, "reason": None}

@@ -86,6 +86,10 @@ leaves at least 1/3 of its flagged windows right']
         if errors and erasures < errors / 2:
             text += (": the errors are wrong levels, where a calibrated flag leaves at "
                      f"least 1/{radix} of its flagged windows right")
+        elif errors:
+            text += (": the errors are mostly erasures; the right windows flagged are "
+                     "the receiver's not-ok windows or low confidences (the posterior "
+                     "rule ignores the receiver's status)")
         why.append(text)
     return {"errors_flagged": caught, "flagged_wrong": precise,
             "reason": "; ".join(why) or None}
