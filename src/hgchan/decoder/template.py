@@ -53,10 +53,12 @@ over whole sequences instead. A window without any feature is an erasure.
 
 The confidence of a decision is its posterior margin
 (:func:`~hgchan.decoder.base.posterior_margin`) under the same likelihood (here
-:math:`P(b) \propto e^{-\ell_k(\hat b_{k-1}, b)}` given the previous decision; for
+:math:`P(b) \propto e^{-\ell_k(\hat b_{k-1}, b)} \sum_c e^{-\ell_{k+1}(b, c)}`, given
+the previous decision and looking one window ahead, :meth:`TemplateDecoder.soft`; for
 ``viterbi`` the exact symbol posteriors of the whole sequence, by forward-backward) times
 the probability that the decided pair fits the window as badly by chance
-(:meth:`TemplateDecoder.confidence`).
+(:meth:`TemplateDecoder.confidence`), and 0 where the window's period or the next one's
+is faster than every level (:meth:`TemplateDecoder.too_fast`).
 """
 
 from __future__ import annotations
