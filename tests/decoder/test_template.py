@@ -167,13 +167,13 @@ def test_viterbi_confidence_keeps_the_forward_backward_posteriors():
         symbol_posteriors(cost, 1), rel=1e-12)
 
 
-def _noisy_pll_template(n, seed, receiver="pll"):
+def _noisy_pll_template(n, seed, receiver="pll", decoder="template"):
     from hgchan.link import send_symbols
 
     scene = load_scene("paper-send-signal", {"measurement_noise": 0.1})
     protocol = load_protocol("paper-ternary", {"dtau": 60.0})
     symbols = np.random.default_rng(seed).integers(0, 3, n)
-    tx = send_symbols(symbols, scene, protocol, decoder="template", receiver=receiver,
+    tx = send_symbols(symbols, scene, protocol, decoder=decoder, receiver=receiver,
                       noise_seed=seed)
     wrong = tx.decoded.symbols != tx.sent_symbols
     return wrong, tx.flagged
@@ -190,9 +190,22 @@ def test_pll_template_flags_its_wrong_decisions_small_case():
     assert not np.any(wrong & ~flagged)
 
 
+@pytest.mark.parametrize("decoder", ["template", "viterbi"])
+def test_crossing_times_flags_a_noise_crossing_small_case(decoder):
+    """crossing-times, 10 % camera noise, dtau 60, 15 random symbols of seed 34: one wrong
+    decision (window 14), flagged by template and viterbi. Before the too-fast rule
+    (TemplateDecoder.too_fast) both reported it "ok" (measured when written; the shares
+    over 2000 symbols on independent seeds are in docs/receivers.md)."""
+    wrong, flagged = _noisy_pll_template(15, 34, "crossing-times", decoder)
+    assert wrong.sum() >= 1
+    assert not np.any(wrong & ~flagged)
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("receiver", ["pll", "crossing-times"])
-def test_template_flags_nine_in_ten_wrong_decisions_at_10_percent_noise(receiver):
+@pytest.mark.parametrize("receiver,decoder", [("pll", "template"),
+                                              ("crossing-times", "template"),
+                                              ("crossing-times", "viterbi")])
+def test_template_flags_nine_in_ten_wrong_decisions_at_10_percent_noise(receiver, decoder):
     """Target of issue 20: at least 90 % of wrong decisions flagged, here over 3 messages
     of 200 symbols (seeds 1, 3, 5; 10 % noise, dtau 60), while fewer than half of the
     right windows are flagged (a rule that flags most windows would meet the first half
@@ -200,7 +213,8 @@ def test_template_flags_nine_in_ten_wrong_decisions_at_10_percent_noise(receiver
     symbols (docs/receivers.md); before the look-ahead pll left one error of each of these
     messages unflagged. Measured when written: crossing-times flags 168 of its 560 right
     windows (30 %)."""
-    wrong, flagged = zip(*(_noisy_pll_template(200, s, receiver) for s in (1, 3, 5)))
+    wrong, flagged = zip(*(_noisy_pll_template(200, s, receiver, decoder)
+                           for s in (1, 3, 5)))
     wrong, flagged = np.concatenate(wrong), np.concatenate(flagged)
     assert wrong.sum() >= 5
     assert np.sum(wrong & ~flagged) <= 0.1 * wrong.sum()
