@@ -204,7 +204,7 @@ def nearest_margin(x: Any, ref: Any) -> np.ndarray:
     nb = d + side
     nb = np.where((nb >= 0) & (nb < ref.size), nb, d - side)  # outside: the inner one
     half = 0.5 * np.abs(ref[nb] - ref[d])
-    with np.errstate(invalid="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # subnormal gaps
         m = 1.0 - np.abs(v - ref[d]) / half
     out[ok] = np.clip(m, 0.0, 1.0)
     return out
