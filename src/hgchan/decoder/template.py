@@ -53,10 +53,12 @@ over whole sequences instead. A window without any feature is an erasure.
 
 The confidence of a decision is its posterior margin
 (:func:`~hgchan.decoder.base.posterior_margin`) under the same likelihood (here
-:math:`P(b) \propto e^{-\ell_k(\hat b_{k-1}, b)}` given the previous decision; for
+:math:`P(b) \propto e^{-\ell_k(\hat b_{k-1}, b)} \sum_c e^{-\ell_{k+1}(b, c)}`, given
+the previous decision and looking one window ahead, :meth:`TemplateDecoder.soft`; for
 ``viterbi`` the exact symbol posteriors of the whole sequence, by forward-backward) times
 the probability that the decided pair fits the window as badly by chance
-(:meth:`TemplateDecoder.confidence`).
+(:meth:`TemplateDecoder.confidence`), and 0 where the window's period or the next one's
+is faster than every level (:meth:`TemplateDecoder.too_fast`).
 """
 
 from __future__ import annotations
@@ -317,6 +319,33 @@ class TemplateDecoder(Decoder):
             out[k] = prev = int(np.argmin(row))
         return out, log_p
 
+    def soft(self, cost: np.ndarray, last: int, symbols: np.ndarray) -> np.ndarray:
+        r"""``log_p[k, b]``: the log-posteriors (up to a constant per window) the
+        confidence of the decided ``symbols`` is measured on: the previous decision and
+        this window, *and the next window*,
+
+        .. math::
+
+            \log p_k(b) = -\ell_k(\hat b_{k-1}, b)
+                + \log \sum_c e^{-\ell_{k+1}(b, c)}
+
+        (the last window: the first term alone). The decision feedback does not use the
+        next window, but the interval that ends there began in this one and depends on
+        its symbol: at :math:`\Delta\tau` = 60 a slow-level window after a fast one often
+        holds one crossing, and its one interval cannot tell the two slower levels
+        apart. Without the look-ahead, 9 of 29 wrong pll/template decisions (10 % noise,
+        2000 symbols, seed 0) had margins 0.2-0.65 and were left "ok"."""
+        from hgchan.decoder.viterbi import _logsumexp
+
+        n = cost.shape[0]
+        prev = np.r_[last, symbols[:-1]] if n else np.empty(0, dtype=int)
+        log_p = np.empty(cost.shape[:1] + cost.shape[2:])
+        for k in range(n):
+            log_p[k] = -(cost[k, prev[k]] if prev[k] >= 0 else cost[k].min(axis=0))
+        if n > 1:
+            log_p[:-1] += _logsumexp(-cost[1:], axis=2)  # window k + 1, b as its previous
+        return log_p
+
     def _check_tail(self, n_tail: int) -> list[int]:
         """The tail symbols behind the ``n_tail`` tail windows: none (an unterminated
         decision, as without a tail) or all of :meth:`tail_symbols`."""
@@ -353,14 +382,38 @@ class TemplateDecoder(Decoder):
         tail = self._check_tail(n_tail)
         cost, feats, ref, known = self.total_costs(periods, n_preamble)
         fixed, info = self.terminated(cost, tail)
-        symbols, log_p = self.decide_soft(fixed, int(known[-1]))
+        symbols = self.decide_soft(fixed, int(known[-1]))[0]
         symbols[~(self.informative(info) | np.isfinite(feats).any(axis=1))] = ERASURE
+        log_p = self.soft(fixed, int(known[-1]), symbols)
         confidence = self.confidence(cost, fixed, log_p, symbols, int(known[-1]),
                                      self.cost_terms(periods, feats, n_preamble))
+        confidence = np.where(self.too_fast(feats[:, 0], ref), 0.0, confidence)
         n = cost.shape[0] - len(tail)
         symbols, confidence, feats = symbols[:n], confidence[:n], feats[:n]
         strain = np.where(symbols >= 0, self.levels[np.maximum(symbols, 0)], np.nan)
         return DecodedSymbols(symbols, strain, np.exp(feats[:, 0]), ref, confidence)
+
+    #: relative shortfall below the fastest level's period that :meth:`too_fast` calls
+    #: a spurious event (the receivers' default tolerance)
+    TOO_FAST = 0.15
+
+    def too_fast(self, log_period: np.ndarray, ref: np.ndarray) -> np.ndarray:
+        r"""Windows whose decision rests on a spurious event: the window's period, or the
+        next window's, is shorter than :math:`(1 - \epsilon)` times the fastest level's
+        reference period (:attr:`TOO_FAST` :math:`= \epsilon`). No level explains such a
+        period; at 10 % camera noise it is a noise crossing that splits a cycle, and the
+        interval it leaves fits a faster level well. Their confidence is 0.
+
+        Measured at :math:`\Delta\tau` = 60, 10 % noise, 2000 symbols, seeds 0 and 1
+        (calibration; crossing-times, ``uncertain_below`` 0.2): viterbi left 27 of 204
+        wrong decisions "ok", with this 13, flagging 14.2 % of the right windows instead
+        of 8.7 % (raising the threshold to 0.3 instead left 18 and flagged 24 %);
+        template, with the look-ahead, 24 of 251, with this 13 (20.5 % of the right
+        windows flagged, from 15.3 %)."""
+        with np.errstate(invalid="ignore"):
+            fast = float(np.nanmin(ref)) if np.isfinite(ref).any() else np.nan
+            short = np.exp(np.asarray(log_period, dtype=float)) < (1 - self.TOO_FAST) * fast
+        return short | np.r_[short[1:], False]
 
     #: windows with at most this many cost terms get the fit test; more: the tempered margin
     FEW_TERMS = 3
@@ -404,6 +457,6 @@ class TemplateDecoder(Decoder):
         few = np.asarray(terms) <= self.FEW_TERMS
         fit = np.where(np.asarray(terms) > 0, gammaincc(m / 2.0, own), 1.0)
         scale = np.maximum(1.0, own / gammainccinv(m / 2.0, 0.5))
-        tempered = posterior_margin(self.decide_soft(fixed / scale[:, None, None], last)[1],
+        tempered = posterior_margin(self.soft(fixed / scale[:, None, None], last, symbols),
                                     symbols) if (~few).any() else margin
         return np.where(few, margin * fit, tempered)
