@@ -147,3 +147,15 @@ def test_an_inconsistent_window_doubles_an_event_decoders_threshold():
     got = decision_status(WindowPeriods(windows), [1, 1, 1, 1], [0.3, 0.45, 0.4, 0.3], 0.2,
                           window_status=False)
     assert [w.status for w in got.windows] == ["uncertain", "ok", "ok", "ok"]
+
+
+def test_a_receiver_the_message_does_not_reach_calls_no_window_ok():
+    """At Q = 0.003 the receiver keeps its own period (about 46 tau) whatever the sender
+    plays: the calibrated decoder learns three levels within 0.4 % of each other in log T
+    from the preamble and decodes most symbols wrong. No window may then be "ok", and the
+    run says why (before, two wrong windows had confidences of 0.67 and 0.96, "ok")."""
+    tx = send("PRR", load_scene("paper-send-signal").replace(Q=0.003),
+              load_protocol("paper-ternary"), decoder="calibrated")
+    assert tx.symbol_errors > 0
+    assert all(s != "ok" for s in tx.status)
+    assert any("cannot tell them apart" in w for w in tx.warnings), tx.warnings

@@ -541,6 +541,13 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     warnings = dec.warnings(decoded)
     if sync_failed:
         warnings.append(f"sync failed, every symbol erased: {sync_failed}")
+    from hgchan.decoder.base import LEVEL_SEPARATION, level_separation
+
+    gap = level_separation(decoded.reference_periods)
+    if gap < LEVEL_SEPARATION:
+        warnings.append(f"two levels' reference periods are {gap:.2%} apart in log T: the "
+                        "receiver cannot tell them apart, and every decision is uncertain "
+                        "(the message does not reach it)")
     longest = _formula_period(scene, protocol, protocol.levels[0], channel.name)
     if np.isfinite(longest) and protocol.dtau < 2 * longest:
         warnings.append(

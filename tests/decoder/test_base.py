@@ -93,3 +93,23 @@ def test_the_base_decoder_has_no_tail_and_the_protocols_preamble(scene, proto):
     assert dec.preamble_symbols() == list(proto.preamble_symbols)
     with pytest.raises(NotImplementedError):
         Decoder.decode(dec, None)
+
+
+def test_levels_the_receiver_cannot_tell_apart_give_no_confidence():
+    """Two reference periods 0.5 % apart in log T (below LEVEL_SEPARATION = 1 %): every
+    decision's confidence is 0, however near a level its estimate lies; 2 % apart, the
+    margins stand."""
+    from hgchan.decoder import DecodedSymbols, make_decoder
+    from hgchan.protocols import load_protocol
+    from hgchan.scenes import load_scene
+
+    dec = make_decoder("formula", load_scene("paper-send-signal"),
+                       load_protocol("paper-ternary"))
+    strain = np.array(dec.levels, dtype=float)  # each estimate on its level: margin 1
+    symbols = np.arange(strain.size)
+    close = DecodedSymbols(symbols, strain, np.full(3, 50.0),
+                           np.array([50.0, 50.0 * np.exp(0.005), 40.0]))
+    apart = DecodedSymbols(symbols, strain, np.full(3, 50.0),
+                           np.array([50.0, 50.0 * np.exp(0.02), 40.0]))
+    assert np.all(dec.confidences(close) == 0.0)
+    assert np.allclose(dec.confidences(apart), 1.0)

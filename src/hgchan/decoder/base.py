@@ -166,11 +166,18 @@ class Decoder:
 
     def confidences(self, decoded: DecodedSymbols) -> np.ndarray:
         """The confidence of each decision: the decoder's own, else the geometric margin
-        of the strain estimate against the levels (0 for an erasure)."""
+        of the strain estimate against the levels (0 for an erasure). 0 for every
+        decision where two levels' reference periods lie within :data:`LEVEL_SEPARATION`
+        of each other in log T (:func:`level_separation`): the receiver cannot tell them
+        apart (a gel beyond a weak link keeps its own period whatever the sender plays,
+        and its preamble teaches it levels that nearly coincide), so no margin between
+        them means anything."""
         if decoded.confidence is not None:
             conf = np.asarray(decoded.confidence, dtype=float)
         else:
             conf = nearest_margin(decoded.strain, self.levels)
+        if level_separation(decoded.reference_periods) < LEVEL_SEPARATION:
+            return np.zeros(np.shape(decoded.symbols))
         return np.where(np.asarray(decoded.symbols) >= 0, np.nan_to_num(conf), 0.0)
 
     def snap(self, strain: np.ndarray) -> np.ndarray:
@@ -180,6 +187,28 @@ class Decoder:
         ok = np.isfinite(strain)
         out[ok] = np.argmin(np.abs(strain[ok, None] - self.levels[None, :]), axis=1)
         return out
+
+
+#: two levels whose reference periods are closer than this in log T are one level to the
+#: receiver: a receiver's period jitter at the paper's coupling is below 1e-3 of log T,
+#: and the paper's ternary levels are more than 0.1 apart (docs/networks.md §3)
+LEVEL_SEPARATION = 0.01
+
+
+def level_separation(periods: Any) -> float:
+    """The smallest gap in log T between two of the finite ``periods`` (nan with fewer
+    than two).
+
+    >>> round(level_separation([46.17, 45.79, float("nan"), 45.94]), 5)
+    0.00327
+    >>> level_separation([50.0])
+    nan
+    """
+    v = np.asarray(periods, dtype=float).reshape(-1)
+    v = np.sort(v[np.isfinite(v) & (v > 0)])
+    if v.size < 2:
+        return float("nan")
+    return float(np.min(np.diff(np.log(v))))
 
 
 def nearest_margin(x: Any, ref: Any) -> np.ndarray:

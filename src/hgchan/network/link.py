@@ -41,13 +41,13 @@ preamble: the receiver decodes each sender's slots with a calibration of its own
 from __future__ import annotations
 
 import itertools
-import math
 import time
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
+from hgchan.decoder.base import LEVEL_SEPARATION
 from hgchan.errors import InputError
 from hgchan.transmitter import StrainSchedule
 
@@ -69,9 +69,10 @@ SYNCS = ("known", "preamble")
 #: relay-row with every clock 2 % slow, two starts 0.7 % of a slot apart took turns
 START_TOL = 1e-2
 #: under joint access, two combinations whose learned periods are closer than this in
-#: log T are reported as indistinguishable: a receiver's period jitter at Q = 40 is
+#: log T are reported as indistinguishable (the decoders' rule for two levels,
+#: :data:`hgchan.decoder.base.LEVEL_SEPARATION`): a receiver's period jitter at Q = 40 is
 #: below 1e-3 of log T, and two-senders' closest pair is 0.17 apart
-JOINT_SEPARATION = 0.01
+JOINT_SEPARATION = LEVEL_SEPARATION
 
 
 @dataclass
@@ -488,10 +489,7 @@ def _judged(dec: Any, periods: Any, decoded: Any, protocol: Protocol, first: int
     from hgchan.decoder import DecodedSymbols
     from hgchan.link import decision_status
 
-    conf = dec.confidences(decoded)
-    if joint_separation(np.asarray(decoded.reference_periods, dtype=float)) \
-            < JOINT_SEPARATION:
-        conf = np.zeros_like(conf)
+    conf = dec.confidences(decoded)  # 0 where two learned levels coincide
     decoded = DecodedSymbols(decoded.symbols, decoded.strain, decoded.periods,
                              decoded.reference_periods, conf)
     periods = decision_status(periods, decoded.symbols, conf, protocol.uncertain_below,
@@ -1082,8 +1080,8 @@ def _joint_decode(observed, windows, sched0, schedules, net, protocol, receiver,
 
 def joint_separation(learned: np.ndarray) -> float:
     """The smallest relative gap between the learned periods of two combinations (0 where
-    two coincide: the joint channel cannot tell them apart)."""
-    v = np.sort(learned[np.isfinite(learned)])
-    if v.size < 2:
-        return math.nan
-    return float(np.min(np.diff(np.log(v))))
+    two coincide: the joint channel cannot tell them apart):
+    :func:`hgchan.decoder.base.level_separation`."""
+    from hgchan.decoder.base import level_separation
+
+    return level_separation(learned)
