@@ -168,3 +168,16 @@ def test_a_network_scene_given_to_the_two_gel_loader_says_where_it_goes():
         with pytest.raises(InputError) as err:
             load_scene(name)
         assert err.value.field == "scene" and "hgchan network send" in str(err.value)
+
+
+@pytest.mark.parametrize("field", ["Q", "B", "Da", "kappa1", "measurement_noise"])
+def test_nan_in_a_bounded_field_is_refused_as_not_finite(field):
+    """nan fails no bound (every comparison with it is false), so a refusal that quotes a
+    bound ("should be <= 1e6", as for Q before) misleads: it must say the number is not
+    finite. m keeps inf (a stiff gel)."""
+    from hgchan.errors import InputError
+
+    with pytest.raises(InputError) as err:
+        load_scene("paper-send-signal").replace(**{field: float("nan")})
+    assert err.value.field == f"scene.{field}" and "finite" in str(err.value)
+    assert load_scene("paper-send-signal").replace(m=float("inf")).m == float("inf")

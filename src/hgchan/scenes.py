@@ -29,6 +29,8 @@ SENDER_FIELDS = ("start_offset", "clock_error", "clock_drift", "strain_jitter")
 
 
 def _f(default: Any, description: str, unit: str = "dimensionless", **kw: Any) -> Any:
+    if any(k in kw for k in ("ge", "gt", "le", "lt")):  # a bounded number: finite
+        kw.setdefault("allow_inf_nan", False)  # (nan fails no bound: it would say "<= 1e6")
     return Field(default, description=description, json_schema_extra={"unit": unit}, **kw)
 
 
@@ -52,7 +54,7 @@ class Scene(BaseModel):
                         ge=1, le=10)
     m: float = _f(math.inf, "gel stiffness mu_s/Pi_0 of the compression law of gel 2 "
                             "(inf = stiff, Phi2 = (1+E)^3; 0 = free gel, Phi2 = Phi0)",
-                  ge=0)
+                  ge=0, allow_inf_nan=True)
     E: float = _f(0.0, "constant strain of the sender gel for `simulate` and analysis",
                   ge=0, lt=1)
     kappa1: float = _f(1.0, "rate multiplier of gel 1 (receiver)", gt=0, le=1e3)
