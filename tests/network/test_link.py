@@ -244,3 +244,18 @@ def test_lower_case_is_compared_as_the_codec_carries_it_with_a_warning():
         "the letters codec carries 'PRR' for 'prr': that is the text compared")
     plain = send_network("PRR", load_network("chain-3"), TERNARY)
     assert not any("carries" in w for w in plain.warnings)
+
+
+@pytest.mark.parametrize("decoder", ["template", "viterbi"])
+def test_a_decoder_with_its_own_preamble_gets_it_played(decoder):
+    """template and viterbi learn from a de Bruijn preamble of their own (20 symbols
+    ternary), not the protocol's three: the network plays theirs, as the two-gel link
+    does (before: exit 2, "needs its preamble of 20 symbols ... got 3")."""
+    from hgchan.decoder import make_decoder
+
+    net = load_network("chain-3")
+    tx = send_network("PRR", net, TERNARY, decoder=decoder)
+    want = make_decoder(decoder, net.physics, TERNARY).preamble_symbols()
+    assert len(want) > len(TERNARY.preamble_symbols)
+    assert list(tx.schedules[0].symbols[:len(want)]) == want
+    assert tx.links[-1].decoded_text == "PRR" and tx.ok

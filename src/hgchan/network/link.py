@@ -708,6 +708,10 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
     sync = choose_sync(net, sync)
     if sync == "preamble":
         protocol = sync_protocol(protocol)
+    else:  # a decoder with a preamble of its own (template, viterbi) gets it played
+        own = network_decoder(decoder, net, protocol, net.senders[0])
+        if own.needs_preamble and own.preamble_symbols() != protocol.preamble_symbols:
+            protocol = protocol.model_copy(update={"preamble": own.preamble_symbols()})
     preamble = list(protocol.preamble_symbols)
     from hgchan.receiver.sync import MIN_PREAMBLE
 
