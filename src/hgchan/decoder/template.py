@@ -335,7 +335,7 @@ class TemplateDecoder(Decoder):
         holds one crossing, and its one interval cannot tell the two slower levels
         apart. Without the look-ahead, 9 of 29 wrong pll/template decisions (10 % noise,
         2000 symbols, seed 0) had margins 0.2-0.65 and were left "ok"."""
-        from hgchan.decoder.viterbi import _logsumexp
+        from hgchan.decoder.viterbi import logsumexp
 
         n = cost.shape[0]
         prev = np.r_[last, symbols[:-1]] if n else np.empty(0, dtype=int)
@@ -343,7 +343,7 @@ class TemplateDecoder(Decoder):
         for k in range(n):
             log_p[k] = -(cost[k, prev[k]] if prev[k] >= 0 else cost[k].min(axis=0))
         if n > 1:
-            log_p[:-1] += _logsumexp(-cost[1:], axis=2)  # window k + 1, b as its previous
+            log_p[:-1] += logsumexp(-cost[1:], axis=2)  # window k + 1, b as its previous
         return log_p
 
     def _check_tail(self, n_tail: int) -> list[int]:

@@ -63,7 +63,15 @@ def viterbi_path(cost: np.ndarray, start: int) -> np.ndarray:
     return path
 
 
-def _logsumexp(x: np.ndarray, axis: int) -> np.ndarray:
+def logsumexp(x: np.ndarray, axis: int) -> np.ndarray:
+    """:math:`\\log \\sum_i e^{x_i}` along ``axis``, without overflow (the largest term
+    factored out); ``-inf`` where every term is.
+
+    >>> bool(np.isclose(logsumexp(np.array([0.0, np.log(3.0)]), axis=0), np.log(4.0)))
+    True
+    >>> logsumexp(np.array([[1000.0, 1000.0], [-np.inf, -np.inf]]), axis=1).tolist()
+    [1000.6931471805599, -inf]
+    """
     m = np.max(x, axis=axis, keepdims=True)
     m = np.where(np.isfinite(m), m, 0.0)
     with np.errstate(divide="ignore"):
@@ -86,9 +94,9 @@ def symbol_posteriors(cost: np.ndarray, start: int) -> np.ndarray:
     beta = np.zeros((n, r))
     alpha[0] = -cost[0, start]
     for k in range(1, n):
-        alpha[k] = _logsumexp(alpha[k - 1][:, None] - cost[k], axis=0)
+        alpha[k] = logsumexp(alpha[k - 1][:, None] - cost[k], axis=0)
     for k in range(n - 2, -1, -1):
-        beta[k] = _logsumexp(beta[k + 1][None, :] - cost[k + 1], axis=1)
+        beta[k] = logsumexp(beta[k + 1][None, :] - cost[k + 1], axis=1)
     return alpha + beta
 
 
