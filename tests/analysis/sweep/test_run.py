@@ -33,6 +33,11 @@ from hgchan.cli import app
 
 SRC = Path(__file__).resolve().parents[3] / "src"
 ENV = {**os.environ, "PYTHONPATH": str(SRC)}
+#: how long a sweep subprocess may take: its first run in a fresh tree compiles the batch
+#: and the reduced-model kernels (a cold tiny sweep: 56-65 s of CPU, 74-77 s wall on a
+#: quiet 2-core machine, 2026-12-24), and more than 120 s while the other test worker
+#: compiles too (CI, 2026-12-24: both sweeps below timed out at 120 s there)
+COLD_S = 600
 runner = CliRunner()
 
 
@@ -176,7 +181,7 @@ def test_kill_9_mid_sweep_loses_only_cells_in_flight(tmp_path):
     proc = subprocess.Popen(cmd, env=ENV, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     try:
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + COLD_S
         count = 0
         while time.monotonic() < deadline and proc.poll() is None:
             if db.exists():
@@ -245,7 +250,7 @@ def test_two_sweeps_on_one_file_give_one_table(tmp_path):
              for _ in range(2)]
     outs = []
     for p in procs:
-        out, err = p.communicate(timeout=120)
+        out, err = p.communicate(timeout=COLD_S)
         assert p.returncode == 0, err.decode()
         outs.append(json.loads(out))
     assert sum(o["cells_computed"] for o in outs) >= 4
