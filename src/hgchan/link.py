@@ -271,6 +271,29 @@ def decision_status(periods: WindowPeriods, symbols: Any, confidence: Any,
     return replace(periods, windows=windows)
 
 
+def erased(decoded: DecodedSymbols) -> DecodedSymbols:
+    """``decoded`` with every symbol an erasure (no frame found: nothing is decided)."""
+    from hgchan.decoder import ERASURE
+
+    n = decoded.symbols.size
+    return DecodedSymbols(np.full(n, ERASURE, dtype=int), np.full(n, np.nan),
+                          decoded.periods, decoded.reference_periods, np.zeros(n))
+
+
+def judged(dec: Any, periods: WindowPeriods, decoded: DecodedSymbols, protocol: Protocol,
+           first: int) -> tuple[WindowPeriods, DecodedSymbols]:
+    """The window periods with each decision's status (:func:`decision_status`, from the
+    message window ``first`` on) and the decoded symbols with the decoder ``dec``'s
+    confidence in them (``Decoder.confidences``: 0 where two levels' reference periods
+    coincide); the two-gel link and every network link judge their decisions so."""
+    conf = dec.confidences(decoded)
+    decoded = DecodedSymbols(decoded.symbols, decoded.strain, decoded.periods,
+                             decoded.reference_periods, conf)
+    periods = decision_status(periods, decoded.symbols, conf, protocol.uncertain_below,
+                              first, window_status=not dec.decides_from_events)
+    return periods, decoded
+
+
 def decode_text(protocol: Protocol, symbols: np.ndarray,
                 strain: np.ndarray | None = None) -> str:
     """Text of decoded symbols; a character with an erased symbol becomes ``?`` unless its
@@ -524,17 +547,8 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
     else:
         decoded = dec.decode(periods, schedule.preamble)
     if sync_failed:
-        from hgchan.decoder import ERASURE
-
-        n = decoded.symbols.size
-        decoded = DecodedSymbols(np.full(n, ERASURE, dtype=int), np.full(n, np.nan),
-                                 decoded.periods, decoded.reference_periods, np.zeros(n))
-    confidence = dec.confidences(decoded)
-    decoded = DecodedSymbols(decoded.symbols, decoded.strain, decoded.periods,
-                             decoded.reference_periods, confidence)
-    periods = decision_status(periods, decoded.symbols, confidence,
-                              protocol.uncertain_below, schedule.preamble,
-                              window_status=not dec.decides_from_events)
+        decoded = erased(decoded)
+    periods, decoded = judged(dec, periods, decoded, protocol, schedule.preamble)
     timings["decode"] = time.perf_counter() - t3
     timings["total"] = time.perf_counter() - t0
 

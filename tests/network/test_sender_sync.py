@@ -31,7 +31,7 @@ import pytest
 
 from hgchan.errors import InputError
 from hgchan.network import load_network, network_from_dict
-from hgchan.network.link import (START_TOL, _frame_wait, _played_frame_model, _wait,
+from hgchan.network.link import (START_TOL, _frame_wait, _played_frame_model,
                                  send_network)
 from hgchan.protocols import load_protocol
 
@@ -42,7 +42,7 @@ SLOT = TERNARY.dtau + TERNARY.guard
 def _recorded_wait(f, n):
     """The wait a located frame's record calls for: the relay plays symbol k from
     B_1 + w + k SLOT and has decided it at B_{k+1}, with the frame's boundaries
-    B_k = t0 + slot k + drift k^2 / 2 (with no drift, _wait of the located slot)."""
+    B_k = t0 + slot k + drift k^2 / 2 (with no drift, (n - 1)(slot - own))."""
     k = np.arange(n + 1)
     bounds = f["t0"] + f["slot"] * k + 0.5 * f["drift"] * k**2
     return max(0.0, float(np.max(bounds[1:] - bounds[1] - k[:-1] * SLOT)))
@@ -403,12 +403,12 @@ def test_several_senders_on_one_clock_are_found_from_their_preambles(access, off
 def test_the_wait_for_a_drifting_frame():
     """The relay plays symbol k from B_1 + w + k own and has decided it at B_{k+1}; with
     B_k = t0 + s k + g k^2 / 2, B_{k+1} - B_1 - k own = k (s - own) + g k (k + 2) / 2,
-    largest at k = n - 1 for s >= own and g >= 0; with g = 0 it is _wait's."""
+    largest at k = n - 1 for s >= own and g >= 0; with g = 0 it is (n - 1)(s - own)."""
     from hgchan.receiver.sync import Frame
 
     n, own = 25, 250.0
     flat = Frame(40.0, 255.0, 0.06, 0.003, 0.0, np.inf)
-    assert _frame_wait(flat, n, own) == pytest.approx(_wait(255.0, n, own))
+    assert _frame_wait(flat, n, own) == pytest.approx((n - 1) * (255.0 - own))
     drifting = Frame(40.0, 255.0, 0.06, 0.003, 0.0, np.inf, drift=0.2)
     assert _frame_wait(drifting, n, own) == pytest.approx(
         (n - 1) * (255.0 - own) + 0.2 * (n - 1) * (n + 1) / 2)

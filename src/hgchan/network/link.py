@@ -65,7 +65,7 @@ SYNCS = ("known", "preamble")
 #: settled: the windows behind it move by less than 1 % of a slot. The located frame
 #: itself moves by more than the search's final step (1/2000 of a slot) from pass to
 #: pass, as the relay's own playing pulls on the gel it listens to, and its wait
-#: (:func:`_wait`) multiplies the located slot's changes by the frame's length: in
+#: (:func:`_frame_wait`) multiplies the located slot's changes by the frame's length: in
 #: relay-row with every clock 2 % slow, two starts 0.7 % of a slot apart took turns
 START_TOL = 1e-2
 #: under joint access, two combinations whose learned periods are closer than this in
@@ -462,39 +462,12 @@ def receive_gel(trace: ChannelTrace, gel: int, schedule: StrainSchedule,
     periods = rx.receive(*observed, windows)
     d = network_decoder(decoder, net, protocol, gel)
     dec = d.decode(periods, schedule.preamble - lead)
+    from hgchan.link import erased, judged
+
     if failed:
-        dec = _erased(dec)
-    periods, dec = _judged(d, periods, dec, protocol, schedule.preamble - lead)
+        dec = erased(dec)
+    periods, dec = judged(d, periods, dec, protocol, schedule.preamble - lead)
     return GelReception(periods, dec, frame, failed)
-
-
-def _erased(dec: Any) -> Any:
-    """``dec`` with every symbol an erasure (no frame found)."""
-    from hgchan.decoder import ERASURE, DecodedSymbols
-
-    n = dec.symbols.size
-    return DecodedSymbols(np.full(n, ERASURE, dtype=int), np.full(n, np.nan), dec.periods,
-                          dec.reference_periods, np.zeros(n))
-
-
-def _judged(dec: Any, periods: Any, decoded: Any, protocol: Protocol, first: int
-            ) -> tuple[Any, Any]:
-    """The window periods with each decision's status, and the decoded symbols with their
-    confidence, as the two-gel link gives them (:func:`hgchan.link.decision_status`: a
-    decision below the protocol's ``uncertain_below`` is ``"uncertain"``). Where two
-    levels' reference periods (learned from the preamble) lie within
-    :data:`JOINT_SEPARATION` of each other in log T, the gel cannot tell them apart (a
-    passive gel beyond a weak link, which keeps its own period whatever the sender
-    plays): every decision's confidence is then 0, and :func:`send_network_symbols` warns."""
-    from hgchan.decoder import DecodedSymbols
-    from hgchan.link import decision_status
-
-    conf = dec.confidences(decoded)  # 0 where two learned levels coincide
-    decoded = DecodedSymbols(decoded.symbols, decoded.strain, decoded.periods,
-                             decoded.reference_periods, conf)
-    periods = decision_status(periods, decoded.symbols, conf, protocol.uncertain_below,
-                              first, window_status=not dec.decides_from_events)
-    return periods, decoded
 
 
 def decode_gel(trace: ChannelTrace, gel: int, schedule: StrainSchedule, net: NetworkScene,
@@ -610,7 +583,8 @@ def check_relays(net: NetworkScene) -> dict[int, int]:
     return sources
 
 
-def _check_reach(net: NetworkScene, protocol: Protocol, n_slots: int, sync: str) -> None:
+def _check_reach(net: NetworkScene, protocol: Protocol, n_slots: int, sync: str,
+                 sources: dict[int, int], order: list[int]) -> None:
     """Every held gel's preamble must start within the stated bound of
     :data:`~hgchan.receiver.sync.MAX_OFFSET_SLOTS` slots, whatever the sync: under preamble
     sync it is what the frame search covers; under ``known`` sync the same bound keeps a
@@ -639,8 +613,8 @@ def _check_reach(net: NetworkScene, protocol: Protocol, n_slots: int, sync: str)
     latency = {s: 0.0 for s in net.senders}  # slots and waits, no offsets
     path = {s: [s] for s in net.senders}  # the held gels whose offsets add up
     lead = {s: 0 for s in net.senders}
-    for r in _relay_order(net):
-        src = _relay_source(net, r)
+    for r in order:  # the relays in decoding order (_relay_order), with their sources
+        src = sources[r]
         lead[r] = lead[src] + 1
         if sync == "preamble":
             heard = _played_frame_model(net.timing(src), slot, n_slots)
@@ -704,7 +678,8 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
     if decoder != "calibrated" and (len(senders) > 1):
         raise InputError("decoder", decoder, "several senders decode with 'calibrated' "
                          "(learned per sender or per combination)")
-    check_relays(net)
+    sources = check_relays(net)
+    order = _relay_order(net, sources)
     sync = choose_sync(net, sync)
     if sync == "preamble":
         protocol = sync_protocol(protocol)
@@ -717,7 +692,7 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
 
     nominal, owned = sender_schedules(net, protocol, messages, access, preamble,
                                       min_preamble=MIN_PREAMBLE if sync == "preamble" else 0)
-    _check_reach(net, protocol, nominal[senders[0]].n_slots, sync)
+    _check_reach(net, protocol, nominal[senders[0]].n_slots, sync, sources, order)
     schedules = {s: played_schedule(net, s, nominal[s]) for s in senders}
     decode_at = decode_targets(net, at)
     channel = channel_for(net, progress=progress, **channel_options)
@@ -729,9 +704,7 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
     relay_start: dict[int, float] = {}
     relay_frames: dict[int, dict[str, Any]] = {}
     lead = {s: 0 for s in senders}
-    sources: dict[int, int] = {}
-    for r in _relay_order(net):  # first guess: the sender's symbols, one slot per relay late
-        sources[r] = _relay_source(net, r)
+    for r in order:  # first guess: the sender's symbols, one slot per relay late
         lead[r] = lead.get(sources[r], 0) + 1
         levels = _levels(net, r, protocol)
         if sync == "known":
@@ -755,7 +728,7 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
         if not net.relays:
             break
         changed = False
-        for r in _relay_order(net):
+        for r in order:
             up = net.index(net.gels[r].upstream)
             src = sources[r]
             levels = _levels(net, r, protocol)
@@ -839,14 +812,6 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
                                relay_frames=relay_frames, causal=not noncausal)
 
 
-def _wait(heard: float, n_slots: int, own: float) -> float:
-    """How long a relay waits beyond its one-slot latency so that each of the frame's
-    ``n_slots`` symbols is decided before it plays it, when the frame it hears has slots
-    of ``heard`` and it plays its own of ``own`` (nominal: it does not know its clock's
-    error): it would catch up by ``heard - own`` per slot."""
-    return max(0.0, (n_slots - 1) * (heard - own))
-
-
 def _played_frame_model(timing: dict[str, float], slot: float, n_slots: int) -> Any:
     """The frame a held gel with ``timing`` plays, as a located frame would give it
     (:func:`hgchan.link.sender_schedule`: slot ``(1 + c0) slot`` at the start, growing by
@@ -858,11 +823,13 @@ def _played_frame_model(timing: dict[str, float], slot: float, n_slots: int) -> 
 
 
 def _frame_wait(frame: Any, n_slots: int, own: float) -> float:
-    r""":func:`_wait` for a located frame whose slot may drift: the relay plays symbol k
-    in its own slot k, from :math:`B_1 + w + k\,s_{own}` (one located slot after the
-    frame start), and has decided it at the end of the heard window k, :math:`B_{k+1}`;
-    so :math:`w = \max_k (B_{k+1} - B_1 - k\,s_{own})` over the frame's slots (with no
-    drift, :func:`_wait` of the located slot)."""
+    r"""How long a relay waits beyond its one-slot latency so that each of the frame's
+    ``n_slots`` symbols is decided before it plays it, when it plays slots of ``own``
+    (nominal: it does not know its clock's error) and hears ``frame``, whose slot may
+    drift: it plays symbol k in its own slot k, from :math:`B_1 + w + k\,s_{own}` (one
+    located slot after the frame start), and has decided it at the end of the heard
+    window k, :math:`B_{k+1}`; so :math:`w = \max_k (B_{k+1} - B_1 - k\,s_{own})` over
+    the frame's slots (with no drift, :math:`(n - 1)(s - s_{own})` for a slower frame)."""
     k = np.arange(n_slots)
     return max(0.0, float(np.max(frame.boundary(k + 1) - frame.boundary(1) - k * own)))
 
@@ -872,7 +839,7 @@ def _causality(net: NetworkScene, relay_frames: dict[int, dict[str, Any]],
                slack: float) -> list[str]:
     """A warning per relay that plays a message symbol more than ``slack`` before the end
     of the window it decided it from (its own clock runs faster than its wait allows
-    for: :func:`_wait` assumes its nominal slot). The slack is the relays' settling
+    for: :func:`_frame_wait` assumes its nominal slot). The slack is the relays' settling
     tolerance: the start played may come from the pass before the frame reported."""
     out = []
     for r, rec in relay_frames.items():
@@ -894,10 +861,9 @@ def _causality(net: NetworkScene, relay_frames: dict[int, dict[str, Any]],
     return out
 
 
-def _relay_order(net: NetworkScene) -> list[int]:
+def _relay_order(net: NetworkScene, sources: dict[int, int]) -> list[int]:
     """Relays in the order they can decode: a relay after the relay whose frame it
-    re-plays (its source, :func:`check_relays`), then nearest the first sender first."""
-    sources = check_relays(net)
+    re-plays (its source, from :func:`check_relays`), then nearest the first sender first."""
     hops = net.hops(net.senders[0])
 
     def depth(r: int) -> int:
@@ -996,6 +962,7 @@ def _decode_links(net, protocol, trace, g, schedules, played, owned, messages, t
     # tdma: each sender's slots decoded with its own calibration
     from hgchan.decoder import make_decoder
     from hgchan.receiver import make_receiver
+    from hgchan.link import erased, judged
 
     rx = make_receiver(receiver, settle_periods=settle_periods)
     all_periods = rx.receive(*observed, windows)
@@ -1006,7 +973,7 @@ def _decode_links(net, protocol, trace, g, schedules, played, owned, messages, t
                                 crossings=all_periods.crossings)
         d = make_decoder("calibrated", net.physics, protocol)
         dec = d.decode(sub, n_pre)
-        sub, dec = _judged(d, sub, _erased(dec) if failed else dec, protocol, n_pre)
+        sub, dec = judged(d, sub, erased(dec) if failed else dec, protocol, n_pre)
         msg = messages[k]
         got = dec.symbols[:msg.size]
         out.append(GelLink(g, name, role, s, s, hops_all[s].get(g, -1), sub.periods, got,
