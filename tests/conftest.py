@@ -38,6 +38,68 @@ def pytest_xdist_auto_num_workers(config):
     return cores if cores > 1 else 0
 
 
+def _whole_suite(config) -> bool:
+    """Whether the command line runs the whole default suite (no file or test named)."""
+    from pathlib import Path
+
+    root = Path(str(config.rootpath)).resolve()
+    tests = {root, root / "tests"}
+    return all(Path(a).resolve() in tests for a in config.args)
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_sessionstart(session):
+    """Before the whole suite starts (not in an xdist worker, not for a chosen file or test,
+    not with ``--collect-only``), compile each kernel family that has no cache entry yet,
+    once, in processes of its own on the usable cores (``tests/helpers/_warm.py``): then no
+    worker, sweep or example process compiles it again. ``HGCHAN_TEST_WARM=0`` skips it."""
+    import os
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    config = session.config
+    if (hasattr(config, "workerinput") or config.option.collectonly
+            or os.environ.get("HGCHAN_TEST_WARM", "1").strip().lower() in ("0", "no", "off")
+            or os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0")
+            or not _whole_suite(config)):
+        return
+    import _tree
+    import _warm
+    from hgchan.processes import usable_cores
+
+    todo = _warm.cold()
+    if not todo:
+        return
+    write = config.pluginmanager.get_plugin("terminalreporter")
+    say = write.write_line if write is not None else print
+    say(f"compiling the kernels the tests use (first run only): {', '.join(todo)} ...")
+    start = time.monotonic()
+    env = _tree.env(HGCHAN_COMPILE_AHEAD="0")
+    script = str(Path(_warm.__file__).resolve())
+    running: list[tuple[str, subprocess.Popen]] = []
+    failed = []
+    try:
+        while todo or running:
+            while todo and len(running) < max(1, usable_cores()):
+                family = todo.pop(0)
+                running.append((family, subprocess.Popen(
+                    [sys.executable, script, family], env=env, stdin=subprocess.DEVNULL,
+                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)))
+            time.sleep(0.2)
+            for item in [r for r in running if r[1].poll() is not None]:
+                running.remove(item)
+                if item[1].returncode:
+                    failed.append(item[0])
+    finally:
+        for _, proc in running:
+            proc.kill()
+            proc.wait()
+    note = f"; not warmed (the tests compile them): {', '.join(failed)}" if failed else ""
+    say(f"compiled in {time.monotonic() - start:.0f} s{note}")
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(0)

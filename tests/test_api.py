@@ -18,7 +18,7 @@ import pytest
 import hgchan
 from hgchan.errors import InputError
 
-SRC = Path(__file__).resolve().parents[1] / "src"
+from _tree import SRC
 
 
 def test_import_hgchan_is_light_and_lists_its_names():

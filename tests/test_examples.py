@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from _tree import SRC
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
@@ -34,7 +35,7 @@ def run_example(name: str, out: Path, timeout: float = 900.0) -> str:
     """Run ``examples/<name>.py`` with its output folder ``out``; its stdout (exit 0
     asserted, stderr shown on failure)."""
     env = dict(os.environ, HGCHAN_EXAMPLES_OUT=str(out),
-               PYTHONPATH=os.pathsep.join(p for p in (str(ROOT / "src"),
+               PYTHONPATH=os.pathsep.join(p for p in (str(SRC),
                                                       os.environ.get("PYTHONPATH")) if p),
                MPLBACKEND="Agg")
     proc = subprocess.run([sys.executable, str(EXAMPLES / f"{name}.py")], cwd=ROOT,

@@ -8,11 +8,11 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 from hgchan.processes import usable_cores
 
-SRC = Path(__file__).resolve().parents[1] / "src"
+from _tree import SRC
+
 ENV = {**os.environ, "PYTHONPATH": str(SRC)}
 
 

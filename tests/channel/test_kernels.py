@@ -10,7 +10,8 @@ from pathlib import Path
 
 from hgchan.channel import kernels
 
-SRC = Path(__file__).resolve().parents[2] / "src"
+from _tree import SRC
+
 #: the channel package that is imported (site-packages under a plain install, as in CI):
 #: KERNEL_SOURCES names its files
 CHANNEL = Path(kernels.__file__).resolve().parent

@@ -6,14 +6,14 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 from typer.testing import CliRunner
 
 from hgchan import __version__
 from hgchan.cli import app
 
-SRC = Path(__file__).resolve().parents[2] / "src"
+from _tree import SRC
+
 runner = CliRunner()
 
 

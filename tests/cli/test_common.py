@@ -8,7 +8,6 @@ import doctest
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -18,7 +17,8 @@ import hgchan.decoder
 from hgchan import __version__
 from hgchan.cli import app
 
-SRC = Path(__file__).resolve().parents[2] / "src"
+from _tree import SRC
+
 runner = CliRunner()
 
 

@@ -16,7 +16,8 @@ from pathlib import Path
 
 import pytest
 
-SRC = Path(__file__).resolve().parents[2] / "src"
+from _tree import SRC
+
 ENV = {**os.environ, "PYTHONPATH": str(SRC), "COLUMNS": "200", "NO_COLOR": "1",
        "TERM": "dumb"}
 ENV.pop("HGCHAN_DEBUG", None)

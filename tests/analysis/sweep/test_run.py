@@ -17,7 +17,6 @@ import subprocess
 import sys
 import textwrap
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -31,7 +30,8 @@ from hgchan.analysis.sweep import (DEFAULT_GRID, SweepSettings, cell_tasks,
                                    parse_grid, run_cell, run_key, run_sweep)
 from hgchan.cli import app
 
-SRC = Path(__file__).resolve().parents[3] / "src"
+from _tree import SRC
+
 ENV = {**os.environ, "PYTHONPATH": str(SRC)}
 #: how long a sweep subprocess may take: its first run in a fresh tree compiles the batch
 #: and the reduced-model kernels (a cold tiny sweep: 56-65 s of CPU, 74-77 s wall on a

@@ -15,7 +15,6 @@ import itertools
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -27,7 +26,8 @@ from hgchan.errors import InputError
 
 komm = pytest.importorskip("komm")
 
-SRC = Path(__file__).resolve().parents[3] / "src"
+from _tree import SRC
+
 LETTERS = " ABCDEFGHIJKLMNOPQRSTUVWXYZ"
 CODES = {"hamming": (komm.HammingCode(3), 1), "hamming15_11": (komm.HammingCode(4), 1),
          "bch15_7": (komm.BCHCode(4, 5), 2), "bch31_16": (komm.BCHCode(5, 7), 3),
