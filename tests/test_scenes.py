@@ -181,3 +181,27 @@ def test_nan_in_a_bounded_field_is_refused_as_not_finite(field):
         load_scene("paper-send-signal").replace(**{field: float("nan")})
     assert err.value.field == f"scene.{field}" and "finite" in str(err.value)
     assert load_scene("paper-send-signal").replace(m=float("inf")).m == float("inf")
+
+
+@pytest.mark.parametrize("value", [math.nan, -math.inf, "nan", "-inf"])
+def test_m_at_nan_or_minus_inf_says_what_m_accepts(value):
+    """m keeps inf (a stiff gel), so it cannot refuse every non-finite number; nan and -inf
+    reached the bound, and the refusal said "greater than or equal to 0" of nan (issue 21).
+    It must say what m accepts: a number >= 0, or inf."""
+    from hgchan.errors import InputError
+
+    with pytest.raises(InputError) as err:
+        load_scene("paper-send-signal").replace(m=value)
+    assert err.value.field == "scene.m" and repr(err.value.value) == repr(value)
+    assert "or inf" in err.value.message and "greater than" not in err.value.message
+    assert math.isinf(load_scene("paper-send-signal").replace(m="inf").m)
+
+
+def test_a_boolean_is_no_coupling():
+    """Q is ``float | None``: the check that refuses true for a number looked at plain float
+    fields only, so --set Q=true ran with Q = 1.0."""
+    from hgchan.errors import InputError
+
+    with pytest.raises(InputError) as err:
+        load_scene("paper-send-signal").replace(Q=True)
+    assert err.value.field == "scene.Q" and "boolean" in err.value.message

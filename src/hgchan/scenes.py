@@ -126,10 +126,26 @@ class Scene(BaseModel):
     def _no_bool_for_a_number(cls, value: Any, info: Any) -> Any:
         # pydantic takes true/false for 1.0/0.0 in a float field: a TOML or --set typo
         # (frame_interval = true) would pass as a number
-        if isinstance(value, bool) and cls.model_fields[info.field_name].annotation in (
-                float, int):
+        # (Q is float | None: a bool passed it as 1.0, found by review)
+        annotation = cls.model_fields[info.field_name].annotation
+        if isinstance(value, bool) and (annotation in (float, int) or (
+                float in getattr(annotation, "__args__", ()))):
             raise ValueError("must be a number, not a boolean")
         return value
+
+    @field_validator("m", mode="before")
+    @classmethod
+    def _stiffness_number(cls, m: Any) -> Any:
+        # m keeps inf (a stiff gel), so it cannot take allow_inf_nan=False; nan and -inf
+        # then reached the bound, whose refusal said "greater than or equal to 0" of nan
+        try:
+            number = float(m) if isinstance(m, (str, float)) else None
+        except ValueError:  # not a number at all: pydantic's own words say so
+            number = None
+        if number is not None and (math.isnan(number) or number == -math.inf):
+            raise ValueError("must be a number >= 0, or inf (a stiff gel, Phi2 = (1+E)^3); "
+                             "nan and -inf are neither")
+        return m
 
     @field_validator("chemical_noise")
     @classmethod

@@ -231,3 +231,32 @@ def test_the_weakest_coupling_is_the_smallest_link_by_hand():
     assert network_from_dict(pool).weakest_coupling() == pytest.approx(400 / 90)
     stored = {**pool, "pool": {"G": 40.0, "volume": 2.0}}
     assert network_from_dict(stored).weakest_coupling() == pytest.approx(10.0)
+
+
+@pytest.mark.parametrize("field, value, words", [
+    ("m", float("nan"), "or inf"),              # m keeps inf: not "must be finite"
+    ("m", float("-inf"), "or inf"),
+    ("name", float("nan"), "valid string"),     # a text field: not "must be finite"
+    ("swelling", float("inf"), "'instant'"),    # a switch says its choices
+    ("catalyst_in_water", float("nan"), "valid boolean"),
+    ("Q", float("nan"), "finite"),              # a bounded number: finite
+    ("A", float("-inf"), "finite"),
+    ("B", "abc", "valid number"),
+])
+def test_a_non_finite_or_text_value_is_refused_for_the_right_reason(field, value, words):
+    """Every scene field at nan, inf, -inf or a string: one InputError naming the field and
+    the value, with the field's own reason. Before, every non-finite value of any field was
+    said to be "must be a finite number" (of a string field, of m which takes inf)."""
+    with pytest.raises(InputError) as err:
+        load_network("chain-3", {field: value})
+    assert err.value.field == field
+    assert words in err.value.message
+    assert repr(value) in str(err.value)
+
+
+def test_a_refusal_of_the_whole_physics_table_quotes_the_change_asked_for():
+    # advection needs poroelastic swelling: a model-wide refusal, whose pydantic input is
+    # the whole table; the value quoted is the change, as for a two-gel scene
+    with pytest.raises(InputError) as err:
+        load_network("chain-3", {"advection": True})
+    assert err.value.value == {"advection": True}

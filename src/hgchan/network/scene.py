@@ -275,16 +275,17 @@ def is_network_data(data: dict[str, Any]) -> bool:
     return "gels" in data
 
 
-def network_from_dict(data: dict[str, Any]) -> NetworkScene:
+def network_from_dict(data: dict[str, Any], given: Any = None) -> NetworkScene:
     """Validate a network scene table (module docstring). Every refusal is one
-    :class:`InputError` naming the field and the value."""
+    :class:`InputError` naming the field and the value (``given``, the changes asked for,
+    stands for the value of a refusal of the whole physics table)."""
     data = dict(data)
     net_part = {k: data.pop(k) for k in _NETWORK_KEYS if k in data}
     data.pop("is_network", None)
     try:
         physics = Scene.model_validate(data)
     except ValidationError as exc:
-        raise _first_error(exc, "") from None
+        raise _first_error(exc, "", given) from None
     gels_raw = net_part.get("gels")
     if not isinstance(gels_raw, list) or not gels_raw:
         raise InputError("gels", gels_raw, "a network needs a list of [[gels]] tables")
@@ -323,17 +324,29 @@ def network_from_dict(data: dict[str, Any]) -> NetworkScene:
     return net
 
 
-def _first_error(exc: ValidationError, prefix: str) -> InputError:
+#: pydantic's error types of a number's bounds (and of allow_inf_nan=False)
+_BOUND_ERRORS = ("greater_than", "greater_than_equal", "less_than", "less_than_equal",
+                 "finite_number")
+
+
+def _first_error(exc: ValidationError, prefix: str, given: Any = None) -> InputError:
+    """The first refusal of a pydantic model as one :class:`InputError`: its field (with
+    ``prefix``), its value and pydantic's words, or ``given`` (the changes asked for) as
+    the value of a model-wide refusal, whose input is the whole table."""
     err = exc.errors()[0]
     loc = prefix + ".".join(str(x) for x in err["loc"])
     msg = err["msg"]
     if msg.startswith("Value error, "):  # a validator's own words
         msg = msg[len("Value error, "):]
     value = err.get("input")
-    if isinstance(value, float) and not math.isfinite(value):
-        # pydantic checks nan against a bound first ("should be <= 1e6", said of nan)
+    if not err["loc"] and given:
+        value = given
+    if (isinstance(value, float) and not math.isfinite(value)
+            and err["type"] in _BOUND_ERRORS):
+        # pydantic checks nan against a bound first ("should be <= 1e6", said of nan); a
+        # string or switch field keeps its own words ("should be a valid string" of nan)
         msg = "must be a finite number"
-    return InputError(loc or "scene", value, msg.lower())
+    return InputError(loc or "scene", value, msg[:1].lower() + msg[1:])
 
 
 # SENDER_FIELDS (hgchan.scenes): in a network each held gel (sender, relay) has them, its
@@ -527,4 +540,4 @@ def load_network(name_or_path: str | Path, overrides: dict[str, Any] | None = No
                          f"{', '.join(network_names())}, or a TOML file")
     if not is_network_data(data):
         raise InputError("scene", text, "not a network scene (it has no [[gels]])")
-    return network_from_dict({**data, **(overrides or {})})
+    return network_from_dict({**data, **(overrides or {})}, overrides)
