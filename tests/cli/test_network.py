@@ -27,3 +27,21 @@ def test_cli_network_send_and_its_refusals(tmp_path):
     assert "gels[1].position" in res.output and "Traceback" not in res.output
     res = runner.invoke(app, ["network", "send", "PRR", "HI", "--scene", "chain-3"])
     assert res.exit_code == 2 and "one text per sender" in res.output
+
+
+def test_network_set_takes_the_network_fields():
+    """Issue 19: ``network send --set topology=edges`` (and reference_gap) said "unknown
+    key". Now a network's own keys reach the scene: a topology change without the new
+    layout is refused naming topology (one line, exit 2), reference_gap and a gel's field
+    run, and a two-gel command still refuses them as unknown."""
+    runner = CliRunner()
+    res = runner.invoke(app, ["network", "send", "PRR", "--scene", "chain-3",
+                              "--set", "topology=edges"])
+    assert res.exit_code == 2 and res.output.count("\n") == 1
+    assert res.output.startswith("error: topology:") and "[[edges]]" in res.output
+    ok = runner.invoke(app, ["network", "send", "PRR", "--scene", "chain-3", "--json",
+                             "--set", "reference_gap=50", "--set", "gels[g2].kappa=1.1"])
+    assert ok.exit_code == 0, ok.output
+    assert json.loads(ok.stdout)["links"][0]["decoded_text"] == "PRR"
+    res = runner.invoke(app, ["send", "PRR", "--set", "reference_gap=50"])
+    assert res.exit_code == 2 and "unknown key 'reference_gap'" in res.output

@@ -260,3 +260,80 @@ def test_a_refusal_of_the_whole_physics_table_quotes_the_change_asked_for():
     with pytest.raises(InputError) as err:
         load_network("chain-3", {"advection": True})
     assert err.value.value == {"advection": True}
+
+
+def _shown_keys(name):
+    """Every key ``hgchan network show NAME`` prints, as ``--set`` names it, with its
+    value: the top-level ones, ``gels[k].FIELD``, ``edges[k].FIELD``, ``pool.FIELD``."""
+    import tomllib
+
+    from hgchan.network.scene import builtin_network_dir
+
+    data = tomllib.loads((builtin_network_dir() / f"{name}.toml").read_text())
+    keys = {}
+    for key, value in data.items():
+        if key in ("gels", "edges"):
+            for k, row_ in enumerate(value):
+                keys.update({f"{key}[{k}].{f}": v for f, v in row_.items()})
+        elif key == "pool":
+            keys.update({f"pool.{f}": v for f, v in value.items()})
+        keys[key] = value
+    return keys
+
+
+@pytest.mark.parametrize("name", network_names())
+def test_every_key_network_show_prints_can_be_set(name):
+    """Issue 19: --set topology=... and --set reference_gap=... said "unknown key", and no
+    gel, edge or pool field could be set. Each key the scene file shows, set to the value
+    it has, must give the same scene (only Q of a pool with a [pool] table is refused: it
+    changes nothing there, the next test)."""
+    unchanged = load_network(name).to_dict()
+    for key, value in _shown_keys(name).items():
+        if key == "Q" and load_network(name).topology == "pool":
+            continue
+        assert load_network(name, {key: value}).to_dict() == unchanged, key
+
+
+def test_a_gel_field_set_by_index_or_name_changes_the_couplings_by_hand():
+    """chain-3: gels at 0, 26, 52 (each 1 a0 wide), Q = 40 at the reference gap 25. Moving
+    g2 to 30 gives gaps 29 and 21: Q = 40*25/29 and 40*25/21. reference_gap = 50 doubles
+    every coupling (40*50/25 = 80). A gel may be named by index or by name."""
+    moved = load_network("chain-3", {"gels[1].position": 30.0})
+    M = moved.coupling_matrix()
+    assert M[0, 1] == pytest.approx(40 * 25 / 29) and M[1, 2] == pytest.approx(40 * 25 / 21)
+    assert load_network("chain-3", {"gels[g2].position": 30.0}).to_dict() == moved.to_dict()
+    doubled = load_network("chain-3", {"reference_gap": 50.0}).coupling_matrix()
+    assert doubled[0, 1] == pytest.approx(80.0) and doubled[1, 2] == pytest.approx(80.0)
+    assert load_network("chain-3", {"gels[rx].kappa": 1.2}).gels[2].kappa == 1.2
+    assert load_network("pool-3", {"pool.G": 10.0}).conductances().tolist() == [10.0] * 3
+
+
+def test_a_row_rewritten_as_edges_is_the_same_network():
+    """--set topology=edges with the row's gaps as edges: the coupling matrix is the row's
+    (Q = 40 per 25-a0 gap); the row's positions are dropped, not left to be ignored."""
+    edges = [{"a": "tx", "b": "g2", "gap": 25.0}, {"a": "g2", "b": "rx", "gap": 25.0}]
+    net = load_network("chain-3", {"topology": "edges", "edges": edges})
+    assert net.topology == "edges" and all(g.position is None for g in net.gels)
+    assert np.array_equal(net.coupling_matrix(), load_network("chain-3").coupling_matrix())
+    pooled = load_network("chain-3", {"topology": "pool"})  # G defaults to the scene's Q
+    assert pooled.conductances().tolist() == [40.0] * 3
+
+
+@pytest.mark.parametrize("name, changes, field, words", [
+    ("chain-3", {"topology": "edges"}, "topology", "[[edges]]"),
+    ("relay-row", {"topology": "row"}, "topology", "position"),
+    ("chain-3", {"gels[3].kappa": 1.0}, "gels[3].kappa", "3 gels"),
+    ("chain-3", {"gels[zz].kappa": 1.0}, "gels[zz].kappa", "names no row"),
+    ("chain-3", {"gels[1].colour": "red"}, "gels[1].colour", "extra"),
+    ("chain-3", {"pool.G": 3.0}, "pool", "ignore"),           # a pool on a row
+    ("chain-3", {"edges": [{"a": "tx", "b": "rx", "Q": 1.0}]}, "edges", "ignore"),
+    ("pool-3", {"gels[0].position": 0.0}, "gels[0].position", "ignore"),
+    ("pool-3", {"reference_gap": 3.0}, "reference_gap", "pool"),
+    ("relay-row", {"reference_gap": 3.0}, "reference_gap", "Q of its own"),
+    ("pool-3", {"Q": 3.0}, "Q", "pool.G"),                    # Q is unused there
+    ("relay-row", {"edges": 0}, "edges", "list"),
+])
+def test_a_change_that_cannot_work_is_refused_naming_the_field(name, changes, field, words):
+    with pytest.raises(InputError) as err:
+        load_network(name, changes)
+    assert err.value.field == field and words in err.value.message

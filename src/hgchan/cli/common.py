@@ -345,12 +345,15 @@ def progress_callback(label: str = "full model") -> Callable[[float, float], Non
 
 # --------------------------------------------------------------------------- inputs
 
-def split_sets(items: list[str] | None, *, protocol: bool = True
+def split_sets(items: list[str] | None, *, protocol: bool = True, network: bool = False
                ) -> tuple[dict[str, Any], dict[str, Any]]:
     """``key=value`` items -> (scene overrides, protocol overrides).
 
     A key that is a Scene field goes to the scene, else a Protocol field to the protocol
-    (``scene.KEY`` / ``protocol.KEY`` say which explicitly: both have ``name``).
+    (``scene.KEY`` / ``protocol.KEY`` say which explicitly: both have ``name``). With
+    ``network``, a network scene's own keys go to the scene too
+    (:func:`hgchan.network.scene.is_change_key`: ``topology``, ``reference_gap``,
+    ``gels[1].position``, ``edges[0].Q``, ``pool.G``, whole ``gels``/``edges``/``pool``).
     """
     from hgchan._toml import parse_value
     from hgchan.errors import InputError
@@ -358,6 +361,11 @@ def split_sets(items: list[str] | None, *, protocol: bool = True
 
     scene_keys = list(Scene.model_fields)
     protocol_keys = _protocol_keys() if protocol else []
+    if network:
+        from hgchan.network.scene import is_change_key
+    else:
+        def is_change_key(key: str) -> bool:
+            return False
     scene_over: dict[str, Any] = {}
     protocol_over: dict[str, Any] = {}
     for item in items or []:
@@ -367,7 +375,10 @@ def split_sets(items: list[str] | None, *, protocol: bool = True
             raise InputError("set", item, "expected key=value")
         value = parse_value(raw.strip())
         target, _, bare = key.rpartition(".")
-        if target == "scene" and bare in scene_keys:
+        net_key = key.removeprefix("scene.")
+        if is_change_key(net_key):
+            scene_over[net_key] = value
+        elif target == "scene" and bare in scene_keys:
             scene_over[bare] = value
         elif target == "protocol" and bare in protocol_keys:
             protocol_over[bare] = value
@@ -380,6 +391,10 @@ def split_sets(items: list[str] | None, *, protocol: bool = True
                              f"takes scene fields only: {', '.join(scene_keys)}")
         else:
             known = f"scene fields: {', '.join(scene_keys)}"
+            if network:
+                known += ("; network fields: topology, reference_gap, gels[k].FIELD (k an "
+                          "index or a gel's name), edges[k].FIELD, pool.FIELD, or a whole "
+                          "gels, edges or pool as a TOML literal")
             if protocol:
                 known += f"; protocol fields: {', '.join(protocol_keys)}"
             raise InputError("set", item, f"unknown key {key!r}; {known}")

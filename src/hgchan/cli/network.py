@@ -53,7 +53,9 @@ AtOpt = Annotated[Optional[str], typer.Option(
 
 
 def _sets(set_: list[str] | None) -> tuple[dict[str, Any], dict[str, Any]]:
-    return split_sets(set_)
+    """``--set`` of a network command: physics, network (``topology``, ``gels[1].position``,
+    ...: :func:`hgchan.network.scene.with_changes`) and protocol fields."""
+    return split_sets(set_, network=True)
 
 
 def _bounded(net: Any, protocol: Any, n_symbols: int) -> None:
@@ -361,7 +363,7 @@ def sweep(
     from hgchan.protocols import load_protocol
     import sys
 
-    scene_over, protocol_over = split_sets(set_)
+    scene_over, protocol_over = _sets(set_)
     net = load_network(scene, scene_over)
     pr = load_protocol(protocol, protocol_over)
     targets = None if at is None else tuple(a.strip() for a in at.split(",") if a.strip())

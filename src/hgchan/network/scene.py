@@ -19,6 +19,14 @@ The coupling of a gap :math:`\ell_{ij}` is :math:`Q_{ij} = Q\,\ell_{ref}/\ell_{i
 scene's ``Q`` at the reference gap ``reference_gap`` (default the scene's ``ell``): two gels
 ``ell`` apart couple with ``Q``, exactly today's two-gel model.
 
+Changes (``--set`` on the command line, ``overrides`` of :func:`load_network`): any
+physics field; ``topology`` and ``reference_gap``; a whole table as a TOML literal
+(``gels``, ``edges``, ``pool``); one field of one table, named as a refusal names it
+(``gels[1].position``, a gel also by name: ``gels[rx].kappa``; ``edges[0].Q``;
+``pool.G``). A change of topology drops the old layout (a row's positions, the edges, the
+pool and its gels' ``G``) unless the same call gives it, and the new one must then be
+given with it (:func:`with_changes`).
+
 Roles: ``sender`` (held in an actuator, plays a message; ``levels`` of its own, or the
 protocol's), ``relay`` (held; decodes what its ``upstream`` gel shows and re-sends it one
 slot later, at its own ``levels``),
@@ -38,7 +46,9 @@ hgchan.errors.InputError: gels[1].name: two gels have this name (got 'a')
 
 from __future__ import annotations
 
+import copy
 import math
+import re
 from pathlib import Path
 from typing import Any, Literal
 
@@ -300,6 +310,8 @@ def network_from_dict(data: dict[str, Any], given: Any = None) -> NetworkScene:
         except ValidationError as exc:
             raise _first_error(exc, f"gels[{k}].") from None
     edges = []
+    if not isinstance(net_part.get("edges", []), list):
+        raise InputError("edges", net_part["edges"], "must be a list of [[edges]] tables")
     for k, raw in enumerate(net_part.get("edges") or []):
         try:
             edges.append(Edge.model_validate(raw))
@@ -334,7 +346,7 @@ def _first_error(exc: ValidationError, prefix: str, given: Any = None) -> InputE
     ``prefix``), its value and pydantic's words, or ``given`` (the changes asked for) as
     the value of a model-wide refusal, whose input is the whole table."""
     err = exc.errors()[0]
-    loc = prefix + ".".join(str(x) for x in err["loc"])
+    loc = (prefix + ".".join(str(x) for x in err["loc"])).removesuffix(".")
     msg = err["msg"]
     if msg.startswith("Value error, "):  # a validator's own words
         msg = msg[len("Value error, "):]
@@ -486,6 +498,25 @@ def _check(net: NetworkScene) -> None:
         for k, g in enumerate(net.gels):
             if g.G is not None and g.G < 0:
                 raise InputError(f"gels[{k}].G", g.G, "a conductance must be non-negative")
+    if net.topology != "row" and any(g.position is not None for g in net.gels):
+        k = next(k for k, g in enumerate(net.gels) if g.position is not None)
+        raise InputError(f"gels[{k}].position", net.gels[k].position,
+                         f"position places a gel in a row; topology = {net.topology!r} "
+                         "would ignore it")
+    if net.topology != "edges" and net.edges:
+        raise InputError("edges", [e.model_dump(exclude_none=True) for e in net.edges][:2],
+                         f"[[edges]] belong to topology = 'edges'; topology = "
+                         f"{net.topology!r} would ignore them")
+    if net.topology != "pool" and net.pool is not None:
+        raise InputError("pool", net.pool.model_dump(), f"a [pool] table belongs to "
+                         f"topology = 'pool'; topology = {net.topology!r} would ignore it")
+    if net.reference_gap is not None and (net.topology == "pool" or (
+            net.topology == "edges" and all(e.gap is None for e in net.edges))):
+        raise InputError("reference_gap", net.reference_gap,
+                         "scales the coupling of a gap, and no coupling of this network "
+                         "comes from one (" + ("a pool couples through G" if
+                                               net.topology == "pool" else
+                                               "every edge has a Q of its own") + ")")
     if net.topology != "pool" and any(g.G is not None for g in net.gels):
         k = next(k for k, g in enumerate(net.gels) if g.G is not None)
         raise InputError(f"gels[{k}].G", net.gels[k].G, "G is the pool topology's conductance")
@@ -540,4 +571,119 @@ def load_network(name_or_path: str | Path, overrides: dict[str, Any] | None = No
                          f"{', '.join(network_names())}, or a TOML file")
     if not is_network_data(data):
         raise InputError("scene", text, "not a network scene (it has no [[gels]])")
-    return network_from_dict({**data, **(overrides or {})}, overrides)
+    changes = dict(overrides or {})
+    _check_changes(data, changes)
+    try:
+        return network_from_dict(with_changes(data, changes), overrides)
+    except InputError as exc:
+        raise _topology_refusal(data, changes, exc) from None
+
+
+def _check_changes(data: dict[str, Any], changes: dict[str, Any]) -> None:
+    """Refuse a change that would be accepted and then do nothing: ``Q`` of a pool
+    whose ``[pool]`` table gives the conductance (Q is then unused)."""
+    topology = changes.get("topology", data.get("topology", "row"))
+    pool = changes.get("pool", data.get("pool") if topology == data.get("topology") else None)
+    if "Q" in changes and topology == "pool" and isinstance(pool, dict):
+        raise InputError("Q", changes["Q"], f"scene {data.get('name', '')!r} is a pool whose "
+                         f"[pool] table gives the conductance (pool.G = "
+                         f"{pool.get('G', Pool.model_fields['G'].default)!r}), which Q does "
+                         "not change: set pool.G (or gels[k].G) instead")
+
+
+def _topology_refusal(data: dict[str, Any], changes: dict[str, Any],
+                      exc: InputError) -> InputError:
+    """``exc`` as a refusal of a changed ``topology`` where the new layout is what is
+    missing (no [[edges]] for 'edges', a gel without a position for 'row'); else
+    ``exc`` itself."""
+    old, new = data.get("topology", "row"), changes.get("topology")
+    if new is None or new == old or new not in TOPOLOGIES:
+        return exc
+    missing = {"edges": exc.field == "edges" and exc.value == [],
+               "row": exc.field.endswith(".position") and exc.value is None}.get(new)
+    if not missing:
+        return exc
+    name = data.get("name", "")
+    what = ("its [[edges]] (--set edges=[{a = 'tx', b = 'rx', gap = 25.0}, ...])"
+            if new == "edges" else "every gel's position (--set gels[k].position=X)")
+    return InputError("topology", new, f"scene {name!r} has topology = {old!r}, whose layout "
+                      f"a change of topology drops; topology = {new!r} needs {what} in the "
+                      f"same call, or a scene file of its own (hgchan network show {name} "
+                      "> my.toml, edit, --scene my.toml)")
+
+
+#: one field of one table: ``gels[1].position``, ``gels[rx].kappa``, ``edges[0].Q``
+_ITEM_KEY = re.compile(r"^(gels|edges)\[([^\]]+)\]\.(\w+)$")
+#: a layout's own data, dropped when ``topology`` changes (unless given with it)
+_LAYOUT = {"row": ("position",), "edges": ("edges",), "pool": ("pool", "G")}
+
+
+def is_change_key(key: str) -> bool:
+    """Whether ``key`` names something :func:`with_changes` sets beyond the physics
+    fields (module docstring): ``topology``, ``reference_gap``, ``gels``, ``edges``,
+    ``pool``, ``gels[k].field``, ``edges[k].field``, ``pool.field``."""
+    return key in _NETWORK_KEYS or bool(_ITEM_KEY.match(key)) or (
+        key.startswith("pool.") and key.count(".") == 1)
+
+
+def with_changes(data: dict[str, Any], changes: dict[str, Any]) -> dict[str, Any]:
+    """The scene table ``data`` with ``changes`` (physics fields and the keys of
+    :func:`is_change_key`) applied, not yet validated.
+
+    A whole table replaces the scene's (``gels = [...]``); one field of one table is
+    set in place (``gels[1].position``; a gel by index or by name; ``pool.G`` creates the
+    ``[pool]`` table if the scene has none). A change of ``topology`` drops the old
+    layout's data (a row's positions and its ``reference_gap``, the ``[[edges]]``, the
+    ``[pool]`` table and the gels' ``G``) unless the same changes give it; the new layout
+    must then come with it, or the refusal names ``topology``, its value and what is
+    missing (:func:`_topology_refusal`)."""
+    data = copy.deepcopy(dict(data))
+    changes = dict(changes)
+    old = data.get("topology", "row")
+    new = changes.get("topology", old)
+    items = {k: changes.pop(k) for k in list(changes) if _ITEM_KEY.match(k)
+             or (k.startswith("pool.") and k.count(".") == 1)}
+    data.update(changes)
+    if new != old and isinstance(new, str) and old in _LAYOUT:
+        given = set(changes) | {k.split("[")[0].split(".")[0] for k in items}
+        for key in _LAYOUT[old]:
+            if key in ("edges", "pool") and key not in given:
+                data.pop(key, None)
+            elif key in ("position", "G") and "gels" not in changes:
+                for g in data.get("gels") or []:
+                    if isinstance(g, dict):
+                        g.pop(key, None)
+        if new == "pool" and "reference_gap" not in changes:
+            data.pop("reference_gap", None)
+    for key, value in items.items():
+        if key.startswith("pool."):
+            pool = data.get("pool")
+            data["pool"] = {**(pool if isinstance(pool, dict) else {}),
+                            key.split(".", 1)[1]: value}
+            continue
+        table, index, field = _ITEM_KEY.match(key).groups()
+        rows = data.get(table)
+        if not isinstance(rows, list) or not rows:
+            raise InputError(key, value, f"scene {data.get('name', '')!r} has no "
+                             f"[[{table}]] to change")
+        k = _row_index(rows, table, index, key, value)
+        if not isinstance(rows[k], dict):
+            raise InputError(f"{table}[{k}]", rows[k], "must be a table")
+        rows[k] = {**rows[k], field: value}
+    return data
+
+
+def _row_index(rows: list[Any], table: str, index: str, key: str, value: Any) -> int:
+    """The row ``index`` names: a number 0..n-1, or (a gel) its name."""
+    if index.strip().lstrip("-").isdigit():
+        k = int(index)
+        if not 0 <= k < len(rows):
+            raise InputError(key, value, f"the scene has {len(rows)} {table} "
+                             f"({table}[0] to {table}[{len(rows) - 1}])")
+        return k
+    names = [r.get("name") if isinstance(r, dict) else None for r in rows]
+    if table == "gels" and index in names:
+        return names.index(index)
+    known = ", ".join(str(n) for n in names) if table == "gels" else "none: use an index"
+    raise InputError(key, value, f"{index!r} names no row of [[{table}]] (by name: "
+                     f"{known})")
