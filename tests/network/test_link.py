@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from hgchan.network import load_network, network_from_dict
-from hgchan.network.link import send_network
+from hgchan.network.link import check_relays, send_network
 from hgchan.protocols import load_protocol
 
 TERNARY = load_protocol("paper-ternary")
@@ -259,3 +259,44 @@ def test_a_decoder_with_its_own_preamble_gets_it_played(decoder):
     assert len(want) > len(TERNARY.preamble_symbols)
     assert list(tx.schedules[0].symbols[:len(want)]) == want
     assert tx.links[-1].decoded_text == "PRR" and tx.ok
+
+
+def _weak_chain(upstream, extra_edges=()):
+    """tx =40= f0 -0.003- h1 =40= f1 =40= rx (relay-row's first weak link), the relay h1
+    listening to ``upstream``."""
+    gels = [{"name": "tx", "role": "sender"}, {"name": "f0"},
+            {"name": "h1", "role": "relay", "upstream": upstream}, {"name": "f1"},
+            {"name": "rx", "role": "receiver"}]
+    edges = [{"a": "tx", "b": "f0", "Q": 40.0}, {"a": "f0", "b": "h1", "Q": 0.003},
+             {"a": "h1", "b": "f1", "Q": 40.0}, {"a": "f1", "b": "rx", "Q": 40.0},
+             *extra_edges]
+    return network_from_dict({"Q": 40.0, "topology": "edges", "gels": gels, "edges": edges})
+
+
+@pytest.mark.parametrize("upstream, words", [
+    ("f1", "lies behind relay 'h1'"),     # beyond the relay: hears only its re-play
+    ("rx", "lies behind relay 'h1'"),
+    ("tx", "is held (sender)"),           # a held gel's width follows its actuator
+])
+def test_a_relay_that_cannot_hear_the_sender_is_refused(upstream, words):
+    """Issue 21: a relay whose upstream gel lies downstream of it was accepted, and decoded
+    its own re-play ('ZZZ' for 'PRR' at f1 and rx, measured before the refusal; with
+    upstream f0 no error). Refused before anything runs, naming gels[2].upstream and the
+    value."""
+    from hgchan.errors import InputError
+
+    with pytest.raises(InputError) as err:
+        check_relays(_weak_chain(upstream))
+    assert err.value.field == "gels[2].upstream" and err.value.value == upstream
+    assert words in err.value.message
+
+
+def test_a_relay_may_listen_to_a_gel_that_hears_the_sender_another_way():
+    """The refusal is the cut (every path from the sender through the relay), not the hop
+    count: with an edge f0 - rx besides the relay, f1 is 3 hops from the sender and the
+    relay 2, yet f1 hears the sender by a path of its own, and the relay listening there is
+    kept; so is the relay listening to the gel before it."""
+    ring = _weak_chain("f1", [{"a": "f0", "b": "rx", "Q": 0.003}])
+    assert ring.hops(0)[3] > ring.hops(0)[2]
+    assert check_relays(ring) == {2: 0}
+    assert check_relays(_weak_chain("f0")) == {2: 0}

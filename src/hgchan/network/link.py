@@ -556,8 +556,16 @@ def check_relays(net: NetworkScene) -> dict[int, int]:
     """Each relay's source (:func:`_relay_source`), or :class:`InputError` where relays
     cannot work: with several senders (a relay decodes and re-plays one sender's frame; what
     it hears under several senders is their combination, which its one strain cannot
-    re-play), and where the sources form a loop (two relays that hear each other's frames
-    never reach a sender's)."""
+    re-play), where the sources form a loop (two relays that hear each other's frames
+    never reach a sender's), where a relay's upstream gel is held (its width follows its
+    actuator, as ``--at`` says of a held gel: a relay of a weak-link chain listening to
+    the sender itself decoded 5 of 9 symbols wrong where the free gel beside the sender
+    decoded all), and where the upstream gel lies behind the relay: every path from the
+    sender to it passes through the relay, so it hears the sender only through the relay's
+    own re-play. Such a relay decodes itself, never the message (a chain tx =40= f0 -0.003-
+    h1 =40= f1 =40= rx with h1 listening to f1: 'ZZZ' for 'PRR', 6 of 9 wrong at f1 and rx;
+    listening to f0, no error). A gel further from the sender by hops that also hears it by
+    another path is no such case, and is kept."""
     if not net.relays:
         return {}
     if len(net.senders) > 1:
@@ -567,6 +575,7 @@ def check_relays(net: NetworkScene) -> dict[int, int]:
                          "decodes and re-plays one sender's frame, and with several it "
                          "hears their combination (relays with several senders are not "
                          "built; use one sender, or no relay)")
+    _check_behind(net)
     sources = {r: _relay_source(net, r) for r in net.relays}
     for r in net.relays:
         chain = [r]
@@ -580,7 +589,33 @@ def check_relays(net: NetworkScene) -> dict[int, int]:
                                  "gel, and this chain never reaches a sender")
             chain.append(s)
             s = sources[s]
+    for r in net.relays:
+        up = net.index(net.gels[r].upstream)
+        if net.gels[up].held:
+            raise InputError(f"gels[{r}].upstream", net.names[up],
+                             f"gel {net.names[up]!r} is held ({net.gels[up].role}): its "
+                             f"width follows its actuator, so relay {net.names[r]!r} cannot "
+                             "decode it; name a free gel between the sender and the relay")
     return sources
+
+
+def _check_behind(net: NetworkScene) -> None:
+    """Refuse a relay whose free upstream gel lies behind it (:func:`check_relays`): with
+    the relay taken out of the graph, no sender reaches the gel."""
+    import networkx as nx
+
+    graph = net.graph()
+    for r in net.relays:
+        up = net.index(net.gels[r].upstream)
+        behind = graph.copy()
+        behind.remove_node(r)
+        if not net.gels[up].held and not any(nx.has_path(behind, up, s) for s in net.senders):
+            raise InputError(f"gels[{r}].upstream", net.names[up],
+                             f"gel {net.names[up]!r} lies behind relay {net.names[r]!r}: "
+                             "every path from the sender to it passes through the relay, so "
+                             "it hears only the relay's own re-play, and the relay would "
+                             "decode itself, never the message; name a gel on the sender's "
+                             "side")
 
 
 def _check_reach(net: NetworkScene, protocol: Protocol, n_slots: int, sync: str,
