@@ -34,6 +34,19 @@ def _f(default: Any, description: str, unit: str = "dimensionless", **kw: Any) -
     return Field(default, description=description, json_schema_extra={"unit": unit}, **kw)
 
 
+def no_bool_for_a_number(model: type[BaseModel], field: str, value: Any) -> Any:
+    """``value``, or a ValueError where a boolean stands for a number: pydantic takes
+    true/false for 1.0/0.0 in a number field, so a TOML or --set typo (``frame_interval =
+    true``) would pass as a number. A ``float | None`` field is a number field too (Q, and a
+    network gel's fields: a bool passed them as 1.0, found by review). Every model of a
+    scene's fields calls it from a ``mode="before"`` validator of all its fields."""
+    annotation = model.model_fields[field].annotation
+    if isinstance(value, bool) and (annotation in (float, int) or (
+            float in getattr(annotation, "__args__", ()))):
+        raise ValueError("must be a number, not a boolean")
+    return value
+
+
 class Scene(BaseModel):
     """Physical groups and effect switches of one simulated two-gel system.
 
@@ -124,14 +137,7 @@ class Scene(BaseModel):
     @field_validator("*", mode="before")
     @classmethod
     def _no_bool_for_a_number(cls, value: Any, info: Any) -> Any:
-        # pydantic takes true/false for 1.0/0.0 in a float field: a TOML or --set typo
-        # (frame_interval = true) would pass as a number
-        # (Q is float | None: a bool passed it as 1.0, found by review)
-        annotation = cls.model_fields[info.field_name].annotation
-        if isinstance(value, bool) and (annotation in (float, int) or (
-                float in getattr(annotation, "__args__", ()))):
-            raise ValueError("must be a number, not a boolean")
-        return value
+        return no_bool_for_a_number(cls, info.field_name, value)
 
     @field_validator("m", mode="before")
     @classmethod

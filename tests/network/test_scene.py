@@ -337,3 +337,32 @@ def test_a_change_that_cannot_work_is_refused_naming_the_field(name, changes, fi
     with pytest.raises(InputError) as err:
         load_network(name, changes)
     assert err.value.field == field and words in err.value.message
+
+
+@pytest.mark.parametrize("name, key", [
+    ("chain-3", "gels[0].clock_error"),   # said "should be less than 0.1" of true
+    ("chain-3", "gels[0].kappa"), ("chain-3", "gels[0].position"),
+    ("relay-row", "edges[0].Q"), ("pool-3", "pool.G"), ("pool-3", "gels[1].G"),
+    ("chain-3", "reference_gap"),
+])
+def test_a_boolean_is_no_number_in_a_network_field(name, key):
+    """pydantic takes true for 1.0 in a number field: a gel's kappa or G, an edge's Q, a
+    reference gap ran as 1.0 (and clock_error = true was refused as "less than 0.1")."""
+    with pytest.raises(InputError) as err:
+        load_network(name, {key: True})
+    assert err.value.field == key and err.value.value is True
+    assert "boolean" in err.value.message or key == "reference_gap"
+
+
+@pytest.mark.parametrize("changes, field, words", [
+    ({"kappa1": 2.0}, "kappa1", "gels[k].kappa"),   # a network never reads them: they ran
+    ({"kappa2": 2.0}, "kappa2", "gels[k].kappa"),   # and changed nothing
+    ({"E": 0.1}, "E", "levels"),
+    ({"gels[0].levels": [0.0, 0.1, 0.1]}, "gels[0].levels", "strictly increasing"),
+    ({"gels[0].levels": [0.1]}, "gels[0].levels", "at least two"),
+    ({"Q": 0.0}, "Q", "couples no gap"),             # named topology before
+])
+def test_a_value_a_network_cannot_use_is_refused(changes, field, words):
+    with pytest.raises(InputError) as err:
+        load_network("chain-3", changes)
+    assert err.value.field == field and words in err.value.message

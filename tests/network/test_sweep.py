@@ -201,3 +201,38 @@ def test_noise_axes_set_the_scene_fields_and_zero_is_allowed():
     with pytest.raises(InputError) as info:
         parse_axes(["Q=0"])  # a coupling stays positive
     assert info.value.field == "grid.Q"
+
+
+@pytest.mark.parametrize("items, field", [(["Q=1", "Q=2"], "grid"), (["N=100"], "grid.N")])
+def test_an_axis_twice_or_a_row_too_long_is_refused_naming_the_axis(items, field):
+    # the second Q replaced the first unsaid; N = 100 was refused as "gels" (no axis named)
+    with pytest.raises(InputError) as info:
+        parse_axes(items)
+    assert info.value.field == field
+
+
+@pytest.mark.parametrize("scene, grid, seed, field", [
+    ("chain-3", {"dtau": (1e-4,)}, 0, "grid.dtau"),  # below the protocol's bound: ran
+    ("chain-3", {"Q": (40.0,)}, -1, "seed"),          # numpy's ValueError: exit 1
+    ("pool-3", {"Q": (1.0, 10.0)}, 0, "grid.Q"),       # its [pool] gives G: Q unused
+])
+def test_a_sweep_that_cannot_mean_what_it_says_is_refused(scene, grid, seed, field):
+    with pytest.raises(InputError) as info:
+        NetworkSweep(load_network(scene), load_protocol("paper-ternary"), grid, symbols=3,
+                     batch=3, seed=seed)
+    assert info.value.field == field
+
+
+def test_a_results_file_with_another_grid_lists_only_this_grids_rows(tmp_path):
+    """The run key is the scene, protocol and budget, not the axes: a file holding the
+    points of a Q sweep and then a dtau sweep of the same scene made the second table look
+    up a 'dtau' its first rows lack (KeyError, exit 1). Each lists its own points."""
+    path = tmp_path / "two.sqlite"
+    specs = [NetworkSweep(load_network("chain-3"), load_protocol("paper-ternary"), grid,
+                          symbols=3, batch=3, at=("rx",))
+             for grid in ({"Q": (40.0,)}, {"dtau": (250.0,)})]
+    for spec in specs:
+        run_sweep(spec, path)
+    for spec in specs:
+        rows = sweep_table(path, spec)
+        assert [(set(r) & set(spec.grid), r["gel"]) for r in rows] == [(set(spec.grid), "rx")]

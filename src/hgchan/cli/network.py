@@ -58,6 +58,36 @@ def _sets(set_: list[str] | None) -> tuple[dict[str, Any], dict[str, Any]]:
     return split_sets(set_, network=True)
 
 
+def _targets(at: str | None) -> list[str] | None:
+    """``--at``: gel names, comma-separated, or ``all`` alone; None for the default. An
+    empty list, a name given twice or ``all`` among names is refused (an empty ``--at``
+    decoded nothing and exited 0; ``all,rx`` said that 'all' names no gel)."""
+    from hgchan.errors import InputError
+
+    if at is None:
+        return None
+    names = [a.strip() for a in at.split(",") if a.strip()]
+    if not names:
+        raise InputError("at", at, "give the gels to decode at (names, comma-separated), or "
+                         "all")
+    if "all" in names and len(names) > 1:
+        raise InputError("at", at, "all means every free gel: give it alone, or names")
+    twice = sorted({a for a in names if names.count(a) > 1})
+    if twice:
+        raise InputError("at", at, f"names {', '.join(twice)} twice")
+    return names
+
+
+def _check_frames(net: Any, dtaus: Any) -> None:
+    """The camera's frame interval against every symbol duration the run uses: as in the
+    two-gel link (:func:`hgchan.receiver.sensor.check_frame_interval`), every symbol needs
+    frames inside it (a network ran frame_interval = 1e5 and decoded 9 of 9 wrong)."""
+    from hgchan.receiver.sensor import check_frame_interval
+
+    for dtau in dtaus:
+        check_frame_interval(net.physics.frame_interval, float(dtau))
+
+
 def _bounded(net: Any, protocol: Any, n_symbols: int) -> None:
     from hgchan.errors import InputError
 
@@ -137,7 +167,8 @@ def send(
     texts = list(texts) if texts else ["PRR"]
     for t in texts:
         _bounded(net, pr, len(pr.encode(t)))
-    targets = None if at is None else [a.strip() for a in at.split(",") if a.strip()]
+    targets = _targets(at)
+    _check_frames(net, [pr.dtau])
     options: dict[str, Any] = {}
     if rtol is not None:
         options.update(rtol=rtol, atol=rtol * 1e-3)
@@ -269,6 +300,7 @@ def reach(
     from hgchan.network.link import send_network
     from hgchan.network.scene import MAX_GELS, network_from_dict
     from hgchan.protocols import load_protocol
+    from hgchan.scenes import Scene
 
     def numbers(raw: str, field: str, cast: Any) -> list[Any]:
         try:
@@ -279,14 +311,25 @@ def reach(
             raise InputError(field, raw, "give at least one value")
         return values
 
+    from hgchan.errors import checked
+    from hgchan.network.scene import MAX_COUPLING
+
     Ns = numbers(lengths, "lengths", int)
-    Qs = numbers(couplings, "couplings", float)
+    Qs = [checked("couplings", q, low=0, high=MAX_COUPLING, low_open=True,
+                  why="the coupling of each gap, bounded as the scene's Q")
+          for q in numbers(couplings, "couplings", float)]
     if len(Ns) * len(Qs) > 64:
         raise InputError("lengths", lengths, "at most 64 chains in one call")
     for N in Ns:
         if not 2 <= N <= MAX_GELS:
             raise InputError("lengths", N, f"a chain has 2 to {MAX_GELS} gels")
-    scene_over, protocol_over = split_sets(set_)
+    scene_over, protocol_over = split_sets(set_, network=True)
+    for key in scene_over:  # reach builds its chains: these would be overwritten, unused
+        if key in ("Q", "kappa1", "kappa2", "E") or key not in Scene.model_fields:
+            raise InputError("set", f"{key}={scene_over[key]!r}", "reach builds its own "
+                             "chains (one sender, passive gels, one receiver, 25 a0 apart, "
+                             "each gap coupled with a Q of --couplings): set the shared "
+                             "physics and the protocol only, or use network send --scene")
     pr = load_protocol(protocol, protocol_over)
     results = []
     for N in Ns:
@@ -295,9 +338,13 @@ def reach(
             gels = [{"name": f"g{i}", "position": 26.0 * i,
                      "role": "sender" if i == 0 else ("receiver" if i == N - 1 else "passive")}
                     for i in range(N)]
+            # the reference gap is the chain's gap, so that each gap couples with Q
+            # whatever ell the --set gives (before, --set ell=2.5 made every Q ten times
+            # weaker than the table said)
             net = network_from_dict({"A": 1.0, "B": 15.0, "Y_star": 5.0, "Phi_inf": 1.5,
                                      "ell": 25.0, **scene_over, "Q": Q, "topology": "row",
-                                     "gels": gels})
+                                     "reference_gap": 25.0, "gels": gels}, scene_over)
+            _check_frames(net, [pr.dtau])
             tx = send_network(text, net, pr, receiver=receiver, at=["all"])
             locks = {r["gel"]: r["locked"] for r in locking_table(net, tx.trace)}
             results.append({"N": N, "Q": Q, "errors": [link.symbol_errors for link in tx.links],
@@ -366,8 +413,11 @@ def sweep(
     scene_over, protocol_over = _sets(set_)
     net = load_network(scene, scene_over)
     pr = load_protocol(protocol, protocol_over)
-    targets = None if at is None else tuple(a.strip() for a in at.split(",") if a.strip())
-    spec = NetworkSweep(net, pr, parse_axes(grid or []), symbols=symbols, batch=batch,
+    names = _targets(at)
+    targets = None if names is None else tuple(names)
+    axes = parse_axes(grid or [])
+    _check_frames(net, axes.get("dtau", [pr.dtau]))
+    spec = NetworkSweep(net, pr, axes, symbols=symbols, batch=batch,
                         seed=seed, receiver=receiver, at=targets)
     points = spec.points()
     err = console(stderr=True)

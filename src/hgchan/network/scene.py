@@ -53,10 +53,10 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from hgchan.errors import InputError
-from hgchan.scenes import SENDER_FIELDS, Scene
+from hgchan.scenes import SENDER_FIELDS, Scene, no_bool_for_a_number
 
 #: the largest network a scene may hold (the banded solve stays cheap; a star of 64 is a
 #: dense 130 x 130 stage matrix)
@@ -88,6 +88,11 @@ class Gel(BaseModel):
     clock_drift: float | None = Field(None, gt=-0.1, lt=0.1, allow_inf_nan=False)
     strain_jitter: float | None = Field(None, ge=0, le=0.1, allow_inf_nan=False)
 
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_bool_for_a_number(cls, value: Any, info: Any) -> Any:
+        return no_bool_for_a_number(cls, info.field_name, value)
+
     @property
     def held(self) -> bool:
         """Held in an actuator (its strain is set): senders and relays."""
@@ -104,6 +109,11 @@ class Edge(BaseModel):
     gap: float | None = Field(None, allow_inf_nan=False)
     Q: float | None = Field(None, allow_inf_nan=False)
 
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_bool_for_a_number(cls, value: Any, info: Any) -> Any:
+        return no_bool_for_a_number(cls, info.field_name, value)
+
 
 class Pool(BaseModel):
     """The shared well-mixed water of ``topology = "pool"``."""
@@ -112,6 +122,11 @@ class Pool(BaseModel):
 
     G: float = Field(40.0, allow_inf_nan=False)
     volume: float = Field(0.0, allow_inf_nan=False)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_bool_for_a_number(cls, value: Any, info: Any) -> Any:
+        return no_bool_for_a_number(cls, info.field_name, value)
 
 
 class NetworkScene(BaseModel):
@@ -327,8 +342,8 @@ def network_from_dict(data: dict[str, Any], given: Any = None) -> NetworkScene:
     if topology not in TOPOLOGIES:
         raise InputError("topology", topology, f"must be one of {', '.join(TOPOLOGIES)}")
     ref = net_part.get("reference_gap")
-    if ref is not None and not (isinstance(ref, (int, float)) and math.isfinite(ref)
-                                and ref > 0):
+    if ref is not None and not (isinstance(ref, (int, float)) and not isinstance(ref, bool)
+                                and math.isfinite(ref) and ref > 0):
         raise InputError("reference_gap", ref, "must be a positive length (units of a0)")
     net = NetworkScene(physics=physics, topology=topology, reference_gap=ref,
                        gels=tuple(gels), edges=tuple(edges), pool=pool)
@@ -399,6 +414,16 @@ def _check(net: NetworkScene) -> None:
         found = row_refusal(net)
     if found is not None:
         raise InputError(*found)
+    for field, why in (("kappa1", "each gel's rate multiplier is its own kappa: set "
+                                  "gels[k].kappa"),
+                       ("kappa2", "each gel's rate multiplier is its own kappa: set "
+                                  "gels[k].kappa"),
+                       ("E", "the held gels play their strain levels (the protocol's, or "
+                             "gels[k].levels); E is the two-gel constant strain of simulate "
+                             "and analysis")):
+        if getattr(net.physics, field) != Scene.model_fields[field].default:
+            raise InputError(field, getattr(net.physics, field),
+                             f"a network does not use it: {why}")
     for k, g in enumerate(net.gels):
         if g.role == "relay":
             if g.upstream is None:
@@ -425,6 +450,10 @@ def _check(net: NetworkScene) -> None:
                                  "only a held gel (sender, relay) has strain levels")
             if any(not (isinstance(e, (int, float)) and 0 <= e < 1) for e in g.levels):
                 raise InputError(f"gels[{k}].levels", g.levels, "strains must lie in [0, 1)")
+            if len(g.levels) < 2 or any(not b > a for a, b in zip(g.levels, g.levels[1:])):
+                raise InputError(f"gels[{k}].levels", g.levels, "must be at least two "
+                                 "strictly increasing strains, as a protocol's levels (two "
+                                 "equal levels send two symbols the same way)")
     if len(net.senders) > 1:  # one controller plays every sender: one start, one clock
         first = net.senders[0]
         for k in net.with_role("sender", "relay"):
@@ -535,6 +564,10 @@ def _check(net: NetworkScene) -> None:
             raise InputError(field, float(G[k]), f"gel {net.gels[k].name!r} "
                              f"({net.gels[k].role}) exchanges with nothing at G = 0: the "
                              "network is disconnected")
+        if net.physics.coupling == 0 and (net.topology == "row" or any(
+                e.gap is not None for e in net.edges)):
+            raise InputError("Q", net.physics.Q, "Q = 0 couples no gap (Q_ij = Q ell_ref / "
+                             "gap): the network is disconnected")
         raise InputError("topology", net.topology,
                          f"the network is disconnected: {[net.gels[i].name for i in cut[0]]} "
                          f"are cut off from the sender {net.gels[source].name!r}")

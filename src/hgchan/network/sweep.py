@@ -55,6 +55,10 @@ def network_at(net: NetworkScene, values: dict[str, Any]) -> NetworkScene:
 
     data = net.to_dict()
     if "Q" in values:
+        if net.topology == "pool" and net.pool is not None:  # Q would change nothing
+            raise InputError("grid.Q", values["Q"], f"scene {net.name!r} is a pool whose "
+                             f"[pool] table gives the conductance (pool.G = {net.pool.G:g}), "
+                             "which Q does not change")
         data["Q"] = float(values["Q"])
     for key in FIELD_AXES:
         if key in values:
@@ -174,6 +178,14 @@ class NetworkSweep:
             raise InputError("symbols", self.symbols, f"must lie in [1, {MAX_SYMBOLS}]")
         if not 1 <= self.batch <= 10_000:
             raise InputError("batch", self.batch, "must lie in [1, 10000]")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not (
+                0 <= self.seed < 2**63):  # numpy's seed sequence: exit 1 at --seed -1
+            raise InputError("seed", self.seed, "must be an integer in [0, 2**63)")
+        for dtau in self.grid.get("dtau", ()):  # the protocol's bounds, as --set dtau has
+            try:
+                self.protocol.replace(dtau=float(dtau))
+            except InputError as exc:
+                raise InputError("grid.dtau", dtau, exc.message) from None
         if len(self.points()) > MAX_POINTS:
             raise InputError("grid", len(self.points()), f"at most {MAX_POINTS} points")
         for point in self.points():  # every point must build (fails before any run)
@@ -373,10 +385,15 @@ def sweep_table(path: str | Path, sweep: NetworkSweep) -> list[dict[str, Any]]:
     from hgchan.analysis.statistics import wilson_interval
     from hgchan.analysis.store import ResultStore
 
+    # the run key is the scene, protocol and budget, not the grid: a file may hold the
+    # points of other grids of the same scene (another axis: a KeyError, exit 1, before)
+    mine = {point_key(p) for p in sweep.points()}
     rows = []
     with ResultStore(path, create=False) as store:
         for cell in store.cells(sweep.run_key()):
             params = cell["params"] if "params" in cell else json.loads(cell["params_json"])
+            if point_key({k: v for k, v in params.items() if k != "gel"}) not in mine:
+                continue
             n, k = int(cell["symbols"]), int(cell["errors"])
             ci = wilson_interval(k, n)
             rows.append({**params, "symbols": n, "errors": k, "ser": k / n if n else np.nan,
@@ -393,11 +410,18 @@ def parse_axes(items: Sequence[str]) -> dict[str, tuple[Any, ...]]:
         if not sep or key not in AXES:
             raise InputError("grid", item, f"expected KEY=V1,V2,... with KEY one of "
                              f"{', '.join(AXES)}")
+        if key in grid:  # the second one replaced the first
+            raise InputError("grid", item, f"axis {key} is given twice: give its values "
+                             "in one --grid")
         try:
             cast = int if key == "N" else float
             values = tuple(cast(v) for v in raw.split(",") if v.strip())
         except ValueError:
             raise InputError(f"grid.{key}", raw, "expected comma-separated numbers") from None
+        from hgchan.network.scene import MAX_GELS
+
+        if key == "N" and any(v > MAX_GELS for v in values):
+            raise InputError("grid.N", raw, f"a row has at most {MAX_GELS} gels")
         lowest = 0.0 if key in FIELD_AXES else None
         if not all(np.isfinite(v) and (v >= 0 if lowest == 0.0 else v > 0) for v in values):
             raise InputError(f"grid.{key}", raw, "values must be finite and "
