@@ -50,6 +50,7 @@ def test_network_set_takes_the_network_fields():
 def test_hostile_network_options_exit_2_in_one_line():
     """Found by probing every network option: an empty --at decoded nothing and exited 0,
     'all,rx' said 'all' names no gel, a camera slower than a symbol ran (9 of 9 wrong),
+    --access tdma with one sender ran as joint,
     reach --couplings 0 named the topology, and reach --set Q=5 was overwritten unsaid.
     Each is refused before anything runs: one line, exit 2, naming the field."""
     runner = CliRunner()
@@ -57,6 +58,7 @@ def test_hostile_network_options_exit_2_in_one_line():
         (["send", "PRR", "--at", ""], "at"), (["send", "PRR", "--at", ","], "at"),
         (["send", "PRR", "--at", "rx,rx"], "at"), (["send", "PRR", "--at", "all,rx"], "at"),
         (["send", "PRR", "--set", "frame_interval=1e5"], "frame_interval"),
+        (["send", "PRR", "--access", "tdma"], "access"),   # one sender: tdma is joint
         (["reach", "--lengths", "3", "--couplings", "0"], "couplings"),
         (["reach", "--lengths", "3", "--couplings", "nan"], "couplings"),
         (["reach", "--lengths", "3", "--set", "Q=5"], "set"),

@@ -169,6 +169,11 @@ def send(
         _bounded(net, pr, len(pr.encode(t)))
     targets = _targets(at)
     _check_frames(net, [pr.dtau])
+    if access == "tdma" and len(net.senders) == 1:  # accepted, and the same as joint
+        from hgchan.errors import InputError
+
+        raise InputError("access", access, f"tdma takes turns between several senders; "
+                         f"scene {net.name!r} has one ({net.names[net.senders[0]]})")
     options: dict[str, Any] = {}
     if rtol is not None:
         options.update(rtol=rtol, atol=rtol * 1e-3)
