@@ -19,6 +19,14 @@ The coupling of a gap :math:`\ell_{ij}` is :math:`Q_{ij} = Q\,\ell_{ref}/\ell_{i
 scene's ``Q`` at the reference gap ``reference_gap`` (default the scene's ``ell``): two gels
 ``ell`` apart couple with ``Q``, exactly today's two-gel model.
 
+Changes (``--set`` on the command line, ``overrides`` of :func:`load_network`): any
+physics field; ``topology`` and ``reference_gap``; a whole table as a TOML literal
+(``gels``, ``edges``, ``pool``); one field of one table, named as a refusal names it
+(``gels[1].position``, a gel also by name: ``gels[rx].kappa``; ``edges[0].Q``;
+``pool.G``). A change of topology drops the old layout (a row's positions, the edges, the
+pool and its gels' ``G``) unless the same call gives it, and the new one must then be
+given with it (:func:`with_changes`).
+
 Roles: ``sender`` (held in an actuator, plays a message; ``levels`` of its own, or the
 protocol's), ``relay`` (held; decodes what its ``upstream`` gel shows and re-sends it one
 slot later, at its own ``levels``),
@@ -38,15 +46,17 @@ hgchan.errors.InputError: gels[1].name: two gels have this name (got 'a')
 
 from __future__ import annotations
 
+import copy
 import math
+import re
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from hgchan.errors import InputError
-from hgchan.scenes import SENDER_FIELDS, Scene
+from hgchan.scenes import SENDER_FIELDS, Scene, no_bool_for_a_number
 
 #: the largest network a scene may hold (the banded solve stays cheap; a star of 64 is a
 #: dense 130 x 130 stage matrix)
@@ -78,6 +88,11 @@ class Gel(BaseModel):
     clock_drift: float | None = Field(None, gt=-0.1, lt=0.1, allow_inf_nan=False)
     strain_jitter: float | None = Field(None, ge=0, le=0.1, allow_inf_nan=False)
 
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_bool_for_a_number(cls, value: Any, info: Any) -> Any:
+        return no_bool_for_a_number(cls, info.field_name, value)
+
     @property
     def held(self) -> bool:
         """Held in an actuator (its strain is set): senders and relays."""
@@ -94,6 +109,11 @@ class Edge(BaseModel):
     gap: float | None = Field(None, allow_inf_nan=False)
     Q: float | None = Field(None, allow_inf_nan=False)
 
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_bool_for_a_number(cls, value: Any, info: Any) -> Any:
+        return no_bool_for_a_number(cls, info.field_name, value)
+
 
 class Pool(BaseModel):
     """The shared well-mixed water of ``topology = "pool"``."""
@@ -102,6 +122,11 @@ class Pool(BaseModel):
 
     G: float = Field(40.0, allow_inf_nan=False)
     volume: float = Field(0.0, allow_inf_nan=False)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_bool_for_a_number(cls, value: Any, info: Any) -> Any:
+        return no_bool_for_a_number(cls, info.field_name, value)
 
 
 class NetworkScene(BaseModel):
@@ -275,16 +300,17 @@ def is_network_data(data: dict[str, Any]) -> bool:
     return "gels" in data
 
 
-def network_from_dict(data: dict[str, Any]) -> NetworkScene:
+def network_from_dict(data: dict[str, Any], given: Any = None) -> NetworkScene:
     """Validate a network scene table (module docstring). Every refusal is one
-    :class:`InputError` naming the field and the value."""
+    :class:`InputError` naming the field and the value (``given``, the changes asked for,
+    stands for the value of a refusal of the whole physics table)."""
     data = dict(data)
     net_part = {k: data.pop(k) for k in _NETWORK_KEYS if k in data}
     data.pop("is_network", None)
     try:
         physics = Scene.model_validate(data)
     except ValidationError as exc:
-        raise _first_error(exc, "") from None
+        raise _first_error(exc, "", given) from None
     gels_raw = net_part.get("gels")
     if not isinstance(gels_raw, list) or not gels_raw:
         raise InputError("gels", gels_raw, "a network needs a list of [[gels]] tables")
@@ -299,6 +325,8 @@ def network_from_dict(data: dict[str, Any]) -> NetworkScene:
         except ValidationError as exc:
             raise _first_error(exc, f"gels[{k}].") from None
     edges = []
+    if not isinstance(net_part.get("edges", []), list):
+        raise InputError("edges", net_part["edges"], "must be a list of [[edges]] tables")
     for k, raw in enumerate(net_part.get("edges") or []):
         try:
             edges.append(Edge.model_validate(raw))
@@ -314,8 +342,8 @@ def network_from_dict(data: dict[str, Any]) -> NetworkScene:
     if topology not in TOPOLOGIES:
         raise InputError("topology", topology, f"must be one of {', '.join(TOPOLOGIES)}")
     ref = net_part.get("reference_gap")
-    if ref is not None and not (isinstance(ref, (int, float)) and math.isfinite(ref)
-                                and ref > 0):
+    if ref is not None and not (isinstance(ref, (int, float)) and not isinstance(ref, bool)
+                                and math.isfinite(ref) and ref > 0):
         raise InputError("reference_gap", ref, "must be a positive length (units of a0)")
     net = NetworkScene(physics=physics, topology=topology, reference_gap=ref,
                        gels=tuple(gels), edges=tuple(edges), pool=pool)
@@ -323,17 +351,29 @@ def network_from_dict(data: dict[str, Any]) -> NetworkScene:
     return net
 
 
-def _first_error(exc: ValidationError, prefix: str) -> InputError:
+#: pydantic's error types of a number's bounds (and of allow_inf_nan=False)
+_BOUND_ERRORS = ("greater_than", "greater_than_equal", "less_than", "less_than_equal",
+                 "finite_number")
+
+
+def _first_error(exc: ValidationError, prefix: str, given: Any = None) -> InputError:
+    """The first refusal of a pydantic model as one :class:`InputError`: its field (with
+    ``prefix``), its value and pydantic's words, or ``given`` (the changes asked for) as
+    the value of a model-wide refusal, whose input is the whole table."""
     err = exc.errors()[0]
-    loc = prefix + ".".join(str(x) for x in err["loc"])
+    loc = (prefix + ".".join(str(x) for x in err["loc"])).removesuffix(".")
     msg = err["msg"]
     if msg.startswith("Value error, "):  # a validator's own words
         msg = msg[len("Value error, "):]
     value = err.get("input")
-    if isinstance(value, float) and not math.isfinite(value):
-        # pydantic checks nan against a bound first ("should be <= 1e6", said of nan)
+    if not err["loc"] and given:
+        value = given
+    if (isinstance(value, float) and not math.isfinite(value)
+            and err["type"] in _BOUND_ERRORS):
+        # pydantic checks nan against a bound first ("should be <= 1e6", said of nan); a
+        # string or switch field keeps its own words ("should be a valid string" of nan)
         msg = "must be a finite number"
-    return InputError(loc or "scene", value, msg.lower())
+    return InputError(loc or "scene", value, msg[:1].lower() + msg[1:])
 
 
 # SENDER_FIELDS (hgchan.scenes): in a network each held gel (sender, relay) has them, its
@@ -374,6 +414,16 @@ def _check(net: NetworkScene) -> None:
         found = row_refusal(net)
     if found is not None:
         raise InputError(*found)
+    for field, why in (("kappa1", "each gel's rate multiplier is its own kappa: set "
+                                  "gels[k].kappa"),
+                       ("kappa2", "each gel's rate multiplier is its own kappa: set "
+                                  "gels[k].kappa"),
+                       ("E", "the held gels play their strain levels (the protocol's, or "
+                             "gels[k].levels); E is the two-gel constant strain of simulate "
+                             "and analysis")):
+        if getattr(net.physics, field) != Scene.model_fields[field].default:
+            raise InputError(field, getattr(net.physics, field),
+                             f"a network does not use it: {why}")
     for k, g in enumerate(net.gels):
         if g.role == "relay":
             if g.upstream is None:
@@ -400,6 +450,10 @@ def _check(net: NetworkScene) -> None:
                                  "only a held gel (sender, relay) has strain levels")
             if any(not (isinstance(e, (int, float)) and 0 <= e < 1) for e in g.levels):
                 raise InputError(f"gels[{k}].levels", g.levels, "strains must lie in [0, 1)")
+            if len(g.levels) < 2 or any(not b > a for a, b in zip(g.levels, g.levels[1:])):
+                raise InputError(f"gels[{k}].levels", g.levels, "must be at least two "
+                                 "strictly increasing strains, as a protocol's levels (two "
+                                 "equal levels send two symbols the same way)")
     if len(net.senders) > 1:  # one controller plays every sender: one start, one clock
         first = net.senders[0]
         for k in net.with_role("sender", "relay"):
@@ -473,6 +527,25 @@ def _check(net: NetworkScene) -> None:
         for k, g in enumerate(net.gels):
             if g.G is not None and g.G < 0:
                 raise InputError(f"gels[{k}].G", g.G, "a conductance must be non-negative")
+    if net.topology != "row" and any(g.position is not None for g in net.gels):
+        k = next(k for k, g in enumerate(net.gels) if g.position is not None)
+        raise InputError(f"gels[{k}].position", net.gels[k].position,
+                         f"position places a gel in a row; topology = {net.topology!r} "
+                         "would ignore it")
+    if net.topology != "edges" and net.edges:
+        raise InputError("edges", [e.model_dump(exclude_none=True) for e in net.edges][:2],
+                         f"[[edges]] belong to topology = 'edges'; topology = "
+                         f"{net.topology!r} would ignore them")
+    if net.topology != "pool" and net.pool is not None:
+        raise InputError("pool", net.pool.model_dump(), f"a [pool] table belongs to "
+                         f"topology = 'pool'; topology = {net.topology!r} would ignore it")
+    if net.reference_gap is not None and (net.topology == "pool" or (
+            net.topology == "edges" and all(e.gap is None for e in net.edges))):
+        raise InputError("reference_gap", net.reference_gap,
+                         "scales the coupling of a gap, and no coupling of this network "
+                         "comes from one (" + ("a pool couples through G" if
+                                               net.topology == "pool" else
+                                               "every edge has a Q of its own") + ")")
     if net.topology != "pool" and any(g.G is not None for g in net.gels):
         k = next(k for k, g in enumerate(net.gels) if g.G is not None)
         raise InputError(f"gels[{k}].G", net.gels[k].G, "G is the pool topology's conductance")
@@ -491,6 +564,10 @@ def _check(net: NetworkScene) -> None:
             raise InputError(field, float(G[k]), f"gel {net.gels[k].name!r} "
                              f"({net.gels[k].role}) exchanges with nothing at G = 0: the "
                              "network is disconnected")
+        if net.physics.coupling == 0 and (net.topology == "row" or any(
+                e.gap is not None for e in net.edges)):
+            raise InputError("Q", net.physics.Q, "Q = 0 couples no gap (Q_ij = Q ell_ref / "
+                             "gap): the network is disconnected")
         raise InputError("topology", net.topology,
                          f"the network is disconnected: {[net.gels[i].name for i in cut[0]]} "
                          f"are cut off from the sender {net.gels[source].name!r}")
@@ -527,4 +604,119 @@ def load_network(name_or_path: str | Path, overrides: dict[str, Any] | None = No
                          f"{', '.join(network_names())}, or a TOML file")
     if not is_network_data(data):
         raise InputError("scene", text, "not a network scene (it has no [[gels]])")
-    return network_from_dict({**data, **(overrides or {})})
+    changes = dict(overrides or {})
+    _check_changes(data, changes)
+    try:
+        return network_from_dict(with_changes(data, changes), overrides)
+    except InputError as exc:
+        raise _topology_refusal(data, changes, exc) from None
+
+
+def _check_changes(data: dict[str, Any], changes: dict[str, Any]) -> None:
+    """Refuse a change that would be accepted and then do nothing: ``Q`` of a pool
+    whose ``[pool]`` table gives the conductance (Q is then unused)."""
+    topology = changes.get("topology", data.get("topology", "row"))
+    pool = changes.get("pool", data.get("pool") if topology == data.get("topology") else None)
+    if "Q" in changes and topology == "pool" and isinstance(pool, dict):
+        raise InputError("Q", changes["Q"], f"scene {data.get('name', '')!r} is a pool whose "
+                         f"[pool] table gives the conductance (pool.G = "
+                         f"{pool.get('G', Pool.model_fields['G'].default)!r}), which Q does "
+                         "not change: set pool.G (or gels[k].G) instead")
+
+
+def _topology_refusal(data: dict[str, Any], changes: dict[str, Any],
+                      exc: InputError) -> InputError:
+    """``exc`` as a refusal of a changed ``topology`` where the new layout is what is
+    missing (no [[edges]] for 'edges', a gel without a position for 'row'); else
+    ``exc`` itself."""
+    old, new = data.get("topology", "row"), changes.get("topology")
+    if new is None or new == old or new not in TOPOLOGIES:
+        return exc
+    missing = {"edges": exc.field == "edges" and exc.value == [],
+               "row": exc.field.endswith(".position") and exc.value is None}.get(new)
+    if not missing:
+        return exc
+    name = data.get("name", "")
+    what = ("its [[edges]] (--set edges=[{a = 'tx', b = 'rx', gap = 25.0}, ...])"
+            if new == "edges" else "every gel's position (--set gels[k].position=X)")
+    return InputError("topology", new, f"scene {name!r} has topology = {old!r}, whose layout "
+                      f"a change of topology drops; topology = {new!r} needs {what} in the "
+                      f"same call, or a scene file of its own (hgchan network show {name} "
+                      "> my.toml, edit, --scene my.toml)")
+
+
+#: one field of one table: ``gels[1].position``, ``gels[rx].kappa``, ``edges[0].Q``
+_ITEM_KEY = re.compile(r"^(gels|edges)\[([^\]]+)\]\.(\w+)$")
+#: a layout's own data, dropped when ``topology`` changes (unless given with it)
+_LAYOUT = {"row": ("position",), "edges": ("edges",), "pool": ("pool", "G")}
+
+
+def is_change_key(key: str) -> bool:
+    """Whether ``key`` names something :func:`with_changes` sets beyond the physics
+    fields (module docstring): ``topology``, ``reference_gap``, ``gels``, ``edges``,
+    ``pool``, ``gels[k].field``, ``edges[k].field``, ``pool.field``."""
+    return key in _NETWORK_KEYS or bool(_ITEM_KEY.match(key)) or (
+        key.startswith("pool.") and key.count(".") == 1)
+
+
+def with_changes(data: dict[str, Any], changes: dict[str, Any]) -> dict[str, Any]:
+    """The scene table ``data`` with ``changes`` (physics fields and the keys of
+    :func:`is_change_key`) applied, not yet validated.
+
+    A whole table replaces the scene's (``gels = [...]``); one field of one table is
+    set in place (``gels[1].position``; a gel by index or by name; ``pool.G`` creates the
+    ``[pool]`` table if the scene has none). A change of ``topology`` drops the old
+    layout's data (a row's positions and its ``reference_gap``, the ``[[edges]]``, the
+    ``[pool]`` table and the gels' ``G``) unless the same changes give it; the new layout
+    must then come with it, or the refusal names ``topology``, its value and what is
+    missing (:func:`_topology_refusal`)."""
+    data = copy.deepcopy(dict(data))
+    changes = dict(changes)
+    old = data.get("topology", "row")
+    new = changes.get("topology", old)
+    items = {k: changes.pop(k) for k in list(changes) if _ITEM_KEY.match(k)
+             or (k.startswith("pool.") and k.count(".") == 1)}
+    data.update(changes)
+    if new != old and isinstance(new, str) and old in _LAYOUT:
+        given = set(changes) | {k.split("[")[0].split(".")[0] for k in items}
+        for key in _LAYOUT[old]:
+            if key in ("edges", "pool") and key not in given:
+                data.pop(key, None)
+            elif key in ("position", "G") and "gels" not in changes:
+                for g in data.get("gels") or []:
+                    if isinstance(g, dict):
+                        g.pop(key, None)
+        if new == "pool" and "reference_gap" not in changes:
+            data.pop("reference_gap", None)
+    for key, value in items.items():
+        if key.startswith("pool."):
+            pool = data.get("pool")
+            data["pool"] = {**(pool if isinstance(pool, dict) else {}),
+                            key.split(".", 1)[1]: value}
+            continue
+        table, index, field = _ITEM_KEY.match(key).groups()
+        rows = data.get(table)
+        if not isinstance(rows, list) or not rows:
+            raise InputError(key, value, f"scene {data.get('name', '')!r} has no "
+                             f"[[{table}]] to change")
+        k = _row_index(rows, table, index, key, value)
+        if not isinstance(rows[k], dict):
+            raise InputError(f"{table}[{k}]", rows[k], "must be a table")
+        rows[k] = {**rows[k], field: value}
+    return data
+
+
+def _row_index(rows: list[Any], table: str, index: str, key: str, value: Any) -> int:
+    """The row ``index`` names: a number 0..n-1, or (a gel) its name."""
+    if index.strip().lstrip("-").isdigit():
+        k = int(index)
+        if not 0 <= k < len(rows):
+            raise InputError(key, value, f"the scene has {len(rows)} {table} "
+                             f"({table}[0] to {table}[{len(rows) - 1}])")
+        return k
+    names = [r.get("name") if isinstance(r, dict) else None for r in rows]
+    if table == "gels" and index in names:
+        return names.index(index)
+    known = ", ".join(str(n) for n in names) if table == "gels" else "none: use an index"
+    raise InputError(key, value, f"{index!r} names no row of [[{table}]] (by name: "
+                     f"{known})")
