@@ -300,3 +300,16 @@ def test_a_relay_may_listen_to_a_gel_that_hears_the_sender_another_way():
     assert ring.hops(0)[3] > ring.hops(0)[2]
     assert check_relays(ring) == {2: 0}
     assert check_relays(_weak_chain("f0")) == {2: 0}
+
+
+def test_a_frame_interval_of_a_whole_symbol_is_refused_from_python_too():
+    """As on the two-gel link: a camera that takes no frame inside a symbol cannot decode
+    it (the command line refused it already; from Python a network ran frame_interval =
+    dtau and decoded 9 of 9 wrong)."""
+    from hgchan.errors import InputError
+
+    net = load_network("chain-3")
+    protocol = load_protocol("paper-ternary")
+    slow = net.replace(frame_interval=protocol.dtau)
+    with pytest.raises(InputError, match="frame_interval"):
+        send_network("PRR", slow, protocol)

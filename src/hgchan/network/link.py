@@ -702,6 +702,9 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
     t0 = time.perf_counter()
     if access not in ACCESS:
         raise InputError("access", access, f"must be one of {', '.join(ACCESS)}")
+    from hgchan.receiver.sensor import check_frame_interval
+
+    check_frame_interval(net.physics.frame_interval, protocol.dtau)
     senders = net.senders
     messages = [np.asarray(m, dtype=int).reshape(-1) for m in messages]
     if len(messages) != len(senders):
