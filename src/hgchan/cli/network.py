@@ -190,7 +190,8 @@ def send(
             out.print(_link_table(tx, link))
         out.print(_locking_table(tx))
         for link in tx.links:
-            verdict = (f"{net.names[link.sender]} -> {link.name} ({link.hops} hops): "
+            hops = f"{link.hops} hop{'s' * (link.hops != 1)}"
+            verdict = (f"{net.names[link.sender]} -> {link.name} ({hops}): "
                        f"{link.text!r} -> {link.decoded_text!r}  {link.symbol_errors} of "
                        f"{link.sent.size} symbol errors")
             out.print(Text(verdict, style="bold green" if link.ok else "bold red"))
@@ -238,7 +239,7 @@ def _frame_text(frame: dict[str, Any] | None) -> str:
 def _link_table(tx: Any, link: Any) -> Table:
     net = tx.scene
     title = (f"{link.text!r} from {net.names[link.sender]} at {link.name} "
-             f"({link.role}, {link.hops} hops)")
+             f"({link.role}, {link.hops} hop{'s' * (link.hops != 1)})")
     if tx.sync == "preamble" and link.sync_error:
         title += "; no frame found: every symbol erased"
     elif tx.sync == "preamble":
