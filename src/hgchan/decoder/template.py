@@ -244,13 +244,36 @@ class TemplateDecoder(Decoder):
             return None
         radix = len(self.levels)
         cost = np.zeros((n_message, radix, radix))
+        robust = np.zeros((n_message, radix, radix))
+        sigma_r = self.robust_sigma(slot, overlap, length, known, rates)
         msg = np.flatnonzero(slot >= known.size)
         for i in msg:
             k = slot[i] - known.size
             eps = (overlap[i] * rates[None, :] + (length[i] - overlap[i]) * rates[:, None]
                    - 1.0)
             cost[k] += 0.5 * (eps / sigma) ** 2
+            robust[k] += np.minimum(0.5 * (eps / sigma_r) ** 2, 0.5 * self.OUTLIER_CLIP ** 2)
+        self._robust = robust
         return cost, rates
+
+    #: an interval more than this many robust standard deviations off a pair's phase
+    #: model is an outlier for that pair (:meth:`robust_margin`)
+    OUTLIER_CLIP = 3.0
+
+    @staticmethod
+    def robust_sigma(slot: np.ndarray, overlap: np.ndarray, length: np.ndarray,
+                     known: np.ndarray, rates: np.ndarray) -> float:
+        r""":math:`\sigma_r = 1.4826\,\mathrm{median}_i |\varepsilon_i|` over the
+        preamble's intervals with their known pairs (floored at 0.01): the phase residual
+        of a clean interval. :meth:`learn_rates`' rms residual counts the preamble's
+        split or merged cycles too (at dtau 250 and 10 % camera noise 0.23, against
+        0.055 for this, on seed 0)."""
+        pre = np.flatnonzero((slot >= 1) & (slot < known.size))
+        if pre.size == 0:
+            return _SIGMA_FLOOR
+        a, b = known[slot[pre] - 1], known[slot[pre]]
+        eps = overlap[pre] * rates[b] + (length[pre] - overlap[pre]) * rates[a] - 1.0
+        return max(_SIGMA_FLOOR, 1.4826 * float(np.median(np.abs(eps))))
 
     # ------------------------------------------------------------------ decoding
 
@@ -273,6 +296,7 @@ class TemplateDecoder(Decoder):
         counts = np.isfinite(mu[:, :, 0]).sum(axis=0)
         with np.errstate(invalid="ignore", divide="ignore"):
             ref = np.exp(np.nansum(mu[:, :, 0], axis=0) / counts)
+        self._robust = None
         phase = None if self.model == "features" else self.phase_costs(
             periods, known, feats.shape[0])
         self._rates = np.full(len(self.levels), np.nan) if phase is None else phase[1]
@@ -388,10 +412,42 @@ class TemplateDecoder(Decoder):
         confidence = self.confidence(cost, fixed, log_p, symbols, int(known[-1]),
                                      self.cost_terms(periods, feats, n_preamble))
         confidence = np.where(self.too_fast(feats[:, 0], ref), 0.0, confidence)
+        if self._robust is not None and self.model == "phase":
+            robust = self.terminated(self._robust, tail)[0]
+            confidence = np.minimum(confidence, self.robust_margin(
+                robust, int(known[-1]), symbols))
         n = cost.shape[0] - len(tail)
         symbols, confidence, feats = symbols[:n], confidence[:n], feats[:n]
         strain = np.where(symbols >= 0, self.levels[np.maximum(symbols, 0)], np.nan)
         return DecodedSymbols(symbols, strain, np.exp(feats[:, 0]), ref, confidence)
+
+    def robust_margin(self, robust: np.ndarray, last: int, symbols: np.ndarray
+                      ) -> np.ndarray:
+        r"""The posterior margin of each decision under the phase model with outliers:
+        an interval is a model interval, or with a small probability a split or merged
+        cycle (a noise crossing, a missed one) whose density is flat, so that its cost
+        for the pair :math:`(a, b)` is
+
+        .. math::
+
+            \tilde\ell_i(a, b) = \min\Big(\frac{\varepsilon_i(a, b)^2}{2\sigma_r^2},
+                \frac{c^2}{2}\Big),
+
+        with :math:`\sigma_r` the robust residual (:meth:`robust_sigma`) and :math:`c` =
+        :attr:`OUTLIER_CLIP`; the margin is taken on the same posteriors as the decision's
+        (:meth:`soft`: given the previous decision and the next window; viterbi: forward-
+        backward). A decision that this model does not also make gets 0, and
+        :meth:`decode` keeps the smaller of this and :meth:`confidence`.
+
+        Why: at dtau 250 and 10 % camera noise a window of the slowest level
+        (:math:`T` = 56.6) read ``[56.6, 56.6, 26.1, 30.5, 56.6, 28.6, 28.0]``: two cycles
+        split in halves that fit the fastest level, and the model's :math:`\sigma_\varphi`
+        = 0.23, inflated by such cycles in the preamble, left the middle level a margin
+        of 0.46 (above twice ``uncertain_below``, "ok"). With outliers clipped the slowest
+        level wins, and the middle level's margin is 0. Calibrated on seeds 0-5 (module
+        docs/receivers.md, "Flags at dtau 250").
+        """
+        return posterior_margin(self.soft(robust, last, symbols), symbols)
 
     #: relative shortfall below the fastest level's period that :meth:`too_fast` calls
     #: a spurious event (the receivers' default tolerance)
