@@ -73,16 +73,27 @@ def test_flag_target_says_which_half_fails_and_why():
     reason when the errors are wrong levels (no erasures) and without it when most are
     erasures; 1 of 20 unflagged (5 %) and 1 right of 20 flagged (5 %) meet both."""
     from hgchan.analysis.receivers import flag_target
+    from hgchan.analysis.statistics import wilson_interval
 
     wrong = np.r_[np.ones(20, bool), np.zeros(80, bool)]
     flagged = np.r_[np.ones(17, bool), np.zeros(3, bool), np.ones(22, bool), np.zeros(58, bool)]
     shares = flag_shares(wrong, flagged)
     got = flag_target(20, 0, shares, 3)
     assert (got["errors_flagged"], got["flagged_wrong"]) == (False, False)
-    assert got["reason"].startswith("15 % of errors unflagged > 10 %; flagged right 56 %")
+    ci = wilson_interval(3, 20)       # [5, 36] %: it holds 10 %, too few errors to tell
+    assert got["reason"].startswith(
+        f"15 % of errors unflagged (3 of 20, 95 % interval [{100 * ci.low:.0f}, "
+        f"{100 * ci.high:.0f}] %) > 10 %: too few errors to tell, the interval holds the "
+        "target; flagged right 56 %")
     assert "at least 1/3" in got["reason"]
     assert "1/3" not in flag_target(20, 15, shares, 3)["reason"]
     assert "mostly erasures" in flag_target(20, 15, shares, 3)["reason"]
     flagged = np.r_[np.ones(19, bool), np.zeros(1, bool), np.ones(1, bool), np.zeros(79, bool)]
     good = flag_target(20, 0, flag_shares(wrong, flagged), 3)
     assert good == {"errors_flagged": True, "flagged_wrong": True, "reason": None}
+    # 30 of 100 unflagged: 30 % [22, 40], whose interval excludes 10 %: no "too few"
+    wrong = np.r_[np.ones(100, bool), np.zeros(100, bool)]
+    flagged = np.r_[np.ones(70, bool), np.zeros(130, bool)]
+    many = flag_target(100, 0, flag_shares(wrong, flagged), 3)["reason"]
+    assert many.startswith("30 % of errors unflagged (30 of 100, 95 % interval [22, 40] %)")
+    assert "too few" not in many

@@ -163,3 +163,59 @@ def test_confidence_fit_test_for_few_terms_tempered_margin_for_many(scene):
     s = 10.0 / gammainccinv(4.0, 0.5)
     assert c[1] == pytest.approx(math.tanh(30.0 / (2 * s)), rel=1e-6)
     assert c[0] < 1e-5 and c[1] > 0.99
+
+
+def _noisy_record(monkeypatch, n=1050):
+    """The crossing-times receiver's windows of the stored noisy transmission
+    (``data/noisy_crossings.npz``, made by ``data/record.py``: 10 % camera noise, dtau 250,
+    2000 symbols of seed 10, scene seed 0), the first ``n`` message windows: the
+    receiver's own code judges them, fed the stored crossings (no candidate rejected)."""
+    from pathlib import Path
+
+    from hgchan.receiver import crossing_times, make_receiver
+
+    with np.load(Path(__file__).resolve().parent / "data" / "noisy_crossings.npz") as f:
+        steps = np.cumsum(np.r_[int(f["first"]), f["steps"].astype(np.int64)])
+        crossings, mean_window, symbols = steps / 1000.0, float(f["mean_window"]), \
+            f["symbols"].astype(int)[:n]
+    monkeypatch.setattr(crossing_times, "trigger_crossings",
+                        lambda t, w: (crossings, mean_window, crossings))
+    protocol = load_protocol("paper-ternary", {"dtau": 250})
+    pre = len(make_decoder("template", load_scene("paper-send-signal"),
+                           protocol).preamble_symbols())
+    windows = 250.0 * (np.arange(pre + symbols.size)[:, None] + np.array([0.0, 1.0]))
+    periods = make_receiver("crossing-times").receive(np.array([0.0, windows[-1, 1]]),
+                                                      np.zeros(2), windows)
+    return periods, pre, symbols, protocol
+
+
+@pytest.mark.parametrize("decoder, before", [("template", 1), ("viterbi", 2)])
+def test_noisy_dtau_250_errors_are_all_flagged(monkeypatch, decoder, before):
+    """At dtau 250 and 10 % camera noise a noise crossing splits cycles into pieces that
+    fit the fastest level. On the first 1050 symbols of the stored record (a case the
+    fix was made for: docs/receivers.md, "Flags at dtau 250") template and viterbi each
+    make 8 errors (counted against the sent symbols when written); without the robust
+    second opinion (TemplateDecoder.robust_margin) the status rule left ``before`` of
+    them "ok" (1 and 2, measured: windows 1006, and 520 and 1006), with it every wrong
+    decision must be flagged. The cost measured when written: 31 and 30 right windows
+    flagged (3 %), the same as without it."""
+    from hgchan.decoder.template import TemplateDecoder
+    from hgchan.link import decision_status
+
+    periods, pre, sent, protocol = _noisy_record(monkeypatch)
+    dec = make_decoder(decoder, load_scene("paper-send-signal"), protocol)
+
+    def unflagged():
+        decoded = dec.decode(periods, pre)
+        judged = decision_status(periods, decoded.symbols, dec.confidences(decoded),
+                                 protocol.uncertain_below, pre, window_status=False)
+        flagged = np.array([w.status != "ok" for w in judged.windows[pre:]])
+        wrong = decoded.symbols != sent
+        return int(wrong.sum()), int((wrong & ~flagged).sum()), int((flagged & ~wrong).sum())
+
+    errors, missed, right = unflagged()
+    assert errors >= 5 and missed == 0
+    assert right <= 0.04 * (sent.size - errors)
+    monkeypatch.setattr(TemplateDecoder, "robust_margin",
+                        lambda self, robust, last, symbols: np.ones(symbols.shape))
+    assert unflagged()[:2] == (errors, before)   # the same decisions; the old flags missed

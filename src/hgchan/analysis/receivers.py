@@ -65,6 +65,11 @@ def flag_target(errors: int, erasures: int, shares: dict[str, Any], radix: int
     """Whether a pair's flags (:func:`flag_shares`) meet :data:`FLAG_TARGET`, each half,
     and why not, in words (``reason``, ``None`` where both halves hold).
 
+    A share of unflagged errors above the target is given with its count and Wilson 95 %
+    interval; where that interval still holds the target, the reason says that the
+    errors are too few to tell (at dtau 250 and 10 % noise 3 of 26 unflagged, 12 % [4,
+    29], was such a miss).
+
     Where the errors are mostly substitutions (wrong levels, not erasures), the second
     half cannot hold for a calibrated flag: among the flagged windows the share decided
     right is their mean posterior of the decided level, at least 1/M
@@ -75,12 +80,20 @@ def flag_target(errors: int, erasures: int, shares: dict[str, Any], radix: int
     ['flagged right 50 % > 10 %', 'the errors are wrong levels, where a calibrated flag \
 leaves at least 1/3 of its flagged windows right']
     """
+    from hgchan.analysis.statistics import wilson_interval
+
     missed, right = shares["unflagged_error_share"], shares["flagged_right_share"]
     caught = missed is None or missed <= FLAG_TARGET
     precise = right is None or right <= FLAG_TARGET
     why = []
     if not caught:
-        why.append(f"{100 * missed:.0f} % of errors unflagged > {100 * FLAG_TARGET:.0f} %")
+        ci = wilson_interval(shares["unflagged_errors"], errors)
+        text = (f"{100 * missed:.0f} % of errors unflagged ({shares['unflagged_errors']} of "
+                f"{errors}, 95 % interval [{100 * ci.low:.0f}, {100 * ci.high:.0f}] %) > "
+                f"{100 * FLAG_TARGET:.0f} %")
+        if ci.low <= FLAG_TARGET:
+            text += ": too few errors to tell, the interval holds the target"
+        why.append(text)
     if not precise:
         text = f"flagged right {100 * right:.0f} % > {100 * FLAG_TARGET:.0f} %"
         if errors and erasures < errors / 2:
