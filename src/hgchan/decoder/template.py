@@ -58,7 +58,9 @@ the previous decision and looking one window ahead, :meth:`TemplateDecoder.soft`
 ``viterbi`` the exact symbol posteriors of the whole sequence, by forward-backward) times
 the probability that the decided pair fits the window as badly by chance
 (:meth:`TemplateDecoder.confidence`), and 0 where the window's period or the next one's
-is faster than every level (:meth:`TemplateDecoder.too_fast`).
+is faster than every level (:meth:`TemplateDecoder.too_fast`). In a window of many
+intervals it is at most the margin under the same model with outlying intervals (split
+or merged cycles) clipped (:meth:`TemplateDecoder.robust_margin`).
 """
 
 from __future__ import annotations
@@ -409,13 +411,14 @@ class TemplateDecoder(Decoder):
         symbols = self.decide_soft(fixed, int(known[-1]))[0]
         symbols[~(self.informative(info) | np.isfinite(feats).any(axis=1))] = ERASURE
         log_p = self.soft(fixed, int(known[-1]), symbols)
-        confidence = self.confidence(cost, fixed, log_p, symbols, int(known[-1]),
-                                     self.cost_terms(periods, feats, n_preamble))
+        terms = self.cost_terms(periods, feats, n_preamble)
+        confidence = self.confidence(cost, fixed, log_p, symbols, int(known[-1]), terms)
         confidence = np.where(self.too_fast(feats[:, 0], ref), 0.0, confidence)
         if self._robust is not None and self.model == "phase":
             robust = self.terminated(self._robust, tail)[0]
-            confidence = np.minimum(confidence, self.robust_margin(
-                robust, int(known[-1]), symbols))
+            confidence = np.where(terms > self.FEW_TERMS, np.minimum(
+                confidence, self.robust_margin(robust, int(known[-1]), symbols)),
+                confidence)
         n = cost.shape[0] - len(tail)
         symbols, confidence, feats = symbols[:n], confidence[:n], feats[:n]
         strain = np.where(symbols >= 0, self.levels[np.maximum(symbols, 0)], np.nan)
@@ -436,16 +439,20 @@ class TemplateDecoder(Decoder):
         with :math:`\sigma_r` the robust residual (:meth:`robust_sigma`) and :math:`c` =
         :attr:`OUTLIER_CLIP`; the margin is taken on the same posteriors as the decision's
         (:meth:`soft`: given the previous decision and the next window; viterbi: forward-
-        backward). A decision that this model does not also make gets 0, and
-        :meth:`decode` keeps the smaller of this and :meth:`confidence`.
+        backward). A decision that this model does not also make gets 0. In a window of
+        more than :attr:`FEW_TERMS` terms :meth:`decode` keeps the smaller of this and
+        :meth:`confidence`; in the others (dtau 60) the fit test already judges each
+        interval, and there this margin flagged 22.6 % of the right windows instead of
+        13.8 % (crossing-times/template, 10 % noise, seeds 2 and 3) for 3 of 114 errors.
 
         Why: at dtau 250 and 10 % camera noise a window of the slowest level
         (:math:`T` = 56.6) read ``[56.6, 56.6, 26.1, 30.5, 56.6, 28.6, 28.0]``: two cycles
         split in halves that fit the fastest level, and the model's :math:`\sigma_\varphi`
         = 0.23, inflated by such cycles in the preamble, left the middle level a margin
         of 0.46 (above twice ``uncertain_below``, "ok"). With outliers clipped the slowest
-        level wins, and the middle level's margin is 0. Calibrated on seeds 0-5 (module
-        docs/receivers.md, "Flags at dtau 250").
+        level wins, and the middle level's margin is 0. Chosen on seeds 0-3 and the
+        seed-0-noise runs of docs/receivers.md ("Flags at dtau 250 ..."), where
+        :math:`c` from 2 to 6 flagged the same windows.
         """
         return posterior_margin(self.soft(robust, last, symbols), symbols)
 
