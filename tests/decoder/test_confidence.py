@@ -219,3 +219,42 @@ def test_noisy_dtau_250_errors_are_all_flagged(monkeypatch, decoder, before):
     monkeypatch.setattr(TemplateDecoder, "robust_margin",
                         lambda self, robust, last, symbols: np.ones(symbols.shape))
     assert unflagged()[:2] == (errors, before)   # the same decisions; the old flags missed
+
+
+@pytest.fixture(scope="module")
+def noisy_dtau_250():
+    """One transmission through the channel: 1000 random symbols of seed 50 (a seed no
+    measurement or calibration of docs/receivers.md used), scene seed 50, 10 % camera
+    noise, dtau 250, the template preamble (viterbi's too: no tail slot at dtau 250)."""
+    from hgchan.link import send_symbols
+
+    scene = load_scene("paper-send-signal", {"measurement_noise": 0.1, "seed": 50})
+    protocol = load_protocol("paper-ternary", {"dtau": 250})
+    symbols = np.random.default_rng(50).integers(0, 3, 1000)
+    return send_symbols(symbols, scene, protocol, decoder="template",
+                        receiver="crossing-times"), symbols
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("receiver", ["crossing-times", "zero-crossing"])
+@pytest.mark.parametrize("decoder", ["template", "viterbi"])
+def test_noisy_dtau_250_channel_errors_are_flagged(noisy_dtau_250, receiver, decoder):
+    """The same pairs through the channel on a seed of its own: at least 90 % of the wrong
+    decisions flagged (issue 20's target), at most 5 % of the right windows (measured when
+    written: 13 errors with viterbi and 15 with template, none unflagged, 27-31 right
+    windows flagged, 2.7-3.1 % of them)."""
+    from hgchan.link import decision_status
+    from hgchan.receiver import make_receiver
+
+    tx, sent = noisy_dtau_250
+    pre = tx.schedule.preamble
+    periods = make_receiver(receiver).receive(*tx.observed, tx.schedule.windows())
+    dec = make_decoder(decoder, tx.scene, tx.protocol)
+    decoded = dec.decode(periods, pre)
+    judged = decision_status(periods, decoded.symbols, dec.confidences(decoded),
+                             tx.protocol.uncertain_below, pre, window_status=False)
+    flagged = np.array([w.status != "ok" for w in judged.windows[pre:pre + sent.size]])
+    wrong = decoded.symbols != sent
+    assert wrong.sum() >= 1
+    assert (wrong & ~flagged).sum() <= 0.1 * wrong.sum()
+    assert (flagged & ~wrong).sum() <= 0.05 * (~wrong).sum()
