@@ -246,36 +246,60 @@ class TemplateDecoder(Decoder):
             return None
         radix = len(self.levels)
         cost = np.zeros((n_message, radix, radix))
-        robust = np.zeros((n_message, radix, radix))
-        sigma_r = self.robust_sigma(slot, overlap, length, known, rates)
         msg = np.flatnonzero(slot >= known.size)
-        for i in msg:
-            k = slot[i] - known.size
-            eps = (overlap[i] * rates[None, :] + (length[i] - overlap[i]) * rates[:, None]
-                   - 1.0)
-            cost[k] += 0.5 * (eps / sigma) ** 2
-            robust[k] += np.minimum(0.5 * (eps / sigma_r) ** 2, 0.5 * self.OUTLIER_CLIP ** 2)
-        self._robust = robust
+        k = slot[msg] - known.size
+        o, ell = overlap[msg, None, None], length[msg, None, None]
+        eps = o * rates[None, None, :] + (ell - o) * rates[None, :, None] - 1.0
+        np.add.at(cost, k, 0.5 * (eps / sigma) ** 2)
+        self._eps = (k, overlap[msg], length[msg])
         return cost, rates
 
     #: an interval more than this many robust standard deviations off a pair's phase
     #: model is an outlier for that pair (:meth:`robust_margin`)
     OUTLIER_CLIP = 3.0
 
-    @staticmethod
-    def robust_sigma(slot: np.ndarray, overlap: np.ndarray, length: np.ndarray,
-                     known: np.ndarray, rates: np.ndarray) -> float:
-        r""":math:`\sigma_r = 1.4826\,\mathrm{median}_i |\varepsilon_i|` over the
-        preamble's intervals with their known pairs (floored at 0.01): the phase residual
-        of a clean interval. :meth:`learn_rates`' rms residual counts the preamble's
-        split or merged cycles too (at dtau 250 and 10 % camera noise 0.23, against
-        0.055 for this, on seed 0)."""
-        pre = np.flatnonzero((slot >= 1) & (slot < known.size))
-        if pre.size == 0:
-            return _SIGMA_FLOOR
-        a, b = known[slot[pre] - 1], known[slot[pre]]
-        eps = overlap[pre] * rates[b] + (length[pre] - overlap[pre]) * rates[a] - 1.0
-        return max(_SIGMA_FLOOR, 1.4826 * float(np.median(np.abs(eps))))
+    def robust_costs(self, symbols: np.ndarray, last: int, n: int) -> np.ndarray:
+        r"""``cost[k, a, b]`` of the phase model with outliers (:meth:`robust_margin`)
+        for the ``n`` message windows decided ``symbols``: each interval's
+        :math:`\tilde\varepsilon_i(a, b)^2 / 2\sigma_r^2`, clipped at :math:`c^2/2`.
+
+        The rates :math:`\tilde r` are fitted again, by least squares on the message's
+        own intervals under their decided pairs, twice: on all, then on those within
+        3 robust standard deviations of the first fit (split cycles left out); and
+        :math:`\sigma_r = 1.4826\,\mathrm{median}_i |\tilde\varepsilon_i(\hat b_{k_i-1},
+        \hat b_{k_i})|` (floored at 0.01). The preamble's rates are biased by its split
+        cycles: at dtau 250 and 10 % camera noise (seeds 10-17) the median residual of a
+        level's message intervals under them was up to 0.065, against a jitter of
+        0.002-0.003, and with the preamble's rates a clip of 3 robust sigma took the
+        evidence of clean intervals too (seed 17: 18.7 % of the right windows flagged)."""
+        k, o, ell = self._eps
+        radix = len(self.levels)
+        prev = np.r_[last, symbols[:-1]] if symbols.size else symbols
+        ok = np.flatnonzero((symbols[k] >= 0) & (prev[k] >= 0))
+        rows = np.zeros((ok.size, radix))
+        np.add.at(rows, (np.arange(ok.size), symbols[k[ok]]), o[ok])
+        np.add.at(rows, (np.arange(ok.size), prev[k[ok]]), ell[ok] - o[ok])
+        rates = self._rates
+        keep = np.ones(ok.size, bool)
+        for _ in range(2):
+            if keep.sum() < radix or np.linalg.matrix_rank(rows[keep]) < radix:
+                break
+            fit = np.linalg.lstsq(rows[keep], np.ones(int(keep.sum())), rcond=None)[0]
+            if not np.all(fit > 0):
+                break
+            rates = fit
+            resid = rows @ rates - 1.0
+            scale = max(_SIGMA_FLOOR, 1.4826 * float(np.median(np.abs(resid[keep]))))
+            keep = np.abs(resid) <= 3.0 * scale
+        own = rows @ rates - 1.0
+        sigma_r = max(_SIGMA_FLOOR, 1.4826 * float(np.median(np.abs(own)))) if own.size \
+            else _SIGMA_FLOOR
+        eps = (o[:, None, None] * rates[None, None, :]
+               + (ell - o)[:, None, None] * rates[None, :, None] - 1.0)
+        robust = np.zeros((n, radix, radix))
+        np.add.at(robust, k, np.minimum(0.5 * (eps / sigma_r) ** 2,
+                                        0.5 * self.OUTLIER_CLIP ** 2))
+        return robust
 
     # ------------------------------------------------------------------ decoding
 
@@ -298,7 +322,7 @@ class TemplateDecoder(Decoder):
         counts = np.isfinite(mu[:, :, 0]).sum(axis=0)
         with np.errstate(invalid="ignore", divide="ignore"):
             ref = np.exp(np.nansum(mu[:, :, 0], axis=0) / counts)
-        self._robust = None
+        self._eps = None
         phase = None if self.model == "features" else self.phase_costs(
             periods, known, feats.shape[0])
         self._rates = np.full(len(self.levels), np.nan) if phase is None else phase[1]
@@ -414,8 +438,9 @@ class TemplateDecoder(Decoder):
         terms = self.cost_terms(periods, feats, n_preamble)
         confidence = self.confidence(cost, fixed, log_p, symbols, int(known[-1]), terms)
         confidence = np.where(self.too_fast(feats[:, 0], ref), 0.0, confidence)
-        if self._robust is not None and self.model == "phase":
-            robust = self.terminated(self._robust, tail)[0]
+        if self._eps is not None and self.model == "phase":
+            robust = self.terminated(self.robust_costs(symbols, int(known[-1]),
+                                                       cost.shape[0]), tail)[0]
             confidence = np.where(terms > self.FEW_TERMS, np.minimum(
                 confidence, self.robust_margin(robust, int(known[-1]), symbols)),
                 confidence)
@@ -436,7 +461,8 @@ class TemplateDecoder(Decoder):
             \tilde\ell_i(a, b) = \min\Big(\frac{\varepsilon_i(a, b)^2}{2\sigma_r^2},
                 \frac{c^2}{2}\Big),
 
-        with :math:`\sigma_r` the robust residual (:meth:`robust_sigma`) and :math:`c` =
+        with the rates fitted again on the message and :math:`\sigma_r` its robust
+        residual (:meth:`robust_costs`) and :math:`c` =
         :attr:`OUTLIER_CLIP`; the margin is taken on the same posteriors as the decision's
         (:meth:`soft`: given the previous decision and the next window; viterbi: forward-
         backward). A decision that this model does not also make gets 0. In a window of
@@ -451,8 +477,10 @@ class TemplateDecoder(Decoder):
         = 0.23, inflated by such cycles in the preamble, left the middle level a margin
         of 0.46 (above twice ``uncertain_below``, "ok"). With outliers clipped the slowest
         level wins, and the middle level's margin is 0. Chosen on seeds 0-3 and the
-        seed-0-noise runs of docs/receivers.md ("Flags at dtau 250 ..."), where
-        :math:`c` from 2 to 6 flagged the same windows.
+        seed-0-noise runs of docs/receivers.md ("Flags at dtau 250, remeasured"), where
+        :math:`c` from 2 to 6 flagged the same windows; on seeds 10-17 it flagged every
+        wrong decision (the status rule had left 4 of 187 and 9 of 157 "ok") and no
+        more right windows than before.
         """
         return posterior_margin(self.soft(robust, last, symbols), symbols)
 
