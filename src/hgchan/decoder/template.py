@@ -58,7 +58,9 @@ the previous decision and looking one window ahead, :meth:`TemplateDecoder.soft`
 ``viterbi`` the exact symbol posteriors of the whole sequence, by forward-backward) times
 the probability that the decided pair fits the window as badly by chance
 (:meth:`TemplateDecoder.confidence`), and 0 where the window's period or the next one's
-is faster than every level (:meth:`TemplateDecoder.too_fast`).
+is faster than every level (:meth:`TemplateDecoder.too_fast`). In a window of many
+intervals it is at most the margin under the same model with outlying intervals (split
+or merged cycles) clipped (:meth:`TemplateDecoder.robust_margin`).
 """
 
 from __future__ import annotations
@@ -245,12 +247,59 @@ class TemplateDecoder(Decoder):
         radix = len(self.levels)
         cost = np.zeros((n_message, radix, radix))
         msg = np.flatnonzero(slot >= known.size)
-        for i in msg:
-            k = slot[i] - known.size
-            eps = (overlap[i] * rates[None, :] + (length[i] - overlap[i]) * rates[:, None]
-                   - 1.0)
-            cost[k] += 0.5 * (eps / sigma) ** 2
+        k = slot[msg] - known.size
+        o, ell = overlap[msg, None, None], length[msg, None, None]
+        eps = o * rates[None, None, :] + (ell - o) * rates[None, :, None] - 1.0
+        np.add.at(cost, k, 0.5 * (eps / sigma) ** 2)
+        self._eps = (k, overlap[msg], length[msg])
         return cost, rates
+
+    #: an interval more than this many robust standard deviations off a pair's phase
+    #: model is an outlier for that pair (:meth:`robust_margin`)
+    OUTLIER_CLIP = 3.0
+
+    def robust_costs(self, symbols: np.ndarray, last: int, n: int) -> np.ndarray:
+        r"""``cost[k, a, b]`` of the phase model with outliers (:meth:`robust_margin`)
+        for the ``n`` message windows decided ``symbols``: each interval's
+        :math:`\tilde\varepsilon_i(a, b)^2 / 2\sigma_r^2`, clipped at :math:`c^2/2`.
+
+        The rates :math:`\tilde r` are fitted again, by least squares on the message's
+        own intervals under their decided pairs, twice: on all, then on those within
+        3 robust standard deviations of the first fit (split cycles left out); and
+        :math:`\sigma_r = 1.4826\,\mathrm{median}_i |\tilde\varepsilon_i(\hat b_{k_i-1},
+        \hat b_{k_i})|` (floored at 0.01). The preamble's rates are biased by its split
+        cycles: at dtau 250 and 10 % camera noise (seeds 10-17) the median residual of a
+        level's message intervals under them was up to 0.065, against a jitter of
+        0.002-0.003, and with the preamble's rates a clip of 3 robust sigma took the
+        evidence of clean intervals too (seed 17: 18.7 % of the right windows flagged)."""
+        k, o, ell = self._eps
+        radix = len(self.levels)
+        prev = np.r_[last, symbols[:-1]] if symbols.size else symbols
+        ok = np.flatnonzero((symbols[k] >= 0) & (prev[k] >= 0))
+        rows = np.zeros((ok.size, radix))
+        np.add.at(rows, (np.arange(ok.size), symbols[k[ok]]), o[ok])
+        np.add.at(rows, (np.arange(ok.size), prev[k[ok]]), ell[ok] - o[ok])
+        rates = self._rates
+        keep = np.ones(ok.size, bool)
+        for _ in range(2):
+            if keep.sum() < radix or np.linalg.matrix_rank(rows[keep]) < radix:
+                break
+            fit = np.linalg.lstsq(rows[keep], np.ones(int(keep.sum())), rcond=None)[0]
+            if not np.all(fit > 0):
+                break
+            rates = fit
+            resid = rows @ rates - 1.0
+            scale = max(_SIGMA_FLOOR, 1.4826 * float(np.median(np.abs(resid[keep]))))
+            keep = np.abs(resid) <= 3.0 * scale
+        own = rows @ rates - 1.0
+        sigma_r = max(_SIGMA_FLOOR, 1.4826 * float(np.median(np.abs(own)))) if own.size \
+            else _SIGMA_FLOOR
+        eps = (o[:, None, None] * rates[None, None, :]
+               + (ell - o)[:, None, None] * rates[None, :, None] - 1.0)
+        robust = np.zeros((n, radix, radix))
+        np.add.at(robust, k, np.minimum(0.5 * (eps / sigma_r) ** 2,
+                                        0.5 * self.OUTLIER_CLIP ** 2))
+        return robust
 
     # ------------------------------------------------------------------ decoding
 
@@ -273,6 +322,7 @@ class TemplateDecoder(Decoder):
         counts = np.isfinite(mu[:, :, 0]).sum(axis=0)
         with np.errstate(invalid="ignore", divide="ignore"):
             ref = np.exp(np.nansum(mu[:, :, 0], axis=0) / counts)
+        self._eps = None
         phase = None if self.model == "features" else self.phase_costs(
             periods, known, feats.shape[0])
         self._rates = np.full(len(self.levels), np.nan) if phase is None else phase[1]
@@ -385,13 +435,54 @@ class TemplateDecoder(Decoder):
         symbols = self.decide_soft(fixed, int(known[-1]))[0]
         symbols[~(self.informative(info) | np.isfinite(feats).any(axis=1))] = ERASURE
         log_p = self.soft(fixed, int(known[-1]), symbols)
-        confidence = self.confidence(cost, fixed, log_p, symbols, int(known[-1]),
-                                     self.cost_terms(periods, feats, n_preamble))
+        terms = self.cost_terms(periods, feats, n_preamble)
+        confidence = self.confidence(cost, fixed, log_p, symbols, int(known[-1]), terms)
         confidence = np.where(self.too_fast(feats[:, 0], ref), 0.0, confidence)
+        if self._eps is not None and self.model == "phase":
+            robust = self.terminated(self.robust_costs(symbols, int(known[-1]),
+                                                       cost.shape[0]), tail)[0]
+            confidence = np.where(terms > self.FEW_TERMS, np.minimum(
+                confidence, self.robust_margin(robust, int(known[-1]), symbols)),
+                confidence)
         n = cost.shape[0] - len(tail)
         symbols, confidence, feats = symbols[:n], confidence[:n], feats[:n]
         strain = np.where(symbols >= 0, self.levels[np.maximum(symbols, 0)], np.nan)
         return DecodedSymbols(symbols, strain, np.exp(feats[:, 0]), ref, confidence)
+
+    def robust_margin(self, robust: np.ndarray, last: int, symbols: np.ndarray
+                      ) -> np.ndarray:
+        r"""The posterior margin of each decision under the phase model with outliers:
+        an interval is a model interval, or with a small probability a split or merged
+        cycle (a noise crossing, a missed one) whose density is flat, so that its cost
+        for the pair :math:`(a, b)` is
+
+        .. math::
+
+            \tilde\ell_i(a, b) = \min\Big(\frac{\varepsilon_i(a, b)^2}{2\sigma_r^2},
+                \frac{c^2}{2}\Big),
+
+        with the rates fitted again on the message and :math:`\sigma_r` its robust
+        residual (:meth:`robust_costs`) and :math:`c` =
+        :attr:`OUTLIER_CLIP`; the margin is taken on the same posteriors as the decision's
+        (:meth:`soft`: given the previous decision and the next window; viterbi: forward-
+        backward). A decision that this model does not also make gets 0. In a window of
+        more than :attr:`FEW_TERMS` terms :meth:`decode` keeps the smaller of this and
+        :meth:`confidence`; in the others (dtau 60) the fit test already judges each
+        interval, and there this margin flagged 22.6 % of the right windows instead of
+        13.8 % (crossing-times/template, 10 % noise, seeds 2 and 3) for 3 of 114 errors.
+
+        Why: at dtau 250 and 10 % camera noise a window of the slowest level
+        (:math:`T` = 56.6) read ``[56.6, 56.6, 26.1, 30.5, 56.6, 28.6, 28.0]``: two cycles
+        split in halves that fit the fastest level, and the model's :math:`\sigma_\varphi`
+        = 0.23, inflated by such cycles in the preamble, left the middle level a margin
+        of 0.46 (above twice ``uncertain_below``, "ok"). With outliers clipped the slowest
+        level wins, and the middle level's margin is 0. Chosen on seeds 0-3 and the
+        seed-0-noise runs of docs/receivers.md ("Flags at dtau 250, remeasured"), where
+        :math:`c` from 2 to 6 flagged the same windows; on seeds 10-17 it flagged every
+        wrong decision (the status rule had left 4 of 187 and 9 of 157 "ok") and no
+        more right windows than before.
+        """
+        return posterior_margin(self.soft(robust, last, symbols), symbols)
 
     #: relative shortfall below the fastest level's period that :meth:`too_fast` calls
     #: a spurious event (the receivers' default tolerance)
