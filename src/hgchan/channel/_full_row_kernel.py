@@ -105,12 +105,16 @@ I0 = np.int64(0)
 #: (``factor_cells`` ...) and the rate laws shared with it keep numba's default: one
 #: function, one way of compiling it (see _jit).
 njit = functools.partial(numba.njit, error_model="numpy")
-unlinked = functools.partial(_jit.unlinked, error_model="numpy")
+unlinked = functools.partial(_jit.unlinked, error_model="numpy", _nrt=False)
+helper = functools.partial(_jit.internal, error_model="numpy", _nrt=False)
 #: every function compiled here is called by its symbol (``unlinked``), and so are the
 #: core's step and event location (``_rodas.specialise``): numba links the code of every
 #: callee into each compiled caller and compiles it again there, which was 78 % of LLVM's
 #: time in the first compile (docs/performance.md, "Cold compile of the full row kernel")
 UNLINKED_CORE = True
+#: no reference counting in the core or here (``_rodas``, module docstring): the workspace
+#: ends with the core's scratch, and nothing here allocates
+CORE_NO_NRT = True
 
 _rates = numba.njit(cache=True)(kinetics.brusselator_rates)  # shared with _full_kernel
 _jac_entries = numba.njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
@@ -598,7 +602,9 @@ def _velocity_support(p, j, widx):
         cells_u = (k, k + 1)
     lo_if = 2 * g - 1 if g > 0 else 2 * g
     hi_if = 2 * g if g < ng - 1 else 2 * g - 1
-    tmp = np.empty(8, dtype=np.int64)
+    # sorted in place in widx's first entries (at most 6 of W_MAX), then the repeats
+    # dropped in place: the kept index never passes the one read
+    tmp = widx
     m = 0
     tmp[m] = 3 * cells_u[0] + 2
     tmp[m + 1] = 3 * cells_u[1] + 2
@@ -1007,8 +1013,8 @@ def record(t, y, p, modes, ws, rec, i):
 
 
 def workspace(cells: int, gels: int, tables: tuple) -> tuple:
-    """Scratch arrays of :func:`advance`; ``tables`` = ``(seg_E, seg_lo, seg_hi)`` of shape
-    (segments, gels)."""
+    """Scratch arrays of :func:`advance`, the last the core's own (``CORE_NO_NRT``);
+    ``tables`` = ``(seg_E, seg_lo, seg_hi)`` of shape (segments, gels)."""
     nc = cells * (2 * gels - 1)
     ntot = 3 * nc + 2 * gels - 2
     rank = 4 * (gels - 1)
@@ -1020,7 +1026,8 @@ def workspace(cells: int, gels: int, tables: tuple) -> tuple:
             np.zeros((rank, W_MAX)), np.zeros(rank, dtype=np.int64), np.zeros((ntot, rank)),
             np.zeros((rank, rank)), np.zeros(rank, dtype=np.int64), np.empty(3),
             np.empty(ntot), np.empty(rank), np.empty(ntot), np.empty(ntot), np.empty(ntot),
-            np.empty(nv), np.zeros(gels, dtype=np.int64), seg_E, seg_lo, seg_hi)
+            np.empty(nv), np.zeros(gels, dtype=np.int64), seg_E, seg_lo, seg_hi,
+            np.empty(11 * ntot))
 
 
 step, advance, advance_noisy = core.specialise(sys.modules[__name__])

@@ -35,15 +35,16 @@ seg_r, seg_w, seg_phi, seg_strain)``; ``ints = (N gels, nodes, kl, segment, fact
 
 from __future__ import annotations
 
+import functools
 import sys
 from typing import Any
 
 import numpy as np
 from numba import njit
 
+from hgchan.channel import _jit
 from hgchan.channel import _rodas as core
 from hgchan.channel._cache import stamp_cached
-from hgchan.channel._jit import internal, unlinked
 from hgchan.channel._linalg import blocktri_factor, blocktri_solve
 from hgchan.physics import kinetics
 
@@ -63,6 +64,14 @@ N_WHICH = 1  # the threshold only (no Filippov sliding in the network model)
 #: ``chain-3`` (one profiled run each, numba's compile events, December 2026): 11.9 s of
 #: CPU before, 9.2 s after (docs/networks.md §8)
 UNLINKED_CORE = True
+#: no reference counting, here or in the core (``_rodas``, module docstring): every
+#: function here binds the 15-array workspace, and numba emitted an increment and a
+#: decrement of each of its arrays wherever it is bound (borrowed at run time, so they did
+#: nothing but cost compile time); the workspace ends with the core's scratch, and nothing
+#: here allocates
+CORE_NO_NRT = True
+internal = functools.partial(_jit.internal, _nrt=False)
+unlinked = functools.partial(_jit.unlinked, _nrt=False)
 
 _rates = njit(cache=True, inline="always")(kinetics.brusselator_rates)
 _jac_entries = njit(cache=True, inline="always")(kinetics.brusselator_jacobian_entries)
@@ -333,7 +342,8 @@ def record(t, y, p, modes, ws, rec, i):
 
 
 def workspace(n_gels: int, n_nodes: int, kl: int, edges: tuple, tables: tuple) -> tuple:
-    """Scratch and model arrays of :func:`advance` (module docstring). ``edges`` is
+    """Scratch and model arrays of :func:`advance` (module docstring), the last the core's
+    own (``CORE_NO_NRT``). ``edges`` is
     ``(eu, ev, eq)`` in node order; ``tables`` is ``(seg_r, seg_w, seg_phi, seg_strain)``
     with shapes ``(segments, nodes, 2)`` ×3 and ``(segments, nodes)``."""
     n = 2 * n_nodes
@@ -345,7 +355,7 @@ def workspace(n_gels: int, n_nodes: int, kl: int, edges: tuple, tables: tuple) -
     # M: the band LU's n x n, or a chain's block Thomas factors in its first rows (12 each)
     return (np.zeros((n, n)), np.zeros((n, max(n, 12))), np.zeros(n, dtype=np.int64),
             np.zeros(n), ints, eu, ev, eq, seg_r[0].copy(), seg_w[0].copy(), seg_r, seg_w,
-            seg_phi, seg_strain)
+            seg_phi, seg_strain, np.empty(11 * n))
 
 
 step, advance, advance_noisy = core.specialise(sys.modules[__name__])

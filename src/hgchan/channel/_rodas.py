@@ -85,6 +85,16 @@ caches each specialisation on disk. ``advance`` is compiled without the noise co
 without chemical noise compiles no Langevin kick), ``advance_noisy`` with it, and
 ``advance_noisy.inlined`` (the batch kernel's) with the step and the event location inlined
 and the state size fixed: the same numbers, faster, more to compile.
+
+``CORE_NO_NRT = True`` (optional) compiles the core for the model without numba's
+reference counting (``_nrt=False``), and ``advance`` then takes its scratch (``11 n``
+floats) from the workspace's last array instead of allocating it. Borrowing stops the
+counting at run time, but numba still emits it: an increment and a decrement of every
+array of the workspace tuple wherever the tuple is bound, so for the full row kernel's 25
+arrays about 60 % of ``advance``'s LLVM IR was ``extractvalue`` and ``NRT_incref``/
+``NRT_decref`` (1 217 calls; December 2026). The model's own functions must then allocate
+nothing either (numba refuses ``np.empty`` without it; callees compiled from such a caller
+inherit the setting, as they inherit the error model).
 :class:`hgchan.channel.integrator.ChunkedRun` is the Python side: it allocates the state
 arrays, calls the entry point chunk by chunk and collects the records.
 """
@@ -435,7 +445,11 @@ def _templates():
             n_gels = 2
         else:
             n_gels = modes.shape[0]
-        scratch = np.empty(11 * n)  # K (6 stages), ys, y1, ytry, yr, f; referenced to the end
+        # K (6 stages), ys, y1, ytry, yr, f; referenced to the end
+        if model_no_nrt:  # a compile-time constant: the workspace's last array (CORE_NO_NRT)
+            scratch = ws[-1]
+        else:
+            scratch = np.empty(11 * n)
         # the hot loop works on borrowed arrays: no reference counting (see _borrow)
         y, p, modes, ws = borrowed(y), borrowed(p), borrowed(modes), borrowed(ws)
         swt, swn, rec = borrowed(swt), borrowed(swn), borrowed(rec)
@@ -668,6 +682,11 @@ def specialise(model: Any) -> Any:
     g["model_has_start"] = hasattr(model, "rhs_start")
     g["model_rhs_start"] = getattr(model, "rhs_start", None)
     unlink = bool(getattr(model, "UNLINKED_CORE", False))
+    # without numba's reference counting (module docstring, "CORE_NO_NRT"); set explicitly,
+    # so that a helper process compiling the step alone compiles the same code
+    no_nrt = bool(getattr(model, "CORE_NO_NRT", False))
+    g["model_no_nrt"] = no_nrt
+    nrt = {"_nrt": False} if no_nrt else {}
 
     def compiled(tmpl: Any, qualname: str, noisy: bool, inline: str = "never",
                  **extra: Any) -> Any:
@@ -680,11 +699,11 @@ def specialise(model: Any) -> Any:
         # the step and the event location are called from compiled code only: no
         # wrappers for Python (_jit); the entry points keep the CPython one (not the C one)
         if qualname.startswith("advance"):
-            disp = njit(cache=True, inline=inline, no_cfunc_wrapper=True)(f)
+            disp = njit(cache=True, inline=inline, no_cfunc_wrapper=True, **nrt)(f)
         elif unlink and inline == "never":  # called by its symbol, not linked in (_jit)
-            disp = unlinked(f, home=model.__name__, cache=True)
+            disp = unlinked(f, home=model.__name__, cache=True, **nrt)
         else:
-            disp = internal(f, cache=True, inline=inline)
+            disp = internal(f, cache=True, inline=inline, **nrt)
         stamp(disp)  # recompiled when any kernel source changes (the model's too: _cache)
         return disp
 
