@@ -238,3 +238,28 @@ def test_cached_callers_reach_a_callee_compiled_again_or_edited(tmp_path):
     os.utime(path, (time.time() + 10, time.time() + 10))  # a stamp numba sees as changed
     edited = sum(3.0 * x + 1.0 for x in (0.5, 1.0, 4.0)) + 3.0 * 0.5 + 1.0
     assert _run_pkgu(tmp_path, shift=7) == (edited, "inner", 2, 1)
+
+
+@pytest.mark.skipif(not _jit.FAST_FLAGS, reason="numba release outside _jit.TESTED_NUMBA")
+def test_the_faster_flag_comparisons_agree_with_numbas_own():
+    """_jit's hash, values() and == of numba's compiler flags against numba's own
+    (``_jit.NUMBA_FLAGS``), on every pair of a set of flags: defaults, options set to other
+    values, an option set explicitly to its default (equal to the default flags though
+    its explicit values differ), and a copy."""
+    import itertools
+
+    from numba.core.compiler import Flags
+
+    numba_hash, numba_values, numba_eq = _jit.NUMBA_FLAGS
+    plain, nrt, numpy_errors, explicit_default = Flags(), Flags(), Flags(), Flags()
+    nrt.nrt = True
+    numpy_errors.nrt = True
+    numpy_errors.error_model = "numpy"
+    explicit_default.nrt = Flags().nrt
+    cases = [plain, nrt, numpy_errors, explicit_default, Flags(numpy_errors)]
+    for a, b in itertools.product(cases, cases):
+        assert (a == b) == numba_eq(a, b)
+        assert hash(a) == numba_hash(a)
+        assert a.values() == numba_values(a)
+    assert explicit_default == plain and explicit_default._values != plain._values
+    assert nrt != numpy_errors

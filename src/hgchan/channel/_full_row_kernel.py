@@ -102,18 +102,24 @@ I0 = np.int64(0)
 #: LLVM's pass timings under load). A run that divides by no zero computes the same numbers
 #: to the bit either way (IEEE division; test_full_row's row of two against the two-gel
 #: kernel, which keeps Python's model). The two-gel kernel's helpers called here
-#: (``factor_cells`` ...) and the rate laws shared with it keep numba's default: one
-#: function, one way of compiling it (see _jit).
+#: (``factor_cells`` ...) and the rate laws shared with it set neither the error model nor
+#: ``_nrt``: numba compiles a callee that leaves an option unset with its first compiled
+#: caller's (``Flags.inherit_if_not_set``), and the disk cache keeps that variant under the
+#: same key. The numbers are the same either way (they divide by no zero and allocate
+#: nothing; the row of two against the two-gel kernel in test_full_row).
 njit = functools.partial(numba.njit, error_model="numpy")
 unlinked = functools.partial(_jit.unlinked, error_model="numpy", _nrt=False)
-helper = functools.partial(_jit.internal, error_model="numpy", _nrt=False)
 #: every function compiled here is called by its symbol (``unlinked``), and so are the
 #: core's step and event location (``_rodas.specialise``): numba links the code of every
 #: callee into each compiled caller and compiles it again there, which was 78 % of LLVM's
 #: time in the first compile (docs/performance.md, "Cold compile of the full row kernel")
 UNLINKED_CORE = True
-#: no reference counting in the core or here (``_rodas``, module docstring): the workspace
-#: ends with the core's scratch, and nothing here allocates
+#: no reference counting in the core or here (``_nrt=False``; ``_rodas``, module
+#: docstring): the workspace ends with the core's scratch, and nothing here allocates.
+#: numba emitted an increment and a decrement of each of the workspace's 25 arrays wherever
+#: the tuple is bound; borrowed at run time they did nothing, but in a cold
+#: ``chain-3-full`` they were a third of the LLVM IR (102 574 instructions, now 68 582;
+#: ``advance`` 27 264, now 12 541)
 CORE_NO_NRT = True
 
 _rates = numba.njit(cache=True)(kinetics.brusselator_rates)  # shared with _full_kernel

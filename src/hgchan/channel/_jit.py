@@ -60,6 +60,10 @@ library loaded from the cache keeps its entry's ``reload_init`` (numba drops it,
 caller compiled later that links the loaded library would lose its callees' loaders), and
 an entry whose callee cannot be found is a cache miss (compiled again), not a crash: an
 unresolved symbol would abort the process in LLVM.
+
+Importing this module also makes numba's hashing and comparison of its compiler flags
+cheaper (the same results; the end of this file): typing looks them up for every call of
+an overloaded function.
 """
 
 from __future__ import annotations
@@ -70,7 +74,7 @@ from typing import Any, Callable
 
 import llvmlite.binding as llvm
 from numba import njit
-from numba.core import compiler
+from numba.core import compiler, targetconfig
 from numba.core.codegen import JITCodeLibrary
 from numba.core.registry import CPUDispatcher
 
@@ -235,3 +239,52 @@ def _rebuild(cls: Any, target_context: Any, libdata: Any, fndesc: Any, env: Any,
 
 if UNLINKING:
     compiler.CompileResult._rebuild = classmethod(_rebuild)
+
+
+# Faster comparisons of numba's compiler flags
+# ---------------------------------------------
+#
+# numba keys its caches of overload implementations on the compiler flags in force
+# (``templates._get_impl``: ``(context, args, kws, flags)``), so typing every call of an
+# overloaded function (``min``, ``abs``, ``np.sqrt``, ``range`` ...) hashes a ``Flags`` and
+# compares it with the key found. Both go through ``TargetConfig.values()``, a dict of all
+# 22 options built through their properties: the hash sorts that dict's keys (the option
+# names, the same for every instance of a class), and each comparison builds it twice.
+# One cold ``chain-3-full`` made 25 182 hashes and 37 248 comparisons, 101 814 calls of
+# ``values()`` (December 2026). The three below give the same results: the hash of the
+# same sorted names, cached per class; ``values()`` without the properties (a property
+# returns ``_values.get(name, option.default)``, as here); and two configurations of one
+# class with equal explicit values are equal without building either dict.
+
+_FLAG_HASHES: dict[type, int] = {}
+
+
+def _flags_hash(self: Any) -> int:
+    cls = type(self)
+    h = _FLAG_HASHES.get(cls)
+    if h is None:
+        h = _FLAG_HASHES[cls] = hash(tuple(sorted(cls.options)))
+    return h
+
+
+def _flags_values(self: Any) -> dict:
+    vals = self._values
+    return {k: vals.get(k, o.default) for k, o in self.options.items()}
+
+
+def _flags_eq(self: Any, other: Any) -> Any:
+    if isinstance(other, targetconfig.TargetConfig):
+        if type(self) is type(other) and self._values == other._values:
+            return True
+        return self.values() == other.values()
+    return NotImplemented
+
+
+#: numba's own, where :data:`FAST_FLAGS` is False (tests compare the two)
+NUMBA_FLAGS = (targetconfig.TargetConfig.__hash__, targetconfig.TargetConfig.values,
+               targetconfig.TargetConfig.__eq__)
+#: only on the numba releases the three were checked against (:data:`TESTED_NUMBA`)
+FAST_FLAGS = _numba_minor() in TESTED_NUMBA
+if FAST_FLAGS:
+    (targetconfig.TargetConfig.__hash__, targetconfig.TargetConfig.values,
+     targetconfig.TargetConfig.__eq__) = (_flags_hash, _flags_values, _flags_eq)
