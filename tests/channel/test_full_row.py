@@ -630,3 +630,27 @@ def test_cli_refuses_bad_chemical_noise_on_the_full_row_with_exit_2(value):
     assert result.exit_code == 2, result.output
     lines = result.output.strip().splitlines()
     assert len(lines) == 1 and "chemical_noise" in lines[0], result.output
+
+
+def test_the_core_refuses_a_workspace_whose_scratch_is_too_short():
+    """Without reference counting (``CORE_NO_NRT``) the core's scratch is the workspace's
+    last array, 11 n floats; one float short, ``advance`` raises instead of writing past
+    its end (the views K, ys, ... would)."""
+    from hgchan.channel import _full_row_kernel as rk
+    from hgchan.channel import _rodas as core
+
+    cells, gels = 4, 3
+    seg = np.zeros((1, gels))
+    ws = rk.workspace(cells, gels, (seg, seg, seg))
+    n = ws[-1].shape[0] // 11
+    short = ws[:-1] + (np.empty(11 * n - 1),)
+    ctl = np.zeros(core.N_CTL)
+    ictl = np.zeros(core.N_ICTL, dtype=np.int64)
+    opts = np.zeros(core.N_OPTS)
+    with pytest.raises(ValueError, match="shorter than 11 n"):
+        rk.advance(np.ones(n), np.zeros(rk.N_SCALARS + rk.N_PER_GEL * gels),
+                   np.zeros(gels, dtype=np.int64), short, ctl, ictl, opts,
+                   np.zeros((gels, core.CHATTER_SWITCHES)), np.zeros(gels, dtype=np.int64),
+                   np.array([0.0, 1.0]), np.zeros(1), np.zeros(1), np.zeros(1), 1.0,
+                   np.int64(1), np.zeros((16, 1 + rk.N_ROW * gels)), np.zeros(16),
+                   np.zeros((16, 3), dtype=np.int64), np.int64(0), np.int64(0))

@@ -448,6 +448,8 @@ def _templates():
         # K (6 stages), ys, y1, ytry, yr, f; referenced to the end
         if model_no_nrt:  # a compile-time constant: the workspace's last array (CORE_NO_NRT)
             scratch = ws[-1]
+            if scratch.shape[0] < 11 * n:  # the views below would run past its end
+                raise ValueError("the workspace's last array is shorter than 11 n")
         else:
             scratch = np.empty(11 * n)
         # the hot loop works on borrowed arrays: no reference counting (see _borrow)
