@@ -324,6 +324,9 @@ def test_a_row_rewritten_as_edges_is_the_same_network():
     ("relay-row", {"topology": "row"}, "topology", "position"),
     ("chain-3", {"gels[3].kappa": 1.0}, "gels[3].kappa", "3 gels"),
     ("chain-3", {"gels[zz].kappa": 1.0}, "gels[zz].kappa", "names no row"),
+    ("chain-3", {"gels[--1].kappa": 1.0}, "gels[--1].kappa", "names no row"),  # was exit 1
+    ("chain-3", {"gels[\u00b2].kappa": 1.0}, "gels[\u00b2].kappa", "names no row"),  # "²"
+    ("chain-3", {"gels[\u0661].kappa": 1.0}, "gels[\u0661].kappa", "names no row"),  # not 1
     ("chain-3", {"gels[1].colour": "red"}, "gels[1].colour", "extra"),
     ("chain-3", {"pool.G": 3.0}, "pool", "ignore"),           # a pool on a row
     ("chain-3", {"edges": [{"a": "tx", "b": "rx", "Q": 1.0}]}, "edges", "ignore"),

@@ -708,7 +708,7 @@ def with_changes(data: dict[str, Any], changes: dict[str, Any]) -> dict[str, Any
 
 def _row_index(rows: list[Any], table: str, index: str, key: str, value: Any) -> int:
     """The row ``index`` names: a number 0..n-1, or (a gel) its name."""
-    if index.strip().lstrip("-").isdigit():
+    if re.fullmatch(r"\s*-?[0-9]+\s*", index):  # ASCII digits only (str.isdigit takes "²")
         k = int(index)
         if not 0 <= k < len(rows):
             raise InputError(key, value, f"the scene has {len(rows)} {table} "
