@@ -81,3 +81,17 @@ def test_errors_survive_pickling_with_their_fields(error):
     back = pickle.loads(pickle.dumps(error))
     assert type(back) is type(error) and str(back) == str(error)
     assert vars(back) == vars(error)
+
+
+def test_a_huge_refused_value_is_quoted_in_one_short_line():
+    """A review gave ``--set gels[h1].levels=[...20000 values]`` and got one 100 KB stderr
+    line. The message keeps the field, the reason and the value's start and length."""
+    levels = [0.1] * 20000
+    err = InputError("gels[1].levels", levels, "must be strictly increasing")
+    text = str(err)
+    assert len(text) < 300 and "\n" not in text
+    assert text.startswith("gels[1].levels: must be strictly increasing (got [0.1, 0.1")
+    assert f"({len(repr(levels))} characters)" in text
+    assert err.value is levels                  # the value itself is kept whole
+    short = InputError("Q", -1.0, "must be >= 0")
+    assert str(short) == "Q: must be >= 0 (got -1.0)"

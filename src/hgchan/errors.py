@@ -18,6 +18,25 @@ class HgchanError(Exception):
     exit_code = 1
 
 
+#: the longest value an error message quotes whole (a message is one line)
+QUOTE_LIMIT = 200
+
+
+def quoted(value: Any, limit: int = QUOTE_LIMIT) -> str:
+    """``repr(value)``, cut to its first ``limit - 40`` characters and its length where it
+    is longer than ``limit``: a refused 20 000-level list is one line, not 100 KB.
+
+    >>> quoted("Q")
+    "'Q'"
+    >>> quoted(list(range(100)), limit=60)
+    '[0, 1, 2, 3, 4, 5, 6... (390 characters)'
+    """
+    text = repr(value)
+    if len(text) <= limit:
+        return text
+    return f"{text[:max(limit - 40, 10)].rstrip(', ')}... ({len(text)} characters)"
+
+
 class InputError(HgchanError, ValueError):
     """Bad input: a field, the value it got and what is wrong with it.
 
@@ -33,7 +52,7 @@ class InputError(HgchanError, ValueError):
         self.field = field
         self.value = value
         self.message = message
-        super().__init__(f"{field}: {message} (got {value!r})")
+        super().__init__(f"{field}: {message} (got {quoted(value)})")
 
     def __reduce__(self) -> tuple[Any, ...]:
         # pickle (a worker process sends its error back) rebuilds from the fields, not
@@ -79,7 +98,7 @@ def _refusals(exc: Any) -> list[tuple[str, Any, str]]:
         msg = str(err.get("msg", "")).removeprefix("Value error, ")
         line = f"{field}: {msg}"
         if loc and "input" in err:
-            line += f" (got {err['input']!r})"
+            line += f" (got {quoted(err['input'])})"
         out.append((field, err.get("input") if loc else _WHOLE, line))
     return out
 
@@ -95,8 +114,8 @@ def from_validation(exc: Any, given: Any = None) -> InvalidFields:
     message = line.removeprefix(f"{field}: ")
     if value is _WHOLE:
         value = given
-    elif message.endswith(f" (got {value!r})"):
-        message = message[:-len(f" (got {value!r})")]
+    elif message.endswith(f" (got {quoted(value)})"):
+        message = message[:-len(f" (got {quoted(value)})")]
     if len(refusals) > 1:
         message += "; also refused: " + ", ".join(f for f, _, _ in refusals[1:])
     return InvalidFields(field, value, message, [r[2] for r in refusals])
