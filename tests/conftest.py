@@ -38,10 +38,20 @@ def pytest_xdist_auto_num_workers(config):
     return cores if cores > 1 else 0
 
 
+#: the longest the warm-up may take before the tests start anyway (its slowest family
+#: took 148 s of wall time at load 7.5 on 2 cores; the tests then compile what is left)
+WARM_TIMEOUT_S = 900.0
+
+
 def _whole_suite(config) -> bool:
-    """Whether the command line runs the whole default suite (no file or test named)."""
+    """Whether the command line runs the whole suite: no file or test named, no ``-k``,
+    no ``--lf``/``--ff`` (``-m`` is allowed: ``-m slow`` is a bigger run still)."""
     from pathlib import Path
 
+    option = config.option
+    if getattr(option, "keyword", "") or getattr(option, "lf", False) or getattr(
+            option, "failedfirst", False):
+        return False
     root = Path(str(config.rootpath)).resolve()
     tests = {root, root / "tests"}
     return all(Path(a).resolve() in tests for a in config.args)
@@ -56,8 +66,10 @@ def pytest_sessionstart(session):
     import os
     import subprocess
     import sys
+    import tempfile
     import time
     from pathlib import Path
+    from typing import Any
 
     config = session.config
     if (hasattr(config, "workerinput") or config.option.collectonly
@@ -78,24 +90,35 @@ def pytest_sessionstart(session):
     start = time.monotonic()
     env = _tree.env(HGCHAN_COMPILE_AHEAD="0")
     script = str(Path(_warm.__file__).resolve())
-    running: list[tuple[str, subprocess.Popen]] = []
+    running: list[tuple[str, subprocess.Popen, Any]] = []
     failed = []
     try:
         while todo or running:
+            if time.monotonic() - start > WARM_TIMEOUT_S:
+                failed += [f"{f} (still compiling after {WARM_TIMEOUT_S:.0f} s)"
+                           for f, _, _ in running] + todo
+                break
             while todo and len(running) < max(1, usable_cores()):
                 family = todo.pop(0)
+                err = tempfile.TemporaryFile("w+")
+                # --parent: the child dies with this process, whatever ends it (SIGTERM)
                 running.append((family, subprocess.Popen(
-                    [sys.executable, script, family], env=env, stdin=subprocess.DEVNULL,
-                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)))
+                    [sys.executable, script, "--parent", str(os.getpid()), family], env=env,
+                    stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=err), err))
             time.sleep(0.2)
             for item in [r for r in running if r[1].poll() is not None]:
                 running.remove(item)
-                if item[1].returncode:
-                    failed.append(item[0])
+                family, proc, err = item
+                if proc.returncode:
+                    err.seek(0)
+                    last = (err.read().strip().splitlines() or [f"exit {proc.returncode}"])
+                    failed.append(f"{family} ({last[-1][:200]})")
+                err.close()
     finally:
-        for _, proc in running:
+        for _, proc, err in running:
             proc.kill()
             proc.wait()
+            err.close()
     note = f"; not warmed (the tests compile them): {', '.join(failed)}" if failed else ""
     say(f"compiled in {time.monotonic() - start:.0f} s{note}")
 

@@ -79,6 +79,13 @@ def warm(family: str) -> None:
 
 
 def main(argv: list[str]) -> int:
+    """Warm each family of ``argv``; ``--parent PID`` first: exit when that process dies
+    (:func:`hgchan.processes.exit_with_parent`). 1 if one failed (its reason on stderr)."""
+    if argv[:1] == ["--parent"]:
+        from hgchan.processes import exit_with_parent
+
+        exit_with_parent(int(argv[1]))
+        argv = argv[2:]
     failed = 0
     for family in argv:
         try:
