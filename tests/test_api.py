@@ -204,3 +204,24 @@ def test_the_paper_in_one_call(tmp_path):
     assert report.summary_lines()[0] in md.read_text()
     with pytest.raises(InputError):
         hgchan.paper("", quick=True, only="equations")
+
+
+def test_send_network_and_load_network_take_every_key_set_takes():
+    """A review: ``send_network("P", "chain-3", topology="pool")`` said "neither a scene nor a
+    protocol field", and a loaded network refused ``gels[1].position``. chain-3's gels sit
+    at 0, 26, 52 (1 a0 wide): g2 moved to 30 makes the gaps 29 and 21, so Q = 40*25/29 and
+    40*25/21 (the scene's Q = 40 at the reference gap 25)."""
+    import hgchan
+
+    net = hgchan.load_network("chain-3")
+    moved = hgchan.load_network(net, **{"gels[1].position": 30.0})
+    M = moved.coupling_matrix()
+    assert M[0, 1] == pytest.approx(40 * 25 / 29) and M[1, 2] == pytest.approx(40 * 25 / 21)
+    assert moved.to_dict() == hgchan.load_network("chain-3", **{"gels[g2].position": 30.0}
+                                                  ).to_dict()
+    pooled = hgchan.load_network(net, topology="pool")      # the row's positions dropped
+    assert pooled.topology == "pool" and pooled.conductances().tolist() == [40.0] * 3
+    tx = hgchan.send_network("P", "chain-3", topology="pool", dtau=250)
+    assert [link.decoded_text for link in tx.links] == ["P"]
+    with pytest.raises(InputError, match="colour"):
+        hgchan.send_network("P", "chain-3", colour=1)

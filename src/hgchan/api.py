@@ -51,8 +51,12 @@ DEFAULT_SCENE = "paper-send-signal"
 DEFAULT_PROTOCOL = "paper-ternary"
 
 
-def split_fields(changes: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+def split_fields(changes: Mapping[str, Any], network: bool = False
+                 ) -> tuple[dict[str, Any], dict[str, Any]]:
     """Keyword fields into ``(scene changes, protocol changes)`` by name, as ``--set``.
+    ``network``: the scene is a network's, which also takes ``topology``,
+    ``reference_gap``, ``gels``, ``edges``, ``pool`` and one field of one table
+    (``**{"gels[1].position": 30.0}``, ``**{"pool.G": 10.0}``).
 
     >>> split_fields({"Q": 10, "dtau": 60})
     ({'Q': 10}, {'dtau': 60})
@@ -63,6 +67,7 @@ def split_fields(changes: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, 
     ...
     hgchan.errors.InputError: colour: is neither a scene nor a protocol field (got 1)
     """
+    from hgchan.network.scene import is_change_key
     from hgchan.protocols import Protocol
     from hgchan.scenes import Scene
 
@@ -76,7 +81,7 @@ def split_fields(changes: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, 
         elif key in Scene.model_fields and key in Protocol.model_fields:
             raise InputError(key, value, f"is both a scene and a protocol field: write "
                              f"scene__{key} or protocol__{key}")
-        elif key in Scene.model_fields:
+        elif key in Scene.model_fields or (network and is_change_key(key)):
             scene[key] = value
         elif key in Protocol.model_fields:
             protocol[key] = value
@@ -122,7 +127,12 @@ def load_protocol(protocol: str | Path | Protocol = DEFAULT_PROTOCOL, **changes:
 def load_network(scene: str | Path | NetworkScene = "chain-3", **changes: Any
                  ) -> NetworkScene:
     """A built-in network scene by name (``hgchan network list``), a TOML file, or a
-    :class:`~hgchan.network.scene.NetworkScene`, with physics ``changes`` applied."""
+    :class:`~hgchan.network.scene.NetworkScene`, with ``changes`` applied: physics fields
+    and every key ``--set`` takes (``topology="edges"``, ``**{"gels[1].position": 30.0}``).
+
+    >>> load_network("chain-3", **{"gels[rx].kappa": 1.2}).gels[2].kappa
+    1.2
+    """
     from hgchan.network.scene import NetworkScene, load_network as _load
 
     if isinstance(scene, NetworkScene):
@@ -191,7 +201,7 @@ def send_network(text: str, scene: str | Path | NetworkScene = "chain-3",
     a wrong clock)."""
     from hgchan.network.link import send_network as _send
 
-    scene_changes, protocol_changes = split_fields(fields)
+    scene_changes, protocol_changes = split_fields(fields, network=True)
     net = load_network(scene, **scene_changes)
     pr = load_protocol(protocol, **protocol_changes)
     if isinstance(at, str):

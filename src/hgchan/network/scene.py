@@ -277,10 +277,10 @@ class NetworkScene(BaseModel):
                 if isinstance(i, int)}
 
     def replace(self, **changes: Any) -> NetworkScene:
-        """A validated copy with physics fields (or network fields) changed."""
-        data = self.to_dict()
-        data.update(changes)
-        return network_from_dict(data)
+        """A validated copy with physics fields, or any key ``--set`` takes
+        (:func:`is_change_key`: ``topology``, ``gels[1].position``, ``pool.G``, ...),
+        changed."""
+        return changed_network(self.to_dict(), changes)
 
     def to_dict(self) -> dict[str, Any]:
         data = {k: v for k, v in self.physics.model_dump().items()}
@@ -604,6 +604,13 @@ def load_network(name_or_path: str | Path, overrides: dict[str, Any] | None = No
                          f"{', '.join(network_names())}, or a TOML file")
     if not is_network_data(data):
         raise InputError("scene", text, "not a network scene (it has no [[gels]])")
+    return changed_network(data, overrides)
+
+
+def changed_network(data: dict[str, Any], overrides: dict[str, Any] | None) -> NetworkScene:
+    """The network of the scene table ``data`` with ``overrides`` (physics fields and the
+    keys of :func:`is_change_key`) applied, validated: what ``--set`` does, for a loaded
+    scene (:meth:`NetworkScene.replace`) as for a file."""
     changes = dict(overrides or {})
     _check_changes(data, changes)
     try:
