@@ -44,21 +44,24 @@ def test_a_relay_restores_what_the_passive_chain_loses():
 
 def test_a_relay_forwards_its_errors():
     """A relay that hears a gel no sender reaches decodes nothing right, and what it plays
-    is what the end receiver gets: the receiver's symbols equal the relay's decisions."""
+    is what the end receiver gets: the receiver's symbols equal the relay's decisions.
+    (f0, at Q 1e-4 from tx and 0.003 from h1, hears h1 more than tx: its own link is
+    decoded against h1, its stronger source.)"""
     net = load_network("relay-row")
     data = net.to_dict()
     for e in data["edges"]:
         if {e["a"], e["b"]} == {"tx", "f0"}:
             e["Q"] = 1e-4  # f0 no longer hears the sender
     tx = send_network("PRR", network_from_dict(data), TERNARY, at=["all"])
-    f0 = next(link for link in tx.links if link.name == "f0")
     rx = next(link for link in tx.links if link.name == "rx")
-    assert f0.symbol_errors > 0 and rx.symbol_errors > 0
-    for relay in ("h1", "h2"):  # each relay plays what the gel before it decoded ...
-        s = tx.schedules[net.index(relay)]
-        np.testing.assert_array_equal(s.symbols[s.preamble:], f0.decoded)
+    sent = tx.schedules[net.index("tx")]
+    sent = sent.symbols[sent.preamble:]
+    h1, h2 = (tx.schedules[net.index(r)] for r in ("h1", "h2"))
+    played = h1.symbols[h1.preamble:]
+    assert np.sum(played != sent) > 0 and rx.symbol_errors > 0  # h1 decided wrong ...
+    np.testing.assert_array_equal(h2.symbols[h2.preamble:], played)  # ... h2 re-plays it
     # ... and the end receiver gets the relays' wrong symbols, not the sender's
-    np.testing.assert_array_equal(rx.decoded, f0.decoded)
+    np.testing.assert_array_equal(rx.decoded, played)
 
 
 @pytest.mark.parametrize("access", ["joint", "tdma"])
@@ -313,3 +316,16 @@ def test_a_frame_interval_of_a_whole_symbol_is_refused_from_python_too():
     slow = net.replace(frame_interval=protocol.dtau)
     with pytest.raises(InputError, match="frame_interval"):
         send_network("PRR", slow, protocol)
+
+
+def test_the_order_the_gels_are_listed_in_does_not_choose_a_gels_source():
+    """relay-row with the relay h1 listed first (a review): f0 is one hop from tx (Q 40)
+    and one from h1 (Q 0.003). By hops alone, ties to the first listed, f0 heard h1's
+    re-play and decoded 'JA ' (4 of 9 wrong at f0 and rx); the stronger link is tx's."""
+    order = [("h1", "relay", "f0"), ("tx", "sender", None), ("f0", "passive", None),
+             ("f1", "passive", None), ("h2", "relay", "f0"), ("rx", "receiver", None)]
+    gels = [{"name": n, "role": r, **({"upstream": u} if u else {})} for n, r, u in order]
+    net = load_network("relay-row", {"gels": gels})
+    tx = send_network("PRR", net, load_protocol("paper-ternary"), at=["f0", "f1", "rx"])
+    assert {link.name: link.decoded_text for link in tx.links} == {
+        "f0": "PRR", "f1": "PRR", "rx": "PRR"}

@@ -376,8 +376,36 @@ def delayed(symbols: np.ndarray, lead: int, n_pre: int, levels: np.ndarray,
 
 # ------------------------------------------------------------------ decoding
 def _nearest_source(net: NetworkScene, gel: int, candidates: list[int]) -> int:
+    """The held gel ``gel`` hears: the nearest in hops; of several as near, the one whose
+    weakest link on the best shortest path is strongest (:func:`_path_widths`), then the
+    first in scene order. By hops alone a review's ``relay-row`` with the relay h1 listed
+    before the sender gave f0 (one hop from tx at Q 40, one from h1 at Q 0.003) h1 as its
+    source: 'JA ' for 'PRR'."""
     hops = net.hops(gel)
-    return min(candidates, key=lambda s: (hops.get(s, 10**9), s))
+    width = _path_widths(net, gel)
+    return min(candidates, key=lambda s: (hops.get(s, 10**9), -width.get(s, 0.0), s))
+
+
+def _path_widths(net: NetworkScene, gel: int) -> dict[Any, float]:
+    """Per node, the largest over the shortest paths from ``gel`` of the path's weakest
+    coupling (the graph's edge weights: Q, or a pool's G).
+
+    >>> from hgchan.network import load_network
+    >>> w = _path_widths(load_network("relay-row"), 0)       # tx =40= f0 -0.003- h1 ...
+    >>> [w[k] for k in range(4)]
+    [inf, 40.0, 0.003, 0.003]
+    """
+    import networkx as nx
+
+    g = net.graph()
+    dist = nx.single_source_shortest_path_length(g, gel)
+    width: dict[Any, float] = {gel: float("inf")}
+    for v in sorted(dist, key=dist.get):
+        if v == gel:
+            continue
+        width[v] = max(min(width[u], g[u][v]["weight"]) for u in g.neighbors(v)
+                       if dist.get(u) == dist[v] - 1)
+    return width
 
 
 def played_schedule(net: NetworkScene, gel: int, schedule: StrainSchedule,
