@@ -285,11 +285,15 @@ def _shown_keys(name):
 def test_every_key_network_show_prints_can_be_set(name):
     """Issue 19: --set topology=... and --set reference_gap=... said "unknown key", and no
     gel, edge or pool field could be set. Each key the scene file shows, set to the value
-    it has, must give the same scene (only Q of a pool with a [pool] table is refused: it
-    changes nothing there, the next test)."""
-    unchanged = load_network(name).to_dict()
+    it has, must give the same scene (only Q of a pool with a [pool] table, or of an edge
+    list whose every edge has its own Q, is refused: it changes nothing there, the next
+    tests)."""
+    net = load_network(name)
+    unchanged = net.to_dict()
+    q_unused = net.topology == "pool" or (net.topology == "edges"
+                                          and all(e.Q is not None for e in net.edges))
     for key, value in _shown_keys(name).items():
-        if key == "Q" and load_network(name).topology == "pool":
+        if key == "Q" and q_unused:
             continue
         assert load_network(name, {key: value}).to_dict() == unchanged, key
 
@@ -334,6 +338,7 @@ def test_a_row_rewritten_as_edges_is_the_same_network():
     ("pool-3", {"reference_gap": 3.0}, "reference_gap", "pool"),
     ("relay-row", {"reference_gap": 3.0}, "reference_gap", "Q of its own"),
     ("pool-3", {"Q": 3.0}, "Q", "pool.G"),                    # Q is unused there
+    ("relay-row", {"Q": 1e-6}, "Q", "edges[k].Q"),            # every edge has its own Q
     ("relay-row", {"edges": 0}, "edges", "list"),
 ])
 def test_a_change_that_cannot_work_is_refused_naming_the_field(name, changes, field, words):

@@ -215,6 +215,7 @@ def test_an_axis_twice_or_a_row_too_long_is_refused_naming_the_axis(items, field
     ("chain-3", {"dtau": (1e-4,)}, 0, "grid.dtau"),  # below the protocol's bound: ran
     ("chain-3", {"Q": (40.0,)}, -1, "seed"),          # numpy's ValueError: exit 1
     ("pool-3", {"Q": (1.0, 10.0)}, 0, "grid.Q"),       # its [pool] gives G: Q unused
+    ("relay-row", {"Q": (1.0, 2.0)}, 0, "grid.Q"),     # each edge has its own Q: unused
 ])
 def test_a_sweep_that_cannot_mean_what_it_says_is_refused(scene, grid, seed, field):
     with pytest.raises(InputError) as info:

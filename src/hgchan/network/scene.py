@@ -621,9 +621,17 @@ def changed_network(data: dict[str, Any], overrides: dict[str, Any] | None) -> N
 
 def _check_changes(data: dict[str, Any], changes: dict[str, Any]) -> None:
     """Refuse a change that would be accepted and then do nothing: ``Q`` of a pool
-    whose ``[pool]`` table gives the conductance (Q is then unused)."""
+    whose ``[pool]`` table gives the conductance, or of an edge list whose every edge
+    has a Q of its own (Q is then unused)."""
     topology = changes.get("topology", data.get("topology", "row"))
     pool = changes.get("pool", data.get("pool") if topology == data.get("topology") else None)
+    edges = changes.get("edges", data.get("edges") if topology == data.get("topology")
+                        else None)
+    if ("Q" in changes and topology == "edges" and isinstance(edges, list) and edges
+            and all(isinstance(e, dict) and e.get("Q") is not None for e in edges)):
+        raise InputError("Q", changes["Q"], f"scene {data.get('name', '')!r} gives every "
+                         "edge a Q of its own, which the scene's Q does not change: set "
+                         "edges[k].Q instead")
     if "Q" in changes and topology == "pool" and isinstance(pool, dict):
         raise InputError("Q", changes["Q"], f"scene {data.get('name', '')!r} is a pool whose "
                          f"[pool] table gives the conductance (pool.G = "

@@ -59,6 +59,9 @@ def network_at(net: NetworkScene, values: dict[str, Any]) -> NetworkScene:
             raise InputError("grid.Q", values["Q"], f"scene {net.name!r} is a pool whose "
                              f"[pool] table gives the conductance (pool.G = {net.pool.G:g}), "
                              "which Q does not change")
+        if net.topology == "edges" and all(e.Q is not None for e in net.edges):
+            raise InputError("grid.Q", values["Q"], f"scene {net.name!r} gives every edge a "
+                             "Q of its own, which the scene's Q does not change")
         data["Q"] = float(values["Q"])
     for key in FIELD_AXES:
         if key in values:
