@@ -374,3 +374,11 @@ def test_a_value_a_network_cannot_use_is_refused(changes, field, words):
     with pytest.raises(InputError) as err:
         load_network("chain-3", changes)
     assert err.value.field == field and words in err.value.message
+
+
+def test_a_name_given_twice_names_both_gels():
+    """--set gels[1].name=rx on chain-3 (tx, g2, rx) named only gels[2], the gel that was
+    not changed; the refusal names both."""
+    with pytest.raises(InputError) as err:
+        load_network("chain-3", {"gels[1].name": "rx"})
+    assert err.value.field == "gels[2].name" and "gels[1]" in err.value.message

@@ -41,7 +41,7 @@ slot later, at its own ``levels``),
 ...     "position": 0.0}, {"name": "a", "role": "receiver", "position": 3.0}]})
 Traceback (most recent call last):
 ...
-hgchan.errors.InputError: gels[1].name: two gels have this name (got 'a')
+hgchan.errors.InputError: gels[1].name: gels[0] has this name too (got 'a')
 """
 
 from __future__ import annotations
@@ -398,7 +398,8 @@ def _check(net: NetworkScene) -> None:
     seen: dict[str, int] = {}
     for k, g in enumerate(net.gels):
         if g.name in seen:
-            raise InputError(f"gels[{k}].name", g.name, "two gels have this name")
+            raise InputError(f"gels[{k}].name", g.name,
+                             f"gels[{seen[g.name]}] has this name too")
         seen[g.name] = k
     if not net.senders:
         raise InputError("gels", [g.role for g in net.gels],
