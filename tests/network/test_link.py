@@ -45,13 +45,15 @@ def test_a_relay_restores_what_the_passive_chain_loses():
 def test_a_relay_forwards_its_errors():
     """A relay that hears a gel no sender reaches decodes nothing right, and what it plays
     is what the end receiver gets: the receiver's symbols equal the relay's decisions.
-    (f0, at Q 1e-4 from tx and 0.003 from h1, hears h1 more than tx: its own link is
-    decoded against h1, its stronger source.)"""
+    (f0 at Q 1e-4 from tx and 1e-5 from h1: with 0.003 to h1 it would hear the relay
+    best, which :func:`check_relays` refuses.)"""
     net = load_network("relay-row")
     data = net.to_dict()
     for e in data["edges"]:
         if {e["a"], e["b"]} == {"tx", "f0"}:
-            e["Q"] = 1e-4  # f0 no longer hears the sender
+            e["Q"] = 1e-4
+        if {e["a"], e["b"]} == {"f0", "h1"}:  # weaker still: f0 must not hear h1 best
+            e["Q"] = 1e-5  # f0 no longer hears the sender
     tx = send_network("PRR", network_from_dict(data), TERNARY, at=["all"])
     rx = next(link for link in tx.links if link.name == "rx")
     sent = tx.schedules[net.index("tx")]
@@ -294,15 +296,22 @@ def test_a_relay_that_cannot_hear_the_sender_is_refused(upstream, words):
     assert words in err.value.message
 
 
-def test_a_relay_may_listen_to_a_gel_that_hears_the_sender_another_way():
-    """The refusal is the cut (every path from the sender through the relay), not the hop
-    count: with an edge f0 - rx besides the relay, f1 is 3 hops from the sender and the
-    relay 2, yet f1 hears the sender by a path of its own, and the relay listening there is
-    kept; so is the relay listening to the gel before it."""
-    ring = _weak_chain("f1", [{"a": "f0", "b": "rx", "Q": 0.003}])
-    assert ring.hops(0)[3] > ring.hops(0)[2]
-    assert check_relays(ring) == {2: 0}
-    assert check_relays(_weak_chain("f0")) == {2: 0}
+@pytest.mark.parametrize("extra", [
+    [{"a": "f0", "b": "rx", "Q": 0.003}],   # a ring: f1 hears tx by a path of its own
+    [{"a": "tx", "b": "f1", "Q": 1e-9}],    # a review's 1e-9 edge around the relay
+])
+def test_a_relay_whose_upstream_gel_hears_the_relay_best_is_refused(extra):
+    """A path from the sender that avoids the relay is not enough: f1 is one hop from h1
+    at Q 40, and hears it far better than the sender (3 hops through a 0.003 link, or one
+    1e-9 link). Measured before this refusal, with the ring: f0 'PRR', f1 and rx 'ZZZ'
+    (6 of 9 wrong): the relay decoded its own re-play. The relay listening to the gel
+    before it is kept."""
+    from hgchan.errors import InputError
+
+    with pytest.raises(InputError) as err:
+        check_relays(_weak_chain("f1", extra))
+    assert err.value.field == "gels[2].upstream" and "its own re-play" in err.value.message
+    assert check_relays(_weak_chain("f0", extra)) == {2: 0}
 
 
 def test_a_frame_interval_of_a_whole_symbol_is_refused_from_python_too():

@@ -160,6 +160,8 @@ def test_relay_errors_carry_to_the_end_under_preamble_sync():
     for e in data["edges"]:
         if {e["a"], e["b"]} == {"tx", "f0"}:
             e["Q"] = 1e-4
+        if {e["a"], e["b"]} == {"f0", "h1"}:  # weaker still: f0 must not hear h1 best
+            e["Q"] = 1e-5
     net = network_from_dict(data)
     tx = send_network("PRR", net, TERNARY)
     h1, h2 = net.index("h1"), net.index("h2")

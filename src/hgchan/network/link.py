@@ -593,7 +593,9 @@ def check_relays(net: NetworkScene) -> dict[int, int]:
     own re-play. Such a relay decodes itself, never the message (a chain tx =40= f0 -0.003-
     h1 =40= f1 =40= rx with h1 listening to f1: 'ZZZ' for 'PRR', 6 of 9 wrong at f1 and rx;
     listening to f0, no error). A gel further from the sender by hops that also hears it by
-    another path is no such case, and is kept."""
+    another path is no such case, and is kept; but a gel that hears the relay itself best
+    (:func:`_nearest_source` over every held gel) is refused too: a review's 1e-9 edge from
+    the sender to f1 got past the graph test and gave 'ZZZ'."""
     if not net.relays:
         return {}
     if len(net.senders) > 1:
@@ -604,6 +606,15 @@ def check_relays(net: NetworkScene) -> dict[int, int]:
                          "hears their combination (relays with several senders are not "
                          "built; use one sender, or no relay)")
     _check_behind(net)
+    for r in net.relays:  # the relay itself is what its upstream gel hears best
+        up = net.index(net.gels[r].upstream)
+        if not net.gels[up].held and _nearest_source(
+                net, up, net.senders + net.relays) == r:
+            raise InputError(f"gels[{r}].upstream", net.names[up],
+                             f"gel {net.names[up]!r} hears relay {net.names[r]!r} itself "
+                             "best (no held gel is nearer, or as near by a stronger path), "
+                             f"so the relay would decode its own re-play; name a gel between "
+                             "the sender and the relay")
     sources = {r: _relay_source(net, r) for r in net.relays}
     for r in net.relays:
         chain = [r]
