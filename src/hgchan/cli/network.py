@@ -79,9 +79,11 @@ def _targets(at: str | None) -> list[str] | None:
 
 
 def _check_frames(net: Any, dtaus: Any) -> None:
-    """The camera's frame interval against every symbol duration the run uses: as in the
-    two-gel link (:func:`hgchan.receiver.sensor.check_frame_interval`), every symbol needs
-    frames inside it (a network ran frame_interval = 1e5 and decoded 9 of 9 wrong)."""
+    """The camera's frame interval against every symbol duration a sweep's grid uses,
+    before any point runs (send and reach: :func:`hgchan.network.link.send_network`
+    checks its one dtau): as in the two-gel link
+    (:func:`hgchan.receiver.sensor.check_frame_interval`), every symbol needs frames inside
+    it (a network ran frame_interval = 1e5 and decoded 9 of 9 wrong)."""
     from hgchan.receiver.sensor import check_frame_interval
 
     for dtau in dtaus:
@@ -168,7 +170,6 @@ def send(
     for t in texts:
         _bounded(net, pr, len(pr.encode(t)))
     targets = _targets(at)
-    _check_frames(net, [pr.dtau])
     if access == "tdma" and len(net.senders) == 1:  # accepted, and the same as joint
         from hgchan.errors import InputError
 
@@ -350,7 +351,6 @@ def reach(
             net = network_from_dict({"A": 1.0, "B": 15.0, "Y_star": 5.0, "Phi_inf": 1.5,
                                      "ell": 25.0, **scene_over, "Q": Q, "topology": "row",
                                      "reference_gap": 25.0, "gels": gels}, scene_over)
-            _check_frames(net, [pr.dtau])
             tx = send_network(text, net, pr, receiver=receiver, at=["all"])
             locks = {r["gel"]: r["locked"] for r in locking_table(net, tx.trace)}
             results.append({"N": N, "Q": Q, "errors": [link.symbol_errors for link in tx.links],

@@ -605,16 +605,6 @@ def check_relays(net: NetworkScene) -> dict[int, int]:
                          "decodes and re-plays one sender's frame, and with several it "
                          "hears their combination (relays with several senders are not "
                          "built; use one sender, or no relay)")
-    _check_behind(net)
-    for r in net.relays:  # the relay itself is what its upstream gel hears best
-        up = net.index(net.gels[r].upstream)
-        if not net.gels[up].held and _nearest_source(
-                net, up, net.senders + net.relays) == r:
-            raise InputError(f"gels[{r}].upstream", net.names[up],
-                             f"gel {net.names[up]!r} hears relay {net.names[r]!r} itself "
-                             "best (no held gel is nearer, or as near by a stronger path), "
-                             f"so the relay would decode its own re-play; name a gel between "
-                             "the sender and the relay")
     sources = {r: _relay_source(net, r) for r in net.relays}
     for r in net.relays:
         chain = [r]
@@ -635,26 +625,29 @@ def check_relays(net: NetworkScene) -> dict[int, int]:
                              f"gel {net.names[up]!r} is held ({net.gels[up].role}): its "
                              f"width follows its actuator, so relay {net.names[r]!r} cannot "
                              "decode it; name a free gel between the sender and the relay")
+        _check_behind(net, r, up)
+        if _nearest_source(net, up, net.senders + net.relays) == r:
+            raise InputError(f"gels[{r}].upstream", net.names[up],
+                             f"gel {net.names[up]!r} hears relay {net.names[r]!r} itself "
+                             "best (no held gel is nearer, or as near by a stronger path), "
+                             "so the relay would decode its own re-play; name a gel between "
+                             "the sender and the relay")
     return sources
 
 
-def _check_behind(net: NetworkScene) -> None:
-    """Refuse a relay whose free upstream gel lies behind it (:func:`check_relays`): with
-    the relay taken out of the graph, no sender reaches the gel."""
+def _check_behind(net: NetworkScene, r: int, up: int) -> None:
+    """Refuse relay ``r`` if its free upstream gel ``up`` lies behind it
+    (:func:`check_relays`): with the relay taken out of the graph, no sender reaches it."""
     import networkx as nx
 
-    graph = net.graph()
-    for r in net.relays:
-        up = net.index(net.gels[r].upstream)
-        behind = graph.copy()
-        behind.remove_node(r)
-        if not net.gels[up].held and not any(nx.has_path(behind, up, s) for s in net.senders):
-            raise InputError(f"gels[{r}].upstream", net.names[up],
-                             f"gel {net.names[up]!r} lies behind relay {net.names[r]!r}: "
-                             "every path from the sender to it passes through the relay, so "
-                             "it hears only the relay's own re-play, and the relay would "
-                             "decode itself, never the message; name a gel on the sender's "
-                             "side")
+    behind = net.graph()
+    behind.remove_node(r)
+    if not any(nx.has_path(behind, up, s) for s in net.senders):
+        raise InputError(f"gels[{r}].upstream", net.names[up],
+                         f"gel {net.names[up]!r} lies behind relay {net.names[r]!r}: every "
+                         "path from the sender to it passes through the relay, so it hears "
+                         "only the relay's own re-play, and the relay would decode itself, "
+                         "never the message; name a gel on the sender's side")
 
 
 def _check_reach(net: NetworkScene, protocol: Protocol, n_slots: int, sync: str,

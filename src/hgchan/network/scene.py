@@ -70,10 +70,20 @@ TOPOLOGIES = ("row", "edges", "pool")
 _NETWORK_KEYS = ("topology", "reference_gap", "gels", "edges", "pool")
 
 
-class Gel(BaseModel):
-    """One gel of a network."""
+class _Table(BaseModel):
+    """A table of a network scene (a gel, an edge, the pool): no unknown key, frozen, and
+    no boolean where a number belongs (:func:`hgchan.scenes.no_bool_for_a_number`)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_bool_for_a_number(cls, value: Any, info: Any) -> Any:
+        return no_bool_for_a_number(cls, info.field_name, value)
+
+
+class Gel(_Table):
+    """One gel of a network."""
 
     name: str = Field(min_length=1, max_length=40)
     role: Literal["sender", "relay", "receiver", "passive"] = "passive"
@@ -88,45 +98,26 @@ class Gel(BaseModel):
     clock_drift: float | None = Field(None, gt=-0.1, lt=0.1, allow_inf_nan=False)
     strain_jitter: float | None = Field(None, ge=0, le=0.1, allow_inf_nan=False)
 
-    @field_validator("*", mode="before")
-    @classmethod
-    def _no_bool_for_a_number(cls, value: Any, info: Any) -> Any:
-        return no_bool_for_a_number(cls, info.field_name, value)
-
     @property
     def held(self) -> bool:
         """Held in an actuator (its strain is set): senders and relays."""
         return self.role in ("sender", "relay")
 
 
-class Edge(BaseModel):
+class Edge(_Table):
     """A water path between two gels: its gap length, or a coupling of its own."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
     a: str
     b: str
     gap: float | None = Field(None, allow_inf_nan=False)
     Q: float | None = Field(None, allow_inf_nan=False)
 
-    @field_validator("*", mode="before")
-    @classmethod
-    def _no_bool_for_a_number(cls, value: Any, info: Any) -> Any:
-        return no_bool_for_a_number(cls, info.field_name, value)
 
-
-class Pool(BaseModel):
+class Pool(_Table):
     """The shared well-mixed water of ``topology = "pool"``."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
     G: float = Field(40.0, allow_inf_nan=False)
     volume: float = Field(0.0, allow_inf_nan=False)
-
-    @field_validator("*", mode="before")
-    @classmethod
-    def _no_bool_for_a_number(cls, value: Any, info: Any) -> Any:
-        return no_bool_for_a_number(cls, info.field_name, value)
 
 
 class NetworkScene(BaseModel):
@@ -415,10 +406,8 @@ def _check(net: NetworkScene) -> None:
         found = row_refusal(net)
     if found is not None:
         raise InputError(*found)
-    for field, why in (("kappa1", "each gel's rate multiplier is its own kappa: set "
-                                  "gels[k].kappa"),
-                       ("kappa2", "each gel's rate multiplier is its own kappa: set "
-                                  "gels[k].kappa"),
+    own_kappa = "each gel's rate multiplier is its own kappa: set gels[k].kappa"
+    for field, why in (("kappa1", own_kappa), ("kappa2", own_kappa),
                        ("E", "the held gels play their strain levels (the protocol's, or "
                              "gels[k].levels); E is the two-gel constant strain of simulate "
                              "and analysis")):
@@ -613,14 +602,14 @@ def changed_network(data: dict[str, Any], overrides: dict[str, Any] | None) -> N
     keys of :func:`is_change_key`) applied, validated: what ``--set`` does, for a loaded
     scene (:meth:`NetworkScene.replace`) as for a file."""
     changes = dict(overrides or {})
-    _check_changes(data, changes)
+    check_unused_changes(data, changes)
     try:
         return network_from_dict(with_changes(data, changes), overrides)
     except InputError as exc:
         raise _topology_refusal(data, changes, exc) from None
 
 
-def _check_changes(data: dict[str, Any], changes: dict[str, Any]) -> None:
+def check_unused_changes(data: dict[str, Any], changes: dict[str, Any]) -> None:
     """Refuse a change that would be accepted and then do nothing: ``Q`` of a pool
     whose ``[pool]`` table gives the conductance, or of an edge list whose every edge
     has a Q of its own (Q is then unused)."""
@@ -667,12 +656,16 @@ _ITEM_KEY = re.compile(r"^(gels|edges)\[([^\]]+)\]\.(\w+)$")
 _LAYOUT = {"row": ("position",), "edges": ("edges",), "pool": ("pool", "G")}
 
 
+def _is_item_key(key: str) -> bool:
+    """``gels[k].field``, ``edges[k].field`` or ``pool.field``: one field of one table."""
+    return bool(_ITEM_KEY.match(key)) or (key.startswith("pool.") and key.count(".") == 1)
+
+
 def is_change_key(key: str) -> bool:
     """Whether ``key`` names something :func:`with_changes` sets beyond the physics
     fields (module docstring): ``topology``, ``reference_gap``, ``gels``, ``edges``,
     ``pool``, ``gels[k].field``, ``edges[k].field``, ``pool.field``."""
-    return key in _NETWORK_KEYS or bool(_ITEM_KEY.match(key)) or (
-        key.startswith("pool.") and key.count(".") == 1)
+    return key in _NETWORK_KEYS or _is_item_key(key)
 
 
 def with_changes(data: dict[str, Any], changes: dict[str, Any]) -> dict[str, Any]:
@@ -690,8 +683,7 @@ def with_changes(data: dict[str, Any], changes: dict[str, Any]) -> dict[str, Any
     changes = dict(changes)
     old = data.get("topology", "row")
     new = changes.get("topology", old)
-    items = {k: changes.pop(k) for k in list(changes) if _ITEM_KEY.match(k)
-             or (k.startswith("pool.") and k.count(".") == 1)}
+    items = {k: changes.pop(k) for k in list(changes) if _is_item_key(k)}
     data.update(changes)
     if new != old and isinstance(new, str) and old in _LAYOUT:
         given = set(changes) | {k.split("[")[0].split(".")[0] for k in items}

@@ -51,17 +51,14 @@ MAX_SYMBOLS = 1_000_000
 def network_at(net: NetworkScene, values: dict[str, Any]) -> NetworkScene:
     """The network of one grid point (module docstring). ``N`` and ``gap`` change the
     scene's own gels and never drop one (:func:`_rescaled`, :func:`_grown`)."""
-    from hgchan.network.scene import network_from_dict
+    from hgchan.network.scene import check_unused_changes, network_from_dict
 
     data = net.to_dict()
     if "Q" in values:
-        if net.topology == "pool" and net.pool is not None:  # Q would change nothing
-            raise InputError("grid.Q", values["Q"], f"scene {net.name!r} is a pool whose "
-                             f"[pool] table gives the conductance (pool.G = {net.pool.G:g}), "
-                             "which Q does not change")
-        if net.topology == "edges" and all(e.Q is not None for e in net.edges):
-            raise InputError("grid.Q", values["Q"], f"scene {net.name!r} gives every edge a "
-                             "Q of its own, which the scene's Q does not change")
+        try:  # Q of a pool with a [pool] table, or of edges with Qs of their own: unused
+            check_unused_changes(data, {"Q": float(values["Q"])})
+        except InputError as exc:
+            raise InputError("grid.Q", values["Q"], exc.message) from None
         data["Q"] = float(values["Q"])
     for key in FIELD_AXES:
         if key in values:
