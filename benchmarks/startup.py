@@ -1,6 +1,7 @@
 """Start-up cost of ``hgchan send PRR``: cold compile, warm whole process, and its split.
 
-Run: ``python benchmarks/startup.py [--repeat 7] [--skip-full]``.
+Run: ``python benchmarks/startup.py [--repeat 7] [--skip-full] [--skip-network]
+[--cold-repeat 3]``.
 
 1. **Cold**: the first ``hgchan send PRR`` with an empty ``NUMBA_CACHE_DIR`` (numba compiles
    the reduced kernel), then the first full-model send (``short-gap-full``, Δτ = 500,
@@ -10,6 +11,11 @@ Run: ``python benchmarks/startup.py [--repeat 7] [--skip-full]``.
    starts a helper process that compiles part of the kernel on a second core
    (``hgchan/channel/_ahead.py``): each start is measured once as a user gets it and once
    with the helper off (``HGCHAN_COMPILE_AHEAD=0``). The CPU time includes the helper's.
+   Then the first network sends, ``network send PRR --scene chain-3`` (the N-gel reduced
+   kernel) and ``--scene chain-3-full`` (the full row kernel), each in a copy of a cache
+   that holds the two-gel reduced kernel only (what a user has after the quick start),
+   ``--cold-repeat`` times with the helper and as many without (medians); target ≤ 10 s
+   each (issue 19).
 2. **Warm**: ``hgchan send PRR`` as a whole process (median of ``--repeat``), against the
    baseline measured in the same run: ``python -c "import numpy, scipy, numba, pydantic,
    typer, rich"``. Target ≤ 1.0 s.
@@ -81,10 +87,42 @@ def run_cpu(args: list[str], env: dict[str, str]) -> tuple[float, float, Any]:
     return wall, cpu, out
 
 
+def network_rows(reduced_only: str, spare: str, repeat: int, console: Any) -> list[tuple]:
+    """Rows of table 1 for the first network sends (module docstring): each cold run in
+    its own copy of ``reduced_only``, with the compile-ahead helper and without; the
+    medians of ``repeat``, the warm run the median of 3 in the last cache filled."""
+    rows = []
+    for scene in ("chain-3", "chain-3-full"):
+        args = ["-m", "hgchan", "network", "send", "PRR", "--scene", scene]
+        for label, ahead in (("", "1"), (", compile-ahead helper off", "0")):
+            colds, n_lines = [], []
+            for k in range(repeat):
+                cache = os.path.join(spare, f"{scene}-{ahead}-{k}")
+                shutil.copytree(reduced_only, cache)
+                env = {**os.environ, "NUMBA_CACHE_DIR": cache, "HGCHAN_COMPILE_AHEAD": ahead}
+                wall, cpu, out = run_cpu(args, env)
+                if out.returncode != 0:
+                    say(console, f"{scene} exit {out.returncode}: {out.stderr.strip()[-300:]}")
+                colds.append((wall, cpu))
+                n_lines.append(sum("compiling" in x for x in out.stderr.splitlines()))
+            warm = [run_cpu(args, env) for _ in range(3)]
+            rows.append((f"first network send PRR --scene {scene} (two-gel reduced cached)"
+                         f"{label}, median of {repeat}",
+                         statistics.median(c[0] for c in colds),
+                         statistics.median(c[1] for c in colds),
+                         statistics.median(r[0] for r in warm),
+                         statistics.median(r[1] for r in warm),
+                         "/".join(map(str, n_lines))))
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--skip-full", action="store_true", help="no cold full-model run")
+    ap.add_argument("--skip-network", action="store_true", help="no cold network runs")
+    ap.add_argument("--cold-repeat", type=int, default=3,
+                    help="cold runs of each network start (medians)")
     ap.add_argument("--plain", action="store_true")
     a = ap.parse_args()
     console = get_console(a.plain)
@@ -98,6 +136,8 @@ def main() -> None:
         if out.returncode != 0:
             raise SystemExit(f"cold send failed: {out.stderr.strip()}")
         lines = [x for x in out.stderr.splitlines() if "compiling" in x]
+        reduced_only = os.path.join(spare, "reduced-only")  # the quick start's cache
+        shutil.copytree(cache, reduced_only)
         # the same with the compile-ahead helper off (its own empty cache)
         env_off = {**os.environ, "NUMBA_CACHE_DIR": os.path.join(spare, "off"),
                    "HGCHAN_COMPILE_AHEAD": "0"}
@@ -129,6 +169,8 @@ def main() -> None:
                 rows.append((f"first full-model send (reduced cached){label}", cold_f,
                              cold_f_cpu, statistics.median(r[0] for r in warm_f),
                              statistics.median(r[1] for r in warm_f), n_lines))
+        if not a.skip_network:
+            rows += network_rows(reduced_only, spare, a.cold_repeat, console)
         table = Table("1. cold start (one process each; compile = cold - warm)",
                       ["command", "cold wall [s]", "warm wall [s]", "compile wall [s]",
                        "compile CPU [s]", "target", "'compiling' lines"])

@@ -188,3 +188,39 @@ def test_the_network_estimate_bounds_the_peak_of_a_row_of_64():
     peak, need = _network_peak(64, "HELLO WORLD ABC")
     assert peak <= need + BASE_BYTES, (peak, need)
     assert need + BASE_BYTES <= 3 * peak, (peak, need)
+
+
+def test_the_speed_factor_is_the_ratio_of_free_periods_by_hand():
+    """:func:`speed_factor` against the single-oscillator period (1+B)^2/(4 kappa A^2),
+    worked out by hand: the default scene's is 16^2/4 = 64 tau; kappa = 10 gives 6.4 tau,
+    a factor 10; A = 2, B = 7 gives 64/(4*4) = 4 tau, a factor 16; B = 100 is slower than
+    the default and stays at 1 (never below: the rates were measured there)."""
+    from hgchan.budget import speed_factor
+
+    assert speed_factor(1.0, 15.0, [1.0, 1.0]) == 1.0
+    assert speed_factor(1.0, 15.0, [1.0, 10.0]) == pytest.approx(10.0)
+    assert speed_factor(2.0, 7.0, [1.0]) == pytest.approx(16.0)
+    assert speed_factor(1.0, 100.0, [1.0]) == 1.0
+    assert speed_factor(1.0, 15.0, [0.1, 0.2]) == 1.0
+
+
+@pytest.mark.parametrize("kappa1,kappa2", [(10.0, 1.0), (100.0, 1.0), (1.0, 30.0)])
+def test_a_fast_gels_rows_per_tau_stay_near_the_speeded_estimate(kappa1, kappa2):
+    """The rows a recorded send keeps, counted, against the estimate times
+    :func:`hgchan.budget.scene_speed`. Before the factor the estimate stayed at 7.1 rows
+    per tau whatever kappa: kappa1 = 100 recorded 360 per tau (counted while writing,
+    load 1), and kappa1 = 1e3 peaked at 4.3 GB against an estimate under 100 MB. The
+    estimate may be low by up to 1.5 times (a squeezed fast sender: 1.44 measured at
+    kappa2 = 100; the run's own guard, ChunkedRun.max_bytes, covers that) and may not be
+    more than 3 times high."""
+    from hgchan.budget import rows_per_tau, scene_speed
+    from hgchan.link import send
+    from hgchan.protocols import load_protocol
+    from hgchan.scenes import load_scene
+
+    scene = load_scene("paper-send-signal").replace(kappa1=kappa1, kappa2=kappa2)
+    tr = send("PRR", scene, load_protocol("paper-ternary"), record=True).trace
+    counted = tr.t.size / (tr.t[-1] - tr.t[0])
+    estimate = rows_per_tau(1e-5) * scene_speed(scene)
+    assert counted > 4 * rows_per_tau(1e-5), counted  # the factor is needed at all
+    assert counted / 1.5 <= estimate <= 3 * counted, (counted, estimate)

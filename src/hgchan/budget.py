@@ -45,7 +45,27 @@ message's run; tests/faults/test_bounds.py repeats the measurement):
 * bytes per row: ``COPIES * 8 * (columns + 6)``: the stored rows, the trace's arrays and
   the receiver's views of them (2.0 copies measured; ``COPIES`` = 3 leaves a margin of
   1.5, so the estimate is an upper bound that does not refuse runs that fit);
-* camera frames: 8 bytes times ``COPIES`` per frame and gel.
+* camera frames: 8 bytes times ``COPIES`` per frame and gel;
+* a scene whose fastest gel oscillates faster on its own than the default scene's gels
+  (a larger ``kappa``, ``A``, a smaller ``B``) switches more often, and each switch is
+  an event: every rate above is multiplied by :func:`speed_factor`, the ratio of the
+  single-oscillator periods (1+B)^2/(4 kappa A^2) of the default scene (64 tau)
+  and of the fastest gel, at least 1. Measured on ``send PRR`` (paper-send-signal, rtol
+  1e-5, 2026-12-24, load 1): 7.0 rows per tau at the default; 37.6, 360 at ``kappa1`` =
+  10, 100 (estimate 71, 710); 1021 at ``kappa2 = 100`` (the squeezed sender is the
+  faster gel: 1.44 times the estimate); 857 at both 100; 34.8 at ``A = 3`` (64); 19.3 at
+  ``B = 5`` (50); 11.1 at ``A = 3, B = 40`` (9.7, 1.15 times). Before this factor
+  ``kappa1 = 1e3`` was estimated at 7.1 rows per tau and peaked at 4.3 GB; ``gels[rx].kappa
+  = 1e3`` on chain-3 at 7.7 GB.
+
+The estimate can be low (1.44 times at a fast sender, above), so a recording run also
+stops itself (:class:`hgchan.channel.integrator.ChunkedRun`, ``max_bytes``): once the rows
+it has kept, times ``COPIES``, pass the limit, it raises the same :class:`InputError` on
+the duration, saying how far it got. The memory a run uses is bounded either way.
+
+Time: a reduced or network run is refused (on the duration) when its estimated steps,
+the rows per tau above times the duration, exceed :data:`MAX_FAST_STEPS`: the steps of
+:data:`~hgchan.numeric.MAX_DURATION` tau of the default scene, about an hour.
 
 A long ``send`` keeps the receiver's record instead (``record="receiver"`` of the reduced
 model, chosen by :func:`receiver_record` when the full record's estimate exceeds
@@ -152,6 +172,12 @@ STEP_SECONDS, STEP_SECONDS_PER_CELL = 6e-6, 1.75e-6
 #: the most steps one run may take: 1e9, 10-25 h of CPU at the full model's 34-90 us per
 #: step (the reduced model's MAX_DURATION is ~7e9 of its ~0.4 us steps, about an hour)
 MAX_STEPS = 1e9
+#: the most steps of one reduced or network run: MAX_DURATION tau of the default scene at
+#: ROWS_PER_TAU steps per tau, ~7e9 of the reduced model's ~0.4 us steps (about an hour)
+MAX_FAST_STEPS = 7.1e9
+#: the single-oscillator period (1+B)^2/(4 kappa A^2) of the default scene (A = 1, B = 15,
+#: kappa = 1), to which ROWS_PER_TAU and the other rates belong
+DEFAULT_FREE_PERIOD = 64.0
 #: the process's own memory before a run (imports, compiled kernels), measured 180 MB
 BASE_BYTES = 200 * 2**20
 
@@ -212,11 +238,13 @@ def check_rtol(rtol: float, field: str = "rtol") -> float:
 
 def record_bytes(duration: float, rtol: float, columns: int | None, *,
                  frame_interval: float = 0.0, gels: int = 2,
-                 compact: bool = False, per_tau: float | None = None) -> tuple[float, float]:
+                 compact: bool = False, per_tau: float | None = None,
+                 speed: float = 1.0) -> tuple[float, float]:
     """Estimated peak bytes of a run of ``duration`` tau (module docstring): ``(rows,
     frames)``, the recorded steps (none for ``columns=None``, a run that keeps its final
     state only; the receiver's record with ``compact``; ``per_tau`` rows per tau instead
-    of the reduced model's, :func:`full_rows_per_tau`) and the camera frames.
+    of the reduced model's, :func:`full_rows_per_tau`; every rate times ``speed``,
+    :func:`speed_factor`) and the camera frames.
 
     >>> full, _ = record_bytes(3.75e6, 1e-5, 8)
     >>> kept, _ = record_bytes(3.75e6, 1e-5, 8, compact=True)
@@ -229,14 +257,58 @@ def record_bytes(duration: float, rtol: float, columns: int | None, *,
 
         if per_tau is None:
             per_tau = rows_per_tau(rtol, gels)
-            count = duration * per_tau
+            count = duration * per_tau * speed
         else:  # a spaced record's first bin and its last row, beside the rate
-            count = duration * per_tau + 2
+            count = duration * per_tau * speed + 2
         if compact:
-            count = min(count, duration * RECEIVER_ROWS_PER_TAU + 2 * MIN_KEPT_ROWS)
+            count = min(count, duration * RECEIVER_ROWS_PER_TAU * speed + 2 * MIN_KEPT_ROWS)
         rows = COPIES * 8.0 * count * (columns + 6)
     frames = COPIES * 8.0 * duration / frame_interval * gels if frame_interval > 0 else 0.0
     return rows, frames
+
+
+def speed_factor(A: float, B: float, kappas: Any) -> float:
+    """How many times faster the scene's fastest gel oscillates on its own than the default
+    scene's (module docstring): :data:`DEFAULT_FREE_PERIOD` over (1+B)^2/(4
+    kappa_max A^2), at least 1.
+
+    >>> speed_factor(1.0, 15.0, [1.0, 1.0]), speed_factor(1.0, 15.0, [1.0, 1e3])
+    (1.0, 1000.0)
+    >>> speed_factor(3.0, 15.0, [1.0]), speed_factor(1.0, 100.0, [1.0])
+    (9.0, 1.0)
+    """
+    fastest = max((float(k) for k in kappas), default=1.0)
+    return max(1.0, DEFAULT_FREE_PERIOD * 4.0 * fastest * A * A / (1.0 + B) ** 2)
+
+
+def scene_speed(scene: Any) -> float:
+    """:func:`speed_factor` of a two-gel scene (``kappa1``, ``kappa2``) or a network scene
+    (each gel's ``kappa``, the physics' ``A`` and ``B``)."""
+    physics = getattr(scene, "physics", scene)
+    gels = getattr(scene, "gels", None)
+    kappas = ([g.kappa for g in gels] if gels
+              else [getattr(physics, "kappa1", 1.0), getattr(physics, "kappa2", 1.0)])
+    return speed_factor(float(physics.A), float(physics.B), kappas)
+
+
+def check_fast_steps(duration: float, per_tau: float, *, what: str) -> float:
+    """Refuse (:class:`InputError` on the duration) a reduced or network run estimated at
+    more than :data:`MAX_FAST_STEPS` steps; returns the steps.
+
+    >>> check_fast_steps(2250, 7.1, what="the reduced model")
+    15975.0
+    >>> check_fast_steps(1e8, 7100, what="the reduced model")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    hgchan.errors.InputError: duration: the reduced model would take about 7.1e+11 steps ...
+    """
+    steps = duration * per_tau
+    if steps > MAX_FAST_STEPS:
+        raise InputError("duration", duration,
+                         f"{what} would take about {steps:.3g} steps ({per_tau:.3g} per "
+                         f"tau); the limit is {MAX_FAST_STEPS:.3g} steps, about an hour; "
+                         "send a shorter message, or slow the fastest gel (kappa, A, B)")
+    return steps
 
 
 def rows_per_tau(rtol: float, gels: int = 2, weakest: float | None = None) -> float:
@@ -259,15 +331,18 @@ def rows_per_tau(rtol: float, gels: int = 2, weakest: float | None = None) -> fl
     return per_gel * factor * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
 
 
-def receiver_record(duration: float, rtol: float, columns: int) -> bool:
+def receiver_record(duration: float, rtol: float, columns: int, speed: float = 1.0) -> bool:
     """Whether a send of ``duration`` tau keeps the receiver's record: when the full
-    record's estimate exceeds :data:`FULL_RECORD_UP_TO` (about 40 letters of the paper's
-    protocol at the default rtol; a shorter one keeps every step).
+    record's estimate (at :func:`speed_factor` ``speed``) exceeds
+    :data:`FULL_RECORD_UP_TO` (about 40 letters of the paper's protocol at the default
+    rtol; a shorter one keeps every step).
 
     >>> receiver_record(2250, 1e-5, 8), receiver_record(2.25e5, 1e-5, 8)
     (False, True)
+    >>> receiver_record(2250, 1e-5, 8, speed=1e3)
+    True
     """
-    return record_bytes(duration, rtol, columns)[0] > FULL_RECORD_UP_TO
+    return record_bytes(duration, rtol, columns, speed=speed)[0] > FULL_RECORD_UP_TO
 
 
 def full_rows_per_tau(rtol: float, gels: int, spacing: float) -> float:
@@ -343,7 +418,7 @@ def duration_text(seconds: float) -> str:
 
 def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
               frame_interval: float = 0.0, gels: int = 2, compact: bool = False,
-              per_tau: float | None = None) -> float:
+              per_tau: float | None = None, speed: float = 1.0) -> float:
     """Refuse a run whose memory estimate exceeds :func:`memory_limit` (an
     :class:`InputError` on ``frame_interval`` when the frames dominate, else on the
     duration); returns the estimate.
@@ -357,17 +432,20 @@ def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
     hgchan.errors.InputError: frame_interval: the reduced model would keep about 317 TiB ...
     """
     rows, frames = record_bytes(duration, rtol, columns, frame_interval=frame_interval,
-                                gels=gels, compact=compact, per_tau=per_tau)
+                                gels=gels, compact=compact, per_tau=per_tau, speed=speed)
     need = rows + frames
     limit = memory_limit() - BASE_BYTES
     if need > limit:
         field, value = (("frame_interval", frame_interval) if frames > rows
                         else ("duration", duration))
         hint = ("use a longer frame interval" if frames > rows
-                else "send a shorter message, fewer symbols or a shorter dtau")
+                else "send a shorter message, fewer symbols or a shorter dtau"
+                + (", or slow the fastest gel (kappa, A, B)" if speed > 1 else ""))
         detail = (f"{what} would keep about {human(need)} in memory "
                   f"({duration:.4g} tau at rtol {rtol:g}"
-                  + (f", {per_tau:.3g} rows per tau" if per_tau is not None else "")
+                  + (f", {per_tau * speed:.3g} rows per tau" if per_tau is not None
+                     else f", {rows_per_tau(rtol, gels) * speed:.3g} rows per tau"
+                     if speed > 1 else "")
                   + (f", a frame every {frame_interval:g} tau" if frame_interval > 0 else "")
                   + f"); the limit is {human(limit)} ({human(memory_limit())} less "
                   f"{human(BASE_BYTES)} for the process itself; set HGCHAN_MEMORY_LIMIT to "

@@ -31,6 +31,15 @@ REFUSED = [
     ("analyze --n 1e9", ["analyze", "stability", "--n", "1000000000"], ["--n", "2000"]),
     ("rtol 1e-20", ["send", "PRR", "--rtol", "1e-20"], ["rtol", "2.2e-14"]),
     ("/dev/zero", ["send", "--message", "/dev/zero"], ["message", "/dev/zero"]),
+    # a fast gel switches more often: kappa = 1e3 recorded ~1000 times the default's rows
+    # per tau (hgchan.budget.speed_factor); these ran before, estimated at the default's
+    # rate: 7.7 GB resident (chain-3, 49 s) and, for the steps, 1.8e6 tau at kappa1 = 1e3
+    # would be ~1.3e10 steps, hours
+    ("network gels[rx].kappa=1e3", ["network", "send", "PRR", "--scene", "chain-3", "--set",
+                                    "gels[rx].kappa=1e3"],
+     ["duration", "GiB", "rows per tau", "kappa"]),
+    ("kappa1=1e3, dtau=2e5", ["send", "PRR", "--set", "dtau=200000", "--set", "kappa1=1e3"],
+     ["duration", "steps", "limit", "kappa"]),
     ("frame_interval=true", ["send", "PRR", "--set", "frame_interval=true"],
      ["frame_interval", "boolean"]),
     # a noisy full-model run's steps (hgchan.budget.check_steps): ~6.3e6 per tau at 1000

@@ -314,6 +314,27 @@ def test_a_relay_whose_upstream_gel_hears_the_relay_best_is_refused(extra):
     assert check_relays(_weak_chain("f0", extra)) == {2: 0}
 
 
+def test_a_relay_that_hears_itself_as_well_as_the_sender_is_refused():
+    """A tie is refused too (issue 19, left by the last review): in pool-3 with a relay h
+    listening to the receiver rx1, rx1 is two hops from the sender and two from the relay,
+    through the same G = 40, so it hears both alike. Accepted before, both receivers
+    decoded 'ZZZ' for 'PRR' (measured): the relay re-played what its own re-play had
+    made of rx1. A relay listening to a gel that hears the sender better is kept: the
+    same pool with the relay's G at 10 (rx1's paths: min(40, 40) to tx, min(40, 10) to
+    h)."""
+    from hgchan.errors import InputError
+
+    gels = [{"name": "tx", "role": "sender"}, {"name": "rx1", "role": "receiver"},
+            {"name": "h", "role": "relay", "upstream": "rx1"},
+            {"name": "rx2", "role": "receiver"}]
+    with pytest.raises(InputError) as err:
+        check_relays(load_network("pool-3", {"gels": gels}))
+    assert err.value.field == "gels[2].upstream" and err.value.value == "rx1"
+    assert "as well as any other held gel" in err.value.message
+    weaker = [{**g, "G": 10.0} if g["name"] == "h" else g for g in gels]
+    assert check_relays(load_network("pool-3", {"gels": weaker})) == {2: 0}
+
+
 def test_a_frame_interval_of_a_whole_symbol_is_refused_from_python_too():
     """As on the two-gel link: a camera that takes no frame inside a symbol cannot decode
     it (the command line refused it already; from Python a network ran frame_interval =

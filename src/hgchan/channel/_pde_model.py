@@ -174,7 +174,7 @@ class RodasEventSolver(SolverBase):
                 noisy=p[fk.F_NOISE] > 0, seed=self.seed, max_steps=self.max_steps,
                 min_spacing=self.min_spacing,
                 rhs_per_step=5, rhs_per_jacobian=3,  # f(y0) (stage 1 reuses it), the a1, a2 columns
-                kernel_name="the full-model kernel")
+                kernel_name="the full-model kernel", what="the full model")
         return self.run
 
     def write_back(self, state: pde.FieldCollection) -> None:

@@ -130,7 +130,9 @@ class Channel(ABC):
         limit (:mod:`hgchan.budget`), before it starts; returns the estimate in bytes. A
         model calls it at the top of :meth:`transmit` with its trace row's ``columns``
         (``record="receiver"``: the receiver's record, :func:`hgchan.budget.record_bytes`;
-        ``per_tau``: the rows per tau it keeps, when not the reduced model's)."""
+        ``per_tau``: the rows per tau it keeps, when not the reduced model's). Every rate
+        is multiplied by the scene's :func:`hgchan.budget.scene_speed`, and a run of more
+        than :data:`hgchan.budget.MAX_FAST_STEPS` steps is refused too."""
         from hgchan import budget
 
         from hgchan.receiver.sensor import NOISE_FRAME
@@ -139,9 +141,13 @@ class Channel(ABC):
         frame = float(getattr(physics, "frame_interval", 0.0) or 0.0)
         if frame == 0 and float(getattr(physics, "measurement_noise", 0.0) or 0.0) > 0:
             frame = NOISE_FRAME  # a noisy sensor with no camera set samples this often
+        speed = budget.scene_speed(self.scene)
+        what = f"the {self.name} model"
+        steps_per_tau = budget.rows_per_tau(rtol, gels) if per_tau is None else per_tau
+        budget.check_fast_steps(duration, steps_per_tau * speed, what=what)
         return budget.check_run(duration, rtol, columns if record else None,
-                                what=f"the {self.name} model", frame_interval=frame,
-                                gels=gels, compact=record == "receiver", per_tau=per_tau)
+                                what=what, frame_interval=frame, gels=gels,
+                                compact=record == "receiver", per_tau=per_tau, speed=speed)
 
 
 def strain_segments(scene: Scene, schedule: StrainSchedule

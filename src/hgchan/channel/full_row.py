@@ -278,7 +278,8 @@ class FullRowChannel(Channel):
                              rhs_per_step=5, rhs_per_jacobian=1 + 2 * net.n - 2,
                              noisy=net.physics.chemical_noise > 0, seed=net.physics.seed,
                              noise_dt=self.noise_dt, min_spacing=self.record_spacing,
-                             kernel_name=f"the full row kernel ({net.n} gels)")
+                             kernel_name=f"the full row kernel ({net.n} gels)",
+                             what=f"scene {net.name!r}, the full row model")
             stops = np.arange(float(times[0]) + self.chunk, t_end, self.chunk)
         ok = run.run(stops=stops, progress=self.progress, what=what)
         if not ok:

@@ -24,7 +24,7 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
-from hgchan.errors import Interrupted
+from hgchan.errors import InputError, Interrupted
 
 #: a compacted record (``keep_columns``) keeps at least this many rows once the full one
 #: would have had twice as many: the phase receivers' uniform grid has
@@ -168,6 +168,12 @@ class ChunkedRun:
         max_steps: an optional limit on attempted steps set by the caller (None: none).
         chunk_steps: steps per call of the compiled code.
         kernel_name: what to name in the one-time "compiling ..." line.
+        max_bytes: with ``record``, the most bytes the kept rows may hold (default: the
+            memory limit less the process's own, over :data:`hgchan.budget.COPIES`, the
+            copies a trace makes of them). The estimate before a run can be low
+            (:mod:`hgchan.budget`); a run that keeps more stops with an
+            :class:`~hgchan.errors.InputError` on the duration that says how far it got.
+            ``what`` names the run there.
         rhs_per_step, rhs_per_jacobian: right-hand-side evaluations of the model per
             attempted step and per Jacobian (for the ``rhs_evals`` counter).
     """
@@ -200,6 +206,8 @@ class ChunkedRun:
     ev_cap: int = 1024
     keep_columns: tuple[int, ...] | None = None
     min_spacing: float = 0.0
+    max_bytes: float | None = None
+    what: str = "the run"
     rows: list[np.ndarray] = field(default_factory=list)
     ev_t: list[np.ndarray] = field(default_factory=list)
     ev_i: list[np.ndarray] = field(default_factory=list)
@@ -243,6 +251,10 @@ class ChunkedRun:
         self._stride, self._spare = 1, 0
         self._bin = -math.inf  # with min_spacing: the bin of the last row seen
         self._tail: np.ndarray | None = None  # and that row, when it was not kept
+        if self.max_bytes is None and self.record:
+            from hgchan import budget
+
+            self.max_bytes = (budget.memory_limit() - budget.BASE_BYTES) / budget.COPIES
         self.flags = ((core.F_RECORD if self.record else 0) | (core.F_JUMPS if self.jumps else 0)
                       | (core.F_NOISY if self.noisy else 0))
 
@@ -302,6 +314,7 @@ class ChunkedRun:
         nrec, nev = int(self.ictl[c.I_NREC]), int(self.ictl[c.I_NEV])
         if nrec:
             self._store(self._rec[:nrec], self._evt[:nev])
+            self._check_kept()
         if nev:
             self.ev_t.append(self._evt[:nev].copy())
             self.ev_i.append(self._evi[:nev].copy())
@@ -351,6 +364,26 @@ class ChunkedRun:
                 raise
             except KeyboardInterrupt:
                 raise Interrupted(self._stopped_line(signal.SIGINT, what), 130) from None
+
+    def _check_kept(self) -> None:
+        """Raise :class:`InputError` on the duration once the kept rows exceed
+        :attr:`max_bytes` (the class docstring)."""
+        if self.max_bytes is None or 8.0 * self.rows_seen * self.rec_width <= self.max_bytes:
+            return  # no more can be kept than was seen
+        kept = sum(r.nbytes for r in self.rows)
+        if kept <= self.max_bytes:
+            return
+        from hgchan import budget
+
+        t0, t1 = float(self.segs[0][0]), self.t_end
+        rate = self.rows_seen / max(self.t - t0, 1e-300)
+        raise InputError(
+            "duration", t1 - t0,
+            f"{self.what} kept {budget.human(kept)} of rows by tau {self.t - t0:.4g} of "
+            f"{t1 - t0:.4g} ({rate:.3g} rows per tau; {budget.COPIES} copies of them would "
+            f"pass the limit of {budget.human(budget.COPIES * self.max_bytes)}); stopped "
+            "there: send a shorter message, set HGCHAN_MEMORY_LIMIT, or slow the fastest "
+            "gel (kappa, A, B)")
 
     def _stopped_line(self, signum: int, what: str = "") -> str:
         return stopped_line(signum, self.t, self.t_end, what, self.wall)

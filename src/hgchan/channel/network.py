@@ -254,7 +254,7 @@ class NetworkChannel(Channel):
                          merge_tol=self.merge_tol, record=self.record, jumps=True,
                          noisy=s.chemical_noise > 0, seed=s.seed, noise_dt=self.noise_dt,
                          max_steps=self.max_steps, chunk_steps=self.chunk_steps,
-                         kernel_name=f"the network kernel ({net.n} gels)")
+                         kernel_name=f"the network kernel ({net.n} gels)", what=what)
         from hgchan.channel._ahead import compiling_ahead
 
         # on a first run, a helper process compiles the step and the event location

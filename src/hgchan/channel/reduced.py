@@ -115,10 +115,10 @@ class ReducedChannel(Channel):
         a run that keeps no record, or that was asked for one explicitly, is left as
         it is by the caller (:func:`hgchan.link.send_symbols`), and so is lumped
         swelling, whose Phi changes at every step (nothing to leave out)."""
-        from hgchan.budget import receiver_record
+        from hgchan.budget import receiver_record, scene_speed
 
         if self.record is True and self.scene.swelling != "lumped" and receiver_record(
-                duration, self.rtol, self.columns):
+                duration, self.rtol, self.columns, scene_speed(self.scene)):
             self.record = "receiver"
 
     def parameters(self, strain: float = 0.0, *, table: bool = True) -> np.ndarray:
@@ -191,7 +191,8 @@ class ReducedChannel(Channel):
             rtol=self.rtol, atol=self.atol, merge_tol=self.merge_tol, noise_dt=self.noise_dt,
             record=bool(self.record), keep_columns=keep, jumps=True,
             noisy=s.chemical_noise > 0, seed=s.seed,
-            max_steps=self.max_steps, kernel_name="the reduced-model kernel")
+            max_steps=self.max_steps, kernel_name="the reduced-model kernel",
+            what=f"scene {s.name!r}, the reduced model")
         return run
 
     def _trace(self, run: ChunkedRun) -> ChannelTrace:

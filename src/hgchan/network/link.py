@@ -595,7 +595,8 @@ def check_relays(net: NetworkScene) -> dict[int, int]:
     listening to f0, no error). A gel further from the sender by hops that also hears it by
     another path is no such case, and is kept; but a gel that hears the relay itself best
     (:func:`_nearest_source` over every held gel) is refused too: a review's 1e-9 edge from
-    the sender to f1 got past the graph test and gave 'ZZZ'."""
+    the sender to f1 got past the graph test and gave 'ZZZ'. So is a tie
+    (:func:`_hears_relay_as_well`): a relay in a pool listening to another receiver."""
     if not net.relays:
         return {}
     if len(net.senders) > 1:
@@ -626,13 +627,30 @@ def check_relays(net: NetworkScene) -> dict[int, int]:
                              f"width follows its actuator, so relay {net.names[r]!r} cannot "
                              "decode it; name a free gel between the sender and the relay")
         _check_behind(net, r, up)
-        if _nearest_source(net, up, net.senders + net.relays) == r:
+        if _hears_relay_as_well(net, up, r):
             raise InputError(f"gels[{r}].upstream", net.names[up],
                              f"gel {net.names[up]!r} hears relay {net.names[r]!r} itself "
-                             "best (no held gel is nearer, or as near by a stronger path), "
-                             "so the relay would decode its own re-play; name a gel between "
-                             "the sender and the relay")
+                             "as well as any other held gel or better (none is nearer, or "
+                             "as near by a stronger path), so the relay would decode its "
+                             "own re-play; name a gel between the sender and the relay")
     return sources
+
+
+def _hears_relay_as_well(net: NetworkScene, up: int, r: int) -> bool:
+    """Whether gel ``up`` hears relay ``r`` at least as well as every other held gel, by
+    :func:`_nearest_source`'s order (hops, then the path's weakest link) without its
+    tie-break by listing order. A tie counts: in a pool whose gels share one G, a relay
+    listening to another receiver is as near to it as the sender (two hops through the
+    water, the same links), and it decoded its own re-play there ('ZZZ' at both
+    receivers for 'PRR', measured before this refusal)."""
+    hops = net.hops(up)
+    width = _path_widths(net, up)
+
+    def key(s: int) -> tuple[int, float]:
+        return hops.get(s, 10**9), -width.get(s, 0.0)
+
+    others = [s for s in net.senders + net.relays if s != r]
+    return not others or key(r) <= min(key(s) for s in others)
 
 
 def _check_behind(net: NetworkScene, r: int, up: int) -> None:
