@@ -335,6 +335,25 @@ def test_a_relay_that_hears_itself_as_well_as_the_sender_is_refused():
     assert check_relays(load_network("pool-3", {"gels": weaker})) == {2: 0}
 
 
+def test_a_relay_strongly_coupled_back_to_its_upstream_gel_is_warned_of():
+    """star-1-4 with rx2 a relay listening to rx1: the graph tests keep it (rx1 is one hop
+    from the sender, two from the relay), and every receiver decoded 'ZVV' for 'PRR'
+    (measured while writing): the relay, coupled back at Q = 40, is a second sender one
+    slot late. The run warns, names both gels and the coupling, and is not ok; relay-row,
+    whose relays sit behind links of 0.003, gets no such warning and decodes PRR (its
+    test above)."""
+    from hgchan.network.link import RELAY_BACK_COUPLING, relay_backflow
+
+    star = load_network("star-1-4", {"gels[rx2].role": "relay", "gels[rx2].upstream": "rx1"})
+    tx = send_network("PRR", star, load_protocol("paper-ternary"))
+    warned = [w for w in tx.warnings if "couples back" in w]
+    assert len(warned) == 1 and "rx2" in warned[0] and "rx1" in warned[0], tx.warnings
+    assert "Q = 40" in warned[0]
+    assert not all(link.ok for link in tx.links)
+    assert relay_backflow(load_network("relay-row")) == []
+    assert 0.003 < RELAY_BACK_COUPLING < 0.015  # between the measured working and failing q
+
+
 def test_a_frame_interval_of_a_whole_symbol_is_refused_from_python_too():
     """As on the two-gel link: a camera that takes no frame inside a symbol cannot decode
     it (the command line refused it already; from Python a network ran frame_interval =

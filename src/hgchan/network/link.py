@@ -73,6 +73,13 @@ START_TOL = 1e-2
 #: :data:`hgchan.decoder.base.LEVEL_SEPARATION`): a receiver's period jitter at Q = 40 is
 #: below 1e-3 of log T, and two-senders' closest pair is 0.17 apart
 JOINT_SEPARATION = LEVEL_SEPARATION
+#: the weakest coupling on a relay's path back to its upstream gel above which a run warns
+#: that the relay's re-play may pull that gel's period (:func:`relay_backflow`). Measured
+#: on relay-row (PRR, paper-ternary, 2026-12-24) with its strong pairs at Q = 2, 10 and 40
+#: and both weak links at q: every gel decoded PRR up to q = 0.01 and failed from 0.015
+#: on ('ZSS' or 'ZSR' at f0 at each pair coupling; 'ZZZ' at 0.03): the threshold follows
+#: q itself, not its ratio to the pairs' coupling
+RELAY_BACK_COUPLING = 0.01
 
 
 @dataclass
@@ -653,6 +660,37 @@ def _hears_relay_as_well(net: NetworkScene, up: int, r: int) -> bool:
     return not others or key(r) <= min(key(s) for s in others)
 
 
+def relay_backflow(net: NetworkScene) -> list[str]:
+    """A warning for each relay whose path back to its upstream gel is strongly coupled:
+    its weakest link (the best shortest path's, :func:`_path_widths`) above
+    :data:`RELAY_BACK_COUPLING`. A relay re-plays one slot late, and through such a path
+    it pulls the period of the gel it decodes, like a second sender (relay-row's weak
+    links at 0.03: f0 'ZZZ'; star-1-4 with a receiver as a relay listening to another,
+    every link Q = 40: 'ZVV' at every receiver).
+
+    >>> from hgchan.network import load_network
+    >>> relay_backflow(load_network("relay-row"))
+    []
+    >>> edges = [{"a": "tx", "b": "f0", "Q": 40.0}, {"a": "f0", "b": "h1", "Q": 0.03},
+    ...          {"a": "h1", "b": "f1", "Q": 40.0}, {"a": "f1", "b": "h2", "Q": 0.003},
+    ...          {"a": "h2", "b": "rx", "Q": 40.0}]
+    >>> print(relay_backflow(load_network("relay-row", {"edges": edges}))[0][:60])
+    relay h1 couples back to its upstream gel f0 at Q = 0.03 (th
+    """
+    out = []
+    for r in net.relays:
+        up = net.index(net.gels[r].upstream)
+        back = _path_widths(net, up).get(r, 0.0)
+        if back > RELAY_BACK_COUPLING:
+            out.append(f"relay {net.names[r]} couples back to its upstream gel "
+                       f"{net.names[up]} at Q = {back:.3g} (the weakest link between them): "
+                       "its re-play, one slot late, may pull the period that gel and the "
+                       "gels it drives decode. Relays were measured to work across links "
+                       f"up to Q = {RELAY_BACK_COUPLING:g} and to fail from 0.015 "
+                       "(docs/networks.md §4)")
+    return out
+
+
 def _check_behind(net: NetworkScene, r: int, up: int) -> None:
     """Refuse relay ``r`` if its free upstream gel ``up`` lies behind it
     (:func:`check_relays`): with the relay taken out of the graph, no sender reaches it."""
@@ -890,6 +928,7 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
                      f"{gap:.2%} apart in log T: it cannot tell them apart, and every "
                      "decision is uncertain (the message does not reach it)"
                      for name, gap in close.items() if gap < JOINT_SEPARATION]
+    warnings += relay_backflow(net)
     warnings += [f"relay {net.names[r]}: sync failed at {rec['upstream']}, it plays "
                  f"erasures as symbol 0: {rec['frame']['failed']}"
                  for r, rec in relay_frames.items() if rec["frame"]["failed"]]
