@@ -122,7 +122,9 @@ def test_the_N_axis_refuses_a_row_it_would_have_to_drop_something_from():
     grown = network_at(chain, {"N": 5})
     assert [g.role for g in grown.gels] == ["sender"] + ["passive"] * 3 + ["receiver"]
     assert [g.position for g in grown.gels] == [0.0, 26.0, 52.0, 78.0, 104.0]
-    assert grown.names[0] == "tx" and grown.names[-1] == "rx" and len(set(grown.names)) == 5
+    # chain-3's own names kept, and each new gel named by its place in the row (g2 is
+    # chain-3's second gel; the new ones had been g2_2 and g3 before)
+    assert grown.names == ["tx", "g2", "g3", "g4", "rx"]
 
 
 def _rows(path, spec):

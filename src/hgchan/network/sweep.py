@@ -140,7 +140,9 @@ def _grown(net: NetworkScene, n: int) -> list[dict[str, Any]]:
     kept = [net.gels[i].name for i in order[1:-1]][:n - 2]
     taken = {first.name, last.name, *kept}
     names = list(kept)
-    for k in range(len(kept) + 1, n - 1):  # a new gel is g<k>, k its place in the row
+    # a new gel is g<k>, k its place in the row counted from 1 at the sender (chain-3's
+    # tx, g2, rx grows to tx, g2, g3, ..., rx; it gave g2, g2_2, g3 before)
+    for k in range(len(kept) + 2, n):
         name = next(c for c in itertools.chain([f"g{k}"], (f"g{k}_{j}" for j in
                                                             itertools.count(2)))
                     if c not in taken)
