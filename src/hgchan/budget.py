@@ -307,7 +307,8 @@ def check_fast_steps(duration: float, per_tau: float, *, what: str) -> float:
         raise InputError("duration", duration,
                          f"{what} would take about {steps:.3g} steps ({per_tau:.3g} per "
                          f"tau); the limit is {MAX_FAST_STEPS:.3g} steps, about an hour; "
-                         "send a shorter message, or slow the fastest gel (kappa, A, B)")
+                         "shorten the run (the message, dtau or --duration), or slow the "
+                         "fastest gel (kappa, A, B)")
     return steps
 
 
