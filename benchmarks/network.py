@@ -19,7 +19,13 @@ gap, rtol 1e-6, atol 1e-9):
    restarts.
 
 Medians of ``--repeat`` runs (default 5) for hgchan, of ``--scipy-repeat`` (default
-``min(3, repeat)``) for scipy; the kernels are compiled before timing. hgchan's "steps"
+``min(3, repeat)``) for scipy, in CPU seconds of this process (``time.process_time``;
+every case is single-threaded, so a second job on the machine slows the wall clock but
+not this); the kernels are compiled before timing. The two-gel cases of 1 and the
+baseline run alternated, round by round (``3 * repeat`` rounds of a few tens of ms each),
+so that a change in the load between cases cannot show as a ratio: timed one case after
+the other with wall-clock medians of 3, the forced N-gel kernel read 1.42 times the
+baseline at load 2-4 (2026-12-24), alternated in CPU seconds 1.008. hgchan's "steps"
 are its attempted steps (accepted and rejected) plus the exact steps of the event
 location.
 """
@@ -63,10 +69,23 @@ def chain(n: int):
 def median_time(fn, repeat: int) -> tuple[float, object]:
     times, out = [], None
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = time.process_time()
         out = fn()
-        times.append(time.perf_counter() - t)
+        times.append(time.process_time() - t)
     return statistics.median(times), out
+
+
+def alternated(fns: dict, rounds: int) -> dict:
+    """``{name: (median CPU s, last result)}`` of the callables run in turn, round by
+    round (module docstring)."""
+    times: dict = {k: [] for k in fns}
+    out: dict = {}
+    for _ in range(rounds):
+        for k, fn in fns.items():
+            t = time.process_time()
+            out[k] = fn()
+            times[k].append(time.process_time() - t)
+    return {k: (statistics.median(v), out[k]) for k, v in times.items()}
 
 
 def scipy_run(net, schedule, method: str, counts: dict | None = None):
@@ -158,22 +177,25 @@ def main() -> None:
     pr = load_protocol("paper-ternary")
     sched = transmit(pr.encode("PRR"), pr.levels, pr.dtau)
     two = ReducedChannel(load_scene("paper-send-signal"), rtol=RTOL, atol=ATOL)
-    two.transmit(sched)  # compiled before timing
-    base_t, base = median_time(lambda: two.transmit(sched), repeat)
+    net2 = chain(2)
+    paths = {k: channel_for(net2, kernel=k, rtol=RTOL, atol=ATOL) for k in ("auto", "network")}
+    fns = {"base": lambda: two.transmit(sched),
+           **{k: (lambda ch=ch: ch.transmit({0: sched})) for k, ch in paths.items()}}
+    for fn in fns.values():
+        fn()  # compiled before timing
+    timed = alternated(fns, 3 * repeat)
+    base_t, base = timed["base"]
     base_steps = base.stats["steps"] + base.stats["rejected"]
-    table = Table("PRR through networks (medians; ratios against the two-gel channel "
-                  "measured in this run)", ["case", "kernel", "median s", "ratio",
+    table = Table("PRR through networks (median CPU s; ratios against the two-gel "
+                  "channel measured in this run)", ["case", "kernel", "median s", "ratio",
                                             "steps", "us/step", "us/step/gel",
                                             "max period diff"], right={2, 3, 4, 5, 6, 7})
     table.add("two-gel channel (baseline)", "two-gel", f"{base_t:.4f}", "1.00",
               str(base_steps), f"{1e6 * base_t / base_steps:.2f}",
               f"{0.5e6 * base_t / base_steps:.2f}", "-")
     ref_periods = np.diff(base.events.select("deswell", 0))
-    net2 = chain(2)
     for kernel in ("auto", "network"):
-        ch = channel_for(net2, kernel=kernel, rtol=RTOL, atol=ATOL)
-        ch.transmit({0: sched})
-        t, tr = median_time(lambda: ch.transmit({0: sched}), repeat)
+        t, tr = timed[kernel]
         steps = tr.stats["steps"] + tr.stats["rejected"]
         per = np.diff(tr.events.select("deswell", 1))
         diff = np.max(np.abs(per / ref_periods - 1)) if per.size == ref_periods.size else np.nan
