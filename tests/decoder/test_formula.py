@@ -71,3 +71,33 @@ def test_a_bad_weighting_names_the_field(scene, proto):
         FormulaDecoder(scene, proto, "harmonic")
     assert info.value.field == "weighting" and info.value.value == "harmonic"
     assert make_decoder("formula", scene, proto).weighting == "paper"
+
+
+def test_a_period_beyond_the_formulas_range_has_no_confidence(scene, proto, window_periods):
+    """A review's case: ``send P --set Phi_inf=10`` measures 25.7 tau where the formula's
+    longest period (E = 0) is 15.7 tau; the inversion clips at E = 0, whose margin was 1,
+    and every window was "ok" and wrong. A period beyond the outermost level's formula
+    period by more than the widest gap between two levels (in log T) now has confidence 0;
+    one within it keeps its margin. The formula periods and their gaps come from
+    :func:`strong_coupling_period` itself (the decoder's own table is not consulted)."""
+    dec = FormulaDecoder(scene, proto)
+    ref = [dec.period_of_strain(float(e)) for e in proto.levels]
+    logs = np.sort(np.log(ref))
+    gap = np.max(np.diff(logs))
+    inside_long = math.exp(logs[-1] + 0.9 * gap)
+    outside_long = math.exp(logs[-1] + 1.1 * gap)
+    outside_short = math.exp(logs[0] - 1.1 * gap)
+    out = dec.decode(window_periods([inside_long, outside_long, outside_short, ref[0]]))
+    assert out.confidence[0] > 0 or out.strain[0] == 0.0
+    assert out.confidence[1] == 0.0 and out.confidence[2] == 0.0
+    assert out.confidence[3] == pytest.approx(1.0, abs=1e-6)
+
+
+def test_phi_inf_10_is_flagged_end_to_end():
+    """The review's command through the channel: every window wrong, and none "ok"."""
+    from hgchan.link import send
+
+    tx = send("P", load_scene("paper-send-signal").replace(Phi_inf=10.0),
+              load_protocol("paper-ternary"))
+    assert tx.symbol_errors > 0
+    assert "ok" not in tx.status, tx.status

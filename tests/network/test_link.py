@@ -354,6 +354,32 @@ def test_a_relay_strongly_coupled_back_to_its_upstream_gel_is_warned_of():
     assert 0.003 < RELAY_BACK_COUPLING < 0.015  # between the measured working and failing q
 
 
+def test_a_run_that_decodes_no_receiver_is_judged_by_the_gels_it_decoded():
+    """A review's case: ``--at h1`` on passive-row decodes only h1 (6 of 9 wrong, measured),
+    and the verdict was "ok: 0 of 0 receivers", by an empty ``all``. Now the decoded gels
+    are judged when no receiver is among them."""
+    tx = send_network("PRR", load_network("passive-row"), load_protocol("paper-ternary"),
+                      at=["h1"])
+    assert [link.name for link in tx.links] == ["h1"]
+    assert tx.links[0].symbol_errors > 0
+    assert not tx.ok and tx.verdict().startswith("not ok: 0 of 1 decoded gels")
+
+
+def test_relays_that_did_not_settle_are_not_ok(monkeypatch):
+    """A review's case: with one relay pass allowed, relay-row at weak links of 0.012
+    ended unsettled and was reported ok with 'PRR', where the settled run gives 'ZRR' (2 of
+    9 wrong, measured). An unsettled run's schedules are not one simulation of the
+    network, so nothing it decoded is ok."""
+    import hgchan.network.link as nl
+
+    net = load_network("relay-row", {"edges[2].Q": 0.012, "edges[4].Q": 0.012})
+    monkeypatch.setattr(nl, "MAX_RELAY_PASSES", 1)
+    tx = send_network("PRR", net, load_protocol("paper-ternary"))
+    assert not tx.relay_settled
+    assert not tx.ok and "did not settle" in tx.verdict()
+    assert any("did not settle" in w for w in tx.warnings)
+
+
 def test_a_frame_interval_of_a_whole_symbol_is_refused_from_python_too():
     """As on the two-gel link: a camera that takes no frame inside a symbol cannot decode
     it (the command line refused it already; from Python a network ran frame_interval =

@@ -203,7 +203,9 @@ def send(
             out.print(f"relay {net.names[r]} synchronised at {rec['upstream']}: "
                       f"{_frame_text(rec['frame'])}; plays from t = {rec['start']:.2f} tau")
         rate = tx.sum_rate()
-        extra = (f", relays settled in {tx.relay_passes} passes" if net.relays else "")
+        passes = f"{tx.relay_passes} pass{'' if tx.relay_passes == 1 else 'es'}"
+        extra = ((f", relays settled in {passes}" if tx.relay_settled
+                  else f", relays not settled after {passes}") if net.relays else "")
         if tx.sync == "preamble":
             extra += ", preamble sync"
         out.print(f"scene {net.name} ({net.n} gels, {net.topology}), {tx.decoder} decoder, "

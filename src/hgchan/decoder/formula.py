@@ -8,7 +8,12 @@ r"""The ``formula`` decoder: invert the strong-coupling period :math:`T(E)`.
     \hat E_k = T^{-1}(T_k),
 
 and snaps :math:`\hat E_k` to the nearest protocol level; the confidence is the geometric
-margin of :math:`\hat E_k` (:func:`~hgchan.decoder.base.nearest_margin`). The rate
+margin of :math:`\hat E_k` (:func:`~hgchan.decoder.base.nearest_margin`), and 0 where the
+measured period lies outside the levels' formula periods by more than the widest gap
+between two adjacent ones in :math:`\log T` (:meth:`FormulaDecoder.beyond`): there
+:math:`T^{-1}` is clipped to the end of its table, and the margin of a clipped
+:math:`\hat E` says nothing (``Phi_inf = 10``: periods 64 % above the formula's longest,
+every window "ok" at confidence 1 and wrong, found by review). The rate
 weighting of the formula is a class attribute: ``"paper"`` here (the paper's
 :math:`(\Phi_1+\Phi_2)/2` rate); the
 ``formula-volume`` and ``formula-storage`` decoders are the same class with another
@@ -68,5 +73,24 @@ class FormulaDecoder(Decoder):
         strain = np.array([invert_period(T, self.period_of_strain, table=self._table)
                            for T in measured])
         ref = np.array([self.period_of_strain(float(e)) for e in self.levels])
-        return DecodedSymbols(self.snap(strain), strain, measured, ref,
+        confidence = np.where(self.beyond(measured, ref), 0.0,
                               nearest_margin(strain, self.levels))
+        return DecodedSymbols(self.snap(strain), strain, measured, ref, confidence)
+
+    @staticmethod
+    def beyond(measured: np.ndarray, ref: np.ndarray) -> np.ndarray:
+        """Where a measured period lies outside the reference periods ``ref`` by more than
+        the widest gap between two adjacent ones in log T (module docstring); False for
+        a missing period and for a single level.
+
+        >>> FormulaDecoder.beyond(np.array([30.0, 60.0, 80.0, 20.0, np.nan]),
+        ...                       np.array([32.5, 42.0, 56.6]))
+        array([False, False,  True,  True, False])
+        """
+        logs = np.sort(np.log(ref[np.isfinite(ref)]))
+        if logs.size < 2:
+            return np.zeros(measured.shape, dtype=bool)
+        gap = float(np.max(np.diff(logs)))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            log_t = np.log(measured)
+        return np.isfinite(log_t) & ((log_t > logs[-1] + gap) | (log_t < logs[0] - gap))

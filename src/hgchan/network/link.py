@@ -188,9 +188,21 @@ class NetworkTransmission:
     than its wait allows for; the warnings say which): such a run is not physical, and
     nothing it decoded is ok."""
 
+    def judged(self) -> list[GelLink]:
+        """The links the verdict judges: the receivers' among those decoded, or, where
+        ``at`` decoded no receiver, every decoded gel (a run that judged none would be
+        "ok" by an empty ``all``: ``--at h1`` on passive-row was, with 6 of 9 wrong)."""
+        receivers = [link for link in self.links if link.role == "receiver"]
+        return receivers or list(self.links)
+
     @property
     def ok(self) -> bool:
-        return self.causal and all(link.ok for link in self.links if link.role == "receiver")
+        """Every judged link decoded its text, the relays settled (an unsettled run's
+        schedules are not self-consistent: what it reports was never one simulation of
+        the network) and no relay played before it had decided."""
+        judged = self.judged()
+        return (self.causal and self.relay_settled and bool(judged)
+                and all(link.ok for link in judged))
 
     @property
     def slot(self) -> float:
@@ -225,10 +237,13 @@ class NetworkTransmission:
 
     def verdict(self) -> str:
         """One line: the network's verdict (every receiver ok or not) and the run."""
-        receivers = [link for link in self.links if link.role == "receiver"]
-        bad = sum(not link.ok for link in receivers)
-        return (f"{'ok' if self.ok else 'not ok'}: {len(receivers) - bad} of "
-                f"{len(receivers)} receivers decoded their text (scene {self.scene.name}, "
+        judged = self.judged()
+        kind = ("receivers" if any(link.role == "receiver" for link in judged)
+                else "decoded gels")
+        bad = sum(not link.ok for link in judged)
+        unsettled = "" if self.relay_settled else "; the relays did not settle"
+        return (f"{'ok' if self.ok else 'not ok'}: {len(judged) - bad} of "
+                f"{len(judged)} {kind} decoded their text{unsettled} (scene {self.scene.name}, "
                 f"{self.access} access, {self.sync} sync, {self.receiver} receiver, "
                 f"{self.decoder} decoder)")
 
