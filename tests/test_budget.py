@@ -224,3 +224,35 @@ def test_a_fast_gels_rows_per_tau_stay_near_the_speeded_estimate(kappa1, kappa2)
     estimate = rows_per_tau(1e-5) * scene_speed(scene)
     assert counted > 4 * rows_per_tau(1e-5), counted  # the factor is needed at all
     assert counted / 1.5 <= estimate <= 3 * counted, (counted, estimate)
+
+
+@pytest.mark.parametrize("scene_name, sigma", [("paper-send-signal", 0.01),
+                                               ("paper-send-signal", 0.1),
+                                               ("chain-3", 0.01)])
+def test_a_noisy_runs_rows_per_tau_are_estimated_from_the_noise(scene_name, sigma):
+    """With chemical noise every step is kept, at the noise's rate: counted while writing,
+    288 and 500 rows per tau at 0.01 and 0.1 (two gels, "P"... "PRR"), 361 on chain-3 at
+    0.01, against the quiet 7.1 the estimate took before (a review: a 96 kB noisy message
+    accepted for ~13 h). The estimate (hgchan.budget.rows_per_tau with ``noise``) must
+    bound the count and not exceed it more than 1.5 times."""
+    from hgchan.budget import rows_per_tau
+    from hgchan.protocols import load_protocol
+
+    pr = load_protocol("paper-ternary")
+    if scene_name == "chain-3":
+        from hgchan.network import load_network
+        from hgchan.network.link import send_network
+
+        tr = send_network("P", load_network("chain-3", {"chemical_noise": sigma}), pr).trace
+        gels = 3
+    else:
+        from hgchan.link import send
+        from hgchan.scenes import load_scene
+
+        scene = load_scene(scene_name).replace(chemical_noise=sigma)
+        tr = send("P", scene, pr, record=True).trace
+        gels = 2
+    counted = tr.t.size / (tr.t[-1] - tr.t[0])
+    estimate = rows_per_tau(1e-5, gels, noise=sigma)
+    assert counted > 20 * rows_per_tau(1e-5, gels), counted  # the quiet rate is far off
+    assert counted <= estimate <= 1.5 * counted, (counted, estimate)

@@ -63,9 +63,20 @@ stops itself (:class:`hgchan.channel.integrator.ChunkedRun`, ``max_bytes``): onc
 it has kept, times ``COPIES``, pass the limit, it raises the same :class:`InputError` on
 the duration, saying how far it got. The memory a run uses is bounded either way.
 
-Time: a reduced or network run is refused (on the duration) when its estimated steps,
-the rows per tau above times the duration, exceed :data:`MAX_FAST_STEPS`: the steps of
-:data:`~hgchan.numeric.MAX_DURATION` tau of the default scene, about an hour.
+With chemical noise a reduced or network run keeps every step, and its steps follow the
+noise's kicks: measured (PRR or P, paper-ternary, rtol 1e-5, 2026-12-24) 164, 288 and 500
+rows per tau at sigma = 0.001, 0.01 and 0.1 on the two-gel scene (a review: 317 and 547 at
+0.01 and 0.1 with another message), 361 and 640 on chain-3 at 0.01 and 0.1, 385 on chain-8
+at 0.01. They grow as sigma^(1/4), like the full model's (:func:`noisy_steps_per_tau`), so
+:func:`rows_per_tau` adds ``NOISY_ROWS_RATE sigma^(1/4) (1 + NOISY_ROWS_PER_GEL (N -
+2))`` beside the quiet rate: 212, 371 and 654 rows per tau at N = 2;
+376 and 663 at N = 3 (0.01, 0.1); 403 at N = 8 (0.01). Before, a noisy run was estimated at the quiet 7.1 rows per tau: a 96 kB
+message at sigma = 0.1 was accepted for about 13 hours, and a short noisy message was
+stopped by the run's own guard where a longer one, which kept the receiver's record, ran.
+
+Time: a reduced or network run is refused (on the duration) when its estimated work, the
+rows per tau above times the duration times ``max(1, N / 2)``, exceeds
+:data:`MAX_FAST_STEPS` two-gel steps, about an hour.
 
 A long ``send`` keeps the receiver's record instead (``record="receiver"`` of the reduced
 model, chosen by :func:`receiver_record` when the full record's estimate exceeds
@@ -172,9 +183,15 @@ STEP_SECONDS, STEP_SECONDS_PER_CELL = 6e-6, 1.75e-6
 #: the most steps one run may take: 1e9, 10-25 h of CPU at the full model's 34-90 us per
 #: step (the reduced model's MAX_DURATION is ~7e9 of its ~0.4 us steps, about an hour)
 MAX_STEPS = 1e9
-#: the most steps of one reduced or network run: MAX_DURATION tau of the default scene at
-#: ROWS_PER_TAU steps per tau, ~7e9 of the reduced model's ~0.4 us steps (about an hour)
-MAX_FAST_STEPS = 7.1e9
+#: the most work of one reduced or network run, in steps of two gels (a network's step
+#: counts gels / 2 of them: its cost per step grows about linearly with N, 0.3-0.7 us per
+#: gel measured): 3e9, about an hour at the 1.1-1.2 us per two-gel step measured on
+#: 2026-12-24 (kernel wall time at load 1-2, default scene and kappa1 = 1e3; a review)
+MAX_FAST_STEPS = 3e9
+#: rows per tau of a reduced or network run with chemical noise sigma:
+#: ``NOISY_ROWS_RATE sigma^(1/4) (1 + NOISY_ROWS_PER_GEL (N - 2))`` (module docstring)
+NOISY_ROWS_RATE = 1150.0
+NOISY_ROWS_PER_GEL = 0.013
 #: the single-oscillator period (1+B)^2/(4 kappa A^2) of the default scene (A = 1, B = 15,
 #: kappa = 1), to which ROWS_PER_TAU and the other rates belong
 DEFAULT_FREE_PERIOD = 64.0
@@ -291,9 +308,11 @@ def scene_speed(scene: Any) -> float:
     return speed_factor(float(physics.A), float(physics.B), kappas)
 
 
-def check_fast_steps(duration: float, per_tau: float, *, what: str) -> float:
-    """Refuse (:class:`InputError` on the duration) a reduced or network run estimated at
-    more than :data:`MAX_FAST_STEPS` steps; returns the steps.
+def check_fast_steps(duration: float, per_tau: float, *, what: str, gels: int = 2,
+                     hint: str = "slow the fastest gel (kappa, A, B)") -> float:
+    """Refuse (:class:`InputError` on the duration) a reduced or network run whose steps
+    times ``max(1, gels / 2)`` exceed :data:`MAX_FAST_STEPS` (module docstring); returns
+    the steps. ``hint``: what else would shorten it.
 
     >>> check_fast_steps(2250, 7.1, what="the reduced model")
     15975.0
@@ -301,18 +320,67 @@ def check_fast_steps(duration: float, per_tau: float, *, what: str) -> float:
     Traceback (most recent call last):
     ...
     hgchan.errors.InputError: duration: the reduced model would take about 7.1e+11 steps ...
+    >>> check_fast_steps(1e7, 100, what="a row of 64", gels=64)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    hgchan.errors.InputError: duration: a row of 64 would take about 1e+09 steps of 64 gels ...
     """
     steps = duration * per_tau
-    if steps > MAX_FAST_STEPS:
+    work = steps * max(1.0, gels / 2.0)
+    if work > MAX_FAST_STEPS:
+        of = f" of {gels} gels" if gels > 2 else ""
         raise InputError("duration", duration,
-                         f"{what} would take about {steps:.3g} steps ({per_tau:.3g} per "
-                         f"tau); the limit is {MAX_FAST_STEPS:.3g} steps, about an hour; "
-                         "shorten the run (the message, dtau or --duration), or slow the "
-                         "fastest gel (kappa, A, B)")
+                         f"{what} would take about {steps:.3g} steps{of} ({per_tau:.3g} "
+                         f"per tau; {work:.3g} two-gel steps' work); the limit is "
+                         f"{MAX_FAST_STEPS:.3g}, about an hour; shorten the run (the "
+                         f"message, dtau or --duration), or {hint}")
     return steps
 
 
-def rows_per_tau(rtol: float, gels: int = 2, weakest: float | None = None) -> float:
+#: the most work one message of a sweep may take, in two-gel steps: one compiled call of
+#: the batch path holds at least one message, and Ctrl-C is looked at between calls.
+#: 2.5e7 is about 30 s at 1.2 us per step (the default cell's message of 50 symbols at
+#: dtau 250 is 8.9e4 steps; a review's dtau = 1e5 with --batch 100, 7.1e7 steps, answered
+#: a SIGINT after 21 s)
+MAX_MESSAGE_STEPS = 2.5e7
+
+
+def message_steps(symbols: int, slot: float, rtol: float, *, speed: float = 1.0,
+                  noise: float = 0.0) -> float:
+    """Estimated steps of one message of ``symbols`` slots of ``slot`` tau on the reduced
+    model (:func:`rows_per_tau`: every step recorded, so rows and steps agree).
+
+    >>> round(message_steps(50, 250.0, 1e-5))
+    88750
+    """
+    return symbols * slot * rows_per_tau(rtol, noise=noise) * speed
+
+
+def check_message(symbols: int, slot: float, rtol: float, *, speed: float = 1.0,
+                  noise: float = 0.0, field: str = "--batch", what: str = "") -> float:
+    """Refuse (:class:`InputError` on ``field``) a sweep whose one message would take more
+    than :data:`MAX_MESSAGE_STEPS` (a compiled call cannot be stopped halfway); returns
+    its steps.
+
+    >>> check_message(50, 250.0, 1e-5, speed=100)
+    8875000.0
+    >>> check_message(10000, 250.0, 1e-5, speed=1e3)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    hgchan.errors.InputError: --batch: one message of 10000 symbols would take about 1.78e+10 steps ...
+    """
+    steps = message_steps(symbols, slot, rtol, speed=speed, noise=noise)
+    if steps > MAX_MESSAGE_STEPS:
+        raise InputError(field, symbols,
+                         f"one message of {symbols} symbols would take about {steps:.3g} "
+                         f"steps{what} (roughly {duration_text(steps * 1.2e-6)}), and a "
+                         "compiled call cannot be stopped halfway; the limit is "
+                         f"{MAX_MESSAGE_STEPS:.3g} steps: lower --batch")
+    return steps
+
+
+def rows_per_tau(rtol: float, gels: int = 2, weakest: float | None = None,
+                 noise: float = 0.0) -> float:
     """Rows per tau the reduced two-gel or network model records at ``rtol`` with
     ``gels`` gels (module docstring): ``(ROWS_PER_TAU + ROWS_PER_TAU_PER_GEL (gels - 2))
     (1e-5 / rtol)^RTOL_EXPONENT``, never less than at rtol 1e-5, times the factor of a
@@ -322,6 +390,8 @@ def rows_per_tau(rtol: float, gels: int = 2, weakest: float | None = None) -> fl
     (7.1, 44.3)
     >>> [round(rows_per_tau(1e-5, 16, q), 1) for q in (40, 10, 3, 0.003)]
     [15.5, 23.1, 29.6, 35.6]
+    >>> round(rows_per_tau(1e-5, noise=0.01)), round(rows_per_tau(1e-5, 3, noise=0.1))
+    (371, 663)
     """
     per_gel = ROWS_PER_TAU + ROWS_PER_TAU_PER_GEL * max(0, gels - 2)
     factor = 1.0
@@ -329,10 +399,15 @@ def rows_per_tau(rtol: float, gels: int = 2, weakest: float | None = None) -> fl
         unlocked = 1.0 - math.log(min(max(weakest, 1.0), LOCKED_COUPLING)) / math.log(
             LOCKED_COUPLING)
         factor = 1.0 + (WEAK_FACTOR - 1.0) * unlocked
-    return per_gel * factor * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
+    quiet = per_gel * factor * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
+    if noise > 0:  # every step kept, at the noise's rate (module docstring)
+        return quiet + NOISY_ROWS_RATE * noise ** 0.25 * (
+            1.0 + NOISY_ROWS_PER_GEL * max(0, gels - 2))
+    return quiet
 
 
-def receiver_record(duration: float, rtol: float, columns: int, speed: float = 1.0) -> bool:
+def receiver_record(duration: float, rtol: float, columns: int, speed: float = 1.0,
+                    per_tau: float | None = None) -> bool:
     """Whether a send of ``duration`` tau keeps the receiver's record: when the full
     record's estimate (at :func:`speed_factor` ``speed``) exceeds
     :data:`FULL_RECORD_UP_TO` (about 40 letters of the paper's protocol at the default
@@ -343,7 +418,8 @@ def receiver_record(duration: float, rtol: float, columns: int, speed: float = 1
     >>> receiver_record(2250, 1e-5, 8, speed=1e3)
     True
     """
-    return record_bytes(duration, rtol, columns, speed=speed)[0] > FULL_RECORD_UP_TO
+    return record_bytes(duration, rtol, columns, speed=speed,
+                        per_tau=per_tau)[0] > FULL_RECORD_UP_TO
 
 
 def full_rows_per_tau(rtol: float, gels: int, spacing: float) -> float:
@@ -419,7 +495,8 @@ def duration_text(seconds: float) -> str:
 
 def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
               frame_interval: float = 0.0, gels: int = 2, compact: bool = False,
-              per_tau: float | None = None, speed: float = 1.0) -> float:
+              per_tau: float | None = None, speed: float = 1.0,
+              slower: str = "") -> float:
     """Refuse a run whose memory estimate exceeds :func:`memory_limit` (an
     :class:`InputError` on ``frame_interval`` when the frames dominate, else on the
     duration); returns the estimate.
@@ -441,7 +518,7 @@ def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
                         else ("duration", duration))
         hint = ("use a longer frame interval" if frames > rows
                 else "send a shorter message, fewer symbols or a shorter dtau"
-                + (", or slow the fastest gel (kappa, A, B)" if speed > 1 else ""))
+                + (f", or {slower}" if slower else ""))
         detail = (f"{what} would keep about {human(need)} in memory "
                   f"({duration:.4g} tau at rtol {rtol:g}"
                   + (f", {per_tau * speed:.3g} rows per tau" if per_tau is not None

@@ -30,6 +30,11 @@ runner = CliRunner()
     (["-n", "1000000000000"], ["max_symbols", "1000000000000", "1e+08"]),
     (["--max-symbols", "100000001"], ["max_symbols", "100000001", "1e+08"]),
     (["--target-errors", "100000001"], ["target_errors", "100000001", "1e+08"]),
+    # one message must fit one compiled call (Ctrl-C is looked at between calls): a
+    # review's kappa1 = 1000 with --batch 10000 was one call of ~1.8e10 steps, ~7 h, deaf
+    # to SIGINT and SIGTERM (SIGKILL after 10 min)
+    (["--grid", "kappa1=1000", "--batch", "10000", "--sample-windows", "0"],
+     ["--batch", "10000", "kappa1=1000", "steps", "lower --batch"]),
 ])
 def test_bad_settings_are_one_line_and_exit_2(tmp_path, args, needles):
     db = tmp_path / "x.sqlite"
@@ -147,3 +152,21 @@ def test_cli_compare_protocols():
     assert cal["tau_per_char"] > 750                         # the preamble costs time
     assert paper["info_rate"] == pytest.approx(math.log2(27) / 750)
     assert rep3["cer"] == 0
+
+
+def test_a_sample_message_that_cannot_fit_is_refused_before_any_cell(tmp_path, monkeypatch):
+    """A review: under HGCHAN_MEMORY_LIMIT=500M, kappa1 = 1000 computed the cell's symbols
+    on the batch path for 40 s, then its recorded sample message (--sample-windows, 100 by
+    default) was refused by the budget (1.02 GiB) and the cell failed: exit 3, and "failed
+    cells are retried" although a retry must fail the same way (kappa1 = 1000 with
+    --batch 50 is now refused for its message's steps; kappa1 = 100 under 250M is the
+    same case: the sample's receiver record, ~3e5 rows, needs ~100 MiB of the 50 MiB
+    left). Now refused before any cell runs, naming --sample-windows."""
+    monkeypatch.setenv("HGCHAN_MEMORY_LIMIT", "250M")
+    db = tmp_path / "x.sqlite"
+    result = runner.invoke(app, ["sweep", "--grid", "kappa1=100", "--grid", "dtau=250",
+                                 "-n", "50", "--batch", "50", "-o", str(db)])
+    assert result.exit_code == 2, result.output
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: --sample-windows"), lines
+    assert "--sample-windows 0" in lines[0] and "MiB in memory" in lines[0]

@@ -40,6 +40,11 @@ REFUSED = [
      ["duration", "GiB", "rows per tau", "kappa"]),
     ("kappa1=1e3, dtau=2e5", ["send", "PRR", "--set", "dtau=200000", "--set", "kappa1=1e3"],
      ["duration", "steps", "limit", "kappa"]),
+    # chemical noise keeps every step at the noise's rate (~500 rows per tau at 0.1); the
+    # estimate took the quiet 7.1 before, and a 96 kB noisy message ran for ~13 h
+    ("noisy, dtau=1e6", ["send", "PRR", "--set", "chemical_noise=0.1", "--set",
+                         "dtau=1000000"],
+     ["duration", "steps", "limit", "chemical_noise"]),
     ("frame_interval=true", ["send", "PRR", "--set", "frame_interval=true"],
      ["frame_interval", "boolean"]),
     # a noisy full-model run's steps (hgchan.budget.check_steps): ~6.3e6 per tau at 1000

@@ -131,8 +131,10 @@ class Channel(ABC):
         model calls it at the top of :meth:`transmit` with its trace row's ``columns``
         (``record="receiver"``: the receiver's record, :func:`hgchan.budget.record_bytes`;
         ``per_tau``: the rows per tau it keeps, when not the reduced model's). Every rate
-        is multiplied by the scene's :func:`hgchan.budget.scene_speed`, and a run of more
-        than :data:`hgchan.budget.MAX_FAST_STEPS` steps is refused too."""
+        is multiplied by the scene's :func:`hgchan.budget.scene_speed`; a reduced run with
+        chemical noise keeps the noise's rows (:func:`hgchan.budget.rows_per_tau`); and a
+        run of more than :data:`hgchan.budget.MAX_FAST_STEPS` steps' work is refused
+        too."""
         from hgchan import budget
 
         from hgchan.receiver.sensor import NOISE_FRAME
@@ -142,12 +144,20 @@ class Channel(ABC):
         if frame == 0 and float(getattr(physics, "measurement_noise", 0.0) or 0.0) > 0:
             frame = NOISE_FRAME  # a noisy sensor with no camera set samples this often
         speed = budget.scene_speed(self.scene)
+        noise = float(getattr(physics, "chemical_noise", 0.0) or 0.0)
+        if per_tau is None and noise > 0:  # every step kept, at the noise's rate
+            per_tau = budget.rows_per_tau(rtol, gels, noise=noise)
+        slower = " or ".join(
+            ([] if speed <= 1 else ["slow the fastest gel (kappa, A, B)"])
+            + ([] if noise <= 0 else ["lower chemical_noise"]))
         what = f"the {self.name} model"
         steps_per_tau = budget.rows_per_tau(rtol, gels) if per_tau is None else per_tau
-        budget.check_fast_steps(duration, steps_per_tau * speed, what=what)
+        budget.check_fast_steps(duration, steps_per_tau * speed, what=what, gels=gels,
+                                hint=slower or "use a larger rtol")
         return budget.check_run(duration, rtol, columns if record else None,
                                 what=what, frame_interval=frame, gels=gels,
-                                compact=record == "receiver", per_tau=per_tau, speed=speed)
+                                compact=record == "receiver", per_tau=per_tau, speed=speed,
+                                slower=slower)
 
 
 def strain_segments(scene: Scene, schedule: StrainSchedule

@@ -227,7 +227,8 @@ class NetworkChannel(Channel):
         # the rows per tau grow with N and as the weakest link unlocks its gels
         self.check_budget(float(times[-1] - times[0]), 1 + 2 * nn + 2 * net.n + 2 * net.n,
                           rtol=self.rtol, record=self.record, gels=net.n,
-                          per_tau=rows_per_tau(self.rtol, net.n, net.weakest_coupling()))
+                          per_tau=rows_per_tau(self.rtol, net.n, net.weakest_coupling(),
+                                               noise=s.chemical_noise))
         with preparing(float(times[-1]), what):
             from hgchan.channel import _network_kernel as k
         pos = self.node_order()

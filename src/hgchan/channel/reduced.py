@@ -115,10 +115,12 @@ class ReducedChannel(Channel):
         a run that keeps no record, or that was asked for one explicitly, is left as
         it is by the caller (:func:`hgchan.link.send_symbols`), and so is lumped
         swelling, whose Phi changes at every step (nothing to leave out)."""
-        from hgchan.budget import receiver_record, scene_speed
+        from hgchan.budget import receiver_record, rows_per_tau, scene_speed
 
+        noise = self.scene.chemical_noise
+        per_tau = rows_per_tau(self.rtol, noise=noise) if noise > 0 else None
         if self.record is True and self.scene.swelling != "lumped" and receiver_record(
-                duration, self.rtol, self.columns, scene_speed(self.scene)):
+                duration, self.rtol, self.columns, scene_speed(self.scene), per_tau):
             self.record = "receiver"
 
     def parameters(self, strain: float = 0.0, *, table: bool = True) -> np.ndarray:

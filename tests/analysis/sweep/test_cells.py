@@ -86,3 +86,25 @@ def test_the_flag_rule_is_part_of_the_run_key_only_when_not_the_default():
     assert keys["status"] != keys["posterior"]
     with pytest.raises(InputError, match="flags"):
         SweepSettings(flags="bogus")
+
+
+def test_a_compiled_call_holds_fewer_symbols_where_a_symbol_costs_more():
+    """The batch path's symbols per call scale with the cost of a symbol
+    (hgchan.budget.message_steps), so that a call lasts about as long as a default one:
+    5000 at the default scene; kappa1 = 100 (speed 100) makes each symbol 100 times
+    dearer, so 50; dtau = 25 000 (100 times the slot), 50; never below 1."""
+    from types import SimpleNamespace
+
+    from hgchan.analysis.sweep.cells import CALL_SYMBOLS, _call_symbols
+    from hgchan.protocols import load_protocol
+    from hgchan.scenes import load_scene
+
+    st = SimpleNamespace(rtol=1e-5)
+    scene, pr = load_scene("paper-send-signal"), load_protocol("paper-ternary")
+    assert pr.dtau + pr.guard == 250.0
+    plan = lambda sc, p: SimpleNamespace(scene=sc, protocol=p)  # noqa: E731
+    assert _call_symbols(plan(scene, pr), st) == CALL_SYMBOLS == 5000
+    assert _call_symbols(plan(scene.replace(kappa1=100.0), pr), st) == 50
+    assert _call_symbols(plan(scene, pr.replace(dtau=25000.0)), st) == 50
+    assert _call_symbols(plan(scene.replace(kappa1=1000.0), pr.replace(dtau=25000.0)),
+                         st) == 1

@@ -195,11 +195,12 @@ def _run_batched(plan: Any, task: CellTask, rule: Any, tally: Any,
                             receiver=st.receiver, sync=st.sync, model=st.model,
                             noise_seed=seed, rtol=st.rtol, atol=st.rtol * 1e-3)
 
+    call_symbols = _call_symbols(plan, st)
     while not rule.done(tally.symbols, tally.errors):
         msgs: list[np.ndarray] = []
         seeds: list[int] = []
         size = 0
-        while size < CALL_SYMBOLS:
+        while size < call_symbols:
             n = rule.next_batch(planned, st.batch)
             if n == 0:
                 break
@@ -226,6 +227,22 @@ def _run_batched(plan: Any, task: CellTask, rule: Any, tally: Any,
             sample.add(send(msgs[i], seeds[i]))
         if not msgs:
             break
+
+
+def _call_symbols(plan: Any, st: Any) -> int:
+    """Symbols per compiled call: :data:`CALL_SYMBOLS` at the default scene's cost per
+    symbol, fewer where a symbol costs more (a fast gel, chemical noise, a long slot), so
+    that every call takes about as long as a default one and Ctrl-C is looked at as often
+    (a review: kappa1 = 1000 made one call of 5000 symbols about 7 h, deaf to SIGINT and
+    SIGTERM); at least one message."""
+    from hgchan import budget
+
+    scene, protocol = plan.scene, plan.protocol
+    per_symbol = budget.message_steps(1, protocol.dtau + protocol.guard, st.rtol,
+                                      speed=budget.scene_speed(scene),
+                                      noise=float(scene.chemical_noise))
+    default = budget.message_steps(1, 250.0, 1e-5)
+    return max(1, min(CALL_SYMBOLS, int(CALL_SYMBOLS * default / per_symbol)))
 
 
 def _merge(tally: Any, res: Any, messages: Sequence[np.ndarray] = ()) -> None:

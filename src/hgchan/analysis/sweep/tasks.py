@@ -127,6 +127,7 @@ class CellGrid(Sequence[CellTask]):
             seed_key = _key({a.name: params[a.name] for a in self.axes
                              if a.target != "settings"})
         slot = pr.dtau + pr.guard
+        _check_message_cost(settings, sc, slot, pairs)
         return CellTask(_key(params), params, model_record(sc), model_record(pr), settings,
                         cost=slot * self.settings.max_symbols, seed_key=seed_key)
 
@@ -198,6 +199,34 @@ def _check_sync_clock(scene: Any, axes: list[GridAxis]) -> None:
         raise InputError("grid", " ".join(a.item for a in axes),
                          f"sync 'preamble': {err.field} {err.value!r}: {err.message}"
                          ) from None
+
+
+def _check_message_cost(settings: SweepSettings, scene: Any, slot: float,
+                        pairs: list[tuple[GridAxis, Any]]) -> None:
+    """Before the sweep starts: one message of ``--batch`` symbols must fit one compiled
+    call (:func:`hgchan.budget.check_message`: Ctrl-C is looked at between calls), and
+    the recorded sample messages (``--sample-windows``) must fit the memory limit, else
+    every cell would compute its symbols and then fail on its sample (a review:
+    kappa1 = 1000 under 500M, exit 3 after 49 s). The error names the cell's values."""
+    from hgchan import budget
+
+    speed = budget.scene_speed(scene)
+    noise = float(scene.chemical_noise)
+    where = (" at " + ", ".join(f"{a.name}={v!r}" for a, v in pairs)) if pairs else ""
+    budget.check_message(settings.batch, slot, settings.rtol, speed=speed, noise=noise,
+                         what=where)
+    if settings.sample_windows > 0:
+        per_tau = budget.rows_per_tau(settings.rtol, noise=noise) if noise > 0 else None
+        duration = settings.batch * slot
+        compact = budget.receiver_record(duration, settings.rtol, 8, speed, per_tau)
+        try:
+            budget.check_run(duration, settings.rtol, 8, what=f"a sample message{where}",
+                             compact=compact, per_tau=per_tau, speed=speed,
+                             slower="a smaller --batch")
+        except InputError as err:
+            raise InputError("--sample-windows", settings.sample_windows,
+                             f"{err.message}; or --sample-windows 0 (no recorded sample "
+                             "messages)") from None
 
 
 def _key(params: dict[str, Any]) -> str:
