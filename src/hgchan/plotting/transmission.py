@@ -68,12 +68,15 @@ def transmission_figure(tx: Transmission) -> Any:
         ax_e.axhline(e, color="0.85", lw=0.8, zorder=0)
     steps = np.append(sched.levels, sched.levels[-1])
     ax_e.step(sched.switch_times, steps, where="post", color="k", lw=1.5, label="E sent")
-    label = "Ê recovered"
-    for k, est in enumerate(tx.decoded.strain):
-        wp = windows[n_pre + k]
-        if np.isfinite(est):
-            ax_e.hlines(est, wp.start, wp.end, color="tab:red", lw=2.5, label=label)
-            label = None
+    # one collection per panel, not one artist per window: a 1000-letter message drew
+    # 9000 artists and peaked at 622 MB against 233 MB without the plot (a review)
+    est = np.asarray(tx.decoded.strain, dtype=float)
+    mine = windows[n_pre:n_pre + est.size]
+    ok = np.isfinite(est[:len(mine)])
+    if ok.any():
+        ax_e.hlines(est[:len(mine)][ok], np.array([w.start for w in mine])[ok],
+                    np.array([w.end for w in mine])[ok], color="tab:red", lw=2.5,
+                    label="Ê recovered")
     if n_pre:
         for ax in (ax_e, ax_w, ax_f, ax_t):
             ax.axvspan(sched.switch_times[0], sched.switch_times[n_pre], color="0.93",
@@ -124,15 +127,15 @@ def transmission_figure(tx: Transmission) -> Any:
             ax_t.axhline(T, color="0.5", ls="--", lw=0.8)
             ax_t.text(sched.switch_times[-1], T, f" T(E = {levels[d]:g})", va="center",
                       fontsize=7, color="0.4")
-    dot_label, est_label = "periods", "window estimate"
-    for wp in windows:
-        if wp.periods.size:
-            ax_t.plot(wp.crossings[:-1], wp.periods, "o", ms=3, color=GEL_COLORS[0],
-                      label=dot_label)
-            dot_label = None
-        if np.isfinite(wp.period):
-            ax_t.hlines(wp.period, wp.start, wp.end, color="tab:red", lw=2, label=est_label)
-            est_label = None
+    dots = [(wp.crossings[:-1], wp.periods) for wp in windows if wp.periods.size]
+    if dots:
+        ax_t.plot(np.concatenate([c for c, _ in dots]), np.concatenate([p for _, p in dots]),
+                  "o", ms=3, color=GEL_COLORS[0], label="periods")
+    settled = [wp for wp in windows if np.isfinite(wp.period)]
+    if settled:
+        ax_t.hlines([wp.period for wp in settled], [wp.start for wp in settled],
+                    [wp.end for wp in settled], color="tab:red", lw=2,
+                    label="window estimate")
     ax_t.set_ylabel("period (tau)")
     axes[-1].set_xlabel("tau (units of t_react)")
     ax_t.legend(**LEGEND_STYLE)
