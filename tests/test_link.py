@@ -17,41 +17,61 @@ from hgchan.receiver import Receiver, WindowPeriod, WindowPeriods, receiver_name
 from hgchan.scenes import load_scene
 
 
-class MidLevelReceiver(Receiver):
-    """Periods between upward crossings of the record's mid-level (max + min) / 2."""
+def _define_toys() -> tuple[type, type]:
+    """Define (and so register) the toy receiver and decoder. The module's fixture calls
+    it at run time, not at import: defined at import, the toys joined the registries while
+    pytest collected, and a later module's contract tests, parametrised over every
+    registered name, ran them through checks they were never meant to pass (``pytest
+    tests/test_link.py tests/receiver``: test-mid-level failed
+    test_periods_that_disagree_are_never_ok). The fixture takes them out again."""
 
-    name = "test-mid-level"
+    class MidLevelReceiver(Receiver):
+        """Periods between upward crossings of the record's mid-level (max + min) / 2."""
 
-    def measure(self, t, w, windows):
-        d = w - 0.5 * (w.max() + w.min())
-        j = np.flatnonzero((d[:-1] < 0) & (d[1:] >= 0))
-        up = t[j] + (t[j + 1] - t[j]) * (-d[j] / (d[j + 1] - d[j]))
-        out = []
-        for k, (a, b) in enumerate(windows):
-            c = up[(up >= a) & (up < b)]
-            p = np.diff(c)
-            used = p[self.settle_periods:] if p.size > self.settle_periods else p
-            period = float(np.median(used)) if used.size else float("nan")
-            status = "ok" if p.size > self.settle_periods else (
-                "unsettled" if p.size else "no-oscillation")
-            out.append(WindowPeriod(k, a, b, c, p, used, period, float("nan"), status))
-        return WindowPeriods(out)
+        name = "test-mid-level"
+
+        def measure(self, t, w, windows):
+            d = w - 0.5 * (w.max() + w.min())
+            j = np.flatnonzero((d[:-1] < 0) & (d[1:] >= 0))
+            up = t[j] + (t[j + 1] - t[j]) * (-d[j] / (d[j + 1] - d[j]))
+            out = []
+            for k, (a, b) in enumerate(windows):
+                c = up[(up >= a) & (up < b)]
+                p = np.diff(c)
+                used = p[self.settle_periods:] if p.size > self.settle_periods else p
+                period = float(np.median(used)) if used.size else float("nan")
+                status = "ok" if p.size > self.settle_periods else (
+                    "unsettled" if p.size else "no-oscillation")
+                out.append(WindowPeriod(k, a, b, c, p, used, period, float("nan"), status))
+            return WindowPeriods(out)
+
+    class NearestLogPeriodDecoder(Decoder):
+        """The level whose strong-coupling period is nearest in log T."""
+
+        name = "test-nearest-log-period"
+
+        def decode(self, periods, n_preamble=0):
+            T = np.asarray(periods.periods, dtype=float)[n_preamble:]
+            formula = FormulaDecoder(self.scene, self.protocol)
+            ref = np.array([formula.period_of_strain(E) for E in self.levels])
+            ok = np.isfinite(T)
+            symbols = np.full(T.shape, -1)
+            symbols[ok] = np.argmin(np.abs(np.log(T[ok, None] / ref[None, :])), axis=1)
+            strain = np.where(ok, self.levels[np.maximum(symbols, 0)], np.nan)
+            return DecodedSymbols(symbols, strain, T, ref)
+
+    return MidLevelReceiver, NearestLogPeriodDecoder
 
 
-class NearestLogPeriodDecoder(Decoder):
-    """The level whose strong-coupling period is nearest in log T."""
+@pytest.fixture(autouse=True, scope="module")
+def toys():
+    from hgchan.decoder import base as decoder_base
+    from hgchan.receiver import base as receiver_base
 
-    name = "test-nearest-log-period"
-
-    def decode(self, periods, n_preamble=0):
-        T = np.asarray(periods.periods, dtype=float)[n_preamble:]
-        formula = FormulaDecoder(self.scene, self.protocol)
-        ref = np.array([formula.period_of_strain(E) for E in self.levels])
-        ok = np.isfinite(T)
-        symbols = np.full(T.shape, -1)
-        symbols[ok] = np.argmin(np.abs(np.log(T[ok, None] / ref[None, :])), axis=1)
-        strain = np.where(ok, self.levels[np.maximum(symbols, 0)], np.nan)
-        return DecodedSymbols(symbols, strain, T, ref)
+    rx, dec = _define_toys()
+    yield rx, dec
+    receiver_base._REGISTRY.pop(rx.name, None)
+    decoder_base._REGISTRY.pop(dec.name, None)
 
 
 def test_toy_receiver_and_decoder_are_registered_by_defining_them():

@@ -260,8 +260,9 @@ def record_bytes(duration: float, rtol: float, columns: int | None, *,
     """Estimated peak bytes of a run of ``duration`` tau (module docstring): ``(rows,
     frames)``, the recorded steps (none for ``columns=None``, a run that keeps its final
     state only; the receiver's record with ``compact``; ``per_tau`` rows per tau instead
-    of the reduced model's, :func:`full_rows_per_tau`; every rate times ``speed``,
-    :func:`speed_factor`) and the camera frames.
+    of the reduced model's, :func:`full_rows_per_tau`, already at the scene's speed; the
+    reduced model's and the receiver's record times ``speed``, :func:`speed_factor`) and
+    the camera frames.
 
     >>> full, _ = record_bytes(3.75e6, 1e-5, 8)
     >>> kept, _ = record_bytes(3.75e6, 1e-5, 8, compact=True)
@@ -275,8 +276,8 @@ def record_bytes(duration: float, rtol: float, columns: int | None, *,
         if per_tau is None:
             per_tau = rows_per_tau(rtol, gels)
             count = duration * per_tau * speed
-        else:  # a spaced record's first bin and its last row, beside the rate
-            count = duration * per_tau * speed + 2
+        else:  # the caller's rate, speed included; a spaced record's first bin, last row
+            count = duration * per_tau + 2
         if compact:
             count = min(count, duration * RECEIVER_ROWS_PER_TAU * speed + 2 * MIN_KEPT_ROWS)
         rows = COPIES * 8.0 * count * (columns + 6)
@@ -287,13 +288,17 @@ def record_bytes(duration: float, rtol: float, columns: int | None, *,
 def speed_factor(A: float, B: float, kappas: Any) -> float:
     """How many times faster the scene's fastest gel oscillates on its own than the default
     scene's (module docstring): :data:`DEFAULT_FREE_PERIOD` over (1+B)^2/(4
-    kappa_max A^2), at least 1.
+    kappa_max A^2), at least 1; 1 where B <= 1 + A^2 (a stable focus, no cycle).
 
     >>> speed_factor(1.0, 15.0, [1.0, 1.0]), speed_factor(1.0, 15.0, [1.0, 1e3])
     (1.0, 1000.0)
     >>> speed_factor(3.0, 15.0, [1.0]), speed_factor(1.0, 100.0, [1.0])
     (9.0, 1.0)
+    >>> speed_factor(1.0, 1.5, [1.0])  # B < 1 + A^2: no oscillation
+    1.0
     """
+    if not B > 1.0 + A * A:  # a stable focus: no relaxation cycle to count (Hopf at 1 + A^2)
+        return 1.0
     fastest = max((float(k) for k in kappas), default=1.0)
     return max(1.0, DEFAULT_FREE_PERIOD * 4.0 * fastest * A * A / (1.0 + B) ** 2)
 
@@ -353,7 +358,7 @@ def message_steps(symbols: int, slot: float, rtol: float, *, speed: float = 1.0,
     >>> round(message_steps(50, 250.0, 1e-5))
     88750
     """
-    return symbols * slot * rows_per_tau(rtol, noise=noise) * speed
+    return symbols * slot * rows_per_tau(rtol, noise=noise, speed=speed)
 
 
 def check_message(symbols: int, slot: float, rtol: float, *, speed: float = 1.0,
@@ -380,7 +385,7 @@ def check_message(symbols: int, slot: float, rtol: float, *, speed: float = 1.0,
 
 
 def rows_per_tau(rtol: float, gels: int = 2, weakest: float | None = None,
-                 noise: float = 0.0) -> float:
+                 noise: float = 0.0, speed: float = 1.0) -> float:
     """Rows per tau the reduced two-gel or network model records at ``rtol`` with
     ``gels`` gels (module docstring): ``(ROWS_PER_TAU + ROWS_PER_TAU_PER_GEL (gels - 2))
     (1e-5 / rtol)^RTOL_EXPONENT``, never less than at rtol 1e-5, times the factor of a
@@ -399,7 +404,7 @@ def rows_per_tau(rtol: float, gels: int = 2, weakest: float | None = None,
         unlocked = 1.0 - math.log(min(max(weakest, 1.0), LOCKED_COUPLING)) / math.log(
             LOCKED_COUPLING)
         factor = 1.0 + (WEAK_FACTOR - 1.0) * unlocked
-    quiet = per_gel * factor * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
+    quiet = per_gel * factor * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT * speed
     if noise > 0:  # every step kept, at the noise's rate (module docstring)
         return quiet + NOISY_ROWS_RATE * noise ** 0.25 * (
             1.0 + NOISY_ROWS_PER_GEL * max(0, gels - 2))
@@ -422,17 +427,17 @@ def receiver_record(duration: float, rtol: float, columns: int, speed: float = 1
                         per_tau=per_tau)[0] > FULL_RECORD_UP_TO
 
 
-def full_rows_per_tau(rtol: float, gels: int, spacing: float) -> float:
+def full_rows_per_tau(rtol: float, gels: int, spacing: float, speed: float = 1.0) -> float:
     """Rows per tau a full-model run keeps (module docstring, the full models): every
     accepted step when quiet (``spacing = 0``), one row per ``spacing`` tau and the
-    events' when noisy.
+    events' when noisy; every rate of switches times ``speed`` (:func:`speed_factor`).
 
     >>> full_rows_per_tau(1e-5, 2, 0.0), full_rows_per_tau(1e-5, 3, 0.01)
     (6.0, 103.0)
     """
     if spacing > 0:
-        return 1.0 / spacing + NOISY_EVENTS_PER_TAU * gels
-    return FULL_ROWS_PER_TAU * gels * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT
+        return 1.0 / spacing + NOISY_EVENTS_PER_TAU * gels * speed
+    return FULL_ROWS_PER_TAU * gels * max(1.0, 1e-5 / rtol) ** RTOL_EXPONENT * speed
 
 
 def noisy_steps_per_tau(sigma: float, cells: int, Da: float) -> float:
@@ -521,7 +526,7 @@ def check_run(duration: float, rtol: float, columns: int | None, *, what: str,
                 + (f", or {slower}" if slower else ""))
         detail = (f"{what} would keep about {human(need)} in memory "
                   f"({duration:.4g} tau at rtol {rtol:g}"
-                  + (f", {per_tau * speed:.3g} rows per tau" if per_tau is not None
+                  + (f", {per_tau:.3g} rows per tau" if per_tau is not None
                      else f", {rows_per_tau(rtol, gels) * speed:.3g} rows per tau"
                      if speed > 1 else "")
                   + (f", a frame every {frame_interval:g} tau" if frame_interval > 0 else "")

@@ -130,11 +130,11 @@ class Channel(ABC):
         limit (:mod:`hgchan.budget`), before it starts; returns the estimate in bytes. A
         model calls it at the top of :meth:`transmit` with its trace row's ``columns``
         (``record="receiver"``: the receiver's record, :func:`hgchan.budget.record_bytes`;
-        ``per_tau``: the rows per tau it keeps, when not the reduced model's). Every rate
-        is multiplied by the scene's :func:`hgchan.budget.scene_speed`; a reduced run with
-        chemical noise keeps the noise's rows (:func:`hgchan.budget.rows_per_tau`); and a
-        run of more than :data:`hgchan.budget.MAX_FAST_STEPS` steps' work is refused
-        too."""
+        ``per_tau``: the rows per tau it keeps, when not the reduced model's, at the
+        scene's :func:`hgchan.budget.scene_speed`). The reduced model's rate is
+        :func:`hgchan.budget.rows_per_tau` at the scene's speed and chemical noise, and
+        the receiver's record's rate grows with the speed too; a run of more than
+        :data:`hgchan.budget.MAX_FAST_STEPS` steps' work is refused as well."""
         from hgchan import budget
 
         from hgchan.receiver.sensor import NOISE_FRAME
@@ -145,14 +145,13 @@ class Channel(ABC):
             frame = NOISE_FRAME  # a noisy sensor with no camera set samples this often
         speed = budget.scene_speed(self.scene)
         noise = float(getattr(physics, "chemical_noise", 0.0) or 0.0)
-        if per_tau is None and noise > 0:  # every step kept, at the noise's rate
-            per_tau = budget.rows_per_tau(rtol, gels, noise=noise)
+        if per_tau is None:  # the reduced model's rate, at this scene's speed and noise
+            per_tau = budget.rows_per_tau(rtol, gels, noise=noise, speed=speed)
         slower = " or ".join(
             ([] if speed <= 1 else ["slow the fastest gel (kappa, A, B)"])
             + ([] if noise <= 0 else ["lower chemical_noise"]))
         what = f"the {self.name} model"
-        steps_per_tau = budget.rows_per_tau(rtol, gels) if per_tau is None else per_tau
-        budget.check_fast_steps(duration, steps_per_tau * speed, what=what, gels=gels,
+        budget.check_fast_steps(duration, per_tau, what=what, gels=gels,
                                 hint=slower or "use a larger rtol")
         return budget.check_run(duration, rtol, columns if record else None,
                                 what=what, frame_interval=frame, gels=gels,

@@ -118,7 +118,7 @@ def check_full_run(channel: Channel, duration: float, columns: int, *, gels: int
     physics = getattr(channel.scene, "physics", channel.scene)
     spacing = channel.record_spacing  # type: ignore[attr-defined]
     cells, rtol = channel.cells, channel.rtol  # type: ignore[attr-defined]
-    per_tau = budget.full_rows_per_tau(rtol, gels, spacing)
+    per_tau = budget.full_rows_per_tau(rtol, gels, spacing, budget.scene_speed(channel.scene))
     need = channel.check_budget(duration, columns, rtol=rtol, gels=gels, per_tau=per_tau)
     sigma = float(physics.chemical_noise)
     if sigma <= 0:

@@ -222,13 +222,14 @@ class NetworkChannel(Channel):
         times, strain = self.segments(schedules)
         what = f"scene {net.name!r}, network model ({net.n} gels)"
         nn = self.n_nodes
-        from hgchan.budget import rows_per_tau
+        from hgchan.budget import rows_per_tau, scene_speed
 
         # the rows per tau grow with N and as the weakest link unlocks its gels
         self.check_budget(float(times[-1] - times[0]), 1 + 2 * nn + 2 * net.n + 2 * net.n,
                           rtol=self.rtol, record=self.record, gels=net.n,
                           per_tau=rows_per_tau(self.rtol, net.n, net.weakest_coupling(),
-                                               noise=s.chemical_noise))
+                                               noise=s.chemical_noise,
+                                               speed=scene_speed(net)))
         with preparing(float(times[-1]), what):
             from hgchan.channel import _network_kernel as k
         pos = self.node_order()

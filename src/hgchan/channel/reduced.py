@@ -117,10 +117,10 @@ class ReducedChannel(Channel):
         swelling, whose Phi changes at every step (nothing to leave out)."""
         from hgchan.budget import receiver_record, rows_per_tau, scene_speed
 
-        noise = self.scene.chemical_noise
-        per_tau = rows_per_tau(self.rtol, noise=noise) if noise > 0 else None
+        speed = scene_speed(self.scene)
+        per_tau = rows_per_tau(self.rtol, noise=self.scene.chemical_noise, speed=speed)
         if self.record is True and self.scene.swelling != "lumped" and receiver_record(
-                duration, self.rtol, self.columns, scene_speed(self.scene), per_tau):
+                duration, self.rtol, self.columns, speed, per_tau):
             self.record = "receiver"
 
     def parameters(self, strain: float = 0.0, *, table: bool = True) -> np.ndarray:

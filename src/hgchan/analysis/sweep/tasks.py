@@ -216,7 +216,7 @@ def _check_message_cost(settings: SweepSettings, scene: Any, slot: float,
     budget.check_message(settings.batch, slot, settings.rtol, speed=speed, noise=noise,
                          what=where)
     if settings.sample_windows > 0:
-        per_tau = budget.rows_per_tau(settings.rtol, noise=noise) if noise > 0 else None
+        per_tau = budget.rows_per_tau(settings.rtol, noise=noise, speed=speed)
         duration = settings.batch * slot
         compact = budget.receiver_record(duration, settings.rtol, 8, speed, per_tau)
         try:
