@@ -5,8 +5,20 @@ signal, and the times at which a phase passes whole cycles.
 Uniform grid
 ------------
 The width record may be non-uniform with jump pairs (reduced model) or camera frames. It is
-averaged over the cells of a uniform grid of step :math:`h = (t_N - t_0) / n` with
+averaged over the cells of a uniform grid of step :math:`h_0 = (t_N - t_0) / n` with
 :math:`n = \min(2^{18}, \max(2^{13}, 4N))` (exact integrals of the piecewise-linear record).
+
+Each receiver states the coarsest step it can use, :math:`h_{max}` (``autocorrelation``
+:math:`T_{lo}/256`, ``pll`` :math:`T_{lo}/64`, ``hilbert`` :math:`T_{lo}/32`). Where
+:math:`h_0 \le h_{max}` the grid is the one above, built whole (at most :math:`2^{18}`
+cells). Where it is coarser (a long record, whose :math:`h_0 = (t_N - t_0)/2^{18}` grows
+with its length, or a sparse one) each cell is split into
+:math:`m = \lceil h_0 / h_{max} \rceil` (:func:`grid_step`), so the step never exceeds
+what the receiver needs, and the grid is only ever built a piece at a time
+(:func:`cells`, :func:`analytic_pieces`): at most :data:`PIECE` cells plus margins in
+memory for the filter and the FFT. Before, a 1008-letter message (7.6e5 tau) had
+:math:`h = 2.9` against the :math:`T_{lo}/256 \approx 0.13` the autocorrelation assumes:
+1008 of its 3024 symbols were wrong, 757 of them in windows reported ``"ok"``.
 
 Typical period
 --------------
@@ -21,6 +33,57 @@ import numpy as np
 
 _MAX_GRID = 2 ** 18
 _MIN_GRID = 2 ** 13
+#: cells of one piece of a refined grid (:func:`analytic_pieces`)
+PIECE = 2 ** 18
+#: margin of each piece, in longest periods (:func:`analytic_pieces`)
+MARGIN = 12.0
+
+
+def grid_step(t: np.ndarray, h_max: float = float("inf")) -> tuple[int, int]:
+    """``(n, m)``: the record's grid has ``n`` cells (module docstring), each split into
+    ``m >= 1`` so that the step ``(t_N - t_0) / (n m)`` is at most ``h_max``; ``(0, 1)``
+    for a record without duration."""
+    if t.size < 2 or not t[-1] > t[0]:
+        return 0, 1
+    n = int(min(_MAX_GRID, max(_MIN_GRID, 4 * t.size)))
+    h0 = (float(t[-1]) - float(t[0])) / n
+    m = int(np.ceil(h0 / h_max)) if np.isfinite(h_max) and h_max > 0 and h0 > h_max else 1
+    return n, max(m, 1)
+
+
+def cells(t: np.ndarray, w: np.ndarray, size: int, lo: int, hi: int,
+          primitive: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """``(centres, averages)`` of cells ``lo..hi-1`` of the ``size`` equal cells of
+    ``[t_0, t_N]`` (exact means of the piecewise-linear record, as :func:`uniform`);
+    ``primitive``: the record's :func:`primitive`, for a caller that asks many times."""
+    from hgchan.receiver.zero_crossing import _primitive, _primitive_at
+
+    lo, hi = max(0, int(lo)), min(int(size), int(hi))
+    if hi <= lo:
+        return np.empty(0), np.empty(0)
+    t0, span = float(t[0]), float(t[-1]) - float(t[0])
+    edges = t0 + span * (np.arange(lo, hi + 1, dtype=float) / size)
+    edges[-1] = min(edges[-1], float(t[-1]))
+    c = _primitive(t, w) if primitive is None else primitive
+    integral = _primitive_at(t, w, c, edges)
+    return 0.5 * (edges[1:] + edges[:-1]), np.diff(integral) / np.diff(edges)
+
+
+def primitive(t: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """The record's integral from ``t_0`` to each sample (what :func:`cells` integrates)."""
+    from hgchan.receiver.zero_crossing import _primitive
+
+    return _primitive(t, w)
+
+
+def cells_between(t: np.ndarray, size: int, a: float, b: float) -> tuple[int, int]:
+    """``(lo, hi)``: the cells of the ``size`` equal cells of ``[t_0, t_N]`` whose centres
+    lie in ``[a, b)``."""
+    t0, span = float(t[0]), float(t[-1]) - float(t[0])
+    h = span / size
+    lo = int(np.ceil((a - t0) / h - 0.5))
+    hi = int(np.ceil((b - t0) / h - 0.5))
+    return max(0, lo), min(size, max(hi, 0))
 
 
 def uniform(t: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -64,7 +127,7 @@ def periodic_pad(x: np.ndarray, m: int, shift: int) -> np.ndarray:
 
 
 def analytic(grid: np.ndarray, x: np.ndarray, t_lo: float, t_hi: float,
-             t_hat: float) -> np.ndarray:
+             t_hat: float, taper: tuple[int, int] | None = None) -> np.ndarray:
     r"""Analytic signal :math:`z = \tilde x + i\,\mathcal H[\tilde x]` of ``x`` smoothed into a
     near-sinusoid, for periods in ``[t_lo, t_hi]``.
 
@@ -87,6 +150,13 @@ def analytic(grid: np.ndarray, x: np.ndarray, t_lo: float, t_hi: float,
     is therefore extended at each end by a copy of itself shifted by whole typical periods
     ``t_hat`` (:func:`periodic_pad`): a periodic record continues unchanged, and a real
     one as if its first and last symbols lasted longer.
+
+    ``taper = (l, r)`` (for a piece of a record, :func:`analytic_pieces`): the band-passed
+    signal is brought to 0 by a raised cosine over the padding and ``l`` (``r``) more
+    samples at the start (end), so the FFT sees no jump where it wraps round; the Hilbert
+    transform of a jump decays only like the logarithm of the distance, and without the
+    taper two ways of cutting one record into pieces disagreed by 3e-3 of the envelope
+    (2.4e-5 with it; tests/receiver/test_long_records.py).
     """
     from scipy.signal import butter, hilbert, sosfiltfilt
 
@@ -100,8 +170,63 @@ def analytic(grid: np.ndarray, x: np.ndarray, t_lo: float, t_hi: float,
     shift = int(round(np.ceil(m / per) * per))
     y = periodic_pad(x, m, shift)
     sos = butter(2, [f_1, f_2], btype="bandpass", output="sos")
-    z = hilbert(sosfiltfilt(sos, y, padlen=0))
+    y = sosfiltfilt(sos, y, padlen=0)
+    if taper is not None:  # a piece of a record (analytic_pieces): ends smoothly to 0
+        for side, extra in enumerate(taper):
+            k = min(m + int(extra), y.size // 2)
+            ramp = 0.5 - 0.5 * np.cos(np.pi * (np.arange(k) + 0.5) / k)
+            if side == 0:
+                y[:k] *= ramp
+            else:
+                y[y.size - k:] *= ramp[::-1]
+    z = hilbert(y)
     return z[m:m + x.size]
+
+
+def analytic_pieces(t: np.ndarray, w: np.ndarray, size: int, t_lo: float, t_hi: float,
+                    t_hat: float, piece: int = PIECE
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    r"""``(grid, z)``: :func:`analytic` of the ``size`` equal cells of the record, computed a
+    piece of ``piece`` cells at a time.
+
+    Each piece is filtered and transformed with a margin of :data:`MARGIN` (12) longest
+    periods :math:`T_{hi}` of record at each side (where the record has it), the outer half
+    of each margin tapered (:func:`analytic`'s ``taper``), and only its own cells are
+    kept. The band-pass (2nd order forward and backward, lowest corner :math:`1/(2
+    T_{hi})`) has decayed over the margin by far more than the receivers resolve, and the
+    taper leaves no jump for the FFT: cutting one record into pieces of 2^12 or 2^13
+    cells gives the same signal to 2.4e-5 of its envelope, and the same periods as one
+    whole transform to 1e-4 of a period (tests/receiver/test_long_records.py).
+    """
+    span = float(t[-1]) - float(t[0])
+    h = span / size
+    margin = int(np.ceil(MARGIN * t_hi / h))
+    c = primitive(t, w)
+    grids, zs = [], []
+    for lo in range(0, size, piece):
+        hi = min(size, lo + piece)
+        a, b = max(0, lo - margin), min(size, hi + margin)
+        g, x = cells(t, w, size, a, b, c)
+        z = analytic(g, x, t_lo, t_hi, t_hat,
+                     taper=(margin // 2 if a > 0 else 0, margin // 2 if b < size else 0))
+        grids.append(g[lo - a:hi - a])
+        zs.append(z[lo - a:hi - a])
+    return np.concatenate(grids), np.concatenate(zs)
+
+
+def record_analytic(t: np.ndarray, w: np.ndarray, t_lo: float, t_hi: float, t_hat: float,
+                    h_max: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(grid, z)``: the analytic signal of the whole record for periods in ``[t_lo,
+    t_hi]`` on its grid refined to a step of at most ``h_max`` (:func:`grid_step`): built
+    whole as before where that grid is fine enough, else a piece at a time
+    (:func:`analytic_pieces`); empty arrays for fewer than 4 cells."""
+    n, m = grid_step(t, h_max)
+    if n < 4:
+        return np.empty(0), np.empty(0, dtype=complex)
+    if m == 1:
+        grid, x = uniform(t, w)
+        return grid, analytic(grid, x, t_lo, t_hi, t_hat)
+    return analytic_pieces(t, w, n * m, t_lo, t_hi, t_hat)
 
 
 def cycle_times(grid: np.ndarray, phase: np.ndarray) -> np.ndarray:

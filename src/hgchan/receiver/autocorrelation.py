@@ -1,7 +1,8 @@
 r"""The ``autocorrelation`` receiver: the lag of the autocorrelation peak in each window.
 
 Per window, on a uniform grid of step :math:`h \approx T_{lo}/256` (cell averages,
-:func:`hgchan.receiver._signal.uniform`), the normalised autocorrelation of the segment
+:func:`hgchan.receiver._signal.uniform`; never coarser, however long the record:
+:func:`hgchan.receiver._signal.grid_step`, each window's cells built on their own), the normalised autocorrelation of the segment
 :math:`x` (its own mean removed) at lag :math:`\ell` is the correlation coefficient of the
 overlapping parts,
 
@@ -32,11 +33,46 @@ from __future__ import annotations
 
 import numpy as np
 
-from hgchan.receiver._signal import typical_period, uniform
+from hgchan.receiver._signal import (
+    cells,
+    cells_between,
+    grid_step,
+    primitive,
+    typical_period,
+    uniform,
+)
 from hgchan.receiver.base import Receiver, WindowPeriod, WindowPeriods, judge_window
 
 _PEAK_FRACTION = 0.8
 _MIN_CORRELATION = 0.5
+
+
+def correlation(x: np.ndarray, l0: int, l1: int) -> np.ndarray:
+    r"""``r(l)`` of the module docstring for lags ``l0..l1`` (``-inf`` where a part is
+    constant), all at once: with prefix sums :math:`P_k = \sum_{i<k} x_i`,
+    :math:`S_k = \sum_{i<k} x_i^2` and the lag products :math:`C_\ell = \sum_i x_i
+    x_{i+\ell}` (one FFT), the overlap of length :math:`L = n - \ell` has
+    :math:`\sum (a-\bar a)(b-\bar b) = C_\ell - P_L (P_n - P_\ell)/L` and the like.
+    ``x`` is centred first, so the differences lose no more than a few digits (checked
+    against the sums lag by lag in tests/receiver/test_long_records.py)."""
+    n = x.size
+    x = x - x.mean()
+    p = np.concatenate([[0.0], np.cumsum(x)])
+    q = np.concatenate([[0.0], np.cumsum(x * x)])
+    size = 1 << int(np.ceil(np.log2(2 * n)))
+    f = np.fft.rfft(x, size)
+    c = np.fft.irfft(f * np.conj(f), size)
+    lags = np.arange(l0, l1 + 1)
+    m = n - lags
+    sa, sb = p[m], p[n] - p[lags]
+    num = c[lags] - sa * sb / m
+    va = q[m] - sa * sa / m
+    vb = q[n] - q[lags] - sb * sb / m
+    floor = 1e-12 * max(float(q[n]), np.finfo(float).tiny)
+    ok = (va > floor) & (vb > floor)
+    r = np.full(lags.size, -np.inf)
+    r[ok] = num[ok] / np.sqrt(va[ok] * vb[ok])
+    return r
 
 
 def _acf_period(x: np.ndarray, h: float, lag_lo: float, lag_hi: float
@@ -48,14 +84,7 @@ def _acf_period(x: np.ndarray, h: float, lag_lo: float, lag_hi: float
     if l1 - l0 < 2:
         return float("nan"), float("nan")
     lags = np.arange(l0 - 1, l1 + 2)
-    r = np.full(lags.size, -np.inf)
-    for j, ell in enumerate(lags):
-        a, b = x[:n - ell], x[ell:]
-        a = a - a.mean()
-        b = b - b.mean()
-        den = np.sqrt(np.dot(a, a) * np.dot(b, b))
-        if den > 0:
-            r[j] = np.dot(a, b) / den
+    r = correlation(x, l0 - 1, l1 + 1)
     inner = np.arange(1, lags.size - 1)
     peaks = inner[(r[inner] >= r[inner - 1]) & (r[inner] > r[inner + 1])]
     if peaks.size == 0 or not np.isfinite(r[peaks]).any():
@@ -84,10 +113,15 @@ class AutocorrelationReceiver(Receiver):
                 out.append(judge_window(k, float(start), float(end), none, none, none,
                                         tolerance=self.tolerance))
             return WindowPeriods(out, crossings)
-        grid, x = uniform(t, w)
-        step = max(1, int(t_lo / 256.0 / (grid[1] - grid[0])))
-        grid, x = grid[::step], x[::step]
-        h = float(grid[1] - grid[0])
+        n, m = grid_step(t, t_lo / 256.0)
+        if m == 1:  # the whole grid is fine enough: built at once, decimated
+            grid, x = uniform(t, w)
+            step = max(1, int(t_lo / 256.0 / (grid[1] - grid[0])))
+            grid, x = grid[::step], x[::step]
+            h = float(grid[1] - grid[0])
+        else:  # each window's own cells of the refined grid (_signal: a long record)
+            h = (float(t[-1]) - float(t[0])) / (n * m)
+            c = primitive(t, w)
         lag_lo, lag_hi = 0.5 * t_lo, 1.6 * t_hi
         for k, (start, end) in enumerate(windows):
             start, end = float(start), float(end)
@@ -95,7 +129,10 @@ class AutocorrelationReceiver(Receiver):
             a, skipped = start, False
             if self.settle_periods >= 1 and inside.size and end - inside[0] >= 1.3 * t_hat:
                 a, skipped = float(inside[0]), True
-            seg = x[(grid >= a) & (grid < end)]
+            if m == 1:
+                seg = x[(grid >= a) & (grid < end)]
+            else:
+                seg = cells(t, w, n * m, *cells_between(t, n * m, a, end), c)[1]
             period, peak = _acf_period(seg, h, lag_lo, lag_hi)
             if not np.isfinite(period):
                 out.append(judge_window(k, start, end, inside, none, none,

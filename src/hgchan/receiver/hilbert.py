@@ -1,6 +1,10 @@
 r"""The ``hilbert`` receiver: instantaneous phase of the analytic signal -> periods per window.
 
-The width is sampled on a uniform grid (:func:`hgchan.receiver._signal.uniform`), smoothed
+The width is sampled on a uniform grid (:func:`hgchan.receiver._signal.uniform`; of step
+at most :math:`T_{lo}/32` however long the record, built and transformed a piece at a time
+where that is finer than the record's own grid: :func:`~hgchan.receiver._signal.grid_step`,
+:func:`~hgchan.receiver._signal.record_analytic`; 5040 letters had a step of 14 tau and
+54 wrong symbols, all flagged; 0 now), smoothed
 into a near-sinusoid :math:`\tilde w` and turned into the analytic signal
 
 .. math::
@@ -32,7 +36,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hgchan.receiver._signal import analytic, cycle_times, typical_period, uniform
+from hgchan.receiver._signal import cycle_times, record_analytic, typical_period
 from hgchan.receiver.base import (
     Receiver,
     WindowPeriods,
@@ -41,16 +45,19 @@ from hgchan.receiver.base import (
 
 #: fraction of the median envelope below which the phase is not trusted
 ENVELOPE_GATE = 0.2
+#: the coarsest grid step used, in shortest periods (:func:`hgchan.receiver._signal.grid_step`)
+H_MAX = 1.0 / 32.0
 
 
 def analytic_phase(t: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(grid, unwrapped phase, envelope)`` of a validated trace; empty if it does not
     oscillate (fewer than two zero-crossing trigger crossings)."""
     t_hat, t_lo, t_hi, _ = typical_period(t, w)
-    grid, x = uniform(t, w)
-    if not np.isfinite(t_hi) or grid.size < 4:
+    if not np.isfinite(t_hi):
         return np.empty(0), np.empty(0), np.empty(0)
-    z = analytic(grid, x, 0.9 * t_lo, 1.1 * t_hi, t_hat)
+    grid, z = record_analytic(t, w, 0.9 * t_lo, 1.1 * t_hi, t_hat, H_MAX * t_lo)
+    if grid.size < 4:
+        return np.empty(0), np.empty(0), np.empty(0)
     return grid, np.unwrap(np.angle(z)), np.abs(z)
 
 

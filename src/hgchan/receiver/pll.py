@@ -3,8 +3,10 @@ r"""The ``pll`` receiver: a digital phase-locked loop -> phase and frequency at 
 The loop tracks the analytic signal :math:`z_k = a_k e^{i\varphi_k}` of the smoothed width
 (:func:`hgchan.receiver._signal.analytic`; see :mod:`hgchan.receiver.hilbert` for why a
 relaxation oscillation is smoothed first) on a grid of step :math:`h` with at least 64
-samples per shortest period. Phase detector, proportional-integral loop filter and
-numerically controlled oscillator:
+samples per shortest period, however long the record
+(:func:`hgchan.receiver._signal.record_analytic`: on 5040 letters the old grid's step of
+14 tau had 15 116 of 15 120 symbols wrong, all flagged; 0 now). Phase detector,
+proportional-integral loop filter and numerically controlled oscillator:
 
 .. math::
 
@@ -37,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from hgchan.receiver._signal import analytic, cycle_times, typical_period, uniform
+from hgchan.receiver._signal import cycle_times, record_analytic, typical_period
 from hgchan.receiver.base import (
     DEFAULT_TOLERANCE,
     Receiver,
@@ -91,11 +93,12 @@ class PLLReceiver(Receiver):
 
     def measure(self, t: np.ndarray, w: np.ndarray, windows: np.ndarray) -> WindowPeriods:
         t_hat, t_lo, t_hi, _ = typical_period(t, w)
-        grid, x = uniform(t, w)
-        if not np.isfinite(t_hat) or grid.size < 4:
+        grid = np.empty(0)
+        if np.isfinite(t_hat):
+            grid, z = record_analytic(t, w, 0.9 * t_lo, 1.1 * t_hi, t_hat, t_lo / 64.0)
+        if grid.size < 4:
             return periods_from_events(np.empty(0), windows, settle_periods=self.settle_periods,
                                        tolerance=self.tolerance)
-        z = analytic(grid, x, 0.9 * t_lo, 1.1 * t_hi, t_hat)
         env = np.abs(z)
         z = np.where(env >= ENVELOPE_GATE * float(np.median(env)), z, 0.0)
         step = max(1, int(t_lo / 64.0 / (grid[1] - grid[0])))
