@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+import pytest
 from typer.testing import CliRunner
 
 from hgchan.cli import app
@@ -80,3 +82,95 @@ def test_reach_couples_each_gap_with_the_q_it_reports():
     assert all(r.exit_code == 0 for r in runs), [r.output for r in runs]
     chains = [json.loads(r.stdout)["chains"][0] for r in runs]
     assert chains[0]["errors"] == chains[1]["errors"]
+
+
+def _gel(errors, statuses, periods, hops):
+    """A stand-in for a GelLink: what reach_record reads."""
+    from types import SimpleNamespace
+
+    return SimpleNamespace(symbol_errors=errors, statuses=statuses, hops=hops,
+                           sent=np.zeros(len(statuses), dtype=int),
+                           reference_periods=np.array(periods))
+
+
+def test_reach_does_not_count_a_gel_it_cannot_vouch_for():
+    """The rule (reach_record's docstring): reached = no symbol error, the levels told
+    apart (learned periods at least LEVEL_SEPARATION = 0.01 apart in log T, the run's
+    warning otherwise) and at least one decision "ok". At N = 3, Q = 0.004 the middle gel
+    decoded PRR's 9 symbols right with every one "uncertain" and its levels closer than
+    that, and counted as reached (README's `network reach`, "0* 1*, reach 1 of 2")."""
+    from hgchan.cli.network import reach_record
+
+    apart, close = [30.0, 40.0, 55.0], [40.0, 40.2, 55.0]  # log gaps 0.29 and 0.005
+    ok3, flagged3 = ["ok"] * 3, ["uncertain"] * 3
+    rec = reach_record([_gel(0, flagged3, close, 1), _gel(1, flagged3, close, 2)])
+    assert rec["reach"] == 0 and rec["reached"] == [False, False]
+    assert rec["indistinct"] == [True, True] and rec["flagged"] == [3, 3]
+    # each condition alone keeps a gel out; one "ok" decision of three is enough
+    for gel in (_gel(0, flagged3, apart, 1), _gel(0, ok3, close, 1), _gel(1, ok3, apart, 1)):
+        assert reach_record([gel])["reach"] == 0
+    some = ["uncertain", "ok", "inconsistent"]
+    rec = reach_record([_gel(0, ok3, apart, 2), _gel(0, some, apart, 1),
+                        _gel(0, flagged3, apart, 3)])
+    assert rec["reached"] == [True, True, False] and rec["reach"] == 2  # in order of hops
+    assert rec["decisions"] == [3, 3, 3] and rec["errors"] == [0, 0, 0]
+
+
+def test_reach_names_its_chain_in_the_progress_and_on_ctrl_c(monkeypatch):
+    """Each chain's progress bar is labelled with N and Q (a chain of 64 gels ran 21 s
+    without a word), and a Ctrl-C says which chain it stopped at: the channel's own line
+    names only scene 'custom'. The run is replaced by one that stops as a Ctrl-C inside
+    the integrator does (Interrupted with the channel's line, exit 130)."""
+    import hgchan.cli.common as common
+    import hgchan.network.link as link
+    from hgchan.errors import Interrupted
+
+    given = []
+    monkeypatch.setattr(common, "progress_callback", lambda label: label)
+
+    def stopped(*args, progress=None, **kwargs):
+        given.append(progress)
+        raise Interrupted("interrupted (SIGINT) at tau = 50 of 900 (scene 'custom', 0.5 s)",
+                          130)
+
+    monkeypatch.setattr(link, "send_network", stopped)
+    res = CliRunner().invoke(app, ["network", "reach", "--lengths", "5,3",
+                                   "--couplings", "0.004,40"])
+    assert given == ["chain 1 of 4: N = 5, Q = 0.004"]  # the bar's label
+    assert res.exit_code == 130 and res.output.count("\n") == 1
+    assert res.output.startswith("interrupted (SIGINT) at tau = 50 of 900")
+    assert "in reach, at chain 1 of 4: N = 5, Q = 0.004; 0 of 4 chains done" in res.output
+
+
+@pytest.mark.slow
+def test_readmes_weak_chain_is_not_reached():
+    """README's `network reach --couplings 40,0.006,0.004` at N = 3, Q = 0.004 (measured
+    2026-12-24): the middle gel decodes PRR's 9 symbols right, every one "uncertain", its
+    levels indistinguishable (the run's warning): reach 0 of 2, not 1, and the table marks
+    the gel (? and =) and says why in its legend."""
+    runner = CliRunner()
+    res = runner.invoke(app, ["network", "reach", "--lengths", "3", "--couplings", "0.004",
+                              "--json"])
+    assert res.exit_code == 0, res.output
+    chain = json.loads(res.stdout)["chains"][0]
+    assert chain["flagged"] == chain["decisions"] == [9, 9]
+    assert chain["indistinct"] == [True, True] and chain["reach"] == 0
+    table = runner.invoke(app, ["network", "reach", "--lengths", "3", "--couplings", "0.004"])
+    text = " ".join(table.output.split())  # the legend wraps at the console's width
+    assert f"{chain['errors'][0]}*?=" in text and "0 of 2" in text
+    assert "is not reached, even with 0 errors" in text
+
+
+def test_the_at_help_says_the_default_each_command_uses():
+    """`network sweep --help` said "--at ... (default: the receivers ...)" beside
+    "[default: all]": the sweep's default is all (decode_targets: every gel that is not
+    held). Each command's --at text now claims the default its option has (the click
+    option typer builds, which the help prints as "[default: ...]")."""
+    import typer
+
+    group = typer.main.get_command(app).commands["network"]
+    for command, default in (("sweep", "all"), ("send", None)):
+        option = next(p for p in group.commands[command].params if p.name == "at")
+        assert option.default == default
+        says_receivers = "default: the receivers" in option.help
+        assert says_receivers == (default is None), (command, option.help)

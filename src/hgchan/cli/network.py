@@ -50,6 +50,12 @@ NetSyncOpt = Annotated[Optional[str], typer.Option(
 AtOpt = Annotated[Optional[str], typer.Option(
     "--at", metavar="GEL,...|all",
     help="Decode at these gels (default: the receivers; all: every free gel).")]
+#: a sweep decodes at every free gel unless told otherwise (its default is "all"; it shared
+#: send's help, which said "default: the receivers" beside "[default: all]")
+SweepAtOpt = Annotated[str, typer.Option(
+    "--at", metavar="GEL,...|all",
+    help="Decode at these gels, comma-separated, or all: every gel that is not held "
+         "(passive gels and receivers; not senders or relays), one row each.")]
 
 
 def _sets(set_: list[str] | None) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -338,10 +344,18 @@ def reach(
                              "each gap coupled with a Q of --couplings): set the shared "
                              "physics and the protocol only, or use network send --scene")
     pr = load_protocol(protocol, protocol_over)
+    from hgchan import signals
+    from hgchan.cli.common import progress_callback
+    from hgchan.errors import Interrupted
+
     results = []
+    total = len(Ns) * len(Qs)
     for N in Ns:
         _bounded(type("n", (), {"n": N})(), pr, len(pr.encode(text)))
+    for N in Ns:
         for Q in Qs:
+            where = f"chain {len(results) + 1} of {total}: N = {N}, Q = {Q:g}"
+            signals.progress(f"in reach, at {where}")
             gels = [{"name": f"g{i}", "position": 26.0 * i,
                      "role": "sender" if i == 0 else ("receiver" if i == N - 1 else "passive")}
                     for i in range(N)]
@@ -351,35 +365,72 @@ def reach(
             net = network_from_dict({"A": 1.0, "B": 15.0, "Y_star": 5.0, "Phi_inf": 1.5,
                                      "ell": 25.0, **scene_over, "Q": Q, "topology": "row",
                                      "reference_gap": 25.0, "gels": gels}, scene_over)
-            tx = send_network(text, net, pr, receiver=receiver, at=["all"])
+            try:
+                tx = send_network(text, net, pr, receiver=receiver, at=["all"],
+                                  progress=progress_callback(where))
+            except KeyboardInterrupt as exc:  # say which chain, not only scene 'custom'
+                line, note = signals.stopped_line(exc), f"in reach, at {where}"
+                line += "" if note in line else f"; {note}"
+                raise Interrupted(f"{line}; {len(results)} of {total} chains done",
+                                  signals.code_of(exc)) from None
             locks = {r["gel"]: r["locked"] for r in locking_table(net, tx.trace)}
-            results.append({"N": N, "Q": Q, "errors": [link.symbol_errors for link in tx.links],
+            results.append({"N": N, "Q": Q, **reach_record(tx.links),
                             "locked": [locks[link.name] for link in tx.links],
-                            "symbols": int(tx.links[0].sent.size),
-                            "reach": _reach(tx.links)})
+                            "symbols": int(tx.links[0].sent.size)})
 
     def render() -> None:
         table = Table(title=Text(f"{text!r} along passive chains (symbol errors at gel 2, "
-                                 "3, ...; * not locked to the sender)"), title_justify="left")
+                                 "3, ...)"), title_justify="left",
+                      caption=REACH_LEGEND, caption_justify="left")
         for col in ("N", "Q", "errors per gel", "reach (gels decoded in a row)"):
             table.add_column(col, justify="right" if col != "errors per gel" else "left")
         for r in results:
-            cells = " ".join(f"{e}{'' if lk else '*'}" for e, lk in zip(r["errors"],
-                                                                       r["locked"]))
+            cells = " ".join(f"{e}{'' if lk else '*'}{'?' if fl == n else ''}"
+                             f"{'=' if ind else ''}" for e, lk, fl, n, ind in zip(
+                                 r["errors"], r["locked"], r["flagged"], r["decisions"],
+                                 r["indistinct"]))
             table.add_row(str(r["N"]), f"{r['Q']:g}", cells, f"{r['reach']} of {r['N'] - 1}")
         console().print(table)
 
     emit(json_=json_, data=lambda: {"text": text, "chains": results}, render=render)
 
 
-def _reach(links: list[Any]) -> int:
-    """How many gels from the sender on decode without an error."""
+#: the marks of reach's table
+REACH_LEGEND = ("* not locked to the sender; ? every decision flagged; = two levels "
+                "indistinguishable there (every decision uncertain). A gel marked ? or = "
+                "is not reached, even with 0 errors.")
+
+
+def reach_record(links: list[Any]) -> dict[str, Any]:
+    """Per receiving gel (in the order of ``links``): symbol errors, flagged decisions
+    (status not ``"ok"``), decisions, whether its levels are indistinguishable (learned
+    periods closer than :data:`hgchan.network.link.JOINT_SEPARATION` in log T: what the
+    run's warning says), whether it is reached; and ``reach``, how many gels from the
+    sender on are reached in a row.
+
+    A gel is reached when it decodes every symbol right, tells the levels apart and
+    vouches for at least one decision. Before, 0 errors sufficed: at N = 3, Q = 0.004 the
+    middle gel's nine decisions were right by chance (all "uncertain", two levels' learned
+    periods closer than the decoders can tell apart: the run's warning said the message
+    does not reach it) and counted as reached, while Q = 0.006 (2 errors) did not, so
+    reach was not monotone in Q.
+    """
+    from hgchan.network.link import JOINT_SEPARATION, joint_separation
+
+    errors = [int(link.symbol_errors) for link in links]
+    flagged = [int(sum(s != "ok" for s in link.statuses)) for link in links]
+    decisions = [int(link.sent.size) for link in links]
+    indistinct = [bool(joint_separation(link.reference_periods) < JOINT_SEPARATION)
+                  for link in links]
+    reached = [e == 0 and not ind and f < n
+               for e, f, n, ind in zip(errors, flagged, decisions, indistinct)]
     n = 0
-    for link in sorted(links, key=lambda x: x.hops):
-        if link.symbol_errors:
+    for k in sorted(range(len(links)), key=lambda i: links[i].hops):
+        if not reached[k]:
             break
         n += 1
-    return n
+    return {"errors": errors, "flagged": flagged, "decisions": decisions,
+            "indistinct": indistinct, "reached": reached, "reach": n}
 
 
 @app.command()
@@ -401,7 +452,7 @@ def sweep(
     batch: Annotated[int, typer.Option("--batch", help="Symbols per message.")] = 30,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the random messages.")] = 0,
     receiver: ReceiverOpt = "zero-crossing",
-    at: AtOpt = "all",
+    at: SweepAtOpt = "all",
     workers: Annotated[int, typer.Option(
         "--workers", "-j", help="Local worker processes (capped by the usable cores).")] = 1,
     scheduler: Annotated[Optional[str], typer.Option(
