@@ -137,9 +137,36 @@ def test_reach_names_its_chain_in_the_progress_and_on_ctrl_c(monkeypatch):
     res = CliRunner().invoke(app, ["network", "reach", "--lengths", "5,3",
                                    "--couplings", "0.004,40"])
     assert given == ["chain 1 of 4: N = 5, Q = 0.004"]  # the bar's label
+    assert "simulating" not in res.output  # no terminal: the status line is not written
     assert res.exit_code == 130 and res.output.count("\n") == 1
     assert res.output.startswith("interrupted (SIGINT) at tau = 50 of 900")
     assert "in reach, at chain 1 of 4: N = 5, Q = 0.004; 0 of 4 chains done" in res.output
+
+
+def test_reach_says_what_each_chain_does_on_a_terminal(monkeypatch):
+    """On a terminal each chain gets one status line before it runs: the progress bar
+    covers the simulation only, and a 64-gel chain then decoded for 22 s (measured at
+    load 4.6) with nothing on the screen."""
+    import io
+
+    from rich.console import Console
+
+    import hgchan.cli.network as network
+    import hgchan.network.link as link
+    from hgchan.errors import Interrupted
+
+    screen = io.StringIO()
+    terminal = Console(file=screen, force_terminal=True, width=200, color_system=None,
+                       highlight=False)
+    monkeypatch.setattr(network, "console", lambda **kw: terminal)
+
+    def stopped(*args, **kwargs):
+        raise Interrupted("interrupted (SIGINT) at tau = 1 of 9 (scene 'custom', 0.1 s)", 130)
+
+    monkeypatch.setattr(link, "send_network", stopped)
+    CliRunner().invoke(app, ["network", "reach", "--lengths", "64", "--couplings", "0.003"])
+    assert "chain 1 of 1: N = 64, Q = 0.003: simulating 64 gels, then decoding at 63" in (
+        " ".join(screen.getvalue().split()))
 
 
 @pytest.mark.slow

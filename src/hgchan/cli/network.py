@@ -350,6 +350,7 @@ def reach(
 
     results = []
     total = len(Ns) * len(Qs)
+    status = console(stderr=True)  # one line per chain on a terminal, nothing elsewhere
     for N in Ns:
         _bounded(type("n", (), {"n": N})(), pr, len(pr.encode(text)))
     for N in Ns:
@@ -365,6 +366,9 @@ def reach(
             net = network_from_dict({"A": 1.0, "B": 15.0, "Y_star": 5.0, "Phi_inf": 1.5,
                                      "ell": 25.0, **scene_over, "Q": Q, "topology": "row",
                                      "reference_gap": 25.0, "gels": gels}, scene_over)
+            if status.is_terminal:  # the bar covers the simulation, not the decoding
+                status.print(f"{where}: simulating {N} gels, then decoding at {N - 1}",
+                             style="dim")
             try:
                 tx = send_network(text, net, pr, receiver=receiver, at=["all"],
                                   progress=progress_callback(where))
