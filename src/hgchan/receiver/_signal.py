@@ -14,9 +14,11 @@ Each receiver states the coarsest step it can use, :math:`h_{max}` (``autocorrel
 cells). Where it is coarser (a long record, whose :math:`h_0 = (t_N - t_0)/2^{18}` grows
 with its length, or a sparse one) each cell is split into
 :math:`m = \lceil h_0 / h_{max} \rceil` (:func:`grid_step`), so the step never exceeds
-what the receiver needs, and the grid is only ever built a piece at a time
-(:func:`cells`, :func:`analytic_pieces`): at most :data:`PIECE` cells plus margins in
-memory for the filter and the FFT. Before, a 1008-letter message (7.6e5 tau) had
+what the receiver needs, and the grid is only ever built a piece at a time: per window
+for ``autocorrelation`` (:func:`cells`: memory of one window), and for ``hilbert`` and
+``pll`` filtered and transformed :data:`PIECE` cells (plus margins) at a time
+(:func:`analytic_pieces`), although the analytic signal they keep is the whole grid's
+(16 bytes a cell; about one cell per tau for ``hilbert``, two for ``pll``). Before, a 1008-letter message (7.6e5 tau) had
 :math:`h = 2.9` against the :math:`T_{lo}/256 \approx 0.13` the autocorrelation assumes:
 1008 of its 3024 symbols were wrong, 757 of them in windows reported ``"ok"``.
 
@@ -202,16 +204,15 @@ def analytic_pieces(t: np.ndarray, w: np.ndarray, size: int, t_lo: float, t_hi: 
     h = span / size
     margin = int(np.ceil(MARGIN * t_hi / h))
     c = primitive(t, w)
-    grids, zs = [], []
+    grid, out = np.empty(size), np.empty(size, dtype=complex)
     for lo in range(0, size, piece):
         hi = min(size, lo + piece)
         a, b = max(0, lo - margin), min(size, hi + margin)
         g, x = cells(t, w, size, a, b, c)
         z = analytic(g, x, t_lo, t_hi, t_hat,
                      taper=(margin // 2 if a > 0 else 0, margin // 2 if b < size else 0))
-        grids.append(g[lo - a:hi - a])
-        zs.append(z[lo - a:hi - a])
-    return np.concatenate(grids), np.concatenate(zs)
+        grid[lo:hi], out[lo:hi] = g[lo - a:hi - a], z[lo - a:hi - a]
+    return grid, out
 
 
 def record_analytic(t: np.ndarray, w: np.ndarray, t_lo: float, t_hi: float, t_hat: float,

@@ -2,9 +2,9 @@ r"""The ``autocorrelation`` receiver: the lag of the autocorrelation peak in eac
 
 Per window, on a uniform grid of step :math:`h \approx T_{lo}/256` (cell averages,
 :func:`hgchan.receiver._signal.uniform`; never coarser, however long the record:
-:func:`hgchan.receiver._signal.grid_step`, each window's cells built on their own), the normalised autocorrelation of the segment
-:math:`x` (its own mean removed) at lag :math:`\ell` is the correlation coefficient of the
-overlapping parts,
+:func:`hgchan.receiver._signal.grid_step`, each window's cells then built on their own),
+the normalised autocorrelation of the segment :math:`x` (its own mean removed) at lag
+:math:`\ell` is the correlation coefficient of the overlapping parts,
 
 .. math::
 

@@ -63,13 +63,16 @@ def track_phase(z: np.ndarray, h: float, omega0: float, omega_n: float
     th = float(np.angle(u[0])) if mag[0] > 0 else 0.0
     om = omega0
     kp, ki = 2.0 * _ZETA * omega_n * h, omega_n ** 2 * h
-    ur, ui = u.real.tolist(), u.imag.tolist()
-    for k in range(z.size):
-        theta[k], omega[k] = th, om
-        c, s = np.cos(th), np.sin(th)
-        e = ui[k] * c - ur[k] * s  # Im(u e^{-i theta})
-        th += h * om + kp * e
-        om += ki * e
+    block = 2 ** 16  # Python floats for one block at a time (a long record's would be GB)
+    for k0 in range(0, z.size, block):
+        ur, ui = u.real[k0:k0 + block].tolist(), u.imag[k0:k0 + block].tolist()
+        for j in range(len(ur)):
+            k = k0 + j
+            theta[k], omega[k] = th, om
+            c, s = np.cos(th), np.sin(th)
+            e = ui[j] * c - ur[j] * s  # Im(u e^{-i theta})
+            th += h * om + kp * e
+            om += ki * e
     return theta, omega
 
 
@@ -100,7 +103,8 @@ class PLLReceiver(Receiver):
             return periods_from_events(np.empty(0), windows, settle_periods=self.settle_periods,
                                        tolerance=self.tolerance)
         env = np.abs(z)
-        z = np.where(env >= ENVELOPE_GATE * float(np.median(env)), z, 0.0)
+        z[env < ENVELOPE_GATE * float(np.median(env))] = 0.0
+        del env
         step = max(1, int(t_lo / 64.0 / (grid[1] - grid[0])))
         g, zs = grid[::step], z[::step]
         h = float(g[1] - g[0])
