@@ -72,7 +72,7 @@ def test_the_pieces_join_where_one_transform_would_be():
     into pieces of 2^12 or of 2^13 cells, the signal is the same to 1e-4 of the envelope
     (measured 2.4e-5; 3e-3 without the taper of the margins), and its whole-cycle
     passages are one whole analytic()'s (which has its own FFT wrap at the record's
-    ends) to 0.02 tau, its periods to 0.01 tau (measured 0.020 and 0.004; a period is
+    ends) to 0.03 tau, its periods to 0.01 tau (measured 0.020 and 0.004; a period is
     35 or 50)."""
     t, w, _, _ = pulse_record(60)
     t_hat, t_lo, t_hi, _ = _signal.typical_period(t, w)
