@@ -256,3 +256,29 @@ def test_a_noisy_runs_rows_per_tau_are_estimated_from_the_noise(scene_name, sigm
     estimate = rows_per_tau(1e-5, gels, noise=sigma)
     assert counted > 20 * rows_per_tau(1e-5, gels), counted  # the quiet rate is far off
     assert counted <= estimate <= 1.5 * counted, (counted, estimate)
+
+
+def test_the_steps_limit_refuses_more_than_the_limit_not_the_limit():
+    """check_fast_steps refuses work *above* MAX_FAST_STEPS two-gel steps: a run of
+    exactly the limit is accepted, one step more is not; a row of 8 counts 4 two-gel
+    steps per step (gels / 2)."""
+    from hgchan.budget import MAX_FAST_STEPS, check_fast_steps
+
+    assert check_fast_steps(MAX_FAST_STEPS / 10.0, 10.0, what="x") == pytest.approx(
+        MAX_FAST_STEPS)
+    with pytest.raises(InputError):
+        check_fast_steps(MAX_FAST_STEPS / 10.0 + 1.0, 10.0, what="x")
+    check_fast_steps(MAX_FAST_STEPS / 40.0, 10.0, what="x", gels=8)
+    with pytest.raises(InputError):
+        check_fast_steps(MAX_FAST_STEPS / 40.0 + 1.0, 10.0, what="x", gels=8)
+
+
+def test_a_weak_three_gel_network_gets_the_unlocked_factor_by_hand():
+    """rows_per_tau's docstring: (7.1 + 0.6 (N - 2)) rows per tau, times 1 + (2.3 - 1)(1 -
+    ln q / ln 40) for the weakest coupling q clipped to [1, 40], for any network of more
+    than two gels. N = 3, q = 0.003 (clipped to 1): 7.7 * 2.3 = 17.71; q = 40: 7.7."""
+    from hgchan.budget import rows_per_tau
+
+    assert rows_per_tau(1e-5, 3, 0.003) == pytest.approx(17.71)
+    assert rows_per_tau(1e-5, 3, 40.0) == pytest.approx(7.7)
+    assert rows_per_tau(1e-5, 2, 0.003) == pytest.approx(7.1)  # two gels: no factor

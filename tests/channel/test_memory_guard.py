@@ -12,6 +12,8 @@ that the blind estimate passes and the real record does not fit.
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from hgchan import budget
@@ -42,6 +44,13 @@ def test_a_run_that_keeps_more_than_estimated_stops_at_the_limit(monkeypatch):
     at = float(words[words.index("by") + 2])
     of = float(words[words.index("by") + 4])
     assert 0 < at < of, str(err)
+    # and it stopped at the limit: what it kept is at most the guard's bytes, (limit -
+    # BASE) / COPIES = 4 MiB, plus the one chunk it stored last (the buffer's 4096 rows of
+    # 8 columns, 0.25 MiB)
+    size = re.search(r"kept ([\d.]+) (B|KiB|MiB|GiB)", str(err))
+    kept = float(size.group(1)) * {"B": 1, "KiB": 2**10, "MiB": 2**20, "GiB": 2**30}[
+        size.group(2)]
+    assert 4 * 2**20 < kept <= 4.25 * 2**20, str(err)
 
 
 def test_the_same_run_fits_an_honest_estimate_or_a_larger_limit(monkeypatch):

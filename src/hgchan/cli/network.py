@@ -187,6 +187,11 @@ def send(
     from hgchan.cli.common import progress_callback
 
     options["progress"] = progress_callback(f"network of {net.n} gels")
+    status = console(stderr=True)
+    if status.is_terminal and net.n >= 16:  # the bar covers the simulation, not the
+        # decoding, which takes seconds at every gel of a large network (~22 s at 64)
+        status.print(f"simulating {net.n} gels, then decoding at each gel asked for "
+                     "(--at)", style="dim")
     tx = send_network(texts if len(texts) > 1 else texts[0], net, pr, receiver=receiver,
                       decoder=decoder, access=access, at=targets, sync=sync, **options)
     warn(tx.warnings)
