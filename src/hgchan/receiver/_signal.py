@@ -58,7 +58,7 @@ def cells(t: np.ndarray, w: np.ndarray, size: int, lo: int, hi: int,
     """``(centres, averages)`` of cells ``lo..hi-1`` of the ``size`` equal cells of
     ``[t_0, t_N]`` (exact means of the piecewise-linear record, as :func:`uniform`);
     ``primitive``: the record's :func:`primitive`, for a caller that asks many times."""
-    from hgchan.receiver.zero_crossing import _primitive, _primitive_at
+    from hgchan.receiver.zero_crossing import record_primitive, primitive_at
 
     lo, hi = max(0, int(lo)), min(int(size), int(hi))
     if hi <= lo:
@@ -66,16 +66,16 @@ def cells(t: np.ndarray, w: np.ndarray, size: int, lo: int, hi: int,
     t0, span = float(t[0]), float(t[-1]) - float(t[0])
     edges = t0 + span * (np.arange(lo, hi + 1, dtype=float) / size)
     edges[-1] = min(edges[-1], float(t[-1]))
-    c = _primitive(t, w) if primitive is None else primitive
-    integral = _primitive_at(t, w, c, edges)
+    c = record_primitive(t, w) if primitive is None else primitive
+    integral = primitive_at(t, w, c, edges)
     return 0.5 * (edges[1:] + edges[:-1]), np.diff(integral) / np.diff(edges)
 
 
 def primitive(t: np.ndarray, w: np.ndarray) -> np.ndarray:
     """The record's integral from ``t_0`` to each sample (what :func:`cells` integrates)."""
-    from hgchan.receiver.zero_crossing import _primitive
+    from hgchan.receiver.zero_crossing import record_primitive
 
-    return _primitive(t, w)
+    return record_primitive(t, w)
 
 
 def cells_between(t: np.ndarray, size: int, a: float, b: float) -> tuple[int, int]:

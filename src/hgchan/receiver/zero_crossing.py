@@ -165,7 +165,7 @@ def _check_mean_window(mean_window: Any) -> float | None:
 # --------------------------------------------------------------------------- building blocks
 
 
-def _primitive(t: np.ndarray, w: np.ndarray) -> np.ndarray:
+def record_primitive(t: np.ndarray, w: np.ndarray) -> np.ndarray:
     """Cumulative trapezoid integral at the samples (zero-length intervals add nothing)."""
     c = np.empty_like(w)
     c[0] = 0.0
@@ -173,7 +173,7 @@ def _primitive(t: np.ndarray, w: np.ndarray) -> np.ndarray:
     return c
 
 
-def _primitive_at(t: np.ndarray, w: np.ndarray, c: np.ndarray, tau: np.ndarray) -> np.ndarray:
+def primitive_at(t: np.ndarray, w: np.ndarray, c: np.ndarray, tau: np.ndarray) -> np.ndarray:
     """Exact integral of the linear interpolant of (t, w) from t[0] to tau (clipped)."""
     n = t.size
     # last sample with t_i <= tau: for an interior tau, interval i has positive length
@@ -190,12 +190,12 @@ def _primitive_at(t: np.ndarray, w: np.ndarray, c: np.ndarray, tau: np.ndarray) 
 def _running_mean(t: np.ndarray, w: np.ndarray, window: float) -> np.ndarray:
     t0, tn = t[0], t[-1]
     if not window < tn - t0:  # includes inf: the whole record
-        c = _primitive(t, w)
+        c = record_primitive(t, w)
         return np.full_like(w, c[-1] / (tn - t0))
-    c = _primitive(t, w)
+    c = record_primitive(t, w)
     a = np.clip(t - 0.5 * window, t0, tn - window)
     b = np.minimum(a + window, tn)
-    return (_primitive_at(t, w, c, b) - _primitive_at(t, w, c, a)) / (b - a)
+    return (primitive_at(t, w, c, b) - primitive_at(t, w, c, a)) / (b - a)
 
 
 def _weighted_percentiles(t: np.ndarray, w: np.ndarray, qs: np.ndarray) -> np.ndarray:
@@ -347,7 +347,7 @@ def trigger_crossings(t: np.ndarray, w: np.ndarray, hysteresis: float = DEFAULT_
 def integral_at(t: np.ndarray, w: np.ndarray, tau: np.ndarray) -> np.ndarray:
     """Exact integral of the piecewise-linear record from ``t[0]`` to each ``tau``
     (clipped to the record), for a validated trace of at least two samples."""
-    return _primitive_at(t, w, _primitive(t, w), np.asarray(tau, dtype=float))
+    return primitive_at(t, w, record_primitive(t, w), np.asarray(tau, dtype=float))
 
 
 def swing(t: Any, w: Any) -> float:
