@@ -384,6 +384,42 @@ def check_message(symbols: int, slot: float, rtol: float, *, speed: float = 1.0,
     return steps
 
 
+#: bytes per tau of record that a receiver keeps while it measures, beyond the trace: the
+#: analytic signal of ``hilbert`` and ``pll`` on a grid of T_lo/32 and T_lo/64 (16 bytes
+#: a cell, with the filter's and the phase's arrays beside it). Measured on 5040 letters
+#: (3.78e6 tau, 2026-12-24): hilbert peaked at 475 MB and pll at 656 MB against about 230
+#: MB for the other receivers, 65 and 113 bytes per tau; the estimate takes 1.5 times
+#: that. Others keep a window or a fixed grid at a time (autocorrelation 85 MB there).
+RECEIVER_BYTES_PER_TAU = {"hilbert": 100.0, "pll": 170.0}
+
+
+def check_receiver(receiver: str, duration: float, *, speed: float = 1.0,
+                   field: str = "receiver") -> float:
+    """Refuse (:class:`InputError` on ``field``) a receiver whose own memory for a record
+    of ``duration`` tau (:data:`RECEIVER_BYTES_PER_TAU`, times ``speed``: its grid follows
+    the shortest period) would exceed the memory limit; returns the estimate.
+
+    >>> check_receiver("zero-crossing", 1e8)
+    0.0
+    >>> check_receiver("hilbert", 3.78e6) < 2**30
+    True
+    >>> check_receiver("pll", 1e9)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    hgchan.errors.InputError: receiver: the pll receiver would keep about 158 GiB ...
+    """
+    need = RECEIVER_BYTES_PER_TAU.get(receiver, 0.0) * duration * speed
+    limit = memory_limit() - BASE_BYTES
+    if need > limit:
+        raise InputError(field, receiver,
+                         f"the {receiver} receiver would keep about {human(need)} while it "
+                         f"measures {duration:.4g} tau (its grid follows the shortest "
+                         f"period); the limit is {human(limit)} (set HGCHAN_MEMORY_LIMIT "
+                         "to change it); send a shorter message, or use zero-crossing, "
+                         "crossing-times or autocorrelation")
+    return need
+
+
 def rows_per_tau(rtol: float, gels: int = 2, weakest: float | None = None,
                  noise: float = 0.0, speed: float = 1.0) -> float:
     """Rows per tau the reduced two-gel or network model records at ``rtol`` with

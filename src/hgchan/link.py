@@ -517,6 +517,9 @@ def send_symbols(symbols: Any, scene: Scene, protocol: Protocol, *, decoder: str
                         protocol.dtau, guard=protocol.guard, preamble=preamble)
     played = sender_schedule(schedule, **(sender or {}),
                              seed=scene.seed if noise_seed is None else int(noise_seed))
+    from hgchan import budget
+
+    budget.check_receiver(receiver, played.duration, speed=budget.scene_speed(scene))
     channel = channel_for(scene, model, **channel_options)
     if "record" not in channel_options and hasattr(channel, "keep_for_receiver"):
         channel.keep_for_receiver(played.duration)  # a long run: what the receiver needs

@@ -228,3 +228,27 @@ def test_a_noisy_sensor_without_a_camera_counts_its_frames():
     est = [ch.check_budget(duration, 8, rtol=1e-5, record="receiver")
            for ch in (noisy, camera, quiet)]
     assert est[0] == est[1] > est[2]
+
+
+def test_a_receivers_own_memory_is_estimated_before_the_channel_runs(monkeypatch):
+    """hilbert and pll keep an analytic signal on a grid of T_lo/32 and T_lo/64 over the
+    whole record (since their grid stopped coarsening with the record's length): 475 and
+    656 MB peak on 5040 letters, measured. Under HGCHAN_MEMORY_LIMIT=300M (100 MiB after
+    the process's own) a 1008-letter message (7.56e5 tau; pll ~170 bytes per tau: ~123
+    MiB) is refused naming the receiver, before anything is simulated; zero-crossing keeps
+    nothing beside the trace and is not refused by this check."""
+    from hgchan import budget
+    from hgchan.errors import InputError
+    from hgchan.link import send
+    from hgchan.protocols import load_protocol
+    from hgchan.scenes import load_scene
+
+    monkeypatch.setenv("HGCHAN_MEMORY_LIMIT", "300M")
+    ran = []
+    monkeypatch.setattr("hgchan.channel.reduced.ReducedChannel.transmit",
+                        lambda self, schedule: ran.append(1))
+    with pytest.raises(InputError) as err:
+        send("HELLO WORLD " * 84, load_scene("paper-send-signal"),
+             load_protocol("paper-ternary"), receiver="pll")
+    assert err.value.field == "receiver" and "MiB" in err.value.message and not ran
+    assert budget.check_receiver("zero-crossing", 7.56e5) == 0.0

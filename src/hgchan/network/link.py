@@ -839,6 +839,9 @@ def send_network_symbols(messages: Sequence[Any], net: NetworkScene, protocol: P
     channel = channel_for(net, progress=progress, **channel_options)
     timings = {"encode": time.perf_counter() - t0}
     stream = nominal[senders[0]]  # the frame: preamble and message, on the ideal clock
+    from hgchan import budget
+
+    budget.check_receiver(receiver, float(stream.duration), speed=budget.scene_speed(net))
     n_pre, first = stream.preamble, stream.symbols
     relay_nominal: dict[int, StrainSchedule] = {}
     relay_sched: dict[int, StrainSchedule] = {}
