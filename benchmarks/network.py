@@ -19,9 +19,10 @@ gap, rtol 1e-6, atol 1e-9):
    restarts.
 
 Medians of ``--repeat`` runs (default 5) for hgchan, of ``--scipy-repeat`` (default
-``min(3, repeat)``) for scipy, in CPU seconds of this process (``time.process_time``;
-every case is single-threaded, so a second job on the machine slows the wall clock but
-not this); the kernels are compiled before timing. The two-gel cases of 1 and the
+``min(3, repeat)``) for scipy, in CPU seconds of this process (``time.process_time``,
+the garbage collector run before each timed call and paused during it, as ``timeit``
+does; every case is single-threaded, so a second job on the machine slows the wall
+clock but not this); the kernels are compiled before timing. The two-gel cases of 1 and the
 baseline run alternated, round by round (``3 * repeat`` rounds of a few tens of ms each),
 so that a change in the load between cases cannot show as a ratio: timed one case after
 the other with wall-clock medians of 3, the forced N-gel kernel read 1.42 times the
@@ -33,6 +34,7 @@ location.
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib.util
 import statistics
 import sys
@@ -66,12 +68,25 @@ def chain(n: int):
         {"name": f"g{i}", "role": r, "position": 26.0 * i} for i, r in enumerate(roles)]})
 
 
+def _timed(fn) -> tuple[float, object]:
+    """CPU seconds of one call, with the garbage collector run before and paused during
+    it, as :mod:`timeit` does: a collection of the objects a scipy run left behind would
+    otherwise land in whichever case runs next."""
+    gc.collect()
+    gc.disable()
+    try:
+        t = time.process_time()
+        out = fn()
+        return time.process_time() - t, out
+    finally:
+        gc.enable()
+
+
 def median_time(fn, repeat: int) -> tuple[float, object]:
     times, out = [], None
     for _ in range(repeat):
-        t = time.process_time()
-        out = fn()
-        times.append(time.process_time() - t)
+        dt, out = _timed(fn)
+        times.append(dt)
     return statistics.median(times), out
 
 
@@ -82,9 +97,8 @@ def alternated(fns: dict, rounds: int) -> dict:
     out: dict = {}
     for _ in range(rounds):
         for k, fn in fns.items():
-            t = time.process_time()
-            out[k] = fn()
-            times[k].append(time.process_time() - t)
+            dt, out[k] = _timed(fn)
+            times[k].append(dt)
     return {k: (statistics.median(v), out[k]) for k, v in times.items()}
 
 
