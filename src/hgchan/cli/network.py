@@ -187,11 +187,8 @@ def send(
     from hgchan.cli.common import progress_callback
 
     options["progress"] = progress_callback(f"network of {net.n} gels")
-    status = console(stderr=True)
-    if status.is_terminal and net.n >= 16:  # the bar covers the simulation, not the
-        # decoding, which takes seconds at every gel of a large network (~22 s at 64)
-        status.print(f"simulating {net.n} gels, then decoding at each gel asked for "
-                     "(--at)", style="dim")
+    if net.n >= 16:  # decoding takes seconds at every gel of a large network (~22 s at 64)
+        _status(f"simulating {net.n} gels, then decoding at each gel asked for (--at)")
     tx = send_network(texts if len(texts) > 1 else texts[0], net, pr, receiver=receiver,
                       decoder=decoder, access=access, at=targets, sync=sync, **options)
     warn(tx.warnings)
@@ -357,7 +354,6 @@ def reach(
 
     results = []
     total = len(Ns) * len(Qs)
-    status = console(stderr=True)  # one line per chain on a terminal, nothing elsewhere
     for N in Ns:
         _bounded(type("n", (), {"n": N})(), pr, len(pr.encode(text)))
     for N in Ns:
@@ -373,9 +369,7 @@ def reach(
             net = network_from_dict({"A": 1.0, "B": 15.0, "Y_star": 5.0, "Phi_inf": 1.5,
                                      "ell": 25.0, **scene_over, "Q": Q, "topology": "row",
                                      "reference_gap": 25.0, "gels": gels}, scene_over)
-            if status.is_terminal:  # the bar covers the simulation, not the decoding
-                status.print(f"{where}: simulating {N} gels, then decoding at {N - 1}",
-                             style="dim")
+            _status(f"{where}: simulating {N} gels, then decoding at {N - 1}")
             try:
                 tx = send_network(text, net, pr, receiver=receiver, at=["all"],
                                   progress=progress_callback(where))
@@ -404,6 +398,14 @@ def reach(
         console().print(table)
 
     emit(json_=json_, data=lambda: {"text": text, "chains": results}, render=render)
+
+
+def _status(line: str) -> None:
+    """One dim status line on stderr where it is a terminal (nothing elsewhere): the
+    progress bar covers the simulation, not the decoding after it."""
+    status = console(stderr=True)
+    if status.is_terminal:
+        status.print(line, style="dim")
 
 
 #: the marks of reach's table

@@ -189,10 +189,9 @@ def primitive_at(t: np.ndarray, w: np.ndarray, c: np.ndarray, tau: np.ndarray) -
 
 def _running_mean(t: np.ndarray, w: np.ndarray, window: float) -> np.ndarray:
     t0, tn = t[0], t[-1]
-    if not window < tn - t0:  # includes inf: the whole record
-        c = record_primitive(t, w)
-        return np.full_like(w, c[-1] / (tn - t0))
     c = record_primitive(t, w)
+    if not window < tn - t0:  # includes inf: the whole record
+        return np.full_like(w, c[-1] / (tn - t0))
     a = np.clip(t - 0.5 * window, t0, tn - window)
     b = np.minimum(a + window, tn)
     return (primitive_at(t, w, c, b) - primitive_at(t, w, c, a)) / (b - a)

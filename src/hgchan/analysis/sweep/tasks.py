@@ -216,11 +216,15 @@ def _check_message_cost(settings: SweepSettings, scene: Any, slot: float,
     budget.check_message(settings.batch, slot, settings.rtol, speed=speed, noise=noise,
                          what=where)
     if settings.sample_windows > 0:
+        from hgchan.channel.reduced import ReducedChannel
+
+        columns = ReducedChannel(scene).columns  # what a sample message's trace keeps
         per_tau = budget.rows_per_tau(settings.rtol, noise=noise, speed=speed)
         duration = settings.batch * slot
-        compact = budget.receiver_record(duration, settings.rtol, 8, speed, per_tau)
+        compact = budget.receiver_record(duration, settings.rtol, columns, speed, per_tau)
         try:
-            budget.check_run(duration, settings.rtol, 8, what=f"a sample message{where}",
+            budget.check_run(duration, settings.rtol, columns,
+                             what=f"a sample message{where}",
                              compact=compact, per_tau=per_tau, speed=speed,
                              slower="a smaller --batch")
         except InputError as err:
